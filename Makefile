@@ -1,0 +1,42 @@
+# One way to run everything. Each target creates .venv when missing.
+PY      ?= python3
+VENV    := .venv
+BIN     := $(VENV)/bin
+STAMP   := $(VENV)/.installed
+OUT     ?= out/paper_dual_mode
+
+.PHONY: venv demo test lint types contracts pytest bench clean
+
+venv: $(STAMP)
+
+$(STAMP): pyproject.toml requirements.lock
+	test -x $(BIN)/python || $(PY) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -c requirements.lock -e '.[dev]'
+	touch $(STAMP)
+
+## The main job: the paper's dual-mode mission on the in-process bus, with a recording and a report.
+demo: $(STAMP)
+	$(BIN)/duv demo --out $(OUT)
+
+## Everything CI checks: style, types, layering contracts, tests.
+test: lint types contracts pytest
+
+lint: $(STAMP)
+	$(BIN)/ruff check .
+	$(BIN)/ruff format --check .
+
+types: $(STAMP)
+	$(BIN)/mypy firmware_py protocol sim hil tools
+
+contracts: $(STAMP)
+	$(BIN)/lint-imports
+
+pytest: $(STAMP)
+	$(BIN)/python -m pytest
+
+bench: $(STAMP)
+	$(BIN)/duv bench
+
+clean:
+	rm -rf $(VENV) .mypy_cache .ruff_cache .pytest_cache out

@@ -1,0 +1,1 @@
+"""Host tools: the ``duv`` command line, ground station, reports, field reconstruction, benchmarks."""
