@@ -21,6 +21,11 @@ COMMAND_MODULES: tuple[str, ...] = (
     "tools.cli.sim_cmd",
     "tools.cli.can_cmd",
     "tools.cli.mavlink_cmd",
+    "tools.cli.mission_cmd",
+    "tools.cli.run_cmd",
+    "tools.cli.hil_cmd",
+    "tools.cli.replay_cmd",
+    "tools.cli.gcs_cmd",
     "tools.cli.bench_cmd",
 )
 
