@@ -1,0 +1,120 @@
+"""The DUV MAVLink dialect: a typed facade over the mavgen-generated module.
+
+Use this package, not ``protocol.mavlink._generated``, so the generated module stays an implementation detail
+(``duv mavlink regen`` rewrites it). What a ground station or the vehicle endpoint needs:
+
+* :class:`MAVLink` (the generated codec class), :class:`MAVError`, :func:`new_mavlink` (an in-memory codec
+  that never raises on bad wire input) and :func:`parse_bytes`;
+* system and component ids (:data:`DUV_SYSTEM_ID_DEFAULT` ...);
+* the dialect's message ids and enum values, equal to :mod:`protocol.enums` (tests hold them in step);
+* :func:`mavlink_module` for anything else the generated module defines (all of common.xml).
+
+Which message carries what, at which rate, and which commands the vehicle accepts: docs/protocol_mavlink.md.
+"""
+
+from __future__ import annotations
+
+from types import ModuleType
+from typing import Final
+
+from protocol.mavlink._generated import duv as _duv
+
+#: The generated codec class (wire protocol 2.0) and its error type.
+MAVLink = _duv.MAVLink
+MAVLinkMessage = _duv.MAVLink_message
+MAVLinkBadData = _duv.MAVLink_bad_data
+MAVError = _duv.MAVError
+
+#: Default MAVLink system id of the vehicle (one vehicle per network by default; a parameter may change it).
+DUV_SYSTEM_ID_DEFAULT: Final[int] = 1
+#: The flight software answers as the autopilot component.
+DUV_COMPONENT_ID: Final[int] = int(_duv.MAV_COMP_ID_AUTOPILOT1)
+#: The ground station's ids (MAVLink convention: system 255, component MISSIONPLANNER).
+GCS_SYSTEM_ID_DEFAULT: Final[int] = 255
+GCS_COMPONENT_ID: Final[int] = int(_duv.MAV_COMP_ID_MISSIONPLANNER)
+#: HEARTBEAT.type the vehicle sends.
+DUV_MAV_TYPE: Final[int] = int(_duv.MAV_TYPE_SUBMARINE)
+#: HEARTBEAT.autopilot: ours is no known autopilot stack.
+DUV_MAV_AUTOPILOT: Final[int] = int(_duv.MAV_AUTOPILOT_GENERIC)
+
+#: The dialect's message-id block (see the comment at the top of duv.xml for why it is safe).
+DUV_MSG_ID_FIRST: Final[int] = 58000
+DUV_MSG_ID_LAST: Final[int] = 58099
+MSG_ID_DUV_CTD_SAMPLE: Final[int] = int(_duv.MAVLINK_MSG_ID_DUV_CTD_SAMPLE)
+MSG_ID_DUV_ACTUATOR_STATE: Final[int] = int(_duv.MAVLINK_MSG_ID_DUV_ACTUATOR_STATE)
+MSG_ID_DUV_MODE_DETAIL: Final[int] = int(_duv.MAVLINK_MSG_ID_DUV_MODE_DETAIL)
+MSG_ID_DUV_SCHED_STATS: Final[int] = int(_duv.MAVLINK_MSG_ID_DUV_SCHED_STATS)
+MSG_ID_DUV_LOG_SUMMARY: Final[int] = int(_duv.MAVLINK_MSG_ID_DUV_LOG_SUMMARY)
+
+#: Names of the dialect's own enums in the generated module (``enums[name][value].name``).
+DUV_ENUM_NAMES: Final[tuple[str, ...]] = ("DUV_MODE", "DUV_FAULT", "DUV_ACTUATOR")
+
+#: The commands the vehicle accepts in COMMAND_LONG (docs/protocol_mavlink.md says how each is used).
+ACCEPTED_COMMANDS: Final[frozenset[int]] = frozenset(
+    {
+        int(_duv.MAV_CMD_DO_SET_MODE),
+        int(_duv.MAV_CMD_MISSION_START),
+        int(_duv.MAV_CMD_DO_FLIGHTTERMINATION),
+        int(_duv.MAV_CMD_SET_MESSAGE_INTERVAL),
+        int(_duv.MAV_CMD_REQUEST_MESSAGE),
+    }
+)
+
+
+def mavlink_module() -> ModuleType:
+    """The generated module itself (every common.xml constant, message class and the ``enums`` table)."""
+    return _duv
+
+
+def enum_values(enum_name: str) -> dict[str, int]:
+    """Entry name -> value of one generated enum, without mavgen's synthetic ``*_ENUM_END`` entry."""
+    table = _duv.enums[enum_name]
+    return {entry.name: int(value) for value, entry in table.items() if not entry.name.endswith("_ENUM_END")}
+
+
+def new_mavlink(system_id: int, component_id: int) -> _duv.MAVLink:
+    """An in-memory codec (no file): ``msg.pack(mav)`` gives bytes, :func:`parse_bytes` reads them back.
+
+    ``robust_parsing`` is on, so bad wire input (garbage, CRC errors, rejected signatures) comes back as
+    :class:`MAVLinkBadData` messages and counters instead of exceptions: wire input never raises.
+    """
+    if not 1 <= system_id <= 255:
+        raise ValueError(f"system_id must be in [1, 255] (got {system_id})")
+    if not 0 <= component_id <= 255:
+        raise ValueError(f"component_id must be in [0, 255] (got {component_id})")
+    mav = _duv.MAVLink(None, srcSystem=system_id, srcComponent=component_id)
+    mav.robust_parsing = True
+    return mav
+
+
+def parse_bytes(mav: _duv.MAVLink, data: bytes) -> list[_duv.MAVLink_message]:
+    """Feed ``data`` to ``mav``; return every complete message, bad data included (check ``get_type()``)."""
+    out = mav.parse_buffer(data)
+    return [] if out is None else out
+
+
+__all__ = [
+    "ACCEPTED_COMMANDS",
+    "DUV_COMPONENT_ID",
+    "DUV_ENUM_NAMES",
+    "DUV_MAV_AUTOPILOT",
+    "DUV_MAV_TYPE",
+    "DUV_MSG_ID_FIRST",
+    "DUV_MSG_ID_LAST",
+    "DUV_SYSTEM_ID_DEFAULT",
+    "GCS_COMPONENT_ID",
+    "GCS_SYSTEM_ID_DEFAULT",
+    "MSG_ID_DUV_ACTUATOR_STATE",
+    "MSG_ID_DUV_CTD_SAMPLE",
+    "MSG_ID_DUV_LOG_SUMMARY",
+    "MSG_ID_DUV_MODE_DETAIL",
+    "MSG_ID_DUV_SCHED_STATS",
+    "MAVError",
+    "MAVLink",
+    "MAVLinkBadData",
+    "MAVLinkMessage",
+    "enum_values",
+    "mavlink_module",
+    "new_mavlink",
+    "parse_bytes",
+]

@@ -1,0 +1,1 @@
+"""Generated code (pymavlink mavgen output); do not edit, run ``duv mavlink regen``."""

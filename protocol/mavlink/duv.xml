@@ -1,0 +1,182 @@
+<?xml version="1.0"?>
+<!--
+  DUV dialect: the dual-modal (Argo float / underwater glider) vehicle's own MAVLink messages.
+
+  Everything a common.xml message already carries goes in that message (see docs/protocol_mavlink.md);
+  this file holds only what none fits. Regenerate the Python module with `duv mavlink regen`.
+
+  Message id range: 58000 - 58099 (only 58000 - 58004 used). Why it is safe:
+    - no dialect bundled with pymavlink 2.4.50 uses an id in 53000 - 59999 (a test scans them all);
+      42000 - 42999 (the range examples often suggest) is taken by icarous.xml, which ardupilotmega.xml
+      and all.xml include, so a ground station built from all.xml would mis-decode it;
+    - upstream all.xml allocates new ranges upwards from 52100 ("52100 - ? < 60000"), and 60000+ is
+      storm32/AVSSUAS: 58000 is the far end of the free band, the last to be handed out.
+  Commands: none of our own; the vehicle accepts standard MAV_CMDs only (docs/protocol_mavlink.md).
+  Enum values are protocol/enums.py's (DuvMode, Fault, Actuator); tests hold them in step. Never renumber.
+-->
+<mavlink>
+  <include>common.xml</include>
+  <enums>
+    <enum name="DUV_MODE">
+      <description>Top-level vehicle mode (= protocol.enums.DuvMode). Also HEARTBEAT.custom_mode.</description>
+      <entry value="0" name="DUV_MODE_BOOT">
+        <description>Start-up: self tests, waiting for sensors.</description>
+      </entry>
+      <entry value="1" name="DUV_MODE_SURFACE">
+        <description>At the surface, vertical, antenna up: GPS fix, ground link.</description>
+      </entry>
+      <entry value="2" name="DUV_MODE_ARGO_DESCENT">
+        <description>Argo mode: sinking vertically to the park depth.</description>
+      </entry>
+      <entry value="3" name="DUV_MODE_ARGO_PARK">
+        <description>Argo mode: neutrally buoyant at the park depth.</description>
+      </entry>
+      <entry value="4" name="DUV_MODE_ARGO_ASCENT">
+        <description>Argo mode: rising vertically.</description>
+      </entry>
+      <entry value="5" name="DUV_MODE_TO_GLIDE">
+        <description>Transition vertical to glide (rotate the eccentric mass under, shift the mass).</description>
+      </entry>
+      <entry value="6" name="DUV_MODE_GLIDE_DOWN">
+        <description>Glider mode: gliding down.</description>
+      </entry>
+      <entry value="7" name="DUV_MODE_GLIDE_UP">
+        <description>Glider mode: gliding up.</description>
+      </entry>
+      <entry value="8" name="DUV_MODE_TO_ARGO">
+        <description>Transition glide to vertical.</description>
+      </entry>
+      <entry value="9" name="DUV_MODE_ABORT">
+        <description>Abort: drop weight released, full buoyancy, vertical.</description>
+      </entry>
+      <entry value="10" name="DUV_MODE_SAFE">
+        <description>At the surface after an abort or the mission end: hold buoyancy, wait for the ground.</description>
+      </entry>
+    </enum>
+    <enum name="DUV_FAULT" bitmask="true">
+      <description>Fault bits (= protocol.enums.Fault).</description>
+      <entry value="0" name="DUV_FAULT_NONE">
+        <description>No fault.</description>
+      </entry>
+      <entry value="1" name="DUV_FAULT_LEAK">
+        <description>Water inside the hull.</description>
+      </entry>
+      <entry value="2" name="DUV_FAULT_DEPTH_LIMIT">
+        <description>Deeper than the mission's depth limit.</description>
+      </entry>
+      <entry value="4" name="DUV_FAULT_PRESSURE_TIMEOUT">
+        <description>No pressure (depth) sample within its timeout.</description>
+      </entry>
+      <entry value="8" name="DUV_FAULT_AHRS_TIMEOUT">
+        <description>No attitude sample within its timeout.</description>
+      </entry>
+      <entry value="16" name="DUV_FAULT_CTD_TIMEOUT">
+        <description>No CTD sample within its timeout.</description>
+      </entry>
+      <entry value="32" name="DUV_FAULT_ACTUATOR_BUOYANCY">
+        <description>Buoyancy engine not following its command.</description>
+      </entry>
+      <entry value="64" name="DUV_FAULT_ACTUATOR_SHIFTER">
+        <description>Mass shifter not following its command.</description>
+      </entry>
+      <entry value="128" name="DUV_FAULT_ACTUATOR_ROTATOR">
+        <description>Eccentric-mass rotator not following its command.</description>
+      </entry>
+      <entry value="256" name="DUV_FAULT_BATTERY_LOW">
+        <description>Battery below its reserve.</description>
+      </entry>
+      <entry value="512" name="DUV_FAULT_MISSION_TIMEOUT">
+        <description>Mission (or one leg of it) took longer than allowed.</description>
+      </entry>
+      <entry value="1024" name="DUV_FAULT_ATTITUDE_EXCURSION">
+        <description>Pitch or roll outside the safe envelope.</description>
+      </entry>
+      <entry value="2048" name="DUV_FAULT_CAN_SILENCE">
+        <description>A CAN node stopped sending its heartbeat.</description>
+      </entry>
+      <entry value="4096" name="DUV_FAULT_GROUND_LINK_LOST">
+        <description>No ground-station HEARTBEAT within its timeout (at the surface).</description>
+      </entry>
+      <entry value="8192" name="DUV_FAULT_GPS_TIMEOUT">
+        <description>No GPS fix at the surface within its timeout.</description>
+      </entry>
+    </enum>
+    <enum name="DUV_ACTUATOR">
+      <description>Actuator identifiers (= protocol.enums.Actuator); bit (1 &lt;&lt; value) in DUV_ACTUATOR_STATE.limit_flags.</description>
+      <entry value="0" name="DUV_ACTUATOR_BUOYANCY">
+        <description>Buoyancy engine (oil bladder): variable ballast m_b.</description>
+      </entry>
+      <entry value="1" name="DUV_ACTUATOR_SHIFTER">
+        <description>Moving-mass shifter: axial position r_mrx.</description>
+      </entry>
+      <entry value="2" name="DUV_ACTUATOR_ROTATOR">
+        <description>Eccentric-mass rotator: angle gamma.</description>
+      </entry>
+      <entry value="3" name="DUV_ACTUATOR_DROP_WEIGHT">
+        <description>Emergency drop weight (released once, never re-armed in flight).</description>
+      </entry>
+    </enum>
+  </enums>
+  <messages>
+    <message id="58000" name="DUV_CTD_SAMPLE">
+      <description>One CTD (conductivity, temperature, depth) science sample, 0.5 Hz by default, with where and when it was taken. Position is the GPS fix at the surface and the dead-reckoned estimate underwater (see position_estimated).</description>
+      <field type="uint32_t" name="time_boot_ms" units="ms">Time since boot (simulated time in the simulator) when the sample was taken.</field>
+      <field type="uint32_t" name="sample_seq">Sample sequence number since boot (gaps show lost samples).</field>
+      <field type="float" name="conductivity" units="S/m">Electrical conductivity of sea water.</field>
+      <field type="float" name="temperature" units="degC">In-situ temperature (ITS-90).</field>
+      <field type="float" name="pressure" units="dbar">Sea pressure (absolute minus 10.1325 dbar).</field>
+      <field type="float" name="depth" units="m">Depth, positive down.</field>
+      <field type="int32_t" name="lat" units="degE7">Latitude (WGS84).</field>
+      <field type="int32_t" name="lon" units="degE7">Longitude (WGS84).</field>
+      <field type="uint8_t" name="position_estimated">0: lat/lon from a GPS fix; 1: dead-reckoned estimate.</field>
+    </message>
+    <message id="58001" name="DUV_ACTUATOR_STATE">
+      <description>Internal actuators: measured positions, targets and the commanded rates (u_c), 1 Hz by default.</description>
+      <field type="uint32_t" name="time_boot_ms" units="ms">Time since boot (simulated time in the simulator).</field>
+      <field type="float" name="m_b" units="kg">Variable ballast mass, positive heavier (feedback).</field>
+      <field type="float" name="m_b_target" units="kg">Variable ballast mass the mode machine asks for.</field>
+      <field type="float" name="m_b_rate_cmd" units="kg/s">Commanded ballast rate (saturated).</field>
+      <field type="float" name="oil_volume" units="m^3">Oil volume in the external bladder (feedback).</field>
+      <field type="float" name="r_mrx" units="m">Moving-mass axial position (feedback).</field>
+      <field type="float" name="r_mrx_target" units="m">Moving-mass axial position the mode machine asks for.</field>
+      <field type="float" name="r_mrx_rate_cmd" units="m/s">Commanded moving-mass rate (saturated).</field>
+      <field type="float" name="gamma" units="rad">Eccentric-mass rotation angle (feedback).</field>
+      <field type="float" name="gamma_target" units="rad">Eccentric-mass rotation angle the mode machine asks for.</field>
+      <field type="float" name="gamma_rate_cmd" units="rad/s">Commanded rotation rate (saturated).</field>
+      <field type="uint8_t" name="limit_flags" display="bitmask">Bit (1 &lt;&lt; DUV_ACTUATOR) set while that actuator sits at a range or rate limit.</field>
+      <field type="uint8_t" name="drop_weight_released">1 once the drop weight has been released, else 0.</field>
+    </message>
+    <message id="58002" name="DUV_MODE_DETAIL">
+      <description>Mode machine detail that HEARTBEAT.custom_mode cannot carry, 1 Hz and on every mode change.</description>
+      <field type="uint32_t" name="time_boot_ms" units="ms">Time since boot (simulated time in the simulator).</field>
+      <field type="uint8_t" name="mode" enum="DUV_MODE">Current mode.</field>
+      <field type="uint16_t" name="leg_index">Index of the mission leg being flown (0-based).</field>
+      <field type="uint16_t" name="yo_count">Glide yos (down-and-up cycles) completed in this leg.</field>
+      <field type="float" name="theta_d" units="rad">Pitch setpoint, positive nose up.</field>
+      <field type="float" name="psi_d" units="rad">Heading setpoint, clockwise from north.</field>
+      <field type="float" name="u_d" units="m/s">Surge speed setpoint.</field>
+      <field type="float" name="depth_target" units="m">Depth the current mode is heading for (park or inflection depth); NaN if none.</field>
+      <field type="uint32_t" name="faults" enum="DUV_FAULT" display="bitmask">Active fault bits.</field>
+      <field type="float" name="time_in_mode" units="s">Time since the current mode was entered.</field>
+    </message>
+    <message id="58003" name="DUV_SCHED_STATS">
+      <description>Flight-software scheduler health, 0.2 Hz by default (counters since boot, maxima since the last report).</description>
+      <field type="uint32_t" name="time_boot_ms" units="ms">Time since boot (simulated time in the simulator).</field>
+      <field type="uint32_t" name="tick_count">Control ticks run since boot.</field>
+      <field type="uint32_t" name="overrun_count">Ticks that did not finish within their period, since boot.</field>
+      <field type="uint32_t" name="max_jitter_us" units="us">Largest tick start lateness since the last report.</field>
+      <field type="uint32_t" name="max_exec_us" units="us">Longest tick execution time since the last report.</field>
+      <field type="uint32_t" name="tick_period_us" units="us">Nominal tick period.</field>
+      <field type="uint32_t" name="bad_frame_count">Wire frames (CAN or MAVLink) dropped as malformed, since boot.</field>
+    </message>
+    <message id="58004" name="DUV_LOG_SUMMARY">
+      <description>End-to-end check for a science log downloaded with the common LOG_* protocol (LOG_REQUEST_LIST / LOG_ENTRY / LOG_REQUEST_DATA / LOG_DATA). Sent after each LOG_ENTRY, so the ground can verify the reassembled file, not just each chunk.</description>
+      <field type="uint16_t" name="id">Log id, as in LOG_ENTRY.id.</field>
+      <field type="uint32_t" name="size" units="bytes">Log size, as in LOG_ENTRY.size.</field>
+      <field type="uint32_t" name="crc32">CRC-32 (IEEE 802.3, zlib.crc32) of the whole log.</field>
+      <field type="uint32_t" name="sample_count">CTD samples in the log.</field>
+      <field type="uint32_t" name="first_sample_seq">DUV_CTD_SAMPLE.sample_seq of the first sample in the log.</field>
+      <field type="uint32_t" name="last_sample_seq">DUV_CTD_SAMPLE.sample_seq of the last sample in the log.</field>
+    </message>
+  </messages>
+</mavlink>
