@@ -61,5 +61,5 @@ def test_invalid_xml_is_rejected_by_schema_validation(tmp_path: Path) -> None:
     text = codegen.DIALECT_XML.read_text(encoding="utf-8")
     bad.write_text(text.replace('type="float" name="conductivity"', 'type="float64" name="conductivity"'))
     assert bad.read_text() != text
-    with pytest.raises(RuntimeError, match="mavgen failed"):
+    with pytest.raises(RuntimeError, match=r"(?s)mavgen failed.*float64"):
         codegen.generate_text(bad)

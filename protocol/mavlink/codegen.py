@@ -67,7 +67,7 @@ def generate_text(xml_path: Path = DIALECT_XML) -> str:
             with contextlib.redirect_stdout(log), contextlib.redirect_stderr(log):
                 ok = mavgen.mavgen(opts, [str(staged_xml)])
         except SystemExit as exc:  # mavgen calls exit() on some validation failures
-            raise RuntimeError(f"mavgen failed on {xml_path}:\n{log.getvalue()}") from exc
+            raise RuntimeError(f"mavgen failed on {xml_path}:\n{log.getvalue()}{exc.code}") from exc
         if not ok or not out_py.exists():
             raise RuntimeError(f"mavgen failed on {xml_path}:\n{log.getvalue()}")
         return out_py.read_text(encoding="utf-8")
