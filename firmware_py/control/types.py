@@ -27,6 +27,22 @@ class NavState:
         "gamma_rad",  # eccentric-mass rotation angle, actuator feedback [rad]
         "m_b_kg",  # variable ballast, actuator feedback [kg], + heavier
     )
+    # Declared for type checkers (the slots above hold them; all floats).
+    t_s: float
+    phi: float
+    theta: float
+    psi: float
+    p: float
+    q: float
+    r: float
+    u: float
+    v: float
+    w: float
+    depth_m: float
+    depth_rate_mps: float
+    r_mrx_m: float
+    gamma_rad: float
+    m_b_kg: float
 
     def __init__(self) -> None:
         for name in self.__slots__:
@@ -37,6 +53,12 @@ class Setpoint:
     """What the mode machine asks of the controller: y_d = (theta, psi, u) and their rates (feed-forward)."""
 
     __slots__ = ("theta_d", "psi_d", "u_d", "theta_d_dot", "psi_d_dot", "u_d_dot")
+    theta_d: float
+    psi_d: float
+    u_d: float
+    theta_d_dot: float
+    psi_d_dot: float
+    u_d_dot: float
 
     def __init__(self) -> None:
         for name in self.__slots__:

@@ -1,0 +1,122 @@
+"""Gains of the three controllers: frozen, validated dataclasses (meaning and units in docs/control.md)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+
+from protocol.errors import ConfigError
+
+
+def _check_all(obj: object, source: str, nonneg: tuple[str, ...] = ()) -> None:
+    """Every field finite; the named ones >= 0; every other one > 0."""
+    for f in fields(obj):  # type: ignore[arg-type]
+        value = getattr(obj, f.name)
+        if not (isinstance(value, float | int) and math.isfinite(value)):
+            raise ConfigError(source, f.name, f"must be a finite number (got {value!r})")
+        if f.name in nonneg:
+            if value < 0.0:
+                raise ConfigError(source, f.name, f"must be >= 0 (got {value!r})")
+        elif value <= 0.0:
+            raise ConfigError(source, f.name, f"must be > 0 (got {value!r})")
+
+
+@dataclass(frozen=True)
+class BacksteppingGains:
+    """Gains c_i of the backstepping chains [1/s] and the reference filter and singularity guards.
+
+    The paper's Lyapunov argument (Eq. 62) needs c2, c3, c4, c10, c11, c12 >= 0.5 and c8, c9 >= 1; strict
+    inequality makes V strictly decrease. ``ref_omega_rad_s`` is the bandwidth of the third-order reference
+    filter that turns setpoint steps into smooth references (0: no filter, the setpoint is the reference).
+    """
+
+    c2: float = 0.6  # pitch error
+    c3: float = 0.6  # heading error
+    c4: float = 0.6  # speed error
+    c8: float = 1.2  # pitch-rate error
+    c9: float = 1.2  # heading-rate error
+    c10: float = 0.6  # pitch-acceleration error
+    c11: float = 0.6  # heading-acceleration error
+    c12: float = 0.6  # speed-acceleration error
+    ref_omega_rad_s: float = 0.12  # pitch/heading reference filter bandwidth (0 = off)
+    ref_omega_u_rad_s: float = 0.05  # speed reference filter bandwidth (0 = off)
+    ref_rate_max_rad_s: float = 0.02  # max reference pitch/heading rate
+    det_min: float = 1.0e-4  # |det A| / (|A|_F^2) below which the 2x2 solve is damped
+    damping: float = 1.0e-3  # damped-least-squares lambda (relative to |A|_F)
+    cos_theta_min: float = 0.1  # |cos theta| below this: heading channel off (near vertical)
+    sin_theta_min: float = 0.15  # |sin theta| below this: the speed channel is damped (level attitude)
+
+    def __post_init__(self) -> None:
+        _check_all(self, "backstepping gains", nonneg=("ref_omega_rad_s", "ref_omega_u_rad_s"))
+        for name in ("c2", "c3", "c4", "c10", "c11", "c12"):
+            if getattr(self, name) < 0.5:
+                raise ConfigError("backstepping gains", name, f"must be >= 0.5 (got {getattr(self, name)!r})")
+        for name in ("c8", "c9"):
+            if getattr(self, name) < 1.0:
+                raise ConfigError("backstepping gains", name, f"must be >= 1 (got {getattr(self, name)!r})")
+        for name in ("cos_theta_min", "sin_theta_min"):
+            if getattr(self, name) >= 1.0:
+                raise ConfigError("backstepping gains", name, "must be < 1")
+
+    def chain(self) -> list[float]:
+        """c2, c3, c4, c8, c9, c10, c11, c12 in the generated code's order."""
+        return [self.c2, self.c3, self.c4, self.c8, self.c9, self.c10, self.c11, self.c12]
+
+
+@dataclass(frozen=True)
+class PidGains:
+    """Baseline glider: PID pitch -> mass position, PID heading -> roll-mass angle, PI speed -> ballast."""
+
+    pitch_kp_m_per_rad: float = 0.12  # moving-mass offset per rad of pitch error
+    pitch_ki_m_per_rad_s: float = 0.004
+    pitch_kd_m_s_per_rad: float = 0.6
+    mass_pos_k_1_s: float = 0.2  # inner loop: mass rate = k * (position command - position)
+    heading_kp: float = 1.5  # eccentric-mass angle per rad of heading error [rad/rad]
+    heading_ki_1_s: float = 0.01
+    heading_kd_s: float = 8.0
+    gamma_max_rad: float = 1.2  # roll-mass angle limit in glide
+    gamma_k_1_s: float = 1.0  # inner loop: gamma rate = k * (angle command - angle)
+    speed_kp_kg_s_per_m: float = 1.0  # ballast per m/s of speed error
+    speed_ki_kg_per_m: float = 0.01
+    ballast_k_1_s: float = 0.05  # inner loop: ballast rate = k * (ballast command - ballast)
+    sin_theta_min: float = 0.15  # below this |sin theta_d| the ballast feed-forward is capped
+
+    def __post_init__(self) -> None:
+        _check_all(
+            self,
+            "pid gains",
+            nonneg=(
+                "pitch_ki_m_per_rad_s",
+                "pitch_kd_m_s_per_rad",
+                "heading_ki_1_s",
+                "heading_kd_s",
+                "speed_ki_kg_per_m",
+                "speed_kp_kg_s_per_m",
+            ),
+        )
+
+
+@dataclass(frozen=True)
+class VerticalGains:
+    """Argo (vertical): gamma held at pi, mass parked, depth rate by ballast (PI + drag feed-forward)."""
+
+    gamma_k_1_s: float = 1.0  # gamma rate = k * wrap(pi - gamma)
+    mass_pos_k_1_s: float = 0.2  # mass rate = k * (park position - position)
+    rate_kp_kg_s_per_m: float = 2.0  # ballast per m/s of depth-rate error
+    rate_ki_kg_per_m: float = 0.02
+    ballast_k_1_s: float = 0.05  # ballast rate = k * (ballast command - ballast)
+    r_mrx_nose_down_m: float = 0.171  # mass park position for a nose-down hang (theta_d < 0)
+    r_mrx_nose_up_m: float = -0.21  # ... for a nose-up hang (theta_d > 0)
+
+    def __post_init__(self) -> None:
+        src = "vertical gains"
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if not (isinstance(value, float | int) and math.isfinite(value)):
+                raise ConfigError(src, f.name, f"must be a finite number (got {value!r})")
+        for name in ("gamma_k_1_s", "mass_pos_k_1_s", "ballast_k_1_s"):
+            if getattr(self, name) <= 0.0:
+                raise ConfigError(src, name, f"must be > 0 (got {getattr(self, name)!r})")
+        for name in ("rate_kp_kg_s_per_m", "rate_ki_kg_per_m"):
+            if getattr(self, name) < 0.0:
+                raise ConfigError(src, name, f"must be >= 0 (got {getattr(self, name)!r})")
