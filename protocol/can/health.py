@@ -1,0 +1,174 @@
+"""Receiver side of the CAN contract: dispatch by id, decode, and keep per-frame health.
+
+A :class:`Receiver` owns one preallocated values list per subscribed frame. ``feed(frame_id, data, t_s)``
+never raises on wire input: it returns a status code (:mod:`protocol.can.status`) and counts every reject by
+reason, per frame and in total. ``poll(t_s)`` marks frames stale whose timeout (simulated time, passed in by
+the caller) has run out. Rolling counters of end-to-end frames detect repeated frames (dropped) and
+missing frames (accepted; the lost ones are counted).
+
+Usage on a hot path::
+
+    rx = Receiver()                       # every frame of the DBC
+    euler = rx.values["AHRS_EULER"]       # look up once
+    ...
+    rx.feed(msg.arbitration_id, msg.data, t_s)
+    pitch_rad = euler[AHRS_EULER.PITCH]
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+from protocol.can.codec import CODECS, COUNTER_MODULO, Buffer, FrameCodec
+from protocol.can.status import (
+    MISSING,
+    N_STATUS,
+    OK,
+    REPEATED,
+    SATURATED,
+    STALE,
+    UNKNOWN_ID,
+)
+from protocol.errors import ConfigError
+
+#: Default timeout of a cyclic frame, in periods (a frame is stale after this many periods of silence).
+TIMEOUT_PERIODS = 3.0
+
+
+class FrameHealth:
+    """Health of one frame at one receiver: last arrival, last counter, counts by status."""
+
+    __slots__ = ("codec", "timeout_s", "last_rx_s", "last_counter", "stale", "counts")
+
+    def __init__(self, codec: FrameCodec, timeout_s: float | None) -> None:
+        self.codec = codec
+        #: Silence after which the frame is stale (None: never, e.g. event frames).
+        self.timeout_s = timeout_s
+        #: Simulated time of the last accepted frame (None before the first).
+        self.last_rx_s: float | None = None
+        #: Counter of the last accepted frame (-1: none yet, or resynchronising after staleness).
+        self.last_counter = -1
+        #: True while the frame is timed out (set by Receiver.poll, cleared by the next accepted frame).
+        self.stale = False
+        #: Per-status counts, indexed by status code. counts[OK] = every accepted frame (also those returned
+        #: as SATURATED or MISSING), counts[SATURATED] = accepted with a clamped value, counts[MISSING] =
+        #: frames lost before an accepted one (not events), the rest = dropped frames by reason.
+        self.counts = [0] * N_STATUS
+
+    def age_s(self, t_s: float) -> float:
+        """Time since the last accepted frame (inf before the first)."""
+        return float("inf") if self.last_rx_s is None else t_s - self.last_rx_s
+
+
+class Receiver:
+    """Dispatch frames by id to their codecs and track health; see the module docstring."""
+
+    def __init__(
+        self,
+        frames: Iterable[str] | None = None,
+        timeouts_s: dict[str, float | None] | None = None,
+        timeout_periods: float = TIMEOUT_PERIODS,
+    ) -> None:
+        names = list(CODECS) if frames is None else list(frames)
+        overrides = timeouts_s or {}
+        for name in list(names) + list(overrides):
+            if name not in CODECS:
+                raise ConfigError("Receiver", name, "must be a frame of protocol/duv.dbc")
+        if not timeout_periods > 0.0:
+            raise ConfigError("Receiver", "timeout_periods", f"must be > 0 (got {timeout_periods})")
+        #: Decoded physical values per frame name (written only by accepted frames).
+        self.values: dict[str, list[float]] = {}
+        #: Health per frame name.
+        self.health: dict[str, FrameHealth] = {}
+        #: Totals per status over all frames, including UNKNOWN_ID and STALE.
+        self.counts = [0] * N_STATUS
+        # frame id -> (codec, values, scratch for end-to-end frames, health)
+        self._slots: dict[int, tuple[FrameCodec, list[float], list[float], FrameHealth]] = {}
+        for name in names:
+            codec = CODECS[name]
+            timeout = overrides.get(name, _default_timeout(codec, timeout_periods))
+            health = FrameHealth(codec, timeout)
+            values = codec.new_values()
+            self.values[name] = values
+            self.health[name] = health
+            self._slots[codec.frame_id] = (codec, values, codec.new_values(), health)
+        self._polled = tuple(h for h in self.health.values() if h.timeout_s is not None)
+
+    def feed(self, frame_id: int, data: Buffer, t_s: float) -> int:
+        """Decode one frame received at simulated time ``t_s``; returns its status (never raises)."""
+        slot = self._slots.get(frame_id)
+        if slot is None:
+            self.counts[UNKNOWN_ID] += 1
+            return UNKNOWN_ID
+        codec, values, scratch, health = slot
+        if codec.has_crc:
+            # Decode into scratch first: a repeated frame must not touch the values.
+            status = codec.decode_into(data, scratch)
+            if status <= SATURATED:
+                counter = codec.last_counter
+                last = health.last_counter
+                if last >= 0:
+                    delta = (counter - last) % COUNTER_MODULO
+                    if delta == 0:
+                        status = REPEATED
+                    elif delta > 1:
+                        health.counts[MISSING] += delta - 1
+                        self.counts[MISSING] += delta - 1
+                        if status == OK:
+                            status = MISSING
+                if status != REPEATED:
+                    health.last_counter = counter
+                    values[:] = scratch
+        else:
+            status = codec.decode_into(data, values)
+        if status > MISSING:
+            health.counts[status] += 1
+            self.counts[status] += 1
+            return status
+        if status == SATURATED:
+            health.counts[SATURATED] += 1
+            self.counts[SATURATED] += 1
+        health.counts[OK] += 1
+        self.counts[OK] += 1
+        health.last_rx_s = t_s
+        health.stale = False
+        return status
+
+    def poll(self, t_s: float) -> int:
+        """Mark frames whose timeout ran out at ``t_s`` stale; returns how many became stale now.
+
+        A frame that never arrived counts as stale once its timeout has passed since ``t_s = 0``.
+        """
+        newly = 0
+        for health in self._polled:
+            if health.stale:
+                continue
+            last = 0.0 if health.last_rx_s is None else health.last_rx_s
+            timeout = health.timeout_s
+            if timeout is not None and t_s - last > timeout:
+                health.stale = True
+                health.last_counter = -1  # resynchronise on the next frame
+                health.counts[STALE] += 1
+                self.counts[STALE] += 1
+                newly += 1
+        return newly
+
+    def node_counts(self, node: str) -> list[int]:
+        """Per-status counts summed over the frames that ``node`` sends (DBC senders)."""
+        total = [0] * N_STATUS
+        for health in self.health.values():
+            if node in health.codec.senders:
+                for i, n in enumerate(health.counts):
+                    total[i] += n
+        return total
+
+    def accepted(self) -> int:
+        """Frames accepted so far (all frames)."""
+        return self.counts[OK]
+
+
+def _default_timeout(codec: FrameCodec, periods: float) -> float | None:
+    return None if codec.cycle_time_s is None else periods * codec.cycle_time_s
+
+
+__all__ = ["TIMEOUT_PERIODS", "FrameHealth", "Receiver"]
