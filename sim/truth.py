@@ -57,7 +57,57 @@ class Truth:
         "battery_voltage_v",
         "battery_current_a",
         "at_surface",
+        # flight diagnostics (added by the plant): net mass m_0 = m - m_d [kg] (+ heavy), angle of attack and
+        # sideslip [rad], submerged fraction of the hull [0, 1]
+        "net_mass_kg",
+        "alpha_rad",
+        "beta_rad",
+        "submerged_fraction",
     )
+
+    # Declared for type checkers (the slots are filled in __init__); keep in step with __slots__.
+    t_s: float
+    x_m: float
+    y_m: float
+    z_m: float
+    q0: float
+    q1: float
+    q2: float
+    q3: float
+    roll_rad: float
+    pitch_rad: float
+    heading_rad: float
+    u_mps: float
+    v_mps: float
+    w_mps: float
+    p_rps: float
+    q_rps: float
+    r_rps: float
+    speed_through_water_mps: float
+    vx_mps: float
+    vy_mps: float
+    vz_mps: float
+    r_mrx_m: float
+    gamma_rad: float
+    m_b_kg: float
+    oil_volume_m3: float
+    drop_weight_released: bool
+    pressure_dbar: float
+    temperature_c: float
+    salinity_psu: float
+    conductivity_s_per_m: float
+    density_kg_m3: float
+    current_n_mps: float
+    current_e_mps: float
+    leak: bool
+    battery_energy_wh: float
+    battery_voltage_v: float
+    battery_current_a: float
+    at_surface: bool
+    net_mass_kg: float
+    alpha_rad: float
+    beta_rad: float
+    submerged_fraction: float
 
     def __init__(self) -> None:
         for name in self.__slots__:
@@ -66,3 +116,4 @@ class Truth:
         self.leak = False
         self.drop_weight_released = False
         self.at_surface = True
+        self.submerged_fraction = 1.0
