@@ -293,27 +293,27 @@ def _float(x: float) -> str:
 
 def _encode_signal(s: SignalSpec, i: int) -> list[str]:
     if s.offset == 0.0:
-        scaled = "x" if s.scale == 1.0 else f"x / {_float(s.scale)}"
+        scaled = f"x{i}" if s.scale == 1.0 else f"x{i} / {_float(s.scale)}"
     else:
-        scaled = f"(x - {_float(s.offset)}) / {_float(s.scale)}"
-    lines = [f"    x = values[{i}]"]
+        scaled = f"(x{i} - {_float(s.offset)}) / {_float(s.scale)}"
+    lines = []
     if s.policy == "wrap":
         modulus = s.raw_max - s.raw_min + 1
         shift = "" if s.raw_min == 0 else f" - {s.raw_min}"
         back = "" if s.raw_min == 0 else f" + {s.raw_min}"
         lines += [
-            "    if -1e15 < x < 1e15:",
+            f"    if -1e15 < x{i} < 1e15:",
             f"        r{i} = (round({scaled}){shift}) % {modulus}{back}",
             "    else:",
             f"        r{i} = {s.raw_min}",
         ]
         return lines
     lines += [
-        f"    if {_float(s.minimum)} <= x <= {_float(s.maximum)}:",
+        f"    if {_float(s.minimum)} <= x{i} <= {_float(s.maximum)}:",
         f"        r{i} = round({scaled})",
-        f"    elif x > {_float(s.maximum)}:",
+        f"    elif x{i} > {_float(s.maximum)}:",
         f"        r{i} = {s.raw_max}",
-        f"    elif x < {_float(s.minimum)}:",
+        f"    elif x{i} < {_float(s.minimum)}:",
         f"        r{i} = {s.raw_min}",
         "    else:",
         f"        r{i} = {s._raw_nan()}",
@@ -357,6 +357,8 @@ def _generate(codec: FrameCodec) -> str:
     last = codec.length - 1
 
     enc = ["def encode_into(values, buf, counter=0):"]
+    names = [f"x{i}" for i in range(len(codec.signals))]
+    enc.append(f"    {', '.join(names)}{',' if len(names) == 1 else ''} = values")
     for i, s in enumerate(codec.signals):
         enc += _encode_signal(s, i)
     enc.append(f"    _pack_into(buf, 0, {', '.join(pack_args)})")
