@@ -22,11 +22,13 @@ def median_us(fn: Callable[[], object], repeats: int, inner: int = 1) -> float:
 
 def alloc_blocks(fn: Callable[[], object], warmup: int, count: int) -> int:
     """Change of ``sys.getallocatedblocks()`` over ``count`` calls of ``fn`` after ``warmup`` calls."""
-    for _ in range(warmup):
-        fn()
+    # Collect first, then warm up: gc.collect() empties CPython's float free list, and refilling it inside the
+    # measured loop would show up as a few dozen blocks that are not a leak.
     gc.collect()
     gc.disable()
     try:
+        for _ in range(warmup):
+            fn()
         before = sys.getallocatedblocks()
         for _ in range(count):
             fn()

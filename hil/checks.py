@@ -1,0 +1,124 @@
+"""Mission checks: each ``[[check]]`` of a mission file evaluated on a finished run.
+
+A check yields ``{"ok": bool, "value": float | str, "limit": str}`` as summary.json records it. Metrics are
+those :data:`firmware_py.mission.CHECK_METRICS` declares; all angles in the trace are radians.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from firmware_py.mission import Check, Mission
+from hil.trace import Trace
+
+
+def _num(check: Check, key: str, default: float = math.nan) -> float:
+    value = check.get(key, default)
+    return float(value) if value is not None else default
+
+
+def _window(trace: Trace, check: Check) -> np.ndarray:
+    t = trace.col("t_s")
+    lo = _num(check, "t_from_s", -math.inf)
+    hi = _num(check, "t_to_s", math.inf)
+    return (t >= lo) & (t <= hi)
+
+
+def _wrap(angle: np.ndarray) -> np.ndarray:
+    return (angle + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def _result(ok: bool, value: float | str, limit: str) -> dict[str, Any]:
+    if isinstance(value, float):
+        value = round(value, 6) if math.isfinite(value) else None  # type: ignore[assignment]
+    return {"ok": bool(ok), "value": value, "limit": limit}
+
+
+def evaluate(
+    check: Check, trace: Trace, events: Sequence[dict[str, Any]], modes: Sequence[dict[str, Any]]
+) -> dict[str, Any]:
+    """Evaluate one check; an empty window fails with value None rather than raising."""
+    t = trace.col("t_s")
+    depth = trace.col("depth_m")
+    m = check.metric
+    if m == "depth_at_time":
+        lo, hi = _num(check, "min_m"), _num(check, "max_m")
+        ts = _num(check, "t_s")
+        if len(t) == 0 or ts > t[-1]:
+            return _result(False, math.nan, f"[{lo:g}, {hi:g}] m at t = {ts:g} s (run ended first)")
+        v = float(np.interp(ts, t, depth))
+        return _result(lo <= v <= hi, v, f"[{lo:g}, {hi:g}] m at t = {ts:g} s")
+    if m == "pitch_settled":
+        sel = _window(trace, check)
+        target, tol = _num(check, "value_deg"), _num(check, "tol_deg")
+        span = f"[{_num(check, 't_from_s'):g}, {_num(check, 't_to_s'):g}] s"
+        limit = f"|pitch - {target:g}| <= {tol:g} deg over {span}"
+        if not sel.any():
+            return _result(False, math.nan, limit)
+        err = float(np.max(np.abs(np.degrees(trace.col("pitch_rad")[sel]) - target)))
+        return _result(err <= tol, err, limit)
+    if m == "heading_reached":
+        sel = _window(trace, check)
+        target, tol = _num(check, "value_rad"), _num(check, "tol_rad")
+        limit = f"|heading - {target:g}| <= {tol:g} rad at some time"
+        if not sel.any():
+            return _result(False, math.nan, limit)
+        err = float(np.min(np.abs(_wrap(trace.col("heading_rad")[sel] - target))))
+        return _result(err <= tol, err, limit)
+    if m == "max_depth_between":
+        sel = _window(trace, check)
+        lo, hi = _num(check, "min_m"), _num(check, "max_m")
+        limit = f"max depth in [{lo:g}, {hi:g}] m"
+        if not sel.any():
+            return _result(False, math.nan, limit)
+        v = float(np.max(depth[sel]))
+        return _result(lo <= v <= hi, v, limit)
+    if m == "reaches_surface":
+        surface_m = _num(check, "depth_m", 1.0)
+        by = _num(check, "by_t_s", math.inf)
+        limit = f"depth <= {surface_m:g} m after the deepest point"
+        limit += "" if math.isinf(by) else f", by {by:g} s"
+        if len(depth) == 0:
+            return _result(False, math.nan, limit)
+        deepest = int(np.argmax(depth))
+        after = np.nonzero(depth[deepest:] <= surface_m)[0]
+        if len(after) == 0:
+            return _result(False, float(np.min(depth[deepest:])), limit)
+        t_surf = float(t[deepest + after[0]])
+        return _result(t_surf <= by, t_surf, limit)
+    if m == "min_speed_at_pitch":
+        sel = _window(trace, check)
+        pitch, tol, vmin = _num(check, "pitch_deg"), _num(check, "tol_deg"), _num(check, "min_mps")
+        sel &= np.abs(np.degrees(trace.col("pitch_rad")) - pitch) <= tol
+        limit = f"median speed >= {vmin:g} m/s while pitch within {pitch:g} +- {tol:g} deg"
+        if not sel.any():
+            return _result(False, math.nan, limit + " (never at that pitch)")
+        v = float(np.median(trace.col("speed_mps")[sel]))
+        return _result(v >= vmin, v, limit)
+    if m == "argo_overshoot":
+        target, most = _num(check, "target_m"), _num(check, "max_overshoot_m")
+        v = float(np.max(depth)) - target if len(depth) else math.nan
+        return _result(math.isfinite(v) and v <= most, v, f"max depth - {target:g} m <= {most:g} m")
+    if m == "event_seen":
+        text = str(check.get("text"))
+        seen = [e for e in events if text in str(e.get("text", ""))]
+        return _result(bool(seen), seen[0]["text"] if seen else "", f"an event containing '{text}'")
+    if m == "mode_seen":
+        mode = str(check.get("mode"))
+        return _result(any(x["mode"] == mode for x in modes), mode, f"mode {mode} entered")
+    if m == "final_mode":
+        mode = str(check.get("mode"))
+        final = modes[-1]["mode"] if modes else ""
+        return _result(final == mode, final, f"final mode {mode}")
+    return _result(False, f"unknown metric {m}", "a known metric")
+
+
+def evaluate_all(
+    mission: Mission, trace: Trace, events: Sequence[dict[str, Any]], modes: Sequence[dict[str, Any]]
+) -> dict[str, dict[str, Any]]:
+    """Every check of the mission, by name, in file order."""
+    return {c.name: evaluate(c, trace, events, modes) for c in mission.checks}
