@@ -1,0 +1,131 @@
+"""Events: a fixed table of (severity, text template) and a fixed-size ring the loop writes without
+allocating.
+
+The loop pushes ``(t_s, event_id, a0, a1)`` as plain numbers into preallocated arrays; the text is formatted
+only when a consumer (MAVLink STATUSTEXT, the log reader, a test) asks for it. A full ring overwrites the
+oldest event and counts the loss in :attr:`EventRing.dropped`.
+"""
+
+from __future__ import annotations
+
+from array import array
+from enum import IntEnum
+
+from protocol.enums import DuvMode, Fault, Severity
+
+
+class EventId(IntEnum):
+    """Every event the firmware can emit. Numbers are logged: never renumber."""
+
+    BOOTED = 0
+    MODE_CHANGED = 1  # a0 = from mode, a1 = to mode
+    REQUEST_REJECTED = 2  # a0 = mode, a1 = mode event * 100 + result code
+    FAULT_RAISED = 3  # a0 = fault bit, a1 = action
+    FAULT_CLEARED = 4  # a0 = fault bit
+    LEG_STARTED = 5  # a0 = leg index, a1 = leg kind
+    LEG_DONE = 6  # a0 = leg index
+    INFLECTION = 7  # a0 = yo count, a1 = depth [m]
+    MISSION_DONE = 8  # a0 = legs completed
+    DROP_WEIGHT = 9
+    GPS_FIX = 10  # a0 = lat [deg], a1 = lon [deg]
+    RESUMED = 11  # a0 = leg index, a1 = mission elapsed [s]
+    SCHED_OVERRUN = 12  # a0 = group index, a1 = execution time [us]
+    PARAM_SET = 13  # a0 = parameter index, a1 = new value
+    LOG_WRITE_FAILED = 14
+
+
+#: Severity and template of each event; ``{0}``/``{1}`` are the numeric arguments, named by :data:`_ARG_KIND`.
+EVENT_TABLE: dict[EventId, tuple[Severity, str]] = {
+    EventId.BOOTED: (Severity.INFO, "firmware booted"),
+    EventId.MODE_CHANGED: (Severity.INFO, "mode {0} -> {1}"),
+    EventId.REQUEST_REJECTED: (Severity.WARNING, "in {0}: request rejected ({1})"),
+    EventId.FAULT_RAISED: (Severity.CRITICAL, "fault {0}: action {1}"),
+    EventId.FAULT_CLEARED: (Severity.NOTICE, "fault {0} cleared"),
+    EventId.LEG_STARTED: (Severity.INFO, "leg {0} started (kind {1})"),
+    EventId.LEG_DONE: (Severity.INFO, "leg {0} done"),
+    EventId.INFLECTION: (Severity.INFO, "inflection {0} at {1} m"),
+    EventId.MISSION_DONE: (Severity.NOTICE, "mission done at leg {0}"),
+    EventId.DROP_WEIGHT: (Severity.EMERGENCY, "drop weight released"),
+    EventId.GPS_FIX: (Severity.INFO, "GPS fix {0} {1}"),
+    EventId.RESUMED: (Severity.NOTICE, "resumed at leg {0}, mission time {1} s"),
+    EventId.SCHED_OVERRUN: (Severity.WARNING, "rate group {0} overran: {1} us"),
+    EventId.PARAM_SET: (Severity.INFO, "parameter {0} set to {1}"),
+    EventId.LOG_WRITE_FAILED: (Severity.ERROR, "onboard log write failed"),
+}
+
+_MODE_ARGS = {EventId.MODE_CHANGED: (True, True), EventId.REQUEST_REJECTED: (True, False)}
+_ACTION_NAMES = ("NONE", "WARN", "SURFACE", "ABORT")
+
+
+def _num(x: float) -> str:
+    return str(int(x)) if x == int(x) else f"{x:.6g}"
+
+
+def event_text(event_id: int, a0: float, a1: float) -> str:
+    """The human-readable text of an event (host side; allocates, never called inside the loop)."""
+    eid = EventId(event_id)
+    _, template = EVENT_TABLE[eid]
+    s0, s1 = _num(a0), _num(a1)
+    modes = _MODE_ARGS.get(eid)
+    if modes is not None:
+        if modes[0]:
+            s0 = DuvMode(int(a0)).name
+        if modes[1]:
+            s1 = DuvMode(int(a1)).name
+    if eid is EventId.REQUEST_REJECTED:
+        from firmware_py.modes import ModeEvent  # local: modes imports this module
+        from firmware_py.results import CommandResult
+
+        s1 = f"{ModeEvent(int(a1) // 100).name}: {CommandResult(int(a1) % 100).name}"
+    if eid in (EventId.FAULT_RAISED, EventId.FAULT_CLEARED):
+        s0 = Fault(int(a0)).name or "NONE"
+        if eid is EventId.FAULT_RAISED:
+            s1 = _ACTION_NAMES[int(a1)]
+    return template.format(s0, s1)
+
+
+def event_severity(event_id: int) -> Severity:
+    """The severity of an event id."""
+    return EVENT_TABLE[EventId(event_id)][0]
+
+
+class EventRing:
+    """A fixed-size ring of events: numeric columns in preallocated arrays, written without allocation."""
+
+    __slots__ = ("capacity", "t_s", "event_id", "a0", "a1", "head", "count", "total", "dropped")
+
+    def __init__(self, capacity: int = 64) -> None:
+        if capacity < 1:
+            raise ValueError("capacity must be >= 1")
+        self.capacity = capacity
+        self.t_s = array("d", [0.0]) * capacity
+        self.event_id = array("l", [0]) * capacity
+        self.a0 = array("d", [0.0]) * capacity
+        self.a1 = array("d", [0.0]) * capacity
+        self.head = 0  # index of the next write
+        self.count = 0  # events currently held
+        self.total = 0  # events ever pushed (a consumer's cursor counts against this)
+        self.dropped = 0
+
+    def push(self, t_s: float, event_id: int, a0: float = 0.0, a1: float = 0.0) -> None:
+        """Append one event (overwrites the oldest when full)."""
+        i = self.head
+        self.t_s[i] = t_s
+        self.event_id[i] = event_id
+        self.a0[i] = a0
+        self.a1[i] = a1
+        self.head = (i + 1) % self.capacity
+        if self.count < self.capacity:
+            self.count += 1
+        else:
+            self.dropped += 1
+        self.total += 1
+
+    def since(self, cursor: int) -> list[tuple[float, int, float, float]]:
+        """Events pushed after ``cursor`` (a previous :attr:`total`) still in the ring, oldest first."""
+        first = max(cursor, self.total - self.count)
+        out = []
+        for n in range(first, self.total):
+            i = (self.head - (self.total - n)) % self.capacity
+            out.append((self.t_s[i], int(self.event_id[i]), self.a0[i], self.a1[i]))
+        return out

@@ -1,0 +1,456 @@
+"""``FlightSoftware``: the pure core of the vehicle software, wired in one place.
+
+Each control tick (10 Hz): estimator -> failsafes -> sequencer proposal -> mode table -> setpoint ->
+controller -> rate limits and integration into actuator TARGETS (what the CAN node sends). Housekeeping (1
+Hz): progress record in the onboard log, events drained into the log, telemetry snapshot. CTD group (0.5 Hz):
+new CTD samples into the log. ``tick(t_s)`` reads :attr:`inputs` and writes :attr:`targets`; no I/O besides
+the injected log file, no allocation per tick after start-up (events are numbers from a fixed table, text is
+formatted by consumers).
+
+Controllers are injected (``firmware_py.control.make_controller`` in the real build): ``glide`` runs in
+TO_GLIDE, GLIDE_DOWN and GLIDE_UP, ``vertical`` in the Argo modes and TO_ARGO. In BOOT the targets hold the
+feedback; in SURFACE, SAFE and ABORT the targets slew at the rate limits to the vertical, most buoyant
+configuration (gamma = pi, r_mrx = 0, m_b = ACT_MB_MIN_KG), and ABORT also releases the drop weight.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import IO
+
+from firmware_py.control.interface import AttitudeController
+from firmware_py.control.types import ActuatorRates, NavState, Setpoint
+from firmware_py.estimator import Estimator
+from firmware_py.events import EventId, EventRing
+from firmware_py.failsafes import FailsafeAction, FailsafeInputs, Failsafes
+from firmware_py.inputs import ActuatorTargets, SensorInputs
+from firmware_py.mission import LEG_KIND_CODE, Mission
+from firmware_py.modes import Action, ModeEvent, ModeMachine
+from firmware_py.onboard_log import OnboardLog, Progress
+from firmware_py.params import ActParams, EstParams, FsParams, LogParams, MisParams, ParamStore, SchedParams
+from firmware_py.results import CommandResult
+from firmware_py.scheduler import Scheduler
+from firmware_py.sequencer import ARGO_MODES, GLIDE_MODES, Sequencer
+from protocol.enums import DuvMode
+
+M = DuvMode
+
+
+class Telemetry:
+    """Snapshot refreshed by the housekeeping group (MAVLink and CAN heartbeats read it)."""
+
+    __slots__ = (
+        "t_s",
+        "mode",
+        "leg_index",
+        "yo_count",
+        "mission_elapsed_s",
+        "faults_active",
+        "faults_latched",
+        "depth_m",
+        "speed_mps",
+        "lat_deg",
+        "lon_deg",
+        "ctl_runs",
+        "ctl_overruns",
+        "ctl_slips",
+        "ctl_max_exec_us",
+        "ctl_max_jitter_us",
+        "log_records",
+        "log_errors",
+        "events_total",
+        "events_dropped",
+    )
+
+    t_s: float
+    mode: int
+    leg_index: int
+    yo_count: int
+    mission_elapsed_s: float
+    faults_active: int
+    faults_latched: int
+    depth_m: float
+    speed_mps: float
+    lat_deg: float
+    lon_deg: float
+    ctl_runs: int
+    ctl_overruns: int
+    ctl_slips: int
+    ctl_max_exec_us: float
+    ctl_max_jitter_us: float
+    log_records: int
+    log_errors: int
+    events_total: int
+    events_dropped: int
+
+    def __init__(self) -> None:
+        for name in self.__slots__:
+            setattr(self, name, 0)
+        self.mission_elapsed_s = math.nan
+        self.lat_deg = math.nan
+        self.lon_deg = math.nan
+
+
+def _clamp(x: float, lo: float, hi: float) -> float:
+    return lo if x < lo else (hi if x > hi else x)
+
+
+def _toward(x: float, goal: float, max_rate: float) -> float:
+    """A rate that moves ``x`` to ``goal`` at most at ``max_rate`` (proportional, 1 s, near it)."""
+    return _clamp(goal - x, -max_rate, max_rate)
+
+
+class FlightSoftware:
+    """The firmware core; see the module docstring for the per-tick chain."""
+
+    def __init__(
+        self,
+        mission: Mission | None,
+        glide: AttitudeController,
+        vertical: AttitudeController,
+        params: ParamStore | None = None,
+        log_file: IO[bytes] | None = None,
+        log_sync: Callable[[], None] | None = None,
+        auto_start: bool = True,
+        event_capacity: int = 128,
+        t_start_s: float = 0.0,
+        perf_counter_ns: Callable[[], int] | None = None,
+    ) -> None:
+        self.params = params if params is not None else ParamStore()
+        self.mission = mission
+        self.inputs = SensorInputs()
+        self.targets = ActuatorTargets()
+        self.rates = ActuatorRates()
+        self.setpoint = Setpoint()
+        self.telemetry = Telemetry()
+        self.events = EventRing(event_capacity)
+        self.glide = glide
+        self.vertical = vertical
+        self.auto_start = auto_start
+        self._start_tried = False
+        p = self.params
+        self.sched_prm = p.section(SchedParams)
+        self.act = p.section(ActParams)
+        self.estimator = Estimator(p.section(EstParams))
+        self.failsafes = Failsafes(p.section(FsParams), self.act, self.events, t_start_s)
+        self.fs_ctx = FailsafeInputs()
+        if mission is not None:
+            self.fs_ctx.max_depth_m = mission.limits.max_depth_m
+            self.fs_ctx.max_duration_s = mission.limits.max_duration_s
+        self.sequencer = Sequencer(mission, p.section(MisParams))
+        self.modes = ModeMachine(self.events, self._on_transition)
+        self.modes.ctx.mission_loaded = mission is not None
+        self._now = t_start_s
+        self._dt_s = self.sched_prm.SCH_CTL_PER_S
+        self._active_ctl: AttitudeController | None = None
+        self._fault_handled = 0  # latched bits whose SURFACE action has been dispatched
+        self._targets_init = False
+        self.log: OnboardLog | None = None
+        self._log_cursor = 0
+        self._last_ctd_t = math.nan
+        log_prm = p.section(LogParams)
+        self._log_ctd = bool(log_prm.LOG_CTD)
+        if log_file is not None:
+            if log_sync is None:
+                self.log = OnboardLog(log_file, self.events, fsync_interval_s=log_prm.LOG_FSYNC_S)
+            else:
+                self.log = OnboardLog(
+                    log_file, self.events, sync=log_sync, fsync_interval_s=log_prm.LOG_FSYNC_S
+                )
+            self.log.boot(t_start_s, 0)
+        self.scheduler = Scheduler() if perf_counter_ns is None else Scheduler(perf_counter_ns)
+        sp = self.sched_prm
+        self.ctl_group = self.scheduler.add("control", sp.SCH_CTL_PER_S, self._control, t_start_s)
+        self.hk_group = self.scheduler.add("housekeeping", sp.SCH_HK_PER_S, self._housekeeping, t_start_s)
+        self.ctd_group = self.scheduler.add("ctd", sp.SCH_CTD_PER_S, self._ctd, t_start_s)
+        self.events.push(t_start_s, EventId.BOOTED, 0.0, 0.0)
+
+    # ------------------------------------------------------------------ public API
+    @property
+    def mode(self) -> DuvMode:
+        """The current mode."""
+        return self.modes.mode
+
+    @property
+    def nav(self) -> NavState:
+        """The estimator's navigation state."""
+        return self.estimator.nav
+
+    def tick(self, t_s: float) -> int:
+        """Run every rate group due at ``t_s`` (lockstep time or a monotonic clock); returns how many ran."""
+        return self.scheduler.run_due(t_s)
+
+    def command_start_mission(self, t_s: float) -> CommandResult:
+        """Operator (or auto-start): start the loaded mission from SURFACE."""
+        self._refresh_ctx()
+        return self.modes.dispatch(
+            t_s, ModeEvent.MISSION_START, self.sequencer.entry_mode(0, self.modes.mode)
+        )
+
+    def command_set_mode(self, t_s: float, mode: int) -> CommandResult:
+        """Operator mode request (MAVLink DO_SET_MODE); the table decides."""
+        self._refresh_ctx()
+        if mode == M.ABORT:
+            return self.modes.dispatch(t_s, ModeEvent.ABORT)
+        return self.modes.dispatch(t_s, ModeEvent.SET_MODE, mode)
+
+    def command_abort(self, t_s: float) -> CommandResult:
+        """Operator abort (always accepted)."""
+        return self.modes.dispatch(t_s, ModeEvent.ABORT)
+
+    def command_clear_faults(self, t_s: float, bits: int) -> CommandResult:
+        """Operator: un-latch fault bits."""
+        self.failsafes.clear(t_s, bits)
+        self._fault_handled &= self.failsafes.latched
+        return CommandResult.ACCEPTED
+
+    def set_param(self, t_s: float, name: str, value: object) -> CommandResult:
+        """Validated parameter set (MAVLink PARAM_SET); the subsystems pick the new value up at once."""
+        result = self.params.set(name, value)
+        if result is CommandResult.ACCEPTED:
+            p = self.params
+            self.act = p.section(ActParams)
+            self.estimator.configure(p.section(EstParams))
+            self.failsafes.configure(p.section(FsParams), self.act)
+            self.sequencer.prm = p.section(MisParams)
+            self.events.push(t_s, EventId.PARAM_SET, float(p.index[name]), float(p.get(name)))
+        return result
+
+    def resume(self, t_s: float, progress: Progress) -> CommandResult:
+        """Restart from the onboard log's last progress record (leg, yo count, mission time, mode)."""
+        seq = self.sequencer
+        seq.restore(
+            t_s,
+            progress.mission_elapsed_s,
+            progress.leg_index,
+            progress.yo_count,
+            progress.leg_elapsed_s,
+            progress.flags,
+        )
+        result = self.modes.dispatch(t_s, ModeEvent.RESUME, progress.mode)
+        if result is CommandResult.ACCEPTED:
+            self._start_tried = True
+            self.events.push(t_s, EventId.RESUMED, float(progress.leg_index), progress.mission_elapsed_s)
+        return result
+
+    # ------------------------------------------------------------------ transitions
+    def _on_transition(self, action: Action, src: DuvMode, dst: DuvMode) -> None:
+        t = self._now
+        seq = self.sequencer
+        if action is Action.BEGIN_MISSION:
+            seq.begin_mission(t)
+            self._leg_started(t)
+        elif action is Action.NEXT_LEG:
+            self.events.push(t, EventId.LEG_DONE, float(seq.leg_index), 0.0)
+            seq.next_leg(t)
+            if seq.leg_index < seq.n_legs:
+                self._leg_started(t)
+        elif action is Action.INFLECT:
+            seq.inflect(t, dst)
+            self.events.push(t, EventId.INFLECTION, float(seq.yo_count), self.estimator.nav.depth_m)
+        elif action is Action.SURFACE_ARRIVE:
+            seq.surfaced(t)
+        elif action is Action.RECOVER:
+            seq.recover(t)
+        elif action is Action.DROP_WEIGHT:
+            seq.recover(t)
+            self.targets.release_drop_weight = True
+            self.events.push(t, EventId.DROP_WEIGHT, 0.0, 0.0)
+        elif action is Action.FINISH and seq.started and not seq.done:
+            seq.finish(t)
+            self.events.push(t, EventId.MISSION_DONE, float(seq.leg_index), 0.0)
+        seq.entered(t, dst)
+        self._select_controller(dst)
+
+    def _leg_started(self, t: float) -> None:
+        seq = self.sequencer
+        leg = seq.leg()
+        if leg is not None:
+            self.events.push(t, EventId.LEG_STARTED, float(seq.leg_index), float(LEG_KIND_CODE[leg.kind]))
+
+    def _select_controller(self, mode: DuvMode) -> None:
+        if mode in GLIDE_MODES:
+            ctl: AttitudeController | None = self.glide
+        elif mode in ARGO_MODES:
+            ctl = self.vertical
+        else:
+            ctl = None
+        if ctl is not None and ctl is not self._active_ctl:
+            ctl.reset(self.estimator.nav, self.rates)  # bumpless: start from the rates being applied
+        self._active_ctl = ctl
+
+    def _refresh_ctx(self) -> None:
+        si = self.inputs
+        ctx = self.modes.ctx
+        ctx.at_surface = self.estimator.at_surface
+        ctx.sensors_ok = si.t_pressure_s == si.t_pressure_s and si.t_ahrs_s == si.t_ahrs_s
+        ctx.mission_done = self.sequencer.done
+        ctx.inhibit_start = self.failsafes.action >= FailsafeAction.SURFACE
+
+    # ------------------------------------------------------------------ rate groups
+    def _control(self, t_s: float) -> None:
+        self._now = t_s
+        nav = self.estimator.update(t_s, self.inputs)
+        self._refresh_ctx()
+        modes = self.modes
+        seq = self.sequencer
+        # failsafes first: ABORT wins over everything, then "to the surface"
+        fctx = self.fs_ctx
+        mode = modes.mode
+        fctx.glide_mode = mode is M.GLIDE_DOWN or mode is M.GLIDE_UP
+        fctx.at_surface = self.estimator.at_surface
+        fctx.mission_elapsed_s = seq.elapsed(t_s) if seq.started and not seq.done else math.nan
+        latched = self.failsafes.update(t_s, self.inputs, nav, self.targets, fctx)
+        action = self.failsafes.action
+        if action is FailsafeAction.ABORT and mode is not M.ABORT:
+            modes.dispatch(t_s, ModeEvent.ABORT)
+        elif action is FailsafeAction.SURFACE and latched & ~self._fault_handled:
+            self._fault_handled = latched
+            modes.dispatch(t_s, ModeEvent.FAULT)
+        mode = modes.mode
+        if mode is M.BOOT:
+            if modes.ctx.sensors_ok:
+                modes.dispatch(t_s, ModeEvent.BOOT_DONE)
+        elif mode is M.SURFACE and self.auto_start and not self._start_tried and self.mission is not None:
+            self._start_tried = True
+            self.command_start_mission(t_s)
+        elif mode is M.ABORT:
+            if self.estimator.at_surface:
+                modes.dispatch(t_s, ModeEvent.SURFACED)
+        else:
+            seq.update(t_s, mode, nav)
+            if seq.event >= 0:
+                modes.dispatch(t_s, ModeEvent(seq.event), seq.target)
+        mode = modes.mode
+        self._waypoint(nav)
+        seq.setpoint(t_s, mode, nav, self.setpoint)
+        self._actuate(mode, nav)
+
+    def _waypoint(self, nav: NavState) -> None:
+        leg = self.sequencer.leg()
+        heading = getattr(leg, "heading", None)
+        if heading is None or not heading.has_waypoint:
+            return
+        est = self.estimator
+        if est.lat_deg != est.lat_deg:
+            return
+        dlat = heading.waypoint_lat_deg - est.lat_deg
+        dlon = (heading.waypoint_lon_deg - est.lon_deg) * math.cos(math.radians(est.lat_deg))
+        self.sequencer.waypoint_psi = math.atan2(dlon, dlat)
+
+    def _actuate(self, mode: DuvMode, nav: NavState) -> None:
+        tg = self.targets
+        r = self.rates
+        act = self.act
+        dt = self._dt_s
+        si = self.inputs
+        if not self._targets_init or mode is M.BOOT:
+            if si.m_b_kg == si.m_b_kg:
+                tg.m_b_kg = si.m_b_kg
+                tg.r_mrx_m = si.r_mrx_m
+                tg.gamma_rad = si.gamma_rad
+                self._targets_init = True
+            r.m_b_dot = r.r_mrx_dot = r.gamma_dot = 0.0
+            if mode is M.BOOT:
+                self._publish_rates()
+                return
+        ctl = self._active_ctl
+        if ctl is not None:
+            ctl.step(nav, self.setpoint, dt, r)
+        else:  # SURFACE, SAFE, ABORT: vertical, most buoyant
+            r.m_b_dot = _toward(tg.m_b_kg, act.ACT_MB_MIN_KG, act.ACT_MB_RATE)
+            r.r_mrx_dot = _toward(tg.r_mrx_m, 0.0, act.ACT_RMX_RATE)
+            r.gamma_dot = _toward(
+                tg.gamma_rad, _clamp(math.pi, act.ACT_GAM_MIN_RAD, act.ACT_GAM_MAX_RAD), act.ACT_GAM_RATE
+            )
+        if mode is M.ABORT:  # the controller is not trusted: full buoyancy, vertical
+            r.m_b_dot = -act.ACT_MB_RATE
+        # rate limits, then integrate into range-limited targets (targets go on the bus)
+        r.m_b_dot = _clamp(r.m_b_dot, -act.ACT_MB_RATE, act.ACT_MB_RATE)
+        r.r_mrx_dot = _clamp(r.r_mrx_dot, -act.ACT_RMX_RATE, act.ACT_RMX_RATE)
+        r.gamma_dot = _clamp(r.gamma_dot, -act.ACT_GAM_RATE, act.ACT_GAM_RATE)
+        tg.m_b_kg = _clamp(tg.m_b_kg + r.m_b_dot * dt, act.ACT_MB_MIN_KG, act.ACT_MB_MAX_KG)
+        tg.r_mrx_m = _clamp(tg.r_mrx_m + r.r_mrx_dot * dt, act.ACT_RMX_MIN_M, act.ACT_RMX_MAX_M)
+        tg.gamma_rad = _clamp(tg.gamma_rad + r.gamma_dot * dt, act.ACT_GAM_MIN_RAD, act.ACT_GAM_MAX_RAD)
+        self._publish_rates()
+
+    def _publish_rates(self) -> None:
+        tg = self.targets
+        r = self.rates
+        tg.m_b_dot = r.m_b_dot
+        tg.r_mrx_dot = r.r_mrx_dot
+        tg.gamma_dot = r.gamma_dot
+
+    def _housekeeping(self, t_s: float) -> None:
+        seq = self.sequencer
+        log = self.log
+        ev = self.events
+        if log is not None:
+            # drain new events into the log without building lists
+            first = self._log_cursor
+            if first < ev.total - ev.count:
+                first = ev.total - ev.count
+            cap = ev.capacity
+            for n in range(first, ev.total):
+                i = (ev.head - (ev.total - n)) % cap
+                log.event(ev.t_s[i], ev.event_id[i], ev.a0[i], ev.a1[i])
+            self._log_cursor = ev.total
+            if seq.started:
+                log.progress(
+                    t_s,
+                    seq.elapsed(t_s),
+                    seq.leg_index,
+                    seq.yo_count,
+                    int(self.modes.mode),
+                    t_s - seq.leg_t0_s,
+                    seq.flags,
+                )
+        tm = self.telemetry
+        g = self.ctl_group
+        est = self.estimator
+        tm.t_s = t_s
+        tm.mode = int(self.modes.mode)
+        tm.leg_index = seq.leg_index
+        tm.yo_count = seq.yo_count
+        tm.mission_elapsed_s = seq.elapsed(t_s)
+        tm.faults_active = self.failsafes.active
+        tm.faults_latched = self.failsafes.latched
+        tm.depth_m = est.nav.depth_m
+        tm.speed_mps = est.speed_mps
+        tm.lat_deg = est.lat_deg
+        tm.lon_deg = est.lon_deg
+        if g.overruns > tm.ctl_overruns:
+            ev.push(t_s, EventId.SCHED_OVERRUN, 0.0, g.max_exec_us)
+        tm.ctl_runs = g.runs
+        tm.ctl_overruns = g.overruns
+        tm.ctl_slips = g.slips
+        tm.ctl_max_exec_us = g.max_exec_us
+        tm.ctl_max_jitter_us = g.max_jitter_us
+        if log is not None:
+            tm.log_records = log.records
+            tm.log_errors = log.errors
+        tm.events_total = ev.total
+        tm.events_dropped = ev.dropped
+
+    def _ctd(self, t_s: float) -> None:
+        si = self.inputs
+        t = si.t_ctd_s
+        if self.log is None or not self._log_ctd or t != t or t == self._last_ctd_t:
+            return
+        self._last_ctd_t = t
+        self.log.ctd(t, si.ctd_cond_s_m, si.ctd_temp_c, si.ctd_pres_dbar, self.estimator.nav.depth_m)
+
+
+def build_flight_software(
+    mission: Mission, params: ParamStore | None = None, log_file: IO[bytes] | None = None, **kwargs: object
+) -> FlightSoftware:
+    """A FlightSoftware with the mission's controller (``[controller] kind``) and the vertical law.
+
+    The harness wires the consistent model constants and gains here once they are settled (see the report).
+    """
+    from firmware_py.control import make_controller
+
+    glide = make_controller(mission.controller)
+    vertical = make_controller("vertical")
+    return FlightSoftware(mission, glide, vertical, params=params, log_file=log_file, **kwargs)  # type: ignore[arg-type]

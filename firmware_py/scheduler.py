@@ -1,0 +1,108 @@
+"""Rate groups driven by an injected clock (lockstep or real time), with overrun and jitter telemetry.
+
+``Scheduler.run_due(t_s)`` runs every group whose next tick is due at ``t_s``. Time is converted once to
+integer microseconds and each group's ticks are ``k * period_us``: no float accumulation, so a 10 Hz group
+runs exactly 36,000 times in an hour of simulated time however the caller's steps fall. In lockstep the
+plant's time is passed in; in real time a monotonic clock is.
+
+Cycle slips (F Prime's rate-group idea): when ``t_s`` skips past more than one tick of a group, the group runs
+once and the missed ticks are counted as ``slips``. Overruns: a group whose execution (measured with the
+injected ``perf_counter_ns``) exceeds its period. Jitter: how late the tick ran against its nominal time.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+
+
+class RateGroup:
+    """One periodic task and its counters (read as telemetry)."""
+
+    __slots__ = (
+        "name",
+        "period_us",
+        "fn",
+        "next_due_us",
+        "runs",
+        "slips",
+        "overruns",
+        "last_exec_us",
+        "max_exec_us",
+        "last_jitter_us",
+        "max_jitter_us",
+    )
+
+    def __init__(self, name: str, period_us: int, fn: Callable[[float], None]) -> None:
+        self.name = name
+        self.period_us = period_us
+        self.fn = fn
+        self.next_due_us = 0
+        self.runs = 0
+        self.slips = 0
+        self.overruns = 0
+        self.last_exec_us = 0.0
+        self.max_exec_us = 0.0
+        self.last_jitter_us = 0
+        self.max_jitter_us = 0
+
+
+class Scheduler:
+    """Fixed set of rate groups, run in the order added (put the control group first)."""
+
+    __slots__ = ("groups", "_perf_ns", "_n")
+
+    def __init__(self, perf_counter_ns: Callable[[], int] = time.perf_counter_ns) -> None:
+        self.groups: list[RateGroup] = []
+        self._perf_ns = perf_counter_ns
+        self._n = 0
+
+    def add(self, name: str, period_s: float, fn: Callable[[float], None], start_s: float = 0.0) -> RateGroup:
+        """Register a group called with the tick's nominal time ``fn(t_s)``; first tick at ``start_s``."""
+        period_us = round(period_s * 1e6)
+        if period_us < 1:
+            raise ValueError(f"rate group {name!r}: period must be >= 1 us")
+        group = RateGroup(name, period_us, fn)
+        group.next_due_us = round(start_s * 1e6)
+        self.groups.append(group)
+        self._n = len(self.groups)
+        return group
+
+    def reset(self, start_s: float) -> None:
+        """Re-align every group so its first tick is at ``start_s`` (after a resume)."""
+        start_us = round(start_s * 1e6)
+        for g in self.groups:
+            g.next_due_us = start_us
+
+    def run_due(self, t_s: float) -> int:
+        """Run every group due at ``t_s``; returns how many ran. Never raises for late or repeated times."""
+        t_us = round(t_s * 1e6)
+        ran = 0
+        perf = self._perf_ns
+        for i in range(self._n):
+            g = self.groups[i]
+            due = g.next_due_us
+            if t_us < due:
+                continue
+            late_us = t_us - due
+            period = g.period_us
+            missed = late_us // period
+            if missed:
+                g.slips += missed
+            nominal_us = due + missed * period  # the latest tick boundary at or before t_us
+            jitter = t_us - nominal_us
+            g.last_jitter_us = jitter
+            if jitter > g.max_jitter_us:
+                g.max_jitter_us = jitter
+            t0 = perf()
+            g.fn(nominal_us * 1e-6)
+            exec_us = (perf() - t0) * 1e-3
+            g.last_exec_us = exec_us
+            if exec_us > g.max_exec_us:
+                g.max_exec_us = exec_us
+            if exec_us > period:
+                g.overruns += 1
+            g.runs += 1
+            g.next_due_us = nominal_us + period
+            ran += 1
+        return ran

@@ -1,0 +1,328 @@
+"""The mission sequencer: which leg runs, the setpoints each mode asks for, and the events that end a phase.
+
+Pure: :meth:`Sequencer.update` looks at the navigation state and mission time and proposes at most one (mode
+event, target mode) per tick; the flight software dispatches it through the mode table and, when accepted,
+calls back the action (``begin_mission``, ``next_leg``, ``inflect``, ``surfaced``, ``recover``).
+
+Leg entry: a glide leg entered from the surface first descends vertically (ARGO_DESCENT) and starts the
+transition below MIS_GLIDE_ST_M (the sea-trial procedure: vertical at the surface, antenna up); entered from
+an Argo mode it goes through TO_GLIDE; from a glide mode it continues gliding. An Argo or surface leg entered
+from a glide goes through TO_ARGO. When the last leg ends submerged, the vehicle comes up (``recovering``) and
+the mission finishes at the surface (SAFE).
+"""
+
+from __future__ import annotations
+
+import math
+
+from firmware_py.control.types import NavState, Setpoint
+from firmware_py.mission import ArgoLeg, GlideLeg, Mission, SurfaceLeg
+from firmware_py.modes import ModeEvent
+from firmware_py.params import MisParams
+from protocol.enums import DuvMode
+
+M = DuvMode
+HALF_PI = 0.5 * math.pi
+GLIDE_MODES = (M.TO_GLIDE, M.GLIDE_DOWN, M.GLIDE_UP)
+ARGO_MODES = (M.ARGO_DESCENT, M.ARGO_PARK, M.ARGO_ASCENT, M.TO_ARGO)
+RECOVERY_ASCENT_MPS = 0.3  # ascent speed asked for when coming up outside an Argo leg
+
+FLAG_STARTED = 1
+FLAG_RECOVERING = 2
+FLAG_GLIDE_PENDING = 4
+FLAG_PARKED = 8
+FLAG_LEG_FINISHED = 16
+FLAG_DONE = 32
+
+
+class Sequencer:
+    """Mission progress and per-mode setpoints; no allocation per update."""
+
+    __slots__ = (
+        "mission",
+        "prm",
+        "legs",
+        "n_legs",
+        "leg_index",
+        "yo_count",
+        "t0_s",
+        "leg_t0_s",
+        "phase_t0_s",
+        "flags",
+        "event",
+        "target",
+        "waypoint_psi",
+    )
+
+    def __init__(self, mission: Mission | None, prm: MisParams) -> None:
+        self.prm = prm
+        self.mission = mission
+        self.legs = () if mission is None else mission.legs
+        self.n_legs = len(self.legs)
+        self.leg_index = 0
+        self.yo_count = 0
+        self.t0_s = math.nan
+        self.leg_t0_s = math.nan
+        self.phase_t0_s = math.nan
+        self.flags = 0
+        self.event = -1  # proposal of the last update: ModeEvent value or -1
+        self.target = -1
+        self.waypoint_psi = math.nan
+
+    # ---------------------------------------------------------------- state and callbacks
+    def elapsed(self, t_s: float) -> float:
+        """Mission time [s] (NaN before the start)."""
+        return t_s - self.t0_s
+
+    def leg(self) -> ArgoLeg | GlideLeg | SurfaceLeg | None:
+        """The current leg (None after the last)."""
+        return self.legs[self.leg_index] if self.leg_index < self.n_legs else None
+
+    def begin_mission(self, t_s: float) -> None:
+        """MISSION_START accepted."""
+        self.t0_s = t_s
+        self.leg_index = 0
+        self.yo_count = 0
+        self.flags = FLAG_STARTED
+        self._begin_leg(t_s)
+
+    def _begin_leg(self, t_s: float) -> None:
+        self.leg_t0_s = t_s
+        self.phase_t0_s = t_s
+        self.flags &= ~(FLAG_PARKED | FLAG_LEG_FINISHED | FLAG_GLIDE_PENDING)
+        self.yo_count = 0
+        leg = self.leg()
+        if isinstance(leg, GlideLeg):
+            self.flags |= FLAG_GLIDE_PENDING  # cleared once gliding
+
+    def next_leg(self, t_s: float) -> None:
+        """LEG_DONE accepted: advance (or start recovering after the last leg)."""
+        self.leg_index += 1
+        if self.leg_index >= self.n_legs:
+            self.flags |= FLAG_RECOVERING
+            self.leg_index = self.n_legs
+        self._begin_leg(t_s)
+
+    def inflect(self, t_s: float, to_mode: DuvMode) -> None:
+        """INFLECT accepted: a completed yo is counted at the top."""
+        if to_mode is M.GLIDE_DOWN:
+            self.yo_count += 1
+        self.phase_t0_s = t_s
+
+    def entered(self, t_s: float, mode: DuvMode) -> None:
+        """Any accepted transition into ``mode`` (phase timers, pending flags)."""
+        self.phase_t0_s = t_s
+        if mode is M.GLIDE_DOWN or mode is M.GLIDE_UP:
+            self.flags &= ~FLAG_GLIDE_PENDING
+        elif mode is M.ARGO_PARK:
+            self.flags |= FLAG_PARKED
+
+    def surfaced(self, t_s: float) -> None:
+        """SURFACED accepted: the Argo (or recovery) ascent is over."""
+        self.flags |= FLAG_LEG_FINISHED
+
+    def recover(self, t_s: float) -> None:
+        """A fault: abandon the mission, finish at the surface."""
+        self.flags |= FLAG_RECOVERING
+
+    def finish(self, t_s: float) -> None:
+        """MISSION_DONE accepted."""
+        self.flags |= FLAG_DONE
+
+    def restore(
+        self,
+        t_s: float,
+        mission_elapsed_s: float,
+        leg_index: int,
+        yo_count: int,
+        leg_elapsed_s: float,
+        flags: int,
+    ) -> None:
+        """Resume from the onboard log's progress record."""
+        self.t0_s = t_s - mission_elapsed_s
+        self.leg_index = min(leg_index, self.n_legs)
+        self.yo_count = yo_count
+        self.leg_t0_s = t_s - leg_elapsed_s
+        self.phase_t0_s = t_s
+        self.flags = flags | FLAG_STARTED
+
+    @property
+    def started(self) -> bool:
+        """True once MISSION_START was accepted."""
+        return bool(self.flags & FLAG_STARTED)
+
+    @property
+    def done(self) -> bool:
+        """True once the mission finished."""
+        return bool(self.flags & FLAG_DONE)
+
+    # ---------------------------------------------------------------- entry modes
+    def entry_mode(self, leg_index: int, mode: DuvMode) -> DuvMode:
+        """The first mode of leg ``leg_index`` when it starts in ``mode`` (past the last leg: come up)."""
+        in_glide = mode in GLIDE_MODES
+        if leg_index >= self.n_legs:
+            if mode is M.SURFACE:
+                return M.SURFACE
+            return M.TO_ARGO if in_glide else M.ARGO_ASCENT
+        leg = self.legs[leg_index]
+        if isinstance(leg, SurfaceLeg):
+            if mode is M.SURFACE:
+                return M.SURFACE
+            return M.TO_ARGO if in_glide else M.ARGO_ASCENT
+        if isinstance(leg, ArgoLeg):
+            if in_glide:
+                return M.TO_ARGO
+            return M.ARGO_DESCENT if leg.start == "descent" else M.ARGO_ASCENT
+        if mode is M.SURFACE:
+            return M.ARGO_DESCENT
+        if in_glide:
+            return M.GLIDE_DOWN if leg.start == "down" else M.GLIDE_UP
+        return M.TO_GLIDE
+
+    def _propose(self, event: ModeEvent, target: DuvMode | int) -> None:
+        self.event = int(event)
+        self.target = int(target)
+
+    # ---------------------------------------------------------------- per tick
+    def update(self, t_s: float, mode: DuvMode, nav: NavState) -> None:
+        """Propose at most one event (``self.event``/``self.target``; -1 = none)."""
+        self.event = -1
+        self.target = -1
+        if not self.flags & FLAG_STARTED or self.flags & FLAG_DONE:
+            return
+        prm = self.prm
+        depth = nav.depth_m
+        tol = prm.MIS_DEPTH_TOL_M
+        leg = self.leg()
+        recovering = bool(self.flags & FLAG_RECOVERING)
+        if mode is M.SURFACE:
+            finished = bool(self.flags & FLAG_LEG_FINISHED) or not isinstance(leg, SurfaceLeg)
+            if isinstance(leg, SurfaceLeg) and not self.flags & FLAG_LEG_FINISHED:
+                finished = t_s - self.leg_t0_s >= leg.interval_s or self._until_reached(t_s, leg.until_t_s)
+            if not finished:
+                return
+            if recovering or self.leg_index + 1 >= self.n_legs:
+                self._propose(ModeEvent.MISSION_DONE, M.SAFE)
+            else:
+                self._propose(ModeEvent.LEG_DONE, self.entry_mode(self.leg_index + 1, mode))
+            return
+        if mode not in GLIDE_MODES and mode not in ARGO_MODES:
+            return
+        # time-scheduled end of the leg (Eq. 63), while submerged
+        if (
+            leg is not None
+            and not recovering
+            and self._until_reached(t_s, leg.until_t_s)
+            and mode is not M.TO_ARGO
+        ):
+            self._propose(ModeEvent.LEG_DONE, self.entry_mode(self.leg_index + 1, mode))
+            return
+        if mode is M.ARGO_ASCENT:
+            if depth < prm.MIS_SURF_M:
+                self._propose(ModeEvent.SURFACED, M.SURFACE)
+            return
+        if mode is M.TO_GLIDE or mode is M.TO_ARGO:
+            target_gamma = 0.0 if mode is M.TO_GLIDE else math.pi
+            done = (
+                abs(nav.gamma_rad - target_gamma) < prm.MIS_TRANS_TOL
+                or t_s - self.phase_t0_s > prm.MIS_TRANS_MAX_S
+            )
+            if done:
+                if mode is M.TO_GLIDE:
+                    start_up = isinstance(leg, GlideLeg) and leg.start == "up"
+                    self._propose(ModeEvent.TRANSITION_DONE, M.GLIDE_UP if start_up else M.GLIDE_DOWN)
+                else:
+                    descend = isinstance(leg, ArgoLeg) and leg.start == "descent" and not recovering
+                    self._propose(ModeEvent.TRANSITION_DONE, M.ARGO_DESCENT if descend else M.ARGO_ASCENT)
+            return
+        if recovering or leg is None:  # ARGO_ASCENT and the transitions were handled above
+            self._propose(ModeEvent.LEG_DONE, M.TO_ARGO if mode in GLIDE_MODES else M.ARGO_ASCENT)
+            return
+        if mode is M.ARGO_DESCENT:
+            if isinstance(leg, GlideLeg):
+                if depth >= prm.MIS_GLIDE_ST_M:
+                    self._propose(ModeEvent.DEPTH_REACHED, M.TO_GLIDE)
+            elif isinstance(leg, ArgoLeg):
+                parked = bool(self.flags & FLAG_PARKED)
+                goal = leg.target_depth_m if parked else leg.park_depth_m
+                if depth >= goal - tol:
+                    if not parked and leg.park_time_s > 0.0:
+                        self._propose(ModeEvent.DEPTH_REACHED, M.ARGO_PARK)
+                    elif parked or leg.target_depth_m <= leg.park_depth_m + tol:
+                        self._propose(ModeEvent.DEPTH_REACHED, M.ARGO_ASCENT)
+                    else:
+                        self.flags |= FLAG_PARKED  # no park: continue to the profile depth
+            else:
+                self._propose(ModeEvent.LEG_DONE, M.ARGO_ASCENT)
+            return
+        if mode is M.ARGO_PARK:
+            if isinstance(leg, ArgoLeg) and t_s - self.phase_t0_s >= leg.park_time_s:
+                deeper = leg.target_depth_m > leg.park_depth_m + tol
+                self._propose(ModeEvent.PARK_DONE, M.ARGO_DESCENT if deeper else M.ARGO_ASCENT)
+            return
+        if isinstance(leg, GlideLeg):
+            if mode is M.GLIDE_DOWN and depth >= leg.bottom_m - tol:
+                self._propose(ModeEvent.INFLECT, M.GLIDE_UP)
+            elif mode is M.GLIDE_UP and depth <= leg.top_m + tol:
+                if leg.yo_count > 0 and self.yo_count + 1 >= leg.yo_count:
+                    self._propose(ModeEvent.LEG_DONE, self.entry_mode(self.leg_index + 1, mode))
+                else:
+                    self._propose(ModeEvent.INFLECT, M.GLIDE_DOWN)
+        elif mode in GLIDE_MODES:
+            self._propose(ModeEvent.LEG_DONE, self.entry_mode(self.leg_index, mode))
+
+    def _until_reached(self, t_s: float, until_t_s: float) -> bool:
+        return until_t_s == until_t_s and t_s - self.t0_s >= until_t_s
+
+    # ---------------------------------------------------------------- setpoints
+    def setpoint(self, t_s: float, mode: DuvMode, nav: NavState, sp: Setpoint) -> None:
+        """Fill ``sp`` for ``mode`` from the current leg."""
+        leg = self.leg()
+        sp.theta_d_dot = 0.0
+        sp.psi_d_dot = 0.0
+        sp.u_d_dot = 0.0
+        recovering = bool(self.flags & FLAG_RECOVERING)
+        if mode is M.GLIDE_DOWN or mode is M.GLIDE_UP or mode is M.TO_GLIDE:
+            if isinstance(leg, GlideLeg):
+                up = mode is M.GLIDE_UP or (mode is M.TO_GLIDE and leg.start == "up")
+                sp.theta_d = math.radians(leg.pitch_up_deg if up else leg.pitch_down_deg)
+                sp.u_d = leg.speed_up_mps if up else leg.speed_mps
+                h = leg.heading
+                if h.has_waypoint:
+                    sp.psi_d = self.waypoint_psi if self.waypoint_psi == self.waypoint_psi else nav.psi
+                else:
+                    psi, rate = h.at(t_s - self.leg_t0_s)
+                    sp.psi_d = psi
+                    sp.psi_d_dot = rate
+            else:
+                sp.theta_d = nav.theta
+                sp.psi_d = nav.psi
+                sp.u_d = RECOVERY_ASCENT_MPS
+            return
+        sp.psi_d = math.radians(leg.heading_deg) if isinstance(leg, ArgoLeg) else nav.psi
+        if mode is M.ARGO_DESCENT:
+            sp.theta_d = -HALF_PI
+            if isinstance(leg, ArgoLeg):
+                sp.u_d = leg.descent_speed_mps
+            elif isinstance(leg, GlideLeg):
+                sp.u_d = leg.speed_mps
+            else:
+                sp.u_d = 0.0
+        elif mode is M.ARGO_PARK:
+            sp.theta_d = -HALF_PI
+            sp.u_d = 0.0
+        elif mode is M.ARGO_ASCENT:
+            sp.theta_d = HALF_PI
+            sp.u_d = (
+                leg.ascent_speed_mps if isinstance(leg, ArgoLeg) and not recovering else RECOVERY_ASCENT_MPS
+            )
+        elif mode is M.TO_ARGO:
+            descend = isinstance(leg, ArgoLeg) and leg.start == "descent" and not recovering
+            sp.theta_d = -HALF_PI if descend else HALF_PI
+            if isinstance(leg, ArgoLeg):
+                sp.u_d = leg.descent_speed_mps if descend else leg.ascent_speed_mps
+            else:
+                sp.u_d = RECOVERY_ASCENT_MPS
+        else:  # BOOT, SURFACE, SAFE, ABORT: vertical, antenna up, hold heading
+            sp.theta_d = HALF_PI
+            sp.u_d = 0.0
