@@ -1,0 +1,34 @@
+"""The controllers: MIMO backstepping (sympy-derived), a PID glider baseline and the vertical (Argo) law.
+
+All share :class:`AttitudeController` (``reset(nav, rates)``, ``step(nav, sp, dt_s, out)``); see
+docs/control.md for the derivation, the gains and the singular-attitude handling.
+"""
+
+from __future__ import annotations
+
+from .backstepping import BacksteppingController, SolveMode
+from .factory import KINDS, make_controller
+from .gains import BacksteppingGains, PidGains, VerticalGains
+from .interface import AttitudeController
+from .model import ActuatorLimits, ControlModel
+from .pid import PidController
+from .types import ActuatorRates, NavState, Setpoint
+from .vertical import VerticalController
+
+__all__ = [
+    "KINDS",
+    "ActuatorLimits",
+    "ActuatorRates",
+    "AttitudeController",
+    "BacksteppingController",
+    "BacksteppingGains",
+    "ControlModel",
+    "NavState",
+    "PidController",
+    "PidGains",
+    "Setpoint",
+    "SolveMode",
+    "VerticalController",
+    "VerticalGains",
+    "make_controller",
+]

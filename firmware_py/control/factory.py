@@ -1,0 +1,42 @@
+"""Build a controller by name (the firmware's parameter ``CTL_KIND`` selects it)."""
+
+from __future__ import annotations
+
+from protocol.errors import ConfigError
+
+from .backstepping import BacksteppingController
+from .gains import BacksteppingGains, PidGains, VerticalGains
+from .interface import AttitudeController
+from .model import ActuatorLimits, ControlModel
+from .pid import PidController
+from .vertical import VerticalController
+
+#: Accepted ``kind`` values.
+KINDS: tuple[str, ...] = ("backstepping", "pid", "vertical")
+
+_GAINS: dict[str, type] = {"backstepping": BacksteppingGains, "pid": PidGains, "vertical": VerticalGains}
+
+
+def make_controller(
+    kind: str,
+    model: ControlModel | None = None,
+    gains: BacksteppingGains | PidGains | VerticalGains | None = None,
+    limits: ActuatorLimits | None = None,
+) -> AttitudeController:
+    """A controller of the given kind; ``gains`` default to the kind's defaults and must match the kind."""
+    if kind not in _GAINS:
+        raise ConfigError("controller", "kind", f"must be one of {', '.join(KINDS)} (got {kind!r})")
+    m = model if model is not None else ControlModel()
+    gtype = _GAINS[kind]
+    if gains is None:
+        gains = gtype()
+    if not isinstance(gains, gtype):
+        raise ConfigError(
+            "controller", "gains", f"kind {kind!r} needs {gtype.__name__} (got {type(gains).__name__})"
+        )
+    if isinstance(gains, BacksteppingGains):
+        return BacksteppingController(m, gains, limits)
+    if isinstance(gains, PidGains):
+        return PidController(m, gains, limits)
+    assert isinstance(gains, VerticalGains)
+    return VerticalController(m, gains, limits)

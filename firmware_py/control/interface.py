@@ -1,0 +1,17 @@
+"""The one interface the firmware core calls every controller through (10 Hz, allocation-free)."""
+
+from __future__ import annotations
+
+from typing import Protocol
+
+from .types import ActuatorRates, NavState, Setpoint
+
+
+class AttitudeController(Protocol):
+    """A controller of y_d = (theta, psi, u) (or, vertical, of the depth rate) through the actuator rates."""
+
+    def reset(self, nav: NavState, rates: ActuatorRates | None = None) -> None:
+        """Bumpless transfer on a mode change: start from the vehicle's present state."""
+
+    def step(self, nav: NavState, sp: Setpoint, dt_s: float, out: ActuatorRates) -> None:
+        """One control step: write saturated rates into ``out``; never allocates, never raises."""

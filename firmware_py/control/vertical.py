@@ -1,0 +1,86 @@
+"""Argo (vertical) mode: the hull hangs vertical with the eccentric mass above the axis (gamma = pi).
+
+Law (docs/control.md):
+* gamma_dot = k_gamma * wrap(pi - gamma)  (heading is not controlled);
+* r_mrx_dot = k_mass * (r_park - r_mrx), r_park = nose-down position if theta_d < 0, else nose-up position;
+* depth-rate target w_d = -u_d sin(theta_d) (+ = descending; theta_d = -pi/2 with u_d > 0 descends at u_d);
+  ballast command m_cmd = sign(w_d) K_D0 w_d^2 / g  (vertical drag balance) + PI(w_d - depth_rate);
+  m_b_dot = k_ballast * (m_cmd - m_b). More ballast always means faster descent, whichever way the hull hangs.
+Anti-windup by conditional integration; bumpless by presetting the integrator in :meth:`reset`.
+"""
+
+from __future__ import annotations
+
+import math
+
+from .gains import VerticalGains
+from .model import ActuatorLimits, ControlModel
+from .pid_term import PidTerm
+from .saturation import clamp, limit_rate, wrap_pi
+from .types import ActuatorRates, NavState, Setpoint
+
+
+class VerticalController:
+    """Depth-rate control by ballast only, with the hull held vertical."""
+
+    def __init__(
+        self, model: ControlModel, gains: VerticalGains, limits: ActuatorLimits | None = None
+    ) -> None:
+        self.model = model
+        self.gains = gains
+        self.limits = limits if limits is not None else ActuatorLimits()
+        self.rate = PidTerm(gains.rate_kp_kg_s_per_m, gains.rate_ki_kg_per_m, 0.0)
+
+    def drag_ballast_kg(self, depth_rate_mps: float) -> float:
+        """Ballast whose weight balances the axial drag at this depth rate (+ heavy when descending)."""
+        return self.model.K_D0 * depth_rate_mps * abs(depth_rate_mps) / self.model.g
+
+    def reset(self, nav: NavState, rates: ActuatorRates | None = None) -> None:
+        """Bumpless: the ballast command starts at the present ballast."""
+        self.rate.preset(nav.m_b_kg - self.drag_ballast_kg(nav.depth_rate_mps))
+
+    def step(self, nav: NavState, sp: Setpoint, dt_s: float, out: ActuatorRates) -> None:
+        """One control step: write saturated (r_mrx_dot, gamma_dot, m_b_dot) into ``out``."""
+        g = self.gains
+        lim = self.limits
+        u2 = limit_rate(
+            g.gamma_k_1_s * wrap_pi(math.pi - nav.gamma_rad),
+            nav.gamma_rad,
+            lim.gamma_min_rad,
+            lim.gamma_max_rad,
+            lim.gamma_rate_max_rad_s,
+            dt_s,
+        )
+        park = g.r_mrx_nose_down_m if sp.theta_d < 0.0 else g.r_mrx_nose_up_m
+        park = clamp(park, lim.r_mrx_min_m, lim.r_mrx_max_m)
+        u1 = limit_rate(
+            g.mass_pos_k_1_s * (park - nav.r_mrx_m),
+            nav.r_mrx_m,
+            lim.r_mrx_min_m,
+            lim.r_mrx_max_m,
+            lim.r_mrx_rate_max_mps,
+            dt_s,
+        )
+        w_d = -sp.u_d * math.sin(sp.theta_d)
+        e = w_d - nav.depth_rate_mps
+        pid = self.rate.output(e, 0.0)
+        m_cmd = self.drag_ballast_kg(w_d) + pid
+        m_sat = clamp(m_cmd, lim.m_b_min_kg, lim.m_b_max_kg)
+        u3 = limit_rate(
+            g.ballast_k_1_s * (m_sat - nav.m_b_kg),
+            nav.m_b_kg,
+            lim.m_b_min_kg,
+            lim.m_b_max_kg,
+            lim.m_b_rate_max_kgps,
+            dt_s,
+        )
+        # Anti-windup: the ballast pump is slow (rate-limited), so freeze on rate saturation too.
+        r_max = lim.m_b_rate_max_kgps * (1.0 - 1e-9)
+        self.rate.integrate(
+            e, dt_s, m_cmd >= lim.m_b_max_kg or u3 >= r_max, m_cmd <= lim.m_b_min_kg or u3 <= -r_max
+        )
+        if not (math.isfinite(u1) and math.isfinite(u2) and math.isfinite(u3)):
+            u1 = u2 = u3 = 0.0
+        out.r_mrx_dot = u1
+        out.gamma_dot = u2
+        out.m_b_dot = u3
