@@ -1,10 +1,10 @@
 """The independent safety node: a watchdog on the firmware's heartbeat that releases the drop weight.
 
-Like the emergency ejection system in the paper's tail fairing, it shares nothing with the flight software but
-the bus: when FW_HEARTBEAT has not been seen for ``timeout_s`` (simulated time from SYNC, or a monotonic clock on
-a bench), or the depth passes ``max_depth_m``, it sends SAFETY_DROP_WEIGHT_CMD with the arming key, repeatedly,
-until DROP_WEIGHT_STATUS reports the release. It also answers every SYNC with STEP_DONE (node SAFETY) so the
-plant does not advance before the safety node has seen the step (lockstep determinism).
+Like the emergency ejection system in the paper's tail fairing, it shares nothing with the flight software
+but the bus. When FW_HEARTBEAT has not been seen for ``timeout_s`` (simulated time from SYNC, or a monotonic
+clock on a bench), or the depth passes ``max_depth_m``, it sends SAFETY_DROP_WEIGHT_CMD with the arming key,
+repeatedly, until DROP_WEIGHT_STATUS reports the release. It also answers every SYNC with STEP_DONE (node
+SAFETY) so that the plant does not advance before the safety node has seen the step (lockstep determinism).
 """
 
 from __future__ import annotations
@@ -13,6 +13,7 @@ import math
 from collections.abc import Callable
 
 from protocol.can import CODECS
+from protocol.can import frames as F  # noqa: N812 - F.<FRAME>.<SIGNAL> reads like the DBC
 from protocol.can.codec import DROP_WEIGHT_ARM_KEY
 from protocol.can.status import accepted
 from protocol.enums import NodeId
@@ -63,7 +64,6 @@ class SafetyNode:
         self._i_armed = _SHB.index("ARMED")
         self._i_silence = _SHB.index("FW_SILENCE")
         self._i_done_step = _DONE.index("STEP")
-        self._i_done_node = _DONE.index("NODE") if "NODE" in _DONE.signal_names else -1
         self.lockstep = True
 
     def handle(self, frame_id: int, data: bytes | bytearray) -> None:
@@ -86,13 +86,12 @@ class SafetyNode:
             self.advance(vals[1])
             if self.lockstep:
                 self._done_vals[self._i_done_step] = vals[0]
-                if self._i_done_node >= 0:
-                    self._done_vals[self._i_done_node] = float(NodeId.SAFETY)
+                self._done_vals[F.STEP_DONE.NODE] = float(NodeId.SAFETY)
                 _DONE.encode_into(self._done_vals, self._done_buf)
                 self._send(_DONE.frame_id, self._done_buf)
 
     def advance(self, t_s: float) -> None:
-        """Move the node's clock to ``t_s`` and run the watchdog (called from SYNC, or by a real-time loop)."""
+        """Move the clock to ``t_s`` and run the watchdog (called from SYNC, or by a real-time loop)."""
         self.t_s = t_s
         if math.isnan(self.t_started_s):
             self.t_started_s = t_s

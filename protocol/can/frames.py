@@ -89,9 +89,10 @@ class STEP_DONE:  # noqa: N801 - named as in the DBC
 
     NAME: Final = "STEP_DONE"
     FRAME_ID: Final = 0x021
-    LENGTH: Final = 5
+    LENGTH: Final = 6
     STEP: Final = 0
     TICKS: Final = 1
+    NODE: Final = 2
 
 
 class BUOYANCY_CMD:  # noqa: N801 - named as in the DBC

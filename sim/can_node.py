@@ -1,0 +1,247 @@
+"""The plant's CAN nodes: the simulated actuators and sensors as the firmware sees them on the bus.
+
+One object speaks for every plant node (buoyancy engine, mass shifter/rotator, depth sensor, AHRS, CTD,
+GPS, power, leak detector) and for the lockstep clock: :meth:`publish` sends the sensor frames whose samples
+are fresh this step, the node heartbeats that are due, then SYNC; :meth:`handle` takes actuator commands
+(targets), drop-weight releases and STEP_DONE answers. Frames go out through an injected
+``send(frame_id, data)``, so the same node runs on the in-process bus and on SocketCAN. Wire input never
+raises: the protocol Receiver counts rejects.
+
+A jammed actuator does not know it is jammed: its status frames keep reporting the (unmoving) position with no
+fault flag, and the firmware must notice commanded motion without feedback, as it would on the vehicle.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+from protocol.can import CODECS
+from protocol.can import frames as F  # noqa: N812 - F.<FRAME>.<SIGNAL> reads like the DBC
+from protocol.can.codec import DROP_WEIGHT_ARM_KEY, FrameCodec
+from protocol.can.health import Receiver
+from protocol.can.status import accepted
+from protocol.enums import NodeId
+from sim.plant import Plant
+from sim.sensors import (
+    SENSOR_ACTUATORS,
+    SENSOR_AHRS,
+    SENSOR_CTD,
+    SENSOR_GPS,
+    SENSOR_LEAK,
+    SENSOR_POWER,
+    SENSOR_PRESSURE,
+    SensorSuite,
+)
+
+SendFn = Callable[[int, bytearray], None]
+
+_TWO_PI = 2.0 * math.pi
+#: Plant nodes that send a 1 Hz NODE_HB_<name> heartbeat.
+_HEARTBEAT_NODES = ("BUOYANCY", "MASS", "DEPTH", "AHRS", "CTD", "GPS", "POWER", "PLANT_CLOCK")
+
+
+class _Tx:
+    """A frame the node sends: codec, preallocated values and buffer, rolling counter."""
+
+    __slots__ = ("codec", "values", "buf", "counter")
+
+    def __init__(self, name: str) -> None:
+        self.codec: FrameCodec = CODECS[name]
+        self.values = self.codec.new_values()
+        self.buf = self.codec.new_buffer()
+        self.counter = 0
+
+
+class PlantCanNode:
+    """Bridges a :class:`~sim.plant.Plant` and its :class:`~sim.sensors.SensorSuite` to CAN frames."""
+
+    def __init__(self, plant: Plant, sensors: SensorSuite, send: SendFn, *, heartbeat_s: float = 1.0) -> None:
+        self.plant = plant
+        self.sensors = sensors
+        self._send = send
+        self.heartbeat_s = heartbeat_s
+        self._t_next_hb = 0.0
+        self.tx = {
+            name: _Tx(name)
+            for name in (
+                "DEPTH",
+                "AHRS_QUAT",
+                "AHRS_EULER",
+                "AHRS_RATES",
+                "CTD",
+                "GPS_POS",
+                "GPS_STATUS",
+                "POWER",
+                "LEAK",
+                "BUOYANCY_STATUS",
+                "MASS_STATUS",
+                "DROP_WEIGHT_STATUS",
+                "SYNC",
+                *(f"NODE_HB_{n}" for n in _HEARTBEAT_NODES),
+            )
+        }
+        self._hb = tuple(self.tx[f"NODE_HB_{n}"] for n in _HEARTBEAT_NODES)
+        self._hb_ids = tuple(float(NodeId[n]) for n in _HEARTBEAT_NODES)
+        self.rx = Receiver(
+            (
+                "BUOYANCY_CMD",
+                "SHIFTER_CMD",
+                "ROTATOR_CMD",
+                "DROP_WEIGHT_CMD",
+                "SAFETY_DROP_WEIGHT_CMD",
+                "STEP_DONE",
+            )
+        )
+        self._cmd_mb = self.rx.values["BUOYANCY_CMD"]
+        self._cmd_sh = self.rx.values["SHIFTER_CMD"]
+        self._cmd_rot = self.rx.values["ROTATOR_CMD"]
+        self._done = self.rx.values["STEP_DONE"]
+        self._id_cmd_mb = CODECS["BUOYANCY_CMD"].frame_id
+        self._id_cmd_sh = CODECS["SHIFTER_CMD"].frame_id
+        self._id_cmd_rot = CODECS["ROTATOR_CMD"].frame_id
+        self._id_dw = CODECS["DROP_WEIGHT_CMD"].frame_id
+        self._id_sdw = CODECS["SAFETY_DROP_WEIGHT_CMD"].frame_id
+        self._id_done = CODECS["STEP_DONE"].frame_id
+        #: Last step answered by the firmware and by the safety node (-1: none yet).
+        self.fw_done_step = -1
+        self.safety_done_step = -1
+        #: Who released the drop weight (NodeId value; 0: still held).
+        self.drop_weight_source = 0
+        self.commands_applied = 0
+        # Targets the actuators track; start at the actuators' own positions (nothing moves before a command).
+        t = plant.truth
+        self.target_m_b_kg = t.m_b_kg
+        self.target_r_mrx_m = t.r_mrx_m
+        self.target_gamma_rad = t.gamma_rad
+
+    # ------------------------------------------------------------------ outgoing
+    def _emit(self, tx: _Tx) -> None:
+        if tx.codec.has_crc:
+            tx.counter = (tx.counter + 1) & 0xF
+        tx.codec.encode_into(tx.values, tx.buf, tx.counter)
+        self._send(tx.codec.frame_id, tx.buf)
+
+    def publish(self, step: int, fresh: int) -> None:
+        """Send frames of samples fresh this step (``fresh``: SensorSuite bitmask), heartbeats, then SYNC."""
+        r = self.sensors.readings
+        tx = self.tx
+        if fresh & SENSOR_PRESSURE:
+            v = tx["DEPTH"].values
+            v[F.DEPTH.PRESSURE] = r.pressure_dbar
+            v[F.DEPTH.STATUS] = 0.0
+            self._emit(tx["DEPTH"])
+        if fresh & SENSOR_AHRS:
+            v = tx["AHRS_QUAT"].values
+            # One sign convention on the wire (q0 >= 0): q and -q are the same attitude.
+            s = -1.0 if r.q0 < 0.0 else 1.0
+            v[F.AHRS_QUAT.Q0] = s * r.q0
+            v[F.AHRS_QUAT.Q1] = s * r.q1
+            v[F.AHRS_QUAT.Q2] = s * r.q2
+            v[F.AHRS_QUAT.Q3] = s * r.q3
+            self._emit(tx["AHRS_QUAT"])
+            v = tx["AHRS_EULER"].values
+            v[F.AHRS_EULER.ROLL] = r.roll_rad
+            v[F.AHRS_EULER.PITCH] = r.pitch_rad
+            v[F.AHRS_EULER.HEADING] = r.heading_rad % _TWO_PI
+            v[F.AHRS_EULER.STATUS] = 0.0
+            self._emit(tx["AHRS_EULER"])
+            v = tx["AHRS_RATES"].values
+            v[F.AHRS_RATES.P] = r.p_rps
+            v[F.AHRS_RATES.Q] = r.q_rps
+            v[F.AHRS_RATES.R] = r.r_rps
+            self._emit(tx["AHRS_RATES"])
+        if fresh & SENSOR_CTD:
+            v = tx["CTD"].values
+            v[F.CTD.CONDUCTIVITY] = r.ctd_conductivity_s_per_m
+            v[F.CTD.TEMPERATURE] = r.ctd_temperature_c
+            v[F.CTD.PRESSURE] = r.ctd_pressure_dbar
+            self._emit(tx["CTD"])
+        if fresh & SENSOR_GPS:
+            v = tx["GPS_POS"].values
+            v[F.GPS_POS.LAT] = r.gps_lat_deg
+            v[F.GPS_POS.LON] = r.gps_lon_deg
+            self._emit(tx["GPS_POS"])
+            v = tx["GPS_STATUS"].values
+            v[F.GPS_STATUS.FIX] = 2.0 if r.gps_fix else 0.0
+            v[F.GPS_STATUS.SATS] = float(r.gps_sats)
+            v[F.GPS_STATUS.HDOP] = 1.0
+            self._emit(tx["GPS_STATUS"])
+        if fresh & SENSOR_LEAK:
+            v = tx["LEAK"].values
+            v[F.LEAK.FLAGS] = 1.0 if r.leak else 0.0
+            v[F.LEAK.HUMIDITY] = 90.0 if r.leak else 20.0
+            self._emit(tx["LEAK"])
+        if fresh & SENSOR_POWER:
+            v = tx["POWER"].values
+            v[F.POWER.VOLTAGE] = r.battery_voltage_v
+            v[F.POWER.CURRENT] = r.battery_current_a
+            v[F.POWER.ENERGY] = r.battery_energy_wh
+            v[F.POWER.SOC] = 100.0 * self.plant.battery.state_of_charge
+            self._emit(tx["POWER"])
+        if fresh & SENSOR_ACTUATORS:
+            p = self.plant
+            v = tx["BUOYANCY_STATUS"].values
+            v[F.BUOYANCY_STATUS.M_B] = r.fb_m_b_kg
+            v[F.BUOYANCY_STATUS.OIL_VOLUME] = r.fb_oil_volume_m3 * 1000.0  # litres on the wire
+            rate = p.buoyancy.rate_kg_per_s
+            v[F.BUOYANCY_STATUS.PUMP_STATE] = 1.0 if rate < 0.0 else (2.0 if rate > 0.0 else 0.0)
+            v[F.BUOYANCY_STATUS.FAULT_FLAGS] = 0.0
+            self._emit(tx["BUOYANCY_STATUS"])
+            v = tx["MASS_STATUS"].values
+            v[F.MASS_STATUS.R_MRX] = r.fb_r_mrx_m
+            v[F.MASS_STATUS.GAMMA] = r.fb_gamma_rad % _TWO_PI
+            moving = (1.0 if p.shifter.rate_mps != 0.0 else 0.0) + (2.0 if p.rotator.rate_rps != 0.0 else 0.0)
+            v[F.MASS_STATUS.MOVING] = moving
+            v[F.MASS_STATUS.FAULT_FLAGS] = 0.0
+            self._emit(tx["MASS_STATUS"])
+            v = tx["DROP_WEIGHT_STATUS"].values
+            v[F.DROP_WEIGHT_STATUS.STATE] = 2.0 if r.fb_drop_weight_released else 0.0
+            v[F.DROP_WEIGHT_STATUS.SOURCE] = float(self.drop_weight_source)
+            self._emit(tx["DROP_WEIGHT_STATUS"])
+        t_s = self.plant.t_s
+        if t_s >= self._t_next_hb:
+            self._t_next_hb += self.heartbeat_s
+            uptime = float(int(t_s))
+            for hb, node in zip(self._hb, self._hb_ids, strict=True):
+                hb.values[0] = node
+                hb.values[1] = 1.0
+                hb.values[2] = uptime
+                self._emit(hb)
+        v = tx["SYNC"].values
+        v[F.SYNC.STEP] = float(step)
+        v[F.SYNC.SIM_TIME] = t_s
+        self._emit(tx["SYNC"])
+
+    # ------------------------------------------------------------------ incoming
+    def handle(self, frame_id: int, data: bytes | bytearray) -> None:
+        """Apply one received frame (commands, releases, STEP_DONE); anything else is counted and ignored."""
+        status = self.rx.feed(frame_id, data, self.plant.t_s)
+        if not accepted(status):
+            return
+        if frame_id == self._id_done:
+            node = self._done[F.STEP_DONE.NODE]
+            step = int(self._done[F.STEP_DONE.STEP])
+            if node == float(NodeId.SAFETY):
+                self.safety_done_step = step
+            else:
+                self.fw_done_step = step
+            return
+        p = self.plant
+        if frame_id == self._id_cmd_mb:
+            if self._cmd_mb[F.BUOYANCY_CMD.ENABLE] >= 0.5:
+                self.target_m_b_kg = self._cmd_mb[F.BUOYANCY_CMD.TARGET_M_B]
+        elif frame_id == self._id_cmd_sh:
+            if self._cmd_sh[F.SHIFTER_CMD.ENABLE] >= 0.5:
+                self.target_r_mrx_m = self._cmd_sh[F.SHIFTER_CMD.TARGET_R_MRX]
+        elif frame_id == self._id_cmd_rot:
+            if self._cmd_rot[F.ROTATOR_CMD.ENABLE] >= 0.5:
+                self.target_gamma_rad = self._cmd_rot[F.ROTATOR_CMD.TARGET_GAMMA]
+        else:  # a drop-weight command, from the firmware or the safety node
+            vals = self.rx.values["DROP_WEIGHT_CMD" if frame_id == self._id_dw else "SAFETY_DROP_WEIGHT_CMD"]
+            if vals[0] >= 0.5 and int(vals[2]) == DROP_WEIGHT_ARM_KEY and not p.truth.drop_weight_released:
+                p.release_drop_weight()
+                self.drop_weight_source = int(vals[1])
+            return
+        self.commands_applied += 1
+        p.set_targets(self.target_m_b_kg, self.target_r_mrx_m, self.target_gamma_rad)
