@@ -35,8 +35,8 @@ class BuoyancyEngine:
     Oil outside (in the external bladder) makes the vehicle lighter: m_b = -rho_conv (V_ext - V_mid).
     Pumping oil out (m_b falling) works against sea pressure: the flow falls linearly from
     ``pump_rate_surface`` at p = 0 to ``pump_rate_rated`` at ``rated_pressure`` and stalls beyond it; the
-    electric power is (p + 1 atm) Q / efficiency + overhead, so the energy per litre grows with depth. Bleeding oil back
-    (m_b rising) is faster (``bleed_rate``) and costs only the valve power.
+    electric power is (p + 1 atm) Q / efficiency + overhead, so the energy per litre grows with depth.
+    Bleeding oil back (m_b rising) is faster (``bleed_rate``) and costs only the valve power.
     """
 
     def __init__(

@@ -2,8 +2,9 @@
 
 The physics core: plain floats in, plain floats out, imports nothing of ours. Notation as in docs/model.md
 (paper Eqs. 4-25): inertial frame x north, y east, z down; body frame x bow, y starboard, z keel,
-origin at the centre of buoyancy (CB). State (13 floats, one list): position b = (x, y, z) [m], attitude quaternion
-body->inertial (q0, q1, q2, q3), body velocity V = (u, v, w) [m/s], body rate Omega = (p, q, r) [rad/s].
+origin at the centre of buoyancy (CB). State (13 floats, one list): position b = (x, y, z) [m], attitude
+quaternion body->inertial (q0, q1, q2, q3), body velocity V = (u, v, w) [m/s], body rate Omega = (p, q, r)
+[rad/s].
 
 Equations (Kirchhoff form, internal masses frozen within a step):
 
@@ -14,7 +15,8 @@ Equations (Kirchhoff form, internal masses frozen within a step):
 
 The 6x6 generalised mass matrix is factored once per step (Schur complement of the diagonal translational
 block; see :meth:`RigidBody.set_mass_properties`), not per Runge-Kutta stage. ``f`` is the submerged
-fraction of the hull (free surface). Every method on the hot path works on preallocated lists and local floats.
+fraction of the hull (free surface). Every method on the hot path works on preallocated lists and
+local floats.
 """
 
 from __future__ import annotations

@@ -2,8 +2,8 @@
 
 :class:`Plant` owns simulated time. Each :meth:`Plant.step` moves the actuators towards their targets, draws
 their power from the battery, updates the mass properties, integrates the 6-DOF dynamics over ``dt_s``
-(RK4) in the water sampled at the vehicle, samples the ocean at the new position, refreshes :attr:`Plant.truth` and
-lets the sensors sample it. Nothing is allocated per step.
+(RK4) in the water sampled at the vehicle, samples the ocean at the new position, refreshes
+:attr:`Plant.truth` and lets the sensors sample it. Nothing is allocated per step.
 """
 
 from __future__ import annotations
