@@ -1,0 +1,36 @@
+"""``duv run MISSION [--bus virtual] [--out DIR] [--seed N]``: a mission in the HIL harness.
+
+Exit 0 when the mission's own checks pass, 1 when they fail, 2 on bad input.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+
+def register(sub: Any) -> None:
+    p = sub.add_parser(
+        "run", help="run a mission in the lockstep HIL harness (summary, rrd, CAN log, report)"
+    )
+    p.add_argument("mission", help="mission TOML file, e.g. missions/paper_dual_mode.toml")
+    p.add_argument("--bus", default="virtual", help="virtual (default) or virtual:NAME")
+    p.add_argument("--out", type=Path, default=None, help="output directory (default: out/<mission name>)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the ocean and sensor noise (default 0)")
+    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from tools.run_mission import run_mission
+
+    out = args.out if args.out is not None else Path("out") / Path(args.mission).stem
+    summary = run_mission(args.mission, out, seed=args.seed, bus=args.bus, quiet=args.quiet)
+    for name, c in summary["checks"].items():
+        print(f"  {'ok  ' if c['ok'] else 'FAIL'} {name}: {c['value']} ({c['limit']})")
+    print(
+        f"{summary['result']}: {summary['sim_time_s']:.0f} s simulated in {summary['wall_time_s']:.1f} s "
+        f"({summary['rtf']}x real time); outputs in {out}/ (summary.json, telemetry.rrd, can.log, report.png)"
+    )
+    return 0 if summary["result"] == "pass" else 1
