@@ -1,4 +1,4 @@
-"""Parameter files: both sets load; every kind of bad file is rejected naming file, field and what is allowed."""
+"""Parameter files: both sets load; every kind of bad file is rejected naming file, field and range."""
 
 from __future__ import annotations
 

@@ -1,6 +1,6 @@
-"""Static balance and steady flight of the consistent set: Argo hang, 15-45 deg glides both ways, turning.
+"""Static balance and steady flight of the consistent set: Argo hang, 15-45 deg glides both ways, turns.
 
-GIVEN still uniform water (so the figures are the vehicle's, not the ocean's) WHEN the actuators are held THEN:
+GIVEN still uniform water (the figures are the vehicle's, not the ocean's) WHEN the actuators are held THEN:
 """
 
 from __future__ import annotations
@@ -72,7 +72,7 @@ def _turn(m_b: float, r_mrx: float, gamma: float) -> tuple[float, float, float]:
 @pytest.mark.parametrize(("m_b", "r_mrx"), [(0.6, 0.03), (-0.6, -0.03)])
 def test_lateral_mass_rotation_turns_the_vehicle(m_b: float, r_mrx: float) -> None:
     roll_p, r_p, rate_p = _turn(m_b, r_mrx, 0.5)
-    roll_m, r_m, rate_m = _turn(m_b, r_mrx, -0.5)
+    roll_m, _, rate_m = _turn(m_b, r_mrx, -0.5)
     # gamma > 0 moves the mass to port (-y): the hull rolls to port.
     assert math.degrees(roll_p) < -3.0 and math.degrees(roll_m) > 3.0
     # It turns: a steady heading rate of at least 0.3 deg/s, mirror-symmetric in gamma.

@@ -1,8 +1,9 @@
-"""The plant against analytic results: drag balance, glide polar, energy conservation, step-size convergence."""
+"""The plant against analytic results: drag balance, glide polar, energy, step-size convergence."""
 
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import math
 
 from sim.dynamics import G_MPS2
@@ -72,7 +73,7 @@ def test_linear_damping_does_not_change_the_glide() -> None:
 
 
 def _energy_drift(dt_s: float) -> tuple[float, float]:
-    """(|E(120 s) - E(0)|, kinetic energy at the end) of a free tumbling, sinking hull without water forces."""
+    """(|E(120 s) - E(0)|, final kinetic energy) of a free tumbling, sinking hull without water forces."""
     ic = InitialCondition(
         depth_m=500.0,
         m_b_kg=0.3,
@@ -126,7 +127,7 @@ def _mission(dt_s: float) -> list[tuple[float, float, float]]:
 def test_halving_the_step_changes_a_one_hour_trajectory_by_less_than_half_a_percent() -> None:
     coarse = _mission(0.1)
     fine = _mission(0.05)
-    path = sum(math.dist(a, b) for a, b in zip(fine, fine[1:], strict=False))
+    path = sum(math.dist(a, b) for a, b in itertools.pairwise(fine))
     worst = max(math.dist(a, b) for a, b in zip(coarse, fine, strict=True))
     assert path > 500.0  # it went somewhere
     assert worst / path < 0.005
