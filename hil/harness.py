@@ -1,16 +1,24 @@
-"""The in-process lockstep harness: plant, firmware and safety nodes on python-can's ``virtual`` bus.
+"""The lockstep harness: plant, firmware and safety nodes exchanging frames over a python-can bus.
 
 The lockstep contract (DESIGN.md): the plant owns simulated time. Each 0.1 s step the plant node publishes the
-sensor frames fresh at that instant and SYNC; the firmware node runs every tick due, answers with its actuator
-frames and STEP_DONE; the safety node answers STEP_DONE too; the plant advances only once it holds both.
-Every frame crosses a real python-can bus (one Bus object per node on one virtual channel), and every frame
-sent is written to the CAN log in candump format stamped with simulated time, so two runs with one seed give
-identical logs. A missing STEP_DONE fails the run with a clear message instead of hanging.
+sensor frames fresh at that instant and SYNC; the firmware node runs every tick due and answers with its
+actuator frames and STEP_DONE; the safety node answers STEP_DONE too; the plant advances only once it holds
+both. Two topologies share this loop:
+
+- ``inprocess``: the three nodes in this process, one python-can ``virtual`` Bus each on one channel; the
+  harness pumps each node's bus in a fixed order, so the run is deterministic by construction.
+- ``plant``: only the plant here, on any bus (``socketcan:vcan0``); the firmware and safety nodes are other
+  processes (``duv hil firmware|safety``). The plant waits for both STEP_DONEs up to ``sync_timeout_s``
+  of wall time, then fails with a clear message instead of hanging.
+
+Every frame the plant sends or receives goes to the CAN log in candump format stamped with simulated time, so
+two runs with one seed give identical logs.
 """
 
 from __future__ import annotations
 
 import math
+import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import IO, Any
@@ -23,8 +31,9 @@ from firmware_py.events import event_severity, event_text
 from firmware_py.flight import FlightSoftware, build_flight_software
 from firmware_py.mission import Mission
 from firmware_py.safety import SafetyNode
-from hil.bus import SharedMessage
+from hil.bus import SharedMessage, open_bus
 from hil.trace import COLUMNS, Trace
+from protocol.can import CODECS
 from protocol.can.candump import format_candump_line
 from protocol.enums import DuvMode
 from sim.can_node import PlantCanNode
@@ -39,6 +48,8 @@ STEP_S = 0.1
 TRACE_EVERY = 10
 #: After the mission is done and the vehicle is at the surface, keep running this long (GPS, SAFE mode).
 TAIL_S = 60.0
+_NODE_HB_FW = CODECS["NODE_HB_FIRMWARE"].frame_id
+_NODE_HB_SAFETY = CODECS["NODE_HB_SAFETY"].frame_id
 
 
 class LockstepError(RuntimeError):
@@ -52,41 +63,45 @@ class RunConfig:
     mission: Mission
     seed: int = 0
     params: str = "consistent"
-    channel: str = "duv"
+    topology: str = "inprocess"  # or "plant"
+    bus: str = "virtual"
     can_log: IO[str] | None = None
     max_duration_s: float | None = None  # default: the mission's limit
+    sync_timeout_s: float = 5.0  # wall time the plant waits for STEP_DONE (topology "plant")
     progress: Callable[[float, str], None] | None = None
     #: Scheduled actions in simulated time: (t_s, name, callable(harness)), applied before that step.
     actions: list[tuple[float, str, Callable[[Harness], None]]] = field(default_factory=list)
 
 
-class _Endpoint:
-    """One node's python-can bus plus its send function (log, then send a shared frame)."""
+class Endpoint:
+    """One node's python-can bus and its send function (fault filter, CAN log, then a shared frame)."""
 
-    def __init__(self, harness: Harness, channel: str, name: str) -> None:
+    def __init__(self, harness: Harness, bus: can.BusABC, name: str) -> None:
         self.name = name
-        self.bus = can.Bus(interface="virtual", channel=channel, preserve_timestamps=True)
+        self.bus = bus
         self._h = harness
-        #: Frame filter for bus-fault injection: return False to drop the frame (None: pass all).
-        self.tx_filter: Callable[[int, bytes], bool] | None = None
+        #: Bus-fault hook: return None to drop the frame, else the payload to send (possibly altered).
+        self.tx_filter: Callable[[int, bytes], bytes | None] | None = None
         self.silenced = False
         self.sent = 0
         self.dropped = 0
 
     def send(self, frame_id: int, data: bytearray) -> None:
-        payload = bytes(data)
-        if self.silenced or (self.tx_filter is not None and not self.tx_filter(frame_id, payload)):
+        payload: bytes | None = bytes(data)
+        if self.silenced:
+            payload = None
+        elif self.tx_filter is not None:
+            payload = self.tx_filter(frame_id, payload)  # type: ignore[arg-type]
+        if payload is None:
             self.dropped += 1
             return
         t = self._h.plant.t_s
-        log = self._h.can_log
-        if log is not None:
-            log.write(format_candump_line(t, "vcan0", frame_id, payload))
-            log.write("\n")
+        self._h.log_frame(t, frame_id, payload)
         self.bus.send(SharedMessage(timestamp=t, arbitration_id=frame_id, data=payload, is_extended_id=False))
         self.sent += 1
 
     def pump(self, handle: Callable[[int, bytes | bytearray], None]) -> int:
+        """Hand every frame waiting on this bus to ``handle``; returns how many."""
         n = 0
         recv = self.bus.recv
         while True:
@@ -96,12 +111,9 @@ class _Endpoint:
             handle(msg.arbitration_id, msg.data)
             n += 1
 
-    def shutdown(self) -> None:
-        self.bus.shutdown()
-
 
 class Harness:
-    """Plant + firmware + safety node in one process, in lockstep over the virtual bus."""
+    """One lockstep run; see the module docstring for the two topologies."""
 
     def __init__(self, cfg: RunConfig, vehicle: VehicleParams | None = None) -> None:
         self.cfg = cfg
@@ -113,14 +125,27 @@ class Harness:
         self.plant = Plant(
             self.vehicle, self.ocean, self.sensors, dt_s=STEP_S, seed=cfg.seed, initial=InitialCondition()
         )
-        channel = f"{cfg.channel}-{id(self)}"
-        self.ep_plant = _Endpoint(self, channel, "plant")
-        self.ep_fw = _Endpoint(self, channel, "firmware")
-        self.ep_safety = _Endpoint(self, channel, "safety")
-        self.fw: FlightSoftware = build_flight_software(cfg.mission)
+        self.inprocess = cfg.topology == "inprocess"
+        self.fw: FlightSoftware | None = None
+        self.endpoints: list[Endpoint] = []
+        if self.inprocess:
+            channel = f"duv-{id(self)}"
+            buses = [open_bus(f"virtual:{channel}") for _ in range(3)]
+            self.ep_plant = Endpoint(self, buses[0], "plant")
+            self.ep_fw = Endpoint(self, buses[1], "firmware")
+            self.ep_safety = Endpoint(self, buses[2], "safety")
+            self.endpoints = [self.ep_plant, self.ep_fw, self.ep_safety]
+            self.fw = build_flight_software(cfg.mission)
+            self.fw_node: FirmwareCanNode | None = FirmwareCanNode(self.fw, self.ep_fw.send)
+            self.safety: SafetyNode | None = SafetyNode(
+                self.ep_safety.send, max_depth_m=cfg.mission.limits.max_depth_m + 200.0
+            )
+        else:
+            self.ep_plant = Endpoint(self, open_bus(cfg.bus), "plant")
+            self.endpoints = [self.ep_plant]
+            self.fw_node = None
+            self.safety = None
         self.plant_node = PlantCanNode(self.plant, self.sensors, self.ep_plant.send)
-        self.fw_node = FirmwareCanNode(self.fw, self.ep_fw.send)
-        self.safety = SafetyNode(self.ep_safety.send, max_depth_m=cfg.mission.limits.max_depth_m + 200.0)
         self.firmware_alive = True
         self.trace = Trace(capacity=int(cfg.mission.limits.max_duration_s / (STEP_S * TRACE_EVERY)) + 64)
         self._row = np.zeros(len(COLUMNS))
@@ -128,22 +153,81 @@ class Harness:
         self.modes: list[dict[str, Any]] = []
         self.faults_injected: list[dict[str, Any]] = []
         self._ev_cursor = 0
+        self._last_mode = -1
         self.step_index = 0
         self.end_reason = ""
 
-    # ------------------------------------------------------------------ fault hooks
+    # ------------------------------------------------------------------ fault hooks and logging
     def kill_firmware(self) -> None:
         """The firmware node dies: it stops answering and sending (the safety node must notice)."""
         self.firmware_alive = False
-        self.ep_fw.silenced = True
+        if self.inprocess:
+            self.ep_fw.silenced = True
 
     def note_fault(self, t_s: float, name: str) -> None:
         self.faults_injected.append({"t_s": round(t_s, 3), "fault": name})
 
+    def log_frame(self, t_s: float, frame_id: int, data: bytes | bytearray) -> None:
+        if self.can_log is not None:
+            self.can_log.write(format_candump_line(t_s, "vcan0", frame_id, data))
+            self.can_log.write("\n")
+
     # ------------------------------------------------------------------ the loop
+    def wait_for_nodes(self, timeout_s: float) -> None:
+        """Topology "plant": wait until the firmware and safety processes have announced themselves."""
+        seen_fw = seen_safety = False
+        deadline = time.monotonic() + timeout_s
+        while not (seen_fw and seen_safety):
+            left = deadline - time.monotonic()
+            if left <= 0.0:
+                missing = [n for n, s in (("firmware", seen_fw), ("safety", seen_safety)) if not s]
+                raise LockstepError(
+                    f"lockstep: no boot heartbeat from {', '.join(missing)} in {timeout_s:g} s"
+                )
+            msg = self.ep_plant.bus.recv(left)
+            if msg is None:
+                continue
+            seen_fw = seen_fw or msg.arbitration_id == _NODE_HB_FW
+            seen_safety = seen_safety or msg.arbitration_id == _NODE_HB_SAFETY
+
+    def _exchange(self, k: int, t: float) -> None:
+        """Deliver this step's frames and make sure every live node answered SYNC ``k``."""
+        pn = self.plant_node
+        if self.inprocess:
+            assert self.fw_node is not None and self.safety is not None
+            if self.firmware_alive:
+                self.ep_fw.pump(self.fw_node.handle)
+            self.ep_safety.pump(self.safety.handle)
+            self.ep_plant.pump(self._plant_rx)
+        else:
+            deadline = time.monotonic() + self.cfg.sync_timeout_s
+            recv = self.ep_plant.bus.recv
+            while (self.firmware_alive and pn.fw_done_step != k) or pn.safety_done_step != k:
+                left = deadline - time.monotonic()
+                if left <= 0.0:
+                    break
+                msg = recv(left)
+                if msg is not None:
+                    self._plant_rx(msg.arbitration_id, msg.data)
+            self.ep_plant.pump(self._plant_rx)
+        if self.firmware_alive and pn.fw_done_step != k:
+            raise LockstepError(
+                f"lockstep: no STEP_DONE from the firmware for step {k} (t = {t:.1f} s): SYNC lost or the "
+                "firmware node is not answering"
+            )
+        if pn.safety_done_step != k:
+            raise LockstepError(f"lockstep: no STEP_DONE from the safety node, step {k} (t = {t:.1f} s)")
+
+    def _plant_rx(self, frame_id: int, data: bytes | bytearray) -> None:
+        if not self.inprocess:  # in-process, the senders logged it already
+            self.log_frame(self.plant.t_s, frame_id, data)
+        self.plant_node.handle(frame_id, data)
+
     def run(self) -> None:
         """Run until the mission is over and the vehicle has surfaced, or the duration limit."""
         cfg = self.cfg
+        if not self.inprocess:
+            self.wait_for_nodes(max(cfg.sync_timeout_s, 30.0))
         limit_s = cfg.max_duration_s if cfg.max_duration_s is not None else cfg.mission.limits.max_duration_s
         n_steps = round(limit_s / STEP_S)
         actions = sorted(cfg.actions, key=lambda a: a[0])
@@ -152,6 +236,7 @@ class Harness:
         fresh = self.sensors.update(plant.truth)
         t_done = math.nan
         progress_every = max(1, round(600.0 / STEP_S))
+        self.end_reason = "duration limit"
         for k in range(n_steps):
             self.step_index = k
             t = plant.t_s
@@ -161,49 +246,50 @@ class Harness:
                 self.note_fault(t, name)
                 next_action += 1
             self.plant_node.publish(k, fresh)
-            if self.firmware_alive:
-                self.ep_fw.pump(self.fw_node.handle)
-            self.ep_safety.pump(self.safety.handle)
-            self.ep_plant.pump(self.plant_node.handle)
-            if self.firmware_alive and self.plant_node.fw_done_step != k:
-                raise LockstepError(
-                    f"lockstep: no STEP_DONE from the firmware for step {k} (t = {t:.1f} s): SYNC lost or "
-                    "the firmware node is not answering"
-                )
-            if self.plant_node.safety_done_step != k:
-                raise LockstepError(
-                    f"lockstep: no STEP_DONE from the safety node for step {k} (t = {t:.1f} s)"
-                )
+            self._exchange(k, t)
             if k % TRACE_EVERY == 0:
                 self._record()
+                if k % progress_every == 0 and cfg.progress is not None:
+                    cfg.progress(t, self._mode_name())
             fresh = plant.step()
-            if k % progress_every == 0 and cfg.progress is not None:
-                cfg.progress(t, self.fw.mode.name if self.firmware_alive else "FIRMWARE DEAD")
             if math.isnan(t_done) and self._finished():
                 t_done = plant.t_s
             if not math.isnan(t_done) and plant.t_s - t_done >= TAIL_S:
                 self.end_reason = "mission done, at the surface"
                 break
-        else:
-            self.end_reason = "duration limit"
         self._record()
-        self._drain_events()
+
+    def _mode_value(self) -> int:
+        if self.fw is not None:
+            return int(self.fw.mode) if self.firmware_alive else -1
+        return self.plant_node.fw_mode
+
+    def _mode_name(self) -> str:
+        m = self._mode_value()
+        return DuvMode(m).name if m >= 0 else "FIRMWARE DEAD"
 
     def _finished(self) -> bool:
-        at_surface = self.plant.truth.z_m < 1.0
+        truth = self.plant.truth
+        at_surface = truth.z_m < 1.0
         if not self.firmware_alive:
-            return at_surface and bool(self.plant.truth.drop_weight_released)
-        mode = self.fw.mode
-        done = self.fw.sequencer.done or mode in (DuvMode.SAFE,)
-        return done and at_surface
+            return at_surface and bool(truth.drop_weight_released)
+        if self.fw is not None:
+            return at_surface and (self.fw.sequencer.done or self.fw.mode is DuvMode.SAFE)
+        return at_surface and self.plant_node.fw_mode == int(DuvMode.SAFE)
 
     def _record(self) -> None:
         tr = self.plant.truth
         fw = self.fw
-        tg = fw.targets
-        sp = fw.setpoint
-        row = self._row
-        row[:] = (
+        nan = math.nan
+        if fw is not None:
+            tg, sp = fw.targets, fw.setpoint
+            targets = (tg.m_b_kg, tg.gamma_rad, tg.r_mrx_m)
+            setpoints = (sp.theta_d, sp.psi_d, sp.u_d)
+        else:
+            pn = self.plant_node
+            targets = (pn.target_m_b_kg, pn.target_gamma_rad, pn.target_r_mrx_m)
+            setpoints = (nan, nan, nan)
+        self._row[:] = (
             tr.t_s,
             tr.x_m,
             tr.y_m,
@@ -217,30 +303,45 @@ class Harness:
             tr.m_b_kg,
             tr.gamma_rad,
             tr.r_mrx_m,
-            tg.m_b_kg,
-            tg.gamma_rad,
-            tg.r_mrx_m,
-            float(int(fw.mode)) if self.firmware_alive else -1.0,
-            sp.theta_d,
-            sp.psi_d,
-            sp.u_d,
+            *targets,
+            float(self._mode_value()),
+            *setpoints,
             tr.battery_energy_wh,
             1.0 if tr.drop_weight_released else 0.0,
         )
-        self.trace.append(row)
+        self.trace.append(self._row)
         self._drain_events()
 
     def _drain_events(self) -> None:
+        t_s = self.plant.t_s
+        if self.fw is None:  # another process: follow its mode through FW_HEARTBEAT
+            mode = self.plant_node.fw_mode
+            if mode != self._last_mode and mode >= 0:
+                self._last_mode = mode
+                self.modes.append({"t_s": round(t_s, 3), "mode": DuvMode(mode).name})
+            return
         ring = self.fw.events
-        for t_s, eid, a0, a1 in ring.since(self._ev_cursor):
+        for te, eid, a0, a1 in ring.since(self._ev_cursor):
             text = event_text(eid, a0, a1)
             self.events.append(
-                {"t_s": round(t_s, 3), "severity": event_severity(eid).name.lower(), "text": text}
+                {"t_s": round(te, 3), "severity": event_severity(eid).name.lower(), "text": text}
             )
             if text.startswith("mode "):
-                self.modes.append({"t_s": round(t_s, 3), "mode": text.rsplit(" ", 1)[1]})
+                self.modes.append({"t_s": round(te, 3), "mode": text.rsplit(" ", 1)[1]})
         self._ev_cursor = ring.total
+        if (
+            self.safety is not None
+            and self.safety.trip_reason
+            and not any(e["text"].startswith("safety node") for e in self.events)
+        ):
+            self.events.append(
+                {
+                    "t_s": round(t_s, 3),
+                    "severity": "emergency",
+                    "text": f"safety node: {self.safety.trip_reason}",
+                }
+            )
 
     def close(self) -> None:
-        for ep in (self.ep_plant, self.ep_fw, self.ep_safety):
-            ep.shutdown()
+        for ep in self.endpoints:
+            ep.bus.shutdown()

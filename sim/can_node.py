@@ -91,6 +91,7 @@ class PlantCanNode:
                 "DROP_WEIGHT_CMD",
                 "SAFETY_DROP_WEIGHT_CMD",
                 "STEP_DONE",
+                "FW_HEARTBEAT",
             )
         )
         self._cmd_mb = self.rx.values["BUOYANCY_CMD"]
@@ -103,6 +104,9 @@ class PlantCanNode:
         self._id_dw = CODECS["DROP_WEIGHT_CMD"].frame_id
         self._id_sdw = CODECS["SAFETY_DROP_WEIGHT_CMD"].frame_id
         self._id_done = CODECS["STEP_DONE"].frame_id
+        self._id_fw_hb = CODECS["FW_HEARTBEAT"].frame_id
+        #: The firmware's mode as its heartbeat reports it (-1 before the first).
+        self.fw_mode = -1
         #: Last step answered by the firmware and by the safety node (-1: none yet).
         self.fw_done_step = -1
         self.safety_done_step = -1
@@ -218,6 +222,9 @@ class PlantCanNode:
         """Apply one received frame (commands, releases, STEP_DONE); anything else is counted and ignored."""
         status = self.rx.feed(frame_id, data, self.plant.t_s)
         if not accepted(status):
+            return
+        if frame_id == self._id_fw_hb:
+            self.fw_mode = int(self.rx.values["FW_HEARTBEAT"][F.FW_HEARTBEAT.MODE])
             return
         if frame_id == self._id_done:
             node = self._done[F.STEP_DONE.NODE]

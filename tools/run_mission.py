@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import shutil
+import subprocess
 import sys
 import tempfile
 import time
@@ -18,7 +19,6 @@ from firmware_py.mission import Mission, load_mission
 from hil.bus import parse_bus_spec
 from hil.checks import evaluate_all
 from hil.harness import Harness, LockstepError, RunConfig
-from protocol.errors import ConfigError
 from tools.report import write_report
 from tools.telemetry import write_recording
 
@@ -28,18 +28,22 @@ def _progress(t_s: float, mode: str) -> None:
 
 
 def run_mission(
-    mission_path: str, out_dir: Path, *, seed: int = 0, bus: str = "virtual", quiet: bool = False
+    mission_path: str,
+    out_dir: Path,
+    *,
+    seed: int = 0,
+    bus: str = "virtual",
+    quiet: bool = False,
+    spawn: bool = True,
 ) -> dict[str, Any]:
     """Run ``mission_path`` and write the outputs into ``out_dir``; returns the summary."""
-    interface, channel = parse_bus_spec(bus)
-    if interface != "virtual":
-        raise ConfigError("--bus", bus, "duv run drives the in-process bus; use 'duv hil' for socketcan")
+    parse_bus_spec(bus)
     mission: Mission = load_mission(mission_path)
     out_dir = out_dir.resolve()
     out_dir.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", dir=out_dir.parent))
     try:
-        summary = _run_into(mission, tmp, seed=seed, channel=channel, quiet=quiet)
+        summary = _run_into(mission, mission_path, tmp, seed=seed, bus=bus, quiet=quiet, spawn=spawn)
         if out_dir.exists():
             shutil.rmtree(out_dir)
         tmp.rename(out_dir)
@@ -49,19 +53,34 @@ def run_mission(
     return summary
 
 
-def _run_into(mission: Mission, tmp: Path, *, seed: int, channel: str, quiet: bool) -> dict[str, Any]:
+def spawn_nodes(mission_path: str, bus: str, mission: Mission) -> list[subprocess.Popen[bytes]]:
+    """Start the firmware and safety node processes on ``bus`` (topology "plant")."""
+    duv = [sys.executable, "-m", "tools"]
+    max_depth = str(mission.limits.max_depth_m + 200.0)
+    return [
+        subprocess.Popen([*duv, "hil", "firmware", "--bus", bus, "--mission", mission_path]),
+        subprocess.Popen([*duv, "hil", "safety", "--bus", bus, "--max-depth", max_depth]),
+    ]
+
+
+def _run_into(
+    mission: Mission, mission_path: str, tmp: Path, *, seed: int, bus: str, quiet: bool, spawn: bool
+) -> dict[str, Any]:
     t0 = time.perf_counter()
     error = ""
+    inprocess = bus.split(":", 1)[0] == "virtual"
     with open(tmp / "can.log", "w", encoding="ascii") as can_log:
         harness = Harness(
             RunConfig(
                 mission=mission,
                 seed=seed,
-                channel=channel,
+                topology="inprocess" if inprocess else "plant",
+                bus=bus,
                 can_log=can_log,
                 progress=None if quiet else _progress,
             )
         )
+        procs = spawn_nodes(mission_path, bus, mission) if spawn and not inprocess else []
         try:
             harness.run()
         except LockstepError as exc:
@@ -69,6 +88,10 @@ def _run_into(mission: Mission, tmp: Path, *, seed: int, channel: str, quiet: bo
             print(f"[run] {error}", file=sys.stderr)
         finally:
             harness.close()
+            for proc in procs:
+                proc.terminate()
+            for proc in procs:
+                proc.wait(timeout=10)
     wall = time.perf_counter() - t0
     trace = harness.trace
     checks = evaluate_all(mission, trace, harness.events, harness.modes)
@@ -90,7 +113,8 @@ def _run_into(mission: Mission, tmp: Path, *, seed: int, channel: str, quiet: bo
         "ctd_samples": int(harness.sensors.sample_counts[2]),
         "events": harness.events,
         "faults_injected": harness.faults_injected,
-        "can_frames": harness.ep_plant.sent + harness.ep_fw.sent + harness.ep_safety.sent,
+        "bus": bus,
+        "can_frames_sent": sum(ep.sent for ep in harness.endpoints),
     }
     columns = trace.as_dict()
     write_recording(tmp / "telemetry.rrd", columns, harness.events, name=mission.name, seed=seed)

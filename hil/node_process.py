@@ -1,0 +1,125 @@
+"""The firmware and safety nodes as their own OS processes on a real bus (``duv hil firmware|safety``).
+
+Each process opens the bus by name, announces itself with one boot heartbeat (the plant waits for it before
+the first SYNC), then serves frames until the plant falls silent. Pointed at ``socketcan:can0`` the firmware
+process talks to a bench bus unchanged: in lockstep it follows SYNC; with ``--realtime`` it ticks on its own
+monotonic clock (10 Hz) and reports tick jitter and overruns.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from collections.abc import Callable
+
+import can
+
+from firmware_py.can_node import FirmwareCanNode
+from firmware_py.flight import build_flight_software
+from firmware_py.mission import load_mission
+from firmware_py.safety import SafetyNode
+from hil.bus import SharedMessage, open_bus
+from protocol.can import CODECS
+from protocol.enums import NodeId
+
+_SYNC_ID = CODECS["SYNC"].frame_id
+
+
+def _sender(bus: can.BusABC) -> Callable[[int, bytearray], None]:
+    def send(frame_id: int, data: bytearray) -> None:
+        bus.send(SharedMessage(arbitration_id=frame_id, data=bytes(data), is_extended_id=False))
+
+    return send
+
+
+def _boot_heartbeat(bus: can.BusABC, node: NodeId) -> None:
+    codec = CODECS[f"NODE_HB_{node.name}"]
+    vals = codec.new_values()
+    vals[0] = float(node)
+    vals[1] = 0.0  # BOOT
+    buf = codec.new_buffer()
+    codec.encode_into(vals, buf)
+    bus.send(SharedMessage(arbitration_id=codec.frame_id, data=bytes(buf), is_extended_id=False))
+
+
+def _serve(
+    bus: can.BusABC, name: str, handle: Callable[[int, bytes | bytearray], None], idle_timeout_s: float
+) -> int:
+    """Feed frames to ``handle`` until the plant has been silent ``idle_timeout_s`` after its first SYNC."""
+    seen_sync = False
+    start = time.monotonic()
+    while True:
+        msg = bus.recv(idle_timeout_s)
+        if msg is None:
+            if seen_sync:
+                print(
+                    f"[{name}] no frame for {idle_timeout_s:g} s: the plant stopped; exiting", file=sys.stderr
+                )
+                return 0
+            if time.monotonic() - start > 60.0:
+                print(f"[{name}] no SYNC within 60 s of start: is the plant running?", file=sys.stderr)
+                return 1
+            continue
+        seen_sync = seen_sync or msg.arbitration_id == _SYNC_ID
+        handle(msg.arbitration_id, msg.data)
+
+
+def run_firmware(bus_spec: str, mission_path: str, idle_timeout_s: float = 10.0) -> int:
+    """The firmware node process in lockstep (follows SYNC)."""
+    mission = load_mission(mission_path)
+    bus = open_bus(bus_spec)
+    try:
+        node = FirmwareCanNode(build_flight_software(mission), _sender(bus))
+        _boot_heartbeat(bus, NodeId.FIRMWARE)
+        print(f"[firmware] up on {bus_spec}, mission {mission.name}", file=sys.stderr, flush=True)
+        return _serve(bus, "firmware", node.handle, idle_timeout_s)
+    finally:
+        bus.shutdown()
+
+
+def run_firmware_realtime(bus_spec: str, mission_path: str, duration_s: float) -> int:
+    """The firmware node on its own monotonic clock (a bench with real hardware, or a real-time plant)."""
+    mission = load_mission(mission_path)
+    bus = open_bus(bus_spec)
+    try:
+        fw = build_flight_software(mission)
+        node = FirmwareCanNode(fw, _sender(bus))
+        t0 = time.monotonic()
+        period = 0.1
+        next_tick = t0
+        while True:
+            now = time.monotonic()
+            if now - t0 >= duration_s:
+                break
+            timeout = max(0.0, next_tick - now)
+            msg = bus.recv(timeout)
+            if msg is not None and msg.arbitration_id != _SYNC_ID:
+                node.handle(msg.arbitration_id, msg.data)
+                continue
+            if time.monotonic() >= next_tick:
+                node.run_tick(time.monotonic() - t0)
+                next_tick += period
+        g = fw.ctl_group
+        print(
+            f"[firmware] real time: {g.runs} control ticks, {g.overruns} overruns, {g.slips} slips, "
+            f"max jitter {g.max_jitter_us:.0f} us, max exec {g.max_exec_us:.0f} us",
+            file=sys.stderr,
+        )
+        return 0
+    finally:
+        bus.shutdown()
+
+
+def run_safety(bus_spec: str, max_depth_m: float, timeout_s: float, idle_timeout_s: float = 10.0) -> int:
+    """The safety node process (watchdog on FW_HEARTBEAT, depth limit; drop weight)."""
+    bus = open_bus(bus_spec)
+    try:
+        node = SafetyNode(_sender(bus), timeout_s=timeout_s, max_depth_m=max_depth_m)
+        _boot_heartbeat(bus, NodeId.SAFETY)
+        print(f"[safety] up on {bus_spec}", file=sys.stderr, flush=True)
+        code = _serve(bus, "safety", node.handle, idle_timeout_s)
+        if node.trip_reason:
+            print(f"[safety] tripped: {node.trip_reason}", file=sys.stderr)
+        return code
+    finally:
+        bus.shutdown()
