@@ -173,12 +173,6 @@ class Estimator:
             nav.m_b_kg = si.m_b_kg
             nav.r_mrx_m = si.r_mrx_m
             nav.gamma_rad = si.gamma_rad
-        # GPS: latitude for the depth formula and the dead-reckoning reset at the surface
-        if si.gps_fix > 0.0 and si.t_gps_s == si.t_gps_s and si.t_gps_s != self._last_gps_t:
-            self._last_gps_t = si.t_gps_s
-            if self.at_surface:
-                self.reset_position(si.gps_lat_deg, si.gps_lon_deg)
-                self.has_fix = True
         lat = self.lat_deg if self.has_fix else prm.EST_LAT_DEG
         # depth and vertical speed from new pressure samples only
         tp = si.t_pressure_s
@@ -193,6 +187,16 @@ class Estimator:
             self._last_depth = depth
             nav.depth_m = depth
             self.at_surface = depth < prm.EST_SURF_M
+        # GPS (after the depth, which says whether we are at the surface): dead-reckoning reset, latitude
+        if (
+            self.at_surface
+            and si.gps_fix > 0.0
+            and si.t_gps_s == si.t_gps_s
+            and si.t_gps_s != self._last_gps_t
+        ):
+            self._last_gps_t = si.t_gps_s
+            self.reset_position(si.gps_lat_deg, si.gps_lon_deg)
+            self.has_fix = True
         self._speed(nav)
         # dead reckoning while submerged
         if dt > 0.0 and not self.at_surface:

@@ -218,10 +218,17 @@ class FlightSoftware:
         return result
 
     def resume(self, t_s: float, progress: Progress) -> CommandResult:
-        """Restart from the onboard log's last progress record (leg, yo count, mission time, mode)."""
+        """Restart from the onboard log's last progress record (leg, yo count, mission time, mode).
+
+        Call it before the first tick (in BOOT); in any other mode the request is rejected.
+        """
+        if self.modes.mode is not M.BOOT:
+            return self.modes.dispatch(t_s, ModeEvent.RESUME, progress.mode)
+        self._now = t_s
         seq = self.sequencer
         seq.restore(
             t_s,
+            progress.t_s,
             progress.mission_elapsed_s,
             progress.leg_index,
             progress.yo_count,
@@ -251,8 +258,8 @@ class FlightSoftware:
             self.events.push(t, EventId.INFLECTION, float(seq.yo_count), self.estimator.nav.depth_m)
         elif action is Action.SURFACE_ARRIVE:
             seq.surfaced(t)
-        elif action is Action.RECOVER:
-            seq.recover(t)
+        elif action is Action.RECOVER or (action is Action.OPERATOR and dst is M.ARGO_ASCENT):
+            seq.recover(t)  # a fault, or the operator calling the vehicle up: the mission is abandoned
         elif action is Action.DROP_WEIGHT:
             seq.recover(t)
             self.targets.release_drop_weight = True
@@ -311,7 +318,11 @@ class FlightSoftware:
         mode = modes.mode
         if mode is M.BOOT:
             if modes.ctx.sensors_ok:
-                modes.dispatch(t_s, ModeEvent.BOOT_DONE)
+                boot_to = M.SURFACE if self.estimator.at_surface else M.ARGO_ASCENT
+                if boot_to is M.ARGO_ASCENT:  # no resume point: abandon the mission, come up, stay SAFE
+                    self.sequencer.recover(t_s)
+                    self._start_tried = True
+                modes.dispatch(t_s, ModeEvent.BOOT_DONE, boot_to)
         elif mode is M.SURFACE and self.auto_start and not self._start_tried and self.mission is not None:
             self._start_tried = True
             self.command_start_mission(t_s)

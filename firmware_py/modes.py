@@ -129,7 +129,10 @@ def _build_table() -> dict[tuple[DuvMode, ModeEvent], Transition]:
     # ABORT wins over everything: accepted from every mode, guard always true.
     for mode in DuvMode:
         table[(mode, E.ABORT)] = _t(always, A.NOTE if mode is M.ABORT else A.DROP_WEIGHT, M.ABORT)
-    table[(M.BOOT, E.BOOT_DONE)] = _t(sensors_ok, A.ENTER, M.SURFACE)
+    # A restart at depth without a resume point comes up; the shell proposes the target.
+    table[(M.BOOT, E.BOOT_DONE)] = _t(
+        sensors_ok, A.ENTER, None, allowed=frozenset({M.SURFACE, M.ARGO_ASCENT})
+    )
     table[(M.BOOT, E.FAULT)] = _t(always, A.RECOVER, M.SAFE)
     table[(M.BOOT, E.RESUME)] = _t(
         always, A.RESUME, None, CommandResult.DENIED, LEG_ENTRY | {M.SURFACE, M.ARGO_PARK}

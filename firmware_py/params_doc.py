@@ -1,6 +1,6 @@
 """Generate the firmware parameter table of docs/parameters.md from the schemas in :mod:`firmware_py.params`.
 
-``python -m firmware_py.params_doc [--check] [FILE]`` rewrites (or, with ``--check``, verifies) the lines between
+``python -m firmware_py.params_doc [--check] [FILE]`` rewrites (``--check``: verifies) the lines between
 :data:`BEGIN` and :data:`END`; the rest of the file belongs to the plant's documentation. Host-side only.
 """
 

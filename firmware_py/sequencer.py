@@ -118,8 +118,14 @@ class Sequencer:
             self.flags |= FLAG_PARKED
 
     def surfaced(self, t_s: float) -> None:
-        """SURFACED accepted: the Argo (or recovery) ascent is over."""
-        self.flags |= FLAG_LEG_FINISHED
+        """SURFACED accepted: the Argo (or recovery) ascent is over.
+
+        A surface leg reached from below starts its interval now; any other leg is finished.
+        """
+        if isinstance(self.leg(), SurfaceLeg) and not self.flags & FLAG_RECOVERING:
+            self.leg_t0_s = t_s
+        else:
+            self.flags |= FLAG_LEG_FINISHED
 
     def recover(self, t_s: float) -> None:
         """A fault: abandon the mission, finish at the surface."""
@@ -131,19 +137,25 @@ class Sequencer:
 
     def restore(
         self,
-        t_s: float,
+        t_now_s: float,
+        t_record_s: float,
         mission_elapsed_s: float,
         leg_index: int,
         yo_count: int,
         leg_elapsed_s: float,
         flags: int,
     ) -> None:
-        """Resume from the onboard log's progress record."""
-        self.t0_s = t_s - mission_elapsed_s
+        """Resume from the onboard log's progress record written at ``t_record_s``.
+
+        The mission clock is anchored at the record's time, so the time schedule (Eq. 63) runs on through
+        the outage; this needs a clock that survives the restart (the plant's time in lockstep, an RTC on the
+        vehicle). The current phase restarts its timers at ``t_now_s``.
+        """
+        self.t0_s = t_record_s - mission_elapsed_s
         self.leg_index = min(leg_index, self.n_legs)
         self.yo_count = yo_count
-        self.leg_t0_s = t_s - leg_elapsed_s
-        self.phase_t0_s = t_s
+        self.leg_t0_s = t_record_s - leg_elapsed_s
+        self.phase_t0_s = t_now_s
         self.flags = flags | FLAG_STARTED
 
     @property
@@ -188,7 +200,7 @@ class Sequencer:
         """Propose at most one event (``self.event``/``self.target``; -1 = none)."""
         self.event = -1
         self.target = -1
-        if not self.flags & FLAG_STARTED or self.flags & FLAG_DONE:
+        if not self.flags & (FLAG_STARTED | FLAG_RECOVERING) or self.flags & FLAG_DONE:
             return
         prm = self.prm
         depth = nav.depth_m

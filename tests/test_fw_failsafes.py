@@ -15,7 +15,6 @@ from firmware_py.params import ActParams, FsParams, ParamStore
 from protocol.enums import DuvMode, Fault
 from tests.test_fw_toy_vehicle import PAPER_MISSION, ToyVehicle, make_fw
 
-
 _TIME_SLOT = {
     "pressure": "t_pressure_s",
     "ahrs": "t_ahrs_s",

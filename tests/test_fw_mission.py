@@ -44,7 +44,7 @@ def test_paper_mission_is_the_eq63_schedule() -> None:
     assert [a0.until_t_s, g1.until_t_s, g2.until_t_s] == [300.0, 5000.0, 7000.0] and math.isnan(a3.until_t_s)
     assert a0.descent_speed_mps == 0.4 and g1.speed_mps == 0.4 and a3.ascent_speed_mps == 0.6
     assert g1.pitch_down_deg == -45.0 and g2.start == "up" and g2.pitch_up_deg == 45.0
-    # heading: ramp 0.002 rad/s from the leg start, held at 3.2 rad (reached after 1600 s, ~1900 s mission time)
+    # heading: ramp 0.002 rad/s from the leg start, held at 3.2 rad (after 1600 s: ~1900 s mission time)
     assert g1.heading.at(0.0) == (0.0, 0.002)
     assert g1.heading.at(1000.0) == pytest.approx((2.0, 0.002))
     assert g1.heading.at(1700.0) == (3.2, 0.0)

@@ -1,4 +1,4 @@
-"""The mode table: every (mode, event) pair is a defined transition or a rejection with a code and an event."""
+"""The mode table: every (mode, event) pair is a transition or a rejection with a code and an event."""
 
 from __future__ import annotations
 
@@ -93,7 +93,7 @@ def test_faults_bring_every_submerged_mode_up() -> None:
 
 
 def test_bad_target_numbers_are_rejected_not_raised() -> None:
-    mm, ring, _ = _machine(DuvMode.SURFACE, CONTEXTS["all_true_surface"])
+    mm, _, _ = _machine(DuvMode.SURFACE, CONTEXTS["all_true_surface"])
     assert mm.dispatch(0.0, ModeEvent.SET_MODE, 99) is CommandResult.FAILED
     assert mm.dispatch(0.0, ModeEvent.SET_MODE, -7) is CommandResult.FAILED
     assert mm.dispatch(0.0, ModeEvent.SET_MODE, int(DuvMode.GLIDE_UP)) is CommandResult.DENIED
@@ -115,7 +115,8 @@ def test_guard_failure_uses_the_rows_code() -> None:
 def test_a_refusal_repeated_every_tick_is_reported_once() -> None:
     mm, ring, _ = _machine(DuvMode.BOOT, ModeContext())
     for k in range(50):
-        assert mm.dispatch(k * 0.1, ModeEvent.BOOT_DONE) is CommandResult.TEMPORARILY_REJECTED
+        result = mm.dispatch(k * 0.1, ModeEvent.BOOT_DONE, int(DuvMode.SURFACE))
+        assert result is CommandResult.TEMPORARILY_REJECTED
     assert ring.total == 1 and mm.rejected == 50
 
 

@@ -47,7 +47,7 @@ def test_rates_are_exact_without_float_drift(accumulate: bool) -> None:
 
 
 def test_repeated_time_runs_nothing() -> None:
-    sched, calls = _three_groups(FakePerf(0))
+    sched, _ = _three_groups(FakePerf(0))
     assert sched.run_due(0.0) == 3
     assert sched.run_due(0.0) == 0
     assert sched.run_due(0.05) == 0

@@ -1,19 +1,21 @@
-"""Firmware benchmark: one 10 Hz tick (estimator, failsafes, modes, sequencer, controller) and its allocations.
+"""Firmware benchmark: one 10 Hz tick (estimator, failsafes, modes, sequencer, controller), its allocations.
 
-``fw_tick_us``: median wall time of one control tick, mid-glide in the paper mission, with the real controllers
-when :mod:`firmware_py.control` provides them (else a stand-in). ``fw_alloc_blocks``: change of
+``fw_tick_us``: median wall time of one control tick, mid-glide in the paper mission, with the real
+controllers when :mod:`firmware_py.control` provides them (else a stand-in). ``fw_alloc_blocks``: change of
 ``sys.getallocatedblocks()`` over 10,000 ticks after warm-up. Targets: < 100 us, ~0 blocks.
 """
 
 from __future__ import annotations
 
+import gc
 import math
+import sys
 from pathlib import Path
 
 from firmware_py.control.types import ActuatorRates, NavState, Setpoint
 from firmware_py.flight import FlightSoftware
 from firmware_py.mission import load_mission
-from tools.bench.timing import alloc_blocks, median_us
+from tools.bench.timing import median_us
 
 MISSION = Path(__file__).resolve().parents[2] / "missions" / "paper_dual_mode.toml"
 
@@ -61,6 +63,8 @@ class _Driver:
         si.pressure_dbar = self.depth * 1.0075
         si.t_pressure_s = si.t_ahrs_s = si.t_actuator_s = si.t_can_rx_s = si.t_power_s = si.t_leak_s = t
         si.t_ctd_s = t
+        tg = fw.targets  # ideal actuators: the feedback follows the targets (no stall failsafe)
+        si.m_b_kg, si.r_mrx_m, si.gamma_rad = tg.m_b_kg, tg.r_mrx_m, tg.gamma_rad
         fw.tick(t)
 
 
@@ -80,16 +84,32 @@ def _glide_fw(kind: str) -> tuple[FlightSoftware, _Driver, str]:
     return fw, drv, name
 
 
+def _alloc_blocks(fn: _Driver, warmup: int, count: int) -> int:
+    """Like timing.alloc_blocks, but warms up AFTER gc.collect(): a full collection empties CPython's
+    float/tuple free lists, and refilling them would show as a one-off ~100 blocks."""
+    gc.collect()
+    gc.disable()
+    try:
+        for _ in range(warmup):
+            fn()
+        before = sys.getallocatedblocks()
+        for _ in range(count):
+            fn()
+        return sys.getallocatedblocks() - before
+    finally:
+        gc.enable()
+
+
 def run(quick: bool) -> dict[str, float]:
     """The firmware figures (see the module docstring)."""
-    fw, drv, _ = _glide_fw("backstepping")
+    _, drv, _ = _glide_fw("backstepping")
     repeats = 200 if quick else 2000
     for _ in range(200):
         drv()
     tick_us = median_us(drv, repeats)
-    fw2, drv2, _ = _glide_fw("backstepping")
-    blocks = alloc_blocks(drv2, warmup=2000, count=10_000)
-    fw3, drv3, _ = _glide_fw("pid")
+    _, drv2, _ = _glide_fw("backstepping")
+    blocks = _alloc_blocks(drv2, warmup=2000, count=10_000)
+    _, drv3, _ = _glide_fw("pid")
     for _ in range(200):
         drv3()
     pid_us = median_us(drv3, repeats)

@@ -1,4 +1,4 @@
-"""``duv mission check FILE...``: validate mission files (exit 0 when all are valid, 2 on the first bad one)."""
+"""``duv mission check FILE...``: validate mission files (exit 0 when all are valid, 2 on the first bad)."""
 
 from __future__ import annotations
 
