@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import pytest
 
@@ -22,8 +23,8 @@ def _surface_bench(**kwargs: object) -> Bench:
     return bench
 
 
-def _acks(msgs: list[object], cmd: int) -> list[int]:
-    return [int(m.result) for m in msgs if m.get_type() == ACK and m.command == cmd]  # type: ignore[attr-defined]
+def _acks(msgs: list[Any], cmd: int) -> list[int]:
+    return [int(m.result) for m in msgs if m.get_type() == ACK and m.command == cmd]
 
 
 # --- telemetry streams ---------------------------------------------------------------------------------
@@ -136,7 +137,7 @@ def test_set_mode_accepted_is_acked_and_shows_in_the_heartbeat() -> None:
     bench.ground.command(MOD.MAV_CMD_DO_SET_MODE, MOD.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, DuvMode.SAFE)
     msgs = bench.run(2.0)
     assert _acks(msgs, MOD.MAV_CMD_DO_SET_MODE) == [MOD.MAV_RESULT_ACCEPTED]
-    assert bench.fw.mode is DuvMode.SAFE
+    assert bench.mode() is DuvMode.SAFE
     assert bench.ground.of("HEARTBEAT", msgs)[-1].custom_mode == DuvMode.SAFE
     assert any(m.text == "mode SURFACE -> SAFE" for m in bench.ground.of("STATUSTEXT", msgs))
     assert bench.endpoint.counters.cmds_accepted == 1
@@ -147,7 +148,7 @@ def test_set_mode_the_table_forbids_is_denied_with_a_reason_and_changes_nothing(
     bench.ground.command(MOD.MAV_CMD_DO_SET_MODE, MOD.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, DuvMode.GLIDE_DOWN)
     msgs = bench.run(1.0)
     assert _acks(msgs, MOD.MAV_CMD_DO_SET_MODE) == [MOD.MAV_RESULT_DENIED]
-    assert bench.fw.mode is DuvMode.SURFACE
+    assert bench.mode() is DuvMode.SURFACE
     reasons = [m.text for m in bench.ground.of("STATUSTEXT", msgs) if m.severity == MOD.MAV_SEVERITY_WARNING]
     assert "GLIDE_DOWN from SURFACE: DENIED" in reasons
     assert bench.endpoint.counters.cmds_denied == 1
@@ -158,7 +159,7 @@ def test_malformed_set_mode_is_denied(flag: int, mode: float) -> None:
     bench = _surface_bench()
     bench.ground.command(MOD.MAV_CMD_DO_SET_MODE, flag, mode)
     assert _acks(bench.run(0.2), MOD.MAV_CMD_DO_SET_MODE) == [MOD.MAV_RESULT_DENIED]
-    assert bench.fw.mode is DuvMode.SURFACE
+    assert bench.mode() is DuvMode.SURFACE
 
 
 def test_mission_start_then_abort() -> None:
@@ -166,7 +167,7 @@ def test_mission_start_then_abort() -> None:
     bench.ground.command(MOD.MAV_CMD_MISSION_START, 0, 0)
     msgs = bench.run(1.0)
     assert _acks(msgs, MOD.MAV_CMD_MISSION_START) == [MOD.MAV_RESULT_ACCEPTED]
-    assert bench.fw.mode is DuvMode.ARGO_DESCENT
+    assert bench.mode() is DuvMode.ARGO_DESCENT
     mc = bench.ground.of("MISSION_CURRENT", msgs)
     assert mc and mc[-1].mission_state == MOD.MISSION_STATE_ACTIVE and mc[-1].total == 4
     assert bench.ground.of("HEARTBEAT", msgs)[-1].system_status == MOD.MAV_STATE_ACTIVE
@@ -177,11 +178,11 @@ def test_mission_start_then_abort() -> None:
     # termination with param1 <= 0.5 is not an abort
     bench.ground.command(MOD.MAV_CMD_DO_FLIGHTTERMINATION, 0.0)
     assert _acks(bench.run(0.2), MOD.MAV_CMD_DO_FLIGHTTERMINATION) == [MOD.MAV_RESULT_DENIED]
-    assert bench.fw.mode is DuvMode.ARGO_DESCENT
+    assert bench.mode() is DuvMode.ARGO_DESCENT
     bench.ground.command(MOD.MAV_CMD_DO_FLIGHTTERMINATION, 1.0)
     msgs = bench.run(1.5)
     assert _acks(msgs, MOD.MAV_CMD_DO_FLIGHTTERMINATION) == [MOD.MAV_RESULT_ACCEPTED]
-    assert bench.fw.mode is DuvMode.ABORT and bench.fw.targets.release_drop_weight
+    assert bench.mode() is DuvMode.ABORT and bench.fw.targets.release_drop_weight
     assert bench.ground.of("HEARTBEAT", msgs)[-1].system_status == MOD.MAV_STATE_EMERGENCY
     act = bench.ground.of("DUV_ACTUATOR_STATE", msgs)[-1]
     assert act.drop_weight_released == 1
@@ -193,7 +194,7 @@ def test_mission_start_with_a_leg_range_is_denied() -> None:
     bench.ground.command(MOD.MAV_CMD_MISSION_START, 1, 2)
     msgs = bench.run(0.2)
     assert _acks(msgs, MOD.MAV_CMD_MISSION_START) == [MOD.MAV_RESULT_DENIED]
-    assert bench.fw.mode is DuvMode.SURFACE
+    assert bench.mode() is DuvMode.SURFACE
 
 
 def test_unknown_command_is_unsupported() -> None:
@@ -201,18 +202,18 @@ def test_unknown_command_is_unsupported() -> None:
     bench.ground.command(MOD.MAV_CMD_NAV_WAYPOINT, 0, 0, 0, 0, 18.0, 110.0, 0)
     msgs = bench.run(0.2)
     assert _acks(msgs, MOD.MAV_CMD_NAV_WAYPOINT) == [MOD.MAV_RESULT_UNSUPPORTED]
-    assert bench.endpoint.counters.cmds_unsupported == 1 and bench.fw.mode is DuvMode.SURFACE
+    assert bench.endpoint.counters.cmds_unsupported == 1 and bench.mode() is DuvMode.SURFACE
 
 
 def test_commands_for_another_system_are_ignored_but_broadcast_is_handled() -> None:
     bench = _surface_bench()
     bench.ground.command(MOD.MAV_CMD_DO_SET_MODE, 1, DuvMode.SAFE, target=7)
     msgs = bench.run(0.2)
-    assert _acks(msgs, MOD.MAV_CMD_DO_SET_MODE) == [] and bench.fw.mode is DuvMode.SURFACE
+    assert _acks(msgs, MOD.MAV_CMD_DO_SET_MODE) == [] and bench.mode() is DuvMode.SURFACE
     assert bench.endpoint.counters.rx_not_for_us == 1
     bench.ground.command(MOD.MAV_CMD_DO_SET_MODE, 1, DuvMode.SAFE, target=0)
     assert _acks(bench.run(0.2), MOD.MAV_CMD_DO_SET_MODE) == [MOD.MAV_RESULT_ACCEPTED]
-    assert bench.fw.mode is DuvMode.SAFE
+    assert bench.mode() is DuvMode.SAFE
 
 
 def test_any_ground_message_refreshes_the_link_liveness_time() -> None:
@@ -239,15 +240,15 @@ def test_corrupted_frames_are_counted_not_handled() -> None:
     msgs = bench.run(0.2)
     c = bench.endpoint.counters
     assert (c.rx_bad_crc, c.rx_bad_other, c.rx_ok) == (1, 1, 0)
-    assert _acks(msgs, MOD.MAV_CMD_DO_SET_MODE) == [] and bench.fw.mode is DuvMode.SURFACE
+    assert _acks(msgs, MOD.MAV_CMD_DO_SET_MODE) == [] and bench.mode() is DuvMode.SURFACE
     assert math.isnan(bench.fw.inputs.t_ground_link_s)
 
 
 # --- parameters -----------------------------------------------------------------------------------------
 
 
-def _param_values(msgs: list[object]) -> list[object]:
-    return [m for m in msgs if m.get_type() == "PARAM_VALUE"]  # type: ignore[attr-defined]
+def _param_values(msgs: list[Any]) -> list[Any]:
+    return [m for m in msgs if m.get_type() == "PARAM_VALUE"]
 
 
 def test_param_list_streams_every_parameter_with_index_and_count() -> None:
@@ -259,13 +260,13 @@ def test_param_list_streams_every_parameter_with_index_and_count() -> None:
     pv = _param_values(msgs)
     n = len(params.defs)
     assert n > 20 and len(pv) == n
-    assert sorted(m.param_index for m in pv) == list(range(n))  # type: ignore[attr-defined]
+    assert sorted(m.param_index for m in pv) == list(range(n))
     for m in pv:
-        name = m.param_id  # type: ignore[attr-defined]
-        assert m.param_count == n and params.index[name] == m.param_index  # type: ignore[attr-defined]
-        assert m.param_value == pytest.approx(params.get(name), rel=1e-6)  # type: ignore[attr-defined]
+        name = m.param_id
+        assert m.param_count == n and params.index[name] == m.param_index
+        assert m.param_value == pytest.approx(params.get(name), rel=1e-6)
         want = MOD.MAV_PARAM_TYPE_INT32 if params.defs[name].type is int else MOD.MAV_PARAM_TYPE_REAL32
-        assert m.param_type == want  # type: ignore[attr-defined]
+        assert m.param_type == want
 
 
 def test_param_read_by_name_and_by_index() -> None:
@@ -279,7 +280,7 @@ def test_param_read_by_name_and_by_index() -> None:
     assert [(m.param_id, m.param_value) for m in pv] == [
         ("FS_LINK_TO_S", 900.0),
         ("SCH_CTL_PER_S", pytest.approx(0.1)),
-    ]  # type: ignore[attr-defined]
+    ]
     assert any("unknown parameter NO_SUCH_PARAM" in m.text for m in bench.ground.of("STATUSTEXT", msgs))
 
 
@@ -289,12 +290,12 @@ def test_param_set_in_range_takes_effect_and_out_of_range_is_rejected() -> None:
     fw = bench.fw
     ground.send(ground.mav.param_set_encode(1, 1, b"FS_LINK_TO_S", 600.0, MOD.MAV_PARAM_TYPE_REAL32))
     pv = _param_values(bench.step())
-    assert [(m.param_id, m.param_value) for m in pv] == [("FS_LINK_TO_S", 600.0)]  # type: ignore[attr-defined]
+    assert [(m.param_id, m.param_value) for m in pv] == [("FS_LINK_TO_S", 600.0)]
     assert fw.params.get("FS_LINK_TO_S") == 600.0 and fw.failsafes.fs.FS_LINK_TO_S == 600.0
     ground.send(ground.mav.param_set_encode(1, 1, b"FS_LINK_TO_S", 5.0, MOD.MAV_PARAM_TYPE_REAL32))  # min 10
     msgs = bench.step()
     pv = _param_values(msgs)
-    assert [(m.param_id, m.param_value) for m in pv] == [("FS_LINK_TO_S", 600.0)]  # type: ignore[attr-defined]
+    assert [(m.param_id, m.param_value) for m in pv] == [("FS_LINK_TO_S", 600.0)]
     assert fw.params.get("FS_LINK_TO_S") == 600.0
     assert any("FS_LINK_TO_S=5 rejected" in m.text for m in bench.ground.of("STATUSTEXT", msgs))
     c = bench.endpoint.counters

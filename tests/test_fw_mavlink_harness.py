@@ -16,6 +16,7 @@ from firmware_py.flight import FlightSoftware, build_flight_software
 from firmware_py.mavlink_endpoint import MavlinkEndpoint, StreamRates
 from firmware_py.mission import load_mission
 from firmware_py.udp_link import Link, MemoryLink, memory_link_pair
+from protocol.enums import DuvMode
 from protocol.mavlink.signing import LinkId, SigningClock, configure_signing, refresh_timestamp
 
 MISSION = Path(__file__).resolve().parents[1] / "missions" / "paper_dual_mode.toml"
@@ -135,6 +136,10 @@ class Bench:
         for _ in range(round(duration_s / dt_s)):
             out.extend(self.step(dt_s))
         return out
+
+    def mode(self) -> DuvMode:
+        """The core's mode now (a call, so type checkers do not carry narrowing across steps)."""
+        return self.fw.mode
 
     def boot_to_surface(self) -> None:
         self.run(1.0)

@@ -37,7 +37,7 @@ def test_signed_command_is_accepted_and_the_vehicle_signs_what_it_sends() -> Non
     good0 = sig.goodsig_count
     bench.ground_link.send(_set_safe(bench))
     msgs = bench.run(1.0)
-    assert _acks(msgs) == [MOD.MAV_RESULT_ACCEPTED] and bench.fw.mode is DuvMode.SAFE
+    assert _acks(msgs) == [MOD.MAV_RESULT_ACCEPTED] and bench.mode() is DuvMode.SAFE
     c = bench.endpoint.counters
     assert (c.rx_ok, c.cmds_accepted, c.rx_bad_signature, c.rx_unsigned_rejected) == (1, 1, 0, 0)
     assert sig.goodsig_count - good0 == len(msgs) > 0 and sig.badsig_count == 0
@@ -49,7 +49,7 @@ def test_unsigned_command_is_rejected_and_counted() -> None:
     bench.ground_link.send(_set_safe(bench))
     bench.ground.mav.signing.secret_key = KEY  # read the vehicle's (signed) replies
     msgs = bench.run(1.0)
-    assert _acks(msgs) == [] and bench.fw.mode is DuvMode.SURFACE
+    assert _acks(msgs) == [] and bench.mode() is DuvMode.SURFACE
     c = bench.endpoint.counters
     assert (c.rx_unsigned_rejected, c.rx_bad_signature, c.rx_ok) == (1, 0, 0)
 
@@ -58,7 +58,7 @@ def test_wrongly_keyed_command_is_rejected_and_counted() -> None:
     bench = _signed_bench(ground_key=OTHER_KEY)
     bench.ground_link.send(_set_safe(bench))
     bench.run(1.0)
-    assert bench.fw.mode is DuvMode.SURFACE
+    assert bench.mode() is DuvMode.SURFACE
     c = bench.endpoint.counters
     assert (c.rx_bad_signature, c.rx_unsigned_rejected, c.rx_ok, c.cmds_accepted) == (1, 0, 0, 0)
 
@@ -75,7 +75,7 @@ def test_tampered_command_with_a_recomputed_crc_fails_the_signature(offset: int)
     frame[end : end + 2] = crc.crc.to_bytes(2, "little")
     bench.ground_link.send(bytes(frame))
     msgs = bench.run(0.5)
-    assert _acks(msgs) == [] and bench.fw.mode is DuvMode.SURFACE
+    assert _acks(msgs) == [] and bench.mode() is DuvMode.SURFACE
     c = bench.endpoint.counters
     assert c.rx_bad_signature == 1 and c.rx_ok == 0
 
@@ -85,14 +85,14 @@ def test_replayed_command_is_rejected() -> None:
     frame = _set_safe(bench)
     bench.ground_link.send(frame)
     bench.run(0.5)
-    assert bench.fw.mode is DuvMode.SAFE
+    assert bench.mode() is DuvMode.SAFE
     g = bench.ground
     g.send(g.mav.command_long_encode(1, 1, MOD.MAV_CMD_DO_SET_MODE, 0, 1, DuvMode.SURFACE, 0, 0, 0, 0, 0))
     bench.run(0.5)
-    assert bench.fw.mode is DuvMode.SURFACE
+    assert bench.mode() is DuvMode.SURFACE
     bench.ground_link.send(frame)  # the recorded "go to SAFE" again
     bench.run(0.5)
-    assert bench.fw.mode is DuvMode.SURFACE
+    assert bench.mode() is DuvMode.SURFACE
     assert bench.endpoint.counters.rx_bad_signature == 1 and bench.endpoint.counters.cmds_accepted == 2
 
 
@@ -106,7 +106,7 @@ def test_a_forged_future_timestamp_does_not_lock_out_the_real_ground_station() -
     bench.run(0.5)
     bench.ground_link.send(_set_safe(bench))
     msgs = bench.run(0.5)
-    assert _acks(msgs) == [MOD.MAV_RESULT_ACCEPTED] and bench.fw.mode is DuvMode.SAFE
+    assert _acks(msgs) == [MOD.MAV_RESULT_ACCEPTED] and bench.mode() is DuvMode.SAFE
     assert bench.endpoint.counters.rx_bad_signature == 1
 
 

@@ -62,7 +62,9 @@ def test_endpoint_and_ground_talk_over_real_udp_loopback() -> None:
                     break
             assert ep.counters.rx_ok == 1 and fw.mode is DuvMode.SAFE
             acks = [m for m in _drain(ground_link, gcs) if m.get_type() == "COMMAND_ACK"]
-            assert [(a.command, a.result) for a in acks] == [(MOD.MAV_CMD_DO_SET_MODE, MOD.MAV_RESULT_ACCEPTED)]
+            assert [(a.command, a.result) for a in acks] == [
+                (MOD.MAV_CMD_DO_SET_MODE, MOD.MAV_RESULT_ACCEPTED)
+            ]
             assert vehicle_link.tx_errors == 0 and vehicle_link.rx_datagrams >= 1
 
 
@@ -105,9 +107,8 @@ def test_send_without_a_peer_and_to_a_closed_port_never_raises() -> None:
 
 
 def test_bind_failure_and_bad_endpoints_are_config_errors() -> None:
-    with UdpLink(remote=None, local=(LOOPBACK, 0)) as taken:
-        with pytest.raises(ConfigError, match="cannot bind"):
-            UdpLink(local=taken.local_address)
+    with UdpLink(remote=None, local=(LOOPBACK, 0)) as taken, pytest.raises(ConfigError, match="cannot bind"):
+        UdpLink(local=taken.local_address)
     assert parse_udp_endpoint("udp:127.0.0.1:14550") == ("127.0.0.1", 14550)
     assert parse_udp_endpoint("localhost:0") == ("localhost", 0)
     for bad in ("udp:127.0.0.1", "udp::14550", "127.0.0.1:70000", "127.0.0.1:port"):
