@@ -259,3 +259,17 @@ class ModeMachine:
             self.events.push(t_s, EventId.MODE_CHANGED, float(src), float(nxt))
         self.on_transition(row.action, src, nxt)
         return CommandResult.ACCEPTED
+
+
+def table_markdown() -> str:
+    """The transition table as Markdown (docs/firmware.md embeds it; a test keeps the two in step)."""
+    lines = ["| mode | event | guard | action | next | on guard failure |", "|---|---|---|---|---|---|"]
+    for (mode, event), row in TRANSITIONS.items():
+        nxt = (
+            row.next.name
+            if row.next is not None
+            else "target in {" + ", ".join(sorted(m.name for m in row.allowed)) + "}"
+        )
+        cells = (mode.name, event.name, row.guard.__name__, row.action.name, nxt, row.reject.name)
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)

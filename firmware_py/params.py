@@ -136,8 +136,8 @@ SCHEMAS: dict[str, tuple[ParamDef, ...]] = {
             "s",
             "Commanded motion without feedback change: actuator fault",
         ),
-        _p("FS_BATT_MIN_V", float, 20.0, 0.0, 60.0, "V", "Battery voltage below this: surface"),
-        _p("FS_BATT_MIN_WH", float, 50.0, 0.0, 10000.0, "Wh", "Remaining energy below this: surface"),
+        _p("FS_BATT_MIN_V", float, 22.0, 0.0, 60.0, "V", "Battery voltage below this: surface"),
+        _p("FS_BATT_MIN_WH", float, 200.0, 0.0, 10000.0, "Wh", "Remaining energy below this: surface"),
         _p("FS_ROLL_MAX_DEG", float, 60.0, 10.0, 180.0, "deg", "|roll| beyond this in glide modes: surface"),
     ),
     "MIS": (
@@ -182,10 +182,18 @@ SCHEMAS: dict[str, tuple[ParamDef, ...]] = {
     "ACT": (
         _p("ACT_MB_MIN_KG", float, -1.5, -5.0, 0.0, "kg", "Ballast target lower limit (most buoyant)"),
         _p("ACT_MB_MAX_KG", float, 1.5, 0.0, 5.0, "kg", "Ballast target upper limit (heaviest)"),
-        _p("ACT_MB_RATE", float, 2e-3, 1e-5, 0.1, "kg/s", "Ballast rate limit"),
+        _p(
+            "ACT_MB_RATE",
+            float,
+            1.5e-3,
+            1e-5,
+            0.1,
+            "kg/s",
+            "Ballast rate limit (pump: 1.5 mL/s at 4500 dbar)",
+        ),
         _p("ACT_RMX_MIN_M", float, -0.21, -1.0, 0.0, "m", "Moving-mass position lower limit (from trim)"),
         _p("ACT_RMX_MAX_M", float, 0.171, 0.0, 1.0, "m", "Moving-mass position upper limit (from trim)"),
-        _p("ACT_RMX_RATE", float, 5e-3, 1e-5, 0.1, "m/s", "Moving-mass rate limit"),
+        _p("ACT_RMX_RATE", float, 3e-3, 1e-5, 0.1, "m/s", "Moving-mass rate limit (shifter: 3 mm/s)"),
         _p("ACT_GAM_MIN_RAD", float, -1.6, -3.3, 0.0, "rad", "Eccentric-mass angle lower limit"),
         _p(
             "ACT_GAM_MAX_RAD",
@@ -196,7 +204,7 @@ SCHEMAS: dict[str, tuple[ParamDef, ...]] = {
             "rad",
             "Eccentric-mass angle upper limit (pi = vertical hang)",
         ),
-        _p("ACT_GAM_RATE", float, 0.2, 1e-3, 2.0, "rad/s", "Eccentric-mass rate limit"),
+        _p("ACT_GAM_RATE", float, 0.1, 1e-3, 2.0, "rad/s", "Eccentric-mass rate limit (rotator: 0.1 rad/s)"),
     ),
     "LOG": (
         _p(

@@ -8,7 +8,8 @@ from typing import Any
 import pytest
 
 import protocol.mavlink as pm
-from firmware_py.mavlink_endpoint import StreamRates
+from firmware_py.events import EventId
+from firmware_py.mavlink_endpoint import STATUSTEXT_BURST, StreamRates
 from protocol.enums import DuvMode
 from protocol.errors import ConfigError
 from tests.test_fw_mavlink_harness import MOD, SURFACE_LAT_DEG, SURFACE_LON_DEG, Bench
@@ -334,3 +335,15 @@ def test_stream_rates_from_a_table_reject_unknown_keys() -> None:
     with pytest.raises(ConfigError, match=r"\[0, 50\] Hz") as exc:
         StreamRates.from_mapping({"attitude_hz": 99}, "m.toml")
     assert exc.value.source == "m.toml" and exc.value.field == "attitude_hz"
+
+
+def test_an_event_storm_is_rate_limited_and_summarised() -> None:
+    bench = _surface_bench()
+    bench.run(5.0)  # the boot messages' tokens are back
+    for _ in range(100):  # e.g. a mode oscillation: far more events than the link should carry
+        bench.fw.events.push(bench.t_s, EventId.LEG_DONE, 1.0, 0.0)
+    first = bench.ground.of("STATUSTEXT", bench.step())
+    assert len(first) == STATUSTEXT_BURST and all(m.text == "leg 1 done" for m in first)
+    later = bench.ground.of("STATUSTEXT", bench.run(1.0))
+    assert [m.text for m in later] == ["90 events not sent (rate limit)"]
+    assert bench.endpoint.counters.events_suppressed == 90

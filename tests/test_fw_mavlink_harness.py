@@ -46,7 +46,8 @@ def feed_sensors(
     si.q0, si.q1, si.q2, si.q3 = cy * cp, -sy * sp, cy * sp, sy * cp
     si.p_rps, si.q_rps, si.r_rps = 0.01, -0.02, 0.03
     si.t_ahrs_s = t_s
-    si.m_b_kg, si.r_mrx_m, si.gamma_rad = 0.0, 0.0, math.pi
+    tg = fw.targets  # ideal actuators: the feedback is the target (no stall fault)
+    si.m_b_kg, si.r_mrx_m, si.gamma_rad = tg.m_b_kg, tg.r_mrx_m, tg.gamma_rad
     si.t_actuator_s = t_s
     si.leak, si.t_leak_s = 0.0, t_s
     si.batt_v, si.batt_a, si.batt_wh, si.t_power_s = 28.5, 1.25, 990.0, t_s

@@ -122,3 +122,16 @@ def test_a_refusal_repeated_every_tick_is_reported_once() -> None:
 
 def test_result_codes_are_mav_result_numbers() -> None:
     assert [int(c) for c in CommandResult] == [0, 1, 2, 3, 4]
+
+
+def test_docs_show_the_current_table() -> None:
+    from pathlib import Path
+
+    from firmware_py.modes import table_markdown
+
+    doc = (Path(__file__).resolve().parent.parent / "docs" / "firmware.md").read_text()
+    start = doc.index("<!-- BEGIN MODE TABLE (generated) -->\n") + len(
+        "<!-- BEGIN MODE TABLE (generated) -->\n"
+    )
+    end = doc.index("<!-- END MODE TABLE -->")
+    assert doc[start:end].strip() == table_markdown()

@@ -75,7 +75,7 @@ def test_flight_software_applies_a_parameter_at_once() -> None:
     assert fw.set_param(0.0, "FS_LEAK_S", 7.0) is CommandResult.ACCEPTED
     assert fw.failsafes.fs.FS_LEAK_S == 7.0
     assert fw.set_param(0.0, "ACT_MB_RATE", 5.0) is CommandResult.DENIED
-    assert fw.act.ACT_MB_RATE == 2e-3
+    assert fw.act.ACT_MB_RATE == 1.5e-3
 
 
 def test_docs_table_splice_and_check(tmp_path: Path) -> None:
