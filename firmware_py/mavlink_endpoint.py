@@ -50,6 +50,10 @@ _mod = pm.mavlink_module()
 MAX_STREAM_HZ: Final[float] = 50.0
 #: STATUSTEXT carries at most this many characters.
 STATUSTEXT_MAX_CHARS: Final[int] = 50
+#: Event STATUSTEXT rate limit: a token bucket of this many messages, refilled at this rate [1/s]. Command
+#: refusals bypass it (one per ground request).
+STATUSTEXT_BURST: Final[float] = 10.0
+STATUSTEXT_PER_S: Final[float] = 2.0
 #: Datagrams read per :meth:`MavlinkEndpoint.service` call at most (bounds the work of one call).
 MAX_DATAGRAMS_PER_SERVICE: Final[int] = 64
 #: PARAM_VALUE messages sent per service call while answering PARAM_REQUEST_LIST (paces the burst).
@@ -182,6 +186,7 @@ class EndpointCounters:
         "tx_messages",
         "tx_bytes",
         "events_missed",
+        "events_suppressed",
     )
 
     rx_ok: int  # valid messages (signature checked when a key is set)
@@ -198,6 +203,7 @@ class EndpointCounters:
     tx_messages: int
     tx_bytes: int
     events_missed: int  # core events overwritten in the ring before the endpoint could send them
+    events_suppressed: int  # core events not sent as STATUSTEXT by the rate limit (still in the onboard log)
 
     def __init__(self) -> None:
         for name in self.__slots__:
@@ -296,10 +302,14 @@ class MavlinkEndpoint:
         self._last_mode = -1
         self._last_leg = -1
         self._last_mission_state = -1
+        self._param_defs = tuple(fw.params.defs.values())  # index = schema order (fixed at build time)
         self._param_next = -1  # index of the next PARAM_VALUE of a PARAM_REQUEST_LIST answer, -1 idle
         self._batt_wh0 = math.nan
         self._now_s = t_boot_s
         self._seen_badsig = 0
+        self._text_tokens = STATUSTEXT_BURST
+        self._text_t_s = t_boot_s
+        self._text_held = 0
 
     # ------------------------------------------------------------------ the one entry point
     def service(self, t_s: float) -> None:
@@ -312,7 +322,7 @@ class MavlinkEndpoint:
             if data is None:
                 break
             self._receive(t_s, data)
-        self._send_events()
+        self._send_events(t_s)
         self._send_ctd_if_new(t_s)
         self._send_on_change(t_s)
         self._send_due_streams(t_s)
@@ -491,7 +501,7 @@ class MavlinkEndpoint:
     # ------------------------------------------------------------------ parameters
     def _param_value(self, index: int) -> None:
         params = self.fw.params
-        d = tuple(params.defs.values())[index]
+        d = self._param_defs[index]
         ptype = _mod.MAV_PARAM_TYPE_INT32 if d.type is int else _mod.MAV_PARAM_TYPE_REAL32
         self._mav.send(
             self._mav.param_value_encode(
@@ -548,17 +558,35 @@ class MavlinkEndpoint:
         raw = text.encode("ascii", "replace")[:STATUSTEXT_MAX_CHARS]
         self._mav.send(self._mav.statustext_encode(int(severity), raw))
 
-    def _send_events(self) -> None:
+    def _send_events(self, t_s: float) -> None:
+        """New core events as STATUSTEXT, through a token bucket so an event storm cannot flood the link.
+
+        Everything stays in the onboard log; what the bucket holds back is counted and summarised in one
+        STATUSTEXT as soon as there is room again.
+        """
+        dt = t_s - self._text_t_s
+        self._text_t_s = t_s
+        if dt > 0.0:
+            self._text_tokens = min(STATUSTEXT_BURST, self._text_tokens + dt * STATUSTEXT_PER_S)
         ev = self.fw.events
         cursor = self._event_cursor
-        if ev.total == cursor:
-            return
-        oldest = ev.total - ev.count
-        if cursor < oldest:
-            self.counters.events_missed += oldest - cursor
-        for _t, event_id, a0, a1 in ev.since(cursor):
-            self.statustext(event_severity(event_id), event_text(event_id, a0, a1))
-        self._event_cursor = ev.total
+        c = self.counters
+        if ev.total != cursor:
+            oldest = ev.total - ev.count
+            if cursor < oldest:
+                c.events_missed += oldest - cursor
+            for _t, event_id, a0, a1 in ev.since(cursor):
+                if self._text_tokens >= 1.0:
+                    self._text_tokens -= 1.0
+                    self.statustext(event_severity(event_id), event_text(event_id, a0, a1))
+                else:
+                    c.events_suppressed += 1
+                    self._text_held += 1
+            self._event_cursor = ev.total
+        if self._text_held and self._text_tokens >= 1.0:
+            self._text_tokens -= 1.0
+            self.statustext(Severity.WARNING, f"{self._text_held} events not sent (rate limit)")
+            self._text_held = 0
 
     def _send_ctd_if_new(self, t_s: float) -> None:
         si = self.fw.inputs
