@@ -5,8 +5,11 @@
   quaternion is missing or not unit-norm.
 - Depth from pressure with the UNESCO 1983 formula (Fofonoff & Millard, Saunders-Fofonoff), math only: the
   firmware carries no TEOS-10 library. Latitude from the last GPS fix, else the parameter EST_LAT_DEG.
-- Vertical speed: finite difference of depth between pressure SAMPLES (their receive times, not the tick),
-  low-pass filtered with time constant EST_VZ_TAU_S.
+- Depth and vertical speed: a critically damped alpha-beta filter (Brown's double exponential smoothing, theta
+  = exp(-dt/EST_VZ_TAU_S), alpha = 1 - theta^2, beta = (1 - theta)^2) run on each pressure SAMPLE with the
+  samples' receive times, not the tick: it follows a constant descent without lag and, at the sensor's 0.6
+  dbar noise and 10 Hz, gives about 0.008 m/s of vertical-speed noise at the default 5 s. The surface flag
+  uses the filtered depth with 0.5 m of hysteresis above EST_SURF_M.
 - Speed through water (there is no DVL): from the vertical speed and the pitch with the steady-glide model of
   MODEL.md §5 (Eq. 24): the angle of attack alpha solves pitch = xi(alpha) - alpha with tan xi = (K_D0 + K_D
   alpha^2) / (K_L alpha) on the low-alpha branch (tabulated at start-up), the path angle is xi = |pitch| +
@@ -57,7 +60,7 @@ class Estimator:
         "pitch_min_deg",
         "alpha_max_rad",
         "_last_p_t",
-        "_last_depth",
+        "depth_raw_m",
         "lat_deg",
         "lon_deg",
         "ref_lat_deg",
@@ -83,7 +86,7 @@ class Estimator:
         self.alpha_max_rad = 0.0
         self.configure(prm)
         self._last_p_t = math.nan
-        self._last_depth = math.nan
+        self.depth_raw_m = math.nan
         self.lat_deg = math.nan
         self.lon_deg = math.nan
         self.ref_lat_deg = math.nan
@@ -178,15 +181,25 @@ class Estimator:
         tp = si.t_pressure_s
         if tp == tp and tp != self._last_p_t:
             depth = depth_from_pressure_m(si.pressure_dbar, lat)
+            self.depth_raw_m = depth
             if self._last_p_t == self._last_p_t:
                 dts = tp - self._last_p_t
                 if dts > 0.0:
-                    raw = (depth - self._last_depth) / dts
-                    nav.depth_rate_mps += (raw - nav.depth_rate_mps) * (dts / (prm.EST_VZ_TAU_S + dts))
+                    # alpha-beta filter, critically damped (Brown's double smoothing): no lag on a ramp
+                    th = math.exp(-dts / prm.EST_VZ_TAU_S)
+                    z = nav.depth_m + nav.depth_rate_mps * dts
+                    r = depth - z
+                    nav.depth_m = z + (1.0 - th * th) * r
+                    nav.depth_rate_mps += (1.0 - th) * (1.0 - th) / dts * r
+            else:
+                nav.depth_m = depth
+                nav.depth_rate_mps = 0.0
             self._last_p_t = tp
-            self._last_depth = depth
-            nav.depth_m = depth
-            self.at_surface = depth < prm.EST_SURF_M
+            # surface flag with 0.5 m hysteresis on the filtered depth (the pressure noise is ~0.6 dbar)
+            if self.at_surface:
+                self.at_surface = nav.depth_m < prm.EST_SURF_M + 0.5
+            else:
+                self.at_surface = nav.depth_m < prm.EST_SURF_M
         # GPS (after the depth, which says whether we are at the surface): dead-reckoning reset, latitude
         if (
             self.at_surface

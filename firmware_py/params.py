@@ -85,7 +85,7 @@ SCHEMAS: dict[str, tuple[ParamDef, ...]] = {
         _p(
             "EST_LAT_DEG", float, 30.0, -90.0, 90.0, "deg", "Latitude for depth from pressure until a GPS fix"
         ),
-        _p("EST_VZ_TAU_S", float, 3.0, 0.1, 60.0, "s", "Time constant of the vertical-speed low-pass filter"),
+        _p("EST_VZ_TAU_S", float, 5.0, 0.1, 120.0, "s", "Time constant of the depth / vertical-speed filter"),
         _p("EST_KD0", float, 18.6, 0.1, 1000.0, "kg/m", "Drag coefficient K_D0 of the glide-angle model"),
         _p(
             "EST_KD", float, 380.29, 0.0, 10000.0, "kg/(m rad^2)", "Induced drag K_D of the glide-angle model"
@@ -100,7 +100,15 @@ SCHEMAS: dict[str, tuple[ParamDef, ...]] = {
             "deg",
             "Above this |pitch| the hull is vertical: u = |dz/dt|",
         ),
-        _p("EST_SURF_M", float, 1.0, 0.1, 10.0, "m", "Shallower than this the GPS may reset the position"),
+        _p(
+            "EST_SURF_M",
+            float,
+            3.0,
+            0.1,
+            10.0,
+            "m",
+            "At the surface when shallower (filtered depth; hull floats ~1.5 m)",
+        ),
     ),
     "FS": (
         _p("FS_LEAK_S", float, 2.0, 0.0, 60.0, "s", "Leak must persist this long before ABORT"),
@@ -150,7 +158,7 @@ SCHEMAS: dict[str, tuple[ParamDef, ...]] = {
             "m",
             "From the surface, start the glide transition below this",
         ),
-        _p("MIS_SURF_M", float, 1.0, 0.1, 20.0, "m", "Shallower than this counts as surfaced"),
+        _p("MIS_SURF_M", float, 3.0, 0.1, 20.0, "m", "Shallower than this counts as surfaced (ascent ends)"),
         _p(
             "MIS_TRANS_TOL",
             float,

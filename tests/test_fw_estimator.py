@@ -134,7 +134,8 @@ def test_dead_reckoning_and_gps_reset() -> None:
         si.t_pressure_s = t
         est.update(t, si)
     vh = U * math.cos(-pitch + alpha)
-    assert est.east_m == pytest.approx(vh * 600.0, rel=0.03)
+    t_submerged = (est.prm.EST_SURF_M + 0.5 - 0.2) / vz  # dead reckoning starts below the surface flag
+    assert est.east_m == pytest.approx(vh * (600.0 - t_submerged), rel=0.02)
     assert abs(est.north_m) < 1.0
     assert est.lon_deg > 110.0 and est.lat_deg == pytest.approx(18.0, abs=1e-4)
     # back at the surface with a new fix: the position resets to it
