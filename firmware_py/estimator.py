@@ -30,6 +30,8 @@ from firmware_py.inputs import SensorInputs
 from firmware_py.params import EstParams
 
 EARTH_RADIUS_M = 6371000.0
+TWO_PI = 2.0 * math.pi
+GAMMA_CUT = 0.5 * math.pi  # nav.gamma_rad is in [-pi/2, 3 pi/2)
 _ALPHA_TABLE_STEP_DEG = 0.25
 
 
@@ -175,7 +177,10 @@ class Estimator:
         if si.m_b_kg == si.m_b_kg:
             nav.m_b_kg = si.m_b_kg
             nav.r_mrx_m = si.r_mrx_m
-            nav.gamma_rad = si.gamma_rad
+            # gamma arrives wrapped ([0, 2 pi) on the CAN bus); the firmware's branch cut is at -pi/2, a side
+            # position the transitions (0 <-> pi via +pi/2) never cross, so glide turns (|gamma| < pi/2)
+            # and the vertical hang (pi) are both continuous
+            nav.gamma_rad = (si.gamma_rad + GAMMA_CUT) % TWO_PI - GAMMA_CUT
         lat = self.lat_deg if self.has_fix else prm.EST_LAT_DEG
         # depth and vertical speed from new pressure samples only
         tp = si.t_pressure_s

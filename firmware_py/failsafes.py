@@ -195,10 +195,11 @@ class Failsafes:
         c[1] = nav.depth_m > depth_limit
         c[2] = self._stale(t_s, si.t_pressure_s, fs.FS_SENS_TO_S)
         c[3] = self._stale(t_s, si.t_can_rx_s, fs.FS_CAN_TO_S)
-        c[4] = self._stalled(0, t_s, tg.m_b_kg, si.m_b_kg, flags)
+        fresh = si.m_b_kg == si.m_b_kg  # feedback from nav: gamma unwrapped like the targets
+        c[4] = self._stalled(0, t_s, tg.m_b_kg, nav.m_b_kg if fresh else math.nan, flags)
         c[5] = self._stale(t_s, si.t_ahrs_s, fs.FS_SENS_TO_S)
-        c[6] = self._stalled(1, t_s, tg.r_mrx_m, si.r_mrx_m, flags)
-        c[7] = self._stalled(2, t_s, tg.gamma_rad, si.gamma_rad, flags)
+        c[6] = self._stalled(1, t_s, tg.r_mrx_m, nav.r_mrx_m if fresh else math.nan, flags)
+        c[7] = self._stalled(2, t_s, tg.gamma_rad, nav.gamma_rad if fresh else math.nan, flags)
         c[8] = si.batt_v < fs.FS_BATT_MIN_V or si.batt_wh < fs.FS_BATT_MIN_WH  # NaN compares False
         c[9] = ctx.mission_elapsed_s > ctx.max_duration_s
         c[10] = ctx.glide_mode and abs(nav.phi) > math.radians(fs.FS_ROLL_MAX_DEG)

@@ -357,10 +357,10 @@ class FlightSoftware:
         dt = self._dt_s
         si = self.inputs
         if not self._targets_init or mode is M.BOOT:
-            if si.m_b_kg == si.m_b_kg:
-                tg.m_b_kg = si.m_b_kg
-                tg.r_mrx_m = si.r_mrx_m
-                tg.gamma_rad = si.gamma_rad
+            if si.m_b_kg == si.m_b_kg:  # hold the feedback (nav: gamma already unwrapped)
+                tg.m_b_kg = nav.m_b_kg
+                tg.r_mrx_m = nav.r_mrx_m
+                tg.gamma_rad = nav.gamma_rad
                 self._targets_init = True
             r.m_b_dot = r.r_mrx_dot = r.gamma_dot = 0.0
             if mode is M.BOOT:
@@ -369,6 +369,12 @@ class FlightSoftware:
         ctl = self._active_ctl
         if ctl is not None:
             ctl.step(nav, self.setpoint, dt, r)
+            # the transitions own the eccentric mass: rotate it under (glide) or over (vertical) at the rate
+            # limit through +pi/2, whatever the controller would do with gamma near its singular attitude
+            if mode is M.TO_GLIDE:
+                r.gamma_dot = _toward(nav.gamma_rad, 0.0, act.ACT_GAM_RATE)
+            elif mode is M.TO_ARGO:
+                r.gamma_dot = _toward(nav.gamma_rad, math.pi, act.ACT_GAM_RATE)
         else:  # SURFACE, SAFE, ABORT: vertical, most buoyant
             r.m_b_dot = _toward(tg.m_b_kg, act.ACT_MB_MIN_KG, act.ACT_MB_RATE)
             r.r_mrx_dot = _toward(tg.r_mrx_m, 0.0, act.ACT_RMX_RATE)

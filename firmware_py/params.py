@@ -166,7 +166,16 @@ SCHEMAS: dict[str, tuple[ParamDef, ...]] = {
             0.01,
             1.0,
             "rad",
-            "Transition done when gamma is within this of its target",
+            "Transition done: gamma within this of 0 (glide) or pi",
+        ),
+        _p(
+            "MIS_TR_PITCH_DEG",
+            float,
+            10.0,
+            1.0,
+            45.0,
+            "deg",
+            "TO_GLIDE done: pitch this close to the glide pitch",
         ),
         _p(
             "MIS_TRANS_MAX_S",
@@ -202,7 +211,7 @@ SCHEMAS: dict[str, tuple[ParamDef, ...]] = {
         _p("ACT_RMX_MIN_M", float, -0.21, -1.0, 0.0, "m", "Moving-mass position lower limit (from trim)"),
         _p("ACT_RMX_MAX_M", float, 0.171, 0.0, 1.0, "m", "Moving-mass position upper limit (from trim)"),
         _p("ACT_RMX_RATE", float, 3e-3, 1e-5, 0.1, "m/s", "Moving-mass rate limit (shifter: 3 mm/s)"),
-        _p("ACT_GAM_MIN_RAD", float, -1.6, -3.3, 0.0, "rad", "Eccentric-mass angle lower limit"),
+        _p("ACT_GAM_MIN_RAD", float, -1.5, -1.57, 0.0, "rad", "Eccentric-mass angle lower limit"),
         _p(
             "ACT_GAM_MAX_RAD",
             float,
@@ -276,6 +285,7 @@ class MisParams:
     MIS_GLIDE_ST_M: float
     MIS_SURF_M: float
     MIS_TRANS_TOL: float
+    MIS_TR_PITCH_DEG: float
     MIS_TRANS_MAX_S: float
     MIS_DEPTH_TOL_M: float
 

@@ -234,11 +234,15 @@ class Sequencer:
                 self._propose(ModeEvent.SURFACED, M.SURFACE)
             return
         if mode is M.TO_GLIDE or mode is M.TO_ARGO:
-            target_gamma = 0.0 if mode is M.TO_GLIDE else math.pi
-            done = (
-                abs(nav.gamma_rad - target_gamma) < prm.MIS_TRANS_TOL
-                or t_s - self.phase_t0_s > prm.MIS_TRANS_MAX_S
-            )
+            if mode is M.TO_GLIDE:
+                # the eccentric mass is under the axis and the pitch is near the glide pitch
+                pitch_err = abs(nav.theta - self._glide_pitch(leg))
+                done = abs(nav.gamma_rad) < prm.MIS_TRANS_TOL and pitch_err < math.radians(
+                    prm.MIS_TR_PITCH_DEG
+                )
+            else:
+                done = abs(nav.gamma_rad - math.pi) < prm.MIS_TRANS_TOL
+            done = done or t_s - self.phase_t0_s > prm.MIS_TRANS_MAX_S
             if done:
                 if mode is M.TO_GLIDE:
                     start_up = isinstance(leg, GlideLeg) and leg.start == "up"
@@ -282,6 +286,13 @@ class Sequencer:
                     self._propose(ModeEvent.INFLECT, M.GLIDE_DOWN)
         elif mode in GLIDE_MODES:
             self._propose(ModeEvent.LEG_DONE, self.entry_mode(self.leg_index, mode))
+
+    @staticmethod
+    def _glide_pitch(leg: ArgoLeg | GlideLeg | SurfaceLeg | None) -> float:
+        """The first glide pitch [rad] of a glide leg (0 for other legs)."""
+        if not isinstance(leg, GlideLeg):
+            return 0.0
+        return math.radians(leg.pitch_up_deg if leg.start == "up" else leg.pitch_down_deg)
 
     def _until_reached(self, t_s: float, until_t_s: float) -> bool:
         return until_t_s == until_t_s and t_s - self.t0_s >= until_t_s

@@ -144,3 +144,20 @@ def test_dead_reckoning_and_gps_reset() -> None:
     est.update(700.0, si)
     est.update(700.1, si)
     assert (est.lat_deg, est.lon_deg, est.north_m, est.east_m) == (18.01, 110.02, 0.0, 0.0)
+
+
+def test_gamma_is_unwrapped_with_the_cut_at_minus_half_pi() -> None:
+    est = _est()
+    si = SensorInputs()
+    si.m_b_kg, si.r_mrx_m = 0.0, 0.0
+    for wire, expected in [
+        (0.0, 0.0),
+        (6.2, 6.2 - 2 * math.pi),
+        (math.pi, math.pi),
+        (4.0, 4.0),
+        (5.0, 5.0 - 2 * math.pi),
+    ]:
+        si.gamma_rad = wire  # the CAN bus carries [0, 2 pi)
+        est.update(0.0, si)
+        assert est.nav.gamma_rad == pytest.approx(expected)
+        assert -math.pi / 2 <= est.nav.gamma_rad < 1.5 * math.pi

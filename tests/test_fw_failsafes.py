@@ -49,6 +49,11 @@ class Rig:
         if math.isnan(si.r_mrx_m):
             si.r_mrx_m, si.gamma_rad = 0.0, 0.0
         si.gps_fix = 1.0
+        self.nav.m_b_kg, self.nav.r_mrx_m, self.nav.gamma_rad = (
+            si.m_b_kg,
+            si.r_mrx_m,
+            si.gamma_rad,
+        )  # the estimator
         if math.isnan(si.batt_v):
             si.batt_v, si.batt_wh = 28.0, 1000.0
         return self.fs.update(t, si, self.nav, self.tg, self.ctx)
