@@ -78,7 +78,8 @@ def evaluate(
         v = float(np.max(depth[sel]))
         return _result(lo <= v <= hi, v, limit)
     if m == "reaches_surface":
-        surface_m = _num(check, "depth_m", 1.0)
+        # The vertical hull floats with its centre of buoyancy ~1.5 m deep (tail and antenna out).
+        surface_m = _num(check, "depth_m", 2.0)
         by = _num(check, "by_t_s", math.inf)
         limit = f"depth <= {surface_m:g} m after the deepest point"
         limit += "" if math.isinf(by) else f", by {by:g} s"

@@ -83,6 +83,8 @@ class Endpoint:
         #: Bus-fault hook: return None to drop the frame, else the payload to send (possibly altered).
         self.tx_filter: Callable[[int, bytes], bytes | None] | None = None
         self.silenced = False
+        #: Set by a bus_duplicate fault: the next frame goes out twice.
+        self.duplicate_next = False
         self.sent = 0
         self.dropped = 0
 
@@ -95,6 +97,13 @@ class Endpoint:
         if payload is None:
             self.dropped += 1
             return
+        self.raw_send(frame_id, payload)
+        if self.duplicate_next:
+            self.duplicate_next = False
+            self.raw_send(frame_id, payload)
+
+    def raw_send(self, frame_id: int, payload: bytes) -> None:
+        """Log and send one frame, bypassing the fault filter."""
         t = self._h.plant.t_s
         self._h.log_frame(t, frame_id, payload)
         self.bus.send(SharedMessage(timestamp=t, arbitration_id=frame_id, data=payload, is_extended_id=False))
@@ -147,6 +156,10 @@ class Harness:
             self.safety = None
         self.plant_node = PlantCanNode(self.plant, self.sensors, self.ep_plant.send)
         self.firmware_alive = True
+        #: False after a bus-off of the firmware's transceiver: it runs on, but nothing it sends arrives.
+        self.firmware_reachable = True
+        #: (endpoint, bus_delay fault) pairs whose held frames are released as their step comes.
+        self.delayed: list[tuple[Endpoint, Any]] = []
         self.trace = Trace(capacity=int(cfg.mission.limits.max_duration_s / (STEP_S * TRACE_EVERY)) + 64)
         self._row = np.zeros(len(COLUMNS))
         self.events: list[dict[str, Any]] = []
@@ -163,6 +176,13 @@ class Harness:
         self.firmware_alive = False
         if self.inprocess:
             self.ep_fw.silenced = True
+
+    def endpoint(self, name: str) -> Endpoint | None:
+        """The endpoint of node ``name`` ("plant", "firmware", "safety") when it runs in this process."""
+        for ep in self.endpoints:
+            if ep.name == name:
+                return ep
+        return None
 
     def note_fault(self, t_s: float, name: str) -> None:
         self.faults_injected.append({"t_s": round(t_s, 3), "fault": name})
@@ -195,6 +215,12 @@ class Harness:
         pn = self.plant_node
         if self.inprocess:
             assert self.fw_node is not None and self.safety is not None
+            for ep, fault in self.delayed:
+                due = [f for f in fault.held if f[0] <= k]
+                if due:
+                    fault.held = [f for f in fault.held if f[0] > k]
+                    for _, frame_id, payload in due:
+                        ep.raw_send(frame_id, payload)
             if self.firmware_alive:
                 self.ep_fw.pump(self.fw_node.handle)
             self.ep_safety.pump(self.safety.handle)
@@ -202,7 +228,7 @@ class Harness:
         else:
             deadline = time.monotonic() + self.cfg.sync_timeout_s
             recv = self.ep_plant.bus.recv
-            while (self.firmware_alive and pn.fw_done_step != k) or pn.safety_done_step != k:
+            while (self._fw_expected() and pn.fw_done_step != k) or pn.safety_done_step != k:
                 left = deadline - time.monotonic()
                 if left <= 0.0:
                     break
@@ -210,13 +236,16 @@ class Harness:
                 if msg is not None:
                     self._plant_rx(msg.arbitration_id, msg.data)
             self.ep_plant.pump(self._plant_rx)
-        if self.firmware_alive and pn.fw_done_step != k:
+        if self._fw_expected() and pn.fw_done_step != k:
             raise LockstepError(
                 f"lockstep: no STEP_DONE from the firmware for step {k} (t = {t:.1f} s): SYNC lost or the "
                 "firmware node is not answering"
             )
         if pn.safety_done_step != k:
             raise LockstepError(f"lockstep: no STEP_DONE from the safety node, step {k} (t = {t:.1f} s)")
+
+    def _fw_expected(self) -> bool:
+        return self.firmware_alive and self.firmware_reachable
 
     def _plant_rx(self, frame_id: int, data: bytes | bytearray) -> None:
         if not self.inprocess:  # in-process, the senders logged it already
@@ -270,7 +299,7 @@ class Harness:
 
     def _finished(self) -> bool:
         truth = self.plant.truth
-        at_surface = truth.z_m < 1.0
+        at_surface = bool(truth.at_surface)
         if not self.firmware_alive:
             return at_surface and bool(truth.drop_weight_released)
         if self.fw is not None:

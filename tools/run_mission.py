@@ -12,15 +12,27 @@ import subprocess
 import sys
 import tempfile
 import time
+import tomllib
 from pathlib import Path
 from typing import Any
 
 from firmware_py.mission import Mission, load_mission
 from hil.bus import parse_bus_spec
-from hil.checks import evaluate_all
+from hil.checks import evaluate, evaluate_all
+from hil.faults import schedule
 from hil.harness import Harness, LockstepError, RunConfig
+from hil.scenario import Scenario, load_scenario
 from tools.report import write_report
 from tools.telemetry import write_recording
+
+
+def _is_scenario(path: str) -> bool:
+    """A scenario file names its mission; a mission file has legs."""
+    try:
+        with open(path, "rb") as fh:
+            return isinstance(tomllib.load(fh).get("mission"), str)
+    except (OSError, tomllib.TOMLDecodeError):
+        return False  # let the mission loader report it
 
 
 def _progress(t_s: float, mode: str) -> None:
@@ -38,12 +50,20 @@ def run_mission(
 ) -> dict[str, Any]:
     """Run ``mission_path`` and write the outputs into ``out_dir``; returns the summary."""
     parse_bus_spec(bus)
-    mission: Mission = load_mission(mission_path)
+    scenario: Scenario | None = None
+    if _is_scenario(mission_path):
+        scenario = load_scenario(mission_path)
+        mission: Mission = scenario.mission
+        mission_path = scenario.mission_path
+    else:
+        mission = load_mission(mission_path)
     out_dir = out_dir.resolve()
     out_dir.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", dir=out_dir.parent))
     try:
-        summary = _run_into(mission, mission_path, tmp, seed=seed, bus=bus, quiet=quiet, spawn=spawn)
+        summary = _run_into(
+            mission, mission_path, tmp, seed=seed, bus=bus, quiet=quiet, spawn=spawn, scenario=scenario
+        )
         if out_dir.exists():
             shutil.rmtree(out_dir)
         tmp.rename(out_dir)
@@ -64,7 +84,15 @@ def spawn_nodes(mission_path: str, bus: str, mission: Mission) -> list[subproces
 
 
 def _run_into(
-    mission: Mission, mission_path: str, tmp: Path, *, seed: int, bus: str, quiet: bool, spawn: bool
+    mission: Mission,
+    mission_path: str,
+    tmp: Path,
+    *,
+    seed: int,
+    bus: str,
+    quiet: bool,
+    spawn: bool,
+    scenario: Scenario | None,
 ) -> dict[str, Any]:
     t0 = time.perf_counter()
     error = ""
@@ -78,6 +106,8 @@ def _run_into(
                 bus=bus,
                 can_log=can_log,
                 progress=None if quiet else _progress,
+                max_duration_s=scenario.duration_s if scenario is not None else None,
+                actions=schedule(scenario.faults, seed) if scenario is not None else [],
             )
         )
         procs = spawn_nodes(mission_path, bus, mission) if spawn and not inprocess else []
@@ -94,12 +124,20 @@ def _run_into(
                 proc.wait(timeout=10)
     wall = time.perf_counter() - t0
     trace = harness.trace
-    checks = evaluate_all(mission, trace, harness.events, harness.modes)
-    if error:
-        checks["lockstep"] = {"ok": False, "value": error, "limit": "every SYNC answered"}
+    if scenario is None:
+        checks = evaluate_all(mission, trace, harness.events, harness.modes)
+    else:
+        checks = {c.name: evaluate(c, trace, harness.events, harness.modes) for c in scenario.checks}
+    expect_failure = scenario is not None and scenario.expect_lockstep_failure
+    if error or expect_failure:
+        ok = bool(error) == expect_failure
+        limit = "the lockstep fails with a clear message" if expect_failure else "every SYNC answered"
+        checks["lockstep"] = {"ok": ok, "value": error or "no failure", "limit": limit}
     depth = trace.col("depth_m")
     summary: dict[str, Any] = {
         "mission": mission.name,
+        "scenario": scenario.name if scenario is not None else None,
+        "expect": scenario.expect if scenario is not None else None,
         "seed": seed,
         "sim_time_s": round(harness.plant.t_s, 3),
         "wall_time_s": round(wall, 3),
