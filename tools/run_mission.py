@@ -136,6 +136,7 @@ def _run_into(
     depth = trace.col("depth_m")
     summary: dict[str, Any] = {
         "mission": mission.name,
+        "mission_path": mission_path,
         "scenario": scenario.name if scenario is not None else None,
         "expect": scenario.expect if scenario is not None else None,
         "seed": seed,
