@@ -156,6 +156,8 @@ class Harness:
             self.safety = None
         self.plant_node = PlantCanNode(self.plant, self.sensors, self.ep_plant.send)
         self.firmware_alive = True
+        #: Topology "plant": kills the firmware process (set by whoever started it).
+        self.kill_hook: Callable[[], None] | None = None
         #: False after a bus-off of the firmware's transceiver: it runs on, but nothing it sends arrives.
         self.firmware_reachable = True
         #: (endpoint, bus_delay fault) pairs whose held frames are released as their step comes.
@@ -176,6 +178,8 @@ class Harness:
         self.firmware_alive = False
         if self.inprocess:
             self.ep_fw.silenced = True
+        elif self.kill_hook is not None:
+            self.kill_hook()  # the firmware's OS process: SIGKILL, it is idle waiting for the next SYNC
 
     def endpoint(self, name: str) -> Endpoint | None:
         """The endpoint of node ``name`` ("plant", "firmware", "safety") when it runs in this process."""

@@ -111,6 +111,8 @@ def _run_into(
             )
         )
         procs = spawn_nodes(mission_path, bus, mission) if spawn and not inprocess else []
+        if procs:
+            harness.kill_hook = procs[0].kill
         try:
             harness.run()
         except LockstepError as exc:
