@@ -389,7 +389,17 @@ class FlightSoftware:
         r.gamma_dot = _clamp(r.gamma_dot, -act.ACT_GAM_RATE, act.ACT_GAM_RATE)
         tg.m_b_kg = _clamp(tg.m_b_kg + r.m_b_dot * dt, act.ACT_MB_MIN_KG, act.ACT_MB_MAX_KG)
         tg.r_mrx_m = _clamp(tg.r_mrx_m + r.r_mrx_dot * dt, act.ACT_RMX_MIN_M, act.ACT_RMX_MAX_M)
-        tg.gamma_rad = _clamp(tg.gamma_rad + r.gamma_dot * dt, act.ACT_GAM_MIN_RAD, act.ACT_GAM_MAX_RAD)
+        if mode is M.GLIDE_DOWN or mode is M.GLIDE_UP:
+            # envelope protection: while gliding the eccentric mass may roll the hull, never go over the top
+            # (that is the vertical configuration: the hull would flip)
+            lo, hi = -act.ACT_GAM_GLIDE, act.ACT_GAM_GLIDE
+        else:
+            lo, hi = act.ACT_GAM_MIN_RAD, act.ACT_GAM_MAX_RAD
+        free = tg.gamma_rad + r.gamma_dot * dt
+        g = _clamp(free, lo, hi)
+        if g != free:
+            r.gamma_dot = (g - tg.gamma_rad) / dt  # the rate actually applied (telemetry, bumpless hand-over)
+        tg.gamma_rad = g
         self._publish_rates()
 
     def _publish_rates(self) -> None:

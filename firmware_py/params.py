@@ -213,6 +213,15 @@ SCHEMAS: dict[str, tuple[ParamDef, ...]] = {
         _p("ACT_RMX_RATE", float, 3e-3, 1e-5, 0.1, "m/s", "Moving-mass rate limit (shifter: 3 mm/s)"),
         _p("ACT_GAM_MIN_RAD", float, -1.5, -1.57, 0.0, "rad", "Eccentric-mass angle lower limit"),
         _p(
+            "ACT_GAM_GLIDE",
+            float,
+            1.0,
+            0.1,
+            1.5,
+            "rad",
+            "|gamma| limit in glide modes (mass stays under the axis)",
+        ),
+        _p(
             "ACT_GAM_MAX_RAD",
             float,
             3.2,
@@ -301,6 +310,7 @@ class ActParams:
     ACT_RMX_MAX_M: float
     ACT_RMX_RATE: float
     ACT_GAM_MIN_RAD: float
+    ACT_GAM_GLIDE: float
     ACT_GAM_MAX_RAD: float
     ACT_GAM_RATE: float
 

@@ -179,3 +179,16 @@ def test_no_allocation_per_tick(kind: str) -> None:
     assert abs(delta) <= 5, delta  # ~0: a few interpreter-internal blocks at most
     log.seek(0)
     log.truncate()  # the log is the only thing that grows (in the file, not in memory blocks of ours)
+
+
+def test_glide_envelope_keeps_the_eccentric_mass_under_the_axis() -> None:
+    fw = make_fw(load_mission(PAPER_MISSION), ctl_period_s=0.1)
+    toy = ToyVehicle(fw)
+    toy.run(2000.0, dt_s=0.1, stop_mode=int(M.GLIDE_DOWN))
+    glide = fw.glide
+    assert isinstance(glide, StandInController)
+    glide.gamma_goal_rad = math.pi  # a controller that tries to rotate the mass over the top
+    toy.run(toy.t_s + 60.0, dt_s=0.1)
+    assert fw.mode is M.GLIDE_DOWN
+    assert fw.targets.gamma_rad == pytest.approx(fw.act.ACT_GAM_GLIDE)
+    assert fw.targets.gamma_dot == 0.0  # the applied rate, after the clamp
