@@ -5,7 +5,7 @@ BIN     := $(VENV)/bin
 STAMP   := $(VENV)/.installed
 OUT     ?= out/paper_dual_mode
 
-.PHONY: venv demo test lint types contracts pytest bench clean
+.PHONY: venv demo test test-vcan lint types contracts pytest bench clean
 
 venv: $(STAMP)
 
@@ -17,7 +17,7 @@ $(STAMP): pyproject.toml requirements.lock
 
 ## The main job: the paper's dual-mode mission on the in-process bus, with a recording and a report.
 demo: $(STAMP)
-	$(BIN)/duv demo --out $(OUT)
+	$(BIN)/duv run missions/paper_dual_mode.toml --out $(OUT)
 
 ## Everything CI checks: style, types, layering contracts, tests.
 test: lint types contracts pytest
@@ -34,6 +34,14 @@ contracts: $(STAMP)
 
 pytest: $(STAMP)
 	$(BIN)/python -m pytest
+
+## The multi-process HIL run over a real vcan0: here directly if vcan0 exists, else inside a small VM.
+test-vcan: $(STAMP)
+	if ip link show vcan0 >/dev/null 2>&1; then \
+		DUV_SOCKETCAN=vcan0 $(BIN)/python -m pytest -m socketcan -p no:cacheprovider; \
+	else \
+		bash hil/vcan/vm_run.sh '$(BIN)/python -m pytest -m socketcan -p no:cacheprovider'; \
+	fi
 
 bench: $(STAMP)
 	$(BIN)/duv bench

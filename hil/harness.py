@@ -71,6 +71,8 @@ class RunConfig:
     progress: Callable[[float, str], None] | None = None
     #: Scheduled actions in simulated time: (t_s, name, callable(harness)), applied before that step.
     actions: list[tuple[float, str, Callable[[Harness], None]]] = field(default_factory=list)
+    #: Called after every lockstep step (e.g. the firmware's MAVLink endpoint and a ground station).
+    step_hooks: list[Callable[[Harness], None]] = field(default_factory=list)
 
 
 class Endpoint:
@@ -260,7 +262,9 @@ class Harness:
         """Run until the mission is over and the vehicle has surfaced, or the duration limit."""
         cfg = self.cfg
         if not self.inprocess:
-            self.wait_for_nodes(max(cfg.sync_timeout_s, 30.0))
+            self.wait_for_nodes(
+                max(cfg.sync_timeout_s, 180.0)
+            )  # generous: node processes boot slowly in a VM
         limit_s = cfg.max_duration_s if cfg.max_duration_s is not None else cfg.mission.limits.max_duration_s
         n_steps = round(limit_s / STEP_S)
         actions = sorted(cfg.actions, key=lambda a: a[0])
@@ -280,6 +284,8 @@ class Harness:
                 next_action += 1
             self.plant_node.publish(k, fresh)
             self._exchange(k, t)
+            for hook in cfg.step_hooks:
+                hook(self)
             if k % TRACE_EVERY == 0:
                 self._record()
                 if k % progress_every == 0 and cfg.progress is not None:

@@ -43,21 +43,30 @@ def _boot_heartbeat(bus: can.BusABC, node: NodeId) -> None:
 
 
 def _serve(
-    bus: can.BusABC, name: str, handle: Callable[[int, bytes | bytearray], None], idle_timeout_s: float
+    bus: can.BusABC,
+    name: str,
+    node: NodeId,
+    handle: Callable[[int, bytes | bytearray], None],
+    idle_timeout_s: float,
 ) -> int:
-    """Feed frames to ``handle`` until the plant has been silent ``idle_timeout_s`` after its first SYNC."""
+    """Announce the node every second until the first SYNC, then feed frames to ``handle`` until the plant
+    has been silent ``idle_timeout_s``."""
     seen_sync = False
     start = time.monotonic()
+    next_hb = start
     while True:
-        msg = bus.recv(idle_timeout_s)
+        if not seen_sync and time.monotonic() >= next_hb:
+            _boot_heartbeat(bus, node)  # once a second until the first SYNC: the plant may start after us
+            next_hb += 1.0
+        msg = bus.recv(1.0 if not seen_sync else idle_timeout_s)
         if msg is None:
             if seen_sync:
                 print(
                     f"[{name}] no frame for {idle_timeout_s:g} s: the plant stopped; exiting", file=sys.stderr
                 )
                 return 0
-            if time.monotonic() - start > 60.0:
-                print(f"[{name}] no SYNC within 60 s of start: is the plant running?", file=sys.stderr)
+            if time.monotonic() - start > 300.0:
+                print(f"[{name}] no SYNC within 300 s of start: is the plant running?", file=sys.stderr)
                 return 1
             continue
         seen_sync = seen_sync or msg.arbitration_id == _SYNC_ID
@@ -70,9 +79,8 @@ def run_firmware(bus_spec: str, mission_path: str, idle_timeout_s: float = 10.0)
     bus = open_bus(bus_spec)
     try:
         node = FirmwareCanNode(build_flight_software(mission), _sender(bus))
-        _boot_heartbeat(bus, NodeId.FIRMWARE)
         print(f"[firmware] up on {bus_spec}, mission {mission.name}", file=sys.stderr, flush=True)
-        return _serve(bus, "firmware", node.handle, idle_timeout_s)
+        return _serve(bus, "firmware", NodeId.FIRMWARE, node.handle, idle_timeout_s)
     finally:
         bus.shutdown()
 
@@ -115,9 +123,8 @@ def run_safety(bus_spec: str, max_depth_m: float, timeout_s: float, idle_timeout
     bus = open_bus(bus_spec)
     try:
         node = SafetyNode(_sender(bus), timeout_s=timeout_s, max_depth_m=max_depth_m)
-        _boot_heartbeat(bus, NodeId.SAFETY)
         print(f"[safety] up on {bus_spec}", file=sys.stderr, flush=True)
-        code = _serve(bus, "safety", node.handle, idle_timeout_s)
+        code = _serve(bus, "safety", NodeId.SAFETY, node.handle, idle_timeout_s)
         if node.trip_reason:
             print(f"[safety] tripped: {node.trip_reason}", file=sys.stderr)
         return code
