@@ -17,9 +17,11 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from dataclasses import replace
 from typing import IO
 
 from firmware_py.control.interface import AttitudeController
+from firmware_py.control.model import ActuatorLimits
 from firmware_py.control.types import ActuatorRates, NavState, Setpoint
 from firmware_py.estimator import Estimator
 from firmware_py.events import EventId, EventRing
@@ -469,15 +471,37 @@ class FlightSoftware:
         self.log.ctd(t, si.ctd_cond_s_m, si.ctd_temp_c, si.ctd_pres_dbar, self.estimator.nav.depth_m)
 
 
+def control_limits(act: ActParams) -> ActuatorLimits:
+    """The controllers' actuator limits from the firmware's ACT_ parameters (one source of truth)."""
+    return ActuatorLimits(
+        r_mrx_min_m=act.ACT_RMX_MIN_M,
+        r_mrx_max_m=act.ACT_RMX_MAX_M,
+        r_mrx_rate_max_mps=act.ACT_RMX_RATE,
+        gamma_min_rad=act.ACT_GAM_MIN_RAD,
+        gamma_max_rad=act.ACT_GAM_MAX_RAD,
+        gamma_rate_max_rad_s=act.ACT_GAM_RATE,
+        m_b_min_kg=act.ACT_MB_MIN_KG,
+        m_b_max_kg=act.ACT_MB_MAX_KG,
+        m_b_rate_max_kgps=act.ACT_MB_RATE,
+    )
+
+
 def build_flight_software(
     mission: Mission, params: ParamStore | None = None, log_file: IO[bytes] | None = None, **kwargs: object
 ) -> FlightSoftware:
     """A FlightSoftware with the mission's controller (``[controller] kind``) and the vertical law.
 
-    The harness wires the consistent model constants and gains here once they are settled (see the report).
+    The controllers get the default (consistent-set) model constants and gains, and the actuator limits
+    of the parameter store's ACT_ section. In the glide modes the glide controller's gamma range is the
+    glide envelope +-ACT_GAM_GLIDE (the flight software clamps to it anyway; the controller's anti-windup
+    must know it).
     """
     from firmware_py.control import make_controller
 
-    glide = make_controller(mission.controller)
-    vertical = make_controller("vertical")
-    return FlightSoftware(mission, glide, vertical, params=params, log_file=log_file, **kwargs)  # type: ignore[arg-type]
+    store = params if params is not None else ParamStore()
+    act = store.section(ActParams)
+    lim = control_limits(act)
+    glide_lim = replace(lim, gamma_min_rad=-act.ACT_GAM_GLIDE, gamma_max_rad=act.ACT_GAM_GLIDE)
+    glide = make_controller(mission.controller, limits=glide_lim)
+    vertical = make_controller("vertical", limits=lim)
+    return FlightSoftware(mission, glide, vertical, params=store, log_file=log_file, **kwargs)  # type: ignore[arg-type]

@@ -70,16 +70,18 @@ class PidGains:
     pitch_kp_m_per_rad: float = 0.12  # moving-mass offset per rad of pitch error
     pitch_ki_m_per_rad_s: float = 0.004
     pitch_kd_m_s_per_rad: float = 0.6
+    pitch_i_max_m: float = 0.04  # bound of the pitch integral's mass offset (it trims the feed-forward)
     mass_pos_k_1_s: float = 0.2  # inner loop: mass rate = k * (position command - position)
-    heading_kp: float = 1.5  # eccentric-mass angle per rad of heading error [rad/rad]
-    heading_ki_1_s: float = 0.01
-    heading_kd_s: float = 8.0
-    gamma_max_rad: float = 1.2  # roll-mass angle limit in glide
+    heading_kp: float = 1.0  # eccentric-mass angle per rad of heading error [rad/rad]
+    heading_ki_1_s: float = 0.005
+    heading_kd_s: float = 6.0
+    gamma_max_rad: float = 1.0  # roll-mass angle limit in glide (the firmware's ACT_GAM_GLIDE)
     gamma_k_1_s: float = 1.0  # inner loop: gamma rate = k * (angle command - angle)
     speed_kp_kg_s_per_m: float = 1.0  # ballast per m/s of speed error
     speed_ki_kg_per_m: float = 0.01
     ballast_k_1_s: float = 0.05  # inner loop: ballast rate = k * (ballast command - ballast)
     sin_theta_min: float = 0.15  # below this |sin theta_d| the ballast feed-forward is capped
+    on_leg_rad: float = 0.2  # |theta - theta_d| below this: on the leg, the integrators run
 
     def __post_init__(self) -> None:
         _check_all(

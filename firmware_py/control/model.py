@@ -35,7 +35,7 @@ class ControlModel:
     x_rb: float = 0.052  # fixed mass's centre of gravity, body x [m]
     z_rb: float = 0.0057  # ... body z (+ below the CB) [m]
     m_mr: float = 20.0  # moving/rotating mass [kg]
-    R_mr: float = 0.028  # eccentricity of the rotating mass [m]
+    R_mr: float = 0.035  # eccentricity of the rotating mass [m] (consistent set; Table A1: 0.028)
     x_mr0: float = X_MR0_TRIM_M  # body x of the moving mass at r_mrx = 0 [m]
     x_b: float = 0.015  # ballast position, body x [m]
     z_b: float = 0.00033  # ballast position, body z [m]
