@@ -17,6 +17,7 @@ two runs with one seed give identical logs.
 
 from __future__ import annotations
 
+import io
 import math
 import time
 from collections.abc import Callable
@@ -146,7 +147,9 @@ class Harness:
             self.ep_fw = Endpoint(self, buses[1], "firmware")
             self.ep_safety = Endpoint(self, buses[2], "safety")
             self.endpoints = [self.ep_plant, self.ep_fw, self.ep_safety]
-            self.fw = build_flight_software(cfg.mission)
+            # The vehicle's flash: the onboard log (CTD samples, events, progress), CRC-framed.
+            self.onboard_log: io.BytesIO | None = io.BytesIO()
+            self.fw = build_flight_software(cfg.mission, log_file=self.onboard_log)
             self.fw_node: FirmwareCanNode | None = FirmwareCanNode(self.fw, self.ep_fw.send)
             self.safety: SafetyNode | None = SafetyNode(
                 self.ep_safety.send, max_depth_m=cfg.mission.limits.max_depth_m + 200.0
@@ -156,6 +159,7 @@ class Harness:
             self.endpoints = [self.ep_plant]
             self.fw_node = None
             self.safety = None
+            self.onboard_log = None
         self.plant_node = PlantCanNode(self.plant, self.sensors, self.ep_plant.send)
         self.firmware_alive = True
         #: Topology "plant": kills the firmware process (set by whoever started it).
