@@ -19,6 +19,9 @@ docs/firmware_mavlink.md. In short:
 * The parameter protocol over :class:`~firmware_py.params.ParamStore` (index = schema order).
 * With a key every incoming message must be validly signed (nothing is exempt); outgoing ones are signed.
 * Any valid message from another system refreshes ``fw.inputs.t_ground_link_s`` (the link-lost failsafe).
+* The science log (the onboard log file, given as ``log_source``) is served with the common LOG_* protocol:
+  LOG_REQUEST_LIST -> LOG_ENTRY + DUV_LOG_SUMMARY (size, CRC-32), LOG_REQUEST_DATA -> LOG_DATA chunks,
+  paced at :data:`LOG_CHUNKS_PER_SERVICE` per service call; the ground re-requests what it missed.
 
 Wire input never raises: bad frames are dropped and counted in :class:`EndpointCounters`.
 """
@@ -29,6 +32,7 @@ import hashlib
 import hmac
 import math
 import time
+import zlib
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, fields
 from typing import Any, Final
@@ -38,6 +42,7 @@ import numpy as np
 import protocol.mavlink as pm
 from firmware_py.events import event_severity, event_text
 from firmware_py.flight import FlightSoftware
+from firmware_py.onboard_log import RecordType, read_records
 from firmware_py.results import CommandResult
 from firmware_py.udp_link import Link
 from protocol.enums import Actuator, DuvMode, Fault, Severity
@@ -58,6 +63,12 @@ STATUSTEXT_PER_S: Final[float] = 2.0
 MAX_DATAGRAMS_PER_SERVICE: Final[int] = 64
 #: PARAM_VALUE messages sent per service call while answering PARAM_REQUEST_LIST (paces the burst).
 PARAMS_PER_SERVICE: Final[int] = 10
+#: LOG_DATA chunks sent per service call while answering LOG_REQUEST_DATA (90 bytes each: 9 kB/s at 10 Hz).
+LOG_CHUNKS_PER_SERVICE: Final[int] = 10
+#: LOG_DATA payload size [bytes] (MAVLink common.xml).
+LOG_CHUNK_BYTES: Final[int] = 90
+#: The one log the vehicle offers: the whole onboard log (append-only, so a later snapshot extends it).
+SCIENCE_LOG_ID: Final[int] = 1
 #: Sea-level atmospheric pressure [dbar]: absolute = sea pressure + this.
 ATM_DBAR: Final[float] = 10.1325
 #: MAVLink "unknown" markers.
@@ -140,7 +151,15 @@ _STREAM_OF_MSG: Final[dict[int, int]] = {msg_id: i for i, (_, msg_id) in enumera
 _HEARTBEAT_ID: Final[int] = int(_mod.MAVLINK_MSG_ID_HEARTBEAT)
 #: Incoming messages the endpoint acts on (all carry target_system / target_component).
 _ADDRESSED_TYPES: Final[frozenset[str]] = frozenset(
-    {"COMMAND_LONG", "PARAM_REQUEST_LIST", "PARAM_REQUEST_READ", "PARAM_SET"}
+    {
+        "COMMAND_LONG",
+        "PARAM_REQUEST_LIST",
+        "PARAM_REQUEST_READ",
+        "PARAM_SET",
+        "LOG_REQUEST_LIST",
+        "LOG_REQUEST_DATA",
+        "LOG_REQUEST_END",
+    }
 )
 
 _CMD_SET_MODE: Final[int] = int(_mod.MAV_CMD_DO_SET_MODE)
@@ -187,6 +206,7 @@ class EndpointCounters:
         "tx_bytes",
         "events_missed",
         "events_suppressed",
+        "log_chunks_sent",
     )
 
     rx_ok: int  # valid messages (signature checked when a key is set)
@@ -204,6 +224,7 @@ class EndpointCounters:
     tx_bytes: int
     events_missed: int  # core events overwritten in the ring before the endpoint could send them
     events_suppressed: int  # core events not sent as STATUSTEXT by the rate limit (still in the onboard log)
+    log_chunks_sent: int  # LOG_DATA messages sent
 
     def __init__(self) -> None:
         for name in self.__slots__:
@@ -254,7 +275,8 @@ class MavlinkEndpoint:
     signing key (None: unsigned operation). ``link_id``: the signing link id
     (:class:`~protocol.mavlink.signing.LinkId`). ``clock_unix_s``: Unix seconds for signing timestamps only
     (default ``time.time``; inject simulated time plus an epoch in the harness). ``t_boot_s``: the ``t_s``
-    of boot, so ``time_boot_ms`` = ``t_s - t_boot_s``.
+    of boot, so ``time_boot_ms`` = ``t_s - t_boot_s``. ``log_source``: returns the onboard log's bytes so far
+    (e.g. ``Path(p).read_bytes``); None: no log is offered (LOG_ENTRY with ``num_logs`` 0).
     """
 
     def __init__(
@@ -269,6 +291,7 @@ class MavlinkEndpoint:
         rates: StreamRates | None = None,
         clock_unix_s: Callable[[], float] | None = None,
         t_boot_s: float = 0.0,
+        log_source: Callable[[], bytes] | None = None,
     ) -> None:
         if not 1 <= system_id <= 255:
             raise ConfigError("MavlinkEndpoint", "system_id", f"must be in [1, 255] (got {system_id})")
@@ -310,6 +333,10 @@ class MavlinkEndpoint:
         self._text_tokens = STATUSTEXT_BURST
         self._text_t_s = t_boot_s
         self._text_held = 0
+        self.log_source = log_source
+        self._log = b""  # the snapshot being served (taken at LOG_REQUEST_LIST)
+        self._log_next = -1  # offset of the next LOG_DATA, -1 idle
+        self._log_end = 0
 
     # ------------------------------------------------------------------ the one entry point
     def service(self, t_s: float) -> None:
@@ -327,6 +354,7 @@ class MavlinkEndpoint:
         self._send_on_change(t_s)
         self._send_due_streams(t_s)
         self._send_param_burst()
+        self._send_log_burst()
 
     def stream_hz(self, msg_id: int) -> float:
         """The current rate of a periodic stream [Hz] (0 off); KeyError for ids that are not streams."""
@@ -405,8 +433,14 @@ class MavlinkEndpoint:
             self._param_next = 0
         elif kind == "PARAM_REQUEST_READ":
             self._param_read(msg)
-        else:
+        elif kind == "PARAM_SET":
             self._param_set(t_s, msg)
+        elif kind == "LOG_REQUEST_LIST":
+            self._log_list()
+        elif kind == "LOG_REQUEST_DATA":
+            self._log_request(int(msg.id), int(msg.ofs), int(msg.count))
+        else:  # LOG_REQUEST_END
+            self._log_next = -1
 
     # ------------------------------------------------------------------ commands
     def _command(self, t_s: float, msg: Any) -> None:
@@ -551,6 +585,64 @@ class MavlinkEndpoint:
             d = params.defs[name]
             self.statustext(Severity.WARNING, f"{name}={value:g} rejected: [{d.min:g}, {d.max:g}]")
         self._param_value(params.index[name])  # the value now in force (unchanged when rejected)
+
+    # ------------------------------------------------------------------ science log (LOG_* protocol)
+    def _log_snapshot(self) -> None:
+        if self.log_source is None:
+            return
+        try:
+            data = self.log_source()
+        except OSError:
+            return  # keep the previous snapshot; the ground asks again
+        if len(data) >= len(self._log):  # append-only: a later snapshot extends the earlier one
+            self._log = bytes(data)
+
+    def _log_list(self) -> None:
+        mav = self._mav
+        if self.log_source is None:
+            mav.send(mav.log_entry_encode(0, 0, 0, 0, 0))
+            return
+        self._log_snapshot()
+        data = self._log
+        size = len(data)
+        samples = sum(1 for r in read_records(data)[0] if r.type is RecordType.CTD)
+        mav.send(mav.log_entry_encode(SCIENCE_LOG_ID, 1, SCIENCE_LOG_ID, 0, size))
+        mav.send(
+            mav.duv_log_summary_encode(
+                SCIENCE_LOG_ID, size, zlib.crc32(data), samples, 1 if samples else 0, samples
+            )
+        )
+
+    def _log_request(self, log_id: int, ofs: int, count: int) -> None:
+        if log_id != SCIENCE_LOG_ID or self.log_source is None:
+            return
+        if not self._log:
+            self._log_snapshot()
+        size = len(self._log)
+        if ofs >= size:  # past the end: one empty chunk says so
+            self._mav.send(self._mav.log_data_encode(log_id, ofs, 0, bytes(LOG_CHUNK_BYTES)))
+            self._log_next = -1
+            return
+        self._log_next = ofs  # a new request replaces the one in progress (ArduPilot does the same)
+        self._log_end = min(size, ofs + count)
+
+    def _send_log_burst(self) -> None:
+        ofs = self._log_next
+        if ofs < 0:
+            return
+        data = self._log
+        mav = self._mav
+        end = self._log_end
+        for _ in range(LOG_CHUNKS_PER_SERVICE):
+            chunk = data[ofs : min(end, ofs + LOG_CHUNK_BYTES)]
+            n = len(chunk)
+            mav.send(mav.log_data_encode(SCIENCE_LOG_ID, ofs, n, chunk + bytes(LOG_CHUNK_BYTES - n)))
+            self.counters.log_chunks_sent += 1
+            ofs += n
+            if ofs >= end:
+                self._log_next = -1
+                return
+        self._log_next = ofs
 
     # ------------------------------------------------------------------ event-driven messages
     def statustext(self, severity: Severity | int, text: str) -> None:

@@ -22,6 +22,7 @@ from hil.checks import evaluate, evaluate_all
 from hil.faults import schedule
 from hil.harness import Harness, LockstepError, RunConfig
 from hil.scenario import Scenario, load_scenario
+from tools.gcs.lockstep import LockstepGroundStation
 from tools.report import write_report
 from tools.telemetry import write_recording
 
@@ -110,6 +111,11 @@ def _run_into(
                 actions=schedule(scenario.faults, seed) if scenario is not None else [],
             )
         )
+        # in process, telemetry.rrd is what a ground station receives over MAVLink (tools/gcs)
+        gcs: LockstepGroundStation | None = None
+        if harness.fw is not None:
+            gcs = LockstepGroundStation(harness.fw, tmp / "telemetry.rrd", name=mission.name, seed=seed)
+            harness.cfg.step_hooks.append(gcs)
         procs = spawn_nodes(mission_path, bus, mission) if spawn and not inprocess else []
         if procs:
             harness.kill_hook = procs[0].kill
@@ -120,6 +126,8 @@ def _run_into(
             print(f"[run] {error}", file=sys.stderr)
         finally:
             harness.close()
+            if gcs is not None:
+                gcs.close()
             for proc in procs:
                 proc.terminate()
             for proc in procs:
@@ -158,7 +166,8 @@ def _run_into(
         "can_frames_sent": sum(ep.sent for ep in harness.endpoints),
     }
     columns = trace.as_dict()
-    write_recording(tmp / "telemetry.rrd", columns, harness.events, name=mission.name, seed=seed)
+    if gcs is None:  # other processes run the firmware: record the plant's trace instead
+        write_recording(tmp / "telemetry.rrd", columns, harness.events, name=mission.name, seed=seed)
     write_report(columns, tmp / "report.png", f"{mission.name} (seed {seed}): {summary['result']}")
     (tmp / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     return summary

@@ -1,0 +1,160 @@
+"""Science-log download over the LOG_* protocol: lossless under 30 % loss both ways, resumes after drops.
+
+GIVEN a vehicle endpoint serving an onboard log (CTD, event and progress records written by the firmware's
+own OnboardLog), WHEN the ground station downloads it over a link losing 30 % of datagrams in each direction,
+THEN the file is byte-identical to the onboard log and every CTD record decodes. All in simulated time.
+"""
+
+from __future__ import annotations
+
+import io
+import math
+from pathlib import Path
+
+from firmware_py.events import EventRing
+from firmware_py.mavlink_endpoint import MavlinkEndpoint
+from firmware_py.onboard_log import OnboardLog, RecordType, read_records
+from firmware_py.udp_link import memory_link_pair
+from tests.test_fw_mavlink_harness import feed_sensors, make_fw
+from tools.gcs import GroundStation, LogDownloader, LossyLink
+
+DT_S = 0.1
+
+
+def onboard_log_bytes(n_samples: int) -> bytes:
+    """A log as the firmware writes it: a boot, CTD samples every 2 s, progress records and events."""
+    buf = io.BytesIO()
+    log = OnboardLog(buf, EventRing(16))
+    log.boot(0.0, 0)
+    for k in range(n_samples):
+        t = 2.0 * k
+        log.ctd(t, 4.2 + 1e-3 * k, 28.0 - 0.01 * k, 0.5 * k, 0.497 * k)
+        if k % 10 == 0:
+            log.progress(t, t, k // 100, 0, 3, t, 0)
+        if k % 97 == 0:
+            log.event(t, 5, float(k), math.pi)
+    return buf.getvalue()
+
+
+class Rig:
+    """A vehicle endpoint and a ground station on a lossy in-memory link, stepped in simulated time."""
+
+    def __init__(self, log: bytes, loss: float, seed: int = 1) -> None:
+        self.fw = make_fw()
+        veh, gnd = memory_link_pair(1 << 16)
+        self.veh_link = LossyLink(veh, loss, seed=seed)
+        self.gnd_link = LossyLink(gnd, loss, seed=seed + 100)
+        self.log = log
+        self.endpoint = MavlinkEndpoint(self.fw, self.veh_link, log_source=lambda: self.log)
+        self.station = GroundStation(self.gnd_link)
+        self.t = 0.0
+
+    def downloader(self, **kw: object) -> LogDownloader:
+        return LogDownloader(self.station, **kw)  # type: ignore[arg-type]
+
+    def step(self, dl: LogDownloader) -> bool:
+        self.t += DT_S
+        feed_sensors(self.fw, self.t)
+        self.fw.tick(self.t)
+        self.endpoint.service(self.t)
+        self.station.poll()
+        return dl.step(self.t)
+
+    def run(self, dl: LogDownloader, max_s: float) -> bool:
+        end = self.t + max_s
+        while self.t < end:
+            if self.step(dl):
+                return True
+        return False
+
+
+def test_lossless_download_under_30_percent_loss_both_ways(tmp_path: Path) -> None:
+    log = onboard_log_bytes(2000)
+    rig = Rig(log, loss=0.30)
+    dl = rig.downloader()
+    assert rig.run(dl, max_s=900.0), f"incomplete: {dl.missing} of {dl.n_chunks} chunks missing"
+    assert rig.veh_link.lost > 100 and rig.gnd_link.lost > 20  # the loss was real, both ways
+    out = tmp_path / "science.bin"
+    dl.save(out)
+    assert out.read_bytes() == log
+    got = [r.fields for r in read_records(out.read_bytes())[0] if r.type is RecordType.CTD]
+    want = [r.fields for r in read_records(log)[0] if r.type is RecordType.CTD]
+    assert len(got) == 2000 and got == want
+    assert dl.sample_count == 2000
+
+
+def test_download_without_loss_needs_one_request_per_range() -> None:
+    log = onboard_log_bytes(300)
+    rig = Rig(log, loss=0.0)
+    dl = rig.downloader()
+    assert rig.run(dl, max_s=120.0)
+    assert bytes(dl.data) == log
+    assert dl.duplicates == 0
+    assert dl.requests_sent == math.ceil(dl.n_chunks / 256)
+
+
+def test_download_resumes_after_a_link_drop() -> None:
+    log = onboard_log_bytes(1500)
+    rig = Rig(log, loss=0.30, seed=7)
+    dl = rig.downloader()
+    rig.run(dl, max_s=20.0)
+    assert 0 < dl.missing < dl.n_chunks  # part of it arrived
+    held_before = dl.n_chunks - dl.missing
+    rig.veh_link.down = rig.gnd_link.down = True
+    assert not rig.run(dl, max_s=60.0)  # nothing moves while the link is down ...
+    assert dl.n_chunks - dl.missing == held_before  # ... and nothing is lost either
+    rig.veh_link.down = rig.gnd_link.down = False
+    assert rig.run(dl, max_s=900.0)
+    assert bytes(dl.data) == log
+
+
+def test_download_resumes_across_ground_station_restarts(tmp_path: Path) -> None:
+    log = onboard_log_bytes(1500)
+    out = tmp_path / "science.bin"
+    first = Rig(log, loss=0.30, seed=3)
+    dl1 = first.downloader()
+    first.run(dl1, max_s=25.0)
+    held = dl1.n_chunks - dl1.missing
+    assert 0 < held < dl1.n_chunks
+    dl1.save_partial(out)
+    # a new ground station process: only the holes are fetched
+    second = Rig(log, loss=0.0, seed=4)
+    dl2 = second.downloader(resume_from=out)
+    assert second.run(dl2, max_s=600.0)
+    dl2.save(out)
+    assert out.read_bytes() == log
+    assert dl2.chunks_received <= dl2.n_chunks - held + 4 * dl2.requests_sent  # holes (plus merged gaps)
+    assert not (tmp_path / "science.bin.part").exists()
+
+
+def test_a_log_that_grew_is_extended_not_restarted() -> None:
+    log = onboard_log_bytes(400)
+    rig = Rig(log, loss=0.0)
+    dl = rig.downloader()
+    assert rig.run(dl, max_s=120.0)
+    old_n = dl.n_chunks
+    rig.station.listeners.clear()  # the first download is over
+    rig.log = log + onboard_log_bytes(50)[5:]  # append-only: new records after the old ones
+    dl2 = rig.downloader()
+    dl2.data, dl2.have, dl2.size = bytearray(dl.data), bytearray(dl.have), dl.size  # what we hold
+    dl2.missing = 0
+    assert rig.run(dl2, max_s=120.0)
+    assert bytes(dl2.data) == rig.log
+    assert dl2.n_chunks > old_n
+    assert dl2.chunks_received <= dl2.n_chunks - old_n + 1  # the new chunks and the old short last one
+
+
+def test_no_log_source_answers_num_logs_zero() -> None:
+    fw = make_fw()
+    veh, gnd = memory_link_pair()
+    ep = MavlinkEndpoint(fw, veh)
+    st = GroundStation(gnd)
+    dl = LogDownloader(st)
+    for k in range(1, 20):
+        t = k * DT_S
+        feed_sensors(fw, t)
+        fw.tick(t)
+        ep.service(t)
+        st.poll()
+        dl.step(t)
+    assert dl.no_log and not dl.complete

@@ -1,0 +1,52 @@
+"""The ground station's Rerun layout, written in code (STYLE.md 11) so every viewer opens the same panels.
+
+Left: the 3-D scene (trajectory, the hull as an oriented body, CTD samples coloured by temperature) above the
+mode/event log. Right: a grid of time series on the simulated-time timeline.
+"""
+
+from __future__ import annotations
+
+import rerun.blueprint as rrb
+
+from tools.gcs.entities import TIMELINE, E
+
+#: (panel title, entity paths) of the time-series grid, in reading order.
+TIME_SERIES: tuple[tuple[str, tuple[str, ...]], ...] = (
+    ("depth [m]", (E.DEPTH,)),
+    ("pitch, roll [deg]", (E.PITCH, E.ROLL, E.PITCH_SP)),
+    ("heading [deg]", (E.HEADING, E.HEADING_SP)),
+    ("speed [m/s]", (E.SPEED, E.VSPEED)),
+    ("m_b [kg]", (E.M_B, E.M_B_TARGET)),
+    ("gamma [deg]", (E.GAMMA, E.GAMMA_TARGET)),
+    ("r_mrx [mm]", (E.R_MRX, E.R_MRX_TARGET)),
+    ("battery", (E.BATTERY_V, E.BATTERY_USED_WH)),
+    ("CTD temperature [degC]", (E.CTD_TEMP,)),
+)
+
+
+def build_blueprint() -> rrb.Blueprint:
+    """The layout: 3-D scene and event log on the left, the time-series grid on the right."""
+    whole_run = rrb.VisibleTimeRange(
+        TIMELINE, start=rrb.TimeRangeBoundary.infinite(), end=rrb.TimeRangeBoundary.cursor_relative()
+    )
+    scene = rrb.Spatial3DView(
+        origin=E.WORLD, name="trajectory (x east, y north, z up; hull drawn enlarged)", time_ranges=whole_run
+    )
+    events = rrb.TextLogView(origin=E.EVENTS, name="mode and events")
+    everything = rrb.VisibleTimeRange(
+        TIMELINE, start=rrb.TimeRangeBoundary.infinite(), end=rrb.TimeRangeBoundary.infinite()
+    )
+    plots = [
+        rrb.TimeSeriesView(name=title, contents=list(paths), time_ranges=everything)
+        for title, paths in TIME_SERIES
+    ]
+    return rrb.Blueprint(
+        rrb.Horizontal(
+            rrb.Vertical(scene, events, row_shares=[3, 1]),
+            rrb.Grid(*plots, grid_columns=3),
+            column_shares=[2, 3],
+        ),
+        # "following": the cursor sits at the newest data (the end of a file, now in a live run)
+        rrb.TimePanel(timeline=TIMELINE, play_state="following", state="collapsed"),
+        collapse_panels=True,
+    )

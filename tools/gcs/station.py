@@ -1,0 +1,394 @@
+"""The ground station core: decode the vehicle's MAVLink, keep its state, log it to Rerun, send requests.
+
+:class:`GroundStation` owns a pymavlink codec on a :class:`~firmware_py.udp_link.Link` (UDP to a real or
+simulated vehicle, or a MemoryLink in the lockstep harness). :meth:`GroundStation.poll` reads what arrived;
+each message updates :class:`VehicleState`, goes to the :class:`~tools.gcs.recorder.RerunRecorder` (if any)
+and to the listeners (the log downloader). Replies the command line waits for (COMMAND_ACK, PARAM_VALUE) are
+kept for :mod:`tools.gcs.client`. No clock of its own: time on the recording is the vehicle's
+``time_boot_ms``; the signing timestamp comes from the injected ``clock_unix_s``.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import hmac
+import math
+import time
+from collections import deque
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any, Final
+
+import protocol.mavlink as pm
+from firmware_py.udp_link import Link
+from protocol.enums import DuvMode
+from protocol.mavlink.signing import LinkId, SigningClock, configure_signing, refresh_timestamp
+from tools.gcs.entities import E
+from tools.gcs.recorder import RerunRecorder, local_en_m
+
+_mod = pm.mavlink_module()
+
+INT32_UNKNOWN: Final[int] = 2**31 - 1
+UINT16_UNKNOWN: Final[int] = 65535
+_DEG: Final[float] = 180.0 / math.pi
+#: pymavlink's window for the first frame of a new signing stream: one minute in 10 us ticks.
+_NEW_STREAM_WINDOW_TICKS: Final[int] = 6_000_000
+#: MAV_SEVERITY -> Rerun TextLog level.
+_LEVELS: Final[tuple[str, ...]] = (
+    "CRITICAL",
+    "CRITICAL",
+    "CRITICAL",
+    "ERROR",
+    "WARN",
+    "INFO",
+    "INFO",
+    "DEBUG",
+)
+#: COMMAND_ACKs / STATUSTEXTs kept for the command line (the oldest drop out).
+_KEEP: Final[int] = 64
+
+
+@dataclass
+class VehicleState:
+    """The latest of everything the vehicle reported (NaN / -1 until first heard)."""
+
+    t_s: float = math.nan  # latest time_boot_ms / 1000
+    mode: int = -1  # DuvMode (HEARTBEAT custom_mode)
+    system_status: int = -1
+    heartbeats: int = 0
+    depth_m: float = math.nan
+    pitch_rad: float = math.nan
+    roll_rad: float = math.nan
+    heading_rad: float = math.nan
+    speed_mps: float = math.nan
+    battery_v: float = math.nan
+    consumed_wh: float = math.nan
+    leg: int = -1
+    n_legs: int = 0
+    mission_state: int = 0
+    lat_deg: float = math.nan
+    lon_deg: float = math.nan
+    ctd_samples: int = 0
+
+    @property
+    def mode_name(self) -> str:
+        """The mode's name, or ``?`` before the first HEARTBEAT."""
+        return DuvMode(self.mode).name if 0 <= self.mode < len(DuvMode) else "?"
+
+
+class StationCounters:
+    """What the ground station received (since construction)."""
+
+    __slots__ = ("rx_ok", "rx_bad_crc", "rx_bad_signature", "rx_bad_other", "seq_lost", "tx_messages")
+
+    def __init__(self) -> None:
+        self.rx_ok = 0
+        self.rx_bad_crc = 0
+        self.rx_bad_signature = 0  # unsigned while a key is set, or signed wrongly / replayed
+        self.rx_bad_other = 0
+        self.seq_lost = 0  # vehicle messages missing by MAVLink sequence number
+        self.tx_messages = 0
+
+
+class _LinkWriter:
+    __slots__ = ("link", "counters")
+
+    def __init__(self, link: Link, counters: StationCounters) -> None:
+        self.link = link
+        self.counters = counters
+
+    def write(self, buf: bytes | bytearray) -> None:
+        self.link.send(bytes(buf))
+        self.counters.tx_messages += 1
+
+
+def _install_signature_check(mav: Any) -> None:
+    """Check the signature before the replay window (the vehicle endpoint's fix, docs/firmware_mavlink.md).
+
+    Stock pymavlink records a frame's timestamp before comparing its signature, so one forged frame with a
+    far-future timestamp would lock the real vehicle out. TODO: move into protocol.mavlink.signing.
+    """
+
+    def check(msgbuf: bytearray, src_system: int, src_component: int) -> bool:
+        sig = mav.signing
+        key = sig.secret_key
+        if key is None:
+            return False
+        digest = hashlib.sha256(bytes(key) + bytes(msgbuf[:-6])).digest()[:6]
+        if not hmac.compare_digest(digest, bytes(msgbuf[-6:])):
+            return False
+        stream = (int(msgbuf[-13]), src_system, src_component)
+        stamp = int.from_bytes(bytes(msgbuf[-12:-6]), "little")
+        last = sig.stream_timestamps.get(stream)
+        if last is not None:
+            if stamp <= last:
+                return False
+        elif stamp + _NEW_STREAM_WINDOW_TICKS < sig.timestamp:
+            return False
+        sig.stream_timestamps[stream] = stamp
+        if stamp > sig.timestamp:
+            sig.timestamp = stamp
+        return True
+
+    mav.check_signature = check
+
+
+class GroundStation:
+    """Decode, track, record; see the module docstring.
+
+    ``key``: a 32-byte signing key (sign everything sent, accept only validly signed messages).
+    ``target_system``: the vehicle's system id (commands and parameters are addressed to it).
+    """
+
+    def __init__(
+        self,
+        link: Link,
+        *,
+        recorder: RerunRecorder | None = None,
+        key: bytes | None = None,
+        link_id: int = LinkId.RADIO,
+        clock_unix_s: Callable[[], float] = time.time,
+        system_id: int = pm.GCS_SYSTEM_ID_DEFAULT,
+        component_id: int = pm.GCS_COMPONENT_ID,
+        target_system: int = pm.DUV_SYSTEM_ID_DEFAULT,
+        target_component: int = pm.DUV_COMPONENT_ID,
+    ) -> None:
+        self.link = link
+        self.recorder = recorder
+        self.target_system = target_system
+        self.target_component = target_component
+        self.state = VehicleState()
+        self.counters = StationCounters()
+        self.mav = pm.new_mavlink(system_id, component_id)
+        self.mav.file = _LinkWriter(link, self.counters)
+        self._signing_clock: SigningClock | None = None
+        if key is not None:
+            self._signing_clock = SigningClock(clock_unix_s)
+            configure_signing(self.mav, key, link_id, self._signing_clock, allow_unsigned_ids=())
+            _install_signature_check(self.mav)
+        self.acks: deque[Any] = deque(maxlen=_KEEP)
+        self.statustexts: deque[tuple[float, int, str]] = deque(maxlen=_KEEP)
+        self.params: dict[str, tuple[float, int, int, int]] = {}  # name -> (value, type, index, count)
+        self.param_count = -1
+        self.listeners: list[Callable[[Any], None]] = []
+        self._last_seq = -1
+        self._lat0 = math.nan
+        self._lon0 = math.nan
+        self._east_m = 0.0
+        self._north_m = 0.0
+        self._seen_badsig = 0
+        self.messages = 0
+        self._handlers: dict[str, Callable[[Any], None]] = {
+            "HEARTBEAT": self._on_heartbeat,
+            "ATTITUDE": self._on_attitude,
+            "GLOBAL_POSITION_INT": self._on_position,
+            "SYS_STATUS": self._on_sys_status,
+            "BATTERY_STATUS": self._on_battery,
+            "MISSION_CURRENT": self._on_mission_current,
+            "STATUSTEXT": self._on_statustext,
+            "DUV_CTD_SAMPLE": self._on_ctd,
+            "DUV_ACTUATOR_STATE": self._on_actuators,
+            "DUV_MODE_DETAIL": self._on_mode_detail,
+            "COMMAND_ACK": self._on_ack,
+            "PARAM_VALUE": self._on_param_value,
+        }
+
+    # ------------------------------------------------------------------ receiving
+    def poll(self, max_datagrams: int = 1 << 30) -> int:
+        """Read and handle what arrived (up to ``max_datagrams``); returns the messages handled."""
+        n = 0
+        recv = self.link.recv
+        for _ in range(max_datagrams):
+            data = recv()
+            if data is None:
+                break
+            n += self.feed(data)
+        return n
+
+    def feed(self, data: bytes) -> int:
+        """Handle one datagram's bytes; returns the valid messages in it. Wire input never raises."""
+        mav = self.mav
+        c = self.counters
+        n = 0
+        msg: Any = mav.parse_char(data)
+        while msg is not None:
+            if msg.get_type() == "BAD_DATA":
+                reason = str(msg.reason)
+                if reason.startswith("invalid MAVLink CRC"):
+                    c.rx_bad_crc += 1
+                elif reason == "Invalid signature":
+                    c.rx_bad_signature += 1
+                else:
+                    c.rx_bad_other += 1
+            else:
+                c.rx_ok += 1
+                n += 1
+                self.handle(msg)
+            msg = mav.parse_char(b"")
+        return n
+
+    def handle(self, msg: Any) -> None:
+        """Act on one decoded message (only the vehicle's: other systems are counted and ignored)."""
+        if msg.get_srcSystem() != self.target_system:
+            return
+        self.messages += 1
+        seq = msg.get_seq()
+        if self._last_seq >= 0:
+            self.counters.seq_lost += (seq - self._last_seq - 1) % 256
+        self._last_seq = seq
+        handler = self._handlers.get(msg.get_type())
+        if handler is not None:
+            handler(msg)
+        for listener in self.listeners:
+            listener(msg)
+
+    @property
+    def link_quality_pct(self) -> float:
+        """Vehicle messages received / sent (by sequence number) since the first one, in percent."""
+        got = self.messages
+        total = got + self.counters.seq_lost
+        return 100.0 * got / total if total else math.nan
+
+    # ------------------------------------------------------------------ handlers
+    def _t(self, time_boot_ms: int) -> float:
+        t = time_boot_ms / 1000.0
+        self.state.t_s = t
+        return t
+
+    def _scalar(self, entity: str, t_s: float, value: float) -> None:
+        if self.recorder is not None and t_s == t_s:
+            self.recorder.scalar(entity, t_s, value)
+
+    def _on_heartbeat(self, msg: Any) -> None:
+        st = self.state
+        st.heartbeats += 1
+        st.system_status = int(msg.system_status)
+        mode = int(msg.custom_mode)
+        t = st.t_s
+        if mode != st.mode:
+            st.mode = mode
+            if self.recorder is not None and t == t:
+                self.recorder.text(t, f"mode {st.mode_name}", "INFO")
+        self._scalar(E.MODE, t, float(mode))
+        self._scalar(E.LINK_QUALITY, t, self.link_quality_pct)
+
+    def _on_attitude(self, msg: Any) -> None:
+        t = self._t(msg.time_boot_ms)
+        st = self.state
+        st.roll_rad, st.pitch_rad, st.heading_rad = float(msg.roll), float(msg.pitch), float(msg.yaw)
+        rec = self.recorder
+        if rec is not None:
+            rec.scalar(E.PITCH, t, st.pitch_rad * _DEG)
+            rec.scalar(E.ROLL, t, st.roll_rad * _DEG)
+            rec.scalar(E.HEADING, t, (st.heading_rad * _DEG) % 360.0)
+            depth = st.depth_m if st.depth_m == st.depth_m else 0.0
+            rec.pose(t, self._east_m, self._north_m, -depth, st.roll_rad, st.pitch_rad, st.heading_rad)
+
+    def _on_position(self, msg: Any) -> None:
+        t = self._t(msg.time_boot_ms)
+        st = self.state
+        st.depth_m = -msg.relative_alt / 1000.0
+        st.speed_mps = math.hypot(msg.vx, msg.vy) / 100.0
+        if msg.lat != INT32_UNKNOWN and msg.lon != INT32_UNKNOWN:
+            st.lat_deg, st.lon_deg = msg.lat / 1e7, msg.lon / 1e7
+            if self._lat0 != self._lat0:
+                self._lat0, self._lon0 = st.lat_deg, st.lon_deg
+            self._east_m, self._north_m = local_en_m(st.lat_deg, st.lon_deg, self._lat0, self._lon0)
+        rec = self.recorder
+        if rec is not None:
+            rec.scalar(E.DEPTH, t, st.depth_m)
+            rec.scalar(E.SPEED, t, st.speed_mps)
+            rec.scalar(E.VSPEED, t, msg.vz / 100.0)
+            rec.position(t, self._east_m, self._north_m, -st.depth_m)
+
+    def _on_sys_status(self, msg: Any) -> None:
+        if msg.voltage_battery != UINT16_UNKNOWN:
+            self.state.battery_v = msg.voltage_battery / 1000.0
+            self._scalar(E.BATTERY_V, self.state.t_s, self.state.battery_v)
+
+    def _on_battery(self, msg: Any) -> None:
+        if msg.energy_consumed >= 0:
+            self.state.consumed_wh = msg.energy_consumed * 100.0 / 3600.0  # hJ -> Wh
+            self._scalar(E.BATTERY_USED_WH, self.state.t_s, self.state.consumed_wh)
+
+    def _on_mission_current(self, msg: Any) -> None:
+        st = self.state
+        st.leg, st.n_legs, st.mission_state = int(msg.seq), int(msg.total), int(msg.mission_state)
+        self._scalar(E.LEG, st.t_s, float(st.leg))
+
+    def _on_statustext(self, msg: Any) -> None:
+        text = str(msg.text)
+        sev = int(msg.severity)
+        t = self.state.t_s
+        self.statustexts.append((t, sev, text))
+        if self.recorder is not None and t == t:
+            self.recorder.text(t, text, _LEVELS[sev] if 0 <= sev < len(_LEVELS) else "INFO")
+
+    def _on_ctd(self, msg: Any) -> None:
+        t = self._t(msg.time_boot_ms)
+        self.state.ctd_samples += 1
+        rec = self.recorder
+        if rec is not None:
+            rec.scalar(E.CTD_TEMP, t, float(msg.temperature))
+            rec.scalar(E.CTD_COND, t, float(msg.conductivity))
+            rec.scalar(E.CTD_PRES, t, float(msg.pressure))
+            rec.ctd(t, self._east_m, self._north_m, -float(msg.depth), float(msg.temperature))
+
+    def _on_actuators(self, msg: Any) -> None:
+        t = self._t(msg.time_boot_ms)
+        rec = self.recorder
+        if rec is not None:
+            rec.scalar(E.M_B, t, float(msg.m_b))
+            rec.scalar(E.M_B_TARGET, t, float(msg.m_b_target))
+            rec.scalar(E.GAMMA, t, float(msg.gamma) * _DEG)
+            rec.scalar(E.GAMMA_TARGET, t, float(msg.gamma_target) * _DEG)
+            rec.scalar(E.R_MRX, t, float(msg.r_mrx) * 1000.0)
+            rec.scalar(E.R_MRX_TARGET, t, float(msg.r_mrx_target) * 1000.0)
+
+    def _on_mode_detail(self, msg: Any) -> None:
+        t = self._t(msg.time_boot_ms)
+        rec = self.recorder
+        if rec is not None:
+            rec.scalar(E.PITCH_SP, t, float(msg.theta_d) * _DEG)
+            rec.scalar(E.HEADING_SP, t, (float(msg.psi_d) * _DEG) % 360.0)
+            rec.scalar(E.SPEED_SP, t, float(msg.u_d))
+
+    def _on_ack(self, msg: Any) -> None:
+        self.acks.append(msg)
+
+    def _on_param_value(self, msg: Any) -> None:
+        self.params[str(msg.param_id)] = (
+            float(msg.param_value),
+            int(msg.param_type),
+            int(msg.param_index),
+            int(msg.param_count),
+        )
+        self.param_count = int(msg.param_count)
+
+    # ------------------------------------------------------------------ sending
+    def send(self, msg: Any) -> None:
+        """Send one message (signed when a key is set)."""
+        if self._signing_clock is not None:
+            refresh_timestamp(self.mav, self._signing_clock)
+        self.mav.send(msg)
+
+    def command_long(self, command: int, *params: float, confirmation: int = 0) -> None:
+        """Send COMMAND_LONG ``command`` to the vehicle (up to seven parameters, the rest 0)."""
+        p = [float(x) for x in params] + [0.0] * (7 - len(params))
+        self.send(
+            self.mav.command_long_encode(
+                self.target_system, self.target_component, command, confirmation, *p[:7]
+            )
+        )
+
+    # ------------------------------------------------------------------ the console
+    def status_line(self) -> str:
+        """One line for the live console: mode, depth, pitch, heading, battery, link quality, progress."""
+        st = self.state
+        leg = f"{st.leg + 1}/{st.n_legs}" if st.n_legs else "-"
+        return (
+            f"t {st.t_s:8.1f} s  {st.mode_name:<12} depth {st.depth_m:7.1f} m  "
+            f"pitch {st.pitch_rad * _DEG:+6.1f} deg  hdg {(st.heading_rad * _DEG) % 360.0:5.1f} deg  "
+            f"batt {st.battery_v:5.2f} V  link {self.link_quality_pct:5.1f} %  leg {leg}  "
+            f"ctd {st.ctd_samples}"
+        )
