@@ -72,6 +72,8 @@ class RunConfig:
     progress: Callable[[float, str], None] | None = None
     #: Scheduled actions in simulated time: (t_s, name, callable(harness)), applied before that step.
     actions: list[tuple[float, str, Callable[[Harness], None]]] = field(default_factory=list)
+    #: Where the vehicle starts (None: floating at the surface at the origin, vertical, slightly buoyant).
+    initial: InitialCondition | None = None
     #: Called after every lockstep step (e.g. the firmware's MAVLink endpoint and a ground station).
     step_hooks: list[Callable[[Harness], None]] = field(default_factory=list)
 
@@ -135,7 +137,12 @@ class Harness:
         self.ocean = Ocean(seed=cfg.seed)
         self.sensors = SensorSuite(seed=cfg.seed)
         self.plant = Plant(
-            self.vehicle, self.ocean, self.sensors, dt_s=STEP_S, seed=cfg.seed, initial=InitialCondition()
+            self.vehicle,
+            self.ocean,
+            self.sensors,
+            dt_s=STEP_S,
+            seed=cfg.seed,
+            initial=cfg.initial if cfg.initial is not None else InitialCondition(),
         )
         self.inprocess = cfg.topology == "inprocess"
         self.fw: FlightSoftware | None = None
