@@ -46,8 +46,8 @@ class PidController:
 
         Static balance about body y: c_z sin(theta) + c_x cos(phi) cos(theta) = 0 with the centre-of-gravity
         moments c_x = m_rb x_rb + m_mr (x_mr0 + r_mrx) + m_b x_b and c_z = m_rb z_rb + m_mr R_mr cos(gamma) +
-        m_b z_b: rolling the eccentric mass out (gamma != 0) makes the hull less bottom-heavy, so the same mass
-        position pitches it further.
+        m_b z_b: rolling the eccentric mass out (gamma != 0) makes the hull less bottom-heavy, so the same
+        mass position pitches it further.
         """
         m = self.model
         t = clamp(math.tan(theta_d), -_TAN_MAX, _TAN_MAX)
