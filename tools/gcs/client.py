@@ -9,10 +9,11 @@ MAVLink asks) a few times within the timeout, so one lost datagram does not fail
 from __future__ import annotations
 
 import math
-import struct
 import time
 from collections.abc import Callable
 from typing import Any, Final, TypeVar
+
+import numpy as np
 
 import protocol.mavlink as pm
 from protocol.enums import DuvMode
@@ -54,7 +55,7 @@ def param_value_as_typed(value: float, param_type: int) -> float:
     """The value a PARAM_VALUE carries: INT32 parameters travel C-cast as floats (ArduPilot style)."""
     if param_type == _INT32:
         return float(value)
-    return float(str(struct.unpack("<f", struct.pack("<f", value))[0]))
+    return float(str(np.float32(value)))  # the shortest decimal that rounds to the float32 (0.1f -> 0.1)
 
 
 class Client:
@@ -197,3 +198,10 @@ def _ack_for(st: GroundStation, command: int) -> Any:
 
 def _short_sleep() -> None:
     time.sleep(0.002)  # the command line waits on a real link; tests inject a pump instead
+
+
+def gcs_heartbeat(mav: Any) -> Any:
+    """The ground station's own HEARTBEAT (MAV_TYPE_GCS): keeps the vehicle's ground link alive."""
+    return mav.heartbeat_encode(
+        int(_mod.MAV_TYPE_GCS), int(_mod.MAV_AUTOPILOT_INVALID), 0, 0, int(_mod.MAV_STATE_ACTIVE)
+    )
