@@ -48,3 +48,11 @@ bench: $(STAMP)
 
 clean:
 	rm -rf $(VENV) .mypy_cache .ruff_cache .pytest_cache out
+
+## Look at a run: render its telemetry.rrd with the ground-station blueprint to PNG (headless Rerun viewer,
+## software Vulkan from Debian's mesa-vulkan-drivers, installed when missing). Runs the mission if needed.
+.PHONY: look
+look: $(STAMP)
+	dpkg -s mesa-vulkan-drivers >/dev/null 2>&1 || apt-get install -y mesa-vulkan-drivers || sudo apt-get install -y mesa-vulkan-drivers
+	test -f $(OUT)/telemetry.rrd || $(BIN)/duv run missions/paper_dual_mode.toml --out $(OUT)
+	$(BIN)/python -m tools.gcs.look $(OUT)/telemetry.rrd $(OUT)/look.png

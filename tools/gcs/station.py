@@ -265,12 +265,16 @@ class GroundStation:
         st.system_status = int(msg.system_status)
         mode = int(msg.custom_mode)
         t = st.t_s
-        if mode != st.mode:
-            st.mode = mode
-            if self.recorder is not None and t == t:
-                self.recorder.text(t, f"mode {st.mode_name}", "INFO")
+        self._mode_seen(mode, t)
         self._scalar(E.MODE, t, float(mode))
         self._scalar(E.LINK_QUALITY, t, self.link_quality_pct)
+
+    def _mode_seen(self, mode: int, t_s: float) -> None:
+        st = self.state
+        if mode != st.mode:
+            st.mode = mode
+            if self.recorder is not None and t_s == t_s:
+                self.recorder.text(t_s, f"mode {st.mode_name}", "INFO")
 
     def _on_attitude(self, msg: Any) -> None:
         t = self._t(msg.time_boot_ms)
@@ -347,6 +351,7 @@ class GroundStation:
 
     def _on_mode_detail(self, msg: Any) -> None:
         t = self._t(msg.time_boot_ms)
+        self._mode_seen(int(msg.mode), t)  # sent on every change: catches modes shorter than a HEARTBEAT
         rec = self.recorder
         if rec is not None:
             rec.scalar(E.PITCH_SP, t, float(msg.theta_d) * _DEG)

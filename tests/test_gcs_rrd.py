@@ -1,0 +1,78 @@
+"""telemetry.rrd from ``duv run`` comes through the ground station: read it back and check it against
+summary.json; render it with the blueprint through the headless viewer and check the picture is not blank.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from protocol.enums import DuvMode
+from tools.gcs.entities import E
+from tools.gcs.look import RenderError, render
+from tools.gcs.rrd_read import count_rows, entity_paths, has_blueprint, read_scalars, read_texts
+from tools.run_mission import run_mission
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict[str, Any]]:
+    out = tmp_path_factory.mktemp("gcs_rrd") / "run"
+    summary = run_mission(str(ROOT / "missions" / "hil_short_argo.toml"), out, quiet=True)
+    return out / "telemetry.rrd", summary
+
+
+def test_the_recording_has_every_panel_entity_and_the_blueprint(run: tuple[Path, dict[str, Any]]) -> None:
+    rrd, _ = run
+    paths = entity_paths(rrd)
+    for entity in (
+        E.DEPTH, E.PITCH, E.ROLL, E.HEADING, E.SPEED, E.M_B, E.GAMMA, E.R_MRX, E.BATTERY_V,
+        E.MODE, E.EVENTS, E.TRAJECTORY, E.PATH, E.HULL, E.CTD_POINTS, E.CTD_TEMP,
+    ):  # fmt: skip
+        assert entity in paths, entity
+    assert has_blueprint(rrd)
+
+
+def test_values_agree_with_summary_json(run: tuple[Path, dict[str, Any]]) -> None:
+    rrd, summary = run
+    on_disk = json.loads((rrd.parent / "summary.json").read_text())
+    assert on_disk["max_depth_m"] == summary["max_depth_m"]
+    t, depth = read_scalars(rrd, E.DEPTH)
+    # the vehicle's estimate at 1 Hz against the plant's truth: within the 0.6 dbar sensor noise, filtered
+    assert depth.max() == pytest.approx(summary["max_depth_m"], abs=1.5)
+    assert t[-1] == pytest.approx(summary["sim_time_s"], abs=1.0)
+    assert np.all(np.diff(t) > 0)  # simulated-time timeline, in order
+    # every CTD sample reached the ground station
+    assert count_rows(rrd, E.CTD_TEMP, "Scalars:scalars") == summary["ctd_samples"]
+    assert count_rows(rrd, E.CTD_POINTS, "Points3D:positions") == summary["ctd_samples"]
+
+
+def test_mode_log_matches_summary_modes(run: tuple[Path, dict[str, Any]]) -> None:
+    rrd, summary = run
+    seen = [(t, text.removeprefix("mode ")) for t, text in read_texts(rrd, E.EVENTS)]
+    modes = [(t, m) for t, m in seen if "->" not in m and m.isupper()]
+    assert [m for _, m in modes] == [m["mode"] for m in summary["modes"]]
+    for (t, _), want in zip(modes, summary["modes"], strict=True):
+        assert t == pytest.approx(want["t_s"], abs=0.15)
+    _, mode_num = read_scalars(rrd, E.MODE)  # HEARTBEAT custom_mode at 1 Hz
+    assert {float(DuvMode[m["mode"]]) for m in summary["modes"]} <= set(mode_num.tolist())
+
+
+def test_headless_render_is_not_blank(run: tuple[Path, dict[str, Any]], tmp_path: Path) -> None:
+    import matplotlib.image as mpimg
+
+    rrd, _ = run
+    try:
+        png = render(rrd, tmp_path / "look.png", timeout_s=120.0)
+    except RenderError as exc:
+        pytest.skip(f"the Rerun viewer cannot render here: {exc}")
+    img = mpimg.imread(png)
+    assert img.shape[0] >= 1000 and img.shape[1] >= 1600  # window size (x2 on HiDPI)
+    rgb = (img[..., :3] * 255).astype(np.uint8).reshape(-1, 3)
+    assert rgb.std(axis=0).max() > 10.0  # not one flat colour
+    assert len(np.unique(rgb[:: max(1, len(rgb) // 200_000)], axis=0)) > 50  # text, plots, the 3-D scene
