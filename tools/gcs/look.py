@@ -1,4 +1,4 @@
-"""Render a recording with the ground-station blueprint to PNG through Rerun's headless viewer (``make look``).
+"""Render a recording with the ground-station blueprint to PNG in Rerun's headless viewer (``make look``).
 
 ``rerun --bind 127.0.0.1 --headless --window-size 1600x1000 --screenshot-to PNG FILE.rrd``: the native viewer
 draws offscreen with a software Vulkan driver (Debian's mesa-vulkan-drivers, llvmpipe; about 6 s) and exits
@@ -55,7 +55,8 @@ def render(rrd: Path, png: Path, *, window: str = WINDOW, timeout_s: float = 180
     if proc.returncode != 0 or not png.exists():
         tail = (proc.stderr or proc.stdout).strip().splitlines()[-3:]
         raise RenderError(
-            f"the headless viewer failed (exit {proc.returncode}; needs mesa-vulkan-drivers): {' | '.join(tail)}"
+            f"the headless viewer failed (exit {proc.returncode}; needs mesa-vulkan-drivers): "
+            + " | ".join(tail)
         )
     return png
 
