@@ -76,3 +76,20 @@ def test_headless_render_is_not_blank(run: tuple[Path, dict[str, Any]], tmp_path
     rgb = (img[..., :3] * 255).astype(np.uint8).reshape(-1, 3)
     assert rgb.std(axis=0).max() > 10.0  # not one flat colour
     assert len(np.unique(rgb[:: max(1, len(rgb) // 200_000)], axis=0)) > 50  # text, plots, the 3-D scene
+
+
+def test_trace_recording_for_the_multi_process_topology_uses_the_same_entities(tmp_path: Path) -> None:
+    from hil.trace import COLUMNS
+    from tools.telemetry import write_recording
+
+    cols = {c: np.linspace(0.0, 1.0, 30) for c in COLUMNS}
+    cols["t_s"] = np.arange(30.0)
+    cols["depth_m"] = np.linspace(0.0, 290.0, 30)
+    events = [{"t_s": 3.0, "severity": "warning", "text": "pump slow"}]
+    path = tmp_path / "telemetry.rrd"
+    write_recording(path, cols, events, name="m", seed=1)
+    assert {E.DEPTH, E.PITCH, E.M_B, E.TRAJECTORY, E.HULL, E.EVENTS} <= entity_paths(path)
+    assert has_blueprint(path)
+    t, depth = read_scalars(path, E.DEPTH)
+    assert list(t) == list(range(30)) and depth[-1] == pytest.approx(290.0)
+    assert read_texts(path, E.EVENTS) == [(3.0, "pump slow")]
