@@ -36,7 +36,7 @@ from hil.bus import SharedMessage, open_bus
 from hil.trace import COLUMNS, Trace
 from protocol.can import CODECS
 from protocol.can.candump import format_candump_line
-from protocol.enums import DuvMode
+from protocol.enums import DuvMode, NodeId
 from sim.can_node import PlantCanNode
 from sim.ocean import Ocean
 from sim.parameters import VehicleParams, load_params
@@ -182,6 +182,7 @@ class Harness:
         self.faults_injected: list[dict[str, Any]] = []
         self._ev_cursor = 0
         self._last_mode = -1
+        self._release_reported = False
         self.step_index = 0
         self.end_reason = ""
 
@@ -364,6 +365,13 @@ class Harness:
 
     def _drain_events(self) -> None:
         t_s = self.plant.t_s
+        source = self.plant_node.drop_weight_source
+        if source and not self._release_reported:  # what the plant saw on the bus, in either topology
+            self._release_reported = True
+            who = "the safety node" if source == int(NodeId.SAFETY) else NodeId(source).name.lower()
+            self.events.append(
+                {"t_s": round(t_s, 3), "severity": "emergency", "text": f"drop weight released by {who}"}
+            )
         if self.fw is None:  # another process: follow its mode through FW_HEARTBEAT
             mode = self.plant_node.fw_mode
             if mode != self._last_mode and mode >= 0:

@@ -121,8 +121,16 @@ def test_multiprocess_run_over_socketcan(tmp_path: Path) -> None:
     out = tmp_path / "vcan"
     channel = os.environ["DUV_SOCKETCAN"]
     code = main(
-        ["run", "scenarios/kill_firmware.toml", "--bus", f"socketcan:{channel}", "--out", str(out), "--quiet"]
+        [
+            "run",
+            "scenarios/kill_firmware_early.toml",
+            "--bus",
+            f"socketcan:{channel}",
+            "--out",
+            str(out),
+            "--quiet",
+        ]
     )
     summary = json.loads((out / "summary.json").read_text())
-    assert summary["bus"] == f"socketcan:{channel}" and summary["max_depth_m"] > 30.0
+    assert summary["bus"] == f"socketcan:{channel}" and summary["max_depth_m"] > 5.0
     assert code == 0, summary["checks"]

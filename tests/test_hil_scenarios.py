@@ -31,5 +31,5 @@ def test_scenario_reaches_its_expected_outcome(path: Path, tmp_path: Path) -> No
 def test_kill_firmware_ends_with_the_safety_node_drop_weight_at_the_surface(tmp_path: Path) -> None:
     summary = run_mission(str(ROOT / "scenarios" / "kill_firmware.toml"), tmp_path / "k", quiet=True)
     texts = [e["text"] for e in summary["events"]]
-    assert "safety node: firmware silent" in texts
+    assert "safety node: firmware silent" in texts and "drop weight released by the safety node" in texts
     assert summary["final_depth_m"] < 2.0 and summary["end_reason"] == "mission done, at the surface"
