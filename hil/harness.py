@@ -72,6 +72,10 @@ class RunConfig:
     progress: Callable[[float, str], None] | None = None
     #: Scheduled actions in simulated time: (t_s, name, callable(harness)), applied before that step.
     actions: list[tuple[float, str, Callable[[Harness], None]]] = field(default_factory=list)
+    #: Real-time mode (bench): pace each step to the wall clock and measure the tick jitter and overruns.
+    realtime: bool = False
+    wall_clock: Callable[[], float] = time.monotonic
+    sleep: Callable[[float], None] = time.sleep
     #: Where the vehicle starts (None: floating at the surface at the origin, vertical, slightly buoyant).
     initial: InitialCondition | None = None
     #: Called after every lockstep step (e.g. the firmware's MAVLink endpoint and a ground station).
@@ -185,6 +189,9 @@ class Harness:
         self._release_reported = False
         self.step_index = 0
         self.end_reason = ""
+        #: Real-time mode: steps late by more than one period, and the worst lateness of a step start [s].
+        self.rt_overruns = 0
+        self.rt_max_jitter_s = 0.0
 
     # ------------------------------------------------------------------ fault hooks and logging
     def kill_firmware(self) -> None:
@@ -286,9 +293,12 @@ class Harness:
         t_done = math.nan
         progress_every = max(1, round(600.0 / STEP_S))
         self.end_reason = "duration limit"
+        wall0 = cfg.wall_clock()
         for k in range(n_steps):
             self.step_index = k
             t = plant.t_s
+            if cfg.realtime:
+                self._pace(wall0 + k * STEP_S)
             while next_action < len(actions) and actions[next_action][0] <= t + 1e-9:
                 _, name, act = actions[next_action]
                 act(self)
@@ -309,6 +319,17 @@ class Harness:
                 self.end_reason = "mission done, at the surface"
                 break
         self._record()
+
+    def _pace(self, due: float) -> None:
+        """Real time: wait for the step's wall-clock instant; count how late it starts."""
+        now = self.cfg.wall_clock()
+        if now < due:
+            self.cfg.sleep(due - now)
+            return
+        late = now - due
+        self.rt_max_jitter_s = max(self.rt_max_jitter_s, late)
+        if late > STEP_S:
+            self.rt_overruns += 1
 
     def _mode_value(self) -> int:
         if self.fw is not None:

@@ -134,3 +134,39 @@ def test_multiprocess_run_over_socketcan(tmp_path: Path) -> None:
     summary = json.loads((out / "summary.json").read_text())
     assert summary["bus"] == f"socketcan:{channel}" and summary["max_depth_m"] > 5.0
     assert code == 0, summary["checks"]
+
+
+def test_realtime_mode_paces_to_the_wall_clock_and_counts_late_steps() -> None:
+    """With an injected wall clock: every step waits for its instant; a stall shows as jitter and overruns."""
+    now = [100.0]
+    slept: list[float] = []
+
+    def clock() -> float:
+        return now[0]
+
+    def sleep(dt: float) -> None:
+        slept.append(dt)
+        now[0] += dt
+
+    def stall(h: Harness) -> None:
+        now[0] += 0.35  # the machine hangs for 0.35 s: three and a half periods
+
+    h = Harness(
+        RunConfig(
+            mission=load_mission(SHORT),
+            realtime=True,
+            wall_clock=clock,
+            sleep=sleep,
+            max_duration_s=20.0,
+            actions=[(10.0, "stall", stall)],
+        )
+    )
+    try:
+        h.run()
+    finally:
+        h.close()
+    assert h.plant.t_s == pytest.approx(20.0)
+    # Paced: the run takes the simulated time in wall time; after the stall the late steps run back to back.
+    assert now[0] == pytest.approx(100.0 + 19.9, abs=0.05)
+    assert len(slept) > 150
+    assert h.rt_overruns >= 2 and h.rt_max_jitter_s == pytest.approx(0.35, abs=0.11)
