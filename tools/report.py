@@ -33,6 +33,11 @@ def write_report(columns: dict[str, np.ndarray], path: Path, title: str) -> None
         ax.legend(fontsize=7, loc="best")
 
     deg = 180.0 / np.pi
+    # gamma in (-90, 270] deg, as the firmware reads it: the vertical hang (180) then plots as a line, not as
+    # a flicker between -180 and +180.
+    columns = dict(columns)
+    for name in ("gamma_rad", "gamma_target_rad"):
+        columns[name] = (columns[name] + np.pi / 2.0) % (2.0 * np.pi) - np.pi / 2.0
     panel(2, [("depth_m", "depth", 1.0)], "depth [m]")
     panel(3, [("speed_mps", "speed", 1.0), ("u_mps", "u", 1.0), ("u_d_mps", "u_d", 1.0)], "speed [m/s]")
     panel(4, [("pitch_rad", "pitch", deg), ("theta_d_rad", "pitch_d", deg)], "pitch [deg]")
