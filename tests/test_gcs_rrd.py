@@ -68,11 +68,11 @@ def test_headless_render_is_not_blank(run: tuple[Path, dict[str, Any]], tmp_path
 
     rrd, _ = run
     try:
-        png = render(rrd, tmp_path / "look.png", timeout_s=120.0)
+        png = render(rrd, tmp_path / "look.png", settle_max_s=60.0)
     except RenderError as exc:
         pytest.skip(f"the Rerun viewer cannot render here: {exc}")
     img = mpimg.imread(png)
-    assert img.shape[0] >= 1000 and img.shape[1] >= 1600  # window size (x2 on HiDPI)
+    assert img.shape[0] >= 1000 and img.shape[1] >= 1600  # the headless window, 1920 x 1080
     rgb = (img[..., :3] * 255).astype(np.uint8).reshape(-1, 3)
     assert rgb.std(axis=0).max() > 10.0  # not one flat colour
     assert len(np.unique(rgb[:: max(1, len(rgb) // 200_000)], axis=0)) > 50  # text, plots, the 3-D scene

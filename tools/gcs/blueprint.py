@@ -7,6 +7,7 @@ mode/event log. Right: a grid of time series on the simulated-time timeline.
 from __future__ import annotations
 
 import rerun.blueprint as rrb
+import rerun.blueprint.archetypes as rrba
 
 from tools.gcs.entities import TIMELINE, E
 
@@ -36,8 +37,11 @@ def build_blueprint() -> rrb.Blueprint:
     everything = rrb.VisibleTimeRange(
         TIMELINE, start=rrb.TimeRangeBoundary.infinite(), end=rrb.TimeRangeBoundary.infinite()
     )
+    whole_axis = rrba.TimeAxis(  # the x axis spans the whole run, not the last minute
+        view_range=rrb.TimeRange(start=rrb.TimeRangeBoundary.infinite(), end=rrb.TimeRangeBoundary.infinite())
+    )
     plots = [
-        rrb.TimeSeriesView(name=title, contents=list(paths), time_ranges=everything)
+        rrb.TimeSeriesView(name=title, contents=list(paths), time_ranges=everything, axis_x=whole_axis)
         for title, paths in TIME_SERIES
     ]
     return rrb.Blueprint(

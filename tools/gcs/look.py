@@ -1,8 +1,10 @@
 """Render a recording with the ground-station blueprint to PNG in Rerun's headless viewer (``make look``).
 
-``rerun --bind 127.0.0.1 --headless --window-size 1600x1000 --screenshot-to PNG FILE.rrd``: the native viewer
-draws offscreen with a software Vulkan driver (Debian's mesa-vulkan-drivers, llvmpipe; about 6 s) and exits
-after the screenshot. The blueprint stored in the file fixes the layout.
+The viewer runs headless (software Vulkan from Debian's mesa-vulkan-drivers, llvmpipe), opens the file and is
+asked for screenshots through its gRPC API (``rerun.experimental.ViewerClient``) until two in a row are
+identical: the one-shot ``rerun --headless --screenshot-to`` catches the views before a long recording has
+finished loading (empty plots, "Loading..." in the event log). The blueprint stored in the file fixes the
+layout; the headless window is 1920 x 1080.
 
     python -m tools.gcs.look RUN/telemetry.rrd RUN/look.png
 """
@@ -10,11 +12,14 @@ after the screenshot. The blueprint stored in the file fixes the layout.
 from __future__ import annotations
 
 import shutil
-import subprocess
+import socket
 import sys
+import time
 from pathlib import Path
 
-WINDOW = "1600x1000"
+#: Seconds between screenshots while waiting for the picture to settle, and the most to wait.
+SETTLE_EVERY_S = 2.0
+SETTLE_MAX_S = 90.0
 
 
 class RenderError(RuntimeError):
@@ -32,32 +37,43 @@ def rerun_binary() -> str:
     return found
 
 
-def render(rrd: Path, png: Path, *, window: str = WINDOW, timeout_s: float = 180.0) -> Path:
-    """Write ``png`` from ``rrd``; RenderError when the viewer fails."""
+def _free_port() -> int:
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def render(rrd: Path, png: Path, *, settle_max_s: float = SETTLE_MAX_S) -> Path:
+    """Write ``png`` from ``rrd`` once the view has settled; RenderError when the viewer fails."""
+    import rerun.experimental as rrx
+
     if not rrd.exists():
         raise RenderError(f"{rrd}: no such recording")
     png.unlink(missing_ok=True)
-    cmd = [
-        rerun_binary(),
-        "--bind",
-        "127.0.0.1",
-        "--headless",
-        "--window-size",
-        window,
-        "--screenshot-to",
-        str(png),
-        str(rrd),
-    ]
     try:
-        proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout_s, check=False)
-    except subprocess.TimeoutExpired:
-        raise RenderError(f"the headless viewer did not finish in {timeout_s:g} s") from None
-    if proc.returncode != 0 or not png.exists():
-        tail = (proc.stderr or proc.stdout).strip().splitlines()[-3:]
-        raise RenderError(
-            f"the headless viewer failed (exit {proc.returncode}; needs mesa-vulkan-drivers): "
-            + " | ".join(tail)
+        viewer = rrx.ViewerClient.spawn(
+            headless=True, port=_free_port(), hide_welcome_screen=True, executable_path=rerun_binary()
         )
+    except Exception as exc:  # the viewer's own errors (no Vulkan, no display stack) come in many types
+        raise RenderError(f"the headless viewer did not start (needs mesa-vulkan-drivers): {exc}") from None
+    try:
+        viewer.open(str(rrd.resolve()))
+        deadline = time.monotonic() + settle_max_s
+        previous = b""
+        while True:
+            time.sleep(SETTLE_EVERY_S)  # let it load and paint (a tool, not a test)
+            shot = bytes(viewer.take_screenshot())
+            if shot == previous or time.monotonic() > deadline:
+                break
+            previous = shot
+    except Exception as exc:
+        raise RenderError(f"the headless viewer failed: {exc}") from None
+    finally:
+        try:
+            viewer.quit()
+        except Exception:  # already gone
+            pass
+    png.write_bytes(shot)
     return png
 
 
