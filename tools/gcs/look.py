@@ -11,6 +11,7 @@ layout; the headless window is 1920 x 1080.
 
 from __future__ import annotations
 
+import contextlib
 import shutil
 import socket
 import sys
@@ -69,10 +70,8 @@ def render(rrd: Path, png: Path, *, settle_max_s: float = SETTLE_MAX_S) -> Path:
     except Exception as exc:
         raise RenderError(f"the headless viewer failed: {exc}") from None
     finally:
-        try:
+        with contextlib.suppress(Exception):  # already gone
             viewer.quit()
-        except Exception:  # already gone
-            pass
     png.write_bytes(shot)
     return png
 
