@@ -7,16 +7,20 @@ THEN the file is byte-identical to the onboard log and every CTD record decodes.
 
 from __future__ import annotations
 
+import argparse
 import io
 import math
 from pathlib import Path
+
+import pytest
 
 from firmware_py.events import EventRing
 from firmware_py.mavlink_endpoint import MavlinkEndpoint
 from firmware_py.onboard_log import OnboardLog, RecordType, read_records
 from firmware_py.udp_link import memory_link_pair
 from tests.test_fw_mavlink_harness import feed_sensors, make_fw
-from tools.gcs import GroundStation, LogDownloader, LossyLink
+from tools.cli import gcs_cmd
+from tools.gcs import Client, GroundStation, LogDownloader, LossyLink
 
 DT_S = 0.1
 
@@ -158,3 +162,40 @@ def test_no_log_source_answers_num_logs_zero() -> None:
         st.poll()
         dl.step(t)
     assert dl.no_log and not dl.complete
+
+
+def _client(rig: Rig) -> Client:
+    def pump() -> None:
+        rig.t += DT_S
+        feed_sensors(rig.fw, rig.t)
+        rig.fw.tick(rig.t)
+        rig.endpoint.service(rig.t)
+
+    return Client(rig.station, clock=lambda: rig.t, pump=pump)
+
+
+def test_cli_download_writes_the_log_and_resumes_a_stalled_one(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    log = onboard_log_bytes(800)
+    out = tmp_path / "science.bin"
+    args = argparse.Namespace(file=str(out), timeout=3.0)
+    rig = Rig(log, loss=0.30, seed=11)
+    client = _client(rig)
+    # the link dies for good after 15 s of simulated time: exit 1, the partial download is kept
+    real_pump = client.pump
+
+    def dying_pump() -> None:
+        real_pump()
+        if rig.t > 15.0:
+            rig.veh_link.down = rig.gnd_link.down = True
+
+    client.pump = dying_pump
+    assert gcs_cmd.run_log(args, client) == 1
+    assert "download stalled" in capsys.readouterr().err
+    assert (tmp_path / "science.bin.part").exists() and not out.exists()
+    # a new ground station on a good link finishes it
+    rig2 = Rig(log, loss=0.30, seed=12)
+    assert gcs_cmd.run_log(args, _client(rig2)) == 0
+    assert out.read_bytes() == log
+    assert "CRC-32 ok, 800 CTD samples" in capsys.readouterr().out
