@@ -1,0 +1,109 @@
+"""The baselines kriging must beat: inverse-distance weighting and the nearest profile.
+
+Both work the way a conventional analysis does: each cast is interpolated linearly in depth to the target's
+depth, then the casts are combined horizontally. Distance is space-time, with the same time-to-space scale as
+the fitted kriging model (range_h / range_t), so a week-old profile counts as far away: the comparison then
+isolates what kriging's weights add, not a better notion of distance.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from tools.fields.profiles import BinnedProfiles
+
+
+class ProfileMatrix:
+    """Casts x depth bins of one variable and of the bins' positions (NaN where a cast has no data)."""
+
+    def __init__(self, b: BinnedProfiles, name: str) -> None:
+        k = np.round(b.depth_m / b.bin_m - 0.5).astype(int)
+        self.bin_m = b.bin_m
+        self.n_bins = int(k.max()) + 2
+        shape = (b.n_casts, self.n_bins)
+        self.value = np.full(shape, np.nan)
+        self.x = np.full(shape, np.nan)
+        self.y = np.full(shape, np.nan)
+        self.t = np.full(shape, np.nan)
+        self.value[b.cast, k] = b.values[name]
+        self.x[b.cast, k] = b.x_m
+        self.y[b.cast, k] = b.y_m
+        self.t[b.cast, k] = b.t_s
+
+    def at_depth(self, z_m: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(value, x, y, t) of every cast at each depth: arrays (len(z), n_casts), NaN where not covered."""
+        f = np.clip(z_m / self.bin_m - 0.5, 0.0, self.n_bins - 1.000001)
+        i0 = np.floor(f).astype(int)
+        w = (f - i0)[:, None]
+        out = []
+        for m in (self.value, self.x, self.y, self.t):
+            a = m[:, i0].T
+            b = m[:, i0 + 1].T
+            # at exactly a bin centre the neighbour may be missing: do not let NaN * 0 poison it
+            v = np.where(w == 0.0, a, (1.0 - w) * a + w * b)
+            out.append(v)
+        return out[0], out[1], out[2], out[3]
+
+
+def _distances(
+    pm: ProfileMatrix, x: np.ndarray, y: np.ndarray, z: np.ndarray, t: np.ndarray, time_scale_m_per_s: float
+) -> tuple[np.ndarray, np.ndarray]:
+    v, px, py, pt = pm.at_depth(z)
+    d = np.sqrt(
+        (px - x[:, None]) ** 2 + (py - y[:, None]) ** 2 + (time_scale_m_per_s * (pt - t[:, None])) ** 2
+    )
+    d[np.isnan(v)] = np.inf
+    return v, d
+
+
+def idw(
+    pm: ProfileMatrix,
+    x: np.ndarray,
+    y: np.ndarray,
+    z: np.ndarray,
+    t: np.ndarray,
+    *,
+    time_scale_m_per_s: float,
+    power: float = 2.0,
+    exclude_cast: int | None = None,
+    chunk: int = 4096,
+) -> np.ndarray:
+    """Inverse-distance weighted estimate (weights 1 / d^power over every cast covering the depth)."""
+    out = np.empty(x.size)
+    for a in range(0, x.size, chunk):
+        s = slice(a, a + chunk)
+        v, d = _distances(pm, x[s], y[s], z[s], t[s], time_scale_m_per_s)
+        if exclude_cast is not None:
+            d[:, exclude_cast] = np.inf
+        w = 1.0 / np.maximum(d, 1.0) ** power
+        w[~np.isfinite(d)] = 0.0
+        tot = w.sum(axis=1)
+        est = np.where(tot > 0.0, (w * np.nan_to_num(v)).sum(axis=1) / np.where(tot > 0.0, tot, 1.0), np.nan)
+        out[s] = est
+    return out
+
+
+def nearest_profile(
+    pm: ProfileMatrix,
+    x: np.ndarray,
+    y: np.ndarray,
+    z: np.ndarray,
+    t: np.ndarray,
+    *,
+    time_scale_m_per_s: float,
+    exclude_cast: int | None = None,
+    chunk: int = 4096,
+) -> np.ndarray:
+    """The value of the nearest cast (space-time distance) that covers the target's depth."""
+    out = np.empty(x.size)
+    for a in range(0, x.size, chunk):
+        s = slice(a, a + chunk)
+        v, d = _distances(pm, x[s], y[s], z[s], t[s], time_scale_m_per_s)
+        if exclude_cast is not None:
+            d[:, exclude_cast] = np.inf
+        j = np.argmin(d, axis=1)
+        rows = np.arange(j.size)
+        est = v[rows, j]
+        est[~np.isfinite(d[rows, j])] = np.nan
+        out[s] = est
+    return out

@@ -1,0 +1,102 @@
+"""Isosurfaces of the gridded fields (marching cubes) and their Rerun recording (``fields.rrd``)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from skimage.measure import marching_cubes
+
+from tools.fields.profiles import BinnedProfiles
+from tools.fields.reconstruct import GridSpec, Reconstruction
+
+#: Depth is stretched by this factor in the 3-D view (tens of km wide, 1 km deep); coordinates in km.
+VERTICAL_EXAGGERATION = 20.0
+
+
+@dataclass(frozen=True)
+class Isosurface:
+    """A triangle mesh in metres (x north, y east, z depth)."""
+
+    variable: str
+    level: float
+    vertices_m: np.ndarray  # (n, 3)
+    faces: np.ndarray  # (m, 3) int
+
+
+def isosurface(field: np.ndarray, grid: GridSpec, variable: str, level: float) -> Isosurface | None:
+    """The surface field == level on ``grid`` (None when the level is not crossed)."""
+    if not (np.nanmin(field) < level < np.nanmax(field)):
+        return None
+    dx = (grid.x_max_m - grid.x_min_m) / (grid.nx - 1)
+    dy = (grid.y_max_m - grid.y_min_m) / (grid.ny - 1)
+    dz = (grid.z_max_m - grid.z_min_m) / (grid.nz - 1)
+    verts, faces, _, _ = marching_cubes(field, level=level, spacing=(dx, dy, dz))  # type: ignore[no-untyped-call]
+    verts = verts + np.array([grid.x_min_m, grid.y_min_m, grid.z_min_m])
+    return Isosurface(variable, level, verts, faces.astype(np.int32))
+
+
+def default_levels(field: np.ndarray, n: int = 3, step: float = 0.5) -> list[float]:
+    """``n`` levels spread between the 15th and 85th percentiles, rounded to ``step``."""
+    lo, hi = np.nanpercentile(field, [15.0, 85.0])
+    raw = np.linspace(lo, hi, n)
+    return sorted({round(float(v) / step) * step for v in raw})
+
+
+def _view(p_m: np.ndarray) -> np.ndarray:
+    # Rerun view: x east, y north, z up, km, depth exaggerated (a map-like right-handed frame)
+    out = np.empty_like(p_m, dtype=np.float32)
+    out[:, 0] = p_m[:, 1] / 1000.0
+    out[:, 1] = p_m[:, 0] / 1000.0
+    out[:, 2] = -p_m[:, 2] / 1000.0 * VERTICAL_EXAGGERATION
+    return out
+
+
+def _colours(values: np.ndarray, lo: float, hi: float) -> np.ndarray:
+    from matplotlib import colormaps
+
+    f = np.clip((values - lo) / max(hi - lo, 1e-12), 0.0, 1.0)
+    return (colormaps["viridis"](f)[:, :3] * 255).astype(np.uint8)
+
+
+def write_recording(
+    path: Path, rec: Reconstruction, surfaces: list[Isosurface], binned: BinnedProfiles, name: str
+) -> None:
+    """Isosurface meshes and the cast bins (coloured by temperature) into a Rerun file."""
+    import rerun as rr
+
+    stream = rr.RecordingStream(application_id="duv_fields", recording_id=name)
+    stream.save(str(path))
+    stream.log("/", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+    stream.log(
+        "fields/readme",
+        rr.TextDocument(
+            f"Kriged fields at t = {rec.grid.t_s:.0f} s. Axes: x east, y north (km), z up = -depth "
+            f"(km x {VERTICAL_EXAGGERATION:g}). Meshes: isosurfaces; "
+            "points: CTD bins coloured by temperature."
+        ),
+        static=True,
+    )
+    temp = binned.values["temperature_c"]
+    pts = np.column_stack((binned.x_m, binned.y_m, binned.depth_m))
+    stream.log(
+        "fields/ctd_bins",
+        rr.Points3D(_view(pts), colors=_colours(temp, float(temp.min()), float(temp.max())), radii=0.05),
+        static=True,
+    )
+    for s in surfaces:
+        lo_hi = {
+            "temperature_c": (float(temp.min()), float(temp.max())),
+        }.get(s.variable, (s.level - 1.0, s.level + 1.0))
+        colour = _colours(np.array([s.level]), *lo_hi)[0]
+        stream.log(
+            f"fields/{s.variable}/iso_{s.level:g}".replace(".", "_"),
+            rr.Mesh3D(
+                vertex_positions=_view(s.vertices_m),
+                triangle_indices=s.faces,
+                albedo_factor=np.append(colour, 180).astype(np.uint8),
+            ),
+            static=True,
+        )
+    stream.flush()

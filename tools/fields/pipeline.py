@@ -1,0 +1,190 @@
+"""``duv fields``: a run directory's CTD samples -> fields.nc, PNG sections, metrics.json, fields.rrd."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import tempfile
+import time
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from protocol.errors import ConfigError
+from sim.ocean import Ocean
+from tools.fields.exports import write_fields_nc, write_profiles
+from tools.fields.isosurfaces import Isosurface, default_levels, isosurface, write_recording
+from tools.fields.plots import write_sections
+from tools.fields.profiles import VARIABLES, BinnedProfiles, bin_profiles
+from tools.fields.reconstruct import (
+    Reconstruction,
+    baselines_at,
+    cross_validate,
+    fit_variable,
+    krige_grid,
+    make_grid,
+    time_scale,
+    truth_scores,
+)
+from tools.fields.samples import CtdSamples, RunMeta, load_run
+
+MIN_CASTS = 3
+
+
+def reconstruct(
+    binned: BinnedProfiles,
+    shape: tuple[int, int, int],
+    t_s: float | None,
+    depth_m: tuple[float, float] | None = None,
+    *,
+    n_neighbours: int = 120,
+    baselines: bool = True,
+) -> Reconstruction:
+    """Fit every variable and krige it (and the baselines) on the grid; timings in ``timings_s``."""
+    if binned.n_casts < MIN_CASTS:
+        raise ConfigError(
+            "ctd.csv", "casts", f"need at least {MIN_CASTS} vertical casts of >= 50 m (got {binned.n_casts})"
+        )
+    grid = make_grid(binned, shape, t_s, depth_m)
+    t0 = time.perf_counter()
+    fits = {name: fit_variable(binned, name) for name in VARIABLES}
+    t1 = time.perf_counter()
+    fields = {name: krige_grid(binned, fits[name], grid, n_neighbours=n_neighbours) for name in VARIABLES}
+    t2 = time.perf_counter()
+    rec = Reconstruction(grid, fits, fields, timings_s={"fit_s": t1 - t0, "krige_s": t2 - t1})
+    if baselines:
+        x, y, z = grid.points()
+        t = np.full(x.size, grid.t_s)
+        shape3 = (grid.nx, grid.ny, grid.nz)
+        for name in VARIABLES:
+            bl = baselines_at(binned, name, x, y, z, t, time_scale(fits[name]))
+            rec.baselines[name] = {k: v.reshape(shape3) for k, v in bl.items()}
+        rec.timings_s["baselines_s"] = time.perf_counter() - t2
+    return rec
+
+
+def _parse_levels(text: str | None, source: str) -> list[float] | None:
+    if text is None:
+        return None
+    try:
+        return [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise ConfigError(source, "LEVELS", f"must be comma-separated numbers (got {text!r})") from None
+
+
+def run_fields(
+    run_dir: Path,
+    out_dir: Path | None = None,
+    *,
+    shape: tuple[int, int, int] = (40, 40, 100),
+    t_s: float | None = None,
+    depth_m: tuple[float, float] | None = None,
+    iso_t: str | None = None,
+    iso_s: str | None = None,
+    cross_validation: bool = True,
+) -> dict[str, Any]:
+    """The whole ``duv fields`` job; returns the metrics written to ``metrics.json``.
+
+    Outputs go to a temporary directory and are moved into ``out_dir`` (default: ``RUN_DIR/fields``) only
+    when complete.
+    """
+    t_start = time.perf_counter()
+    samples, meta = load_run(run_dir)
+    binned = bin_profiles(samples)
+    levels_t = _parse_levels(iso_t, "--iso-t")
+    levels_s = _parse_levels(iso_s, "--iso-s")
+    rec = reconstruct(binned, shape, t_s, depth_m)
+    truth = _truth(rec, meta)
+    metrics = _metrics(rec, binned, samples, meta, truth, cross_validation)
+    out = (out_dir if out_dir is not None else run_dir / "fields").resolve()
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    try:
+        title = f"DUV network trial fields ({run_dir.name})"
+        write_fields_nc(rec, tmp / "fields.nc", meta.origin_lat_deg, meta.origin_lon_deg, title)
+        n_prof = write_profiles(samples, tmp / "profiles.nc", tmp / "profiles.csv", title)
+        surfaces = _surfaces(rec, levels_t, levels_s)
+        write_recording(tmp / "fields.rrd", rec, surfaces, binned, run_dir.name)
+        write_sections(rec, binned, tmp / "sections.png", truth)
+        metrics["isosurfaces"] = [
+            {
+                "variable": s.variable,
+                "level": s.level,
+                "vertices": int(s.vertices_m.shape[0]),
+                "faces": int(s.faces.shape[0]),
+            }
+            for s in surfaces
+        ]
+        metrics["profiles_exported"] = n_prof
+        metrics["fields_s"] = time.perf_counter() - t_start
+        (tmp / "metrics.json").write_text(json.dumps(metrics, indent=2, sort_keys=True) + "\n")
+        if out.exists():
+            shutil.rmtree(out)
+        tmp.rename(out)
+    finally:
+        if tmp.exists():
+            shutil.rmtree(tmp)
+    return metrics
+
+
+def _surfaces(
+    rec: Reconstruction, levels_t: list[float] | None, levels_s: list[float] | None
+) -> list[Isosurface]:
+    out: list[Isosurface] = []
+    for name, levels, step in (("temperature_c", levels_t, 1.0), ("salinity_psu", levels_s, 0.05)):
+        field = rec.fields[name].value
+        for level in levels if levels is not None else default_levels(field, 3, step):
+            s = isosurface(field, rec.grid, name, level)
+            if s is not None:
+                out.append(s)
+    return out
+
+
+def _truth(rec: Reconstruction, meta: RunMeta) -> dict[str, np.ndarray] | None:
+    if meta.seed is None:
+        return None
+    x, y, z = rec.grid.points()
+    tr = Ocean(seed=meta.seed).truth_fields(x, y, z, rec.grid.t_s)
+    shape = (rec.grid.nx, rec.grid.ny, rec.grid.nz)
+    return {name: tr[name].reshape(shape) for name in VARIABLES}
+
+
+def _metrics(
+    rec: Reconstruction,
+    binned: BinnedProfiles,
+    samples: CtdSamples,
+    meta: RunMeta,
+    truth: dict[str, np.ndarray] | None,
+    cross_validation: bool,
+) -> dict[str, Any]:
+    g = rec.grid
+    m: dict[str, Any] = {
+        "samples": samples.n,
+        "casts": binned.n_casts,
+        "bins": binned.n,
+        "bin_m": binned.bin_m,
+        "vehicles": {str(k): v for k, v in meta.vehicles.items()},
+        "seed": meta.seed,
+        "grid": asdict(g),
+        "position_source": "plant truth track interpolated at the CTD sample time (ctd.csv x_m, y_m)",
+        "variogram": {
+            name: {
+                **f.model.as_dict(),
+                "wls_range_z_m": f.wls_range_z_m,
+                "range_z_selected_by": "lopo-cv, every 5th cast",
+            }
+            for name, f in rec.fits.items()
+        },
+        "timings_s": rec.timings_s,
+    }
+    if truth is not None:
+        m["truth"] = truth_scores(rec, truth)
+    if cross_validation:
+        t0 = time.perf_counter()
+        m["lopo_cv"] = {
+            name: cross_validate(rec.fits[name], binned) for name in ("temperature_c", "salinity_psu")
+        }
+        rec.timings_s["cv_s"] = time.perf_counter() - t0
+    return m

@@ -1,0 +1,181 @@
+"""Casts (one-way vertical passes) and their bin-averaged profiles.
+
+A cast is a descent or an ascent between two turning points of the depth record. Turning points are found
+with hysteresis (a turn counts once the depth has moved ``turn_m`` back from the running extreme), so CTD
+pressure noise and the hull bobbing at the surface never split a cast. Argo dives give one descent and one
+ascent cast; a glider sawtooth gives one cast per half-yo (slanted, so each depth bin keeps its own mean
+position and time). Casts spanning less than ``min_span_m`` (surface drifting) are dropped.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+
+import numpy as np
+
+from tools.fields.samples import CtdSamples
+
+#: Variables carried through binning, kriging and exports.
+VARIABLES: tuple[str, ...] = ("temperature_c", "salinity_psu", "conductivity_s_per_m")
+
+
+@dataclass
+class BinnedProfiles:
+    """Bin means of every cast, flattened: one entry per (cast, depth bin) that holds samples.
+
+    ``cast`` indexes :attr:`cast_system_id` etc.; ``x_m, y_m, t_s`` are the bin's mean position and time;
+    ``depth_m`` is the bin centre. ``values[name]`` for each of :data:`VARIABLES` (plus ``SA``, ``CT``).
+    """
+
+    bin_m: float
+    cast: np.ndarray
+    x_m: np.ndarray
+    y_m: np.ndarray
+    t_s: np.ndarray
+    depth_m: np.ndarray
+    values: dict[str, np.ndarray]
+    cast_system_id: np.ndarray
+    cast_direction: np.ndarray  # +1 descent, -1 ascent
+    cast_t_s: np.ndarray  # mean time
+    cast_x_m: np.ndarray
+    cast_y_m: np.ndarray
+
+    @property
+    def n_casts(self) -> int:
+        return int(self.cast_system_id.size)
+
+    @property
+    def n(self) -> int:
+        return int(self.cast.size)
+
+    def subset(self, mask: np.ndarray) -> BinnedProfiles:
+        """The bins where ``mask`` is true (cast tables unchanged, so cast indices stay valid)."""
+        return BinnedProfiles(
+            self.bin_m,
+            self.cast[mask],
+            self.x_m[mask],
+            self.y_m[mask],
+            self.t_s[mask],
+            self.depth_m[mask],
+            {k: v[mask] for k, v in self.values.items()},
+            self.cast_system_id,
+            self.cast_direction,
+            self.cast_t_s,
+            self.cast_x_m,
+            self.cast_y_m,
+        )
+
+
+def turning_points(depth_m: np.ndarray, turn_m: float) -> list[int]:
+    """Indices of the depth record's turning points (first and last sample included)."""
+    n = depth_m.size
+    if n == 0:
+        return []
+    turns = [0]
+    hi_i = lo_i = 0
+    direction = 0  # 0 unknown, +1 going down, -1 going up
+    for i in range(1, n):
+        d = depth_m[i]
+        if d > depth_m[hi_i]:
+            hi_i = i
+        if d < depth_m[lo_i]:
+            lo_i = i
+        if direction >= 0 and depth_m[hi_i] - d > turn_m:
+            if direction == 1:
+                turns.append(hi_i)
+            direction = -1
+            lo_i = i
+        elif direction <= 0 and d - depth_m[lo_i] > turn_m:
+            if direction == -1:
+                turns.append(lo_i)
+            direction = 1
+            hi_i = i
+    turns.append(n - 1)
+    return sorted(set(turns))
+
+
+def split_casts(s: CtdSamples, turn_m: float = 15.0, min_span_m: float = 50.0) -> np.ndarray:
+    """Cast number of every sample (-1: not in a cast), casts numbered in (vehicle, time) order."""
+    cast = np.full(s.n, -1, dtype=int)
+    next_id = 0
+    for sid in np.unique(s.system_id):
+        idx = np.flatnonzero(s.system_id == sid)
+        d = s.depth_m[idx]
+        tp = turning_points(d, turn_m)
+        for a, b in itertools.pairwise(tp):
+            seg = d[a : b + 1]
+            if seg.max() - seg.min() < min_span_m:
+                continue
+            # the cast runs between the extremes; the shared turning sample goes to the earlier cast
+            lo = a if a == tp[0] else a + 1
+            cast[idx[lo : b + 1]] = next_id
+            next_id += 1
+    return cast
+
+
+def bin_profiles(
+    s: CtdSamples, bin_m: float = 10.0, turn_m: float = 15.0, min_span_m: float = 50.0
+) -> BinnedProfiles:
+    """Split into casts and average each cast in depth bins of ``bin_m`` (centres at (k + 1/2) bin_m)."""
+    if s.salinity_psu is None or s.conservative_temperature_c is None or s.absolute_salinity_g_kg is None:
+        raise ValueError("add_teos10() first")
+    cast = split_casts(s, turn_m, min_span_m)
+    keep = (cast >= 0) & (s.depth_m >= 0.0)
+    c = cast[keep]
+    k = np.floor(s.depth_m[keep] / bin_m).astype(int)
+    n_bins = int(k.max()) + 1 if k.size else 1
+    key = c * n_bins + k
+    uniq, inv, counts = np.unique(key, return_inverse=True, return_counts=True)
+
+    def mean(a: np.ndarray) -> np.ndarray:
+        return np.bincount(inv, weights=a[keep], minlength=uniq.size) / counts
+
+    fields = {
+        "temperature_c": s.temperature_c,
+        "salinity_psu": s.salinity_psu,
+        "conductivity_s_per_m": s.conductivity_s_per_m,
+        "absolute_salinity_g_kg": s.absolute_salinity_g_kg,
+        "conservative_temperature_c": s.conservative_temperature_c,
+    }
+    values = {name: mean(a) for name, a in fields.items()}
+    bcast = uniq // n_bins
+    n_casts = int(cast.max()) + 1 if (cast >= 0).any() else 0
+    sid = np.zeros(n_casts)
+    direction = np.zeros(n_casts)
+    ct = np.zeros(n_casts)
+    cx = np.zeros(n_casts)
+    cy = np.zeros(n_casts)
+    for j in range(n_casts):
+        m = cast == j
+        sid[j] = s.system_id[m][0]
+        dd = s.depth_m[m]
+        direction[j] = 1.0 if dd[-1] >= dd[0] else -1.0
+        ct[j] = s.t_s[m].mean()
+        cx[j] = s.x_m[m].mean()
+        cy[j] = s.y_m[m].mean()
+    return BinnedProfiles(
+        bin_m=bin_m,
+        cast=bcast,
+        x_m=mean(s.x_m),
+        y_m=mean(s.y_m),
+        t_s=mean(s.t_s),
+        depth_m=(uniq % n_bins + 0.5) * bin_m,
+        values=values,
+        cast_system_id=sid,
+        cast_direction=direction,
+        cast_t_s=ct,
+        cast_x_m=cx,
+        cast_y_m=cy,
+    )
+
+
+def mean_profile(b: BinnedProfiles, name: str) -> tuple[np.ndarray, np.ndarray]:
+    """The horizontally averaged profile (the trend kriging works around): bin centres and bin means."""
+    k = np.round(b.depth_m / b.bin_m - 0.5).astype(int)
+    n = int(k.max()) + 1
+    cnt = np.bincount(k, minlength=n)
+    tot = np.bincount(k, weights=b.values[name], minlength=n)
+    ok = cnt > 0
+    centres = (np.arange(n) + 0.5) * b.bin_m
+    return centres[ok], tot[ok] / cnt[ok]

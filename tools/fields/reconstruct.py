@@ -1,0 +1,299 @@
+"""The reconstruction pipeline: binned casts -> trend + residual variogram -> local kriging on a 3-D grid.
+
+Each variable (in-situ temperature, practical salinity, conductivity) is modelled as a horizontally uniform
+trend (the mean profile of all casts, in depth bins) plus a residual that is a stationary spatio-temporal
+random field: its metric variogram is fitted by weighted least squares and ordinary kriging estimates it at
+the grid time. Field = trend + kriged residual; variance = the residual's kriging variance (Eq. 66).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from protocol.errors import ConfigError
+from tools.fields.baselines import ProfileMatrix, idw, nearest_profile
+from tools.fields.kriging import krige
+from tools.fields.profiles import VARIABLES, BinnedProfiles, mean_profile
+from tools.fields.variogram import MetricModel, empirical, fit_metric
+
+
+@dataclass(frozen=True)
+class GridSpec:
+    """A regular grid (x north, y east, z depth; metres) at one time ``t_s``."""
+
+    nx: int
+    ny: int
+    nz: int
+    x_min_m: float
+    x_max_m: float
+    y_min_m: float
+    y_max_m: float
+    z_min_m: float
+    z_max_m: float
+    t_s: float
+
+    @property
+    def x_m(self) -> np.ndarray:
+        return np.linspace(self.x_min_m, self.x_max_m, self.nx)
+
+    @property
+    def y_m(self) -> np.ndarray:
+        return np.linspace(self.y_min_m, self.y_max_m, self.ny)
+
+    @property
+    def z_m(self) -> np.ndarray:
+        return np.linspace(self.z_min_m, self.z_max_m, self.nz)
+
+    def points(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Flattened (x, y, z) of every node, in (nx, ny, nz) C order."""
+        X, Y, Z = np.meshgrid(self.x_m, self.y_m, self.z_m, indexing="ij")
+        return X.ravel(), Y.ravel(), Z.ravel()
+
+
+def make_grid(
+    b: BinnedProfiles,
+    shape: tuple[int, int, int] = (40, 40, 100),
+    t_s: float | None = None,
+    depth_m: tuple[float, float] | None = None,
+    source: str = "--grid",
+) -> GridSpec:
+    """A grid over the casts' horizontal extent (+5 %) and depth range, validated against the data."""
+    nx, ny, nz = shape
+    for name, n in zip(("NX", "NY", "NZ"), shape, strict=True):
+        if not 2 <= n <= 400:
+            raise ConfigError(source, name, f"must be an integer in [2, 400] (got {n})")
+    t0, t1 = float(b.t_s.min()), float(b.t_s.max())
+    t = 0.5 * (t0 + t1) if t_s is None else float(t_s)
+    if not t0 <= t <= t1:
+        raise ConfigError("--time", "T_S", f"must lie within the data, [{t0:.0f}, {t1:.0f}] s (got {t:g})")
+    centres, _ = mean_profile(b, VARIABLES[0])
+    z_lo, z_hi = float(centres[0]), float(centres[-1])
+    if depth_m is not None:
+        lo, hi = depth_m
+        if not (z_lo <= lo < hi <= z_hi):
+            raise ConfigError(
+                "--depth",
+                "MIN,MAX",
+                f"must satisfy {z_lo:g} <= MIN < MAX <= {z_hi:g} m, the data's depths (got {lo:g},{hi:g})",
+            )
+        z_lo, z_hi = lo, hi
+    pad_x = 0.05 * max(float(np.ptp(b.x_m)), 1000.0)
+    pad_y = 0.05 * max(float(np.ptp(b.y_m)), 1000.0)
+    return GridSpec(
+        nx, ny, nz,
+        float(b.x_m.min()) - pad_x, float(b.x_m.max()) + pad_x,
+        float(b.y_m.min()) - pad_y, float(b.y_m.max()) + pad_y,
+        z_lo, z_hi, t,
+    )  # fmt: skip
+
+
+@dataclass
+class VariableFit:
+    """Trend, residual spread and residual model of one variable."""
+
+    name: str
+    trend_z_m: np.ndarray
+    trend: np.ndarray
+    spread: np.ndarray  # std of the residual across casts at trend_z_m (smoothed)
+    model: MetricModel  # of the standardised residual (sill ~ 1)
+    wls_range_z_m: float = math.nan  # the vertical range the WLS fit gave (before selection)
+
+
+#: Neighbourhood blocks in physical units: targets within one share the kriging system.
+BLOCK_H_M = 5_000.0
+BLOCK_Z_M = 100.0
+BLOCK_T_S = 21_600.0
+
+
+def residuals(b: BinnedProfiles, name: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(trend depths, trend, residual spread, standardised residual of every bin).
+
+    The residual's variance changes by orders of magnitude with depth (largest in the thermocline, where
+    the internal waves and the eddy move the steepest gradients), so it is divided by its depth-dependent
+    spread before the (stationary) variogram is fitted, and the kriged residual multiplied back.
+    """
+    zc, mean = mean_profile(b, name)
+    res = b.values[name] - np.interp(b.depth_m, zc, mean)
+    k = np.searchsorted(zc, b.depth_m - 1e-9)
+    k = np.clip(k, 0, zc.size - 1)
+    var = np.bincount(k, weights=res**2, minlength=zc.size) / np.maximum(np.bincount(k, minlength=zc.size), 1)
+    kernel = np.ones(5) / 5.0
+    pad = np.pad(var, 2, mode="edge")
+    spread = np.sqrt(np.convolve(pad, kernel, mode="valid"))
+    spread = np.maximum(spread, 1e-3 * float(spread.max()) + 1e-12)
+    return zc, mean, spread, res / np.interp(b.depth_m, zc, spread)
+
+
+#: Vertical ranges tried besides the weighted-least-squares one (see :func:`fit_variable`).
+RANGE_Z_CANDIDATES_M: tuple[float, ...] = (50.0, 100.0, 200.0, 400.0)
+
+
+def fit_variable(
+    b: BinnedProfiles, name: str, *, family: str = "Exponential", seed: int = 0, select_range_z: bool = True
+) -> VariableFit:
+    """Trend, spread and fitted variogram of the standardised residual of ``name``.
+
+    Sill, nugget and the horizontal and temporal ranges come from the weighted least-squares fit. The
+    vertical range does too, but the standardised residual is so coherent in the vertical (an isotherm
+    displacement moves the whole column) that the fit runs to long ranges which make a cast's whole column
+    one neighbourhood; so with ``select_range_z`` the vertical range is chosen among the WLS value and
+    :data:`RANGE_Z_CANDIDATES_M` by leave-one-profile-out error on every fifth cast (disclosed in metrics).
+    """
+    zc, mean, spread, res = residuals(b, name)
+    emp = empirical(b.x_m, b.y_m, b.depth_m, b.t_s, res, b.cast, seed=seed)
+    fit = VariableFit(name, zc, mean, spread, fit_metric(emp, family))
+    fit.wls_range_z_m = fit.model.range_z_m
+    if not select_range_z or b.n_casts < 6:
+        return fit
+    best = (math.inf, fit.model)
+    for rz in (fit.model.range_z_m, *RANGE_Z_CANDIDATES_M):
+        trial = VariableFit(name, zc, mean, spread, replace(fit.model, range_z_m=rz))
+        score = cross_validate(trial, b, n_neighbours=60, casts=range(0, b.n_casts, 5), baselines=False)
+        rmse = score["kriging"]["rmse"]
+        if rmse < best[0]:
+            best = (rmse, trial.model)
+    fit.model = best[1]
+    return fit
+
+
+@dataclass
+class FieldEstimate:
+    """Kriged field and variance on the grid, shape (nx, ny, nz)."""
+
+    value: np.ndarray
+    variance: np.ndarray
+
+
+def krige_points(
+    b: BinnedProfiles,
+    fit: VariableFit,
+    x: np.ndarray,
+    y: np.ndarray,
+    z: np.ndarray,
+    t: np.ndarray,
+    *,
+    n_neighbours: int,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Trend + kriged residual (and its variance) at points, from the bins of ``b`` (trend refit on ``b``)."""
+    zc, mean, spread, res = residuals(b, fit.name)
+    m = fit.model
+    data = m.scale(b.x_m, b.y_m, b.depth_m, b.t_s)
+    tgt = m.scale(x, y, z, t)
+    keys = np.column_stack(
+        (np.floor(x / BLOCK_H_M), np.floor(y / BLOCK_H_M), np.floor(z / BLOCK_Z_M), np.floor(t / BLOCK_T_S))
+    ).astype(np.int64)
+    r = krige(m, data, res, tgt, n_neighbours=n_neighbours, block_keys=keys, tree=cKDTree(data))
+    sd = np.interp(z, zc, spread)
+    return np.interp(z, zc, mean) + sd * r.estimate, sd**2 * r.variance
+
+
+def krige_grid(
+    b: BinnedProfiles, fit: VariableFit, grid: GridSpec, *, n_neighbours: int = 120
+) -> FieldEstimate:
+    """The field of ``fit.name`` on ``grid``."""
+    x, y, z = grid.points()
+    t = np.full(x.size, grid.t_s)
+    est, var = krige_points(b, fit, x, y, z, t, n_neighbours=n_neighbours)
+    shape = (grid.nx, grid.ny, grid.nz)
+    return FieldEstimate(est.reshape(shape), var.reshape(shape))
+
+
+def time_scale(fit: VariableFit) -> float:
+    """Metres of horizontal distance equivalent to one second (range_h / range_t)."""
+    return fit.model.range_h_m / fit.model.range_t_s
+
+
+def _score(err: np.ndarray) -> dict[str, float]:
+    e = err[np.isfinite(err)]
+    if e.size == 0:
+        return {"rmse": math.nan, "bias": math.nan, "n": 0}
+    return {"rmse": float(np.sqrt(np.mean(e**2))), "bias": float(np.mean(e)), "n": int(e.size)}
+
+
+def baselines_at(
+    b: BinnedProfiles,
+    name: str,
+    x: np.ndarray,
+    y: np.ndarray,
+    z: np.ndarray,
+    t: np.ndarray,
+    scale: float,
+    exclude_cast: int | None = None,
+) -> dict[str, np.ndarray]:
+    """IDW and nearest-profile estimates at the points."""
+    pm = ProfileMatrix(b, name)
+    return {
+        "idw": idw(pm, x, y, z, t, time_scale_m_per_s=scale, exclude_cast=exclude_cast),
+        "nearest_profile": nearest_profile(
+            pm, x, y, z, t, time_scale_m_per_s=scale, exclude_cast=exclude_cast
+        ),
+    }
+
+
+def cross_validate(
+    fit: VariableFit,
+    b: BinnedProfiles,
+    *,
+    n_neighbours: int = 120,
+    casts: Iterable[int] | None = None,
+    baselines: bool = True,
+) -> dict[str, dict[str, float]]:
+    """Leave-one-profile-out: each cast predicted from all the others (trend and spread refit without it)."""
+    errs: dict[str, list[np.ndarray]] = {"kriging": []}
+    if baselines:
+        errs.update({"idw": [], "nearest_profile": []})
+    scale = time_scale(fit)
+    for c in range(b.n_casts) if casts is None else casts:
+        here = b.cast == c
+        if not here.any() or here.all():
+            continue
+        rest = b.subset(~here)
+        x, y, z, t = b.x_m[here], b.y_m[here], b.depth_m[here], b.t_s[here]
+        truth = b.values[fit.name][here]
+        est, _ = krige_points(rest, fit, x, y, z, t, n_neighbours=n_neighbours)
+        errs["kriging"].append(est - truth)
+        if baselines:
+            for k, v in baselines_at(b, fit.name, x, y, z, t, scale, exclude_cast=c).items():
+                errs[k].append(v - truth)
+    return {k: _score(np.concatenate(v) if v else np.array([])) for k, v in errs.items()}
+
+
+@dataclass
+class Reconstruction:
+    """Everything the outputs are made from."""
+
+    grid: GridSpec
+    fits: dict[str, VariableFit]
+    fields: dict[str, FieldEstimate]
+    baselines: dict[str, dict[str, np.ndarray]] = field(
+        default_factory=dict
+    )  # variable -> method -> (nx,ny,nz)
+    timings_s: dict[str, float] = field(default_factory=dict)
+
+
+def truth_scores(
+    rec: Reconstruction, truth: dict[str, np.ndarray], well_sampled_fraction: float = 0.5
+) -> dict[str, dict[str, dict[str, float]]]:
+    """RMSE and bias against the truth on the whole grid and where the kriging variance is below
+    ``well_sampled_fraction`` of the residual sill (the part of the grid the data constrain)."""
+    out: dict[str, dict[str, dict[str, float]]] = {}
+    for name, fe in rec.fields.items():
+        if name not in truth:
+            continue
+        tr = truth[name]
+        fit = rec.fits[name]
+        _x, _y, z = rec.grid.points()
+        sd2 = np.interp(z, fit.trend_z_m, fit.spread).reshape(fe.variance.shape) ** 2
+        well = fe.variance < well_sampled_fraction * fit.model.sill * sd2
+        scores = {"kriging": _score(fe.value - tr), "kriging_well_sampled": _score((fe.value - tr)[well])}
+        for method, est in rec.baselines.get(name, {}).items():
+            scores[method] = _score(est - tr)
+            scores[f"{method}_well_sampled"] = _score((est - tr)[well])
+        scores["truth_std"] = {"rmse": float(np.std(tr)), "bias": 0.0, "n": int(tr.size)}
+        out[name] = scores
+    return out

@@ -1,0 +1,172 @@
+"""CTD samples of a run directory: the file format, loading with validation, and TEOS-10 derived variables.
+
+The fleet runner (:mod:`hil.fleet`) writes ``RUN_DIR/ctd.csv``, one row per CTD sample (0.5 Hz) with the
+columns of :data:`CTD_COLUMNS`. ``x_m``/``y_m`` (north/east of the GPS origin) and ``lat_deg``/``lon_deg`` are
+the plant's true position interpolated at the sample time from the 1 Hz trace: the position a post-processed
+navigation solution would give, not the vehicle's own dead reckoning (the firmware does not log that).
+``RUN_DIR/fleet.json`` carries the ocean seed and the origin, so the truth can be rebuilt for scoring.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import gsw
+import numpy as np
+
+from protocol.errors import ConfigError
+
+#: Columns of ``ctd.csv`` in order (SI units; depth positive down; time = simulated seconds since start).
+CTD_COLUMNS: tuple[str, ...] = (
+    "system_id",
+    "t_s",
+    "x_m",
+    "y_m",
+    "lat_deg",
+    "lon_deg",
+    "pressure_dbar",
+    "temperature_c",
+    "conductivity_s_per_m",
+    "depth_m",
+)
+
+#: Plausible ranges per column: a value outside is a corrupt file, not data.
+_RANGES: dict[str, tuple[float, float, str]] = {
+    "system_id": (1.0, 255.0, ""),
+    "t_s": (-1.0, 1e8, "s"),
+    "x_m": (-2e6, 2e6, "m"),
+    "y_m": (-2e6, 2e6, "m"),
+    "lat_deg": (-90.0, 90.0, "deg"),
+    "lon_deg": (-180.0, 360.0, "deg"),
+    "pressure_dbar": (-5.0, 12_000.0, "dbar"),
+    "temperature_c": (-3.0, 40.0, "deg C"),
+    "conductivity_s_per_m": (0.0, 10.0, "S/m"),
+    "depth_m": (-5.0, 12_000.0, "m"),
+}
+
+
+@dataclass
+class CtdSamples:
+    """Column arrays of CTD samples (all the same length), plus TEOS-10 variables from :func:`add_teos10`."""
+
+    system_id: np.ndarray
+    t_s: np.ndarray
+    x_m: np.ndarray
+    y_m: np.ndarray
+    lat_deg: np.ndarray
+    lon_deg: np.ndarray
+    pressure_dbar: np.ndarray
+    temperature_c: np.ndarray
+    conductivity_s_per_m: np.ndarray
+    depth_m: np.ndarray
+    salinity_psu: np.ndarray | None = None  # practical salinity SP (gsw.SP_from_C)
+    absolute_salinity_g_kg: np.ndarray | None = None  # SA
+    conservative_temperature_c: np.ndarray | None = None  # CT
+
+    @property
+    def n(self) -> int:
+        """Number of samples."""
+        return int(self.t_s.size)
+
+    def subset(self, mask: np.ndarray) -> CtdSamples:
+        """The samples where ``mask`` is true (a copy)."""
+        kw: dict[str, Any] = {}
+        for name in self.__dataclass_fields__:
+            v = getattr(self, name)
+            kw[name] = None if v is None else v[mask]
+        return CtdSamples(**kw)
+
+
+@dataclass(frozen=True)
+class RunMeta:
+    """What the reconstruction needs to know about the run beyond the samples."""
+
+    seed: int | None  # ocean seed (None: unknown, no truth scoring)
+    origin_lat_deg: float
+    origin_lon_deg: float
+    vehicles: dict[int, str]  # system id -> name
+
+
+def add_teos10(s: CtdSamples) -> CtdSamples:
+    """Fill practical salinity, absolute salinity and conservative temperature from C, T, p (TEOS-10)."""
+    # gsw wants conductivity in mS/cm: 1 S/m = 10 mS/cm
+    p = np.maximum(s.pressure_dbar, 0.0)
+    sp = gsw.SP_from_C(s.conductivity_s_per_m * 10.0, s.temperature_c, p)
+    sa = gsw.SA_from_SP(sp, p, s.lon_deg, s.lat_deg)
+    ct = gsw.CT_from_t(sa, s.temperature_c, p)
+    s.salinity_psu = np.asarray(sp, dtype=float)
+    s.absolute_salinity_g_kg = np.asarray(sa, dtype=float)
+    s.conservative_temperature_c = np.asarray(ct, dtype=float)
+    return s
+
+
+def write_ctd_csv(path: Path, columns: dict[str, np.ndarray]) -> None:
+    """Write ``ctd.csv`` from column arrays keyed by :data:`CTD_COLUMNS`."""
+    data = np.column_stack([np.asarray(columns[c], dtype=float) for c in CTD_COLUMNS])
+    fmt = ["%d", "%.1f", "%.2f", "%.2f", "%.7f", "%.7f", "%.3f", "%.5f", "%.6f", "%.3f"]
+    np.savetxt(path, data, delimiter=",", header=",".join(CTD_COLUMNS), comments="", fmt=fmt)
+
+
+def load_ctd_csv(path: Path) -> CtdSamples:
+    """Read and validate ``ctd.csv``; any problem is a :class:`ConfigError` naming the file and field."""
+    src = str(path)
+    if not path.is_file():
+        raise ConfigError(src, "ctd.csv", "file not found: the run directory holds no CTD samples")
+    with open(path, encoding="ascii", errors="replace") as fh:
+        header = fh.readline().strip()
+        body = fh.read()
+    cols = [c.strip() for c in header.split(",")] if header else []
+    if cols != list(CTD_COLUMNS):
+        raise ConfigError(src, "header", f"must be {','.join(CTD_COLUMNS)} (got {header[:80]!r})")
+    if not body.strip():
+        raise ConfigError(src, "rows", "no CTD samples (the run recorded none)")
+    try:
+        data = np.loadtxt(body.splitlines(), delimiter=",", ndmin=2)
+    except ValueError as exc:
+        raise ConfigError(src, "rows", f"must be {len(CTD_COLUMNS)} numbers per row ({exc})") from None
+    if data.shape[1] != len(CTD_COLUMNS):
+        raise ConfigError(src, "rows", f"must have {len(CTD_COLUMNS)} columns (got {data.shape[1]})")
+    arrays: dict[str, np.ndarray] = {}
+    for i, name in enumerate(CTD_COLUMNS):
+        col = data[:, i]
+        lo, hi, unit = _RANGES[name]
+        bad = ~np.isfinite(col) | (col < lo) | (col > hi)
+        if bad.any():
+            row = int(np.argmax(bad)) + 2  # 1-based, after the header
+            raise ConfigError(src, name, f"must be in [{lo:g}, {hi:g}] {unit} (row {row}: {col[bad][0]!r})")
+        arrays[name] = col.copy()
+    order = np.lexsort((arrays["t_s"], arrays["system_id"]))
+    return CtdSamples(**{k: v[order] for k, v in arrays.items()})
+
+
+def load_run(run_dir: Path) -> tuple[CtdSamples, RunMeta]:
+    """Load ``RUN_DIR/ctd.csv`` (required) and ``RUN_DIR/fleet.json`` (optional metadata)."""
+    if not run_dir.is_dir():
+        raise ConfigError(str(run_dir), "RUN_DIR", "must be an existing run directory")
+    samples = load_ctd_csv(run_dir / "ctd.csv")
+    meta_path = run_dir / "fleet.json"
+    seed: int | None = None
+    lat0, lon0 = 18.0, 116.0
+    vehicles: dict[int, str] = {}
+    if meta_path.is_file():
+        try:
+            meta = json.loads(meta_path.read_text())
+        except (OSError, json.JSONDecodeError) as exc:
+            raise ConfigError(str(meta_path), "json", f"must be valid JSON ({exc})") from None
+        raw_seed = meta.get("seed")
+        if raw_seed is not None and (not isinstance(raw_seed, int) or isinstance(raw_seed, bool)):
+            raise ConfigError(str(meta_path), "seed", f"must be an integer (got {raw_seed!r})")
+        seed = raw_seed
+        lat0 = float(meta.get("origin_lat_deg", lat0))
+        lon0 = float(meta.get("origin_lon_deg", lon0))
+        for v in meta.get("vehicles", []):
+            vehicles[int(v["system_id"])] = str(v.get("name", f"duv{v['system_id']}"))
+    for sid in np.unique(samples.system_id).astype(int):
+        vehicles.setdefault(int(sid), f"duv{sid}")
+    if not math.isfinite(lat0) or not math.isfinite(lon0):
+        raise ConfigError(str(meta_path), "origin", "must be finite degrees")
+    return add_teos10(samples), RunMeta(seed, lat0, lon0, vehicles)

@@ -1,0 +1,187 @@
+"""The spatio-temporal variogram (paper Eq. 65): empirical estimate and weighted-least-squares fit.
+
+Eq. 65 is gamma(h, u) = 1 / (2 N(h, u)) sum [Z(s, t) - Z(s + h, t + u)]^2 over the N pairs separated by the
+spatial lag h and the time lag u. We split the spatial lag into horizontal ``h`` and vertical ``dz`` (the sea
+is far more variable vertically) and fit a *metric* model: one covariance family (GSTools) of the scaled
+distance r = sqrt((h / a_h)^2 + (dz / a_z)^2 + (u / a_t)^2), with sill, nugget and three ranges. The field is
+the residual after the horizontally averaged profile is removed (see :mod:`tools.fields.reconstruct`).
+
+Pairs: every pair of bins of different casts at the same depth (horizontal and temporal lags; two vehicles
+and a triangle revisited give both short-h/long-u and long-h/short-u pairs, which separates the two ranges),
+plus every pair within a cast up to ``max_dz_m`` apart (vertical lags); a seeded subsample above ``n_pairs``.
+Fit: Cressie's weights N / gamma_model^2
+(the paper's "weighted regression"), solved on log parameters with scipy's least_squares.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import gstools as gs
+import numpy as np
+from scipy.optimize import least_squares
+
+#: GSTools covariance families we allow (names as in GSTools).
+FAMILIES: tuple[str, ...] = ("Exponential", "Gaussian", "Matern", "Stable", "Spherical")
+
+
+#: Allowed ranges: horizontal, vertical [m], temporal [s] (500 m .. 500 km, 5 m .. 5 km, 10 min .. 60 days).
+RANGE_BOUNDS: tuple[tuple[float, float], ...] = ((500.0, 500_000.0), (5.0, 5_000.0), (600.0, 60 * 86_400.0))
+
+
+@dataclass(frozen=True)
+class MetricModel:
+    """A fitted metric spatio-temporal model. Units: sill and nugget in the variable's unit squared."""
+
+    family: str
+    sill: float  # partial sill (variance of the correlated part)
+    nugget: float
+    range_h_m: float
+    range_z_m: float
+    range_t_s: float
+
+    def gstools(self) -> gs.CovModel:
+        """The GSTools model in scaled coordinates (len_scale 1, dim 4: x, y, z, t scaled)."""
+        cls = getattr(gs, self.family)
+        return cls(dim=4, var=self.sill, len_scale=1.0, nugget=self.nugget)
+
+    def scale(self, x_m: np.ndarray, y_m: np.ndarray, z_m: np.ndarray, t_s: np.ndarray) -> np.ndarray:
+        """Points (n, 4) in scaled coordinates, where the model is isotropic."""
+        return np.column_stack(
+            (x_m / self.range_h_m, y_m / self.range_h_m, z_m / self.range_z_m, t_s / self.range_t_s)
+        )
+
+    def gamma(self, h_m: np.ndarray, dz_m: np.ndarray, dt_s: np.ndarray) -> np.ndarray:
+        """Model variogram at the lags (nugget included for nonzero lags)."""
+        r = np.sqrt((h_m / self.range_h_m) ** 2 + (dz_m / self.range_z_m) ** 2 + (dt_s / self.range_t_s) ** 2)
+        return np.asarray(self.gstools().variogram(r))
+
+    def as_dict(self) -> dict[str, float | str]:
+        return {
+            "family": self.family,
+            "sill": self.sill,
+            "nugget": self.nugget,
+            "range_h_m": self.range_h_m,
+            "range_z_m": self.range_z_m,
+            "range_t_s": self.range_t_s,
+        }
+
+
+@dataclass(frozen=True)
+class EmpiricalVariogram:
+    """Binned semivariances: lag centres (h, dz, dt), gamma and pair counts (bins with pairs only)."""
+
+    h_m: np.ndarray
+    dz_m: np.ndarray
+    dt_s: np.ndarray
+    gamma: np.ndarray
+    count: np.ndarray
+
+
+def _edges(max_value: float, n: int) -> np.ndarray:
+    # finer bins at short lags, where the model's shape is decided
+    return np.concatenate(([0.0], max_value * np.geomspace(1.0 / 2 ** (n - 1), 1.0, n)))
+
+
+def empirical(
+    x_m: np.ndarray,
+    y_m: np.ndarray,
+    z_m: np.ndarray,
+    t_s: np.ndarray,
+    value: np.ndarray,
+    group: np.ndarray,
+    *,
+    n_pairs: int = 400_000,
+    max_dz_m: float = 300.0,
+    n_bins: int = 8,
+    seed: int = 0,
+) -> EmpiricalVariogram:
+    """Eq. 65 on binned lags. ``group`` (cast id) selects the within-cast pairs."""
+    n = value.size
+    rng = np.random.default_rng(seed)
+    ii: list[np.ndarray] = []
+    jj: list[np.ndarray] = []
+    # between casts: every pair at the same depth (the horizontal and temporal structure)
+    zkey = np.round(z_m, 3)
+    order = np.argsort(zkey, kind="stable")
+    starts = np.flatnonzero(np.diff(np.concatenate(([-np.inf], zkey[order]))))
+    ends = np.append(starts[1:], n)
+    for a, b in zip(starts, ends, strict=True):
+        idx = order[a:b]
+        p, q = np.triu_indices(idx.size, 1)
+        ii.append(idx[p])
+        jj.append(idx[q])
+    # within casts: pairs up to max_dz_m apart (the vertical structure)
+    order = np.argsort(group, kind="stable")
+    starts = np.flatnonzero(np.diff(np.concatenate(([-1], group[order]))))
+    ends = np.append(starts[1:], n)
+    for a, b in zip(starts, ends, strict=True):
+        idx = order[a:b]
+        p, q = np.triu_indices(idx.size, 1)
+        close = np.abs(z_m[idx[p]] - z_m[idx[q]]) <= max_dz_m
+        ii.append(idx[p[close]])
+        jj.append(idx[q[close]])
+    i = np.concatenate(ii)
+    j = np.concatenate(jj)
+    if i.size > n_pairs:  # a seeded subsample bounds the cost for long runs
+        pick = rng.choice(i.size, n_pairs, replace=False)
+        i, j = i[pick], j[pick]
+    keep = i != j
+    i, j = i[keep], j[keep]
+    h = np.hypot(x_m[i] - x_m[j], y_m[i] - y_m[j])
+    dz = np.abs(z_m[i] - z_m[j])
+    dt = np.abs(t_s[i] - t_s[j])
+    sq = 0.5 * (value[i] - value[j]) ** 2
+    eh = _edges(max(float(h.max()), 1.0) * 0.5, n_bins)
+    ez = _edges(max_dz_m, n_bins)
+    et = _edges(max(float(dt.max()), 1.0) * 0.5, n_bins)
+    bh = np.clip(np.searchsorted(eh, h, side="right") - 1, 0, n_bins)
+    bz = np.clip(np.searchsorted(ez, dz, side="right") - 1, 0, n_bins)
+    bt = np.clip(np.searchsorted(et, dt, side="right") - 1, 0, n_bins)
+    inside = (bh < n_bins) & (bz < n_bins) & (bt < n_bins)
+    key = (bh * n_bins + bz) * n_bins + bt
+    key = key[inside]
+    size = n_bins**3
+    cnt = np.bincount(key, minlength=size)
+    ok = cnt >= 30  # a semivariance from fewer pairs is noise
+    tot = np.bincount(key, weights=sq[inside], minlength=size)
+    mh = np.bincount(key, weights=h[inside], minlength=size)
+    mz = np.bincount(key, weights=dz[inside], minlength=size)
+    mt = np.bincount(key, weights=dt[inside], minlength=size)
+    c = cnt[ok].astype(float)
+    return EmpiricalVariogram(mh[ok] / c, mz[ok] / c, mt[ok] / c, tot[ok] / c, cnt[ok])
+
+
+def fit_metric(emp: EmpiricalVariogram, family: str = "Exponential") -> MetricModel:
+    """Weighted least squares (weights N / gamma_model^2) for sill, nugget and the three ranges."""
+    if family not in FAMILIES:
+        raise ValueError(f"family must be one of {FAMILIES}")
+    var0 = float(np.average(emp.gamma, weights=emp.count))
+    x0 = np.log(
+        [
+            var0,
+            0.05 * var0 + 1e-12,
+            max(float(np.median(emp.h_m)), 1.0),
+            max(float(np.median(emp.dz_m)), 1.0),
+            max(float(np.median(emp.dt_s)), 1.0),
+        ]
+    )
+    sw = np.sqrt(emp.count)
+
+    def model(p: np.ndarray) -> MetricModel:
+        e = np.exp(p)
+        return MetricModel(family, float(e[0]), float(e[1]), float(e[2]), float(e[3]), float(e[4]))
+
+    def resid(p: np.ndarray) -> np.ndarray:
+        g = model(p).gamma(emp.h_m, emp.dz_m, emp.dt_s)
+        out: np.ndarray = sw * (emp.gamma - g) / np.maximum(g, 1e-12)
+        return out
+
+    # physical bounds keep a poorly constrained range from running off to a degenerate fit
+    lo = np.log(
+        [1e-3 * var0, 1e-6 * var0 + 1e-15, RANGE_BOUNDS[0][0], RANGE_BOUNDS[1][0], RANGE_BOUNDS[2][0]]
+    )
+    hi = np.log([10.0 * var0, 2.0 * var0, RANGE_BOUNDS[0][1], RANGE_BOUNDS[1][1], RANGE_BOUNDS[2][1]])
+    x0 = np.clip(x0, lo + 1e-6, hi - 1e-6)
+    sol = least_squares(resid, x0, bounds=(lo, hi), x_scale=1.0, max_nfev=400)
+    return model(sol.x)
