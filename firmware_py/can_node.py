@@ -17,12 +17,11 @@ from collections.abc import Callable
 from firmware_py.flight import FlightSoftware
 from protocol.can import CODECS
 from protocol.can import frames as F  # noqa: N812 - F.<FRAME>.<SIGNAL> reads like the DBC
-from protocol.can.codec import DROP_WEIGHT_ARM_KEY, FrameCodec
+from protocol.can.codec import DROP_WEIGHT_ARM_KEY
 from protocol.can.health import Receiver
 from protocol.can.status import accepted
+from protocol.can.tx import SendFn, TxFrame
 from protocol.enums import NodeId
-
-SendFn = Callable[[int, bytearray], None]
 
 _TWO_PI = 2.0 * math.pi
 _HALF_PI = 0.5 * math.pi
@@ -59,22 +58,11 @@ def gamma_from_wire(gamma_rad: float) -> float:
     return (gamma_rad + _HALF_PI) % _TWO_PI - _HALF_PI
 
 
-class _Tx:
-    __slots__ = ("codec", "values", "buf", "counter")
-
-    def __init__(self, name: str) -> None:
-        self.codec: FrameCodec = CODECS[name]
-        self.values = self.codec.new_values()
-        self.buf = self.codec.new_buffer()
-        self.counter = 0
-
-
 class FirmwareCanNode:
     """Bridges the flight software core to the CAN bus (see the module docstring)."""
 
     def __init__(self, fw: FlightSoftware, send: SendFn, *, heartbeat_s: float = 1.0) -> None:
         self.fw = fw
-        self._send = send
         self.heartbeat_s = heartbeat_s
         self.rx = Receiver(_RX_FRAMES)
         v = self.rx.values
@@ -113,13 +101,13 @@ class FirmwareCanNode:
         #: Steps answered (lockstep) and ticks run.
         self.steps = 0
         self.ticks = 0
-        self.tx_cmd_mb = _Tx("BUOYANCY_CMD")
-        self.tx_cmd_sh = _Tx("SHIFTER_CMD")
-        self.tx_cmd_rot = _Tx("ROTATOR_CMD")
-        self.tx_dw = _Tx("DROP_WEIGHT_CMD")
-        self.tx_hb = _Tx("FW_HEARTBEAT")
-        self.tx_node_hb = _Tx("NODE_HB_FIRMWARE")
-        self.tx_done = _Tx("STEP_DONE")
+        self.tx_cmd_mb = TxFrame("BUOYANCY_CMD", send)
+        self.tx_cmd_sh = TxFrame("SHIFTER_CMD", send)
+        self.tx_cmd_rot = TxFrame("ROTATOR_CMD", send)
+        self.tx_dw = TxFrame("DROP_WEIGHT_CMD", send)
+        self.tx_hb = TxFrame("FW_HEARTBEAT", send)
+        self.tx_node_hb = TxFrame("NODE_HB_FIRMWARE", send)
+        self.tx_done = TxFrame("STEP_DONE", send)
         self._done_node = (
             self.tx_done.codec.signal_names.index("NODE") if "NODE" in self.tx_done.codec.signal_names else -1
         )
@@ -202,12 +190,6 @@ class FirmwareCanNode:
             si.t_actuator_s = t_s
 
     # ------------------------------------------------------------------ outgoing
-    def _emit(self, tx: _Tx) -> None:
-        if tx.codec.has_crc:
-            tx.counter = (tx.counter + 1) & 0xF
-        tx.codec.encode_into(tx.values, tx.buf, tx.counter)
-        self._send(tx.codec.frame_id, tx.buf)
-
     def run_tick(self, t_s: float) -> int:
         """Bring the inputs up to ``t_s``, run the core's due rate groups, send targets; returns ticks run."""
         self.on_time(t_s)
@@ -225,21 +207,21 @@ class FirmwareCanNode:
         v = self.tx_cmd_mb.values
         v[F.BUOYANCY_CMD.TARGET_M_B] = tg.m_b_kg
         v[F.BUOYANCY_CMD.ENABLE] = 1.0
-        self._emit(self.tx_cmd_mb)
+        self.tx_cmd_mb.emit()
         v = self.tx_cmd_sh.values
         v[F.SHIFTER_CMD.TARGET_R_MRX] = tg.r_mrx_m
         v[F.SHIFTER_CMD.ENABLE] = 1.0
-        self._emit(self.tx_cmd_sh)
+        self.tx_cmd_sh.emit()
         v = self.tx_cmd_rot.values
         v[F.ROTATOR_CMD.TARGET_GAMMA] = tg.gamma_rad % _TWO_PI
         v[F.ROTATOR_CMD.ENABLE] = 1.0
-        self._emit(self.tx_cmd_rot)
+        self.tx_cmd_rot.emit()
         if tg.release_drop_weight and self.fw.inputs.drop_weight_released < 0.5:
             v = self.tx_dw.values
             v[F.DROP_WEIGHT_CMD.RELEASE] = 1.0
             v[F.DROP_WEIGHT_CMD.SOURCE] = float(NodeId.FIRMWARE)
             v[F.DROP_WEIGHT_CMD.ARM_KEY] = float(DROP_WEIGHT_ARM_KEY)
-            self._emit(self.tx_dw)
+            self.tx_dw.emit()
 
     def _send_heartbeats(self, t_s: float) -> None:
         tm = self.fw.telemetry
@@ -247,18 +229,18 @@ class FirmwareCanNode:
         v[F.FW_HEARTBEAT.MODE] = float(int(self.fw.mode))
         v[F.FW_HEARTBEAT.FAULTS] = float(tm.faults_latched & 0xFFFF)
         v[F.FW_HEARTBEAT.LEG] = float(min(max(tm.leg_index, 0), 255))
-        self._emit(self.tx_hb)
+        self.tx_hb.emit()
         v = self.tx_node_hb.values
         v[0] = float(NodeId.FIRMWARE)
         v[1] = 1.0
         v[2] = float(int(t_s))
         v[3] = float(min(self.rx.counts[3] + self.rx.counts[4] + self.rx.counts[5], 65535))
-        self._emit(self.tx_node_hb)
+        self.tx_node_hb.emit()
 
     def _send_done(self, step: int, ticks: int) -> None:
         v = self.tx_done.values
         v[F.STEP_DONE.STEP] = float(step)
         v[F.STEP_DONE.TICKS] = float(min(ticks, 255))
         v[F.STEP_DONE.NODE] = float(NodeId.FIRMWARE)
-        self._emit(self.tx_done)
+        self.tx_done.emit()
         self.steps += 1

@@ -14,13 +14,13 @@ fault flag, and the firmware must notice commanded motion without feedback, as i
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 
 from protocol.can import CODECS
 from protocol.can import frames as F  # noqa: N812 - F.<FRAME>.<SIGNAL> reads like the DBC
-from protocol.can.codec import DROP_WEIGHT_ARM_KEY, FrameCodec
+from protocol.can.codec import DROP_WEIGHT_ARM_KEY
 from protocol.can.health import Receiver
 from protocol.can.status import accepted
+from protocol.can.tx import SendFn, TxFrame
 from protocol.enums import NodeId
 from sim.plant import Plant
 from sim.sensors import (
@@ -34,23 +34,9 @@ from sim.sensors import (
     SensorSuite,
 )
 
-SendFn = Callable[[int, bytearray], None]
-
 _TWO_PI = 2.0 * math.pi
 #: Plant nodes that send a 1 Hz NODE_HB_<name> heartbeat.
 _HEARTBEAT_NODES = ("BUOYANCY", "MASS", "DEPTH", "AHRS", "CTD", "GPS", "POWER", "PLANT_CLOCK")
-
-
-class _Tx:
-    """A frame the node sends: codec, preallocated values and buffer, rolling counter."""
-
-    __slots__ = ("codec", "values", "buf", "counter")
-
-    def __init__(self, name: str) -> None:
-        self.codec: FrameCodec = CODECS[name]
-        self.values = self.codec.new_values()
-        self.buf = self.codec.new_buffer()
-        self.counter = 0
 
 
 class PlantCanNode:
@@ -59,11 +45,10 @@ class PlantCanNode:
     def __init__(self, plant: Plant, sensors: SensorSuite, send: SendFn, *, heartbeat_s: float = 1.0) -> None:
         self.plant = plant
         self.sensors = sensors
-        self._send = send
         self.heartbeat_s = heartbeat_s
         self._t_next_hb = 0.0
         self.tx = {
-            name: _Tx(name)
+            name: TxFrame(name, send)
             for name in (
                 "DEPTH",
                 "AHRS_QUAT",
@@ -120,12 +105,6 @@ class PlantCanNode:
         self.target_gamma_rad = t.gamma_rad
 
     # ------------------------------------------------------------------ outgoing
-    def _emit(self, tx: _Tx) -> None:
-        if tx.codec.has_crc:
-            tx.counter = (tx.counter + 1) & 0xF
-        tx.codec.encode_into(tx.values, tx.buf, tx.counter)
-        self._send(tx.codec.frame_id, tx.buf)
-
     def publish(self, step: int, fresh: int) -> None:
         """Send frames of samples fresh this step (``fresh``: SensorSuite bitmask), heartbeats, then SYNC."""
         r = self.sensors.readings
@@ -134,7 +113,7 @@ class PlantCanNode:
             v = tx["DEPTH"].values
             v[F.DEPTH.PRESSURE] = r.pressure_dbar
             v[F.DEPTH.STATUS] = 0.0
-            self._emit(tx["DEPTH"])
+            tx["DEPTH"].emit()
         if fresh & SENSOR_AHRS:
             v = tx["AHRS_QUAT"].values
             # One sign convention on the wire (q0 >= 0): q and -q are the same attitude.
@@ -143,46 +122,46 @@ class PlantCanNode:
             v[F.AHRS_QUAT.Q1] = s * r.q1
             v[F.AHRS_QUAT.Q2] = s * r.q2
             v[F.AHRS_QUAT.Q3] = s * r.q3
-            self._emit(tx["AHRS_QUAT"])
+            tx["AHRS_QUAT"].emit()
             v = tx["AHRS_EULER"].values
             v[F.AHRS_EULER.ROLL] = r.roll_rad
             v[F.AHRS_EULER.PITCH] = r.pitch_rad
             v[F.AHRS_EULER.HEADING] = r.heading_rad % _TWO_PI
             v[F.AHRS_EULER.STATUS] = 0.0
-            self._emit(tx["AHRS_EULER"])
+            tx["AHRS_EULER"].emit()
             v = tx["AHRS_RATES"].values
             v[F.AHRS_RATES.P] = r.p_rps
             v[F.AHRS_RATES.Q] = r.q_rps
             v[F.AHRS_RATES.R] = r.r_rps
-            self._emit(tx["AHRS_RATES"])
+            tx["AHRS_RATES"].emit()
         if fresh & SENSOR_CTD:
             v = tx["CTD"].values
             v[F.CTD.CONDUCTIVITY] = r.ctd_conductivity_s_per_m
             v[F.CTD.TEMPERATURE] = r.ctd_temperature_c
             v[F.CTD.PRESSURE] = r.ctd_pressure_dbar
-            self._emit(tx["CTD"])
+            tx["CTD"].emit()
         if fresh & SENSOR_GPS:
             v = tx["GPS_POS"].values
             v[F.GPS_POS.LAT] = r.gps_lat_deg
             v[F.GPS_POS.LON] = r.gps_lon_deg
-            self._emit(tx["GPS_POS"])
+            tx["GPS_POS"].emit()
             v = tx["GPS_STATUS"].values
             v[F.GPS_STATUS.FIX] = 2.0 if r.gps_fix else 0.0
             v[F.GPS_STATUS.SATS] = float(r.gps_sats)
             v[F.GPS_STATUS.HDOP] = 1.0
-            self._emit(tx["GPS_STATUS"])
+            tx["GPS_STATUS"].emit()
         if fresh & SENSOR_LEAK:
             v = tx["LEAK"].values
             v[F.LEAK.FLAGS] = 1.0 if r.leak else 0.0
             v[F.LEAK.HUMIDITY] = 90.0 if r.leak else 20.0
-            self._emit(tx["LEAK"])
+            tx["LEAK"].emit()
         if fresh & SENSOR_POWER:
             v = tx["POWER"].values
             v[F.POWER.VOLTAGE] = r.battery_voltage_v
             v[F.POWER.CURRENT] = r.battery_current_a
             v[F.POWER.ENERGY] = r.battery_energy_wh
             v[F.POWER.SOC] = 100.0 * self.plant.battery.state_of_charge
-            self._emit(tx["POWER"])
+            tx["POWER"].emit()
         if fresh & SENSOR_ACTUATORS:
             p = self.plant
             v = tx["BUOYANCY_STATUS"].values
@@ -191,18 +170,18 @@ class PlantCanNode:
             rate = p.buoyancy.rate_kg_per_s
             v[F.BUOYANCY_STATUS.PUMP_STATE] = 1.0 if rate < 0.0 else (2.0 if rate > 0.0 else 0.0)
             v[F.BUOYANCY_STATUS.FAULT_FLAGS] = 0.0
-            self._emit(tx["BUOYANCY_STATUS"])
+            tx["BUOYANCY_STATUS"].emit()
             v = tx["MASS_STATUS"].values
             v[F.MASS_STATUS.R_MRX] = r.fb_r_mrx_m
             v[F.MASS_STATUS.GAMMA] = r.fb_gamma_rad % _TWO_PI
             moving = (1.0 if p.shifter.rate_mps != 0.0 else 0.0) + (2.0 if p.rotator.rate_rps != 0.0 else 0.0)
             v[F.MASS_STATUS.MOVING] = moving
             v[F.MASS_STATUS.FAULT_FLAGS] = 0.0
-            self._emit(tx["MASS_STATUS"])
+            tx["MASS_STATUS"].emit()
             v = tx["DROP_WEIGHT_STATUS"].values
             v[F.DROP_WEIGHT_STATUS.STATE] = 2.0 if r.fb_drop_weight_released else 0.0
             v[F.DROP_WEIGHT_STATUS.SOURCE] = float(self.drop_weight_source)
-            self._emit(tx["DROP_WEIGHT_STATUS"])
+            tx["DROP_WEIGHT_STATUS"].emit()
         t_s = self.plant.t_s
         if t_s >= self._t_next_hb:
             self._t_next_hb += self.heartbeat_s
@@ -211,11 +190,11 @@ class PlantCanNode:
                 hb.values[0] = node
                 hb.values[1] = 1.0
                 hb.values[2] = uptime
-                self._emit(hb)
+                hb.emit()
         v = tx["SYNC"].values
         v[F.SYNC.STEP] = float(step)
         v[F.SYNC.SIM_TIME] = t_s
-        self._emit(tx["SYNC"])
+        tx["SYNC"].emit()
 
     # ------------------------------------------------------------------ incoming
     def handle(self, frame_id: int, data: bytes | bytearray) -> None:
