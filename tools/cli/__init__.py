@@ -27,6 +27,8 @@ COMMAND_MODULES: tuple[str, ...] = (
     "tools.cli.replay_cmd",
     "tools.cli.gcs_cmd",
     "tools.cli.bench_cmd",
+    "tools.cli.fleet_cmd",
+    "tools.cli.fields_cmd",
 )
 
 EXIT_OK = 0

@@ -18,21 +18,9 @@ from typing import Any
 import gsw
 import numpy as np
 
+from hil.fleet import CTD_COLUMNS
+from hil.fleet import write_ctd_csv as write_ctd_csv  # re-exported: the file format lives with its writer
 from protocol.errors import ConfigError
-
-#: Columns of ``ctd.csv`` in order (SI units; depth positive down; time = simulated seconds since start).
-CTD_COLUMNS: tuple[str, ...] = (
-    "system_id",
-    "t_s",
-    "x_m",
-    "y_m",
-    "lat_deg",
-    "lon_deg",
-    "pressure_dbar",
-    "temperature_c",
-    "conductivity_s_per_m",
-    "depth_m",
-)
 
 #: Plausible ranges per column: a value outside is a corrupt file, not data.
 _RANGES: dict[str, tuple[float, float, str]] = {
@@ -102,13 +90,6 @@ def add_teos10(s: CtdSamples) -> CtdSamples:
     s.absolute_salinity_g_kg = np.asarray(sa, dtype=float)
     s.conservative_temperature_c = np.asarray(ct, dtype=float)
     return s
-
-
-def write_ctd_csv(path: Path, columns: dict[str, np.ndarray]) -> None:
-    """Write ``ctd.csv`` from column arrays keyed by :data:`CTD_COLUMNS`."""
-    data = np.column_stack([np.asarray(columns[c], dtype=float) for c in CTD_COLUMNS])
-    fmt = ["%d", "%.1f", "%.2f", "%.2f", "%.7f", "%.7f", "%.3f", "%.5f", "%.6f", "%.3f"]
-    np.savetxt(path, data, delimiter=",", header=",".join(CTD_COLUMNS), comments="", fmt=fmt)
 
 
 def load_ctd_csv(path: Path) -> CtdSamples:

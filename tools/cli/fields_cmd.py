@@ -1,0 +1,81 @@
+"""``duv fields RUN_DIR [--out DIR] [--grid NX,NY,NZ] [--time T_S] [--depth MIN,MAX] [--iso-t/--iso-s L]``."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+from protocol.errors import ConfigError
+
+
+def _ints(text: str, option: str, n: int) -> tuple[int, ...]:
+    try:
+        values = tuple(int(v) for v in text.split(","))
+    except ValueError:
+        raise ConfigError(option, text, f"must be {n} comma-separated integers") from None
+    if len(values) != n:
+        raise ConfigError(option, text, f"must be {n} comma-separated integers")
+    return values
+
+
+def _floats(text: str, option: str, n: int) -> tuple[float, ...]:
+    try:
+        values = tuple(float(v) for v in text.split(","))
+    except ValueError:
+        raise ConfigError(option, text, f"must be {n} comma-separated numbers") from None
+    if len(values) != n:
+        raise ConfigError(option, text, f"must be {n} comma-separated numbers")
+    return values
+
+
+def register(sub: Any) -> None:
+    p = sub.add_parser("fields", help="reconstruct T/S/C fields from a run's CTD casts (kriging)")
+    p.add_argument("run_dir", metavar="RUN_DIR", help="run directory holding ctd.csv (and fleet.json)")
+    p.add_argument("--out", default=None, help="output directory (default RUN_DIR/fields)")
+    p.add_argument("--grid", default="40,40,100", metavar="NX,NY,NZ", help="grid nodes (default 40,40,100)")
+    p.add_argument(
+        "--time", type=float, default=None, metavar="T_S", help="field time [s] (default: mid-run)"
+    )
+    p.add_argument("--depth", default=None, metavar="MIN,MAX", help="depth range [m] (default: the data's)")
+    p.add_argument(
+        "--iso-t", default=None, metavar="LEVELS", help="temperature isosurfaces, deg C (comma list)"
+    )
+    p.add_argument("--iso-s", default=None, metavar="LEVELS", help="salinity isosurfaces, psu (comma list)")
+    p.add_argument("--no-cv", action="store_true", help="skip leave-one-profile-out cross-validation")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from tools.fields.pipeline import run_fields
+
+    nx, ny, nz = _ints(args.grid, "--grid", 3)
+    depth = _floats(args.depth, "--depth", 2) if args.depth is not None else None
+    m = run_fields(
+        Path(args.run_dir),
+        Path(args.out) if args.out else None,
+        shape=(nx, ny, nz),
+        t_s=args.time,
+        depth_m=(depth[0], depth[1]) if depth is not None else None,
+        iso_t=args.iso_t,
+        iso_s=args.iso_s,
+        cross_validation=not args.no_cv,
+    )
+    out = Path(args.out) if args.out else Path(args.run_dir) / "fields"
+    print(f"{m['casts']} casts, {m['samples']} samples -> {out} in {m['fields_s']:.1f} s")
+    for name in ("temperature_c", "salinity_psu"):
+        line = [name]
+        if "truth" in m:
+            tr = m["truth"][name]
+            line.append(
+                "grid rmse "
+                + ", ".join(f"{k} {tr[k]['rmse']:.4g}" for k in ("kriging", "idw", "nearest_profile"))
+            )
+        if "lopo_cv" in m:
+            cv = m["lopo_cv"][name]
+            line.append(
+                "lopo rmse "
+                + ", ".join(f"{k} {cv[k]['rmse']:.4g}" for k in ("kriging", "idw", "nearest_profile"))
+            )
+        print("  " + "; ".join(line))
+    return 0
