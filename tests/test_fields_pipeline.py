@@ -1,0 +1,106 @@
+"""`duv fields` end to end on synthetic casts sampled from the ocean truth; bad input: one line, exit 2."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from tools.cli import main
+from tools.fields.pipeline import run_fields
+from tools.fields.samples import CTD_COLUMNS, write_ctd_csv
+from tools.fields.synthetic import synthetic_samples
+
+
+@pytest.fixture(scope="module")
+def run_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    d = tmp_path_factory.mktemp("synrun")
+    s = synthetic_samples(seed=5, days=2.0, profiles=(6, 8), depths_m=(400.0, 300.0), side_m=15_000.0)
+    write_ctd_csv(d / "ctd.csv", {c: getattr(s, c) for c in CTD_COLUMNS})
+    (d / "fleet.json").write_text(json.dumps({"seed": 5, "vehicles": [{"system_id": 1}, {"system_id": 2}]}))
+    return d
+
+
+@pytest.fixture(scope="module")
+def metrics(run_dir: Path) -> dict:
+    return run_fields(run_dir, shape=(14, 14, 30))
+
+
+def test_outputs_exist_and_fields_nc_is_cf(run_dir: Path, metrics: dict) -> None:
+    out = run_dir / "fields"
+    for name in ("fields.nc", "profiles.nc", "profiles.csv", "sections.png", "metrics.json", "fields.rrd"):
+        assert (out / name).stat().st_size > 0, name
+    with xr.open_dataset(out / "fields.nc") as ds:
+        assert ds.attrs["Conventions"].startswith("CF-")
+        for v in ("temperature", "salinity", "conductivity"):
+            assert ds[v].dims == ("time", "depth", "x", "y")
+            assert ds[v].shape == (1, 30, 14, 14)
+            assert ds[f"{v}_kriging_variance"].min() >= 0.0
+        assert ds["temperature"].attrs["standard_name"] == "sea_water_temperature"
+        assert ds["depth"].attrs["positive"] == "down"
+        assert np.isfinite(ds["temperature"]).all()
+    assert metrics["casts"] == 28  # 14 Argo dives, a descent and an ascent each
+
+
+def test_profiles_nc_is_a_consistent_ragged_array(run_dir: Path) -> None:
+    with xr.open_dataset(run_dir / "fields" / "profiles.nc") as ds:
+        assert ds.attrs["featureType"] == "profile"
+        assert int(ds["row_size"].sum()) == ds.sizes["obs"]
+        assert ds.sizes["profile"] == 28
+        assert set(np.unique(ds["platform_id"].values)) == {1, 2}
+
+
+def test_reconstruction_is_close_to_the_truth_and_cross_validated(metrics: dict) -> None:
+    tr = metrics["truth"]["temperature_c"]
+    # the field varies by degrees over the grid (mostly with depth); the kriged error is a small fraction
+    assert tr["kriging"]["rmse"] < 0.1 * tr["truth_std"]["rmse"]
+    assert abs(tr["kriging"]["bias"]) < 0.5 * tr["kriging"]["rmse"] + 0.01
+    # where the kriging variance says the data constrain the field, the error is smaller than overall
+    assert tr["kriging_well_sampled"]["rmse"] < tr["kriging"]["rmse"]
+    cv = metrics["lopo_cv"]
+    for name in ("temperature_c", "salinity_psu"):
+        assert set(cv[name]) == {"kriging", "idw", "nearest_profile"}
+        assert cv[name]["kriging"]["n"] == metrics["bins"]
+    assert metrics["isosurfaces"], "no isosurface at the default levels"
+
+
+def test_variance_is_small_at_the_data_and_large_far_away(run_dir: Path) -> None:
+    with xr.open_dataset(run_dir / "fields" / "fields.nc") as ds:
+        v = ds["temperature_kriging_variance"].values[0]
+    assert v.min() < 0.2 * v.max()
+
+
+def _cli(argv: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str]:
+    code = main(argv)
+    err = capsys.readouterr().err.strip()
+    return code, err
+
+
+def test_bad_input_gives_one_line_and_exit_2(
+    tmp_path: Path, run_dir: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    code, err = _cli(["fields", str(empty)], capsys)
+    assert code == 2 and "ctd.csv" in err and len(err.splitlines()) == 1
+    header_only = tmp_path / "header_only"
+    header_only.mkdir()
+    (header_only / "ctd.csv").write_text(",".join(CTD_COLUMNS) + "\n")
+    code, err = _cli(["fields", str(header_only)], capsys)
+    assert code == 2 and "no CTD samples" in err and len(err.splitlines()) == 1
+    bad = tmp_path / "bad"
+    bad.mkdir()
+    (bad / "ctd.csv").write_text(",".join(CTD_COLUMNS) + "\n1,0,0,0,18,116,10,99,4,10\n")
+    code, err = _cli(["fields", str(bad)], capsys)
+    assert code == 2 and "temperature_c" in err
+    code, err = _cli(["fields", str(run_dir), "--time", "1e9", "--out", str(tmp_path / "x")], capsys)
+    assert code == 2 and "--time" in err and not (tmp_path / "x").exists()
+    code, err = _cli(["fields", str(run_dir), "--depth", "0,5000", "--out", str(tmp_path / "x")], capsys)
+    assert code == 2 and "--depth" in err
+    code, err = _cli(["fields", str(run_dir), "--grid", "10,10"], capsys)
+    assert code == 2 and "--grid" in err
+    code, err = _cli(["fields", str(run_dir), "--grid", "1,10,10"], capsys)
+    assert code == 2 and "NX" in err
