@@ -48,6 +48,7 @@ def run_mission(
     bus: str = "virtual",
     quiet: bool = False,
     spawn: bool = True,
+    realtime: bool = False,
 ) -> dict[str, Any]:
     """Run ``mission_path`` and write the outputs into ``out_dir``; returns the summary."""
     parse_bus_spec(bus)
@@ -63,7 +64,15 @@ def run_mission(
     tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", dir=out_dir.parent))
     try:
         summary = _run_into(
-            mission, mission_path, tmp, seed=seed, bus=bus, quiet=quiet, spawn=spawn, scenario=scenario
+            mission,
+            mission_path,
+            tmp,
+            seed=seed,
+            bus=bus,
+            quiet=quiet,
+            spawn=spawn,
+            scenario=scenario,
+            realtime=realtime,
         )
         if out_dir.exists():
             shutil.rmtree(out_dir)
@@ -94,6 +103,7 @@ def _run_into(
     quiet: bool,
     spawn: bool,
     scenario: Scenario | None,
+    realtime: bool = False,
 ) -> dict[str, Any]:
     t0 = time.perf_counter()
     error = ""
@@ -109,12 +119,20 @@ def _run_into(
                 progress=None if quiet else _progress,
                 max_duration_s=scenario.duration_s if scenario is not None else None,
                 actions=schedule(scenario.faults, seed) if scenario is not None else [],
+                realtime=realtime,
             )
         )
         # in process, telemetry.rrd is what a ground station receives over MAVLink (tools/gcs)
         gcs: LockstepGroundStation | None = None
         if harness.fw is not None:
-            gcs = LockstepGroundStation(harness.fw, tmp / "telemetry.rrd", name=mission.name, seed=seed)
+            flash = harness.onboard_log
+            gcs = LockstepGroundStation(
+                harness.fw,
+                tmp / "telemetry.rrd",
+                name=mission.name,
+                seed=seed,
+                log_source=flash.getvalue if flash is not None else None,
+            )
             harness.cfg.step_hooks.append(gcs)
         procs = spawn_nodes(mission_path, bus, mission) if spawn and not inprocess else []
         if procs:
@@ -165,9 +183,16 @@ def _run_into(
         "bus": bus,
         "can_frames_sent": sum(ep.sent for ep in harness.endpoints),
     }
+    if realtime:
+        summary["realtime"] = {
+            "late_steps": harness.rt_overruns,
+            "max_jitter_ms": round(harness.rt_max_jitter_s * 1e3, 3),
+        }
     columns = trace.as_dict()
     if gcs is None:  # other processes run the firmware: record the plant's trace instead
         write_recording(tmp / "telemetry.rrd", columns, harness.events, name=mission.name, seed=seed)
+    if harness.onboard_log is not None:  # the vehicle's flash, as the science-data download would fetch it
+        (tmp / "onboard.log").write_bytes(harness.onboard_log.getvalue())
     write_report(columns, tmp / "report.png", f"{mission.name} (seed {seed}): {summary['result']}")
     (tmp / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     return summary

@@ -19,6 +19,7 @@ def register(sub: Any) -> None:
     p.add_argument("--out", type=Path, default=None, help="output directory (default: out/<mission name>)")
     p.add_argument("--seed", type=int, default=0, help="seed of the ocean and sensor noise (default 0)")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.add_argument("--realtime", action="store_true", help="pace to the wall clock (bench); report jitter")
     p.set_defaults(func=run)
 
 
@@ -26,7 +27,9 @@ def run(args: argparse.Namespace) -> int:
     from tools.run_mission import run_mission
 
     out = args.out if args.out is not None else Path("out") / Path(args.mission).stem
-    summary = run_mission(args.mission, out, seed=args.seed, bus=args.bus, quiet=args.quiet)
+    summary = run_mission(
+        args.mission, out, seed=args.seed, bus=args.bus, quiet=args.quiet, realtime=args.realtime
+    )
     for name, c in summary["checks"].items():
         print(f"  {'ok  ' if c['ok'] else 'FAIL'} {name}: {c['value']} ({c['limit']})")
     print(

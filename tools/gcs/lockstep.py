@@ -9,6 +9,7 @@ simulated time on an in-memory link, so two runs with one seed record the same m
 from __future__ import annotations
 
 import uuid
+from collections.abc import Callable
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any, Final
@@ -40,10 +41,20 @@ def open_recording(path: Path, *, name: str, seed: int) -> rr.RecordingStream:
 class LockstepGroundStation:
     """A step hook (``RunConfig.step_hooks``): service the vehicle endpoint, then let the GCS read."""
 
-    def __init__(self, fw: FlightSoftware, rrd_path: Path, *, name: str, seed: int) -> None:
+    def __init__(
+        self,
+        fw: FlightSoftware,
+        rrd_path: Path,
+        *,
+        name: str,
+        seed: int,
+        log_source: Callable[[], bytes] | None = None,
+    ) -> None:
         vehicle_end, ground_end = memory_link_pair(LINK_CAPACITY)
         self._t_s = 0.0
-        self.endpoint = MavlinkEndpoint(fw, vehicle_end, clock_unix_s=self._unix_s, t_boot_s=0.0)
+        self.endpoint = MavlinkEndpoint(
+            fw, vehicle_end, clock_unix_s=self._unix_s, t_boot_s=0.0, log_source=log_source
+        )
         self.recording = open_recording(rrd_path, name=name, seed=seed)
         self.recorder = RerunRecorder(self.recording, flush_rows=0)  # one chunk per entity at close
         self.station = GroundStation(ground_end, recorder=self.recorder, clock_unix_s=self._unix_s)
