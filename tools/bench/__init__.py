@@ -18,6 +18,7 @@ BENCH_MODULES: tuple[str, ...] = (
     "tools.bench.firmware_bench",
     "tools.bench.mission_bench",
     "tools.bench.gcs_bench",
+    "tools.bench.fields_bench",
 )
 
 
