@@ -18,7 +18,7 @@ from typing import Any
 import gsw
 import numpy as np
 
-from hil.fleet import CTD_COLUMNS
+from hil.fleet import CTD_COLUMNS as CTD_COLUMNS  # re-exported
 from hil.fleet import write_ctd_csv as write_ctd_csv  # re-exported: the file format lives with its writer
 from protocol.errors import ConfigError
 
