@@ -12,7 +12,9 @@ from tools.fields.variogram import MetricModel, empirical, fit_metric
 
 
 def _model() -> MetricModel:
-    return MetricModel("Exponential", sill=1.3, nugget=0.05, range_h_m=5000.0, range_z_m=100.0, range_t_s=20000.0)
+    return MetricModel(
+        "Exponential", sill=1.3, nugget=0.05, range_h_m=5000.0, range_z_m=100.0, range_t_s=20000.0
+    )
 
 
 def test_local_kriging_with_all_data_equals_gstools_ordinary() -> None:
@@ -23,7 +25,9 @@ def test_local_kriging_with_all_data_equals_gstools_ordinary() -> None:
     z, t = rng.uniform(0, 500, n), rng.uniform(0, 1e5, n)
     val = rng.normal(2.0, 1.0, n)
     data = m.scale(x, y, z, t)
-    tgt = m.scale(rng.uniform(0, 20000, 25), rng.uniform(0, 20000, 25), rng.uniform(0, 500, 25), np.full(25, 5e4))
+    tgt = m.scale(
+        rng.uniform(0, 20000, 25), rng.uniform(0, 20000, 25), rng.uniform(0, 500, 25), np.full(25, 5e4)
+    )
     ours = krige(m, data, val, tgt, n_neighbours=n, block_keys=np.zeros((25, 1), dtype=np.int64))
     ref = gs.krige.Ordinary(m.gstools(), data.T, val, exact=False, cond_err="nugget", pseudo_inv=False)
     est, var = ref(tgt.T, mesh_type="unstructured", return_var=True)
@@ -49,7 +53,9 @@ def test_kriging_variance_grows_away_from_the_data() -> None:
 def test_variogram_fit_recovers_the_ranges_of_a_simulated_field() -> None:
     # casts on a line, a field drawn from a known metric model (Cholesky), then Eq. 65 + WLS fit
     rng = np.random.default_rng(11)
-    truth = MetricModel("Exponential", sill=1.0, nugget=0.0, range_h_m=8000.0, range_z_m=80.0, range_t_s=40000.0)
+    truth = MetricModel(
+        "Exponential", sill=1.0, nugget=0.0, range_h_m=8000.0, range_z_m=80.0, range_t_s=40000.0
+    )
     n_casts, n_z = 30, 25
     cx = rng.uniform(0, 40000, n_casts)
     ct = rng.uniform(0, 3e5, n_casts)
@@ -62,6 +68,7 @@ def test_variogram_fit_recovers_the_ranges_of_a_simulated_field() -> None:
     c = truth.gstools().covariance(d) + 1e-9 * np.eye(d.shape[0])
     val = np.linalg.cholesky(c) @ rng.standard_normal(d.shape[0])
     fit = fit_metric(empirical(x, y, z, t, val, cast, max_dz_m=200.0, seed=0))
+
     # One realisation on a domain a few ranges wide does not pin sill and range separately (the known
     # sill-range trade-off of the exponential model); what it does identify is the short-lag slope
     # sill / range and the anisotropy (ratios of the ranges).

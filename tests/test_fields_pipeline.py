@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -25,11 +26,11 @@ def run_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 @pytest.fixture(scope="module")
-def metrics(run_dir: Path) -> dict:
+def metrics(run_dir: Path) -> dict[str, Any]:
     return run_fields(run_dir, shape=(14, 14, 30))
 
 
-def test_outputs_exist_and_fields_nc_is_cf(run_dir: Path, metrics: dict) -> None:
+def test_outputs_exist_and_fields_nc_is_cf(run_dir: Path, metrics: dict[str, Any]) -> None:
     out = run_dir / "fields"
     for name in ("fields.nc", "profiles.nc", "profiles.csv", "sections.png", "metrics.json", "fields.rrd"):
         assert (out / name).stat().st_size > 0, name
@@ -53,7 +54,7 @@ def test_profiles_nc_is_a_consistent_ragged_array(run_dir: Path) -> None:
         assert set(np.unique(ds["platform_id"].values)) == {1, 2}
 
 
-def test_reconstruction_is_close_to_the_truth_and_cross_validated(metrics: dict) -> None:
+def test_reconstruction_is_close_to_the_truth_and_cross_validated(metrics: dict[str, Any]) -> None:
     tr = metrics["truth"]["temperature_c"]
     # the field varies by degrees over the grid (mostly with depth); the kriged error is a small fraction
     assert tr["kriging"]["rmse"] < 0.1 * tr["truth_std"]["rmse"]
