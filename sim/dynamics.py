@@ -303,20 +303,32 @@ class RigidBody:
                 Fy += fh * R32
                 Fz += fh * R33
 
-        # Momenta P = a V + Omega x c, Pi = c x V + J Omega.
-        P1 = self.a1 * u + (q * c3 - r * c2)
-        P2 = self.a2 * v + (r * c1 - p * c3)
-        P3 = self.a3 * w + (p * c2 - q * c1)
+        # Momenta. The added (fluid) part moves with the water: P = m V + M_f V_r + Omega x c, with
+        # V_r = V - cb (cb: the current in body axes); Pi = c x V + J Omega (a uniform current does not change
+        # the fluid's angular momentum). Without a current this is P = a V + Omega x c (a = m + M_f).
+        cb1 = u - ur
+        cb2 = v - vr
+        cb3 = w - wr
+        Mf1, Mf2, Mf3 = self.M_f
+        PA1 = Mf1 * ur
+        PA2 = Mf2 * vr
+        PA3 = Mf3 * wr
+        P1 = self.a1 * u - Mf1 * cb1 + (q * c3 - r * c2)
+        P2 = self.a2 * v - Mf2 * cb2 + (r * c1 - p * c3)
+        P3 = self.a3 * w - Mf3 * cb3 + (p * c2 - q * c1)
         H1 = (c2 * w - c3 * v) + self.j11 * p + self.j12 * q + self.j13 * r
         H2 = (c3 * u - c1 * w) + self.j12 * p + self.j22 * q + self.j23 * r
         H3 = (c1 * v - c2 * u) + self.j13 * p + self.j23 * q + self.j33 * r
-        # Right-hand sides: P x Omega + F and Pi x Omega + P x V + T.
-        f1 = P2 * r - P3 * q + Fx
-        f2 = P3 * p - P1 * r + Fy
-        f3 = P1 * q - P2 * p + Fz
-        t1 = H2 * r - H3 * q + P2 * w - P3 * v + Tx
-        t2 = H3 * p - H1 * r + P3 * u - P1 * w + Ty
-        t3 = H1 * q - H2 * p + P1 * v - P2 * u + Tz
+        # Right-hand sides: P x Omega + F - M_f (Omega x cb), and Pi x Omega + P x V - P_A x cb + T.
+        # The M_f (Omega x cb) term is d/dt of the current seen from the turning body (d(R^T v_c)/dt =
+        # -Omega x cb); P_A x cb turns P x V into P_rb x V + P_A x V_r: the Munk moment acts on the flow
+        # through the water, so a hull drifting with the current feels none (it did, before: a heading lock).
+        f1 = P2 * r - P3 * q + Fx - Mf1 * (q * cb3 - r * cb2)
+        f2 = P3 * p - P1 * r + Fy - Mf2 * (r * cb1 - p * cb3)
+        f3 = P1 * q - P2 * p + Fz - Mf3 * (p * cb2 - q * cb1)
+        t1 = H2 * r - H3 * q + P2 * w - P3 * v - (PA2 * cb3 - PA3 * cb2) + Tx
+        t2 = H3 * p - H1 * r + P3 * u - P1 * w - (PA3 * cb1 - PA1 * cb3) + Ty
+        t3 = H1 * q - H2 * p + P1 * v - P2 * u - (PA1 * cb2 - PA2 * cb1) + Tz
         # Solve the mass matrix by its Schur complement.
         y1 = f1 / self.a1
         y2 = f2 / self.a2
