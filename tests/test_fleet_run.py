@@ -17,7 +17,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def test_stock_fleet_files_load() -> None:
     for name in ("network_trial.toml", "network_trial_short.toml"):
-        cfg = load_fleet(str(ROOT / "missions" / name))
+        cfg = load_fleet(str(ROOT / "missions" / "fleets" / name))
         assert [v.system_id for v in cfg.vehicles] == [1, 2]
 
 
@@ -60,7 +60,7 @@ def test_duplicate_system_ids_are_rejected(tmp_path: Path) -> None:
 
 
 def test_short_fleet_piece_writes_ctd_of_both_vehicles(tmp_path: Path) -> None:
-    cfg = load_fleet(str(ROOT / "missions" / "network_trial_short.toml"))
+    cfg = load_fleet(str(ROOT / "missions" / "fleets" / "network_trial_short.toml"))
     out = tmp_path / "run"
     meta = run_fleet(cfg, out, max_duration_s=240.0, quiet=True)
     assert json.loads((out / "fleet.json").read_text())["seed"] == cfg.seed
