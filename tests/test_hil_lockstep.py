@@ -100,6 +100,10 @@ def test_duv_run_writes_every_output_and_replays(tmp_path: Path, capsys: pytest.
         (["run", "missions/nope.toml"], "missions/nope.toml: field '-': cannot read"),
         (["run", "missions/hil_short_argo.toml", "--bus", "udp_multicast"], "--bus: field 'udp_multicast'"),
         (["run", "missions/hil_short_argo.toml", "--bus", "socketcan"], "socketcan needs a channel"),
+        (
+            ["run", "missions/fleets/network_trial_short.toml", "--bus", "socketcan:vcan0"],
+            "a fleet runs on in-process virtual buses",
+        ),
     ],
 )
 def test_bad_input_is_one_line_exit_2_and_writes_nothing(

@@ -9,6 +9,8 @@ import argparse
 from pathlib import Path
 from typing import Any
 
+from protocol.errors import ConfigError
+
 
 def register(sub: Any) -> None:
     p = sub.add_parser(
@@ -24,9 +26,18 @@ def register(sub: Any) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from hil.fleet import is_fleet_file
     from tools.run_mission import run_mission
 
     out = args.out if args.out is not None else Path("out") / Path(args.mission).stem
+    if is_fleet_file(args.mission):  # several vehicles: each its own bus and firmware (duv fleet)
+        from tools.cli import fleet_cmd
+
+        if args.bus != "virtual" or args.realtime:
+            raise ConfigError("--bus", args.bus, "a fleet runs on in-process virtual buses, in lockstep")
+        fleet_args = argparse.Namespace(fleet=args.mission, out=str(out), max_duration=None, workers=2)
+        fleet_args.quiet = args.quiet
+        return int(fleet_cmd.run(fleet_args))
     summary = run_mission(
         args.mission, out, seed=args.seed, bus=args.bus, quiet=args.quiet, realtime=args.realtime
     )
