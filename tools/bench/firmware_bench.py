@@ -1,21 +1,22 @@
-"""Firmware benchmark: one 10 Hz tick (estimator, failsafes, modes, sequencer, controller), its allocations.
+"""Firmware benchmark: one full 10 Hz tick and its allocations.
 
-``fw_tick_us``: median wall time of one control tick, mid-glide in the paper mission, with the real
-controllers when :mod:`firmware_py.control` provides them (else a stand-in). ``fw_alloc_blocks``: change of
+A tick is what the CAN node runs at each SYNC: the fresh sensor values into the inputs, the estimator,
+failsafes, modes, sequencer and controller, and the actuator frames encoded (the send is a no-op).
+``firmware_tick_us``: median wall time of one tick mid-glide in the paper mission with its controller (pid);
+``firmware_tick_backstepping_us``: the same with the backstepping law; ``firmware_alloc_blocks``: change of
 ``sys.getallocatedblocks()`` over 10,000 ticks after warm-up. Targets: < 100 us, ~0 blocks.
 """
 
 from __future__ import annotations
 
-import gc
 import math
-import sys
 from pathlib import Path
 
+from firmware_py.can_node import FirmwareCanNode
 from firmware_py.control.types import ActuatorRates, NavState, Setpoint
 from firmware_py.flight import FlightSoftware
 from firmware_py.mission import load_mission
-from tools.bench.timing import median_us
+from tools.bench.timing import alloc_blocks, median_us
 
 MISSION = Path(__file__).resolve().parents[2] / "missions" / "paper_dual_mode.toml"
 
@@ -44,6 +45,7 @@ class _Driver:
 
     def __init__(self, fw: FlightSoftware) -> None:
         self.fw = fw
+        self.node = FirmwareCanNode(fw, lambda frame_id, data: None)
         self.t = 0.0
         self.depth = 200.0
         th = math.radians(-45.0)
@@ -65,7 +67,7 @@ class _Driver:
         si.t_ctd_s = t
         tg = fw.targets  # ideal actuators: the feedback follows the targets (no stall failsafe)
         si.m_b_kg, si.r_mrx_m, si.gamma_rad = tg.m_b_kg, tg.r_mrx_m, tg.gamma_rad
-        fw.tick(t)
+        self.node.run_tick(t)
 
 
 def _glide_fw(kind: str) -> tuple[FlightSoftware, _Driver, str]:
@@ -84,33 +86,19 @@ def _glide_fw(kind: str) -> tuple[FlightSoftware, _Driver, str]:
     return fw, drv, name
 
 
-def _alloc_blocks(fn: _Driver, warmup: int, count: int) -> int:
-    """Like timing.alloc_blocks, but warms up AFTER gc.collect(): a full collection empties CPython's
-    float/tuple free lists, and refilling them would show as a one-off ~100 blocks."""
-    gc.collect()
-    gc.disable()
-    try:
-        for _ in range(warmup):
-            fn()
-        before = sys.getallocatedblocks()
-        for _ in range(count):
-            fn()
-        return sys.getallocatedblocks() - before
-    finally:
-        gc.enable()
-
-
 def run(quick: bool) -> dict[str, float]:
     """The firmware figures (see the module docstring)."""
-    _, drv, _ = _glide_fw("backstepping")
     repeats = 200 if quick else 2000
-    for _ in range(200):
-        drv()
-    tick_us = median_us(drv, repeats)
-    _, drv2, _ = _glide_fw("backstepping")
-    blocks = _alloc_blocks(drv2, warmup=2000, count=10_000)
-    _, drv3, _ = _glide_fw("pid")
-    for _ in range(200):
-        drv3()
-    pid_us = median_us(drv3, repeats)
-    return {"fw_tick_us": tick_us, "fw_tick_pid_us": pid_us, "fw_alloc_blocks": float(blocks)}
+    ticks: dict[str, float] = {}
+    for kind in ("pid", "backstepping"):
+        _, drv, _ = _glide_fw(kind)
+        for _ in range(200):
+            drv()
+        ticks[kind] = median_us(drv, repeats)
+    _, drv2, _ = _glide_fw("pid")
+    blocks = alloc_blocks(drv2, warmup=2000, count=10_000)
+    return {
+        "firmware_tick_us": ticks["pid"],
+        "firmware_tick_backstepping_us": ticks["backstepping"],
+        "firmware_alloc_blocks": float(blocks),
+    }
