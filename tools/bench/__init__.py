@@ -17,6 +17,7 @@ BENCH_MODULES: tuple[str, ...] = (
     "tools.bench.mavlink_bench",
     "tools.bench.firmware_bench",
     "tools.bench.mission_bench",
+    "tools.bench.vcan_bench",
     "tools.bench.gcs_bench",
     "tools.bench.fields_bench",
 )
