@@ -11,13 +11,13 @@ counted from 0) and what is allowed; unknown keys are rejected. See docs/mission
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from protocol.enums import DuvMode
 from protocol.errors import ConfigError
+from protocol.toml_file import read_toml
 
 MAX_DEPTH_M = 6000.0
 MAX_SPEED_MPS = 1.5
@@ -428,12 +428,4 @@ def parse_mission(data: dict[str, Any], source: str) -> Mission:
 
 def load_mission(path: str | Path) -> Mission:
     """Read and validate a mission file."""
-    source = str(path)
-    try:
-        with open(path, "rb") as fh:
-            data = tomllib.load(fh)
-    except OSError as exc:
-        raise ConfigError(source, "-", f"cannot read: {exc.strerror}") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(source, "-", f"not valid TOML ({str(exc).splitlines()[0]})") from None
-    return parse_mission(data, source)
+    return parse_mission(read_toml(path), str(path))

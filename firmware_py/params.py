@@ -10,13 +10,13 @@ The Markdown table in docs/parameters.md is generated from these schemas (:mod:`
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any, TypeVar
 
 from firmware_py.results import CommandResult
 from protocol.errors import ConfigError
+from protocol.toml_file import read_toml
 
 MAX_NAME_LEN = 16
 
@@ -373,15 +373,7 @@ class ParamStore:
 
     def load_toml(self, path: str | Path) -> None:
         """Apply a ``[params]`` table (NAME = value) (ConfigError names file and field)."""
-        source = str(path)
-        try:
-            with open(path, "rb") as fh:
-                data = tomllib.load(fh)
-        except OSError as exc:
-            raise ConfigError(source, "-", f"cannot read: {exc.strerror}") from None
-        except tomllib.TOMLDecodeError as exc:
-            raise ConfigError(source, "-", f"not valid TOML ({exc})") from None
-        self.apply(data, source)
+        self.apply(read_toml(path), str(path))
 
     def apply(self, data: dict[str, Any], source: str) -> None:
         """Apply a parsed ``{"params": {...}}`` mapping (all or nothing)."""

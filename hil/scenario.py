@@ -21,7 +21,6 @@ Bad files give one ConfigError naming the file and field (``fault[1].percent``).
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -29,6 +28,7 @@ from typing import Any
 from firmware_py.mission import Check, Mission, load_mission, parse_mission
 from hil.faults import BUS_KINDS, ENDPOINTS, KINDS, NODES, SENSORS, FaultSpec
 from protocol.errors import ConfigError
+from protocol.toml_file import read_toml
 
 ROOT = Path(__file__).resolve().parents[1]
 _FAULT_KEYS = {"kind", "t_s", "until_t_s", "endpoint", "node", "sensor", "percent", "value", "steps"}
@@ -113,13 +113,7 @@ def _fault(raw: Any, source: str, i: int) -> FaultSpec:
 def load_scenario(path: str | Path) -> Scenario:
     """Read and validate a scenario file."""
     source = str(path)
-    try:
-        with open(path, "rb") as fh:
-            data = tomllib.load(fh)
-    except OSError as exc:
-        raise ConfigError(source, "-", f"cannot read: {exc.strerror}") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(source, "-", f"not valid TOML ({str(exc).splitlines()[0]})") from None
+    data = read_toml(path)
     unknown = sorted(set(data) - _TOP_KEYS)
     if unknown:
         raise ConfigError(source, unknown[0], f"unknown key; allowed: {', '.join(sorted(_TOP_KEYS))}")
