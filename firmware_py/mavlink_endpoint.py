@@ -28,8 +28,6 @@ Wire input never raises: bad frames are dropped and counted in :class:`EndpointC
 
 from __future__ import annotations
 
-import hashlib
-import hmac
 import math
 import time
 import zlib
@@ -47,7 +45,12 @@ from firmware_py.results import CommandResult
 from firmware_py.udp_link import Link
 from protocol.enums import Actuator, DuvMode, Fault, Severity
 from protocol.errors import ConfigError
-from protocol.mavlink.signing import SigningClock, configure_signing, refresh_timestamp
+from protocol.mavlink.signing import (
+    SigningClock,
+    configure_signing,
+    install_signature_check,
+    refresh_timestamp,
+)
 
 _mod = pm.mavlink_module()
 
@@ -74,8 +77,6 @@ ATM_DBAR: Final[float] = 10.1325
 #: MAVLink "unknown" markers.
 INT32_UNKNOWN: Final[int] = 2**31 - 1
 UINT16_UNKNOWN: Final[int] = 65535
-#: pymavlink's window for the first frame of a new signing stream: one minute in 10 us ticks.
-_NEW_STREAM_WINDOW_TICKS: Final[int] = 6_000_000
 _J_PER_WH: Final[float] = 3600.0
 _TIME_EPS_S: Final[float] = 1e-9  # simulated times like k * 0.1 must not miss a due message by rounding
 
@@ -312,7 +313,7 @@ class MavlinkEndpoint:
             self._signing_clock = SigningClock(clock_unix_s if clock_unix_s is not None else time.time)
             # nothing is exempt from signing: commands and parameters above all (DESIGN.md)
             configure_signing(self._mav, key, link_id, self._signing_clock, allow_unsigned_ids=())
-            setattr(self._mav, "check_signature", self._check_signature)  # noqa: B010 (replaces a method)
+            install_signature_check(self._mav)
         n = len(_STREAMS)
         self._period_s = [0.0] * n  # 0: off
         self._next_due_s = [math.nan] * n  # NaN: send at the next service call
@@ -387,33 +388,6 @@ class MavlinkEndpoint:
                 self._handle(t_s, msg)
             self._seen_badsig = sig.badsig_count
             msg = mav.parse_char(b"")
-
-    def _check_signature(self, msgbuf: bytearray, src_system: int, src_component: int) -> bool:
-        """pymavlink's check with the order fixed: the signature first, then the replay window.
-
-        pymavlink records a frame's timestamp for its stream *before* comparing the signature, so one forged
-        frame with a far-future timestamp would make every genuine frame of that stream look like a replay
-        (a denial of service by anyone who can inject a datagram). Here only authentic frames move it.
-        """
-        sig = self._mav.signing
-        key = sig.secret_key
-        if key is None:
-            return False
-        digest = hashlib.sha256(bytes(key) + bytes(msgbuf[:-6])).digest()[:6]
-        if not hmac.compare_digest(digest, bytes(msgbuf[-6:])):
-            return False
-        stream = (int(msgbuf[-13]), src_system, src_component)
-        stamp = int.from_bytes(bytes(msgbuf[-12:-6]), "little")
-        last = sig.stream_timestamps.get(stream)
-        if last is not None:
-            if stamp <= last:
-                return False  # replay (or reordering) on this stream
-        elif stamp + _NEW_STREAM_WINDOW_TICKS < sig.timestamp:
-            return False  # a "new" stream from more than a minute ago: a recorded frame replayed
-        sig.stream_timestamps[stream] = stamp
-        if stamp > sig.timestamp:
-            sig.timestamp = stamp
-        return True
 
     def _for_us(self, msg: Any) -> bool:
         ok = msg.target_system in (0, self.system_id) and msg.target_component in (0, self.component_id)

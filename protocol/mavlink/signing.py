@@ -20,6 +20,8 @@ list only harmless ids (RADIO_STATUS), never COMMAND_LONG or PARAM_SET.
 from __future__ import annotations
 
 import binascii
+import hashlib
+import hmac
 import os
 import stat
 from collections.abc import Callable, Iterable
@@ -189,3 +191,46 @@ def disable_signing(mav: Any) -> None:
     mav.signing.secret_key = None
     mav.signing.sign_outgoing = False
     mav.signing.allow_unsigned_callback = None
+
+
+#: A stream (link id, system, component) first seen more than this before the newest timestamp is a replay of
+#: an old recording: one minute in 10-us ticks, as the MAVLink signing spec suggests.
+NEW_STREAM_WINDOW_TICKS: Final[int] = 6_000_000
+
+
+def check_signature_first(mav: Any, msgbuf: bytearray, src_system: int, src_component: int) -> bool:
+    """pymavlink's signature check with the order fixed: the signature first, then the replay window.
+
+    pymavlink 2.4.50 records a frame's timestamp for its stream *before* comparing the signature, so one
+    forged frame with a far-future timestamp would make every genuine frame of that stream look like a
+    replay (a denial of service by anyone who can inject a datagram). Here only authentic frames move the
+    timestamps.
+    """
+    sig = mav.signing
+    key = sig.secret_key
+    if key is None:
+        return False
+    digest = hashlib.sha256(bytes(key) + bytes(msgbuf[:-6])).digest()[:6]
+    if not hmac.compare_digest(digest, bytes(msgbuf[-6:])):
+        return False
+    stream = (int(msgbuf[-13]), src_system, src_component)
+    stamp = int.from_bytes(bytes(msgbuf[-12:-6]), "little")
+    last = sig.stream_timestamps.get(stream)
+    if last is not None:
+        if stamp <= last:
+            return False  # replay (or reordering) on this stream
+    elif stamp + NEW_STREAM_WINDOW_TICKS < sig.timestamp:
+        return False  # a "new" stream from more than a minute ago: a recorded frame replayed
+    sig.stream_timestamps[stream] = stamp
+    if stamp > sig.timestamp:
+        sig.timestamp = stamp
+    return True
+
+
+def install_signature_check(mav: Any) -> None:
+    """Replace ``mav``'s signature check with :func:`check_signature_first` (vehicle and ground alike)."""
+
+    def check(msgbuf: bytearray, src_system: int, src_component: int) -> bool:
+        return check_signature_first(mav, msgbuf, src_system, src_component)
+
+    setattr(mav, "check_signature", check)  # noqa: B010 - replaces a bound method on this instance only

@@ -10,8 +10,6 @@ kept for :mod:`tools.gcs.client`. No clock of its own: time on the recording is 
 
 from __future__ import annotations
 
-import hashlib
-import hmac
 import math
 import time
 from collections import deque
@@ -22,7 +20,13 @@ from typing import Any, Final
 import protocol.mavlink as pm
 from firmware_py.udp_link import Link
 from protocol.enums import DuvMode
-from protocol.mavlink.signing import LinkId, SigningClock, configure_signing, refresh_timestamp
+from protocol.mavlink.signing import (
+    LinkId,
+    SigningClock,
+    configure_signing,
+    install_signature_check,
+    refresh_timestamp,
+)
 from tools.gcs.entities import E
 from tools.gcs.recorder import RerunRecorder, local_en_m
 
@@ -31,8 +35,6 @@ _mod = pm.mavlink_module()
 INT32_UNKNOWN: Final[int] = 2**31 - 1
 UINT16_UNKNOWN: Final[int] = 65535
 _DEG: Final[float] = 180.0 / math.pi
-#: pymavlink's window for the first frame of a new signing stream: one minute in 10 us ticks.
-_NEW_STREAM_WINDOW_TICKS: Final[int] = 6_000_000
 #: MAV_SEVERITY -> Rerun TextLog level.
 _LEVELS: Final[tuple[str, ...]] = (
     "CRITICAL",
@@ -102,37 +104,6 @@ class _LinkWriter:
         self.counters.tx_messages += 1
 
 
-def _install_signature_check(mav: Any) -> None:
-    """Check the signature before the replay window (the vehicle endpoint's fix, docs/firmware_mavlink.md).
-
-    Stock pymavlink records a frame's timestamp before comparing its signature, so one forged frame with a
-    far-future timestamp would lock the real vehicle out. TODO: move into protocol.mavlink.signing.
-    """
-
-    def check(msgbuf: bytearray, src_system: int, src_component: int) -> bool:
-        sig = mav.signing
-        key = sig.secret_key
-        if key is None:
-            return False
-        digest = hashlib.sha256(bytes(key) + bytes(msgbuf[:-6])).digest()[:6]
-        if not hmac.compare_digest(digest, bytes(msgbuf[-6:])):
-            return False
-        stream = (int(msgbuf[-13]), src_system, src_component)
-        stamp = int.from_bytes(bytes(msgbuf[-12:-6]), "little")
-        last = sig.stream_timestamps.get(stream)
-        if last is not None:
-            if stamp <= last:
-                return False
-        elif stamp + _NEW_STREAM_WINDOW_TICKS < sig.timestamp:
-            return False
-        sig.stream_timestamps[stream] = stamp
-        if stamp > sig.timestamp:
-            sig.timestamp = stamp
-        return True
-
-    mav.check_signature = check
-
-
 class GroundStation:
     """Decode, track, record; see the module docstring.
 
@@ -165,7 +136,7 @@ class GroundStation:
         if key is not None:
             self._signing_clock = SigningClock(clock_unix_s)
             configure_signing(self.mav, key, link_id, self._signing_clock, allow_unsigned_ids=())
-            _install_signature_check(self.mav)
+            install_signature_check(self.mav)
         self.acks: deque[Any] = deque(maxlen=_KEEP)
         self.statustexts: deque[tuple[float, int, str]] = deque(maxlen=_KEEP)
         self.params: dict[str, tuple[float, int, int, int]] = {}  # name -> (value, type, index, count)
