@@ -187,6 +187,7 @@ class Harness:
         self._ev_cursor = 0
         self._last_mode = -1
         self._release_reported = False
+        self._trip_reported = False
         self.step_index = 0
         self.end_reason = ""
         #: Real-time mode: steps late by more than one period, and the worst lateness of a step start [s].
@@ -408,11 +409,8 @@ class Harness:
             if text.startswith("mode "):
                 self.modes.append({"t_s": round(te, 3), "mode": text.rsplit(" ", 1)[1]})
         self._ev_cursor = ring.total
-        if (
-            self.safety is not None
-            and self.safety.trip_reason
-            and not any(e["text"].startswith("safety node") for e in self.events)
-        ):
+        if self.safety is not None and self.safety.trip_reason and not self._trip_reported:
+            self._trip_reported = True
             self.events.append(
                 {
                     "t_s": round(t_s, 3),
