@@ -22,6 +22,7 @@ from hil.checks import evaluate, evaluate_all
 from hil.faults import schedule
 from hil.harness import Harness, LockstepError, RunConfig
 from hil.scenario import Scenario, load_scenario
+from protocol.errors import ConfigError
 from tools.gcs.lockstep import LockstepGroundStation
 from tools.report import write_report
 from tools.telemetry import write_recording
@@ -49,9 +50,12 @@ def run_mission(
     quiet: bool = False,
     spawn: bool = True,
     realtime: bool = False,
+    link: str = "bench",
 ) -> dict[str, Any]:
     """Run ``mission_path`` and write the outputs into ``out_dir``; returns the summary."""
     parse_bus_spec(bus)
+    if link != "bench" and bus.split(":", 1)[0] != "virtual":
+        raise ConfigError("--link", link, "surface needs the in-process topology (--bus virtual)")
     scenario: Scenario | None = None
     if _is_scenario(mission_path):
         scenario = load_scenario(mission_path)
@@ -73,6 +77,7 @@ def run_mission(
             spawn=spawn,
             scenario=scenario,
             realtime=realtime,
+            link=link,
         )
         if out_dir.exists():
             shutil.rmtree(out_dir)
@@ -104,6 +109,7 @@ def _run_into(
     spawn: bool,
     scenario: Scenario | None,
     realtime: bool = False,
+    link: str = "bench",
 ) -> dict[str, Any]:
     t0 = time.perf_counter()
     error = ""
@@ -132,6 +138,7 @@ def _run_into(
                 name=mission.name,
                 seed=seed,
                 log_source=flash.getvalue if flash is not None else None,
+                link=link,
             )
             harness.cfg.step_hooks.append(gcs)
         procs = spawn_nodes(mission_path, bus, mission) if spawn and not inprocess else []
@@ -183,6 +190,8 @@ def _run_into(
         "bus": bus,
         "can_frames_sent": sum(ep.sent for ep in harness.endpoints),
     }
+    if gcs is not None:  # the ground link model and its byte counts (tools/gcs/linkmodel.py)
+        summary["link"] = gcs.link_stats()
     if realtime:
         summary["realtime"] = {
             "late_steps": harness.rt_overruns,

@@ -22,6 +22,12 @@ def register(sub: Any) -> None:
     p.add_argument("--seed", type=int, default=0, help="seed of the ocean and sensor noise (default 0)")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     p.add_argument("--realtime", action="store_true", help="pace to the wall clock (bench); report jitter")
+    p.add_argument(
+        "--link",
+        choices=("bench", "surface"),
+        default="bench",
+        help="ground link model: bench (always on, default) or surface (only at the surface, ~300 B/s)",
+    )
     p.set_defaults(func=run)
 
 
@@ -33,13 +39,19 @@ def run(args: argparse.Namespace) -> int:
     if is_fleet_file(args.mission):  # several vehicles: each its own bus and firmware (duv fleet)
         from tools.cli import fleet_cmd
 
-        if args.bus != "virtual" or args.realtime:
+        if args.bus != "virtual" or args.realtime or args.link != "bench":
             raise ConfigError("--bus", args.bus, "a fleet runs on in-process virtual buses, in lockstep")
         fleet_args = argparse.Namespace(fleet=args.mission, out=str(out), max_duration=None, workers=2)
         fleet_args.quiet = args.quiet
         return int(fleet_cmd.run(fleet_args))
     summary = run_mission(
-        args.mission, out, seed=args.seed, bus=args.bus, quiet=args.quiet, realtime=args.realtime
+        args.mission,
+        out,
+        seed=args.seed,
+        bus=args.bus,
+        quiet=args.quiet,
+        realtime=args.realtime,
+        link=args.link,
     )
     for name, c in summary["checks"].items():
         print(f"  {'ok  ' if c['ok'] else 'FAIL'} {name}: {c['value']} ({c['limit']})")

@@ -4,6 +4,9 @@
 the in-process firmware, serviced at every 0.1 s lockstep step with the simulated time, and a
 :class:`~tools.gcs.station.GroundStation` on the other end logging into the recording. Everything runs in
 simulated time on an in-memory link, so two runs with one seed record the same messages.
+
+``link="surface"`` puts the satellite-like link model of :mod:`tools.gcs.linkmodel` between the two (up
+while ``harness.plant.truth.at_surface``); ``"bench"`` (the default) is the plain, always-on link.
 """
 
 from __future__ import annotations
@@ -19,7 +22,9 @@ import rerun as rr
 from firmware_py.flight import FlightSoftware
 from firmware_py.mavlink_endpoint import MavlinkEndpoint
 from firmware_py.udp_link import memory_link_pair
+from protocol.errors import ConfigError
 from tools.gcs.blueprint import build_blueprint
+from tools.gcs.linkmodel import LINK_MODELS, SurfaceLink, SurfaceLinkConfig, surface_link_pair
 from tools.gcs.recorder import RerunRecorder
 from tools.gcs.station import GroundStation
 
@@ -49,15 +54,34 @@ class LockstepGroundStation:
         name: str,
         seed: int,
         log_source: Callable[[], bytes] | None = None,
+        link: str = "bench",
+        surface: SurfaceLinkConfig | None = None,
     ) -> None:
+        if link not in LINK_MODELS:
+            raise ConfigError("--link", link, f"must be one of {', '.join(LINK_MODELS)}")
+        self.link_model = link
         vehicle_end, ground_end = memory_link_pair(LINK_CAPACITY)
         self._t_s = 0.0
+        self._up = True
+        self.downlink: SurfaceLink | None = None
+        self.uplink: SurfaceLink | None = None
+        if link == "surface":
+            self.downlink, self.uplink = surface_link_pair(
+                vehicle_end, ground_end, self._is_up, self._sim_s, surface
+            )
+            vehicle_end, ground_end = self.downlink, self.uplink  # type: ignore[assignment]
         self.endpoint = MavlinkEndpoint(
             fw, vehicle_end, clock_unix_s=self._unix_s, t_boot_s=0.0, log_source=log_source
         )
         self.recording = open_recording(rrd_path, name=name, seed=seed)
         self.recorder = RerunRecorder(self.recording, flush_rows=0)  # one chunk per entity at close
         self.station = GroundStation(ground_end, recorder=self.recorder, clock_unix_s=self._unix_s)
+
+    def _is_up(self) -> bool:
+        return self._up
+
+    def _sim_s(self) -> float:
+        return self._t_s
 
     def _unix_s(self) -> float:
         return SIM_EPOCH_UNIX_S + self._t_s
@@ -67,8 +91,26 @@ class LockstepGroundStation:
             return  # a dead firmware sends nothing
         t = float(harness.plant.t_s)
         self._t_s = t
+        if self.downlink is not None:
+            self._up = bool(harness.plant.truth.at_surface)
         self.endpoint.service(t)
+        if self.downlink is not None:
+            self.downlink.pump()  # what the endpoint just queued goes now, if the budget allows
         self.station.poll()
+
+    def link_stats(self) -> dict[str, object]:
+        """The link model and, for ``surface``, what each direction queued, sent, superseded and dropped."""
+        if self.downlink is None or self.uplink is None:
+            return {"model": self.link_model}
+        cfg = self.downlink.cfg
+        return {
+            "model": self.link_model,
+            "bytes_per_s": cfg.bytes_per_s,
+            "queue_bytes": cfg.queue_bytes,
+            "up_s": round(self.downlink.up_s, 1),
+            "downlink": self.downlink.stats(),
+            "uplink": self.uplink.stats(),
+        }
 
     def close(self) -> None:
         """Flush the recording and finish the file."""

@@ -1,0 +1,348 @@
+"""Link models: ``bench`` (always on, unlimited) and ``surface`` (satellite-like, only at the surface).
+
+``surface`` wraps one end of a link (:class:`SurfaceLink`; one per direction, see :func:`surface_link_pair`):
+what is sent goes into a bounded outgoing queue, and leaves it only while the injected ``is_up()`` says the
+link is up (the hull is at the surface), at most ``bytes_per_s`` on the simulated clock ``clock_s()`` (an
+Iridium SBD-ish 300 B/s by default). No sleeping and no wall clock: time only moves when the caller's
+clock does, so two runs with one seed send the same bytes at the same simulated times.
+
+The queue keeps three kinds of datagram (one MAVLink frame each, classified by message id):
+
+* **telemetry** (the periodic state streams: HEARTBEAT, ATTITUDE, GLOBAL_POSITION_INT, ...): only the newest
+  of each message id is kept; an older one is *superseded* (counted, not an error: a stale attitude is
+  worth nothing). While a backlog drains, a telemetry snapshot still goes out every ``telemetry_period_s``
+  so the operator sees the vehicle's state.
+* **science** (everything else: DUV_CTD_SAMPLE, STATUSTEXT events, COMMAND_ACK, PARAM_VALUE, LOG_ENTRY, ...):
+  first in, first out, never superseded.
+* **bulk** (LOG_DATA): sent after science; re-fetchable, because the log downloader re-requests holes. A
+  chunk identical to one still waiting is not queued twice (counted as superseded): at 300 B/s the
+  downloader's re-requests would otherwise fill the queue with copies. The same holds for the LOG_* requests
+  and replies (:data:`IDEMPOTENT_MSG_IDS`): the ground resends LOG_REQUEST_LIST every second while submerged.
+
+When the queue is full (``queue_bytes``) room is made in this order, each counted in :attr:`LinkCounters`
+and per message name in ``dropped_by_msg``: an arriving LOG_DATA is refused (the downloader fetches it
+again), else the oldest LOG_DATA, else the oldest telemetry, else the oldest science datagram goes. So a
+CTD sample or an event is lost only when the queue holds nothing else, and never silently; every CTD sample
+is also in the onboard log, which the science-log download brings home losslessly.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Final, Literal
+
+import protocol.mavlink as pm
+from firmware_py.udp_link import Link
+from protocol.errors import ConfigError
+
+_mod = pm.mavlink_module()
+
+LinkModel = Literal["bench", "surface"]
+#: The link models ``duv run --link`` accepts.
+LINK_MODELS: Final[tuple[str, ...]] = ("bench", "surface")
+
+#: Periodic state streams: only the newest of each is worth sending (mode changes also come as events).
+TELEMETRY_MSG_IDS: Final[frozenset[int]] = frozenset(
+    {
+        int(_mod.MAVLINK_MSG_ID_HEARTBEAT),
+        int(_mod.MAVLINK_MSG_ID_ATTITUDE),
+        int(_mod.MAVLINK_MSG_ID_GLOBAL_POSITION_INT),
+        int(_mod.MAVLINK_MSG_ID_SCALED_PRESSURE),
+        int(_mod.MAVLINK_MSG_ID_SYS_STATUS),
+        int(_mod.MAVLINK_MSG_ID_BATTERY_STATUS),
+        int(_mod.MAVLINK_MSG_ID_MISSION_CURRENT),
+        pm.MSG_ID_DUV_MODE_DETAIL,
+        pm.MSG_ID_DUV_ACTUATOR_STATE,
+        pm.MSG_ID_DUV_SCHED_STATS,
+    }
+)
+#: Bulk data the receiver re-requests when it is missing.
+BULK_MSG_IDS: Final[frozenset[int]] = frozenset({int(_mod.MAVLINK_MSG_ID_LOG_DATA)})
+#: Requests and replies that mean the same when sent twice: a copy of one still waiting is not queued again.
+IDEMPOTENT_MSG_IDS: Final[frozenset[int]] = BULK_MSG_IDS | frozenset(
+    {
+        int(_mod.MAVLINK_MSG_ID_LOG_REQUEST_LIST),
+        int(_mod.MAVLINK_MSG_ID_LOG_REQUEST_DATA),
+        int(_mod.MAVLINK_MSG_ID_LOG_ENTRY),
+        pm.MSG_ID_DUV_LOG_SUMMARY,
+        int(_mod.MAVLINK_MSG_ID_PARAM_REQUEST_LIST),
+    }
+)
+#: The largest MAVLink 2 frame (signed): the budget must hold at least one.
+MAX_FRAME_BYTES: Final[int] = 280
+
+
+def frame_msg_id(data: bytes) -> int:
+    """The message id of the MAVLink frame starting ``data`` (v1 or v2), or -1 when it is not one."""
+    if len(data) >= 10 and data[0] == 0xFD:
+        return data[7] | (data[8] << 8) | (data[9] << 16)
+    if len(data) >= 6 and data[0] == 0xFE:
+        return data[5]
+    return -1
+
+
+def frame_payload(data: bytes) -> bytes:
+    """The payload of the MAVLink frame starting ``data`` (empty when it is not one)."""
+    if len(data) >= 10 and data[0] == 0xFD:
+        return data[10 : 10 + data[1]]
+    if len(data) >= 6 and data[0] == 0xFE:
+        return data[6 : 6 + data[1]]
+    return b""
+
+
+def _idempotent_key(msg_id: int, data: bytes) -> bytes:
+    """Message id + payload for the idempotent kinds (empty otherwise): equal keys, equal meaning."""
+    if msg_id not in IDEMPOTENT_MSG_IDS:
+        return b""
+    return msg_id.to_bytes(3, "little") + frame_payload(data)
+
+
+def msg_name(msg_id: int) -> str:
+    """The message's name for the counters (``MSG_<id>`` when the dialect does not know it)."""
+    cls = _mod.mavlink_map.get(msg_id)
+    return str(cls.msgname) if cls is not None else f"MSG_{msg_id}"
+
+
+@dataclass(frozen=True)
+class SurfaceLinkConfig:
+    """The ``surface`` model's parameters (validated on construction; ConfigError naming the field)."""
+
+    bytes_per_s: float = 300.0  # Iridium SBD-ish throughput while up
+    burst_bytes: int = 340  # most the budget may save up (one SBD MO message)
+    queue_bytes: int = 1 << 20  # outgoing queue bound, per direction
+    telemetry_period_s: float = 10.0  # a state snapshot at least this often while a backlog drains
+
+    def __post_init__(self) -> None:
+        src = "surface link"
+        if not (math.isfinite(self.bytes_per_s) and self.bytes_per_s > 0.0):
+            raise ConfigError(src, "bytes_per_s", f"must be > 0 B/s (got {self.bytes_per_s!r})")
+        if self.burst_bytes < MAX_FRAME_BYTES:
+            raise ConfigError(src, "burst_bytes", f"must be >= {MAX_FRAME_BYTES} (got {self.burst_bytes!r})")
+        if self.queue_bytes < self.burst_bytes:
+            raise ConfigError(src, "queue_bytes", f"must be >= burst_bytes (got {self.queue_bytes!r})")
+        if not (math.isfinite(self.telemetry_period_s) and self.telemetry_period_s > 0.0):
+            raise ConfigError(src, "telemetry_period_s", f"must be > 0 s (got {self.telemetry_period_s!r})")
+
+
+class LinkCounters:
+    """What one direction of a surface link did (datagrams and bytes)."""
+
+    __slots__ = (
+        "queued",
+        "queued_bytes",
+        "sent",
+        "sent_bytes",
+        "superseded",
+        "superseded_bytes",
+        "dropped",
+        "dropped_bytes",
+        "dropped_by_msg",
+    )
+
+    def __init__(self) -> None:
+        self.queued = 0  # datagrams accepted into the queue
+        self.queued_bytes = 0
+        self.sent = 0  # datagrams that crossed the link
+        self.sent_bytes = 0
+        self.superseded = 0  # telemetry replaced by a newer one of its kind before it could go
+        self.superseded_bytes = 0
+        self.dropped = 0  # lost to the queue bound (see the module docstring for the order)
+        self.dropped_bytes = 0
+        self.dropped_by_msg: dict[str, int] = {}
+
+    def as_dict(self) -> dict[str, object]:
+        """For summary.json."""
+        return {name: getattr(self, name) for name in self.__slots__}
+
+
+class SurfaceLink:
+    """``inner`` behind a bounded queue that drains only while ``is_up()``, at ``cfg.bytes_per_s``.
+
+    Implements :class:`~firmware_py.udp_link.Link`. The queue drains on every :meth:`send`, :meth:`recv` and
+    :meth:`pump` call, by what the budget allows at ``clock_s()``. Receiving passes straight through (the
+    other end's :class:`SurfaceLink` gates that direction).
+    """
+
+    def __init__(
+        self,
+        inner: Link,
+        is_up: Callable[[], bool],
+        clock_s: Callable[[], float],
+        cfg: SurfaceLinkConfig | None = None,
+    ) -> None:
+        self.inner = inner
+        self.is_up = is_up
+        self.clock_s = clock_s
+        self.cfg = cfg if cfg is not None else SurfaceLinkConfig()
+        self.counters = LinkCounters()
+        self._science: deque[tuple[int, bytes]] = deque()
+        self._bulk: deque[bytes] = deque()
+        self._waiting: set[bytes] = set()  # idempotent frames waiting (msg id + payload): refuse copies
+        self._telemetry: dict[int, bytes] = {}  # newest per message id, oldest first
+        self._pending_bytes = 0
+        self._tokens = 0.0
+        self._t_last = math.nan
+        self._t_snapshot = -math.inf
+        self.up_s = 0.0  # simulated time the link was up (while pumped)
+
+    # ------------------------------------------------------------------ Link
+    def send(self, data: bytes) -> None:
+        """Queue ``data`` (one MAVLink frame), making room per the drop order; then drain what may go."""
+        self.pump()
+        data = bytes(data)
+        n = len(data)
+        msg_id = frame_msg_id(data)
+        c = self.counters
+        if msg_id in TELEMETRY_MSG_IDS:
+            old = self._telemetry.pop(msg_id, None)
+            if old is not None:
+                c.superseded += 1
+                c.superseded_bytes += len(old)
+                self._pending_bytes -= len(old)
+        bulk = msg_id in BULK_MSG_IDS
+        key = _idempotent_key(msg_id, data)
+        if key and key in self._waiting:
+            # a resent request, or a chunk re-sent on a re-request, still waiting here: one copy is enough
+            c.superseded += 1
+            c.superseded_bytes += n
+            c.queued += 1
+            c.queued_bytes += n
+            return
+        if not self._make_room(n, msg_id):
+            self._drop(msg_id, n)
+            return
+        if key:
+            self._waiting.add(key)
+        if msg_id in TELEMETRY_MSG_IDS:
+            self._telemetry[msg_id] = data
+        elif bulk:
+            self._bulk.append(data)
+        else:
+            self._science.append((msg_id, data))
+        self._pending_bytes += n
+        c.queued += 1
+        c.queued_bytes += n
+        self.pump()
+
+    def recv(self) -> bytes | None:
+        """The next datagram the inner link received (draining the outgoing queue first)."""
+        self.pump()
+        return self.inner.recv()
+
+    # ------------------------------------------------------------------ the queue
+    @property
+    def pending_bytes(self) -> int:
+        """Bytes waiting in the outgoing queue."""
+        return self._pending_bytes
+
+    @property
+    def pending(self) -> int:
+        """Datagrams waiting in the outgoing queue."""
+        return len(self._science) + len(self._bulk) + len(self._telemetry)
+
+    def pump(self) -> int:
+        """Send what the budget allows now; returns the datagrams sent."""
+        t = float(self.clock_s())
+        up = bool(self.is_up())
+        dt = t - self._t_last if self._t_last == self._t_last else 0.0
+        self._t_last = t
+        if not up:
+            self._tokens = 0.0  # the modem loses the satellite: nothing saved up while submerged
+            return 0
+        if dt > 0.0:
+            self.up_s += dt
+            self._tokens = min(float(self.cfg.burst_bytes), self._tokens + self.cfg.bytes_per_s * dt)
+        sent = 0
+        while True:
+            data = self._peek(t)
+            if data is None or len(data) > self._tokens:
+                return sent
+            self._pop(t)
+            self._tokens -= len(data)
+            self._pending_bytes -= len(data)
+            self.counters.sent += 1
+            self.counters.sent_bytes += len(data)
+            self.inner.send(data)
+            sent += 1
+
+    def _snapshot_due(self, t: float) -> bool:
+        backlog = bool(self._science) or bool(self._bulk)
+        return bool(self._telemetry) and (not backlog or t - self._t_snapshot >= self.cfg.telemetry_period_s)
+
+    def _peek(self, t: float) -> bytes | None:
+        if self._snapshot_due(t):
+            return next(iter(self._telemetry.values()))
+        if self._science:
+            return self._science[0][1]
+        if self._bulk:
+            return self._bulk[0]
+        return None
+
+    def _pop(self, t: float) -> None:
+        if self._snapshot_due(t):
+            del self._telemetry[next(iter(self._telemetry))]
+            if not self._telemetry:
+                self._t_snapshot = t  # the whole snapshot is out: the next one is due a period later
+        elif self._science:
+            self._forget(*self._science.popleft())
+        else:
+            old = self._bulk.popleft()
+            self._forget(frame_msg_id(old), old)
+
+    def _forget(self, msg_id: int, data: bytes) -> None:
+        key = _idempotent_key(msg_id, data)
+        if key:
+            self._waiting.discard(key)
+
+    def _make_room(self, n: int, msg_id: int) -> bool:
+        limit = self.cfg.queue_bytes
+        if n > limit:
+            return False
+        while self._pending_bytes + n > limit:
+            if msg_id in BULK_MSG_IDS:
+                return False  # refuse new bulk rather than evict anything: the downloader asks again
+            if self._bulk:
+                old = self._bulk.popleft()
+                key = frame_msg_id(old)
+            elif self._telemetry:
+                key = next(iter(self._telemetry))
+                old = self._telemetry.pop(key)
+            elif self._science:
+                key, old = self._science.popleft()
+            else:
+                return False
+            self._pending_bytes -= len(old)
+            self._forget(key, old)
+            self._drop(key, len(old))
+        return True
+
+    def _drop(self, msg_id: int, n: int) -> None:
+        c = self.counters
+        c.dropped += 1
+        c.dropped_bytes += n
+        name = msg_name(msg_id)
+        c.dropped_by_msg[name] = c.dropped_by_msg.get(name, 0) + 1
+
+    def stats(self) -> dict[str, object]:
+        """Counters plus what is still queued (for summary.json)."""
+        d = self.counters.as_dict()
+        d["pending"] = self.pending
+        d["pending_bytes"] = self.pending_bytes
+        return d
+
+
+def surface_link_pair(
+    vehicle_end: Link,
+    ground_end: Link,
+    is_up: Callable[[], bool],
+    clock_s: Callable[[], float],
+    cfg: SurfaceLinkConfig | None = None,
+) -> tuple[SurfaceLink, SurfaceLink]:
+    """Both directions of a surface link on a connected pair: (vehicle-end downlink, ground-end uplink)."""
+    return (
+        SurfaceLink(vehicle_end, is_up, clock_s, cfg),
+        SurfaceLink(ground_end, is_up, clock_s, cfg),
+    )
