@@ -1,0 +1,121 @@
+"""Interoperability: MAVProxy (a real ground station nobody here wrote) against the firmware endpoint.
+
+GIVEN the vehicle's MavlinkEndpoint on a UdpLink sending to 127.0.0.1:PORT, stepped in simulated time, WHEN
+MAVProxy runs headless (``--daemon --non-interactive``, no modules) listening there with a telemetry log,
+THEN MAVProxy detects the vehicle and its tlog (read back with pymavlink) holds HEARTBEAT (MAV_TYPE_SUBMARINE,
+the firmware's mode number), ATTITUDE and GLOBAL_POSITION_INT from system 1. Bounded at 25 s of wall time.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from firmware_py.mavlink_endpoint import MavlinkEndpoint
+from firmware_py.udp_link import UdpLink
+from tests.test_fw_mavlink_harness import feed_sensors, make_fw
+
+WALL_LIMIT_S = 25.0
+MAV_TYPE_SUBMARINE = 12
+WANTED = ("HEARTBEAT", "ATTITUDE", "GLOBAL_POSITION_INT")
+
+pytestmark = pytest.mark.skipif(
+    importlib.util.find_spec("MAVProxy") is None, reason="MAVProxy is not installed (pip install mavproxy)"
+)
+
+
+def _free_udp_port() -> int:
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def _vehicle_messages(tlog: Path) -> dict[str, list[Any]]:
+    """The vehicle's (system 1) messages in a tlog, by type."""
+    from pymavlink import mavutil
+
+    out: dict[str, list[Any]] = {}
+    if not tlog.exists():
+        return out
+    conn = mavutil.mavlink_connection(str(tlog))
+    try:
+        while (msg := conn.recv_match()) is not None:
+            if msg.get_srcSystem() == 1:
+                out.setdefault(msg.get_type(), []).append(msg)
+    finally:
+        conn.close()
+    return out
+
+
+def test_mavproxy_sees_heartbeat_attitude_and_position(tmp_path: Path) -> None:
+    port = _free_udp_port()
+    tlog = tmp_path / "mavproxy.tlog"
+    console = tmp_path / "mavproxy.out"
+    cmd = [
+        sys.executable,
+        "-m",
+        "MAVProxy.mavproxy",
+        f"--master=udpin:127.0.0.1:{port}",
+        "--daemon",
+        "--non-interactive",
+        "--default-modules=",
+        f"--logfile={tlog}",
+        f"--state-basedir={tmp_path}",
+    ]
+    fw = make_fw()
+    modes_sent: set[int] = set()
+    t_s = 0.0
+    seen: dict[str, list[Any]] = {}
+    with open(console, "w") as out, UdpLink(remote=("127.0.0.1", port), local=("127.0.0.1", 0)) as link:
+        proc = subprocess.Popen(
+            cmd, cwd=tmp_path, stdin=subprocess.DEVNULL, stdout=out, stderr=subprocess.STDOUT
+        )
+        try:
+            endpoint = MavlinkEndpoint(fw, link)
+            deadline = time.monotonic() + WALL_LIMIT_S
+            while time.monotonic() < deadline:
+                for _ in range(10):  # one simulated second per round
+                    t_s = round(t_s + 0.1, 6)
+                    feed_sensors(fw, t_s)
+                    fw.tick(t_s)
+                    modes_sent.add(int(fw.mode))
+                    endpoint.service(t_s)
+                try:  # paces the loop on the MAVProxy process (and notices if it dies)
+                    proc.wait(timeout=0.1)
+                    break
+                except subprocess.TimeoutExpired:
+                    pass
+                if int(t_s) % 5 == 0:
+                    seen = _vehicle_messages(tlog)
+                    if all(seen.get(k) for k in WANTED) and "Detected vehicle 1:1" in console.read_text():
+                        break
+            assert proc.poll() is None, f"MAVProxy exited early: {console.read_text()[-2000:]}"
+        finally:
+            proc.terminate()
+            try:
+                proc.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                proc.wait(timeout=10)
+        rx_from_mavproxy = link.rx_datagrams
+    seen = _vehicle_messages(tlog)
+    text = console.read_text()
+    assert "Detected vehicle 1:1" in text, text[-2000:]  # MAVProxy itself decoded our HEARTBEAT
+    missing = [k for k in WANTED if not seen.get(k)]
+    assert not missing, f"not in MAVProxy's tlog: {missing} (got {sorted(seen)})"
+    for hb in seen["HEARTBEAT"]:
+        assert hb.type == MAV_TYPE_SUBMARINE
+        assert hb.custom_mode in modes_sent  # the DuvMode number, as the firmware had it
+    assert seen["HEARTBEAT"][-1].custom_mode == int(fw.mode)
+    pos = seen["GLOBAL_POSITION_INT"][-1]
+    assert -1000 <= pos.relative_alt <= 0  # feed_sensors keeps the vehicle at 0.3 m depth
+    att = seen["ATTITUDE"][-1]
+    assert abs(att.pitch - fw.nav.theta) < 0.1
+    assert rx_from_mavproxy > 0  # and MAVProxy talked back (its HEARTBEAT, stream requests)
