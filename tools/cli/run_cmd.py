@@ -55,8 +55,9 @@ def run(args: argparse.Namespace) -> int:
     )
     for name, c in summary["checks"].items():
         print(f"  {'ok  ' if c['ok'] else 'FAIL'} {name}: {c['value']} ({c['limit']})")
+    files = ", ".join(sorted(p.name for p in out.iterdir()))
     print(
         f"{summary['result']}: {summary['sim_time_s']:.0f} s simulated in {summary['wall_time_s']:.1f} s "
-        f"({summary['rtf']}x real time); outputs in {out}/ (summary.json, telemetry.rrd, can.log, report.png)"
+        f"({summary['rtf']}x real time); outputs in {out}/: {files}"
     )
     return 0 if summary["result"] == "pass" else 1
