@@ -348,6 +348,8 @@ class Ocean:
 
     def density(self, x_m: float, y_m: float, z_m: float, t_s: float) -> float:
         """In-situ density [kg/m3] at the point; the same value as :meth:`sample` gives. No allocation."""
+        # The perturbation lines repeat sample()'s on purpose: this runs every plant step, and a shared helper
+        # would cost a call and a returned tuple per step; tests/test_ocean.py holds the two equal.
         zi = z_m * self._inv_dz
         if zi < 0.0:
             zi = 0.0
