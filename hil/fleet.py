@@ -1,10 +1,12 @@
-"""Fleet runs: N vehicles, each its own lockstep Harness (own virtual CAN bus and firmware), in one ocean.
+"""Fleet files and one vehicle of a fleet: N vehicles, each its own lockstep Harness, in one ocean.
 
 A fleet file (TOML) lists the vehicles::
 
     name = "network_trial"
     seed = 7                       # the ocean (and sensor-noise) seed shared by every vehicle
     max_duration_s = 604800.0      # optional: cut every vehicle's run here
+    [rates]                        # optional: MAVLink stream rates [Hz] (StreamRates fields)
+    attitude_hz = 0.1
     [[vehicle]]
     system_id = 1                  # MAVLink system id (1..255, unique)
     name = "DUV1"
@@ -15,31 +17,24 @@ A fleet file (TOML) lists the vehicles::
 The vehicles do not interact (no acoustic link, no collision model), and the ocean is a deterministic function
 of (seed, position, time), so running them one after another or in parallel processes gives the same data
 as a true co-simulation. Each vehicle's sensor noise is seeded with ``seed + system_id`` so that two vehicles
-do not draw identical noise.
-
-Outputs in the run directory (written to a temporary directory, moved into place when complete):
-``ctd.csv`` (every vehicle's CTD samples, :data:`CTD_COLUMNS`), ``fleet.json`` (seed, origin, per-vehicle
-summary: samples, simulated and wall time, real-time factor, end reason, events), ``trace_<id>.csv`` (the
-1 Hz truth track). CTD positions are the plant's true track interpolated at the sample time.
+do not draw identical noise. :mod:`tools.fleet` runs the vehicles with their ground link and writes the run
+directory; this module is the part that needs no ground station.
 """
 
 from __future__ import annotations
 
-import json
 import math
-import shutil
+import re
 import sys
-import tempfile
-import time
 import tomllib
-from collections.abc import Callable
-from concurrent.futures import ProcessPoolExecutor
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from firmware_py.mavlink_endpoint import StreamRates
 from firmware_py.mission import load_mission
 from firmware_py.onboard_log import RecordType, read_records
 from hil.harness import Harness, RunConfig
@@ -48,6 +43,9 @@ from sim.plant import InitialCondition
 from sim.sensors import EARTH_RADIUS_M, SensorConfig
 
 #: Columns of ``ctd.csv`` in order (SI units; depth positive down; simulated seconds since the start).
+#: The position is what the vehicle reported with the sample (``position_estimated`` 0: a GPS fix at the
+#: surface, 1: dead reckoning underwater); ``position_error_m`` is its horizontal distance from the plant's
+#: true position at that time, which only a simulation can know.
 CTD_COLUMNS: tuple[str, ...] = (
     "system_id",
     "t_s",
@@ -59,10 +57,28 @@ CTD_COLUMNS: tuple[str, ...] = (
     "temperature_c",
     "conductivity_s_per_m",
     "depth_m",
+    "position_estimated",
+    "position_error_m",
 )
-_CTD_FMT = ("%d", "%.1f", "%.2f", "%.2f", "%.7f", "%.7f", "%.3f", "%.5f", "%.6f", "%.3f")
+_CTD_FMT = ("%d", "%.1f", "%.2f", "%.2f", "%.7f", "%.7f", "%.3f", "%.5f", "%.6f", "%.3f", "%d", "%.2f")
+#: Vehicle names become Rerun entity paths (/fleet/<name>/...) and file names.
+_NAME = re.compile(r"[A-Za-z0-9_-]{1,32}")
 _VEHICLE_KEYS = ("system_id", "name", "mission", "lat_deg", "lon_deg")
-_TOP_KEYS = ("name", "description", "seed", "max_duration_s", "vehicle")
+_TOP_KEYS = ("name", "description", "seed", "max_duration_s", "rates", "vehicle")
+#: MAVLink stream rates of a fleet run unless the fleet file says otherwise: a week at the bench defaults
+#: (about 12 messages a second) would be a 300 MB telemetry log per vehicle; CTD samples always go, each one.
+FLEET_RATES = StreamRates(
+    heartbeat_hz=0.1,
+    attitude_hz=0.1,
+    global_position_int_hz=0.1,
+    scaled_pressure_hz=0.0,
+    sys_status_hz=0.02,
+    battery_status_hz=0.02,
+    mission_current_hz=0.02,
+    duv_mode_detail_hz=0.1,
+    duv_actuator_state_hz=0.1,
+    duv_sched_stats_hz=0.01,
+)
 
 
 @dataclass(frozen=True)
@@ -85,6 +101,7 @@ class FleetConfig:
     vehicles: tuple[FleetVehicle, ...]
     max_duration_s: float | None
     source: str
+    rates: StreamRates = FLEET_RATES
     origin_lat_deg: float = SensorConfig().gps_origin_lat_deg
     origin_lon_deg: float = SensorConfig().gps_origin_lon_deg
 
@@ -135,6 +152,10 @@ def load_fleet(path: str) -> FleetConfig:
     max_dur = data.get("max_duration_s")
     if max_dur is not None:
         max_dur = _number(path, "max_duration_s", max_dur, 1.0, 1e8, "s")
+    raw_rates = data.get("rates", {})
+    if not isinstance(raw_rates, dict):
+        raise ConfigError(path, "rates", "must be a table of stream rates [Hz]")
+    rates = StreamRates.from_mapping({**_rates_dict(FLEET_RATES), **raw_rates}, f"{path} [rates]")
     raw = data.get("vehicle")
     if not isinstance(raw, list) or not raw:
         raise ConfigError(path, "vehicle", "must list at least one [[vehicle]]")
@@ -155,8 +176,12 @@ def load_fleet(path: str) -> FleetConfig:
             raise ConfigError(path, f"{f}.system_id", f"must be an integer in [1, 255] (got {sid!r})")
         if any(o.system_id == sid for o in vehicles):
             raise ConfigError(path, f"{f}.system_id", f"must be unique ({sid} is used twice)")
-        if not isinstance(v["name"], str) or not isinstance(v["mission"], str):
-            raise ConfigError(path, f"{f}.name", "name and mission must be strings")
+        if not isinstance(v["name"], str) or not _NAME.fullmatch(v["name"]):
+            raise ConfigError(path, f"{f}.name", f"must be 1-32 letters, digits, _ or - (got {v['name']!r})")
+        if any(o.name == v["name"] for o in vehicles):
+            raise ConfigError(path, f"{f}.name", f"must be unique ({v['name']} is used twice)")
+        if not isinstance(v["mission"], str):
+            raise ConfigError(path, f"{f}.mission", "must be a path (string) to a mission file")
         mission_path = (
             str((base / v["mission"]).resolve()) if not Path(v["mission"]).is_absolute() else v["mission"]
         )
@@ -164,7 +189,7 @@ def load_fleet(path: str) -> FleetConfig:
         lat = _number(path, f"{f}.lat_deg", v["lat_deg"], -80.0, 80.0, "deg")
         lon = _number(path, f"{f}.lon_deg", v["lon_deg"], -180.0, 360.0, "deg")
         vehicles.append(FleetVehicle(sid, v["name"], mission_path, lat, lon))
-    cfg = FleetConfig(name, seed, tuple(vehicles), max_dur, path)
+    cfg = FleetConfig(name, seed, tuple(vehicles), max_dur, path, rates)
     for v in vehicles:
         x, y = cfg.start_xy_m(v)
         if math.hypot(x, y) > 500_000.0:
@@ -174,27 +199,15 @@ def load_fleet(path: str) -> FleetConfig:
     return cfg
 
 
-def harness_ctd(h: Harness, system_id: int, lat0_deg: float, lon0_deg: float) -> dict[str, np.ndarray]:
-    """The CTD samples of a finished in-process run as :data:`CTD_COLUMNS` arrays (positions: the trace)."""
+def _rates_dict(rates: StreamRates) -> dict[str, float]:
+    return {f: float(getattr(rates, f)) for f in rates.__dataclass_fields__}
+
+
+def onboard_ctd_times(h: Harness) -> np.ndarray:
+    """Times [s] of the CTD samples the finished run's firmware wrote to its onboard log (in-process only)."""
     assert h.onboard_log is not None, "in-process topology only"
     records, _ = read_records(h.onboard_log.getvalue())
-    rows = np.array([r.fields for r in records if r.type is RecordType.CTD], dtype=float).reshape(-1, 5)
-    t = rows[:, 0]
-    tt = h.trace.col("t_s")
-    x = np.interp(t, tt, h.trace.col("x_m"))
-    y = np.interp(t, tt, h.trace.col("y_m"))
-    return {
-        "system_id": np.full(t.size, float(system_id)),
-        "t_s": t,
-        "x_m": x,
-        "y_m": y,
-        "lat_deg": lat0_deg + np.degrees(x / EARTH_RADIUS_M),
-        "lon_deg": lon0_deg + np.degrees(y / (EARTH_RADIUS_M * math.cos(math.radians(lat0_deg)))),
-        "pressure_dbar": rows[:, 3],
-        "temperature_c": rows[:, 2],
-        "conductivity_s_per_m": rows[:, 1],
-        "depth_m": rows[:, 4],
-    }
+    return np.array([r.fields[0] for r in records if r.type is RecordType.CTD], dtype=float)
 
 
 def write_ctd_csv(path: Path, columns: dict[str, np.ndarray]) -> None:
@@ -203,10 +216,16 @@ def write_ctd_csv(path: Path, columns: dict[str, np.ndarray]) -> None:
     np.savetxt(path, data, delimiter=",", header=",".join(CTD_COLUMNS), comments="", fmt=list(_CTD_FMT))
 
 
-def run_vehicle(
-    cfg: FleetConfig, v: FleetVehicle, max_duration_s: float | None = None, quiet: bool = False
-) -> dict[str, Any]:
-    """Run one vehicle of the fleet; returns its CTD columns, trace and summary."""
+def vehicle_harness(
+    cfg: FleetConfig,
+    v: FleetVehicle,
+    *,
+    max_duration_s: float | None = None,
+    quiet: bool = False,
+    step_hooks: Sequence[Callable[[Harness], None]] = (),
+    bus: str = "lockstep",
+) -> Harness:
+    """The lockstep harness of one vehicle: its mission, start position, own sensor noise, shared ocean."""
     x0, y0 = cfg.start_xy_m(v)
 
     def progress(t_s: float, mode: str) -> None:
@@ -222,99 +241,32 @@ def run_vehicle(
             max_duration_s=limit,
             can_log=None,
             progress=None if quiet else progress,
+            step_hooks=list(step_hooks),
+            bus=bus,
         )
     )
     # the ocean is shared (cfg.seed); the sensor noise is the vehicle's own
     h.sensors = type(h.sensors)(seed=cfg.seed + v.system_id)
     h.plant.sensors = h.sensors
     h.plant_node.sensors = h.sensors
-    t0 = time.perf_counter()
-    try:
-        h.run()
-    finally:
-        h.close()
-    wall = time.perf_counter() - t0
-    ctd = harness_ctd(h, v.system_id, cfg.origin_lat_deg, cfg.origin_lon_deg)
+    return h
+
+
+def vehicle_summary(h: Harness, v: FleetVehicle, wall_s: float) -> dict[str, Any]:
+    """What fleet.json says about one finished vehicle run."""
     depth = h.trace.col("depth_m")
-    summary = {
+    return {
         "system_id": v.system_id,
         "name": v.name,
         "mission": v.mission_path,
         "start_lat_deg": v.lat_deg,
         "start_lon_deg": v.lon_deg,
         "sim_time_s": h.plant.t_s,
-        "wall_time_s": wall,
-        "rtf": h.plant.t_s / wall if wall > 0.0 else math.inf,
+        "wall_time_s": wall_s,
+        "rtf": h.plant.t_s / wall_s if wall_s > 0.0 else math.inf,
         "end_reason": h.end_reason,
-        "ctd_samples": int(ctd["t_s"].size),
+        "onboard_ctd_samples": int(onboard_ctd_times(h).size),
         "max_depth_m": float(depth.max()) if depth.size else 0.0,
         "modes": h.modes,
         "events": [e for e in h.events if e["severity"] not in ("info", "debug")][:200],
     }
-    trace = {k: h.trace.col(k).copy() for k in ("t_s", "x_m", "y_m", "depth_m", "mode")}
-    return {"ctd": ctd, "trace": trace, "summary": summary}
-
-
-def _run_vehicle_job(args: tuple[FleetConfig, FleetVehicle, float | None, bool]) -> dict[str, Any]:
-    return run_vehicle(*args)
-
-
-def run_fleet(
-    cfg: FleetConfig,
-    out_dir: Path,
-    *,
-    max_duration_s: float | None = None,
-    workers: int = 1,
-    quiet: bool = False,
-    log: Callable[[str], None] | None = None,
-) -> dict[str, Any]:
-    """Run every vehicle (``workers`` processes at a time) and write the run directory; returns fleet.json."""
-    t0 = time.perf_counter()
-    jobs = [(cfg, v, max_duration_s, quiet) for v in cfg.vehicles]
-    if workers > 1 and len(jobs) > 1:
-        with ProcessPoolExecutor(max_workers=min(workers, len(jobs))) as pool:
-            results = list(pool.map(_run_vehicle_job, jobs))
-    else:
-        results = [_run_vehicle_job(j) for j in jobs]
-    out_dir = out_dir.resolve()
-    out_dir.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", dir=out_dir.parent))
-    try:
-        ctd = {c: np.concatenate([r["ctd"][c] for r in results]) for c in CTD_COLUMNS}
-        write_ctd_csv(tmp / "ctd.csv", ctd)
-        for r in results:
-            tr = r["trace"]
-            np.savetxt(
-                tmp / f"trace_{r['summary']['system_id']}.csv",
-                np.column_stack([tr[k] for k in tr]),
-                delimiter=",",
-                header=",".join(tr),
-                comments="",
-                fmt="%.3f",
-            )
-        sim_total = sum(r["summary"]["sim_time_s"] for r in results)
-        wall = time.perf_counter() - t0
-        meta = {
-            "name": cfg.name,
-            "fleet_file": cfg.source,
-            "seed": cfg.seed,
-            "origin_lat_deg": cfg.origin_lat_deg,
-            "origin_lon_deg": cfg.origin_lon_deg,
-            "position_source": "plant truth track (1 Hz) interpolated at each CTD sample time",
-            "workers": workers,
-            "wall_time_s": wall,
-            "vehicle_sim_time_s": sim_total,
-            "fleet_rtf": max(r["summary"]["sim_time_s"] for r in results) / wall if wall > 0 else math.inf,
-            "ctd_samples": int(ctd["t_s"].size),
-            "vehicles": [r["summary"] for r in results],
-        }
-        (tmp / "fleet.json").write_text(json.dumps(meta, indent=2) + "\n")
-        if out_dir.exists():
-            shutil.rmtree(out_dir)
-        tmp.rename(out_dir)
-    finally:
-        if tmp.exists():
-            shutil.rmtree(tmp)
-    if log is not None:
-        log(f"fleet {cfg.name}: {meta['ctd_samples']} CTD samples in {wall:.1f} s wall")
-    return meta

@@ -32,11 +32,12 @@ from firmware_py.events import event_severity, event_text
 from firmware_py.flight import FlightSoftware, build_flight_software
 from firmware_py.mission import Mission
 from firmware_py.safety import SafetyNode
-from hil.bus import SharedMessage, open_bus
+from hil.bus import IN_PROCESS, SharedMessage, open_bus, parse_bus_spec
 from hil.trace import COLUMNS, Trace
 from protocol.can import CODECS
 from protocol.can.candump import format_candump_line
 from protocol.enums import DuvMode, NodeId
+from protocol.errors import ConfigError
 from sim.can_node import PlantCanNode
 from sim.ocean import Ocean
 from sim.parameters import VehicleParams, load_params
@@ -153,7 +154,10 @@ class Harness:
         self.endpoints: list[Endpoint] = []
         if self.inprocess:
             channel = f"duv-{id(self)}"
-            buses = [open_bus(f"virtual:{channel}") for _ in range(3)]
+            interface, _ = parse_bus_spec(cfg.bus)
+            if interface not in IN_PROCESS:
+                raise ConfigError("--bus", cfg.bus, "the in-process topology runs on virtual or lockstep")
+            buses = [open_bus(f"{interface}:{channel}") for _ in range(3)]
             self.ep_plant = Endpoint(self, buses[0], "plant")
             self.ep_fw = Endpoint(self, buses[1], "firmware")
             self.ep_safety = Endpoint(self, buses[2], "safety")

@@ -90,7 +90,7 @@ def test_turning_points_ignore_noise_and_split_two_dives_into_four_casts() -> No
     assert len(tp) == 5  # start, bottom, surface, bottom, end
     n = depth.size
     z = np.zeros(n)
-    s = CtdSamples(np.ones(n), np.arange(n) * 2.0, z, z, z + 18, z + 116, depth, z + 10, z + 4, depth)
+    s = CtdSamples(np.ones(n), np.arange(n) * 2.0, z, z, z + 18, z + 116, depth, z + 10, z + 4, depth, z, z)
     cast = split_casts(s)
     assert sorted(set(cast.tolist()) - {-1}) == [0, 1, 2, 3]
     # each cast is one-directional: depth change has one sign apart from the noise

@@ -94,7 +94,7 @@ def test_bad_input_gives_one_line_and_exit_2(
     assert code == 2 and "no CTD samples" in err and len(err.splitlines()) == 1
     bad = tmp_path / "bad"
     bad.mkdir()
-    (bad / "ctd.csv").write_text(",".join(CTD_COLUMNS) + "\n1,0,0,0,18,116,10,99,4,10\n")
+    (bad / "ctd.csv").write_text(",".join(CTD_COLUMNS) + "\n1,0,0,0,18,116,10,99,4,10,0,0\n")
     code, err = _cli(["fields", str(bad)], capsys)
     assert code == 2 and "temperature_c" in err
     code, err = _cli(["fields", str(run_dir), "--time", "1e9", "--out", str(tmp_path / "x")], capsys)

@@ -1,4 +1,4 @@
-"""hil.fleet: fleet files are validated; a fleet run writes every vehicle's CTD samples with positions."""
+"""Fleet runs: fleet files are validated; a run writes what one ground station received from every vehicle."""
 
 from __future__ import annotations
 
@@ -8,16 +8,19 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from hil.fleet import load_fleet, run_fleet
+import protocol.mavlink as pm
+from hil.fleet import load_fleet
 from protocol.errors import ConfigError
 from tools.fields.samples import load_run
+from tools.fleet import read_tlog, run_fleet
+from tools.gcs.rrd_read import entity_paths
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
 def test_stock_fleet_files_load() -> None:
     for name in ("network_trial.toml", "network_trial_short.toml"):
-        cfg = load_fleet(str(ROOT / "missions" / "fleets" / name))
+        cfg = load_fleet(str(ROOT / "missions" / name))
         assert [v.system_id for v in cfg.vehicles] == [1, 2]
 
 
@@ -59,24 +62,67 @@ def test_duplicate_system_ids_are_rejected(tmp_path: Path) -> None:
         load_fleet(str(p))
 
 
-def test_short_fleet_piece_writes_ctd_of_both_vehicles(tmp_path: Path) -> None:
-    cfg = load_fleet(str(ROOT / "missions" / "fleets" / "network_trial_short.toml"))
+def test_short_fleet_piece_goes_through_one_ground_station(tmp_path: Path) -> None:
+    cfg = load_fleet(str(ROOT / "missions" / "network_trial_short.toml"))
     out = tmp_path / "run"
-    meta = run_fleet(cfg, out, max_duration_s=240.0, quiet=True)
+    meta = run_fleet(cfg, out, max_duration_s=240.0, quiet=True, workers=2)
     assert json.loads((out / "fleet.json").read_text())["seed"] == cfg.seed
+    assert meta["ctd_complete"] and meta["ground_station_unknown_system"] == 0
     samples, run_meta = load_run(out)
     assert run_meta.seed == cfg.seed
-    for v in cfg.vehicles:
+    for v, vs in zip(cfg.vehicles, meta["vehicles"], strict=True):
+        gs = vs["ground_station"]
+        # every sample the firmware logged onboard reached the ground station, none twice, no gaps
+        assert gs["ctd"]["received"] == vs["onboard_ctd_samples"] >= 100  # 0.5 Hz for 240 s
+        assert gs["ctd"]["sequence_gaps"] == 0 and gs["seq_lost"] == 0
         mine = samples.system_id == v.system_id
-        assert mine.sum() >= 100  # 0.5 Hz for 240 s
+        assert mine.sum() == gs["ctd"]["written"] == gs["ctd"]["received"] - gs["ctd"]["without_position"]
         assert samples.t_s[mine].max() <= 240.0
-        # positions start where the fleet file put the vehicle (drift in 4 minutes: tens of metres)
+        # positions are what the vehicle reported: its GPS fixes at the surface, near the start point
         x0, y0 = cfg.start_xy_m(v)
         assert np.hypot(samples.x_m[mine][0] - x0, samples.y_m[mine][0] - y0) < 200.0
         assert abs(samples.lat_deg[mine][0] - v.lat_deg) < 0.002
+        gps = mine & (samples.position_estimated == 0)
+        assert gps.any() and np.median(samples.position_error_m[gps]) < 10.0  # GPS noise, metres
+        # the downlink is a standard tlog of frames from this vehicle's system id only
+        records = list(read_tlog(out / f"telemetry_{v.system_id}.tlog"))
+        assert len(records) == vs["downlink"]["datagrams"]
+        assert {frame[5] for _, frame in records} == {v.system_id}
+        stamps = [t for t, _ in records]
+        assert stamps == sorted(stamps)
     # each vehicle has its own sensor noise (seed + system id): the surface samples are not identical
     a = samples.temperature_c[samples.system_id == 1][:50]
     b = samples.temperature_c[samples.system_id == 2][:50]
     assert not np.array_equal(a, b)
-    assert {v["system_id"] for v in meta["vehicles"]} == {1, 2}
     assert (out / "trace_1.csv").is_file() and (out / "trace_2.csv").is_file()
+    # one recording, both vehicles in it, each under its own subtree
+    entities = entity_paths(out / "telemetry.rrd")
+    for v in cfg.vehicles:
+        assert f"/fleet/{v.name}/nav/depth_m" in entities
+        assert f"/fleet/{v.name}/world/ctd" in entities
+
+
+def _decoded(tlog: Path) -> list[tuple[int, str]]:
+    """Every message of a tlog, with the two fields that measure the host's CPU (wall-clock execution time)
+    masked: SYS_STATUS.load and DUV_SCHED_STATS.max_exec_us differ from run to run by design."""
+    mav = pm.new_mavlink(255, 0)
+    out: list[tuple[int, str]] = []
+    for t_us, frame in read_tlog(tlog):
+        for msg in mav.parse_buffer(frame) or []:
+            d = msg.to_dict()
+            d.pop("load", None)
+            d.pop("max_exec_us", None)
+            out.append((t_us, repr(d)))  # repr: NaN fields compare equal
+    return out
+
+
+def test_fleet_runs_are_deterministic(tmp_path: Path) -> None:
+    cfg = load_fleet(str(ROOT / "missions" / "network_trial_short.toml"))
+    a, b = tmp_path / "a", tmp_path / "b"
+    run_fleet(cfg, a, max_duration_s=60.0, quiet=True, workers=1)
+    run_fleet(cfg, b, max_duration_s=60.0, quiet=True, workers=2)
+    for name in ("ctd.csv", "trace_1.csv", "trace_2.csv"):
+        assert (a / name).read_bytes() == (b / name).read_bytes(), name
+    for sid in (1, 2):
+        da, db = _decoded(a / f"telemetry_{sid}.tlog"), _decoded(b / f"telemetry_{sid}.tlog")
+        assert len(da) > 50 and da == db

@@ -12,11 +12,13 @@ from typing import Any
 import pytest
 
 from firmware_py.mission import CHECK_METRICS, ArgoLeg, GlideLeg, SurfaceLeg, load_mission, parse_mission
+from hil.fleet import is_fleet_file
 from protocol.errors import ConfigError
 from tools.cli import main
 
 ROOT = Path(__file__).resolve().parent.parent
-STOCK = sorted((ROOT / "missions").glob("*.toml"))
+#: Every mission file; fleet files (``[[vehicle]]`` tables, e.g. network_trial.toml) sit beside them.
+STOCK = sorted(p for p in (ROOT / "missions").glob("*.toml") if not is_fleet_file(str(p)))
 PAPER = ROOT / "missions" / "paper_dual_mode.toml"
 
 

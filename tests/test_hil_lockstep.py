@@ -101,8 +101,8 @@ def test_duv_run_writes_every_output_and_replays(tmp_path: Path, capsys: pytest.
         (["run", "missions/hil_short_argo.toml", "--bus", "udp_multicast"], "--bus: field 'udp_multicast'"),
         (["run", "missions/hil_short_argo.toml", "--bus", "socketcan"], "socketcan needs a channel"),
         (
-            ["run", "missions/fleets/network_trial_short.toml", "--bus", "socketcan:vcan0"],
-            "a fleet runs on in-process virtual buses",
+            ["run", "missions/network_trial_short.toml", "--bus", "socketcan:vcan0"],
+            "a fleet runs on in-process buses",
         ),
     ],
 )

@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from firmware_py.mission import Mission, load_mission
-from hil.bus import parse_bus_spec
+from hil.bus import IN_PROCESS, parse_bus_spec
 from hil.checks import evaluate, evaluate_all
 from hil.faults import schedule
 from hil.harness import Harness, LockstepError, RunConfig
@@ -54,8 +54,8 @@ def run_mission(
 ) -> dict[str, Any]:
     """Run ``mission_path`` and write the outputs into ``out_dir``; returns the summary."""
     parse_bus_spec(bus)
-    if link != "bench" and bus.split(":", 1)[0] != "virtual":
-        raise ConfigError("--link", link, "surface needs the in-process topology (--bus virtual)")
+    if link != "bench" and bus.split(":", 1)[0] not in IN_PROCESS:
+        raise ConfigError("--link", link, "surface needs the in-process topology (--bus virtual or lockstep)")
     scenario: Scenario | None = None
     if _is_scenario(mission_path):
         scenario = load_scenario(mission_path)
@@ -113,7 +113,7 @@ def _run_into(
 ) -> dict[str, Any]:
     t0 = time.perf_counter()
     error = ""
-    inprocess = bus.split(":", 1)[0] == "virtual"
+    inprocess = bus.split(":", 1)[0] in IN_PROCESS
     with open(tmp / "can.log", "w", encoding="ascii") as can_log:
         harness = Harness(
             RunConfig(

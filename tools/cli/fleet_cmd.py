@@ -1,4 +1,8 @@
-"""``duv fleet FLEET.toml --out DIR [--max-duration S] [--workers N] [--quiet]``: a multi-vehicle trial."""
+"""``duv fleet FLEET.toml --out DIR [--max-duration S] [--workers N] [--quiet]``: a multi-vehicle trial.
+
+``duv run FLEET.toml`` is the same with ``--workers 2`` and ``--out out/<fleet file name>``. Exit 0 when every
+vehicle's CTD samples reached the ground station, 1 when some did not, 2 on bad input.
+"""
 
 from __future__ import annotations
 
@@ -11,37 +15,57 @@ from protocol.errors import ConfigError
 
 
 def register(sub: Any) -> None:
-    p = sub.add_parser("fleet", help="run several vehicles in one ocean (writes ctd.csv, fleet.json)")
-    p.add_argument("fleet", help="fleet file (TOML with [[vehicle]] tables)")
+    p = sub.add_parser(
+        "fleet",
+        help="run several vehicles in one ocean, one ground station (ctd.csv, telemetry.rrd, fleet.json)",
+    )
+    p.add_argument(
+        "fleet", help="fleet file (TOML with [[vehicle]] tables), e.g. missions/network_trial.toml"
+    )
     p.add_argument("--out", required=True, help="run directory to write")
     p.add_argument(
         "--max-duration", type=float, default=None, metavar="S", help="cut each vehicle's run at S s"
     )
     p.add_argument("--workers", type=int, default=2, help="vehicles run in parallel processes (default 2)")
+    p.add_argument(
+        "--bus",
+        default="lockstep",
+        choices=("lockstep", "virtual"),
+        help="each vehicle's in-process CAN bus: lockstep (default, fast) or python-can's virtual",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    from hil.fleet import load_fleet, run_fleet
+    from hil.fleet import load_fleet
+    from tools.fleet import run_fleet
 
     if args.max_duration is not None and not args.max_duration > 0.0:
         raise ConfigError("--max-duration", "S", f"must be > 0 s (got {args.max_duration:g})")
     if not 1 <= args.workers <= 64:
         raise ConfigError("--workers", "N", f"must be in [1, 64] (got {args.workers})")
     cfg = load_fleet(args.fleet)
+    out = Path(args.out)
     meta = run_fleet(
-        cfg, Path(args.out), max_duration_s=args.max_duration, workers=args.workers, quiet=args.quiet
+        cfg, out, max_duration_s=args.max_duration, workers=args.workers, quiet=args.quiet, bus=args.bus
     )
     for v in meta["vehicles"]:
+        g = v["ground_station"]["ctd"]
+        err = g["position_error_m"]
         print(
-            f"{v['name']} (id {v['system_id']}): {v['sim_time_s']:.0f} s simulated, "
-            f"{v['ctd_samples']} CTD samples, "
-            f"max depth {v['max_depth_m']:.0f} m, rtf {v['rtf']:.0f}x, {v['end_reason']}"
+            f"{v['name']} (id {v['system_id']}): {v['sim_time_s']:.0f} s simulated, rtf {v['rtf']:.0f}x, "
+            f"max depth {v['max_depth_m']:.0f} m, {v['end_reason']}; CTD {g['received']} received of "
+            f"{v['onboard_ctd_samples']} logged, {g['sequence_gaps']} gaps, dead-reckoning error median "
+            f"{err['dead_reckoned_median']} m"
         )
     print(
-        f"fleet: {meta['ctd_samples']} CTD samples, {meta['wall_time_s']:.1f} s wall, "
-        f"fleet rtf {meta['fleet_rtf']:.0f}x"
+        f"fleet: {meta['ctd_samples']} CTD samples, {meta['wall_time_s']:.1f} s wall "
+        f"(ground station {meta['ground_station_wall_time_s']:.1f} s), fleet rtf {meta['fleet_rtf']}x"
     )
-    print(f"wrote {Path(args.out) / 'ctd.csv'}", file=sys.stderr)
+    files = ", ".join(sorted(p.name for p in out.iterdir()))
+    print(f"outputs in {out}/: {files}", file=sys.stderr)
+    if not meta["ctd_complete"]:
+        print("FAIL: some CTD samples did not reach the ground station (see fleet.json)", file=sys.stderr)
+        return 1
     return 0

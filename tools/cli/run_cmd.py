@@ -17,7 +17,12 @@ def register(sub: Any) -> None:
         "run", help="run a mission in the lockstep HIL harness (summary, rrd, CAN log, report)"
     )
     p.add_argument("mission", help="mission TOML file, e.g. missions/paper_dual_mode.toml")
-    p.add_argument("--bus", default="virtual", help="virtual (default) or virtual:NAME")
+    p.add_argument(
+        "--bus",
+        default=None,
+        help="virtual (python-can's, the default for a mission), lockstep (the same without locks or copies; "
+        "the default for a fleet), or socketcan:CHANNEL (firmware and safety node as their own processes)",
+    )
     p.add_argument("--out", type=Path, default=None, help="output directory (default: out/<mission name>)")
     p.add_argument("--seed", type=int, default=0, help="seed of the ocean and sensor noise (default 0)")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
@@ -32,6 +37,7 @@ def register(sub: Any) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from hil.bus import IN_PROCESS
     from hil.fleet import is_fleet_file
     from tools.run_mission import run_mission
 
@@ -39,16 +45,20 @@ def run(args: argparse.Namespace) -> int:
     if is_fleet_file(args.mission):  # several vehicles: each its own bus and firmware (duv fleet)
         from tools.cli import fleet_cmd
 
-        if args.bus != "virtual" or args.realtime or args.link != "bench":
-            raise ConfigError("--bus", args.bus, "a fleet runs on in-process virtual buses, in lockstep")
-        fleet_args = argparse.Namespace(fleet=args.mission, out=str(out), max_duration=None, workers=2)
-        fleet_args.quiet = args.quiet
+        bus = args.bus if args.bus is not None else "lockstep"
+        if bus not in IN_PROCESS or args.realtime or args.link != "bench":
+            raise ConfigError(
+                "--bus", bus, "a fleet runs on in-process buses (virtual or lockstep), in lockstep"
+            )
+        fleet_args = argparse.Namespace(
+            fleet=args.mission, out=str(out), max_duration=None, workers=2, bus=bus, quiet=args.quiet
+        )
         return int(fleet_cmd.run(fleet_args))
     summary = run_mission(
         args.mission,
         out,
         seed=args.seed,
-        bus=args.bus,
+        bus=args.bus if args.bus is not None else "virtual",
         quiet=args.quiet,
         realtime=args.realtime,
         link=args.link,

@@ -65,6 +65,23 @@ def reconstruct(
     return rec
 
 
+def _position_error(s: CtdSamples) -> dict[str, float | int | None]:
+    """How far the samples' reported positions were from the truth (the reconstruction's input error)."""
+    dr = s.position_estimated > 0.5
+    e = s.position_error_m
+
+    def pct(x: np.ndarray, q: float) -> float | None:
+        return round(float(np.percentile(x, q)), 2) if x.size else None
+
+    return {
+        "dead_reckoned_samples": int(dr.sum()),
+        "dead_reckoned_median": pct(e[dr], 50),
+        "dead_reckoned_p95": pct(e[dr], 95),
+        "gps_median": pct(e[~dr], 50),
+        "max": pct(e, 100),
+    }
+
+
 def _parse_levels(text: str | None, source: str) -> list[float] | None:
     if text is None:
         return None
@@ -168,7 +185,8 @@ def _metrics(
         "vehicles": {str(k): v for k, v in meta.vehicles.items()},
         "seed": meta.seed,
         "grid": asdict(g),
-        "position_source": "plant truth track interpolated at the CTD sample time (ctd.csv x_m, y_m)",
+        "position_source": "as reported with each sample (ctd.csv x_m, y_m): GPS at the surface, else DR",
+        "position_error_m": _position_error(samples),
         "variogram": {
             name: {
                 **f.model.as_dict(),

@@ -1,10 +1,11 @@
 """CTD samples of a run directory: the file format, loading with validation, and TEOS-10 derived variables.
 
-The fleet runner (:mod:`hil.fleet`) writes ``RUN_DIR/ctd.csv``, one row per CTD sample (0.5 Hz) with the
-columns of :data:`CTD_COLUMNS`. ``x_m``/``y_m`` (north/east of the GPS origin) and ``lat_deg``/``lon_deg`` are
-the plant's true position interpolated at the sample time from the 1 Hz trace: the position a post-processed
-navigation solution would give, not the vehicle's own dead reckoning (the firmware does not log that).
-``RUN_DIR/fleet.json`` carries the ocean seed and the origin, so the truth can be rebuilt for scoring.
+The fleet runner (:mod:`tools.fleet`) writes ``RUN_DIR/ctd.csv``, one row per CTD sample (0.5 Hz) with the
+columns of :data:`CTD_COLUMNS`, from what its ground station received. ``lat_deg``/``lon_deg`` are the
+position the vehicle sent with the sample (a GPS fix at the surface, its dead reckoning underwater), and
+``x_m``/``y_m`` the same north/east of the GPS origin; ``position_error_m`` is that position's distance from
+the plant's true one (the reconstruction does not use it). ``RUN_DIR/fleet.json`` carries the ocean seed and
+the origin, so the truth can be rebuilt for scoring.
 """
 
 from __future__ import annotations
@@ -18,8 +19,8 @@ from typing import Any
 import gsw
 import numpy as np
 
-from hil.fleet import CTD_COLUMNS as CTD_COLUMNS  # re-exported
-from hil.fleet import write_ctd_csv as write_ctd_csv  # re-exported: the file format lives with its writer
+from hil.fleet import CTD_COLUMNS as CTD_COLUMNS  # re-exported: the file format lives with its writer
+from hil.fleet import write_ctd_csv as write_ctd_csv  # re-exported
 from protocol.errors import ConfigError
 
 #: Plausible ranges per column: a value outside is a corrupt file, not data.
@@ -34,6 +35,8 @@ _RANGES: dict[str, tuple[float, float, str]] = {
     "temperature_c": (-3.0, 40.0, "deg C"),
     "conductivity_s_per_m": (0.0, 10.0, "S/m"),
     "depth_m": (-5.0, 12_000.0, "m"),
+    "position_estimated": (0.0, 1.0, ""),
+    "position_error_m": (0.0, 1e7, "m"),
 }
 
 
@@ -51,6 +54,8 @@ class CtdSamples:
     temperature_c: np.ndarray
     conductivity_s_per_m: np.ndarray
     depth_m: np.ndarray
+    position_estimated: np.ndarray  # 0: GPS fix, 1: dead reckoning
+    position_error_m: np.ndarray  # distance of the reported position from the truth
     salinity_psu: np.ndarray | None = None  # practical salinity SP (gsw.SP_from_C)
     absolute_salinity_g_kg: np.ndarray | None = None  # SA
     conservative_temperature_c: np.ndarray | None = None  # CT

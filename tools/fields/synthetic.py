@@ -78,5 +78,6 @@ def synthetic_samples(
         pres += rng.normal(0.0, 0.1, pres.size)
     lat = lat0_deg + np.degrees(x / EARTH_RADIUS_M)
     lon = lon0_deg + np.degrees(y / (EARTH_RADIUS_M * math.cos(math.radians(lat0_deg))))
-    s = CtdSamples(sid, t, x, y, lat, lon, pres, temp, cond, z)
+    zero = np.zeros(t.size)  # synthetic casts: true positions, reported as GPS fixes
+    s = CtdSamples(sid, t, x, y, lat, lon, pres, temp, cond, z, zero, zero)
     return add_teos10(s)

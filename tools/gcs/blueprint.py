@@ -25,21 +25,61 @@ TIME_SERIES: tuple[tuple[str, tuple[str, ...]], ...] = (
 )
 
 
-def build_blueprint() -> rrb.Blueprint:
-    """The layout: 3-D scene and event log on the left, the time-series grid on the right."""
-    whole_run = rrb.VisibleTimeRange(
+def _whole_run_ranges() -> tuple[rrb.VisibleTimeRange, rrb.VisibleTimeRange, rrba.TimeAxis]:
+    """(scene: start to cursor, plots: everything, an x axis spanning the whole run)."""
+    to_cursor = rrb.VisibleTimeRange(
         TIMELINE, start=rrb.TimeRangeBoundary.infinite(), end=rrb.TimeRangeBoundary.cursor_relative()
     )
+    everything = rrb.VisibleTimeRange(
+        TIMELINE, start=rrb.TimeRangeBoundary.infinite(), end=rrb.TimeRangeBoundary.infinite()
+    )
+    axis = rrba.TimeAxis(
+        # the x axis spans the whole run, not the last minute
+        view_range=rrb.TimeRange(start=rrb.TimeRangeBoundary.infinite(), end=rrb.TimeRangeBoundary.infinite())
+    )
+    return to_cursor, everything, axis
+
+
+def build_fleet_blueprint(roots: list[str]) -> rrb.Blueprint:
+    """A fleet's layout: every vehicle's subtree (``roots``, e.g. ``/fleet/DUV1``) in one scene and one log,
+    and each time-series panel holding that quantity for every vehicle."""
+    to_cursor, everything, axis = _whole_run_ranges()
+    scene = rrb.Spatial3DView(
+        origin="/fleet",
+        contents=[f"{r}{E.WORLD[len(E.ROOT) :]}/**" for r in roots],
+        name="fleet tracks (x east, y north, z up; hulls drawn enlarged)",
+        time_ranges=to_cursor,
+    )
+    events = rrb.TextLogView(
+        origin="/fleet", contents=[f"{r}{E.EVENTS[len(E.ROOT) :]}" for r in roots], name="modes and events"
+    )
+    plots = [
+        rrb.TimeSeriesView(
+            name=title,
+            contents=[r + p[len(E.ROOT) :] for r in roots for p in paths],
+            time_ranges=everything,
+            axis_x=axis,
+        )
+        for title, paths in TIME_SERIES
+    ]
+    return rrb.Blueprint(
+        rrb.Horizontal(
+            rrb.Vertical(scene, events, row_shares=[3, 1]),
+            rrb.Grid(*plots, grid_columns=3),
+            column_shares=[2, 3],
+        ),
+        rrb.TimePanel(timeline=TIMELINE, play_state="following", state="collapsed"),
+        collapse_panels=True,
+    )
+
+
+def build_blueprint() -> rrb.Blueprint:
+    """The layout: 3-D scene and event log on the left, the time-series grid on the right."""
+    whole_run, everything, whole_axis = _whole_run_ranges()
     scene = rrb.Spatial3DView(
         origin=E.WORLD, name="trajectory (x east, y north, z up; hull drawn enlarged)", time_ranges=whole_run
     )
     events = rrb.TextLogView(origin=E.EVENTS, name="mode and events")
-    everything = rrb.VisibleTimeRange(
-        TIMELINE, start=rrb.TimeRangeBoundary.infinite(), end=rrb.TimeRangeBoundary.infinite()
-    )
-    whole_axis = rrba.TimeAxis(  # the x axis spans the whole run, not the last minute
-        view_range=rrb.TimeRange(start=rrb.TimeRangeBoundary.infinite(), end=rrb.TimeRangeBoundary.infinite())
-    )
     plots = [
         rrb.TimeSeriesView(name=title, contents=list(paths), time_ranges=everything, axis_x=whole_axis)
         for title, paths in TIME_SERIES

@@ -14,6 +14,7 @@ TIMELINE: Final[str] = "sim_time"
 class E:
     """Entity paths (class attributes, so a typo is an AttributeError, not a silent new entity)."""
 
+    ROOT = "/duv"  # every path below starts with it (a fleet recording swaps it per vehicle)
     DEPTH = "/duv/nav/depth_m"
     SPEED = "/duv/nav/speed_mps"  # estimated horizontal speed
     VSPEED = "/duv/nav/vertical_speed_mps"  # + down

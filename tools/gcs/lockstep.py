@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any, Final
 
 import rerun as rr
+import rerun.blueprint as rrb
 
 from firmware_py.flight import FlightSoftware
 from firmware_py.mavlink_endpoint import MavlinkEndpoint
@@ -34,12 +35,18 @@ SIM_EPOCH_UNIX_S: Final[float] = datetime(2026, 1, 1, tzinfo=UTC).timestamp()
 LINK_CAPACITY: Final[int] = 65536
 
 
-def open_recording(path: Path, *, name: str, seed: int) -> rr.RecordingStream:
-    """A recording stream saving to ``path`` with the blueprint; its id is derived from (name, seed)."""
-    rec_id = uuid.uuid5(uuid.NAMESPACE_URL, f"duv:{name}:{seed}")
-    rec = rr.RecordingStream("duv", recording_id=rec_id, send_properties=False)
+def recording_id(name: str, seed: int) -> str:
+    """The Rerun recording id of a run (derived from its name and seed, so reruns and add-ons share it)."""
+    return str(uuid.uuid5(uuid.NAMESPACE_URL, f"duv:{name}:{seed}"))
+
+
+def open_recording(
+    path: Path, *, name: str, seed: int, blueprint: rrb.Blueprint | None = None
+) -> rr.RecordingStream:
+    """A stream saving to ``path`` with a blueprint (default: one vehicle's); its id is from (name, seed)."""
+    rec = rr.RecordingStream("duv", recording_id=recording_id(name, seed), send_properties=False)
     path.parent.mkdir(parents=True, exist_ok=True)
-    rec.save(str(path), default_blueprint=build_blueprint())
+    rec.save(str(path), default_blueprint=blueprint if blueprint is not None else build_blueprint())
     return rec
 
 

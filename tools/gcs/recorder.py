@@ -66,9 +66,16 @@ class RerunRecorder:
     ``flush_rows``: send automatically when this many rows are buffered (0: only on :meth:`flush`).
     """
 
-    def __init__(self, rec: rr.RecordingStream, *, flush_rows: int = 8192) -> None:
+    def __init__(
+        self, rec: rr.RecordingStream, *, flush_rows: int = 8192, root: str = E.ROOT, label: str = "DUV"
+    ) -> None:
+        if not root.startswith("/") or root.endswith("/"):
+            raise ValueError(f"recorder root must look like /name (got {root!r})")
         self.rec = rec
         self.flush_rows = flush_rows
+        #: The subtree this vehicle's entities go under (``/duv`` alone; ``/fleet/DUV1`` in a fleet run).
+        self.root = root
+        self.label = label
         self._series: dict[str, _Series] = {}
         self._pending = 0
         self._pos_t: list[float] = []
@@ -83,6 +90,10 @@ class RerunRecorder:
         self._level: list[str] = []
         self.rows_logged = 0
         self._hull_logged = False
+
+    def entity(self, path: str) -> str:
+        """Where an :class:`~tools.gcs.entities.E` path lands in this recorder's subtree."""
+        return path if self.root == E.ROOT else self.root + path[len(E.ROOT) :]
 
     # ------------------------------------------------------------------ rows
     def scalar(self, entity: str, t_s: float, value: float) -> None:
@@ -142,7 +153,7 @@ class RerunRecorder:
         for entity, s in self._series.items():
             if s.t:
                 rr.send_columns(
-                    entity,
+                    self.entity(entity),
                     indexes=[rr.TimeColumn(TIMELINE, duration=np.asarray(s.t))],
                     columns=rr.Scalars.columns(scalars=np.asarray(s.v)),
                     recording=rec,
@@ -152,14 +163,14 @@ class RerunRecorder:
         if self._pos:
             pos = np.asarray(self._pos, dtype=np.float32)
             rr.send_columns(
-                E.TRAJECTORY,
+                self.entity(E.TRAJECTORY),
                 indexes=[rr.TimeColumn(TIMELINE, duration=np.asarray(self._pos_t))],
                 columns=rr.Points3D.columns(positions=pos).partition(np.ones(len(pos), dtype=np.int64)),
                 recording=rec,
             )
             self._path.extend(self._pos)
             rr.log(
-                E.PATH,
+                self.entity(E.PATH),
                 rr.LineStrips3D([np.asarray(self._path, dtype=np.float32)]),
                 static=True,
                 recording=rec,
@@ -172,7 +183,7 @@ class RerunRecorder:
             c = np.asarray(self._ctd, dtype=float)
             n = len(c)
             rr.send_columns(
-                E.CTD_POINTS,
+                self.entity(E.CTD_POINTS),
                 indexes=[rr.TimeColumn(TIMELINE, duration=np.asarray(self._ctd_t))],
                 columns=rr.Points3D.columns(
                     positions=c[:, :3].astype(np.float32),
@@ -185,7 +196,7 @@ class RerunRecorder:
             self._ctd.clear()
         if self._text:
             rr.send_columns(
-                E.EVENTS,
+                self.entity(E.EVENTS),
                 indexes=[rr.TimeColumn(TIMELINE, duration=np.asarray(self._text_t))],
                 columns=rr.TextLog.columns(text=self._text, level=self._level),
                 recording=rec,
@@ -201,9 +212,9 @@ class RerunRecorder:
         if not self._hull_logged:
             half = np.asarray(HULL_HALF_SIZES_M) * HULL_DRAW_SCALE
             rr.log(
-                E.HULL,
+                self.entity(E.HULL),
                 rr.Ellipsoids3D(
-                    half_sizes=[half], colors=[(240, 200, 40, 255)], fill_mode="solid", labels=["DUV"]
+                    half_sizes=[half], colors=[(240, 200, 40, 255)], fill_mode="solid", labels=[self.label]
                 ),
                 static=True,
                 recording=self.rec,
@@ -211,7 +222,7 @@ class RerunRecorder:
             self._hull_logged = True
         quat = hull_quaternions_xyzw(p[:, 3], p[:, 4], p[:, 5])
         rr.send_columns(
-            E.HULL,
+            self.entity(E.HULL),
             indexes=[rr.TimeColumn(TIMELINE, duration=np.asarray(self._pose_t))],
             columns=rr.Transform3D.columns(translation=p[:, :3].astype(np.float32), quaternion=quat),
             recording=self.rec,

@@ -109,6 +109,8 @@ class GroundStation:
 
     ``key``: a 32-byte signing key (sign everything sent, accept only validly signed messages).
     ``target_system``: the vehicle's system id (commands and parameters are addressed to it).
+    ``origin_deg``: (lat, lon) the 3-D scene is centred on; default: the vehicle's first position fix. A fleet
+    gives every vehicle's station the same origin so the tracks share one scene.
     """
 
     def __init__(
@@ -123,6 +125,7 @@ class GroundStation:
         component_id: int = pm.GCS_COMPONENT_ID,
         target_system: int = pm.DUV_SYSTEM_ID_DEFAULT,
         target_component: int = pm.DUV_COMPONENT_ID,
+        origin_deg: tuple[float, float] | None = None,
     ) -> None:
         self.link = link
         self.recorder = recorder
@@ -143,8 +146,7 @@ class GroundStation:
         self.param_count = -1
         self.listeners: list[Callable[[Any], None]] = []
         self._last_seq = -1
-        self._lat0 = math.nan
-        self._lon0 = math.nan
+        self._lat0, self._lon0 = origin_deg if origin_deg is not None else (math.nan, math.nan)
         self._east_m = 0.0
         self._north_m = 0.0
         self._seen_badsig = 0

@@ -1,0 +1,84 @@
+"""hil.lockstep_bus: python-can's virtual-bus contract without copies, and the same run frame for frame."""
+
+from __future__ import annotations
+
+import io
+
+import can
+import pytest
+
+from firmware_py.mission import load_mission
+from hil.bus import open_bus
+from hil.harness import Harness, RunConfig
+from hil.lockstep_bus import LockstepBus
+from protocol.errors import ConfigError
+
+
+def _msg(i: int) -> can.Message:
+    return can.Message(timestamp=float(i), arbitration_id=0x100 + i, data=bytes([i]), is_extended_id=False)
+
+
+def test_every_other_bus_on_the_channel_receives_in_order() -> None:
+    a, b, c = (LockstepBus("t1") for _ in range(3))
+    other = LockstepBus("t2")
+    try:
+        for i in range(3):
+            a.send(_msg(i))
+        for bus in (b, c):
+            got = [bus.recv(0.0) for _ in range(3)]
+            assert [m.arbitration_id for m in got if m is not None] == [0x100, 0x101, 0x102]
+            assert [m.timestamp for m in got if m is not None] == [0.0, 1.0, 2.0]  # sender's timestamps
+            assert bus.recv(0.0) is None
+        assert a.recv(0.0) is None  # not its own frames
+        assert other.recv(0.0) is None  # another channel hears nothing
+    finally:
+        for bus in (a, b, c, other):
+            bus.shutdown()
+
+
+def test_own_messages_filters_and_shutdown() -> None:
+    a = LockstepBus("t3", receive_own_messages=True)
+    b = LockstepBus("t3", can_filters=[{"can_id": 0x101, "can_mask": 0x7FF}])
+    a.send(_msg(0))
+    a.send(_msg(1))
+    assert a.pending() == 2 and a.recv(0.0) is not None
+    got = b.recv(0.0)
+    assert got is not None and got.arbitration_id == 0x101 and b.recv(0.0) is None
+    b.shutdown()
+    b.shutdown()  # idempotent
+    a.send(_msg(2))  # b left the channel: nothing queued for it, nothing raised
+    with pytest.raises(can.CanOperationError):
+        b.send(_msg(3))
+    a.shutdown()
+
+
+def test_open_bus_names_it_and_rejects_unknown() -> None:
+    bus = open_bus("lockstep:t4")
+    assert isinstance(bus, LockstepBus)
+    bus.shutdown()
+    with pytest.raises(ConfigError, match="lockstep"):
+        open_bus("loopback")
+
+
+def _can_log(bus: str) -> str:
+    log = io.StringIO()
+    h = Harness(
+        RunConfig(
+            mission=load_mission("missions/hil_short_argo.toml"),
+            seed=3,
+            bus=bus,
+            can_log=log,
+            max_duration_s=600.0,
+        )
+    )
+    try:
+        h.run()
+    finally:
+        h.close()
+    return log.getvalue()
+
+
+def test_a_run_on_lockstep_is_the_run_on_virtual_frame_for_frame() -> None:
+    virtual, lockstep = _can_log("virtual"), _can_log("lockstep")
+    assert virtual.count("\n") > 50_000  # 600 s of a mission: ~14 frames per 0.1 s step
+    assert lockstep == virtual

@@ -1,0 +1,419 @@
+"""Fleet runs with one ground station: ``duv run missions/network_trial.toml`` (or ``duv fleet``).
+
+Every vehicle runs in its own lockstep :class:`~hil.harness.Harness` (own virtual CAN bus, firmware and safety
+node), ``workers`` of them in parallel processes. Each vehicle's firmware speaks MAVLink as its own system id
+through a :class:`~firmware_py.mavlink_endpoint.MavlinkEndpoint` serviced at every 0.1 s step; what it sends
+is its downlink, kept as a standard telemetry log (``telemetry_<id>.tlog``: 8-byte big-endian Unix
+microseconds, then the MAVLink frame, as MAVProxy writes them). When the vehicles are done, one
+:class:`FleetGroundStation` reads the downlinks merged in time order, tells the vehicles apart by the frame's
+system id, records both into one ``telemetry.rrd`` (``/fleet/<name>/...``) and builds ``ctd.csv`` from the
+DUV_CTD_SAMPLE messages: the science data as an operator receives it, with the position each vehicle reported
+(a GPS fix at the surface, dead reckoning underwater).
+
+Nothing is lost silently: fleet.json compares, per vehicle, the samples the firmware logged onboard with the
+samples the ground station received (and their sequence gaps), and a run where they differ exits 1.
+The simulated clock starts at :data:`~tools.gcs.lockstep.SIM_EPOCH_UNIX_S`, so identical inputs give
+identical logs.
+"""
+
+from __future__ import annotations
+
+import heapq
+import json
+import math
+import shutil
+import struct
+import sys
+import tempfile
+import time
+from collections.abc import Callable, Iterator
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+from typing import Any, BinaryIO
+
+import numpy as np
+
+import protocol.mavlink as pm
+from firmware_py.mavlink_endpoint import MavlinkEndpoint, StreamRates
+from hil.fleet import (
+    CTD_COLUMNS,
+    FleetConfig,
+    FleetVehicle,
+    vehicle_harness,
+    vehicle_summary,
+    write_ctd_csv,
+)
+from hil.harness import Harness
+from sim.sensors import EARTH_RADIUS_M
+from tools.gcs.blueprint import build_fleet_blueprint
+from tools.gcs.lockstep import SIM_EPOCH_UNIX_S, open_recording, recording_id
+from tools.gcs.recorder import RerunRecorder
+from tools.gcs.station import GroundStation
+
+_STAMP = struct.Struct(">Q")
+_INT32_UNKNOWN = 2**31 - 1
+#: The 1 Hz truth track columns kept per vehicle (trace_<id>.csv).
+TRACE_COLUMNS: tuple[str, ...] = ("t_s", "x_m", "y_m", "depth_m", "mode")
+
+
+# ---------------------------------------------------------- the downlink
+class TlogLink:
+    """A send-only :class:`~firmware_py.udp_link.Link` that appends every datagram to a tlog file."""
+
+    def __init__(self, fh: BinaryIO, clock_unix_s: Callable[[], float]) -> None:
+        self._fh = fh
+        self._clock = clock_unix_s
+        self.datagrams = 0
+        self.bytes = 0
+
+    def send(self, data: bytes) -> None:
+        self._fh.write(_STAMP.pack(round(self._clock() * 1e6)))
+        self._fh.write(data)
+        self.datagrams += 1
+        self.bytes += len(data)
+
+    def recv(self) -> bytes | None:
+        return None  # the fleet's ground link is one-way (telemetry and science down, no commands up)
+
+
+class DownlinkTap:
+    """A harness step hook: the vehicle's MAVLink endpoint (its own system id), writing into a tlog."""
+
+    def __init__(self, path: Path, system_id: int, rates: StreamRates) -> None:
+        self.path = path
+        self.system_id = system_id
+        self.rates = rates
+        self._fh = open(path, "wb", buffering=1 << 20)  # noqa: SIM115 - closed in close()
+        self._t_s = 0.0
+        self.link = TlogLink(self._fh, self._unix_s)
+        self.endpoint: MavlinkEndpoint | None = None
+
+    def _unix_s(self) -> float:
+        return SIM_EPOCH_UNIX_S + self._t_s
+
+    def __call__(self, harness: Harness) -> None:
+        if not harness.firmware_alive or harness.fw is None:
+            return  # a dead firmware sends nothing
+        if self.endpoint is None:
+            self.endpoint = MavlinkEndpoint(
+                harness.fw,
+                self.link,
+                system_id=self.system_id,
+                rates=self.rates,
+                clock_unix_s=self._unix_s,
+                t_boot_s=0.0,
+            )
+        self._t_s = float(harness.plant.t_s)
+        self.endpoint.service(self._t_s)
+
+    def close(self) -> None:
+        """Flush and close the tlog."""
+        self._fh.close()
+
+
+def run_vehicle(
+    cfg: FleetConfig, v: FleetVehicle, tlog: Path, max_duration_s: float | None, quiet: bool, bus: str
+) -> dict[str, Any]:
+    """Run one vehicle with its downlink tap; returns its summary and 1 Hz truth track (a worker's job)."""
+    tap = DownlinkTap(tlog, v.system_id, cfg.rates)
+    h = vehicle_harness(cfg, v, max_duration_s=max_duration_s, quiet=quiet, step_hooks=(tap,), bus=bus)
+    t0 = time.perf_counter()
+    try:
+        h.run()
+    finally:
+        h.close()
+        tap.close()
+    summary = vehicle_summary(h, v, time.perf_counter() - t0)
+    summary["downlink"] = {"datagrams": tap.link.datagrams, "bytes": tap.link.bytes, "tlog": tlog.name}
+    trace = {k: h.trace.col(k).copy() for k in TRACE_COLUMNS}
+    if not quiet:
+        print(
+            f"[fleet] {v.name} done: {summary['sim_time_s'] / 3600.0:.1f} h simulated in "
+            f"{summary['wall_time_s']:.0f} s ({summary['rtf']:.0f}x), {summary['end_reason']}",
+            file=sys.stderr,
+            flush=True,
+        )
+    return {"summary": summary, "trace": trace}
+
+
+def _run_vehicle_job(args: tuple[FleetConfig, FleetVehicle, Path, float | None, bool, str]) -> dict[str, Any]:
+    return run_vehicle(*args)
+
+
+# --------------------------------------------------------- reading tlogs
+def frame_length(buf: bytes | memoryview, i: int) -> int:
+    """Length of the MAVLink frame starting at ``buf[i]`` (v1 or v2, signed or not); 0 if it is not one."""
+    stx = buf[i]
+    if stx == 0xFD:  # v2: STX len incompat compat seq sys comp msgid(3) payload crc(2) [signature(13)]
+        return 12 + buf[i + 1] + (13 if buf[i + 2] & 0x01 else 0)
+    if stx == 0xFE:  # v1: STX len seq sys comp msgid payload crc(2)
+        return 8 + buf[i + 1]
+    return 0
+
+
+def read_tlog(path: Path) -> Iterator[tuple[int, bytes]]:
+    """(Unix microseconds, frame) of every record of a tlog written by :class:`TlogLink`."""
+    data = path.read_bytes()
+    i = 0
+    n = len(data)
+    while i + 8 < n:
+        (t_us,) = _STAMP.unpack_from(data, i)
+        size = frame_length(data, i + 8)
+        if size == 0 or i + 8 + size > n:
+            raise ValueError(f"{path}: record at byte {i} is not a MAVLink frame (truncated or corrupt log)")
+        yield t_us, data[i + 8 : i + 8 + size]
+        i += 8 + size
+
+
+def frame_system_id(frame: bytes) -> int:
+    """The sender's system id in a MAVLink v1 or v2 frame."""
+    return frame[5] if frame[0] == 0xFD else frame[3]
+
+
+# ---------------------------------------------------- the ground station
+class _CtdCollector:
+    """A station listener keeping every DUV_CTD_SAMPLE (the science data) as rows."""
+
+    def __init__(self) -> None:
+        self.rows: list[tuple[float, ...]] = []
+
+    def __call__(self, msg: Any) -> None:
+        if msg.get_msgId() == pm.MSG_ID_DUV_CTD_SAMPLE:
+            self.rows.append(
+                (
+                    msg.time_boot_ms / 1000.0,
+                    float(msg.sample_seq),
+                    float(msg.conductivity),
+                    float(msg.temperature),
+                    float(msg.pressure),
+                    float(msg.depth),
+                    float(msg.lat),
+                    float(msg.lon),
+                    float(msg.position_estimated),
+                )
+            )
+
+
+class FleetGroundStation:
+    """One ground station for a whole fleet: a :class:`GroundStation` per system id, one recording."""
+
+    def __init__(self, cfg: FleetConfig, rrd_path: Path) -> None:
+        self.cfg = cfg
+        roots = [f"/fleet/{v.name}" for v in cfg.vehicles]
+        self.recording_id = recording_id(cfg.name, cfg.seed)
+        self.recording = open_recording(
+            rrd_path, name=cfg.name, seed=cfg.seed, blueprint=build_fleet_blueprint(roots)
+        )
+        self.recorders: dict[int, RerunRecorder] = {}
+        self.stations: dict[int, GroundStation] = {}
+        self.ctd: dict[int, _CtdCollector] = {}
+        self.unknown_system = 0  # frames from a system id that is not in the fleet
+        origin = (cfg.origin_lat_deg, cfg.origin_lon_deg)
+        for v, root in zip(cfg.vehicles, roots, strict=True):
+            rec = RerunRecorder(self.recording, flush_rows=1 << 16, root=root, label=v.name)
+            st = GroundStation(
+                _NoUplink(),
+                recorder=rec,
+                target_system=v.system_id,
+                origin_deg=origin,
+                clock_unix_s=_no_clock,
+            )
+            coll = _CtdCollector()
+            st.listeners.append(coll)
+            self.recorders[v.system_id], self.stations[v.system_id], self.ctd[v.system_id] = rec, st, coll
+
+    def ingest(self, tlogs: list[Path], progress: Callable[[int], None] | None = None) -> int:
+        """Feed the downlinks merged in time order; returns the frames read."""
+        n = 0
+        for _t_us, frame in heapq.merge(*(read_tlog(p) for p in tlogs), key=lambda r: r[0]):
+            st = self.stations.get(frame_system_id(frame))
+            if st is None:
+                self.unknown_system += 1
+            else:
+                st.feed(frame)
+            n += 1
+            if progress is not None and n % 500_000 == 0:
+                progress(n)
+        return n
+
+    def close(self) -> None:
+        """Flush every vehicle's rows and finish the recording file."""
+        for rec in self.recorders.values():
+            rec.close()
+        self.recording.disconnect()
+
+
+class _NoUplink:
+    """The fleet ground station only listens: nothing to receive from, sending is a programming error."""
+
+    def send(self, data: bytes) -> None:
+        raise RuntimeError("the fleet ground station has no uplink")
+
+    def recv(self) -> bytes | None:
+        return None
+
+
+def _no_clock() -> float:
+    return SIM_EPOCH_UNIX_S  # no signing in a fleet run: the clock is never read for a timestamp
+
+
+# ------------------------------------------------------------ assembling
+def received_ctd(
+    cfg: FleetConfig, v: FleetVehicle, rows: list[tuple[float, ...]], trace: dict[str, np.ndarray]
+) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+    """One vehicle's received CTD samples as :data:`CTD_COLUMNS`, and what was checked about them."""
+    a = np.asarray(rows, dtype=float).reshape(-1, 9)
+    t, seq, cond, temp, pres, depth, lat_e7, lon_e7, est = a.T
+    positioned = (lat_e7 != _INT32_UNKNOWN) & (lon_e7 != _INT32_UNKNOWN)
+    gaps = int(np.sum(np.diff(seq) - 1)) if seq.size > 1 else 0
+    if seq.size:
+        gaps += int(seq[0]) - 1  # sample_seq counts from 1 at boot
+    keep = positioned
+    lat = lat_e7[keep] / 1e7
+    lon = lon_e7[keep] / 1e7
+    x = np.radians(lat - cfg.origin_lat_deg) * EARTH_RADIUS_M
+    y = np.radians(lon - cfg.origin_lon_deg) * EARTH_RADIUS_M * math.cos(math.radians(cfg.origin_lat_deg))
+    tt = trace["t_s"]
+    err = np.hypot(x - np.interp(t[keep], tt, trace["x_m"]), y - np.interp(t[keep], tt, trace["y_m"]))
+    cols = {
+        "system_id": np.full(int(keep.sum()), float(v.system_id)),
+        "t_s": t[keep],
+        "x_m": x,
+        "y_m": y,
+        "lat_deg": lat,
+        "lon_deg": lon,
+        "pressure_dbar": pres[keep],
+        "temperature_c": temp[keep],
+        "conductivity_s_per_m": cond[keep],
+        "depth_m": depth[keep],
+        "position_estimated": est[keep],
+        "position_error_m": err,
+    }
+    dr = est[keep] > 0.5
+    stats: dict[str, Any] = {
+        "received": int(seq.size),
+        "sequence_gaps": gaps,
+        "without_position": int((~positioned).sum()),
+        "written": int(keep.sum()),
+        "position_error_m": {
+            "gps_median": _pct(err[~dr], 50),
+            "dead_reckoned_median": _pct(err[dr], 50),
+            "dead_reckoned_p95": _pct(err[dr], 95),
+            "max": _pct(err, 100),
+        },
+    }
+    return cols, stats
+
+
+def _pct(x: np.ndarray, q: float) -> float | None:
+    return round(float(np.percentile(x, q)), 2) if x.size else None
+
+
+def run_fleet(
+    cfg: FleetConfig,
+    out_dir: Path,
+    *,
+    max_duration_s: float | None = None,
+    workers: int = 1,
+    quiet: bool = False,
+    bus: str = "lockstep",
+) -> dict[str, Any]:
+    """Run every vehicle, then the ground station, and write the run directory; returns fleet.json's content.
+
+    Outputs go to a temporary directory beside ``out_dir`` and are moved into place only when complete.
+    """
+    t0 = time.perf_counter()
+    out_dir = out_dir.resolve()
+    out_dir.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", dir=out_dir.parent))
+    try:
+        jobs = [
+            (cfg, v, tmp / f"telemetry_{v.system_id}.tlog", max_duration_s, quiet, bus) for v in cfg.vehicles
+        ]
+        if workers > 1 and len(jobs) > 1:
+            with ProcessPoolExecutor(max_workers=min(workers, len(jobs))) as pool:
+                results = list(pool.map(_run_vehicle_job, jobs))
+        else:
+            results = [_run_vehicle_job(j) for j in jobs]
+        t_vehicles = time.perf_counter() - t0
+        meta = _ground_station(cfg, tmp, results, quiet)
+        meta.update(
+            {
+                "bus": bus,
+                "workers": workers,
+                "vehicles_wall_time_s": round(t_vehicles, 2),
+                "wall_time_s": round(time.perf_counter() - t0, 2),
+            }
+        )
+        sim_max = max(r["summary"]["sim_time_s"] for r in results)
+        meta["fleet_rtf"] = round(sim_max / meta["wall_time_s"], 1) if meta["wall_time_s"] > 0 else None
+        (tmp / "fleet.json").write_text(json.dumps(meta, indent=2) + "\n")
+        if out_dir.exists():
+            shutil.rmtree(out_dir)
+        tmp.rename(out_dir)
+    finally:
+        if tmp.exists():
+            shutil.rmtree(tmp)
+    return meta
+
+
+def _ground_station(
+    cfg: FleetConfig, tmp: Path, results: list[dict[str, Any]], quiet: bool
+) -> dict[str, Any]:
+    """Ingest the downlinks, write telemetry.rrd, ctd.csv and the traces; returns fleet.json's content."""
+    t0 = time.perf_counter()
+    gcs = FleetGroundStation(cfg, tmp / "telemetry.rrd")
+
+    def progress(n: int) -> None:
+        if not quiet:
+            print(f"[fleet] ground station: {n} frames", file=sys.stderr, flush=True)
+
+    frames = gcs.ingest([tmp / f"telemetry_{v.system_id}.tlog" for v in cfg.vehicles], progress)
+    gcs.close()
+    parts: list[dict[str, np.ndarray]] = []
+    vehicles: list[dict[str, Any]] = []
+    complete = True
+    for v, r in zip(cfg.vehicles, results, strict=True):
+        cols, stats = received_ctd(cfg, v, gcs.ctd[v.system_id].rows, r["trace"])
+        st = gcs.stations[v.system_id]
+        summary = r["summary"]
+        ok = stats["received"] == summary["onboard_ctd_samples"] and stats["sequence_gaps"] == 0
+        complete &= ok
+        summary["ground_station"] = {
+            "messages": st.messages,
+            "seq_lost": st.counters.seq_lost,
+            "bad_crc": st.counters.rx_bad_crc,
+            "ctd": stats,
+            "ctd_complete": ok,
+        }
+        summary["ctd_samples"] = stats["written"]
+        vehicles.append(summary)
+        parts.append(cols)
+        tr = r["trace"]
+        np.savetxt(
+            tmp / f"trace_{v.system_id}.csv",
+            np.column_stack([tr[k] for k in TRACE_COLUMNS]),
+            delimiter=",",
+            header=",".join(TRACE_COLUMNS),
+            comments="",
+            fmt="%.3f",
+        )
+    ctd = {c: np.concatenate([p[c] for p in parts]) for c in CTD_COLUMNS}
+    write_ctd_csv(tmp / "ctd.csv", ctd)
+    return {
+        "name": cfg.name,
+        "fleet_file": cfg.source,
+        "seed": cfg.seed,
+        "origin_lat_deg": cfg.origin_lat_deg,
+        "origin_lon_deg": cfg.origin_lon_deg,
+        "recording_id": gcs.recording_id,
+        "position_source": "as reported in DUV_CTD_SAMPLE: GPS fix at the surface, dead reckoning below",
+        "stream_rates_hz": {f: getattr(cfg.rates, f) for f in cfg.rates.__dataclass_fields__},
+        "ground_station_frames": frames,
+        "ground_station_unknown_system": gcs.unknown_system,
+        "ground_station_wall_time_s": round(time.perf_counter() - t0, 2),
+        "ctd_samples": int(ctd["t_s"].size),
+        "ctd_complete": complete,
+        "vehicle_sim_time_s": sum(s["sim_time_s"] for s in vehicles),
+        "vehicles": vehicles,
+    }
