@@ -8,12 +8,17 @@ from typing import Any
 
 import numpy as np
 import pytest
+import rerun.chunk as rrc
 import xarray as xr
 
 from tools.cli import main
 from tools.fields.pipeline import run_fields
 from tools.fields.samples import CTD_COLUMNS, write_ctd_csv
 from tools.fields.synthetic import synthetic_samples
+from tools.gcs.rrd_read import entity_paths, has_blueprint
+
+#: The run's Rerun recording id, as a fleet run writes it into fleet.json.
+REC_ID = "51adb126-ae26-5136-8df6-4875d2bb528d"
 
 
 @pytest.fixture(scope="module")
@@ -21,7 +26,8 @@ def run_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
     d = tmp_path_factory.mktemp("synrun")
     s = synthetic_samples(seed=5, days=2.0, profiles=(6, 8), depths_m=(400.0, 300.0), side_m=15_000.0)
     write_ctd_csv(d / "ctd.csv", {c: getattr(s, c) for c in CTD_COLUMNS})
-    (d / "fleet.json").write_text(json.dumps({"seed": 5, "vehicles": [{"system_id": 1}, {"system_id": 2}]}))
+    vehicles = [{"system_id": 1, "name": "DUV1"}, {"system_id": 2, "name": "DUV2"}]
+    (d / "fleet.json").write_text(json.dumps({"seed": 5, "recording_id": REC_ID, "vehicles": vehicles}))
     return d
 
 
@@ -44,6 +50,17 @@ def test_outputs_exist_and_fields_nc_is_cf(run_dir: Path, metrics: dict[str, Any
         assert ds["depth"].attrs["positive"] == "down"
         assert np.isfinite(ds["temperature"]).all()
     assert metrics["casts"] == 28  # 14 Argo dives, a descent and an ascent each
+
+
+def test_fields_rrd_joins_the_runs_recording(run_dir: Path, metrics: dict[str, Any]) -> None:
+    path = run_dir / "fields" / "fields.rrd"
+    (store,) = rrc.RrdReader(str(path)).recordings()
+    assert (store.application_id, store.recording_id) == ("duv", REC_ID)
+    entities = entity_paths(path)
+    assert "/fields/ctd_bins" in entities
+    meshes = {e for e in entities if "/iso_" in e}
+    assert len(meshes) == len(metrics["isosurfaces"]) > 0
+    assert has_blueprint(path)
 
 
 def test_profiles_nc_is_a_consistent_ragged_array(run_dir: Path) -> None:

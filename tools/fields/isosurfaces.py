@@ -61,14 +61,32 @@ def _colours(values: np.ndarray, lo: float, hi: float) -> np.ndarray:
 
 
 def write_recording(
-    path: Path, rec: Reconstruction, surfaces: list[Isosurface], binned: BinnedProfiles, name: str
+    path: Path,
+    rec: Reconstruction,
+    surfaces: list[Isosurface],
+    binned: BinnedProfiles,
+    name: str,
+    *,
+    recording_id: str | None = None,
+    vehicle_roots: list[str] | None = None,
 ) -> None:
-    """Isosurface meshes and the cast bins (coloured by temperature) into a Rerun file."""
-    import rerun as rr
+    """Isosurface meshes and the cast bins (coloured by temperature) into a Rerun file.
 
-    stream = rr.RecordingStream(application_id="duv_fields", recording_id=name)
-    stream.save(str(path))
-    stream.log("/", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+    With the run's ``recording_id`` (fleet.json) the file joins the run's recording: ``rerun
+    RUN/telemetry.rrd RUN/fields/fields.rrd`` opens one recording, the fleet's panels in one tab and the
+    fields in another (this file's blueprint, ``vehicle_roots`` naming the fleet's subtrees).
+    """
+    import rerun as rr
+    import rerun.blueprint as rrb
+
+    from tools.gcs.blueprint import build_fleet_blueprint
+
+    stream = rr.RecordingStream(
+        application_id="duv", recording_id=recording_id or name, send_properties=False
+    )
+    fields_view = rrb.Spatial3DView(origin="/fields", name="kriged fields (km; depth x20)")
+    stream.save(str(path), default_blueprint=build_fleet_blueprint(vehicle_roots or [], fields_view))
+    stream.log("/fields", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
     stream.log(
         "fields/readme",
         rr.TextDocument(

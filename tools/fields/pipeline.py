@@ -123,7 +123,17 @@ def run_fields(
         write_fields_nc(rec, tmp / "fields.nc", meta.origin_lat_deg, meta.origin_lon_deg, title)
         n_prof = write_profiles(samples, tmp / "profiles.nc", tmp / "profiles.csv", title)
         surfaces = _surfaces(rec, levels_t, levels_s)
-        write_recording(tmp / "fields.rrd", rec, surfaces, binned, run_dir.name)
+        write_recording(
+            tmp / "fields.rrd",
+            rec,
+            surfaces,
+            binned,
+            run_dir.name,
+            recording_id=meta.recording_id,
+            vehicle_roots=[f"/fleet/{name}" for name in meta.vehicles.values()]
+            if meta.recording_id
+            else None,
+        )
         write_sections(rec, binned, tmp / "sections.png", truth)
         metrics["isosurfaces"] = [
             {

@@ -82,6 +82,7 @@ class RunMeta:
     origin_lat_deg: float
     origin_lon_deg: float
     vehicles: dict[int, str]  # system id -> name
+    recording_id: str | None = None  # the run's Rerun recording (fleet.json), which fields.rrd joins
 
 
 def add_teos10(s: CtdSamples) -> CtdSamples:
@@ -138,6 +139,7 @@ def load_run(run_dir: Path) -> tuple[CtdSamples, RunMeta]:
     seed: int | None = None
     lat0, lon0 = 18.0, 116.0
     vehicles: dict[int, str] = {}
+    rec_id: str | None = None
     if meta_path.is_file():
         try:
             meta = json.loads(meta_path.read_text())
@@ -147,6 +149,7 @@ def load_run(run_dir: Path) -> tuple[CtdSamples, RunMeta]:
         if raw_seed is not None and (not isinstance(raw_seed, int) or isinstance(raw_seed, bool)):
             raise ConfigError(str(meta_path), "seed", f"must be an integer (got {raw_seed!r})")
         seed = raw_seed
+        rec_id = meta.get("recording_id") if isinstance(meta.get("recording_id"), str) else None
         lat0 = float(meta.get("origin_lat_deg", lat0))
         lon0 = float(meta.get("origin_lon_deg", lon0))
         for v in meta.get("vehicles", []):
@@ -155,4 +158,4 @@ def load_run(run_dir: Path) -> tuple[CtdSamples, RunMeta]:
         vehicles.setdefault(int(sid), f"duv{sid}")
     if not math.isfinite(lat0) or not math.isfinite(lon0):
         raise ConfigError(str(meta_path), "origin", "must be finite degrees")
-    return add_teos10(samples), RunMeta(seed, lat0, lon0, vehicles)
+    return add_teos10(samples), RunMeta(seed, lat0, lon0, vehicles, rec_id)

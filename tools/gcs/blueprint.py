@@ -40,8 +40,8 @@ def _whole_run_ranges() -> tuple[rrb.VisibleTimeRange, rrb.VisibleTimeRange, rrb
     return to_cursor, everything, axis
 
 
-def build_fleet_blueprint(roots: list[str]) -> rrb.Blueprint:
-    """A fleet's layout: every vehicle's subtree (``roots``, e.g. ``/fleet/DUV1``) in one scene and one log,
+def fleet_layout(roots: list[str]) -> rrb.Horizontal:
+    """A fleet's panels: every vehicle's subtree (``roots``, e.g. ``/fleet/DUV1``) in one scene and one log,
     and each time-series panel holding that quantity for every vehicle."""
     to_cursor, everything, axis = _whole_run_ranges()
     scene = rrb.Spatial3DView(
@@ -62,12 +62,21 @@ def build_fleet_blueprint(roots: list[str]) -> rrb.Blueprint:
         )
         for title, paths in TIME_SERIES
     ]
+    return rrb.Horizontal(
+        rrb.Vertical(scene, events, row_shares=[3, 1]),
+        rrb.Grid(*plots, grid_columns=3),
+        column_shares=[2, 3],
+        name="fleet",
+    )
+
+
+def build_fleet_blueprint(roots: list[str], *extra_tabs: rrb.View) -> rrb.Blueprint:
+    """The fleet recording's blueprint: :func:`fleet_layout`, with ``extra_tabs`` beside it (the fields)."""
+    layout: rrb.Container = fleet_layout(roots)
+    if extra_tabs:
+        layout = rrb.Tabs(layout, *extra_tabs, active_tab=len(extra_tabs))
     return rrb.Blueprint(
-        rrb.Horizontal(
-            rrb.Vertical(scene, events, row_shares=[3, 1]),
-            rrb.Grid(*plots, grid_columns=3),
-            column_shares=[2, 3],
-        ),
+        layout,
         rrb.TimePanel(timeline=TIMELINE, play_state="following", state="collapsed"),
         collapse_panels=True,
     )
