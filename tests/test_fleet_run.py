@@ -11,6 +11,7 @@ import pytest
 import protocol.mavlink as pm
 from hil.fleet import load_fleet
 from protocol.errors import ConfigError
+from tools.cli import main
 from tools.fields.samples import load_run
 from tools.fleet import read_tlog, run_fleet
 from tools.gcs.rrd_read import entity_paths
@@ -126,3 +127,54 @@ def test_fleet_runs_are_deterministic(tmp_path: Path) -> None:
     for sid in (1, 2):
         da, db = _decoded(a / f"telemetry_{sid}.tlog"), _decoded(b / f"telemetry_{sid}.tlog")
         assert len(da) > 50 and da == db
+
+
+def test_cli_fleet_prints_per_vehicle_figures_and_exits_0(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "cli"
+    argv = ["fleet", str(ROOT / "missions" / "network_trial_short.toml"), "--out", str(out)]
+    assert main([*argv, "--max-duration", "60", "--quiet", "--workers", "1"]) == 0
+    text = capsys.readouterr().out
+    assert "DUV1 (id 1)" in text and "DUV2 (id 2)" in text and "0 gaps" in text and "fleet rtf" in text
+    assert json.loads((out / "fleet.json").read_text())["bus"] == "lockstep"
+
+
+@pytest.mark.parametrize(
+    ("extra", "needle"),
+    [
+        ("[rates]\nattitude_hz = 500.0\n", "attitude_hz"),
+        ("[rates]\nwarp_hz = 1.0\n", "warp_hz"),
+        ("rates = 3\n", "rates"),
+    ],
+)
+def test_bad_rates_are_one_line_exit_2(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], extra: str, needle: str
+) -> None:
+    body = (ROOT / "missions" / "network_trial_short.toml").read_text()
+    head, sep, tail = body.partition("[[vehicle]]")
+    p = tmp_path / "fleet.toml"
+    p.write_text(head + extra + sep + tail.replace('"duv', f'"{ROOT}/missions/duv'))
+    out = tmp_path / "out"
+    assert main(["fleet", str(p), "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and needle in err and str(p) in err
+    assert not out.exists()
+
+
+def test_vehicle_names_must_be_path_safe_and_unique(tmp_path: Path) -> None:
+    mission = ROOT / "missions" / "duv1_short.toml"
+
+    def vehicle(sid: int, name: str) -> str:
+        return (
+            f'[[vehicle]]\nsystem_id = {sid}\nname = "{name}"\nmission = "{mission}"\n'
+            "lat_deg = 18.0\nlon_deg = 116.0\n"
+        )
+
+    p = tmp_path / "fleet.toml"
+    p.write_text('name = "f"\n' + vehicle(1, "a/b"))
+    with pytest.raises(ConfigError, match="letters, digits"):
+        load_fleet(str(p))
+    p.write_text('name = "f"\n' + vehicle(1, "A") + vehicle(2, "A"))
+    with pytest.raises(ConfigError, match="unique"):
+        load_fleet(str(p))
