@@ -96,6 +96,12 @@ def test_short_fleet_piece_goes_through_one_ground_station(tmp_path: Path) -> No
     b = samples.temperature_c[samples.system_id == 2][:50]
     assert not np.array_equal(a, b)
     assert (out / "trace_1.csv").is_file() and (out / "trace_2.csv").is_file()
+    # --positions true: the same samples at the truth track's positions, exactly the reported error away
+    true, _ = load_run(out, "true")
+    assert true.n == samples.n and np.array_equal(true.temperature_c, samples.temperature_c)
+    moved = np.hypot(true.x_m - samples.x_m, true.y_m - samples.y_m)
+    assert np.allclose(moved, samples.position_error_m, atol=0.02)  # ctd.csv rounds to 1 cm
+    assert not true.position_error_m.any()
     # one recording, both vehicles in it, each under its own subtree
     entities = entity_paths(out / "telemetry.rrd")
     for v in cfg.vehicles:

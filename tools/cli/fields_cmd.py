@@ -43,6 +43,12 @@ def register(sub: Any) -> None:
     )
     p.add_argument("--iso-s", default=None, metavar="LEVELS", help="salinity isosurfaces, psu (comma list)")
     p.add_argument("--no-cv", action="store_true", help="skip leave-one-profile-out cross-validation")
+    p.add_argument(
+        "--positions",
+        default="reported",
+        metavar="reported|true",
+        help="sample positions: as the vehicles reported them (default) or the plant's true track",
+    )
     p.set_defaults(func=run)
 
 
@@ -60,6 +66,7 @@ def run(args: argparse.Namespace) -> int:
         iso_t=args.iso_t,
         iso_s=args.iso_s,
         cross_validation=not args.no_cv,
+        positions=args.positions,
     )
     out = Path(args.out) if args.out else Path(args.run_dir) / "fields"
     print(f"{m['casts']} casts, {m['samples']} samples -> {out} in {m['fields_s']:.1f} s")

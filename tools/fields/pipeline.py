@@ -101,20 +101,27 @@ def run_fields(
     iso_t: str | None = None,
     iso_s: str | None = None,
     cross_validation: bool = True,
+    positions: str = "reported",
 ) -> dict[str, Any]:
     """The whole ``duv fields`` job; returns the metrics written to ``metrics.json``.
+
+    ``positions``: ``reported`` (what the vehicles sent: GPS at the surface, dead reckoning below) or
+    ``true`` (the plant's track, to measure what navigation error costs the fields).
 
     Outputs go to a temporary directory and are moved into ``out_dir`` (default: ``RUN_DIR/fields``) only
     when complete.
     """
     t_start = time.perf_counter()
-    samples, meta = load_run(run_dir)
+    samples, meta = load_run(run_dir, positions)
     binned = bin_profiles(samples)
     levels_t = _parse_levels(iso_t, "--iso-t")
     levels_s = _parse_levels(iso_s, "--iso-s")
     rec = reconstruct(binned, shape, t_s, depth_m)
     truth = _truth(rec, meta)
     metrics = _metrics(rec, binned, samples, meta, truth, cross_validation)
+    metrics["positions"] = positions
+    if positions == "true":
+        metrics["position_source"] = "the plant's true track (trace_<id>.csv) at each sample time"
     out = (out_dir if out_dir is not None else run_dir / "fields").resolve()
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))

@@ -22,6 +22,7 @@ import numpy as np
 from hil.fleet import CTD_COLUMNS as CTD_COLUMNS  # re-exported: the file format lives with its writer
 from hil.fleet import write_ctd_csv as write_ctd_csv  # re-exported
 from protocol.errors import ConfigError
+from sim.sensors import EARTH_RADIUS_M
 
 #: Plausible ranges per column: a value outside is a corrupt file, not data.
 _RANGES: dict[str, tuple[float, float, str]] = {
@@ -130,8 +131,48 @@ def load_ctd_csv(path: Path) -> CtdSamples:
     return CtdSamples(**{k: v[order] for k, v in arrays.items()})
 
 
-def load_run(run_dir: Path) -> tuple[CtdSamples, RunMeta]:
-    """Load ``RUN_DIR/ctd.csv`` (required) and ``RUN_DIR/fleet.json`` (optional metadata)."""
+#: Where ``duv fields`` takes the sample positions from.
+POSITION_SOURCES = ("reported", "true")
+
+
+def true_positions(run_dir: Path, s: CtdSamples, lat0_deg: float, lon0_deg: float) -> CtdSamples:
+    """The samples moved to the plant's true positions, interpolated from ``trace_<id>.csv`` (1 Hz).
+
+    Only a simulation has these; comparing a reconstruction from them with one from the reported positions
+    measures what the vehicles' navigation error costs the fields.
+    """
+    x = s.x_m.copy()
+    y = s.y_m.copy()
+    for sid in np.unique(s.system_id).astype(int):
+        path = run_dir / f"trace_{sid}.csv"
+        if not path.is_file():
+            raise ConfigError(
+                str(path), "--positions true", "needs the run's truth track (a fleet run writes it)"
+            )
+        try:
+            tr = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+        except ValueError as exc:
+            raise ConfigError(str(path), "rows", f"must be numbers ({exc})") from None
+        if tr.shape[1] < 3 or tr.shape[0] < 2:
+            raise ConfigError(str(path), "rows", "must hold t_s,x_m,y_m,... rows (at least two)")
+        mine = s.system_id == sid
+        x[mine] = np.interp(s.t_s[mine], tr[:, 0], tr[:, 1])
+        y[mine] = np.interp(s.t_s[mine], tr[:, 0], tr[:, 2])
+    out = s.subset(np.ones(s.n, dtype=bool))
+    out.x_m, out.y_m = x, y
+    out.lat_deg = lat0_deg + np.degrees(x / EARTH_RADIUS_M)
+    out.lon_deg = lon0_deg + np.degrees(y / (EARTH_RADIUS_M * math.cos(math.radians(lat0_deg))))
+    out.position_error_m = np.zeros(s.n)
+    return out
+
+
+def load_run(run_dir: Path, positions: str = "reported") -> tuple[CtdSamples, RunMeta]:
+    """Load ``RUN_DIR/ctd.csv`` (required) and ``RUN_DIR/fleet.json`` (optional metadata).
+
+    ``positions="true"`` replaces the reported positions with the truth track's (:func:`true_positions`).
+    """
+    if positions not in POSITION_SOURCES:
+        raise ConfigError("--positions", positions, f"must be one of {', '.join(POSITION_SOURCES)}")
     if not run_dir.is_dir():
         raise ConfigError(str(run_dir), "RUN_DIR", "must be an existing run directory")
     samples = load_ctd_csv(run_dir / "ctd.csv")
@@ -158,4 +199,6 @@ def load_run(run_dir: Path) -> tuple[CtdSamples, RunMeta]:
         vehicles.setdefault(int(sid), f"duv{sid}")
     if not math.isfinite(lat0) or not math.isfinite(lon0):
         raise ConfigError(str(meta_path), "origin", "must be finite degrees")
+    if positions == "true":
+        samples = true_positions(run_dir, samples, lat0, lon0)
     return add_teos10(samples), RunMeta(seed, lat0, lon0, vehicles, rec_id)
