@@ -14,6 +14,7 @@ from protocol.errors import ConfigError
 from tools.cli import main
 from tools.fields.samples import load_run
 from tools.fleet import read_tlog, run_fleet
+from tools.gcs.lockstep import SIM_EPOCH_UNIX_S
 from tools.gcs.rrd_read import entity_paths
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -184,3 +185,22 @@ def test_vehicle_names_must_be_path_safe_and_unique(tmp_path: Path) -> None:
     p.write_text('name = "f"\n' + vehicle(1, "A") + vehicle(2, "A"))
     with pytest.raises(ConfigError, match="unique"):
         load_fleet(str(p))
+
+
+def test_surface_link_delivers_only_at_the_surface_and_accounts_for_every_sample(tmp_path: Path) -> None:
+    cfg = load_fleet(str(ROOT / "missions" / "network_trial_short.toml"))
+    out = tmp_path / "surf"
+    meta = run_fleet(cfg, out, max_duration_s=1500.0, quiet=True, workers=2, link="surface")
+    assert meta["link"] == "surface" and meta["ctd_complete"]
+    for v, vs in zip(cfg.vehicles, meta["vehicles"], strict=True):
+        link = vs["downlink"]["link"]
+        ctd = vs["ground_station"]["ctd"]
+        assert link["model"] == "surface" and link["dropped"] == 0
+        # submerged for part of the 1500 s: samples wait onboard, none lost, none out of order
+        assert ctd["received"] + ctd["still_queued_onboard"] == vs["onboard_ctd_samples"]
+        assert ctd["sequence_gaps"] == 0 and ctd["received"] > 0
+        trace = np.loadtxt(out / f"trace_{v.system_id}.csv", delimiter=",", skiprows=1)
+        assert trace[:, 3].max() > 50.0  # it did dive
+        stamps_s = np.array([t for t, _ in read_tlog(out / f"telemetry_{v.system_id}.tlog")]) / 1e6
+        depth_at_send = np.interp(stamps_s - SIM_EPOCH_UNIX_S, trace[:, 0], trace[:, 3])
+        assert depth_at_send.max() < 2.0  # nothing crossed the link while the hull was under water

@@ -44,8 +44,10 @@ from hil.fleet import (
     write_ctd_csv,
 )
 from hil.harness import Harness
+from protocol.errors import ConfigError
 from sim.sensors import EARTH_RADIUS_M
 from tools.gcs.blueprint import build_fleet_blueprint
+from tools.gcs.linkmodel import LINK_MODELS, SurfaceLink
 from tools.gcs.lockstep import SIM_EPOCH_UNIX_S, open_recording, recording_id
 from tools.gcs.recorder import RerunRecorder
 from tools.gcs.station import GroundStation
@@ -77,19 +79,33 @@ class TlogLink:
 
 
 class DownlinkTap:
-    """A harness step hook: the vehicle's MAVLink endpoint (its own system id), writing into a tlog."""
+    """A harness step hook: the vehicle's MAVLink endpoint (its own system id), writing into a tlog.
 
-    def __init__(self, path: Path, system_id: int, rates: StreamRates) -> None:
+    ``link="surface"`` puts :class:`~tools.gcs.linkmodel.SurfaceLink` in between: frames cross (and are
+    stamped in the tlog) only while the hull is at the surface, within the link's byte budget.
+    """
+
+    def __init__(self, path: Path, system_id: int, rates: StreamRates, link: str = "bench") -> None:
+        if link not in LINK_MODELS:
+            raise ConfigError("--link", link, f"must be one of {', '.join(LINK_MODELS)}")
         self.path = path
         self.system_id = system_id
         self.rates = rates
         self._fh = open(path, "wb", buffering=1 << 20)  # noqa: SIM115 - closed in close()
         self._t_s = 0.0
+        self._up = True
         self.link = TlogLink(self._fh, self._unix_s)
+        self.downlink = SurfaceLink(self.link, self._is_up, self._sim_s) if link == "surface" else None
         self.endpoint: MavlinkEndpoint | None = None
 
     def _unix_s(self) -> float:
         return SIM_EPOCH_UNIX_S + self._t_s
+
+    def _sim_s(self) -> float:
+        return self._t_s
+
+    def _is_up(self) -> bool:
+        return self._up
 
     def __call__(self, harness: Harness) -> None:
         if not harness.firmware_alive or harness.fw is None:
@@ -97,14 +113,30 @@ class DownlinkTap:
         if self.endpoint is None:
             self.endpoint = MavlinkEndpoint(
                 harness.fw,
-                self.link,
+                self.downlink if self.downlink is not None else self.link,
                 system_id=self.system_id,
                 rates=self.rates,
                 clock_unix_s=self._unix_s,
                 t_boot_s=0.0,
             )
         self._t_s = float(harness.plant.t_s)
+        self._up = bool(harness.plant.truth.at_surface)
         self.endpoint.service(self._t_s)
+        if self.downlink is not None:
+            self.downlink.pump()  # what the endpoint just queued goes now, if the link and budget allow
+
+    def link_stats(self) -> dict[str, Any]:
+        """The link model and, for ``surface``, what it queued, sent, superseded, dropped and still holds."""
+        if self.downlink is None:
+            return {"model": "bench"}
+        return {
+            "model": "surface",
+            "bytes_per_s": self.downlink.cfg.bytes_per_s,
+            "queue_bytes": self.downlink.cfg.queue_bytes,
+            "up_s": round(self.downlink.up_s, 1),
+            "ctd_still_queued": self.downlink.pending_of(pm.MSG_ID_DUV_CTD_SAMPLE),
+            **self.downlink.stats(),
+        }
 
     def close(self) -> None:
         """Flush and close the tlog."""
@@ -112,10 +144,16 @@ class DownlinkTap:
 
 
 def run_vehicle(
-    cfg: FleetConfig, v: FleetVehicle, tlog: Path, max_duration_s: float | None, quiet: bool, bus: str
+    cfg: FleetConfig,
+    v: FleetVehicle,
+    tlog: Path,
+    max_duration_s: float | None,
+    quiet: bool,
+    bus: str,
+    link: str = "bench",
 ) -> dict[str, Any]:
     """Run one vehicle with its downlink tap; returns its summary and 1 Hz truth track (a worker's job)."""
-    tap = DownlinkTap(tlog, v.system_id, cfg.rates)
+    tap = DownlinkTap(tlog, v.system_id, cfg.rates, link)
     h = vehicle_harness(cfg, v, max_duration_s=max_duration_s, quiet=quiet, step_hooks=(tap,), bus=bus)
     t0 = time.perf_counter()
     try:
@@ -124,7 +162,12 @@ def run_vehicle(
         h.close()
         tap.close()
     summary = vehicle_summary(h, v, time.perf_counter() - t0)
-    summary["downlink"] = {"datagrams": tap.link.datagrams, "bytes": tap.link.bytes, "tlog": tlog.name}
+    summary["downlink"] = {
+        "datagrams": tap.link.datagrams,
+        "bytes": tap.link.bytes,
+        "tlog": tlog.name,
+        "link": tap.link_stats(),
+    }
     trace = {k: h.trace.col(k).copy() for k in TRACE_COLUMNS}
     if not quiet:
         print(
@@ -136,7 +179,9 @@ def run_vehicle(
     return {"summary": summary, "trace": trace}
 
 
-def _run_vehicle_job(args: tuple[FleetConfig, FleetVehicle, Path, float | None, bool, str]) -> dict[str, Any]:
+def _run_vehicle_job(
+    args: tuple[FleetConfig, FleetVehicle, Path, float | None, bool, str, str],
+) -> dict[str, Any]:
     return run_vehicle(*args)
 
 
@@ -317,6 +362,7 @@ def run_fleet(
     workers: int = 1,
     quiet: bool = False,
     bus: str = "lockstep",
+    link: str = "bench",
 ) -> dict[str, Any]:
     """Run every vehicle, then the ground station, and write the run directory; returns fleet.json's content.
 
@@ -328,7 +374,8 @@ def run_fleet(
     tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", dir=out_dir.parent))
     try:
         jobs = [
-            (cfg, v, tmp / f"telemetry_{v.system_id}.tlog", max_duration_s, quiet, bus) for v in cfg.vehicles
+            (cfg, v, tmp / f"telemetry_{v.system_id}.tlog", max_duration_s, quiet, bus, link)
+            for v in cfg.vehicles
         ]
         if workers > 1 and len(jobs) > 1:
             with ProcessPoolExecutor(max_workers=min(workers, len(jobs))) as pool:
@@ -340,6 +387,7 @@ def run_fleet(
         meta.update(
             {
                 "bus": bus,
+                "link": link,
                 "workers": workers,
                 "vehicles_wall_time_s": round(t_vehicles, 2),
                 "wall_time_s": round(time.perf_counter() - t0, 2),
@@ -377,7 +425,11 @@ def _ground_station(
         cols, stats = received_ctd(cfg, v, gcs.ctd[v.system_id].rows, r["trace"])
         st = gcs.stations[v.system_id]
         summary = r["summary"]
-        ok = stats["received"] == summary["onboard_ctd_samples"] and stats["sequence_gaps"] == 0
+        # every logged sample arrived, or (surface link) is still queued onboard for the next surfacing;
+        # none dropped, none missing from the sequence
+        queued = int(summary["downlink"]["link"].get("ctd_still_queued", 0))
+        stats["still_queued_onboard"] = queued
+        ok = stats["received"] + queued == summary["onboard_ctd_samples"] and stats["sequence_gaps"] == 0
         complete &= ok
         summary["ground_station"] = {
             "messages": st.messages,

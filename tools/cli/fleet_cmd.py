@@ -33,6 +33,12 @@ def register(sub: Any) -> None:
         choices=("lockstep", "virtual"),
         help="each vehicle's in-process CAN bus: lockstep (default, fast) or python-can's virtual",
     )
+    p.add_argument(
+        "--link",
+        default="bench",
+        choices=("bench", "surface"),
+        help="ground link: bench (always on, default) or surface (only at the surface, ~300 B/s)",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     p.set_defaults(func=run)
 
@@ -48,7 +54,13 @@ def run(args: argparse.Namespace) -> int:
     cfg = load_fleet(args.fleet)
     out = Path(args.out)
     meta = run_fleet(
-        cfg, out, max_duration_s=args.max_duration, workers=args.workers, quiet=args.quiet, bus=args.bus
+        cfg,
+        out,
+        max_duration_s=args.max_duration,
+        workers=args.workers,
+        quiet=args.quiet,
+        bus=args.bus,
+        link=args.link,
     )
     for v in meta["vehicles"]:
         g = v["ground_station"]["ctd"]
@@ -56,8 +68,8 @@ def run(args: argparse.Namespace) -> int:
         print(
             f"{v['name']} (id {v['system_id']}): {v['sim_time_s']:.0f} s simulated, rtf {v['rtf']:.0f}x, "
             f"max depth {v['max_depth_m']:.0f} m, {v['end_reason']}; CTD {g['received']} received of "
-            f"{v['onboard_ctd_samples']} logged, {g['sequence_gaps']} gaps, dead-reckoning error median "
-            f"{err['dead_reckoned_median']} m"
+            f"{v['onboard_ctd_samples']} logged ({g['still_queued_onboard']} still queued), "
+            f"{g['sequence_gaps']} gaps, dead-reckoning error median {err['dead_reckoned_median']} m"
         )
     print(
         f"fleet: {meta['ctd_samples']} CTD samples, {meta['wall_time_s']:.1f} s wall "

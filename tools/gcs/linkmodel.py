@@ -326,6 +326,14 @@ class SurfaceLink:
         name = msg_name(msg_id)
         c.dropped_by_msg[name] = c.dropped_by_msg.get(name, 0) + 1
 
+    def pending_of(self, msg_id: int) -> int:
+        """Datagrams of one message id still waiting (e.g. the CTD samples not yet sent)."""
+        if msg_id in TELEMETRY_MSG_IDS:
+            return int(msg_id in self._telemetry)
+        if msg_id in BULK_MSG_IDS:
+            return len(self._bulk)
+        return sum(1 for m, _ in self._science if m == msg_id)
+
     def stats(self) -> dict[str, object]:
         """Counters plus what is still queued (for summary.json)."""
         d = self.counters.as_dict()
