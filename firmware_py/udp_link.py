@@ -134,6 +134,22 @@ class UdpLink:
         self.close()
 
 
+def open_udp_link(spec: str, source: str = "--connect") -> UdpLink:
+    """``udp:HOST:PORT`` (listen there; answer whoever sent last) or ``udpout:HOST:PORT`` (send there).
+
+    The command-line form of both ends: ``duv gcs --connect`` and ``duv hil firmware --mavlink``.
+    """
+    if spec.startswith("udpout:"):
+        host, port = parse_udp_endpoint(spec[len("udpout:") :], source)
+        return UdpLink(
+            remote=(host, port), local=("0.0.0.0" if host != "127.0.0.1" else host, 0), learn_peer="never"
+        )
+    if not spec.startswith("udp:"):
+        raise ConfigError(source, "endpoint", f"must be udp:HOST:PORT or udpout:HOST:PORT (got {spec!r})")
+    host, port = parse_udp_endpoint(spec, source)
+    return UdpLink(remote=None, local=(host, port), learn_peer="latest")
+
+
 class MemoryLink:
     """One end of an in-memory link (see :func:`memory_link_pair`): datagrams queue until the other end reads.
 

@@ -3,7 +3,9 @@
 Each process opens the bus by name, announces itself with one boot heartbeat (the plant waits for it before
 the first SYNC), then serves frames until the plant falls silent. Pointed at ``socketcan:can0`` the firmware
 process talks to a bench bus unchanged: in lockstep it follows SYNC; with ``--realtime`` it ticks on its own
-monotonic clock (10 Hz) and reports tick jitter and overruns.
+monotonic clock (10 Hz) and reports tick jitter and overruns. With ``--mavlink udpout:HOST:PORT`` (or
+``udp:HOST:PORT`` to listen) the firmware process also runs its MAVLink endpoint, serviced after every tick,
+so ``duv gcs`` (or MAVProxy, QGroundControl) can watch and command a firmware on a bench bus.
 """
 
 from __future__ import annotations
@@ -15,12 +17,15 @@ from collections.abc import Callable
 import can
 
 from firmware_py.can_node import FirmwareCanNode
-from firmware_py.flight import build_flight_software
+from firmware_py.flight import FlightSoftware, build_flight_software
+from firmware_py.mavlink_endpoint import MavlinkEndpoint
 from firmware_py.mission import load_mission
 from firmware_py.safety import SafetyNode
+from firmware_py.udp_link import open_udp_link
 from hil.bus import SharedMessage, open_bus
 from protocol.can import CODECS
 from protocol.enums import NodeId
+from protocol.mavlink.signing import load_key
 
 _SYNC_ID = CODECS["SYNC"].frame_id
 
@@ -73,24 +78,67 @@ def _serve(
         handle(msg.arbitration_id, msg.data)
 
 
-def run_firmware(bus_spec: str, mission_path: str, idle_timeout_s: float = 10.0) -> int:
-    """The firmware node process in lockstep (follows SYNC)."""
+class GroundLink:
+    """The firmware process's MAVLink endpoint on UDP (``--mavlink``), serviced after every tick."""
+
+    def __init__(self, fw: FlightSoftware, spec: str, key_path: str | None = None) -> None:
+        key = load_key(key_path) if key_path else None
+        self.link = open_udp_link(spec, "--mavlink")
+        # time_boot_ms is the firmware's own time: simulated in lockstep, monotonic since start in real time
+        self.endpoint = MavlinkEndpoint(fw, self.link, key=key, t_boot_s=0.0)
+
+    def service(self, t_s: float) -> None:
+        self.endpoint.service(t_s)
+
+    def close(self) -> None:
+        self.link.close()
+
+
+def run_firmware(
+    bus_spec: str,
+    mission_path: str,
+    idle_timeout_s: float = 10.0,
+    *,
+    mavlink: str | None = None,
+    key_path: str | None = None,
+) -> int:
+    """The firmware node process in lockstep (follows SYNC); ``mavlink``: its ground link (UDP)."""
     mission = load_mission(mission_path)
+    fw = build_flight_software(mission)
+    ground = GroundLink(fw, mavlink, key_path) if mavlink else None
     bus = open_bus(bus_spec)
     try:
-        node = FirmwareCanNode(build_flight_software(mission), _sender(bus))
+        node = FirmwareCanNode(fw, _sender(bus))
+        handle = node.handle
+        if ground is not None:
+
+            def handle(frame_id: int, data: bytes | bytearray) -> None:
+                node.handle(frame_id, data)
+                if frame_id == _SYNC_ID:
+                    ground.service(node.t_s)
+
         print(f"[firmware] up on {bus_spec}, mission {mission.name}", file=sys.stderr, flush=True)
-        return _serve(bus, "firmware", NodeId.FIRMWARE, node.handle, idle_timeout_s)
+        return _serve(bus, "firmware", NodeId.FIRMWARE, handle, idle_timeout_s)
     finally:
         bus.shutdown()
+        if ground is not None:
+            ground.close()
 
 
-def run_firmware_realtime(bus_spec: str, mission_path: str, duration_s: float) -> int:
+def run_firmware_realtime(
+    bus_spec: str,
+    mission_path: str,
+    duration_s: float,
+    *,
+    mavlink: str | None = None,
+    key_path: str | None = None,
+) -> int:
     """The firmware node on its own monotonic clock (a bench with real hardware, or a real-time plant)."""
     mission = load_mission(mission_path)
+    fw = build_flight_software(mission)
+    ground = GroundLink(fw, mavlink, key_path) if mavlink else None
     bus = open_bus(bus_spec)
     try:
-        fw = build_flight_software(mission)
         node = FirmwareCanNode(fw, _sender(bus))
         t0 = time.monotonic()
         period = 0.1
@@ -105,7 +153,10 @@ def run_firmware_realtime(bus_spec: str, mission_path: str, duration_s: float) -
                 node.handle(msg.arbitration_id, msg.data)
                 continue
             if time.monotonic() >= next_tick:
-                node.run_tick(time.monotonic() - t0)
+                t = time.monotonic() - t0
+                node.run_tick(t)
+                if ground is not None:
+                    ground.service(t)
                 next_tick += period
         g = fw.ctl_group
         print(
@@ -116,6 +167,8 @@ def run_firmware_realtime(bus_spec: str, mission_path: str, duration_s: float) -
         return 0
     finally:
         bus.shutdown()
+        if ground is not None:
+            ground.close()
 
 
 def run_safety(bus_spec: str, max_depth_m: float, timeout_s: float, idle_timeout_s: float = 10.0) -> int:

@@ -19,7 +19,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from firmware_py.udp_link import UdpLink, parse_udp_endpoint
+from firmware_py.udp_link import UdpLink, open_udp_link
 from protocol.errors import ConfigError
 from protocol.mavlink.signing import load_key
 
@@ -95,17 +95,7 @@ def register(sub: Any) -> None:
 # ---------------------------------------------------------------------- wiring (tests replace _make_client)
 def open_link(spec: str) -> UdpLink:
     """``udp:HOST:PORT`` (listen; answer whoever sends) or ``udpout:HOST:PORT`` (send there)."""
-    if spec.startswith("udpout:"):
-        host, port = parse_udp_endpoint(spec[len("udpout:") :], "--connect")
-        return UdpLink(
-            remote=(host, port), local=("0.0.0.0" if host != "127.0.0.1" else host, 0), learn_peer="never"
-        )
-    if not spec.startswith("udp:"):
-        raise ConfigError(
-            "--connect", "endpoint", f"must be udp:HOST:PORT or udpout:HOST:PORT (got {spec!r})"
-        )
-    host, port = parse_udp_endpoint(spec, "--connect")
-    return UdpLink(remote=None, local=(host, port), learn_peer="latest")
+    return open_udp_link(spec, "--connect")
 
 
 def _make_client(args: argparse.Namespace, recorder: Any = None) -> Any:

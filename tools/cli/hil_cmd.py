@@ -10,6 +10,8 @@ import argparse
 from pathlib import Path
 from typing import Any
 
+from protocol.errors import ConfigError
+
 
 def register(sub: Any) -> None:
     p = sub.add_parser("hil", help="run one HIL node as its own process (plant, firmware or safety)")
@@ -27,6 +29,13 @@ def register(sub: Any) -> None:
     fw.add_argument(
         "--realtime", type=float, default=None, metavar="S", help="tick on the wall clock for S s"
     )
+    fw.add_argument(
+        "--mavlink",
+        default=None,
+        metavar="udpout:HOST:PORT|udp:HOST:PORT",
+        help="also run the MAVLink endpoint: send to a ground station (udpout) or listen (udp)",
+    )
+    fw.add_argument("--key", default=None, metavar="KEYFILE", help="MAVLink 2 signing key for --mavlink")
     fw.set_defaults(func=_firmware)
     safety = nodes.add_parser("safety", help="the independent safety node (watchdog, drop weight)")
     safety.add_argument("--bus", required=True)
@@ -49,9 +58,13 @@ def _firmware(args: argparse.Namespace) -> int:
     from hil.node_process import run_firmware, run_firmware_realtime
 
     parse_bus_spec(args.bus)
+    if args.key and not args.mavlink:
+        raise ConfigError("--key", args.key, "signs the MAVLink link: give --mavlink too")
     if args.realtime is not None:
-        return run_firmware_realtime(args.bus, args.mission, args.realtime)
-    return run_firmware(args.bus, args.mission)
+        return run_firmware_realtime(
+            args.bus, args.mission, args.realtime, mavlink=args.mavlink, key_path=args.key
+        )
+    return run_firmware(args.bus, args.mission, mavlink=args.mavlink, key_path=args.key)
 
 
 def _safety(args: argparse.Namespace) -> int:
