@@ -21,10 +21,8 @@ from __future__ import annotations
 import heapq
 import json
 import math
-import shutil
 import struct
 import sys
-import tempfile
 import time
 from collections.abc import Callable, Iterator
 from concurrent.futures import ProcessPoolExecutor
@@ -51,6 +49,7 @@ from tools.gcs.linkmodel import LINK_MODELS, SurfaceLink
 from tools.gcs.lockstep import SIM_EPOCH_UNIX_S, open_recording, recording_id
 from tools.gcs.recorder import RerunRecorder
 from tools.gcs.station import GroundStation
+from tools.staged_dir import staged_dir
 
 _STAMP = struct.Struct(">Q")
 _INT32_UNKNOWN = 2**31 - 1
@@ -369,10 +368,7 @@ def run_fleet(
     Outputs go to a temporary directory beside ``out_dir`` and are moved into place only when complete.
     """
     t0 = time.perf_counter()
-    out_dir = out_dir.resolve()
-    out_dir.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", dir=out_dir.parent))
-    try:
+    with staged_dir(out_dir) as tmp:
         jobs = [
             (cfg, v, tmp / f"telemetry_{v.system_id}.tlog", max_duration_s, quiet, bus, link)
             for v in cfg.vehicles
@@ -396,12 +392,6 @@ def run_fleet(
         sim_max = max(r["summary"]["sim_time_s"] for r in results)
         meta["fleet_rtf"] = round(sim_max / meta["wall_time_s"], 1) if meta["wall_time_s"] > 0 else None
         (tmp / "fleet.json").write_text(json.dumps(meta, indent=2) + "\n")
-        if out_dir.exists():
-            shutil.rmtree(out_dir)
-        tmp.rename(out_dir)
-    finally:
-        if tmp.exists():
-            shutil.rmtree(tmp)
     return meta
 
 

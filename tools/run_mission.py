@@ -7,10 +7,8 @@ failed or interrupted run leaves nothing half-written.
 from __future__ import annotations
 
 import json
-import shutil
 import subprocess
 import sys
-import tempfile
 import time
 import tomllib
 from pathlib import Path
@@ -25,6 +23,7 @@ from hil.scenario import Scenario, load_scenario
 from protocol.errors import ConfigError
 from tools.gcs.lockstep import LockstepGroundStation
 from tools.report import write_report
+from tools.staged_dir import staged_dir
 from tools.telemetry import write_recording
 
 
@@ -63,10 +62,7 @@ def run_mission(
         mission_path = scenario.mission_path
     else:
         mission = load_mission(mission_path)
-    out_dir = out_dir.resolve()
-    out_dir.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", dir=out_dir.parent))
-    try:
+    with staged_dir(out_dir) as tmp:
         summary = _run_into(
             mission,
             mission_path,
@@ -79,12 +75,6 @@ def run_mission(
             realtime=realtime,
             link=link,
         )
-        if out_dir.exists():
-            shutil.rmtree(out_dir)
-        tmp.rename(out_dir)
-    finally:
-        if tmp.exists():
-            shutil.rmtree(tmp)
     return summary
 
 

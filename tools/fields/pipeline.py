@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import json
-import shutil
-import tempfile
 import time
 from dataclasses import asdict
 from pathlib import Path
@@ -29,6 +27,7 @@ from tools.fields.reconstruct import (
     truth_scores,
 )
 from tools.fields.samples import CtdSamples, RunMeta, load_run
+from tools.staged_dir import staged_dir
 
 MIN_CASTS = 3
 
@@ -122,10 +121,8 @@ def run_fields(
     metrics["positions"] = positions
     if positions == "true":
         metrics["position_source"] = "the plant's true track (trace_<id>.csv) at each sample time"
-    out = (out_dir if out_dir is not None else run_dir / "fields").resolve()
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
-    try:
+    out = out_dir if out_dir is not None else run_dir / "fields"
+    with staged_dir(out) as tmp:
         title = f"DUV network trial fields ({run_dir.name})"
         write_fields_nc(rec, tmp / "fields.nc", meta.origin_lat_deg, meta.origin_lon_deg, title)
         n_prof = write_profiles(samples, tmp / "profiles.nc", tmp / "profiles.csv", title)
@@ -154,12 +151,6 @@ def run_fields(
         metrics["profiles_exported"] = n_prof
         metrics["fields_s"] = time.perf_counter() - t_start
         (tmp / "metrics.json").write_text(json.dumps(metrics, indent=2, sort_keys=True) + "\n")
-        if out.exists():
-            shutil.rmtree(out)
-        tmp.rename(out)
-    finally:
-        if tmp.exists():
-            shutil.rmtree(tmp)
     return metrics
 
 
