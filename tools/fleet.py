@@ -1,9 +1,9 @@
 """Fleet runs with one ground station: ``duv run missions/network_trial.toml`` (or ``duv fleet``).
 
-Every vehicle runs in its own lockstep :class:`~hil.harness.Harness` (own virtual CAN bus, firmware and safety
-node), ``workers`` of them in parallel processes. Each vehicle's firmware speaks MAVLink as its own system id
-through a :class:`~firmware_py.mavlink_endpoint.MavlinkEndpoint` serviced at every 0.1 s step; what it sends
-is its downlink, kept as a standard telemetry log (``telemetry_<id>.tlog``: 8-byte big-endian Unix
+Every vehicle runs in its own lockstep :class:`~hil.harness.Harness` (own in-process CAN bus, firmware and
+safety node), ``workers`` of them in parallel processes. Each vehicle's firmware speaks MAVLink as its own
+system id through a :class:`~firmware_py.mavlink_endpoint.MavlinkEndpoint` serviced at every 0.1 s step; what
+it sends is its downlink, kept as a standard telemetry log (``telemetry_<id>.tlog``: 8-byte big-endian Unix
 microseconds, then the MAVLink frame, as MAVProxy writes them). When the vehicles are done, one
 :class:`FleetGroundStation` reads the downlinks merged in time order, tells the vehicles apart by the frame's
 system id, records both into one ``telemetry.rrd`` (``/fleet/<name>/...``) and builds ``ctd.csv`` from the
@@ -11,9 +11,9 @@ DUV_CTD_SAMPLE messages: the science data as an operator receives it, with the p
 (a GPS fix at the surface, dead reckoning underwater).
 
 Nothing is lost silently: fleet.json compares, per vehicle, the samples the firmware logged onboard with the
-samples the ground station received (and their sequence gaps), and a run where they differ exits 1.
-The simulated clock starts at :data:`~tools.gcs.lockstep.SIM_EPOCH_UNIX_S`, so identical inputs give
-identical logs.
+samples the ground station received (and their sequence gaps), and a run where they differ exits 1. The
+simulated clock starts at :data:`~tools.gcs.lockstep.SIM_EPOCH_UNIX_S`, so identical inputs give identical
+logs.
 """
 
 from __future__ import annotations
@@ -153,12 +153,14 @@ def run_vehicle(
 ) -> dict[str, Any]:
     """Run one vehicle with its downlink tap; returns its summary and 1 Hz truth track (a worker's job)."""
     tap = DownlinkTap(tlog, v.system_id, cfg.rates, link)
-    h = vehicle_harness(cfg, v, max_duration_s=max_duration_s, quiet=quiet, step_hooks=(tap,), bus=bus)
-    t0 = time.perf_counter()
     try:
-        h.run()
+        h = vehicle_harness(cfg, v, max_duration_s=max_duration_s, quiet=quiet, step_hooks=(tap,), bus=bus)
+        t0 = time.perf_counter()
+        try:
+            h.run()
+        finally:
+            h.close()
     finally:
-        h.close()
         tap.close()
     summary = vehicle_summary(h, v, time.perf_counter() - t0)
     summary["downlink"] = {
@@ -309,9 +311,10 @@ def received_ctd(
     a = np.asarray(rows, dtype=float).reshape(-1, 9)
     t, seq, cond, temp, pres, depth, lat_e7, lon_e7, est = a.T
     positioned = (lat_e7 != _INT32_UNKNOWN) & (lon_e7 != _INT32_UNKNOWN)
-    gaps = int(np.sum(np.diff(seq) - 1)) if seq.size > 1 else 0
-    if seq.size:
-        gaps += int(seq[0]) - 1  # sample_seq counts from 1 at boot
+    # sample_seq counts from 1 at boot: numbers below the highest one received that never came are gaps
+    unique = np.unique(seq)
+    gaps = int(unique[-1]) - unique.size if unique.size else 0
+    duplicates = int(seq.size - unique.size)
     keep = positioned
     lat = lat_e7[keep] / 1e7
     lon = lon_e7[keep] / 1e7
@@ -337,6 +340,7 @@ def received_ctd(
     stats: dict[str, Any] = {
         "received": int(seq.size),
         "sequence_gaps": gaps,
+        "duplicates": duplicates,
         "without_position": int((~positioned).sum()),
         "written": int(keep.sum()),
         "position_error_m": {
@@ -419,7 +423,11 @@ def _ground_station(
         # none dropped, none missing from the sequence
         queued = int(summary["downlink"]["link"].get("ctd_still_queued", 0))
         stats["still_queued_onboard"] = queued
-        ok = stats["received"] + queued == summary["onboard_ctd_samples"] and stats["sequence_gaps"] == 0
+        ok = (
+            stats["received"] + queued == summary["onboard_ctd_samples"]
+            and stats["sequence_gaps"] == 0
+            and stats["duplicates"] == 0
+        )
         complete &= ok
         summary["ground_station"] = {
             "messages": st.messages,
