@@ -104,6 +104,7 @@ def test_duv_run_writes_every_output_and_replays(tmp_path: Path, capsys: pytest.
             ["run", "missions/network_trial_short.toml", "--bus", "socketcan:vcan0"],
             "a fleet runs on in-process buses",
         ),
+        (["run", "missions/network_trial_short.toml", "--realtime"], "a fleet runs in lockstep"),
     ],
 )
 def test_bad_input_is_one_line_exit_2_and_writes_nothing(

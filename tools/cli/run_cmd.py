@@ -46,12 +46,20 @@ def run(args: argparse.Namespace) -> int:
         from tools.cli import fleet_cmd
 
         bus = args.bus if args.bus is not None else "lockstep"
-        if bus not in IN_PROCESS or args.realtime or args.link != "bench":
+        if bus not in IN_PROCESS:
             raise ConfigError(
                 "--bus", bus, "a fleet runs on in-process buses (virtual or lockstep), in lockstep"
             )
+        if args.realtime:
+            raise ConfigError("--realtime", args.mission, "a fleet runs in lockstep, as fast as it can")
         fleet_args = argparse.Namespace(
-            fleet=args.mission, out=str(out), max_duration=None, workers=2, bus=bus, quiet=args.quiet
+            fleet=args.mission,
+            out=str(out),
+            max_duration=None,
+            workers=2,
+            bus=bus,
+            link=args.link,
+            quiet=args.quiet,
         )
         return int(fleet_cmd.run(fleet_args))
     summary = run_mission(

@@ -17,6 +17,7 @@ from tools.fields.isosurfaces import Isosurface, default_levels, isosurface, wri
 from tools.fields.plots import write_sections
 from tools.fields.profiles import VARIABLES, BinnedProfiles, bin_profiles
 from tools.fields.reconstruct import (
+    N_NEIGHBOURS,
     Reconstruction,
     baselines_at,
     cross_validate,
@@ -38,7 +39,7 @@ def reconstruct(
     t_s: float | None,
     depth_m: tuple[float, float] | None = None,
     *,
-    n_neighbours: int = 120,
+    n_neighbours: int = N_NEIGHBOURS,
     baselines: bool = True,
 ) -> Reconstruction:
     """Fit every variable and krige it (and the baselines) on the grid; timings in ``timings_s``."""

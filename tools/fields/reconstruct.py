@@ -104,6 +104,12 @@ class VariableFit:
     wls_range_z_m: float = math.nan  # the vertical range the WLS fit gave (before selection)
 
 
+#: Data per kriging neighbourhood. 300 rather than 120: every block re-estimates the ordinary-kriging mean
+#: from its own data, and with 120 the estimate steps at block edges (99th percentile of the step between
+#: neighbouring nodes at 152 m on the network-trial week: 0.137 degC; 0.074 with 300), and the grid RMSE of
+#: temperature drops from 0.159 to 0.152 degC, for about three times the kriging time. Blending four tilings
+#: offset by half a block (a partition of unity) was tried: steps 0.054 degC but RMSE 0.162, not adopted.
+N_NEIGHBOURS = 300
 #: Neighbourhood blocks in physical units: targets within one share the kriging system.
 BLOCK_H_M = 5_000.0
 BLOCK_Z_M = 100.0
@@ -193,7 +199,7 @@ def krige_points(
 
 
 def krige_grid(
-    b: BinnedProfiles, fit: VariableFit, grid: GridSpec, *, n_neighbours: int = 120
+    b: BinnedProfiles, fit: VariableFit, grid: GridSpec, *, n_neighbours: int = N_NEIGHBOURS
 ) -> FieldEstimate:
     """The field of ``fit.name`` on ``grid``."""
     x, y, z = grid.points()
@@ -239,7 +245,7 @@ def cross_validate(
     fit: VariableFit,
     b: BinnedProfiles,
     *,
-    n_neighbours: int = 120,
+    n_neighbours: int = N_NEIGHBOURS,
     casts: Iterable[int] | None = None,
     baselines: bool = True,
 ) -> dict[str, dict[str, float]]:
