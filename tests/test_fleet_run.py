@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from pymavlink import mavutil
 
 import protocol.mavlink as pm
 from hil.fleet import load_fleet
@@ -92,6 +93,14 @@ def test_short_fleet_piece_goes_through_one_ground_station(tmp_path: Path) -> No
         assert {frame[5] for _, frame in records} == {v.system_id}
         stamps = [t for t, _ in records]
         assert stamps == sorted(stamps)
+        # pymavlink's own tlog reader (MAVProxy's, mavlogdump's) reads it: our system id, our clock
+        log = mavutil.mavlink_connection(str(out / f"telemetry_{v.system_id}.tlog"))
+        beats = []
+        while (hb := log.recv_match(type="HEARTBEAT")) is not None:
+            beats.append((hb.get_srcSystem(), hb._timestamp - SIM_EPOCH_UNIX_S))
+        log.close()
+        assert len(beats) >= 20 and {sid for sid, _ in beats} == {v.system_id}  # 0.1 Hz for 240 s
+        assert 0.0 <= beats[0][1] < 10.0 and beats[-1][1] <= 240.0
     # each vehicle has its own sensor noise (seed + system id): the surface samples are not identical
     a = samples.temperature_c[samples.system_id == 1][:50]
     b = samples.temperature_c[samples.system_id == 2][:50]
