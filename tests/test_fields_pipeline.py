@@ -122,3 +122,12 @@ def test_bad_input_gives_one_line_and_exit_2(
     assert code == 2 and "--grid" in err
     code, err = _cli(["fields", str(run_dir), "--grid", "1,10,10"], capsys)
     assert code == 2 and "NX" in err
+
+
+def test_true_positions_need_the_truth_track(run_dir: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = run_dir.parent / "no_truth"
+    code, err = _cli(["fields", str(run_dir), "--positions", "true", "--out", str(out)], capsys)
+    assert code == 2 and "trace_1.csv" in err and len(err.splitlines()) == 1
+    code, err = _cli(["fields", str(run_dir), "--positions", "gps", "--out", str(out)], capsys)
+    assert code == 2 and "reported, true" in err
+    assert not out.exists()
