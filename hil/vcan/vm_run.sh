@@ -29,6 +29,9 @@ fi
 kernel="$(ls -1 /boot/vmlinuz-* | sort -V | tail -n 1)"
 echo "[vm_run] booting $kernel (TCG) for: $cmd" >&2
 export PATH="$vng_venv/bin:$PATH"
-# The VM's exit status is the command's: vng propagates it.
-exec vng --disable-kvm --run "$kernel" --memory 2G --cpus 2 --exec \
-    "modprobe vcan && ip link add dev vcan0 type vcan && ip link set up vcan0 && cd '$root' && DUV_SOCKETCAN=vcan0 $cmd"
+# The VM's exit status is the command's: vng propagates it (PIPESTATUS). Its stdout and stderr go through a
+# pipe because, given a regular file, the VM's console rewrote the file from its start: `.ci/run > log` lost
+# everything written before the VM booted.
+vng --disable-kvm --run "$kernel" --memory 2G --cpus 2 --exec \
+    "modprobe vcan && ip link add dev vcan0 type vcan && ip link set up vcan0 && cd '$root' && DUV_SOCKETCAN=vcan0 $cmd" 2>&1 | cat
+exit "${PIPESTATUS[0]}"
