@@ -28,7 +28,7 @@ import re
 import sys
 import tomllib
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
@@ -107,13 +107,37 @@ class FleetConfig:
 
     def start_xy_m(self, v: FleetVehicle) -> tuple[float, float]:
         """The vehicle's start position north/east of the GPS origin [m] (local tangent plane)."""
-        x = math.radians(v.lat_deg - self.origin_lat_deg) * EARTH_RADIUS_M
-        y = (
-            math.radians(v.lon_deg - self.origin_lon_deg)
-            * EARTH_RADIUS_M
-            * math.cos(math.radians(self.origin_lat_deg))
-        )
-        return x, y
+        x, y = xy_from_latlon(v.lat_deg, v.lon_deg, self.origin_lat_deg, self.origin_lon_deg)
+        return float(x), float(y)
+
+
+def xy_from_latlon(lat_deg: Any, lon_deg: Any, lat0_deg: float, lon0_deg: float) -> tuple[Any, Any]:
+    """North and east of (lat0, lon0) [m] on the GPS sensor's local tangent plane (scalars or arrays)."""
+    x = np.radians(np.subtract(lat_deg, lat0_deg)) * EARTH_RADIUS_M
+    y = np.radians(np.subtract(lon_deg, lon0_deg)) * EARTH_RADIUS_M * math.cos(math.radians(lat0_deg))
+    return x, y
+
+
+def latlon_from_xy(x_m: Any, y_m: Any, lat0_deg: float, lon0_deg: float) -> tuple[Any, Any]:
+    """The inverse of :func:`xy_from_latlon`: (lat, lon) [deg] of points north/east of (lat0, lon0)."""
+    lat = lat0_deg + np.degrees(np.divide(x_m, EARTH_RADIUS_M))
+    lon = lon0_deg + np.degrees(np.divide(y_m, EARTH_RADIUS_M * math.cos(math.radians(lat0_deg))))
+    return lat, lon
+
+
+def position_error_summary(error_m: np.ndarray, dead_reckoned: np.ndarray) -> dict[str, float | int | None]:
+    """Median / p95 / max of ctd.csv's ``position_error_m``, apart for GPS fixes and dead reckoning [m]."""
+
+    def pct(x: np.ndarray, q: float) -> float | None:
+        return round(float(np.percentile(x, q)), 2) if x.size else None
+
+    return {
+        "dead_reckoned_samples": int(dead_reckoned.sum()),
+        "gps_median": pct(error_m[~dead_reckoned], 50),
+        "dead_reckoned_median": pct(error_m[dead_reckoned], 50),
+        "dead_reckoned_p95": pct(error_m[dead_reckoned], 95),
+        "max": pct(error_m, 100),
+    }
 
 
 def is_fleet_file(path: str) -> bool:
@@ -155,7 +179,7 @@ def load_fleet(path: str) -> FleetConfig:
     raw_rates = data.get("rates", {})
     if not isinstance(raw_rates, dict):
         raise ConfigError(path, "rates", "must be a table of stream rates [Hz]")
-    rates = StreamRates.from_mapping({**_rates_dict(FLEET_RATES), **raw_rates}, f"{path} [rates]")
+    rates = StreamRates.from_mapping({**asdict(FLEET_RATES), **raw_rates}, f"{path} [rates]")
     raw = data.get("vehicle")
     if not isinstance(raw, list) or not raw:
         raise ConfigError(path, "vehicle", "must list at least one [[vehicle]]")
@@ -197,10 +221,6 @@ def load_fleet(path: str) -> FleetConfig:
                 path, f"vehicle {v.name}", "must start within 500 km of the origin (18 N 116 E)"
             )
     return cfg
-
-
-def _rates_dict(rates: StreamRates) -> dict[str, float]:
-    return {f: float(getattr(rates, f)) for f in rates.__dataclass_fields__}
 
 
 def onboard_ctd_times(h: Harness) -> np.ndarray:

@@ -20,12 +20,12 @@ from __future__ import annotations
 
 import heapq
 import json
-import math
 import struct
 import sys
 import time
 from collections.abc import Callable, Iterator
 from concurrent.futures import ProcessPoolExecutor
+from dataclasses import asdict
 from pathlib import Path
 from typing import Any, BinaryIO
 
@@ -37,13 +37,14 @@ from hil.fleet import (
     CTD_COLUMNS,
     FleetConfig,
     FleetVehicle,
+    position_error_summary,
     vehicle_harness,
     vehicle_summary,
     write_ctd_csv,
+    xy_from_latlon,
 )
 from hil.harness import Harness
 from protocol.errors import ConfigError
-from sim.sensors import EARTH_RADIUS_M
 from tools.gcs.blueprint import build_fleet_blueprint
 from tools.gcs.linkmodel import LINK_MODELS, SurfaceLink
 from tools.gcs.lockstep import SIM_EPOCH_UNIX_S, open_recording, recording_id
@@ -318,8 +319,7 @@ def received_ctd(
     keep = positioned
     lat = lat_e7[keep] / 1e7
     lon = lon_e7[keep] / 1e7
-    x = np.radians(lat - cfg.origin_lat_deg) * EARTH_RADIUS_M
-    y = np.radians(lon - cfg.origin_lon_deg) * EARTH_RADIUS_M * math.cos(math.radians(cfg.origin_lat_deg))
+    x, y = xy_from_latlon(lat, lon, cfg.origin_lat_deg, cfg.origin_lon_deg)
     tt = trace["t_s"]
     err = np.hypot(x - np.interp(t[keep], tt, trace["x_m"]), y - np.interp(t[keep], tt, trace["y_m"]))
     cols = {
@@ -343,18 +343,9 @@ def received_ctd(
         "duplicates": duplicates,
         "without_position": int((~positioned).sum()),
         "written": int(keep.sum()),
-        "position_error_m": {
-            "gps_median": _pct(err[~dr], 50),
-            "dead_reckoned_median": _pct(err[dr], 50),
-            "dead_reckoned_p95": _pct(err[dr], 95),
-            "max": _pct(err, 100),
-        },
+        "position_error_m": position_error_summary(err, dr),
     }
     return cols, stats
-
-
-def _pct(x: np.ndarray, q: float) -> float | None:
-    return round(float(np.percentile(x, q)), 2) if x.size else None
 
 
 def run_fleet(
@@ -458,7 +449,7 @@ def _ground_station(
         "origin_lon_deg": cfg.origin_lon_deg,
         "recording_id": gcs.recording_id,
         "position_source": "as reported in DUV_CTD_SAMPLE: GPS fix at the surface, dead reckoning below",
-        "stream_rates_hz": {f: getattr(cfg.rates, f) for f in cfg.rates.__dataclass_fields__},
+        "stream_rates_hz": asdict(cfg.rates),
         "ground_station_frames": frames,
         "ground_station_unknown_system": gcs.unknown_system,
         "ground_station_wall_time_s": round(time.perf_counter() - t0, 2),

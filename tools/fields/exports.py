@@ -14,17 +14,16 @@ PRES/TEMP/PSAL meaning; QC flags and the full Argo metadata set are not written.
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import numpy as np
 import xarray as xr
 
+from hil.fleet import latlon_from_xy
 from tools.fields.profiles import split_casts
 from tools.fields.reconstruct import Reconstruction
 from tools.fields.samples import CtdSamples
 
-EARTH_RADIUS_M = 6_371_000.0
 _EPOCH = "seconds since 2021-04-24 00:00:00"  # the paper's trial started 24 Apr 2021; simulated t = 0 there
 
 _ATTRS: dict[str, dict[str, str]] = {
@@ -54,8 +53,7 @@ _NC_NAMES = {
 def write_fields_nc(rec: Reconstruction, path: Path, lat0_deg: float, lon0_deg: float, title: str) -> None:
     """The kriged fields and their variances as a CF-1.8 NetCDF file."""
     g = rec.grid
-    lat = lat0_deg + np.degrees(g.x_m / EARTH_RADIUS_M)
-    lon = lon0_deg + np.degrees(g.y_m / (EARTH_RADIUS_M * math.cos(math.radians(lat0_deg))))
+    lat, lon = latlon_from_xy(g.x_m, g.y_m, lat0_deg, lon0_deg)
     data_vars = {}
     for name, fe in rec.fields.items():
         nc = _NC_NAMES[name]

@@ -10,6 +10,7 @@ from typing import Any
 
 import numpy as np
 
+from hil.fleet import position_error_summary
 from protocol.errors import ConfigError
 from sim.ocean import Ocean
 from tools.fields.exports import write_fields_nc, write_profiles
@@ -63,23 +64,6 @@ def reconstruct(
             rec.baselines[name] = {k: v.reshape(shape3) for k, v in bl.items()}
         rec.timings_s["baselines_s"] = time.perf_counter() - t2
     return rec
-
-
-def _position_error(s: CtdSamples) -> dict[str, float | int | None]:
-    """How far the samples' reported positions were from the truth (the reconstruction's input error)."""
-    dr = s.position_estimated > 0.5
-    e = s.position_error_m
-
-    def pct(x: np.ndarray, q: float) -> float | None:
-        return round(float(np.percentile(x, q)), 2) if x.size else None
-
-    return {
-        "dead_reckoned_samples": int(dr.sum()),
-        "dead_reckoned_median": pct(e[dr], 50),
-        "dead_reckoned_p95": pct(e[dr], 95),
-        "gps_median": pct(e[~dr], 50),
-        "max": pct(e, 100),
-    }
 
 
 def _parse_levels(text: str | None, source: str) -> list[float] | None:
@@ -195,7 +179,9 @@ def _metrics(
         "seed": meta.seed,
         "grid": asdict(g),
         "position_source": "as reported with each sample (ctd.csv x_m, y_m): GPS at the surface, else DR",
-        "position_error_m": _position_error(samples),
+        "position_error_m": position_error_summary(
+            samples.position_error_m, samples.position_estimated > 0.5
+        ),
         "variogram": {
             name: {
                 **f.model.as_dict(),

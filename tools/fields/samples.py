@@ -20,9 +20,9 @@ import gsw
 import numpy as np
 
 from hil.fleet import CTD_COLUMNS as CTD_COLUMNS  # re-exported: the file format lives with its writer
+from hil.fleet import latlon_from_xy
 from hil.fleet import write_ctd_csv as write_ctd_csv  # re-exported
 from protocol.errors import ConfigError
-from sim.sensors import EARTH_RADIUS_M
 
 #: Plausible ranges per column: a value outside is a corrupt file, not data.
 _RANGES: dict[str, tuple[float, float, str]] = {
@@ -160,8 +160,7 @@ def true_positions(run_dir: Path, s: CtdSamples, lat0_deg: float, lon0_deg: floa
         y[mine] = np.interp(s.t_s[mine], tr[:, 0], tr[:, 2])
     out = s.subset(np.ones(s.n, dtype=bool))
     out.x_m, out.y_m = x, y
-    out.lat_deg = lat0_deg + np.degrees(x / EARTH_RADIUS_M)
-    out.lon_deg = lon0_deg + np.degrees(y / (EARTH_RADIUS_M * math.cos(math.radians(lat0_deg))))
+    out.lat_deg, out.lon_deg = latlon_from_xy(x, y, lat0_deg, lon0_deg)
     out.position_error_m = np.zeros(s.n)
     return out
 

@@ -13,10 +13,9 @@ import math
 
 import numpy as np
 
+from hil.fleet import latlon_from_xy
 from sim.ocean import Ocean
 from tools.fields.samples import CtdSamples, add_teos10
-
-EARTH_RADIUS_M = 6_371_000.0
 
 
 def _triangle(
@@ -76,8 +75,7 @@ def synthetic_samples(
         temp += rng.normal(0.0, 0.002, temp.size)
         cond += rng.normal(0.0, 0.0003, cond.size)
         pres += rng.normal(0.0, 0.1, pres.size)
-    lat = lat0_deg + np.degrees(x / EARTH_RADIUS_M)
-    lon = lon0_deg + np.degrees(y / (EARTH_RADIUS_M * math.cos(math.radians(lat0_deg))))
+    lat, lon = latlon_from_xy(x, y, lat0_deg, lon0_deg)
     zero = np.zeros(t.size)  # synthetic casts: true positions, reported as GPS fixes
     s = CtdSamples(sid, t, x, y, lat, lon, pres, temp, cond, z, zero, zero)
     return add_teos10(s)
