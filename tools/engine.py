@@ -115,7 +115,7 @@ def run_tasks(
         t0 = time.perf_counter()
         try:
             return fn(*args), None, time.perf_counter() - t0
-        except BaseException:  # noqa: BLE001  (a case's failure is data, not a crash of the engine)
+        except Exception:  # a case's failure is data, not a crash of the engine
             return None, traceback.format_exc(), time.perf_counter() - t0
 
     futures = {}
