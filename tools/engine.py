@@ -54,7 +54,7 @@ def dask_client(spec: EngineSpec, *, quiet: bool = False) -> Iterator[Any]:
 
     scheduler = spec.scheduler or os.environ.get(SCHEDULER_ENV) or None
     if scheduler:
-        client = Client(scheduler, timeout="20s")
+        client = Client(scheduler, timeout="20s")  # type: ignore[no-untyped-call]
         cluster = None
     else:
         try:
@@ -63,7 +63,7 @@ def dask_client(spec: EngineSpec, *, quiet: bool = False) -> Iterator[Any]:
             dashboard: str | None = "127.0.0.1:0"
         except ImportError:
             dashboard = None
-        cluster = LocalCluster(
+        cluster = LocalCluster(  # type: ignore[no-untyped-call]
             n_workers=spec.n_local_workers(),
             threads_per_worker=1,
             processes=True,
@@ -71,7 +71,7 @@ def dask_client(spec: EngineSpec, *, quiet: bool = False) -> Iterator[Any]:
             dashboard_address=dashboard,
             silence_logs=logging.ERROR,
         )
-        client = Client(cluster)
+        client = Client(cluster)  # type: ignore[no-untyped-call]
     try:
         if not quiet:
             link = getattr(client, "dashboard_link", None)
@@ -81,7 +81,7 @@ def dask_client(spec: EngineSpec, *, quiet: bool = False) -> Iterator[Any]:
     finally:
         client.close()
         if cluster is not None:
-            cluster.close()
+            cluster.close()  # type: ignore[no-untyped-call]
 
 
 @dataclass
@@ -123,7 +123,7 @@ def run_tasks(
         fut = client.submit(_guarded, *args, key=f"duv-{key}-{os.getpid()}-{time.monotonic_ns()}", pure=False)
         futures[fut] = key
     out: dict[str, TaskOutcome] = {}
-    for fut in as_completed(futures):
+    for fut in as_completed(futures):  # type: ignore[no-untyped-call]
         key = futures[fut]
         try:
             value, err, wall = fut.result()
