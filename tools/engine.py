@@ -79,9 +79,9 @@ def dask_client(spec: EngineSpec, *, quiet: bool = False) -> Iterator[Any]:
             print(f"[dask] {where}" + (f"; dashboard {link}" if link else ""), flush=True)
         yield client
     finally:
-        client.close()
+        client.close()  # type: ignore[no-untyped-call]
         if cluster is not None:
-            cluster.close()  # type: ignore[no-untyped-call]
+            cluster.close()
 
 
 @dataclass
