@@ -147,8 +147,37 @@ CHECK_METRICS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
     "event_seen": (("text",), ()),
     "mode_seen": (("mode",), ()),
     "final_mode": (("mode",), ()),
+    # statistics of a signal over a window (hil/checks.py names the signals); min and/or max bound them
+    "rms": (("signal",), ("window", "min", "max")),
+    "max_abs": (("signal",), ("window", "min", "max")),
+    "p95_abs": (("signal",), ("window", "min", "max")),
+    "mean": (("signal",), ("window", "min", "max")),
+    "fraction_above": (("signal", "threshold"), ("window", "min", "max")),
+    "minimum": (("signal",), ("window", "min", "max")),
+    "maximum": (("signal",), ("window", "min", "max")),
+    # counts over a window: mode changes, events whose text contains ``text``
+    "mode_changes": ((), ("window", "min", "max")),
+    "event_count": (("text",), ("window", "min", "max")),
+    "final_position": (("x_m", "y_m", "max_error_m"), ()),
 }
-_STRING_CHECK_KEYS = ("text", "mode")
+#: Metrics bounded by ``min``/``max`` (at least one of them is required).
+BOUNDED_METRICS = (
+    "rms",
+    "max_abs",
+    "p95_abs",
+    "mean",
+    "fraction_above",
+    "minimum",
+    "maximum",
+    "mode_changes",
+    "event_count",
+)
+_STRING_CHECK_KEYS = ("text", "mode", "signal")
+#: Keys of a check's ``window`` table: by leg (0-based, as ``leg[i]`` counts), by mode, or by mission time;
+#: then trimmed by ``skip_s`` from the start, ``end_skip_s`` from the end, cut to ``duration_s``.
+WINDOW_KEYS = ("leg", "mode", "occurrence", "t_from_s", "t_to_s", "skip_s", "end_skip_s", "duration_s")
+#: Unbounded check values (a signal statistic's limits, a position in the local frame).
+_FREE_CHECK_KEYS = ("min", "max", "threshold", "x_m", "y_m")
 CONTROLLER_KINDS = ("backstepping", "pid")
 
 
@@ -325,6 +354,30 @@ def _surface_leg(t: _Table) -> SurfaceLeg:
     return leg
 
 
+def _window(t: _Table) -> list[tuple[str, float | str]]:
+    """A check's ``window`` table, flattened to ``window.<key>`` parameters."""
+    w = t.sub("window")
+    assert w is not None
+    params: list[tuple[str, float | str]] = []
+    if w.has("leg"):
+        params.append(("window.leg", float(w.integer("leg", 0, 9999))))
+    if w.has("mode"):
+        params.append(("window.mode", w.choice("mode", tuple(m.name for m in DuvMode))))
+    if w.has("occurrence"):
+        params.append(("window.occurrence", float(w.integer("occurrence", 0, 100000))))
+    for key in ("t_from_s", "t_to_s", "skip_s", "end_skip_s", "duration_s"):
+        if w.has(key):
+            params.append((f"window.{key}", w.number(key, 0.0, 1e7, "s")))
+    w.done()
+    if not params:
+        raise ConfigError(t.source, t.field("window"), f"give at least one of {', '.join(WINDOW_KEYS)}")
+    if w.has("leg") and w.has("mode"):
+        raise ConfigError(t.source, w.field("mode"), "give leg or mode, not both")
+    if w.has("t_from_s") and w.has("t_to_s") and w.data["t_to_s"] < w.data["t_from_s"]:
+        raise ConfigError(t.source, w.field("t_to_s"), f"must be >= t_from_s ({w.data['t_from_s']})")
+    return params
+
+
 def _check(t: _Table) -> Check:
     name = t.string("name")
     metric = t.choice("metric", tuple(CHECK_METRICS))
@@ -333,6 +386,12 @@ def _check(t: _Table) -> Check:
     for key in required + optional:
         if key not in t.data and key in optional:
             t.used.add(key)
+            continue
+        if key == "window":
+            params.extend(_window(t))
+            continue
+        if key in _FREE_CHECK_KEYS:
+            params.append((key, t.number(key, -1e9, 1e9, "")))
             continue
         if key in _STRING_CHECK_KEYS:
             if key == "mode":
@@ -351,7 +410,13 @@ def _check(t: _Table) -> Check:
             value = t.number(key, 0.0, 1e7, "s")
         params.append((key, value))
     t.done()
-    lo_hi = [(a, b) for a, b in (("min_m", "max_m"), ("t_from_s", "t_to_s")) if t.has(a) and t.has(b)]
+    if metric in BOUNDED_METRICS and not (t.has("min") or t.has("max")):
+        raise ConfigError(t.source, t.field("max"), f"{metric} needs min and/or max")
+    lo_hi = [
+        (a, b)
+        for a, b in (("min_m", "max_m"), ("t_from_s", "t_to_s"), ("min", "max"))
+        if t.has(a) and t.has(b)
+    ]
     for lo, hi in lo_hi:
         if t.data[hi] < t.data[lo]:
             raise ConfigError(t.source, t.field(hi), f"must be >= {lo} ({t.data[lo]})")
@@ -376,6 +441,9 @@ def parse_mission(data: dict[str, Any], source: str) -> Mission:
     if ctl is not None:
         controller = ctl.choice("kind", CONTROLLER_KINDS)
         ctl.done()
+    # The plant and ocean the harness simulates this mission against (sim/variation.py validates them):
+    # the flight software neither reads nor needs them, exactly as a real vehicle cannot know its sea.
+    root.used.update(("plant", "ocean"))
     root.used.add("leg")
     raw_legs = data.get("leg")
     if not isinstance(raw_legs, list) or not raw_legs:

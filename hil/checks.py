@@ -1,19 +1,35 @@
 """Mission checks: each ``[[check]]`` of a mission file evaluated on a finished run.
 
 A check yields ``{"ok": bool, "value": float | str, "limit": str}`` as summary.json records it. Metrics are
-those :data:`firmware_py.mission.CHECK_METRICS` declares; all angles in the trace are radians.
+those :data:`firmware_py.mission.CHECK_METRICS` declares; all angles in the trace are radians. The window
+metrics (``rms``, ``max_abs``, ``p95_abs``, ``mean``, ``fraction_above``, ``mode_changes``, ``event_count``)
+measure a whole window (hil/windows.py) of a signal (hil/signals.py): a verdict one lucky sample cannot pass.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
 
 from firmware_py.mission import Check, Mission
+from hil.signals import SIGNALS, signal, wrap
 from hil.trace import Trace
+from hil.windows import Window, select
+from protocol.errors import ConfigError
+
+#: Statistics of a signal over a window, NaN rows ignored.
+STATISTICS: dict[str, Callable[[np.ndarray, float], float]] = {
+    "rms": lambda x, _: float(np.sqrt(np.mean(x * x))),
+    "max_abs": lambda x, _: float(np.max(np.abs(x))),
+    "p95_abs": lambda x, _: float(np.percentile(np.abs(x), 95.0)),
+    "mean": lambda x, _: float(np.mean(x)),
+    "fraction_above": lambda x, thr: float(np.mean(x > thr)),
+    "minimum": lambda x, _: float(np.min(x)),
+    "maximum": lambda x, _: float(np.max(x)),
+}
 
 
 def _num(check: Check, key: str, default: float = math.nan) -> float:
@@ -26,10 +42,6 @@ def _window(trace: Trace, check: Check) -> np.ndarray:
     lo = _num(check, "t_from_s", -math.inf)
     hi = _num(check, "t_to_s", math.inf)
     return (t >= lo) & (t <= hi)
-
-
-def _wrap(angle: np.ndarray) -> np.ndarray:
-    return (angle + math.pi) % (2.0 * math.pi) - math.pi
 
 
 def _result(ok: bool, value: float | str, limit: str) -> dict[str, Any]:
@@ -67,7 +79,7 @@ def evaluate(
         limit = f"|heading - {target:g}| <= {tol:g} rad at some time"
         if not sel.any():
             return _result(False, math.nan, limit)
-        err = float(np.min(np.abs(_wrap(trace.col("heading_rad")[sel] - target))))
+        err = float(np.min(np.abs(wrap(trace.col("heading_rad")[sel] - target))))
         return _result(err <= tol, err, limit)
     if m == "max_depth_between":
         sel = _window(trace, check)
@@ -115,7 +127,65 @@ def evaluate(
         mode = str(check.get("mode"))
         final = modes[-1]["mode"] if modes else ""
         return _result(final == mode, final, f"final mode {mode}")
+    if m in STATISTICS or m in ("mode_changes", "event_count"):
+        return _bounded(check, trace, events, modes)
+    if m == "final_position":
+        x, y, most = _num(check, "x_m"), _num(check, "y_m"), _num(check, "max_error_m")
+        limit = f"final position within {most:g} m of ({x:g}, {y:g}) m north/east"
+        if len(t) == 0:
+            return _result(False, math.nan, limit)
+        err = math.hypot(float(trace.col("x_m")[-1]) - x, float(trace.col("y_m")[-1]) - y)
+        return _result(err <= most, err, limit)
     return _result(False, f"unknown metric {m}", "a known metric")
+
+
+def _bounds_text(check: Check) -> tuple[float, float, str]:
+    lo, hi = _num(check, "min", -math.inf), _num(check, "max", math.inf)
+    if math.isinf(lo):
+        return lo, hi, f"<= {hi:g}"
+    if math.isinf(hi):
+        return lo, hi, f">= {lo:g}"
+    return lo, hi, f"in [{lo:g}, {hi:g}]"
+
+
+def _bounded(
+    check: Check, trace: Trace, events: Sequence[dict[str, Any]], modes: Sequence[dict[str, Any]]
+) -> dict[str, Any]:
+    """A statistic or a count over the check's window, held to its ``min``/``max``."""
+    m = check.metric
+    lo, hi, bound = _bounds_text(check)
+    win: Window = select(trace, check)
+    if m in STATISTICS:
+        name = str(check.get("signal"))
+        what = f"{m}({name}" + (f" > {_num(check, 'threshold'):g})" if m == "fraction_above" else ")")
+    else:
+        what = "mode changes" if m == "mode_changes" else f"events containing '{check.get('text')}'"
+    limit = f"{what} {bound} over {win.label}"
+    if win.empty_reason:
+        return _result(False, math.nan, f"{limit}: {win.empty_reason}")
+    if m == "mode_changes":
+        # the first entry is the mode the firmware booted into, not a change
+        v = float(sum(1 for x in list(modes)[1:] if win.contains(float(x["t_s"]))))
+    elif m == "event_count":
+        text = str(check.get("text"))
+        v = float(sum(1 for e in events if text in str(e.get("text", "")) and win.contains(float(e["t_s"]))))
+    else:
+        x = signal(trace, str(check.get("signal")))[win.mask]
+        x = x[np.isfinite(x)]
+        if len(x) == 0:
+            return _result(False, math.nan, f"{limit}: no defined samples in the window")
+        v = STATISTICS[m](x, _num(check, "threshold"))
+    return _result(lo <= v <= hi, v, limit)
+
+
+def validate_checks(checks: Sequence[Check], source: str) -> None:
+    """Reject checks naming a signal the trace does not have (ConfigError naming the check)."""
+    for i, c in enumerate(checks):
+        name = c.get("signal")
+        if name is not None and name not in SIGNALS:
+            raise ConfigError(
+                source, f"check[{i}].signal", f"must be one of {', '.join(SIGNALS)} (got {name!r})"
+            )
 
 
 def evaluate_all(

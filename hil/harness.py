@@ -43,6 +43,7 @@ from sim.ocean import Ocean
 from sim.parameters import VehicleParams, load_params
 from sim.plant import InitialCondition, Plant
 from sim.sensors import SensorSuite
+from sim.variation import Variation
 
 #: Lockstep period: one SYNC per firmware control tick.
 STEP_S = 0.1
@@ -81,6 +82,8 @@ class RunConfig:
     initial: InitialCondition | None = None
     #: Called after every lockstep step (e.g. the firmware's MAVLink endpoint and a ground station).
     step_hooks: list[Callable[[Harness], None]] = field(default_factory=list)
+    #: The plant, ocean and sensors flown against (sim/variation.py); the firmware's constants never change.
+    variation: Variation = field(default_factory=Variation.none)
 
 
 class Endpoint:
@@ -138,9 +141,10 @@ class Harness:
         self.cfg = cfg
         self.mission = cfg.mission
         self.can_log = cfg.can_log
-        self.vehicle = vehicle if vehicle is not None else load_params(cfg.params)
-        self.ocean = Ocean(seed=cfg.seed)
-        self.sensors = SensorSuite(seed=cfg.seed)
+        var = cfg.variation
+        self.vehicle = var.vehicle(vehicle if vehicle is not None else load_params(cfg.params))
+        self.ocean = Ocean(config=var.ocean_config(), seed=cfg.seed)
+        self.sensors = SensorSuite(config=var.sensor_config(), seed=cfg.seed)
         self.plant = Plant(
             self.vehicle,
             self.ocean,
@@ -385,6 +389,10 @@ class Harness:
             *setpoints,
             tr.battery_energy_wh,
             1.0 if tr.drop_weight_released else 0.0,
+            float(fw.sequencer.leg_index) if fw is not None else nan,
+            float(self.plant.shifter.saturated_steps),
+            float(self.plant.rotator.saturated_steps),
+            float(self.plant.buoyancy.saturated_steps),
         )
         self.trace.append(self._row)
         self._drain_events()

@@ -32,6 +32,11 @@ COLUMNS: tuple[str, ...] = (
     "u_d_mps",
     "battery_wh",
     "drop_weight_released",
+    "leg",  # the firmware's mission leg (0-based, as leg[i] in the mission file); NaN when not known here
+    # cumulative plant steps each actuator spent at its rate limit (checks take the share over a window)
+    "r_mrx_sat_steps",
+    "gamma_sat_steps",
+    "m_b_sat_steps",
 )
 INDEX: dict[str, int] = {name: i for i, name in enumerate(COLUMNS)}
 
@@ -55,6 +60,18 @@ class Trace:
     def col(self, name: str) -> np.ndarray:
         """A view of one column over the recorded rows."""
         return self._data[: self.n, INDEX[name]]
+
+    @classmethod
+    def from_columns(cls, columns: dict[str, np.ndarray]) -> Trace:
+        """A trace holding ``columns`` (e.g. a run's ``trace.npz``); columns it lacks read as NaN."""
+        n = len(columns["t_s"])
+        tr = cls(capacity=n)
+        tr._data[:n] = np.nan
+        for name, values in columns.items():
+            if name in INDEX:
+                tr._data[:n, INDEX[name]] = values
+        tr.n = n
+        return tr
 
     def as_dict(self) -> dict[str, np.ndarray]:
         """Copies of every column (for saving)."""

@@ -57,6 +57,7 @@ class BuoyancyEngine:
         self.power_w = 0.0
         self.rate_kg_per_s = 0.0
         self.pumped_volume_m3 = 0.0  # total oil pumped out (odometer)
+        self.saturated_steps = 0  # steps at the pump or bleed rate limit (a tracking-quality measure)
 
     @property
     def oil_volume_m3(self) -> float:
@@ -90,6 +91,7 @@ class BuoyancyEngine:
         if err == 0.0:
             return
         rate = err / p.time_constant
+        wanted = rate
         pressure_pa = pressure_dbar * PA_PER_DBAR
         if rate < 0.0:  # lighter: pump oil out against the sea
             q_max = self.pump_rate_m3_per_s(pressure_pa)
@@ -107,6 +109,8 @@ class BuoyancyEngine:
             new = self.target_m_b_kg
         self.m_b_kg = min(self.m_b_max_kg, max(self.m_b_min_kg, new))
         self.rate_kg_per_s = rate
+        if rate != wanted:
+            self.saturated_steps += 1
 
 
 class MassShifter:
@@ -121,6 +125,7 @@ class MassShifter:
         self.stuck = False
         self.power_w = 0.0
         self.rate_mps = 0.0
+        self.saturated_steps = 0  # steps at the rate limit (a tracking-quality measure)
 
     def jam(self) -> None:
         """Fault: the drive stops where it is."""
@@ -146,7 +151,11 @@ class MassShifter:
             step = err
         self.r_mrx_m = min(self.r_max_m, max(self.r_min_m, self.r_mrx_m + step))
         self.rate_mps = rate
-        self.power_w = self.p.power * abs(rate) / vmax if abs(rate) < vmax else self.p.power
+        if abs(rate) < vmax:
+            self.power_w = self.p.power * abs(rate) / vmax
+        else:
+            self.power_w = self.p.power
+            self.saturated_steps += 1
 
 
 class MassRotator:
@@ -159,6 +168,7 @@ class MassRotator:
         self.stuck = False
         self.power_w = 0.0
         self.rate_rps = 0.0
+        self.saturated_steps = 0  # steps at the rate limit (a tracking-quality measure)
 
     def jam(self) -> None:
         """Fault: the drive stops where it is."""
@@ -184,7 +194,11 @@ class MassRotator:
             step = err
         self.gamma_rad = wrap_pi(self.gamma_rad + step)
         self.rate_rps = rate
-        self.power_w = self.p.power * abs(rate) / wmax if abs(rate) < wmax else self.p.power
+        if abs(rate) < wmax:
+            self.power_w = self.p.power * abs(rate) / wmax
+        else:
+            self.power_w = self.p.power
+            self.saturated_steps += 1
 
 
 class DropWeight:

@@ -6,6 +6,7 @@ failed or interrupted run leaves nothing half-written.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import subprocess
 import sys
@@ -14,13 +15,17 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
-from firmware_py.mission import Mission, load_mission
+import numpy as np
+
+from firmware_py.mission import CONTROLLER_KINDS, Mission, load_mission
 from hil.bus import IN_PROCESS, parse_bus_spec
-from hil.checks import evaluate, evaluate_all
+from hil.checks import evaluate, evaluate_all, validate_checks
 from hil.faults import schedule
 from hil.harness import Harness, LockstepError, RunConfig
 from hil.scenario import Scenario, load_scenario
 from protocol.errors import ConfigError
+from protocol.toml_file import read_toml
+from sim.variation import Variation, from_mission_tables, from_overrides, load_variation
 from tools.gcs.lockstep import LockstepGroundStation
 from tools.report import write_report
 from tools.staged_dir import staged_dir
@@ -50,8 +55,17 @@ def run_mission(
     spawn: bool = True,
     realtime: bool = False,
     link: str = "bench",
+    plant: str | None = None,
+    ocean: str | None = None,
+    overrides: dict[str, Any] | None = None,
+    controller: str | None = None,
 ) -> dict[str, Any]:
-    """Run ``mission_path`` and write the outputs into ``out_dir``; returns the summary."""
+    """Run ``mission_path`` and write the outputs into ``out_dir``; returns the summary.
+
+    ``plant``/``ocean`` are variation files (sim/variation.py) layered over the mission's own ``[plant]`` /
+    ``[ocean]`` tables; ``overrides`` (dotted keys, as a campaign's factors) go on top; ``controller``
+    replaces the mission's ``[controller] kind``. All are validated before anything is written.
+    """
     parse_bus_spec(bus)
     if link != "bench" and bus.split(":", 1)[0] not in IN_PROCESS:
         raise ConfigError("--link", link, "surface needs the in-process topology (--bus virtual or lockstep)")
@@ -62,6 +76,19 @@ def run_mission(
         mission_path = scenario.mission_path
     else:
         mission = load_mission(mission_path)
+    validate_checks(
+        scenario.checks if scenario is not None else mission.checks,
+        scenario.source if scenario else mission_path,
+    )
+    if controller is not None:
+        if controller not in CONTROLLER_KINDS:
+            raise ConfigError("--controller", controller, f"must be one of {', '.join(CONTROLLER_KINDS)}")
+        mission = dataclasses.replace(mission, controller=controller)
+    variation = Variation.combine(
+        from_mission_tables(read_toml(mission_path), mission_path),
+        load_variation(plant, ocean),
+        from_overrides(overrides or {}, "campaign factors"),
+    )
     with staged_dir(out_dir) as tmp:
         summary = _run_into(
             mission,
@@ -74,6 +101,7 @@ def run_mission(
             scenario=scenario,
             realtime=realtime,
             link=link,
+            variation=variation,
         )
     return summary
 
@@ -100,8 +128,10 @@ def _run_into(
     scenario: Scenario | None,
     realtime: bool = False,
     link: str = "bench",
+    variation: Variation | None = None,
 ) -> dict[str, Any]:
     t0 = time.perf_counter()
+    variation = variation if variation is not None else Variation.none()
     error = ""
     inprocess = bus.split(":", 1)[0] in IN_PROCESS
     with open(tmp / "can.log", "w", encoding="ascii") as can_log:
@@ -116,6 +146,7 @@ def _run_into(
                 max_duration_s=scenario.duration_s if scenario is not None else None,
                 actions=schedule(scenario.faults, seed) if scenario is not None else [],
                 realtime=realtime,
+                variation=variation,
             )
         )
         # in process, telemetry.rrd is what a ground station receives over MAVLink (tools/gcs)
@@ -179,6 +210,8 @@ def _run_into(
         "faults_injected": harness.faults_injected,
         "bus": bus,
         "can_frames_sent": sum(ep.sent for ep in harness.endpoints),
+        "controller": mission.controller,
+        "variation": variation.resolved(),
     }
     if gcs is not None:  # the ground link model and its byte counts (tools/gcs/linkmodel.py)
         summary["link"] = gcs.link_stats()
@@ -188,6 +221,8 @@ def _run_into(
             "max_jitter_ms": round(harness.rt_max_jitter_s * 1e3, 3),
         }
     columns = trace.as_dict()
+    # the run's 1 Hz trace, so checks can be re-evaluated and runs compared without flying them again
+    np.savez_compressed(tmp / "trace.npz", **columns)  # type: ignore[arg-type]
     if gcs is None:  # other processes run the firmware: record the plant's trace instead
         write_recording(tmp / "telemetry.rrd", columns, harness.events, name=mission.name, seed=seed)
     if harness.onboard_log is not None:  # the vehicle's flash, as the science-data download would fetch it

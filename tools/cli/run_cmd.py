@@ -33,6 +33,26 @@ def register(sub: Any) -> None:
         default="bench",
         help="ground link model: bench (always on, default) or surface (only at the surface, ~300 B/s)",
     )
+    p.add_argument(
+        "--plant",
+        default=None,
+        metavar="FILE",
+        help="plant variation (TOML: [scale] hydro_longitudinal, hydro_lateral, added_mass, ...; [offset] "
+        "buoyancy_kg, ...) over the mission's own [plant] table; the firmware's constants stay",
+    )
+    p.add_argument(
+        "--ocean",
+        default=None,
+        metavar="FILE",
+        help="ocean variation (TOML: [current] speed_mps, toward_deg or a depth profile; [eddy] ...)",
+    )
+    p.add_argument(
+        "--controller",
+        default=None,
+        choices=None,
+        metavar="KIND",
+        help="fly this controller instead of the mission's [controller] kind (pid or backstepping)",
+    )
     p.set_defaults(func=run)
 
 
@@ -70,6 +90,9 @@ def run(args: argparse.Namespace) -> int:
         quiet=args.quiet,
         realtime=args.realtime,
         link=args.link,
+        plant=args.plant,
+        ocean=args.ocean,
+        controller=args.controller,
     )
     for name, c in summary["checks"].items():
         print(f"  {'ok  ' if c['ok'] else 'FAIL'} {name}: {c['value']} ({c['limit']})")
