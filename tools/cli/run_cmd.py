@@ -47,13 +47,38 @@ def register(sub: Any) -> None:
         help="ocean variation (TOML: [current] speed_mps, toward_deg or a depth profile; [eddy] ...)",
     )
     p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="one variation value on top of the files, e.g. plant.scale.hydro_lateral=0.7 or "
+        "ocean.current.speed_mps=0.3 (repeatable; what a campaign's failed case prints to reproduce it)",
+    )
+    p.add_argument(
         "--controller",
         default=None,
-        choices=None,
         metavar="KIND",
         help="fly this controller instead of the mission's [controller] kind (pid or backstepping)",
     )
     p.set_defaults(func=run)
+
+
+def parse_set_options(items: list[str]) -> dict[str, Any]:
+    """``KEY=VALUE`` strings -> {KEY: value}; values are TOML scalars (0.7, true, "text")."""
+    import tomllib
+
+    out: dict[str, Any] = {}
+    for item in items:
+        key, sep, text = item.partition("=")
+        if not sep or not key.strip():
+            raise ConfigError("--set", item[:80], "must be KEY=VALUE, e.g. plant.scale.hydro_lateral=0.7")
+        try:
+            out[key.strip()] = tomllib.loads(f"v = {text.strip()}")["v"]
+        except tomllib.TOMLDecodeError:
+            raise ConfigError(
+                "--set", item[:80], "VALUE must be a number, true/false or a quoted string"
+            ) from None
+    return out
 
 
 def run(args: argparse.Namespace) -> int:
@@ -93,6 +118,7 @@ def run(args: argparse.Namespace) -> int:
         plant=args.plant,
         ocean=args.ocean,
         controller=args.controller,
+        overrides=parse_set_options(args.set),
     )
     for name, c in summary["checks"].items():
         print(f"  {'ok  ' if c['ok'] else 'FAIL'} {name}: {c['value']} ({c['limit']})")
