@@ -24,7 +24,6 @@ import struct
 import sys
 import time
 from collections.abc import Callable, Iterator
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict
 from pathlib import Path
 from typing import Any, BinaryIO
@@ -45,6 +44,7 @@ from hil.fleet import (
 )
 from hil.harness import Harness
 from protocol.errors import ConfigError
+from tools.engine import EngineSpec, dask_client
 from tools.gcs.blueprint import build_fleet_blueprint
 from tools.gcs.linkmodel import LINK_MODELS, SurfaceLink
 from tools.gcs.lockstep import SIM_EPOCH_UNIX_S, open_recording, recording_id
@@ -357,6 +357,7 @@ def run_fleet(
     quiet: bool = False,
     bus: str = "lockstep",
     link: str = "bench",
+    scheduler: str | None = None,
 ) -> dict[str, Any]:
     """Run every vehicle, then the ground station, and write the run directory; returns fleet.json's content.
 
@@ -368,9 +369,12 @@ def run_fleet(
             (cfg, v, tmp / f"telemetry_{v.system_id}.tlog", max_duration_s, quiet, bus, link)
             for v in cfg.vehicles
         ]
-        if workers > 1 and len(jobs) > 1:
-            with ProcessPoolExecutor(max_workers=min(workers, len(jobs))) as pool:
-                results = list(pool.map(_run_vehicle_job, jobs))
+        if (workers > 1 and len(jobs) > 1) or scheduler:
+            # the project's one engine for parallel work (tools/engine.py): a local cluster or a scheduler
+            engine = EngineSpec(scheduler=scheduler, workers=min(workers, len(jobs)))
+            with dask_client(engine, quiet=quiet) as client:
+                futures = [client.submit(_run_vehicle_job, j, pure=False) for j in jobs]
+                results = client.gather(futures)  # in vehicle order; a vehicle's exception re-raised as is
         else:
             results = [_run_vehicle_job(j) for j in jobs]
         t_vehicles = time.perf_counter() - t0

@@ -26,7 +26,15 @@ def register(sub: Any) -> None:
     p.add_argument(
         "--max-duration", type=float, default=None, metavar="S", help="cut each vehicle's run at S s"
     )
-    p.add_argument("--workers", type=int, default=2, help="vehicles run in parallel processes (default 2)")
+    p.add_argument(
+        "--workers", type=int, default=2, help="vehicles run in parallel Dask worker processes (default 2)"
+    )
+    p.add_argument(
+        "--scheduler",
+        default=None,
+        metavar="ADDRESS",
+        help="run the vehicles on an existing Dask cluster (tcp://HOST:8786), as duv campaign does",
+    )
     p.add_argument(
         "--bus",
         default="lockstep",
@@ -61,6 +69,7 @@ def run(args: argparse.Namespace) -> int:
         quiet=args.quiet,
         bus=args.bus,
         link=args.link,
+        scheduler=args.scheduler,
     )
     for v in meta["vehicles"]:
         g = v["ground_station"]["ctd"]

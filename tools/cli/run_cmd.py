@@ -105,6 +105,7 @@ def run(args: argparse.Namespace) -> int:
             bus=bus,
             link=args.link,
             quiet=args.quiet,
+            scheduler=None,
         )
         return int(fleet_cmd.run(fleet_args))
     summary = run_mission(
