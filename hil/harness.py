@@ -393,6 +393,7 @@ class Harness:
             float(self.plant.shifter.saturated_steps),
             float(self.plant.rotator.saturated_steps),
             float(self.plant.buoyancy.saturated_steps),
+            self.plant.body.surge_through_water_mps,
         )
         self.trace.append(self._row)
         self._drain_events()

@@ -69,9 +69,9 @@ DERIVED: dict[str, tuple[Callable[[Trace], np.ndarray], str, str]] = {
         "heading - heading setpoint, wrapped",
     ),
     "speed_error_mps": (
-        lambda tr: tr.col("u_mps") - tr.col("u_d_mps"),
+        lambda tr: tr.col("u_r_mps") - tr.col("u_d_mps"),
         "m/s",
-        "surge speed - speed setpoint",
+        "surge through the water - speed setpoint (a current moves u over ground, not this)",
     ),
     "pitch_deg": (lambda tr: np.degrees(tr.col("pitch_rad")), "deg", "pitch"),
     "roll_deg": (lambda tr: np.degrees(tr.col("roll_rad")), "deg", "roll"),

@@ -37,6 +37,7 @@ COLUMNS: tuple[str, ...] = (
     "r_mrx_sat_steps",
     "gamma_sat_steps",
     "m_b_sat_steps",
+    "u_r_mps",  # surge through the water (u over ground minus the current's share): what the speed loop holds
 )
 INDEX: dict[str, int] = {name: i for i, name in enumerate(COLUMNS)}
 

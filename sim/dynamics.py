@@ -163,6 +163,7 @@ class RigidBody:
         self.beta_rad = 0.0
         self.submerged_fraction = 1.0
         self.speed_through_water_mps = 0.0
+        self.surge_through_water_mps = 0.0  # u_r: what a glider's speed loop controls (a current changes u)
         # RK4 buffers.
         self._k1 = [0.0] * N_STATE
         self._k2 = [0.0] * N_STATE
@@ -397,6 +398,7 @@ class RigidBody:
         vr2 = ur * ur + vr * vr + wr * wr
         speed = sqrt(vr2)
         self.speed_through_water_mps = speed
+        self.surge_through_water_mps = ur
         if vr2 > 1e-12:
             self.alpha_rad = atan2(wr, abs(ur))
             sb_arg = vr / speed

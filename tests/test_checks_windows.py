@@ -48,6 +48,7 @@ def paper_like_trace(heading_swing_rad: float = 0.0, period_s: float = 130.0) ->
     cols["heading_rad"] = psi + swing
     cols["u_d_mps"] = np.full_like(t, 0.4)
     cols["u_mps"] = np.full_like(t, 0.4)
+    cols["u_r_mps"] = np.full_like(t, 0.4)
     depth = np.interp(t, [0, 300, 5000, 7000, 8800, 8860], [0, 95, 1500, 1010, 1.0, 1.0])
     cols["depth_m"] = depth
     cols["vz_mps"] = np.gradient(depth, t)
