@@ -1,6 +1,6 @@
 """The firmware's CAN node: frames in -> :class:`SensorInputs`, :class:`ActuatorTargets` -> frames out.
 
-A thin shell (STYLE.md 1) around :class:`~firmware_py.flight.FlightSoftware`.
+A thin shell (I/O only, around a pure law) around :class:`~firmware_py.flight.FlightSoftware`.
 ``handle(frame_id, data)`` decodes each received frame into the protocol Receiver (which counts rejects;
 wire input never raises) and marks the sensor fresh. ``on_time(t_s)`` stamps the fresh sensors with ``t_s``
 and copies them into the core's inputs. In lockstep, SYNC carries the time: the node runs the core's due

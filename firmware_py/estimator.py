@@ -11,7 +11,7 @@
   dbar noise and 10 Hz, gives about 0.008 m/s of vertical-speed noise at the default 5 s. The surface flag
   uses the filtered depth with 0.5 m of hysteresis above EST_SURF_M.
 - Speed through water (there is no DVL): from the vertical speed and the pitch with the steady-glide model of
-  MODEL.md §5 (Eq. 24): the angle of attack alpha solves pitch = xi(alpha) - alpha with tan xi = (K_D0 + K_D
+  docs/model.md (Eq. 24): the angle of attack alpha solves pitch = xi(alpha) - alpha with tan xi = (K_D0 + K_D
   alpha^2) / (K_L alpha) on the low-alpha branch (tabulated at start-up), the path angle is xi = |pitch| +
   alpha and the speed is U = |dz/dt| / sin(xi); surge u = U cos(alpha), heave w = U sin(alpha). Above
   EST_VERT_DEG of |pitch| the hull is vertical and u = -dz/dt sin(pitch). When the motion disagrees with the
@@ -48,7 +48,7 @@ def depth_from_pressure_m(p_dbar: float, lat_deg: float) -> float:
 
 
 def glide_path_deg(alpha_rad: float, K_D0: float, K_D: float, K_L: float) -> float:
-    """Steady-glide path angle xi [deg] at angle of attack alpha > 0 (MODEL.md §5)."""
+    """Steady-glide path angle xi [deg] at angle of attack alpha > 0 (docs/model.md, steady-glide polar)."""
     return math.degrees(math.atan2(K_D0 + K_D * alpha_rad * alpha_rad, K_L * alpha_rad))
 
 

@@ -311,7 +311,7 @@ class MavlinkEndpoint:
         self.signed = key is not None
         if key is not None:
             self._signing_clock = SigningClock(clock_unix_s if clock_unix_s is not None else time.time)
-            # nothing is exempt from signing: commands and parameters above all (DESIGN.md)
+            # nothing is exempt from signing: commands and parameters above all (docs/firmware_mavlink.md)
             configure_signing(self._mav, key, link_id, self._signing_clock, allow_unsigned_ids=())
             install_signature_check(self._mav)
         n = len(_STREAMS)

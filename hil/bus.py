@@ -3,7 +3,7 @@
 ``virtual`` (or ``virtual:NAME``) is python-can's in-process bus; ``lockstep`` (or ``lockstep:NAME``) is
 :class:`~hil.lockstep_bus.LockstepBus`, the same contract without locks or copies for the single-threaded
 lockstep (fleet runs use it); ``socketcan:CHANNEL`` is a real SocketCAN interface (``vcan0`` in CI,
-``can0`` on a bench). The same node code runs on any of them (STYLE.md 8).
+``can0`` on a bench). The same node code runs on any of them (transport chosen by name, python-can's way).
 """
 
 from __future__ import annotations

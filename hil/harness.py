@@ -1,7 +1,7 @@
 """The lockstep harness: plant, firmware and safety nodes exchanging frames over a python-can bus.
 
-The lockstep contract (DESIGN.md): the plant owns simulated time. Each 0.1 s step the plant node publishes the
-sensor frames fresh at that instant and SYNC; the firmware node runs every tick due and answers with its
+The lockstep contract (docs/hil.md): the plant owns simulated time. Each 0.1 s step the plant node publishes
+the sensor frames fresh at that instant and SYNC; the firmware node runs every tick due and answers with its
 actuator frames and STEP_DONE; the safety node answers STEP_DONE too; the plant advances only once it holds
 both. Two topologies share this loop:
 

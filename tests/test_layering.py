@@ -1,4 +1,4 @@
-"""The layering in DESIGN.md is a contract: firmware_py never imports sim, hil or tools; protocol imports
+"""The layering in the README is a contract: firmware_py never imports sim, hil or tools; protocol imports
 nothing of ours. import-linter checks the static imports; this test runs it so pytest enforces it too."""
 
 from __future__ import annotations

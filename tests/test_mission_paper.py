@@ -1,6 +1,6 @@
 """The paper's dual-mode mission and the glider sea-trial mission: full plant, lockstep (hil.harness).
 
-Every [[check]] of the mission files (the paper's numbers, MODEL.md §7) must pass with the mission's own
+Every [[check]] of the mission files (the paper's numbers, docs/missions.md) must pass with the mission's own
 [controller]. Slow-ish (the paper mission is ~2.5 h of simulated time): ~30-40 s and ~60-90 s.
 """
 

@@ -1,4 +1,4 @@
-"""Currents: the added mass moves with the water (MODEL.md 3: forces use the velocity through the water).
+"""Currents: the added mass moves with the water (docs/model.md: forces use the velocity through the water).
 
 A hull drifting with a uniform current has no flow over it, so it feels no Munk moment and keeps its heading;
 it also drifts with the water. Before the fix (added mass on the ground velocity) such a hull swung round to

@@ -1,6 +1,6 @@
 """The controllers' model constants and actuator limits: frozen, validated dataclasses.
 
-Defaults are the paper's Table A1 (MODEL.md §5) plus MODEL.md's reading of the moving-mass travel:
+Defaults are the paper's Table A1 plus the reading of the moving-mass travel in docs/parameters.md:
 ``r_mrx`` is measured from the trim position where gamma = 0 gives a level hull (``x_mr0``, computed from the
 fixed mass), range about [-0.21, 0.171] m. The lead wires the final consistent values from the plant's
 parameter files.
@@ -28,7 +28,7 @@ def _require(source: str, name: str, ok: bool, allowed: str, value: float) -> No
 
 @dataclass(frozen=True)
 class ControlModel:
-    """Constants of the controller's simplified model (SI units; symbols as in MODEL.md / Table A1)."""
+    """Constants of the controller's simplified model (SI units; symbols as in docs/model.md / Table A1)."""
 
     g: float = 9.81  # gravity [m/s^2]
     m_rb: float = 170.6  # fixed (rigid-body) mass [kg]

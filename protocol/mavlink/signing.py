@@ -11,7 +11,7 @@ pymavlink adds one per signed message it sends and rejects, per (link id, system
 timestamp not newer than the last one it accepted (replay protection) and new streams more than a minute
 older than its own timestamp.
 
-Policy (DESIGN.md: commands require signing when a key is set): with a key, every incoming message must
+Policy (commands require signing when a key is set): with a key, every incoming message must
 carry a valid signature, except the message ids the caller lists in ``allow_unsigned_ids``. pymavlink asks
 that callback for *badly* signed messages too, so an allow-listed id is accepted even with a wrong signature:
 list only harmless ids (RADIO_STATUS), never COMMAND_LONG or PARAM_SET.

@@ -1,4 +1,4 @@
-"""The ground station's Rerun layout, written in code (STYLE.md 11) so every viewer opens the same panels.
+"""The ground station's Rerun layout, written in code so every viewer opens the same panels.
 
 Left: the 3-D scene (trajectory, the hull as an oriented body, CTD samples coloured by temperature) above the
 mode/event log. Right: a grid of time series on the simulated-time timeline.

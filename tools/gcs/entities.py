@@ -1,6 +1,6 @@
 """Entity paths and the timeline of the ground station's recording (one place, so writer and readers agree).
 
-Paths mirror the subsystems (STYLE.md 11); the unit is in the name. The timeline ``sim_time`` is the
+Paths mirror the subsystems (Rerun's convention); the unit is in the name. The timeline ``sim_time`` is the
 vehicle's ``time_boot_ms`` (simulated time in the lockstep harness).
 """
 

@@ -1,7 +1,7 @@
 """Buffered Rerun logging for the ground station: rows are appended per message, sent in columns per flush.
 
 ``rr.log`` per sample costs tens of microseconds and one chunk each; the recorder keeps plain Python lists
-per entity and sends them with ``rr.send_columns`` (STYLE.md 11) when :attr:`flush_rows` rows are waiting,
+per entity and sends them with ``rr.send_columns`` (bulk) when :attr:`flush_rows` rows are waiting,
 when the caller flushes (the live console does every second), and on :meth:`close`. Everything is stamped
 on the ``sim_time`` timeline (the vehicle's ``time_boot_ms``).
 
@@ -22,7 +22,7 @@ from scipy.spatial.transform import Rotation
 
 from tools.gcs.entities import TIMELINE, E
 
-#: Hull half sizes in its own frame (x forward) [m]: length 2.95 m, diameter 0.301 m (MODEL.md).
+#: Hull half sizes in its own frame (x forward) [m]: length 2.95 m, diameter 0.301 m (Table A1).
 HULL_HALF_SIZES_M: Final[tuple[float, float, float]] = (1.475, 0.1505, 0.1505)
 #: The hull is drawn this many times its size.
 HULL_DRAW_SCALE: Final[float] = 20.0
