@@ -1,4 +1,5 @@
-"""``duv fields RUN_DIR [--out DIR] [--grid NX,NY,NZ] [--time T_S] [--depth MIN,MAX] [--iso-t/--iso-s L]``."""
+"""``duv fields RUN_DIR [--out DIR] [--grid NX,NY,NZ] [--time T_S] [--depth MIN,MAX] [--iso-t/--iso-s L]
+[--estimator NAME] [--workers N | --scheduler ADDR]``."""
 
 from __future__ import annotations
 
@@ -49,13 +50,37 @@ def register(sub: Any) -> None:
         metavar="reported|true",
         help="sample positions: as the vehicles reported them (default) or the plant's true track",
     )
+    p.add_argument(
+        "--estimator",
+        default=None,
+        metavar="NAME",
+        help="reconstruction method (default: the comparison's winner; see docs/fields.md)",
+    )
+    p.add_argument(
+        "--workers",
+        type=int,
+        default=None,
+        metavar="N",
+        help="solve the kriging neighbourhoods as Dask tasks on a local cluster of N worker processes",
+    )
+    p.add_argument(
+        "--scheduler",
+        default=None,
+        metavar="ADDR",
+        help="solve them on the Dask cluster at ADDR (tcp://HOST:8786) instead",
+    )
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
+    from tools.engine import EngineSpec
     from tools.fields.pipeline import run_fields
+    from tools.fields.reconstruct import ESTIMATOR
 
     nx, ny, nz = _ints(args.grid, "--grid", 3)
+    engine = None
+    if args.workers is not None or args.scheduler is not None:
+        engine = EngineSpec(scheduler=args.scheduler, workers=args.workers)
     depth = _floats(args.depth, "--depth", 2) if args.depth is not None else None
     m = run_fields(
         Path(args.run_dir),
@@ -67,9 +92,14 @@ def run(args: argparse.Namespace) -> int:
         iso_s=args.iso_s,
         cross_validation=not args.no_cv,
         positions=args.positions,
+        estimator=args.estimator or ESTIMATOR.name,
+        engine=engine,
     )
     out = Path(args.out) if args.out else Path(args.run_dir) / "fields"
-    print(f"{m['casts']} casts, {m['samples']} samples -> {out} in {m['fields_s']:.1f} s")
+    print(
+        f"{m['casts']} casts, {m['samples']} samples ({m['samples_below_50m']} below 50 m) -> {out} "
+        f"in {m['fields_s']:.1f} s; estimator {m['estimator']['name']}, {m['engine']}"
+    )
     for name in ("temperature_c", "salinity_psu"):
         line = [name]
         if "truth" in m:
@@ -78,6 +108,7 @@ def run(args: argparse.Namespace) -> int:
                 "grid rmse "
                 + ", ".join(f"{k} {tr[k]['rmse']:.4g}" for k in ("kriging", "idw", "nearest_profile"))
             )
+            line.append(f"95 % coverage {tr['coverage_95']['all']:.1%}")
         if "lopo_cv" in m:
             cv = m["lopo_cv"][name]
             line.append(

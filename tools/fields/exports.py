@@ -2,7 +2,8 @@
 
 ``fields.nc``: dims (time=1, depth, x, y); x north and y east of the origin in metres (projection
 coordinates), latitude(x) and longitude(y) as auxiliary coordinates (a local tangent plane), depth positive
-down. Each field has its kriging variance as an ancillary variable.
+down. Each field has its kriging standard deviation (CF ``standard_error``) and variance as ancillary
+variables.
 
 ``profiles.nc``: one CF ``featureType = "profile"`` file in the contiguous ragged-array representation (CF 1.8
 H.3.4): a ``profile`` dimension (one per cast) with ``time``, ``latitude``, ``longitude``, ``profile_id``,
@@ -58,18 +59,27 @@ def write_fields_nc(rec: Reconstruction, path: Path, lat0_deg: float, lon0_deg: 
     for name, fe in rec.fields.items():
         nc = _NC_NAMES[name]
         attrs = dict(_ATTRS[name])
-        attrs["ancillary_variables"] = f"{nc}_kriging_variance"
-        attrs["comment"] = (
-            "trend + ordinary kriging of the standardised residual (metric space-time variogram)"
-        )
+        attrs["ancillary_variables"] = f"{nc}_kriging_std {nc}_kriging_variance"
+        attrs["comment"] = rec.fits[name].estimator.describe()
         # (nx, ny, nz) -> (time, depth, x, y)
         data_vars[nc] = (("time", "depth", "x", "y"), np.transpose(fe.value, (2, 0, 1))[None], attrs)
         u = attrs["units"]
+        sd = np.sqrt(fe.variance)
+        data_vars[f"{nc}_kriging_std"] = (
+            ("time", "depth", "x", "y"),
+            np.transpose(sd, (2, 0, 1))[None],
+            {
+                "standard_name": f"{attrs['standard_name']} standard_error",
+                "long_name": f"kriging standard deviation of {nc} (square root of Eq. 66)",
+                "units": u,
+                "comment": "the 95 % interval is the field +- 1.96 x this (coverage in metrics.json)",
+            },
+        )
         data_vars[f"{nc}_kriging_variance"] = (
             ("time", "depth", "x", "y"),
             np.transpose(fe.variance, (2, 0, 1))[None],
             {
-                "long_name": f"ordinary kriging estimation variance of {nc} (paper Eq. 66)",
+                "long_name": f"kriging estimation variance of {nc} (paper Eq. 66)",
                 "units": f"({u})2" if u != "1" else "1",
             },
         )
@@ -99,7 +109,7 @@ def write_fields_nc(rec: Reconstruction, path: Path, lat0_deg: float, lon0_deg: 
             "Conventions": "CF-1.8",
             "title": title,
             "institution": "DUV flight software project (synthetic ocean)",
-            "source": "DUV CTD (SBE 49-like, 0.5 Hz), spatio-temporal ordinary kriging (GSTools model)",
+            "source": "DUV CTD (SBE 49-like, 0.5 Hz), spatio-temporal kriging (GSTools covariance model)",
             "history": "duv fields",
             "references": "Cao et al. 2022, J. Mar. Sci. Eng. 10, 921, Sec. 5.2",
         },

@@ -53,11 +53,11 @@ def _view(p_m: np.ndarray) -> np.ndarray:
     return out
 
 
-def _colours(values: np.ndarray, lo: float, hi: float) -> np.ndarray:
+def _colours(values: np.ndarray, lo: float, hi: float, cmap: str = "viridis") -> np.ndarray:
     from matplotlib import colormaps
 
     f = np.clip((values - lo) / max(hi - lo, 1e-12), 0.0, 1.0)
-    return (colormaps["viridis"](f)[:, :3] * 255).astype(np.uint8)
+    return (colormaps[cmap](f)[:, :3] * 255).astype(np.uint8)
 
 
 def write_recording(
@@ -91,7 +91,9 @@ def write_recording(
         "fields/readme",
         rr.TextDocument(
             f"Kriged fields at t = {rec.grid.t_s:.0f} s. Axes: x east, y north (km), z up = -depth "
-            f"(km x {VERTICAL_EXAGGERATION:g}). Meshes: isosurfaces; "
+            f"(km x {VERTICAL_EXAGGERATION:g}). Meshes: isosurfaces; sections/: the figures' north section "
+            "and slices at 50, 150, 400 m; unconstrained/: grid nodes where the kriging variance is at least "
+            "half the prior (red points) and the share of each column that is (map at the top); "
             "points: CTD bins coloured by temperature."
         ),
         static=True,
@@ -117,4 +119,77 @@ def write_recording(
             ),
             static=True,
         )
+    _log_sections(stream, rec)
+    _log_unconstrained(stream, rec)
     stream.flush()
+
+
+def _plane_mesh(p_m: np.ndarray, colours: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A (n, m) grid of points (metres, (n, m, 3)) as a triangle mesh with per-vertex colours."""
+    n, m = p_m.shape[:2]
+    idx = np.arange(n * m).reshape(n, m)
+    a, b, c, d = idx[:-1, :-1].ravel(), idx[1:, :-1].ravel(), idx[:-1, 1:].ravel(), idx[1:, 1:].ravel()
+    faces = np.concatenate((np.column_stack((a, b, c)), np.column_stack((c, b, d)))).astype(np.int32)
+    return _view(p_m.reshape(-1, 3)), faces, colours.reshape(-1, 3)
+
+
+def _log_sections(stream: object, rec: Reconstruction) -> None:
+    """The figures' views in 3-D: the north section at mid-east and the slices at 50/150/400 m, T and S."""
+    import rerun as rr
+
+    from tools.fields.plots import SLICE_DEPTHS_M
+
+    g = rec.grid
+    j = g.ny // 2
+    for name, cmap in (("temperature_c", "viridis"), ("salinity_psu", "cividis")):
+        v = rec.fields[name].value
+        lo, hi = float(np.nanmin(v)), float(np.nanmax(v))
+        X, Z = np.meshgrid(g.x_m, g.z_m, indexing="ij")
+        pts = np.stack((X, np.full_like(X, g.y_m[j]), Z), axis=-1)
+        verts, faces, cols = _plane_mesh(pts, _colours(v[:, j, :].ravel(), lo, hi, cmap))
+        stream.log(  # type: ignore[attr-defined]
+            f"fields/sections/{name}/north_section",
+            rr.Mesh3D(vertex_positions=verts, triangle_indices=faces, vertex_colors=cols),
+            static=True,
+        )
+        for depth in SLICE_DEPTHS_M:
+            k = int(np.argmin(np.abs(g.z_m - depth)))
+            X, Y = np.meshgrid(g.x_m, g.y_m, indexing="ij")
+            pts = np.stack((X, Y, np.full_like(X, g.z_m[k])), axis=-1)
+            verts, faces, cols = _plane_mesh(pts, _colours(v[:, :, k].ravel(), lo, hi, cmap))
+            stream.log(  # type: ignore[attr-defined]
+                f"fields/sections/{name}/slice_{g.z_m[k]:.0f}m",
+                rr.Mesh3D(vertex_positions=verts, triangle_indices=faces, vertex_colors=cols),
+                static=True,
+            )
+
+
+def _log_unconstrained(stream: object, rec: Reconstruction) -> None:
+    """Where the data do not constrain each field: the grid nodes (points) and a map of the column share."""
+    import rerun as rr
+
+    from tools.fields.plots import unconstrained_share
+    from tools.fields.reconstruct import UNCONSTRAINED, variance_ratio
+
+    g = rec.grid
+    X, Y, Z = (a.reshape(g.nx, g.ny, g.nz) for a in g.points())
+    for name in ("temperature_c", "salinity_psu"):
+        free = variance_ratio(rec, name) >= UNCONSTRAINED
+        sub = np.zeros_like(free)
+        sub[::2, ::2, ::4] = True  # a quarter of the columns, every fourth depth: enough to see the regions
+        pick = free & sub
+        pts = np.column_stack((X[pick], Y[pick], Z[pick]))
+        stream.log(  # type: ignore[attr-defined]
+            f"fields/unconstrained/{name}/nodes",
+            rr.Points3D(_view(pts), colors=np.array([230, 60, 60], dtype=np.uint8), radii=0.04),
+            static=True,
+        )
+        share = unconstrained_share(rec, name)
+        Xs, Ys = np.meshgrid(g.x_m, g.y_m, indexing="ij")
+        plane = np.stack((Xs, Ys, np.full_like(Xs, g.z_min_m)), axis=-1)
+        verts, faces, cols = _plane_mesh(plane, _colours(share.ravel(), 0.0, 1.0, "Reds"))
+        stream.log(  # type: ignore[attr-defined]
+            f"fields/unconstrained/{name}/column_share_map",
+            rr.Mesh3D(vertex_positions=verts, triangle_indices=faces, vertex_colors=cols),
+            static=True,
+        )

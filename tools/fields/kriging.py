@@ -13,11 +13,14 @@ and the variance sigma^2 = C(0) - sum lambda_i c_i - mu is E[(Z - Z*)^2] of that
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from scipy.linalg import lu_factor, lu_solve
 from scipy.spatial import cKDTree
+from threadpoolctl import threadpool_limits
 
 from tools.fields.variogram import MetricModel
 
@@ -30,6 +33,106 @@ class KrigingResult:
     variance: np.ndarray
 
 
+#: Neighbourhood blocks per task when the blocks run on a Dask cluster. A constant, not a function of the
+#: number of workers, so the same blocks are solved the same way on 1 worker or 100 (identical results).
+BLOCKS_PER_TASK = 24
+
+#: ``runner(fn, args_list)`` -> results in the order of ``args_list`` (serial or a Dask cluster).
+Runner = Callable[[Callable[..., Any], list[tuple[Any, ...]]], list[Any]]
+
+
+def serial_runner(fn: Callable[..., Any], args_list: list[tuple[Any, ...]]) -> list[Any]:
+    """Run every task here, one after the other."""
+    return [fn(*args) for args in args_list]
+
+
+def block_groups(target_pos: np.ndarray, block_keys: np.ndarray | None = None) -> list[np.ndarray]:
+    """Target indices grouped by neighbourhood block (default: cells of half a range in the scaled space)."""
+    keys = np.floor(target_pos / 0.5).astype(np.int64) if block_keys is None else block_keys
+    _, block_of = np.unique(keys, axis=0, return_inverse=True)
+    block_of = block_of.ravel()
+    order = np.argsort(block_of, kind="stable")
+    bounds = np.flatnonzero(np.diff(np.concatenate(([-1], block_of[order]))))
+    ends = np.append(bounds[1:], order.size)
+    return [order[a:b] for a, b in zip(bounds, ends, strict=True)]
+
+
+def krige_blocks(
+    model: MetricModel,
+    data_pos: np.ndarray,
+    data_val: np.ndarray,
+    block_targets: list[np.ndarray],
+    *,
+    n_neighbours: int,
+    simple: bool,
+    tree: cKDTree | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Estimate and variance for the targets of each block (positions (n, 4), scaled), blocks concatenated.
+
+    One kriging system per block over the ``n_neighbours`` data nearest to the block's centre. A pure
+    function of its arguments: this is the unit of work a Dask task runs. BLAS runs on one thread here:
+    the systems are small (~300), and a threaded LU of that size was 37x slower on a loaded 2-core machine
+    (4.7 ms against 171 ms per factorisation, measured).
+    """
+    with threadpool_limits(limits=1, user_api="blas"):
+        return _solve_blocks(model, data_pos, data_val, block_targets, n_neighbours, simple, tree)
+
+
+def _solve_blocks(
+    model: MetricModel,
+    data_pos: np.ndarray,
+    data_val: np.ndarray,
+    block_targets: list[np.ndarray],
+    n_neighbours: int,
+    simple: bool,
+    tree: cKDTree | None,
+) -> tuple[np.ndarray, np.ndarray]:
+    cov = model.gstools()
+    sill = model.sill
+    k = min(n_neighbours, data_val.size)
+    if tree is None:
+        tree = cKDTree(data_pos)
+    m = k if simple else k + 1  # simple kriging has no unbiasedness row
+    a_mat = np.empty((m, m))
+    est: list[np.ndarray] = []
+    var: list[np.ndarray] = []
+    for q in block_targets:
+        centre = q.mean(axis=0)
+        _, nb = tree.query(centre, k=k)
+        nb = np.atleast_1d(nb)
+        p = data_pos[nb]
+        d = np.sqrt(((p[:, None, :] - p[None, :, :]) ** 2).sum(axis=2))
+        a_mat[:k, :k] = cov.covariance(d)
+        a_mat[np.arange(k), np.arange(k)] = sill + model.nugget
+        if not simple:
+            a_mat[:k, k] = 1.0
+            a_mat[k, :k] = 1.0
+            a_mat[k, k] = 0.0
+        lu = lu_factor(a_mat, check_finite=False)
+        dt = np.sqrt(((p[:, None, :] - q[None, :, :]) ** 2).sum(axis=2))
+        rhs = np.empty((m, q.shape[0]))
+        rhs[:k] = cov.covariance(dt)
+        if not simple:
+            rhs[k] = 1.0
+        w = lu_solve(lu, rhs, check_finite=False)
+        est.append(w[:k].T @ data_val[nb])
+        var.append(sill - np.einsum("ij,ij->j", w, rhs))
+    if not est:
+        return np.empty(0), np.empty(0)
+    return np.concatenate(est), np.maximum(np.concatenate(var), 0.0)
+
+
+def _task(
+    model: MetricModel,
+    data_pos: np.ndarray,
+    data_val: np.ndarray,
+    block_targets: list[np.ndarray],
+    n_neighbours: int,
+    simple: bool,
+) -> tuple[np.ndarray, np.ndarray]:
+    return krige_blocks(model, data_pos, data_val, block_targets, n_neighbours=n_neighbours, simple=simple)
+
+
 def krige(
     model: MetricModel,
     data_pos: np.ndarray,
@@ -39,47 +142,34 @@ def krige(
     n_neighbours: int = 150,
     block_keys: np.ndarray | None = None,
     tree: cKDTree | None = None,
+    simple: bool = False,
+    runner: Runner | None = None,
 ) -> KrigingResult:
-    """Ordinary kriging of ``data_val`` at ``target_pos``; positions (n, 4) already scaled by ``model``.
+    """Kriging of ``data_val`` at ``target_pos``; positions (n, 4) already scaled by ``model``.
 
     ``block_keys`` (n_targets, d) integer keys group the targets that share one neighbourhood (default: cells
     of half a range in the scaled space); ``tree`` may be passed when the same data serve several calls.
+    ``simple``: simple kriging around a known mean of zero (the data are residuals from a trend) instead of
+    ordinary kriging; no block then re-estimates a mean of its own, so neighbouring blocks join without a
+    step. ``runner``: where the blocks are solved, :data:`BLOCKS_PER_TASK` per task (default: here,
+    serially); see :mod:`tools.fields.parallel` for the Dask runner.
     """
-    cov = model.gstools()
-    sill = model.sill
-    n_data = data_val.size
-    k = min(n_neighbours, n_data)
-    if tree is None:
-        tree = cKDTree(data_pos)
+    groups = block_groups(target_pos, block_keys)
     est = np.empty(target_pos.shape[0])
     var = np.empty(target_pos.shape[0])
-    keys = np.floor(target_pos / 0.5).astype(np.int64) if block_keys is None else block_keys
-    _, block_of, _ = np.unique(keys, axis=0, return_inverse=True, return_counts=True)
-    block_of = block_of.ravel()
-    order = np.argsort(block_of, kind="stable")
-    bounds = np.flatnonzero(np.diff(np.concatenate(([-1], block_of[order]))))
-    ends = np.append(bounds[1:], order.size)
-    a_mat = np.empty((k + 1, k + 1))
-    for a, b in zip(bounds, ends, strict=True):
-        tgt = order[a:b]
-        centre = target_pos[tgt].mean(axis=0)
-        _, nb = tree.query(centre, k=k)
-        nb = np.atleast_1d(nb)
-        p = data_pos[nb]
-        d = np.sqrt(((p[:, None, :] - p[None, :, :]) ** 2).sum(axis=2))
-        a_mat[:k, :k] = cov.covariance(d)
-        a_mat[np.arange(k), np.arange(k)] = sill + model.nugget
-        a_mat[:k, k] = 1.0
-        a_mat[k, :k] = 1.0
-        a_mat[k, k] = 0.0
-        lu = lu_factor(a_mat, check_finite=False)
-        q = target_pos[tgt]
-        dt = np.sqrt(((p[:, None, :] - q[None, :, :]) ** 2).sum(axis=2))
-        rhs = np.empty((k + 1, tgt.size))
-        rhs[:k] = cov.covariance(dt)
-        rhs[k] = 1.0
-        w = lu_solve(lu, rhs, check_finite=False)
-        est[tgt] = w[:k].T @ data_val[nb]
-        var[tgt] = sill - np.einsum("ij,ij->j", w, rhs)
-    np.maximum(var, 0.0, out=var)
+    if runner is None:
+        e, v = krige_blocks(
+            model, data_pos, data_val, [target_pos[g] for g in groups],
+            n_neighbours=n_neighbours, simple=simple, tree=tree,
+        )  # fmt: skip
+        idx = np.concatenate(groups) if groups else np.empty(0, dtype=np.int64)
+        est[idx], var[idx] = e, v
+        return KrigingResult(est, var)
+    chunks = [groups[i : i + BLOCKS_PER_TASK] for i in range(0, len(groups), BLOCKS_PER_TASK)]
+    args = [
+        (model, data_pos, data_val, [target_pos[g] for g in chunk], n_neighbours, simple) for chunk in chunks
+    ]
+    for chunk, (e, v) in zip(chunks, runner(_task, args), strict=True):
+        idx = np.concatenate(chunk)
+        est[idx], var[idx] = e, v
     return KrigingResult(est, var)

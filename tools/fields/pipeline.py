@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 import time
 from dataclasses import asdict
@@ -13,12 +14,18 @@ import numpy as np
 from hil.fleet import position_error_summary
 from protocol.errors import ConfigError
 from sim.ocean import Ocean
+from tools.engine import EngineSpec, dask_client
 from tools.fields.exports import write_fields_nc, write_profiles
 from tools.fields.isosurfaces import Isosurface, default_levels, isosurface, write_recording
-from tools.fields.plots import write_sections
+from tools.fields.kriging import Runner
+from tools.fields.parallel import dask_runner
+from tools.fields.plots import write_isosurfaces_png, write_sections, write_uncertainty
 from tools.fields.profiles import VARIABLES, BinnedProfiles, bin_profiles
 from tools.fields.reconstruct import (
-    N_NEIGHBOURS,
+    CANDIDATES,
+    ESTIMATOR,
+    UNCONSTRAINED,
+    Estimator,
     Reconstruction,
     baselines_at,
     cross_validate,
@@ -27,11 +34,14 @@ from tools.fields.reconstruct import (
     make_grid,
     time_scale,
     truth_scores,
+    variance_ratio,
 )
 from tools.fields.samples import CtdSamples, RunMeta, load_run
 from tools.staged_dir import staged_dir
 
 MIN_CASTS = 3
+#: Samples deeper than this count as water-column samples (reported: the trial should not be surface data).
+DEEP_M = 50.0
 
 
 def reconstruct(
@@ -40,19 +50,23 @@ def reconstruct(
     t_s: float | None,
     depth_m: tuple[float, float] | None = None,
     *,
-    n_neighbours: int = N_NEIGHBOURS,
+    estimator: Estimator = ESTIMATOR,
     baselines: bool = True,
+    runner: Runner | None = None,
 ) -> Reconstruction:
-    """Fit every variable and krige it (and the baselines) on the grid; timings in ``timings_s``."""
+    """Fit every variable and krige it (and the baselines) on the grid; timings in ``timings_s``.
+
+    ``runner`` solves the kriging neighbourhoods (default: here; :mod:`tools.fields.parallel` for Dask).
+    """
     if binned.n_casts < MIN_CASTS:
         raise ConfigError(
             "ctd.csv", "casts", f"need at least {MIN_CASTS} vertical casts of >= 50 m (got {binned.n_casts})"
         )
     grid = make_grid(binned, shape, t_s, depth_m)
     t0 = time.perf_counter()
-    fits = {name: fit_variable(binned, name) for name in VARIABLES}
+    fits = {name: fit_variable(binned, name, estimator=estimator) for name in VARIABLES}
     t1 = time.perf_counter()
-    fields = {name: krige_grid(binned, fits[name], grid, n_neighbours=n_neighbours) for name in VARIABLES}
+    fields = {name: krige_grid(binned, fits[name], grid, runner=runner) for name in VARIABLES}
     t2 = time.perf_counter()
     rec = Reconstruction(grid, fits, fields, timings_s={"fit_s": t1 - t0, "krige_s": t2 - t1})
     if baselines:
@@ -86,23 +100,36 @@ def run_fields(
     iso_s: str | None = None,
     cross_validation: bool = True,
     positions: str = "reported",
+    estimator: str = ESTIMATOR.name,
+    engine: EngineSpec | None = None,
 ) -> dict[str, Any]:
     """The whole ``duv fields`` job; returns the metrics written to ``metrics.json``.
 
     ``positions``: ``reported`` (what the vehicles sent: GPS at the surface, dead reckoning below) or
-    ``true`` (the plant's track, to measure what navigation error costs the fields).
+    ``true`` (the plant's track, to measure what navigation error costs the fields). ``estimator``: one of
+    :data:`tools.fields.reconstruct.CANDIDATES` (default: the comparison's winner). ``engine``: solve the
+    kriging neighbourhoods as Dask tasks there (:mod:`tools.engine`); None solves them here.
 
     Outputs go to a temporary directory and are moved into ``out_dir`` (default: ``RUN_DIR/fields``) only
     when complete.
     """
     t_start = time.perf_counter()
+    if estimator not in CANDIDATES:
+        raise ConfigError("--estimator", estimator, f"must be one of {', '.join(CANDIDATES)}")
     samples, meta = load_run(run_dir, positions)
     binned = bin_profiles(samples)
     levels_t = _parse_levels(iso_t, "--iso-t")
     levels_s = _parse_levels(iso_s, "--iso-s")
-    rec = reconstruct(binned, shape, t_s, depth_m)
+    with contextlib.ExitStack() as stack:
+        runner = None
+        if engine is not None:
+            client = stack.enter_context(dask_client(engine, quiet=True))
+            runner = dask_runner(client)
+        rec = reconstruct(binned, shape, t_s, depth_m, estimator=CANDIDATES[estimator], runner=runner)
     truth = _truth(rec, meta)
     metrics = _metrics(rec, binned, samples, meta, truth, cross_validation)
+    metrics["estimator"] = {"name": estimator, "description": CANDIDATES[estimator].describe()}
+    metrics["engine"] = engine.describe() if engine is not None else "in process (no Dask)"
     metrics["positions"] = positions
     if positions == "true":
         metrics["position_source"] = "the plant's true track (trace_<id>.csv) at each sample time"
@@ -124,6 +151,8 @@ def run_fields(
             else None,
         )
         write_sections(rec, binned, tmp / "sections.png", truth)
+        write_isosurfaces_png(rec, surfaces, binned, tmp / "isosurfaces.png")
+        write_uncertainty(rec, binned, tmp / "unconstrained.png")
         metrics["isosurfaces"] = [
             {
                 "variable": s.variable,
@@ -170,8 +199,14 @@ def _metrics(
     cross_validation: bool,
 ) -> dict[str, Any]:
     g = rec.grid
+    deep = samples.depth_m > DEEP_M
     m: dict[str, Any] = {
         "samples": samples.n,
+        "samples_below_50m": int(deep.sum()),
+        "samples_below_50m_by_vehicle": {
+            str(int(sid)): int((deep & (samples.system_id == sid)).sum())
+            for sid in np.unique(samples.system_id)
+        },
         "casts": binned.n_casts,
         "bins": binned.n,
         "bin_m": binned.bin_m,
@@ -189,6 +224,13 @@ def _metrics(
                 "range_z_selected_by": "lopo-cv, every 5th cast",
             }
             for name, f in rec.fits.items()
+        },
+        "unconstrained": {
+            name: {
+                "share_of_grid": float(np.mean(variance_ratio(rec, name) >= UNCONSTRAINED)),
+                "threshold": f"kriging variance >= {UNCONSTRAINED:g} x the prior variance",
+            }
+            for name in rec.fields
         },
         "timings_s": rec.timings_s,
     }

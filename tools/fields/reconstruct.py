@@ -17,7 +17,7 @@ from scipy.spatial import cKDTree
 
 from protocol.errors import ConfigError
 from tools.fields.baselines import ProfileMatrix, idw, nearest_profile
-from tools.fields.kriging import krige
+from tools.fields.kriging import Runner, krige
 from tools.fields.profiles import VARIABLES, BinnedProfiles, mean_profile
 from tools.fields.variogram import MetricModel, empirical, fit_metric
 
@@ -92,18 +92,6 @@ def make_grid(
     )  # fmt: skip
 
 
-@dataclass
-class VariableFit:
-    """Trend, residual spread and residual model of one variable."""
-
-    name: str
-    trend_z_m: np.ndarray
-    trend: np.ndarray
-    spread: np.ndarray  # std of the residual across casts at trend_z_m (smoothed)
-    model: MetricModel  # of the standardised residual (sill ~ 1)
-    wls_range_z_m: float = math.nan  # the vertical range the WLS fit gave (before selection)
-
-
 #: Data per kriging neighbourhood. 300 rather than 120: every block re-estimates the ordinary-kriging mean
 #: from its own data, and with 120 the estimate steps at block edges (99th percentile of the step between
 #: neighbouring nodes at 152 m on the network-trial week: 0.137 degC; 0.074 with 300), and the grid RMSE of
@@ -116,22 +104,96 @@ BLOCK_Z_M = 100.0
 BLOCK_T_S = 21_600.0
 
 
-def residuals(b: BinnedProfiles, name: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """(trend depths, trend, residual spread, standardised residual of every bin).
+@dataclass(frozen=True)
+class Estimator:
+    """One candidate reconstruction method (compared in docs/fields.md; :data:`ESTIMATOR` is the winner).
+
+    ``signed``: the residual is standardised by its spread times the sign of its correlation with the
+    temperature residual at that depth (see :func:`residuals`); ``simple``: simple kriging of the residual
+    around zero (else ordinary kriging, which re-estimates a mean in every neighbourhood); ``family``: the
+    GSTools covariance family of the variogram.
+    """
+
+    name: str
+    signed: bool = True
+    simple: bool = True
+    family: str = "Exponential"
+    n_neighbours: int = N_NEIGHBOURS
+
+    def describe(self) -> str:
+        """One line for file metadata."""
+        kind = "simple kriging around the trend" if self.simple else "ordinary kriging"
+        sign = "signed (heave-following)" if self.signed else "unsigned"
+        return (
+            f"estimator {self.name}: trend (mean profile) + {kind} of the {sign} standardised residual; "
+            f"metric space-time {self.family} variogram, {self.n_neighbours} data per neighbourhood"
+        )
+
+
+#: The candidates of the comparison in docs/fields.md, in its order.
+CANDIDATES: dict[str, Estimator] = {
+    e.name: e
+    for e in (
+        Estimator("ok", signed=False, simple=False),  # issue 7's method
+        Estimator("ok-signed", signed=True, simple=False),
+        Estimator("sk", signed=False, simple=True),
+        Estimator("sk-signed", signed=True, simple=True),
+        Estimator("sk-signed-gaussian", signed=True, simple=True, family="Gaussian"),
+        Estimator("sk-signed-matern", signed=True, simple=True, family="Matern"),
+    )
+}
+#: The estimator ``duv fields`` uses: the winner of the comparison (docs/fields.md).
+ESTIMATOR = CANDIDATES["sk-signed"]
+
+
+@dataclass
+class VariableFit:
+    """Trend, residual spread and residual model of one variable."""
+
+    name: str
+    trend_z_m: np.ndarray
+    trend: np.ndarray
+    spread: np.ndarray  # std of the residual across casts at trend_z_m (smoothed)
+    model: MetricModel  # of the standardised residual (sill ~ 1)
+    wls_range_z_m: float = math.nan  # the vertical range the WLS fit gave (before selection)
+    estimator: Estimator = ESTIMATOR
+
+
+def _per_bin(b: BinnedProfiles, zc: np.ndarray, a: np.ndarray) -> np.ndarray:
+    """Mean of ``a`` over the bins at each trend depth, 5-bin smoothed (edge-padded)."""
+    k = np.clip(np.searchsorted(zc, b.depth_m - 1e-9), 0, zc.size - 1)
+    mean = np.bincount(k, weights=a, minlength=zc.size) / np.maximum(np.bincount(k, minlength=zc.size), 1)
+    pad = np.pad(mean, 2, mode="edge")
+    out: np.ndarray = np.convolve(pad, np.ones(5) / 5.0, mode="valid")
+    return out
+
+
+def residuals(
+    b: BinnedProfiles, name: str, signed: bool = False
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(trend depths, trend, residual scale, standardised residual of every bin).
 
     The residual's variance changes by orders of magnitude with depth (largest in the thermocline, where
     the internal waves and the eddy move the steepest gradients), so it is divided by its depth-dependent
     spread before the (stationary) variogram is fitted, and the kriged residual multiplied back.
+
+    ``signed``: the scale also carries the sign of the residual's correlation with the temperature
+    residual at that depth. Most of the variability is heave (the eddy and the internal waves move the
+    water column up and down), so a residual is about -dmean/dz times the displacement: temperature falls
+    monotonically with depth, but salinity has a maximum and a minimum in the column, and there its
+    residual changes sign although the displacement does not. Unsigned, a salinity residual above the
+    maximum is anticorrelated with one below, which a stationary positive covariance cannot express;
+    signed, the standardised residuals of every variable follow the displacement.
     """
     zc, mean = mean_profile(b, name)
     res = b.values[name] - np.interp(b.depth_m, zc, mean)
-    k = np.searchsorted(zc, b.depth_m - 1e-9)
-    k = np.clip(k, 0, zc.size - 1)
-    var = np.bincount(k, weights=res**2, minlength=zc.size) / np.maximum(np.bincount(k, minlength=zc.size), 1)
-    kernel = np.ones(5) / 5.0
-    pad = np.pad(var, 2, mode="edge")
-    spread = np.sqrt(np.convolve(pad, kernel, mode="valid"))
+    spread = np.sqrt(_per_bin(b, zc, res**2))
     spread = np.maximum(spread, 1e-3 * float(spread.max()) + 1e-12)
+    if signed and name != VARIABLES[0]:
+        zt, mt = mean_profile(b, VARIABLES[0])
+        res_t = b.values[VARIABLES[0]] - np.interp(b.depth_m, zt, mt)
+        sign = np.where(_per_bin(b, zc, res * res_t) < 0.0, -1.0, 1.0)
+        spread = spread * sign
     return zc, mean, spread, res / np.interp(b.depth_m, zc, spread)
 
 
@@ -140,9 +202,14 @@ RANGE_Z_CANDIDATES_M: tuple[float, ...] = (50.0, 100.0, 200.0, 400.0)
 
 
 def fit_variable(
-    b: BinnedProfiles, name: str, *, family: str = "Exponential", seed: int = 0, select_range_z: bool = True
+    b: BinnedProfiles,
+    name: str,
+    *,
+    estimator: Estimator = ESTIMATOR,
+    seed: int = 0,
+    select_range_z: bool = True,
 ) -> VariableFit:
-    """Trend, spread and fitted variogram of the standardised residual of ``name``.
+    """Trend, scale and fitted variogram of the standardised residual of ``name``.
 
     Sill, nugget and the horizontal and temporal ranges come from the weighted least-squares fit. The
     vertical range does too, but the standardised residual is so coherent in the vertical (an isotherm
@@ -150,15 +217,15 @@ def fit_variable(
     one neighbourhood; so with ``select_range_z`` the vertical range is chosen among the WLS value and
     :data:`RANGE_Z_CANDIDATES_M` by leave-one-profile-out error on every fifth cast (disclosed in metrics).
     """
-    zc, mean, spread, res = residuals(b, name)
+    zc, mean, spread, res = residuals(b, name, estimator.signed)
     emp = empirical(b.x_m, b.y_m, b.depth_m, b.t_s, res, b.cast, seed=seed)
-    fit = VariableFit(name, zc, mean, spread, fit_metric(emp, family))
+    fit = VariableFit(name, zc, mean, spread, fit_metric(emp, estimator.family), estimator=estimator)
     fit.wls_range_z_m = fit.model.range_z_m
     if not select_range_z or b.n_casts < 6:
         return fit
     best = (math.inf, fit.model)
     for rz in (fit.model.range_z_m, *RANGE_Z_CANDIDATES_M):
-        trial = VariableFit(name, zc, mean, spread, replace(fit.model, range_z_m=rz))
+        trial = VariableFit(name, zc, mean, spread, replace(fit.model, range_z_m=rz), estimator=estimator)
         score = cross_validate(trial, b, n_neighbours=60, casts=range(0, b.n_casts, 5), baselines=False)
         rmse = score["kriging"]["rmse"]
         if rmse < best[0]:
@@ -184,27 +251,34 @@ def krige_points(
     t: np.ndarray,
     *,
     n_neighbours: int,
+    runner: Runner | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Trend + kriged residual (and its variance) at points, from the bins of ``b`` (trend refit on ``b``)."""
-    zc, mean, spread, res = residuals(b, fit.name)
+    zc, mean, spread, res = residuals(b, fit.name, fit.estimator.signed)
     m = fit.model
     data = m.scale(b.x_m, b.y_m, b.depth_m, b.t_s)
     tgt = m.scale(x, y, z, t)
     keys = np.column_stack(
         (np.floor(x / BLOCK_H_M), np.floor(y / BLOCK_H_M), np.floor(z / BLOCK_Z_M), np.floor(t / BLOCK_T_S))
     ).astype(np.int64)
-    r = krige(m, data, res, tgt, n_neighbours=n_neighbours, block_keys=keys, tree=cKDTree(data))
+    r = krige(
+        m, data, res, tgt, n_neighbours=n_neighbours, block_keys=keys, tree=cKDTree(data),
+        simple=fit.estimator.simple, runner=runner,
+    )  # fmt: skip
+    # the signed scale passes through zero between two bins of opposite sign: the estimate there is the
+    # trend (the residual changes sign), but the variance takes the magnitude of the scale
     sd = np.interp(z, zc, spread)
-    return np.interp(z, zc, mean) + sd * r.estimate, sd**2 * r.variance
+    sd_abs = np.interp(z, zc, np.abs(spread))
+    return np.interp(z, zc, mean) + sd * r.estimate, sd_abs**2 * r.variance
 
 
 def krige_grid(
-    b: BinnedProfiles, fit: VariableFit, grid: GridSpec, *, n_neighbours: int = N_NEIGHBOURS
+    b: BinnedProfiles, fit: VariableFit, grid: GridSpec, *, runner: Runner | None = None
 ) -> FieldEstimate:
-    """The field of ``fit.name`` on ``grid``."""
+    """The field of ``fit.name`` on ``grid`` (its estimator's neighbourhood size)."""
     x, y, z = grid.points()
     t = np.full(x.size, grid.t_s)
-    est, var = krige_points(b, fit, x, y, z, t, n_neighbours=n_neighbours)
+    est, var = krige_points(b, fit, x, y, z, t, n_neighbours=fit.estimator.n_neighbours, runner=runner)
     shape = (grid.nx, grid.ny, grid.nz)
     return FieldEstimate(est.reshape(shape), var.reshape(shape))
 
@@ -245,12 +319,13 @@ def cross_validate(
     fit: VariableFit,
     b: BinnedProfiles,
     *,
-    n_neighbours: int = N_NEIGHBOURS,
+    n_neighbours: int | None = None,
     casts: Iterable[int] | None = None,
     baselines: bool = True,
 ) -> dict[str, dict[str, float]]:
     """Leave-one-profile-out: each cast predicted from all the others (trend and spread refit without it)."""
     errs: dict[str, list[np.ndarray]] = {"kriging": []}
+    var_obs: list[np.ndarray] = []
     if baselines:
         errs.update({"idw": [], "nearest_profile": []})
     scale = time_scale(fit)
@@ -261,12 +336,19 @@ def cross_validate(
         rest = b.subset(~here)
         x, y, z, t = b.x_m[here], b.y_m[here], b.depth_m[here], b.t_s[here]
         truth = b.values[fit.name][here]
-        est, _ = krige_points(rest, fit, x, y, z, t, n_neighbours=n_neighbours)
+        nn = fit.estimator.n_neighbours if n_neighbours is None else n_neighbours
+        est, var = krige_points(rest, fit, x, y, z, t, n_neighbours=nn)
         errs["kriging"].append(est - truth)
+        # a held-out bin is an observation: its error includes the nugget (measurement and small scales)
+        zc, _m, spread, _r = residuals(rest, fit.name, fit.estimator.signed)
+        var_obs.append(var + fit.model.nugget * np.interp(z, zc, np.abs(spread)) ** 2)
         if baselines:
             for k, v in baselines_at(b, fit.name, x, y, z, t, scale, exclude_cast=c).items():
                 errs[k].append(v - truth)
-    return {k: _score(np.concatenate(v) if v else np.array([])) for k, v in errs.items()}
+    out = {k: _score(np.concatenate(v) if v else np.array([])) for k, v in errs.items()}
+    if var_obs:
+        out["kriging"]["coverage_95"] = coverage(np.concatenate(errs["kriging"]), np.concatenate(var_obs))
+    return out
 
 
 @dataclass
@@ -282,21 +364,53 @@ class Reconstruction:
     timings_s: dict[str, float] = field(default_factory=dict)
 
 
+#: The two-sided 95 % normal quantile: the interval estimate +- Z95 x kriging std.
+Z95 = 1.959964
+
+
+def coverage(err: np.ndarray, variance: np.ndarray) -> float:
+    """Share of the errors inside the 95 % interval +- Z95 sqrt(variance) (NaN errors ignored)."""
+    ok = np.isfinite(err)
+    if not ok.any():
+        return math.nan
+    return float(np.mean(np.abs(err[ok]) <= Z95 * np.sqrt(variance[ok])))
+
+
+def variance_ratio(rec: Reconstruction, name: str) -> np.ndarray:
+    """Kriging variance over the residual's prior variance, on the grid (0: the data fix the field, 1:
+    they say nothing about it). The field is *unconstrained* where this is >= :data:`UNCONSTRAINED`."""
+    fe = rec.fields[name]
+    fit = rec.fits[name]
+    _x, _y, z = rec.grid.points()
+    prior = (np.interp(z, fit.trend_z_m, np.abs(fit.spread)) ** 2).reshape(fe.variance.shape)
+    prior = prior * fit.model.sill
+    out: np.ndarray = fe.variance / np.maximum(prior, 1e-30)
+    return out
+
+
+#: Variance ratio at and above which the data do not constrain a node (half the prior variance).
+UNCONSTRAINED = 0.5
+
+
 def truth_scores(
-    rec: Reconstruction, truth: dict[str, np.ndarray], well_sampled_fraction: float = 0.5
+    rec: Reconstruction, truth: dict[str, np.ndarray], well_sampled_fraction: float = UNCONSTRAINED
 ) -> dict[str, dict[str, dict[str, float]]]:
     """RMSE and bias against the truth on the whole grid and where the kriging variance is below
-    ``well_sampled_fraction`` of the residual sill (the part of the grid the data constrain)."""
+    ``well_sampled_fraction`` of the prior (the part of the grid the data constrain); the coverage of the
+    95 % interval (share of truth values inside estimate +- 1.96 kriging std) overall and there."""
     out: dict[str, dict[str, dict[str, float]]] = {}
     for name, fe in rec.fields.items():
         if name not in truth:
             continue
         tr = truth[name]
-        fit = rec.fits[name]
-        _x, _y, z = rec.grid.points()
-        sd2 = np.interp(z, fit.trend_z_m, fit.spread).reshape(fe.variance.shape) ** 2
-        well = fe.variance < well_sampled_fraction * fit.model.sill * sd2
-        scores = {"kriging": _score(fe.value - tr), "kriging_well_sampled": _score((fe.value - tr)[well])}
+        well = variance_ratio(rec, name) < well_sampled_fraction
+        err = fe.value - tr
+        scores = {"kriging": _score(err), "kriging_well_sampled": _score(err[well])}
+        scores["coverage_95"] = {
+            "all": coverage(err, fe.variance),
+            "well_sampled": coverage(err[well], fe.variance[well]),
+            "n_well_sampled": int(well.sum()),
+        }
         for method, est in rec.baselines.get(name, {}).items():
             scores[method] = _score(est - tr)
             scores[f"{method}_well_sampled"] = _score((est - tr)[well])

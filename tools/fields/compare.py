@@ -1,0 +1,119 @@
+"""The estimator comparison of docs/fields.md: every candidate by grid RMSE against the truth and LOPO CV.
+
+``python -m tools.fields.compare RUN_DIR [--grid NX,NY,NZ] [--only NAME,...]`` prints a Markdown table (and
+writes ``compare.json`` into the run directory): for each candidate of
+:data:`tools.fields.reconstruct.CANDIDATES` and the two baselines, RMSE of temperature and salinity on the
+grid against ``Ocean(seed).truth_fields`` and in leave-one-profile-out cross-validation. The baselines use
+the time-to-space scale of the chosen estimator's temperature fit, as ``duv fields`` does.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from sim.ocean import Ocean
+from tools.fields.profiles import BinnedProfiles, bin_profiles
+from tools.fields.reconstruct import (
+    CANDIDATES,
+    ESTIMATOR,
+    Estimator,
+    baselines_at,
+    cross_validate,
+    fit_variable,
+    krige_grid,
+    make_grid,
+    time_scale,
+)
+from tools.fields.samples import load_run
+
+SCORED = ("temperature_c", "salinity_psu")
+
+
+def _rmse(e: np.ndarray) -> float:
+    return float(np.sqrt(np.mean(e[np.isfinite(e)] ** 2)))
+
+
+def score_candidate(
+    binned: BinnedProfiles, est: Estimator, shape: tuple[int, int, int], truth: dict[str, np.ndarray]
+) -> dict[str, Any]:
+    """Grid RMSE and LOPO-CV RMSE of T and S for one estimator."""
+    grid = make_grid(binned, shape)
+    out: dict[str, Any] = {}
+    for name in SCORED:
+        t0 = time.perf_counter()
+        fit = fit_variable(binned, name, estimator=est)
+        fe = krige_grid(binned, fit, grid)
+        cv = cross_validate(fit, binned, baselines=False)
+        out[name] = {
+            "grid_rmse": _rmse(fe.value.ravel() - truth[name]),
+            "cv_rmse": cv["kriging"]["rmse"],
+            "wall_s": time.perf_counter() - t0,
+        }
+    return out
+
+
+def compare(run_dir: Path, shape: tuple[int, int, int], only: list[str] | None = None) -> dict[str, Any]:
+    """Every candidate (or ``only``) and the baselines on one run directory."""
+    samples, meta = load_run(run_dir, "reported")
+    if meta.seed is None:
+        raise SystemExit(f"{run_dir}: fleet.json has no seed: no truth to score against")
+    binned = bin_profiles(samples)
+    grid = make_grid(binned, shape)
+    x, y, z = grid.points()
+    tr = Ocean(seed=meta.seed).truth_fields(x, y, z, grid.t_s)
+    truth = {name: tr[name] for name in SCORED}
+    rows: dict[str, Any] = {}
+    for name in only or list(CANDIDATES):
+        print(f"[compare] {name} ...", file=sys.stderr, flush=True)
+        rows[name] = score_candidate(binned, CANDIDATES[name], shape, truth)
+    t = np.full(x.size, grid.t_s)
+    for name in SCORED:
+        fit = fit_variable(binned, name, estimator=ESTIMATOR)
+        scale = time_scale(fit)
+        grid_bl = baselines_at(binned, name, x, y, z, t, scale)
+        cv = cross_validate(fit, binned)
+        for method, est in grid_bl.items():
+            rows.setdefault(method, {})[name] = {
+                "grid_rmse": _rmse(est - truth[name]),
+                "cv_rmse": cv[method]["rmse"],
+            }
+    return {"run_dir": str(run_dir), "grid": list(shape), "casts": binned.n_casts, "rows": rows}
+
+
+def markdown(result: dict[str, Any]) -> str:
+    """The comparison as a Markdown table (RMSE; T in deg C, S in psu)."""
+    lines = [
+        "| estimator | T grid vs truth | T LOPO CV | S grid vs truth | S LOPO CV |",
+        "|---|---|---|---|---|",
+    ]
+    for name, row in result["rows"].items():
+        t, s = row["temperature_c"], row["salinity_psu"]
+        keys = ("grid_rmse", "cv_rmse")
+        cells = [f"{t[k]:.4f}" for k in keys] + [f"{s[k]:.5f}" for k in keys]
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(prog="python -m tools.fields.compare", description=__doc__)
+    p.add_argument("run_dir", type=Path)
+    p.add_argument("--grid", default="40,40,100")
+    p.add_argument("--only", default=None, help="comma-separated candidate names")
+    a = p.parse_args(argv)
+    nx, ny, nz = (int(v) for v in a.grid.split(","))
+    only = a.only.split(",") if a.only else None
+    res = compare(a.run_dir, (nx, ny, nz), only)
+    (a.run_dir / "compare.json").write_text(json.dumps(res, indent=2) + "\n")
+    print(markdown(res))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
