@@ -38,7 +38,9 @@ def metrics(run_dir: Path) -> dict[str, Any]:
 
 def test_outputs_exist_and_fields_nc_is_cf(run_dir: Path, metrics: dict[str, Any]) -> None:
     out = run_dir / "fields"
-    for name in ("fields.nc", "profiles.nc", "profiles.csv", "sections.png", "metrics.json", "fields.rrd"):
+    names = ("fields.nc", "profiles.nc", "profiles.csv", "metrics.json", "fields.rrd")
+    figures = ("sections.png", "isosurfaces.png", "errors.png", "unconstrained.png")
+    for name in names + figures:
         assert (out / name).stat().st_size > 0, name
     with xr.open_dataset(out / "fields.nc") as ds:
         assert ds.attrs["Conventions"].startswith("CF-")
@@ -46,10 +48,31 @@ def test_outputs_exist_and_fields_nc_is_cf(run_dir: Path, metrics: dict[str, Any
             assert ds[v].dims == ("time", "depth", "x", "y")
             assert ds[v].shape == (1, 30, 14, 14)
             assert ds[f"{v}_kriging_variance"].min() >= 0.0
+            # the std is a CF ancillary variable of the field: named there, a standard_error of its quantity
+            std = ds[f"{v}_kriging_std"]
+            assert f"{v}_kriging_std" in ds[v].attrs["ancillary_variables"].split()
+            assert std.attrs["standard_name"] == ds[v].attrs["standard_name"] + " standard_error"
+            assert std.attrs["units"] == ds[v].attrs["units"]
+            np.testing.assert_allclose(std.values**2, ds[f"{v}_kriging_variance"].values, rtol=1e-6)
         assert ds["temperature"].attrs["standard_name"] == "sea_water_temperature"
         assert ds["depth"].attrs["positive"] == "down"
         assert np.isfinite(ds["temperature"]).all()
     assert metrics["casts"] == 28  # 14 Argo dives, a descent and an ascent each
+
+
+def test_water_column_samples_are_counted_from_ctd_csv(run_dir: Path, metrics: dict[str, Any]) -> None:
+    depth = np.genfromtxt(run_dir / "ctd.csv", delimiter=",", names=True)["depth_m"]
+    assert metrics["samples_below_50m"] == int((depth > 50.0).sum()) > 0
+    assert sum(metrics["samples_below_50m_by_vehicle"].values()) == metrics["samples_below_50m"]
+
+
+def test_coverage_and_unconstrained_share_are_reported(metrics: dict[str, Any]) -> None:
+    for name in ("temperature_c", "salinity_psu"):
+        cov = metrics["truth"][name]["coverage_95"]
+        assert 0.0 <= cov["all"] <= 1.0 and 0.0 <= cov["well_sampled"] <= 1.0
+        assert 0.0 <= metrics["lopo_cv"][name]["kriging"]["coverage_95"] <= 1.0
+        # 14 dives on two small triangles inside a larger grid: some of it is constrained, some not
+        assert 0.0 < metrics["unconstrained"][name]["share_of_grid"] < 1.0
 
 
 def test_fields_rrd_joins_the_runs_recording(run_dir: Path, metrics: dict[str, Any]) -> None:
@@ -60,6 +83,11 @@ def test_fields_rrd_joins_the_runs_recording(run_dir: Path, metrics: dict[str, A
     assert "/fields/ctd_bins" in entities
     meshes = {e for e in entities if "/iso_" in e}
     assert len(meshes) == len(metrics["isosurfaces"]) > 0
+    for name in ("temperature_c", "salinity_psu"):  # the figures' views and the unconstrained regions
+        assert f"/fields/sections/{name}/north_section" in entities
+        assert sum(1 for e in entities if e.startswith(f"/fields/sections/{name}/slice_")) == 3
+        assert f"/fields/unconstrained/{name}/nodes" in entities
+        assert f"/fields/unconstrained/{name}/column_share_map" in entities
     assert has_blueprint(path)
 
 

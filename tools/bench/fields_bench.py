@@ -3,8 +3,9 @@
 The 55 profiles (DUV1 23 to 1000 m, DUV2 32 to 600 m, 6 days, triangular paths) are synthesised by sampling
 the ocean's truth along the plan (:mod:`tools.fields.synthetic`), because a week of lockstep simulation
 takes ~1 h of wall time here. ``fields_s`` times what ``duv fields`` does with them: TEOS-10, casts and bins,
-three variogram fits (with the vertical-range selection), kriging of T, S and C on the grid, the baselines,
-isosurfaces and the output files; cross-validation is timed separately (``fields_cv_s``).
+three variogram fits (with the vertical-range selection), kriging of T, S and C on the grid (in process), the
+baselines, isosurfaces, figures and the output files; cross-validation is timed separately (``fields_cv_s``).
+``fields_*_coverage_95``: share of the truth inside the 95 % interval on the grid (target 0.90-0.98).
 """
 
 from __future__ import annotations
@@ -42,6 +43,10 @@ def run(quick: bool) -> dict[str, float]:
         "fields_cv_s": float(cv_s),
         "fields_t_rmse_kriging_c": tr["temperature_c"]["kriging"]["rmse"],
         "fields_t_rmse_idw_c": tr["temperature_c"]["idw"]["rmse"],
+        "fields_t_rmse_nearest_c": tr["temperature_c"]["nearest_profile"]["rmse"],
         "fields_s_rmse_kriging_psu": tr["salinity_psu"]["kriging"]["rmse"],
         "fields_s_rmse_idw_psu": tr["salinity_psu"]["idw"]["rmse"],
+        "fields_s_rmse_nearest_psu": tr["salinity_psu"]["nearest_profile"]["rmse"],
+        "fields_t_coverage_95": tr["temperature_c"]["coverage_95"]["all"],
+        "fields_s_coverage_95": tr["salinity_psu"]["coverage_95"]["all"],
     }

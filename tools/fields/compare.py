@@ -1,7 +1,7 @@
 """The estimator comparison of docs/fields.md: every candidate by grid RMSE against the truth and LOPO CV.
 
-``python -m tools.fields.compare RUN_DIR [--grid NX,NY,NZ] [--only NAME,...]`` prints a Markdown table (and
-writes ``compare.json`` into the run directory): for each candidate of
+``python -m tools.fields.compare RUN_DIR [--grid NX,NY,NZ] [--only NAME,...] [--no-baselines]`` prints a
+Markdown table (and writes ``compare_<grid>[_<names>].json`` into the run directory): for each candidate of
 :data:`tools.fields.reconstruct.CANDIDATES` and the two baselines, RMSE of temperature and salinity on the
 grid against ``Ocean(seed).truth_fields`` and in leave-one-profile-out cross-validation. The baselines use
 the time-to-space scale of the chosen estimator's temperature fit, as ``duv fields`` does.
@@ -59,8 +59,10 @@ def score_candidate(
     return out
 
 
-def compare(run_dir: Path, shape: tuple[int, int, int], only: list[str] | None = None) -> dict[str, Any]:
-    """Every candidate (or ``only``) and the baselines on one run directory."""
+def compare(
+    run_dir: Path, shape: tuple[int, int, int], only: list[str] | None = None, baselines: bool = True
+) -> dict[str, Any]:
+    """Every candidate (or ``only``) and, unless ``baselines`` is false, the baselines on one run."""
     samples, meta = load_run(run_dir, "reported")
     if meta.seed is None:
         raise SystemExit(f"{run_dir}: fleet.json has no seed: no truth to score against")
@@ -74,7 +76,7 @@ def compare(run_dir: Path, shape: tuple[int, int, int], only: list[str] | None =
         print(f"[compare] {name} ...", file=sys.stderr, flush=True)
         rows[name] = score_candidate(binned, CANDIDATES[name], shape, truth)
     t = np.full(x.size, grid.t_s)
-    for name in SCORED:
+    for name in SCORED if baselines else ():
         fit = fit_variable(binned, name, estimator=ESTIMATOR)
         scale = time_scale(fit)
         grid_bl = baselines_at(binned, name, x, y, z, t, scale)
@@ -106,11 +108,13 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("run_dir", type=Path)
     p.add_argument("--grid", default="40,40,100")
     p.add_argument("--only", default=None, help="comma-separated candidate names")
+    p.add_argument("--no-baselines", action="store_true", help="score the candidates only")
     a = p.parse_args(argv)
     nx, ny, nz = (int(v) for v in a.grid.split(","))
     only = a.only.split(",") if a.only else None
-    res = compare(a.run_dir, (nx, ny, nz), only)
-    (a.run_dir / "compare.json").write_text(json.dumps(res, indent=2) + "\n")
+    res = compare(a.run_dir, (nx, ny, nz), only, baselines=not a.no_baselines)
+    tag = f"{nx}x{ny}x{nz}" + ("_" + "_".join(only) if only else "")
+    (a.run_dir / f"compare_{tag}.json").write_text(json.dumps(res, indent=2) + "\n")
     print(markdown(res))
     return 0
 

@@ -222,6 +222,7 @@ def _metrics(
                 **f.model.as_dict(),
                 "wls_range_z_m": f.wls_range_z_m,
                 "range_z_selected_by": "lopo-cv, every 5th cast",
+                "standardisation": "signed" if f.estimator.signed else "unsigned",
             }
             for name, f in rec.fits.items()
         },

@@ -111,7 +111,10 @@ class Estimator:
     ``signed``: the residual is standardised by its spread times the sign of its correlation with the
     temperature residual at that depth (see :func:`residuals`); ``simple``: simple kriging of the residual
     around zero (else ordinary kriging, which re-estimates a mean in every neighbourhood); ``family``: the
-    GSTools covariance family of the variogram.
+    GSTools covariance family of the variogram, or ``auto``: each variable gets the family of
+    :data:`SELECT_FAMILIES` (and the vertical range) with the lowest leave-one-profile-out error;
+    ``select`` (with ``select_sign``): the same over :data:`SELECT_FAMILIES_SHORT` and both
+    standardisations, signed and unsigned, per variable.
     """
 
     name: str
@@ -119,11 +122,14 @@ class Estimator:
     simple: bool = True
     family: str = "Exponential"
     n_neighbours: int = N_NEIGHBOURS
+    select_sign: bool = False
 
     def describe(self) -> str:
         """One line for file metadata."""
         kind = "simple kriging around the trend" if self.simple else "ordinary kriging"
         sign = "signed (heave-following)" if self.signed else "unsigned"
+        if self.select_sign:
+            sign = "signed or unsigned (chosen per variable by LOPO)"
         return (
             f"estimator {self.name}: trend (mean profile) + {kind} of the {sign} standardised residual; "
             f"metric space-time {self.family} variogram, {self.n_neighbours} data per neighbourhood"
@@ -140,10 +146,15 @@ CANDIDATES: dict[str, Estimator] = {
         Estimator("sk-signed", signed=True, simple=True),
         Estimator("sk-signed-gaussian", signed=True, simple=True, family="Gaussian"),
         Estimator("sk-signed-matern", signed=True, simple=True, family="Matern"),
+        Estimator("ok-signed-gaussian", signed=True, simple=False, family="Gaussian"),
+        Estimator("ok-signed-auto", signed=True, simple=False, family="auto"),
+        Estimator("sk-signed-auto", signed=True, simple=True, family="auto"),
+        Estimator("sk-select", simple=True, family="select", select_sign=True),
+        Estimator("ok-select", simple=False, family="select", select_sign=True),
     )
 }
 #: The estimator ``duv fields`` uses: the winner of the comparison (docs/fields.md).
-ESTIMATOR = CANDIDATES["sk-signed"]
+ESTIMATOR = CANDIDATES["sk-select"]
 
 
 @dataclass
@@ -215,23 +226,45 @@ def fit_variable(
     vertical range does too, but the standardised residual is so coherent in the vertical (an isotherm
     displacement moves the whole column) that the fit runs to long ranges which make a cast's whole column
     one neighbourhood; so with ``select_range_z`` the vertical range is chosen among the WLS value and
-    :data:`RANGE_Z_CANDIDATES_M` by leave-one-profile-out error on every fifth cast (disclosed in metrics).
+    :data:`RANGE_Z_CANDIDATES_M` by leave-one-profile-out error on every fifth cast (disclosed in metrics);
+    an ``auto`` estimator chooses the covariance family the same way, per variable.
     """
-    zc, mean, spread, res = residuals(b, name, estimator.signed)
-    emp = empirical(b.x_m, b.y_m, b.depth_m, b.t_s, res, b.cast, seed=seed)
-    fit = VariableFit(name, zc, mean, spread, fit_metric(emp, estimator.family), estimator=estimator)
-    fit.wls_range_z_m = fit.model.range_z_m
-    if not select_range_z or b.n_casts < 6:
-        return fit
-    best = (math.inf, fit.model)
-    for rz in (fit.model.range_z_m, *RANGE_Z_CANDIDATES_M):
-        trial = VariableFit(name, zc, mean, spread, replace(fit.model, range_z_m=rz), estimator=estimator)
-        score = cross_validate(trial, b, n_neighbours=60, casts=range(0, b.n_casts, 5), baselines=False)
-        rmse = score["kriging"]["rmse"]
-        if rmse < best[0]:
-            best = (rmse, trial.model)
-    fit.model = best[1]
-    return fit
+    choice = {"auto": SELECT_FAMILIES, "select": SELECT_FAMILIES_SHORT}
+    families = choice.get(estimator.family, (estimator.family,))
+    signs = (True, False) if estimator.select_sign else (estimator.signed,)
+    best: tuple[float, VariableFit] | None = None
+    for signed in signs:
+        est = replace(estimator, signed=signed)
+        zc, mean, spread, res = residuals(b, name, signed)
+        emp = empirical(b.x_m, b.y_m, b.depth_m, b.t_s, res, b.cast, seed=seed)
+        for family in families:
+            fit = VariableFit(name, zc, mean, spread, fit_metric(emp, family), estimator=est)
+            fit.wls_range_z_m = fit.model.range_z_m
+            can_select = select_range_z and b.n_casts >= 6
+            if not can_select and len(families) * len(signs) == 1:
+                return fit
+            for rz in (fit.model.range_z_m, *RANGE_Z_CANDIDATES_M) if can_select else (fit.model.range_z_m,):
+                trial = VariableFit(name, zc, mean, spread, replace(fit.model, range_z_m=rz), estimator=est)
+                trial.wls_range_z_m = fit.wls_range_z_m
+                rmse = _selection_score(trial, b)
+                if best is None or rmse < best[0]:
+                    best = (rmse, trial)
+    assert best is not None
+    return best[1]
+
+
+#: Covariance families tried when an estimator's family is ``auto`` (chosen per variable by LOPO error).
+SELECT_FAMILIES: tuple[str, ...] = ("Exponential", "Gaussian", "Matern")
+#: The same for the ``select`` estimators (Matern never won on the bench and costs a third more).
+SELECT_FAMILIES_SHORT: tuple[str, ...] = ("Exponential", "Gaussian")
+
+
+def _selection_score(fit: VariableFit, b: BinnedProfiles) -> float:
+    """The model-selection score: leave-one-profile-out RMSE on every fifth cast, 60 data per system."""
+    if b.n_casts < 6:
+        return 0.0
+    score = cross_validate(fit, b, n_neighbours=60, casts=range(0, b.n_casts, 5), baselines=False)
+    return float(score["kriging"]["rmse"])
 
 
 @dataclass

@@ -1,0 +1,139 @@
+"""The estimator of issue 16: simple kriging, signed standardisation, 95 % coverage, Dask neighbourhoods."""
+
+from __future__ import annotations
+
+import gstools as gs
+import numpy as np
+import pytest
+
+from tools.engine import EngineSpec, dask_client
+from tools.fields.kriging import krige
+from tools.fields.parallel import dask_runner
+from tools.fields.profiles import BinnedProfiles
+from tools.fields.reconstruct import (
+    CANDIDATES,
+    ESTIMATOR,
+    VariableFit,
+    coverage,
+    krige_points,
+    residuals,
+)
+from tools.fields.variogram import MetricModel
+
+
+def _model() -> MetricModel:
+    return MetricModel(
+        "Exponential", sill=1.0, nugget=0.02, range_h_m=6000.0, range_z_m=80.0, range_t_s=30000.0
+    )
+
+
+def _gaussian_field(
+    rng: np.random.Generator, m: MetricModel, n_data: int, n_tgt: int
+) -> tuple[np.ndarray, ...]:
+    """Data (with nugget noise) and noise-free targets drawn jointly from the model (Cholesky)."""
+    n = n_data + n_tgt
+    x, y = rng.uniform(0, 20000, n), rng.uniform(0, 20000, n)
+    z, t = rng.uniform(0, 400, n), rng.uniform(0, 1e5, n)
+    p = m.scale(x, y, z, t)
+    d = np.sqrt(((p[:, None, :] - p[None, :, :]) ** 2).sum(axis=2))
+    c = m.sill * np.exp(-d) + 1e-9 * np.eye(n)
+    f = np.linalg.cholesky(c) @ rng.standard_normal(n)
+    obs = f[:n_data] + rng.normal(0.0, np.sqrt(m.nugget), n_data)
+    return p[:n_data], obs, p[n_data:], f[n_data:]
+
+
+def test_simple_kriging_with_all_data_equals_gstools_simple() -> None:
+    rng = np.random.default_rng(5)
+    m = _model()
+    data, val, tgt, _ = _gaussian_field(rng, m, 60, 20)
+    one_block = np.zeros((20, 1), dtype=np.int64)
+    ours = krige(m, data, val, tgt, n_neighbours=60, block_keys=one_block, simple=True)
+    ref = gs.krige.Simple(m.gstools(), data.T, val, mean=0.0, exact=False, cond_err="nugget")
+    est, var = ref(tgt.T, mesh_type="unstructured", return_var=True)
+    np.testing.assert_allclose(ours.estimate, est, rtol=1e-8, atol=1e-8)
+    np.testing.assert_allclose(ours.variance, np.asarray(var) - m.nugget, rtol=1e-6, atol=1e-8)
+
+
+@pytest.mark.parametrize("simple", [True, False])
+def test_95_percent_interval_covers_about_95_percent_of_a_field_drawn_from_the_model(simple: bool) -> None:
+    # the kriging variance is the variance of the error when the model is right: then about 95 % of the
+    # true values lie inside +- 1.96 std (90-98 % allows for 25 draws x 40 targets of sampling scatter)
+    m = _model()
+    errs, vars_ = [], []
+    for seed in range(25):
+        rng = np.random.default_rng(100 + seed)
+        data, val, tgt, truth = _gaussian_field(rng, m, 150, 40)
+        r = krige(m, data, val, tgt, n_neighbours=150, simple=simple)
+        errs.append(r.estimate - truth)
+        vars_.append(r.variance)
+    err, var = np.concatenate(errs), np.concatenate(vars_)
+    assert 0.90 <= coverage(err, var) <= 0.98
+    # the check can fail: a variance four times too small (std halved) covers far less
+    assert coverage(err, var / 4.0) < 0.80
+
+
+def test_coverage_counts_the_share_inside_the_interval() -> None:
+    err = np.array([0.0, 1.0, -1.9, 2.0, np.nan])
+    assert coverage(err, np.ones(5)) == pytest.approx(3 / 4)  # 2.0 > 1.96; NaN ignored
+
+
+def _heave_profiles() -> BinnedProfiles:
+    """Casts of a column heaved up and down: T falls with depth, S has a maximum at 150 m."""
+    rng = np.random.default_rng(2)
+    n_casts, z = 40, np.arange(5.0, 400.0, 10.0)
+    eta = rng.normal(0.0, 10.0, n_casts)  # each cast sees its own displacement of the whole column
+
+    def t_bg(zz: np.ndarray) -> np.ndarray:
+        return 28.0 - 0.04 * zz
+
+    def s_bg(zz: np.ndarray) -> np.ndarray:
+        return 34.6 - 1e-5 * (zz - 150.0) ** 2
+
+    cast = np.repeat(np.arange(n_casts), z.size)
+    zz = np.tile(z, n_casts)
+    src = zz - eta[cast]
+    values = {"temperature_c": t_bg(src), "salinity_psu": s_bg(src), "conductivity_s_per_m": 0.1 * t_bg(src)}
+    cx = rng.uniform(0, 10000, n_casts)
+    return BinnedProfiles(
+        10.0, cast, cx[cast], np.zeros(cast.size), np.repeat(np.arange(n_casts) * 3600.0, z.size), zz, values,
+        np.ones(n_casts), np.ones(n_casts), np.arange(n_casts) * 3600.0, cx, np.zeros(n_casts),
+    )  # fmt: skip
+
+
+def test_signed_standardisation_makes_salinity_follow_the_heave_across_its_maximum() -> None:
+    b = _heave_profiles()
+    _, _, _, r_t = residuals(b, "temperature_c", signed=True)
+    above, below = b.depth_m < 100.0, b.depth_m > 200.0
+    _, _, scale, r_s = residuals(b, "salinity_psu", signed=True)
+    # signed: the standardised salinity residual moves with the temperature one above and below the maximum
+    assert np.corrcoef(r_s[above], r_t[above])[0, 1] > 0.9
+    assert np.corrcoef(r_s[below], r_t[below])[0, 1] > 0.9
+    assert (scale[:5] < 0).all() and (scale[-5:] > 0).all()  # the sign flips at the maximum
+    # unsigned (issue 7's method): above the maximum it is anticorrelated with the temperature residual
+    # and below it correlated, a sign change across the column that a positive covariance cannot express
+    _, _, _, r_u = residuals(b, "salinity_psu", signed=False)
+    assert np.corrcoef(r_u[above], r_t[above])[0, 1] < -0.9
+    assert np.corrcoef(r_u[below], r_t[below])[0, 1] > 0.9
+
+
+def test_dask_neighbourhoods_give_identical_fields_on_one_and_two_workers() -> None:
+    b = _heave_profiles()
+    fit = VariableFit(
+        "salinity_psu", *residuals(b, "salinity_psu", signed=True)[:3], _model(), estimator=ESTIMATOR
+    )
+    rng = np.random.default_rng(9)
+    n = 3000
+    x, y = rng.uniform(0, 10000, n), rng.uniform(0, 5000, n)
+    z, t = rng.uniform(5, 395, n), rng.uniform(0, 40 * 3600.0, n)
+    serial = krige_points(b, fit, x, y, z, t, n_neighbours=80)
+    results = []
+    for workers in (1, 2):
+        with dask_client(EngineSpec(workers=workers), quiet=True) as client:
+            results.append(krige_points(b, fit, x, y, z, t, n_neighbours=80, runner=dask_runner(client)))
+    for est, var in results:
+        np.testing.assert_array_equal(est, serial[0])
+        np.testing.assert_array_equal(var, serial[1])
+
+
+def test_the_default_estimator_is_a_listed_candidate() -> None:
+    assert CANDIDATES[ESTIMATOR.name] is ESTIMATOR
