@@ -150,6 +150,10 @@ def test_bad_input_gives_one_line_and_exit_2(
     assert code == 2 and "--grid" in err
     code, err = _cli(["fields", str(run_dir), "--grid", "1,10,10"], capsys)
     assert code == 2 and "NX" in err
+    code, err = _cli(["fields", str(run_dir), "--estimator", "kriging", "--out", str(tmp_path / "x")], capsys)
+    assert code == 2 and "--estimator" in err and "sk-select" in err and not (tmp_path / "x").exists()
+    code, err = _cli(["fields", str(run_dir), "--workers", "0", "--out", str(tmp_path / "x")], capsys)
+    assert code == 2 and "--workers" in err and len(err.splitlines()) == 1
 
 
 def test_true_positions_need_the_truth_track(run_dir: Path, capsys: pytest.CaptureFixture[str]) -> None:
