@@ -1,9 +1,13 @@
 """Open a python-can bus by name, the way the harness and the node processes take it from the command line.
 
-``virtual`` (or ``virtual:NAME``) is python-can's in-process bus; ``lockstep`` (or ``lockstep:NAME``) is
-:class:`~hil.lockstep_bus.LockstepBus`, the same contract without locks or copies for the single-threaded
-lockstep (fleet runs use it); ``socketcan:CHANNEL`` is a real SocketCAN interface (``vcan0`` in CI,
-``can0`` on a bench). The same node code runs on any of them (STYLE.md 8).
+``--bus INTERFACE[:CHANNEL][@BITRATE]`` (:mod:`firmware_py.can_bus`): any interface python-can knows
+(``socketcan:vcan0`` in CI, ``pcan:PCAN_USBBUS1@500000``, ``slcan:/dev/ttyACM0@500000``, ``kvaser:0``,
+``socketcand:can0`` with its host in ``--bus-config``...), with python-can's configuration (``--bus-config
+FILE``, ``CAN_INTERFACE``/``CAN_CHANNEL``/``CAN_BITRATE``, ``~/.canrc``) for the rest. Two in-process names
+are the harness's own: ``virtual`` (or ``virtual:NAME``) is python-can's in-process bus with the senders'
+timestamps kept; ``lockstep`` (or ``lockstep:NAME``) is :class:`~hil.lockstep_bus.LockstepBus`, the same
+contract without locks or copies for the single-threaded lockstep (fleet runs use it). ``udp_multicast`` is
+refused (it goes to the real network). The same node code runs on any of them (STYLE.md 8).
 """
 
 from __future__ import annotations
@@ -12,13 +16,13 @@ from typing import Any
 
 import can
 
+from firmware_py.can_bus import BusSpec, open_can_bus, parse_spec
 from hil.lockstep_bus import LockstepBus
-from protocol.errors import ConfigError
 
-#: Interfaces the harness accepts. udp_multicast is deliberately absent: it sends to the real network.
-SUPPORTED = ("virtual", "lockstep", "socketcan")
 #: The in-process ones (every node in this process, in one thread).
 IN_PROCESS = ("virtual", "lockstep")
+#: Names the harness adds to python-can's list.
+_OURS = frozenset({"lockstep"})
 
 
 class SharedMessage(can.Message):
@@ -34,30 +38,43 @@ class SharedMessage(can.Message):
         return self
 
 
+def parse_bus(spec: str, source: str = "--bus") -> BusSpec:
+    """``INTERFACE[:CHANNEL][@BITRATE]`` checked against python-can's interfaces plus ``lockstep``."""
+    return parse_spec(spec, source, _OURS)
+
+
 def parse_bus_spec(spec: str, source: str = "--bus") -> tuple[str, str]:
-    """Split ``interface[:channel]`` and validate it; returns (interface, channel)."""
-    interface, _, channel = spec.partition(":")
-    if interface not in SUPPORTED:
-        allowed = "must be one of virtual, virtual:NAME, lockstep, lockstep:NAME, socketcan:CHANNEL"
-        raise ConfigError(source, spec, f"{allowed} (got '{spec}')")
-    if interface == "socketcan" and not channel:
-        raise ConfigError(source, spec, "socketcan needs a channel, e.g. socketcan:vcan0")
-    return interface, channel or "duv"
+    """Split and validate ``spec``; returns (interface, channel) (channel ``duv`` when an in-process one has
+    none, ``""`` when python-can's configuration is to supply it)."""
+    bs = parse_bus(spec, source)
+    if bs.interface in IN_PROCESS:
+        return bs.interface, bs.channel or "duv"
+    return bs.interface, bs.channel
 
 
-def open_bus(spec: str, *, receive_own_messages: bool = False) -> can.BusABC:
-    """Open the bus named by ``spec``; a missing SocketCAN interface is a ConfigError, not a traceback."""
-    interface, channel = parse_bus_spec(spec)
-    try:
-        if interface == "lockstep":
-            return LockstepBus(channel=channel, receive_own_messages=receive_own_messages)
-        if interface == "virtual":
-            return can.Bus(
-                interface="virtual",
-                channel=channel,
-                preserve_timestamps=True,
-                receive_own_messages=receive_own_messages,
-            )
-        return can.Bus(interface="socketcan", channel=channel, receive_own_messages=receive_own_messages)
-    except (OSError, can.CanError) as exc:
-        raise ConfigError("--bus", spec, f"cannot open {interface} channel '{channel}': {exc}") from exc
+def is_in_process(spec: str | None) -> bool:
+    """True for ``virtual``/``lockstep`` (every node in this process); None means python-can's config."""
+    return spec is not None and spec.split(":", 1)[0].split("@", 1)[0] in IN_PROCESS
+
+
+def open_bus(
+    spec: str | None, *, receive_own_messages: bool = False, config_file: str | None = None
+) -> can.BusABC:
+    """Open the bus named by ``spec`` (None: python-can's configuration, with ``config_file``).
+
+    Anything that fails to open is a ConfigError naming the interface, the channel and python-can's reason.
+    """
+    if spec is None:
+        return open_can_bus(None, config_file, receive_own_messages=receive_own_messages)
+    bs = parse_bus(spec)
+    channel = bs.channel or "duv"
+    if bs.interface == "lockstep":
+        return LockstepBus(channel=channel, receive_own_messages=receive_own_messages)
+    if bs.interface == "virtual":
+        return can.Bus(
+            interface="virtual",
+            channel=channel,
+            preserve_timestamps=True,
+            receive_own_messages=receive_own_messages,
+        )
+    return open_can_bus(bs, config_file, receive_own_messages=receive_own_messages)

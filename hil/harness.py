@@ -67,6 +67,8 @@ class RunConfig:
     params: str = "consistent"
     topology: str = "inprocess"  # or "plant"
     bus: str = "virtual"
+    #: python-can's config file for ``bus`` (topology "plant"; see hil/bus.py).
+    bus_config: str | None = None
     can_log: IO[str] | None = None
     max_duration_s: float | None = None  # default: the mission's limit
     sync_timeout_s: float = 5.0  # wall time the plant waits for STEP_DONE (topology "plant")
@@ -170,7 +172,7 @@ class Harness:
                 self.ep_safety.send, max_depth_m=cfg.mission.limits.max_depth_m + 200.0
             )
         else:
-            self.ep_plant = Endpoint(self, open_bus(cfg.bus), "plant")
+            self.ep_plant = Endpoint(self, open_bus(cfg.bus, config_file=cfg.bus_config), "plant")
             self.endpoints = [self.ep_plant]
             self.fw_node = None
             self.safety = None

@@ -19,6 +19,7 @@ from hil.bus import IN_PROCESS, parse_bus_spec
 from hil.checks import evaluate, evaluate_all
 from hil.faults import schedule
 from hil.harness import Harness, LockstepError, RunConfig
+from hil.node_process import firmware_command
 from hil.scenario import Scenario, load_scenario
 from protocol.errors import ConfigError
 from tools.gcs.lockstep import LockstepGroundStation
@@ -50,8 +51,12 @@ def run_mission(
     spawn: bool = True,
     realtime: bool = False,
     link: str = "bench",
+    bus_config: str | None = None,
 ) -> dict[str, Any]:
-    """Run ``mission_path`` and write the outputs into ``out_dir``; returns the summary."""
+    """Run ``mission_path`` and write the outputs into ``out_dir``; returns the summary.
+
+    ``bus_config``: python-can's config file for a bus in another process (topology "plant").
+    """
     parse_bus_spec(bus)
     if link != "bench" and bus.split(":", 1)[0] not in IN_PROCESS:
         raise ConfigError("--link", link, "surface needs the in-process topology (--bus virtual or lockstep)")
@@ -74,17 +79,22 @@ def run_mission(
             scenario=scenario,
             realtime=realtime,
             link=link,
+            bus_config=bus_config,
         )
     return summary
 
 
-def spawn_nodes(mission_path: str, bus: str, mission: Mission) -> list[subprocess.Popen[bytes]]:
-    """Start the firmware and safety node processes on ``bus`` (topology "plant")."""
+def spawn_nodes(
+    mission_path: str, bus: str, mission: Mission, bus_config: str | None = None
+) -> list[subprocess.Popen[bytes]]:
+    """Start the firmware (the flight executable, ``python -m firmware_py --clock sync``) and the safety
+    node processes on ``bus`` (topology "plant")."""
     duv = [sys.executable, "-m", "tools"]
     max_depth = str(mission.limits.max_depth_m + 200.0)
+    cfg = ["--bus-config", bus_config] if bus_config is not None else []
     return [
-        subprocess.Popen([*duv, "hil", "firmware", "--bus", bus, "--mission", mission_path]),
-        subprocess.Popen([*duv, "hil", "safety", "--bus", bus, "--max-depth", max_depth]),
+        subprocess.Popen(firmware_command(bus, mission_path, bus_config=bus_config, clock="sync")),
+        subprocess.Popen([*duv, "hil", "safety", "--bus", bus, "--max-depth", max_depth, *cfg]),
     ]
 
 
@@ -100,6 +110,7 @@ def _run_into(
     scenario: Scenario | None,
     realtime: bool = False,
     link: str = "bench",
+    bus_config: str | None = None,
 ) -> dict[str, Any]:
     t0 = time.perf_counter()
     error = ""
@@ -116,6 +127,7 @@ def _run_into(
                 max_duration_s=scenario.duration_s if scenario is not None else None,
                 actions=schedule(scenario.faults, seed) if scenario is not None else [],
                 realtime=realtime,
+                bus_config=bus_config,
             )
         )
         # in process, telemetry.rrd is what a ground station receives over MAVLink (tools/gcs)
@@ -131,7 +143,7 @@ def _run_into(
                 link=link,
             )
             harness.cfg.step_hooks.append(gcs)
-        procs = spawn_nodes(mission_path, bus, mission) if spawn and not inprocess else []
+        procs = spawn_nodes(mission_path, bus, mission, bus_config) if spawn and not inprocess else []
         if procs:
             harness.kill_hook = procs[0].kill
         try:

@@ -24,6 +24,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "tools.cli.mission_cmd",
     "tools.cli.run_cmd",
     "tools.cli.hil_cmd",
+    "tools.cli.fsw_cmd",
     "tools.cli.replay_cmd",
     "tools.cli.gcs_cmd",
     "tools.cli.bench_cmd",

@@ -1,7 +1,9 @@
-"""``duv hil plant|firmware|safety --bus socketcan:CHANNEL``: one HIL node per OS process.
+"""``duv hil plant|firmware|safety --bus INTERFACE[:CHANNEL][@BITRATE]``: one HIL node per OS process.
 
 ``duv run MISSION --bus socketcan:vcan0`` starts the firmware and safety processes itself and runs the plant;
-these subcommands start them one by one (e.g. the firmware against a bench bus, the plant elsewhere).
+these subcommands start them one by one (e.g. the firmware against a bench bus, the plant elsewhere). The
+firmware node is the flight executable's loop (``python -m firmware_py``, :mod:`firmware_py.main_loop`).
+Without ``--bus``, python-can's configuration names the bus (``--bus-config``, ``CAN_INTERFACE``...).
 """
 
 from __future__ import annotations
@@ -12,6 +14,9 @@ from typing import Any
 
 from protocol.errors import ConfigError
 
+_BUS_HELP = "INTERFACE[:CHANNEL][@BITRATE]: any python-can interface (socketcan:vcan0, pcan:PCAN_USBBUS1)"
+_BUS_CONFIG_HELP = "python-can config file (INI, [default] section) for what --bus does not say"
+
 
 def register(sub: Any) -> None:
     p = sub.add_parser("hil", help="run one HIL node as its own process (plant, firmware or safety)")
@@ -19,12 +24,14 @@ def register(sub: Any) -> None:
     nodes.required = True
     plant = nodes.add_parser("plant", help="the plant (owns simulated time); writes the run's outputs")
     plant.add_argument("mission")
-    plant.add_argument("--bus", required=True, help="socketcan:CHANNEL or virtual:NAME")
+    plant.add_argument("--bus", required=True, help=_BUS_HELP)
+    plant.add_argument("--bus-config", default=None, metavar="FILE", help=_BUS_CONFIG_HELP)
     plant.add_argument("--out", type=Path, default=None)
     plant.add_argument("--seed", type=int, default=0)
     plant.set_defaults(func=_plant)
     fw = nodes.add_parser("firmware", help="the flight software node")
-    fw.add_argument("--bus", required=True)
+    fw.add_argument("--bus", default=None, help=_BUS_HELP)
+    fw.add_argument("--bus-config", default=None, metavar="FILE", help=_BUS_CONFIG_HELP)
     fw.add_argument("--mission", required=True)
     fw.add_argument(
         "--realtime", type=float, default=None, metavar="S", help="tick on the wall clock for S s"
@@ -38,7 +45,8 @@ def register(sub: Any) -> None:
     fw.add_argument("--key", default=None, metavar="KEYFILE", help="MAVLink 2 signing key for --mavlink")
     fw.set_defaults(func=_firmware)
     safety = nodes.add_parser("safety", help="the independent safety node (watchdog, drop weight)")
-    safety.add_argument("--bus", required=True)
+    safety.add_argument("--bus", default=None, help=_BUS_HELP)
+    safety.add_argument("--bus-config", default=None, metavar="FILE", help=_BUS_CONFIG_HELP)
     safety.add_argument("--max-depth", type=float, default=4000.0, help="depth that trips the release [m]")
     safety.add_argument("--timeout", type=float, default=30.0, help="firmware silence that trips it [s]")
     safety.set_defaults(func=_safety)
@@ -48,28 +56,32 @@ def _plant(args: argparse.Namespace) -> int:
     from tools.run_mission import run_mission
 
     out = args.out if args.out is not None else Path("out") / Path(args.mission).stem
-    summary = run_mission(args.mission, out, seed=args.seed, bus=args.bus, spawn=False)
+    summary = run_mission(
+        args.mission, out, seed=args.seed, bus=args.bus, spawn=False, bus_config=args.bus_config
+    )
     print(f"{summary['result']}: outputs in {out}/")
     return 0 if summary["result"] == "pass" else 1
 
 
 def _firmware(args: argparse.Namespace) -> int:
-    from hil.bus import parse_bus_spec
-    from hil.node_process import run_firmware, run_firmware_realtime
+    from hil.node_process import run_firmware
 
-    parse_bus_spec(args.bus)
     if args.key and not args.mavlink:
         raise ConfigError("--key", args.key, "signs the MAVLink link: give --mavlink too")
-    if args.realtime is not None:
-        return run_firmware_realtime(
-            args.bus, args.mission, args.realtime, mavlink=args.mavlink, key_path=args.key
-        )
-    return run_firmware(args.bus, args.mission, mavlink=args.mavlink, key_path=args.key)
+    return run_firmware(
+        args.bus,
+        args.mission,
+        mavlink=args.mavlink,
+        key_path=args.key,
+        bus_config=args.bus_config,
+        realtime_s=args.realtime,
+    )
 
 
 def _safety(args: argparse.Namespace) -> int:
     from hil.bus import parse_bus_spec
     from hil.node_process import run_safety
 
-    parse_bus_spec(args.bus)
-    return run_safety(args.bus, args.max_depth, args.timeout)
+    if args.bus is not None:
+        parse_bus_spec(args.bus)
+    return run_safety(args.bus, args.max_depth, args.timeout, bus_config=args.bus_config)

@@ -21,7 +21,11 @@ def register(sub: Any) -> None:
         "--bus",
         default=None,
         help="virtual (python-can's, the default for a mission), lockstep (the same without locks or copies; "
-        "the default for a fleet), or socketcan:CHANNEL (firmware and safety node as their own processes)",
+        "the default for a fleet), or any python-can INTERFACE[:CHANNEL][@BITRATE] such as socketcan:vcan0 "
+        "(firmware and safety node as their own processes)",
+    )
+    p.add_argument(
+        "--bus-config", default=None, metavar="FILE", help="python-can config file (INI) for such a bus"
     )
     p.add_argument("--out", type=Path, default=None, help="output directory (default: out/<mission name>)")
     p.add_argument("--seed", type=int, default=0, help="seed of the ocean and sensor noise (default 0)")
@@ -70,6 +74,7 @@ def run(args: argparse.Namespace) -> int:
         quiet=args.quiet,
         realtime=args.realtime,
         link=args.link,
+        bus_config=args.bus_config,
     )
     for name, c in summary["checks"].items():
         print(f"  {'ok  ' if c['ok'] else 'FAIL'} {name}: {c['value']} ({c['limit']})")

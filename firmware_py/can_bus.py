@@ -1,0 +1,147 @@
+"""The vehicle's CAN interface, chosen by name: any interface python-can knows, on the bench or on board.
+
+``--bus INTERFACE[:CHANNEL][@BITRATE]`` names it: ``socketcan:can0``, ``pcan:PCAN_USBBUS1@500000``,
+``kvaser:0@250000``, ``slcan:/dev/ttyACM0@500000``, ``gs_usb:0``, ``vector:0``, ``socketcand:can0``, ...
+The interface list is python-can's own (``can.VALID_INTERFACES``, plugins included), not ours; ``BITRATE`` is
+the CAN bit rate [bit/s]. Everything else an interface takes (``host``/``port`` of socketcand,
+``tty_baudrate`` of slcan, ``app_name`` of vector, ...) comes from python-can's configuration: ``--bus-config
+FILE`` (its INI format, section ``[default]``), its environment variables ``CAN_INTERFACE``, ``CAN_CHANNEL``,
+``CAN_BITRATE``, ``CAN_CONFIG`` and its config files (``~/can.conf``, ``~/.canrc``, ``can.ini``). What the
+command line names wins over the configuration; with no ``--bus`` at all the configuration alone decides.
+
+``udp_multicast`` is refused: it sends every frame to the real network, which a flight bus must never do.
+A failure to open names the interface, the channel and what python-can said (a :class:`ConfigError`).
+
+This is the one module of the flight software that imports python-can (the CAN driver layer); the core
+(:mod:`firmware_py.flight`) never does.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Final
+
+import can
+import can.util
+
+from protocol.errors import ConfigError
+
+#: Refused, whatever configuration names it, and why.
+REFUSED: Final[dict[str, str]] = {
+    "udp_multicast": "sends every frame to the real network (IP multicast); use virtual, lockstep or a CAN "
+    "interface",
+}
+#: What a bus spec looks like (for error messages).
+SPEC_FORM: Final[str] = "INTERFACE[:CHANNEL][@BITRATE]"
+
+
+def known_interfaces() -> frozenset[str]:
+    """Every interface name python-can accepts here (its built-ins and installed plugins)."""
+    return frozenset(can.VALID_INTERFACES)
+
+
+@dataclass(frozen=True)
+class BusSpec:
+    """A parsed ``INTERFACE[:CHANNEL][@BITRATE]``; empty fields are left to python-can's configuration."""
+
+    interface: str = ""
+    channel: str = ""
+    bitrate: int | None = None
+    #: The text it came from (for error messages).
+    text: str = ""
+    #: Extra keyword arguments for ``can.Bus`` (e.g. ``receive_own_messages``).
+    kwargs: dict[str, Any] = field(default_factory=dict)
+
+
+def parse_spec(text: str, source: str = "--bus", extra: frozenset[str] = frozenset()) -> BusSpec:
+    """Split ``INTERFACE[:CHANNEL][@BITRATE]`` and check the interface against python-can's list.
+
+    ``extra``: names a caller adds on top of python-can's (the harness's ``lockstep``). The channel may
+    itself contain ``:`` (``slcan:/dev/ttyUSB0``); ``@BITRATE`` is the last ``@`` followed only by digits.
+    """
+    body, at, rate = text.rpartition("@")
+    bitrate: int | None = None
+    if at and rate.isdigit():
+        bitrate = int(rate)
+        if not 1_000 <= bitrate <= 8_000_000:
+            raise ConfigError(source, text, f"BITRATE must be in [1000, 8000000] bit/s (got {bitrate})")
+    else:
+        body = text
+    interface, _, channel = body.partition(":")
+    if interface in REFUSED:
+        raise ConfigError(source, text, f"{interface} is refused: {REFUSED[interface]}")
+    valid = known_interfaces() | extra
+    if interface not in valid:
+        names = ", ".join(sorted(valid - set(REFUSED)))
+        raise ConfigError(
+            source,
+            text,
+            f"must be {SPEC_FORM} with INTERFACE one of python-can's: {names} (got '{interface}')",
+        )
+    return BusSpec(interface=interface, channel=channel, bitrate=bitrate, text=text)
+
+
+def resolve(spec: BusSpec | None, config_file: str | None = None, source: str = "--bus") -> dict[str, Any]:
+    """The keyword arguments for ``can.Bus``: the spec's fields over python-can's configuration.
+
+    python-can's ``load_config`` merges, first value wins: what we pass, then ``can.rc``, the environment
+    (``CAN_INTERFACE``...), then ``config_file`` and its default files.
+    """
+    given: dict[str, Any] = {}
+    if spec is not None:
+        given.update(spec.kwargs)
+        if spec.interface:
+            given["interface"] = spec.interface
+        if spec.channel:
+            given["channel"] = spec.channel
+        if spec.bitrate is not None:
+            given["bitrate"] = spec.bitrate
+    shown = spec.text if spec is not None and spec.text else (config_file or "python-can configuration")
+    if not _configured_interface(given, config_file):
+        raise ConfigError(
+            source,
+            shown,
+            f"no interface: give --bus {SPEC_FORM}, --bus-config FILE or set CAN_INTERFACE",
+        )
+    try:
+        cfg: dict[str, Any] = dict(can.util.load_config(path=config_file, config=given))
+    except Exception as exc:  # python-can raises several types for a bad file or value; all are bad input
+        where = config_file or "python-can configuration"
+        raise ConfigError(where, "interface", f"python-can could not read it: {exc}") from None
+    interface = cfg.get("interface")
+    if interface in REFUSED:
+        raise ConfigError(source, shown, f"{interface} is refused: {REFUSED[interface]}")
+    return cfg
+
+
+def _configured_interface(given: dict[str, Any], config_file: str | None) -> str:
+    """The interface some source names, in python-can's order ("" when none does)."""
+    try:
+        sources = [given, can.rc, can.util.load_environment_config(), can.util.load_file_config(config_file)]
+    except Exception:  # an unreadable file: load_config reports it below
+        return "?"
+    for src in sources:
+        name = src.get("interface") or src.get("bustype")
+        if name:
+            return str(name)
+    return ""
+
+
+def open_can_bus(
+    spec: BusSpec | None, config_file: str | None = None, source: str = "--bus", **kwargs: Any
+) -> can.BusABC:
+    """Open the bus ``spec`` names (None: python-can's configuration alone); ConfigError when it cannot."""
+    if spec is not None and kwargs:
+        spec = BusSpec(spec.interface, spec.channel, spec.bitrate, spec.text, {**spec.kwargs, **kwargs})
+    elif kwargs:
+        spec = BusSpec(kwargs=dict(kwargs))
+    cfg = resolve(spec, config_file, source)
+    interface = cfg["interface"]
+    channel = cfg.get("channel")
+    shown = spec.text if spec is not None and spec.text else (config_file or "python-can configuration")
+    try:
+        return can.Bus(**cfg)
+    except Exception as exc:  # drivers raise OSError, CanError, ValueError, ImportError...: all reported
+        raise ConfigError(
+            source, shown, f"python-can could not open interface '{interface}' channel '{channel}': {exc}"
+        ) from None

@@ -1,0 +1,295 @@
+"""The flight software's main loop: what ``python -m firmware_py`` runs on the vehicle computer.
+
+One process: the :class:`~firmware_py.flight.FlightSoftware` core behind its CAN node on a bus named like
+python-can's (``socketcan:can0``, ``pcan:PCAN_USBBUS1@500000``, ...; :mod:`firmware_py.can_bus`), its
+parameters file, its mission, the onboard log in a directory (``onboard.log``, appended, fsync'd per
+``LOG_FSYNC_S``), and optionally its MAVLink endpoint on UDP. Two clocks:
+
+- ``monotonic`` (the vehicle, a bench): the loop ticks the core at 10 Hz on ``time.monotonic`` and reports
+  tick jitter and overruns at exit.
+- ``sync`` (lockstep, like a SITL binary): the plant owns time; the node announces itself once a second with
+  a boot heartbeat until the first SYNC, then runs the core on every SYNC (the frame carries the simulated
+  time) and answers STEP_DONE. It exits when the plant has been silent ``idle_timeout_s``.
+
+SIGTERM or SIGINT (systemd's stop, Ctrl-C) ends the loop between two ticks: the onboard log is flushed,
+fsync'd and closed (a reader finds every record intact), the MAVLink socket and the bus are closed, and the
+process exits 0. The harness starts this same entry point as its firmware node process.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from types import FrameType
+from typing import IO, Final
+
+import can
+
+from firmware_py.can_bus import BusSpec, open_can_bus
+from firmware_py.can_node import FirmwareCanNode
+from firmware_py.flight import FlightSoftware, build_flight_software
+from firmware_py.mavlink_endpoint import MavlinkEndpoint
+from firmware_py.mission import load_mission
+from firmware_py.params import ParamStore
+from firmware_py.udp_link import UdpLink, open_udp_link
+from protocol.can import CODECS
+from protocol.enums import NodeId
+from protocol.errors import ConfigError
+from protocol.mavlink.signing import load_key
+
+CLOCKS: Final[tuple[str, ...]] = ("monotonic", "sync")
+#: The onboard log's file name inside ``--log-dir``.
+LOG_NAME: Final[str] = "onboard.log"
+#: Longest single wait on the bus [s]: bounds how long a stop request waits.
+MAX_WAIT_S: Final[float] = 0.1
+#: Give up when no SYNC comes this long after start (clock "sync") [s].
+NO_SYNC_LIMIT_S: Final[float] = 300.0
+_SYNC_ID: Final[int] = CODECS["SYNC"].frame_id
+
+
+@dataclass(frozen=True)
+class FswConfig:
+    """Everything the executable needs; built from the command line (:mod:`firmware_py.__main__`)."""
+
+    mission: str
+    bus: BusSpec | None = None  # None: python-can's configuration (CAN_INTERFACE, ~/.canrc, --bus-config)
+    bus_config: str | None = None
+    params: str | None = None
+    log_dir: str | None = None
+    mavlink: str | None = None
+    key: str | None = None
+    system_id: int = 1
+    clock: str = "monotonic"
+    duration_s: float = float("inf")
+    idle_timeout_s: float = 10.0
+    period_s: float = 0.1
+
+    def __post_init__(self) -> None:
+        if self.clock not in CLOCKS:
+            raise ConfigError("--clock", self.clock, f"must be one of {', '.join(CLOCKS)}")
+        if not self.duration_s > 0.0:
+            raise ConfigError("--duration", str(self.duration_s), "must be a positive number of seconds")
+        if self.key is not None and self.mavlink is None:
+            raise ConfigError("--key", self.key, "signs the MAVLink link: give --mavlink too")
+        if not 1 <= self.system_id <= 255:
+            raise ConfigError("--system-id", str(self.system_id), "must be in [1, 255]")
+
+
+class StopFlag:
+    """Set by SIGTERM/SIGINT; the loop checks it between ticks (a handler never runs flight code)."""
+
+    def __init__(self) -> None:
+        self.signal = 0
+
+    def __bool__(self) -> bool:
+        return self.signal != 0
+
+    def handle(self, signum: int, frame: FrameType | None) -> None:
+        self.signal = signum
+
+    def install(self) -> None:
+        """Handle SIGTERM and SIGINT (main thread only)."""
+        signal.signal(signal.SIGTERM, self.handle)
+        signal.signal(signal.SIGINT, self.handle)
+
+
+class GroundLink:
+    """The MAVLink endpoint on UDP (``--mavlink udpout:HOST:PORT`` or ``udp:HOST:PORT``), serviced often."""
+
+    def __init__(
+        self,
+        fw: FlightSoftware,
+        spec: str,
+        *,
+        key_path: str | None = None,
+        system_id: int = 1,
+        log_source: Callable[[], bytes] | None = None,
+    ) -> None:
+        key = load_key(key_path) if key_path else None
+        self.link: UdpLink = open_udp_link(spec, "--mavlink")
+        # time_boot_ms is the firmware's own time: simulated in lockstep, monotonic since start in real time
+        self.endpoint = MavlinkEndpoint(
+            fw, self.link, key=key, t_boot_s=0.0, system_id=system_id, log_source=log_source
+        )
+
+    def service(self, t_s: float) -> None:
+        self.endpoint.service(t_s)
+
+    def close(self) -> None:
+        self.link.close()
+
+
+class OnboardLogFile:
+    """``onboard.log`` in the log directory: appended, flushed per record, fsync'd when the core asks."""
+
+    def __init__(self, log_dir: str) -> None:
+        d = Path(log_dir)
+        try:
+            d.mkdir(parents=True, exist_ok=True)
+            self.path = d / LOG_NAME
+            self.fh: IO[bytes] = open(self.path, "ab")  # noqa: SIM115 - closed by close()
+        except OSError as exc:
+            raise ConfigError("--log-dir", log_dir, f"cannot open {LOG_NAME} for appending: {exc}") from None
+
+    def sync(self) -> None:
+        self.fh.flush()
+        os.fsync(self.fh.fileno())
+
+    def read(self) -> bytes:
+        """What is on disk so far (the MAVLink log download serves it)."""
+        self.fh.flush()
+        return self.path.read_bytes()
+
+    def close(self) -> None:
+        """Flush, fsync and close (idempotent)."""
+        if not self.fh.closed:
+            self.sync()
+            self.fh.close()
+
+
+def _sender(bus: can.BusABC) -> Callable[[int, bytearray], None]:
+    def send(frame_id: int, data: bytearray) -> None:
+        bus.send(can.Message(arbitration_id=frame_id, data=bytes(data), is_extended_id=False))
+
+    return send
+
+
+def boot_heartbeat(bus: can.BusABC, node: NodeId) -> None:
+    """One NODE_HB_<node> with state BOOT: tells a plant waiting for its nodes that this one is up."""
+    codec = CODECS[f"NODE_HB_{node.name}"]
+    vals = codec.new_values()
+    vals[0] = float(node)
+    vals[1] = 0.0  # BOOT
+    buf = codec.new_buffer()
+    codec.encode_into(vals, buf)
+    bus.send(can.Message(arbitration_id=codec.frame_id, data=bytes(buf), is_extended_id=False))
+
+
+def serve_lockstep(
+    bus: can.BusABC,
+    name: str,
+    node: NodeId,
+    handle: Callable[[int, bytes | bytearray], None],
+    idle_timeout_s: float,
+    stop: StopFlag | None = None,
+    clock: Callable[[], float] = time.monotonic,
+) -> int:
+    """Announce ``node`` every second until the first SYNC, then feed frames to ``handle`` until the plant
+    has been silent ``idle_timeout_s`` (exit 0), a stop request (exit 0) or no SYNC in 300 s (exit 1)."""
+    seen_sync = False
+    start = clock()
+    next_hb = start
+    last_rx = start
+    while not stop:
+        now = clock()
+        if not seen_sync and now >= next_hb:
+            boot_heartbeat(bus, node)  # once a second until the first SYNC: the plant may start after us
+            next_hb += 1.0
+        msg = bus.recv(MAX_WAIT_S)
+        if msg is None:
+            now = clock()
+            if seen_sync and now - last_rx >= idle_timeout_s:
+                print(
+                    f"[{name}] no frame for {idle_timeout_s:g} s: the plant stopped; exiting", file=sys.stderr
+                )
+                return 0
+            if not seen_sync and now - start > NO_SYNC_LIMIT_S:
+                print(
+                    f"[{name}] no SYNC within {NO_SYNC_LIMIT_S:g} s of start: is the plant running?",
+                    file=sys.stderr,
+                )
+                return 1
+            continue
+        last_rx = clock()
+        seen_sync = seen_sync or msg.arbitration_id == _SYNC_ID
+        handle(msg.arbitration_id, msg.data)
+    return 0
+
+
+def serve_realtime(
+    bus: can.BusABC,
+    node: FirmwareCanNode,
+    ground: GroundLink | None,
+    cfg: FswConfig,
+    stop: StopFlag | None = None,
+    clock: Callable[[], float] = time.monotonic,
+) -> int:
+    """Tick the core every ``cfg.period_s`` on ``clock``; frames in between (a SYNC is ignored)."""
+    t0 = clock()
+    next_tick = t0
+    while not stop:
+        now = clock()
+        if now - t0 >= cfg.duration_s:
+            break
+        msg = bus.recv(min(MAX_WAIT_S, max(0.0, next_tick - now)))
+        if msg is not None and msg.arbitration_id != _SYNC_ID:
+            node.handle(msg.arbitration_id, msg.data)
+            continue
+        if clock() >= next_tick:
+            t = clock() - t0
+            node.run_tick(t)
+            if ground is not None:
+                ground.service(t)
+            next_tick += cfg.period_s
+    g = node.fw.ctl_group
+    print(
+        f"[firmware] real time: {g.runs} control ticks, {g.overruns} overruns, {g.slips} slips, "
+        f"max jitter {g.max_jitter_us:.0f} us, max exec {g.max_exec_us:.0f} us",
+        file=sys.stderr,
+    )
+    return 0
+
+
+def run(cfg: FswConfig, stop: StopFlag | None = None) -> int:
+    """Build the flight software from ``cfg`` and run it until done or stopped; returns the exit code."""
+    mission = load_mission(cfg.mission)
+    store = ParamStore()
+    if cfg.params is not None:
+        store.load_toml(cfg.params)
+    log = OnboardLogFile(cfg.log_dir) if cfg.log_dir is not None else None
+    ground: GroundLink | None = None
+    bus: can.BusABC | None = None
+    try:
+        fw = build_flight_software(
+            mission, store, log_file=log.fh if log is not None else None, log_sync=log.sync if log else None
+        )
+        if cfg.mavlink is not None:
+            source = log.read if log is not None else None
+            ground = GroundLink(fw, cfg.mavlink, key_path=cfg.key, system_id=cfg.system_id, log_source=source)
+        bus = open_can_bus(cfg.bus, cfg.bus_config)
+        node = FirmwareCanNode(fw, _sender(bus))
+        where = cfg.bus.text if cfg.bus is not None else "python-can's configured bus"
+        print(
+            f"[firmware] up on {where}, mission {mission.name}, clock {cfg.clock}",
+            file=sys.stderr,
+            flush=True,
+        )
+        if cfg.clock == "monotonic":
+            code = serve_realtime(bus, node, ground, cfg, stop)
+        else:
+            handle = node.handle
+            if ground is not None:
+                link = ground
+
+                def handle(frame_id: int, data: bytes | bytearray) -> None:
+                    node.handle(frame_id, data)
+                    if frame_id == _SYNC_ID:
+                        link.service(node.t_s)
+
+            code = serve_lockstep(bus, "firmware", NodeId.FIRMWARE, handle, cfg.idle_timeout_s, stop)
+        if stop:
+            print(f"[firmware] stopped by signal {stop.signal} at t = {node.t_s:.1f} s", file=sys.stderr)
+        return code
+    finally:
+        if bus is not None:
+            bus.shutdown()
+        if ground is not None:
+            ground.close()
+        if log is not None:
+            log.close()
+            print(f"[firmware] onboard log closed: {log.path}", file=sys.stderr, flush=True)
