@@ -31,6 +31,12 @@ REFUSED: Final[dict[str, str]] = {
     "udp_multicast": "sends every frame to the real network (IP multicast); use virtual, lockstep or a CAN "
     "interface",
 }
+#: Interfaces with no default channel in python-can (it would fail later with a less helpful message).
+NEEDS_CHANNEL: Final[dict[str, str]] = {
+    "socketcan": "socketcan:vcan0",
+    "slcan": "slcan:/dev/ttyACM0",
+    "serial": "serial:/dev/ttyUSB0",
+}
 #: What a bus spec looks like (for error messages).
 SPEC_FORM: Final[str] = "INTERFACE[:CHANNEL][@BITRATE]"
 
@@ -111,6 +117,8 @@ def resolve(spec: BusSpec | None, config_file: str | None = None, source: str = 
     interface = cfg.get("interface")
     if interface in REFUSED:
         raise ConfigError(source, shown, f"{interface} is refused: {REFUSED[interface]}")
+    if interface in NEEDS_CHANNEL and not cfg.get("channel"):
+        raise ConfigError(source, shown, f"{interface} needs a channel, e.g. {NEEDS_CHANNEL[interface]}")
     return cfg
 
 
@@ -137,7 +145,7 @@ def open_can_bus(
         spec = BusSpec(kwargs=dict(kwargs))
     cfg = resolve(spec, config_file, source)
     interface = cfg["interface"]
-    channel = cfg.get("channel")
+    channel = cfg.get("channel") or "(none)"
     shown = spec.text if spec is not None and spec.text else (config_file or "python-can configuration")
     try:
         return can.Bus(**cfg)

@@ -77,6 +77,8 @@ class RunConfig:
     actions: list[tuple[float, str, Callable[[Harness], None]]] = field(default_factory=list)
     #: Real-time mode (bench): pace each step to the wall clock and measure the tick jitter and overruns.
     realtime: bool = False
+    #: With ``realtime``: run at ``speed`` x real time (a 0.1 s step every 0.1 / speed s of wall time).
+    speed: float = 1.0
     wall_clock: Callable[[], float] = time.monotonic
     sleep: Callable[[float], None] = time.sleep
     #: Where the vehicle starts (None: floating at the surface at the origin, vertical, slightly buoyant).
@@ -199,6 +201,9 @@ class Harness:
         #: Real-time mode: steps late by more than one period, and the worst lateness of a step start [s].
         self.rt_overruns = 0
         self.rt_max_jitter_s = 0.0
+        #: Real-time mode: each step's lateness [s] (0 when on time) and the wall time of the loop [s].
+        self.rt_late_s = np.zeros(0)
+        self.rt_wall_s = 0.0
 
     # ------------------------------------------------------------------ fault hooks and logging
     def kill_firmware(self) -> None:
@@ -301,11 +306,14 @@ class Harness:
         progress_every = max(1, round(600.0 / STEP_S))
         self.end_reason = "duration limit"
         wall0 = cfg.wall_clock()
+        period_s = STEP_S / cfg.speed
+        if cfg.realtime:
+            self.rt_late_s = np.zeros(n_steps)
         for k in range(n_steps):
             self.step_index = k
             t = plant.t_s
             if cfg.realtime:
-                self._pace(wall0 + k * STEP_S)
+                self.rt_late_s[k] = self._pace(wall0 + k * period_s, period_s)
             while next_action < len(actions) and actions[next_action][0] <= t + 1e-9:
                 _, name, act = actions[next_action]
                 act(self)
@@ -325,18 +333,22 @@ class Harness:
             if not math.isnan(t_done) and plant.t_s - t_done >= TAIL_S:
                 self.end_reason = "mission done, at the surface"
                 break
+        if cfg.realtime:
+            self.rt_wall_s = cfg.wall_clock() - wall0
+            self.rt_late_s = self.rt_late_s[: self.step_index + 1]
         self._record()
 
-    def _pace(self, due: float) -> None:
-        """Real time: wait for the step's wall-clock instant; count how late it starts."""
+    def _pace(self, due: float, period_s: float = STEP_S) -> float:
+        """Real time: wait for the step's wall-clock instant; returns how late it starts [s]."""
         now = self.cfg.wall_clock()
         if now < due:
             self.cfg.sleep(due - now)
-            return
-        late = now - due
+            now = self.cfg.wall_clock()
+        late = max(0.0, now - due)
         self.rt_max_jitter_s = max(self.rt_max_jitter_s, late)
-        if late > STEP_S:
+        if late > period_s:
             self.rt_overruns += 1
+        return late
 
     def _mode_value(self) -> int:
         if self.fw is not None:

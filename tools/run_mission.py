@@ -7,6 +7,7 @@ failed or interrupted run leaves nothing half-written.
 from __future__ import annotations
 
 import json
+import math
 import subprocess
 import sys
 import time
@@ -14,11 +15,16 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
+from firmware_py.flight import FlightSoftware
+from firmware_py.main_loop import GroundLink
 from firmware_py.mission import Mission, load_mission
+from firmware_py.udp_link import open_udp_link
 from hil.bus import IN_PROCESS, parse_bus_spec
 from hil.checks import evaluate, evaluate_all
 from hil.faults import schedule
-from hil.harness import Harness, LockstepError, RunConfig
+from hil.harness import STEP_S, Harness, LockstepError, RunConfig
 from hil.node_process import firmware_command
 from hil.scenario import Scenario, load_scenario
 from protocol.errors import ConfigError
@@ -52,11 +58,20 @@ def run_mission(
     realtime: bool = False,
     link: str = "bench",
     bus_config: str | None = None,
+    mavlink: str | None = None,
+    speed: float | None = None,
 ) -> dict[str, Any]:
     """Run ``mission_path`` and write the outputs into ``out_dir``; returns the summary.
 
     ``bus_config``: python-can's config file for a bus in another process (topology "plant").
+    ``mavlink``: a live ground link (``udpout:HOST:PORT`` or ``udp:HOST:PORT``) served while the run goes on.
+    ``speed``: pace the run at ``speed`` x real time (``realtime`` is speed 1; None and not realtime:
+    lockstep as fast as it goes).
     """
+    if speed is not None and not (math.isfinite(speed) and 0.0 < speed <= 1000.0):
+        raise ConfigError("--speed", str(speed), "must be a number in (0, 1000] (times real time)")
+    if mavlink is not None:
+        open_udp_link(mavlink, "--mavlink").close()  # bad endpoint: exit 2 before anything runs
     parse_bus_spec(bus)
     if link != "bench" and bus.split(":", 1)[0] not in IN_PROCESS:
         raise ConfigError("--link", link, "surface needs the in-process topology (--bus virtual or lockstep)")
@@ -80,12 +95,14 @@ def run_mission(
             realtime=realtime,
             link=link,
             bus_config=bus_config,
+            mavlink=mavlink,
+            speed=speed,
         )
     return summary
 
 
 def spawn_nodes(
-    mission_path: str, bus: str, mission: Mission, bus_config: str | None = None
+    mission_path: str, bus: str, mission: Mission, bus_config: str | None = None, mavlink: str | None = None
 ) -> list[subprocess.Popen[bytes]]:
     """Start the firmware (the flight executable, ``python -m firmware_py --clock sync``) and the safety
     node processes on ``bus`` (topology "plant")."""
@@ -93,9 +110,55 @@ def spawn_nodes(
     max_depth = str(mission.limits.max_depth_m + 200.0)
     cfg = ["--bus-config", bus_config] if bus_config is not None else []
     return [
-        subprocess.Popen(firmware_command(bus, mission_path, bus_config=bus_config, clock="sync")),
+        subprocess.Popen(
+            firmware_command(bus, mission_path, bus_config=bus_config, clock="sync", mavlink=mavlink)
+        ),
         subprocess.Popen([*duv, "hil", "safety", "--bus", bus, "--max-depth", max_depth, *cfg]),
     ]
+
+
+class LiveLink:
+    """A step hook: the vehicle's MAVLink endpoint on UDP, serviced with simulated time at every step.
+
+    A ground station there (``duv gcs``, MAVProxy, QGroundControl) watches the run live and commands it.
+    Without one talking, nothing it does reaches the firmware, so the run is the run without it.
+    """
+
+    def __init__(self, fw: FlightSoftware, spec: str) -> None:
+        self.spec = spec
+        self.ground = GroundLink(fw, spec)
+
+    def __call__(self, harness: Harness) -> None:
+        if harness.firmware_alive:  # a dead firmware sends nothing
+            self.ground.service(float(harness.plant.t_s))
+
+    def stats(self) -> dict[str, Any]:
+        """Datagrams each way and what the endpoint counted (commands accepted, bad frames...)."""
+        link = self.ground.link
+        return {
+            "link": self.spec,
+            "tx_datagrams": link.tx_datagrams,
+            "rx_datagrams": link.rx_datagrams,
+            **self.ground.endpoint.counters.as_dict(),
+        }
+
+    def close(self) -> None:
+        self.ground.close()
+
+
+def pacing_stats(harness: Harness) -> dict[str, Any]:
+    """How well a paced run held its speed: achieved x real time and the step-start jitter."""
+    late = harness.rt_late_s
+    wall = harness.rt_wall_s
+    sim = harness.step_index * STEP_S
+    return {
+        "speed": harness.cfg.speed,
+        "achieved_speed": round(sim / wall, 4) if wall > 0 else None,
+        "late_steps": harness.rt_overruns,
+        "mean_jitter_ms": round(float(late.mean()) * 1e3, 3) if len(late) else 0.0,
+        "p99_jitter_ms": round(float(np.percentile(late, 99)) * 1e3, 3) if len(late) else 0.0,
+        "max_jitter_ms": round(harness.rt_max_jitter_s * 1e3, 3),
+    }
 
 
 def _run_into(
@@ -111,6 +174,8 @@ def _run_into(
     realtime: bool = False,
     link: str = "bench",
     bus_config: str | None = None,
+    mavlink: str | None = None,
+    speed: float | None = None,
 ) -> dict[str, Any]:
     t0 = time.perf_counter()
     error = ""
@@ -126,7 +191,8 @@ def _run_into(
                 progress=None if quiet else _progress,
                 max_duration_s=scenario.duration_s if scenario is not None else None,
                 actions=schedule(scenario.faults, seed) if scenario is not None else [],
-                realtime=realtime,
+                realtime=realtime or speed is not None,
+                speed=speed if speed is not None else 1.0,
                 bus_config=bus_config,
             )
         )
@@ -143,7 +209,12 @@ def _run_into(
                 link=link,
             )
             harness.cfg.step_hooks.append(gcs)
-        procs = spawn_nodes(mission_path, bus, mission, bus_config) if spawn and not inprocess else []
+        live = LiveLink(harness.fw, mavlink) if mavlink is not None and harness.fw is not None else None
+        if live is not None:
+            harness.cfg.step_hooks.append(live)
+        procs = (
+            spawn_nodes(mission_path, bus, mission, bus_config, mavlink) if spawn and not inprocess else []
+        )
         if procs:
             harness.kill_hook = procs[0].kill
         try:
@@ -155,6 +226,8 @@ def _run_into(
             harness.close()
             if gcs is not None:
                 gcs.close()
+            if live is not None:
+                live.close()
             for proc in procs:
                 proc.terminate()
             for proc in procs:
@@ -194,11 +267,10 @@ def _run_into(
     }
     if gcs is not None:  # the ground link model and its byte counts (tools/gcs/linkmodel.py)
         summary["link"] = gcs.link_stats()
-    if realtime:
-        summary["realtime"] = {
-            "late_steps": harness.rt_overruns,
-            "max_jitter_ms": round(harness.rt_max_jitter_s * 1e3, 3),
-        }
+    if harness.cfg.realtime:
+        summary["realtime"] = pacing_stats(harness)
+    if live is not None:
+        summary["mavlink"] = live.stats()
     columns = trace.as_dict()
     if gcs is None:  # other processes run the firmware: record the plant's trace instead
         write_recording(tmp / "telemetry.rrd", columns, harness.events, name=mission.name, seed=seed)

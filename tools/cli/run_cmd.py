@@ -32,6 +32,19 @@ def register(sub: Any) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     p.add_argument("--realtime", action="store_true", help="pace to the wall clock (bench); report jitter")
     p.add_argument(
+        "--speed",
+        type=float,
+        default=None,
+        metavar="N",
+        help="pace at N x real time (--realtime is N = 1; default: lockstep, as fast as it goes)",
+    )
+    p.add_argument(
+        "--mavlink",
+        default=None,
+        metavar="udpout:HOST:PORT|udp:HOST:PORT",
+        help="live MAVLink while the run goes on (duv gcs, MAVProxy, QGroundControl watch and command)",
+    )
+    p.add_argument(
         "--link",
         choices=("bench", "surface"),
         default="bench",
@@ -54,8 +67,11 @@ def run(args: argparse.Namespace) -> int:
             raise ConfigError(
                 "--bus", bus, "a fleet runs on in-process buses (virtual or lockstep), in lockstep"
             )
-        if args.realtime:
-            raise ConfigError("--realtime", args.mission, "a fleet runs in lockstep, as fast as it can")
+        if args.realtime or args.speed is not None or args.mavlink is not None:
+            flag = "--realtime" if args.realtime else "--speed" if args.speed is not None else "--mavlink"
+            raise ConfigError(
+                flag, args.mission, "a fleet runs in lockstep, as fast as it can (no live link yet)"
+            )
         fleet_args = argparse.Namespace(
             fleet=args.mission,
             out=str(out),
@@ -75,6 +91,8 @@ def run(args: argparse.Namespace) -> int:
         realtime=args.realtime,
         link=args.link,
         bus_config=args.bus_config,
+        mavlink=args.mavlink,
+        speed=args.speed,
     )
     for name, c in summary["checks"].items():
         print(f"  {'ok  ' if c['ok'] else 'FAIL'} {name}: {c['value']} ({c['limit']})")

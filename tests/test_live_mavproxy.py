@@ -1,0 +1,117 @@
+"""``duv run MISSION --mavlink udpout:... --speed N``: a paced run streams live, and MAVProxy commands it.
+
+GIVEN MAVProxy headless (``--daemon --non-interactive``, modules misc and cmdlong) listening on 127.0.0.1:PORT
+and repeating ``long DO_SET_MODE 1 4`` (ARGO_ASCENT, the DuvMode number) every second, WHEN ``duv run
+missions/hil_short_argo.toml --mavlink udpout:127.0.0.1:PORT --speed 20`` runs, THEN MAVProxy's tlog holds
+the vehicle's HEARTBEATs during the dive, an ACCEPTED COMMAND_ACK for DO_SET_MODE and the firmware's own
+STATUSTEXT of the mode change; the firmware turns back long before its
+planned 150 m (so the mission's max-depth check fails: exit 1) and never parks, and the run was paced: its
+achieved speed is not above 20 x real time (lockstep alone runs this mission far faster).
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import socket
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from protocol.enums import DuvMode
+
+ROOT = Path(__file__).resolve().parents[1]
+MISSION = str(ROOT / "missions" / "hil_short_argo.toml")
+SPEED = 20.0
+MAV_CMD_DO_SET_MODE = 176
+
+pytestmark = pytest.mark.skipif(importlib.util.find_spec("MAVProxy") is None, reason="MAVProxy not installed")
+
+
+def _free_udp_port() -> int:
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def _vehicle_messages(tlog: Path) -> dict[str, list[Any]]:
+    from pymavlink import mavutil
+
+    out: dict[str, list[Any]] = {}
+    conn = mavutil.mavlink_connection(str(tlog))
+    try:
+        while (msg := conn.recv_match()) is not None:
+            if msg.get_srcSystem() == 1:
+                out.setdefault(msg.get_type(), []).append(msg)
+    finally:
+        conn.close()
+    return out
+
+
+def test_mavproxy_watches_a_paced_run_and_changes_its_mode(tmp_path: Path) -> None:
+    port = _free_udp_port()
+    tlog = tmp_path / "mavproxy.tlog"
+    console = tmp_path / "mavproxy.out"
+    ascent = int(DuvMode.ARGO_ASCENT)
+    mavproxy = [
+        sys.executable,
+        "-m",
+        "MAVProxy.mavproxy",
+        f"--master=udpin:127.0.0.1:{port}",
+        "--daemon",
+        "--non-interactive",
+        "--default-modules=misc,cmdlong",
+        f"--logfile={tlog}",
+        f"--state-basedir={tmp_path}",
+        f"--cmd=repeat add 1 long DO_SET_MODE 1 {ascent}",
+    ]
+    out = tmp_path / "run"
+    run = [
+        sys.executable,
+        "-m",
+        "tools",
+        "run",
+        MISSION,
+        "--out",
+        str(out),
+        "--quiet",
+        "--mavlink",
+        f"udpout:127.0.0.1:{port}",
+        "--speed",
+        str(SPEED),
+    ]
+    with open(console, "w") as fh:
+        gcs = subprocess.Popen(
+            mavproxy, cwd=tmp_path, stdin=subprocess.DEVNULL, stdout=fh, stderr=subprocess.STDOUT
+        )
+        try:
+            proc = subprocess.run(run, cwd=ROOT, capture_output=True, text=True, timeout=300)
+        finally:
+            gcs.terminate()
+            try:
+                gcs.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                gcs.kill()
+                gcs.wait(timeout=10)
+    text = console.read_text()
+    assert "Detected vehicle 1:1" in text, text[-2000:]
+    assert proc.returncode == 1, proc.stderr[
+        -2000:
+    ]  # the mission's own depth check fails: it was turned back
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["mavlink"]["cmds_accepted"] >= 1
+    assert summary["checks"]["max_depth"]["ok"] is False and summary["max_depth_m"] < 120.0
+    modes = [m["mode"] for m in summary["modes"]]
+    assert "ARGO_ASCENT" in modes and "ARGO_PARK" not in modes
+    seen = _vehicle_messages(tlog)
+    acks = [a for a in seen.get("COMMAND_ACK", []) if a.command == MAV_CMD_DO_SET_MODE]
+    assert any(a.result == 0 for a in acks)  # MAV_RESULT_ACCEPTED, as MAVProxy received it
+    texts = [t.text for t in seen.get("STATUSTEXT", [])]
+    assert "mode ARGO_DESCENT -> ARGO_ASCENT" in texts  # the vehicle told MAVProxy, live, that it turned
+    assert any(hb.custom_mode == int(DuvMode.ARGO_DESCENT) for hb in seen["HEARTBEAT"])  # seen mid-dive
+    pacing = summary["realtime"]
+    assert pacing["speed"] == SPEED
+    assert 0.5 * SPEED < pacing["achieved_speed"] <= SPEED * 1.01  # paced, not lockstep-fast

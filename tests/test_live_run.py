@@ -1,0 +1,91 @@
+"""The live link of ``duv run`` (``--mavlink``) and its pacing (``--speed``), in simulated time.
+
+GIVEN the lockstep harness, WHEN the vehicle's endpoint streams to a UDP port nobody answers from, THEN the
+CAN log is the CAN log without it, frame for frame (lockstep results stay deterministic). WHEN paced at
+``speed`` x on an injected wall clock, THEN the run takes sim_time / speed of wall time and a stall shows as
+jitter.
+"""
+
+from __future__ import annotations
+
+import io
+import socket
+
+import pytest
+
+from firmware_py.mission import load_mission
+from hil.harness import Harness, RunConfig
+from tools.cli import main
+from tools.run_mission import LiveLink
+
+SHORT = "missions/hil_short_argo.toml"
+
+
+def _can_log(live: bool) -> tuple[str, int]:
+    log = io.StringIO()
+    h = Harness(RunConfig(mission=load_mission(SHORT), seed=5, can_log=log, max_duration_s=120.0))
+    sink = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    sink.bind(("127.0.0.1", 0))  # a ground station that listens and never answers
+    hook = None
+    if live:
+        assert h.fw is not None
+        hook = LiveLink(h.fw, f"udpout:127.0.0.1:{sink.getsockname()[1]}")
+        h.cfg.step_hooks.append(hook)
+    try:
+        h.run()
+    finally:
+        h.close()
+        sent = hook.stats()["tx_datagrams"] if hook is not None else 0
+        if hook is not None:
+            hook.close()
+        sink.close()
+    return log.getvalue(), int(sent)
+
+
+def test_a_live_link_nobody_talks_to_changes_nothing() -> None:
+    plain, _ = _can_log(live=False)
+    streamed, sent = _can_log(live=True)
+    assert sent > 1000  # it did stream (120 s: heartbeats, attitude at 4 Hz, ...)
+    assert streamed == plain
+
+
+def test_speed_paces_at_n_times_real_time() -> None:
+    now = [0.0]
+
+    def sleep(dt: float) -> None:
+        now[0] += dt
+
+    def stall(_h: Harness) -> None:
+        now[0] += 0.05  # ten periods at 20x
+
+    h = Harness(
+        RunConfig(
+            mission=load_mission(SHORT),
+            realtime=True,
+            speed=20.0,
+            wall_clock=lambda: now[0],
+            sleep=sleep,
+            max_duration_s=60.0,
+            actions=[(30.0, "stall", stall)],
+        )
+    )
+    try:
+        h.run()
+    finally:
+        h.close()
+    assert h.plant.t_s == pytest.approx(60.0)
+    assert now[0] == pytest.approx(59.9 / 20.0, abs=0.006)  # 3 s of wall time for 60 s simulated
+    assert h.rt_max_jitter_s == pytest.approx(0.05, abs=0.006)
+    assert h.rt_overruns >= 5 and len(h.rt_late_s) == 600
+
+
+@pytest.mark.parametrize("value", ["0", "-3", "nan", "5000"])
+def test_bad_speed_is_one_line_exit_2(value: str, capsys: pytest.CaptureFixture[str]) -> None:
+    code = main(["run", SHORT, "--speed", value, "--out", "/nonexistent/never"])
+    err = capsys.readouterr().err.strip()
+    assert code == 2 and len(err.splitlines()) == 1 and "--speed" in err and "(0, 1000]" in err
+
+
+def test_bad_mavlink_endpoint_is_exit_2(capsys: pytest.CaptureFixture[str]) -> None:
+    code = main(["run", SHORT, "--mavlink", "tcp:127.0.0.1:5760", "--out", "/nonexistent/never"])
+    assert code == 2 and "udpout:HOST:PORT" in capsys.readouterr().err
