@@ -1,6 +1,6 @@
 """``duv gcs``: the ground station (live view and recording, commands, parameters, science-log download).
 
-    duv gcs [--connect udp:127.0.0.1:14550] [--rrd FILE | --spawn] [--key KEYFILE] [--duration S]
+    duv gcs [--connect udp:127.0.0.1:14550] [--rrd FILE | --spawn | --serve] [--key KEYFILE] [--duration S]
     duv gcs cmd mode NAME | cmd abort | cmd mission start
     duv gcs param list | param get NAME | param set NAME VALUE
     duv gcs log download FILE
@@ -50,6 +50,17 @@ def register(sub: Any) -> None:
     out = p.add_mutually_exclusive_group()
     out.add_argument("--rrd", metavar="FILE", help="record to a Rerun file (with the blueprint)")
     out.add_argument("--spawn", action="store_true", help="open the Rerun viewer")
+    out.add_argument(
+        "--serve",
+        action="store_true",
+        help="serve Rerun's web viewer on 127.0.0.1 (open the printed URL in a browser)",
+    )
+    p.add_argument(
+        "--web-port", type=int, default=9090, metavar="P", help="--serve: HTTP port (default 9090)"
+    )
+    p.add_argument(
+        "--grpc-port", type=int, default=9876, metavar="P", help="--serve: Rerun gRPC port (default 9876)"
+    )
     p.add_argument("--duration", type=float, default=math.inf, metavar="S", help="stop after S seconds")
     p.add_argument("--quiet", action="store_true", help="no console status line")
     p.set_defaults(func=run, action=None)
@@ -239,7 +250,15 @@ def run_monitor(args: argparse.Namespace) -> int:
         raise ConfigError("--duration", "S", f"must be positive (got {args.duration})")
     recorder = None
     rec = None
-    if args.rrd or args.spawn:
+    web = None
+    if args.serve:
+        from tools.gcs.web import WebViewer
+
+        web = WebViewer(args.web_port, args.grpc_port)
+        rec = web.recording()
+        recorder = RerunRecorder(rec, flush_rows=0)
+        print(f"web viewer: {web.url}", file=sys.stderr, flush=True)
+    elif args.rrd or args.spawn:
         rec = rr.RecordingStream("duv", send_properties=False)
         if args.rrd:
             Path(args.rrd).parent.mkdir(parents=True, exist_ok=True)
@@ -275,7 +294,10 @@ def run_monitor(args: argparse.Namespace) -> int:
         if recorder is not None:
             recorder.close()
         if rec is not None:
+            rec.flush()
             rec.disconnect()
+        if web is not None:
+            web.close()
         if tty and not args.quiet:
             print(file=sys.stderr)
     print(f"received {st.messages} messages, link {st.link_quality_pct:.1f} %", file=sys.stderr)

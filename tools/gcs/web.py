@@ -1,0 +1,97 @@
+"""``duv gcs --serve``: Rerun's web viewer on 127.0.0.1, fed live by the ground station, with our blueprint.
+
+Rerun's own server (``rerun --serve-web --bind 127.0.0.1``, the venv's binary) hosts the web viewer over
+HTTP (``--web-port``, default 9090) and a gRPC proxy (``--grpc-port``, default 9876); the ground station's
+recording streams into the proxy with the blueprint as its default, and any browser on this machine opens
+:attr:`WebViewer.url`. Both sockets are bound to 127.0.0.1 only (the Python SDK's ``serve_web_viewer``
+would bind every interface): reach it from elsewhere through an SSH tunnel.
+"""
+
+from __future__ import annotations
+
+import socket
+import subprocess
+import time
+from typing import IO
+
+import rerun as rr
+
+from protocol.errors import ConfigError
+from tools.gcs.blueprint import build_blueprint
+from tools.gcs.look import rerun_binary
+
+BIND = "127.0.0.1"
+#: Wall seconds to wait for Rerun's server to accept connections.
+START_TIMEOUT_S = 30.0
+
+
+def _port_free(port: int) -> bool:
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        try:
+            s.bind((BIND, port))
+        except OSError:
+            return False
+    return True
+
+
+def _accepts(port: int) -> bool:
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.settimeout(0.5)
+        return s.connect_ex((BIND, port)) == 0
+
+
+class WebViewer:
+    """Rerun's web-viewer server as a child process; :meth:`recording` streams into it."""
+
+    def __init__(self, web_port: int = 9090, grpc_port: int = 9876, log: IO[bytes] | None = None) -> None:
+        for flag, port in (("--web-port", web_port), ("--grpc-port", grpc_port)):
+            if not 1 <= port <= 65535:
+                raise ConfigError(flag, str(port), "must be a TCP port in [1, 65535]")
+            if not _port_free(port):
+                raise ConfigError(flag, str(port), f"port {port} on {BIND} is in use: pick another")
+        self.web_port = web_port
+        self.grpc_port = grpc_port
+        cmd = [
+            rerun_binary(),
+            "--serve-web",
+            "--bind",
+            BIND,
+            "--port",
+            str(grpc_port),
+            "--web-viewer-port",
+            str(web_port),
+        ]
+        out = log if log is not None else subprocess.DEVNULL
+        self.proc = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=out, stderr=out)
+        deadline = time.monotonic() + START_TIMEOUT_S
+        while not (_accepts(grpc_port) and _accepts(web_port)):
+            if self.proc.poll() is not None or time.monotonic() > deadline:
+                self.close()
+                raise RuntimeError(f"rerun --serve-web did not start on {BIND}:{web_port}/{grpc_port}")
+            time.sleep(0.1)
+
+    @property
+    def grpc_uri(self) -> str:
+        """Where a recording connects (Rerun's proxy)."""
+        return f"rerun+http://{BIND}:{self.grpc_port}/proxy"
+
+    @property
+    def url(self) -> str:
+        """What to open in a browser: the web viewer, connected to the proxy."""
+        return f"http://{BIND}:{self.web_port}/?url=rerun%2Bhttp://{BIND}:{self.grpc_port}/proxy"
+
+    def recording(self) -> rr.RecordingStream:
+        """A recording streaming into the server with the ground-station blueprint as its default."""
+        rec = rr.RecordingStream("duv", send_properties=False)
+        rec.connect_grpc(self.grpc_uri, default_blueprint=build_blueprint())
+        return rec
+
+    def close(self) -> None:
+        """Stop the server (idempotent)."""
+        if self.proc.poll() is None:
+            self.proc.terminate()
+            try:
+                self.proc.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait(timeout=10)
