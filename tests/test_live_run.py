@@ -11,12 +11,13 @@ from __future__ import annotations
 import io
 import socket
 
+import numpy as np
 import pytest
 
 from firmware_py.mission import load_mission
 from hil.harness import Harness, RunConfig
 from tools.cli import main
-from tools.run_mission import LiveLink
+from tools.run_mission import LiveLink, window_speeds
 
 SHORT = "missions/hil_short_argo.toml"
 
@@ -77,6 +78,19 @@ def test_speed_paces_at_n_times_real_time() -> None:
     assert now[0] == pytest.approx(59.9 / 20.0, abs=0.006)  # 3 s of wall time for 60 s simulated
     assert h.rt_max_jitter_s == pytest.approx(0.05, abs=0.006)
     assert h.rt_overruns >= 5 and len(h.rt_late_s) == 600
+
+
+def test_window_speeds_see_a_stall_the_average_hides() -> None:
+    period = 0.1 / 20.0
+    late = np.zeros(2000)
+    late[1000:1100] = np.linspace(0.0, 0.5, 100)  # a 0.5 s stall, then caught up by step 1100
+    speeds = window_speeds(late, period, 200)
+    assert np.median(speeds) == pytest.approx(20.0)
+    # and the window that starts at the stall's end catches up back to back: 20 s simulated in 0.5 s
+    assert speeds.max() == pytest.approx(40.0, rel=0.02)
+    # the window that ends in the stall took 1 + 0.5 s of wall time for 20 s simulated: 13.3x
+    assert speeds.min() == pytest.approx(20.0 / 1.5, rel=0.02)
+    assert len(window_speeds(late, period, 5000)) == 0
 
 
 @pytest.mark.parametrize("value", ["0", "-3", "nan", "5000"])

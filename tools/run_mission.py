@@ -146,14 +146,33 @@ class LiveLink:
         self.ground.close()
 
 
+#: Simulated seconds per window over which a paced run's speed is measured (min and max in summary.json).
+PACING_WINDOW_S = 600.0
+
+
+def window_speeds(late_s: np.ndarray, period_s: float, steps: int) -> np.ndarray:
+    """Speed (simulated / wall time) over every window of ``steps`` steps, from each step's lateness:
+    step k starts at k * period + late[k] of wall time."""
+    n = len(late_s)
+    if n <= steps:
+        return np.zeros(0)
+    start = np.arange(n) * period_s + late_s
+    wall = start[steps:] - start[:-steps]
+    return np.asarray((steps * STEP_S) / np.maximum(wall, 1e-9))
+
+
 def pacing_stats(harness: Harness) -> dict[str, Any]:
     """How well a paced run held its speed: achieved x real time and the step-start jitter."""
     late = harness.rt_late_s
     wall = harness.rt_wall_s
     sim = harness.step_index * STEP_S
+    speeds = window_speeds(late, STEP_S / harness.cfg.speed, round(PACING_WINDOW_S / STEP_S))
     return {
         "speed": harness.cfg.speed,
         "achieved_speed": round(sim / wall, 4) if wall > 0 else None,
+        "window_s": PACING_WINDOW_S,
+        "window_speed_min": round(float(speeds.min()), 4) if len(speeds) else None,
+        "window_speed_max": round(float(speeds.max()), 4) if len(speeds) else None,
         "late_steps": harness.rt_overruns,
         "mean_jitter_ms": round(float(late.mean()) * 1e3, 3) if len(late) else 0.0,
         "p99_jitter_ms": round(float(np.percentile(late, 99)) * 1e3, 3) if len(late) else 0.0,
