@@ -18,6 +18,7 @@ This is the one module of the flight software that imports python-can (the CAN d
 
 from __future__ import annotations
 
+import logging
 from dataclasses import dataclass, field
 from typing import Any, Final
 
@@ -147,9 +148,15 @@ def open_can_bus(
     interface = cfg["interface"]
     channel = cfg.get("channel") or "(none)"
     shown = spec.text if spec is not None and spec.text else (config_file or "python-can configuration")
+    # drivers log at import (pcan: "uptime library not available"); the outcome is ours to report in one line
+    quiet = logging.getLogger("can")
+    level = quiet.level
+    quiet.setLevel(logging.ERROR)
     try:
         return can.Bus(**cfg)
     except Exception as exc:  # drivers raise OSError, CanError, ValueError, ImportError...: all reported
         raise ConfigError(
             source, shown, f"python-can could not open interface '{interface}' channel '{channel}': {exc}"
         ) from None
+    finally:
+        quiet.setLevel(level)
