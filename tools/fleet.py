@@ -32,6 +32,7 @@ from typing import Any, BinaryIO
 import numpy as np
 
 import protocol.mavlink as pm
+from firmware_py.main_loop import GroundLink
 from firmware_py.mavlink_endpoint import MavlinkEndpoint, StreamRates
 from hil.fleet import (
     CTD_COLUMNS,
@@ -46,6 +47,7 @@ from hil.fleet import (
 from hil.harness import Harness
 from protocol.errors import ConfigError
 from tools.gcs.blueprint import build_fleet_blueprint
+from tools.gcs.hub import FleetHub
 from tools.gcs.linkmodel import LINK_MODELS, SurfaceLink
 from tools.gcs.lockstep import SIM_EPOCH_UNIX_S, open_recording, recording_id
 from tools.gcs.recorder import RerunRecorder
@@ -85,7 +87,9 @@ class DownlinkTap:
     stamped in the tlog) only while the hull is at the surface, within the link's byte budget.
     """
 
-    def __init__(self, path: Path, system_id: int, rates: StreamRates, link: str = "bench") -> None:
+    def __init__(
+        self, path: Path, system_id: int, rates: StreamRates, link: str = "bench", live: str | None = None
+    ) -> None:
         if link not in LINK_MODELS:
             raise ConfigError("--link", link, f"must be one of {', '.join(LINK_MODELS)}")
         self.path = path
@@ -97,6 +101,9 @@ class DownlinkTap:
         self.link = TlogLink(self._fh, self._unix_s)
         self.downlink = SurfaceLink(self.link, self._is_up, self._sim_s) if link == "surface" else None
         self.endpoint: MavlinkEndpoint | None = None
+        #: ``live``: a second endpoint (same system id) on UDP to the fleet hub, for a live ground station
+        self.live_spec = live
+        self.live: GroundLink | None = None
 
     def _unix_s(self) -> float:
         return SIM_EPOCH_UNIX_S + self._t_s
@@ -119,11 +126,15 @@ class DownlinkTap:
                 clock_unix_s=self._unix_s,
                 t_boot_s=0.0,
             )
+            if self.live_spec is not None:
+                self.live = GroundLink(harness.fw, self.live_spec, system_id=self.system_id)
         self._t_s = float(harness.plant.t_s)
         self._up = bool(harness.plant.truth.at_surface)
         self.endpoint.service(self._t_s)
         if self.downlink is not None:
             self.downlink.pump()  # what the endpoint just queued goes now, if the link and budget allow
+        if self.live is not None:
+            self.live.service(self._t_s)
 
     def link_stats(self) -> dict[str, Any]:
         """The link model and, for ``surface``, what it queued, sent, superseded, dropped and still holds."""
@@ -138,9 +149,21 @@ class DownlinkTap:
             **self.downlink.stats(),
         }
 
+    def live_stats(self) -> dict[str, Any] | None:
+        """The live endpoint's datagrams and counters (None without ``live``)."""
+        if self.live is None:
+            return None
+        return {
+            "tx_datagrams": self.live.link.tx_datagrams,
+            "rx_datagrams": self.live.link.rx_datagrams,
+            **self.live.endpoint.counters.as_dict(),
+        }
+
     def close(self) -> None:
-        """Flush and close the tlog."""
+        """Flush and close the tlog (and the live socket)."""
         self._fh.close()
+        if self.live is not None:
+            self.live.close()
 
 
 def run_vehicle(
@@ -151,11 +174,19 @@ def run_vehicle(
     quiet: bool,
     bus: str,
     link: str = "bench",
+    live: str | None = None,
+    speed: float | None = None,
 ) -> dict[str, Any]:
-    """Run one vehicle with its downlink tap; returns its summary and 1 Hz truth track (a worker's job)."""
-    tap = DownlinkTap(tlog, v.system_id, cfg.rates, link)
+    """Run one vehicle with its downlink tap; returns its summary and 1 Hz truth track (a worker's job).
+
+    ``live``: also stream to the fleet hub (:class:`~tools.gcs.hub.FleetHub`); ``speed``: pace at that many
+    times real time.
+    """
+    tap = DownlinkTap(tlog, v.system_id, cfg.rates, link, live)
     try:
         h = vehicle_harness(cfg, v, max_duration_s=max_duration_s, quiet=quiet, step_hooks=(tap,), bus=bus)
+        if speed is not None:
+            h.cfg.realtime, h.cfg.speed = True, speed
         t0 = time.perf_counter()
         try:
             h.run()
@@ -170,6 +201,8 @@ def run_vehicle(
         "tlog": tlog.name,
         "link": tap.link_stats(),
     }
+    if live is not None:
+        summary["live"] = tap.live_stats()
     trace = {k: h.trace.col(k).copy() for k in TRACE_COLUMNS}
     if not quiet:
         print(
@@ -182,7 +215,7 @@ def run_vehicle(
 
 
 def _run_vehicle_job(
-    args: tuple[FleetConfig, FleetVehicle, Path, float | None, bool, str, str],
+    args: tuple[FleetConfig, FleetVehicle, Path, float | None, bool, str, str, str | None, float | None],
 ) -> dict[str, Any]:
     return run_vehicle(*args)
 
@@ -357,22 +390,32 @@ def run_fleet(
     quiet: bool = False,
     bus: str = "lockstep",
     link: str = "bench",
+    mavlink: str | None = None,
+    speed: float | None = None,
 ) -> dict[str, Any]:
     """Run every vehicle, then the ground station, and write the run directory; returns fleet.json's content.
 
     Outputs go to a temporary directory beside ``out_dir`` and are moved into place only when complete.
+    ``mavlink``: stream every vehicle live (its own system id) through one hub to a ground station there;
+    ``speed``: pace each vehicle at that many times real time.
     """
     t0 = time.perf_counter()
+    hub = FleetHub(mavlink) if mavlink is not None else None
+    live = hub.vehicle_spec if hub is not None else None
     with staged_dir(out_dir) as tmp:
         jobs = [
-            (cfg, v, tmp / f"telemetry_{v.system_id}.tlog", max_duration_s, quiet, bus, link)
+            (cfg, v, tmp / f"telemetry_{v.system_id}.tlog", max_duration_s, quiet, bus, link, live, speed)
             for v in cfg.vehicles
         ]
-        if workers > 1 and len(jobs) > 1:
-            with ProcessPoolExecutor(max_workers=min(workers, len(jobs))) as pool:
-                results = list(pool.map(_run_vehicle_job, jobs))
-        else:
-            results = [_run_vehicle_job(j) for j in jobs]
+        try:
+            if workers > 1 and len(jobs) > 1:
+                with ProcessPoolExecutor(max_workers=min(workers, len(jobs))) as pool:
+                    results = list(pool.map(_run_vehicle_job, jobs))
+            else:
+                results = [_run_vehicle_job(j) for j in jobs]
+        finally:
+            if hub is not None:
+                hub.close()
         t_vehicles = time.perf_counter() - t0
         meta = _ground_station(cfg, tmp, results, quiet)
         meta.update(
@@ -380,6 +423,7 @@ def run_fleet(
                 "bus": bus,
                 "link": link,
                 "workers": workers,
+                "live": hub.stats() if hub is not None else None,
                 "vehicles_wall_time_s": round(t_vehicles, 2),
                 "wall_time_s": round(time.perf_counter() - t0, 2),
             }

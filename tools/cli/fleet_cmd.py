@@ -61,6 +61,8 @@ def run(args: argparse.Namespace) -> int:
         quiet=args.quiet,
         bus=args.bus,
         link=args.link,
+        mavlink=getattr(args, "mavlink", None),
+        speed=getattr(args, "speed", None),
     )
     for v in meta["vehicles"]:
         g = v["ground_station"]["ctd"]

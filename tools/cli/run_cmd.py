@@ -6,6 +6,7 @@ Exit 0 when the mission's own checks pass, 1 when they fail, 2 on bad input.
 from __future__ import annotations
 
 import argparse
+import math
 from pathlib import Path
 from typing import Any
 
@@ -67,11 +68,14 @@ def run(args: argparse.Namespace) -> int:
             raise ConfigError(
                 "--bus", bus, "a fleet runs on in-process buses (virtual or lockstep), in lockstep"
             )
-        if args.realtime or args.speed is not None or args.mavlink is not None:
-            flag = "--realtime" if args.realtime else "--speed" if args.speed is not None else "--mavlink"
-            raise ConfigError(
-                flag, args.mission, "a fleet runs in lockstep, as fast as it can (no live link yet)"
-            )
+        if args.realtime:
+            raise ConfigError("--realtime", args.mission, "a fleet runs in lockstep; pace it with --speed N")
+        if args.speed is not None and not (math.isfinite(args.speed) and 0.0 < args.speed <= 1000.0):
+            raise ConfigError("--speed", str(args.speed), "must be a number in (0, 1000] (times real time)")
+        if args.mavlink is not None:
+            from firmware_py.udp_link import open_udp_link
+
+            open_udp_link(args.mavlink, "--mavlink").close()  # bad endpoint: exit 2 before anything runs
         fleet_args = argparse.Namespace(
             fleet=args.mission,
             out=str(out),
@@ -80,6 +84,8 @@ def run(args: argparse.Namespace) -> int:
             bus=bus,
             link=args.link,
             quiet=args.quiet,
+            mavlink=args.mavlink,
+            speed=args.speed,
         )
         return int(fleet_cmd.run(fleet_args))
     summary = run_mission(

@@ -1,0 +1,99 @@
+"""A live fleet: every vehicle on its own system id through one hub to one ground station, which commands one.
+
+GIVEN MAVProxy headless on 127.0.0.1:PORT with target system 2 and ``repeat add 1 long DO_SET_MODE 1 4``
+(ARGO_ASCENT), WHEN ``run_fleet`` runs the two vehicles of network_trial_short (worker processes, 150 s
+simulated, paced at 20 x) with ``mavlink=udpout:127.0.0.1:PORT``, THEN MAVProxy detects both vehicles (1:1
+and 2:1) and holds HEARTBEATs of both in its tlog; vehicle 2 accepts the mode change and turns to ARGO_ASCENT,
+vehicle 1 hears the command too but leaves it to vehicle 2 (not addressed to it) and flies on.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import socket
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from hil.fleet import load_fleet
+from protocol.enums import DuvMode
+from tools.fleet import run_fleet
+
+ROOT = Path(__file__).resolve().parents[1]
+FLEET = str(ROOT / "missions" / "network_trial_short.toml")
+
+pytestmark = pytest.mark.skipif(importlib.util.find_spec("MAVProxy") is None, reason="MAVProxy not installed")
+
+
+def _free_udp_port() -> int:
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def _heartbeats_by_system(tlog: Path) -> dict[int, list[Any]]:
+    from pymavlink import mavutil
+
+    out: dict[int, list[Any]] = {}
+    conn = mavutil.mavlink_connection(str(tlog))
+    try:
+        while (msg := conn.recv_match(type="HEARTBEAT")) is not None:
+            out.setdefault(msg.get_srcSystem(), []).append(msg)
+    finally:
+        conn.close()
+    return out
+
+
+def test_one_ground_station_sees_both_vehicles_live_and_commands_one(tmp_path: Path) -> None:
+    port = _free_udp_port()
+    tlog = tmp_path / "mavproxy.tlog"
+    console = tmp_path / "mavproxy.out"
+    ascent = int(DuvMode.ARGO_ASCENT)
+    cmd = [
+        sys.executable,
+        "-m",
+        "MAVProxy.mavproxy",
+        f"--master=udpin:127.0.0.1:{port}",
+        "--daemon",
+        "--non-interactive",
+        "--default-modules=misc,cmdlong",
+        "--target-system=2",
+        f"--logfile={tlog}",
+        f"--state-basedir={tmp_path}",
+        f"--cmd=repeat add 1 long DO_SET_MODE 1 {ascent}",
+    ]
+    with open(console, "w") as fh:
+        gcs = subprocess.Popen(
+            cmd, cwd=tmp_path, stdin=subprocess.DEVNULL, stdout=fh, stderr=subprocess.STDOUT
+        )
+        try:
+            meta = run_fleet(
+                load_fleet(FLEET),
+                tmp_path / "run",
+                max_duration_s=150.0,
+                workers=2,
+                quiet=True,
+                mavlink=f"udpout:127.0.0.1:{port}",
+                speed=20.0,
+            )
+        finally:
+            gcs.terminate()
+            try:
+                gcs.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                gcs.kill()
+                gcs.wait(timeout=10)
+    text = console.read_text()
+    assert "Detected vehicle 1:1" in text and "Detected vehicle 2:1" in text, text[-2000:]
+    hbs = _heartbeats_by_system(tlog)
+    assert len(hbs.get(1, [])) >= 5 and len(hbs.get(2, [])) >= 5
+    assert meta["live"]["vehicles"] == 2 and meta["live"]["to_vehicles"] > 0
+    v = {s["system_id"]: s for s in meta["vehicles"]}
+    assert v[2]["live"]["cmds_accepted"] >= 1
+    assert "ARGO_ASCENT" in {m["mode"] for m in v[2]["modes"]}
+    assert any(hb.custom_mode == int(DuvMode.ARGO_DESCENT) for hb in hbs[1])
+    assert v[1]["live"]["cmds_accepted"] == 0 and v[1]["live"]["rx_not_for_us"] >= 1
+    assert "ARGO_ASCENT" not in {m["mode"] for m in v[1]["modes"]}
