@@ -168,3 +168,22 @@ def test_bus_spec_bitrate_wins_over_the_config_file(
         assert dev.bitrate == 250000 and dev.commands[:3] == ["C", "S5", "O"]
     finally:
         bus.shutdown()
+
+
+@pytest.mark.socketcan
+@pytest.mark.skipif(not os.environ.get("DUV_SOCKETCAN"), reason="no vcan here: set DUV_SOCKETCAN=vcan0")
+def test_socketcan_carries_protocol_frames_between_two_buses() -> None:
+    """The same exchange on a real SocketCAN interface (CI's vcan0, the VM's here)."""
+    channel = os.environ["DUV_SOCKETCAN"]
+    a, b = open_bus(f"socketcan:{channel}"), open_bus(f"socketcan:{channel}")
+    try:
+        frames = _frames()
+        for m in frames:
+            a.send(m)
+        got = _recv_all(b, len(frames))
+        assert [(m.arbitration_id, bytes(m.data)) for m in got] == [
+            (m.arbitration_id, bytes(m.data)) for m in frames
+        ]
+    finally:
+        a.shutdown()
+        b.shutdown()
