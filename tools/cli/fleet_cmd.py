@@ -7,6 +7,7 @@ vehicle's CTD samples reached the ground station, 1 when some did not, 2 on bad 
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from pathlib import Path
 from typing import Any
@@ -40,6 +41,15 @@ def register(sub: Any) -> None:
         help="ground link: bench (always on, default) or surface (only at the surface, ~300 B/s)",
     )
     p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.add_argument(
+        "--mavlink",
+        default=None,
+        metavar="udpout:HOST:PORT|udp:HOST:PORT",
+        help="stream every vehicle live (own system id) through one hub to a ground station there",
+    )
+    p.add_argument(
+        "--speed", type=float, default=None, metavar="N", help="pace each vehicle at N x real time"
+    )
     p.set_defaults(func=run)
 
 
@@ -51,6 +61,13 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError("--max-duration", "S", f"must be > 0 s (got {args.max_duration:g})")
     if not 1 <= args.workers <= 64:
         raise ConfigError("--workers", "N", f"must be in [1, 64] (got {args.workers})")
+    speed = getattr(args, "speed", None)
+    if speed is not None and not (math.isfinite(speed) and 0.0 < speed <= 1000.0):
+        raise ConfigError("--speed", str(speed), "must be a number in (0, 1000] (times real time)")
+    if getattr(args, "mavlink", None) is not None:
+        from firmware_py.udp_link import open_udp_link
+
+        open_udp_link(args.mavlink, "--mavlink").close()  # bad endpoint: exit 2 before anything runs
     cfg = load_fleet(args.fleet)
     out = Path(args.out)
     meta = run_fleet(

@@ -6,7 +6,6 @@ Exit 0 when the mission's own checks pass, 1 when they fail, 2 on bad input.
 from __future__ import annotations
 
 import argparse
-import math
 from pathlib import Path
 from typing import Any
 
@@ -70,12 +69,6 @@ def run(args: argparse.Namespace) -> int:
             )
         if args.realtime:
             raise ConfigError("--realtime", args.mission, "a fleet runs in lockstep; pace it with --speed N")
-        if args.speed is not None and not (math.isfinite(args.speed) and 0.0 < args.speed <= 1000.0):
-            raise ConfigError("--speed", str(args.speed), "must be a number in (0, 1000] (times real time)")
-        if args.mavlink is not None:
-            from firmware_py.udp_link import open_udp_link
-
-            open_udp_link(args.mavlink, "--mavlink").close()  # bad endpoint: exit 2 before anything runs
         fleet_args = argparse.Namespace(
             fleet=args.mission,
             out=str(out),
