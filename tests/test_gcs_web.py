@@ -150,8 +150,10 @@ def test_the_web_viewer_renders_the_panels_with_live_data(tmp_path: Path) -> Non
             tiles = _browse(url, shot, lambda: time.monotonic() > deadline or gcs.poll() is not None, step)
         assert tiles >= 4, f"only {tiles} of 9 plot tiles show series; see {shot}"
     finally:
-        gcs.terminate()
-        gcs.wait(timeout=20)
+        gcs.terminate()  # duv gcs --serve stops its web server on SIGTERM
+        gcs.wait(timeout=30)
+    if shutil_which("ss"):
+        assert not _listening_addresses((web, grpc)), "the web server outlived duv gcs"
 
 
 def test_the_measure_fails_on_a_viewer_with_no_data(tmp_path: Path) -> None:
@@ -160,12 +162,14 @@ def test_the_measure_fails_on_a_viewer_with_no_data(tmp_path: Path) -> None:
     web = _free_port(socket.SOCK_STREAM)
     dead = _free_port(socket.SOCK_STREAM)
     from tools.gcs.look import rerun_binary
+    from tools.gcs.web import stop_group
 
     grpc = str(_free_port(socket.SOCK_STREAM))
     server = subprocess.Popen(
         [rerun_binary(), "--serve-web", "--bind", "127.0.0.1", "--port", grpc, "--web-viewer-port", str(web)],
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
+        start_new_session=True,
     )
     shot = tmp_path / "empty.png"
     try:
@@ -176,8 +180,7 @@ def test_the_measure_fails_on_a_viewer_with_no_data(tmp_path: Path) -> None:
         stop = time.monotonic() + 20.0
         tiles = _browse(url, shot, lambda: time.monotonic() > stop, lambda: time.sleep(0.1))
     finally:
-        server.terminate()
-        server.wait(timeout=20)
+        stop_group(server)
     assert shot.exists() and tiles < 4
 
 

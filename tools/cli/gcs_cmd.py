@@ -252,7 +252,14 @@ def run_monitor(args: argparse.Namespace) -> int:
     rec = None
     web = None
     if args.serve:
+        import signal
+
         from tools.gcs.web import WebViewer
+
+        def _stop(signum: int, frame: object) -> None:
+            raise KeyboardInterrupt  # SIGTERM stops like Ctrl-C: the finally below closes the web server
+
+        signal.signal(signal.SIGTERM, _stop)
 
         web = WebViewer(args.web_port, args.grpc_port)
         rec = web.recording()

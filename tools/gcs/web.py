@@ -9,6 +9,9 @@ would bind every interface): reach it from elsewhere through an SSH tunnel.
 
 from __future__ import annotations
 
+import contextlib
+import os
+import signal
 import socket
 import subprocess
 import time
@@ -62,7 +65,11 @@ class WebViewer:
             str(web_port),
         ]
         out = log if log is not None else subprocess.DEVNULL
-        self.proc = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=out, stderr=out)
+        # its own process group: the venv's ``rerun`` is a wrapper that starts the real binary as a child,
+        # and close() must stop both (terminating the wrapper alone orphans the server)
+        self.proc = subprocess.Popen(
+            cmd, stdin=subprocess.DEVNULL, stdout=out, stderr=out, start_new_session=True
+        )
         deadline = time.monotonic() + START_TIMEOUT_S
         while not (_accepts(grpc_port) and _accepts(web_port)):
             if self.proc.poll() is not None or time.monotonic() > deadline:
@@ -87,11 +94,24 @@ class WebViewer:
         return rec
 
     def close(self) -> None:
-        """Stop the server (idempotent)."""
-        if self.proc.poll() is None:
-            self.proc.terminate()
-            try:
-                self.proc.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                self.proc.kill()
-                self.proc.wait(timeout=10)
+        """Stop the server and its children (idempotent)."""
+        stop_group(self.proc)
+
+
+def stop_group(proc: subprocess.Popen[bytes]) -> None:
+    """SIGTERM the process group ``proc`` leads, SIGKILL it after 10 s; reap ``proc``."""
+    for sig in (signal.SIGTERM, signal.SIGKILL):
+        try:
+            os.killpg(proc.pid, sig)
+        except ProcessLookupError:
+            break
+        try:
+            proc.wait(timeout=10)
+            # the wrapper is gone; make sure nothing of its group is left
+            with contextlib.suppress(ProcessLookupError):
+                os.killpg(proc.pid, signal.SIGKILL)
+            break
+        except subprocess.TimeoutExpired:
+            continue
+    if proc.poll() is None:
+        proc.wait(timeout=10)
