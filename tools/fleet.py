@@ -24,7 +24,6 @@ import struct
 import sys
 import time
 from collections.abc import Callable, Iterator
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict
 from pathlib import Path
 from typing import Any, BinaryIO
@@ -46,6 +45,7 @@ from hil.fleet import (
 )
 from hil.harness import Harness
 from protocol.errors import ConfigError
+from tools.engine import EngineSpec, dask_client
 from tools.gcs.blueprint import build_fleet_blueprint
 from tools.gcs.hub import FleetHub
 from tools.gcs.linkmodel import LINK_MODELS, SurfaceLink
@@ -390,6 +390,7 @@ def run_fleet(
     quiet: bool = False,
     bus: str = "lockstep",
     link: str = "bench",
+    scheduler: str | None = None,
     mavlink: str | None = None,
     speed: float | None = None,
 ) -> dict[str, Any]:
@@ -408,9 +409,14 @@ def run_fleet(
             for v in cfg.vehicles
         ]
         try:
-            if workers > 1 and len(jobs) > 1:
-                with ProcessPoolExecutor(max_workers=min(workers, len(jobs))) as pool:
-                    results = list(pool.map(_run_vehicle_job, jobs))
+            if (workers > 1 and len(jobs) > 1) or scheduler:
+                # the project's one engine for parallel work (tools/engine.py): a local cluster or a scheduler
+                engine = EngineSpec(scheduler=scheduler, workers=min(workers, len(jobs)))
+                with dask_client(engine, quiet=quiet) as client:
+                    futures = [client.submit(_run_vehicle_job, j, pure=False) for j in jobs]
+                    results = client.gather(
+                        futures
+                    )  # in vehicle order; a vehicle's exception re-raised as is
             else:
                 results = [_run_vehicle_job(j) for j in jobs]
         finally:

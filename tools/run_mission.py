@@ -6,6 +6,7 @@ failed or interrupted run leaves nothing half-written.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import subprocess
@@ -19,15 +20,17 @@ import numpy as np
 
 from firmware_py.flight import FlightSoftware
 from firmware_py.main_loop import GroundLink
-from firmware_py.mission import Mission, load_mission
+from firmware_py.mission import CONTROLLER_KINDS, Mission, load_mission
 from firmware_py.udp_link import open_udp_link
 from hil.bus import IN_PROCESS, parse_bus_spec
-from hil.checks import evaluate, evaluate_all
+from hil.checks import evaluate, evaluate_all, validate_checks
 from hil.faults import schedule
 from hil.harness import STEP_S, Harness, LockstepError, RunConfig
 from hil.node_process import firmware_command
 from hil.scenario import Scenario, load_scenario
 from protocol.errors import ConfigError
+from protocol.toml_file import read_toml
+from sim.variation import Variation, from_mission_tables, from_overrides, load_variation
 from tools.gcs.lockstep import LockstepGroundStation
 from tools.report import write_report
 from tools.staged_dir import staged_dir
@@ -60,9 +63,16 @@ def run_mission(
     bus_config: str | None = None,
     mavlink: str | None = None,
     speed: float | None = None,
+    plant: str | None = None,
+    ocean: str | None = None,
+    overrides: dict[str, Any] | None = None,
+    controller: str | None = None,
 ) -> dict[str, Any]:
     """Run ``mission_path`` and write the outputs into ``out_dir``; returns the summary.
 
+    ``plant``/``ocean`` are variation files (sim/variation.py) layered over the mission's own ``[plant]`` /
+    ``[ocean]`` tables; ``overrides`` (dotted keys, as a campaign's factors) go on top; ``controller``
+    replaces the mission's ``[controller] kind``. All are validated before anything is written.
     ``bus_config``: python-can's config file for a bus in another process (topology "plant").
     ``mavlink``: a live ground link (``udpout:HOST:PORT`` or ``udp:HOST:PORT``) served while the run goes on.
     ``speed``: pace the run at ``speed`` x real time (``realtime`` is speed 1; None and not realtime:
@@ -82,6 +92,19 @@ def run_mission(
         mission_path = scenario.mission_path
     else:
         mission = load_mission(mission_path)
+    validate_checks(
+        scenario.checks if scenario is not None else mission.checks,
+        scenario.source if scenario else mission_path,
+    )
+    if controller is not None:
+        if controller not in CONTROLLER_KINDS:
+            raise ConfigError("--controller", controller, f"must be one of {', '.join(CONTROLLER_KINDS)}")
+        mission = dataclasses.replace(mission, controller=controller)
+    variation = Variation.combine(
+        from_mission_tables(read_toml(mission_path), mission_path),
+        load_variation(plant, ocean),
+        from_overrides(overrides or {}, "campaign factors"),
+    )
     with staged_dir(out_dir) as tmp:
         summary = _run_into(
             mission,
@@ -97,6 +120,7 @@ def run_mission(
             bus_config=bus_config,
             mavlink=mavlink,
             speed=speed,
+            variation=variation,
         )
     return summary
 
@@ -195,8 +219,10 @@ def _run_into(
     bus_config: str | None = None,
     mavlink: str | None = None,
     speed: float | None = None,
+    variation: Variation | None = None,
 ) -> dict[str, Any]:
     t0 = time.perf_counter()
+    variation = variation if variation is not None else Variation.none()
     error = ""
     inprocess = bus.split(":", 1)[0] in IN_PROCESS
     with open(tmp / "can.log", "w", encoding="ascii") as can_log:
@@ -213,6 +239,7 @@ def _run_into(
                 realtime=realtime or speed is not None,
                 speed=speed if speed is not None else 1.0,
                 bus_config=bus_config,
+                variation=variation,
             )
         )
         # in process, telemetry.rrd is what a ground station receives over MAVLink (tools/gcs)
@@ -283,6 +310,8 @@ def _run_into(
         "faults_injected": harness.faults_injected,
         "bus": bus,
         "can_frames_sent": sum(ep.sent for ep in harness.endpoints),
+        "controller": mission.controller,
+        "variation": variation.resolved(),
     }
     if gcs is not None:  # the ground link model and its byte counts (tools/gcs/linkmodel.py)
         summary["link"] = gcs.link_stats()
@@ -291,6 +320,8 @@ def _run_into(
     if live is not None:
         summary["mavlink"] = live.stats()
     columns = trace.as_dict()
+    # the run's 1 Hz trace, so checks can be re-evaluated and runs compared without flying them again
+    np.savez_compressed(tmp / "trace.npz", **columns)  # type: ignore[arg-type]
     if gcs is None:  # other processes run the firmware: record the plant's trace instead
         write_recording(tmp / "telemetry.rrd", columns, harness.events, name=mission.name, seed=seed)
     if harness.onboard_log is not None:  # the vehicle's flash, as the science-data download would fetch it
