@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 import subprocess
 import sys
 import time
@@ -17,11 +18,15 @@ from typing import Any
 
 import numpy as np
 
+from firmware_py.flight import FlightSoftware
+from firmware_py.main_loop import GroundLink
 from firmware_py.mission import CONTROLLER_KINDS, Mission, load_mission
+from firmware_py.udp_link import open_udp_link
 from hil.bus import IN_PROCESS, parse_bus_spec
 from hil.checks import evaluate, evaluate_all, validate_checks
 from hil.faults import schedule
-from hil.harness import Harness, LockstepError, RunConfig
+from hil.harness import STEP_S, Harness, LockstepError, RunConfig
+from hil.node_process import firmware_command
 from hil.scenario import Scenario, load_scenario
 from protocol.errors import ConfigError
 from protocol.toml_file import read_toml
@@ -55,6 +60,9 @@ def run_mission(
     spawn: bool = True,
     realtime: bool = False,
     link: str = "bench",
+    bus_config: str | None = None,
+    mavlink: str | None = None,
+    speed: float | None = None,
     plant: str | None = None,
     ocean: str | None = None,
     overrides: dict[str, Any] | None = None,
@@ -65,7 +73,15 @@ def run_mission(
     ``plant``/``ocean`` are variation files (sim/variation.py) layered over the mission's own ``[plant]`` /
     ``[ocean]`` tables; ``overrides`` (dotted keys, as a campaign's factors) go on top; ``controller``
     replaces the mission's ``[controller] kind``. All are validated before anything is written.
+    ``bus_config``: python-can's config file for a bus in another process (topology "plant").
+    ``mavlink``: a live ground link (``udpout:HOST:PORT`` or ``udp:HOST:PORT``) served while the run goes on.
+    ``speed``: pace the run at ``speed`` x real time (``realtime`` is speed 1; None and not realtime:
+    lockstep as fast as it goes).
     """
+    if speed is not None and not (math.isfinite(speed) and 0.0 < speed <= 1000.0):
+        raise ConfigError("--speed", str(speed), "must be a number in (0, 1000] (times real time)")
+    if mavlink is not None:
+        open_udp_link(mavlink, "--mavlink").close()  # bad endpoint: exit 2 before anything runs
     parse_bus_spec(bus)
     if link != "bench" and bus.split(":", 1)[0] not in IN_PROCESS:
         raise ConfigError("--link", link, "surface needs the in-process topology (--bus virtual or lockstep)")
@@ -101,19 +117,91 @@ def run_mission(
             scenario=scenario,
             realtime=realtime,
             link=link,
+            bus_config=bus_config,
+            mavlink=mavlink,
+            speed=speed,
             variation=variation,
         )
     return summary
 
 
-def spawn_nodes(mission_path: str, bus: str, mission: Mission) -> list[subprocess.Popen[bytes]]:
-    """Start the firmware and safety node processes on ``bus`` (topology "plant")."""
+def spawn_nodes(
+    mission_path: str, bus: str, mission: Mission, bus_config: str | None = None, mavlink: str | None = None
+) -> list[subprocess.Popen[bytes]]:
+    """Start the firmware (the flight executable, ``python -m firmware_py --clock sync``) and the safety
+    node processes on ``bus`` (topology "plant")."""
     duv = [sys.executable, "-m", "tools"]
     max_depth = str(mission.limits.max_depth_m + 200.0)
+    cfg = ["--bus-config", bus_config] if bus_config is not None else []
     return [
-        subprocess.Popen([*duv, "hil", "firmware", "--bus", bus, "--mission", mission_path]),
-        subprocess.Popen([*duv, "hil", "safety", "--bus", bus, "--max-depth", max_depth]),
+        subprocess.Popen(
+            firmware_command(bus, mission_path, bus_config=bus_config, clock="sync", mavlink=mavlink)
+        ),
+        subprocess.Popen([*duv, "hil", "safety", "--bus", bus, "--max-depth", max_depth, *cfg]),
     ]
+
+
+class LiveLink:
+    """A step hook: the vehicle's MAVLink endpoint on UDP, serviced with simulated time at every step.
+
+    A ground station there (``duv gcs``, MAVProxy, QGroundControl) watches the run live and commands it.
+    Without one talking, nothing it does reaches the firmware, so the run is the run without it.
+    """
+
+    def __init__(self, fw: FlightSoftware, spec: str) -> None:
+        self.spec = spec
+        self.ground = GroundLink(fw, spec)
+
+    def __call__(self, harness: Harness) -> None:
+        if harness.firmware_alive:  # a dead firmware sends nothing
+            self.ground.service(float(harness.plant.t_s))
+
+    def stats(self) -> dict[str, Any]:
+        """Datagrams each way and what the endpoint counted (commands accepted, bad frames...)."""
+        link = self.ground.link
+        return {
+            "link": self.spec,
+            "tx_datagrams": link.tx_datagrams,
+            "rx_datagrams": link.rx_datagrams,
+            **self.ground.endpoint.counters.as_dict(),
+        }
+
+    def close(self) -> None:
+        self.ground.close()
+
+
+#: Simulated seconds per window over which a paced run's speed is measured (min and max in summary.json).
+PACING_WINDOW_S = 600.0
+
+
+def window_speeds(late_s: np.ndarray, period_s: float, steps: int) -> np.ndarray:
+    """Speed (simulated / wall time) over every window of ``steps`` steps, from each step's lateness:
+    step k starts at k * period + late[k] of wall time."""
+    n = len(late_s)
+    if n <= steps:
+        return np.zeros(0)
+    start = np.arange(n) * period_s + late_s
+    wall = start[steps:] - start[:-steps]
+    return np.asarray((steps * STEP_S) / np.maximum(wall, 1e-9))
+
+
+def pacing_stats(harness: Harness) -> dict[str, Any]:
+    """How well a paced run held its speed: achieved x real time and the step-start jitter."""
+    late = harness.rt_late_s
+    wall = harness.rt_wall_s
+    sim = harness.step_index * STEP_S
+    speeds = window_speeds(late, STEP_S / harness.cfg.speed, round(PACING_WINDOW_S / STEP_S))
+    return {
+        "speed": harness.cfg.speed,
+        "achieved_speed": round(sim / wall, 4) if wall > 0 else None,
+        "window_s": PACING_WINDOW_S,
+        "window_speed_min": round(float(speeds.min()), 4) if len(speeds) else None,
+        "window_speed_max": round(float(speeds.max()), 4) if len(speeds) else None,
+        "late_steps": harness.rt_overruns,
+        "mean_jitter_ms": round(float(late.mean()) * 1e3, 3) if len(late) else 0.0,
+        "p99_jitter_ms": round(float(np.percentile(late, 99)) * 1e3, 3) if len(late) else 0.0,
+        "max_jitter_ms": round(harness.rt_max_jitter_s * 1e3, 3),
+    }
 
 
 def _run_into(
@@ -128,6 +216,9 @@ def _run_into(
     scenario: Scenario | None,
     realtime: bool = False,
     link: str = "bench",
+    bus_config: str | None = None,
+    mavlink: str | None = None,
+    speed: float | None = None,
     variation: Variation | None = None,
 ) -> dict[str, Any]:
     t0 = time.perf_counter()
@@ -145,7 +236,9 @@ def _run_into(
                 progress=None if quiet else _progress,
                 max_duration_s=scenario.duration_s if scenario is not None else None,
                 actions=schedule(scenario.faults, seed) if scenario is not None else [],
-                realtime=realtime,
+                realtime=realtime or speed is not None,
+                speed=speed if speed is not None else 1.0,
+                bus_config=bus_config,
                 variation=variation,
             )
         )
@@ -162,7 +255,12 @@ def _run_into(
                 link=link,
             )
             harness.cfg.step_hooks.append(gcs)
-        procs = spawn_nodes(mission_path, bus, mission) if spawn and not inprocess else []
+        live = LiveLink(harness.fw, mavlink) if mavlink is not None and harness.fw is not None else None
+        if live is not None:
+            harness.cfg.step_hooks.append(live)
+        procs = (
+            spawn_nodes(mission_path, bus, mission, bus_config, mavlink) if spawn and not inprocess else []
+        )
         if procs:
             harness.kill_hook = procs[0].kill
         try:
@@ -174,6 +272,8 @@ def _run_into(
             harness.close()
             if gcs is not None:
                 gcs.close()
+            if live is not None:
+                live.close()
             for proc in procs:
                 proc.terminate()
             for proc in procs:
@@ -215,11 +315,10 @@ def _run_into(
     }
     if gcs is not None:  # the ground link model and its byte counts (tools/gcs/linkmodel.py)
         summary["link"] = gcs.link_stats()
-    if realtime:
-        summary["realtime"] = {
-            "late_steps": harness.rt_overruns,
-            "max_jitter_ms": round(harness.rt_max_jitter_s * 1e3, 3),
-        }
+    if harness.cfg.realtime:
+        summary["realtime"] = pacing_stats(harness)
+    if live is not None:
+        summary["mavlink"] = live.stats()
     columns = trace.as_dict()
     # the run's 1 Hz trace, so checks can be re-evaluated and runs compared without flying them again
     np.savez_compressed(tmp / "trace.npz", **columns)  # type: ignore[arg-type]

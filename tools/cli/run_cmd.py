@@ -21,12 +21,29 @@ def register(sub: Any) -> None:
         "--bus",
         default=None,
         help="virtual (python-can's, the default for a mission), lockstep (the same without locks or copies; "
-        "the default for a fleet), or socketcan:CHANNEL (firmware and safety node as their own processes)",
+        "the default for a fleet), or any python-can INTERFACE[:CHANNEL][@BITRATE] such as socketcan:vcan0 "
+        "(firmware and safety node as their own processes)",
+    )
+    p.add_argument(
+        "--bus-config", default=None, metavar="FILE", help="python-can config file (INI) for such a bus"
     )
     p.add_argument("--out", type=Path, default=None, help="output directory (default: out/<mission name>)")
     p.add_argument("--seed", type=int, default=0, help="seed of the ocean and sensor noise (default 0)")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     p.add_argument("--realtime", action="store_true", help="pace to the wall clock (bench); report jitter")
+    p.add_argument(
+        "--speed",
+        type=float,
+        default=None,
+        metavar="N",
+        help="pace at N x real time (--realtime is N = 1; default: lockstep, as fast as it goes)",
+    )
+    p.add_argument(
+        "--mavlink",
+        default=None,
+        metavar="udpout:HOST:PORT|udp:HOST:PORT",
+        help="live MAVLink while the run goes on (duv gcs, MAVProxy, QGroundControl watch and command)",
+    )
     p.add_argument(
         "--link",
         choices=("bench", "surface"),
@@ -96,7 +113,7 @@ def run(args: argparse.Namespace) -> int:
                 "--bus", bus, "a fleet runs on in-process buses (virtual or lockstep), in lockstep"
             )
         if args.realtime:
-            raise ConfigError("--realtime", args.mission, "a fleet runs in lockstep, as fast as it can")
+            raise ConfigError("--realtime", args.mission, "a fleet runs in lockstep; pace it with --speed N")
         fleet_args = argparse.Namespace(
             fleet=args.mission,
             out=str(out),
@@ -106,6 +123,8 @@ def run(args: argparse.Namespace) -> int:
             link=args.link,
             quiet=args.quiet,
             scheduler=None,
+            mavlink=args.mavlink,
+            speed=args.speed,
         )
         return int(fleet_cmd.run(fleet_args))
     summary = run_mission(
@@ -116,6 +135,9 @@ def run(args: argparse.Namespace) -> int:
         quiet=args.quiet,
         realtime=args.realtime,
         link=args.link,
+        bus_config=args.bus_config,
+        mavlink=args.mavlink,
+        speed=args.speed,
         plant=args.plant,
         ocean=args.ocean,
         controller=args.controller,
