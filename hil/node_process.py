@@ -1,7 +1,7 @@
 """The firmware and safety nodes as their own OS processes on a real bus (``duv hil firmware|safety``).
 
 The firmware node is the flight executable itself, ``python -m firmware_py`` (:mod:`firmware_py.main_loop`):
-the harness only starts it and connects it (STYLE.md 14). With ``--clock sync`` it follows the plant's SYNC
+the harness only starts it and connects it. With ``--clock sync`` it follows the plant's SYNC
 (lockstep); with ``--clock monotonic`` it ticks on its own clock at 10 Hz, as on the vehicle.
 :func:`firmware_command` builds its command line, :func:`run_firmware` runs the same loop in this process
 (``duv hil firmware``, tests on python-can's thread-safe virtual bus).
