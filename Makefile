@@ -5,7 +5,7 @@ BIN     := $(VENV)/bin
 STAMP   := $(VENV)/.installed
 OUT     ?= out/paper_dual_mode
 
-.PHONY: venv demo test test-vcan lint types contracts pytest bench clean
+.PHONY: venv demo test test-quick test-vcan lint types contracts pytest bench clean
 
 venv: $(STAMP)
 
@@ -17,7 +17,7 @@ $(STAMP): pyproject.toml requirements.lock
 
 ## The main job: the paper's dual-mode mission on the in-process bus, with a recording and a report.
 demo: $(STAMP)
-	$(BIN)/duv run missions/paper_dual_mode.toml --out $(OUT)
+	$(BIN)/duv demo --out $(OUT)
 
 ## Everything CI checks: style, types, layering contracts, tests.
 test: lint types contracts pytest
@@ -34,6 +34,10 @@ contracts: $(STAMP)
 
 pytest: $(STAMP)
 	$(BIN)/python -m pytest
+
+## The quick loop while editing: the tests without the long end-to-end runs (marked slow); no lint or types.
+test-quick: $(STAMP)
+	$(BIN)/python -m pytest -m "not slow"
 
 ## The multi-process HIL run over a real vcan0: here directly if vcan0 exists, else inside a small VM.
 test-vcan: $(STAMP)
@@ -54,5 +58,5 @@ clean:
 .PHONY: look
 look: $(STAMP)
 	dpkg -s mesa-vulkan-drivers >/dev/null 2>&1 || apt-get install -y mesa-vulkan-drivers || sudo apt-get install -y mesa-vulkan-drivers
-	test -f $(OUT)/telemetry.rrd || $(BIN)/duv run missions/paper_dual_mode.toml --out $(OUT)
+	test -f $(OUT)/telemetry.rrd || $(BIN)/duv demo --out $(OUT)
 	$(BIN)/python -m tools.gcs.look $(OUT)/telemetry.rrd $(OUT)/look.png

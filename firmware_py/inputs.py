@@ -1,9 +1,9 @@
 """The firmware's two interface objects with the bus: what arrived (sensors) and what to send (targets).
 
-The CAN node adapter (written later) decodes frames straight into :class:`SensorInputs` and encodes
-:class:`ActuatorTargets`; the pure core (:mod:`firmware_py.flight`) only reads the one and writes the other.
-Both are slotted objects of plain floats, allocated once: decoding a frame overwrites fields, allocates
-nothing.
+The CAN node (:mod:`firmware_py.can_node`) decodes received frames into preallocated buffers, copies
+the fresh values into :class:`SensorInputs` at each tick and encodes :class:`ActuatorTargets` into frames;
+the pure core (:mod:`firmware_py.flight`) only reads the one and writes the other. Both are slotted objects
+of plain floats, allocated once: updating them overwrites fields, allocates nothing.
 
 Receive times ``t_*_s`` are simulated (lockstep) or monotonic (real time) seconds; NaN means "never received",
 which the failsafes treat as a timeout counted from start-up.

@@ -37,10 +37,14 @@ import numpy as np
 from firmware_py.mavlink_endpoint import StreamRates
 from firmware_py.mission import load_mission
 from firmware_py.onboard_log import RecordType, read_records
+
+# The geodesy lives in hil.geodesy; both names stay importable from here (tools.fleet imports them from here).
+from hil.geodesy import latlon_from_xy as latlon_from_xy
+from hil.geodesy import xy_from_latlon as xy_from_latlon
 from hil.harness import Harness, RunConfig
 from protocol.errors import ConfigError
 from sim.plant import InitialCondition
-from sim.sensors import EARTH_RADIUS_M, SensorConfig
+from sim.sensors import SensorConfig
 
 #: Columns of ``ctd.csv`` in order (SI units; depth positive down; simulated seconds since the start).
 #: The position is what the vehicle reported with the sample (``position_estimated`` 0: a GPS fix at the
@@ -109,20 +113,6 @@ class FleetConfig:
         """The vehicle's start position north/east of the GPS origin [m] (local tangent plane)."""
         x, y = xy_from_latlon(v.lat_deg, v.lon_deg, self.origin_lat_deg, self.origin_lon_deg)
         return float(x), float(y)
-
-
-def xy_from_latlon(lat_deg: Any, lon_deg: Any, lat0_deg: float, lon0_deg: float) -> tuple[Any, Any]:
-    """North and east of (lat0, lon0) [m] on the GPS sensor's local tangent plane (scalars or arrays)."""
-    x = np.radians(np.subtract(lat_deg, lat0_deg)) * EARTH_RADIUS_M
-    y = np.radians(np.subtract(lon_deg, lon0_deg)) * EARTH_RADIUS_M * math.cos(math.radians(lat0_deg))
-    return x, y
-
-
-def latlon_from_xy(x_m: Any, y_m: Any, lat0_deg: float, lon0_deg: float) -> tuple[Any, Any]:
-    """The inverse of :func:`xy_from_latlon`: (lat, lon) [deg] of points north/east of (lat0, lon0)."""
-    lat = lat0_deg + np.degrees(np.divide(x_m, EARTH_RADIUS_M))
-    lon = lon0_deg + np.degrees(np.divide(y_m, EARTH_RADIUS_M * math.cos(math.radians(lat0_deg))))
-    return lat, lon
 
 
 def position_error_summary(error_m: np.ndarray, dead_reckoned: np.ndarray) -> dict[str, float | int | None]:

@@ -1,6 +1,6 @@
 """Open-loop runs: fixed actuator settings, no controller; final and steady-state flight figures.
 
-Used by ``duv sim open-loop`` and ``duv demo``, and by the tests that check the plant against statics and the
+Used by ``duv sim open-loop`` and by the tests that check the plant against statics and the
 glide polar. The vehicle starts at rest, level (pitch = roll = 0), at ``start_depth_m``, with its actuators
 already at the requested settings; "at rest" means drifting with the water (zero speed through the water).
 """

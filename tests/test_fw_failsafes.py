@@ -13,7 +13,7 @@ from firmware_py.inputs import ActuatorTargets, SensorInputs
 from firmware_py.mission import load_mission
 from firmware_py.params import ActParams, FsParams, ParamStore
 from protocol.enums import DuvMode, Fault
-from tests.test_fw_toy_vehicle import PAPER_MISSION, ToyVehicle, make_fw
+from tests.helpers.toy_vehicle import PAPER_MISSION, ToyVehicle, make_fw
 
 _TIME_SLOT = {
     "pressure": "t_pressure_s",

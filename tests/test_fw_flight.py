@@ -17,7 +17,7 @@ from firmware_py.mission import load_mission
 from firmware_py.onboard_log import RecordType, read_records
 from firmware_py.results import CommandResult
 from protocol.enums import DuvMode
-from tests.test_fw_toy_vehicle import PAPER_MISSION, StandInController, ToyVehicle, make_fw
+from tests.helpers.toy_vehicle import PAPER_MISSION, StandInController, ToyVehicle, make_fw
 
 MISSIONS = Path(__file__).resolve().parent.parent / "missions"
 M = DuvMode

@@ -11,7 +11,7 @@ from firmware_py.events import EventId, EventRing
 from firmware_py.mission import load_mission
 from firmware_py.onboard_log import OnboardLog, RecordType, last_progress, read_records
 from protocol.enums import DuvMode
-from tests.test_fw_toy_vehicle import PAPER_MISSION, ToyVehicle, make_fw
+from tests.helpers.toy_vehicle import PAPER_MISSION, ToyVehicle, make_fw
 
 
 def _small_log() -> tuple[bytes, list[int]]:

@@ -12,7 +12,7 @@ from firmware_py.events import EventId
 from firmware_py.mavlink_endpoint import STATUSTEXT_BURST, StreamRates
 from protocol.enums import DuvMode
 from protocol.errors import ConfigError
-from tests.test_fw_mavlink_harness import MOD, SURFACE_LAT_DEG, SURFACE_LON_DEG, Bench
+from tests.helpers.mavlink_bench import MOD, SURFACE_LAT_DEG, SURFACE_LON_DEG, Bench
 
 ACK = "COMMAND_ACK"
 

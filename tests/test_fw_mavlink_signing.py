@@ -10,7 +10,7 @@ from pymavlink.generator.mavcrc import x25crc
 
 from protocol.enums import DuvMode
 from protocol.mavlink.signing import disable_signing
-from tests.test_fw_mavlink_harness import KEY, MOD, Bench
+from tests.helpers.mavlink_bench import KEY, MOD, Bench
 
 OTHER_KEY = bytes(range(1, 33))
 

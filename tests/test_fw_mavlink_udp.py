@@ -13,7 +13,7 @@ from firmware_py.mavlink_endpoint import MavlinkEndpoint
 from firmware_py.udp_link import GCS_DEFAULT_PORT, UdpLink, memory_link_pair, parse_udp_endpoint
 from protocol.enums import DuvMode
 from protocol.errors import ConfigError
-from tests.test_fw_mavlink_harness import MOD, feed_sensors, make_fw
+from tests.helpers.mavlink_bench import MOD, feed_sensors, make_fw
 
 LOOPBACK = "127.0.0.1"
 

@@ -11,7 +11,7 @@ from firmware_py import params_doc
 from firmware_py.params import MAX_NAME_LEN, SCHEMAS, FsParams, ParamStore, all_defs
 from firmware_py.results import CommandResult
 from protocol.errors import ConfigError
-from tests.test_fw_toy_vehicle import make_fw
+from tests.helpers.toy_vehicle import make_fw
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -97,6 +97,9 @@ def test_docs_table_splice_and_check(tmp_path: Path) -> None:
 
 def test_committed_docs_table_is_current() -> None:
     doc = ROOT / "docs" / "parameters.md"
-    if not doc.exists() or params_doc.BEGIN not in doc.read_text():
-        pytest.skip("docs/parameters.md has no firmware-parameter markers yet (owned by the plant docs)")
+    assert doc.exists(), "docs/parameters.md is missing"
+    text = doc.read_text()
+    assert params_doc.BEGIN in text and params_doc.END in text, (
+        "docs/parameters.md lost the generated table's markers (params_doc.BEGIN / END): put them back"
+    )
     assert params_doc.main([str(doc), "--check"]) == 0, "run: python -m firmware_py.params_doc"

@@ -16,7 +16,7 @@ from firmware_py.mavlink_endpoint import MavlinkEndpoint
 from firmware_py.udp_link import memory_link_pair
 from protocol.enums import DuvMode
 from protocol.errors import ConfigError
-from tests.test_fw_mavlink_harness import KEY, T0_UNIX_S, feed_sensors, make_fw
+from tests.helpers.mavlink_bench import KEY, T0_UNIX_S, feed_sensors, make_fw
 from tools.cli import gcs_cmd
 from tools.gcs import Client, GcsTimeoutError, GroundStation
 

@@ -14,8 +14,8 @@ import protocol.mavlink as pm
 from firmware_py.mavlink_endpoint import MavlinkEndpoint
 from firmware_py.udp_link import memory_link_pair
 from protocol.errors import ConfigError
-from tests.test_fw_mavlink_harness import feed_sensors, make_fw
-from tests.test_gcs_logdl import onboard_log_bytes
+from tests.helpers.mavlink_bench import feed_sensors, make_fw
+from tests.helpers.onboard_log import onboard_log_bytes
 from tools.gcs import GroundStation, LogDownloader
 from tools.gcs.linkmodel import SurfaceLink, SurfaceLinkConfig, surface_link_pair
 

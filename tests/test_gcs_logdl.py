@@ -8,36 +8,20 @@ THEN the file is byte-identical to the onboard log and every CTD record decodes.
 from __future__ import annotations
 
 import argparse
-import io
 import math
 from pathlib import Path
 
 import pytest
 
-from firmware_py.events import EventRing
 from firmware_py.mavlink_endpoint import MavlinkEndpoint
-from firmware_py.onboard_log import OnboardLog, RecordType, read_records
+from firmware_py.onboard_log import RecordType, read_records
 from firmware_py.udp_link import memory_link_pair
-from tests.test_fw_mavlink_harness import feed_sensors, make_fw
+from tests.helpers.mavlink_bench import feed_sensors, make_fw
+from tests.helpers.onboard_log import onboard_log_bytes
 from tools.cli import gcs_cmd
 from tools.gcs import Client, GroundStation, LogDownloader, LossyLink
 
 DT_S = 0.1
-
-
-def onboard_log_bytes(n_samples: int) -> bytes:
-    """A log as the firmware writes it: a boot, CTD samples every 2 s, progress records and events."""
-    buf = io.BytesIO()
-    log = OnboardLog(buf, EventRing(16))
-    log.boot(0.0, 0)
-    for k in range(n_samples):
-        t = 2.0 * k
-        log.ctd(t, 4.2 + 1e-3 * k, 28.0 - 0.01 * k, 0.5 * k, 0.497 * k)
-        if k % 10 == 0:
-            log.progress(t, t, k // 100, 0, 3, t, 0)
-        if k % 97 == 0:
-            log.event(t, 5, float(k), math.pi)
-    return buf.getvalue()
 
 
 class Rig:

@@ -14,7 +14,7 @@ import pytest
 from firmware_py.mavlink_endpoint import MavlinkEndpoint
 from firmware_py.udp_link import UdpLink
 from protocol.enums import DuvMode
-from tests.test_fw_mavlink_harness import feed_sensors, make_fw
+from tests.helpers.mavlink_bench import feed_sensors, make_fw
 from tools.cli import gcs_cmd, main
 from tools.gcs import Client, GroundStation
 

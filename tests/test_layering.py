@@ -1,26 +1,66 @@
-"""The layering in DESIGN.md is a contract: firmware_py never imports sim, hil or tools; protocol imports
-nothing of ours. import-linter checks the static imports; this test runs it so pytest enforces it too."""
+"""The layering is a contract: import-linter's contracts in pyproject.toml hold, and all of them were checked.
+
+``make test`` runs ``lint-imports`` as its own step; this test runs the same tool so a bare ``pytest``
+enforces the layering too, and it fails if a contract in pyproject.toml was not reported as kept (a typo in a
+contract, or an import-linter that silently skipped one).
+"""
 
 from __future__ import annotations
 
-import shutil
 import subprocess
 import sys
+import tomllib
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+LINT_IMPORTS = Path(sys.executable).with_name("lint-imports")  # the venv's, beside its python
 
 
-def test_import_contracts_hold() -> None:
-    exe = shutil.which("lint-imports") or str(Path(sys.executable).with_name("lint-imports"))
-    proc = subprocess.run([exe], cwd=ROOT, capture_output=True, text=True, check=False)
-    assert proc.returncode == 0, proc.stdout + proc.stderr
-    assert "broken" not in proc.stdout.lower().replace("0 broken", "")
+def run_lint_imports(config: Path) -> tuple[int, str]:
+    """Run ``lint-imports --config CONFIG`` from the repository root; returns (exit code, its output)."""
+    proc = subprocess.run(
+        [str(LINT_IMPORTS), "--config", str(config), "--no-cache"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    return proc.returncode, proc.stdout + proc.stderr
 
 
-def test_firmware_sources_name_no_forbidden_package() -> None:
-    """A belt to import-linter's braces: no dynamic import by string either."""
-    for path in (ROOT / "firmware_py").rglob("*.py"):
-        text = path.read_text()
-        for banned in ("import sim", "from sim", "import hil", "from hil", "import tools", "from tools"):
-            assert banned not in text, f"{path} mentions '{banned}'"
+def contract_names(config: Path) -> list[str]:
+    """The names of the contracts an import-linter configuration declares."""
+    table = tomllib.loads(config.read_text())["tool"]["importlinter"]
+    return [str(c["name"]) for c in table["contracts"]]
+
+
+def kept(output: str, name: str) -> bool:
+    """True when lint-imports reported the contract ``name`` as kept."""
+    return any(line.startswith(name) and line.rstrip().endswith("KEPT") for line in output.splitlines())
+
+
+def test_every_import_contract_in_pyproject_is_checked_and_kept() -> None:
+    config = ROOT / "pyproject.toml"
+    names = contract_names(config)
+    assert len(names) >= 4, names  # layers, and one forbidden contract each for firmware_py, sim, protocol
+    code, output = run_lint_imports(config)
+    assert code == 0, output
+    assert all(kept(output, n) for n in names), output
+    assert f"Contracts: {len(names)} kept, 0 broken." in output, output
+
+
+def test_a_broken_contract_fails_the_check(tmp_path: Path) -> None:
+    """The check above can fail: a contract the code breaks (tools imports hil) exits non-zero, not KEPT."""
+    config = tmp_path / "broken.toml"
+    config.write_text(
+        "[tool.importlinter]\n"
+        'root_packages = ["firmware_py", "sim", "protocol", "hil", "tools"]\n'
+        "[[tool.importlinter.contracts]]\n"
+        'name = "The host tools never import the harness (false on purpose)"\n'
+        'type = "forbidden"\n'
+        'source_modules = ["tools"]\n'
+        'forbidden_modules = ["hil"]\n'
+    )
+    code, output = run_lint_imports(config)
+    assert code != 0, output
+    assert not kept(output, contract_names(config)[0]), output

@@ -1,4 +1,5 @@
-"""``duv sim open-loop`` and ``duv demo``: figures out, bad values rejected with one line and exit 2."""
+"""``duv sim open-loop``, ``duv sim argo-dive`` and ``duv demo``: figures out, bad values rejected (one line,
+exit 2), and ``duv demo`` the same run as ``make demo``."""
 
 from __future__ import annotations
 
@@ -7,7 +8,9 @@ from pathlib import Path
 
 import pytest
 
-from tools.cli import main
+from tools.cli import build_parser, demo_cmd, main, run_cmd
+
+ROOT = Path(__file__).resolve().parents[1]
 
 BASE = ["sim", "open-loop", "--mb", "0.6", "--gamma", "0", "--rmrx", "0.03", "--duration", "600", "--uniform"]
 
@@ -54,11 +57,25 @@ def test_bad_step_and_non_number(capsys: pytest.CaptureFixture[str]) -> None:
     assert len(capsys.readouterr().err.strip().splitlines()) == 1
 
 
-def test_demo_writes_summary_and_report(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    assert main(["demo", "--out", str(tmp_path), "--depth", "200"]) == 0
+def test_argo_dive_writes_summary_and_report(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["sim", "argo-dive", "--out", str(tmp_path), "--depth", "200"]) == 0
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["result"] == "pass" and summary["max_depth_m"] >= 200.0
     assert (tmp_path / "report.png").stat().st_size > 10_000
     assert str(tmp_path / "summary.json") in capsys.readouterr().out
-    assert main(["demo", "--out", str(tmp_path / "x"), "--depth", "9000"]) == 2
+    assert main(["sim", "argo-dive", "--out", str(tmp_path / "x"), "--depth", "9000"]) == 2
     assert not (tmp_path / "x").exists()  # nothing half-written
+
+
+def test_demo_is_duv_run_of_the_paper_mission_like_make_demo(tmp_path: Path) -> None:
+    parser = build_parser()
+    default = parser.parse_args(["demo"])
+    run_args = parser.parse_args(demo_cmd.run_argv(default))
+    assert run_args.func is run_cmd.run
+    assert Path(run_args.mission) == ROOT / "missions" / "paper_dual_mode.toml"
+    assert run_args.out == Path("out/paper_dual_mode") and run_args.seed == 0 and not run_args.quiet
+    chosen = parser.parse_args(["demo", "--out", str(tmp_path), "--seed", "3", "--quiet"])
+    run_args = parser.parse_args(demo_cmd.run_argv(chosen))
+    assert run_args.out == tmp_path and run_args.seed == 3 and run_args.quiet
+    makefile = (ROOT / "Makefile").read_text()
+    assert "OUT     ?= out/paper_dual_mode" in makefile and "$(BIN)/duv demo --out $(OUT)" in makefile

@@ -1,4 +1,9 @@
-"""Build a controller by name (the firmware's parameter ``CTL_KIND`` selects it)."""
+"""Build a controller by name.
+
+The mission's ``[controller] kind`` (``backstepping``, the default, or ``pid``; ``duv run --controller``
+overrides it) selects the glide controller; the vertical (Argo) legs always fly ``vertical``. No firmware
+parameter selects it: the choice is part of the mission, fixed for the whole run.
+"""
 
 from __future__ import annotations
 

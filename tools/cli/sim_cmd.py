@@ -1,4 +1,8 @@
-"""``duv sim open-loop``: fly the plant with fixed actuator settings and print the flight figures."""
+"""``duv sim open-loop`` and ``duv sim argo-dive``: the plant alone, no firmware.
+
+``open-loop`` flies fixed actuator settings and prints the flight figures; ``argo-dive``
+(:mod:`tools.cli.argo_dive_cmd`) dives to a depth and back with full ballast and writes a summary and a plot.
+"""
 
 from __future__ import annotations
 
@@ -9,6 +13,7 @@ import sys
 from typing import Any
 
 from protocol.errors import ConfigError
+from tools.cli import argo_dive_cmd
 
 
 def register(sub: Any) -> None:
@@ -34,6 +39,7 @@ def register(sub: Any) -> None:
     )
     ol.add_argument("--json", action="store_true", help="print one JSON object")
     ol.set_defaults(func=run_open_loop_cmd)
+    argo_dive_cmd.register(simsub)
 
 
 def run_open_loop_cmd(args: argparse.Namespace) -> int:

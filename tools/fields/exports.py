@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from hil.fleet import latlon_from_xy
+from hil.geodesy import latlon_from_xy
 from tools.fields.profiles import split_casts
 from tools.fields.reconstruct import Reconstruction
 from tools.fields.samples import CtdSamples

@@ -20,8 +20,8 @@ import gsw
 import numpy as np
 
 from hil.fleet import CTD_COLUMNS as CTD_COLUMNS  # re-exported: the file format lives with its writer
-from hil.fleet import latlon_from_xy
 from hil.fleet import write_ctd_csv as write_ctd_csv  # re-exported
+from hil.geodesy import latlon_from_xy
 from protocol.errors import ConfigError
 
 #: Plausible ranges per column: a value outside is a corrupt file, not data.

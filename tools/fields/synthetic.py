@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from hil.fleet import latlon_from_xy
+from hil.geodesy import latlon_from_xy
 from sim.ocean import Ocean
 from tools.fields.samples import CtdSamples, add_teos10
 

@@ -19,7 +19,7 @@ from firmware_py.udp_link import Link, MemoryLink, memory_link_pair
 from protocol.enums import DuvMode
 from protocol.mavlink.signing import LinkId, SigningClock, configure_signing, refresh_timestamp
 
-MISSION = Path(__file__).resolve().parents[1] / "missions" / "paper_dual_mode.toml"
+MISSION = Path(__file__).resolve().parents[2] / "missions" / "paper_dual_mode.toml"
 T0_UNIX_S = datetime(2026, 3, 1, tzinfo=UTC).timestamp()
 KEY = bytes(range(32))
 MOD = pm.mavlink_module()
