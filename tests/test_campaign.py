@@ -70,6 +70,7 @@ def _comparable(out: Path) -> pd.DataFrame:
     return frame
 
 
+@pytest.mark.slow  # the campaign three times on Dask: ~50 CPU seconds
 def test_campaign_identical_for_one_and_two_workers_and_resumes(tmp_path: Path, capsys):
     one, two = tmp_path / "one", tmp_path / "two"
     assert main(["campaign", CI, "--out", str(one), "--workers", "1", "--quiet"]) == 0

@@ -196,6 +196,7 @@ def test_vehicle_names_must_be_path_safe_and_unique(tmp_path: Path) -> None:
         load_fleet(str(p))
 
 
+@pytest.mark.slow  # a fleet under the surface-only link model: ~16 CPU seconds
 def test_surface_link_delivers_only_at_the_surface_and_accounts_for_every_sample(tmp_path: Path) -> None:
     cfg = load_fleet(str(ROOT / "missions" / "network_trial_short.toml"))
     out = tmp_path / "surf"

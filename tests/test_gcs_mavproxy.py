@@ -54,6 +54,7 @@ def _vehicle_messages(tlog: Path) -> dict[str, list[Any]]:
     return out
 
 
+@pytest.mark.slow  # an external ground-station process, up to WALL_LIMIT_S of wall time
 def test_mavproxy_sees_heartbeat_attitude_and_position(tmp_path: Path) -> None:
     port = _free_udp_port()
     tlog = tmp_path / "mavproxy.tlog"

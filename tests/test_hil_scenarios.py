@@ -18,6 +18,7 @@ def test_there_are_stock_scenarios_for_the_faults_the_issue_lists() -> None:
     assert {"kill_firmware", "leak", "pump_jam", "sync_lost", "bus_noise"} <= names
 
 
+@pytest.mark.slow  # a whole mission per scenario: ~45 CPU seconds together
 @pytest.mark.parametrize("path", SCENARIOS, ids=[p.stem for p in SCENARIOS])
 def test_scenario_reaches_its_expected_outcome(path: Path, tmp_path: Path) -> None:
     summary = run_mission(str(path), tmp_path / path.stem, seed=0, quiet=True)

@@ -14,6 +14,8 @@ from firmware_py.mission import load_mission
 from hil.checks import evaluate_all
 from hil.harness import Harness, RunConfig
 
+pytestmark = pytest.mark.slow  # whole missions, hours of simulated time: ~30 and ~50 CPU seconds
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
