@@ -20,6 +20,9 @@ from tools.gcs.rrd_read import entity_paths, has_blueprint
 #: The run's Rerun recording id, as a fleet run writes it into fleet.json.
 REC_ID = "51adb126-ae26-5136-8df6-4875d2bb528d"
 
+# The shared run: two days of synthetic casts kriged on a 14 x 14 x 30 grid (~60 CPU seconds).
+pytestmark = pytest.mark.slow
+
 
 @pytest.fixture(scope="module")
 def run_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
