@@ -4,9 +4,10 @@ Test modules never import from other test modules: what two of them need is a he
 ``tests/helpers/`` (plain functions and classes, imported as ``from tests.helpers.toy_vehicle import
 make_fw``) or a fixture here.
 
-Markers (declared in pyproject.toml): ``slow`` marks the long end-to-end runs (whole missions, week-long and
-fleet runs, the MAVProxy interop), so ``pytest -m "not slow"`` (``make test-quick``) is the quick loop;
-``make test`` runs everything. ``socketcan`` marks the tests that need a real vcan0 (``make test-vcan``).
+Markers (declared in pyproject.toml): ``slow`` marks the long end-to-end runs (whole missions and fault
+scenarios, fleet, campaign and fields runs, the MAVProxy interop; more than about 20 s each), so
+``pytest -m "not slow"`` (``make test-quick``) is the quick loop and ``make test`` runs everything.
+``socketcan`` marks the tests that need a real vcan0 (``make test-vcan``).
 """
 
 from __future__ import annotations
