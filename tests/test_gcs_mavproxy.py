@@ -20,7 +20,7 @@ import pytest
 
 from firmware_py.mavlink_endpoint import MavlinkEndpoint
 from firmware_py.udp_link import UdpLink
-from tests.test_fw_mavlink_harness import feed_sensors, make_fw
+from tests.helpers.mavlink_bench import feed_sensors, make_fw
 
 WALL_LIMIT_S = 25.0
 MAV_TYPE_SUBMARINE = 12
@@ -54,6 +54,7 @@ def _vehicle_messages(tlog: Path) -> dict[str, list[Any]]:
     return out
 
 
+@pytest.mark.slow  # an external ground-station process, up to WALL_LIMIT_S of wall time
 def test_mavproxy_sees_heartbeat_attitude_and_position(tmp_path: Path) -> None:
     port = _free_udp_port()
     tlog = tmp_path / "mavproxy.tlog"
