@@ -297,9 +297,8 @@ class Harness:
         """Run until the mission is over and the vehicle has surfaced, or the duration limit."""
         cfg = self.cfg
         if not self.inprocess:
-            self.wait_for_nodes(
-                max(cfg.sync_timeout_s, 180.0)
-            )  # generous: node processes boot slowly in a VM
+            # generous: two Python node processes boot in minutes under a software-emulated VM on a busy host
+            self.wait_for_nodes(max(cfg.sync_timeout_s, 600.0))
         limit_s = cfg.max_duration_s if cfg.max_duration_s is not None else cfg.mission.limits.max_duration_s
         n_steps = round(limit_s / STEP_S)
         actions = sorted(cfg.actions, key=lambda a: a[0])
