@@ -23,7 +23,7 @@ import pytest
 
 from firmware_py.mavlink_endpoint import MavlinkEndpoint
 from firmware_py.udp_link import UdpLink
-from tests.test_fw_mavlink_harness import feed_sensors, make_fw
+from tests.helpers.mavlink_bench import feed_sensors, make_fw
 
 ROOT = Path(__file__).resolve().parents[1]
 CHROMIUM = Path("/usr/bin/chromium")
