@@ -5,14 +5,15 @@ sensor frames fresh at that instant and SYNC; the firmware node runs every tick 
 actuator frames and STEP_DONE; the safety node answers STEP_DONE too; the plant advances only once it holds
 both. Two topologies share this loop:
 
-- ``inprocess``: the three nodes in this process, one python-can ``virtual`` Bus each on one channel; the
-  harness pumps each node's bus in a fixed order, so the run is deterministic by construction.
+- ``inprocess``: the three nodes in this process, one Bus each on one channel (``lockstep`` by default,
+  hil/lockstep_bus.py; python-can's ``virtual`` gives the same frames); the harness pumps each node's bus in
+  a fixed order, so the run is deterministic by construction.
 - ``plant``: only the plant here, on any bus (``socketcan:vcan0``); the firmware and safety nodes are other
   processes (``duv hil firmware|safety``). The plant waits for both STEP_DONEs up to ``sync_timeout_s``
   of wall time, then fails with a clear message instead of hanging.
 
-Every frame the plant sends or receives goes to the CAN log in candump format stamped with simulated time, so
-two runs with one seed give identical logs.
+Every frame the plant sends or receives goes to the CAN log in candump format stamped with simulated time
+(hil/canlog.py, written in batches), so two runs with one seed give identical logs.
 """
 
 from __future__ import annotations
@@ -33,9 +34,10 @@ from firmware_py.flight import FlightSoftware, build_flight_software
 from firmware_py.mission import Mission
 from firmware_py.safety import SafetyNode
 from hil.bus import IN_PROCESS, SharedMessage, open_bus, parse_bus_spec
+from hil.canlog import CandumpLog
+from hil.lockstep_bus import LockstepBus
 from hil.trace import COLUMNS, Trace
 from protocol.can import CODECS
-from protocol.can.candump import format_candump_line
 from protocol.enums import DuvMode, NodeId
 from protocol.errors import ConfigError
 from sim.can_node import PlantCanNode
@@ -66,7 +68,7 @@ class RunConfig:
     seed: int = 0
     params: str = "consistent"
     topology: str = "inprocess"  # or "plant"
-    bus: str = "virtual"
+    bus: str = "lockstep"  # in-process: lockstep or virtual (frame-identical); else e.g. socketcan:vcan0
     can_log: IO[str] | None = None
     max_duration_s: float | None = None  # default: the mission's limit
     sync_timeout_s: float = 5.0  # wall time the plant waits for STEP_DONE (topology "plant")
@@ -97,6 +99,10 @@ class Endpoint:
         self.duplicate_next = False
         self.sent = 0
         self.dropped = 0
+        # The lockstep bus takes (id, data, time) without a can.Message; any other bus gets a shared message.
+        self._put: Callable[[int, bytes, float], None] = (
+            bus.send_frame if isinstance(bus, LockstepBus) else self._put_message
+        )
 
     def send(self, frame_id: int, data: bytearray) -> None:
         payload: bytes | None = bytes(data)
@@ -114,15 +120,25 @@ class Endpoint:
 
     def raw_send(self, frame_id: int, payload: bytes) -> None:
         """Log and send one frame, bypassing the fault filter."""
-        t = self._h.plant.t_s
-        self._h.log_frame(t, frame_id, payload)
-        self.bus.send(SharedMessage(timestamp=t, arbitration_id=frame_id, data=payload, is_extended_id=False))
+        h = self._h
+        t = h.plant.t_s
+        if h.candump is not None:
+            h.candump.write(t, frame_id, payload)
+        self._put(frame_id, payload, t)
         self.sent += 1
+
+    def _put_message(self, frame_id: int, payload: bytes, t_s: float) -> None:
+        self.bus.send(
+            SharedMessage(timestamp=t_s, arbitration_id=frame_id, data=payload, is_extended_id=False)
+        )
 
     def pump(self, handle: Callable[[int, bytes | bytearray], None]) -> int:
         """Hand every frame waiting on this bus to ``handle``; returns how many."""
+        bus = self.bus
+        if isinstance(bus, LockstepBus):
+            return bus.drain(handle)
         n = 0
-        recv = self.bus.recv
+        recv = bus.recv
         while True:
             msg = recv(0.0)
             if msg is None:
@@ -138,6 +154,8 @@ class Harness:
         self.cfg = cfg
         self.mission = cfg.mission
         self.can_log = cfg.can_log
+        #: can.log's writer (batched; flushed by :meth:`run` and :meth:`close`).
+        self.candump: CandumpLog | None = CandumpLog(cfg.can_log) if cfg.can_log is not None else None
         self.vehicle = vehicle if vehicle is not None else load_params(cfg.params)
         self.ocean = Ocean(seed=cfg.seed)
         self.sensors = SensorSuite(seed=cfg.seed)
@@ -218,9 +236,8 @@ class Harness:
         self.faults_injected.append({"t_s": round(t_s, 3), "fault": name})
 
     def log_frame(self, t_s: float, frame_id: int, data: bytes | bytearray) -> None:
-        if self.can_log is not None:
-            self.can_log.write(format_candump_line(t_s, "vcan0", frame_id, data))
-            self.can_log.write("\n")
+        if self.candump is not None:
+            self.candump.write(t_s, frame_id, data)
 
     # ------------------------------------------------------------------ the loop
     def wait_for_nodes(self, timeout_s: float) -> None:
@@ -324,6 +341,8 @@ class Harness:
                 self.end_reason = "mission done, at the surface"
                 break
         self._record()
+        if self.candump is not None:
+            self.candump.flush()
 
     def _pace(self, due: float) -> None:
         """Real time: wait for the step's wall-clock instant; count how late it starts."""
@@ -424,5 +443,7 @@ class Harness:
             )
 
     def close(self) -> None:
+        if self.candump is not None:
+            self.candump.flush()
         for ep in self.endpoints:
             ep.bus.shutdown()

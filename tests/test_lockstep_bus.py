@@ -82,3 +82,52 @@ def test_a_run_on_lockstep_is_the_run_on_virtual_frame_for_frame() -> None:
     virtual, lockstep = _can_log("virtual"), _can_log("lockstep")
     assert virtual.count("\n") > 50_000  # 600 s of a mission: ~14 frames per 0.1 s step
     assert lockstep == virtual
+
+
+def test_send_frame_and_drain_keep_the_contract() -> None:
+    a, b = LockstepBus("t5"), LockstepBus("t5", can_filters=[{"can_id": 0x101, "can_mask": 0x7FF}])
+    c = LockstepBus("t5")
+    try:
+        a.send_frame(0x100, b"\x01", 1.5)
+        a.send(_msg(1))
+        a.send_frame(0x101, b"\x02", 2.5)
+        got: list[tuple[int, bytes]] = []
+        assert c.drain(lambda i, d: got.append((i, bytes(d)))) == 3
+        assert got == [(0x100, b"\x01"), (0x101, bytes([1])), (0x101, b"\x02")]  # in send order
+        # recv turns a queued tuple into the message the sender would have built; filters still apply
+        msg = b.recv(0.0)
+        assert msg is not None and msg.arbitration_id == 0x101 and msg.timestamp == 1.0
+        msg = b.recv(0.0)
+        assert msg is not None and (msg.arbitration_id, bytes(msg.data), msg.timestamp) == (
+            0x101,
+            b"\x02",
+            2.5,
+        )
+        assert not msg.is_extended_id and b.recv(0.0) is None and a.recv(0.0) is None
+        a.send_frame(0x100, b"\x03", 3.0)
+        a.send_frame(0x101, b"\x04", 3.0)
+        seen: list[int] = []
+        assert b.drain(lambda i, d: seen.append(i)) == 1 and seen == [0x101]
+    finally:
+        for bus in (a, b, c):
+            bus.shutdown()
+    with pytest.raises(can.CanOperationError):
+        a.send_frame(0x100, b"", 0.0)
+
+
+def test_duv_run_outputs_are_the_same_on_both_buses_and_move_with_the_seed() -> None:
+    """can.log, onboard.log, summary.json (but its wall time and bus) and every trace column, by SHA-256.
+
+    A fault scenario (leak, 316 s simulated) through ``duv run``'s own code, ground station included.
+    """
+    from tools.bench.identity import fingerprint
+
+    lockstep = fingerprint("scenarios/leak.toml", seed=0, bus="lockstep")
+    virtual = fingerprint("scenarios/leak.toml", seed=0, bus="virtual")
+    assert lockstep["can_frames_sent"] > 40_000 and len(lockstep["trace"]) > 20
+    assert {k: v for k, v in lockstep.items() if k != "bus"} == {
+        k: v for k, v in virtual.items() if k != "bus"
+    }
+    other = fingerprint("scenarios/leak.toml", seed=1, bus="lockstep")  # the check can fail: a seed moves it
+    assert other["can_log"] != lockstep["can_log"] and other["summary"] != lockstep["summary"]
+    assert other["trace"]["depth_m"] != lockstep["trace"]["depth_m"]

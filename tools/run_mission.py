@@ -45,7 +45,7 @@ def run_mission(
     out_dir: Path,
     *,
     seed: int = 0,
-    bus: str = "virtual",
+    bus: str = "lockstep",
     quiet: bool = False,
     spawn: bool = True,
     realtime: bool = False,

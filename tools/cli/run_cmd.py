@@ -1,4 +1,4 @@
-"""``duv run MISSION [--bus virtual] [--out DIR] [--seed N]``: a mission in the HIL harness.
+"""``duv run MISSION [--bus lockstep|virtual|socketcan:CH] [--out DIR] [--seed N]``: a mission in the HIL.
 
 Exit 0 when the mission's own checks pass, 1 when they fail, 2 on bad input.
 """
@@ -20,8 +20,8 @@ def register(sub: Any) -> None:
     p.add_argument(
         "--bus",
         default=None,
-        help="virtual (python-can's, the default for a mission), lockstep (the same without locks or copies; "
-        "the default for a fleet), or socketcan:CHANNEL (firmware and safety node as their own processes)",
+        help="lockstep (in-process, no locks or copies; the default), virtual (python-can's in-process bus, "
+        "frame-identical), or socketcan:CHANNEL (firmware and safety node as their own processes)",
     )
     p.add_argument("--out", type=Path, default=None, help="output directory (default: out/<mission name>)")
     p.add_argument("--seed", type=int, default=0, help="seed of the ocean and sensor noise (default 0)")
@@ -66,7 +66,7 @@ def run(args: argparse.Namespace) -> int:
         args.mission,
         out,
         seed=args.seed,
-        bus=args.bus if args.bus is not None else "virtual",
+        bus=args.bus if args.bus is not None else "lockstep",
         quiet=args.quiet,
         realtime=args.realtime,
         link=args.link,
