@@ -15,12 +15,13 @@ Equations (Kirchhoff form, internal masses frozen within a step):
 
 The 6x6 generalised mass matrix is factored once per step (Schur complement of the diagonal translational
 block; see :meth:`RigidBody.set_mass_properties`), not per Runge-Kutta stage. ``f`` is the submerged
-fraction of the hull (free surface). Every method on the hot path works on preallocated lists and
-local floats.
+fraction of the hull (free surface). The hot path works on local floats and short-lived tuples (a
+derivative returns its 13 rates as one); nothing outlives a step.
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from math import asin, atan2, cos, sin, sqrt
 
 G_MPS2 = 9.81  # gravitational acceleration [m/s^2] (the paper's sanity numbers use 9.81)
@@ -163,12 +164,40 @@ class RigidBody:
         self.beta_rad = 0.0
         self.submerged_fraction = 1.0
         self.speed_through_water_mps = 0.0
-        # RK4 buffers.
-        self._k1 = [0.0] * N_STATE
-        self._k2 = [0.0] * N_STATE
-        self._k3 = [0.0] * N_STATE
-        self._k4 = [0.0] * N_STATE
-        self._xs = [0.0] * N_STATE
+        # The per-step inputs again as two tuples the derivative unpacks into locals in one go (rebuilt by
+        # set_mass_properties and set_environment, the only writers of these fields).
+        self._inputs: tuple[float, ...] = ()
+        self._solve: tuple[float, ...] = ()
+        self._pack()
+
+    def _pack(self) -> None:
+        self._inputs = (
+            self.c1,
+            self.c2,
+            self.c3,
+            self.m,
+            self.m_d,
+            self.cur_n,
+            self.cur_e,
+            self.cur_d,
+            self.a1,
+            self.a2,
+            self.a3,
+        )
+        self._solve = (
+            self.j11,
+            self.j22,
+            self.j33,
+            self.j12,
+            self.j13,
+            self.j23,
+            self.s11,
+            self.s22,
+            self.s33,
+            self.s12,
+            self.s13,
+            self.s23,
+        )
 
     # ------------------------------------------------------------------ per-step inputs
     def set_mass_properties(
@@ -217,16 +246,29 @@ class RigidBody:
         self.s22 = (b11 * b33 - b13 * b13) * inv
         self.s23 = (b12 * b13 - b11 * b23) * inv
         self.s33 = (b11 * b22 - b12 * b12) * inv
+        self._pack()
 
     def set_environment(self, m_d_kg: float, cur_n_mps: float, cur_e_mps: float, cur_d_mps: float) -> None:
         """Displaced mass of the submerged hull [kg] and the water velocity (NED) [m/s] for this step."""
         self.m_d = m_d_kg
         self.cur_n, self.cur_e, self.cur_d = cur_n_mps, cur_e_mps, cur_d_mps
+        self._pack()
 
     # ------------------------------------------------------------------ equations of motion
     def derivative(self, x: list[float], out: list[float]) -> None:
         """Write dx/dt of state ``x`` into ``out`` (both lists of 13 floats)."""
+        out[:] = self._rates(x)
+
+    def _rates(self, x: Sequence[float]) -> tuple[float, ...]:
+        """dx/dt of state ``x``, in state order.
+
+        The hot path (4 calls per step): the inputs are read into locals once, the arithmetic is exactly the
+        expression tree it always was (so the results are the same bits), and the 13 rates come back as one
+        tuple instead of 13 indexed stores.
+        """
         _bx, _by, bz, e0, e1, e2, e3, u, v, w, p, q, r = x
+        (c1, c2, c3, m, m_d, cur_n, cur_e, cur_d, a1, a2, a3) = self._inputs
+        (j11, j22, j33, j12, j13, j23, s11, s22, s33, s12, s13, s23) = self._solve
         # Rotation body -> inertial from the quaternion.
         R11 = 1.0 - 2.0 * (e2 * e2 + e3 * e3)
         R12 = 2.0 * (e1 * e2 - e0 * e3)
@@ -237,7 +279,6 @@ class RigidBody:
         R31 = 2.0 * (e1 * e3 - e0 * e2)
         R32 = 2.0 * (e2 * e3 + e0 * e1)
         R33 = 1.0 - 2.0 * (e1 * e1 + e2 * e2)
-        c1, c2, c3 = self.c1, self.c2, self.c3
         g = G_MPS2
 
         # Free surface: the hull's vertical half-extent about the CB; buoyancy scales with the submerged part.
@@ -249,7 +290,7 @@ class RigidBody:
                 f = 1.0
             elif f < 0.0:
                 f = 0.0
-        wm = (self.m - f * self.m_d) * g  # net weight [N], + down
+        wm = (m - f * m_d) * g  # net weight [N], + down
         Fx = wm * R31
         Fy = wm * R32
         Fz = wm * R33
@@ -258,9 +299,9 @@ class RigidBody:
         Tz = g * (c1 * R32 - c2 * R31)
 
         # Velocity relative to the water (current rotated into the body frame).
-        ur = u - (R11 * self.cur_n + R21 * self.cur_e + R31 * self.cur_d)
-        vr = v - (R12 * self.cur_n + R22 * self.cur_e + R32 * self.cur_d)
-        wr = w - (R13 * self.cur_n + R23 * self.cur_e + R33 * self.cur_d)
+        ur = u - (R11 * cur_n + R21 * cur_e + R31 * cur_d)
+        vr = v - (R12 * cur_n + R22 * cur_e + R32 * cur_d)
+        wr = w - (R13 * cur_n + R23 * cur_e + R33 * cur_d)
         vr2 = ur * ur + vr * vr + wr * wr
         if self.hydrodynamics:
             if vr2 > 1e-12:
@@ -313,12 +354,12 @@ class RigidBody:
         PA1 = Mf1 * ur
         PA2 = Mf2 * vr
         PA3 = Mf3 * wr
-        P1 = self.a1 * u - Mf1 * cb1 + (q * c3 - r * c2)
-        P2 = self.a2 * v - Mf2 * cb2 + (r * c1 - p * c3)
-        P3 = self.a3 * w - Mf3 * cb3 + (p * c2 - q * c1)
-        H1 = (c2 * w - c3 * v) + self.j11 * p + self.j12 * q + self.j13 * r
-        H2 = (c3 * u - c1 * w) + self.j12 * p + self.j22 * q + self.j23 * r
-        H3 = (c1 * v - c2 * u) + self.j13 * p + self.j23 * q + self.j33 * r
+        P1 = a1 * u - Mf1 * cb1 + (q * c3 - r * c2)
+        P2 = a2 * v - Mf2 * cb2 + (r * c1 - p * c3)
+        P3 = a3 * w - Mf3 * cb3 + (p * c2 - q * c1)
+        H1 = (c2 * w - c3 * v) + j11 * p + j12 * q + j13 * r
+        H2 = (c3 * u - c1 * w) + j12 * p + j22 * q + j23 * r
+        H3 = (c1 * v - c2 * u) + j13 * p + j23 * q + j33 * r
         # Right-hand sides: P x Omega + F - M_f (Omega x cb), and Pi x Omega + P x V - P_A x cb + T.
         # The M_f (Omega x cb) term is d/dt of the current seen from the turning body (d(R^T v_c)/dt =
         # -Omega x cb); P_A x cb turns P x V into P_rb x V + P_A x V_r: the Munk moment acts on the flow
@@ -330,47 +371,106 @@ class RigidBody:
         t2 = H3 * p - H1 * r + P3 * u - P1 * w - (PA3 * cb1 - PA1 * cb3) + Ty
         t3 = H1 * q - H2 * p + P1 * v - P2 * u - (PA1 * cb2 - PA2 * cb1) + Tz
         # Solve the mass matrix by its Schur complement.
-        y1 = f1 / self.a1
-        y2 = f2 / self.a2
-        y3 = f3 / self.a3
+        y1 = f1 / a1
+        y2 = f2 / a2
+        y3 = f3 / a3
         t1 -= c2 * y3 - c3 * y2
         t2 -= c3 * y1 - c1 * y3
         t3 -= c1 * y2 - c2 * y1
-        pd = self.s11 * t1 + self.s12 * t2 + self.s13 * t3
-        qd = self.s12 * t1 + self.s22 * t2 + self.s23 * t3
-        rd = self.s13 * t1 + self.s23 * t2 + self.s33 * t3
-        out[IU] = (f1 + c2 * rd - c3 * qd) / self.a1
-        out[IV] = (f2 + c3 * pd - c1 * rd) / self.a2
-        out[IW] = (f3 + c1 * qd - c2 * pd) / self.a3
-        out[IP] = pd
-        out[IQ] = qd
-        out[IR] = rd
+        pd = s11 * t1 + s12 * t2 + s13 * t3
+        qd = s12 * t1 + s22 * t2 + s23 * t3
+        rd = s13 * t1 + s23 * t2 + s33 * t3
         # Kinematics: b_dot = R V, q_dot = q (x) (0, Omega) / 2.
-        out[IX] = R11 * u + R12 * v + R13 * w
-        out[IY] = R21 * u + R22 * v + R23 * w
-        out[IZ] = R31 * u + R32 * v + R33 * w
-        out[IQ0] = 0.5 * (-e1 * p - e2 * q - e3 * r)
-        out[IQ1] = 0.5 * (e0 * p + e2 * r - e3 * q)
-        out[IQ2] = 0.5 * (e0 * q - e1 * r + e3 * p)
-        out[IQ3] = 0.5 * (e0 * r + e1 * q - e2 * p)
+        return (
+            R11 * u + R12 * v + R13 * w,
+            R21 * u + R22 * v + R23 * w,
+            R31 * u + R32 * v + R33 * w,
+            0.5 * (-e1 * p - e2 * q - e3 * r),
+            0.5 * (e0 * p + e2 * r - e3 * q),
+            0.5 * (e0 * q - e1 * r + e3 * p),
+            0.5 * (e0 * r + e1 * q - e2 * p),
+            (f1 + c2 * rd - c3 * qd) / a1,
+            (f2 + c3 * pd - c1 * rd) / a2,
+            (f3 + c1 * qd - c2 * pd) / a3,
+            pd,
+            qd,
+            rd,
+        )
 
     def step(self, x: list[float], dt_s: float) -> None:
         """Advance state ``x`` in place by ``dt_s`` with classical RK4; renormalise the quaternion."""
-        k1, k2, k3, k4, xs = self._k1, self._k2, self._k3, self._k4, self._xs
+        # Unrolled over the 13 states (no index loops); the same sums as x[i] + h * k[i], term by term.
+        rates = self._rates
         h2 = 0.5 * dt_s
-        self.derivative(x, k1)
-        for i in range(N_STATE):
-            xs[i] = x[i] + h2 * k1[i]
-        self.derivative(xs, k2)
-        for i in range(N_STATE):
-            xs[i] = x[i] + h2 * k2[i]
-        self.derivative(xs, k3)
-        for i in range(N_STATE):
-            xs[i] = x[i] + dt_s * k3[i]
-        self.derivative(xs, k4)
+        (x0, x1, x2, x3, x4, x5, x6, x7, x8, x9, x10, x11, x12) = x
+        (a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, a11, a12) = rates(x)
+        (b0, b1, b2, b3, b4, b5, b6, b7, b8, b9, b10, b11, b12) = rates(
+            (
+                x0 + h2 * a0,
+                x1 + h2 * a1,
+                x2 + h2 * a2,
+                x3 + h2 * a3,
+                x4 + h2 * a4,
+                x5 + h2 * a5,
+                x6 + h2 * a6,
+                x7 + h2 * a7,
+                x8 + h2 * a8,
+                x9 + h2 * a9,
+                x10 + h2 * a10,
+                x11 + h2 * a11,
+                x12 + h2 * a12,
+            )
+        )
+        (c0, c1, c2, c3, c4, c5, c6, c7, c8, c9, c10, c11, c12) = rates(
+            (
+                x0 + h2 * b0,
+                x1 + h2 * b1,
+                x2 + h2 * b2,
+                x3 + h2 * b3,
+                x4 + h2 * b4,
+                x5 + h2 * b5,
+                x6 + h2 * b6,
+                x7 + h2 * b7,
+                x8 + h2 * b8,
+                x9 + h2 * b9,
+                x10 + h2 * b10,
+                x11 + h2 * b11,
+                x12 + h2 * b12,
+            )
+        )
+        (d0, d1, d2, d3, d4, d5, d6, d7, d8, d9, d10, d11, d12) = rates(
+            (
+                x0 + dt_s * c0,
+                x1 + dt_s * c1,
+                x2 + dt_s * c2,
+                x3 + dt_s * c3,
+                x4 + dt_s * c4,
+                x5 + dt_s * c5,
+                x6 + dt_s * c6,
+                x7 + dt_s * c7,
+                x8 + dt_s * c8,
+                x9 + dt_s * c9,
+                x10 + dt_s * c10,
+                x11 + dt_s * c11,
+                x12 + dt_s * c12,
+            )
+        )
         h6 = dt_s / 6.0
-        for i in range(N_STATE):
-            x[i] += h6 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i])
+        x[:] = (
+            x0 + h6 * (a0 + 2.0 * (b0 + c0) + d0),
+            x1 + h6 * (a1 + 2.0 * (b1 + c1) + d1),
+            x2 + h6 * (a2 + 2.0 * (b2 + c2) + d2),
+            x3 + h6 * (a3 + 2.0 * (b3 + c3) + d3),
+            x4 + h6 * (a4 + 2.0 * (b4 + c4) + d4),
+            x5 + h6 * (a5 + 2.0 * (b5 + c5) + d5),
+            x6 + h6 * (a6 + 2.0 * (b6 + c6) + d6),
+            x7 + h6 * (a7 + 2.0 * (b7 + c7) + d7),
+            x8 + h6 * (a8 + 2.0 * (b8 + c8) + d8),
+            x9 + h6 * (a9 + 2.0 * (b9 + c9) + d9),
+            x10 + h6 * (a10 + 2.0 * (b10 + c10) + d10),
+            x11 + h6 * (a11 + 2.0 * (b11 + c11) + d11),
+            x12 + h6 * (a12 + 2.0 * (b12 + c12) + d12),
+        )
         n = 1.0 / sqrt(x[IQ0] * x[IQ0] + x[IQ1] * x[IQ1] + x[IQ2] * x[IQ2] + x[IQ3] * x[IQ3])
         x[IQ0] *= n
         x[IQ1] *= n

@@ -30,7 +30,7 @@ def write_report(columns: dict[str, np.ndarray], path: Path, title: str) -> None
         ax.set_xlabel("t [s]")
         ax.set_ylabel(ylabel)
         ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=7, loc="best")
+        ax.legend(fontsize=7, loc="upper right")
 
     deg = 180.0 / np.pi
     # gamma in (-90, 270] deg, as the firmware reads it: the vertical hang (180) then plots as a line, not as
@@ -46,7 +46,9 @@ def write_report(columns: dict[str, np.ndarray], path: Path, title: str) -> None
     panel(7, [("m_b_kg", "m_b", 1.0), ("m_b_target_kg", "target", 1.0)], "ballast m_b [kg]")
     panel(8, [("gamma_rad", "gamma", deg), ("gamma_target_rad", "target", deg)], "rotation gamma [deg]")
     panel(9, [("r_mrx_m", "r_mrx", 1000.0), ("r_mrx_target_m", "target", 1000.0)], "shift r_mrx [mm]")
-    fig.tight_layout()
+    # Fixed margins, not tight_layout: that renders the whole figure once more to measure its text (a third of
+    # the report's time on a long mission); a fixed legend corner, not "best", which searches every line.
+    fig.subplots_adjust(left=0.06, right=0.98, bottom=0.05, top=0.94, wspace=0.28, hspace=0.3)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path)
+    fig.savefig(path, pil_kwargs={"compress_level": 1})  # zlib level 1: a third of the time, ~1.5x the bytes
     plt.close(fig)
