@@ -50,5 +50,5 @@ def write_report(columns: dict[str, np.ndarray], path: Path, title: str) -> None
     # the report's time on a long mission); a fixed legend corner, not "best", which searches every line.
     fig.subplots_adjust(left=0.06, right=0.98, bottom=0.05, top=0.94, wspace=0.28, hspace=0.3)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, pil_kwargs={"compress_level": 1})  # zlib level 1: a third of the time, ~1.5x the bytes
+    fig.savefig(path, pil_kwargs={"compress_level": 1})  # zlib level 1: faster, ~7 % more bytes
     plt.close(fig)

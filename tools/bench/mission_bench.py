@@ -1,10 +1,11 @@
 """``mission_rtf``: the paper's dual-mode mission in lockstep on the in-process bus, telemetry recorded.
 
-This is ``duv run`` itself (tools.run_mission): plant, firmware and safety nodes, every frame over
-python-can's virtual bus and into can.log, the firmware's MAVLink telemetry through the ground station into
-telemetry.rrd, the report. Simulated seconds per wall second for the whole run (into a temporary directory).
-``mission_rtf_lockstep`` is the same run on the lockstep bus (hil/lockstep_bus.py: python-can's bus API
-without the virtual bus's locks and copies, frame-identical), the bus fleet runs use.
+This is ``duv run`` itself (tools.run_mission) with its defaults: plant, firmware and safety nodes, every
+frame over the default in-process bus (``lockstep``, hil/lockstep_bus.py) and into can.log, the firmware's
+MAVLink telemetry through the ground station into telemetry.rrd, the onboard log, the report. Simulated
+seconds per wall second for the whole run (into a temporary directory). ``mission_rtf_virtual`` is the same
+run on python-can's ``virtual`` bus (frame-identical, slower). ``mission_cpu_rtf`` divides by the process's
+CPU time instead of the wall clock: on a shared, loaded machine it moves far less than the wall figure.
 """
 
 from __future__ import annotations
@@ -19,23 +20,25 @@ from tools.run_mission import run_mission
 ROOT = Path(__file__).resolve().parents[2]
 
 
-def _one(name: str, bus: str) -> tuple[dict[str, Any], float]:
+def _one(name: str, bus: str) -> tuple[dict[str, Any], float, float]:
     with tempfile.TemporaryDirectory(prefix="duv-bench-") as tmp:
         t0 = time.perf_counter()
+        c0 = time.process_time()
         summary = run_mission(str(ROOT / "missions" / f"{name}.toml"), Path(tmp) / "run", quiet=True, bus=bus)
-        return summary, time.perf_counter() - t0
+        return summary, time.perf_counter() - t0, time.process_time() - c0
 
 
 def run(quick: bool) -> dict[str, float]:
     """Run the paper mission (the short Argo mission with ``quick``) on both in-process buses."""
     name = "hil_short_argo" if quick else "paper_dual_mode"
-    summary, wall = _one(name, "virtual")
-    fast, wall_fast = _one(name, "lockstep")
+    summary, wall, cpu = _one(name, "lockstep")
+    slow, wall_slow, _ = _one(name, "virtual")
     sim = float(summary["sim_time_s"])
     checks: dict[str, dict[str, Any]] = summary["checks"]
     return {
         "mission_rtf": sim / wall,
-        "mission_rtf_lockstep": float(fast["sim_time_s"]) / wall_fast,
+        "mission_cpu_rtf": sim / cpu,
+        "mission_rtf_virtual": float(slow["sim_time_s"]) / wall_slow,
         "mission_sim_s": sim,
         "mission_wall_s": wall,
         "mission_frames_per_s": float(summary["can_frames_sent"]) / wall,
