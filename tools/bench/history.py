@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any
 
 #: Figures drawn in the trend plot (when present in a record), one panel each.
-TREND_KEYS = ("mission_rtf", "plant_step_us", "firmware_tick_us", "can_speedup_ratio")
+TREND_KEYS = ("mission_rtf", "mission_cpu_rtf", "plant_step_us", "firmware_tick_us", "can_speedup_ratio")
 
 _ROOT = Path(__file__).resolve().parents[2]
 
