@@ -41,7 +41,7 @@ def execute_case(case: Case, run_dir: str, bus: str | None) -> dict[str, Any]:
         case.path,
         Path(run_dir),
         seed=case.seed,
-        bus=bus or "virtual",
+        bus=bus or "lockstep",  # duv run's default
         quiet=True,
         controller=case.controller,
         overrides=case.overrides,
