@@ -33,6 +33,12 @@ EARTH_RADIUS_M = 6371000.0
 TWO_PI = 2.0 * math.pi
 GAMMA_CUT = 0.5 * math.pi  # nav.gamma_rad is in [-pi/2, 3 pi/2)
 _ALPHA_TABLE_STEP_DEG = 0.25
+#: Largest steady-glide angle of attack the estimator models [rad] (~29 deg; a glider stalls far below it).
+#: It bounds the alpha table whatever EST_KD is: sqrt(K_D0 / K_D) grows without limit as K_D -> 0, and with
+#: it the table length (memory and start-up time) and the cost of a parameter change in the control loop.
+ALPHA_MAX_RAD = 0.5
+#: So the table never has more than this many entries ((90 deg + 29 deg) / 0.25 deg + 2).
+ALPHA_TABLE_MAX_LEN = int((90.0 + math.degrees(ALPHA_MAX_RAD)) / _ALPHA_TABLE_STEP_DEG) + 2
 
 
 def depth_from_pressure_m(p_dbar: float, lat_deg: float) -> float:
@@ -109,10 +115,11 @@ class Estimator:
         """Apply parameters and tabulate alpha(|pitch|) of the steady glide."""
         self.prm = prm
         kd0, kd, kl = prm.EST_KD0, prm.EST_KD, prm.EST_KL
-        a_star = math.sqrt(kd0 / kd) if kd > 0.0 else 0.5  # minimum path angle (the polar's tangent point)
+        # minimum path angle (the polar's tangent point), capped: pitch(alpha) still decreases on (0, a_star]
+        a_star = min(math.sqrt(kd0 / kd), ALPHA_MAX_RAD) if kd > 0.0 else ALPHA_MAX_RAD
         self.alpha_max_rad = a_star
         self.pitch_min_deg = glide_path_deg(a_star, kd0, kd, kl) - math.degrees(a_star)
-        n = int((90.0 - self.pitch_min_deg) / _ALPHA_TABLE_STEP_DEG) + 2
+        n = min(int((90.0 - self.pitch_min_deg) / _ALPHA_TABLE_STEP_DEG) + 2, ALPHA_TABLE_MAX_LEN)
         tab = array("d", [0.0]) * n
         for i in range(n):
             target = min(self.pitch_min_deg + i * _ALPHA_TABLE_STEP_DEG, 90.0)

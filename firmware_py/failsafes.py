@@ -71,6 +71,8 @@ _N = len(FAILSAFES)
 _BITS = tuple(int(f) for f, _ in FAILSAFES)
 _ACTIONS = tuple(int(a) for _, a in FAILSAFES)
 _ROW = {f: i for i, (f, _) in enumerate(FAILSAFES)}
+#: The fault bits whose action is ABORT (the flight software aborts once per newly latched bit, not per tick).
+ABORT_FAULT_BITS: int = sum(int(f) for f, a in FAILSAFES if a is A.ABORT)
 # actuator feedback movement smaller than this (fraction of the range) is "no change"
 _STALL_FRACTION = 0.01  # well above the feedback noise (2 g, 0.2 mm, 2 mrad)
 _ACT_FLAG_BITS = (1, 2, 4)  # SensorInputs.actuator_faults bits: buoyancy, shifter, rotator

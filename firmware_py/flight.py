@@ -25,7 +25,7 @@ from firmware_py.control.model import ActuatorLimits
 from firmware_py.control.types import ActuatorRates, NavState, Setpoint
 from firmware_py.estimator import Estimator
 from firmware_py.events import EventId, EventRing
-from firmware_py.failsafes import FailsafeAction, FailsafeInputs, Failsafes
+from firmware_py.failsafes import ABORT_FAULT_BITS, FailsafeAction, FailsafeInputs, Failsafes
 from firmware_py.inputs import ActuatorTargets, SensorInputs
 from firmware_py.mission import LEG_KIND_CODE, Mission
 from firmware_py.modes import Action, ModeEvent, ModeMachine
@@ -147,6 +147,9 @@ class FlightSoftware:
         self._dt_s = self.sched_prm.SCH_CTL_PER_S
         self._active_ctl: AttitudeController | None = None
         self._fault_handled = 0  # latched bits whose SURFACE action has been dispatched
+        self._abort_handled = (
+            0  # latched ABORT-class bits whose ABORT has been dispatched (no re-abort per tick)
+        )
         self._targets_init = False
         self.log: OnboardLog | None = None
         self._log_cursor = 0
@@ -205,6 +208,7 @@ class FlightSoftware:
         """Operator: un-latch fault bits."""
         self.failsafes.clear(t_s, bits)
         self._fault_handled &= self.failsafes.latched
+        self._abort_handled &= self.failsafes.latched
         return CommandResult.ACCEPTED
 
     def set_param(self, t_s: float, name: str, value: object) -> CommandResult:
@@ -312,8 +316,13 @@ class FlightSoftware:
         fctx.mission_elapsed_s = seq.elapsed(t_s) if seq.started and not seq.done else math.nan
         latched = self.failsafes.update(t_s, self.inputs, nav, self.targets, fctx)
         action = self.failsafes.action
-        if action is FailsafeAction.ABORT and mode is not M.ABORT:
-            modes.dispatch(t_s, ModeEvent.ABORT)
+        # Edge-triggered: a latched ABORT fault aborts once. Re-aborting every tick while the fault stays
+        # latched made ABORT -> SAFE (at the surface) -> ABORT flap every tick for the rest of the run.
+        new_abort = latched & ABORT_FAULT_BITS & ~self._abort_handled
+        if new_abort:
+            self._abort_handled |= new_abort
+            if mode is not M.ABORT:
+                modes.dispatch(t_s, ModeEvent.ABORT)
         elif action is FailsafeAction.SURFACE and latched & ~self._fault_handled:
             self._fault_handled = latched
             modes.dispatch(t_s, ModeEvent.FAULT)

@@ -26,7 +26,6 @@ from __future__ import annotations
 import math
 import re
 import sys
-import tomllib
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -39,6 +38,7 @@ from firmware_py.mission import load_mission
 from firmware_py.onboard_log import RecordType, read_records
 from hil.harness import Harness, RunConfig
 from protocol.errors import ConfigError
+from protocol.toml_file import read_toml
 from sim.plant import InitialCondition
 from sim.sensors import EARTH_RADIUS_M, SensorConfig
 
@@ -143,9 +143,8 @@ def position_error_summary(error_m: np.ndarray, dead_reckoned: np.ndarray) -> di
 def is_fleet_file(path: str) -> bool:
     """True when ``path`` parses as TOML with ``[[vehicle]]`` tables (a fleet, not a mission)."""
     try:
-        with open(path, "rb") as fh:
-            return isinstance(tomllib.load(fh).get("vehicle"), list)
-    except (OSError, tomllib.TOMLDecodeError):
+        return isinstance(read_toml(path).get("vehicle"), list)
+    except ConfigError:
         return False
 
 
@@ -157,13 +156,7 @@ def _number(src: str, field: str, value: object, lo: float, hi: float, unit: str
 
 def load_fleet(path: str) -> FleetConfig:
     """Parse and validate a fleet file (and every vehicle's mission file)."""
-    try:
-        with open(path, "rb") as fh:
-            data = tomllib.load(fh)
-    except OSError as exc:
-        raise ConfigError(path, "file", f"cannot be read ({exc.strerror})") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(path, "toml", f"must be valid TOML ({exc})") from None
+    data = read_toml(path)
     for key in data:
         if key not in _TOP_KEYS:
             raise ConfigError(path, key, f"unknown key; allowed: {', '.join(_TOP_KEYS)}")

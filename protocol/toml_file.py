@@ -1,21 +1,66 @@
-"""Read a TOML file the way every loader here does: a parsed table, or one ConfigError naming the file."""
+"""Read a TOML file the way every loader here does: a parsed table, or one ConfigError naming the file.
+
+Every way a file can be bad ends in the same one-line ConfigError (the command line prints it and exits 2):
+unreadable, not UTF-8, not valid TOML, or nested deeper than :data:`MAX_NESTING` (no configuration of ours
+nests more than a few levels; a file nested thousands of levels deep would exhaust the parser's recursion).
+"""
 
 from __future__ import annotations
 
 import tomllib
 from pathlib import Path
-from typing import Any
+from typing import Any, Final
 
 from protocol.errors import ConfigError
 
+#: Deepest nesting of tables and arrays accepted (ours use at most 4).
+MAX_NESTING: Final[int] = 32
+#: Largest file accepted [bytes]: a mission, scenario or parameter file is a few kB.
+MAX_FILE_BYTES: Final[int] = 16 * 1024 * 1024
+
 
 def read_toml(path: str | Path) -> dict[str, Any]:
-    """Parse ``path``; an unreadable file or invalid TOML is a ConfigError (field ``-``) with the reason."""
+    """Parse ``path``; an unreadable, undecodable, invalid or too deeply nested file is a ConfigError."""
     source = str(path)
     try:
         with open(path, "rb") as fh:
-            return tomllib.load(fh)
+            data = fh.read(MAX_FILE_BYTES + 1)
     except OSError as exc:
         raise ConfigError(source, "-", f"cannot read: {exc.strerror}") from None
+    if len(data) > MAX_FILE_BYTES:
+        raise ConfigError(source, "-", f"larger than {MAX_FILE_BYTES} bytes")
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ConfigError(source, "-", f"not UTF-8 text (byte {exc.start})") from None
+    try:
+        table = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(source, "-", f"not valid TOML ({str(exc).splitlines()[0]})") from None
+    except RecursionError:
+        raise ConfigError(source, "-", f"nested deeper than {MAX_NESTING} levels") from None
+    depth = nesting_depth(table)
+    if depth > MAX_NESTING:
+        raise ConfigError(source, "-", f"nested {depth} levels deep; at most {MAX_NESTING} allowed")
+    return table
+
+
+def nesting_depth(value: object, limit: int = MAX_NESTING + 1) -> int:
+    """Levels of tables/arrays in ``value`` (a scalar is 0), counted iteratively up to ``limit``."""
+    deepest = 0
+    stack: list[tuple[object, int]] = [(value, 0)]
+    while stack:
+        item, depth = stack.pop()
+        if isinstance(item, dict):
+            children: list[object] = list(item.values())
+        elif isinstance(item, list):
+            children = list(item)
+        else:
+            continue
+        depth += 1
+        if depth > deepest:
+            deepest = depth
+            if deepest >= limit:
+                return deepest
+        stack.extend((child, depth) for child in children)
+    return deepest

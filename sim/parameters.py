@@ -16,12 +16,12 @@ expected), a range, and a source. :func:`load_params` accepts ``"paper"`` (Table
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
 
 from protocol.errors import ConfigError
+from protocol.toml_file import read_toml
 
 DATA_DIR = Path(__file__).resolve().parent / "data"
 BUILTIN_SETS: tuple[str, ...] = ("paper", "consistent")
@@ -288,16 +288,12 @@ def load_params(name_or_path: str) -> VehicleParams:
     """
     path = resolve_path(name_or_path)
     source = str(path) if name_or_path not in BUILTIN_SETS else f"sim/data/{name_or_path}.toml"
+    if not path.exists():
+        raise ConfigError(source, "-", f"no such file; use one of {', '.join(BUILTIN_SETS)} or a path")
     try:
-        raw = tomllib.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ConfigError(
-            source, "-", f"no such file; use one of {', '.join(BUILTIN_SETS)} or a path"
-        ) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ConfigError(source, "-", f"cannot read the file ({exc.__class__.__name__})") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(source, "-", f"not valid TOML ({exc})") from None
+        raw = read_toml(path)
+    except ConfigError as exc:  # the built-in sets are named by their short source
+        raise ConfigError(source, exc.field, exc.allowed) from None
     return params_from_dict(raw, source)
 
 
