@@ -9,6 +9,11 @@ UDP convention (ArduPilot and PX4 SITL): the vehicle sends to ``127.0.0.1:14550`
 arrives*: from then on it answers to that datagram's source address (so a ground station on an ephemeral port
 or another host works without configuration). The peer is kept after that (the first sender wins); a ground
 station that restarts on another port is found again only with ``learn_peer="latest"``.
+
+A MAVLink endpoint calls :meth:`UdpLink.require_confirmation`: then a datagram's source becomes the peer only
+when the endpoint calls :meth:`UdpLink.confirm_sender` after accepting a frame from it (a valid, and with a
+key validly signed, message). Otherwise any datagram, even garbage or a forged command that is refused, would
+redirect the vehicle's telemetry to whoever sent it.
 """
 
 from __future__ import annotations
@@ -81,6 +86,8 @@ class UdpLink:
         self.peer: tuple[str, int] | None = remote
         self.learn_peer: PeerPolicy = learn_peer
         self._learnt = False
+        self._confirm = False
+        self._last_source: tuple[str, int] | None = None
         self.tx_datagrams = 0
         self.rx_datagrams = 0
         self.tx_errors = 0  # no peer yet, or the OS refused (e.g. ICMP port unreachable)
@@ -91,6 +98,22 @@ class UdpLink:
         """The bound (host, port), with the ephemeral port resolved."""
         host, port = self._sock.getsockname()[:2]
         return str(host), int(port)
+
+    def require_confirmation(self) -> None:
+        """Learn the peer only from senders confirmed by :meth:`confirm_sender` (what an endpoint wants)."""
+        self._confirm = True
+
+    def confirm_sender(self) -> None:
+        """The last datagram received was accepted: its source may become the peer (per ``learn_peer``)."""
+        source = self._last_source
+        if source is not None:
+            self._learn(source)
+
+    def _learn(self, source: tuple[str, int]) -> None:
+        policy = self.learn_peer
+        if policy == "latest" or (policy == "first" and not self._learnt):
+            self.peer = source
+            self._learnt = True
 
     def send(self, data: bytes) -> None:
         """Send one datagram to the current peer; counts an error (never raises) when that fails."""
@@ -106,7 +129,7 @@ class UdpLink:
         self.tx_datagrams += 1
 
     def recv(self) -> bytes | None:
-        """The next datagram, or ``None``; learns the peer per :attr:`learn_peer`."""
+        """The next datagram, or ``None``; learns the peer per :attr:`learn_peer` (or on confirmation)."""
         while True:
             try:
                 data, addr = self._sock.recvfrom(MAX_DATAGRAM_BYTES)
@@ -117,10 +140,10 @@ class UdpLink:
                 self.rx_errors += 1
                 continue
             self.rx_datagrams += 1
-            policy = self.learn_peer
-            if policy == "latest" or (policy == "first" and not self._learnt):
-                self.peer = (str(addr[0]), int(addr[1]))
-                self._learnt = True
+            source = (str(addr[0]), int(addr[1]))
+            self._last_source = source
+            if not self._confirm:
+                self._learn(source)
             return data
 
     def close(self) -> None:

@@ -136,6 +136,11 @@ class SigningClock:
         self._clock = clock_unix_s
         self._last = 0
 
+    def advance_to(self, ticks: int) -> None:
+        """Never return less than ``ticks`` from now on (a timestamp restored from persistent storage)."""
+        if ticks > self._last:
+            self._last = min(int(ticks), SIGNING_TIMESTAMP_MAX)
+
     def now(self) -> int:
         """The current signing timestamp (>= every value returned before)."""
         ticks = signing_timestamp(self._clock())
@@ -196,15 +201,27 @@ def disable_signing(mav: Any) -> None:
 #: A stream (link id, system, component) first seen more than this before the newest timestamp is a replay of
 #: an old recording: one minute in 10-us ticks, as the MAVLink signing spec suggests.
 NEW_STREAM_WINDOW_TICKS: Final[int] = 6_000_000
+#: A frame stamped more than this ahead of the receiver's own clock is refused (one minute): an authentic
+#: frame from a ground station whose clock is far ahead (or a captured one replayed much later with a forged
+#: clock) must not drag the receiver's timestamp forward and lock out every later fresh frame.
+MAX_AHEAD_TICKS: Final[int] = 6_000_000
 
 
-def check_signature_first(mav: Any, msgbuf: bytearray, src_system: int, src_component: int) -> bool:
+def check_signature_first(
+    mav: Any,
+    msgbuf: bytearray,
+    src_system: int,
+    src_component: int,
+    clock: SigningClock | None = None,
+    max_ahead_ticks: int = MAX_AHEAD_TICKS,
+) -> bool:
     """pymavlink's signature check with the order fixed: the signature first, then the replay window.
 
     pymavlink 2.4.50 records a frame's timestamp for its stream *before* comparing the signature, so one
     forged frame with a far-future timestamp would make every genuine frame of that stream look like a
     replay (a denial of service by anyone who can inject a datagram). Here only authentic frames move the
-    timestamps.
+    timestamps. With ``clock`` (the receiver's own :class:`SigningClock`), a frame stamped more than
+    ``max_ahead_ticks`` ahead of it is refused too, whatever its signature.
     """
     sig = mav.signing
     key = sig.secret_key
@@ -215,6 +232,8 @@ def check_signature_first(mav: Any, msgbuf: bytearray, src_system: int, src_comp
         return False
     stream = (int(msgbuf[-13]), src_system, src_component)
     stamp = int.from_bytes(bytes(msgbuf[-12:-6]), "little")
+    if clock is not None and stamp > clock.now() + max_ahead_ticks:
+        return False  # too far in the future: it would lock out every later frame of its stream
     last = sig.stream_timestamps.get(stream)
     if last is not None:
         if stamp <= last:
@@ -227,10 +246,15 @@ def check_signature_first(mav: Any, msgbuf: bytearray, src_system: int, src_comp
     return True
 
 
-def install_signature_check(mav: Any) -> None:
-    """Replace ``mav``'s signature check with :func:`check_signature_first` (vehicle and ground alike)."""
+def install_signature_check(
+    mav: Any, clock: SigningClock | None = None, max_ahead_ticks: int = MAX_AHEAD_TICKS
+) -> None:
+    """Replace ``mav``'s signature check with :func:`check_signature_first` (vehicle and ground alike).
+
+    ``clock``: bound how far ahead of it an incoming timestamp may be (see :data:`MAX_AHEAD_TICKS`).
+    """
 
     def check(msgbuf: bytearray, src_system: int, src_component: int) -> bool:
-        return check_signature_first(mav, msgbuf, src_system, src_component)
+        return check_signature_first(mav, msgbuf, src_system, src_component, clock, max_ahead_ticks)
 
     setattr(mav, "check_signature", check)  # noqa: B010 - replaces a bound method on this instance only
