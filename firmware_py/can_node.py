@@ -1,8 +1,12 @@
 """The firmware's CAN node: frames in -> :class:`SensorInputs`, :class:`ActuatorTargets` -> frames out.
 
 A thin shell (STYLE.md 1) around :class:`~firmware_py.flight.FlightSoftware`.
-``handle(frame_id, data)`` decodes each received frame into the protocol Receiver (which counts rejects;
-wire input never raises) and marks the sensor fresh. ``on_time(t_s)`` stamps the fresh sensors with ``t_s``
+``handle(frame_id, data)`` decodes each received frame into the protocol Receiver (which counts rejects by
+reason: length, CRC, range, unknown id, repeated or replayed counter; wire input never raises) and marks the
+sensor fresh. SYNC is also checked for plausibility (:class:`~protocol.can.sync.SyncGuard`: the step moves
+forward a little, the time neither goes back nor leaps) before it may move the firmware's time; a refused
+one is counted as IMPLAUSIBLE. The reject counts go into the core's inputs (``can_rx_*``), so telemetry
+reports them. ``on_time(t_s)`` stamps the fresh sensors with ``t_s``
 and copies them into the core's inputs. In lockstep, SYNC carries the time: the node runs the core's due
 ticks, sends the actuator targets, the heartbeats that are due and STEP_DONE. In real time the process loop
 calls :meth:`run_tick` from its own clock. Nothing is allocated per frame or tick: values live in
@@ -19,7 +23,18 @@ from protocol.can import CODECS
 from protocol.can import frames as F  # noqa: N812 - F.<FRAME>.<SIGNAL> reads like the DBC
 from protocol.can.codec import DROP_WEIGHT_ARM_KEY
 from protocol.can.health import Receiver
-from protocol.can.status import accepted
+from protocol.can.status import (
+    BAD_CRC,
+    BAD_LENGTH,
+    IMPLAUSIBLE,
+    OUT_OF_RANGE,
+    REPEATED,
+    REPLAYED,
+    STALE,
+    UNKNOWN_ID,
+    accepted,
+)
+from protocol.can.sync import SyncGuard
 from protocol.can.tx import SendFn, TxFrame
 from protocol.enums import NodeId
 
@@ -94,6 +109,7 @@ class FirmwareCanNode:
             CODECS["DROP_WEIGHT_STATUS"].frame_id: _ACT,
         }
         self._id_sync = CODECS["SYNC"].frame_id
+        self.sync_guard = SyncGuard()
         self._fresh = 0
         self._any_rx = False
         self._t_next_hb = 0.0
@@ -122,8 +138,12 @@ class FirmwareCanNode:
             return
         self._any_rx = True
         if frame_id == self._id_sync:
-            step = int(self._v_sync[F.SYNC.STEP])
             t_s = self._v_sync[F.SYNC.SIM_TIME]
+            step = self.sync_guard.accept(self._v_sync[F.SYNC.STEP], t_s)
+            if step < 0:  # intact but implausible: it must not move the firmware's clock
+                self.rx.counts[IMPLAUSIBLE] += 1
+                self.rx.health["SYNC"].counts[IMPLAUSIBLE] += 1
+                return
             if self.on_sync is not None:
                 self.on_sync(step, t_s)
             ticks = self.run_tick(t_s)
@@ -140,6 +160,10 @@ class FirmwareCanNode:
         if self._any_rx:
             si.t_can_rx_s = t_s
             self._any_rx = False
+        n = self.rx.counts
+        si.can_rx_corrupt = float(n[BAD_LENGTH] + n[BAD_CRC] + n[OUT_OF_RANGE])
+        si.can_rx_stale = float(n[REPEATED] + n[REPLAYED] + n[IMPLAUSIBLE] + n[STALE])
+        si.can_rx_unknown = float(n[UNKNOWN_ID])
         if fresh & _PRESSURE:
             si.pressure_dbar = self._v_depth[F.DEPTH.PRESSURE]
             si.t_pressure_s = t_s
@@ -234,7 +258,9 @@ class FirmwareCanNode:
         v[0] = float(NodeId.FIRMWARE)
         v[1] = 1.0
         v[2] = float(int(t_s))
-        v[3] = float(min(self.rx.counts[3] + self.rx.counts[4] + self.rx.counts[5], 65535))
+        n = self.rx.counts  # every frame refused, for whatever reason
+        bad = n[BAD_LENGTH] + n[BAD_CRC] + n[OUT_OF_RANGE] + n[UNKNOWN_ID] + n[REPEATED] + n[REPLAYED]
+        v[3] = float(min(bad + n[IMPLAUSIBLE], 65535))
         self.tx_node_hb.emit()
 
     def _send_done(self, step: int, ticks: int) -> None:

@@ -63,6 +63,11 @@ class SensorInputs:
         # link liveness: last frame of any kind on the CAN bus, last message from the ground station
         "t_can_rx_s",
         "t_ground_link_s",
+        # CAN frames the node refused so far (telemetry): corrupt (length, CRC, range), stale (repeated,
+        # replayed, implausible, timed out), unknown id
+        "can_rx_corrupt",
+        "can_rx_stale",
+        "can_rx_unknown",
     )
 
     pressure_dbar: float
@@ -100,6 +105,9 @@ class SensorInputs:
     t_actuator_s: float
     t_can_rx_s: float
     t_ground_link_s: float
+    can_rx_corrupt: float
+    can_rx_stale: float
+    can_rx_unknown: float
 
     def __init__(self) -> None:
         for name in self.__slots__:
@@ -108,6 +116,9 @@ class SensorInputs:
         self.leak = 0.0
         self.drop_weight_released = 0.0
         self.actuator_faults = 0.0
+        self.can_rx_corrupt = 0.0
+        self.can_rx_stale = 0.0
+        self.can_rx_unknown = 0.0
 
 
 class ActuatorTargets:

@@ -2,19 +2,33 @@
 
 Like the emergency ejection system in the paper's tail fairing, it shares nothing with the flight software
 but the bus. When FW_HEARTBEAT has not been seen for ``timeout_s`` (simulated time from SYNC, or a monotonic
-clock on a bench), or the depth passes ``max_depth_m``, it sends SAFETY_DROP_WEIGHT_CMD with the arming key,
-repeatedly, until DROP_WEIGHT_STATUS reports the release. It also answers every SYNC with STEP_DONE (node
-SAFETY) so that the plant does not advance before the safety node has seen the step (lockstep determinism).
+clock on a bench), or the depth is over ``max_depth_m`` on persistent, plausible evidence, it sends
+SAFETY_DROP_WEIGHT_CMD with the arming key, repeatedly, until DROP_WEIGHT_STATUS reports the release. It also
+answers every SYNC with STEP_DONE (node SAFETY) so that the plant does not advance before the safety node has
+seen the step (lockstep determinism).
+
+Evidence discipline (a single bad frame must not release the weight):
+
+* every frame goes through a protocol :class:`~protocol.can.health.Receiver` (length, CRC, range, rolling
+  counter freshness; rejects counted by reason in :attr:`SafetyNode.rx`), SYNC also through
+  :class:`~protocol.can.sync.SyncGuard` (no time leaps);
+* the depth trips only after :data:`DEPTH_TRIP_FRAMES` consecutive over-limit DEPTH frames spanning at least
+  :data:`DEPTH_TRIP_S`, each plausible: within :data:`MAX_DEPTH_RATE_DBAR_S` of the last plausible sample
+  for the time between them (a hull cannot move faster), implausible ones are counted and restart the run;
+* cross-check: while the CTD (a second pressure sensor) is fresh and reads well below the limit, the trip
+  waits until the over-limit evidence has lasted :data:`DISAGREE_TRIP_S`.
 """
 
 from __future__ import annotations
 
 import math
+from typing import Final
 
-from protocol.can import CODECS
 from protocol.can import frames as F  # noqa: N812 - F.<FRAME>.<SIGNAL> reads like the DBC
 from protocol.can.codec import DROP_WEIGHT_ARM_KEY
-from protocol.can.status import accepted
+from protocol.can.health import Receiver
+from protocol.can.status import IMPLAUSIBLE, accepted
+from protocol.can.sync import SyncGuard
 from protocol.can.tx import SendFn, TxFrame
 from protocol.enums import NodeId
 
@@ -22,10 +36,19 @@ STATE_MONITORING = 1
 STATE_TRIPPED = 2
 STATE_RELEASED = 3
 
-_HB = CODECS["FW_HEARTBEAT"]
-_SYNC = CODECS["SYNC"]
-_DEPTH = CODECS["DEPTH"]
-_DW_STATUS = CODECS["DROP_WEIGHT_STATUS"]
+#: Consecutive plausible over-limit DEPTH frames needed to trip, and the time they must span [s].
+DEPTH_TRIP_FRAMES: Final[int] = 10
+DEPTH_TRIP_S: Final[float] = 1.0
+#: Fastest plausible pressure change [dbar/s] (~5 m/s vertical; the DUV moves < 0.5 m/s) plus sensor noise.
+MAX_DEPTH_RATE_DBAR_S: Final[float] = 5.0
+DEPTH_NOISE_DBAR: Final[float] = 3.0
+#: A CTD pressure this much below the limit disagrees with the depth sensor [dbar] ...
+CTD_DISAGREE_DBAR: Final[float] = 50.0
+#: ... while it is at most this old [s]; then the trip needs this long of over-limit evidence [s].
+CTD_FRESH_S: Final[float] = 10.0
+DISAGREE_TRIP_S: Final[float] = 30.0
+
+_LISTENS = ("FW_HEARTBEAT", "SYNC", "DEPTH", "DROP_WEIGHT_STATUS", "CTD")
 
 
 class SafetyNode:
@@ -43,7 +66,25 @@ class SafetyNode:
         self.t_started_s = math.nan
         self.trip_reason = ""
         self._t_next_hb = 0.0
-        self._rx = {c.frame_id: (c, c.new_values()) for c in (_HB, _SYNC, _DEPTH, _DW_STATUS)}
+        #: Every frame the node listens to, with per-reason reject counts.
+        self.rx = Receiver(_LISTENS, timeouts_s=dict.fromkeys(_LISTENS))
+        v = self.rx.values
+        self._v_hb = v["FW_HEARTBEAT"]
+        self._v_sync = v["SYNC"]
+        self._v_depth = v["DEPTH"]
+        self._v_dw = v["DROP_WEIGHT_STATUS"]
+        self._v_ctd = v["CTD"]
+        self._ids = {self.rx.health[n].codec.frame_id: i for i, n in enumerate(_LISTENS)}
+        self.sync_guard = SyncGuard()
+        # depth evidence
+        self._p_ref = math.nan  # last plausible pressure [dbar] and when it arrived
+        self._t_ref = math.nan
+        self._run = 0  # consecutive plausible over-limit frames, since _t_run
+        self._t_run = math.nan
+        self._ctd_p = math.nan
+        self._t_ctd = math.nan
+        #: DEPTH frames refused as implausible (also in rx.counts[IMPLAUSIBLE], with SYNCs).
+        self.depth_implausible = 0
         self._tx_release = TxFrame("SAFETY_DROP_WEIGHT_CMD", send)
         self._tx_hb = TxFrame("SAFETY_HEARTBEAT", send)
         self._tx_done = TxFrame("STEP_DONE", send)
@@ -51,27 +92,62 @@ class SafetyNode:
 
     def handle(self, frame_id: int, data: bytes | bytearray) -> None:
         """Process one received frame (anything not listened to is ignored)."""
-        entry = self._rx.get(frame_id)
-        if entry is None:
+        which = self._ids.get(frame_id)
+        if which is None:
             return
-        codec, vals = entry
-        if not accepted(codec.decode_into(data, vals)):
+        if not accepted(self.rx.feed(frame_id, data, self.t_s)):
             return
-        if codec is _HB:
+        if which == 0:  # FW_HEARTBEAT
             self.t_last_fw_s = self.t_s
-        elif codec is _DEPTH:
-            if vals[F.DEPTH.PRESSURE] > self.max_depth_dbar:
-                self._trip("depth limit")
-        elif codec is _DW_STATUS:
-            if vals[F.DROP_WEIGHT_STATUS.STATE] >= 2.0 and self.state == STATE_TRIPPED:
+        elif which == 2:  # DEPTH
+            self._depth(self._v_depth[F.DEPTH.PRESSURE])
+        elif which == 3:  # DROP_WEIGHT_STATUS
+            if self._v_dw[F.DROP_WEIGHT_STATUS.STATE] >= 2.0 and self.state == STATE_TRIPPED:
                 self.state = STATE_RELEASED
+        elif which == 4:  # CTD: the second pressure source
+            self._ctd_p = self._v_ctd[F.CTD.PRESSURE]
+            self._t_ctd = self.t_s
         else:  # SYNC: the plant's clock
-            self.advance(vals[F.SYNC.SIM_TIME])
+            t_s = self._v_sync[F.SYNC.SIM_TIME]
+            step = self.sync_guard.accept(self._v_sync[F.SYNC.STEP], t_s)
+            if step < 0:
+                self._implausible("SYNC")
+                return
+            self.advance(t_s)
             if self.lockstep:
                 done = self._tx_done.values
-                done[F.STEP_DONE.STEP] = vals[F.SYNC.STEP]
+                done[F.STEP_DONE.STEP] = float(step)
                 done[F.STEP_DONE.NODE] = float(NodeId.SAFETY)
                 self._tx_done.emit()
+
+    def _implausible(self, frame: str) -> None:
+        self.rx.counts[IMPLAUSIBLE] += 1
+        self.rx.health[frame].counts[IMPLAUSIBLE] += 1
+
+    def _depth(self, p_dbar: float) -> None:
+        """One accepted DEPTH sample: plausibility, then the over-limit run."""
+        t = self.t_s
+        ref = self._p_ref
+        if ref == ref and abs(p_dbar - ref) > MAX_DEPTH_RATE_DBAR_S * (t - self._t_ref) + DEPTH_NOISE_DBAR:
+            self.depth_implausible += 1
+            self._implausible("DEPTH")
+            self._run = 0
+            return
+        self._p_ref = p_dbar
+        self._t_ref = t
+        if p_dbar <= self.max_depth_dbar:
+            self._run = 0
+            return
+        if self._run == 0:
+            self._t_run = t
+        self._run += 1
+        lasted = t - self._t_run
+        if self._run < DEPTH_TRIP_FRAMES or lasted < DEPTH_TRIP_S:
+            return
+        ctd_fresh = self._t_ctd == self._t_ctd and t - self._t_ctd <= CTD_FRESH_S
+        if ctd_fresh and self._ctd_p < self.max_depth_dbar - CTD_DISAGREE_DBAR and lasted < DISAGREE_TRIP_S:
+            return  # the second sensor disagrees: wait for longer evidence
+        self._trip("depth limit")
 
     def advance(self, t_s: float) -> None:
         """Move the clock to ``t_s`` and run the watchdog (called from SYNC, or by a real-time loop)."""

@@ -192,7 +192,7 @@ class PlantCanNode:
                 hb.values[2] = uptime
                 hb.emit()
         v = tx["SYNC"].values
-        v[F.SYNC.STEP] = float(step)
+        v[F.SYNC.STEP] = float(step % 65536)  # the low 16 bits on the wire; receivers unwrap
         v[F.SYNC.SIM_TIME] = t_s
         tx["SYNC"].emit()
 

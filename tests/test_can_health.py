@@ -14,6 +14,7 @@ from protocol.can import (
     OK,
     OUT_OF_RANGE,
     REPEATED,
+    REPLAYED,
     SATURATED,
     STALE,
     UNKNOWN_ID,
@@ -132,7 +133,7 @@ def test_100k_random_frames_never_raise_and_are_counted_exactly() -> None:
         elif codec.has_crc and data[-1] != _crc_ref(bytes([fid & 0xFF, fid >> 8]) + data[:-1]):
             assert status == BAD_CRC
         else:
-            assert status in (OK, SATURATED, MISSING, OUT_OF_RANGE, REPEATED)
+            assert status in (OK, SATURATED, MISSING, OUT_OF_RANGE, REPEATED, REPLAYED)
         expected[status] += 1
     counts = rx.counts
     assert counts[UNKNOWN_ID] == expected[UNKNOWN_ID] == sum(1 for f in ids if int(f) not in BY_ID)
@@ -140,9 +141,10 @@ def test_100k_random_frames_never_raise_and_are_counted_exactly() -> None:
     assert counts[BAD_CRC] == expected[BAD_CRC] > 0
     assert counts[OUT_OF_RANGE] == expected[OUT_OF_RANGE] > 0
     assert counts[REPEATED] == expected[REPEATED]
+    assert counts[REPLAYED] == expected[REPLAYED]
     accepted = expected[OK] + expected[SATURATED] + expected[MISSING]
     assert counts[OK] == accepted > 0
     assert counts[SATURATED] == expected[SATURATED]
-    dropped = sum(counts[s] for s in (BAD_LENGTH, BAD_CRC, OUT_OF_RANGE, UNKNOWN_ID, REPEATED))
+    dropped = sum(counts[s] for s in (BAD_LENGTH, BAD_CRC, OUT_OF_RANGE, UNKNOWN_ID, REPEATED, REPLAYED))
     assert dropped + accepted == n
     assert sum(h.counts[BAD_CRC] for h in rx.health.values()) == counts[BAD_CRC]

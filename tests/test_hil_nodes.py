@@ -29,7 +29,7 @@ def test_safety_node_releases_the_drop_weight_when_the_firmware_falls_silent() -
         t = step * 0.1
         if t < 10.0:
             node.handle(*_frame("FW_HEARTBEAT", step % 16, MODE=2))
-        node.handle(*_frame("SYNC", STEP=step, SIM_TIME=t))
+        node.handle(*_frame("SYNC", step % 16, STEP=step, SIM_TIME=t))  # SYNC is protected: counter
         # A heartbeat is stamped with the last SYNC's time (the node's clock): the trip comes within one step
         # of 30 s after the last heartbeat (9.9 s), never earlier.
         if t < 39.75:

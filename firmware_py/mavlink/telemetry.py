@@ -280,9 +280,10 @@ class Telemetry:
                 -1,  # remaining [%]: the power node reports energy, not capacity
                 0,
                 self.counters.bad_frames() % 65536,
-                0,  # errors_count1 = bad CAN frames: the CAN node adapter owns that count
-                0,
-                0,
+                # errors_count1..3: CAN frames the firmware refused (corrupt, stale/replayed, unknown id)
+                _clamp_int(si.can_rx_corrupt, 0, 65535),
+                _clamp_int(si.can_rx_stale, 0, 65535),
+                _clamp_int(si.can_rx_unknown, 0, 65535),
                 0,
             )
         )

@@ -6,6 +6,16 @@ reason, per frame and in total. ``poll(t_s)`` marks frames stale whose timeout (
 the caller) has run out. Rolling counters of end-to-end frames detect repeated frames (dropped) and
 missing frames (accepted; the lost ones are counted).
 
+Freshness (a replayed or delayed frame must not pass): a protected frame is accepted only when its counter is
+1 to :data:`COUNTER_WINDOW` ahead of the last accepted one, and, for a jump of ``d > 1`` on a cyclic frame,
+only when at least ``(d - 1) / 2`` periods have passed since that one (``d - 1`` frames were lost, so about
+``d`` periods must have gone by). Anything else is REPLAYED: a copy of a frame 2 to 15 transmissions old,
+replayed between two genuine frames, is refused. After a real gap longer than the window the receiver
+resynchronises on :data:`RESYNC_FRAMES` consecutive frames whose counters follow each other, or once the
+frame has gone stale. The 4-bit counter cannot tell a frame replayed exactly 15 transmissions late, right
+before the genuine one, from that genuine one: it is accepted and the genuine frame is then REPEATED (one
+period of old values; a longer counter or a MAC would be needed to do better).
+
 Usage on a hot path::
 
     rx = Receiver()                       # every frame of the DBC
@@ -25,6 +35,7 @@ from protocol.can.status import (
     N_STATUS,
     OK,
     REPEATED,
+    REPLAYED,
     SATURATED,
     STALE,
     UNKNOWN_ID,
@@ -33,12 +44,25 @@ from protocol.errors import ConfigError
 
 #: Default timeout of a cyclic frame, in periods (a frame is stale after this many periods of silence).
 TIMEOUT_PERIODS = 3.0
+#: Largest counter jump accepted (up to 6 frames lost in a row); half the 4-bit counter's range less one.
+COUNTER_WINDOW = 7
+#: Consecutive out-of-window frames with consecutive counters after which the receiver follows them.
+RESYNC_FRAMES = 3
 
 
 class FrameHealth:
     """Health of one frame at one receiver: last arrival, last counter, counts by status."""
 
-    __slots__ = ("codec", "timeout_s", "last_rx_s", "last_counter", "stale", "counts")
+    __slots__ = (
+        "codec",
+        "timeout_s",
+        "last_rx_s",
+        "last_counter",
+        "stale",
+        "counts",
+        "resync_counter",
+        "resync_run",
+    )
 
     def __init__(self, codec: FrameCodec, timeout_s: float | None) -> None:
         self.codec = codec
@@ -54,6 +78,9 @@ class FrameHealth:
         #: as SATURATED or MISSING), counts[SATURATED] = accepted with a clamped value, counts[MISSING] =
         #: frames lost before an accepted one (not events), the rest = dropped frames by reason.
         self.counts = [0] * N_STATUS
+        #: Counter of the last frame refused as REPLAYED, and how many in a row followed each other.
+        self.resync_counter = -1
+        self.resync_run = 0
 
     def age_s(self, t_s: float) -> float:
         """Time since the last accepted frame (inf before the first)."""
@@ -111,13 +138,16 @@ class Receiver:
                     delta = (counter - last) % COUNTER_MODULO
                     if delta == 0:
                         status = REPEATED
+                    elif not self._fresh(codec, health, delta, t_s) and not self._resync(health, counter):
+                        status = REPLAYED
                     elif delta > 1:
                         health.counts[MISSING] += delta - 1
                         self.counts[MISSING] += delta - 1
                         if status == OK:
                             status = MISSING
-                if status != REPEATED:
+                if status != REPEATED and status != REPLAYED:
                     health.last_counter = counter
+                    health.resync_run = 0
                     values[:] = scratch
         else:
             status = codec.decode_into(data, values)
@@ -133,6 +163,27 @@ class Receiver:
         health.last_rx_s = t_s
         health.stale = False
         return status
+
+    @staticmethod
+    def _fresh(codec: FrameCodec, health: FrameHealth, delta: int, t_s: float) -> bool:
+        """A counter ``delta`` ahead is plausible: inside the window and, for a jump, enough time passed."""
+        if delta > COUNTER_WINDOW:
+            return False
+        period = codec.cycle_time_s
+        if delta == 1 or period is None or health.last_rx_s is None:
+            return True
+        return t_s - health.last_rx_s >= 0.5 * (delta - 1) * period
+
+    @staticmethod
+    def _resync(health: FrameHealth, counter: int) -> bool:
+        """Track refused frames; True once RESYNC_FRAMES of them in a row had consecutive counters."""
+        prev = health.resync_counter
+        health.resync_counter = counter
+        if prev >= 0 and (counter - prev) % COUNTER_MODULO == 1:
+            health.resync_run += 1
+        else:
+            health.resync_run = 1
+        return health.resync_run >= RESYNC_FRAMES
 
     def poll(self, t_s: float) -> int:
         """Mark frames whose timeout ran out at ``t_s`` stale; returns how many became stale now.
@@ -171,4 +222,4 @@ def _default_timeout(codec: FrameCodec, periods: float) -> float | None:
     return None if codec.cycle_time_s is None else periods * codec.cycle_time_s
 
 
-__all__ = ["TIMEOUT_PERIODS", "FrameHealth", "Receiver"]
+__all__ = ["COUNTER_WINDOW", "RESYNC_FRAMES", "TIMEOUT_PERIODS", "FrameHealth", "Receiver"]

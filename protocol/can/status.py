@@ -23,6 +23,8 @@ class Status(IntEnum):
     UNKNOWN_ID = 6  # dropped: id not in the DBC (or not subscribed)
     REPEATED = 7  # dropped: same rolling counter as the last accepted frame
     STALE = 8  # not a frame outcome: a frame did not arrive within its timeout (counted once per episode)
+    REPLAYED = 9  # dropped: counter outside the freshness window, or too far ahead for the time elapsed
+    IMPLAUSIBLE = 10  # dropped by the node: intact, but its content cannot be true (e.g. a SYNC time jump)
 
 
 OK: Final = 0
@@ -34,9 +36,11 @@ OUT_OF_RANGE: Final = 5
 UNKNOWN_ID: Final = 6
 REPEATED: Final = 7
 STALE: Final = 8
+REPLAYED: Final = 9
+IMPLAUSIBLE: Final = 10
 
 #: Number of status codes (length of every per-reason counter list).
-N_STATUS: Final = 9
+N_STATUS: Final = 11
 
 
 def accepted(status: int) -> bool:
