@@ -17,6 +17,7 @@ On restart, :func:`last_progress` gives the leg index, yo count and mission time
 
 from __future__ import annotations
 
+import math
 import struct
 import zlib
 from collections.abc import Callable
@@ -25,6 +26,7 @@ from enum import IntEnum
 from typing import IO
 
 from firmware_py.events import EventId, EventRing
+from protocol.enums import DuvMode
 
 MAGIC = 0x56D5  # bytes D5 56 on disk
 _HEADER = struct.Struct("<HBH")
@@ -212,9 +214,14 @@ def read_records(data: bytes) -> tuple[list[LogRecord], int]:
 
 
 def last_progress(records: list[LogRecord]) -> Progress | None:
-    """The newest PROGRESS record (the resume point), or None."""
+    """The newest plausible PROGRESS record (the resume point), or None."""
     for rec in reversed(records):
         if rec.type is RecordType.PROGRESS:
             t, el, leg, yo, mode, leg_el, flags = rec.fields
+            # an intact CRC says the bytes are what was written, not that they make sense: a record with
+            # NaN or negative times (the mission clock would never time out) or no such mode is skipped
+            times = (float(t), float(el), float(leg_el))
+            if not all(math.isfinite(x) and x >= 0.0 for x in times) or not 0 <= int(mode) < len(DuvMode):
+                continue
             return Progress(float(t), float(el), int(leg), int(yo), int(mode), float(leg_el), int(flags))
     return None

@@ -1,8 +1,10 @@
 """Read a TOML file the way every loader here does: a parsed table, or one ConfigError naming the file.
 
 Every way a file can be bad ends in the same one-line ConfigError (the command line prints it and exits 2):
-unreadable, not UTF-8, not valid TOML, or nested deeper than :data:`MAX_NESTING` (no configuration of ours
-nests more than a few levels; a file nested thousands of levels deep would exhaust the parser's recursion).
+unreadable, not UTF-8, not valid TOML, nested deeper than :data:`MAX_NESTING` (no configuration of ours
+nests more than a few levels; a file nested thousands of levels deep would exhaust the parser's recursion),
+or holding an integer beyond +-:data:`MAX_INT` (TOML integers are unbounded; ``float()`` of a 400-digit one
+raises OverflowError in any reader that checks a range).
 """
 
 from __future__ import annotations
@@ -15,6 +17,8 @@ from protocol.errors import ConfigError
 
 #: Deepest nesting of tables and arrays accepted (ours use at most 4).
 MAX_NESTING: Final[int] = 32
+#: Largest integer magnitude accepted (2^53: every integer up to it is exact as a float).
+MAX_INT: Final[int] = 2**53
 #: Largest file accepted [bytes]: a mission, scenario or parameter file is a few kB.
 MAX_FILE_BYTES: Final[int] = 16 * 1024 * 1024
 
@@ -42,7 +46,24 @@ def read_toml(path: str | Path) -> dict[str, Any]:
     depth = nesting_depth(table)
     if depth > MAX_NESTING:
         raise ConfigError(source, "-", f"nested {depth} levels deep; at most {MAX_NESTING} allowed")
+    huge = _huge_int_key(table)
+    if huge:
+        raise ConfigError(source, huge, f"integer beyond +-2^53 (at most {MAX_INT})")
     return table
+
+
+def _huge_int_key(table: dict[str, Any]) -> str:
+    """The dotted key of the first integer beyond +-MAX_INT ('' when there is none)."""
+    stack: list[tuple[object, str]] = [(table, "")]
+    while stack:
+        item, key = stack.pop()
+        if isinstance(item, dict):
+            stack.extend((v, f"{key}.{k}" if key else str(k)) for k, v in item.items())
+        elif isinstance(item, list):
+            stack.extend((v, f"{key}[{i}]") for i, v in enumerate(item))
+        elif isinstance(item, int) and not isinstance(item, bool) and abs(item) > MAX_INT:
+            return key or "-"
+    return ""
 
 
 def nesting_depth(value: object, limit: int = MAX_NESTING + 1) -> int:

@@ -29,6 +29,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "tools.cli.bench_cmd",
     "tools.cli.fleet_cmd",
     "tools.cli.fields_cmd",
+    "tools.cli.fuzz_cmd",
 )
 
 EXIT_OK = 0

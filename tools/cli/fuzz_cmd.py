@@ -1,0 +1,70 @@
+"""``duv fuzz can|mavlink|files --cases N --seed S``: long seeded fuzz campaigns against the vehicle's inputs.
+
+Prints, per campaign, the cases run, crashes, hangs, accepted-but-invalid inputs (with the first few, and the
+case number that reproduces each with the same seed), cases per second and the code's own reject counters.
+``mavlink`` runs an unsigned and a signed link (``--link`` picks one). Exit 0 when every campaign is clean,
+1 when anything was found. Progress goes to stderr every 10 s.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from typing import Any
+
+from protocol.errors import ConfigError
+
+#: Most cases one campaign may be asked for (a billion: days of CPU).
+MAX_CASES = 1_000_000_000
+
+
+def register(sub: Any) -> None:
+    p = sub.add_parser("fuzz", help="fuzz the CAN receive path, the MAVLink endpoint or the file readers")
+    p.add_argument("target", choices=("can", "mavlink", "files"), help="what to fuzz")
+    p.add_argument("--cases", type=int, default=10_000, help="cases per campaign (default 10000)")
+    p.add_argument("--seed", type=int, default=1, help="seed of the case generator (default 1)")
+    p.add_argument(
+        "--link", choices=("unsigned", "signed", "both"), default="both", help="mavlink: which link (both)"
+    )
+    p.add_argument("--json", action="store_true", help="print one JSON object per campaign")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from tools.fuzz import Target, print_progress, run_campaign
+
+    if not 1 <= args.cases <= MAX_CASES:
+        raise ConfigError("--cases", "cases", f"must be in [1, {MAX_CASES}] (got {args.cases})")
+    if not 0 <= args.seed < 2**63:
+        raise ConfigError("--seed", "seed", f"must be in [0, 2^63) (got {args.seed})")
+    targets: list[Target] = []
+    if args.target == "can":
+        from tools.fuzz.can_fuzz import CanTarget
+
+        targets.append(CanTarget())
+    elif args.target == "mavlink":
+        from tools.fuzz.mavlink_fuzz import MavlinkTarget
+
+        links = ("unsigned", "signed") if args.link == "both" else (args.link,)
+        targets.extend(MavlinkTarget(signed=link == "signed") for link in links)
+    else:
+        from tools.fuzz.files_fuzz import FilesTarget
+
+        targets.append(FilesTarget())
+    clean = True
+    for target in targets:
+        report = run_campaign(target, args.cases, args.seed, progress=print_progress)
+        clean = clean and report.clean
+        if args.json:
+            print(json.dumps(report.as_dict(), sort_keys=True))
+            continue
+        print(
+            f"{report.target}: {report.cases} cases (seed {report.seed}) in {report.elapsed_s:.1f} s "
+            f"({report.cases_per_s:.0f} cases/s, worst {report.worst_case_s * 1e3:.1f} ms): "
+            f"{report.crashes} crashes, {report.hangs} hangs, {report.invalid_accepted} invalid accepted"
+        )
+        for f in report.findings:
+            print(f"  {f.kind} at case {f.case}: {f.detail}")
+        counts = ", ".join(f"{k}={v}" for k, v in sorted(report.counters.items()))
+        print(f"  counters: {counts}")
+    return 0 if clean else 1
