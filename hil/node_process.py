@@ -20,6 +20,7 @@ from firmware_py.can_node import FirmwareCanNode
 from firmware_py.flight import FlightSoftware, build_flight_software
 from firmware_py.mavlink_endpoint import MavlinkEndpoint
 from firmware_py.mission import load_mission
+from firmware_py.realtime import GcDiscipline
 from firmware_py.safety import SafetyNode
 from firmware_py.udp_link import open_udp_link
 from hil.bus import SharedMessage, open_bus
@@ -140,6 +141,8 @@ def run_firmware_realtime(
     bus = open_bus(bus_spec)
     try:
         node = FirmwareCanNode(fw, _sender(bus))
+        gcd = GcDiscipline()  # no garbage collection inside a control tick (docs/security.md)
+        gcd.start()
         t0 = time.monotonic()
         period = 0.1
         next_tick = t0
@@ -156,12 +159,15 @@ def run_firmware_realtime(
                 t = time.monotonic() - t0
                 node.run_tick(t)
                 if ground is not None:
-                    ground.service(t)
+                    ground.service(t)  # the endpoint after the tick: its allocations stay off it
                 next_tick += period
+                gcd.idle(next_tick)  # collect in the idle slot, if there is time before the next tick
+        gcd.stop()
         g = fw.ctl_group
         print(
             f"[firmware] real time: {g.runs} control ticks, {g.overruns} overruns, {g.slips} slips, "
-            f"max jitter {g.max_jitter_us:.0f} us, max exec {g.max_exec_us:.0f} us",
+            f"max jitter {g.max_jitter_us:.0f} us, max exec {g.max_exec_us:.0f} us, "
+            f"{gcd.collections} idle-slot collections (max {gcd.max_pause_s * 1e6:.0f} us)",
             file=sys.stderr,
         )
         return 0

@@ -22,6 +22,7 @@ BENCH_MODULES: tuple[str, ...] = (
     "tools.bench.fields_bench",
     "tools.bench.campaign_bench",
     "tools.bench.fuzz_bench",
+    "tools.bench.realtime_bench",
 )
 
 
