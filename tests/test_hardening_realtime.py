@@ -1,4 +1,4 @@
-"""The real-time loop's GC discipline: frozen after start-up, no automatic collection, collect only with slack."""
+"""The real-time GC discipline: frozen after start-up, no automatic collection, collect only with slack."""
 
 from __future__ import annotations
 
