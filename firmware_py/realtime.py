@@ -8,9 +8,9 @@ happens, a control tick included. :class:`GcDiscipline` takes that decision away
   again, and the automatic collector is disabled;
 * :meth:`GcDiscipline.idle` (in the loop's idle slot, after the tick and the telemetry work): collects the
   young generation when at least :attr:`GcDiscipline.min_slack_s` remains before the next tick (every
-  :attr:`GcDiscipline.full_every`-th time all generations, which after the freeze is cheap: the frozen
-  objects are not scanned), so the garbage the MAVLink endpoint makes (message objects, text) is reclaimed
-  off the control path;
+  :attr:`GcDiscipline.full_every`-th time all generations, when :attr:`GcDiscipline.min_slack_full_s`
+  remains: the frozen objects are not scanned, but a loaded machine made one take 24 ms), so the garbage
+  the MAVLink endpoint makes (message objects, text) is reclaimed off the control path;
 * :meth:`GcDiscipline.stop` re-enables the collector as it was.
 
 Reference counting still frees almost everything at once; the collector only reclaims cycles, so skipping a
@@ -28,10 +28,15 @@ class GcDiscipline:
     """See the module docstring. ``clock``: monotonic seconds (injectable for tests)."""
 
     def __init__(
-        self, min_slack_s: float = 0.02, full_every: int = 600, clock: Callable[[], float] = time.monotonic
+        self,
+        min_slack_s: float = 0.02,
+        full_every: int = 600,
+        min_slack_full_s: float = 0.06,
+        clock: Callable[[], float] = time.monotonic,
     ) -> None:
         self.min_slack_s = min_slack_s
         self.full_every = full_every
+        self.min_slack_full_s = min_slack_full_s
         self._clock = clock
         self._was_enabled = gc.isenabled()
         self.started = False
@@ -53,10 +58,11 @@ class GcDiscipline:
         if not self.started:
             return False
         now = self._clock()
-        if next_tick_s - now < self.min_slack_s:
+        full = (self.collections + 1) % self.full_every == 0
+        if next_tick_s - now < (self.min_slack_full_s if full else self.min_slack_s):
             self.skipped += 1
             return False
-        gc.collect(2 if (self.collections + 1) % self.full_every == 0 else 0)
+        gc.collect(2 if full else 0)
         pause = self._clock() - now
         self.collections += 1
         if pause > self.max_pause_s:
