@@ -127,6 +127,7 @@ def measure(duration_s: float, discipline: bool) -> dict[str, float]:
         f"realtime_mean_late_us_{tag}": late_sum / max(n, 1) * 1e6,
         f"realtime_gc_in_tick_{tag}": float(gc_in_tick[0]),
         f"realtime_gc_pause_max_us_{tag}": gc_pause_max[0] * 1e6,
+        f"realtime_idle_collections_{tag}": float(gcd.collections),
     }
 
 
