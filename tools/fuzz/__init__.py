@@ -60,6 +60,7 @@ class FuzzReport:
     invalid_accepted: int = 0
     elapsed_s: float = 0.0
     worst_case_s: float = 0.0
+    worst_case: int = -1  # its case number (rerun it alone to tell a slow input from a busy machine)
     findings: list[Finding] = field(default_factory=list)
     counters: dict[str, int] = field(default_factory=dict)
 
@@ -85,6 +86,7 @@ class FuzzReport:
             "elapsed_s": round(self.elapsed_s, 3),
             "cases_per_s": round(self.cases_per_s, 1),
             "worst_case_ms": round(self.worst_case_s * 1e3, 3),
+            "worst_case": self.worst_case,
             "findings": [f.__dict__ for f in self.findings],
             "counters": self.counters,
         }
@@ -116,6 +118,7 @@ def run_campaign(
         dt = time.perf_counter() - t_case
         if dt > report.worst_case_s:
             report.worst_case_s = dt
+            report.worst_case = k
         if dt > HANG_S:
             report.hangs += 1
             _keep(report, Finding("hang", k, f"{dt:.2f} s"))
