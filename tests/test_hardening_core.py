@@ -163,3 +163,19 @@ def test_an_echoed_huge_value_is_cut() -> None:
     assert len(str(err)) < 2 * MAX_PART_CHARS + 40 and "chars)" in str(err)
     err = ConfigError("f.toml", "x", "line one\nline two")
     assert "\n" not in str(err)
+
+
+@pytest.mark.parametrize(
+    "content", [b'name = "\xff\xfe"\n', b"x = " + b"[" * 100_000 + b"]" * 100_000 + b"\n"]
+)
+def test_duv_run_of_an_undecodable_file_is_one_line_exit_2_and_writes_nothing(
+    tmp_path: Path, content: bytes, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from tools.cli import main
+
+    bad = tmp_path / "m.toml"
+    bad.write_bytes(content)
+    out = tmp_path / "out"
+    assert main(["run", str(bad), "--out", str(out)]) == 2  # before: a traceback from the scenario sniffing
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "m.toml" in err and not out.exists()

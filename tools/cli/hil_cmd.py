@@ -45,8 +45,10 @@ def register(sub: Any) -> None:
 
 
 def _plant(args: argparse.Namespace) -> int:
+    from protocol.toml_file import read_toml
     from tools.run_mission import run_mission
 
+    read_toml(args.mission)  # a bad file is one line, exit 2, before anything starts
     out = args.out if args.out is not None else Path("out") / Path(args.mission).stem
     summary = run_mission(args.mission, out, seed=args.seed, bus=args.bus, spawn=False)
     print(f"{summary['result']}: outputs in {out}/")

@@ -84,8 +84,10 @@ def parse_set_options(items: list[str]) -> dict[str, Any]:
 def run(args: argparse.Namespace) -> int:
     from hil.bus import IN_PROCESS
     from hil.fleet import is_fleet_file
+    from protocol.toml_file import read_toml
     from tools.run_mission import run_mission
 
+    read_toml(args.mission)  # any undecodable, invalid or too deeply nested file: one line, exit 2, first
     out = args.out if args.out is not None else Path("out") / Path(args.mission).stem
     if is_fleet_file(args.mission):  # several vehicles: each its own bus and firmware (duv fleet)
         from tools.cli import fleet_cmd
