@@ -48,6 +48,7 @@ class LogService:
             self._data = bytes(data)
 
     def request_list(self) -> None:
+        """LOG_REQUEST_LIST: LOG_ENTRY and DUV_LOG_SUMMARY of a fresh snapshot (num_logs 0 without one)."""
         mav = self._mav
         if self.source is None:
             mav.send(mav.log_entry_encode(0, 0, 0, 0, 0))
@@ -64,6 +65,7 @@ class LogService:
         )
 
     def request_data(self, log_id: int, ofs: int, count: int) -> None:
+        """LOG_REQUEST_DATA: serve ``count`` bytes from ``ofs`` (replaces a request in progress)."""
         if log_id != SCIENCE_LOG_ID or self.source is None:
             return
         if not self._data:
@@ -77,6 +79,7 @@ class LogService:
         self._end = min(size, ofs + count)
 
     def send_burst(self) -> None:
+        """Up to :data:`LOG_CHUNKS_PER_SERVICE` LOG_DATA chunks of the request in progress."""
         ofs = self.next_offset
         if ofs < 0:
             return

@@ -61,6 +61,7 @@ class ParameterService:
         )
 
     def send_burst(self) -> None:
+        """Up to :data:`PARAMS_PER_SERVICE` PARAM_VALUEs of a pending list answer."""
         i = self.next_index
         if i < 0:
             return
@@ -71,6 +72,7 @@ class ParameterService:
         self.next_index = -1 if end >= n else end
 
     def read(self, msg: Any) -> None:
+        """PARAM_REQUEST_READ by index (>= 0) or name; unknown ones get a STATUSTEXT."""
         params = self.fw.params
         index = int(msg.param_index)
         if index >= 0:
@@ -86,6 +88,7 @@ class ParameterService:
             self._text(Severity.WARNING, f"unknown parameter {name}")
 
     def set(self, t_s: float, msg: Any) -> None:
+        """PARAM_SET through ``fw.set_param``; answered with the value in force."""
         params = self.fw.params
         name = str(msg.param_id)
         c = self.counters

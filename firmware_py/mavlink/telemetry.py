@@ -92,6 +92,7 @@ class Telemetry:
         return self._last_ctd is not None
 
     def send_ctd_if_new(self, t_s: float) -> None:
+        """DUV_CTD_SAMPLE when the inputs hold a CTD sample not sent yet."""
         si = self.fw.inputs
         t = si.t_ctd_s
         if t != t or t == self._last_ctd_t:
@@ -132,6 +133,7 @@ class Telemetry:
         return int(_mod.MISSION_STATE_NOT_STARTED)
 
     def send_on_change(self, t_s: float) -> None:
+        """DUV_MODE_DETAIL on a mode change, MISSION_CURRENT on a leg or mission-state change."""
         mode = int(self.fw.mode)
         if mode != self._last_mode:
             if self._last_mode >= 0:  # the first report is the periodic one
@@ -153,6 +155,7 @@ class Telemetry:
                 self.send_stream(i, t_s)
 
     def send_message_now(self, msg_id: int, t_s: float) -> None:
+        """One message now (REQUEST_MESSAGE): a stream's, or the last DUV_CTD_SAMPLE."""
         if msg_id == pm.MSG_ID_DUV_CTD_SAMPLE:
             self._send_ctd()
         else:
@@ -163,6 +166,7 @@ class Telemetry:
         return 0 if ms != ms or ms < 0.0 else int(ms) % (1 << 32)
 
     def send_stream(self, i: int, t_s: float) -> None:
+        """The message of stream ``i`` (row of :data:`STREAMS`), filled from the core now."""
         msg_id = STREAMS[i].msg_id
         mav = self._mav
         fw = self.fw
