@@ -60,8 +60,8 @@ def run(args: argparse.Namespace) -> int:
             continue
         print(
             f"{report.target}: {report.cases} cases (seed {report.seed}) in {report.elapsed_s:.1f} s "
-            f"({report.cases_per_s:.0f} cases/s, worst {report.worst_case_s * 1e3:.1f} ms at case "
-            f"{report.worst_case}): "
+            f"({report.cases_per_s:.0f} cases/s, worst {report.worst_case_s * 1e3:.1f} ms wall at case "
+            f"{report.worst_case}, {report.worst_cpu_s * 1e3:.1f} ms CPU): "
             f"{report.crashes} crashes, {report.hangs} hangs, {report.invalid_accepted} invalid accepted"
         )
         for f in report.findings:

@@ -2,12 +2,13 @@
 
 A *target* (:mod:`.can_fuzz`, :mod:`.mavlink_fuzz`, :mod:`.files_fuzz`) turns a case number into one input
 (a CAN frame, a MAVLink datagram, a mutated file), feeds it to the real code path and checks the result with
-an oracle of its own: the call must not raise (a **crash**), must not take longer than :data:`HANG_S` (a
-**hang**: measured, not interrupted), and must not leave a value the vehicle should have refused (an
-**accepted-but-invalid** input: a NaN in the inputs, a clock that leapt, a HEARTBEAT turned off, a forged
-frame accepted on a signed link, a file loaded with a non-finite number). :func:`run_campaign` runs the cases
-with a seeded generator (the same seed gives the same cases) and reports counts, the first few findings
-and the target's own counters (what was refused, by reason).
+an oracle of its own: the call must not raise (a **crash**); must not use more than :data:`HANG_S` of CPU
+time (a **hang**: measured, not interrupted; CPU time, so that a busy machine leaving the process waiting is
+not mistaken for a slow input; the wall time is reported too); and must not leave a value the vehicle should
+have refused (an **accepted-but-invalid** input: a NaN in the inputs, a clock that leapt, a HEARTBEAT turned
+off, a forged frame accepted on a signed link, a file loaded with a non-finite number). :func:`run_campaign`
+runs the cases with a seeded generator (the same seed gives the same cases) and reports counts, the first few
+findings and the target's own counters (what was refused, by reason).
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Protocol
 
-#: A case slower than this is reported as a hang [s of wall time].
+#: A case using more CPU than this is reported as a hang [s of process CPU time].
 HANG_S = 2.0
 #: Findings kept per kind (the counts are complete).
 KEEP_FINDINGS = 5
@@ -59,8 +60,9 @@ class FuzzReport:
     hangs: int = 0
     invalid_accepted: int = 0
     elapsed_s: float = 0.0
-    worst_case_s: float = 0.0
-    worst_case: int = -1  # its case number (rerun it alone to tell a slow input from a busy machine)
+    worst_case_s: float = 0.0  # wall time of the slowest case (includes waiting for the CPU)
+    worst_case: int = -1  # its case number
+    worst_cpu_s: float = 0.0  # CPU time of the most expensive case (what a hang is judged on)
     findings: list[Finding] = field(default_factory=list)
     counters: dict[str, int] = field(default_factory=dict)
 
@@ -87,6 +89,7 @@ class FuzzReport:
             "cases_per_s": round(self.cases_per_s, 1),
             "worst_case_ms": round(self.worst_case_s * 1e3, 3),
             "worst_case": self.worst_case,
+            "worst_cpu_ms": round(self.worst_cpu_s * 1e3, 3),
             "findings": [f.__dict__ for f in self.findings],
             "counters": self.counters,
         }
@@ -107,6 +110,7 @@ def run_campaign(
     for k in range(cases):
         case_seed = rng.getrandbits(64)
         t_case = time.perf_counter()
+        cpu_case = time.process_time()
         try:
             invalid = target.case(random.Random(case_seed))
         except Exception as exc:
@@ -116,12 +120,15 @@ def run_campaign(
             _keep(report, Finding("crash", k, f"{type(exc).__name__}: {exc} (at {where})"[:300]))
             invalid = ""
         dt = time.perf_counter() - t_case
+        cpu = time.process_time() - cpu_case
         if dt > report.worst_case_s:
             report.worst_case_s = dt
             report.worst_case = k
-        if dt > HANG_S:
+        if cpu > report.worst_cpu_s:
+            report.worst_cpu_s = cpu
+        if cpu > HANG_S:
             report.hangs += 1
-            _keep(report, Finding("hang", k, f"{dt:.2f} s"))
+            _keep(report, Finding("hang", k, f"{cpu:.2f} s CPU ({dt:.2f} s wall)"))
         if invalid:
             report.invalid_accepted += 1
             _keep(report, Finding("invalid_accepted", k, invalid))
