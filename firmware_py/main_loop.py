@@ -36,6 +36,7 @@ from firmware_py.flight import FlightSoftware, build_flight_software
 from firmware_py.mavlink_endpoint import MavlinkEndpoint
 from firmware_py.mission import load_mission
 from firmware_py.params import ParamStore
+from firmware_py.realtime import GcDiscipline
 from firmware_py.udp_link import UdpLink, open_udp_link
 from protocol.can import CODECS
 from protocol.enums import NodeId
@@ -219,7 +220,14 @@ def serve_realtime(
     stop: StopFlag | None = None,
     clock: Callable[[], float] = time.monotonic,
 ) -> int:
-    """Tick the core every ``cfg.period_s`` on ``clock``; frames in between (a SYNC is ignored)."""
+    """Tick the core every ``cfg.period_s`` on ``clock``; frames in between (a SYNC is ignored).
+
+    The garbage collector is frozen and disabled after start-up and collects only in idle slots
+    (:class:`~firmware_py.realtime.GcDiscipline`, docs/security.md), so no collection lands inside a tick;
+    the ground link is serviced after the tick, off its path.
+    """
+    gcd = GcDiscipline(clock=clock)
+    gcd.start()
     t0 = clock()
     next_tick = t0
     while not stop:
@@ -236,10 +244,13 @@ def serve_realtime(
             if ground is not None:
                 ground.service(t)
             next_tick += cfg.period_s
+            gcd.idle(next_tick)  # collect in the idle slot if it leaves time before the next tick
+    gcd.stop()
     g = node.fw.ctl_group
     print(
         f"[firmware] real time: {g.runs} control ticks, {g.overruns} overruns, {g.slips} slips, "
-        f"max jitter {g.max_jitter_us:.0f} us, max exec {g.max_exec_us:.0f} us",
+        f"max jitter {g.max_jitter_us:.0f} us, max exec {g.max_exec_us:.0f} us, "
+        f"{gcd.collections} idle-slot collections (max {gcd.max_pause_s * 1e6:.0f} us)",
         file=sys.stderr,
     )
     return 0

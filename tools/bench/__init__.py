@@ -21,6 +21,8 @@ BENCH_MODULES: tuple[str, ...] = (
     "tools.bench.gcs_bench",
     "tools.bench.fields_bench",
     "tools.bench.campaign_bench",
+    "tools.bench.fuzz_bench",
+    "tools.bench.realtime_bench",
 )
 
 

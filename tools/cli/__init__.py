@@ -31,6 +31,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "tools.cli.fleet_cmd",
     "tools.cli.fields_cmd",
     "tools.cli.campaign_cmd",
+    "tools.cli.fuzz_cmd",
 )
 
 EXIT_OK = 0
