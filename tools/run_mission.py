@@ -12,7 +12,6 @@ import math
 import subprocess
 import sys
 import time
-import tomllib
 from pathlib import Path
 from typing import Any
 
@@ -40,10 +39,9 @@ from tools.telemetry import write_recording
 def _is_scenario(path: str) -> bool:
     """A scenario file names its mission; a mission file has legs."""
     try:
-        with open(path, "rb") as fh:
-            return isinstance(tomllib.load(fh).get("mission"), str)
-    except (OSError, tomllib.TOMLDecodeError):
-        return False  # let the mission loader report it
+        return isinstance(read_toml(path).get("mission"), str)
+    except ConfigError:
+        return False  # let the mission loader report it, as one line
 
 
 def _progress(t_s: float, mode: str) -> None:
