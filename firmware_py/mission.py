@@ -149,7 +149,7 @@ CHECK_METRICS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
     "final_mode": (("mode",), ()),
 }
 _STRING_CHECK_KEYS = ("text", "mode")
-CONTROLLER_KINDS = ("backstepping", "pid")
+CONTROLLER_KINDS = ("backstepping", "mimo", "pid")
 
 
 class _Table:

@@ -212,11 +212,11 @@ def test_step_does_not_allocate(kind: str) -> None:
     assert sys.getallocatedblocks() - before <= 5
 
 
-def test_reset_is_bumpless_for_backstepping() -> None:
-    """Taking over a steady glide with the setpoint equal to the state commands (almost) nothing."""
+def test_reset_is_bumpless_for_the_mimo_law() -> None:
+    """Taking over a steady glide of its own model with the setpoint equal to the state commands ~nothing."""
     x = trim(MODEL, math.radians(-45.0), 0.4)
     sim = SimplifiedSim(MODEL, LIMITS, x)
-    ctrl = make_controller("backstepping", MODEL, None, LIMITS)
+    ctrl = make_controller("mimo", MODEL, None, LIMITS)
     nav = sim.fill_nav()
     sp = Setpoint()
     sp.theta_d, sp.psi_d, sp.u_d = x[THETA], 0.0, 0.4

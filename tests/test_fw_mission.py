@@ -95,7 +95,7 @@ CASES = [
     (_set(("leg", 1, "yo_count"), 1.5), "leg[1].yo_count", "integer"),
     (_delete(("limits",)), "limits", "required"),
     (_set(("limits", "max_depth_m"), -3.0), "limits.max_depth_m", "[1, 6000]"),
-    (_set(("controller", "kind"), "fuzzy"), "controller.kind", "backstepping, pid"),
+    (_set(("controller", "kind"), "fuzzy"), "controller.kind", "backstepping, mimo, pid"),
     (_set(("extra",), 1), "extra", "unknown key"),
     (_set(("check", 0, "metric"), "vibes"), "check[0].metric", "depth_at_time"),
     (_delete(("check", 1, "tol_deg")), "check[1].tol_deg", "required"),

@@ -5,22 +5,30 @@ from __future__ import annotations
 from protocol.errors import ConfigError
 
 from .backstepping import BacksteppingController
-from .gains import BacksteppingGains, PidGains, VerticalGains
+from .gains import BacksteppingGains, GlideBacksteppingGains, PidGains, VerticalGains
+from .glide_backstepping import GlideBacksteppingController
 from .interface import AttitudeController
 from .model import ActuatorLimits, ControlModel
 from .pid import PidController
 from .vertical import VerticalController
 
-#: Accepted ``kind`` values.
-KINDS: tuple[str, ...] = ("backstepping", "pid", "vertical")
+#: Accepted ``kind`` values: ``backstepping`` is the glide law that flies the plant (command-filtered
+#: adaptive backstepping, three chains); ``mimo`` the paper's literal 2x2 MIMO law (kept as the reference
+#: derivation; it does not fly the full plant, see docs/control.md); ``pid`` the conventional baseline.
+KINDS: tuple[str, ...] = ("backstepping", "mimo", "pid", "vertical")
 
-_GAINS: dict[str, type] = {"backstepping": BacksteppingGains, "pid": PidGains, "vertical": VerticalGains}
+_GAINS: dict[str, type] = {
+    "backstepping": GlideBacksteppingGains,
+    "mimo": BacksteppingGains,
+    "pid": PidGains,
+    "vertical": VerticalGains,
+}
 
 
 def make_controller(
     kind: str,
     model: ControlModel | None = None,
-    gains: BacksteppingGains | PidGains | VerticalGains | None = None,
+    gains: GlideBacksteppingGains | BacksteppingGains | PidGains | VerticalGains | None = None,
     limits: ActuatorLimits | None = None,
 ) -> AttitudeController:
     """A controller of the given kind; ``gains`` default to the kind's defaults and must match the kind."""
@@ -34,6 +42,8 @@ def make_controller(
         raise ConfigError(
             "controller", "gains", f"kind {kind!r} needs {gtype.__name__} (got {type(gains).__name__})"
         )
+    if isinstance(gains, GlideBacksteppingGains):
+        return GlideBacksteppingController(m, gains, limits)
     if isinstance(gains, BacksteppingGains):
         return BacksteppingController(m, gains, limits)
     if isinstance(gains, PidGains):

@@ -122,3 +122,57 @@ class VerticalGains:
         for name in ("rate_kp_kg_s_per_m", "rate_ki_kg_per_m"):
             if getattr(self, name) < 0.0:
                 raise ConfigError(src, name, f"must be >= 0 (got {getattr(self, name)!r})")
+
+
+@dataclass(frozen=True)
+class GlideBacksteppingGains:
+    """Gains of the command-filtered adaptive backstepping glide law (docs/control.md, "The glide law").
+
+    Three chains, each ``output -> rate -> actuator``: pitch (theta -> pitch rate -> r_mrx), heading (psi ->
+    turn rate -> gamma, the roll path) and speed (u -> m_b). ``c_*`` are the chains' gains [1/s], ``rho_*``
+    the weights of the actuator (and rate) errors in the Lyapunov function (any value > 0 keeps V
+    decreasing; they set how hard the actuator step corrects the step before it). ``ad_*`` are the
+    adaptation gains, ``*_max`` the projection bounds of the estimates.
+    """
+
+    c_theta: float = 0.15  # pitch error [1/s]
+    c_q: float = 0.5  # pitch-rate error [1/s]
+    rho_q: float = 25.0  # weight of the pitch-rate error [s^2]
+    c_rmx: float = 0.5  # moving-mass error [1/s]
+    rho_rmx: float = 2.0e3  # weight of the moving-mass error [1/(m s)^2]
+    c_psi: float = 0.04  # heading error [1/s]
+    c_turn: float = 0.1  # turn-rate error [1/s]
+    c_gamma: float = 0.5  # eccentric-mass angle error [1/s]
+    rho_turn: float = 400.0  # weight of the turn-rate error [s^2]
+    rho_gamma: float = 0.5  # weight of the angle error [1/s^2]
+    c_u: float = 0.03  # speed error [1/s]
+    c_mb: float = 0.1  # ballast error [1/s]
+    rho_mb: float = 3.0  # weight of the ballast error [m^2/(kg^2 s^2)]
+    ad_buoy: float = 0.5  # buoyancy-offset adaptation gain [kg^2 / m^2]
+    obs_gain_1_s: float = 0.04  # gain l of the surge predictor that drives the composite adaptation [1/s]
+    obs_weight: float = 1.0  # weight kappa of the prediction error in the composite adaptation
+    buoy_max_kg: float = 1.5  # |b_hat| projection bound [kg]
+    ad_moment: float = 20.0  # pitch-moment-offset adaptation gain [N^2 m^2 s / kg m^2]... (see docs)
+    moment_max_nm: float = 3.0  # |d_hat| projection bound [N m]
+    ad_turn: float = 2.0e-4  # turn-bias adaptation gain (see docs)
+    turn_bias_max_rad_s: float = 0.02  # |turn-bias estimate| projection bound [rad/s]
+    turn_gain_level: float = 0.041  # turn rate per rad of gamma at level pitch [1/s]
+    turn_gain_slope: float = 0.037  # its decrease per unit sin(theta) (diving turns faster) [1/s]
+    turn_gain_min: float = 0.008  # floor of the scheduled turn gain [1/s]
+    turn_tau_s: float = 4.0  # time constant of the turn rate's response to gamma [s]
+    filter_omega_rad_s: float = 0.5  # command-filter bandwidth (moving mass, gamma) [rad/s]
+    filter_omega_mb_rad_s: float = 0.2  # command-filter bandwidth (ballast) [rad/s]
+    rate_margin: float = 0.9  # fraction of each actuator rate limit the command filter may use
+    ref_omega_rad_s: float = 0.12  # pitch/heading reference filter bandwidth (0 = off)
+    ref_omega_u_rad_s: float = 0.05  # speed reference filter bandwidth (0 = off)
+    ref_rate_max_rad_s: float = 0.02  # max reference pitch/heading rate
+    cos_theta_min: float = 0.2  # |cos theta| floor of the moving-mass lever (near vertical)
+    sin_theta_min: float = 0.15  # |sin theta| below this: the speed chain is off (no lever), ballast driven
+
+    def __post_init__(self) -> None:
+        _check_all(self, "backstepping gains", nonneg=("ref_omega_rad_s", "ref_omega_u_rad_s"))
+        for name in ("cos_theta_min", "sin_theta_min", "rate_margin"):
+            if getattr(self, name) >= 1.0 and name != "rate_margin":
+                raise ConfigError("backstepping gains", name, "must be < 1")
+        if self.rate_margin > 1.0:
+            raise ConfigError("backstepping gains", "rate_margin", "must be <= 1")
