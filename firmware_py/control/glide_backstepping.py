@@ -72,8 +72,9 @@ class GlideBacksteppingController:
         self.ballast_drive = False
         #: The chains' errors of the last step: theta, pitch rate, r_mrx, psi, turn rate, gamma, u, m_b.
         self.z = [0.0] * 8
-        #: The surge predictor's speed [m/s].
+        #: The surge predictor's speed [m/s] and the turn-rate predictor's rate [rad/s].
         self.u_hat = 0.0
+        self.w_hat = 0.0
 
     # ------------------------------------------------------------------ helpers
     def turn_gain(self, theta: float) -> float:
@@ -126,6 +127,7 @@ class GlideBacksteppingController:
         self._psi_ref.reset(nav.psi, w_psi)
         self._u_ref.reset(nav.u)
         self.u_hat = nav.u
+        self.w_hat = w_psi
         r1 = rates.r_mrx_dot if rates is not None else 0.0
         r2 = rates.gamma_dot if rates is not None else 0.0
         r3 = rates.m_b_dot if rates is not None else 0.0
@@ -216,13 +218,21 @@ class GlideBacksteppingController:
         fg.step(gamma_c if math.isfinite(gamma_c) else fg.y, dt_s)
         zg = nav.gamma_rad - fg.y
         u2 = fg.d1 - g.c_gamma * zg - g.rho_turn * kt / (tau * g.rho_gamma) * zo
-        heading_on = abs(cth) >= g.cos_theta_min and abs(sth) >= g.sin_theta_min
-        if heading_on and not (self.governor_active or fg.saturated) and abs(zg) < 0.2:
+        # turn-rate predictor (composite adaptation of the bias, as for the buoyancy offset)
+        heading_on = abs(cth) >= g.cos_theta_min and abs(sth) >= g.sin_theta_min and abs(zg) < 0.2
+        e_turn = w_psi - self.w_hat
+        if heading_on:
+            self.w_hat += (
+                (-w_psi + kt * nav.gamma_rad + self.turn_bias_hat) / tau + g.obs_gain_1_s * e_turn
+            ) * dt_s
+            track = 0.0 if (self.governor_active or fg.saturated) else zo
             self.turn_bias_hat = clamp(
-                self.turn_bias_hat + g.ad_turn * zo / tau * dt_s,
+                self.turn_bias_hat + g.ad_turn * (track + g.obs_weight * e_turn) / tau * dt_s,
                 -g.turn_bias_max_rad_s,
                 g.turn_bias_max_rad_s,
             )
+        else:
+            self.w_hat = w_psi
         z[3] = zp
         z[4] = zo
         z[5] = zg
