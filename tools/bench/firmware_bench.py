@@ -3,7 +3,8 @@
 A tick is what the CAN node runs at each SYNC: the fresh sensor values into the inputs, the estimator,
 failsafes, modes, sequencer and controller, and the actuator frames encoded (the send is a no-op).
 ``firmware_tick_us``: median wall time of one tick mid-glide in the paper mission with its controller (pid);
-``firmware_tick_backstepping_us``: the same with the backstepping law; ``firmware_alloc_blocks``: change of
+``firmware_tick_backstepping_us``: the same with the backstepping glide law (target: within 1.5x of the pid
+tick); ``firmware_alloc_blocks`` and ``firmware_alloc_blocks_backstepping``: change of
 ``sys.getallocatedblocks()`` over 10,000 ticks after warm-up. Targets: < 100 us, ~0 blocks.
 """
 
@@ -95,10 +96,13 @@ def run(quick: bool) -> dict[str, float]:
         for _ in range(200):
             drv()
         ticks[kind] = median_us(drv, repeats)
-    _, drv2, _ = _glide_fw("pid")
-    blocks = alloc_blocks(drv2, warmup=2000, count=10_000)
+    blocks: dict[str, int] = {}
+    for kind in ("pid", "backstepping"):
+        _, drv2, _ = _glide_fw(kind)
+        blocks[kind] = alloc_blocks(drv2, warmup=2000, count=10_000)
     return {
         "firmware_tick_us": ticks["pid"],
         "firmware_tick_backstepping_us": ticks["backstepping"],
-        "firmware_alloc_blocks": float(blocks),
+        "firmware_alloc_blocks": float(blocks["pid"]),
+        "firmware_alloc_blocks_backstepping": float(blocks["backstepping"]),
     }
