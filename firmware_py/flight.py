@@ -141,6 +141,7 @@ class FlightSoftware:
             self.fs_ctx.max_depth_m = mission.limits.max_depth_m
             self.fs_ctx.max_duration_s = mission.limits.max_duration_s
         self.sequencer = Sequencer(mission, p.section(MisParams))
+        self.sequencer.configure_vehicle(self.act.ACT_MB_RATE, p.section(EstParams).EST_KD0)
         self.modes = ModeMachine(self.events, self._on_transition)
         self.modes.ctx.mission_loaded = mission is not None
         self._now = t_start_s
@@ -216,6 +217,7 @@ class FlightSoftware:
             self.estimator.configure(p.section(EstParams))
             self.failsafes.configure(p.section(FsParams), self.act)
             self.sequencer.prm = p.section(MisParams)
+            self.sequencer.configure_vehicle(self.act.ACT_MB_RATE, p.section(EstParams).EST_KD0)
             self.events.push(t_s, EventId.PARAM_SET, float(p.index[name]), float(p.get(name)))
         return result
 

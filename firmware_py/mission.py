@@ -64,6 +64,7 @@ class ArgoLeg:
     start: str = "descent"  # or "ascent" (e.g. the paper's final Argo ascent after a glide)
     heading_deg: float = 0.0
     until_t_s: float = math.nan  # end the leg at this mission time (NaN: end when surfaced)
+    end: str = "surface"  # or "depth": the leg ends at target_depth_m (after the park) without ascending
     kind: str = "argo"
 
 
@@ -287,7 +288,10 @@ def _argo_leg(t: _Table, limits: Limits) -> ArgoLeg:
         start=start,
         heading_deg=t.number("heading_deg", -360.0, 360.0, "deg", default=0.0),
         until_t_s=_until(t),
+        end=t.choice("end", ("surface", "depth"), default="surface"),
     )
+    if leg.end == "depth" and start != "descent":
+        raise ConfigError(t.source, t.field("end"), '"depth" needs start = "descent" (a leg that goes down)')
     t.done()
     return leg
 

@@ -26,6 +26,10 @@ HALF_PI = 0.5 * math.pi
 GLIDE_MODES = (M.TO_GLIDE, M.GLIDE_DOWN, M.GLIDE_UP)
 ARGO_MODES = (M.ARGO_DESCENT, M.ARGO_PARK, M.ARGO_ASCENT, M.TO_ARGO)
 RECOVERY_ASCENT_MPS = 0.3  # ascent speed asked for when coming up outside an Argo leg
+BRAKE_MARGIN = 0.5  # fraction of the buoyancy engine's braking capability the depth-rate profile uses
+PARK_HOLD_K_1_S = 0.01  # park depth hold: depth rate per metre of depth error [1/s]
+PARK_HOLD_MAX_MPS = 0.05  # ... at most
+BRAKE_MIN_MPS = 0.03  # the braking profile never asks for less (the goal is reached in finite time)
 
 FLAG_STARTED = 1
 FLAG_RECOVERING = 2
@@ -52,6 +56,9 @@ class Sequencer:
         "event",
         "target",
         "waypoint_psi",
+        "brake_c",
+        "swap_s_per_kg",
+        "_k_d0",
     )
 
     def __init__(self, mission: Mission | None, prm: MisParams) -> None:
@@ -68,6 +75,12 @@ class Sequencer:
         self.event = -1  # proposal of the last update: ModeEvent value or -1
         self.target = -1
         self.waypoint_psi = math.nan
+        #: Braking constant C [m^2/s^3] of the buoyancy engine: the depth rate w it can stop from obeys
+        #: w w' = -C (ballast rate over drag slope), so a stop from w takes w^3 / (3 C) metres.
+        self.brake_c = BRAKE_MARGIN * 9.81 * 1.5e-3 / (2.0 * 18.6)
+        #: Seconds per kg of ballast change (the pump's rate limit), for the inflection look-ahead.
+        self.swap_s_per_kg = 1.0 / 1.5e-3
+        self._k_d0 = 18.6
 
     # ---------------------------------------------------------------- state and callbacks
     def elapsed(self, t_s: float) -> float:
@@ -191,6 +204,31 @@ class Sequencer:
             return M.GLIDE_DOWN if leg.start == "down" else M.GLIDE_UP
         return M.TO_GLIDE
 
+    def configure_vehicle(self, ballast_rate_kgps: float, drag_k_d0: float) -> None:
+        """The buoyancy engine's rate limit [kg/s] and the axial drag K_D0 [kg/m] (from ACT_ and EST_)."""
+        self.brake_c = BRAKE_MARGIN * 9.81 * ballast_rate_kgps / (2.0 * drag_k_d0)
+        self.swap_s_per_kg = 1.0 / ballast_rate_kgps
+        self._k_d0 = drag_k_d0
+
+    def brake_speed(self, distance_m: float) -> float:
+        """Depth rate [m/s] from which the buoyancy engine still stops within ``distance_m``."""
+        if distance_m <= 0.0:
+            return BRAKE_MIN_MPS
+        w = (3.0 * self.brake_c * distance_m) ** (1.0 / 3.0)
+        return w if w > BRAKE_MIN_MPS else BRAKE_MIN_MPS
+
+    def inflection_lead_m(self, nav: NavState) -> float:
+        """Depth the glide still covers while the ballast swaps sign at an inflection [m].
+
+        The net buoyancy of the steady glide, K_D0 u^2 / (g |sin theta|), runs down at the pump's rate; the
+        depth rate falls as its square root, so the distance is 2/3 |w| T with T the run-down time.
+        """
+        s = abs(math.sin(nav.theta))
+        if s < 0.1:
+            return 0.0
+        m_net = self._k_d0 * nav.u * nav.u / (9.81 * s)
+        return 2.0 / 3.0 * abs(nav.depth_rate_mps) * m_net * self.swap_s_per_kg
+
     def _propose(self, event: ModeEvent, target: DuvMode | int) -> None:
         self.event = int(event)
         self.target = int(target)
@@ -265,7 +303,7 @@ class Sequencer:
                     if not parked and leg.park_time_s > 0.0:
                         self._propose(ModeEvent.DEPTH_REACHED, M.ARGO_PARK)
                     elif parked or leg.target_depth_m <= leg.park_depth_m + tol:
-                        self._propose(ModeEvent.DEPTH_REACHED, M.ARGO_ASCENT)
+                        self._end_argo_leg(leg, mode)
                     else:
                         self.flags |= FLAG_PARKED  # no park: continue to the profile depth
             else:
@@ -274,18 +312,32 @@ class Sequencer:
         if mode is M.ARGO_PARK:
             if isinstance(leg, ArgoLeg) and t_s - self.phase_t0_s >= leg.park_time_s:
                 deeper = leg.target_depth_m > leg.park_depth_m + tol
-                self._propose(ModeEvent.PARK_DONE, M.ARGO_DESCENT if deeper else M.ARGO_ASCENT)
+                if deeper:
+                    self._propose(ModeEvent.PARK_DONE, M.ARGO_DESCENT)
+                else:
+                    self._end_argo_leg(leg, mode)
             return
         if isinstance(leg, GlideLeg):
-            if mode is M.GLIDE_DOWN and depth >= leg.bottom_m - tol:
+            # inflect early by the depth the ballast swap still covers, so the turn happens at the band
+            lead = self.inflection_lead_m(nav)
+            if mode is M.GLIDE_DOWN and depth >= leg.bottom_m - tol - lead:
                 self._propose(ModeEvent.INFLECT, M.GLIDE_UP)
-            elif mode is M.GLIDE_UP and depth <= leg.top_m + tol:
+            elif mode is M.GLIDE_UP and depth <= leg.top_m + tol + lead:
                 if leg.yo_count > 0 and self.yo_count + 1 >= leg.yo_count:
                     self._propose(ModeEvent.LEG_DONE, self.entry_mode(self.leg_index + 1, mode))
                 else:
                     self._propose(ModeEvent.INFLECT, M.GLIDE_DOWN)
         elif mode in GLIDE_MODES:
             self._propose(ModeEvent.LEG_DONE, self.entry_mode(self.leg_index, mode))
+
+    def _end_argo_leg(self, leg: ArgoLeg, mode: DuvMode) -> None:
+        """At the profile depth: ascend, or (``end = "depth"``) hand over to the next leg down here."""
+        if leg.end == "depth":
+            self._propose(ModeEvent.LEG_DONE, self.entry_mode(self.leg_index + 1, mode))
+        elif mode is M.ARGO_PARK:
+            self._propose(ModeEvent.PARK_DONE, M.ARGO_ASCENT)
+        else:
+            self._propose(ModeEvent.DEPTH_REACHED, M.ARGO_ASCENT)
 
     @staticmethod
     def _glide_pitch(leg: ArgoLeg | GlideLeg | SurfaceLeg | None) -> float:
@@ -326,7 +378,10 @@ class Sequencer:
         if mode is M.ARGO_DESCENT:
             sp.theta_d = -HALF_PI
             if isinstance(leg, ArgoLeg):
-                sp.u_d = leg.descent_speed_mps
+                # brake ahead of the park or profile depth: ask for no more than the engine can stop from
+                goal = leg.target_depth_m if self.flags & FLAG_PARKED else leg.park_depth_m
+                w = self.brake_speed(goal - nav.depth_m)
+                sp.u_d = w if w < leg.descent_speed_mps else leg.descent_speed_mps
             elif isinstance(leg, GlideLeg):
                 sp.u_d = leg.speed_mps
             else:
@@ -334,6 +389,10 @@ class Sequencer:
         elif mode is M.ARGO_PARK:
             sp.theta_d = -HALF_PI
             sp.u_d = 0.0
+            if isinstance(leg, ArgoLeg):  # hold the park depth (+ u_d descends)
+                e = leg.park_depth_m - nav.depth_m
+                w = PARK_HOLD_K_1_S * e
+                sp.u_d = w if abs(w) < PARK_HOLD_MAX_MPS else math.copysign(PARK_HOLD_MAX_MPS, w)
         elif mode is M.ARGO_ASCENT:
             sp.theta_d = HALF_PI
             sp.u_d = (

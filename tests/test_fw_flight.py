@@ -58,7 +58,7 @@ def test_glider_course_keeping_goes_vertical_until_10_m_then_glides() -> None:
     fw = make_fw(load_mission(MISSIONS / "glider_course_keeping.toml"))
     toy = ToyVehicle(fw)
     modes: list[tuple[float, int]] = []
-    depth_at_transition = depth_at_inflection = math.nan
+    depth_at_transition = depth_at_inflection = lead = math.nan
     while toy.t_s < 30000.0 and fw.mode is not M.SAFE:
         before = fw.mode
         part = toy.run(toy.t_s + 0.5)
@@ -66,13 +66,14 @@ def test_glider_course_keeping_goes_vertical_until_10_m_then_glides() -> None:
             depth_at_transition = fw.nav.depth_m
         if before is M.GLIDE_DOWN and fw.mode is M.GLIDE_UP:
             depth_at_inflection = fw.nav.depth_m
+            lead = fw.sequencer.inflection_lead_m(fw.nav)
         modes.extend(part[1:])
     assert _names(modes)[:6] == ["SURFACE", "ARGO_DESCENT", "TO_GLIDE", "GLIDE_DOWN", "GLIDE_UP", "TO_ARGO"]
     assert _names(modes)[-3:] == ["ARGO_ASCENT", "SURFACE", "SAFE"]
     assert 10.0 <= depth_at_transition < 11.0
-    assert (
-        998.0 <= depth_at_inflection <= 1001.0
-    )  # at bottom_m within MIS_DEPTH_TOL_M (the toy then overshoots)
+    # at bottom_m within MIS_DEPTH_TOL_M, less the depth the ballast swap still covers (the look-ahead)
+    assert 5.0 < lead < 100.0
+    assert 998.0 <= depth_at_inflection + lead <= 1001.0
     assert fw.sequencer.yo_count == 0 and fw.sequencer.leg_index == 1
     t = {DuvMode(m).name: tt for tt, m in modes}
     assert t["SAFE"] - t["SURFACE"] == pytest.approx(600.0, abs=1.0)  # the surface leg's interval
