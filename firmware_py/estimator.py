@@ -16,8 +16,9 @@
   alpha and the speed is U = |dz/dt| / sin(xi); surge u = U cos(alpha), heave w = U sin(alpha). Above
   EST_VERT_DEG of |pitch| the hull is vertical and u = -dz/dt sin(pitch). When the motion disagrees with the
   nose (sinking nose up), no glide is assumed: u = -dz/dt sin(pitch), w = dz/dt cos(pitch).
-- Position: dead reckoning while submerged (horizontal speed U cos(xi) along the heading; ocean current is not
-  observable and is the main error), reset to the GPS fix at the surface.
+- Position: dead reckoning while submerged (horizontal speed U cos(xi) along the heading, plus the current
+  estimated from the previous dives: firmware_py/current_estimate.py), reset to the GPS fix at the surface;
+  the first fix after a dive refines the current estimate.
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ import math
 from array import array
 
 from firmware_py.control.types import NavState
+from firmware_py.current_estimate import CurrentEstimate
 from firmware_py.inputs import SensorInputs
 from firmware_py.params import EstParams
 
@@ -78,6 +80,7 @@ class Estimator:
         "attitude_source",
         "_last_gps_t",
         "_last_t",
+        "current",
     )
 
     def __init__(self, prm: EstParams) -> None:
@@ -104,6 +107,8 @@ class Estimator:
         self.attitude_source = 0  # 0 none yet, 1 quaternion, 2 Euler fallback
         self._last_gps_t = math.nan
         self._last_t = math.nan
+        #: Depth-averaged current from the surfacing fixes (dead reckoning adds it).
+        self.current = CurrentEstimate()
 
     def configure(self, prm: EstParams) -> None:
         """Apply parameters and tabulate alpha(|pitch|) of the steady glide."""
@@ -213,14 +218,24 @@ class Estimator:
             and si.t_gps_s != self._last_gps_t
         ):
             self._last_gps_t = si.t_gps_s
+            if self.has_fix:  # the water's drift over the dive: fix minus dead reckoning
+                k = math.radians(EARTH_RADIUS_M)
+                self.current.at_fix(
+                    (si.gps_lat_deg - self.lat_deg) * k,
+                    (si.gps_lon_deg - self.lon_deg) * k * math.cos(math.radians(self.lat_deg)),
+                )
+            else:  # no fix before the dive: the dead reckoning had no origin, nothing to learn
+                self.current.submerged_s = 0.0
             self.reset_position(si.gps_lat_deg, si.gps_lon_deg)
             self.has_fix = True
         self._speed(nav)
         # dead reckoning while submerged
         if dt > 0.0 and not self.at_surface:
             vh = self.horiz_speed_mps
-            self.north_m += vh * math.cos(nav.psi) * dt
-            self.east_m += vh * math.sin(nav.psi) * dt
+            cur = self.current
+            cur.submerged_s += dt
+            self.north_m += (vh * math.cos(nav.psi) + cur.north_mps) * dt
+            self.east_m += (vh * math.sin(nav.psi) + cur.east_mps) * dt
             if self.ref_lat_deg == self.ref_lat_deg:
                 self.lat_deg = self.ref_lat_deg + math.degrees(self.north_m / EARTH_RADIUS_M)
                 self.lon_deg = self.ref_lon_deg + math.degrees(

@@ -32,6 +32,7 @@ class EventId(IntEnum):
     SCHED_OVERRUN = 12  # a0 = group index, a1 = execution time [us]
     PARAM_SET = 13  # a0 = parameter index, a1 = new value
     LOG_WRITE_FAILED = 14
+    CURRENT_ESTIMATE = 15  # a0 = north [m/s], a1 = east [m/s] (depth-averaged, from the surfacing fix)
 
 
 #: Severity and template of each event; ``{0}``/``{1}`` are the numeric arguments, named by :data:`_ARG_KIND`.
@@ -51,6 +52,7 @@ EVENT_TABLE: dict[EventId, tuple[Severity, str]] = {
     EventId.SCHED_OVERRUN: (Severity.WARNING, "rate group {0} overran: {1} us"),
     EventId.PARAM_SET: (Severity.INFO, "parameter {0} set to {1}"),
     EventId.LOG_WRITE_FAILED: (Severity.ERROR, "onboard log write failed"),
+    EventId.CURRENT_ESTIMATE: (Severity.INFO, "current estimate {0} m/s north, {1} m/s east"),
 }
 
 _MODE_ARGS = {EventId.MODE_CHANGED: (True, True), EventId.REQUEST_REJECTED: (True, False)}

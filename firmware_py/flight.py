@@ -63,6 +63,8 @@ class Telemetry:
         "log_errors",
         "events_total",
         "events_dropped",
+        "current_n_mps",
+        "current_e_mps",
     )
 
     t_s: float
@@ -85,6 +87,8 @@ class Telemetry:
     log_errors: int
     events_total: int
     events_dropped: int
+    current_n_mps: float  # depth-averaged current estimate (firmware_py/current_estimate.py)
+    current_e_mps: float
 
     def __init__(self) -> None:
         for name in self.__slots__:
@@ -302,7 +306,11 @@ class FlightSoftware:
     # ------------------------------------------------------------------ rate groups
     def _control(self, t_s: float) -> None:
         self._now = t_s
+        cur = self.estimator.current
+        n_updates = cur.updates
         nav = self.estimator.update(t_s, self.inputs)
+        if cur.updates != n_updates:
+            self.events.push(t_s, EventId.CURRENT_ESTIMATE, cur.north_mps, cur.east_mps)
         self._refresh_ctx()
         modes = self.modes
         seq = self.sequencer
@@ -352,7 +360,9 @@ class FlightSoftware:
             return
         dlat = heading.waypoint_lat_deg - est.lat_deg
         dlon = (heading.waypoint_lon_deg - est.lon_deg) * math.cos(math.radians(est.lat_deg))
-        self.sequencer.waypoint_psi = math.atan2(dlon, dlat)
+        # the bearing is the course over ground wanted; crab into the estimated current to fly it
+        course = math.atan2(dlon, dlat)
+        self.sequencer.waypoint_psi = est.current.heading_for_course(course, est.horiz_speed_mps)
 
     def _actuate(self, mode: DuvMode, nav: NavState) -> None:
         tg = self.targets
@@ -463,6 +473,8 @@ class FlightSoftware:
             tm.log_errors = log.errors
         tm.events_total = ev.total
         tm.events_dropped = ev.dropped
+        tm.current_n_mps = est.current.north_mps
+        tm.current_e_mps = est.current.east_mps
 
     def _ctd(self, t_s: float) -> None:
         si = self.inputs

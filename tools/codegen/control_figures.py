@@ -30,10 +30,10 @@ SCENARIOS = (
 
 
 def main() -> None:
-    """Run every scenario for both glide controllers and print one line each."""
+    """Run every scenario for the three glide controllers and print one line each."""
     model = ControlModel()
     limits = ActuatorLimits()
-    for kind in ("backstepping", "pid"):
+    for kind in ("backstepping", "mimo", "pid"):
         for name, th0, thd, psid, dur in SCENARIOS:
             sim = SimplifiedSim(model, limits, trim(model, math.radians(th0), 0.35))
             ctrl = make_controller(kind, model, None, limits)
@@ -47,7 +47,7 @@ def main() -> None:
             tp = settling_time_s(tr.t_s, tr.column(PSI), psid, 0.05)
             tu = settling_time_s(tr.t_s, tr.column(U), 0.4, 0.02)
             print(f"{kind:12s} {name:32s} pitch {ts:7.1f} s  heading {tp:7.1f} s  speed {tu:7.1f} s")
-    for kind in ("backstepping", "pid", "vertical"):
+    for kind in ("backstepping", "mimo", "pid", "vertical"):
         ctrl = make_controller(kind, model, None, limits)
         nav = NavState()
         nav.theta, nav.u, nav.w, nav.r_mrx_m, nav.m_b_kg = -0.7, 0.4, 0.02, 0.07, 0.4
