@@ -139,22 +139,22 @@ class GlideBacksteppingGains:
     c_q: float = 0.5  # pitch-rate error [1/s]
     rho_q: float = 25.0  # weight of the pitch-rate error [s^2]
     c_rmx: float = 0.5  # moving-mass error [1/s]
-    rho_rmx: float = 2.0e3  # weight of the moving-mass error [1/(m s)^2]
+    rho_rmx: float = 2.0e3  # weight of the moving-mass error [1/m^2] (V's terms in rad^2)
     c_psi: float = 0.04  # heading error [1/s]
     c_turn: float = 0.1  # turn-rate error [1/s]
     c_gamma: float = 0.5  # eccentric-mass angle error [1/s]
     rho_turn: float = 400.0  # weight of the turn-rate error [s^2]
-    rho_gamma: float = 0.5  # weight of the angle error [1/s^2]
+    rho_gamma: float = 0.5  # weight of the angle error [-]
     c_u: float = 0.03  # speed error [1/s]
     c_mb: float = 0.1  # ballast error [1/s]
-    rho_mb: float = 3.0  # weight of the ballast error [m^2/(kg^2 s^2)]
-    ad_buoy: float = 0.5  # buoyancy-offset adaptation gain [kg^2 / m^2]
+    rho_mb: float = 3.0  # weight of the ballast error [m^2/(kg^2 s^2)] (V's speed terms in m^2/s^2)
+    ad_buoy: float = 0.5  # buoyancy-offset adaptation gain [kg^2 s^2 / m^2]
     obs_gain_1_s: float = 0.04  # gain l of the surge predictor that drives the composite adaptation [1/s]
     obs_weight: float = 1.0  # weight kappa of the prediction error in the composite adaptation
     buoy_max_kg: float = 1.5  # |b_hat| projection bound [kg]
-    ad_moment: float = 20.0  # pitch-moment-offset adaptation gain [N^2 m^2 s / kg m^2]... (see docs)
+    ad_moment: float = 20.0  # pitch-moment-offset adaptation gain [N^2 m^2]
     moment_max_nm: float = 3.0  # |d_hat| projection bound [N m]
-    ad_turn: float = 2.0e-4  # turn-bias adaptation gain (see docs)
+    ad_turn: float = 2.0e-4  # turn-bias adaptation gain [-]
     turn_bias_max_rad_s: float = 0.02  # |turn-bias estimate| projection bound [rad/s]
     turn_gain_level: float = 0.041  # turn rate per rad of gamma at level pitch [1/s]
     turn_gain_slope: float = 0.037  # its decrease per unit sin(theta) (diving turns faster) [1/s]
@@ -171,8 +171,8 @@ class GlideBacksteppingGains:
 
     def __post_init__(self) -> None:
         _check_all(self, "backstepping gains", nonneg=("ref_omega_rad_s", "ref_omega_u_rad_s"))
-        for name in ("cos_theta_min", "sin_theta_min", "rate_margin"):
-            if getattr(self, name) >= 1.0 and name != "rate_margin":
+        for name in ("cos_theta_min", "sin_theta_min"):
+            if getattr(self, name) >= 1.0:
                 raise ConfigError("backstepping gains", name, "must be < 1")
         if self.rate_margin > 1.0:
             raise ConfigError("backstepping gains", "rate_margin", "must be <= 1")
