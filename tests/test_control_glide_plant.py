@@ -108,3 +108,26 @@ def test_backstepping_changes_leg_from_dive_to_climb_without_flying_backwards() 
     assert max(abs(math.degrees(r[1]) - 45.0) for r in last) < 0.5
     assert max(abs(r[3] - 0.4) for r in last) < 0.01
     assert loop.plant.truth.vz_mps < -0.2  # climbing
+
+
+def test_gains_are_validated_and_the_factory_matches_gains_to_the_kind() -> None:
+    import pytest
+
+    from firmware_py.control import GlideBacksteppingGains, PidGains
+    from protocol.errors import ConfigError
+
+    bad: dict[str, float] = {
+        "c_u": 0.0,
+        "rho_turn": -1.0,
+        "rate_margin": 1.2,
+        "cos_theta_min": 1.0,
+        "ad_buoy": math.nan,
+    }
+    for field, value in bad.items():
+        with pytest.raises(ConfigError) as exc:
+            replace(GlideBacksteppingGains(), **{field: value})
+        assert field in str(exc.value)
+    with pytest.raises(ConfigError):
+        make_controller("backstepping", gains=PidGains())
+    assert isinstance(make_controller("backstepping"), GlideBacksteppingController)
+    assert not isinstance(make_controller("mimo"), GlideBacksteppingController)
