@@ -64,6 +64,7 @@ class ArgoLeg:
     start: str = "descent"  # or "ascent" (e.g. the paper's final Argo ascent after a glide)
     heading_deg: float = 0.0
     until_t_s: float = math.nan  # end the leg at this mission time (NaN: end when surfaced)
+    end: str = "surface"  # or "depth": the leg ends at target_depth_m (after the park) without ascending
     kind: str = "argo"
 
 
@@ -178,7 +179,7 @@ _STRING_CHECK_KEYS = ("text", "mode", "signal")
 WINDOW_KEYS = ("leg", "mode", "occurrence", "t_from_s", "t_to_s", "skip_s", "end_skip_s", "duration_s")
 #: Unbounded check values (a signal statistic's limits, a position in the local frame).
 _FREE_CHECK_KEYS = ("min", "max", "threshold", "x_m", "y_m")
-CONTROLLER_KINDS = ("backstepping", "pid")
+CONTROLLER_KINDS = ("backstepping", "mimo", "pid")
 
 
 class _Table:
@@ -287,7 +288,10 @@ def _argo_leg(t: _Table, limits: Limits) -> ArgoLeg:
         start=start,
         heading_deg=t.number("heading_deg", -360.0, 360.0, "deg", default=0.0),
         until_t_s=_until(t),
+        end=t.choice("end", ("surface", "depth"), default="surface"),
     )
+    if leg.end == "depth" and start != "descent":
+        raise ConfigError(t.source, t.field("end"), '"depth" needs start = "descent" (a leg that goes down)')
     t.done()
     return leg
 

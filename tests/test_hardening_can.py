@@ -25,7 +25,7 @@ from protocol.can import CODECS, IMPLAUSIBLE, REPLAYED, Receiver
 from protocol.can.status import OK, accepted
 from protocol.can.sync import MAX_TIME_JUMP_S
 from protocol.can.tx import TxFrame
-from tests.test_fw_mavlink_harness import make_fw
+from tests.helpers.mavlink_bench import make_fw
 
 
 def _sender(name: str) -> tuple[TxFrame, list[bytes]]:

@@ -23,7 +23,7 @@ from firmware_py.params import EstParams as _EstParams
 from protocol.enums import DuvMode
 from protocol.errors import MAX_PART_CHARS, ConfigError
 from protocol.toml_file import MAX_NESTING, read_toml
-from tests.test_fw_mavlink_harness import Bench, feed_sensors
+from tests.helpers.mavlink_bench import Bench, feed_sensors
 
 # --- parameters: every value in range is handled in bounded time and memory ------------------------------
 

@@ -25,7 +25,7 @@ from firmware_py.mavlink.streams import MIN_HEARTBEAT_HZ
 from firmware_py.mavlink_endpoint import MavlinkEndpoint
 from firmware_py.udp_link import memory_link_pair, open_udp_link
 from protocol.enums import DuvMode
-from tests.test_fw_mavlink_harness import KEY, MOD, T0_UNIX_S, Bench, Ground
+from tests.helpers.mavlink_bench import KEY, MOD, T0_UNIX_S, Bench, Ground
 
 ACK = "COMMAND_ACK"
 NASTY = [math.nan, math.inf, -math.inf, 3e38, -3e38, 2.5, 4294967296.0]
