@@ -7,8 +7,9 @@ line on stderr and exit code 2. It lives here, in the bottom layer, so that ever
 from __future__ import annotations
 
 #: Longest ``field`` / ``allowed`` text kept in the message: an echoed value (a 400-level nested array, a
-#: megabyte string) is cut there, so the error stays one readable line.
-MAX_PART_CHARS = 200
+#: megabyte string) is cut there, so the error stays one line. Long enough for what a user must read whole,
+#: such as python-can's list of interface names (~300 characters).
+MAX_PART_CHARS = 600
 
 
 def _one_line(text: str, limit: int = MAX_PART_CHARS) -> str:

@@ -7,6 +7,7 @@ contract, or an import-linter that silently skipped one).
 
 from __future__ import annotations
 
+import re
 import subprocess
 import sys
 import tomllib
@@ -36,7 +37,11 @@ def contract_names(config: Path) -> list[str]:
 
 def kept(output: str, name: str) -> bool:
     """True when lint-imports reported the contract ``name`` as kept."""
-    return any(line.startswith(name) and line.rstrip().endswith("KEPT") for line in output.splitlines())
+    # "NAME KEPT", or "NAME KEPT (7 ignored imports)" for a contract with declared exceptions
+    return any(
+        line.startswith(name) and re.search(r" KEPT( \(\d+ ignored imports?\))?$", line.rstrip())
+        for line in output.splitlines()
+    )
 
 
 def test_every_import_contract_in_pyproject_is_checked_and_kept() -> None:
