@@ -160,3 +160,15 @@ def test_summary_records_the_variation_flown(tmp_path: Path):
     assert summary["variation"]["plant"]["scale"]["hydro_lateral"] == 1.0
     assert summary["variation"]["ocean"] == {"current": {"speed_mps": 0.1, "toward_deg": 180.0}}
     assert (out / "trace.npz").exists()
+
+
+def test_a_mission_whose_ocean_table_is_not_finite_is_refused(tmp_path: Path, capsys):
+    """Found by `duv fuzz files`: the firmware's schema ignores [ocean]; duv's own mission reader must not."""
+    mission = tmp_path / "m.toml"
+    text = Path("missions/argo_shallow.toml").read_text()
+    mission.write_text(text + "\n[ocean.current]\nspeed_mps = 0.1\ntoward_deg = inf\n")
+    assert main(["mission", "check", str(mission)]) == 2
+    err = capsys.readouterr().err
+    assert "ocean.current.toward_deg" in err and len(err.strip().splitlines()) == 1
+    out = tmp_path / "run"
+    assert main(["run", str(mission), "--out", str(out), "--quiet"]) == 2 and not out.exists()

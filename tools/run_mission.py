@@ -44,6 +44,15 @@ def _is_scenario(path: str) -> bool:
         return False  # let the mission loader report it, as one line
 
 
+def load_mission_file(path: str) -> Mission:
+    """A mission file as ``duv run`` and ``duv mission check`` accept it: the firmware's schema, the checks'
+    signal names and the ``[plant]`` / ``[ocean]`` tables (which the flight software itself never reads)."""
+    mission = load_mission(path)
+    validate_checks(mission.checks, path)
+    from_mission_tables(read_toml(path), path)
+    return mission
+
+
 def _progress(t_s: float, mode: str) -> None:
     print(f"[run] t = {t_s:7.0f} s  mode {mode}", file=sys.stderr, flush=True)
 

@@ -6,7 +6,7 @@ import argparse
 import math
 from typing import Any
 
-from firmware_py.mission import Mission, load_mission
+from firmware_py.mission import Mission
 
 
 def register(sub: Any) -> None:
@@ -34,14 +34,10 @@ def describe(m: Mission) -> str:
 
 def run_check(args: argparse.Namespace) -> int:
     """Validate each file; a ConfigError propagates to the CLI (one line, exit 2)."""
-    from hil.checks import validate_checks
-    from protocol.toml_file import read_toml
-    from sim.variation import from_mission_tables
+    from tools.run_mission import load_mission_file
 
     for path in args.files:
-        mission = load_mission(path)
-        validate_checks(mission.checks, path)  # signal names
-        from_mission_tables(read_toml(path), path)  # the [plant] / [ocean] tables
+        mission = load_mission_file(path)
         if not args.quiet:
             print(describe(mission))
     return 0

@@ -24,7 +24,6 @@ from pathlib import Path
 
 from firmware_py.events import EventRing
 from firmware_py.mavlink.signing_storage import SigningStore
-from firmware_py.mission import load_mission
 from firmware_py.onboard_log import OnboardLog, last_progress, read_records
 from firmware_py.params import ParamStore, all_defs
 from hil.scenario import load_scenario
@@ -34,6 +33,7 @@ from protocol.mavlink.signing import format_key, load_key
 from protocol.toml_file import read_toml
 from sim.parameters import load_params
 from tools.fuzz.paths import ROOT
+from tools.run_mission import load_mission_file
 
 _TOKENS = (
     b"nan",
@@ -69,7 +69,8 @@ class FilesTarget:
         self.outcomes: dict[str, int] = {}
         sources: list[tuple[str, bytes, Callable[[Path], object]]] = []
         for p in sorted((ROOT / "missions").glob("*.toml")):
-            sources.append(("mission", p.read_bytes(), load_mission))
+            # as duv run and duv mission check read it: checks' signals and [plant]/[ocean] tables too
+            sources.append(("mission", p.read_bytes(), lambda path: load_mission_file(str(path))))
         for p in sorted((ROOT / "scenarios").glob("*.toml")):
             sources.append(("scenario", p.read_bytes(), load_scenario))
         for p in sorted((ROOT / "sim" / "data").glob("*.toml")):
