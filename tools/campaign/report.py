@@ -134,6 +134,6 @@ def write_report(camp: Campaign, rows: list[dict[str, Any]], path: Path) -> None
         ax.set_title(name, fontsize=8)
         ax.tick_params(labelsize=7)
         idx += 1
-    fig.tight_layout()
+    fig.tight_layout(rect=(0.0, 0.0, 1.0, 0.975))  # room for the title
     fig.savefig(path, dpi=90)
     plt.close(fig)
