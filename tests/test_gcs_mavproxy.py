@@ -9,7 +9,6 @@ the firmware's mode number), ATTITUDE and GLOBAL_POSITION_INT from system 1. Bou
 from __future__ import annotations
 
 import importlib.util
-import socket
 import subprocess
 import sys
 import time
@@ -21,6 +20,7 @@ import pytest
 from firmware_py.mavlink_endpoint import MavlinkEndpoint
 from firmware_py.udp_link import UdpLink
 from tests.helpers.mavlink_bench import feed_sensors, make_fw
+from tests.helpers.mavproxy import free_udp_port, vehicle_messages
 
 WALL_LIMIT_S = 25.0
 MAV_TYPE_SUBMARINE = 12
@@ -31,32 +31,9 @@ pytestmark = pytest.mark.skipif(
 )
 
 
-def _free_udp_port() -> int:
-    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
-
-
-def _vehicle_messages(tlog: Path) -> dict[str, list[Any]]:
-    """The vehicle's (system 1) messages in a tlog, by type."""
-    from pymavlink import mavutil
-
-    out: dict[str, list[Any]] = {}
-    if not tlog.exists():
-        return out
-    conn = mavutil.mavlink_connection(str(tlog))
-    try:
-        while (msg := conn.recv_match()) is not None:
-            if msg.get_srcSystem() == 1:
-                out.setdefault(msg.get_type(), []).append(msg)
-    finally:
-        conn.close()
-    return out
-
-
 @pytest.mark.slow  # an external ground-station process, up to WALL_LIMIT_S of wall time
 def test_mavproxy_sees_heartbeat_attitude_and_position(tmp_path: Path) -> None:
-    port = _free_udp_port()
+    port = free_udp_port()
     tlog = tmp_path / "mavproxy.tlog"
     console = tmp_path / "mavproxy.out"
     cmd = [
@@ -94,7 +71,7 @@ def test_mavproxy_sees_heartbeat_attitude_and_position(tmp_path: Path) -> None:
                 except subprocess.TimeoutExpired:
                     pass
                 if int(t_s) % 5 == 0:
-                    seen = _vehicle_messages(tlog)
+                    seen = vehicle_messages(tlog)
                     if all(seen.get(k) for k in WANTED) and "Detected vehicle 1:1" in console.read_text():
                         break
             assert proc.poll() is None, f"MAVProxy exited early: {console.read_text()[-2000:]}"
@@ -106,7 +83,7 @@ def test_mavproxy_sees_heartbeat_attitude_and_position(tmp_path: Path) -> None:
                 proc.kill()
                 proc.wait(timeout=10)
         rx_from_mavproxy = link.rx_datagrams
-    seen = _vehicle_messages(tlog)
+    seen = vehicle_messages(tlog)
     text = console.read_text()
     assert "Detected vehicle 1:1" in text, text[-2000:]  # MAVProxy itself decoded our HEARTBEAT
     missing = [k for k in WANTED if not seen.get(k)]

@@ -10,7 +10,6 @@ vehicle 1 hears the command too but leaves it to vehicle 2 (not addressed to it)
 from __future__ import annotations
 
 import importlib.util
-import socket
 import subprocess
 import sys
 from pathlib import Path
@@ -20,18 +19,13 @@ import pytest
 
 from hil.fleet import load_fleet
 from protocol.enums import DuvMode
+from tests.helpers.mavproxy import free_udp_port
 from tools.fleet import run_fleet
 
 ROOT = Path(__file__).resolve().parents[1]
 FLEET = str(ROOT / "missions" / "network_trial_short.toml")
 
 pytestmark = pytest.mark.skipif(importlib.util.find_spec("MAVProxy") is None, reason="MAVProxy not installed")
-
-
-def _free_udp_port() -> int:
-    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
 
 
 def _heartbeats_by_system(tlog: Path) -> dict[int, list[Any]]:
@@ -48,7 +42,7 @@ def _heartbeats_by_system(tlog: Path) -> dict[int, list[Any]]:
 
 
 def test_one_ground_station_sees_both_vehicles_live_and_commands_one(tmp_path: Path) -> None:
-    port = _free_udp_port()
+    port = free_udp_port()
     tlog = tmp_path / "mavproxy.tlog"
     console = tmp_path / "mavproxy.out"
     ascent = int(DuvMode.ARGO_ASCENT)

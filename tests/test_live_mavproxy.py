@@ -13,15 +13,14 @@ from __future__ import annotations
 
 import importlib.util
 import json
-import socket
 import subprocess
 import sys
 from pathlib import Path
-from typing import Any
 
 import pytest
 
 from protocol.enums import DuvMode
+from tests.helpers.mavproxy import free_udp_port, vehicle_messages
 
 ROOT = Path(__file__).resolve().parents[1]
 MISSION = str(ROOT / "missions" / "hil_short_argo.toml")
@@ -31,28 +30,8 @@ MAV_CMD_DO_SET_MODE = 176
 pytestmark = pytest.mark.skipif(importlib.util.find_spec("MAVProxy") is None, reason="MAVProxy not installed")
 
 
-def _free_udp_port() -> int:
-    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
-
-
-def _vehicle_messages(tlog: Path) -> dict[str, list[Any]]:
-    from pymavlink import mavutil
-
-    out: dict[str, list[Any]] = {}
-    conn = mavutil.mavlink_connection(str(tlog))
-    try:
-        while (msg := conn.recv_match()) is not None:
-            if msg.get_srcSystem() == 1:
-                out.setdefault(msg.get_type(), []).append(msg)
-    finally:
-        conn.close()
-    return out
-
-
 def test_mavproxy_watches_a_paced_run_and_changes_its_mode(tmp_path: Path) -> None:
-    port = _free_udp_port()
+    port = free_udp_port()
     tlog = tmp_path / "mavproxy.tlog"
     console = tmp_path / "mavproxy.out"
     ascent = int(DuvMode.ARGO_ASCENT)
@@ -106,7 +85,7 @@ def test_mavproxy_watches_a_paced_run_and_changes_its_mode(tmp_path: Path) -> No
     assert summary["checks"]["max_depth"]["ok"] is False and summary["max_depth_m"] < 120.0
     modes = [m["mode"] for m in summary["modes"]]
     assert "ARGO_ASCENT" in modes and "ARGO_PARK" not in modes
-    seen = _vehicle_messages(tlog)
+    seen = vehicle_messages(tlog)
     acks = [a for a in seen.get("COMMAND_ACK", []) if a.command == MAV_CMD_DO_SET_MODE]
     assert any(a.result == 0 for a in acks)  # MAV_RESULT_ACCEPTED, as MAVProxy received it
     texts = [t.text for t in seen.get("STATUSTEXT", [])]
