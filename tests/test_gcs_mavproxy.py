@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import importlib.util
 import subprocess
-import sys
 import time
 from pathlib import Path
 from typing import Any
@@ -20,7 +19,7 @@ import pytest
 from firmware_py.mavlink_endpoint import MavlinkEndpoint
 from firmware_py.udp_link import UdpLink
 from tests.helpers.mavlink_bench import feed_sensors, make_fw
-from tests.helpers.mavproxy import free_udp_port, vehicle_messages
+from tests.helpers.mavproxy import free_udp_port, mavproxy_argv, stop, vehicle_messages
 
 WALL_LIMIT_S = 25.0
 MAV_TYPE_SUBMARINE = 12
@@ -36,17 +35,7 @@ def test_mavproxy_sees_heartbeat_attitude_and_position(tmp_path: Path) -> None:
     port = free_udp_port()
     tlog = tmp_path / "mavproxy.tlog"
     console = tmp_path / "mavproxy.out"
-    cmd = [
-        sys.executable,
-        "-m",
-        "MAVProxy.mavproxy",
-        f"--master=udpin:127.0.0.1:{port}",
-        "--daemon",
-        "--non-interactive",
-        "--default-modules=",
-        f"--logfile={tlog}",
-        f"--state-basedir={tmp_path}",
-    ]
+    cmd = mavproxy_argv(port, tlog, tmp_path, "")
     fw = make_fw()
     modes_sent: set[int] = set()
     t_s = 0.0
@@ -76,12 +65,7 @@ def test_mavproxy_sees_heartbeat_attitude_and_position(tmp_path: Path) -> None:
                         break
             assert proc.poll() is None, f"MAVProxy exited early: {console.read_text()[-2000:]}"
         finally:
-            proc.terminate()
-            try:
-                proc.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                proc.kill()
-                proc.wait(timeout=10)
+            stop(proc)
         rx_from_mavproxy = link.rx_datagrams
     seen = vehicle_messages(tlog)
     text = console.read_text()

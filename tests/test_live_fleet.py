@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import importlib.util
 import subprocess
-import sys
 from pathlib import Path
 from typing import Any
 
@@ -19,7 +18,7 @@ import pytest
 
 from hil.fleet import load_fleet
 from protocol.enums import DuvMode
-from tests.helpers.mavproxy import free_udp_port
+from tests.helpers.mavproxy import free_udp_port, mavproxy_argv, stop
 from tools.fleet import run_fleet
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -46,19 +45,14 @@ def test_one_ground_station_sees_both_vehicles_live_and_commands_one(tmp_path: P
     tlog = tmp_path / "mavproxy.tlog"
     console = tmp_path / "mavproxy.out"
     ascent = int(DuvMode.ARGO_ASCENT)
-    cmd = [
-        sys.executable,
-        "-m",
-        "MAVProxy.mavproxy",
-        f"--master=udpin:127.0.0.1:{port}",
-        "--daemon",
-        "--non-interactive",
-        "--default-modules=misc,cmdlong",
+    cmd = mavproxy_argv(
+        port,
+        tlog,
+        tmp_path,
+        "misc,cmdlong",
         "--target-system=2",
-        f"--logfile={tlog}",
-        f"--state-basedir={tmp_path}",
         f"--cmd=repeat add 1 long DO_SET_MODE 1 {ascent}",
-    ]
+    )
     with open(console, "w") as fh:
         gcs = subprocess.Popen(
             cmd, cwd=tmp_path, stdin=subprocess.DEVNULL, stdout=fh, stderr=subprocess.STDOUT
@@ -74,12 +68,7 @@ def test_one_ground_station_sees_both_vehicles_live_and_commands_one(tmp_path: P
                 speed=20.0,
             )
         finally:
-            gcs.terminate()
-            try:
-                gcs.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                gcs.kill()
-                gcs.wait(timeout=10)
+            stop(gcs)
     text = console.read_text()
     assert "Detected vehicle 1:1" in text and "Detected vehicle 2:1" in text, text[-2000:]
     hbs = _heartbeats_by_system(tlog)

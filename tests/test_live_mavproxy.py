@@ -20,7 +20,7 @@ from pathlib import Path
 import pytest
 
 from protocol.enums import DuvMode
-from tests.helpers.mavproxy import free_udp_port, vehicle_messages
+from tests.helpers.mavproxy import free_udp_port, mavproxy_argv, stop, vehicle_messages
 
 ROOT = Path(__file__).resolve().parents[1]
 MISSION = str(ROOT / "missions" / "hil_short_argo.toml")
@@ -35,18 +35,9 @@ def test_mavproxy_watches_a_paced_run_and_changes_its_mode(tmp_path: Path) -> No
     tlog = tmp_path / "mavproxy.tlog"
     console = tmp_path / "mavproxy.out"
     ascent = int(DuvMode.ARGO_ASCENT)
-    mavproxy = [
-        sys.executable,
-        "-m",
-        "MAVProxy.mavproxy",
-        f"--master=udpin:127.0.0.1:{port}",
-        "--daemon",
-        "--non-interactive",
-        "--default-modules=misc,cmdlong",
-        f"--logfile={tlog}",
-        f"--state-basedir={tmp_path}",
-        f"--cmd=repeat add 1 long DO_SET_MODE 1 {ascent}",
-    ]
+    mavproxy = mavproxy_argv(
+        port, tlog, tmp_path, "misc,cmdlong", f"--cmd=repeat add 1 long DO_SET_MODE 1 {ascent}"
+    )
     out = tmp_path / "run"
     run = [
         sys.executable,
@@ -69,12 +60,7 @@ def test_mavproxy_watches_a_paced_run_and_changes_its_mode(tmp_path: Path) -> No
         try:
             proc = subprocess.run(run, cwd=ROOT, capture_output=True, text=True, timeout=300)
         finally:
-            gcs.terminate()
-            try:
-                gcs.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                gcs.kill()
-                gcs.wait(timeout=10)
+            stop(gcs)
     text = console.read_text()
     assert "Detected vehicle 1:1" in text, text[-2000:]
     assert proc.returncode == 1, proc.stderr[

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import socket
+import subprocess
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -29,3 +31,29 @@ def vehicle_messages(tlog: Path, system_id: int = 1) -> dict[str, list[Any]]:
     finally:
         conn.close()
     return out
+
+
+def mavproxy_argv(port: int, tlog: Path, state_dir: Path, modules: str, *extra: str) -> list[str]:
+    """MAVProxy as a headless daemon listening on ``port``, logging to ``tlog``, with ``modules`` loaded."""
+    return [
+        sys.executable,
+        "-m",
+        "MAVProxy.mavproxy",
+        f"--master=udpin:127.0.0.1:{port}",
+        "--daemon",
+        "--non-interactive",
+        f"--default-modules={modules}",
+        f"--logfile={tlog}",
+        f"--state-basedir={state_dir}",
+        *extra,
+    ]
+
+
+def stop(proc: subprocess.Popen[Any]) -> None:
+    """Terminate ``proc``; kill it if it has not gone within 10 s."""
+    proc.terminate()
+    try:
+        proc.wait(timeout=10)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.wait(timeout=10)
