@@ -38,10 +38,8 @@ def _num(check: Check, key: str, default: float = math.nan) -> float:
 
 
 def _window(trace: Trace, check: Check) -> np.ndarray:
-    t = trace.col("t_s")
-    lo = _num(check, "t_from_s", -math.inf)
-    hi = _num(check, "t_to_s", math.inf)
-    return (t >= lo) & (t <= hi)
+    """The rows of the point checks' ``t_from_s``/``t_to_s`` span (hil/windows.py reads those keys too)."""
+    return select(trace, check).mask
 
 
 def _result(ok: bool, value: float | str, limit: str) -> dict[str, Any]:
