@@ -27,7 +27,7 @@ lint: $(STAMP)
 	$(BIN)/ruff format --check .
 
 types: $(STAMP)
-	$(BIN)/mypy firmware_py protocol sim hil tools
+	$(BIN)/mypy firmware_py protocol sim hil tools userinput
 
 contracts: $(STAMP)
 	$(BIN)/lint-imports

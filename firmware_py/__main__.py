@@ -17,7 +17,7 @@ from typing import NoReturn
 
 from firmware_py.can_bus import SPEC_FORM, parse_spec
 from firmware_py.main_loop import CLOCKS, FswConfig, StopFlag, run
-from protocol.errors import ConfigError
+from userinput.errors import ConfigError
 
 
 class _OneLineParser(argparse.ArgumentParser):

@@ -25,7 +25,7 @@ from typing import Any, Final
 import can
 import can.util
 
-from protocol.errors import ConfigError
+from userinput.errors import ConfigError
 
 #: Refused, whatever configuration names it, and why.
 REFUSED: Final[dict[str, str]] = {

@@ -40,8 +40,8 @@ from firmware_py.realtime import GcDiscipline
 from firmware_py.udp_link import UdpLink, open_udp_link
 from protocol.can import CODECS
 from protocol.enums import NodeId
-from protocol.errors import ConfigError
 from protocol.mavlink.signing import load_key
+from userinput.errors import ConfigError
 
 CLOCKS: Final[tuple[str, ...]] = ("monotonic", "sync")
 #: The onboard log's file name inside ``--log-dir``.

@@ -55,13 +55,13 @@ from firmware_py.mavlink.telemetry import ATM_DBAR, INT32_UNKNOWN, UINT16_UNKNOW
 from firmware_py.results import CommandResult
 from firmware_py.udp_link import Link
 from protocol.enums import DuvMode, Severity
-from protocol.errors import ConfigError
 from protocol.mavlink.signing import (
     SigningClock,
     configure_signing,
     install_signature_check,
     refresh_timestamp,
 )
+from userinput.errors import ConfigError
 
 _mod = pm.mavlink_module()
 

@@ -4,7 +4,7 @@ A mission is a list of legs (``[[leg]]`` with ``kind`` = ``"argo"``, ``"glide"``
 ``[limits]``, ``[controller]`` and ``[[check]]`` entries that the HIL harness evaluates after a run. Times
 (``until_t_s``, check times) are seconds since the mission start, because the paper's scenario (Eq. 63) is
 time-scheduled. Angles carry their unit in the key (``_deg`` or ``_rad``). Every problem raises
-:class:`protocol.errors.ConfigError` naming the file, the field (``leg[2].pitch_down_deg``, legs and checks
+:class:`userinput.errors.ConfigError` naming the file, the field (``leg[2].pitch_down_deg``, legs and checks
 counted from 0) and what is allowed; unknown keys are rejected. See docs/missions.md.
 """
 
@@ -16,8 +16,8 @@ from pathlib import Path
 from typing import Any
 
 from protocol.enums import DuvMode
-from protocol.errors import ConfigError
-from protocol.toml_file import read_toml
+from userinput.errors import ConfigError
+from userinput.toml_file import read_toml
 
 MAX_DEPTH_M = 6000.0
 MAX_SPEED_MPS = 1.5

@@ -15,8 +15,8 @@ from pathlib import Path
 from typing import Any, TypeVar
 
 from firmware_py.results import CommandResult
-from protocol.errors import ConfigError
-from protocol.toml_file import read_toml
+from userinput.errors import ConfigError
+from userinput.toml_file import read_toml
 
 MAX_NAME_LEN = 16
 

@@ -22,7 +22,7 @@ import socket
 from collections import deque
 from typing import Final, Literal, Protocol
 
-from protocol.errors import ConfigError
+from userinput.errors import ConfigError
 
 #: Where ground stations listen by default (QGroundControl, MAVProxy; ArduPilot/PX4 SITL send here).
 GCS_DEFAULT_HOST: Final[str] = "127.0.0.1"

@@ -18,7 +18,7 @@ from firmware_py.mission import Check, Mission
 from hil.signals import SIGNALS, signal, wrap
 from hil.trace import Trace
 from hil.windows import Window, select
-from protocol.errors import ConfigError
+from userinput.errors import ConfigError
 
 #: Statistics of a signal over a window, NaN rows ignored.
 STATISTICS: dict[str, Callable[[np.ndarray, float], float]] = {

@@ -36,15 +36,12 @@ import numpy as np
 from firmware_py.mavlink_endpoint import StreamRates
 from firmware_py.mission import load_mission
 from firmware_py.onboard_log import RecordType, read_records
-
-# The geodesy lives in hil.geodesy; both names stay importable from here (tools.fleet imports them from here).
-from hil.geodesy import latlon_from_xy as latlon_from_xy
-from hil.geodesy import xy_from_latlon as xy_from_latlon
+from hil.geodesy import xy_from_latlon
 from hil.harness import Harness, RunConfig
-from protocol.errors import ConfigError
-from protocol.toml_file import read_toml
 from sim.plant import InitialCondition
 from sim.sensors import SensorConfig
+from userinput.errors import ConfigError
+from userinput.toml_file import read_toml
 
 #: Columns of ``ctd.csv`` in order (SI units; depth positive down; simulated seconds since the start).
 #: The position is what the vehicle reported with the sample (``position_estimated`` 0: a GPS fix at the

@@ -39,13 +39,13 @@ from hil.lockstep_bus import LockstepBus
 from hil.trace import COLUMNS, Trace
 from protocol.can import CODECS
 from protocol.enums import DuvMode, NodeId
-from protocol.errors import ConfigError
 from sim.can_node import PlantCanNode
 from sim.ocean import Ocean
 from sim.parameters import VehicleParams, load_params
 from sim.plant import InitialCondition, Plant
 from sim.sensors import SensorSuite
 from sim.variation import Variation
+from userinput.errors import ConfigError
 
 #: Lockstep period: one SYNC per firmware control tick.
 STEP_S = 0.1

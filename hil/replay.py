@@ -17,7 +17,7 @@ from protocol.can import BY_ID, CODECS
 from protocol.can import frames as F  # noqa: N812 - F.<FRAME>.<SIGNAL> reads like the DBC
 from protocol.can.candump import parse_candump_line
 from protocol.enums import NodeId
-from protocol.errors import ConfigError
+from userinput.errors import ConfigError
 
 
 @dataclass

@@ -27,8 +27,8 @@ from typing import Any
 
 from firmware_py.mission import Check, Mission, load_mission, parse_mission
 from hil.faults import BUS_KINDS, ENDPOINTS, KINDS, NODES, SENSORS, FaultSpec
-from protocol.errors import ConfigError
-from protocol.toml_file import read_toml
+from userinput.errors import ConfigError
+from userinput.toml_file import read_toml
 
 ROOT = Path(__file__).resolve().parents[1]
 _FAULT_KEYS = {"kind", "t_s", "until_t_s", "endpoint", "node", "sensor", "percent", "value", "steps"}

@@ -28,8 +28,8 @@ from typing import Any
 
 import numpy as np
 
-from protocol.errors import ConfigError
 from sim.ocean_profiles import DepthTables, teos10_state
+from userinput.errors import ConfigError
 
 _SOURCE = "OceanConfig"
 _POLARITIES = ("warm", "cold", "random")

@@ -11,9 +11,9 @@ import math
 from collections.abc import Callable
 from dataclasses import asdict, dataclass
 
-from protocol.errors import ConfigError
 from sim.parameters import VehicleParams
 from sim.plant import DEFAULT_DT_S, InitialCondition, OceanLike, Plant
+from userinput.errors import ConfigError
 
 START_DEPTH_M = 5.0
 MAX_DURATION_S = 1.0e6

@@ -10,7 +10,7 @@ Every field has exactly one canonical unit (no conversions: a wrong unit is an e
 expected), a range, and a source. :func:`load_params` accepts ``"paper"`` (Table A1 as printed),
 ``"consistent"`` (what the simulation uses; see docs/parameters.md) or a path to a file. Anything wrong
 (unknown section or key, missing field, wrong unit, wrong shape, out of range, inconsistent pair) raises
-:class:`protocol.errors.ConfigError` naming the file, the field and what is allowed.
+:class:`userinput.errors.ConfigError` naming the file, the field and what is allowed.
 """
 
 from __future__ import annotations
@@ -20,8 +20,8 @@ from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
 
-from protocol.errors import ConfigError
-from protocol.toml_file import read_toml
+from userinput.errors import ConfigError
+from userinput.toml_file import read_toml
 
 DATA_DIR = Path(__file__).resolve().parent / "data"
 BUILTIN_SETS: tuple[str, ...] = ("paper", "consistent")

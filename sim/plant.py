@@ -12,7 +12,6 @@ from dataclasses import dataclass
 from math import atan2, pi, sqrt
 from typing import Any, Protocol
 
-from protocol.errors import ConfigError
 from sim.actuators import Battery, BuoyancyEngine, DropWeight, MassRotator, MassShifter
 from sim.dynamics import (
     IQ0,
@@ -30,6 +29,7 @@ from sim.dynamics import (
 )
 from sim.parameters import VehicleParams
 from sim.truth import Truth
+from userinput.errors import ConfigError
 
 LOCKSTEP_PERIOD_S = 0.1
 DEFAULT_DT_S = 0.1

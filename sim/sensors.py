@@ -24,8 +24,8 @@ from typing import Any
 
 import numpy as np
 
-from protocol.errors import ConfigError
 from sim.truth import Truth
+from userinput.errors import ConfigError
 
 SENSOR_PRESSURE = 1 << 0
 SENSOR_AHRS = 1 << 1

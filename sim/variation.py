@@ -40,10 +40,10 @@ from collections.abc import Mapping
 from dataclasses import dataclass, fields, replace
 from typing import Any
 
-from protocol.errors import ConfigError
 from sim.ocean import OceanConfig
 from sim.parameters import VehicleParams
 from sim.sensors import SensorConfig
+from userinput.errors import ConfigError
 
 #: Reference density for the buoyancy offset [kg/m^3] (the hull's volume_ref is set at this density).
 RHO_REF = 1025.0
@@ -299,7 +299,7 @@ def _scaled(v: tuple[float, float, float], k: float) -> tuple[float, float, floa
 
 def load_variation(plant_path: str | None, ocean_path: str | None) -> Variation:
     """The variation in a ``--plant`` and an ``--ocean`` file (either may be None)."""
-    from protocol.toml_file import read_toml
+    from userinput.toml_file import read_toml
 
     plant = validate_plant(read_toml(plant_path), plant_path) if plant_path else {}
     ocean = validate_ocean(read_toml(ocean_path), ocean_path) if ocean_path else {}

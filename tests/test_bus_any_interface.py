@@ -15,7 +15,7 @@ from firmware_py.can_bus import known_interfaces
 from hil.bus import open_bus, parse_bus
 from hil.slcan_device import SlcanDevice, open_pty
 from protocol.can import CODECS
-from protocol.errors import ConfigError
+from userinput.errors import ConfigError
 
 
 @pytest.fixture(autouse=True)

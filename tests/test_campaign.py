@@ -9,10 +9,10 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from protocol.errors import ConfigError
 from tools.campaign.runner import TIMING_COLUMNS
 from tools.campaign.spec import load_campaign, run_seed
 from tools.cli import main
+from userinput.errors import ConfigError
 
 CI = "campaigns/ci.toml"
 

@@ -18,7 +18,7 @@ from hil.signals import SIGNALS, signal
 from hil.trace import COLUMNS, Trace
 from hil.windows import select
 from protocol.enums import DuvMode
-from protocol.errors import ConfigError
+from userinput.errors import ConfigError
 
 PAPER = "missions/paper_dual_mode.toml"
 #: (leg, mode, from t_s) of the paper mission's plan, as the firmware flies it

@@ -114,7 +114,7 @@ def test_gains_are_validated_and_the_factory_matches_gains_to_the_kind() -> None
     import pytest
 
     from firmware_py.control import GlideBacksteppingGains, PidGains
-    from protocol.errors import ConfigError
+    from userinput.errors import ConfigError
 
     bad: dict[str, float] = {
         "c_u": 0.0,

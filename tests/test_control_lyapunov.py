@@ -19,7 +19,18 @@ from firmware_py.control import (
     ControlModel,
     SolveMode,
 )
-from tools.codegen.simplified_sim import MB, PSI, RMX, THETA, Q, R, SimplifiedSim, U, run_closed_loop, trim
+from tools.codegen.design_model_closed_loop import (
+    MB,
+    PSI,
+    RMX,
+    THETA,
+    Q,
+    R,
+    SimplifiedSim,
+    U,
+    run_closed_loop,
+    trim,
+)
 
 WIDE = ActuatorLimits(
     r_mrx_min_m=-10.0,

@@ -19,8 +19,7 @@ from firmware_py.control import (
     VerticalGains,
     make_controller,
 )
-from protocol.errors import ConfigError
-from tools.codegen.simplified_sim import (
+from tools.codegen.design_model_closed_loop import (
     PSI,
     THETA,
     SimplifiedSim,
@@ -30,6 +29,7 @@ from tools.codegen.simplified_sim import (
     settling_time_s,
     trim,
 )
+from userinput.errors import ConfigError
 
 MODEL = ControlModel()
 LIMITS = ActuatorLimits()

@@ -11,12 +11,13 @@ from pymavlink import mavutil
 
 import protocol.mavlink as pm
 from hil.fleet import load_fleet
-from protocol.errors import ConfigError
 from tools.cli import main
 from tools.fields.samples import load_run
-from tools.fleet import read_tlog, run_fleet
+from tools.fleet import run_fleet
 from tools.gcs.lockstep import SIM_EPOCH_UNIX_S
 from tools.gcs.rrd_read import entity_paths
+from tools.gcs.tlog import read_tlog
+from userinput.errors import ConfigError
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -13,7 +13,7 @@ from firmware_py.inputs import ActuatorTargets, SensorInputs
 from firmware_py.mission import load_mission
 from firmware_py.params import ActParams, FsParams, ParamStore
 from protocol.enums import DuvMode, Fault
-from tests.helpers.toy_vehicle import PAPER_MISSION, ToyVehicle, make_fw
+from tests.helpers.toy_vehicle import PAPER_MISSION, ToyVehicle, standin_flight_software
 
 _TIME_SLOT = {
     "pressure": "t_pressure_s",
@@ -204,7 +204,7 @@ def test_every_fault_bit_has_one_row_and_actions_are_ordered() -> None:
 
 def test_flight_software_aborts_on_a_held_leak_and_ignores_a_glitch() -> None:
     mission = load_mission(PAPER_MISSION)
-    fw = make_fw(mission)
+    fw = standin_flight_software(mission)
     toy = ToyVehicle(fw)
     toy.run(600.0)
     assert fw.mode is DuvMode.GLIDE_DOWN
@@ -224,7 +224,7 @@ def test_flight_software_aborts_on_a_held_leak_and_ignores_a_glitch() -> None:
 
 
 def test_flight_software_surfaces_on_an_ahrs_timeout() -> None:
-    fw = make_fw(load_mission(PAPER_MISSION))
+    fw = standin_flight_software(load_mission(PAPER_MISSION))
     toy = ToyVehicle(fw)
     toy.run(600.0)
     fw.inputs.t_ahrs_s = toy.t_s

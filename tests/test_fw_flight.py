@@ -17,7 +17,7 @@ from firmware_py.mission import load_mission
 from firmware_py.onboard_log import RecordType, read_records
 from firmware_py.results import CommandResult
 from protocol.enums import DuvMode
-from tests.helpers.toy_vehicle import PAPER_MISSION, StandInController, ToyVehicle, make_fw
+from tests.helpers.toy_vehicle import PAPER_MISSION, StandInController, ToyVehicle, standin_flight_software
 
 MISSIONS = Path(__file__).resolve().parent.parent / "missions"
 M = DuvMode
@@ -29,7 +29,7 @@ def _names(modes: list[tuple[float, int]]) -> list[str]:
 
 def test_paper_mission_mode_sequence_and_schedule() -> None:
     buf = io.BytesIO()
-    fw = make_fw(load_mission(PAPER_MISSION), log_file=buf)
+    fw = standin_flight_software(load_mission(PAPER_MISSION), log_file=buf)
     toy = ToyVehicle(fw)
     modes = toy.run(12000.0)
     assert _names(modes) == [
@@ -55,7 +55,7 @@ def test_paper_mission_mode_sequence_and_schedule() -> None:
 
 
 def test_glider_course_keeping_goes_vertical_until_10_m_then_glides() -> None:
-    fw = make_fw(load_mission(MISSIONS / "glider_course_keeping.toml"))
+    fw = standin_flight_software(load_mission(MISSIONS / "glider_course_keeping.toml"))
     toy = ToyVehicle(fw)
     modes: list[tuple[float, int]] = []
     depth_at_transition = depth_at_inflection = lead = math.nan
@@ -80,7 +80,7 @@ def test_glider_course_keeping_goes_vertical_until_10_m_then_glides() -> None:
 
 
 def test_argo_dive_parks_at_depth() -> None:
-    fw = make_fw(load_mission(MISSIONS / "argo_3500m.toml"))
+    fw = standin_flight_software(load_mission(MISSIONS / "argo_3500m.toml"))
     toy = ToyVehicle(fw, tau_s=5.0)
     modes = toy.run(20000.0, stop_mode=int(M.ARGO_PARK))
     assert fw.mode is M.ARGO_PARK
@@ -92,7 +92,7 @@ def test_argo_dive_parks_at_depth() -> None:
 
 
 def test_operator_commands_return_codes_and_events() -> None:
-    fw = make_fw(load_mission(PAPER_MISSION), auto_start=False)
+    fw = standin_flight_software(load_mission(PAPER_MISSION), auto_start=False)
     toy = ToyVehicle(fw)
     toy.run(5.0)
     assert fw.mode is M.SURFACE
@@ -110,7 +110,7 @@ def test_operator_commands_return_codes_and_events() -> None:
 
 
 def test_targets_stay_in_range_and_controllers_hand_over_bumplessly() -> None:
-    fw = make_fw(load_mission(PAPER_MISSION))
+    fw = standin_flight_software(load_mission(PAPER_MISSION))
     glide, vertical = fw.glide, fw.vertical
     assert isinstance(glide, StandInController) and isinstance(vertical, StandInController)
     toy = ToyVehicle(fw)
@@ -130,7 +130,7 @@ def test_targets_stay_in_range_and_controllers_hand_over_bumplessly() -> None:
 
 
 def test_telemetry_and_scheduler_counters() -> None:
-    fw = make_fw(load_mission(PAPER_MISSION))
+    fw = standin_flight_software(load_mission(PAPER_MISSION))
     toy = ToyVehicle(fw)
     toy.run(100.0)
     tm = fw.telemetry
@@ -160,7 +160,7 @@ def _alloc_delta(fw_tick: object, warmup: int, count: int) -> int:
 def test_no_allocation_per_tick(kind: str) -> None:
     mission = load_mission(PAPER_MISSION)
     log = io.BytesIO()
-    fw = make_fw(mission, ctl_period_s=0.1, log_file=log) if kind == "stand-in" else None
+    fw = standin_flight_software(mission, ctl_period_s=0.1, log_file=log) if kind == "stand-in" else None
     if fw is None:
         from dataclasses import replace
 
@@ -183,7 +183,7 @@ def test_no_allocation_per_tick(kind: str) -> None:
 
 
 def test_glide_envelope_keeps_the_eccentric_mass_under_the_axis() -> None:
-    fw = make_fw(load_mission(PAPER_MISSION), ctl_period_s=0.1)
+    fw = standin_flight_software(load_mission(PAPER_MISSION), ctl_period_s=0.1)
     toy = ToyVehicle(fw)
     toy.run(2000.0, dt_s=0.1, stop_mode=int(M.GLIDE_DOWN))
     glide = fw.glide

@@ -11,7 +11,7 @@ from firmware_py.events import EventId, EventRing
 from firmware_py.mission import load_mission
 from firmware_py.onboard_log import OnboardLog, RecordType, last_progress, read_records
 from protocol.enums import DuvMode
-from tests.helpers.toy_vehicle import PAPER_MISSION, ToyVehicle, make_fw
+from tests.helpers.toy_vehicle import PAPER_MISSION, ToyVehicle, standin_flight_software
 
 
 def _small_log() -> tuple[bytes, list[int]]:
@@ -112,7 +112,7 @@ def test_fsync_policy_on_progress_records() -> None:
 def test_resume_from_the_log_after_a_power_cut(cut_back: int) -> None:
     mission = load_mission(PAPER_MISSION)
     buf = io.BytesIO()
-    fw = make_fw(mission, log_file=buf)
+    fw = standin_flight_software(mission, log_file=buf)
     toy = ToyVehicle(fw)
     toy.run(2600.0)
     assert fw.mode is DuvMode.GLIDE_DOWN
@@ -126,7 +126,7 @@ def test_resume_from_the_log_after_a_power_cut(cut_back: int) -> None:
     assert before[2] - 2.0 <= prog.mission_elapsed_s <= before[2]
     assert any(r.type is RecordType.CTD for r in recs)
     # restart: a new firmware, same vehicle state, resumes from the log
-    fw2 = make_fw(mission, log_file=io.BytesIO())
+    fw2 = standin_flight_software(mission, log_file=io.BytesIO())
     toy.fw = fw2
     assert fw2.resume(toy.t_s, prog).name == "ACCEPTED"  # before the first tick, in BOOT
     assert fw2.mode is DuvMode.GLIDE_DOWN and fw2.sequencer.leg_index == 1
@@ -145,7 +145,7 @@ def test_resume_from_the_log_after_a_power_cut(cut_back: int) -> None:
 
 
 def test_restart_at_depth_without_a_resume_point_comes_up() -> None:
-    fw = make_fw(load_mission(PAPER_MISSION))
+    fw = standin_flight_software(load_mission(PAPER_MISSION))
     toy = ToyVehicle(fw)
     toy.depth_m = 500.0
     toy.pitch = -0.7

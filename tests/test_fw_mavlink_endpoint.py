@@ -11,8 +11,8 @@ import protocol.mavlink as pm
 from firmware_py.events import EventId
 from firmware_py.mavlink_endpoint import STATUSTEXT_BURST, StreamRates
 from protocol.enums import DuvMode
-from protocol.errors import ConfigError
 from tests.helpers.mavlink_bench import MOD, SURFACE_LAT_DEG, SURFACE_LON_DEG, Bench
+from userinput.errors import ConfigError
 
 ACK = "COMMAND_ACK"
 

@@ -12,8 +12,8 @@ import protocol.mavlink as pm
 from firmware_py.mavlink_endpoint import MavlinkEndpoint
 from firmware_py.udp_link import GCS_DEFAULT_PORT, UdpLink, memory_link_pair, parse_udp_endpoint
 from protocol.enums import DuvMode
-from protocol.errors import ConfigError
-from tests.helpers.mavlink_bench import MOD, feed_sensors, make_fw
+from tests.helpers.mavlink_bench import MOD, feed_sensors, paper_flight_software
+from userinput.errors import ConfigError
 
 LOOPBACK = "127.0.0.1"
 
@@ -38,7 +38,7 @@ def test_endpoint_and_ground_talk_over_real_udp_loopback() -> None:
     with UdpLink(remote=None, local=(LOOPBACK, 0), learn_peer="first") as ground_link:
         gcs_addr = ground_link.local_address
         with UdpLink(remote=gcs_addr, local=(LOOPBACK, 0)) as vehicle_link:
-            fw = make_fw()
+            fw = paper_flight_software()
             ep = MavlinkEndpoint(fw, vehicle_link)
             gcs = pm.new_mavlink(pm.GCS_SYSTEM_ID_DEFAULT, pm.GCS_COMPONENT_ID)
             for k in range(11):  # 1 s of simulated time: BOOT -> SURFACE

@@ -13,8 +13,8 @@ import pytest
 
 from firmware_py.mission import CHECK_METRICS, ArgoLeg, GlideLeg, SurfaceLeg, load_mission, parse_mission
 from hil.fleet import is_fleet_file
-from protocol.errors import ConfigError
 from tools.cli import main
+from userinput.errors import ConfigError
 
 ROOT = Path(__file__).resolve().parent.parent
 #: Every mission file; fleet files (``[[vehicle]]`` tables, e.g. network_trial.toml) sit beside them.

@@ -10,8 +10,8 @@ import pytest
 from firmware_py import params_doc
 from firmware_py.params import MAX_NAME_LEN, SCHEMAS, FsParams, ParamStore, all_defs
 from firmware_py.results import CommandResult
-from protocol.errors import ConfigError
-from tests.helpers.toy_vehicle import make_fw
+from tests.helpers.toy_vehicle import standin_flight_software
+from userinput.errors import ConfigError
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -71,7 +71,7 @@ def test_load_toml(tmp_path: Path) -> None:
 
 
 def test_flight_software_applies_a_parameter_at_once() -> None:
-    fw = make_fw(None)
+    fw = standin_flight_software(None)
     assert fw.set_param(0.0, "FS_LEAK_S", 7.0) is CommandResult.ACCEPTED
     assert fw.failsafes.fs.FS_LEAK_S == 7.0
     assert fw.set_param(0.0, "ACT_MB_RATE", 5.0) is CommandResult.DENIED

@@ -16,7 +16,7 @@ from firmware_py.modes import ModeEvent
 from firmware_py.params import MisParams, ParamStore
 from firmware_py.sequencer import FLAG_PARKED, Sequencer
 from protocol.enums import DuvMode
-from protocol.errors import ConfigError
+from userinput.errors import ConfigError
 
 M = DuvMode
 

@@ -15,10 +15,10 @@ from firmware_py.flight import FlightSoftware
 from firmware_py.mavlink_endpoint import MavlinkEndpoint
 from firmware_py.udp_link import memory_link_pair
 from protocol.enums import DuvMode
-from protocol.errors import ConfigError
-from tests.helpers.mavlink_bench import KEY, T0_UNIX_S, feed_sensors, make_fw
+from tests.helpers.mavlink_bench import KEY, T0_UNIX_S, feed_sensors, paper_flight_software
 from tools.cli import gcs_cmd
 from tools.gcs import Client, GcsTimeoutError, GroundStation
+from userinput.errors import ConfigError
 
 ACCEPTED, DENIED = 0, 2
 
@@ -28,7 +28,7 @@ class Rig:
 
     def __init__(self, vehicle_key: bytes | None = None, ground_key: bytes | None = None) -> None:
         self.t = 0.0
-        self.fw: FlightSoftware = make_fw()
+        self.fw: FlightSoftware = paper_flight_software()
         veh, gnd = memory_link_pair()
         self.endpoint = MavlinkEndpoint(self.fw, veh, key=vehicle_key, clock_unix_s=self.unix_s)
         self.station = GroundStation(gnd, key=ground_key, clock_unix_s=self.unix_s)

@@ -13,11 +13,11 @@ import pytest
 import protocol.mavlink as pm
 from firmware_py.mavlink_endpoint import MavlinkEndpoint
 from firmware_py.udp_link import memory_link_pair
-from protocol.errors import ConfigError
-from tests.helpers.mavlink_bench import feed_sensors, make_fw
+from tests.helpers.mavlink_bench import feed_sensors, paper_flight_software
 from tests.helpers.onboard_log import onboard_log_bytes
 from tools.gcs import GroundStation, LogDownloader
 from tools.gcs.linkmodel import SurfaceLink, SurfaceLinkConfig, surface_link_pair
+from userinput.errors import ConfigError
 
 DT_S = 0.1
 STATUSTEXT = int(pm.mavlink_module().MAVLINK_MSG_ID_STATUSTEXT)
@@ -28,7 +28,7 @@ class SurfaceRig:
     """Endpoint <-> ground station over a surface link; ``up`` is the test's at-surface switch."""
 
     def __init__(self, cfg: SurfaceLinkConfig | None = None, log: bytes | None = None) -> None:
-        self.fw = make_fw()
+        self.fw = paper_flight_software()
         self.t = 0.0
         self.up = False
         veh, gnd = memory_link_pair(1 << 16)

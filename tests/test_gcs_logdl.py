@@ -16,7 +16,7 @@ import pytest
 from firmware_py.mavlink_endpoint import MavlinkEndpoint
 from firmware_py.onboard_log import RecordType, read_records
 from firmware_py.udp_link import memory_link_pair
-from tests.helpers.mavlink_bench import feed_sensors, make_fw
+from tests.helpers.mavlink_bench import feed_sensors, paper_flight_software
 from tests.helpers.onboard_log import onboard_log_bytes
 from tools.cli import gcs_cmd
 from tools.gcs import Client, GroundStation, LogDownloader, LossyLink
@@ -28,7 +28,7 @@ class Rig:
     """A vehicle endpoint and a ground station on a lossy in-memory link, stepped in simulated time."""
 
     def __init__(self, log: bytes, loss: float, seed: int = 1) -> None:
-        self.fw = make_fw()
+        self.fw = paper_flight_software()
         veh, gnd = memory_link_pair(1 << 16)
         self.veh_link = LossyLink(veh, loss, seed=seed)
         self.gnd_link = LossyLink(gnd, loss, seed=seed + 100)
@@ -133,7 +133,7 @@ def test_a_log_that_grew_is_extended_not_restarted() -> None:
 
 
 def test_no_log_source_answers_num_logs_zero() -> None:
-    fw = make_fw()
+    fw = paper_flight_software()
     veh, gnd = memory_link_pair()
     ep = MavlinkEndpoint(fw, veh)
     st = GroundStation(gnd)

@@ -18,7 +18,7 @@ import pytest
 
 from firmware_py.mavlink_endpoint import MavlinkEndpoint
 from firmware_py.udp_link import UdpLink
-from tests.helpers.mavlink_bench import feed_sensors, make_fw
+from tests.helpers.mavlink_bench import feed_sensors, paper_flight_software
 from tests.helpers.mavproxy import free_udp_port, mavproxy_argv, stop, vehicle_messages
 
 WALL_LIMIT_S = 25.0
@@ -36,7 +36,7 @@ def test_mavproxy_sees_heartbeat_attitude_and_position(tmp_path: Path) -> None:
     tlog = tmp_path / "mavproxy.tlog"
     console = tmp_path / "mavproxy.out"
     cmd = mavproxy_argv(port, tlog, tmp_path, "")
-    fw = make_fw()
+    fw = paper_flight_software()
     modes_sent: set[int] = set()
     t_s = 0.0
     seen: dict[str, list[Any]] = {}

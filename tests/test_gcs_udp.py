@@ -14,7 +14,7 @@ import pytest
 from firmware_py.mavlink_endpoint import MavlinkEndpoint
 from firmware_py.udp_link import UdpLink
 from protocol.enums import DuvMode
-from tests.helpers.mavlink_bench import feed_sensors, make_fw
+from tests.helpers.mavlink_bench import feed_sensors, paper_flight_software
 from tools.cli import gcs_cmd, main
 from tools.gcs import Client, GroundStation
 
@@ -23,7 +23,7 @@ class UdpVehicle:
     """Flight software + endpoint on a UDP socket, sending to ``gcs`` (host, port)."""
 
     def __init__(self, gcs: tuple[str, int]) -> None:
-        self.fw = make_fw()
+        self.fw = paper_flight_software()
         self.link = UdpLink(remote=gcs, local=("127.0.0.1", 0))
         self.endpoint = MavlinkEndpoint(self.fw, self.link)
         self.t = 0.0

@@ -23,7 +23,7 @@ import pytest
 
 from firmware_py.mavlink_endpoint import MavlinkEndpoint
 from firmware_py.udp_link import UdpLink
-from tests.helpers.mavlink_bench import feed_sensors, make_fw
+from tests.helpers.mavlink_bench import feed_sensors, paper_flight_software
 
 ROOT = Path(__file__).resolve().parents[1]
 CHROMIUM = Path("/usr/bin/chromium")
@@ -130,7 +130,7 @@ def test_the_web_viewer_renders_the_panels_with_live_data(tmp_path: Path) -> Non
         url = line.split(": ", 1)[1].strip()
         if shutil_which("ss"):
             assert _listening_addresses((web, grpc)) == {"127.0.0.1"}
-        fw = make_fw()
+        fw = paper_flight_software()
         t = [0.0]
         with UdpLink(remote=("127.0.0.1", udp), local=("127.0.0.1", 0)) as link:
             endpoint = MavlinkEndpoint(fw, link)

@@ -28,9 +28,3 @@ def test_latlon_from_xy_inverts_xy_from_latlon_on_arrays() -> None:
     assert lat.shape == x.shape and lon.shape == y.shape
     x2, y2 = xy_from_latlon(lat, lon, LAT0, LON0)
     assert np.max(np.abs(x2 - x)) < 1e-6 and np.max(np.abs(y2 - y)) < 1e-6
-
-
-def test_the_fleet_module_still_exports_the_geodesy() -> None:
-    import hil.fleet
-
-    assert hil.fleet.xy_from_latlon is xy_from_latlon and hil.fleet.latlon_from_xy is latlon_from_xy

@@ -25,7 +25,7 @@ from protocol.can import CODECS, IMPLAUSIBLE, REPLAYED, Receiver
 from protocol.can.status import OK, accepted
 from protocol.can.sync import MAX_TIME_JUMP_S
 from protocol.can.tx import TxFrame
-from tests.helpers.mavlink_bench import make_fw
+from tests.helpers.mavlink_bench import paper_flight_software
 
 
 def _sender(name: str) -> tuple[TxFrame, list[bytes]]:
@@ -163,7 +163,7 @@ def test_sync_is_an_end_to_end_protected_frame() -> None:
 
 def _fw_node() -> tuple[FirmwareCanNode, list[tuple[int, bytes]]]:
     sent: list[tuple[int, bytes]] = []
-    return FirmwareCanNode(make_fw(), lambda i, d: sent.append((i, bytes(d)))), sent
+    return FirmwareCanNode(paper_flight_software(), lambda i, d: sent.append((i, bytes(d)))), sent
 
 
 def test_a_sync_that_jumps_the_clock_is_refused_and_counted() -> None:

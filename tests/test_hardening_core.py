@@ -21,9 +21,9 @@ from firmware_py.modes import TRANSITIONS, ModeEvent, ModeMachine
 from firmware_py.params import SCHEMAS, ParamStore
 from firmware_py.params import EstParams as _EstParams
 from protocol.enums import DuvMode
-from protocol.errors import MAX_PART_CHARS, ConfigError
-from protocol.toml_file import MAX_NESTING, read_toml
 from tests.helpers.mavlink_bench import Bench, feed_sensors
+from userinput.errors import MAX_PART_CHARS, ConfigError
+from userinput.toml_file import MAX_NESTING, read_toml
 
 # --- parameters: every value in range is handled in bounded time and memory ------------------------------
 

@@ -14,8 +14,8 @@ from firmware_py.onboard_log import last_progress, read_records
 from firmware_py.params import ParamStore
 from hil.scenario import load_scenario
 from protocol.enums import DuvMode
-from protocol.errors import MAX_PART_CHARS, ConfigError
 from tools.fuzz.files_fuzz import FilesTarget
+from userinput.errors import MAX_PART_CHARS, ConfigError
 
 ROOT = Path(__file__).resolve().parents[1]
 _TARGET = FilesTarget()

@@ -255,7 +255,7 @@ def test_a_command_captured_before_a_restart_does_not_replay_after_it(tmp_path: 
 
 
 def test_a_corrupt_signing_store_is_a_one_line_config_error(tmp_path: Path) -> None:
-    from protocol.errors import ConfigError
+    from userinput.errors import ConfigError
 
     store = tmp_path / "signing.txt"
     store.write_bytes(b"own \xff\xfe\n")

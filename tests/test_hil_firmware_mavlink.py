@@ -16,9 +16,9 @@ from firmware_py.udp_link import open_udp_link
 from hil.harness import Harness, RunConfig
 from hil.node_process import run_firmware, run_safety
 from protocol.enums import DuvMode
-from protocol.errors import ConfigError
 from tools.cli import main
 from tools.gcs.station import GroundStation
+from userinput.errors import ConfigError
 
 ROOT = Path(__file__).resolve().parents[1]
 MISSION = str(ROOT / "missions" / "hil_short_argo.toml")

@@ -11,7 +11,7 @@ from firmware_py.mission import load_mission
 from hil.bus import open_bus
 from hil.harness import Harness, RunConfig
 from hil.lockstep_bus import LockstepBus
-from protocol.errors import ConfigError
+from userinput.errors import ConfigError
 
 
 def _msg(i: int) -> can.Message:

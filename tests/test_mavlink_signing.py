@@ -10,7 +10,6 @@ from pathlib import Path
 import pytest
 
 import protocol.mavlink as pm
-from protocol.errors import ConfigError
 from protocol.mavlink.signing import (
     KEY_LEN_BYTES,
     LinkId,
@@ -23,6 +22,7 @@ from protocol.mavlink.signing import (
     refresh_timestamp,
     signing_timestamp,
 )
+from userinput.errors import ConfigError
 
 KEY = bytes(range(32))
 OTHER_KEY = bytes(range(1, 33))

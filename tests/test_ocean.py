@@ -9,9 +9,9 @@ import gsw
 import numpy as np
 import pytest
 
-from protocol.errors import ConfigError
 from sim.ocean import Ocean, OceanConfig, OceanSample
 from sim.ocean_profiles import background_temperature_c
+from userinput.errors import ConfigError
 
 
 @pytest.fixture(scope="module")

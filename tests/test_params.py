@@ -8,9 +8,9 @@ from pathlib import Path
 
 import pytest
 
-from protocol.errors import ConfigError
 from sim.parameters import DATA_DIR, SCHEMA, load_params, params_from_dict
 from tools.cli import main
+from userinput.errors import ConfigError
 
 
 def _raw(name: str = "consistent") -> dict:

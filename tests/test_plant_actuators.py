@@ -6,10 +6,10 @@ import math
 
 import pytest
 
-from protocol.errors import ConfigError
 from sim.actuators import Battery, BuoyancyEngine, MassRotator, MassShifter
 from sim.parameters import load_params
 from sim.plant import InitialCondition, Plant, UniformWater
+from userinput.errors import ConfigError
 
 P = load_params("consistent")
 

@@ -9,7 +9,6 @@ import sys
 import numpy as np
 import pytest
 
-from protocol.errors import ConfigError
 from sim.sensors import (
     SENSOR_ACTUATORS,
     SENSOR_AHRS,
@@ -24,6 +23,7 @@ from sim.sensors import (
     SensorSuite,
 )
 from sim.truth import Truth
+from userinput.errors import ConfigError
 
 DT_S = 0.05  # a plant step that does not divide every period exactly in binary floating point
 

@@ -8,7 +8,6 @@ from pathlib import Path
 
 import pytest
 
-from protocol.errors import ConfigError
 from sim.ocean import Ocean, OceanSample
 from sim.parameters import load_params
 from sim.plant import InitialCondition, Plant, UniformWater
@@ -23,6 +22,7 @@ from sim.variation import (
     validate_plant,
 )
 from tools.cli import main
+from userinput.errors import ConfigError
 
 
 def test_hydrodynamic_groups_scale_only_their_coefficients():

@@ -19,7 +19,7 @@ from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 from typing import Any
 
-from protocol.errors import ConfigError
+from userinput.errors import ConfigError
 
 #: Environment variable read when no ``--scheduler`` is given (same spelling as Dask's own config).
 SCHEDULER_ENV = "DUV_DASK_SCHEDULER"

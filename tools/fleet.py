@@ -20,13 +20,12 @@ from __future__ import annotations
 
 import heapq
 import json
-import struct
 import sys
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from dataclasses import asdict
 from pathlib import Path
-from typing import Any, BinaryIO
+from typing import Any
 
 import numpy as np
 
@@ -41,10 +40,9 @@ from hil.fleet import (
     vehicle_harness,
     vehicle_summary,
     write_ctd_csv,
-    xy_from_latlon,
 )
+from hil.geodesy import xy_from_latlon
 from hil.harness import Harness
-from protocol.errors import ConfigError
 from tools.engine import EngineSpec, dask_client
 from tools.gcs.blueprint import build_fleet_blueprint
 from tools.gcs.hub import FleetHub
@@ -52,34 +50,16 @@ from tools.gcs.linkmodel import LINK_MODELS, SurfaceLink
 from tools.gcs.lockstep import SIM_EPOCH_UNIX_S, open_recording, recording_id
 from tools.gcs.recorder import RerunRecorder
 from tools.gcs.station import GroundStation
+from tools.gcs.tlog import TlogLink, frame_system_id, read_tlog
 from tools.staged_dir import staged_dir
+from userinput.errors import ConfigError
 
-_STAMP = struct.Struct(">Q")
 _INT32_UNKNOWN = 2**31 - 1
 #: The 1 Hz truth track columns kept per vehicle (trace_<id>.csv).
 TRACE_COLUMNS: tuple[str, ...] = ("t_s", "x_m", "y_m", "depth_m", "mode")
 
 
 # ---------------------------------------------------------- the downlink
-class TlogLink:
-    """A send-only :class:`~firmware_py.udp_link.Link` that appends every datagram to a tlog file."""
-
-    def __init__(self, fh: BinaryIO, clock_unix_s: Callable[[], float]) -> None:
-        self._fh = fh
-        self._clock = clock_unix_s
-        self.datagrams = 0
-        self.bytes = 0
-
-    def send(self, data: bytes) -> None:
-        self._fh.write(_STAMP.pack(round(self._clock() * 1e6)))
-        self._fh.write(data)
-        self.datagrams += 1
-        self.bytes += len(data)
-
-    def recv(self) -> bytes | None:
-        return None  # the fleet's ground link is one-way (telemetry and science down, no commands up)
-
-
 class DownlinkTap:
     """A harness step hook: the vehicle's MAVLink endpoint (its own system id), writing into a tlog.
 
@@ -218,36 +198,6 @@ def _run_vehicle_job(
     args: tuple[FleetConfig, FleetVehicle, Path, float | None, bool, str, str, str | None, float | None],
 ) -> dict[str, Any]:
     return run_vehicle(*args)
-
-
-# --------------------------------------------------------- reading tlogs
-def frame_length(buf: bytes | memoryview, i: int) -> int:
-    """Length of the MAVLink frame starting at ``buf[i]`` (v1 or v2, signed or not); 0 if it is not one."""
-    stx = buf[i]
-    if stx == 0xFD:  # v2: STX len incompat compat seq sys comp msgid(3) payload crc(2) [signature(13)]
-        return 12 + buf[i + 1] + (13 if buf[i + 2] & 0x01 else 0)
-    if stx == 0xFE:  # v1: STX len seq sys comp msgid payload crc(2)
-        return 8 + buf[i + 1]
-    return 0
-
-
-def read_tlog(path: Path) -> Iterator[tuple[int, bytes]]:
-    """(Unix microseconds, frame) of every record of a tlog written by :class:`TlogLink`."""
-    data = path.read_bytes()
-    i = 0
-    n = len(data)
-    while i + 8 < n:
-        (t_us,) = _STAMP.unpack_from(data, i)
-        size = frame_length(data, i + 8)
-        if size == 0 or i + 8 + size > n:
-            raise ValueError(f"{path}: record at byte {i} is not a MAVLink frame (truncated or corrupt log)")
-        yield t_us, data[i + 8 : i + 8 + size]
-        i += 8 + size
-
-
-def frame_system_id(frame: bytes) -> int:
-    """The sender's system id in a MAVLink v1 or v2 frame."""
-    return frame[5] if frame[0] == 0xFD else frame[3]
 
 
 # ---------------------------------------------------- the ground station

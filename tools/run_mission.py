@@ -27,13 +27,13 @@ from hil.faults import schedule
 from hil.harness import STEP_S, Harness, LockstepError, RunConfig
 from hil.node_process import firmware_command
 from hil.scenario import Scenario, load_scenario
-from protocol.errors import ConfigError
-from protocol.toml_file import read_toml
 from sim.variation import Variation, from_mission_tables, from_overrides, load_variation
 from tools.gcs.lockstep import LockstepGroundStation
 from tools.report import write_report
 from tools.staged_dir import staged_dir
 from tools.telemetry import write_recording
+from userinput.errors import ConfigError
+from userinput.toml_file import read_toml
 
 
 def _is_scenario(path: str) -> bool:

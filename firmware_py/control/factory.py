@@ -7,7 +7,7 @@ parameter selects it: the choice is part of the mission, fixed for the whole run
 
 from __future__ import annotations
 
-from protocol.errors import ConfigError
+from userinput.errors import ConfigError
 
 from .backstepping import BacksteppingController
 from .gains import BacksteppingGains, GlideBacksteppingGains, PidGains, VerticalGains

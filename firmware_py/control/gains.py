@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, fields
 
-from protocol.errors import ConfigError
+from userinput.errors import ConfigError
 
 
 def _check_all(obj: object, source: str, nonneg: tuple[str, ...] = ()) -> None:

@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, fields
 
-from protocol.errors import ConfigError
+from userinput.errors import ConfigError
 
 from ._backstepping_gen import PARAM_NAMES
 

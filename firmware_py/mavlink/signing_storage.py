@@ -20,8 +20,8 @@ import os
 from pathlib import Path
 from typing import Final
 
-from protocol.errors import ConfigError
 from protocol.mavlink.signing import SIGNING_TIMESTAMP_MAX
+from userinput.errors import ConfigError
 
 #: At most this many streams are kept (the newest); a few ground stations and links at most in practice.
 MAX_STREAMS: Final[int] = 256

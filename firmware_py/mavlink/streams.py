@@ -15,7 +15,7 @@ from dataclasses import dataclass, fields
 from typing import Final
 
 import protocol.mavlink as pm
-from protocol.errors import ConfigError
+from userinput.errors import ConfigError
 
 _mod = pm.mavlink_module()
 

@@ -29,7 +29,7 @@ import cantools
 
 from protocol.can import crc as _crc
 from protocol.can.status import BAD_CRC, BAD_LENGTH, OK, OUT_OF_RANGE, SATURATED
-from protocol.errors import ConfigError
+from userinput.errors import ConfigError
 
 #: The CAN database (single source of truth for every frame).
 DBC_PATH: Final = Path(__file__).resolve().parent.parent / "duv.dbc"

@@ -40,7 +40,7 @@ from protocol.can.status import (
     STALE,
     UNKNOWN_ID,
 )
-from protocol.errors import ConfigError
+from userinput.errors import ConfigError
 
 #: Default timeout of a cyclic frame, in periods (a frame is stale after this many periods of silence).
 TIMEOUT_PERIODS = 3.0

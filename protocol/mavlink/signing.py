@@ -30,7 +30,7 @@ from enum import IntEnum
 from pathlib import Path
 from typing import Any, Final
 
-from protocol.errors import ConfigError
+from userinput.errors import ConfigError
 
 #: A MAVLink 2 signing key is 32 bytes (SHA-256 secret).
 KEY_LEN_BYTES: Final[int] = 32

@@ -28,7 +28,7 @@ SURFACE_LAT_DEG = 18.25
 SURFACE_LON_DEG = 109.5
 
 
-def make_fw() -> FlightSoftware:
+def paper_flight_software() -> FlightSoftware:
     """The paper's mission, not auto-started (the tests start it by command)."""
     return build_flight_software(load_mission(MISSION), auto_start=False)
 
@@ -103,7 +103,7 @@ class Bench:
     def __init__(
         self, key: bytes | None = None, rates: StreamRates | None = None, ground_key: bytes | None = None
     ) -> None:
-        self.fw = make_fw()
+        self.fw = paper_flight_software()
         vehicle_link, ground_link = memory_link_pair()
         self.vehicle_link: MemoryLink = vehicle_link
         self.ground_link: MemoryLink = ground_link

@@ -111,7 +111,9 @@ class ToyVehicle:
         return modes
 
 
-def make_fw(mission: Mission | None, ctl_period_s: float = 0.5, **kwargs: object) -> FlightSoftware:
+def standin_flight_software(
+    mission: Mission | None, ctl_period_s: float = 0.5, **kwargs: object
+) -> FlightSoftware:
     """A FlightSoftware with stand-in controllers and a coarse control period (fast tests)."""
     params = ParamStore()
     assert params.set("SCH_CTL_PER_S", ctl_period_s).name == "ACCEPTED"

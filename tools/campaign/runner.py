@@ -24,9 +24,9 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from protocol.errors import ConfigError
 from tools.campaign.spec import Campaign, Case
 from tools.engine import EngineSpec, TaskOutcome, dask_client, run_tasks
+from userinput.errors import ConfigError
 
 FINISHED = ("pass", "fail")
 #: Columns that differ from run to run of the same case (excluded when comparing results).

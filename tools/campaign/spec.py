@@ -33,9 +33,9 @@ from typing import Any
 import numpy as np
 
 from firmware_py.mission import CONTROLLER_KINDS
-from protocol.errors import ConfigError
-from protocol.toml_file import read_toml
 from sim.variation import from_overrides
+from userinput.errors import ConfigError
+from userinput.toml_file import read_toml
 
 ROOT = Path(__file__).resolve().parents[2]
 _TOP_KEYS = {"name", "description", "base", "seed", "bus", "sampling", "factors"}

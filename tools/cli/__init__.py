@@ -1,8 +1,8 @@
 """The ``duv`` command line.
 
 Each subcommand lives in its own module with a ``register(subparsers)`` function; the list below wires them.
-Bad input anywhere (a :class:`protocol.errors.ConfigError`, or an argparse error) gives one line on stderr and
-exit code 2.
+Bad input anywhere (a :class:`userinput.errors.ConfigError`, or an argparse error) gives one line on stderr
+and exit code 2.
 """
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ import sys
 from collections.abc import Sequence
 from typing import NoReturn
 
-from protocol.errors import ConfigError
+from userinput.errors import ConfigError
 
 #: Modules that add subcommands, in the order ``duv --help`` lists them.
 COMMAND_MODULES: tuple[str, ...] = (

@@ -13,7 +13,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from protocol.errors import ConfigError
+from userinput.errors import ConfigError
 
 
 def register(simsub: Any) -> None:

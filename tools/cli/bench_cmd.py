@@ -13,7 +13,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from protocol.errors import ConfigError
+from userinput.errors import ConfigError
 
 
 def register(sub: Any) -> None:

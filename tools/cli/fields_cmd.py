@@ -7,7 +7,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from protocol.errors import ConfigError
+from userinput.errors import ConfigError
 
 
 def _ints(text: str, option: str, n: int) -> tuple[int, ...]:

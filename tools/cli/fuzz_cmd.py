@@ -12,7 +12,7 @@ import argparse
 import json
 from typing import Any
 
-from protocol.errors import ConfigError
+from userinput.errors import ConfigError
 
 #: Most cases one campaign may be asked for (a billion: days of CPU).
 MAX_CASES = 1_000_000_000

@@ -20,8 +20,8 @@ from pathlib import Path
 from typing import Any
 
 from firmware_py.udp_link import UdpLink, open_udp_link
-from protocol.errors import ConfigError
 from protocol.mavlink.signing import load_key
+from userinput.errors import ConfigError
 
 DEFAULT_CONNECT = "udp:127.0.0.1:14550"
 #: Wall-clock seconds between console status lines and recording flushes.

@@ -12,7 +12,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from protocol.errors import ConfigError
+from userinput.errors import ConfigError
 
 _BUS_HELP = "INTERFACE[:CHANNEL][@BITRATE]: any python-can interface (socketcan:vcan0, pcan:PCAN_USBBUS1)"
 _BUS_CONFIG_HELP = "python-can config file (INI, [default] section) for what --bus does not say"
@@ -53,8 +53,8 @@ def register(sub: Any) -> None:
 
 
 def _plant(args: argparse.Namespace) -> int:
-    from protocol.toml_file import read_toml
     from tools.run_mission import run_mission
+    from userinput.toml_file import read_toml
 
     read_toml(args.mission)  # a bad file is one line, exit 2, before anything starts
     out = args.out if args.out is not None else Path("out") / Path(args.mission).stem

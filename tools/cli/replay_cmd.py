@@ -10,7 +10,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-from protocol.errors import ConfigError
+from userinput.errors import ConfigError
 
 
 def register(sub: Any) -> None:

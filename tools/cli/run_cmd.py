@@ -9,7 +9,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from protocol.errors import ConfigError
+from userinput.errors import ConfigError
 
 
 def register(sub: Any) -> None:
@@ -101,8 +101,8 @@ def parse_set_options(items: list[str]) -> dict[str, Any]:
 def run(args: argparse.Namespace) -> int:
     from hil.bus import IN_PROCESS
     from hil.fleet import is_fleet_file
-    from protocol.toml_file import read_toml
     from tools.run_mission import run_mission
+    from userinput.toml_file import read_toml
 
     read_toml(args.mission)  # any undecodable, invalid or too deeply nested file: one line, exit 2, first
     out = args.out if args.out is not None else Path("out") / Path(args.mission).stem

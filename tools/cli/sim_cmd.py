@@ -12,8 +12,8 @@ import math
 import sys
 from typing import Any
 
-from protocol.errors import ConfigError
 from tools.cli import argo_dive_cmd
+from userinput.errors import ConfigError
 
 
 def register(sub: Any) -> None:

@@ -19,7 +19,15 @@ from firmware_py.control import (
     Setpoint,
     make_controller,
 )
-from tools.codegen.simplified_sim import PSI, THETA, SimplifiedSim, U, run_closed_loop, settling_time_s, trim
+from tools.codegen.design_model_closed_loop import (
+    PSI,
+    THETA,
+    SimplifiedSim,
+    U,
+    run_closed_loop,
+    settling_time_s,
+    trim,
+)
 
 SCENARIOS = (
     ("pitch -20 -> -45 deg", -20.0, -45.0, 0.0, 900.0),

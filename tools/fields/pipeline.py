@@ -12,7 +12,6 @@ from typing import Any
 import numpy as np
 
 from hil.fleet import position_error_summary
-from protocol.errors import ConfigError
 from sim.ocean import Ocean
 from tools.engine import EngineSpec, dask_client
 from tools.fields.exports import write_fields_nc, write_profiles
@@ -38,6 +37,7 @@ from tools.fields.reconstruct import (
 )
 from tools.fields.samples import CtdSamples, RunMeta, load_run
 from tools.staged_dir import staged_dir
+from userinput.errors import ConfigError
 
 MIN_CASTS = 3
 #: Samples deeper than this count as water-column samples (reported: the trial should not be surface data).

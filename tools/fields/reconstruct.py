@@ -15,11 +15,11 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from scipy.spatial import cKDTree
 
-from protocol.errors import ConfigError
 from tools.fields.baselines import ProfileMatrix, idw, nearest_profile
 from tools.fields.kriging import Runner, krige
 from tools.fields.profiles import VARIABLES, BinnedProfiles, mean_profile
 from tools.fields.variogram import MetricModel, empirical, fit_metric
+from userinput.errors import ConfigError
 
 
 @dataclass(frozen=True)

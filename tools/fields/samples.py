@@ -22,7 +22,7 @@ import numpy as np
 from hil.fleet import CTD_COLUMNS as CTD_COLUMNS  # re-exported: the file format lives with its writer
 from hil.fleet import write_ctd_csv as write_ctd_csv  # re-exported
 from hil.geodesy import latlon_from_xy
-from protocol.errors import ConfigError
+from userinput.errors import ConfigError
 
 #: Plausible ranges per column: a value outside is a corrupt file, not data.
 _RANGES: dict[str, tuple[float, float, str]] = {

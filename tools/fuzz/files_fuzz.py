@@ -6,7 +6,7 @@ UTF-8; a number replaced by ``nan``, ``inf``, ``1e999`` or a huge one; a value n
 a very long string), written to a scratch directory and read with the loader of its kind. Onboard logs are
 also built record by record with valid CRCs and random contents (NaN times, impossible modes).
 
-Oracle: the reader returns or raises :class:`~protocol.errors.ConfigError` whose message is one line of
+Oracle: the reader returns or raises :class:`~userinput.errors.ConfigError` whose message is one line of
 bounded length (anything else is a crash); a file it accepts holds no NaN or infinity (TOML can spell them:
 ``nan``, ``inf``; accepting one is an accepted-but-invalid file); an onboard log's resume point has finite,
 non-negative times and a real mode.
@@ -28,12 +28,12 @@ from firmware_py.onboard_log import OnboardLog, last_progress, read_records
 from firmware_py.params import ParamStore, all_defs
 from hil.scenario import load_scenario
 from protocol.enums import DuvMode
-from protocol.errors import MAX_PART_CHARS, ConfigError
 from protocol.mavlink.signing import format_key, load_key
-from protocol.toml_file import read_toml
 from sim.parameters import load_params
 from tools.fuzz.paths import ROOT
 from tools.run_mission import load_mission_file
+from userinput.errors import MAX_PART_CHARS, ConfigError
+from userinput.toml_file import read_toml
 
 _TOKENS = (
     b"nan",

@@ -17,8 +17,8 @@ import numpy as np
 
 import protocol.mavlink as pm
 from protocol.enums import DuvMode
-from protocol.errors import ConfigError
 from tools.gcs.station import GroundStation
+from userinput.errors import ConfigError
 
 _mod = pm.mavlink_module()
 T = TypeVar("T")

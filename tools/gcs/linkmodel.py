@@ -36,7 +36,7 @@ from typing import Final, Literal
 
 import protocol.mavlink as pm
 from firmware_py.udp_link import Link
-from protocol.errors import ConfigError
+from userinput.errors import ConfigError
 
 _mod = pm.mavlink_module()
 

@@ -23,11 +23,11 @@ import rerun.blueprint as rrb
 from firmware_py.flight import FlightSoftware
 from firmware_py.mavlink_endpoint import MavlinkEndpoint
 from firmware_py.udp_link import memory_link_pair
-from protocol.errors import ConfigError
 from tools.gcs.blueprint import build_blueprint
 from tools.gcs.linkmodel import LINK_MODELS, SurfaceLink, SurfaceLinkConfig, surface_link_pair
 from tools.gcs.recorder import RerunRecorder
 from tools.gcs.station import GroundStation
+from userinput.errors import ConfigError
 
 #: Unix time the simulated run starts at (signing timestamps only; the recording uses time_boot_ms).
 SIM_EPOCH_UNIX_S: Final[float] = datetime(2026, 1, 1, tzinfo=UTC).timestamp()

@@ -19,9 +19,9 @@ from typing import IO
 
 import rerun as rr
 
-from protocol.errors import ConfigError
 from tools.gcs.blueprint import build_blueprint
 from tools.gcs.look import rerun_binary
+from userinput.errors import ConfigError
 
 BIND = "127.0.0.1"
 #: Wall seconds to wait for Rerun's server to accept connections.

@@ -13,7 +13,7 @@ import tomllib
 from pathlib import Path
 from typing import Any, Final
 
-from protocol.errors import ConfigError
+from userinput.errors import ConfigError
 
 #: Deepest nesting of tables and arrays accepted (ours use at most 4).
 MAX_NESTING: Final[int] = 32

@@ -1,4 +1,4 @@
-"""A simulator of the controllers' simplified model (the generated RHS) with a controller in the loop.
+"""The controllers' design model (the simplified 12-state model's generated RHS) with a controller in loop.
 
 For tests and the figures in docs/control.md; not flight code. The plant is integrated with RK4 at
 ``dt_sim_s``;
