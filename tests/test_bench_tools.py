@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 
 import pytest
@@ -47,3 +48,42 @@ def test_bench_rejects_a_missing_peers_dir_and_trend_without_history(
     assert "--peers" in capsys.readouterr().err
     assert main(["bench", "--only", "can", "--trend", str(tmp_path / "t.png")]) == 2
     assert "--history" in capsys.readouterr().err
+
+
+def test_an_absent_glidersim_is_skipped_with_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert peers._glidersim_yo(tmp_path, 0.5, 1) is None
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "glidersim: skipped (no checkout at" in err[0]
+
+
+def test_a_glidersim_that_cannot_fly_is_skipped_with_its_error(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    pkg = tmp_path / "glidersim" / "glidersim"
+    pkg.mkdir(parents=True)
+    (pkg / "__init__.py").write_text("raise ImportError('No module named latlon')\n")
+    assert peers._glidersim_yo(tmp_path, 0.5, 1) is None
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "could not fly the yo: ImportError: No module named latlon" in err[0], err
+
+
+def test_the_yo_edits_refuse_a_mission_they_do_not_recognise(tmp_path: Path) -> None:
+    from tools.bench.glidersim_yo import YO_EDITS, _edit
+
+    ma = tmp_path / "yo10.ma"
+    ma.write_text("\n".join(old for old, _new in YO_EDITS))
+    _edit(ma, YO_EDITS)
+    assert "d_target_depth(m) 1000" in ma.read_text()
+    with pytest.raises(SystemExit, match="expected 'd_target_depth"):
+        _edit(ma, YO_EDITS)  # already edited: the texts it changes are gone
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(
+    "DUV_PEERS" not in os.environ, reason="set DUV_PEERS to the peers' directory (docs/hil.md)"
+)
+def test_glidersim_flies_the_1000_m_yo() -> None:
+    yo = peers._glidersim_yo(Path(os.environ["DUV_PEERS"]), 0.5, 1)
+    assert yo is not None and yo["max_depth_m"] > 990.0 and yo["sim_s"] > 10_000.0 and yo["rtf"] > 0.0
