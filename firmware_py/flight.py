@@ -169,7 +169,7 @@ class FlightSoftware:
                     log_file, self.events, sync=log_sync, fsync_interval_s=log_prm.LOG_FSYNC_S
                 )
             self.log.boot(t_start_s, 0)
-        self.scheduler = Scheduler() if perf_counter_ns is None else Scheduler(perf_counter_ns)
+        self.scheduler = Scheduler(perf_counter_ns)  # None: the wall clock (real time only)
         sp = self.sched_prm
         self.ctl_group = self.scheduler.add("control", sp.SCH_CTL_PER_S, self._control, t_start_s)
         self.hk_group = self.scheduler.add("housekeeping", sp.SCH_HK_PER_S, self._housekeeping, t_start_s)

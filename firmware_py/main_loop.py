@@ -9,7 +9,8 @@ parameters file, its mission, the onboard log in a directory (``onboard.log``, a
   tick jitter and overruns at exit.
 - ``sync`` (lockstep, like a SITL binary): the plant owns time; the node announces itself once a second with
   a boot heartbeat until the first SYNC, then runs the core on every SYNC (the frame carries the simulated
-  time) and answers STEP_DONE. It exits when the plant has been silent ``idle_timeout_s``.
+  time) and answers STEP_DONE. It exits when the plant has been silent ``idle_timeout_s``. Its tick timer is
+  the scheduler's execution-time model, not the wall clock, so the run does not depend on the host's load.
 
 SIGTERM or SIGINT (systemd's stop, Ctrl-C) ends the loop between two ticks: the onboard log is flushed,
 fsync'd and closed (a reader finds every record intact), the MAVLink socket and the bus are closed, and the
@@ -37,6 +38,7 @@ from firmware_py.mavlink_endpoint import MavlinkEndpoint
 from firmware_py.mission import load_mission
 from firmware_py.params import ParamStore
 from firmware_py.realtime import GcDiscipline
+from firmware_py.scheduler import modelled_exec_clock
 from firmware_py.udp_link import UdpLink, open_udp_link
 from protocol.can import CODECS
 from protocol.enums import NodeId
@@ -267,7 +269,12 @@ def run(cfg: FswConfig, stop: StopFlag | None = None) -> int:
     bus: can.BusABC | None = None
     try:
         fw = build_flight_software(
-            mission, store, log_file=log.fh if log is not None else None, log_sync=log.sync if log else None
+            mission,
+            store,
+            log_file=log.fh if log is not None else None,
+            log_sync=log.sync if log else None,
+            # lockstep: the tick timer is modelled, so a loaded host cannot log overruns (scheduler.py)
+            perf_counter_ns=None if cfg.clock == "monotonic" else modelled_exec_clock(),
         )
         if cfg.mavlink is not None:
             source = log.read if log is not None else None

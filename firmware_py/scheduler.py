@@ -8,12 +8,34 @@ plant's time is passed in; in real time a monotonic clock is.
 Cycle slips (F Prime's rate-group idea): when ``t_s`` skips past more than one tick of a group, the group runs
 once and the missed ticks are counted as ``slips``. Overruns: a group whose execution (measured with the
 injected ``perf_counter_ns``) exceeds its period. Jitter: how late the tick ran against its nominal time.
+
+The tick timer is an input like the clock. In real time it is the wall clock (``time.perf_counter_ns``, the
+default). In lockstep it must not be: a process descheduled on a loaded host would log an overrun that a
+quiet host does not, and two runs of one seed would differ. There :func:`modelled_exec_clock` stands in, an
+execution-time model under which every group's run takes ``MODEL_EXEC_US``.
 """
 
 from __future__ import annotations
 
+import itertools
 import time
 from collections.abc import Callable
+from typing import Final
+
+#: The lockstep execution-time model: every rate group's run takes this long [us] (far below any period).
+MODEL_EXEC_US: Final[int] = 1
+
+
+def modelled_exec_clock(exec_us: int = MODEL_EXEC_US) -> Callable[[], int]:
+    """A tick timer for lockstep: a counter [ns] that advances ``exec_us`` per reading.
+
+    The scheduler reads it once before and once after a group's run, so every run measures exactly
+    ``exec_us``, whatever the host's load: overruns and the execution-time telemetry are then functions of
+    the simulated run alone.
+    """
+    if exec_us < 0:
+        raise ValueError("exec_us must be >= 0")
+    return itertools.count(0, exec_us * 1000).__next__
 
 
 class RateGroup:
@@ -52,9 +74,10 @@ class Scheduler:
 
     __slots__ = ("groups", "_perf_ns", "_n")
 
-    def __init__(self, perf_counter_ns: Callable[[], int] = time.perf_counter_ns) -> None:
+    def __init__(self, perf_counter_ns: Callable[[], int] | None = None) -> None:
+        """``perf_counter_ns``: the tick timer (default: the wall clock, looked up now)."""
         self.groups: list[RateGroup] = []
-        self._perf_ns = perf_counter_ns
+        self._perf_ns = perf_counter_ns if perf_counter_ns is not None else time.perf_counter_ns
         self._n = 0
 
     def add(self, name: str, period_s: float, fn: Callable[[float], None], start_s: float = 0.0) -> RateGroup:

@@ -33,6 +33,7 @@ from firmware_py.events import event_severity, event_text
 from firmware_py.flight import FlightSoftware, build_flight_software
 from firmware_py.mission import Mission
 from firmware_py.safety import SafetyNode
+from firmware_py.scheduler import modelled_exec_clock
 from hil.bus import IN_PROCESS, SharedMessage, open_bus, parse_bus_spec
 from hil.canlog import CandumpLog
 from hil.lockstep_bus import LockstepBus
@@ -190,7 +191,13 @@ class Harness:
             self.endpoints = [self.ep_plant, self.ep_fw, self.ep_safety]
             # The vehicle's flash: the onboard log (CTD samples, events, progress), CRC-framed.
             self.onboard_log: io.BytesIO | None = io.BytesIO()
-            self.fw = build_flight_software(cfg.mission, log_file=self.onboard_log)
+            # The tick timer: the wall clock only when paced to it; in lockstep an execution-time model, so
+            # a descheduled process cannot log an overrun that changes the run (firmware_py/scheduler.py).
+            self.fw = build_flight_software(
+                cfg.mission,
+                log_file=self.onboard_log,
+                perf_counter_ns=None if cfg.realtime else modelled_exec_clock(),
+            )
             self.fw_node: FirmwareCanNode | None = FirmwareCanNode(self.fw, self.ep_fw.send)
             self.safety: SafetyNode | None = SafetyNode(
                 self.ep_safety.send, max_depth_m=cfg.mission.limits.max_depth_m + 200.0

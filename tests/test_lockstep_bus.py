@@ -119,19 +119,17 @@ def test_duv_run_outputs_are_the_same_on_both_buses_and_move_with_the_seed() -> 
     """can.log, onboard.log, summary.json (but its wall time and bus) and every trace column, by SHA-256.
 
     A fault scenario (leak, 316 s simulated) through ``duv run``'s own code, ground station included. The
-    firmware's tick timer is fixed: on a loaded machine a wall-clock overrun event would differ between runs
-    whatever the bus (tools/bench/identity.py).
+    firmware's tick timer is the lockstep execution-time model (tests/test_lockstep_tick_timer.py), so this
+    holds on a loaded machine too.
     """
     from tools.bench.identity import fingerprint
 
-    lockstep = fingerprint("scenarios/leak.toml", seed=0, bus="lockstep", fixed_exec_clock=True)
-    virtual = fingerprint("scenarios/leak.toml", seed=0, bus="virtual", fixed_exec_clock=True)
+    lockstep = fingerprint("scenarios/leak.toml", seed=0, bus="lockstep")
+    virtual = fingerprint("scenarios/leak.toml", seed=0, bus="virtual")
     assert lockstep["can_frames_sent"] > 40_000 and len(lockstep["trace"]) > 20
     assert {k: v for k, v in lockstep.items() if k != "bus"} == {
         k: v for k, v in virtual.items() if k != "bus"
     }
-    other = fingerprint(
-        "scenarios/leak.toml", seed=1, bus="lockstep", fixed_exec_clock=True
-    )  # the check can fail: a seed moves it
+    other = fingerprint("scenarios/leak.toml", seed=1, bus="lockstep")  # the check can fail: a seed moves it
     assert other["can_log"] != lockstep["can_log"] and other["summary"] != lockstep["summary"]
     assert other["trace"]["depth_m"] != lockstep["trace"]["depth_m"]

@@ -7,18 +7,15 @@ prints one JSON object: the SHA-256 of can.log and onboard.log, of summary.json 
 equal; a performance change must not move any of them. telemetry.rrd is left out: its bytes differ between
 two runs of one seed (the Rerun SDK stamps its own wall-clock times into the file).
 
-One input is not simulated: the firmware's scheduler times each tick with the wall clock
-(``perf_counter_ns``), and a 10 Hz tick that takes more than 100 ms of wall time (a process descheduled on a
-loaded machine) logs a SCHED_OVERRUN event, which lands in summary.json's events and onboard.log. With
-``fixed_exec_clock`` (``--fixed-exec-clock``) the firmware gets a counter that advances 1 us per reading
-instead, so those events cannot appear; can.log and the trace never depend on it.
+The firmware's scheduler times each tick; in lockstep its timer is an execution-time model
+(``firmware_py.scheduler.modelled_exec_clock``), never the wall clock, so a process descheduled on a loaded
+machine cannot log a SCHED_OVERRUN event into summary.json and onboard.log that a quiet machine does not.
 """
 
 from __future__ import annotations
 
 import argparse
 import hashlib
-import itertools
 import json
 import sys
 import tempfile
@@ -47,35 +44,25 @@ def fingerprint(
     seed: int = 0,
     bus: str = "lockstep",
     out: Path | None = None,
-    fixed_exec_clock: bool = False,
 ) -> dict[str, Any]:
     """Run ``mission_path`` (a mission or a scenario); returns its fingerprint (see the module docstring)."""
-    import hil.harness as hh
     import tools.run_mission as rm
 
     captured: dict[str, np.ndarray] = {}
     module = vars(rm)  # run_mission imported write_report by name: wrap it there
     original = module["write_report"]
-    harness_ns = vars(hh)  # likewise build_flight_software in the harness
-    build = harness_ns["build_flight_software"]
 
     def capture(columns: dict[str, np.ndarray], *args: Any, **kwargs: Any) -> None:
         captured.update({k: np.array(v, copy=True) for k, v in columns.items()})
         original(columns, *args, **kwargs)
 
-    def build_fixed(*args: Any, **kwargs: Any) -> Any:
-        return build(*args, perf_counter_ns=itertools.count(0, 1000).__next__, **kwargs)
-
     with tempfile.TemporaryDirectory(prefix="duv-ident-") as tmp:
         run_dir = out if out is not None else Path(tmp) / "run"
         module["write_report"] = capture
-        if fixed_exec_clock:
-            harness_ns["build_flight_software"] = build_fixed
         try:
             summary = rm.run_mission(mission_path, run_dir, seed=seed, bus=bus, quiet=True)
         finally:
             module["write_report"] = original
-            harness_ns["build_flight_software"] = build
         onboard = run_dir / "onboard.log"
         return {
             "mission": mission_path,
@@ -97,7 +84,6 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("mission")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--bus", default="lockstep")
-    p.add_argument("--fixed-exec-clock", action="store_true", help="the firmware's tick timer: 1 us/reading")
     p.add_argument("--out", type=Path, default=None, help="keep the run here (default: a temp directory)")
     args = p.parse_args(argv)
     print(
@@ -107,7 +93,6 @@ def main(argv: list[str] | None = None) -> int:
                 seed=args.seed,
                 bus=args.bus,
                 out=args.out,
-                fixed_exec_clock=args.fixed_exec_clock,
             ),
             indent=2,
         )
