@@ -74,6 +74,7 @@ def run_mission(
     ocean: str | None = None,
     overrides: dict[str, Any] | None = None,
     controller: str | None = None,
+    station_process: bool = False,
 ) -> dict[str, Any]:
     """Run ``mission_path`` and write the outputs into ``out_dir``; returns the summary.
 
@@ -84,6 +85,9 @@ def run_mission(
     ``mavlink``: a live ground link (``udpout:HOST:PORT`` or ``udp:HOST:PORT``) served while the run goes on.
     ``speed``: pace the run at ``speed`` x real time (``realtime`` is speed 1; None and not realtime:
     lockstep as fast as it goes).
+    ``station_process``: the ground station that records telemetry.rrd runs in its own process
+    (tools/gcs/station_process.py; ``duv run``'s default), not in the lockstep loop; the recording is the
+    same. A campaign keeps it inline: its workers already use every core.
     """
     if speed is not None and not (math.isfinite(speed) and 0.0 < speed <= 1000.0):
         raise ConfigError("--speed", str(speed), "must be a number in (0, 1000] (times real time)")
@@ -128,6 +132,7 @@ def run_mission(
             mavlink=mavlink,
             speed=speed,
             variation=variation,
+            station_process=station_process,
         )
     return summary
 
@@ -227,6 +232,7 @@ def _run_into(
     mavlink: str | None = None,
     speed: float | None = None,
     variation: Variation | None = None,
+    station_process: bool = False,
 ) -> dict[str, Any]:
     t0 = time.perf_counter()
     variation = variation if variation is not None else Variation.none()
@@ -260,6 +266,7 @@ def _run_into(
                 seed=seed,
                 log_source=flash.getvalue if flash is not None else None,
                 link=link,
+                process=station_process,
             )
             harness.cfg.step_hooks.append(gcs)
         live = LiveLink(harness.fw, mavlink) if mavlink is not None and harness.fw is not None else None

@@ -2,10 +2,12 @@
 
 This is ``duv run`` itself (tools.run_mission) with its defaults: plant, firmware and safety nodes, every
 frame over the default in-process bus (``lockstep``, hil/lockstep_bus.py) and into can.log, the firmware's
-MAVLink telemetry through the ground station into telemetry.rrd, the onboard log, the report. Simulated
-seconds per wall second for the whole run (into a temporary directory). ``mission_rtf_virtual`` is the same
-run on python-can's ``virtual`` bus (frame-identical, slower). ``mission_cpu_rtf`` divides by the process's
-CPU time instead of the wall clock: on a shared, loaded machine it moves far less than the wall figure.
+MAVLink telemetry through the ground station into telemetry.rrd (in its own process, as ``duv run`` does:
+tools/gcs/station_process.py), the onboard log, the report. Simulated seconds per wall second for the whole
+run (into a temporary directory), the wait for the station process to finish the recording included.
+``mission_rtf_virtual`` is the same run on python-can's ``virtual`` bus (frame-identical, slower).
+``mission_cpu_rtf`` divides by the lockstep process's CPU time instead of the wall clock (the station
+process's is not counted): on a shared, loaded machine it moves far less than the wall figure.
 """
 
 from __future__ import annotations
@@ -24,7 +26,13 @@ def _one(name: str, bus: str) -> tuple[dict[str, Any], float, float]:
     with tempfile.TemporaryDirectory(prefix="duv-bench-") as tmp:
         t0 = time.perf_counter()
         c0 = time.process_time()
-        summary = run_mission(str(ROOT / "missions" / f"{name}.toml"), Path(tmp) / "run", quiet=True, bus=bus)
+        summary = run_mission(
+            str(ROOT / "missions" / f"{name}.toml"),
+            Path(tmp) / "run",
+            quiet=True,
+            bus=bus,
+            station_process=True,
+        )
         return summary, time.perf_counter() - t0, time.process_time() - c0
 
 

@@ -51,6 +51,13 @@ def register(sub: Any) -> None:
         help="ground link model: bench (always on, default) or surface (only at the surface, ~300 B/s)",
     )
     p.add_argument(
+        "--station",
+        choices=("process", "inline"),
+        default="process",
+        help="the ground station recording telemetry.rrd: its own process (default; a second core decodes "
+        "beside the run) or inline in the lockstep loop; the recording is the same",
+    )
+    p.add_argument(
         "--plant",
         default=None,
         metavar="FILE",
@@ -144,6 +151,7 @@ def run(args: argparse.Namespace) -> int:
         ocean=args.ocean,
         controller=args.controller,
         overrides=parse_set_options(args.set),
+        station_process=args.station == "process",
     )
     for name, c in summary["checks"].items():
         print(f"  {'ok  ' if c['ok'] else 'FAIL'} {name}: {c['value']} ({c['limit']})")

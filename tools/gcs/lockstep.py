@@ -7,6 +7,10 @@ simulated time on an in-memory link, so two runs with one seed record the same m
 
 ``link="surface"`` puts the satellite-like link model of :mod:`tools.gcs.linkmodel` between the two (up
 while ``harness.plant.truth.at_surface``); ``"bench"`` (the default) is the plain, always-on link.
+
+``process=True`` runs the station in its own process (:mod:`tools.gcs.station_process`): the datagrams that
+reach the ground go down a pipe instead of being decoded here, and the recording holds the same messages.
+The vehicle's endpoint and the link model stay in the lockstep either way.
 """
 
 from __future__ import annotations
@@ -15,7 +19,7 @@ import uuid
 from collections.abc import Callable
 from datetime import UTC, datetime
 from pathlib import Path
-from typing import Any, Final
+from typing import TYPE_CHECKING, Any, Final
 
 import rerun as rr
 import rerun.blueprint as rrb
@@ -28,6 +32,9 @@ from tools.gcs.linkmodel import LINK_MODELS, SurfaceLink, SurfaceLinkConfig, sur
 from tools.gcs.recorder import RerunRecorder
 from tools.gcs.station import GroundStation
 from userinput.errors import ConfigError
+
+if TYPE_CHECKING:
+    from tools.gcs.station_process import StationPipe
 
 #: Unix time the simulated run starts at (signing timestamps only; the recording uses time_boot_ms).
 SIM_EPOCH_UNIX_S: Final[float] = datetime(2026, 1, 1, tzinfo=UTC).timestamp()
@@ -63,6 +70,7 @@ class LockstepGroundStation:
         log_source: Callable[[], bytes] | None = None,
         link: str = "bench",
         surface: SurfaceLinkConfig | None = None,
+        process: bool = False,
     ) -> None:
         if link not in LINK_MODELS:
             raise ConfigError("--link", link, f"must be one of {', '.join(LINK_MODELS)}")
@@ -80,9 +88,21 @@ class LockstepGroundStation:
         self.endpoint = MavlinkEndpoint(
             fw, vehicle_end, clock_unix_s=self._unix_s, t_boot_s=0.0, log_source=log_source
         )
-        self.recording = open_recording(rrd_path, name=name, seed=seed)
-        self.recorder = RerunRecorder(self.recording, flush_rows=0)  # one chunk per entity at close
-        self.station = GroundStation(ground_end, recorder=self.recorder, clock_unix_s=self._unix_s)
+        self._ground = ground_end
+        self.pipe: StationPipe | None = None
+        self.station: GroundStation | None = None
+        self.recording: rr.RecordingStream | None = None
+        self.recorder: RerunRecorder | None = None
+        if process:
+            # imported here: the station process runs that module as __main__ (python -m), and the package
+            # (tools/gcs/__init__.py imports this module) must not have imported it before
+            from tools.gcs.station_process import StationPipe
+
+            self.pipe = StationPipe(rrd_path, name=name, seed=seed)
+        else:
+            self.recording = open_recording(rrd_path, name=name, seed=seed)
+            self.recorder = RerunRecorder(self.recording, flush_rows=0)  # one chunk per entity at close
+            self.station = GroundStation(ground_end, recorder=self.recorder, clock_unix_s=self._unix_s)
 
     def _is_up(self) -> bool:
         return self._up
@@ -103,7 +123,16 @@ class LockstepGroundStation:
         self.endpoint.service(t)
         if self.downlink is not None:
             self.downlink.pump()  # what the endpoint just queued goes now, if the budget allows
-        self.station.poll()
+        if self.station is not None:
+            self.station.poll()
+            return
+        assert self.pipe is not None
+        recv = self._ground.recv
+        feed = self.pipe.feed
+        data = recv()
+        while data is not None:
+            feed(data)
+            data = recv()
 
     def link_stats(self) -> dict[str, object]:
         """The link model and, for ``surface``, what each direction queued, sent, superseded and dropped."""
@@ -120,6 +149,10 @@ class LockstepGroundStation:
         }
 
     def close(self) -> None:
-        """Flush the recording and finish the file."""
+        """Flush the recording and finish the file (with ``process``: wait for the station process)."""
+        if self.pipe is not None:
+            self.pipe.close()
+            return
+        assert self.recorder is not None and self.recording is not None
         self.recorder.close()
         self.recording.disconnect()

@@ -66,3 +66,28 @@ def read_texts(path: Path, entity: str) -> list[tuple[float, str]]:
 def count_rows(path: Path, entity: str, component: str) -> int:
     """Rows of ``component`` logged on the timeline for ``entity``."""
     return len(_column(path, entity, component)[0])
+
+
+def recording_content(path: Path) -> dict[tuple[str, str], list[tuple[int, str]]]:
+    """Everything logged on the timeline: (entity, component) -> sorted (time [ns], value as text) rows.
+
+    Two recordings with equal content hold the same data whatever their chunking and the SDK's own stamps
+    (which differ between two runs of one seed and are left out).
+    """
+    out: dict[tuple[str, str], list[tuple[int, str]]] = {}
+    for c in _chunks(path):
+        if c.is_static:
+            continue
+        rb = c.to_record_batch()
+        names = rb.schema.names
+        if TIMELINE not in names:
+            continue
+        t = rb.column(names.index(TIMELINE)).cast("int64").to_pylist()
+        for i, name in enumerate(names):
+            if ":" not in name or name.startswith("Indicator"):
+                continue  # component columns are "Archetype:field"; row ids and timelines are not
+            rows = out.setdefault((str(c.entity_path), name), [])
+            rows.extend(zip(t, map(repr, rb.column(i).to_pylist()), strict=True))
+    for rows in out.values():
+        rows.sort()
+    return out

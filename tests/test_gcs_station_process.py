@@ -1,0 +1,47 @@
+"""The ground station in its own process records what the inline one records; a failed one is an error."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from tools.gcs.rrd_read import recording_content
+from tools.gcs.station_process import StationPipe, StationProcessError
+from tools.run_mission import run_mission
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("link", ["bench", "surface"])
+def test_the_station_process_records_the_inline_stations_recording(tmp_path: Path, link: str) -> None:
+    mission = str(ROOT / "missions" / "hil_short_argo.toml")
+    inline = run_mission(mission, tmp_path / "inline", quiet=True, link=link)
+    piped = run_mission(mission, tmp_path / "piped", quiet=True, link=link, station_process=True)
+    a = recording_content(tmp_path / "inline" / "telemetry.rrd")
+    b = recording_content(tmp_path / "piped" / "telemetry.rrd")
+    assert len(a) > 20 and sum(len(rows) for rows in a.values()) > 1_000
+    assert b == a
+    assert piped["link"] == inline["link"] and piped["events"] == inline["events"]
+    assert (tmp_path / "piped" / "can.log").read_bytes() == (tmp_path / "inline" / "can.log").read_bytes()
+
+
+@pytest.mark.slow
+def test_recording_content_tells_two_runs_apart(tmp_path: Path) -> None:
+    """The comparison above can fail: another seed records other values."""
+    mission = str(ROOT / "missions" / "hil_short_argo.toml")
+    run_mission(mission, tmp_path / "s0", quiet=True, station_process=True)
+    run_mission(mission, tmp_path / "s1", quiet=True, seed=1, station_process=True)
+    assert recording_content(tmp_path / "s0" / "telemetry.rrd") != recording_content(
+        tmp_path / "s1" / "telemetry.rrd"
+    )
+
+
+def test_a_station_process_that_cannot_write_fails_the_run(tmp_path: Path) -> None:
+    blocker = tmp_path / "file"
+    blocker.write_text("not a directory")
+    pipe = StationPipe(blocker / "telemetry.rrd", name="x", seed=0)
+    pipe.feed(b"\xfd" * 10)
+    with pytest.raises(StationProcessError, match="failed"):
+        pipe.close()

@@ -1,0 +1,119 @@
+"""``duv run``'s ground station in its own process: the vehicle's MAVLink bytes through a pipe.
+
+In ``duv run`` the ground station only listens (it sends nothing up unless an operator asks), so its work,
+decoding every MAVLink message and logging it to Rerun, is off the lockstep's critical path: nothing the
+vehicle does waits for it. :class:`StationPipe` is the harness's end: it collects the datagrams that reach
+the ground and writes them to the station process's stdin in batches; the process
+(``python -m tools.gcs.station_process RRD NAME SEED``) runs the same
+:class:`~tools.gcs.station.GroundStation` and recorder as the in-process one and writes telemetry.rrd when its
+input ends. The recording holds the same messages, values and times: the bytes are the vehicle's, the
+recording's times are the messages' ``time_boot_ms`` (simulated), and the station's own clock only signs
+what it sends. On a second core the decoding runs beside the simulation instead of inside it.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import subprocess
+import sys
+from pathlib import Path
+from typing import Final
+
+#: Bytes held before they are written to the pipe (~2 s of simulated telemetry at the default rates).
+BATCH_BYTES: Final[int] = 1 << 16
+
+
+class StationProcessError(RuntimeError):
+    """The ground station process failed (telemetry.rrd is not complete)."""
+
+
+class StationPipe:
+    """The harness's end of the station process: :meth:`feed` datagrams, :meth:`close` to finish the file."""
+
+    def __init__(self, rrd_path: Path, *, name: str, seed: int) -> None:
+        self.rrd_path = rrd_path
+        self._buf = bytearray()
+        self.bytes_sent = 0
+        self._proc = subprocess.Popen(
+            [sys.executable, "-m", "tools.gcs.station_process", str(rrd_path), name, str(seed)],
+            stdin=subprocess.PIPE,
+        )
+
+    def feed(self, data: bytes) -> None:
+        """One datagram that reached the ground (written when the batch is full)."""
+        buf = self._buf
+        buf += data
+        if len(buf) >= BATCH_BYTES:
+            self._write()
+
+    def _write(self) -> None:
+        stdin = self._proc.stdin
+        assert stdin is not None
+        try:
+            stdin.write(self._buf)
+        except BrokenPipeError as exc:
+            raise StationProcessError(
+                f"ground station process for {self.rrd_path} exited early (code {self._proc.poll()})"
+            ) from exc
+        self.bytes_sent += len(self._buf)
+        self._buf.clear()
+
+    def close(self) -> None:
+        """Send what is held, end the input and wait for the process to write the recording."""
+        stdin = self._proc.stdin
+        if stdin is None or stdin.closed:
+            return
+        try:
+            if self._buf:
+                self._write()
+        finally:
+            with contextlib.suppress(BrokenPipeError):  # the process died: its exit code says so below
+                stdin.close()
+            code = self._proc.wait()
+        if code != 0:
+            raise StationProcessError(f"ground station process for {self.rrd_path} failed (exit code {code})")
+
+
+class _ListenOnly:
+    """The station's link in the process: nothing arrives through it (input is stdin), sends go nowhere."""
+
+    def send(self, data: bytes) -> None:
+        pass
+
+    def recv(self) -> bytes | None:
+        return None
+
+
+def record(stream: object, rrd_path: Path, *, name: str, seed: int, chunk: int = BATCH_BYTES) -> int:
+    """Decode the MAVLink byte ``stream`` (a binary file) into ``rrd_path``; returns the messages handled."""
+    from tools.gcs.lockstep import SIM_EPOCH_UNIX_S, open_recording
+    from tools.gcs.recorder import RerunRecorder
+    from tools.gcs.station import GroundStation
+
+    recording = open_recording(rrd_path, name=name, seed=seed)
+    recorder = RerunRecorder(recording, flush_rows=0)  # one chunk per entity at close, as in process
+    station = GroundStation(_ListenOnly(), recorder=recorder, clock_unix_s=lambda: SIM_EPOCH_UNIX_S)
+    read = stream.read1 if hasattr(stream, "read1") else stream.read  # type: ignore[attr-defined]
+    n = 0
+    while True:
+        data = read(chunk)
+        if not data:
+            break
+        n += station.feed(data)
+    recorder.close()
+    recording.disconnect()
+    return n
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m tools.gcs.station_process RRD NAME SEED``: stdin's MAVLink bytes into RRD."""
+    args = sys.argv[1:] if argv is None else argv
+    if len(args) != 3 or not args[2].lstrip("-").isdigit():
+        print("usage: python -m tools.gcs.station_process RRD NAME SEED", file=sys.stderr)
+        return 2
+    record(sys.stdin.buffer, Path(args[0]), name=args[1], seed=int(args[2]))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
