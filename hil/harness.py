@@ -202,6 +202,16 @@ class Harness:
             self.safety: SafetyNode | None = SafetyNode(
                 self.ep_safety.send, max_depth_m=cfg.mission.limits.max_depth_m + 200.0
             )
+            if isinstance(buses[2], LockstepBus):
+                # The safety node's acceptance filter: the frames it listens to, as its CAN controller
+                # would hold; it ignores the rest anyway, and on the lockstep bus they are never queued for
+                # it. Not on ``virtual``: python-can's recv(0) there gives up at the first rejected frame.
+                buses[2].set_filters(
+                    [
+                        {"can_id": h.codec.frame_id, "can_mask": 0x7FF, "extended": False}
+                        for h in self.safety.rx.health.values()
+                    ]
+                )
         else:
             self.ep_plant = Endpoint(self, open_bus(cfg.bus, config_file=cfg.bus_config), "plant")
             self.endpoints = [self.ep_plant]

@@ -133,3 +133,31 @@ def test_duv_run_outputs_are_the_same_on_both_buses_and_move_with_the_seed() -> 
     other = fingerprint("scenarios/leak.toml", seed=1, bus="lockstep")  # the check can fail: a seed moves it
     assert other["can_log"] != lockstep["can_log"] and other["summary"] != lockstep["summary"]
     assert other["trace"]["depth_m"] != lockstep["trace"]["depth_m"]
+
+
+def test_filters_act_when_a_frame_is_queued_as_python_can_would_decide() -> None:
+    strict = [{"can_id": 0x101, "can_mask": 0x7FF, "extended": False}]
+    a = LockstepBus("t6")
+    b = LockstepBus("t6", can_filters=strict)  # type: ignore[list-item]
+    d = LockstepBus("t6", can_filters=[{"can_id": 0x101, "can_mask": 0x7FF}])  # any id ending in 0x101
+    c = LockstepBus("t6")
+    try:
+        for frame_id in (0x100, 0x101, 0x1234_5101, 0x101):
+            a.send_frame(frame_id, b"\x01", 0.0)
+        assert b.pending() == 2 and d.pending() == 3 and c.pending() == 4  # rejected ones never queued
+        for bus in (b, d):
+            msg = can.Message(arbitration_id=0x1234_5101, is_extended_id=True, data=b"")
+            assert bus._matches_filters(msg) == (bus is d)  # the verdicts are python-can's own
+        a.send(_msg(0))  # a can.Message is queued and tested on receipt
+        assert b.pending() == 3
+        got = [m.arbitration_id for m in iter(lambda: b.recv(0.0), None)]
+        assert got == [0x101, 0x101]
+        c.set_filters(strict)  # type: ignore[arg-type]
+        assert c.pending() == 3  # the queued tuples filtered again (two left), the message kept for recv
+        c.set_filters(None)
+        a.send_frame(0x100, b"", 1.0)
+        seen: list[int] = []
+        assert c.drain(lambda i, _d: seen.append(i)) == 4 and seen == [0x101, 0x101, 0x100, 0x100]
+    finally:
+        for bus in (a, b, c, d):
+            bus.shutdown()
