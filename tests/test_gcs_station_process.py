@@ -8,7 +8,7 @@ import pytest
 
 from tools.gcs.rrd_read import recording_content
 from tools.gcs.station_process import StationPipe, StationProcessError
-from tools.run_mission import run_mission
+from tools.run_mission import STATION_PROCESS_MIN_S, run_mission, use_station_process
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -24,6 +24,7 @@ def test_the_station_process_records_the_inline_stations_recording(tmp_path: Pat
     assert len(a) > 20 and sum(len(rows) for rows in a.values()) > 1_000
     assert b == a
     assert piped["link"] == inline["link"] and piped["events"] == inline["events"]
+    assert (piped["station"], inline["station"]) == ("process", "inline")
     assert (tmp_path / "piped" / "can.log").read_bytes() == (tmp_path / "inline" / "can.log").read_bytes()
 
 
@@ -45,3 +46,9 @@ def test_a_station_process_that_cannot_write_fails_the_run(tmp_path: Path) -> No
     pipe.feed(b"\xfd" * 10)
     with pytest.raises(StationProcessError, match="failed"):
         pipe.close()
+
+
+def test_auto_gives_long_runs_on_two_cores_the_station_process() -> None:
+    assert use_station_process(12_000.0, cores=2)  # the paper mission's limit
+    assert not use_station_process(STATION_PROCESS_MIN_S, cores=2)  # hil_short_argo's: start-up would show
+    assert not use_station_process(12_000.0, cores=1)  # no second core to decode on

@@ -9,6 +9,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import os
 import subprocess
 import sys
 import time
@@ -74,7 +75,7 @@ def run_mission(
     ocean: str | None = None,
     overrides: dict[str, Any] | None = None,
     controller: str | None = None,
-    station_process: bool = False,
+    station_process: bool | None = False,
 ) -> dict[str, Any]:
     """Run ``mission_path`` and write the outputs into ``out_dir``; returns the summary.
 
@@ -86,8 +87,10 @@ def run_mission(
     ``speed``: pace the run at ``speed`` x real time (``realtime`` is speed 1; None and not realtime:
     lockstep as fast as it goes).
     ``station_process``: the ground station that records telemetry.rrd runs in its own process
-    (tools/gcs/station_process.py; ``duv run``'s default), not in the lockstep loop; the recording is the
-    same. A campaign keeps it inline: its workers already use every core.
+    (tools/gcs/station_process.py), not in the lockstep loop; the recording is the same. None (``duv run``'s
+    ``--station auto``): in its own process when the run may last longer than
+    :data:`STATION_PROCESS_MIN_S` of simulated time and the machine has a second core, else inline. A
+    campaign keeps it inline: its workers already use every core.
     """
     if speed is not None and not (math.isfinite(speed) and 0.0 < speed <= 1000.0):
         raise ConfigError("--speed", str(speed), "must be a number in (0, 1000] (times real time)")
@@ -135,6 +138,18 @@ def run_mission(
             station_process=station_process,
         )
     return summary
+
+
+#: ``--station auto``: a run that may last longer than this [s of simulated time] gets the station process.
+#: Starting it (a Python with Rerun and pymavlink) takes ~1-2 s of wall time, which a short run would wait for
+#: at its end; a long one (the paper mission: 12,000 s limit) saves the station's ~13 % of its CPU time.
+STATION_PROCESS_MIN_S = 3600.0
+
+
+def use_station_process(limit_s: float, cores: int | None = None) -> bool:
+    """``--station auto``: whether a run with this duration limit gets its ground station in a process."""
+    n = os.cpu_count() if cores is None else cores
+    return limit_s > STATION_PROCESS_MIN_S and (n or 1) > 1
 
 
 def spawn_nodes(
@@ -232,7 +247,7 @@ def _run_into(
     mavlink: str | None = None,
     speed: float | None = None,
     variation: Variation | None = None,
-    station_process: bool = False,
+    station_process: bool | None = False,
 ) -> dict[str, Any]:
     t0 = time.perf_counter()
     variation = variation if variation is not None else Variation.none()
@@ -255,6 +270,11 @@ def _run_into(
                 variation=variation,
             )
         )
+        if station_process is None:
+            limit_s = scenario.duration_s if scenario is not None else None
+            if limit_s is None:
+                limit_s = mission.limits.max_duration_s
+            station_process = use_station_process(limit_s)
         # in process, telemetry.rrd is what a ground station receives over MAVLink (tools/gcs)
         gcs: LockstepGroundStation | None = None
         if harness.fw is not None:
@@ -323,6 +343,7 @@ def _run_into(
         "events": harness.events,
         "faults_injected": harness.faults_injected,
         "bus": bus,
+        "station": "process" if station_process and gcs is not None else "inline",
         "can_frames_sent": sum(ep.sent for ep in harness.endpoints),
         "controller": mission.controller,
         "variation": variation.resolved(),

@@ -2,10 +2,11 @@
 
 ``python -m tools.bench.identity MISSION [--seed N] [--bus B] [--out DIR]`` runs ``tools.run_mission`` and
 prints one JSON object: the SHA-256 of can.log and onboard.log, of summary.json without its wall-clock fields
-(``wall_time_s``, ``rtf``; ``bus`` too, since it names the bus that carried the run) and of each trace column
-(the arrays the report is drawn from, captured on their way to it). Two runs agree when their fingerprints are
-equal; a performance change must not move any of them. telemetry.rrd is left out: its bytes differ between
-two runs of one seed (the Rerun SDK stamps its own wall-clock times into the file).
+(``wall_time_s``, ``rtf``; ``bus`` and ``station`` too, since they name the bus that carried the run and
+where the ground station ran) and of each trace column (the arrays the report is drawn from, captured on
+their way to it). Two runs agree when their fingerprints are equal; a performance change must not move any
+of them. telemetry.rrd is left out: its bytes differ between two runs of one seed (the Rerun SDK stamps its
+own wall-clock times into the file; tools.gcs.rrd_read.recording_content compares what it holds).
 
 The firmware's scheduler times each tick; in lockstep its timer is an execution-time model
 (``firmware_py.scheduler.modelled_exec_clock``), never the wall clock, so a process descheduled on a loaded
@@ -25,7 +26,7 @@ from typing import Any
 import numpy as np
 
 #: summary.json fields that measure or name the run rather than its result.
-WALL_FIELDS = ("wall_time_s", "rtf", "bus")
+WALL_FIELDS = ("wall_time_s", "rtf", "bus", "station")
 
 
 def _sha(data: bytes) -> str:

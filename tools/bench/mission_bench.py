@@ -39,7 +39,7 @@ def _one(name: str, bus: str) -> tuple[dict[str, Any], float, float, float]:
             Path(tmp) / "run",
             quiet=True,
             bus=bus,
-            station_process=True,
+            station_process=None,  # duv run's --station auto: its own process for this mission
         )
         return summary, time.perf_counter() - t0, time.process_time() - c0, _children_cpu_s() - k0
 

@@ -52,10 +52,11 @@ def register(sub: Any) -> None:
     )
     p.add_argument(
         "--station",
-        choices=("process", "inline"),
-        default="process",
-        help="the ground station recording telemetry.rrd: its own process (default; a second core decodes "
-        "beside the run) or inline in the lockstep loop; the recording is the same",
+        choices=("auto", "process", "inline"),
+        default="auto",
+        help="the ground station recording telemetry.rrd: its own process (a second core decodes beside the "
+        "run) or inline in the lockstep loop; the recording is the same. auto (default): its own process "
+        "for a run that may last over 3600 s simulated on a machine with two cores or more",
     )
     p.add_argument(
         "--plant",
@@ -151,7 +152,7 @@ def run(args: argparse.Namespace) -> int:
         ocean=args.ocean,
         controller=args.controller,
         overrides=parse_set_options(args.set),
-        station_process=args.station == "process",
+        station_process={"auto": None, "process": True, "inline": False}[args.station],
     )
     for name, c in summary["checks"].items():
         print(f"  {'ok  ' if c['ok'] else 'FAIL'} {name}: {c['value']} ({c['limit']})")
