@@ -119,19 +119,45 @@ def test_duv_run_outputs_are_the_same_on_both_buses_and_move_with_the_seed() -> 
     """can.log, onboard.log, summary.json (but its wall time and bus) and every trace column, by SHA-256.
 
     A fault scenario (leak, 316 s simulated) through ``duv run``'s own code, ground station included. The
-    firmware's tick timer is fixed: on a loaded machine a wall-clock overrun event would differ between runs
-    whatever the bus (tools/bench/identity.py).
+    firmware's tick timer is the lockstep execution-time model (tests/test_lockstep_tick_timer.py), so this
+    holds on a loaded machine too.
     """
     from tools.bench.identity import fingerprint
 
-    lockstep = fingerprint("scenarios/leak.toml", seed=0, bus="lockstep", fixed_exec_clock=True)
-    virtual = fingerprint("scenarios/leak.toml", seed=0, bus="virtual", fixed_exec_clock=True)
+    lockstep = fingerprint("scenarios/leak.toml", seed=0, bus="lockstep")
+    virtual = fingerprint("scenarios/leak.toml", seed=0, bus="virtual")
     assert lockstep["can_frames_sent"] > 40_000 and len(lockstep["trace"]) > 20
     assert {k: v for k, v in lockstep.items() if k != "bus"} == {
         k: v for k, v in virtual.items() if k != "bus"
     }
-    other = fingerprint(
-        "scenarios/leak.toml", seed=1, bus="lockstep", fixed_exec_clock=True
-    )  # the check can fail: a seed moves it
+    other = fingerprint("scenarios/leak.toml", seed=1, bus="lockstep")  # the check can fail: a seed moves it
     assert other["can_log"] != lockstep["can_log"] and other["summary"] != lockstep["summary"]
     assert other["trace"]["depth_m"] != lockstep["trace"]["depth_m"]
+
+
+def test_filters_act_when_a_frame_is_queued_as_python_can_would_decide() -> None:
+    strict = [{"can_id": 0x101, "can_mask": 0x7FF, "extended": False}]
+    a = LockstepBus("t6")
+    b = LockstepBus("t6", can_filters=strict)  # type: ignore[list-item]
+    d = LockstepBus("t6", can_filters=[{"can_id": 0x101, "can_mask": 0x7FF}])  # any id ending in 0x101
+    c = LockstepBus("t6")
+    try:
+        for frame_id in (0x100, 0x101, 0x1234_5101, 0x101):
+            a.send_frame(frame_id, b"\x01", 0.0)
+        assert b.pending() == 2 and d.pending() == 3 and c.pending() == 4  # rejected ones never queued
+        for bus in (b, d):
+            msg = can.Message(arbitration_id=0x1234_5101, is_extended_id=True, data=b"")
+            assert bus._matches_filters(msg) == (bus is d)  # the verdicts are python-can's own
+        a.send(_msg(0))  # a can.Message is queued and tested on receipt
+        assert b.pending() == 3
+        got = [m.arbitration_id for m in iter(lambda: b.recv(0.0), None)]
+        assert got == [0x101, 0x101]
+        c.set_filters(strict)  # type: ignore[arg-type]
+        assert c.pending() == 3  # the queued tuples filtered again (two left), the message kept for recv
+        c.set_filters(None)
+        a.send_frame(0x100, b"", 1.0)
+        seen: list[int] = []
+        assert c.drain(lambda i, _d: seen.append(i)) == 4 and seen == [0x101, 0x101, 0x100, 0x100]
+    finally:
+        for bus in (a, b, c, d):
+            bus.shutdown()
