@@ -156,7 +156,11 @@ class GlideBacksteppingController:
         s_d = math.sin(sp.theta_d)
         glide = abs(s_d) >= g.sin_theta_min
         m_net = m_b - self.b_hat
-        self.governor_active = glide and m_net * s_d > 0.0
+        # The pitch-over takes |theta - theta_d| / ref_rate_max; release the hold when the pump, at its full
+        # rate, brings the hull to neutral by the time the pitch is half-way over (level), not after: the
+        # hull is neutral as it passes level, and no time is lost waiting at the old pitch.
+        lead_kg = lim.m_b_rate_max_kgps * 0.5 * abs(theta - sp.theta_d) / g.ref_rate_max_rad_s
+        self.governor_active = glide and m_net * s_d > 0.0 and abs(m_net) > lead_kg
         self.ballast_drive = glide and (self.governor_active or sth * s_d < g.sin_theta_min * abs(s_d))
         if self.governor_active:
             self._theta_ref.step(-math.copysign(abs(sp.theta_d), m_net), 0.0, dt_s)
@@ -253,10 +257,12 @@ class GlideBacksteppingController:
             self.u_hat = u
             e_pred = 0.0
         if self.ballast_drive:
-            fm.step(self.steady_ballast_kg(sp.theta_d, sp.u_d), dt_s)
+            # a move to the new leg's steady ballast, not tracking: the pump runs at its full rate (the rate
+            # margin is for the tracking chain's corrections); the filter follows the ballast (bumpless)
             zu = 0.0
-            zm = m_b - fm.y
-            u3 = fm.d1 - g.c_mb * zm
+            zm = m_b - self.steady_ballast_kg(sp.theta_d, sp.u_d)
+            u3 = clamp(-g.c_mb * zm, -lim.m_b_rate_max_kgps, lim.m_b_rate_max_kgps)
+            fm.reset(m_b, u3)
         else:
             zu = u - ur.y
             # cancel the drag at the reference speed only: the drag's own damping of z_u is kept
