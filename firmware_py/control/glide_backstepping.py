@@ -77,6 +77,11 @@ class GlideBacksteppingController:
         self.w_hat = 0.0
 
     # ------------------------------------------------------------------ helpers
+    @property
+    def theta_reference_rad(self) -> float:
+        """The pitch the law asks for now [rad]: the reference filter's output (held at a leg change)."""
+        return self._theta_ref.y
+
     def turn_gain(self, theta: float) -> float:
         """Scheduled turn rate per rad of gamma [1/s] (> 0 diving and climbing; diving turns faster)."""
         g = self.gains
