@@ -20,7 +20,7 @@ from collections.abc import Callable
 from dataclasses import replace
 from typing import IO
 
-from firmware_py.control.interface import AttitudeController
+from firmware_py.control.interface import AttitudeController, LearnsBuoyancyOffset, ReportsBuoyancyOffset
 from firmware_py.control.model import ActuatorLimits
 from firmware_py.control.types import ActuatorRates, NavState, Setpoint
 from firmware_py.estimator import Estimator
@@ -296,6 +296,16 @@ class FlightSoftware:
         else:
             ctl = None
         if ctl is not None and ctl is not self._active_ctl:
+            prev = self._active_ctl
+            # Argo -> glide: the glide law starts from the buoyancy offset the Argo law has learnt (the
+            # hull's, not the leg's), instead of learning it again through the first minutes of the glide
+            if (
+                prev is self.vertical
+                and ctl is self.glide
+                and isinstance(prev, ReportsBuoyancyOffset)
+                and isinstance(ctl, LearnsBuoyancyOffset)
+            ):
+                ctl.adopt_buoyancy_offset(prev.buoyancy_offset_kg)
             ctl.reset(self.estimator.nav, self.rates)  # bumpless: start from the rates being applied
         self._active_ctl = ctl
 

@@ -121,6 +121,17 @@ class GlideBacksteppingController:
             + g.rho_mb * z[7] * z[7]
         )
 
+    @property
+    def buoyancy_offset_kg(self) -> float:
+        """The learnt buoyancy offset b_hat [kg] (net mass ~ m_b - b_hat)."""
+        return self.b_hat
+
+    def adopt_buoyancy_offset(self, b_kg: float) -> None:
+        """Start the estimate from another law's (the Argo law's at a mode change), within the projection."""
+        if math.isfinite(b_kg):
+            bound = self.gains.buoy_max_kg
+            self.b_hat = clamp(b_kg, -bound, bound)
+
     def reset(self, nav: NavState, rates: ActuatorRates | None = None) -> None:
         """Bumpless: references at the present attitude and speed, filters at the present actuator states."""
         th = nav.theta

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Protocol
+from typing import Protocol, runtime_checkable
 
 from .types import ActuatorRates, NavState, Setpoint
 
@@ -15,3 +15,20 @@ class AttitudeController(Protocol):
 
     def step(self, nav: NavState, sp: Setpoint, dt_s: float, out: ActuatorRates) -> None:
         """One control step: write saturated rates into ``out``; never allocates, never raises."""
+
+
+@runtime_checkable
+class ReportsBuoyancyOffset(Protocol):
+    """A law that estimates the hull's buoyancy offset b (net mass ~ m_b - b)."""
+
+    @property
+    def buoyancy_offset_kg(self) -> float:
+        """The present estimate [kg]."""
+
+
+@runtime_checkable
+class LearnsBuoyancyOffset(ReportsBuoyancyOffset, Protocol):
+    """... and can start its estimate from another law's."""
+
+    def adopt_buoyancy_offset(self, b_kg: float) -> None:
+        """Start the estimate at ``b_kg`` (a handover from the law that flew before)."""

@@ -35,6 +35,15 @@ class VerticalController:
         """Ballast whose weight balances the axial drag at this depth rate (+ heavy when descending)."""
         return self.model.K_D0 * depth_rate_mps * abs(depth_rate_mps) / self.model.g
 
+    @property
+    def buoyancy_offset_kg(self) -> float:
+        """The learnt buoyancy offset b [kg] (net mass ~ m_b - b): the ballast beyond the drag balance.
+
+        In a steady vertical run the depth-rate error is zero and ``m_b = K_D0 w |w| / g + b``, so the PI
+        term's integral part is the offset; the flight software hands it to the glide law at a mode change.
+        """
+        return self.rate.ki * self.rate.integral
+
     def reset(self, nav: NavState, rates: ActuatorRates | None = None) -> None:
         """Bumpless: the ballast command starts at the present ballast."""
         self.rate.preset(nav.m_b_kg - self.drag_ballast_kg(nav.depth_rate_mps))

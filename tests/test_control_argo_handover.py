@@ -1,0 +1,81 @@
+"""The Argo law's learnt buoyancy offset handed to the glide law at a mode change, against the full plant.
+
+The Argo (vertical) law's PI integral is the ballast beyond the drag balance: the hull's buoyancy offset b.
+The glide law estimates the same b (net mass ~ m_b - b_hat); the flight software hands the first to the
+second when an Argo mode gives way to a glide, so the glide starts near the truth instead of at zero.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+from firmware_py.control import GlideBacksteppingController, make_controller
+from firmware_py.control.interface import LearnsBuoyancyOffset, ReportsBuoyancyOffset
+from firmware_py.control.types import ActuatorRates, NavState, Setpoint
+from firmware_py.control.vertical import VerticalController
+from firmware_py.flight import control_limits
+from firmware_py.params import ActParams, ParamStore
+from sim.parameters import load_params
+from sim.plant import InitialCondition, Plant, UniformWater
+
+DT_S = 0.1
+ACT = ParamStore().section(ActParams)
+LIMITS = control_limits(ACT)
+
+
+def _nav(plant: Plant, nav: NavState) -> None:
+    t = plant.truth
+    nav.t_s = plant.t_s
+    nav.phi, nav.theta, nav.psi = t.roll_rad, t.pitch_rad, t.heading_rad
+    nav.p, nav.q, nav.r = t.p_rps, t.q_rps, t.r_rps
+    nav.u, nav.v, nav.w = t.u_mps, t.v_mps, t.w_mps
+    nav.depth_m, nav.depth_rate_mps = t.z_m, t.vz_mps
+    nav.r_mrx_m, nav.gamma_rad, nav.m_b_kg = t.r_mrx_m, t.gamma_rad, t.m_b_kg
+
+
+def _argo_descent(offset_kg: float, duration_s: float) -> tuple[VerticalController, Plant]:
+    """The Argo law descending at 0.3 m/s for ``duration_s`` in a hull ``offset_kg`` heavier than nominal."""
+    base = load_params("consistent")
+    params = replace(base, hull=replace(base.hull, volume_ref=base.hull.volume_ref - offset_kg / 1025.0))
+    plant = Plant(params, UniformWater(), dt_s=DT_S, initial=InitialCondition(depth_m=20.0, m_b_kg=0.0))
+    ctl = make_controller("vertical", limits=LIMITS)
+    assert isinstance(ctl, VerticalController)
+    nav, sp, rates = NavState(), Setpoint(), ActuatorRates()
+    sp.theta_d, sp.u_d = -0.5 * math.pi, 0.3
+    _nav(plant, nav)
+    ctl.reset(nav, rates)
+    tg = [plant.truth.m_b_kg, plant.truth.r_mrx_m, plant.truth.gamma_rad]
+    for _ in range(round(duration_s / DT_S)):
+        _nav(plant, nav)
+        ctl.step(nav, sp, DT_S, rates)
+        tg[0] += rates.m_b_dot * DT_S
+        tg[1] += rates.r_mrx_dot * DT_S
+        tg[2] += rates.gamma_dot * DT_S
+        plant.set_targets(tg[0], tg[1], tg[2])
+        plant.step()
+    return ctl, plant
+
+
+def test_the_argo_laws_offset_starts_the_glide_laws_estimate_near_the_truth() -> None:
+    vertical, plant = _argo_descent(0.3, 900.0)
+    t = plant.truth
+    truth = t.m_b_kg - t.net_mass_kg  # the hull's offset now: net mass = m_b - b
+    assert abs(t.vz_mps - 0.3) < 0.01  # a steady descent: the integral is the offset
+    assert abs(truth) > 0.2  # an offset worth learning
+    glide = make_controller("backstepping", limits=LIMITS)
+    assert isinstance(glide, GlideBacksteppingController)
+    assert isinstance(vertical, ReportsBuoyancyOffset) and isinstance(glide, LearnsBuoyancyOffset)
+    assert glide.b_hat == 0.0
+    glide.adopt_buoyancy_offset(vertical.buoyancy_offset_kg)
+    assert abs(glide.b_hat - truth) < 0.05
+    assert abs(glide.b_hat - truth) < 0.25 * abs(truth)  # far nearer than the zero it started from
+
+
+def test_the_handover_keeps_the_estimate_within_its_projection() -> None:
+    glide = make_controller("backstepping", limits=LIMITS)
+    assert isinstance(glide, GlideBacksteppingController)
+    glide.adopt_buoyancy_offset(10.0)
+    assert glide.b_hat == glide.gains.buoy_max_kg
+    glide.adopt_buoyancy_offset(math.nan)  # a corrupt estimate is not adopted
+    assert glide.b_hat == glide.gains.buoy_max_kg
