@@ -5,6 +5,7 @@ summary.json; render it with the blueprint through the headless viewer and check
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 from typing import Any
 
@@ -93,3 +94,21 @@ def test_trace_recording_for_the_multi_process_topology_uses_the_same_entities(t
     t, depth = read_scalars(path, E.DEPTH)
     assert list(t) == list(range(30)) and depth[-1] == pytest.approx(290.0)
     assert read_texts(path, E.EVENTS) == [(3.0, "pump slow")]
+
+
+def test_the_current_estimate_arrives_in_the_recording(run: tuple[Path, dict[str, Any]]) -> None:
+    """DUV_CURRENT_ESTIMATE (0.2 Hz) reaches the recording with the firmware's estimate from the surfacing."""
+    rrd, summary = run
+    events = [e for e in summary["events"] if e["text"].startswith("current estimate")]
+    assert len(events) == 1  # the dive's one GPS fix at surfacing
+    words = events[0]["text"].split()
+    north, east = float(words[2]), float(words[5])  # "current estimate N m/s north, E m/s east"
+    assert math.hypot(north, east) > 0.01  # the default ocean's current, not zero
+    t_n, cur_n = read_scalars(rrd, E.CURRENT_N)
+    t_e, cur_e = read_scalars(rrd, E.CURRENT_E)
+    assert len(t_n) == len(t_e) >= 0.2 * summary["sim_time_s"] - 2  # the 0.2 Hz stream, none lost
+    before, after = t_n < events[0]["t_s"] - 5.0, t_n > events[0]["t_s"] + 5.0
+    assert np.all(cur_n[before] == 0.0) and np.all(cur_e[before] == 0.0)  # none yet while submerged
+    assert after.any()
+    assert cur_n[after] == pytest.approx(north, rel=1e-5)
+    assert cur_e[after] == pytest.approx(east, rel=1e-5)

@@ -60,6 +60,7 @@ STREAMS: Final[tuple[StreamSpec, ...]] = (
     StreamSpec("duv_mode_detail_hz", pm.MSG_ID_DUV_MODE_DETAIL, 1.0, 0.0),
     StreamSpec("duv_actuator_state_hz", pm.MSG_ID_DUV_ACTUATOR_STATE, 1.0, 0.0),
     StreamSpec("duv_sched_stats_hz", pm.MSG_ID_DUV_SCHED_STATS, 0.2, 0.0),
+    StreamSpec("duv_current_estimate_hz", pm.MSG_ID_DUV_CURRENT_ESTIMATE, 0.2, 0.0),
 )
 #: Message id -> row of :data:`STREAMS`.
 STREAM_OF_MSG: Final[dict[int, int]] = {s.msg_id: i for i, s in enumerate(STREAMS)}
@@ -84,6 +85,7 @@ class StreamRates:
     duv_mode_detail_hz: float = 1.0
     duv_actuator_state_hz: float = 1.0
     duv_sched_stats_hz: float = 0.2
+    duv_current_estimate_hz: float = 0.2
 
     def __post_init__(self) -> None:
         for f in fields(self):

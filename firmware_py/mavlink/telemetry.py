@@ -207,6 +207,9 @@ class Telemetry:
             self._send_mode_detail(t_s, ms)
         elif msg_id == pm.MSG_ID_DUV_ACTUATOR_STATE:
             self._send_actuator_state(ms)
+        elif msg_id == pm.MSG_ID_DUV_CURRENT_ESTIMATE:
+            cur = fw.estimator.current
+            mav.send(mav.duv_current_estimate_encode(ms, cur.north_mps, cur.east_mps, cur.updates % 65536))
         else:  # DUV_SCHED_STATS
             g = fw.ctl_group
             mav.send(

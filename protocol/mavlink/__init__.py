@@ -45,6 +45,7 @@ MSG_ID_DUV_ACTUATOR_STATE: Final[int] = int(_duv.MAVLINK_MSG_ID_DUV_ACTUATOR_STA
 MSG_ID_DUV_MODE_DETAIL: Final[int] = int(_duv.MAVLINK_MSG_ID_DUV_MODE_DETAIL)
 MSG_ID_DUV_SCHED_STATS: Final[int] = int(_duv.MAVLINK_MSG_ID_DUV_SCHED_STATS)
 MSG_ID_DUV_LOG_SUMMARY: Final[int] = int(_duv.MAVLINK_MSG_ID_DUV_LOG_SUMMARY)
+MSG_ID_DUV_CURRENT_ESTIMATE: Final[int] = int(_duv.MAVLINK_MSG_ID_DUV_CURRENT_ESTIMATE)
 
 #: Names of the dialect's own enums in the generated module (``enums[name][value].name``).
 DUV_ENUM_NAMES: Final[tuple[str, ...]] = ("DUV_MODE", "DUV_FAULT", "DUV_ACTUATOR")
@@ -106,6 +107,7 @@ __all__ = [
     "GCS_SYSTEM_ID_DEFAULT",
     "MSG_ID_DUV_ACTUATOR_STATE",
     "MSG_ID_DUV_CTD_SAMPLE",
+    "MSG_ID_DUV_CURRENT_ESTIMATE",
     "MSG_ID_DUV_LOG_SUMMARY",
     "MSG_ID_DUV_MODE_DETAIL",
     "MSG_ID_DUV_SCHED_STATS",

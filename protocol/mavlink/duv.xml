@@ -178,5 +178,12 @@
       <field type="uint32_t" name="first_sample_seq">DUV_CTD_SAMPLE.sample_seq of the first sample in the log.</field>
       <field type="uint32_t" name="last_sample_seq">DUV_CTD_SAMPLE.sample_seq of the last sample in the log.</field>
     </message>
+    <message id="58005" name="DUV_CURRENT_ESTIMATE">
+      <description>The depth-averaged water current the vehicle has estimated (the GPS fix at surfacing against the dead-reckoned position, over the time submerged); dead reckoning adds it underwater and waypoint legs crab into it. 0.2 Hz by default.</description>
+      <field type="uint32_t" name="time_boot_ms" units="ms">Time since boot (simulated time in the simulator).</field>
+      <field type="float" name="current_n" units="m/s">North component of the current (the direction it flows toward), positive north.</field>
+      <field type="float" name="current_e" units="m/s">East component of the current, positive east.</field>
+      <field type="uint16_t" name="update_count">Estimates made since boot (0: none yet; the components are then 0).</field>
+    </message>
   </messages>
 </mavlink>

@@ -18,6 +18,8 @@ class E:
     DEPTH = "/duv/nav/depth_m"
     SPEED = "/duv/nav/speed_mps"  # estimated horizontal speed
     VSPEED = "/duv/nav/vertical_speed_mps"  # + down
+    CURRENT_N = "/duv/nav/current/north_mps"  # the vehicle's depth-averaged current estimate
+    CURRENT_E = "/duv/nav/current/east_mps"
     PITCH = "/duv/attitude/pitch_deg"
     ROLL = "/duv/attitude/roll_deg"
     HEADING = "/duv/attitude/heading_deg"

@@ -57,6 +57,7 @@ TELEMETRY_MSG_IDS: Final[frozenset[int]] = frozenset(
         pm.MSG_ID_DUV_MODE_DETAIL,
         pm.MSG_ID_DUV_ACTUATOR_STATE,
         pm.MSG_ID_DUV_SCHED_STATS,
+        pm.MSG_ID_DUV_CURRENT_ESTIMATE,
     }
 )
 #: Bulk data the receiver re-requests when it is missing.

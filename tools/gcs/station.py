@@ -162,6 +162,7 @@ class GroundStation:
             "DUV_CTD_SAMPLE": self._on_ctd,
             "DUV_ACTUATOR_STATE": self._on_actuators,
             "DUV_MODE_DETAIL": self._on_mode_detail,
+            "DUV_CURRENT_ESTIMATE": self._on_current,
             "COMMAND_ACK": self._on_ack,
             "PARAM_VALUE": self._on_param_value,
         }
@@ -330,6 +331,13 @@ class GroundStation:
             rec.scalar(E.PITCH_SP, t, float(msg.theta_d) * _DEG)
             rec.scalar(E.HEADING_SP, t, (float(msg.psi_d) * _DEG) % 360.0)
             rec.scalar(E.SPEED_SP, t, float(msg.u_d))
+
+    def _on_current(self, msg: Any) -> None:
+        rec = self.recorder
+        if rec is not None:
+            t = self._t(msg.time_boot_ms)
+            rec.scalar(E.CURRENT_N, t, float(msg.current_n))
+            rec.scalar(E.CURRENT_E, t, float(msg.current_e))
 
     def _on_ack(self, msg: Any) -> None:
         self.acks.append(msg)

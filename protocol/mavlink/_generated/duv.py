@@ -6399,6 +6399,7 @@ MAVLINK_MSG_ID_DUV_ACTUATOR_STATE = 58001
 MAVLINK_MSG_ID_DUV_MODE_DETAIL = 58002
 MAVLINK_MSG_ID_DUV_SCHED_STATS = 58003
 MAVLINK_MSG_ID_DUV_LOG_SUMMARY = 58004
+MAVLINK_MSG_ID_DUV_CURRENT_ESTIMATE = 58005
 MAVLINK_MSG_ID_SYS_STATUS = 1
 MAVLINK_MSG_ID_SYSTEM_TIME = 2
 MAVLINK_MSG_ID_PING = 4
@@ -6848,6 +6849,50 @@ class MAVLink_duv_log_summary_message(MAVLink_message):
 # Define name on the class for backwards compatibility (it is now msgname).
 # Done with setattr to hide the class variable from mypy.
 setattr(MAVLink_duv_log_summary_message, "name", mavlink_msg_deprecated_name_property())
+
+
+class MAVLink_duv_current_estimate_message(MAVLink_message):
+    """
+    The depth-averaged water current the vehicle has estimated (the
+    GPS fix at surfacing against the dead-reckoned position, over the
+    time submerged); dead reckoning adds it underwater and waypoint
+    legs crab into it. 0.2 Hz by default.
+    """
+
+    id = MAVLINK_MSG_ID_DUV_CURRENT_ESTIMATE
+    msgname = "DUV_CURRENT_ESTIMATE"
+    fieldnames = ["time_boot_ms", "current_n", "current_e", "update_count"]
+    ordered_fieldnames = ["time_boot_ms", "current_n", "current_e", "update_count"]
+    fieldtypes = ["uint32_t", "float", "float", "uint16_t"]
+    fielddisplays_by_name: Dict[str, str] = {}
+    fieldenums_by_name: Dict[str, str] = {}
+    fieldunits_by_name: Dict[str, str] = {"time_boot_ms": "ms", "current_n": "m/s", "current_e": "m/s"}
+    native_format = bytearray(b"<IffH")
+    orders = [0, 1, 2, 3]
+    lengths = [1, 1, 1, 1]
+    array_lengths = [0, 0, 0, 0]
+    crc_extra = 187
+    unpacker = struct.Struct("<IffH")
+    instance_field = None
+    instance_offset = -1
+
+    def __init__(self, time_boot_ms: int, current_n: float, current_e: float, update_count: int):
+        MAVLink_message.__init__(self, MAVLink_duv_current_estimate_message.id, MAVLink_duv_current_estimate_message.msgname)
+        self._fieldnames = MAVLink_duv_current_estimate_message.fieldnames
+        self._instance_field = MAVLink_duv_current_estimate_message.instance_field
+        self._instance_offset = MAVLink_duv_current_estimate_message.instance_offset
+        self.time_boot_ms = time_boot_ms
+        self.current_n = current_n
+        self.current_e = current_e
+        self.update_count = update_count
+
+    def pack(self, mav: "MAVLink", force_mavlink1: bool = False) -> bytes:
+        return self._pack(mav, self.crc_extra, self.unpacker.pack(self.time_boot_ms, self.current_n, self.current_e, self.update_count), force_mavlink1=force_mavlink1)
+
+
+# Define name on the class for backwards compatibility (it is now msgname).
+# Done with setattr to hide the class variable from mypy.
+setattr(MAVLink_duv_current_estimate_message, "name", mavlink_msg_deprecated_name_property())
 
 
 class MAVLink_sys_status_message(MAVLink_message):
@@ -16928,6 +16973,7 @@ mavlink_map: Dict[int, Type[MAVLink_message]] = {
     MAVLINK_MSG_ID_DUV_MODE_DETAIL: MAVLink_duv_mode_detail_message,
     MAVLINK_MSG_ID_DUV_SCHED_STATS: MAVLink_duv_sched_stats_message,
     MAVLINK_MSG_ID_DUV_LOG_SUMMARY: MAVLink_duv_log_summary_message,
+    MAVLINK_MSG_ID_DUV_CURRENT_ESTIMATE: MAVLink_duv_current_estimate_message,
     MAVLINK_MSG_ID_SYS_STATUS: MAVLink_sys_status_message,
     MAVLINK_MSG_ID_SYSTEM_TIME: MAVLink_system_time_message,
     MAVLINK_MSG_ID_PING: MAVLink_ping_message,
@@ -17721,6 +17767,36 @@ class MAVLink(object):
 
         """
         self.send(self.duv_log_summary_encode(id, size, crc32, sample_count, first_sample_seq, last_sample_seq), force_mavlink1=force_mavlink1)
+
+    def duv_current_estimate_encode(self, time_boot_ms: int, current_n: float, current_e: float, update_count: int) -> MAVLink_duv_current_estimate_message:
+        """
+        The depth-averaged water current the vehicle has estimated (the GPS
+        fix at surfacing against the dead-reckoned position, over the
+        time submerged); dead reckoning adds it underwater and
+        waypoint legs crab into it. 0.2 Hz by default.
+
+        time_boot_ms              : Time since boot (simulated time in the simulator). [ms] (type:uint32_t)
+        current_n                 : North component of the current (the direction it flows toward), positive north. [m/s] (type:float)
+        current_e                 : East component of the current, positive east. [m/s] (type:float)
+        update_count              : Estimates made since boot (0: none yet; the components are then 0). (type:uint16_t)
+
+        """
+        return MAVLink_duv_current_estimate_message(time_boot_ms, current_n, current_e, update_count)
+
+    def duv_current_estimate_send(self, time_boot_ms: int, current_n: float, current_e: float, update_count: int, force_mavlink1: bool = False) -> None:
+        """
+        The depth-averaged water current the vehicle has estimated (the GPS
+        fix at surfacing against the dead-reckoned position, over the
+        time submerged); dead reckoning adds it underwater and
+        waypoint legs crab into it. 0.2 Hz by default.
+
+        time_boot_ms              : Time since boot (simulated time in the simulator). [ms] (type:uint32_t)
+        current_n                 : North component of the current (the direction it flows toward), positive north. [m/s] (type:float)
+        current_e                 : East component of the current, positive east. [m/s] (type:float)
+        update_count              : Estimates made since boot (0: none yet; the components are then 0). (type:uint16_t)
+
+        """
+        self.send(self.duv_current_estimate_encode(time_boot_ms, current_n, current_e, update_count), force_mavlink1=force_mavlink1)
 
     def sys_status_encode(self, onboard_control_sensors_present: int, onboard_control_sensors_enabled: int, onboard_control_sensors_health: int, load: int, voltage_battery: int, current_battery: int, battery_remaining: int, drop_rate_comm: int, errors_comm: int, errors_count1: int, errors_count2: int, errors_count3: int, errors_count4: int, onboard_control_sensors_present_extended: int = 0, onboard_control_sensors_enabled_extended: int = 0, onboard_control_sensors_health_extended: int = 0) -> MAVLink_sys_status_message:
         """
