@@ -10,14 +10,19 @@ from __future__ import annotations
 import math
 from dataclasses import replace
 
+import pytest
+
 from firmware_py.control import GlideBacksteppingController, make_controller
 from firmware_py.control.interface import LearnsBuoyancyOffset, ReportsBuoyancyOffset
+from firmware_py.control.saturation import clamp
 from firmware_py.control.types import ActuatorRates, NavState, Setpoint
 from firmware_py.control.vertical import VerticalController
 from firmware_py.flight import control_limits
 from firmware_py.params import ActParams, ParamStore
+from protocol.enums import DuvMode
 from sim.parameters import load_params
 from sim.plant import InitialCondition, Plant, UniformWater
+from tests.helpers.mavlink_bench import feed_sensors, paper_flight_software
 
 DT_S = 0.1
 ACT = ParamStore().section(ActParams)
@@ -79,3 +84,28 @@ def test_the_handover_keeps_the_estimate_within_its_projection() -> None:
     assert glide.b_hat == glide.gains.buoy_max_kg
     glide.adopt_buoyancy_offset(math.nan)  # a corrupt estimate is not adopted
     assert glide.b_hat == glide.gains.buoy_max_kg
+
+
+def test_the_flight_software_hands_the_offset_over_at_the_argo_to_glide_mode_change() -> None:
+    """The paper mission's Argo descent ends at 300 s in TO_GLIDE: the glide law starts from the Argo law's."""
+    fw = paper_flight_software()
+    glide, vertical = fw.glide, fw.vertical
+    assert isinstance(glide, GlideBacksteppingController) and isinstance(vertical, VerticalController)
+    t = 0.0
+    for _ in range(20):  # boot to SURFACE
+        t = round(t + 0.1, 6)
+        feed_sensors(fw, t)
+        fw.tick(t)
+    assert fw.mode is DuvMode.SURFACE
+    fw.auto_start = True
+    handed = math.nan
+    while fw.mode is not DuvMode.TO_GLIDE and t < 400.0:
+        t = round(t + 0.1, 6)
+        if fw.mode is DuvMode.ARGO_DESCENT:
+            handed = vertical.buoyancy_offset_kg  # the Argo law's estimate of the tick before the change
+        feed_sensors(fw, t, depth_m=20.0 + 0.3 * t, pitch_rad=-0.5 * math.pi)
+        fw.tick(t)
+    assert fw.mode is DuvMode.TO_GLIDE
+    assert math.isfinite(handed) and abs(handed) > 1e-3  # the Argo law learnt something
+    bound = glide.gains.buoy_max_kg
+    assert glide.b_hat == pytest.approx(clamp(handed, -bound, bound), abs=0.01)
