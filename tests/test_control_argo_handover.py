@@ -17,7 +17,7 @@ from firmware_py.control.interface import LearnsBuoyancyOffset, ReportsBuoyancyO
 from firmware_py.control.saturation import clamp
 from firmware_py.control.types import ActuatorRates, NavState, Setpoint
 from firmware_py.control.vertical import VerticalController
-from firmware_py.flight import control_limits
+from firmware_py.flight import FlightSoftware, control_limits
 from firmware_py.params import ActParams, ParamStore
 from protocol.enums import DuvMode
 from sim.parameters import load_params
@@ -86,8 +86,12 @@ def test_the_handover_keeps_the_estimate_within_its_projection() -> None:
     assert glide.b_hat == glide.gains.buoy_max_kg
 
 
+def _mode(fw: FlightSoftware) -> DuvMode:
+    return fw.mode  # read afresh (each tick may change it)
+
+
 def test_the_flight_software_hands_the_offset_over_at_the_argo_to_glide_mode_change() -> None:
-    """The paper mission's Argo descent ends at 300 s in TO_GLIDE: the glide law starts from the Argo law's."""
+    """The paper mission's Argo descent ends at 300 s (TO_GLIDE): the glide law starts from the Argo law's."""
     fw = paper_flight_software()
     glide, vertical = fw.glide, fw.vertical
     assert isinstance(glide, GlideBacksteppingController) and isinstance(vertical, VerticalController)
@@ -96,16 +100,16 @@ def test_the_flight_software_hands_the_offset_over_at_the_argo_to_glide_mode_cha
         t = round(t + 0.1, 6)
         feed_sensors(fw, t)
         fw.tick(t)
-    assert fw.mode is DuvMode.SURFACE
+    assert _mode(fw) is DuvMode.SURFACE
     fw.auto_start = True
     handed = math.nan
-    while fw.mode is not DuvMode.TO_GLIDE and t < 400.0:
+    while _mode(fw) is not DuvMode.TO_GLIDE and t < 400.0:
         t = round(t + 0.1, 6)
-        if fw.mode is DuvMode.ARGO_DESCENT:
+        if _mode(fw) is DuvMode.ARGO_DESCENT:
             handed = vertical.buoyancy_offset_kg  # the Argo law's estimate of the tick before the change
         feed_sensors(fw, t, depth_m=20.0 + 0.3 * t, pitch_rad=-0.5 * math.pi)
         fw.tick(t)
-    assert fw.mode is DuvMode.TO_GLIDE
+    assert _mode(fw) is DuvMode.TO_GLIDE
     assert math.isfinite(handed) and abs(handed) > 1e-3  # the Argo law learnt something
     bound = glide.gains.buoy_max_kg
     assert glide.b_hat == pytest.approx(clamp(handed, -bound, bound), abs=0.01)
