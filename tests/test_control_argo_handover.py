@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
+from pathlib import Path
 
 import pytest
 
@@ -16,13 +17,15 @@ from firmware_py.control import GlideBacksteppingController, make_controller
 from firmware_py.control.interface import LearnsBuoyancyOffset, ReportsBuoyancyOffset
 from firmware_py.control.saturation import clamp
 from firmware_py.control.types import ActuatorRates, NavState, Setpoint
-from firmware_py.control.vertical import VerticalController
-from firmware_py.flight import FlightSoftware, control_limits
+from firmware_py.control.vertical import SETTLED_ERR_MPS, VerticalController
+from firmware_py.flight import FlightSoftware, build_flight_software, control_limits
+from firmware_py.mission import load_mission
 from firmware_py.params import ActParams, ParamStore
 from protocol.enums import DuvMode
 from sim.parameters import load_params
 from sim.plant import InitialCondition, Plant, UniformWater
-from tests.helpers.mavlink_bench import feed_sensors, paper_flight_software
+from tests.helpers.mavlink_bench import MISSION as PAPER
+from tests.helpers.mavlink_bench import feed_sensors
 
 DT_S = 0.1
 ACT = ParamStore().section(ActParams)
@@ -90,9 +93,14 @@ def _mode(fw: FlightSoftware) -> DuvMode:
     return fw.mode  # read afresh (each tick may change it)
 
 
-def test_the_flight_software_hands_the_offset_over_at_the_argo_to_glide_mode_change() -> None:
-    """The paper mission's Argo descent ends at 300 s (TO_GLIDE): the glide law starts from the Argo law's."""
-    fw = paper_flight_software()
+def test_the_flight_software_hands_the_offset_over_at_the_argo_to_glide_mode_change(tmp_path: Path) -> None:
+    """The paper mission, a long first Argo descent: at TO_GLIDE the glide starts from the Argo law's b."""
+    text = PAPER.read_text(encoding="utf-8")
+    text = text.replace("target_depth_m = 250.0", "target_depth_m = 1500.0")  # the leg ends by time
+    text = text.replace("until_t_s = 300.0", "until_t_s = 1600.0")  # long enough to be held steady
+    path = tmp_path / "long_argo.toml"
+    path.write_text(text, encoding="utf-8")
+    fw = build_flight_software(load_mission(path), auto_start=False)
     glide, vertical = fw.glide, fw.vertical
     assert isinstance(glide, GlideBacksteppingController) and isinstance(vertical, VerticalController)
     t = 0.0
@@ -103,13 +111,25 @@ def test_the_flight_software_hands_the_offset_over_at_the_argo_to_glide_mode_cha
     assert _mode(fw) is DuvMode.SURFACE
     fw.auto_start = True
     handed = math.nan
-    while _mode(fw) is not DuvMode.TO_GLIDE and t < 400.0:
+    while _mode(fw) is not DuvMode.TO_GLIDE and t < 1700.0:
         t = round(t + 0.1, 6)
         if _mode(fw) is DuvMode.ARGO_DESCENT:
             handed = vertical.buoyancy_offset_kg  # the Argo law's estimate of the tick before the change
-        feed_sensors(fw, t, depth_m=20.0 + 0.3 * t, pitch_rad=-0.5 * math.pi)
+        feed_sensors(fw, t, depth_m=20.0 + 0.4 * t, pitch_rad=-0.5 * math.pi)  # at the leg's 0.4 m/s
         fw.tick(t)
     assert _mode(fw) is DuvMode.TO_GLIDE
-    assert math.isfinite(handed) and abs(handed) > 1e-3  # the Argo law learnt something
+    assert math.isfinite(handed) and abs(handed) > 1e-3  # held steady long enough: the Argo law knows b
     bound = glide.gains.buoy_max_kg
     assert glide.b_hat == pytest.approx(clamp(handed, -bound, bound), abs=0.01)
+
+
+def test_an_argo_law_still_accelerating_hands_nothing_over() -> None:
+    """A first descent from the surface that has not reached its depth rate: its integral is no offset."""
+    vertical, plant = _argo_descent(0.3, 60.0)
+    assert abs(plant.truth.vz_mps - 0.3) > SETTLED_ERR_MPS  # still accelerating
+    assert math.isnan(vertical.buoyancy_offset_kg)
+    glide = make_controller("backstepping", limits=LIMITS)
+    assert isinstance(glide, GlideBacksteppingController)
+    glide.b_hat = 0.1
+    glide.adopt_buoyancy_offset(vertical.buoyancy_offset_kg)
+    assert glide.b_hat == 0.1  # keeps its own estimate

@@ -19,6 +19,11 @@ from .pid_term import PidTerm
 from .saturation import clamp, limit_rate, wrap_pi
 from .types import ActuatorRates, NavState, Setpoint
 
+#: The depth rate is "held" while its error is below this [m/s] and the pump is off its rate limit ...
+SETTLED_ERR_MPS = 0.02
+#: ... and the PI's integral is the hull's offset once it has been held this long [s].
+SETTLED_S = 120.0
+
 
 class VerticalController:
     """Depth-rate control by ballast only, with the hull held vertical."""
@@ -30,6 +35,7 @@ class VerticalController:
         self.gains = gains
         self.limits = limits if limits is not None else ActuatorLimits()
         self.rate = PidTerm(gains.rate_kp_kg_s_per_m, gains.rate_ki_kg_per_m, 0.0)
+        self._settled_s = 0.0
 
     def drag_ballast_kg(self, depth_rate_mps: float) -> float:
         """Ballast whose weight balances the axial drag at this depth rate (+ heavy when descending)."""
@@ -41,12 +47,18 @@ class VerticalController:
 
         In a steady vertical run the depth-rate error is zero and ``m_b = K_D0 w |w| / g + b``, so the PI
         term's integral part is the offset; the flight software hands it to the glide law at a mode change.
+        NaN until the depth rate has been held (error < SETTLED_ERR_MPS, pump off its rate limit) for
+        SETTLED_S: while the hull still accelerates (a first descent from the surface) the integral is the
+        bumpless preset, not the offset.
         """
+        if self._settled_s < SETTLED_S:
+            return math.nan
         return self.rate.ki * self.rate.integral
 
     def reset(self, nav: NavState, rates: ActuatorRates | None = None) -> None:
         """Bumpless: the ballast command starts at the present ballast."""
         self.rate.preset(nav.m_b_kg - self.drag_ballast_kg(nav.depth_rate_mps))
+        self._settled_s = 0.0
 
     def step(self, nav: NavState, sp: Setpoint, dt_s: float, out: ActuatorRates) -> None:
         """One control step: write saturated (r_mrx_dot, gamma_dot, m_b_dot) into ``out``."""
@@ -88,6 +100,8 @@ class VerticalController:
         self.rate.integrate(
             e, dt_s, m_cmd >= lim.m_b_max_kg or u3 >= r_max, m_cmd <= lim.m_b_min_kg or u3 <= -r_max
         )
+        held = abs(e) < SETTLED_ERR_MPS and -r_max < u3 < r_max
+        self._settled_s = self._settled_s + dt_s if held else 0.0
         if not (math.isfinite(u1) and math.isfinite(u2) and math.isfinite(u3)):
             u1 = u2 = u3 = 0.0
         out.r_mrx_dot = u1
