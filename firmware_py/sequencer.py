@@ -217,12 +217,16 @@ class Sequencer:
         w = (3.0 * self.brake_c * distance_m) ** (1.0 / 3.0)
         return w if w > BRAKE_MIN_MPS else BRAKE_MIN_MPS
 
-    def inflection_lead_m(self, nav: NavState) -> float:
+    def inflection_lead_m(self, nav: NavState, down: bool | None = None) -> float:
         """Depth the glide still covers while the ballast swaps sign at an inflection [m].
 
         The net buoyancy of the steady glide, K_D0 u^2 / (g |sin theta|), runs down at the pump's rate; the
-        depth rate falls as its square root, so the distance is 2/3 |w| T with T the run-down time.
+        depth rate falls as its square root, so the distance is 2/3 |w| T with T the run-down time. With
+        ``down`` given (the glide's direction), 0 while the pitch is not yet on that side: just after an
+        inflection the hull still has the old leg's pitch and no glide of the new leg to stop.
         """
+        if down is not None and (nav.theta >= 0.0) == down:
+            return 0.0
         s = abs(math.sin(nav.theta))
         if s < 0.1:
             return 0.0
@@ -319,7 +323,8 @@ class Sequencer:
             return
         if isinstance(leg, GlideLeg):
             # inflect early by the depth the ballast swap still covers, so the turn happens at the band
-            lead = self.inflection_lead_m(nav)
+            # (at most half the band: through level pitch, K_D0 u^2 / sin theta is no steady glide's ballast)
+            lead = min(self.inflection_lead_m(nav, mode is M.GLIDE_DOWN), 0.5 * (leg.bottom_m - leg.top_m))
             if mode is M.GLIDE_DOWN and depth >= leg.bottom_m - tol - lead:
                 self._propose(ModeEvent.INFLECT, M.GLIDE_UP)
             elif mode is M.GLIDE_UP and depth <= leg.top_m + tol + lead:

@@ -121,3 +121,23 @@ def test_the_glide_inflects_ahead_of_the_bottom_by_the_depth_the_ballast_swap_co
     nav.depth_m += 2.0
     seq.update(100.1, M.GLIDE_DOWN, nav)
     assert seq.event == int(ModeEvent.INFLECT) and seq.target == int(M.GLIDE_UP)
+
+
+def test_no_inflection_straight_back_after_one_at_the_top_of_a_shallow_band() -> None:
+    """Just after an inflection the pitch passes level: the lead must not send the glide straight back."""
+    seq = _seq({"target_depth_m": 450.0, "end": "depth"})
+    seq.next_leg(10.0)
+    nav = NavState()
+    nav.u = 0.35
+    nav.depth_m = 452.0  # at the top of the 450-650 m band
+    # the pitch-over into the dive, through level, the hull sinking again
+    for theta_deg, w in ((20.0, -0.05), (5.0, 0.0), (-6.0, 0.25), (-10.0, 0.25)):
+        nav.theta = math.radians(theta_deg)
+        nav.depth_rate_mps = w
+        seq.update(100.0, M.GLIDE_DOWN, nav)
+        assert seq.event == -1, theta_deg
+    # the old pitch has no glide of the new leg to stop; near level the lead is capped at half the band
+    nav.theta = math.radians(5.0)
+    assert seq.inflection_lead_m(nav, down=True) == 0.0
+    nav.theta = math.radians(-6.0)
+    assert seq.inflection_lead_m(nav, down=True) > 200.0  # what the cap (100 m) is for
