@@ -77,6 +77,11 @@ class GlideBacksteppingController:
         self.w_hat = 0.0
 
     # ------------------------------------------------------------------ helpers
+    @property
+    def theta_reference_rad(self) -> float:
+        """The pitch the law asks for now [rad]: the reference filter's output (held at a leg change)."""
+        return self._theta_ref.y
+
     def turn_gain(self, theta: float) -> float:
         """Scheduled turn rate per rad of gamma [1/s] (> 0 diving and climbing; diving turns faster)."""
         g = self.gains
@@ -115,6 +120,17 @@ class GlideBacksteppingController:
             + z[6] * z[6]
             + g.rho_mb * z[7] * z[7]
         )
+
+    @property
+    def buoyancy_offset_kg(self) -> float:
+        """The learnt buoyancy offset b_hat [kg] (net mass ~ m_b - b_hat)."""
+        return self.b_hat
+
+    def adopt_buoyancy_offset(self, b_kg: float) -> None:
+        """Start the estimate from another law's (the Argo law's at a mode change), within the projection."""
+        if math.isfinite(b_kg):
+            bound = self.gains.buoy_max_kg
+            self.b_hat = clamp(b_kg, -bound, bound)
 
     def reset(self, nav: NavState, rates: ActuatorRates | None = None) -> None:
         """Bumpless: references at the present attitude and speed, filters at the present actuator states."""
@@ -156,7 +172,11 @@ class GlideBacksteppingController:
         s_d = math.sin(sp.theta_d)
         glide = abs(s_d) >= g.sin_theta_min
         m_net = m_b - self.b_hat
-        self.governor_active = glide and m_net * s_d > 0.0
+        # The pitch-over takes |theta - theta_d| / ref_rate_max; release the hold when the pump, at its full
+        # rate, brings the hull to neutral by the time the pitch is half-way over (level), not after: the
+        # hull is neutral as it passes level, and no time is lost waiting at the old pitch.
+        lead_kg = lim.m_b_rate_max_kgps * 0.5 * abs(theta - sp.theta_d) / g.ref_rate_max_rad_s
+        self.governor_active = glide and m_net * s_d > 0.0 and abs(m_net) > lead_kg
         self.ballast_drive = glide and (self.governor_active or sth * s_d < g.sin_theta_min * abs(s_d))
         if self.governor_active:
             self._theta_ref.step(-math.copysign(abs(sp.theta_d), m_net), 0.0, dt_s)
@@ -253,10 +273,12 @@ class GlideBacksteppingController:
             self.u_hat = u
             e_pred = 0.0
         if self.ballast_drive:
-            fm.step(self.steady_ballast_kg(sp.theta_d, sp.u_d), dt_s)
+            # a move to the new leg's steady ballast, not tracking: the pump runs at its full rate (the rate
+            # margin is for the tracking chain's corrections); the filter follows the ballast (bumpless)
             zu = 0.0
-            zm = m_b - fm.y
-            u3 = fm.d1 - g.c_mb * zm
+            zm = m_b - self.steady_ballast_kg(sp.theta_d, sp.u_d)
+            u3 = clamp(-g.c_mb * zm, -lim.m_b_rate_max_kgps, lim.m_b_rate_max_kgps)
+            fm.reset(m_b, u3)
         else:
             zu = u - ur.y
             # cancel the drag at the reference speed only: the drag's own damping of z_u is kept
