@@ -18,7 +18,7 @@ from tools.fields.reconstruct import (
     krige_points,
     residuals,
 )
-from tools.fields.variogram import MetricModel
+from tools.fields.variogram import MetricModel, with_long_component
 
 
 def _model() -> MetricModel:
@@ -137,3 +137,75 @@ def test_dask_neighbourhoods_give_identical_fields_on_one_and_two_workers() -> N
 
 def test_the_default_estimator_is_a_listed_candidate() -> None:
     assert CANDIDATES[ESTIMATOR.name] is ESTIMATOR
+
+
+def _nested() -> MetricModel:
+    """A short Exponential (internal-wave-like) plus a long Gaussian (eddy-like) component."""
+    return with_long_component(_model(), 0.4, 60_000.0, 400.0, 5 * 86_400.0)
+
+
+def _physical_points(rng: np.random.Generator, n: int, t_lo: float, t_hi: float) -> np.ndarray:
+    return np.column_stack(
+        (
+            rng.uniform(0, 20000, n),
+            rng.uniform(0, 20000, n),
+            rng.uniform(0, 400, n),
+            rng.uniform(t_lo, t_hi, n),
+        )
+    )
+
+
+def _reference_covariance(m: MetricModel, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The covariance from the variogram in physical lags (metres, seconds): C = sill + nugget - gamma."""
+    h = np.hypot(a[:, None, 0] - b[None, :, 0], a[:, None, 1] - b[None, :, 1])
+    dz = np.abs(a[:, None, 2] - b[None, :, 2])
+    dt = np.abs(a[:, None, 3] - b[None, :, 3])
+    out: np.ndarray = m.total_sill + m.nugget - m.gamma(h, dz, dt)
+    return out
+
+
+def test_nested_kriging_with_all_data_equals_a_dense_solve_from_the_variogram() -> None:
+    # the kriging code works in the short component's scaled space; the reference in metres and seconds
+    rng = np.random.default_rng(11)
+    m = _nested()
+    assert m.nested and m.total_sill == pytest.approx(_model().sill)
+    data, tgt = _physical_points(rng, 80, 0.0, 4e5), _physical_points(rng, 15, 0.0, 4e5)
+    val = rng.standard_normal(80)
+    ours = krige(
+        m, m.scale(*data.T), val, m.scale(*tgt.T), n_neighbours=200,
+        block_keys=np.zeros((15, 1), dtype=np.int64), simple=True,
+    )  # fmt: skip
+    c_dd = _reference_covariance(m, data, data) + m.nugget * np.eye(80)
+    c_dt = _reference_covariance(m, data, tgt)
+    w = np.linalg.solve(c_dd, c_dt)
+    np.testing.assert_allclose(ours.estimate, w.T @ val, rtol=1e-7, atol=1e-9)
+    np.testing.assert_allclose(ours.variance, m.total_sill - (w * c_dt).sum(axis=0), rtol=1e-6, atol=1e-9)
+
+
+def test_a_long_component_predicts_between_casts_where_a_short_model_reverts_to_the_trend() -> None:
+    # a field drawn from the nested model, targets a day from the data (beyond the short component's
+    # 8 h time range): only the long component carries information there
+    m, short = _nested(), _model()
+    errs: dict[str, list[np.ndarray]] = {"nested": [], "short": []}
+    var_nested: list[np.ndarray] = []
+    for seed in range(20):
+        rng = np.random.default_rng(300 + seed)
+        pts = np.vstack((_physical_points(rng, 150, 0.0, 2e5), _physical_points(rng, 40, 2.9e5, 3.1e5)))
+        c = _reference_covariance(m, pts, pts) - m.nugget + 1e-9 * np.eye(190)
+        f = np.linalg.cholesky(c) @ rng.standard_normal(190)
+        obs = f[:150] + rng.normal(0.0, np.sqrt(m.nugget), 150)
+        for name, model in (("nested", m), ("short", short)):
+            r = krige(
+                model,
+                model.scale(*pts[:150].T),
+                obs,
+                model.scale(*pts[150:].T),
+                n_neighbours=150,
+                simple=True,
+            )
+            errs[name].append(r.estimate - f[150:])
+            if name == "nested":
+                var_nested.append(r.variance)
+    rmse = {k: float(np.sqrt(np.mean(np.concatenate(v) ** 2))) for k, v in errs.items()}
+    assert rmse["nested"] < 0.9 * rmse["short"]
+    assert 0.90 <= coverage(np.concatenate(errs["nested"]), np.concatenate(var_nested)) <= 0.98

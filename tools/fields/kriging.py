@@ -87,35 +87,40 @@ def _solve_blocks(
     simple: bool,
     tree: cKDTree | None,
 ) -> tuple[np.ndarray, np.ndarray]:
-    cov = model.gstools()
-    sill = model.sill
+    sill = model.total_sill
     k = min(n_neighbours, data_val.size)
     if tree is None:
         tree = cKDTree(data_pos)
-    m = k if simple else k + 1  # simple kriging has no unbiasedness row
-    a_mat = np.empty((m, m))
+    # a nested model also takes the data nearest in its long component's scaled space (days, tens of km)
+    ratio2 = model.ratio2() if model.nested else None
+    tree2 = cKDTree(data_pos * ratio2) if ratio2 is not None else None
+    k2 = min(n_neighbours // 2, data_val.size)
     est: list[np.ndarray] = []
     var: list[np.ndarray] = []
     for q in block_targets:
         centre = q.mean(axis=0)
         _, nb = tree.query(centre, k=k)
         nb = np.atleast_1d(nb)
+        if tree2 is not None and ratio2 is not None:
+            _, nb2 = tree2.query(centre * ratio2, k=k2)
+            nb = np.union1d(nb, np.atleast_1d(nb2))
+        n = nb.size
+        m = n if simple else n + 1  # simple kriging has no unbiasedness row
+        a_mat = np.empty((m, m))
         p = data_pos[nb]
-        d = np.sqrt(((p[:, None, :] - p[None, :, :]) ** 2).sum(axis=2))
-        a_mat[:k, :k] = cov.covariance(d)
-        a_mat[np.arange(k), np.arange(k)] = sill + model.nugget
+        a_mat[:n, :n] = model.covariance(p[:, None, :] - p[None, :, :])
+        a_mat[np.arange(n), np.arange(n)] = sill + model.nugget
         if not simple:
-            a_mat[:k, k] = 1.0
-            a_mat[k, :k] = 1.0
-            a_mat[k, k] = 0.0
+            a_mat[:n, n] = 1.0
+            a_mat[n, :n] = 1.0
+            a_mat[n, n] = 0.0
         lu = lu_factor(a_mat, check_finite=False)
-        dt = np.sqrt(((p[:, None, :] - q[None, :, :]) ** 2).sum(axis=2))
         rhs = np.empty((m, q.shape[0]))
-        rhs[:k] = cov.covariance(dt)
+        rhs[:n] = model.covariance(p[:, None, :] - q[None, :, :])
         if not simple:
-            rhs[k] = 1.0
+            rhs[n] = 1.0
         w = lu_solve(lu, rhs, check_finite=False)
-        est.append(w[:k].T @ data_val[nb])
+        est.append(w[:n].T @ data_val[nb])
         var.append(sill - np.einsum("ij,ij->j", w, rhs))
     if not est:
         return np.empty(0), np.empty(0)

@@ -18,7 +18,7 @@ from scipy.spatial import cKDTree
 from tools.fields.baselines import ProfileMatrix, idw, nearest_profile
 from tools.fields.kriging import Runner, krige
 from tools.fields.profiles import VARIABLES, BinnedProfiles, mean_profile
-from tools.fields.variogram import MetricModel, empirical, fit_metric
+from tools.fields.variogram import MetricModel, empirical, fit_metric, with_long_component
 from userinput.errors import ConfigError
 
 
@@ -123,6 +123,7 @@ class Estimator:
     family: str = "Exponential"
     n_neighbours: int = N_NEIGHBOURS
     select_sign: bool = False
+    nested: str = "no"
 
     def describe(self) -> str:
         """One line for file metadata."""
@@ -130,9 +131,13 @@ class Estimator:
         sign = "signed (heave-following)" if self.signed else "unsigned"
         if self.select_sign:
             sign = "signed or unsigned (chosen per variable by LOPO)"
+        two = {
+            "yes": " plus a long-scale Gaussian component",
+            "select": " (plus a long-scale Gaussian component where LOPO prefers it)",
+        }.get(self.nested, "")
         return (
             f"estimator {self.name}: trend (mean profile) + {kind} of the {sign} standardised residual; "
-            f"metric space-time {self.family} variogram, {self.n_neighbours} data per neighbourhood"
+            f"metric space-time {self.family} variogram{two}, {self.n_neighbours} data per neighbourhood"
         )
 
 
@@ -151,6 +156,10 @@ CANDIDATES: dict[str, Estimator] = {
         Estimator("sk-signed-auto", signed=True, simple=True, family="auto"),
         Estimator("sk-select", simple=True, family="select", select_sign=True),
         Estimator("ok-select", simple=False, family="select", select_sign=True),
+        Estimator("sk-select-nested", simple=True, family="select", select_sign=True, nested="yes"),
+        Estimator("sk-select-nested-select", simple=True, family="select", select_sign=True, nested="select"),
+        Estimator("sk-signed-select-nested", simple=True, signed=True, family="select", nested="select"),
+        Estimator("sk-signed-nested", simple=True, signed=True, nested="select"),
     )
 }
 #: The estimator ``duv fields`` uses: the winner of the comparison (docs/fields.md).
@@ -242,7 +251,7 @@ def fit_variable(
             fit.wls_range_z_m = fit.model.range_z_m
             can_select = select_range_z and b.n_casts >= 6
             if not can_select and len(families) * len(signs) == 1:
-                return fit
+                return _with_nested(fit, b)
             for rz in (fit.model.range_z_m, *RANGE_Z_CANDIDATES_M) if can_select else (fit.model.range_z_m,):
                 trial = VariableFit(name, zc, mean, spread, replace(fit.model, range_z_m=rz), estimator=est)
                 trial.wls_range_z_m = fit.wls_range_z_m
@@ -250,6 +259,34 @@ def fit_variable(
                 if best is None or rmse < best[0]:
                     best = (rmse, trial)
     assert best is not None
+    return _with_nested(best[1], b, best[0])
+
+
+#: The long-scale components a ``nested`` estimator tries (:func:`_with_nested`): (share of the partial
+#: sill, horizontal [m], vertical [m] and temporal [s] range). Mesoscale scales (an eddy of ~50 km that
+#: drifts over days), because the weighted least squares cannot see them in lags up to half the survey's
+#: extent: the fit runs to its bounds. Chosen by the same leave-one-profile-out score as the rest.
+LONG_COMPONENTS: tuple[tuple[float, float, float, float], ...] = (
+    (0.1, 50_000.0, 1_000.0, 4 * 86_400.0),
+    (0.3, 50_000.0, 1_000.0, 4 * 86_400.0),
+    (0.1, 100_000.0, 1_000.0, 8 * 86_400.0),
+    (0.3, 100_000.0, 1_000.0, 8 * 86_400.0),
+)
+
+
+def _with_nested(fit: VariableFit, b: BinnedProfiles, score: float | None = None) -> VariableFit:
+    """``fit`` with the long-scale component of :data:`LONG_COMPONENTS` that lowers the selection score
+    most (estimator ``nested`` "select"; unchanged if none does), or the first of them ("yes")."""
+    if fit.estimator.nested == "no":
+        return fit
+    trials = [replace(fit, model=with_long_component(fit.model, *c)) for c in LONG_COMPONENTS]
+    if fit.estimator.nested == "yes" or b.n_casts < 6:
+        return trials[0]
+    best = (_selection_score(fit, b) if score is None else score, fit)
+    for trial in trials:
+        rmse = _selection_score(trial, b)
+        if rmse < best[0]:
+            best = (rmse, trial)
     return best[1]
 
 
@@ -416,7 +453,7 @@ def variance_ratio(rec: Reconstruction, name: str) -> np.ndarray:
     fit = rec.fits[name]
     _x, _y, z = rec.grid.points()
     prior = (np.interp(z, fit.trend_z_m, np.abs(fit.spread)) ** 2).reshape(fe.variance.shape)
-    prior = prior * fit.model.sill
+    prior = prior * fit.model.total_sill
     out: np.ndarray = fe.variance / np.maximum(prior, 1e-30)
     return out
 

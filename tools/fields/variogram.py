@@ -15,7 +15,7 @@ Fit: Cressie's weights N / gamma_model^2
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import gstools as gs
 import numpy as np
@@ -39,11 +39,47 @@ class MetricModel:
     range_h_m: float
     range_z_m: float
     range_t_s: float
+    #: Optional second, long-scale component (a nested model, :func:`fit_nested`): a Gaussian covariance of
+    #: partial sill ``sill2`` and its own ranges. 0 = a single component.
+    sill2: float = 0.0
+    range2_h_m: float = 1.0
+    range2_z_m: float = 1.0
+    range2_t_s: float = 1.0
 
     def gstools(self) -> gs.CovModel:
         """The GSTools model in scaled coordinates (len_scale 1, dim 4: x, y, z, t scaled)."""
         cls = getattr(gs, self.family)
         return cls(dim=4, var=self.sill, len_scale=1.0, nugget=self.nugget)
+
+    @property
+    def nested(self) -> bool:
+        """Whether the model has a second, long-scale component."""
+        return self.sill2 > 0.0
+
+    @property
+    def total_sill(self) -> float:
+        """Variance of the correlated part (both components)."""
+        return self.sill + self.sill2
+
+    def ratio2(self) -> np.ndarray:
+        """Per-axis factor from the first component's scaled coordinates to the second's."""
+        return np.array(
+            [
+                self.range_h_m / self.range2_h_m,
+                self.range_h_m / self.range2_h_m,
+                self.range_z_m / self.range2_z_m,
+                self.range_t_s / self.range2_t_s,
+            ]
+        )
+
+    def covariance(self, diff: np.ndarray) -> np.ndarray:
+        """Covariance (without nugget) of lags ``diff`` (..., 4) given in the first component's scaled
+        coordinates (:meth:`scale`)."""
+        c: np.ndarray = self.gstools().covariance(np.sqrt((diff**2).sum(axis=-1)))
+        if self.nested:
+            r2 = np.sqrt(((diff * self.ratio2()) ** 2).sum(axis=-1))
+            c = c + self.sill2 * np.exp(-(r2**2))
+        return c
 
     def scale(self, x_m: np.ndarray, y_m: np.ndarray, z_m: np.ndarray, t_s: np.ndarray) -> np.ndarray:
         """Points (n, 4) in scaled coordinates, where the model is isotropic."""
@@ -54,7 +90,13 @@ class MetricModel:
     def gamma(self, h_m: np.ndarray, dz_m: np.ndarray, dt_s: np.ndarray) -> np.ndarray:
         """Model variogram at the lags (nugget included for nonzero lags)."""
         r = np.sqrt((h_m / self.range_h_m) ** 2 + (dz_m / self.range_z_m) ** 2 + (dt_s / self.range_t_s) ** 2)
-        return np.asarray(self.gstools().variogram(r))
+        g = np.asarray(self.gstools().variogram(r))
+        if self.nested:
+            r2 = np.sqrt(
+                (h_m / self.range2_h_m) ** 2 + (dz_m / self.range2_z_m) ** 2 + (dt_s / self.range2_t_s) ** 2
+            )
+            g = g + self.sill2 * (1.0 - np.exp(-(r2**2)))
+        return g
 
     def as_dict(self) -> dict[str, float | str]:
         return {
@@ -64,6 +106,10 @@ class MetricModel:
             "range_h_m": self.range_h_m,
             "range_z_m": self.range_z_m,
             "range_t_s": self.range_t_s,
+            "sill2": self.sill2,
+            "range2_h_m": self.range2_h_m,
+            "range2_z_m": self.range2_z_m,
+            "range2_t_s": self.range2_t_s,
         }
 
 
@@ -185,3 +231,14 @@ def fit_metric(emp: EmpiricalVariogram, family: str = "Exponential") -> MetricMo
     x0 = np.clip(x0, lo + 1e-6, hi - 1e-6)
     sol = least_squares(resid, x0, bounds=(lo, hi), x_scale=1.0, max_nfev=400)
     return model(sol.x)
+
+
+def with_long_component(
+    short: MetricModel, share: float, range_h_m: float, range_z_m: float, range_t_s: float
+) -> MetricModel:
+    """``short`` with ``share`` of its partial sill moved to a long-scale Gaussian component of the given
+    ranges (a nested model; the total variance is unchanged)."""
+    return replace(
+        short, sill=short.sill * (1.0 - share), sill2=short.sill * share,
+        range2_h_m=range_h_m, range2_z_m=range_z_m, range2_t_s=range_t_s,
+    )  # fmt: skip
