@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import gstools as gs
 import numpy as np
 import pytest
@@ -14,7 +16,9 @@ from tools.fields.reconstruct import (
     CANDIDATES,
     ESTIMATOR,
     VariableFit,
+    calibrated,
     coverage,
+    cross_validate,
     krige_points,
     residuals,
 )
@@ -209,3 +213,27 @@ def test_a_long_component_predicts_between_casts_where_a_short_model_reverts_to_
     rmse = {k: float(np.sqrt(np.mean(np.concatenate(v) ** 2))) for k, v in errs.items()}
     assert rmse["nested"] < 0.9 * rmse["short"]
     assert 0.90 <= coverage(np.concatenate(errs["nested"]), np.concatenate(var_nested)) <= 0.98
+
+
+def test_calibration_scales_the_variance_to_cover_95_percent_of_held_out_casts_and_keeps_the_estimate() -> (
+    None
+):
+    b = _heave_profiles()
+    est = CANDIDATES["sk-signed-select-nested"]
+    base = VariableFit(
+        "temperature_c", *residuals(b, "temperature_c", signed=True)[:3], _model(), estimator=est
+    )
+    # a model whose variance is far too small: its 95 % intervals cover few held-out bins
+    tight = replace(base, model=replace(_model(), sill=0.05, nugget=0.001))
+    casts = range(0, b.n_casts, 5)
+    before = cross_validate(tight, b, casts=casts, baselines=False)["kriging"]["coverage_95"]
+    cal = calibrated(tight, b)
+    after = cross_validate(cal, b, casts=casts, baselines=False)["kriging"]["coverage_95"]
+    assert before < 0.80 and cal.variance_factor > 1.0
+    assert 0.93 <= after <= 0.97
+    rng = np.random.default_rng(4)
+    x, y, z, t = rng.uniform(0, 1e4, 50), np.zeros(50), rng.uniform(5, 395, 50), rng.uniform(0, 1.4e5, 50)
+    e0, v0 = krige_points(b, tight, x, y, z, t, n_neighbours=80)
+    e1, v1 = krige_points(b, cal, x, y, z, t, n_neighbours=80)
+    np.testing.assert_allclose(e1, e0, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(v1, cal.variance_factor * v0, rtol=1e-9, atol=1e-15)

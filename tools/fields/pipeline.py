@@ -221,6 +221,7 @@ def _metrics(
             name: {
                 **f.model.as_dict(),
                 "wls_range_z_m": f.wls_range_z_m,
+                "variance_factor": f.variance_factor,
                 "range_z_selected_by": "lopo-cv, every 5th cast",
                 "standardisation": "signed" if f.estimator.signed else "unsigned",
             }

@@ -163,7 +163,7 @@ CANDIDATES: dict[str, Estimator] = {
     )
 }
 #: The estimator ``duv fields`` uses: the winner of the comparison (docs/fields.md).
-ESTIMATOR = CANDIDATES["sk-select"]
+ESTIMATOR = CANDIDATES["sk-signed-select-nested"]
 
 
 @dataclass
@@ -176,6 +176,7 @@ class VariableFit:
     spread: np.ndarray  # std of the residual across casts at trend_z_m (smoothed)
     model: MetricModel  # of the standardised residual (sill ~ 1)
     wls_range_z_m: float = math.nan  # the vertical range the WLS fit gave (before selection)
+    variance_factor: float = 1.0  # the calibration of the variances by cross-validation (:func:`calibrated`)
     estimator: Estimator = ESTIMATOR
 
 
@@ -259,7 +260,31 @@ def fit_variable(
                 if best is None or rmse < best[0]:
                     best = (rmse, trial)
     assert best is not None
-    return _with_nested(best[1], b, best[0])
+    return calibrated(_with_nested(best[1], b, best[0]), b)
+
+
+def calibrated(fit: VariableFit, b: BinnedProfiles) -> VariableFit:
+    """``fit`` with its variances scaled so that 95 % of the held-out bins of a leave-one-profile-out run
+    (every fifth cast) lie inside the 95 % interval.
+
+    The fitted sill describes the residual's variance, but the kriging variance also depends on how well
+    the model's shape fits the lags that matter (casts hours apart, an aliased internal tide), and on the
+    trial it came out too small (95 % intervals covering 55-72 % on the grid). Scaling sill, nugget and
+    the long component by one factor leaves the kriging weights, hence the estimate, unchanged and scales
+    every variance by it. The factor is in ``VariableFit.variance_factor`` (metrics.json); with fewer than 6
+    casts it is 1.
+    """
+    if b.n_casts < 6 or fit.estimator.nested == "no":
+        return fit
+    cv = cross_validate(fit, b, casts=range(0, b.n_casts, 5), baselines=False)["kriging"]
+    ratio = cv.get("z_ratio_95", math.nan)
+    if not math.isfinite(ratio) or ratio <= 0.0:
+        return fit
+    f = ratio**2
+    m = fit.model
+    out = replace(fit, model=replace(m, sill=m.sill * f, nugget=m.nugget * f, sill2=m.sill2 * f))
+    out.variance_factor = f * fit.variance_factor
+    return out
 
 
 #: The long-scale components a ``nested`` estimator tries (:func:`_with_nested`): (share of the partial
@@ -417,7 +442,11 @@ def cross_validate(
                 errs[k].append(v - truth)
     out = {k: _score(np.concatenate(v) if v else np.array([])) for k, v in errs.items()}
     if var_obs:
-        out["kriging"]["coverage_95"] = coverage(np.concatenate(errs["kriging"]), np.concatenate(var_obs))
+        e, v = np.concatenate(errs["kriging"]), np.concatenate(var_obs)
+        out["kriging"]["coverage_95"] = coverage(e, v)
+        ok = np.isfinite(e) & (v > 0.0)
+        if ok.any():  # the 95th percentile of |error| / std, in units of the normal's 1.96
+            out["kriging"]["z_ratio_95"] = float(np.quantile(np.abs(e[ok]) / np.sqrt(v[ok]), 0.95) / Z95)
     return out
 
 
