@@ -114,7 +114,9 @@ class Estimator:
     GSTools covariance family of the variogram, or ``auto``: each variable gets the family of
     :data:`SELECT_FAMILIES` (and the vertical range) with the lowest leave-one-profile-out error;
     ``select`` (with ``select_sign``): the same over :data:`SELECT_FAMILIES_SHORT` and both
-    standardisations, signed and unsigned, per variable.
+    standardisations, signed and unsigned, per variable. ``nested``: "select" adds the long-scale component
+    of :data:`LONG_COMPONENTS` that lowers the same score (none if none does), "yes" always the first; the
+    variances of a nested estimator are calibrated by cross-validation (:func:`calibrated`).
     """
 
     name: str
