@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import gstools as gs
 import numpy as np
 import pytest
@@ -14,11 +16,13 @@ from tools.fields.reconstruct import (
     CANDIDATES,
     ESTIMATOR,
     VariableFit,
+    calibrated,
     coverage,
+    cross_validate,
     krige_points,
     residuals,
 )
-from tools.fields.variogram import MetricModel
+from tools.fields.variogram import MetricModel, with_long_component
 
 
 def _model() -> MetricModel:
@@ -137,3 +141,99 @@ def test_dask_neighbourhoods_give_identical_fields_on_one_and_two_workers() -> N
 
 def test_the_default_estimator_is_a_listed_candidate() -> None:
     assert CANDIDATES[ESTIMATOR.name] is ESTIMATOR
+
+
+def _nested() -> MetricModel:
+    """A short Exponential (internal-wave-like) plus a long Gaussian (eddy-like) component."""
+    return with_long_component(_model(), 0.4, 60_000.0, 400.0, 5 * 86_400.0)
+
+
+def _physical_points(rng: np.random.Generator, n: int, t_lo: float, t_hi: float) -> np.ndarray:
+    return np.column_stack(
+        (
+            rng.uniform(0, 20000, n),
+            rng.uniform(0, 20000, n),
+            rng.uniform(0, 400, n),
+            rng.uniform(t_lo, t_hi, n),
+        )
+    )
+
+
+def _reference_covariance(m: MetricModel, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The covariance from the variogram in physical lags (metres, seconds): C = sill + nugget - gamma."""
+    h = np.hypot(a[:, None, 0] - b[None, :, 0], a[:, None, 1] - b[None, :, 1])
+    dz = np.abs(a[:, None, 2] - b[None, :, 2])
+    dt = np.abs(a[:, None, 3] - b[None, :, 3])
+    out: np.ndarray = m.total_sill + m.nugget - m.gamma(h, dz, dt)
+    return out
+
+
+def test_nested_kriging_with_all_data_equals_a_dense_solve_from_the_variogram() -> None:
+    # the kriging code works in the short component's scaled space; the reference in metres and seconds
+    rng = np.random.default_rng(11)
+    m = _nested()
+    assert m.nested and m.total_sill == pytest.approx(_model().sill)
+    data, tgt = _physical_points(rng, 80, 0.0, 4e5), _physical_points(rng, 15, 0.0, 4e5)
+    val = rng.standard_normal(80)
+    ours = krige(
+        m, m.scale(*data.T), val, m.scale(*tgt.T), n_neighbours=200,
+        block_keys=np.zeros((15, 1), dtype=np.int64), simple=True,
+    )  # fmt: skip
+    c_dd = _reference_covariance(m, data, data) + m.nugget * np.eye(80)
+    c_dt = _reference_covariance(m, data, tgt)
+    w = np.linalg.solve(c_dd, c_dt)
+    np.testing.assert_allclose(ours.estimate, w.T @ val, rtol=1e-7, atol=1e-9)
+    np.testing.assert_allclose(ours.variance, m.total_sill - (w * c_dt).sum(axis=0), rtol=1e-6, atol=1e-9)
+
+
+def test_a_long_component_predicts_between_casts_where_a_short_model_reverts_to_the_trend() -> None:
+    # a field drawn from the nested model, targets a day from the data (beyond the short component's
+    # 8 h time range): only the long component carries information there
+    m, short = _nested(), _model()
+    errs: dict[str, list[np.ndarray]] = {"nested": [], "short": []}
+    var_nested: list[np.ndarray] = []
+    for seed in range(20):
+        rng = np.random.default_rng(300 + seed)
+        pts = np.vstack((_physical_points(rng, 150, 0.0, 2e5), _physical_points(rng, 40, 2.9e5, 3.1e5)))
+        c = _reference_covariance(m, pts, pts) - m.nugget + 1e-9 * np.eye(190)
+        f = np.linalg.cholesky(c) @ rng.standard_normal(190)
+        obs = f[:150] + rng.normal(0.0, np.sqrt(m.nugget), 150)
+        for name, model in (("nested", m), ("short", short)):
+            r = krige(
+                model,
+                model.scale(*pts[:150].T),
+                obs,
+                model.scale(*pts[150:].T),
+                n_neighbours=150,
+                simple=True,
+            )
+            errs[name].append(r.estimate - f[150:])
+            if name == "nested":
+                var_nested.append(r.variance)
+    rmse = {k: float(np.sqrt(np.mean(np.concatenate(v) ** 2))) for k, v in errs.items()}
+    assert rmse["nested"] < 0.9 * rmse["short"]
+    assert 0.90 <= coverage(np.concatenate(errs["nested"]), np.concatenate(var_nested)) <= 0.98
+
+
+def test_calibration_scales_the_variance_to_cover_95_percent_of_held_out_casts_and_keeps_the_estimate() -> (
+    None
+):
+    b = _heave_profiles()
+    est = CANDIDATES["sk-signed-select-nested"]
+    base = VariableFit(
+        "temperature_c", *residuals(b, "temperature_c", signed=True)[:3], _model(), estimator=est
+    )
+    # a model whose variance is far too small: its 95 % intervals cover few held-out bins
+    tight = replace(base, model=replace(_model(), sill=0.05, nugget=0.001))
+    casts = range(0, b.n_casts, 5)
+    before = cross_validate(tight, b, casts=casts, baselines=False)["kriging"]["coverage_95"]
+    cal = calibrated(tight, b)
+    after = cross_validate(cal, b, casts=casts, baselines=False)["kriging"]["coverage_95"]
+    assert before < 0.80 and cal.variance_factor > 1.0
+    assert 0.93 <= after <= 0.97
+    rng = np.random.default_rng(4)
+    x, y, z, t = rng.uniform(0, 1e4, 50), np.zeros(50), rng.uniform(5, 395, 50), rng.uniform(0, 1.4e5, 50)
+    e0, v0 = krige_points(b, tight, x, y, z, t, n_neighbours=80)
+    e1, v1 = krige_points(b, cal, x, y, z, t, n_neighbours=80)
+    np.testing.assert_allclose(e1, e0, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(v1, cal.variance_factor * v0, rtol=1e-9, atol=1e-15)

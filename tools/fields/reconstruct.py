@@ -18,7 +18,7 @@ from scipy.spatial import cKDTree
 from tools.fields.baselines import ProfileMatrix, idw, nearest_profile
 from tools.fields.kriging import Runner, krige
 from tools.fields.profiles import VARIABLES, BinnedProfiles, mean_profile
-from tools.fields.variogram import MetricModel, empirical, fit_metric
+from tools.fields.variogram import MetricModel, empirical, fit_metric, with_long_component
 from userinput.errors import ConfigError
 
 
@@ -114,7 +114,9 @@ class Estimator:
     GSTools covariance family of the variogram, or ``auto``: each variable gets the family of
     :data:`SELECT_FAMILIES` (and the vertical range) with the lowest leave-one-profile-out error;
     ``select`` (with ``select_sign``): the same over :data:`SELECT_FAMILIES_SHORT` and both
-    standardisations, signed and unsigned, per variable.
+    standardisations, signed and unsigned, per variable. ``nested``: "select" adds the long-scale component
+    of :data:`LONG_COMPONENTS` that lowers the same score (none if none does), "yes" always the first; the
+    variances of a nested estimator are calibrated by cross-validation (:func:`calibrated`).
     """
 
     name: str
@@ -123,6 +125,7 @@ class Estimator:
     family: str = "Exponential"
     n_neighbours: int = N_NEIGHBOURS
     select_sign: bool = False
+    nested: str = "no"
 
     def describe(self) -> str:
         """One line for file metadata."""
@@ -130,9 +133,13 @@ class Estimator:
         sign = "signed (heave-following)" if self.signed else "unsigned"
         if self.select_sign:
             sign = "signed or unsigned (chosen per variable by LOPO)"
+        two = {
+            "yes": " plus a long-scale Gaussian component",
+            "select": " (plus a long-scale Gaussian component where LOPO prefers it)",
+        }.get(self.nested, "")
         return (
             f"estimator {self.name}: trend (mean profile) + {kind} of the {sign} standardised residual; "
-            f"metric space-time {self.family} variogram, {self.n_neighbours} data per neighbourhood"
+            f"metric space-time {self.family} variogram{two}, {self.n_neighbours} data per neighbourhood"
         )
 
 
@@ -151,10 +158,14 @@ CANDIDATES: dict[str, Estimator] = {
         Estimator("sk-signed-auto", signed=True, simple=True, family="auto"),
         Estimator("sk-select", simple=True, family="select", select_sign=True),
         Estimator("ok-select", simple=False, family="select", select_sign=True),
+        Estimator("sk-select-nested", simple=True, family="select", select_sign=True, nested="yes"),
+        Estimator("sk-select-nested-select", simple=True, family="select", select_sign=True, nested="select"),
+        Estimator("sk-signed-select-nested", simple=True, signed=True, family="select", nested="select"),
+        Estimator("sk-signed-nested", simple=True, signed=True, nested="select"),
     )
 }
 #: The estimator ``duv fields`` uses: the winner of the comparison (docs/fields.md).
-ESTIMATOR = CANDIDATES["sk-select"]
+ESTIMATOR = CANDIDATES["sk-signed-select-nested"]
 
 
 @dataclass
@@ -167,6 +178,7 @@ class VariableFit:
     spread: np.ndarray  # std of the residual across casts at trend_z_m (smoothed)
     model: MetricModel  # of the standardised residual (sill ~ 1)
     wls_range_z_m: float = math.nan  # the vertical range the WLS fit gave (before selection)
+    variance_factor: float = 1.0  # the calibration of the variances by cross-validation (:func:`calibrated`)
     estimator: Estimator = ESTIMATOR
 
 
@@ -242,7 +254,7 @@ def fit_variable(
             fit.wls_range_z_m = fit.model.range_z_m
             can_select = select_range_z and b.n_casts >= 6
             if not can_select and len(families) * len(signs) == 1:
-                return fit
+                return _with_nested(fit, b)
             for rz in (fit.model.range_z_m, *RANGE_Z_CANDIDATES_M) if can_select else (fit.model.range_z_m,):
                 trial = VariableFit(name, zc, mean, spread, replace(fit.model, range_z_m=rz), estimator=est)
                 trial.wls_range_z_m = fit.wls_range_z_m
@@ -250,6 +262,58 @@ def fit_variable(
                 if best is None or rmse < best[0]:
                     best = (rmse, trial)
     assert best is not None
+    return calibrated(_with_nested(best[1], b, best[0]), b)
+
+
+def calibrated(fit: VariableFit, b: BinnedProfiles) -> VariableFit:
+    """``fit`` with its variances scaled so that 95 % of the held-out bins of a leave-one-profile-out run
+    (every fifth cast) lie inside the 95 % interval.
+
+    The fitted sill describes the residual's variance, but the kriging variance also depends on how well
+    the model's shape fits the lags that matter (casts hours apart, an aliased internal tide), and on the
+    trial it came out too small (95 % intervals covering 55-72 % on the grid). Scaling sill, nugget and
+    the long component by one factor leaves the kriging weights, hence the estimate, unchanged and scales
+    every variance by it. The factor is in ``VariableFit.variance_factor`` (metrics.json); with fewer than 6
+    casts it is 1.
+    """
+    if b.n_casts < 6 or fit.estimator.nested == "no":
+        return fit
+    cv = cross_validate(fit, b, casts=range(0, b.n_casts, 5), baselines=False)["kriging"]
+    ratio = cv.get("z_ratio_95", math.nan)
+    if not math.isfinite(ratio) or ratio <= 0.0:
+        return fit
+    f = ratio**2
+    m = fit.model
+    out = replace(fit, model=replace(m, sill=m.sill * f, nugget=m.nugget * f, sill2=m.sill2 * f))
+    out.variance_factor = f * fit.variance_factor
+    return out
+
+
+#: The long-scale components a ``nested`` estimator tries (:func:`_with_nested`): (share of the partial
+#: sill, horizontal [m], vertical [m] and temporal [s] range). Mesoscale scales (an eddy of ~50 km that
+#: drifts over days), because the weighted least squares cannot see them in lags up to half the survey's
+#: extent: the fit runs to its bounds. Chosen by the same leave-one-profile-out score as the rest.
+LONG_COMPONENTS: tuple[tuple[float, float, float, float], ...] = (
+    (0.1, 50_000.0, 1_000.0, 4 * 86_400.0),
+    (0.3, 50_000.0, 1_000.0, 4 * 86_400.0),
+    (0.1, 100_000.0, 1_000.0, 8 * 86_400.0),
+    (0.3, 100_000.0, 1_000.0, 8 * 86_400.0),
+)
+
+
+def _with_nested(fit: VariableFit, b: BinnedProfiles, score: float | None = None) -> VariableFit:
+    """``fit`` with the long-scale component of :data:`LONG_COMPONENTS` that lowers the selection score
+    most (estimator ``nested`` "select"; unchanged if none does), or the first of them ("yes")."""
+    if fit.estimator.nested == "no":
+        return fit
+    trials = [replace(fit, model=with_long_component(fit.model, *c)) for c in LONG_COMPONENTS]
+    if fit.estimator.nested == "yes" or b.n_casts < 6:
+        return trials[0]
+    best = (_selection_score(fit, b) if score is None else score, fit)
+    for trial in trials:
+        rmse = _selection_score(trial, b)
+        if rmse < best[0]:
+            best = (rmse, trial)
     return best[1]
 
 
@@ -380,7 +444,11 @@ def cross_validate(
                 errs[k].append(v - truth)
     out = {k: _score(np.concatenate(v) if v else np.array([])) for k, v in errs.items()}
     if var_obs:
-        out["kriging"]["coverage_95"] = coverage(np.concatenate(errs["kriging"]), np.concatenate(var_obs))
+        e, v = np.concatenate(errs["kriging"]), np.concatenate(var_obs)
+        out["kriging"]["coverage_95"] = coverage(e, v)
+        ok = np.isfinite(e) & (v > 0.0)
+        if ok.any():  # the 95th percentile of |error| / std, in units of the normal's 1.96
+            out["kriging"]["z_ratio_95"] = float(np.quantile(np.abs(e[ok]) / np.sqrt(v[ok]), 0.95) / Z95)
     return out
 
 
@@ -416,7 +484,7 @@ def variance_ratio(rec: Reconstruction, name: str) -> np.ndarray:
     fit = rec.fits[name]
     _x, _y, z = rec.grid.points()
     prior = (np.interp(z, fit.trend_z_m, np.abs(fit.spread)) ** 2).reshape(fe.variance.shape)
-    prior = prior * fit.model.sill
+    prior = prior * fit.model.total_sill
     out: np.ndarray = fe.variance / np.maximum(prior, 1e-30)
     return out
 
