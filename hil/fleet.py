@@ -17,8 +17,8 @@ A fleet file (TOML) lists the vehicles::
 The vehicles do not interact (no acoustic link, no collision model), and the ocean is a deterministic function
 of (seed, position, time), so running them one after another or in parallel processes gives the same data
 as a true co-simulation. Each vehicle's sensor noise is seeded with ``seed + system_id`` so that two vehicles
-do not draw identical noise. :mod:`tools.fleet` runs the vehicles with their ground link and writes the run
-directory; this module is the part that needs no ground station.
+do not draw identical noise. :mod:`tools.run_fleet` runs the vehicles with their ground link and writes the
+run directory; this module is the part that needs no ground station.
 """
 
 from __future__ import annotations

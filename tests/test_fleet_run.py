@@ -13,10 +13,10 @@ import protocol.mavlink as pm
 from hil.fleet import load_fleet
 from tools.cli import main
 from tools.fields.samples import load_run
-from tools.fleet import run_fleet
 from tools.gcs.lockstep import SIM_EPOCH_UNIX_S
 from tools.gcs.rrd_read import entity_paths
 from tools.gcs.tlog import read_tlog
+from tools.run_fleet import run_fleet
 from userinput.errors import ConfigError
 
 ROOT = Path(__file__).resolve().parents[1]

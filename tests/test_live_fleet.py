@@ -19,7 +19,7 @@ import pytest
 from hil.fleet import load_fleet
 from protocol.enums import DuvMode
 from tests.helpers.mavproxy import free_udp_port, mavproxy_argv, stop
-from tools.fleet import run_fleet
+from tools.run_fleet import run_fleet
 
 ROOT = Path(__file__).resolve().parents[1]
 FLEET = str(ROOT / "missions" / "network_trial_short.toml")

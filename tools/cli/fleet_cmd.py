@@ -63,7 +63,7 @@ def register(sub: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from hil.fleet import load_fleet
-    from tools.fleet import run_fleet
+    from tools.run_fleet import run_fleet
 
     if args.max_duration is not None and not args.max_duration > 0.0:
         raise ConfigError("--max-duration", "S", f"must be > 0 s (got {args.max_duration:g})")

@@ -1,6 +1,6 @@
 """CTD samples of a run directory: the file format, loading with validation, and TEOS-10 derived variables.
 
-The fleet runner (:mod:`tools.fleet`) writes ``RUN_DIR/ctd.csv``, one row per CTD sample (0.5 Hz) with the
+The fleet runner (:mod:`tools.run_fleet`) writes ``RUN_DIR/ctd.csv``, one row per CTD sample (0.5 Hz) with the
 columns of :data:`CTD_COLUMNS`, from what its ground station received. ``lat_deg``/``lon_deg`` are the
 position the vehicle sent with the sample (a GPS fix at the surface, its dead reckoning underwater), and
 ``x_m``/``y_m`` the same north/east of the GPS origin; ``position_error_m`` is that position's distance from
