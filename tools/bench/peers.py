@@ -130,7 +130,9 @@ def _our_chain(quick: bool) -> tuple[float, float]:
     root = Path(__file__).resolve().parents[2]
     with tempfile.TemporaryDirectory(prefix="duv-peers-") as tmp:
         t0 = time.perf_counter()
-        summary = run_mission(str(root / "missions" / "paper_dual_mode.toml"), Path(tmp) / "run", quiet=True)
+        mission = str(root / "missions" / "paper_dual_mode.toml")
+        # station_process=None: duv run's own choice (the station in its own process for this long mission)
+        summary = run_mission(mission, Path(tmp) / "run", quiet=True, station_process=None)
         wall = time.perf_counter() - t0
     sim = float(summary["sim_time_s"])
     return sim / wall, wall / (sim / 0.1) * 1e6
