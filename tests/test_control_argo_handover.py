@@ -26,20 +26,11 @@ from sim.parameters import load_params
 from sim.plant import InitialCondition, Plant, UniformWater
 from tests.helpers.mavlink_bench import MISSION as PAPER
 from tests.helpers.mavlink_bench import feed_sensors
+from tests.helpers.truth_nav import nav_from_truth
 
 DT_S = 0.1
 ACT = ParamStore().section(ActParams)
 LIMITS = control_limits(ACT)
-
-
-def _nav(plant: Plant, nav: NavState) -> None:
-    t = plant.truth
-    nav.t_s = plant.t_s
-    nav.phi, nav.theta, nav.psi = t.roll_rad, t.pitch_rad, t.heading_rad
-    nav.p, nav.q, nav.r = t.p_rps, t.q_rps, t.r_rps
-    nav.u, nav.v, nav.w = t.u_mps, t.v_mps, t.w_mps
-    nav.depth_m, nav.depth_rate_mps = t.z_m, t.vz_mps
-    nav.r_mrx_m, nav.gamma_rad, nav.m_b_kg = t.r_mrx_m, t.gamma_rad, t.m_b_kg
 
 
 def _argo_descent(offset_kg: float, duration_s: float) -> tuple[VerticalController, Plant]:
@@ -51,11 +42,11 @@ def _argo_descent(offset_kg: float, duration_s: float) -> tuple[VerticalControll
     assert isinstance(ctl, VerticalController)
     nav, sp, rates = NavState(), Setpoint(), ActuatorRates()
     sp.theta_d, sp.u_d = -0.5 * math.pi, 0.3
-    _nav(plant, nav)
+    nav_from_truth(plant, nav)
     ctl.reset(nav, rates)
     tg = [plant.truth.m_b_kg, plant.truth.r_mrx_m, plant.truth.gamma_rad]
     for _ in range(round(duration_s / DT_S)):
-        _nav(plant, nav)
+        nav_from_truth(plant, nav)
         ctl.step(nav, sp, DT_S, rates)
         tg[0] += rates.m_b_dot * DT_S
         tg[1] += rates.r_mrx_dot * DT_S

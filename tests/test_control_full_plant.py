@@ -20,18 +20,9 @@ from firmware_py.params import ActParams, ParamStore
 from sim.open_loop import run_open_loop
 from sim.parameters import load_params
 from sim.plant import InitialCondition, Plant, UniformWater
+from tests.helpers.truth_nav import nav_from_truth
 
 DT_S = 0.1
-
-
-def _nav_from_truth(plant: Plant, nav: NavState) -> None:
-    t = plant.truth
-    nav.t_s = plant.t_s
-    nav.phi, nav.theta, nav.psi = t.roll_rad, t.pitch_rad, t.heading_rad
-    nav.p, nav.q, nav.r = t.p_rps, t.q_rps, t.r_rps
-    nav.u, nav.v, nav.w = t.u_mps, t.v_mps, t.w_mps
-    nav.depth_m, nav.depth_rate_mps = t.z_m, t.vz_mps
-    nav.r_mrx_m, nav.gamma_rad, nav.m_b_kg = t.r_mrx_m, t.gamma_rad, t.m_b_kg
 
 
 class _Loop:
@@ -54,12 +45,12 @@ class _Loop:
         self.rates = ActuatorRates()
         self.tg = [m_b, r_mrx, 0.0]
         self.plant.run(300.0)  # settle into the open-loop glide first
-        _nav_from_truth(self.plant, self.nav)
+        nav_from_truth(self.plant, self.nav)
         ctl.reset(self.nav, self.rates)
 
     def run(self, duration_s: float, sample: list[tuple[float, float, float, float]]) -> None:
         for _ in range(round(duration_s / DT_S)):
-            _nav_from_truth(self.plant, self.nav)
+            nav_from_truth(self.plant, self.nav)
             self.ctl.step(self.nav, self.sp, DT_S, self.rates)
             tg = self.tg
             tg[0] += self.rates.m_b_dot * DT_S
