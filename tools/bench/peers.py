@@ -117,7 +117,7 @@ def _glidersim_yo(peers_dir: Path, dt_s: float, runs: int) -> dict[str, float] |
     return sorted(results, key=lambda r: r["wall_s"])[len(results) // 2]
 
 
-def _our_chain(quick: bool) -> tuple[float, float]:
+def _our_chain() -> tuple[float, float]:
     """(real-time factor, wall us per 0.1 s step) of ``duv run`` on the paper's dual-mode mission.
 
     The whole mission (8,900 s simulated), as glidersim's yo is a whole 12,000 s dive and climb, so the
@@ -148,7 +148,7 @@ def run_peers(peers_dir: Path, quick: bool) -> dict[str, float]:
     out["ours_plant_step_us_dt0.02"] = ours_002
     out["ours_plant_rtf_dt0.1"] = 0.1 / (ours_01 * 1e-6)
     out["ours_plant_rtf_dt0.02"] = 0.02 / (ours_002 * 1e-6)
-    chain_rtf, chain_step_us = _our_chain(quick)
+    chain_rtf, chain_step_us = _our_chain()
     out["ours_chain_rtf"] = chain_rtf
     out["ours_chain_step_us_dt0.1"] = chain_step_us
     pvs = _pvs_step(peers_dir / PEER_DIRS["pvs"])
