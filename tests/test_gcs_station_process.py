@@ -52,3 +52,29 @@ def test_auto_gives_long_runs_on_two_cores_the_station_process() -> None:
     assert use_station_process(12_000.0, cores=2)  # the paper mission's limit
     assert not use_station_process(STATION_PROCESS_MIN_S, cores=2)  # hil_short_argo's: start-up would show
     assert not use_station_process(12_000.0, cores=1)  # no second core to decode on
+
+
+def test_the_lockstep_does_not_wait_for_a_station_process_that_is_not_reading(tmp_path: Path) -> None:
+    """While the process is stopped (as while it starts up), fed batches queue in memory, up to a bound."""
+    import os
+    import signal
+    import threading
+
+    from tools.gcs.station_process import BATCH_BYTES, QUEUE_BATCHES
+
+    pipe = StationPipe(tmp_path / "telemetry.rrd", name="x", seed=0)
+    pid = pipe._proc.pid
+    os.kill(pid, signal.SIGSTOP)
+    batches = QUEUE_BATCHES // 4
+    try:
+        # far more than the OS pipe holds (64 KB): without the writer thread feed() would block here
+        feeder = threading.Thread(target=lambda: [pipe.feed(b"\x00" * BATCH_BYTES) for _ in range(batches)])
+        feeder.start()
+        feeder.join(timeout=60.0)  # a hang guard, not a timing: a blocked feed never returns while stopped
+        assert not feeder.is_alive()
+        assert pipe._queue.qsize() >= batches - 4  # they wait in memory, not in the pipe
+    finally:
+        os.kill(pid, signal.SIGCONT)
+    pipe.close()
+    assert pipe.bytes_sent == batches * BATCH_BYTES
+    assert (tmp_path / "telemetry.rrd").stat().st_size > 0

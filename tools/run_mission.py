@@ -305,13 +305,53 @@ def _run_into(
         finally:
             harness.close()
             if gcs is not None:
-                gcs.close()
+                # in its own process the station writes telemetry.rrd while the checks and the report are
+                # made below; close() at the end waits for it
+                gcs.finish_input()
             if live is not None:
                 live.close()
             for proc in procs:
                 proc.terminate()
             for proc in procs:
                 proc.wait(timeout=10)
+    try:
+        return _finish_run(
+            tmp,
+            mission,
+            mission_path,
+            harness,
+            gcs,
+            live,
+            scenario,
+            seed,
+            bus,
+            error,
+            t0,
+            variation,
+            station_process=bool(station_process),
+        )
+    finally:
+        if gcs is not None:
+            gcs.close()
+
+
+def _finish_run(
+    tmp: Path,
+    mission: Mission,
+    mission_path: str,
+    harness: Harness,
+    gcs: LockstepGroundStation | None,
+    live: LiveLink | None,
+    scenario: Scenario | None,
+    seed: int,
+    bus: str,
+    error: str,
+    t0: float,
+    variation: Variation,
+    *,
+    station_process: bool,
+) -> dict[str, Any]:
+    """Checks, summary, trace, report and onboard log of a flown run (the station may still be writing)."""
     wall = time.perf_counter() - t0
     trace = harness.trace
     if scenario is None:

@@ -64,9 +64,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``duv``; returns the process exit code."""
-    parser = build_parser()
-    args = parser.parse_args(argv)
     try:
+        parser = build_parser()  # importing the subcommands reads the environment (DUV_PLANT_KERNEL)
+        args = parser.parse_args(argv)
         code = int(args.func(args))
     except ConfigError as exc:
         print(f"duv: error: {exc}", file=sys.stderr)

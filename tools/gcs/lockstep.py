@@ -148,6 +148,14 @@ class LockstepGroundStation:
             "uplink": self.uplink.stats(),
         }
 
+    def finish_input(self) -> None:
+        """The run is over: with ``process``, end the station's input so it writes the recording meanwhile.
+
+        Inline there is nothing to hand over; :meth:`close` finishes the file either way.
+        """
+        if self.pipe is not None:
+            self.pipe.finish_input()
+
     def close(self) -> None:
         """Flush the recording and finish the file (with ``process``: wait for the station process)."""
         if self.pipe is not None:

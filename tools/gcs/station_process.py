@@ -14,13 +14,17 @@ what it sends. On a second core the decoding runs beside the simulation instead 
 from __future__ import annotations
 
 import contextlib
+import queue
 import subprocess
 import sys
+import threading
 from pathlib import Path
 from typing import Final
 
 #: Bytes held before they are written to the pipe (~2 s of simulated telemetry at the default rates).
 BATCH_BYTES: Final[int] = 1 << 16
+#: Batches that may wait for the pipe (16 MB; the paper mission sends ~4 MB of telemetry in all).
+QUEUE_BATCHES: Final[int] = 256
 
 
 class StationProcessError(RuntimeError):
@@ -28,7 +32,14 @@ class StationProcessError(RuntimeError):
 
 
 class StationPipe:
-    """The harness's end of the station process: :meth:`feed` datagrams, :meth:`close` to finish the file."""
+    """The harness's end of the station process: :meth:`feed` datagrams, :meth:`close` to finish the file.
+
+    The batches go down the pipe from a writer thread, so the lockstep never waits on the pipe: while the
+    station process starts (importing Rerun takes ~1 s) or falls behind for a moment, up to
+    :data:`QUEUE_BATCHES` batches wait in memory instead of blocking the simulation. Past that bound the
+    lockstep does wait (back-pressure), so a station that cannot keep up costs time, never data or unbounded
+    memory. The thread releases the GIL while it writes; it holds no state the lockstep reads.
+    """
 
     def __init__(self, rrd_path: Path, *, name: str, seed: int) -> None:
         self.rrd_path = rrd_path
@@ -38,40 +49,65 @@ class StationPipe:
             [sys.executable, "-m", "tools.gcs.station_process", str(rrd_path), name, str(seed)],
             stdin=subprocess.PIPE,
         )
+        self._queue: queue.Queue[bytes | None] = queue.Queue(maxsize=QUEUE_BATCHES)
+        self._broken = False
+        self._writer = threading.Thread(target=self._write_batches, name="station-pipe", daemon=True)
+        self._writer.start()
+        self._finished = False
 
     def feed(self, data: bytes) -> None:
-        """One datagram that reached the ground (written when the batch is full)."""
+        """One datagram that reached the ground (queued for the pipe when the batch is full)."""
         buf = self._buf
         buf += data
         if len(buf) >= BATCH_BYTES:
-            self._write()
+            self._hand_over()
 
-    def _write(self) -> None:
-        stdin = self._proc.stdin
-        assert stdin is not None
-        try:
-            stdin.write(self._buf)
-        except BrokenPipeError as exc:
-            raise StationProcessError(
-                f"ground station process for {self.rrd_path} exited early (code {self._proc.poll()})"
-            ) from exc
+    def _hand_over(self) -> None:
+        if self._broken:
+            raise self._early_exit()
         self.bytes_sent += len(self._buf)
+        self._queue.put(bytes(self._buf))
         self._buf.clear()
 
-    def close(self) -> None:
-        """Send what is held, end the input and wait for the process to write the recording."""
+    def _write_batches(self) -> None:
         stdin = self._proc.stdin
-        if stdin is None or stdin.closed:
+        assert stdin is not None
+        while True:
+            batch = self._queue.get()
+            if batch is None:
+                break
+            if self._broken:
+                continue  # keep draining so the lockstep never blocks on a dead process
+            try:
+                stdin.write(batch)
+            except (BrokenPipeError, OSError, ValueError):
+                self._broken = True
+        with contextlib.suppress(BrokenPipeError, OSError, ValueError):  # a dead process: its code says why
+            stdin.close()
+
+    def _early_exit(self) -> StationProcessError:
+        return StationProcessError(
+            f"ground station process for {self.rrd_path} exited early (code {self._proc.poll()})"
+        )
+
+    def finish_input(self) -> None:
+        """Send what is held and end the input; the process then writes the recording (see :meth:`close`)."""
+        if self._finished:
             return
-        try:
-            if self._buf:
-                self._write()
-        finally:
-            with contextlib.suppress(BrokenPipeError):  # the process died: its exit code says so below
-                stdin.close()
-            code = self._proc.wait()
+        self._finished = True
+        if self._buf and not self._broken:
+            self._hand_over()
+        self._queue.put(None)
+
+    def close(self) -> None:
+        """End the input (if not yet) and wait for the process to write the recording."""
+        self.finish_input()
+        self._writer.join()
+        code = self._proc.wait()
         if code != 0:
             raise StationProcessError(f"ground station process for {self.rrd_path} failed (exit code {code})")
+        if self._broken:
+            raise self._early_exit()
 
 
 class _ListenOnly:

@@ -1,0 +1,93 @@
+"""The plant's compiled RK4 kernel: the default, and the same bits as the same functions interpreted."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from sim import rigid_body_kernel as kernel
+from tools.bench.plant_bench import _plant
+
+ROOT = Path(__file__).resolve().parents[1]
+
+_FLOAT = st.floats(min_value=-2.0, max_value=2.0, allow_nan=False, allow_infinity=False)
+
+
+def _body_tuples() -> tuple[tuple[float, ...], tuple[float, ...], tuple[float, ...]]:
+    body = _plant().body  # type: ignore[attr-defined]
+    return body._inputs, body._solve, body._coef
+
+
+def test_the_compiled_kernel_is_the_default() -> None:
+    assert kernel.KERNEL == "numba"  # numba is pinned: a silent fall-back to Python would cost ~2x here
+    assert hasattr(kernel.rk4, "py_func")
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    st.lists(_FLOAT, min_size=13, max_size=13),
+    st.floats(min_value=-3.0, max_value=3.0),
+    st.floats(min_value=-0.5, max_value=0.5),
+)
+def test_compiled_rates_are_the_interpreted_rates_bit_for_bit(
+    state: list[float], depth: float, current: float
+) -> None:
+    inputs, solve, coef = _body_tuples()
+    x = list(state)
+    x[2] = depth  # across the free surface (the submerged fraction's branches)
+    q = math.sqrt(sum(v * v for v in x[3:7])) or 1.0
+    x[3:7] = [v / q for v in x[3:7]]
+    env = (*inputs[:5], current, -current, 0.0, *inputs[8:])
+    for hydro in (True, False):
+        args = (tuple(x), env, solve, coef, hydro, hydro)
+        assert kernel.rates(*args) == kernel.rates.py_func(*args)  # type: ignore[attr-defined]
+
+
+_RUN = r"""
+import json, sys
+from tools.bench.plant_bench import _plant
+from sim import rigid_body_kernel
+p = _plant()
+for _ in range(3000):
+    p.step()
+print(json.dumps({"kernel": rigid_body_kernel.KERNEL, "x": [repr(v) for v in p.x]}))
+"""
+
+
+def _run(kernel_name: str) -> dict[str, object]:
+    env = dict(os.environ, DUV_PLANT_KERNEL=kernel_name)
+    out = subprocess.run(
+        [sys.executable, "-c", _RUN], cwd=ROOT, env=env, capture_output=True, text=True, check=True
+    )
+    return json.loads(out.stdout)  # type: ignore[no-any-return]
+
+
+def test_a_plant_run_is_identical_with_the_kernel_compiled_or_interpreted() -> None:
+    compiled = _run("numba")
+    interpreted = _run("python")
+    assert (compiled["kernel"], interpreted["kernel"]) == ("numba", "python")
+    assert compiled["x"] == interpreted["x"]
+    depth = float(compiled["x"][2])  # type: ignore[index]
+    assert depth > 50.0  # 300 s of a sinking hull: the comparison covers a real trajectory
+
+
+def test_an_unknown_kernel_is_a_one_line_error() -> None:
+    env = dict(os.environ, DUV_PLANT_KERNEL="fortran")
+    out = subprocess.run(
+        [sys.executable, "-m", "tools", "run", "missions/hil_short_argo.toml"],
+        cwd=ROOT,
+        env=env,
+        capture_output=True,
+        text=True,
+    )
+    assert out.returncode == 2
+    assert out.stderr.strip().splitlines() == [
+        "duv: error: environment: field 'DUV_PLANT_KERNEL': must be one of numba, python (got 'fortran')"
+    ]
