@@ -21,6 +21,7 @@ def test_history_appends_records_with_commit_and_machine_and_plots(tmp_path: Pat
     rec = recs[0]
     assert rec["commit"] != "" and rec["machine"]["cores"] >= 1 and rec["machine"]["python"]
     assert "node" not in json.dumps(rec["machine"])  # no host name in a committed file
+    assert rec["build"] == {"plant_kernel": "numba"}  # the compiled kernel measured, as users run it
     png = tmp_path / "trend.png"
     history.plot(path, png)
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -1,9 +1,11 @@
 """The benchmark trend: ``duv bench`` results appended to a JSON-lines file, and a plot of it.
 
-One line per recorded run: ``{"date", "commit", "dirty", "machine", "results"}``. ``machine`` says what the
-figures were measured on (architecture, cores, CPU model, Python), because a figure means nothing without
-it; it never holds the host name. ``duv bench --json --history docs/bench/history.jsonl --trend
-docs/bench/trend.png`` records a release; ``python -m tools.bench.history HISTORY PNG`` redraws the plot.
+One line per recorded run: ``{"date", "commit", "dirty", "machine", "build", "results"}``. ``machine`` says
+what the figures were measured on (architecture, cores, CPU model, Python), because a figure means nothing
+without it; it never holds the host name. ``build`` says how the code ran: ``plant_kernel`` is ``numba`` (the
+compiled RK4, sim/rigid_body_kernel.py) or ``python`` (numba missing, or ``DUV_PLANT_KERNEL=python``).
+``duv bench --json --history docs/bench/history.jsonl --trend docs/bench/trend.png`` records a release;
+``python -m tools.bench.history HISTORY PNG`` redraws the plot.
 """
 
 from __future__ import annotations
@@ -16,6 +18,8 @@ import sys
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
+
+from sim import rigid_body_kernel
 
 #: Figures drawn in the trend plot (when present in a record), one panel each.
 TREND_KEYS = ("mission_rtf", "mission_cpu_rtf", "plant_step_us", "firmware_tick_us", "can_speedup_ratio")
@@ -61,6 +65,7 @@ def record(results: dict[str, float]) -> dict[str, Any]:
         "commit": _git("rev-parse", "--short=12", "HEAD") or "unknown",
         "dirty": bool(_git("status", "--porcelain", "--untracked-files=no")),
         "machine": machine(),
+        "build": {"plant_kernel": rigid_body_kernel.KERNEL},
         "results": results,
     }
 
