@@ -3,8 +3,10 @@
 :func:`rates` is the derivative of :class:`~sim.dynamics.RigidBody` (docs/model.md) and :func:`rk4` one
 classical Runge-Kutta step of it with the quaternion renormalised; both take and return plain tuples of
 floats. With numba installed (a pinned dependency) they are compiled on first use and cached on disk next to
-this file (``__pycache__``), so only the first run on a fresh clone pays the compilation (~2 s); without
-numba, or with ``DUV_PLANT_KERNEL=python``, the very same functions run as Python.
+this file (``__pycache__``; numba's user-wide cache directory when that is read-only), so only the first
+run on a fresh clone pays the compilation (~1 s here; a process loads the cached code in ~0.3 s). Where no
+cache directory is writable each process compiles it. Without numba, or with ``DUV_PLANT_KERNEL=python``,
+the very same functions run as Python.
 
 Compiled or not, the results are the same bits: numba compiles without fast-math (no reassociation, no fused
 multiply-add), ``sqrt`` is the correctly rounded instruction and ``sin``/``cos``/``atan2``/``asin`` are the C
@@ -50,7 +52,14 @@ KERNEL, _njit = _choose()
 
 
 def _jit(f: _F) -> _F:
-    return f if _njit is None else cast(_F, _njit(f))
+    if _njit is None:
+        return f
+    try:
+        return cast(_F, _njit(f))
+    except RuntimeError:  # no writable cache directory (a read-only checkout): compile in every process
+        import numba
+
+        return cast(_F, numba.njit(nogil=True)(f))
 
 
 @_jit

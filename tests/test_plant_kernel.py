@@ -91,3 +91,12 @@ def test_an_unknown_kernel_is_a_one_line_error() -> None:
     assert out.stderr.strip().splitlines() == [
         "duv: error: environment: field 'DUV_PLANT_KERNEL': must be one of numba, python (got 'fortran')"
     ]
+
+
+def test_without_a_cache_directory_the_kernel_is_still_compiled() -> None:
+    """A read-only checkout (as the CI VM mounts it) has no cache locator: numba compiles in each process."""
+    namespace: dict[str, object] = {}
+    exec("def f(x):\n    return 0.5 * x + 1.0\n", namespace)  # no source file: numba finds no cache locator
+    f = kernel._jit(namespace["f"])  # type: ignore[arg-type]
+    assert f(3.0) == 2.5
+    assert hasattr(f, "py_func")  # a numba dispatcher, not the Python function handed in
