@@ -97,3 +97,19 @@ def test_turning_points_ignore_noise_and_split_two_dives_into_four_casts() -> No
     for c in range(4):
         d = depth[cast == c]
         assert abs(d[-1] - d[0]) > 250.0
+
+
+def test_pairwise_covariance_equals_the_covariance_of_the_lags() -> None:
+    # the kriging builds its matrices with covariance_between (cdist); it must be covariance() of each lag,
+    # for a single model and a nested one (the long component in its own scaled space)
+    rng = np.random.default_rng(8)
+    a, b = rng.normal(0.0, 3.0, (30, 4)), rng.normal(0.0, 3.0, (20, 4))
+    single = _model()
+    nested = MetricModel(
+        "Gaussian", 0.7, 0.05, 5000.0, 100.0, 20000.0, sill2=0.3, range2_h_m=50_000.0, range2_z_m=1000.0,
+        range2_t_s=4 * 86_400.0,
+    )  # fmt: skip
+    for m in (single, nested):
+        np.testing.assert_allclose(
+            m.covariance_between(a, b), m.covariance(a[:, None, :] - b[None, :, :]), rtol=1e-12, atol=1e-14
+        )

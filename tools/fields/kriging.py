@@ -108,7 +108,7 @@ def _solve_blocks(
         m = n if simple else n + 1  # simple kriging has no unbiasedness row
         a_mat = np.empty((m, m))
         p = data_pos[nb]
-        a_mat[:n, :n] = model.covariance(p[:, None, :] - p[None, :, :])
+        a_mat[:n, :n] = model.covariance_between(p, p)
         a_mat[np.arange(n), np.arange(n)] = sill + model.nugget
         if not simple:
             a_mat[:n, n] = 1.0
@@ -116,7 +116,7 @@ def _solve_blocks(
             a_mat[n, n] = 0.0
         lu = lu_factor(a_mat, check_finite=False)
         rhs = np.empty((m, q.shape[0]))
-        rhs[:n] = model.covariance(p[:, None, :] - q[None, :, :])
+        rhs[:n] = model.covariance_between(p, q)
         if not simple:
             rhs[n] = 1.0
         w = lu_solve(lu, rhs, check_finite=False)

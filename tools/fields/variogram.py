@@ -16,10 +16,12 @@ Fit: Cressie's weights N / gamma_model^2
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from functools import lru_cache
 
 import gstools as gs
 import numpy as np
 from scipy.optimize import least_squares
+from scipy.spatial.distance import cdist
 
 #: GSTools covariance families we allow (names as in GSTools).
 FAMILIES: tuple[str, ...] = ("Exponential", "Gaussian", "Matern", "Stable", "Spherical")
@@ -48,8 +50,7 @@ class MetricModel:
 
     def gstools(self) -> gs.CovModel:
         """The GSTools model in scaled coordinates (len_scale 1, dim 4: x, y, z, t scaled)."""
-        cls = getattr(gs, self.family)
-        return cls(dim=4, var=self.sill, len_scale=1.0, nugget=self.nugget)
+        return _gstools_model(self.family, self.sill, self.nugget)
 
     @property
     def nested(self) -> bool:
@@ -79,6 +80,16 @@ class MetricModel:
         if self.nested:
             r2 = np.sqrt(((diff * self.ratio2()) ** 2).sum(axis=-1))
             c = c + self.sill2 * np.exp(-(r2**2))
+        return c
+
+    def covariance_between(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """Covariance matrix (without nugget) between points ``a`` (n, 4) and ``b`` (m, 4) in the first
+        component's scaled coordinates: :meth:`covariance` of every pair, through scipy's ``cdist``, which
+        avoids the (n, m, 4) lag array (the kriging's dominant cost before)."""
+        c: np.ndarray = self.gstools().covariance(cdist(a, b))
+        if self.nested:
+            ratio = self.ratio2()
+            c += self.sill2 * np.exp(-cdist(a * ratio, b * ratio, "sqeuclidean"))
         return c
 
     def scale(self, x_m: np.ndarray, y_m: np.ndarray, z_m: np.ndarray, t_s: np.ndarray) -> np.ndarray:
@@ -111,6 +122,13 @@ class MetricModel:
             "range2_z_m": self.range2_z_m,
             "range2_t_s": self.range2_t_s,
         }
+
+
+@lru_cache(maxsize=64)
+def _gstools_model(family: str, sill: float, nugget: float) -> gs.CovModel:
+    # building a GSTools model checks its arguments (~0.3 ms): once per model, not once per kriging system
+    cls = getattr(gs, family)
+    return cls(dim=4, var=sill, len_scale=1.0, nugget=nugget)
 
 
 @dataclass(frozen=True)
