@@ -237,3 +237,41 @@ def test_calibration_scales_the_variance_to_cover_95_percent_of_held_out_casts_a
     e1, v1 = krige_points(b, cal, x, y, z, t, n_neighbours=80)
     np.testing.assert_allclose(e1, e0, rtol=1e-9, atol=1e-12)
     np.testing.assert_allclose(v1, cal.variance_factor * v0, rtol=1e-9, atol=1e-15)
+
+
+def _twin_profiles(twin_vehicle: int) -> BinnedProfiles:
+    """Pairs of identical casts ten minutes apart at one place: the first of each pair by vehicle 1, its
+    twin by vehicle ``twin_vehicle``; each pair sees its own heave of the column."""
+    rng = np.random.default_rng(6)
+    n_pairs, z = 12, np.arange(5.0, 400.0, 10.0)
+    eta = np.repeat(rng.normal(0.0, 20.0, n_pairs), 2)
+    n_casts = 2 * n_pairs
+    cast_t = np.repeat(np.arange(n_pairs) * 4 * 3600.0, 2) + np.tile([0.0, 600.0], n_pairs)
+    cx = np.repeat(rng.uniform(0, 10000, n_pairs), 2)
+    sid = np.tile([1.0, float(twin_vehicle)], n_pairs)
+    cast = np.repeat(np.arange(n_casts), z.size)
+    zz = np.tile(z, n_casts)
+    t_c = 28.0 - 0.04 * (zz - eta[cast])
+    values = {"temperature_c": t_c, "salinity_psu": 34.6 + 0.0 * zz, "conductivity_s_per_m": 0.1 * t_c}
+    return BinnedProfiles(
+        10.0, cast, cx[cast], np.zeros(cast.size), cast_t[cast], zz, values,
+        sid, np.ones(n_casts), cast_t, cx, np.zeros(n_casts),
+    )  # fmt: skip
+
+
+def test_buffered_cross_validation_leaves_out_the_same_vehicles_casts_close_in_time() -> None:
+    # a held-out cast whose twin (ten minutes later, same place) stays in is predicted exactly by the
+    # nearest profile; the buffer removes the twin when the same vehicle made it, and only then
+    def scores(twin_vehicle: int, buffer_s: float) -> dict[str, dict[str, float]]:
+        b = _twin_profiles(twin_vehicle)
+        fit = VariableFit(
+            "temperature_c", *residuals(b, "temperature_c", signed=True)[:3], _model(), estimator=ESTIMATOR
+        )
+        return cross_validate(fit, b, casts=range(0, b.n_casts, 2), buffer_s=buffer_s)
+
+    plain, buffered = scores(1, 0.0), scores(1, 1200.0)
+    assert plain["nearest_profile"]["rmse"] < 1e-9
+    assert buffered["nearest_profile"]["rmse"] > 0.1
+    assert buffered["kriging"]["rmse"] > 3.0 * plain["kriging"]["rmse"]
+    # the other vehicle's twin is not the same vehicle's recent cast: it stays in
+    assert scores(2, 1200.0)["nearest_profile"]["rmse"] < 1e-9

@@ -65,10 +65,11 @@ def idw(
     *,
     time_scale_m_per_s: float,
     power: float = 2.0,
-    exclude_cast: int | None = None,
+    exclude_cast: int | np.ndarray | None = None,
     chunk: int = 4096,
 ) -> np.ndarray:
-    """Inverse-distance weighted estimate (weights 1 / d^power over every cast covering the depth)."""
+    """Inverse-distance weighted estimate (weights 1 / d^power over every cast covering the depth, except the
+    cast or casts ``exclude_cast``)."""
     out = np.empty(x.size)
     for a in range(0, x.size, chunk):
         s = slice(a, a + chunk)
@@ -91,10 +92,11 @@ def nearest_profile(
     t: np.ndarray,
     *,
     time_scale_m_per_s: float,
-    exclude_cast: int | None = None,
+    exclude_cast: int | np.ndarray | None = None,
     chunk: int = 4096,
 ) -> np.ndarray:
-    """The value of the nearest cast (space-time distance) that covers the target's depth."""
+    """The value of the nearest cast (space-time distance) that covers the target's depth (not one of
+    ``exclude_cast``)."""
     out = np.empty(x.size)
     for a in range(0, x.size, chunk):
         s = slice(a, a + chunk)

@@ -400,7 +400,7 @@ def baselines_at(
     z: np.ndarray,
     t: np.ndarray,
     scale: float,
-    exclude_cast: int | None = None,
+    exclude_cast: int | np.ndarray | None = None,
 ) -> dict[str, np.ndarray]:
     """IDW and nearest-profile estimates at the points."""
     pm = ProfileMatrix(b, name)
@@ -419,8 +419,15 @@ def cross_validate(
     n_neighbours: int | None = None,
     casts: Iterable[int] | None = None,
     baselines: bool = True,
+    buffer_s: float = 0.0,
 ) -> dict[str, dict[str, float]]:
-    """Leave-one-profile-out: each cast predicted from all the others (trend and spread refit without it)."""
+    """Leave-one-profile-out: each cast predicted from all the others (trend and spread refit without it).
+
+    ``buffer_s`` > 0: a *buffered* leave-one-out; the casts of the same vehicle whose mean time lies within
+    ``buffer_s`` of the held-out cast's are left out too, so the prediction rests on data as far from it as
+    a grid node usually is from the data (the other vehicle, kilometres away, and the same vehicle hours
+    earlier or later), not on the cast just before or after it at the same place.
+    """
     errs: dict[str, list[np.ndarray]] = {"kriging": []}
     var_obs: list[np.ndarray] = []
     if baselines:
@@ -430,7 +437,10 @@ def cross_validate(
         here = b.cast == c
         if not here.any() or here.all():
             continue
-        rest = b.subset(~here)
+        out_casts = _buffer(b, c, buffer_s)
+        rest = b.subset(~np.isin(b.cast, out_casts))
+        if rest.n == 0:
+            continue
         x, y, z, t = b.x_m[here], b.y_m[here], b.depth_m[here], b.t_s[here]
         truth = b.values[fit.name][here]
         nn = fit.estimator.n_neighbours if n_neighbours is None else n_neighbours
@@ -440,7 +450,7 @@ def cross_validate(
         zc, _m, spread, _r = residuals(rest, fit.name, fit.estimator.signed)
         var_obs.append(var + fit.model.nugget * np.interp(z, zc, np.abs(spread)) ** 2)
         if baselines:
-            for k, v in baselines_at(b, fit.name, x, y, z, t, scale, exclude_cast=c).items():
+            for k, v in baselines_at(b, fit.name, x, y, z, t, scale, exclude_cast=out_casts).items():
                 errs[k].append(v - truth)
     out = {k: _score(np.concatenate(v) if v else np.array([])) for k, v in errs.items()}
     if var_obs:
@@ -450,6 +460,14 @@ def cross_validate(
         if ok.any():  # the 95th percentile of |error| / std, in units of the normal's 1.96
             out["kriging"]["z_ratio_95"] = float(np.quantile(np.abs(e[ok]) / np.sqrt(v[ok]), 0.95) / Z95)
     return out
+
+
+def _buffer(b: BinnedProfiles, c: int, buffer_s: float) -> np.ndarray:
+    """Cast ``c`` and, with ``buffer_s`` > 0, the same vehicle's casts within ``buffer_s`` of it in time."""
+    if buffer_s <= 0.0:
+        return np.array([c])
+    same = b.cast_system_id == b.cast_system_id[c]
+    return np.flatnonzero(same & (np.abs(b.cast_t_s - b.cast_t_s[c]) <= buffer_s))
 
 
 @dataclass
