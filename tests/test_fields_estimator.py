@@ -13,6 +13,7 @@ from tools.fields.kriging import krige
 from tools.fields.parallel import dask_runner
 from tools.fields.profiles import BinnedProfiles
 from tools.fields.reconstruct import (
+    CALIBRATION_BUFFER_S,
     CANDIDATES,
     ESTIMATOR,
     VariableFit,
@@ -225,10 +226,11 @@ def test_calibration_scales_the_variance_to_cover_95_percent_of_held_out_casts_a
     )
     # a model whose variance is far too small: its 95 % intervals cover few held-out bins
     tight = replace(base, model=replace(_model(), sill=0.05, nugget=0.001))
-    casts = range(0, b.n_casts, 5)
-    before = cross_validate(tight, b, casts=casts, baselines=False)["kriging"]["coverage_95"]
+    # the calibration's held-out casts: every fifth, each with the same vehicle's casts near it in time
+    casts, buf = range(0, b.n_casts, 5), CALIBRATION_BUFFER_S
+    before = cross_validate(tight, b, casts=casts, baselines=False, buffer_s=buf)["kriging"]["coverage_95"]
     cal = calibrated(tight, b)
-    after = cross_validate(cal, b, casts=casts, baselines=False)["kriging"]["coverage_95"]
+    after = cross_validate(cal, b, casts=casts, baselines=False, buffer_s=buf)["kriging"]["coverage_95"]
     assert before < 0.80 and cal.variance_factor > 1.0
     assert 0.93 <= after <= 0.97
     rng = np.random.default_rng(4)

@@ -266,19 +266,24 @@ def fit_variable(
 
 
 def calibrated(fit: VariableFit, b: BinnedProfiles) -> VariableFit:
-    """``fit`` with its variances scaled so that 95 % of the held-out bins of a leave-one-profile-out run
-    (every fifth cast) lie inside the 95 % interval.
+    """``fit`` with its variances scaled so that 95 % of the held-out bins of a buffered leave-one-profile-out
+    run (every fifth cast, the same vehicle's casts within :data:`CALIBRATION_BUFFER_S` left out with it)
+    lie inside the 95 % interval.
 
     The fitted sill describes the residual's variance, but the kriging variance also depends on how well
     the model's shape fits the lags that matter (casts hours apart, an aliased internal tide), and on the
     trial it came out too small (95 % intervals covering 55-72 % on the grid). Scaling sill, nugget and
     the long component by one factor leaves the kriging weights, hence the estimate, unchanged and scales
     every variance by it. The factor is in ``VariableFit.variance_factor`` (metrics.json); with fewer than 6
-    casts it is 1.
+    casts it is 1. The buffer makes the held-out casts about as far from the remaining data as the grid
+    nodes are: calibrated on plain leave-one-out, where the same vehicle's previous cast sits an hour away
+    at the same place, the grid's intervals covered 83 % (T) of the synthetic truth; with 6 h, 94 %.
     """
     if b.n_casts < 6 or fit.estimator.nested == "no":
         return fit
-    cv = cross_validate(fit, b, casts=range(0, b.n_casts, 5), baselines=False)["kriging"]
+    cv = cross_validate(fit, b, casts=range(0, b.n_casts, 5), baselines=False, buffer_s=CALIBRATION_BUFFER_S)[
+        "kriging"
+    ]
     ratio = cv.get("z_ratio_95", math.nan)
     if not math.isfinite(ratio) or ratio <= 0.0:
         return fit
@@ -323,11 +328,19 @@ SELECT_FAMILIES: tuple[str, ...] = ("Exponential", "Gaussian", "Matern")
 SELECT_FAMILIES_SHORT: tuple[str, ...] = ("Exponential", "Gaussian")
 
 
+#: Buffer of the held-out casts (:func:`cross_validate` ``buffer_s``) in the selection score.
+SELECTION_BUFFER_S = 0.0
+#: The same in the variance calibration (:func:`calibrated`; 6 h, compared in docs/fields.md).
+CALIBRATION_BUFFER_S = 6 * 3600.0
+
+
 def _selection_score(fit: VariableFit, b: BinnedProfiles) -> float:
     """The model-selection score: leave-one-profile-out RMSE on every fifth cast, 60 data per system."""
     if b.n_casts < 6:
         return 0.0
-    score = cross_validate(fit, b, n_neighbours=60, casts=range(0, b.n_casts, 5), baselines=False)
+    score = cross_validate(
+        fit, b, n_neighbours=60, casts=range(0, b.n_casts, 5), baselines=False, buffer_s=SELECTION_BUFFER_S
+    )
     return float(score["kriging"]["rmse"])
 
 
