@@ -4,10 +4,12 @@ from __future__ import annotations
 
 import gstools as gs
 import numpy as np
+import pytest
 
 from tools.fields.kriging import krige
 from tools.fields.profiles import split_casts, turning_points
 from tools.fields.samples import CtdSamples
+from tools.fields.steps import neighbour_step_p99
 from tools.fields.variogram import MetricModel, empirical, fit_metric
 
 
@@ -113,3 +115,15 @@ def test_pairwise_covariance_equals_the_covariance_of_the_lags() -> None:
         np.testing.assert_allclose(
             m.covariance_between(a, b), m.covariance(a[:, None, :] - b[None, :, :]), rtol=1e-12, atol=1e-14
         )
+
+
+def test_neighbour_steps_see_a_block_edge_that_a_smooth_field_does_not_have() -> None:
+    x = np.linspace(0.0, 1.0, 30)
+    z = np.array([50.0, 150.0, 400.0])
+    smooth = np.broadcast_to((x[:, None] + x[None, :])[:, :, None], (30, 30, 3)).copy()
+    stepped = smooth.copy()
+    stepped[15:, :, 1] += 0.5  # one block offset at 150 m: a jump along a whole row of node pairs
+    s0, s1 = neighbour_step_p99(smooth, z), neighbour_step_p99(stepped, z)
+    assert s0["depth_m"] == s1["depth_m"] == 150.0
+    assert s0["p99"] == pytest.approx(1.0 / 29.0)
+    assert s1["p99"] > 0.5

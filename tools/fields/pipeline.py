@@ -36,6 +36,7 @@ from tools.fields.reconstruct import (
     variance_ratio,
 )
 from tools.fields.samples import CtdSamples, RunMeta, load_run
+from tools.fields.steps import neighbour_step_p99
 from tools.staged_dir import staged_dir
 from userinput.errors import ConfigError
 
@@ -190,6 +191,20 @@ def _truth(rec: Reconstruction, meta: RunMeta) -> dict[str, np.ndarray] | None:
     return {name: tr[name].reshape(shape) for name in VARIABLES}
 
 
+def _grid_steps(rec: Reconstruction, truth: dict[str, np.ndarray] | None) -> dict[str, Any]:
+    """The 99th-percentile step between adjacent nodes at :data:`STEP_DEPTH_M`, estimate beside truth."""
+    z = rec.grid.z_m
+    out: dict[str, Any] = {}
+    for name in ("temperature_c", "salinity_psu"):
+        row = {"kriging": neighbour_step_p99(rec.fields[name].value, z)}
+        for method, est in rec.baselines.get(name, {}).items():
+            row[method] = neighbour_step_p99(est, z)
+        if truth is not None:
+            row["truth"] = neighbour_step_p99(truth[name], z)
+        out[name] = row
+    return out
+
+
 def _metrics(
     rec: Reconstruction,
     binned: BinnedProfiles,
@@ -238,6 +253,7 @@ def _metrics(
     }
     if truth is not None:
         m["truth"] = truth_scores(rec, truth)
+    m["grid_steps"] = _grid_steps(rec, truth)
     if cross_validation:
         t0 = time.perf_counter()
         m["lopo_cv"] = {
