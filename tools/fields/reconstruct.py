@@ -117,6 +117,7 @@ class Estimator:
     standardisations, signed and unsigned, per variable. ``nested``: "select" adds the long-scale component
     of :data:`LONG_COMPONENTS` that lowers the same score (none if none does), "yes" always the first; the
     variances of a nested estimator are calibrated by cross-validation (:func:`calibrated`).
+    ``nested_buffer_s``: the long component is chosen by the buffered score (:func:`_with_nested`).
     """
 
     name: str
@@ -126,6 +127,7 @@ class Estimator:
     n_neighbours: int = N_NEIGHBOURS
     select_sign: bool = False
     nested: str = "no"
+    nested_buffer_s: float = 0.0
 
     def describe(self) -> str:
         """One line for file metadata."""
@@ -133,9 +135,10 @@ class Estimator:
         sign = "signed (heave-following)" if self.signed else "unsigned"
         if self.select_sign:
             sign = "signed or unsigned (chosen per variable by LOPO)"
+        lopo = f"LOPO buffered by {self.nested_buffer_s / 3600:g} h" if self.nested_buffer_s > 0 else "LOPO"
         two = {
             "yes": " plus a long-scale Gaussian component",
-            "select": " (plus a long-scale Gaussian component where LOPO prefers it)",
+            "select": f" (plus a long-scale Gaussian component where {lopo} prefers it)",
         }.get(self.nested, "")
         return (
             f"estimator {self.name}: trend (mean profile) + {kind} of the {sign} standardised residual; "
@@ -162,6 +165,27 @@ CANDIDATES: dict[str, Estimator] = {
         Estimator("sk-select-nested-select", simple=True, family="select", select_sign=True, nested="select"),
         Estimator("sk-signed-select-nested", simple=True, signed=True, family="select", nested="select"),
         Estimator("sk-signed-nested", simple=True, signed=True, nested="select"),
+        Estimator(
+            "sk-signed-select-nested-b3h",
+            signed=True,
+            family="select",
+            nested="select",
+            nested_buffer_s=3 * 3600.0,
+        ),
+        Estimator(
+            "sk-signed-select-nested-b6h",
+            signed=True,
+            family="select",
+            nested="select",
+            nested_buffer_s=6 * 3600.0,
+        ),
+        Estimator(
+            "sk-signed-select-nested-b12h",
+            signed=True,
+            family="select",
+            nested="select",
+            nested_buffer_s=12 * 3600.0,
+        ),
     )
 }
 #: The estimator ``duv fields`` uses: the winner of the comparison (docs/fields.md).
@@ -262,7 +286,7 @@ def fit_variable(
                 if best is None or rmse < best[0]:
                     best = (rmse, trial)
     assert best is not None
-    return calibrated(_with_nested(best[1], b, best[0]), b)
+    return calibrated(_with_nested(best[1], b), b)
 
 
 def calibrated(fit: VariableFit, b: BinnedProfiles) -> VariableFit:
@@ -306,17 +330,23 @@ LONG_COMPONENTS: tuple[tuple[float, float, float, float], ...] = (
 )
 
 
-def _with_nested(fit: VariableFit, b: BinnedProfiles, score: float | None = None) -> VariableFit:
+def _with_nested(fit: VariableFit, b: BinnedProfiles) -> VariableFit:
     """``fit`` with the long-scale component of :data:`LONG_COMPONENTS` that lowers the selection score
-    most (estimator ``nested`` "select"; unchanged if none does), or the first of them ("yes")."""
+    (buffered by the estimator's ``nested_buffer_s``) most (estimator ``nested`` "select"; unchanged if none
+    does), or the first of them ("yes").
+
+    The long component matters where the data are hours and kilometres away, as they are from most grid
+    nodes; scored on plain leave-one-out, where the same vehicle's cast of an hour before stands beside the
+    held-out one, it was chosen where it made the grid worse (docs/fields.md)."""
     if fit.estimator.nested == "no":
         return fit
     trials = [replace(fit, model=with_long_component(fit.model, *c)) for c in LONG_COMPONENTS]
     if fit.estimator.nested == "yes" or b.n_casts < 6:
         return trials[0]
-    best = (_selection_score(fit, b) if score is None else score, fit)
+    buffer_s = fit.estimator.nested_buffer_s
+    best = (_selection_score(fit, b, buffer_s), fit)
     for trial in trials:
-        rmse = _selection_score(trial, b)
+        rmse = _selection_score(trial, b, buffer_s)
         if rmse < best[0]:
             best = (rmse, trial)
     return best[1]
@@ -328,18 +358,18 @@ SELECT_FAMILIES: tuple[str, ...] = ("Exponential", "Gaussian", "Matern")
 SELECT_FAMILIES_SHORT: tuple[str, ...] = ("Exponential", "Gaussian")
 
 
-#: Buffer of the held-out casts (:func:`cross_validate` ``buffer_s``) in the selection score.
-SELECTION_BUFFER_S = 0.0
-#: The same in the variance calibration (:func:`calibrated`; 6 h, compared in docs/fields.md).
+#: Buffer of the held-out casts (:func:`cross_validate` ``buffer_s``) in the variance calibration
+#: (:func:`calibrated`; 6 h, compared in docs/fields.md).
 CALIBRATION_BUFFER_S = 6 * 3600.0
 
 
-def _selection_score(fit: VariableFit, b: BinnedProfiles) -> float:
-    """The model-selection score: leave-one-profile-out RMSE on every fifth cast, 60 data per system."""
+def _selection_score(fit: VariableFit, b: BinnedProfiles, buffer_s: float = 0.0) -> float:
+    """The model-selection score: leave-one-profile-out RMSE on every fifth cast, 60 data per system
+    (buffered by ``buffer_s``, :func:`cross_validate`)."""
     if b.n_casts < 6:
         return 0.0
     score = cross_validate(
-        fit, b, n_neighbours=60, casts=range(0, b.n_casts, 5), baselines=False, buffer_s=SELECTION_BUFFER_S
+        fit, b, n_neighbours=60, casts=range(0, b.n_casts, 5), baselines=False, buffer_s=buffer_s
     )
     return float(score["kriging"]["rmse"])
 
