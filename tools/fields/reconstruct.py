@@ -189,7 +189,7 @@ CANDIDATES: dict[str, Estimator] = {
     )
 }
 #: The estimator ``duv fields`` uses: the winner of the comparison (docs/fields.md).
-ESTIMATOR = CANDIDATES["sk-signed-select-nested"]
+ESTIMATOR = CANDIDATES["sk-signed-select-nested-b3h"]
 
 
 @dataclass
