@@ -4,8 +4,9 @@ Targets are grouped into blocks of the scaled space (where the metric model is i
 each block solves one ordinary-kriging system over the ``n_neighbours`` data nearest to the block centre
 (scipy cKDTree), for all the block's targets at once. That keeps every system small (~100-200 data), so the
 cost grows linearly with the grid and the data. The covariance comes from the fitted GSTools model; the
-solver is ours (one LU per block, many right-hand sides), because building a ``gstools.krige.Ordinary`` per
-block costs ~0.5 s here. With every datum in one neighbourhood it gives GSTools' own answer (tested).
+solver is ours (one Cholesky for simple kriging, one LU for ordinary kriging per block, many right-hand
+sides), because building a ``gstools.krige.Ordinary`` per block costs ~0.5 s here. With every datum in one
+neighbourhood it gives GSTools' own answer (tested).
 
 The nugget is treated as measurement error (GSTools ``exact=False``): the estimate is of the smooth field,
 and the variance sigma^2 = C(0) - sum lambda_i c_i - mu is E[(Z - Z*)^2] of that field (Eq. 66).
@@ -18,7 +19,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from scipy.linalg import lu_factor, lu_solve
+from scipy.linalg import cho_solve, cholesky, lu_factor, lu_solve, solve_triangular
 from scipy.spatial import cKDTree
 from threadpoolctl import threadpool_limits
 
@@ -114,12 +115,20 @@ def _solve_blocks(
             a_mat[:n, n] = 1.0
             a_mat[n, :n] = 1.0
             a_mat[n, n] = 0.0
-        lu = lu_factor(a_mat, check_finite=False)
         rhs = np.empty((m, q.shape[0]))
         rhs[:n] = model.covariance_between(p, q)
-        if not simple:
-            rhs[n] = 1.0
-        w = lu_solve(lu, rhs, check_finite=False)
+        if simple:
+            # C + nugget is symmetric positive definite: with C = L L^T the estimate is c^T (C^-1 z) (one
+            # solve for the data, not one per target) and the variance sill - |L^-1 c|^2 (one triangular
+            # solve for the targets instead of two): about half the cost of the LU route below
+            chol = cholesky(a_mat, lower=True, check_finite=False)
+            half = solve_triangular(chol, rhs, lower=True, check_finite=False)
+            alpha = cho_solve((chol, True), data_val[nb], check_finite=False)
+            est.append(rhs.T @ alpha)
+            var.append(sill - np.einsum("ij,ij->j", half, half))
+            continue
+        rhs[n] = 1.0  # ordinary kriging: the unbiasedness row makes the system indefinite
+        w = lu_solve(lu_factor(a_mat, check_finite=False), rhs, check_finite=False)
         est.append(w[:n].T @ data_val[nb])
         var.append(sill - np.einsum("ij,ij->j", w, rhs))
     if not est:
