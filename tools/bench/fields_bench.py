@@ -2,9 +2,10 @@
 
 The 55 profiles (DUV1 23 to 1000 m, DUV2 32 to 600 m, 6 days, triangular paths) are synthesised by sampling
 the ocean's truth along the plan (:mod:`tools.fields.synthetic`), because a week of lockstep simulation
-takes ~1 h of wall time here. ``fields_s`` times what ``duv fields`` does with them: TEOS-10, casts and bins,
-three variogram fits (with the vertical-range selection), kriging of T, S and C on the grid (in process), the
-baselines, isosurfaces, figures and the output files; cross-validation is timed separately (``fields_cv_s``).
+takes ~33 min of wall time here (measured). ``fields_s`` times what ``duv fields`` does with them: TEOS-10,
+casts and bins, three variogram fits (with the vertical-range selection), kriging of T, S and C on the grid
+(in process), the baselines, isosurfaces, figures and the output files; cross-validation is timed
+separately (``fields_cv_s``).
 ``fields_*_coverage_95``: share of the truth inside the 95 % interval on the grid (target 0.90-0.98).
 """
 
