@@ -117,6 +117,7 @@ class Estimator:
     standardisations, signed and unsigned, per variable. ``nested``: "select" adds the long-scale component
     of :data:`LONG_COMPONENTS` that lowers the same score (none if none does), "yes" always the first; the
     variances of a nested estimator are calibrated by cross-validation (:func:`calibrated`).
+    ``nested_buffer_s``: the long component is chosen by the buffered score (:func:`_with_nested`).
     """
 
     name: str
@@ -126,6 +127,7 @@ class Estimator:
     n_neighbours: int = N_NEIGHBOURS
     select_sign: bool = False
     nested: str = "no"
+    nested_buffer_s: float = 0.0
 
     def describe(self) -> str:
         """One line for file metadata."""
@@ -133,9 +135,10 @@ class Estimator:
         sign = "signed (heave-following)" if self.signed else "unsigned"
         if self.select_sign:
             sign = "signed or unsigned (chosen per variable by LOPO)"
+        lopo = f"LOPO buffered by {self.nested_buffer_s / 3600:g} h" if self.nested_buffer_s > 0 else "LOPO"
         two = {
             "yes": " plus a long-scale Gaussian component",
-            "select": " (plus a long-scale Gaussian component where LOPO prefers it)",
+            "select": f" (plus a long-scale Gaussian component where {lopo} prefers it)",
         }.get(self.nested, "")
         return (
             f"estimator {self.name}: trend (mean profile) + {kind} of the {sign} standardised residual; "
@@ -162,10 +165,31 @@ CANDIDATES: dict[str, Estimator] = {
         Estimator("sk-select-nested-select", simple=True, family="select", select_sign=True, nested="select"),
         Estimator("sk-signed-select-nested", simple=True, signed=True, family="select", nested="select"),
         Estimator("sk-signed-nested", simple=True, signed=True, nested="select"),
+        Estimator(
+            "sk-signed-select-nested-b3h",
+            signed=True,
+            family="select",
+            nested="select",
+            nested_buffer_s=3 * 3600.0,
+        ),
+        Estimator(
+            "sk-signed-select-nested-b6h",
+            signed=True,
+            family="select",
+            nested="select",
+            nested_buffer_s=6 * 3600.0,
+        ),
+        Estimator(
+            "sk-signed-select-nested-b12h",
+            signed=True,
+            family="select",
+            nested="select",
+            nested_buffer_s=12 * 3600.0,
+        ),
     )
 }
 #: The estimator ``duv fields`` uses: the winner of the comparison (docs/fields.md).
-ESTIMATOR = CANDIDATES["sk-signed-select-nested"]
+ESTIMATOR = CANDIDATES["sk-signed-select-nested-b3h"]
 
 
 @dataclass
@@ -262,23 +286,28 @@ def fit_variable(
                 if best is None or rmse < best[0]:
                     best = (rmse, trial)
     assert best is not None
-    return calibrated(_with_nested(best[1], b, best[0]), b)
+    return calibrated(_with_nested(best[1], b), b)
 
 
 def calibrated(fit: VariableFit, b: BinnedProfiles) -> VariableFit:
-    """``fit`` with its variances scaled so that 95 % of the held-out bins of a leave-one-profile-out run
-    (every fifth cast) lie inside the 95 % interval.
+    """``fit`` with its variances scaled so that 95 % of the held-out bins of a buffered leave-one-profile-out
+    run (every fifth cast, the same vehicle's casts within :data:`CALIBRATION_BUFFER_S` left out with it)
+    lie inside the 95 % interval.
 
     The fitted sill describes the residual's variance, but the kriging variance also depends on how well
     the model's shape fits the lags that matter (casts hours apart, an aliased internal tide), and on the
     trial it came out too small (95 % intervals covering 55-72 % on the grid). Scaling sill, nugget and
     the long component by one factor leaves the kriging weights, hence the estimate, unchanged and scales
     every variance by it. The factor is in ``VariableFit.variance_factor`` (metrics.json); with fewer than 6
-    casts it is 1.
+    casts it is 1. The buffer makes the held-out casts about as far from the remaining data as the grid
+    nodes are: calibrated on plain leave-one-out, where the same vehicle's previous cast sits an hour away
+    at the same place, the grid's intervals covered 83 % (T) of the synthetic truth; with 6 h, 94 %.
     """
     if b.n_casts < 6 or fit.estimator.nested == "no":
         return fit
-    cv = cross_validate(fit, b, casts=range(0, b.n_casts, 5), baselines=False)["kriging"]
+    cv = cross_validate(fit, b, casts=range(0, b.n_casts, 5), baselines=False, buffer_s=CALIBRATION_BUFFER_S)[
+        "kriging"
+    ]
     ratio = cv.get("z_ratio_95", math.nan)
     if not math.isfinite(ratio) or ratio <= 0.0:
         return fit
@@ -301,17 +330,23 @@ LONG_COMPONENTS: tuple[tuple[float, float, float, float], ...] = (
 )
 
 
-def _with_nested(fit: VariableFit, b: BinnedProfiles, score: float | None = None) -> VariableFit:
+def _with_nested(fit: VariableFit, b: BinnedProfiles) -> VariableFit:
     """``fit`` with the long-scale component of :data:`LONG_COMPONENTS` that lowers the selection score
-    most (estimator ``nested`` "select"; unchanged if none does), or the first of them ("yes")."""
+    (buffered by the estimator's ``nested_buffer_s``) most (estimator ``nested`` "select"; unchanged if none
+    does), or the first of them ("yes").
+
+    The long component matters where the data are hours and kilometres away, as they are from most grid
+    nodes; scored on plain leave-one-out, where the same vehicle's cast of an hour before stands beside the
+    held-out one, it was chosen where it made the grid worse (docs/fields.md)."""
     if fit.estimator.nested == "no":
         return fit
     trials = [replace(fit, model=with_long_component(fit.model, *c)) for c in LONG_COMPONENTS]
     if fit.estimator.nested == "yes" or b.n_casts < 6:
         return trials[0]
-    best = (_selection_score(fit, b) if score is None else score, fit)
+    buffer_s = fit.estimator.nested_buffer_s
+    best = (_selection_score(fit, b, buffer_s), fit)
     for trial in trials:
-        rmse = _selection_score(trial, b)
+        rmse = _selection_score(trial, b, buffer_s)
         if rmse < best[0]:
             best = (rmse, trial)
     return best[1]
@@ -323,11 +358,19 @@ SELECT_FAMILIES: tuple[str, ...] = ("Exponential", "Gaussian", "Matern")
 SELECT_FAMILIES_SHORT: tuple[str, ...] = ("Exponential", "Gaussian")
 
 
-def _selection_score(fit: VariableFit, b: BinnedProfiles) -> float:
-    """The model-selection score: leave-one-profile-out RMSE on every fifth cast, 60 data per system."""
+#: Buffer of the held-out casts (:func:`cross_validate` ``buffer_s``) in the variance calibration
+#: (:func:`calibrated`; 6 h, compared in docs/fields.md).
+CALIBRATION_BUFFER_S = 6 * 3600.0
+
+
+def _selection_score(fit: VariableFit, b: BinnedProfiles, buffer_s: float = 0.0) -> float:
+    """The model-selection score: leave-one-profile-out RMSE on every fifth cast, 60 data per system
+    (buffered by ``buffer_s``, :func:`cross_validate`)."""
     if b.n_casts < 6:
         return 0.0
-    score = cross_validate(fit, b, n_neighbours=60, casts=range(0, b.n_casts, 5), baselines=False)
+    score = cross_validate(
+        fit, b, n_neighbours=60, casts=range(0, b.n_casts, 5), baselines=False, buffer_s=buffer_s
+    )
     return float(score["kriging"]["rmse"])
 
 
@@ -400,7 +443,7 @@ def baselines_at(
     z: np.ndarray,
     t: np.ndarray,
     scale: float,
-    exclude_cast: int | None = None,
+    exclude_cast: int | np.ndarray | None = None,
 ) -> dict[str, np.ndarray]:
     """IDW and nearest-profile estimates at the points."""
     pm = ProfileMatrix(b, name)
@@ -419,8 +462,15 @@ def cross_validate(
     n_neighbours: int | None = None,
     casts: Iterable[int] | None = None,
     baselines: bool = True,
+    buffer_s: float = 0.0,
 ) -> dict[str, dict[str, float]]:
-    """Leave-one-profile-out: each cast predicted from all the others (trend and spread refit without it)."""
+    """Leave-one-profile-out: each cast predicted from all the others (trend and spread refit without it).
+
+    ``buffer_s`` > 0: a *buffered* leave-one-out; the casts of the same vehicle whose mean time lies within
+    ``buffer_s`` of the held-out cast's are left out too, so the prediction rests on data as far from it as
+    a grid node usually is from the data (the other vehicle, kilometres away, and the same vehicle hours
+    earlier or later), not on the cast just before or after it at the same place.
+    """
     errs: dict[str, list[np.ndarray]] = {"kriging": []}
     var_obs: list[np.ndarray] = []
     if baselines:
@@ -430,7 +480,10 @@ def cross_validate(
         here = b.cast == c
         if not here.any() or here.all():
             continue
-        rest = b.subset(~here)
+        out_casts = _buffer(b, c, buffer_s)
+        rest = b.subset(~np.isin(b.cast, out_casts))
+        if rest.n == 0:
+            continue
         x, y, z, t = b.x_m[here], b.y_m[here], b.depth_m[here], b.t_s[here]
         truth = b.values[fit.name][here]
         nn = fit.estimator.n_neighbours if n_neighbours is None else n_neighbours
@@ -440,7 +493,7 @@ def cross_validate(
         zc, _m, spread, _r = residuals(rest, fit.name, fit.estimator.signed)
         var_obs.append(var + fit.model.nugget * np.interp(z, zc, np.abs(spread)) ** 2)
         if baselines:
-            for k, v in baselines_at(b, fit.name, x, y, z, t, scale, exclude_cast=c).items():
+            for k, v in baselines_at(b, fit.name, x, y, z, t, scale, exclude_cast=out_casts).items():
                 errs[k].append(v - truth)
     out = {k: _score(np.concatenate(v) if v else np.array([])) for k, v in errs.items()}
     if var_obs:
@@ -450,6 +503,14 @@ def cross_validate(
         if ok.any():  # the 95th percentile of |error| / std, in units of the normal's 1.96
             out["kriging"]["z_ratio_95"] = float(np.quantile(np.abs(e[ok]) / np.sqrt(v[ok]), 0.95) / Z95)
     return out
+
+
+def _buffer(b: BinnedProfiles, c: int, buffer_s: float) -> np.ndarray:
+    """Cast ``c`` and, with ``buffer_s`` > 0, the same vehicle's casts within ``buffer_s`` of it in time."""
+    if buffer_s <= 0.0:
+        return np.array([c])
+    same = b.cast_system_id == b.cast_system_id[c]
+    return np.flatnonzero(same & (np.abs(b.cast_t_s - b.cast_t_s[c]) <= buffer_s))
 
 
 @dataclass
