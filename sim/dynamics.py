@@ -173,6 +173,17 @@ class RigidBody:
         self._pack()
         # The coefficients as one tuple of floats for the kernel (they are fixed at construction).
         self._coef = tuple(float(c) for c in self.kernel_coefficients())
+        # Load (or compile) the kernel now, not at the first step: a real-time or paced run must not stall
+        # ~0.3-1 s at its first step, with its live link already up. A hull at rest, level, at 1 m.
+        rigid_body_kernel.rk4(
+            (0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+            0.1,
+            self._inputs,
+            self._solve,
+            self._coef,
+            self.free_surface,
+            self.hydrodynamics,
+        )
 
     def _pack(self) -> None:
         self._inputs = (

@@ -100,3 +100,16 @@ def test_without_a_cache_directory_the_kernel_is_still_compiled() -> None:
     f = kernel._jit(namespace["f"])  # type: ignore[arg-type]
     assert f(3.0) == 2.5
     assert hasattr(f, "py_func")  # a numba dispatcher, not the Python function handed in
+
+
+def test_building_a_plant_loads_the_kernel_before_the_first_step() -> None:
+    """A paced or real-time run must not stall at its first step while numba loads (its live link is up)."""
+    code = (
+        "from sim import rigid_body_kernel as k\n"
+        "before = len(k.rk4.signatures)\n"
+        "from tools.bench.plant_bench import _plant\n"
+        "p = _plant()\n"
+        "print(before, len(k.rk4.signatures), p.steps)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["0", "1", "0"]  # loaded by the constructor, no step taken
