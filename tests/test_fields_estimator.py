@@ -16,7 +16,11 @@ from tools.fields.reconstruct import (
     CALIBRATION_BUFFER_S,
     CANDIDATES,
     ESTIMATOR,
+    LONG_COMPONENTS,
+    MEDIUM_COMPONENTS,
     VariableFit,
+    _selection_score,
+    _with_nested,
     calibrated,
     coverage,
     cross_validate,
@@ -277,3 +281,45 @@ def test_buffered_cross_validation_leaves_out_the_same_vehicles_casts_close_in_t
     assert buffered["kriging"]["rmse"] > 3.0 * plain["kriging"]["rmse"]
     # the other vehicle's twin is not the same vehicle's recent cast: it stays in
     assert scores(2, 1200.0)["nearest_profile"]["rmse"] < 1e-9
+
+
+def _drifting_profiles(drift_m: float) -> BinnedProfiles:
+    """Two vehicles 12 km apart casting every hour for two days; the whole column heaves by ``drift_m``
+    x sin(2 pi t / 1 day) (the same everywhere in the box, slow in time) plus each cast's own 4 m."""
+    rng = np.random.default_rng(8)
+    z, hours = np.arange(5.0, 400.0, 10.0), np.arange(48)
+    cast_t = np.concatenate([hours * 3600.0, hours * 3600.0 + 1800.0])
+    sid = np.repeat([1.0, 2.0], hours.size)
+    cx = np.where(sid == 1.0, 0.0, 12_000.0) + rng.uniform(0.0, 500.0, sid.size)
+    eta = drift_m * np.sin(2 * np.pi * cast_t / 86_400.0) + rng.normal(0.0, 4.0, sid.size)
+    cast = np.repeat(np.arange(sid.size), z.size)
+    zz = np.tile(z, sid.size)
+    t_c = 28.0 - 0.04 * (zz - eta[cast])
+    values = {"temperature_c": t_c, "salinity_psu": 34.6 + 0.0 * zz, "conductivity_s_per_m": 0.1 * t_c}
+    return BinnedProfiles(
+        10.0, cast, cx[cast], np.zeros(cast.size), cast_t[cast], zz, values,
+        sid, np.ones(sid.size), cast_t, cx, np.zeros(sid.size),
+    )  # fmt: skip
+
+
+@pytest.mark.parametrize("drift_m", [25.0, 0.0])
+def test_the_selection_picks_a_medium_time_component_only_where_the_column_drifts_in_time(
+    drift_m: float,
+) -> None:
+    # the short model (1 h, 6 km) cannot link the two vehicles' casts; where the whole column drifts over
+    # the day, a component of the whole box and hours in time does, and the buffered score finds it
+    b = _drifting_profiles(drift_m)
+    est = CANDIDATES["sk-signed-select-nested-b3h-mt"]
+    short = replace(_model(), range_z_m=1000.0, range_t_s=3600.0)
+    fit = VariableFit("temperature_c", *residuals(b, "temperature_c", signed=True)[:3], short, estimator=est)
+    chosen = _with_nested(fit, b).model
+    medium_t = {c[3] for c in MEDIUM_COMPONENTS}
+    assert medium_t.isdisjoint(c[3] for c in LONG_COMPONENTS)
+    if drift_m > 0.0:
+        assert chosen.nested and chosen.range2_t_s in medium_t
+        # and it beats what the mesoscale components alone give
+        meso = _with_nested(replace(fit, estimator=replace(est, medium_time=False)), b)
+        buf = est.nested_buffer_s
+        assert _selection_score(replace(fit, model=chosen), b, buf) < 0.8 * _selection_score(meso, b, buf)
+    else:
+        assert not (chosen.nested and chosen.range2_t_s in medium_t)

@@ -118,6 +118,8 @@ class Estimator:
     of :data:`LONG_COMPONENTS` that lowers the same score (none if none does), "yes" always the first; the
     variances of a nested estimator are calibrated by cross-validation (:func:`calibrated`).
     ``nested_buffer_s``: the long component is chosen by the buffered score (:func:`_with_nested`).
+    ``medium_time``: the selection also tries :data:`MEDIUM_COMPONENTS` (large horizontal and vertical
+    ranges, time ranges of hours to a day).
     """
 
     name: str
@@ -128,6 +130,7 @@ class Estimator:
     select_sign: bool = False
     nested: str = "no"
     nested_buffer_s: float = 0.0
+    medium_time: bool = False
 
     def describe(self) -> str:
         """One line for file metadata."""
@@ -136,9 +139,10 @@ class Estimator:
         if self.select_sign:
             sign = "signed or unsigned (chosen per variable by LOPO)"
         lopo = f"LOPO buffered by {self.nested_buffer_s / 3600:g} h" if self.nested_buffer_s > 0 else "LOPO"
+        kinds = "mesoscale or medium-time" if self.medium_time else "long-scale"
         two = {
             "yes": " plus a long-scale Gaussian component",
-            "select": f" (plus a long-scale Gaussian component where {lopo} prefers it)",
+            "select": f" (plus a {kinds} Gaussian component where {lopo} prefers it)",
         }.get(self.nested, "")
         return (
             f"estimator {self.name}: trend (mean profile) + {kind} of the {sign} standardised residual; "
@@ -185,6 +189,14 @@ CANDIDATES: dict[str, Estimator] = {
             family="select",
             nested="select",
             nested_buffer_s=12 * 3600.0,
+        ),
+        Estimator(
+            "sk-signed-select-nested-b3h-mt",
+            signed=True,
+            family="select",
+            nested="select",
+            nested_buffer_s=3 * 3600.0,
+            medium_time=True,
         ),
     )
 }
@@ -328,6 +340,14 @@ LONG_COMPONENTS: tuple[tuple[float, float, float, float], ...] = (
     (0.1, 100_000.0, 1_000.0, 8 * 86_400.0),
     (0.3, 100_000.0, 1_000.0, 8 * 86_400.0),
 )
+#: The medium-time components an estimator with ``medium_time`` tries besides :data:`LONG_COMPONENTS`:
+#: the whole box and the whole column (100 km, 1 000 m) but hours to a day in time. The grid is a snapshot,
+#: and the column at that instant departs from the mean profile of the whole run (the eddy drifts, the
+#: internal tide heaves it); a component that correlates every cast within hours of the instant, anywhere
+#: in the box, lets those casts carry that departure, as the baselines (the casts nearest in time) do.
+MEDIUM_COMPONENTS: tuple[tuple[float, float, float, float], ...] = tuple(
+    (share, 100_000.0, 1_000.0, hours * 3600.0) for hours in (6.0, 12.0, 24.0) for share in (0.3, 0.6)
+)
 
 
 def _with_nested(fit: VariableFit, b: BinnedProfiles) -> VariableFit:
@@ -340,7 +360,8 @@ def _with_nested(fit: VariableFit, b: BinnedProfiles) -> VariableFit:
     held-out one, it was chosen where it made the grid worse (docs/fields.md)."""
     if fit.estimator.nested == "no":
         return fit
-    trials = [replace(fit, model=with_long_component(fit.model, *c)) for c in LONG_COMPONENTS]
+    components = LONG_COMPONENTS + (MEDIUM_COMPONENTS if fit.estimator.medium_time else ())
+    trials = [replace(fit, model=with_long_component(fit.model, *c)) for c in components]
     if fit.estimator.nested == "yes" or b.n_casts < 6:
         return trials[0]
     buffer_s = fit.estimator.nested_buffer_s
