@@ -6,6 +6,7 @@ failed or interrupted run leaves nothing half-written.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import json
 import math
@@ -253,7 +254,10 @@ def _run_into(
     variation = variation if variation is not None else Variation.none()
     error = ""
     inprocess = bus.split(":", 1)[0] in IN_PROCESS
-    with open(tmp / "can.log", "w", encoding="ascii") as can_log:
+    # the station is closed last, on every path: after the checks and report below (in its own process it
+    # writes telemetry.rrd meanwhile), or at once when the run raises
+    closing = contextlib.ExitStack()
+    with closing, open(tmp / "can.log", "w", encoding="ascii") as can_log:
         harness = Harness(
             RunConfig(
                 mission=mission,
@@ -289,6 +293,7 @@ def _run_into(
                 process=station_process,
             )
             harness.cfg.step_hooks.append(gcs)
+            closing.callback(gcs.close)
         live = LiveLink(harness.fw, mavlink) if mavlink is not None and harness.fw is not None else None
         if live is not None:
             harness.cfg.step_hooks.append(live)
@@ -305,16 +310,13 @@ def _run_into(
         finally:
             harness.close()
             if gcs is not None:
-                # in its own process the station writes telemetry.rrd while the checks and the report are
-                # made below; close() at the end waits for it
-                gcs.finish_input()
+                gcs.finish_input()  # its input ends here; closing waits for the recording
             if live is not None:
                 live.close()
             for proc in procs:
                 proc.terminate()
             for proc in procs:
                 proc.wait(timeout=10)
-    try:
         return _finish_run(
             tmp,
             mission,
@@ -330,9 +332,6 @@ def _run_into(
             variation,
             station_process=bool(station_process),
         )
-    finally:
-        if gcs is not None:
-            gcs.close()
 
 
 def _finish_run(
