@@ -4,10 +4,13 @@ VENV    := .venv
 BIN     := $(VENV)/bin
 STAMP   := $(VENV)/.installed
 OUT     ?= out/paper_dual_mode
+# The native build of the per-step modules (duv_native/build.py's MODULES): rebuilt when one of them changes.
+NATIVE  := $(VENV)/duv-native/manifest.json
+NATIVE_SOURCES := $(shell sed -n 's/^    "\(.*\.py\)",$$/\1/p' duv_native/build.py)
 
-.PHONY: venv demo test test-quick test-vcan lint types contracts pytest bench clean
+.PHONY: venv native demo test test-quick test-vcan lint types contracts pytest bench clean
 
-venv: $(STAMP)
+venv: $(STAMP) $(NATIVE)
 
 $(STAMP): pyproject.toml requirements.lock
 	test -x $(BIN)/python || $(PY) -m venv $(VENV)
@@ -15,8 +18,14 @@ $(STAMP): pyproject.toml requirements.lock
 	$(BIN)/python -m pip install --quiet -c requirements.lock -e '.[dev]'
 	touch $(STAMP)
 
+## Compile the per-step modules with mypyc (a few minutes; without a C compiler the Python sources run).
+native: $(NATIVE)
+
+$(NATIVE): $(STAMP) $(NATIVE_SOURCES) duv_native/build.py duv_native/__init__.py
+	DUV_NATIVE=0 $(BIN)/python -m duv_native.build
+
 ## The main job: the paper's dual-mode mission on the in-process bus, with a recording and a report.
-demo: $(STAMP)
+demo: $(STAMP) $(NATIVE)
 	$(BIN)/duv demo --out $(OUT)
 
 ## Everything CI checks: style, types, layering contracts, tests.
@@ -27,29 +36,29 @@ lint: $(STAMP)
 	$(BIN)/ruff format --check .
 
 types: $(STAMP)
-	$(BIN)/mypy firmware_py protocol sim hil tools userinput
+	$(BIN)/mypy firmware_py protocol sim hil tools userinput duv_native
 
 contracts: $(STAMP)
 	$(BIN)/lint-imports
 
-pytest: $(STAMP)
+pytest: $(STAMP) $(NATIVE)
 	$(BIN)/python -m pytest
 
 ## The quick loop while editing: the tests without the long end-to-end runs (marked slow); no lint or types.
-test-quick: $(STAMP)
+test-quick: $(STAMP) $(NATIVE)
 	$(BIN)/python -m pytest -m "not slow"
 
 ## The multi-process HIL run over a real vcan0: here directly if vcan0 exists, else inside a small VM.
 ## In the VM (emulated CPU, read-only checkout) the plant runs its RK4 interpreted: numba's import and
 ## compilation there would take minutes, and the results are the same bits (tests/test_plant_kernel.py).
-test-vcan: $(STAMP)
+test-vcan: $(STAMP) $(NATIVE)
 	if ip link show vcan0 >/dev/null 2>&1; then \
 		DUV_SOCKETCAN=vcan0 $(BIN)/python -m pytest -m socketcan -p no:cacheprovider; \
 	else \
 		bash hil/vcan/vm_run.sh 'DUV_PLANT_KERNEL=python $(BIN)/python -m pytest -m socketcan -p no:cacheprovider'; \
 	fi
 
-bench: $(STAMP)
+bench: $(STAMP) $(NATIVE)
 	$(BIN)/duv bench
 
 clean:

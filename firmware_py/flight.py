@@ -39,33 +39,38 @@ from protocol.enums import DuvMode
 M = DuvMode
 
 
+#: The slot names, outside the class: a natively compiled class (docs/hil.md, "Native build") has no
+#: __slots__ to iterate.
+_TELEMETRY_FIELDS: tuple[str, ...] = (
+    "t_s",
+    "mode",
+    "leg_index",
+    "yo_count",
+    "mission_elapsed_s",
+    "faults_active",
+    "faults_latched",
+    "depth_m",
+    "speed_mps",
+    "lat_deg",
+    "lon_deg",
+    "ctl_runs",
+    "ctl_overruns",
+    "ctl_slips",
+    "ctl_max_exec_us",
+    "ctl_max_jitter_us",
+    "log_records",
+    "log_errors",
+    "events_total",
+    "events_dropped",
+    "current_n_mps",
+    "current_e_mps",
+)
+
+
 class Telemetry:
     """Snapshot refreshed by the housekeeping group (MAVLink and CAN heartbeats read it)."""
 
-    __slots__ = (
-        "t_s",
-        "mode",
-        "leg_index",
-        "yo_count",
-        "mission_elapsed_s",
-        "faults_active",
-        "faults_latched",
-        "depth_m",
-        "speed_mps",
-        "lat_deg",
-        "lon_deg",
-        "ctl_runs",
-        "ctl_overruns",
-        "ctl_slips",
-        "ctl_max_exec_us",
-        "ctl_max_jitter_us",
-        "log_records",
-        "log_errors",
-        "events_total",
-        "events_dropped",
-        "current_n_mps",
-        "current_e_mps",
-    )
+    __slots__ = _TELEMETRY_FIELDS
 
     t_s: float
     mode: int
@@ -82,7 +87,7 @@ class Telemetry:
     ctl_overruns: int
     ctl_slips: int
     ctl_max_exec_us: float
-    ctl_max_jitter_us: float
+    ctl_max_jitter_us: int
     log_records: int
     log_errors: int
     events_total: int
@@ -91,7 +96,7 @@ class Telemetry:
     current_e_mps: float
 
     def __init__(self) -> None:
-        for name in self.__slots__:
+        for name in _TELEMETRY_FIELDS:
             setattr(self, name, 0)
         self.mission_elapsed_s = math.nan
         self.lat_deg = math.nan

@@ -37,6 +37,7 @@ from firmware_py.scheduler import modelled_exec_clock
 from hil.bus import IN_PROCESS, SharedMessage, open_bus, parse_bus_spec
 from hil.canlog import CandumpLog
 from hil.lockstep_bus import LockstepBus
+from hil.lockstep_error import LockstepError
 from hil.trace import COLUMNS, Trace
 from protocol.can import CODECS
 from protocol.enums import DuvMode, NodeId
@@ -56,10 +57,6 @@ TRACE_EVERY = 10
 TAIL_S = 60.0
 _NODE_HB_FW = CODECS["NODE_HB_FIRMWARE"].frame_id
 _NODE_HB_SAFETY = CODECS["NODE_HB_SAFETY"].frame_id
-
-
-class LockstepError(RuntimeError):
-    """The lockstep broke (a node did not answer a SYNC): the run fails with this message."""
 
 
 @dataclass

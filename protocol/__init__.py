@@ -2,3 +2,5 @@
 
 This package imports nothing else of ours (an import-linter contract holds it to that).
 """
+
+import duv_native  # noqa: F401  (first: it decides whether the native build of the hot modules loads)

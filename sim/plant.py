@@ -48,22 +48,35 @@ class SensorsLike(Protocol):
     def update(self, truth: Truth) -> int: ...
 
 
+#: The slot names, outside the class: a natively compiled class (docs/hil.md, "Native build") has no
+#: __slots__ to iterate.
+_WATER_SAMPLE_FIELDS: tuple[str, ...] = (
+    "temperature_c",
+    "salinity_psu",
+    "conductivity_s_per_m",
+    "pressure_dbar",
+    "density_kg_m3",
+    "current_n_mps",
+    "current_e_mps",
+    "current_d_mps",
+)
+
+
 class WaterSample:
     """The ocean sample fields the plant reads (same names as sim.ocean.OceanSample)."""
 
-    __slots__ = (
-        "temperature_c",
-        "salinity_psu",
-        "conductivity_s_per_m",
-        "pressure_dbar",
-        "density_kg_m3",
-        "current_n_mps",
-        "current_e_mps",
-        "current_d_mps",
-    )
+    __slots__ = _WATER_SAMPLE_FIELDS
+    temperature_c: float
+    salinity_psu: float
+    conductivity_s_per_m: float
+    pressure_dbar: float
+    density_kg_m3: float
+    current_n_mps: float
+    current_e_mps: float
+    current_d_mps: float
 
     def __init__(self) -> None:
-        for name in self.__slots__:
+        for name in _WATER_SAMPLE_FIELDS:
             setattr(self, name, 0.0)
 
 

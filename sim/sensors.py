@@ -55,46 +55,59 @@ _K_EPS = 1e-6  # fraction of a sample period forgiven for float drift in t_s
 _SOURCE = "SensorConfig"
 
 
+#: The non-float readings and their initial values.
+_READING_ZERO: dict[str, bool | int] = {
+    "gps_fix": False,
+    "leak": False,
+    "fb_drop_weight_released": False,
+    "gps_sats": 0,
+}
+
+#: The slot names, outside the class: a natively compiled class (docs/hil.md, "Native build") has no
+#: __slots__ to iterate.
+READING_FIELDS: tuple[str, ...] = (
+    "pressure_dbar",
+    "t_pressure_s",
+    # AHRS: Euler angles (ZYX; heading in (-pi, pi]), quaternion body->inertial (w, x, y, z), body rates
+    "roll_rad",
+    "pitch_rad",
+    "heading_rad",
+    "q0",
+    "q1",
+    "q2",
+    "q3",
+    "p_rps",
+    "q_rps",
+    "r_rps",
+    "t_ahrs_s",
+    "ctd_conductivity_s_per_m",
+    "ctd_temperature_c",
+    "ctd_pressure_dbar",
+    "t_ctd_s",
+    "gps_lat_deg",
+    "gps_lon_deg",
+    "gps_fix",
+    "gps_sats",
+    "t_gps_s",
+    "leak",
+    "t_leak_s",
+    "battery_voltage_v",
+    "battery_current_a",
+    "battery_energy_wh",
+    "t_power_s",
+    "fb_m_b_kg",
+    "fb_oil_volume_m3",
+    "fb_r_mrx_m",
+    "fb_gamma_rad",
+    "fb_drop_weight_released",
+    "t_fb_s",
+)
+
+
 class SensorReadings:
     """Latest measured values (SI units, angles in radians) and per-sensor sample times ``t_*_s``."""
 
-    __slots__ = (
-        "pressure_dbar",
-        "t_pressure_s",
-        # AHRS: Euler angles (ZYX; heading in (-pi, pi]), quaternion body->inertial (w, x, y, z), body rates
-        "roll_rad",
-        "pitch_rad",
-        "heading_rad",
-        "q0",
-        "q1",
-        "q2",
-        "q3",
-        "p_rps",
-        "q_rps",
-        "r_rps",
-        "t_ahrs_s",
-        "ctd_conductivity_s_per_m",
-        "ctd_temperature_c",
-        "ctd_pressure_dbar",
-        "t_ctd_s",
-        "gps_lat_deg",
-        "gps_lon_deg",
-        "gps_fix",
-        "gps_sats",
-        "t_gps_s",
-        "leak",
-        "t_leak_s",
-        "battery_voltage_v",
-        "battery_current_a",
-        "battery_energy_wh",
-        "t_power_s",
-        "fb_m_b_kg",
-        "fb_oil_volume_m3",
-        "fb_r_mrx_m",
-        "fb_gamma_rad",
-        "fb_drop_weight_released",
-        "t_fb_s",
-    )
+    __slots__ = READING_FIELDS
 
     # Declared for type checkers (filled in __init__).
     pressure_dbar: float
@@ -133,8 +146,10 @@ class SensorReadings:
     t_fb_s: float
 
     def __init__(self) -> None:
-        for name in self.__slots__:
-            setattr(self, name, -1.0 if name.startswith("t_") else 0.0)
+        # Each slot gets a value of its declared type: the compiled build (docs/hil.md, "Native build")
+        # checks the types of attribute assignments.
+        for name in READING_FIELDS:
+            setattr(self, name, -1.0 if name.startswith("t_") else _READING_ZERO.get(name, 0.0))
         self.q0 = 1.0
         self.gps_fix = False
         self.gps_sats = 0

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import pytest
 
+import duv_native
 from tools.bench import history, peers
 from tools.cli import main
 
@@ -21,7 +22,12 @@ def test_history_appends_records_with_commit_and_machine_and_plots(tmp_path: Pat
     rec = recs[0]
     assert rec["commit"] != "" and rec["machine"]["cores"] >= 1 and rec["machine"]["python"]
     assert "node" not in json.dumps(rec["machine"])  # no host name in a committed file
-    assert rec["build"] == {"plant_kernel": "numba"}  # the compiled kernel measured, as users run it
+    # the compiled kernel measured, as users run it, and whether the native build ran (and why not)
+    assert rec["build"] == {
+        "plant_kernel": "numba",
+        "native": duv_native.STATUS.active,
+        "native_reason": duv_native.STATUS.reason,
+    }
     png = tmp_path / "trend.png"
     history.plot(path, png)
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -4,6 +4,9 @@ from __future__ import annotations
 
 import io
 import itertools
+import os
+import subprocess
+import sys
 import time
 from typing import Any
 
@@ -18,6 +21,7 @@ from hil.harness import Harness, RunConfig
 #: What a descheduled process on a loaded host sees: 150 ms of wall time between any two timer readings,
 #: longer than the 100 ms control period.
 SLOW_HOST_NS = 150_000_000
+_THIS = "test_the_wall_clock_tick_timer_breaks_it"
 
 
 def _slow_host(monkeypatch: pytest.MonkeyPatch) -> None:
@@ -74,7 +78,21 @@ def test_a_lockstep_run_on_a_slow_host_is_the_run_on_a_quiet_one(monkeypatch: py
 
 
 def test_the_wall_clock_tick_timer_breaks_it(monkeypatch: pytest.MonkeyPatch) -> None:
-    """The check above can fail: the same slow host with the wall clock as the timer (the old wiring)."""
+    """The check above can fail: the same slow host with the wall clock as the timer (the old wiring).
+
+    The old wiring is made by replacing the harness's module global, which natively compiled code does not
+    look up again; with the native build loaded, this test runs itself in a Python-only process.
+    """
+    if not str(harness_mod.__file__).endswith(".py"):
+        done = subprocess.run(
+            [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", f"{__file__}::{_THIS}"],
+            env={**os.environ, "DUV_NATIVE": "0"},
+            capture_output=True,
+            text=True,
+            timeout=600,
+        )
+        assert done.returncode == 0 and done.stdout.lstrip().startswith("."), done.stdout[-3000:]
+        return
     quiet = _run()
     _slow_host(monkeypatch)
     monkeypatch.setattr(harness_mod, "modelled_exec_clock", lambda: time.perf_counter_ns)

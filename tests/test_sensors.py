@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from sim.sensors import (
+    READING_FIELDS,
     SENSOR_ACTUATORS,
     SENSOR_AHRS,
     SENSOR_CTD,
@@ -236,7 +237,7 @@ def test_fault_noise_scale_multiplies_noise() -> None:
 
 
 def _readings_tuple(r: SensorReadings) -> tuple[object, ...]:
-    return tuple(getattr(r, k) for k in SensorReadings.__slots__)
+    return tuple(getattr(r, k) for k in READING_FIELDS)
 
 
 def test_determinism_and_independent_streams() -> None:

@@ -9,6 +9,7 @@ range saturation, and bumpless transfer. Every buffer is allocated in ``__init__
 from __future__ import annotations
 
 import math
+from typing import Final
 
 from ._backstepping_gen import LAW_OUTPUTS, REF_NAMES, STATE_NAMES, backstepping_terms
 from .gains import BacksteppingGains
@@ -25,9 +26,9 @@ _A11, _A12, _A13, _B1, _A21, _A22, _A23, _B2, _A33, _B3 = range(8, 18)
 class SolveMode:
     """Which solve the last step used (telemetry; plain ints, no Enum lookups on the hot path)."""
 
-    REGULAR = 0  # exact 2x2 solve: the Lyapunov argument holds
-    DAMPED = 1  # |det A| small: damped least squares on the 2x2 system
-    PITCH_ONLY = 2  # near vertical: heading row dropped, minimum-norm solve of the pitch row
+    REGULAR: Final = 0  # exact 2x2 solve: the Lyapunov argument holds
+    DAMPED: Final = 1  # |det A| small: damped least squares on the 2x2 system
+    PITCH_ONLY: Final = 2  # near vertical: heading row dropped, minimum-norm solve of the pitch row
 
 
 class BacksteppingController:

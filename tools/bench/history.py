@@ -3,7 +3,9 @@
 One line per recorded run: ``{"date", "commit", "dirty", "machine", "build", "results"}``. ``machine`` says
 what the figures were measured on (architecture, cores, CPU model, Python), because a figure means nothing
 without it; it never holds the host name. ``build`` says how the code ran: ``plant_kernel`` is ``numba`` (the
-compiled RK4, sim/rigid_body_kernel.py) or ``python`` (numba missing, or ``DUV_PLANT_KERNEL=python``).
+compiled RK4, sim/rigid_body_kernel.py) or ``python`` (numba missing, or ``DUV_PLANT_KERNEL=python``);
+``native`` is true when the per-step modules ran natively compiled (duv_native; ``native_reason`` says why
+not otherwise).
 ``duv bench --json --history docs/bench/history.jsonl --trend docs/bench/trend.png`` records a release;
 ``python -m tools.bench.history HISTORY PNG`` redraws the plot.
 """
@@ -19,6 +21,7 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
+import duv_native
 from sim import rigid_body_kernel
 
 #: Figures drawn in the trend plot (when present in a record), one panel each.
@@ -65,7 +68,11 @@ def record(results: dict[str, float]) -> dict[str, Any]:
         "commit": _git("rev-parse", "--short=12", "HEAD") or "unknown",
         "dirty": bool(_git("status", "--porcelain", "--untracked-files=no")),
         "machine": machine(),
-        "build": {"plant_kernel": rigid_body_kernel.KERNEL},
+        "build": {
+            "plant_kernel": rigid_body_kernel.KERNEL,
+            "native": duv_native.STATUS.active,
+            "native_reason": duv_native.STATUS.reason,
+        },
         "results": results,
     }
 

@@ -18,6 +18,7 @@ import random
 
 from firmware_py.can_node import FirmwareCanNode
 from firmware_py.flight import FlightSoftware, build_flight_software
+from firmware_py.inputs import SENSOR_INPUT_FIELDS
 from firmware_py.mission import load_mission
 from firmware_py.safety import SafetyNode
 from protocol.can import CODECS, Status
@@ -147,7 +148,7 @@ class CanTarget:
                         f"{codec.name}.{spec.name} = {v!r} outside its DBC range by 0x{fid:03X} {data.hex()}"
                     )
         si = self.fw.inputs
-        for slot in type(si).__slots__:
+        for slot in SENSOR_INPUT_FIELDS:
             v = getattr(si, slot)
             if isinstance(v, float) and math.isinf(v):
                 return f"inputs.{slot} = {v} by 0x{fid:03X} {data.hex()}"

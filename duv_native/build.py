@@ -1,0 +1,193 @@
+"""``python -m duv_native.build``: compile the lockstep's per-step modules with mypyc (``make native``).
+
+The modules (:data:`MODULES`) are the ones every 0.1 s step runs through: the flight software, the CAN frame
+path (transmit, receive health, sync), the plant's actuators, sensors and CAN node, and the in-process bus and
+CAN log. mypyc turns type-annotated Python into C with the same semantics (IEEE doubles, CPython's libm; no
+fast-math), so a mission gives the same bits either way (tests/test_native.py). The build goes to a fresh
+directory that replaces ``<venv>/duv-native/`` only when complete; see :mod:`duv_native` for how it is loaded.
+
+Without a C compiler or mypyc this prints one line and exits 0 (the Python sources run); ``--require``
+makes that exit 1. A compile error always exits 1.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import sys
+import tempfile
+import time
+from importlib.machinery import EXTENSION_SUFFIXES
+from pathlib import Path
+
+from duv_native import MANIFEST_FORMAT, MANIFEST_NAME, build_dir, source_digest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+#: Sources compiled, relative to the repository. Package ``__init__`` files stay Python (they import this
+#: package's finder); so do modules that read files beside themselves (``__file__``), Protocol classes and
+#: sim/ocean.py, whose OceanConfig takes user input: a compiled constructor raises TypeError on a wrongly
+#: typed field before the ConfigError its validation gives.
+MODULES: tuple[str, ...] = (
+    "firmware_py/can_bus.py",
+    "firmware_py/can_node.py",
+    "firmware_py/control/_backstepping_gen.py",
+    "firmware_py/control/backstepping.py",
+    "firmware_py/control/command_filter.py",
+    "firmware_py/control/factory.py",
+    "firmware_py/control/gains.py",
+    "firmware_py/control/glide_backstepping.py",
+    "firmware_py/control/model.py",
+    "firmware_py/control/pid.py",
+    "firmware_py/control/pid_term.py",
+    "firmware_py/control/reference.py",
+    "firmware_py/control/saturation.py",
+    "firmware_py/control/types.py",
+    "firmware_py/control/vertical.py",
+    "firmware_py/current_estimate.py",
+    "firmware_py/estimator.py",
+    "firmware_py/events.py",
+    "firmware_py/failsafes.py",
+    "firmware_py/flight.py",
+    "firmware_py/inputs.py",
+    "firmware_py/main_loop.py",
+    "firmware_py/mavlink/commands.py",
+    "firmware_py/mavlink/counters.py",
+    "firmware_py/mavlink/log_handler.py",
+    "firmware_py/mavlink/parameters.py",
+    "firmware_py/mavlink/receiver.py",
+    "firmware_py/mavlink/streams.py",
+    "firmware_py/mavlink/telemetry.py",
+    "firmware_py/mavlink_endpoint.py",
+    "firmware_py/mission.py",
+    "firmware_py/modes.py",
+    "firmware_py/onboard_log.py",
+    "firmware_py/params.py",
+    "firmware_py/realtime.py",
+    "firmware_py/results.py",
+    "firmware_py/safety.py",
+    "firmware_py/scheduler.py",
+    "firmware_py/sequencer.py",
+    "firmware_py/udp_link.py",
+    "protocol/can/crc.py",
+    "protocol/can/health.py",
+    "protocol/can/status.py",
+    "protocol/can/sync.py",
+    "protocol/can/tx.py",
+    "hil/canlog.py",
+    "hil/harness.py",
+    "hil/lockstep_bus.py",
+    "sim/actuators.py",
+    "sim/can_node.py",
+    "sim/dynamics.py",
+    "sim/plant.py",
+    "sim/sensors.py",
+    "sim/truth.py",
+    "tools/gcs/lockstep.py",
+)
+
+
+def module_name(source: str) -> str:
+    """``firmware_py/control/pid.py`` -> ``firmware_py.control.pid``."""
+    return source.removesuffix(".py").replace("/", ".")
+
+
+def _toolchain_missing() -> str:
+    if shutil.which(os.environ.get("CC", "cc")) is None:
+        return "no C compiler (cc)"
+    try:
+        import mypyc.build  # noqa: F401
+    except ImportError:
+        return "mypyc is not installed (it comes with mypy, in the dev extras)"
+    return ""
+
+
+def _compile(work: Path, jobs: int) -> Path:
+    """Run mypyc and the C compiler in ``work``; returns the directory holding the extension modules."""
+    from mypyc.build import mypycify
+    from setuptools import Distribution
+
+    exts = mypycify(list(MODULES), opt_level="3", multi_file=True, target_dir=str(work / "c"))
+    dist = Distribution({"name": "duv-native", "ext_modules": exts})
+    dist.verbose = 0  # one line per module is noise in make venv; errors still print
+    cmd = dist.get_command_obj("build_ext")
+    cmd.build_lib = str(work / "lib")
+    cmd.build_temp = str(work / "tmp")
+    cmd.parallel = jobs
+    dist.run_command("build_ext")
+    return work / "lib"
+
+
+def _extension_of(lib: Path, dotted: str, suffix: str) -> Path:
+    return lib.joinpath(*dotted.split(".")).with_name(dotted.rsplit(".", 1)[-1] + suffix)
+
+
+def build(out: Path, jobs: int) -> dict[str, object]:
+    """Compile :data:`MODULES` and install them at ``out`` with their manifest; returns the manifest."""
+    suffix = EXTENSION_SUFFIXES[0]
+    out.parent.mkdir(parents=True, exist_ok=True)
+    digests = {src: source_digest(ROOT / src) for src in MODULES}  # before: an edit during the build is stale
+    with tempfile.TemporaryDirectory(prefix="duv-native-", dir=out.parent) as tmp:
+        work = Path(tmp)
+        cwd = os.getcwd()
+        os.chdir(ROOT)  # mypyc names modules by their paths
+        try:
+            lib = _compile(work, jobs)
+        finally:
+            os.chdir(cwd)
+        stage = work / "stage"
+        stage.mkdir()
+        modules: dict[str, dict[str, str]] = {}
+        for src in MODULES:
+            name = module_name(src)
+            so = _extension_of(lib, name, suffix)
+            target = name + suffix
+            shutil.copy2(so, stage / target)
+            modules[name] = {"source": str(ROOT / src), "sha256": digests[src], "file": target}
+        shared = {p.name.removesuffix(suffix): p.name for p in lib.glob("*__mypyc" + suffix)}
+        if len(shared) != 1:
+            raise RuntimeError(f"expected one mypyc shared library in {lib}, found {sorted(shared)}")
+        for file in shared.values():
+            shutil.copy2(lib / file, stage / file)
+        manifest: dict[str, object] = {
+            "format": MANIFEST_FORMAT,
+            "cache_tag": sys.implementation.cache_tag,
+            "suffix": suffix,
+            "built_unix_s": round(time.time()),
+            "modules": modules,
+            "shared": shared,
+        }
+        (stage / MANIFEST_NAME).write_text(json.dumps(manifest, indent=1) + "\n")
+        old = work / "old"
+        if out.exists():
+            out.rename(old)
+        stage.rename(out)
+    return manifest
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m duv_native.build", description=__doc__.splitlines()[0])
+    parser.add_argument("--out", type=Path, default=None, help="build directory (default: <venv>/duv-native)")
+    parser.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="parallel C compiles")
+    parser.add_argument("--require", action="store_true", help="exit 1 when the toolchain is missing")
+    args = parser.parse_args(argv)
+    if args.jobs < 1:
+        parser.error(f"--jobs: must be >= 1, not {args.jobs}")
+    out = args.out if args.out is not None else build_dir()
+    missing = _toolchain_missing()
+    if missing:
+        print(f"duv-native: {missing}; not built, the Python sources will run")
+        return 1 if args.require else 0
+    t0 = time.monotonic()
+    print(
+        f"duv-native: compiling {len(MODULES)} modules with mypyc into {out} (a few minutes) ...", flush=True
+    )
+    build(out, args.jobs)
+    print(f"duv-native: built in {time.monotonic() - t0:.0f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
