@@ -26,7 +26,7 @@ import rerun.blueprint as rrb
 
 from firmware_py.flight import FlightSoftware
 from firmware_py.mavlink_endpoint import MavlinkEndpoint
-from firmware_py.udp_link import memory_link_pair
+from firmware_py.udp_link import Link, memory_link_pair
 from tools.gcs.blueprint import build_blueprint
 from tools.gcs.linkmodel import LINK_MODELS, SurfaceLink, SurfaceLinkConfig, surface_link_pair
 from tools.gcs.recorder import RerunRecorder
@@ -75,6 +75,9 @@ class LockstepGroundStation:
         if link not in LINK_MODELS:
             raise ConfigError("--link", link, f"must be one of {', '.join(LINK_MODELS)}")
         self.link_model = link
+        # Typed as the Protocol both link kinds meet: this module is natively compiled, which checks types.
+        vehicle_end: Link
+        ground_end: Link
         vehicle_end, ground_end = memory_link_pair(LINK_CAPACITY)
         self._t_s = 0.0
         self._up = True
@@ -84,7 +87,7 @@ class LockstepGroundStation:
             self.downlink, self.uplink = surface_link_pair(
                 vehicle_end, ground_end, self._is_up, self._sim_s, surface
             )
-            vehicle_end, ground_end = self.downlink, self.uplink  # type: ignore[assignment]
+            vehicle_end, ground_end = self.downlink, self.uplink
         self.endpoint = MavlinkEndpoint(
             fw, vehicle_end, clock_unix_s=self._unix_s, t_boot_s=0.0, log_source=log_source
         )
