@@ -18,6 +18,7 @@ from scipy.spatial import cKDTree
 from tools.fields.baselines import ProfileMatrix, idw, nearest_profile
 from tools.fields.kriging import Runner, krige
 from tools.fields.profiles import VARIABLES, BinnedProfiles, mean_profile
+from tools.fields.trend import Trend, fit_trend
 from tools.fields.variogram import MetricModel, empirical, fit_metric, with_long_component
 from userinput.errors import ConfigError
 
@@ -131,6 +132,7 @@ class Estimator:
     nested: str = "no"
     nested_buffer_s: float = 0.0
     medium_time: bool = False
+    trend_windows_s: tuple[float, ...] = (math.inf,)
 
     def describe(self) -> str:
         """One line for file metadata."""
@@ -216,6 +218,7 @@ class VariableFit:
     wls_range_z_m: float = math.nan  # the vertical range the WLS fit gave (before selection)
     variance_factor: float = 1.0  # the calibration of the variances by cross-validation (:func:`calibrated`)
     estimator: Estimator = ESTIMATOR
+    trend_window_s: float = math.inf  # window of the time-local trend (:mod:`tools.fields.trend`); inf: mean
 
 
 def _per_bin(b: BinnedProfiles, zc: np.ndarray, a: np.ndarray) -> np.ndarray:
@@ -228,9 +231,9 @@ def _per_bin(b: BinnedProfiles, zc: np.ndarray, a: np.ndarray) -> np.ndarray:
 
 
 def residuals(
-    b: BinnedProfiles, name: str, signed: bool = False
+    b: BinnedProfiles, name: str, signed: bool = False, window_s: float = math.inf
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """(trend depths, trend, residual scale, standardised residual of every bin).
+    """(trend depths, mean profile, residual scale, standardised residual of every bin).
 
     The residual's variance changes by orders of magnitude with depth (largest in the thermocline, where
     the internal waves and the eddy move the steepest gradients), so it is divided by its depth-dependent
@@ -243,17 +246,30 @@ def residuals(
     residual changes sign although the displacement does not. Unsigned, a salinity residual above the
     maximum is anticorrelated with one below, which a stationary positive covariance cannot express;
     signed, the standardised residuals of every variable follow the displacement.
+
+    ``window_s``: the residual is taken from the time-local trend of that window (:mod:`tools.fields.trend`);
+    the sign is always that of the residuals from the mean profile, a property of the mean column's shape.
     """
-    zc, mean = mean_profile(b, name)
-    res = b.values[name] - np.interp(b.depth_m, zc, mean)
+    trend, spread, res = _standardised(b, name, signed, window_s)
+    return trend.z_m, trend.mean, spread, res
+
+
+def _standardised(
+    b: BinnedProfiles, name: str, signed: bool, window_s: float
+) -> tuple[Trend, np.ndarray, np.ndarray]:
+    """The trend, the signed or unsigned residual scale at the trend's depths, the standardised residuals."""
+    trend = fit_trend(b, name, window_s)
+    zc = trend.z_m
+    res = b.values[name] - trend.at_bins(b)
     spread = np.sqrt(_per_bin(b, zc, res**2))
     spread = np.maximum(spread, 1e-3 * float(spread.max()) + 1e-12)
     if signed and name != VARIABLES[0]:
         zt, mt = mean_profile(b, VARIABLES[0])
         res_t = b.values[VARIABLES[0]] - np.interp(b.depth_m, zt, mt)
-        sign = np.where(_per_bin(b, zc, res * res_t) < 0.0, -1.0, 1.0)
+        res_g = b.values[name] - np.interp(b.depth_m, zc, trend.mean)
+        sign = np.where(_per_bin(b, zc, res_g * res_t) < 0.0, -1.0, 1.0)
         spread = spread * sign
-    return zc, mean, spread, res / np.interp(b.depth_m, zc, spread)
+    return trend, spread, res / np.interp(b.depth_m, zc, spread)
 
 
 #: Vertical ranges tried besides the weighted-least-squares one (see :func:`fit_variable`).
@@ -275,25 +291,47 @@ def fit_variable(
     displacement moves the whole column) that the fit runs to long ranges which make a cast's whole column
     one neighbourhood; so with ``select_range_z`` the vertical range is chosen among the WLS value and
     :data:`RANGE_Z_CANDIDATES_M` by leave-one-profile-out error on every fifth cast (disclosed in metrics);
-    an ``auto`` estimator chooses the covariance family the same way, per variable.
+    an ``auto`` estimator chooses the covariance family the same way, per variable. With several
+    ``trend_windows_s`` the whole fit is made for each window and the one with the lowest
+    :func:`_trend_score` is kept.
     """
+    fits = [
+        _fit_window(b, name, estimator, w, seed=seed, select_range_z=select_range_z)
+        for w in estimator.trend_windows_s
+    ]
+    if len(fits) == 1 or b.n_casts < 6:
+        return fits[0]
+    scores = [_trend_score(f, b) for f in fits]
+    return fits[int(np.argmin(scores))]
+
+
+def _trend_score(fit: VariableFit, b: BinnedProfiles) -> float:
+    """The score that chooses the trend's window: the buffered selection score of the finished fit."""
+    return _selection_score(fit, b, fit.estimator.nested_buffer_s)
+
+
+def _fit_window(
+    b: BinnedProfiles, name: str, estimator: Estimator, window_s: float, *, seed: int, select_range_z: bool
+) -> VariableFit:
+    """:func:`fit_variable` for one trend window."""
     choice = {"auto": SELECT_FAMILIES, "select": SELECT_FAMILIES_SHORT}
     families = choice.get(estimator.family, (estimator.family,))
     signs = (True, False) if estimator.select_sign else (estimator.signed,)
     best: tuple[float, VariableFit] | None = None
     for signed in signs:
         est = replace(estimator, signed=signed)
-        zc, mean, spread, res = residuals(b, name, signed)
+        zc, mean, spread, res = residuals(b, name, signed, window_s)
         emp = empirical(b.x_m, b.y_m, b.depth_m, b.t_s, res, b.cast, seed=seed)
         for family in families:
-            fit = VariableFit(name, zc, mean, spread, fit_metric(emp, family), estimator=est)
+            fit = VariableFit(
+                name, zc, mean, spread, fit_metric(emp, family), estimator=est, trend_window_s=window_s
+            )
             fit.wls_range_z_m = fit.model.range_z_m
             can_select = select_range_z and b.n_casts >= 6
             if not can_select and len(families) * len(signs) == 1:
                 return _with_nested(fit, b)
             for rz in (fit.model.range_z_m, *RANGE_Z_CANDIDATES_M) if can_select else (fit.model.range_z_m,):
-                trial = VariableFit(name, zc, mean, spread, replace(fit.model, range_z_m=rz), estimator=est)
-                trial.wls_range_z_m = fit.wls_range_z_m
+                trial = replace(fit, model=replace(fit.model, range_z_m=rz))
                 rmse = _selection_score(trial, b)
                 if best is None or rmse < best[0]:
                     best = (rmse, trial)
@@ -415,7 +453,8 @@ def krige_points(
     runner: Runner | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Trend + kriged residual (and its variance) at points, from the bins of ``b`` (trend refit on ``b``)."""
-    zc, mean, spread, res = residuals(b, fit.name, fit.estimator.signed)
+    trend, spread, res = _standardised(b, fit.name, fit.estimator.signed, fit.trend_window_s)
+    zc = trend.z_m
     m = fit.model
     data = m.scale(b.x_m, b.y_m, b.depth_m, b.t_s)
     tgt = m.scale(x, y, z, t)
@@ -430,7 +469,7 @@ def krige_points(
     # trend (the residual changes sign), but the variance takes the magnitude of the scale
     sd = np.interp(z, zc, spread)
     sd_abs = np.interp(z, zc, np.abs(spread))
-    return np.interp(z, zc, mean) + sd * r.estimate, sd_abs**2 * r.variance
+    return trend.at(z, t) + sd * r.estimate, sd_abs**2 * r.variance
 
 
 def krige_grid(
@@ -511,7 +550,7 @@ def cross_validate(
         est, var = krige_points(rest, fit, x, y, z, t, n_neighbours=nn)
         errs["kriging"].append(est - truth)
         # a held-out bin is an observation: its error includes the nugget (measurement and small scales)
-        zc, _m, spread, _r = residuals(rest, fit.name, fit.estimator.signed)
+        zc, _m, spread, _r = residuals(rest, fit.name, fit.estimator.signed, fit.trend_window_s)
         var_obs.append(var + fit.model.nugget * np.interp(z, zc, np.abs(spread)) ** 2)
         if baselines:
             for k, v in baselines_at(b, fit.name, x, y, z, t, scale, exclude_cast=out_casts).items():
