@@ -30,6 +30,7 @@ from tools.fields.reconstruct import (
     krige_grid,
     make_grid,
     time_scale,
+    trend_window_h,
 )
 from tools.fields.samples import load_run
 
@@ -54,6 +55,7 @@ def score_candidate(
         out[name] = {
             "grid_rmse": _rmse(fe.value.ravel() - truth[name]),
             "cv_rmse": cv["kriging"]["rmse"],
+            "trend_window_h": trend_window_h(fit),
             "wall_s": time.perf_counter() - t0,
         }
     return out

@@ -32,6 +32,7 @@ from tools.fields.reconstruct import (
     krige_grid,
     make_grid,
     time_scale,
+    trend_window_h,
     truth_scores,
     variance_ratio,
 )
@@ -239,6 +240,7 @@ def _metrics(
                 "variance_factor": f.variance_factor,
                 "range_z_selected_by": "lopo-cv, every 5th cast",
                 "standardisation": "signed" if f.estimator.signed else "unsigned",
+                "trend_window_h": trend_window_h(f),
             }
             for name, f in rec.fits.items()
         },

@@ -146,11 +146,21 @@ class Estimator:
             "yes": " plus a long-scale Gaussian component",
             "select": f" (plus a {kinds} Gaussian component where {lopo} prefers it)",
         }.get(self.nested, "")
+        trend = "mean profile"
+        if self.trend_windows_s != (math.inf,):
+            hours = ", ".join(
+                "inf" if not math.isfinite(w) else f"{w / 3600:g} h" for w in self.trend_windows_s
+            )
+            trend = f"time-local mean profile, window among {hours} chosen per variable by {lopo}"
         return (
-            f"estimator {self.name}: trend (mean profile) + {kind} of the {sign} standardised residual; "
+            f"estimator {self.name}: trend ({trend}) + {kind} of the {sign} standardised residual; "
             f"metric space-time {self.family} variogram{two}, {self.n_neighbours} data per neighbourhood"
         )
 
+
+#: The trend windows the ``-tw`` candidate chooses among per variable (round 4): inf is the mean profile of
+#: all casts (today's default), the others time-local trends (:mod:`tools.fields.trend`).
+TREND_WINDOWS_S: tuple[float, ...] = (math.inf, 48 * 3600.0, 24 * 3600.0, 12 * 3600.0, 6 * 3600.0)
 
 #: The candidates of the comparison in docs/fields.md, in its order.
 CANDIDATES: dict[str, Estimator] = {
@@ -199,6 +209,14 @@ CANDIDATES: dict[str, Estimator] = {
             nested="select",
             nested_buffer_s=3 * 3600.0,
             medium_time=True,
+        ),
+        Estimator(
+            "sk-signed-select-nested-b3h-tw",
+            signed=True,
+            family="select",
+            nested="select",
+            nested_buffer_s=3 * 3600.0,
+            trend_windows_s=TREND_WINDOWS_S,
         ),
     )
 }
@@ -481,6 +499,11 @@ def krige_grid(
     est, var = krige_points(b, fit, x, y, z, t, n_neighbours=fit.estimator.n_neighbours, runner=runner)
     shape = (grid.nx, grid.ny, grid.nz)
     return FieldEstimate(est.reshape(shape), var.reshape(shape))
+
+
+def trend_window_h(fit: VariableFit) -> float | None:
+    """The fit's trend window in hours for metrics.json (None: the mean profile of all casts)."""
+    return fit.trend_window_s / 3600.0 if math.isfinite(fit.trend_window_s) else None
 
 
 def time_scale(fit: VariableFit) -> float:
