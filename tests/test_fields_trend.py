@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 from tools.fields.profiles import BinnedProfiles, mean_profile
-from tools.fields.trend import fit_trend
+from tools.fields.trend import fit_trend, held_out_casts, trend_cv_rmse
 
 
 def _drifting(drift_m: float, n_hours: int = 48) -> tuple[BinnedProfiles, np.ndarray]:
@@ -82,3 +82,24 @@ def test_a_cast_left_out_of_the_bins_does_not_inform_the_trend() -> None:
     with_it = fit_trend(b2, "temperature_c", 2 * 3600.0).at(z, t)
     assert np.abs(with_it - before).min() > 0.2  # and it does inform the trend when it is in the bins
     assert math.isfinite(float(before.sum()))
+
+
+def test_the_trend_alone_cross_validates_better_with_a_short_window_only_where_the_column_drifts() -> None:
+    drifting, _ = _drifting(25.0)
+    steady, _ = _drifting(0.0)
+    for buffer_s in (0.0, 3 * 3600.0):
+        assert trend_cv_rmse(drifting, "temperature_c", 2 * 3600.0, buffer_s) < 0.3 * trend_cv_rmse(
+            drifting, "temperature_c", math.inf, buffer_s
+        )
+    # a steady column: every cast is the mean profile, and a window only adds the prior's pull (none here)
+    assert trend_cv_rmse(steady, "temperature_c", math.inf) < 1e-9
+    assert trend_cv_rmse(steady, "temperature_c", 2 * 3600.0) < 1e-9
+
+
+def test_the_buffer_leaves_out_the_same_vehicles_casts_close_in_time_only() -> None:
+    b, _ = _drifting(25.0)
+    out = held_out_casts(b, 10, 3 * 3600.0)
+    assert 10 in out and (b.cast_system_id[out] == b.cast_system_id[10]).all()
+    assert np.abs(b.cast_t_s[out] - b.cast_t_s[10]).max() <= 3 * 3600.0
+    assert out.size == 7  # hourly casts: three before, three after
+    np.testing.assert_array_equal(held_out_casts(b, 10, 0.0), [10])

@@ -18,7 +18,7 @@ from scipy.spatial import cKDTree
 from tools.fields.baselines import ProfileMatrix, idw, nearest_profile
 from tools.fields.kriging import Runner, krige
 from tools.fields.profiles import VARIABLES, BinnedProfiles, mean_profile
-from tools.fields.trend import Trend, fit_trend
+from tools.fields.trend import Trend, fit_trend, held_out_casts
 from tools.fields.variogram import MetricModel, empirical, fit_metric, with_long_component
 from userinput.errors import ConfigError
 
@@ -563,7 +563,7 @@ def cross_validate(
         here = b.cast == c
         if not here.any() or here.all():
             continue
-        out_casts = _buffer(b, c, buffer_s)
+        out_casts = held_out_casts(b, c, buffer_s)
         rest = b.subset(~np.isin(b.cast, out_casts))
         if rest.n == 0:
             continue
@@ -586,14 +586,6 @@ def cross_validate(
         if ok.any():  # the 95th percentile of |error| / std, in units of the normal's 1.96
             out["kriging"]["z_ratio_95"] = float(np.quantile(np.abs(e[ok]) / np.sqrt(v[ok]), 0.95) / Z95)
     return out
-
-
-def _buffer(b: BinnedProfiles, c: int, buffer_s: float) -> np.ndarray:
-    """Cast ``c`` and, with ``buffer_s`` > 0, the same vehicle's casts within ``buffer_s`` of it in time."""
-    if buffer_s <= 0.0:
-        return np.array([c])
-    same = b.cast_system_id == b.cast_system_id[c]
-    return np.flatnonzero(same & (np.abs(b.cast_t_s - b.cast_t_s[c]) <= buffer_s))
 
 
 @dataclass

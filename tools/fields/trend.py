@@ -82,3 +82,28 @@ def fit_trend(b: BinnedProfiles, name: str, window_s: float = math.inf) -> Trend
     mask = (count > 0.0).astype(float)
     values = np.where(mask > 0.0, total / np.maximum(count, 1.0), 0.0)
     return Trend(zc, mean, window_s, b.cast_t_s, values, mask)
+
+
+def held_out_casts(b: BinnedProfiles, c: int, buffer_s: float) -> np.ndarray:
+    """Cast ``c`` and, with ``buffer_s`` > 0, the same vehicle's casts within ``buffer_s`` of it in time: the
+    casts a (buffered) leave-one-profile-out run leaves out to predict ``c``."""
+    if buffer_s <= 0.0:
+        return np.array([c])
+    same = b.cast_system_id == b.cast_system_id[c]
+    return np.flatnonzero(same & (np.abs(b.cast_t_s - b.cast_t_s[c]) <= buffer_s))
+
+
+def trend_cv_rmse(b: BinnedProfiles, name: str, window_s: float, buffer_s: float = 0.0) -> float:
+    """Leave-one-profile-out RMSE of the trend alone (no kriged residual): each cast predicted by the trend
+    of the others (without :func:`held_out_casts`), at its bins' depths and times."""
+    errs = []
+    for c in range(b.n_casts):
+        here = b.cast == c
+        if not here.any():
+            continue
+        rest = b.subset(~np.isin(b.cast, held_out_casts(b, c, buffer_s)))
+        if rest.n == 0:
+            continue
+        errs.append(fit_trend(rest, name, window_s).at(b.depth_m[here], b.t_s[here]) - b.values[name][here])
+    e = np.concatenate(errs) if errs else np.array([np.nan])
+    return float(np.sqrt(np.mean(e**2)))

@@ -1,0 +1,72 @@
+"""The trend windows on one run: the time-local trend alone on the grid and in leave-one-profile-out CV.
+
+``python -m tools.fields.trend_study RUN_DIR [--grid 20,20,50] [--windows 0,48,24,12,6,3,2,1]
+[--buffers 0,3,6]`` prints a Markdown table (docs/fields.md, round 4): for each window (hours; 0 is the
+mean profile of all casts) the RMSE against ``Ocean(seed).truth_fields`` on the grid of the trend alone,
+without a kriged residual (what simple kriging returns to far from the data), and the leave-one-profile-out
+RMSE of the same trend, plain and buffered (:func:`tools.fields.trend.trend_cv_rmse`), for T and S.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from pathlib import Path
+
+import numpy as np
+
+from sim.ocean import Ocean
+from tools.fields.profiles import BinnedProfiles, bin_profiles
+from tools.fields.reconstruct import GridSpec, make_grid
+from tools.fields.samples import load_run
+from tools.fields.trend import fit_trend, trend_cv_rmse
+
+SCORED = ("temperature_c", "salinity_psu")
+
+
+def study_row(
+    b: BinnedProfiles, grid: GridSpec, truth: dict[str, np.ndarray], window_h: float, buffers_h: list[float]
+) -> list[float]:
+    """Grid RMSE and CV RMSE (per buffer) of the trend of one window, T then S."""
+    window_s = window_h * 3600.0 if window_h > 0 else math.inf
+    _x, _y, z = grid.points()
+    t = np.full(z.size, grid.t_s)
+    out: list[float] = []
+    for name in SCORED:
+        err = fit_trend(b, name, window_s).at(z, t) - truth[name]
+        out.append(float(np.sqrt(np.mean(err**2))))
+        out.extend(trend_cv_rmse(b, name, window_s, h * 3600.0) for h in buffers_h)
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(prog="python -m tools.fields.trend_study", description=__doc__)
+    p.add_argument("run_dir", type=Path)
+    p.add_argument("--grid", default="20,20,50")
+    p.add_argument("--windows", default="0,48,24,12,6,3,2,1", help="hours; 0 = the mean profile")
+    p.add_argument("--buffers", default="0,3,6", help="hours of the buffered CV")
+    a = p.parse_args(argv)
+    nx, ny, nz = (int(v) for v in a.grid.split(","))
+    windows = [float(v) for v in a.windows.split(",")]
+    buffers = [float(v) for v in a.buffers.split(",")]
+    samples, meta = load_run(a.run_dir, "reported")
+    if meta.seed is None:
+        raise SystemExit(f"{a.run_dir}: fleet.json has no seed: no truth to score against")
+    b = bin_profiles(samples)
+    grid = make_grid(b, (nx, ny, nz))
+    x, y, z = grid.points()
+    tr = Ocean(seed=meta.seed).truth_fields(x, y, z, grid.t_s)
+    truth = {name: tr[name] for name in SCORED}
+    cols = [f"{v} {k}" for v in ("T", "S") for k in ("grid", *(f"CV B={h:g} h" for h in buffers))]
+    print("| window | " + " | ".join(cols) + " |")
+    print("|---" * (len(cols) + 1) + "|")
+    for w in windows:
+        row = study_row(b, grid, truth, w, buffers)
+        k = 1 + len(buffers)
+        cells = [f"{v:.4f}" for v in row[:k]] + [f"{v:.5f}" for v in row[k:]]
+        print(f"| {'mean profile' if w <= 0 else f'{w:g} h'} | " + " | ".join(cells) + " |")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
