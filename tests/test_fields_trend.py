@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
 from tools.fields.profiles import BinnedProfiles, mean_profile
+from tools.fields.reconstruct import CANDIDATES, _trend_score, fit_variable, trend_window_h
 from tools.fields.trend import fit_trend, held_out_casts, trend_cv_rmse
 
 
@@ -103,3 +105,20 @@ def test_the_buffer_leaves_out_the_same_vehicles_casts_close_in_time_only() -> N
     assert np.abs(b.cast_t_s[out] - b.cast_t_s[10]).max() <= 3 * 3600.0
     assert out.size == 7  # hourly casts: three before, three after
     np.testing.assert_array_equal(held_out_casts(b, 10, 0.0), [10])
+
+
+def test_the_estimator_keeps_the_trend_window_with_the_lowest_buffered_score() -> None:
+    # the -tw candidate makes the whole fit for each window and keeps the one its score ranks first, not the
+    # first one offered (here the mean profile, offered second, scores lower)
+    b, _ = _drifting(25.0, n_hours=24)
+    est = CANDIDATES["sk-signed-select-nested-b3h-tw"]
+    windows = (6 * 3600.0, math.inf)
+    chosen = fit_variable(b, "temperature_c", estimator=replace(est, trend_windows_s=windows))
+    singles = [
+        fit_variable(b, "temperature_c", estimator=replace(est, trend_windows_s=(w,))) for w in windows
+    ]
+    scores = [_trend_score(f, b) for f in singles]
+    assert scores[0] != scores[1]
+    assert chosen.trend_window_s == windows[int(np.argmin(scores))]
+    assert chosen.model == singles[int(np.argmin(scores))].model
+    assert trend_window_h(singles[0]) == 6.0 and trend_window_h(singles[1]) is None

@@ -162,6 +162,12 @@ class Estimator:
 #: all casts (today's default), the others time-local trends (:mod:`tools.fields.trend`).
 TREND_WINDOWS_S: tuple[float, ...] = (math.inf, 48 * 3600.0, 24 * 3600.0, 12 * 3600.0, 6 * 3600.0)
 
+#: Round 3's winner; the later candidates are variants of it (another buffer, medium-time components, a
+#: time-local trend), so that each differs from it in the one choice the comparison is about.
+_B3H = Estimator(
+    "sk-signed-select-nested-b3h", signed=True, family="select", nested="select", nested_buffer_s=3 * 3600.0
+)
+
 #: The candidates of the comparison in docs/fields.md, in its order.
 CANDIDATES: dict[str, Estimator] = {
     e.name: e
@@ -181,43 +187,11 @@ CANDIDATES: dict[str, Estimator] = {
         Estimator("sk-select-nested-select", simple=True, family="select", select_sign=True, nested="select"),
         Estimator("sk-signed-select-nested", simple=True, signed=True, family="select", nested="select"),
         Estimator("sk-signed-nested", simple=True, signed=True, nested="select"),
-        Estimator(
-            "sk-signed-select-nested-b3h",
-            signed=True,
-            family="select",
-            nested="select",
-            nested_buffer_s=3 * 3600.0,
-        ),
-        Estimator(
-            "sk-signed-select-nested-b6h",
-            signed=True,
-            family="select",
-            nested="select",
-            nested_buffer_s=6 * 3600.0,
-        ),
-        Estimator(
-            "sk-signed-select-nested-b12h",
-            signed=True,
-            family="select",
-            nested="select",
-            nested_buffer_s=12 * 3600.0,
-        ),
-        Estimator(
-            "sk-signed-select-nested-b3h-mt",
-            signed=True,
-            family="select",
-            nested="select",
-            nested_buffer_s=3 * 3600.0,
-            medium_time=True,
-        ),
-        Estimator(
-            "sk-signed-select-nested-b3h-tw",
-            signed=True,
-            family="select",
-            nested="select",
-            nested_buffer_s=3 * 3600.0,
-            trend_windows_s=TREND_WINDOWS_S,
-        ),
+        _B3H,
+        replace(_B3H, name="sk-signed-select-nested-b6h", nested_buffer_s=6 * 3600.0),
+        replace(_B3H, name="sk-signed-select-nested-b12h", nested_buffer_s=12 * 3600.0),
+        replace(_B3H, name="sk-signed-select-nested-b3h-mt", medium_time=True),
+        replace(_B3H, name="sk-signed-select-nested-b3h-tw", trend_windows_s=TREND_WINDOWS_S),
     )
 }
 #: The estimator ``duv fields`` uses: the winner of the comparison (docs/fields.md).
