@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 
 import gstools as gs
@@ -125,10 +126,16 @@ def test_signed_standardisation_makes_salinity_follow_the_heave_across_its_maxim
     assert np.corrcoef(r_u[below], r_t[below])[0, 1] > 0.9
 
 
-def test_dask_neighbourhoods_give_identical_fields_on_one_and_two_workers() -> None:
+@pytest.mark.parametrize("window_s", [math.inf, 6 * 3600.0])
+def test_dask_neighbourhoods_give_identical_fields_on_one_and_two_workers(window_s: float) -> None:
+    # also with a time-local trend (round 4), which is evaluated here, around the kriging the workers do
     b = _heave_profiles()
     fit = VariableFit(
-        "salinity_psu", *residuals(b, "salinity_psu", signed=True)[:3], _model(), estimator=ESTIMATOR
+        "salinity_psu",
+        *residuals(b, "salinity_psu", signed=True, window_s=window_s)[:3],
+        _model(),
+        estimator=ESTIMATOR,
+        trend_window_s=window_s,
     )
     rng = np.random.default_rng(9)
     n = 3000
