@@ -5,5 +5,7 @@ Entry point: :func:`tools.fields.pipeline.run_fields` (``duv fields RUN_DIR``). 
 :mod:`~tools.fields.variogram` (Eq. 65, WLS fit), :mod:`~tools.fields.kriging` (local ordinary kriging,
 Eq. 66), :mod:`~tools.fields.baselines` (IDW, nearest profile), :mod:`~tools.fields.reconstruct` (grid,
 cross-validation, truth scores), :mod:`~tools.fields.exports`, :mod:`~tools.fields.isosurfaces`,
-:mod:`~tools.fields.synthetic` (casts sampled from the truth, for the bench and tests).
+:mod:`~tools.fields.synthetic` (casts sampled from the truth, for the bench and tests),
+:mod:`~tools.fields.trend` (the mean profile or a time-local one), :mod:`~tools.fields.trend_study` (the
+trend alone per window, docs/fields.md round 4).
 """
