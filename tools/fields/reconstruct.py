@@ -3,7 +3,7 @@
 Each variable (in-situ temperature, practical salinity, conductivity) is modelled as a horizontally uniform
 trend (the mean profile of all casts, in depth bins, or a time-local mean profile: :mod:`tools.fields.trend`)
 plus a residual that is a stationary spatio-temporal random field: its metric variogram is fitted by
-weighted least squares and ordinary kriging estimates it at the grid time. Field = trend + kriged
+weighted least squares and simple (or ordinary) kriging estimates it at the grid time. Field = trend + kriged
 residual; variance = the residual's kriging variance (Eq. 66).
 """
 
