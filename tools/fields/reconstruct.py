@@ -1,9 +1,10 @@
 """The reconstruction pipeline: binned casts -> trend + residual variogram -> local kriging on a 3-D grid.
 
 Each variable (in-situ temperature, practical salinity, conductivity) is modelled as a horizontally uniform
-trend (the mean profile of all casts, in depth bins) plus a residual that is a stationary spatio-temporal
-random field: its metric variogram is fitted by weighted least squares and ordinary kriging estimates it at
-the grid time. Field = trend + kriged residual; variance = the residual's kriging variance (Eq. 66).
+trend (the mean profile of all casts, in depth bins, or a time-local mean profile: :mod:`tools.fields.trend`)
+plus a residual that is a stationary spatio-temporal random field: its metric variogram is fitted by
+weighted least squares and simple (or ordinary) kriging estimates it at the grid time. Field = trend + kriged
+residual; variance = the residual's kriging variance (Eq. 66).
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ from scipy.spatial import cKDTree
 from tools.fields.baselines import ProfileMatrix, idw, nearest_profile
 from tools.fields.kriging import Runner, krige
 from tools.fields.profiles import VARIABLES, BinnedProfiles, mean_profile
+from tools.fields.trend import Trend, fit_trend, held_out_casts
 from tools.fields.variogram import MetricModel, empirical, fit_metric, with_long_component
 from userinput.errors import ConfigError
 
@@ -131,6 +133,7 @@ class Estimator:
     nested: str = "no"
     nested_buffer_s: float = 0.0
     medium_time: bool = False
+    trend_windows_s: tuple[float, ...] = (math.inf,)
 
     def describe(self) -> str:
         """One line for file metadata."""
@@ -144,11 +147,27 @@ class Estimator:
             "yes": " plus a long-scale Gaussian component",
             "select": f" (plus a {kinds} Gaussian component where {lopo} prefers it)",
         }.get(self.nested, "")
+        trend = "mean profile"
+        if self.trend_windows_s != (math.inf,):
+            hours = ", ".join(
+                "inf" if not math.isfinite(w) else f"{w / 3600:g} h" for w in self.trend_windows_s
+            )
+            trend = f"time-local mean profile, window among {hours} chosen per variable by {lopo}"
         return (
-            f"estimator {self.name}: trend (mean profile) + {kind} of the {sign} standardised residual; "
+            f"estimator {self.name}: trend ({trend}) + {kind} of the {sign} standardised residual; "
             f"metric space-time {self.family} variogram{two}, {self.n_neighbours} data per neighbourhood"
         )
 
+
+#: The trend windows the ``-tw`` candidate chooses among per variable (round 4): inf is the mean profile of
+#: all casts (today's default), the others time-local trends (:mod:`tools.fields.trend`).
+TREND_WINDOWS_S: tuple[float, ...] = (math.inf, 48 * 3600.0, 24 * 3600.0, 12 * 3600.0, 6 * 3600.0)
+
+#: Round 3's winner; the later candidates are variants of it (another buffer, medium-time components, a
+#: time-local trend), so that each differs from it in the one choice the comparison is about.
+_B3H = Estimator(
+    "sk-signed-select-nested-b3h", signed=True, family="select", nested="select", nested_buffer_s=3 * 3600.0
+)
 
 #: The candidates of the comparison in docs/fields.md, in its order.
 CANDIDATES: dict[str, Estimator] = {
@@ -169,35 +188,11 @@ CANDIDATES: dict[str, Estimator] = {
         Estimator("sk-select-nested-select", simple=True, family="select", select_sign=True, nested="select"),
         Estimator("sk-signed-select-nested", simple=True, signed=True, family="select", nested="select"),
         Estimator("sk-signed-nested", simple=True, signed=True, nested="select"),
-        Estimator(
-            "sk-signed-select-nested-b3h",
-            signed=True,
-            family="select",
-            nested="select",
-            nested_buffer_s=3 * 3600.0,
-        ),
-        Estimator(
-            "sk-signed-select-nested-b6h",
-            signed=True,
-            family="select",
-            nested="select",
-            nested_buffer_s=6 * 3600.0,
-        ),
-        Estimator(
-            "sk-signed-select-nested-b12h",
-            signed=True,
-            family="select",
-            nested="select",
-            nested_buffer_s=12 * 3600.0,
-        ),
-        Estimator(
-            "sk-signed-select-nested-b3h-mt",
-            signed=True,
-            family="select",
-            nested="select",
-            nested_buffer_s=3 * 3600.0,
-            medium_time=True,
-        ),
+        _B3H,
+        replace(_B3H, name="sk-signed-select-nested-b6h", nested_buffer_s=6 * 3600.0),
+        replace(_B3H, name="sk-signed-select-nested-b12h", nested_buffer_s=12 * 3600.0),
+        replace(_B3H, name="sk-signed-select-nested-b3h-mt", medium_time=True),
+        replace(_B3H, name="sk-signed-select-nested-b3h-tw", trend_windows_s=TREND_WINDOWS_S),
     )
 }
 #: The estimator ``duv fields`` uses: the winner of the comparison (docs/fields.md).
@@ -216,6 +211,7 @@ class VariableFit:
     wls_range_z_m: float = math.nan  # the vertical range the WLS fit gave (before selection)
     variance_factor: float = 1.0  # the calibration of the variances by cross-validation (:func:`calibrated`)
     estimator: Estimator = ESTIMATOR
+    trend_window_s: float = math.inf  # window of the time-local trend (:mod:`tools.fields.trend`); inf: mean
 
 
 def _per_bin(b: BinnedProfiles, zc: np.ndarray, a: np.ndarray) -> np.ndarray:
@@ -228,9 +224,9 @@ def _per_bin(b: BinnedProfiles, zc: np.ndarray, a: np.ndarray) -> np.ndarray:
 
 
 def residuals(
-    b: BinnedProfiles, name: str, signed: bool = False
+    b: BinnedProfiles, name: str, signed: bool = False, window_s: float = math.inf
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """(trend depths, trend, residual scale, standardised residual of every bin).
+    """(trend depths, mean profile, residual scale, standardised residual of every bin).
 
     The residual's variance changes by orders of magnitude with depth (largest in the thermocline, where
     the internal waves and the eddy move the steepest gradients), so it is divided by its depth-dependent
@@ -243,17 +239,30 @@ def residuals(
     residual changes sign although the displacement does not. Unsigned, a salinity residual above the
     maximum is anticorrelated with one below, which a stationary positive covariance cannot express;
     signed, the standardised residuals of every variable follow the displacement.
+
+    ``window_s``: the residual is taken from the time-local trend of that window (:mod:`tools.fields.trend`);
+    the sign is always that of the residuals from the mean profile, a property of the mean column's shape.
     """
-    zc, mean = mean_profile(b, name)
-    res = b.values[name] - np.interp(b.depth_m, zc, mean)
+    trend, spread, res = _standardised(b, name, signed, window_s)
+    return trend.z_m, trend.mean, spread, res
+
+
+def _standardised(
+    b: BinnedProfiles, name: str, signed: bool, window_s: float
+) -> tuple[Trend, np.ndarray, np.ndarray]:
+    """The trend, the signed or unsigned residual scale at the trend's depths, the standardised residuals."""
+    trend = fit_trend(b, name, window_s)
+    zc = trend.z_m
+    res = b.values[name] - trend.at_bins(b)
     spread = np.sqrt(_per_bin(b, zc, res**2))
     spread = np.maximum(spread, 1e-3 * float(spread.max()) + 1e-12)
     if signed and name != VARIABLES[0]:
         zt, mt = mean_profile(b, VARIABLES[0])
         res_t = b.values[VARIABLES[0]] - np.interp(b.depth_m, zt, mt)
-        sign = np.where(_per_bin(b, zc, res * res_t) < 0.0, -1.0, 1.0)
+        res_g = b.values[name] - np.interp(b.depth_m, zc, trend.mean)
+        sign = np.where(_per_bin(b, zc, res_g * res_t) < 0.0, -1.0, 1.0)
         spread = spread * sign
-    return zc, mean, spread, res / np.interp(b.depth_m, zc, spread)
+    return trend, spread, res / np.interp(b.depth_m, zc, spread)
 
 
 #: Vertical ranges tried besides the weighted-least-squares one (see :func:`fit_variable`).
@@ -275,25 +284,47 @@ def fit_variable(
     displacement moves the whole column) that the fit runs to long ranges which make a cast's whole column
     one neighbourhood; so with ``select_range_z`` the vertical range is chosen among the WLS value and
     :data:`RANGE_Z_CANDIDATES_M` by leave-one-profile-out error on every fifth cast (disclosed in metrics);
-    an ``auto`` estimator chooses the covariance family the same way, per variable.
+    an ``auto`` estimator chooses the covariance family the same way, per variable. With several
+    ``trend_windows_s`` the whole fit is made for each window and the one with the lowest
+    :func:`_trend_score` is kept.
     """
+    fits = [
+        _fit_window(b, name, estimator, w, seed=seed, select_range_z=select_range_z)
+        for w in estimator.trend_windows_s
+    ]
+    if len(fits) == 1 or b.n_casts < 6:
+        return fits[0]
+    scores = [_trend_score(f, b) for f in fits]
+    return fits[int(np.argmin(scores))]
+
+
+def _trend_score(fit: VariableFit, b: BinnedProfiles) -> float:
+    """The score that chooses the trend's window: the buffered selection score of the finished fit."""
+    return _selection_score(fit, b, fit.estimator.nested_buffer_s)
+
+
+def _fit_window(
+    b: BinnedProfiles, name: str, estimator: Estimator, window_s: float, *, seed: int, select_range_z: bool
+) -> VariableFit:
+    """:func:`fit_variable` for one trend window."""
     choice = {"auto": SELECT_FAMILIES, "select": SELECT_FAMILIES_SHORT}
     families = choice.get(estimator.family, (estimator.family,))
     signs = (True, False) if estimator.select_sign else (estimator.signed,)
     best: tuple[float, VariableFit] | None = None
     for signed in signs:
         est = replace(estimator, signed=signed)
-        zc, mean, spread, res = residuals(b, name, signed)
+        zc, mean, spread, res = residuals(b, name, signed, window_s)
         emp = empirical(b.x_m, b.y_m, b.depth_m, b.t_s, res, b.cast, seed=seed)
         for family in families:
-            fit = VariableFit(name, zc, mean, spread, fit_metric(emp, family), estimator=est)
+            fit = VariableFit(
+                name, zc, mean, spread, fit_metric(emp, family), estimator=est, trend_window_s=window_s
+            )
             fit.wls_range_z_m = fit.model.range_z_m
             can_select = select_range_z and b.n_casts >= 6
             if not can_select and len(families) * len(signs) == 1:
                 return _with_nested(fit, b)
             for rz in (fit.model.range_z_m, *RANGE_Z_CANDIDATES_M) if can_select else (fit.model.range_z_m,):
-                trial = VariableFit(name, zc, mean, spread, replace(fit.model, range_z_m=rz), estimator=est)
-                trial.wls_range_z_m = fit.wls_range_z_m
+                trial = replace(fit, model=replace(fit.model, range_z_m=rz))
                 rmse = _selection_score(trial, b)
                 if best is None or rmse < best[0]:
                     best = (rmse, trial)
@@ -415,7 +446,8 @@ def krige_points(
     runner: Runner | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Trend + kriged residual (and its variance) at points, from the bins of ``b`` (trend refit on ``b``)."""
-    zc, mean, spread, res = residuals(b, fit.name, fit.estimator.signed)
+    trend, spread, res = _standardised(b, fit.name, fit.estimator.signed, fit.trend_window_s)
+    zc = trend.z_m
     m = fit.model
     data = m.scale(b.x_m, b.y_m, b.depth_m, b.t_s)
     tgt = m.scale(x, y, z, t)
@@ -430,7 +462,7 @@ def krige_points(
     # trend (the residual changes sign), but the variance takes the magnitude of the scale
     sd = np.interp(z, zc, spread)
     sd_abs = np.interp(z, zc, np.abs(spread))
-    return np.interp(z, zc, mean) + sd * r.estimate, sd_abs**2 * r.variance
+    return trend.at(z, t) + sd * r.estimate, sd_abs**2 * r.variance
 
 
 def krige_grid(
@@ -442,6 +474,11 @@ def krige_grid(
     est, var = krige_points(b, fit, x, y, z, t, n_neighbours=fit.estimator.n_neighbours, runner=runner)
     shape = (grid.nx, grid.ny, grid.nz)
     return FieldEstimate(est.reshape(shape), var.reshape(shape))
+
+
+def trend_window_h(fit: VariableFit) -> float | None:
+    """The fit's trend window in hours for metrics.json (None: the mean profile of all casts)."""
+    return fit.trend_window_s / 3600.0 if math.isfinite(fit.trend_window_s) else None
 
 
 def time_scale(fit: VariableFit) -> float:
@@ -501,7 +538,7 @@ def cross_validate(
         here = b.cast == c
         if not here.any() or here.all():
             continue
-        out_casts = _buffer(b, c, buffer_s)
+        out_casts = held_out_casts(b, c, buffer_s)
         rest = b.subset(~np.isin(b.cast, out_casts))
         if rest.n == 0:
             continue
@@ -511,7 +548,7 @@ def cross_validate(
         est, var = krige_points(rest, fit, x, y, z, t, n_neighbours=nn)
         errs["kriging"].append(est - truth)
         # a held-out bin is an observation: its error includes the nugget (measurement and small scales)
-        zc, _m, spread, _r = residuals(rest, fit.name, fit.estimator.signed)
+        zc, _m, spread, _r = residuals(rest, fit.name, fit.estimator.signed, fit.trend_window_s)
         var_obs.append(var + fit.model.nugget * np.interp(z, zc, np.abs(spread)) ** 2)
         if baselines:
             for k, v in baselines_at(b, fit.name, x, y, z, t, scale, exclude_cast=out_casts).items():
@@ -524,14 +561,6 @@ def cross_validate(
         if ok.any():  # the 95th percentile of |error| / std, in units of the normal's 1.96
             out["kriging"]["z_ratio_95"] = float(np.quantile(np.abs(e[ok]) / np.sqrt(v[ok]), 0.95) / Z95)
     return out
-
-
-def _buffer(b: BinnedProfiles, c: int, buffer_s: float) -> np.ndarray:
-    """Cast ``c`` and, with ``buffer_s`` > 0, the same vehicle's casts within ``buffer_s`` of it in time."""
-    if buffer_s <= 0.0:
-        return np.array([c])
-    same = b.cast_system_id == b.cast_system_id[c]
-    return np.flatnonzero(same & (np.abs(b.cast_t_s - b.cast_t_s[c]) <= buffer_s))
 
 
 @dataclass
