@@ -39,7 +39,7 @@ from protocol.enums import DuvMode
 M = DuvMode
 
 
-#: The slot names, outside the class: a natively compiled class (docs/hil.md, "Native build") has no
+#: The slot names, outside the class: a natively compiled class (docs/hil.md, "Fourth round") has no
 #: __slots__ to iterate.
 _TELEMETRY_FIELDS: tuple[str, ...] = (
     "t_s",

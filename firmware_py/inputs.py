@@ -16,7 +16,7 @@ import math
 _NAN = math.nan
 
 
-#: The slot names, outside the class: a natively compiled class (docs/hil.md, "Native build") has no
+#: The slot names, outside the class: a natively compiled class (docs/hil.md, "Fourth round") has no
 #: __slots__ to iterate.
 SENSOR_INPUT_FIELDS: tuple[str, ...] = (
     # depth sensor

@@ -48,7 +48,7 @@ class SensorsLike(Protocol):
     def update(self, truth: Truth) -> int: ...
 
 
-#: The slot names, outside the class: a natively compiled class (docs/hil.md, "Native build") has no
+#: The slot names, outside the class: a natively compiled class (docs/hil.md, "Fourth round") has no
 #: __slots__ to iterate.
 _WATER_SAMPLE_FIELDS: tuple[str, ...] = (
     "temperature_c",

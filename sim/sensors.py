@@ -63,7 +63,7 @@ _READING_ZERO: dict[str, bool | int] = {
     "gps_sats": 0,
 }
 
-#: The slot names, outside the class: a natively compiled class (docs/hil.md, "Native build") has no
+#: The slot names, outside the class: a natively compiled class (docs/hil.md, "Fourth round") has no
 #: __slots__ to iterate.
 READING_FIELDS: tuple[str, ...] = (
     "pressure_dbar",
@@ -146,7 +146,7 @@ class SensorReadings:
     t_fb_s: float
 
     def __init__(self) -> None:
-        # Each slot gets a value of its declared type: the compiled build (docs/hil.md, "Native build")
+        # Each slot gets a value of its declared type: the compiled build (docs/hil.md, "Fourth round")
         # checks the types of attribute assignments.
         for name in READING_FIELDS:
             setattr(self, name, -1.0 if name.startswith("t_") else _READING_ZERO.get(name, 0.0))

@@ -7,7 +7,7 @@ Frames as in docs/model.md: inertial x north, y east, z down (z = depth); body x
 
 from __future__ import annotations
 
-#: The slot names, outside the class: a natively compiled class (docs/hil.md, "Native build") has no
+#: The slot names, outside the class: a natively compiled class (docs/hil.md, "Fourth round") has no
 #: __slots__ to iterate.
 _TRUTH_FIELDS: tuple[str, ...] = (
     "t_s",

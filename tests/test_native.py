@@ -57,7 +57,7 @@ def _fake_build(tmp_path: Path, *, stale: bool) -> Path:
 def test_built_where_a_compiler_is() -> None:
     """With a C compiler (CI has one), ``make venv``/``make test`` built the native modules and they load."""
     if shutil.which("cc") is None:
-        pytest.skip("no C compiler: the Python sources run (docs/hil.md, 'Native build')")
+        pytest.skip("no C compiler: the Python sources run (docs/hil.md, 'Fourth round')")
     status = _probe()
     assert status["active"] is True, status["reason"]
     assert str(status["flight"]).endswith(".so") and str(status["plant"]).endswith(".so")

@@ -6,7 +6,7 @@ Angles in radians; pitch positive nose up (Argo descent hangs at -pi/2), heading
 
 from __future__ import annotations
 
-#: The slot names, outside the class: a natively compiled class (docs/hil.md, "Native build") has no
+#: The slot names, outside the class: a natively compiled class (docs/hil.md, "Fourth round") has no
 #: __slots__ to iterate.
 _NAV_STATE_FIELDS: tuple[str, ...] = (
     "t_s",
@@ -53,7 +53,7 @@ class NavState:
             setattr(self, name, 0.0)
 
 
-#: The slot names, outside the class: a natively compiled class (docs/hil.md, "Native build") has no
+#: The slot names, outside the class: a natively compiled class (docs/hil.md, "Fourth round") has no
 #: __slots__ to iterate.
 _SETPOINT_FIELDS: tuple[str, ...] = ("theta_d", "psi_d", "u_d", "theta_d_dot", "psi_d_dot", "u_d_dot")
 

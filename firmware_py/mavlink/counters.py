@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-#: The slot names, outside the class: a natively compiled class (docs/hil.md, "Native build") has no
+#: The slot names, outside the class: a natively compiled class (docs/hil.md, "Fourth round") has no
 #: __slots__ to iterate.
 _COUNTER_FIELDS: tuple[str, ...] = (
     "rx_ok",
