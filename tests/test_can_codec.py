@@ -254,16 +254,3 @@ def test_generated_index_constants_match_codecs() -> None:
         assert (codec.frame_id, codec.length) == (cls.FRAME_ID, cls.LENGTH)
         for i, name in enumerate(codec.signal_names):
             assert getattr(cls, name) == i == codec.index(name)
-
-
-def test_the_codecs_run_the_generated_module() -> None:
-    """protocol/can/codecs_generated.py is current (the docs check covers it too) and its functions are bound:
-    they are what the native build compiles."""
-    from protocol.can import codec as codec_mod
-    from protocol.can import codecs_generated as gen
-
-    assert codec_mod.MODULE_BOUND is True
-    assert codec_mod.sources_digest(CODECS) == gen.SOURCE_SHA256
-    for c in CODECS.values():
-        assert c.encode_into is getattr(gen, f"encode_{c.name}")
-        assert c.decode_into is getattr(gen, f"decode_{c.name}")

@@ -18,7 +18,6 @@ DBC conventions this module relies on (checked at import; a DBC that breaks them
 
 from __future__ import annotations
 
-import hashlib
 import math
 import struct
 from collections.abc import Mapping, Sequence
@@ -413,32 +412,3 @@ CODECS: dict[str, FrameCodec]
 DATABASE, CODECS = _load()
 #: Every frame codec by 11-bit frame id.
 BY_ID: dict[int, FrameCodec] = {c.frame_id: c for c in CODECS.values()}
-
-
-def sources_digest(codecs: Mapping[str, FrameCodec]) -> str:
-    """SHA-256 of every frame's generated source (:attr:`FrameCodec.source`), in frame-id order."""
-    digest = hashlib.sha256()
-    for c in sorted(codecs.values(), key=lambda c: c.frame_id):
-        digest.update(c.source.encode())
-    return digest.hexdigest()
-
-
-def _bind_module(codecs: Mapping[str, FrameCodec]) -> bool:
-    """Run the functions of protocol/can/codecs_generated.py instead of the exec'd ones, when they are the
-    same sources (``duv can docs`` writes that module; the native build compiles it). True when bound."""
-    try:
-        from protocol.can import codecs_generated as gen
-    except ImportError:  # not written yet (``duv can docs`` writes it from these codecs)
-        return False
-    if sources_digest(codecs) != gen.SOURCE_SHA256:
-        return False  # the DBC or the generator changed and the module was not rewritten: keep exec's
-    gen.bind(codecs)
-    for c in codecs.values():
-        c.encode_into = cast(EncodeFn, getattr(gen, f"encode_{c.name}"))
-        c.decode_into = cast(DecodeFn, getattr(gen, f"decode_{c.name}"))
-    return True
-
-
-#: True when the codecs run protocol/can/codecs_generated.py's functions (the same sources, compiled by the
-#: native build), False when they run the functions exec'd above (that module is out of date).
-MODULE_BOUND: bool = _bind_module(CODECS)
