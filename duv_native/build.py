@@ -74,6 +74,7 @@ MODULES: tuple[str, ...] = (
     "firmware_py/scheduler.py",
     "firmware_py/sequencer.py",
     "firmware_py/udp_link.py",
+    "protocol/can/codecs_typed.py",
     "protocol/can/crc.py",
     "protocol/can/health.py",
     "protocol/can/status.py",

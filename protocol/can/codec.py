@@ -143,8 +143,12 @@ class FrameCodec:
             "_codec": self,
         }
         exec(compile(self.source, f"<codec {self.name}>", "exec"), namespace)
-        self.encode_into = cast(EncodeFn, namespace["encode_into"])
-        self.decode_into = cast(DecodeFn, namespace["decode_into"])
+        #: The ``exec``'d functions; ``encode_into``/``decode_into`` are these or their compiled twins in
+        #: protocol/can/codecs_typed.py (see :data:`TYPED_UNBOUND_REASON`).
+        self.exec_encode_into = cast(EncodeFn, namespace["encode_into"])
+        self.exec_decode_into = cast(DecodeFn, namespace["decode_into"])
+        self.encode_into = self.exec_encode_into
+        self.decode_into = self.exec_decode_into
 
     def _build_specs(self, message: Any, policy_names: Sequence[str]) -> tuple[SignalSpec, ...]:
         where = f"{DBC_PATH.name}: frame {message.name}"
@@ -412,3 +416,33 @@ CODECS: dict[str, FrameCodec]
 DATABASE, CODECS = _load()
 #: Every frame codec by 11-bit frame id.
 BY_ID: dict[int, FrameCodec] = {c.frame_id: c for c in CODECS.values()}
+
+
+def _bind_typed(codecs: Mapping[str, FrameCodec]) -> str:
+    """Run protocol/can/codecs_typed.py's functions in place of the ``exec``'d ones when the native build is
+    loaded and that module is the generator's output for these codecs; returns why not ("" when bound).
+
+    Interpreted, the ``exec``'d functions are the faster of the two (they lean on ``struct``); compiled, the
+    typed ones are (plain C arithmetic). Both give the same bytes, values and status.
+    """
+    import duv_native
+
+    if not duv_native.STATUS.active:
+        return "the native build is not loaded"
+    try:
+        from protocol.can import codecs_typed as gen
+    except ImportError:  # not written yet: duv can docs writes it
+        return "protocol/can/codecs_typed.py is missing (duv can docs)"
+    from protocol.can.codegen_typed import body_digest, render_body
+
+    if body_digest(render_body(codecs.values())) != gen.BODY_SHA256:
+        return "protocol/can/codecs_typed.py is not current (duv can docs)"
+    gen.bind(codecs)
+    for c in codecs.values():
+        c.encode_into = cast(EncodeFn, getattr(gen, f"encode_{c.name}"))
+        c.decode_into = cast(DecodeFn, getattr(gen, f"decode_{c.name}"))
+    return ""
+
+
+#: Why the codecs run the ``exec``'d functions ("" when they run protocol/can/codecs_typed.py's, compiled).
+TYPED_UNBOUND_REASON: str = _bind_typed(CODECS)
