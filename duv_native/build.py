@@ -62,6 +62,7 @@ MODULES: tuple[str, ...] = (
     "firmware_py/mavlink/parameters.py",
     "firmware_py/mavlink/receiver.py",
     "firmware_py/mavlink/streams.py",
+    "firmware_py/mavlink/fastpack.py",
     "firmware_py/mavlink/telemetry.py",
     "firmware_py/mavlink_endpoint.py",
     "firmware_py/mission.py",

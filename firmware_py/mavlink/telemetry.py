@@ -15,6 +15,7 @@ from typing import Any, Final
 import protocol.mavlink as pm
 from firmware_py.flight import FlightSoftware
 from firmware_py.mavlink.counters import EndpointCounters
+from firmware_py.mavlink.fastpack import StreamPacker
 from firmware_py.mavlink.streams import STREAM_OF_MSG, STREAMS, StreamSchedule
 from protocol.enums import Actuator, DuvMode, Fault
 
@@ -27,6 +28,20 @@ INT32_UNKNOWN: Final[int] = 2**31 - 1
 UINT16_UNKNOWN: Final[int] = 65535
 _J_PER_WH: Final[float] = 3600.0
 _HEARTBEAT_ID: Final[int] = int(_mod.MAVLINK_MSG_ID_HEARTBEAT)
+
+# One packer per streamed message (firmware_py/mavlink/fastpack.py: pymavlink's bytes, fewer steps).
+_ATTITUDE: Final = StreamPacker(_mod.MAVLink_attitude_message)
+_BATTERY_STATUS: Final = StreamPacker(_mod.MAVLink_battery_status_message)
+_DUV_ACTUATOR_STATE: Final = StreamPacker(_mod.MAVLink_duv_actuator_state_message)
+_DUV_CTD_SAMPLE: Final = StreamPacker(_mod.MAVLink_duv_ctd_sample_message)
+_DUV_CURRENT_ESTIMATE: Final = StreamPacker(_mod.MAVLink_duv_current_estimate_message)
+_DUV_MODE_DETAIL: Final = StreamPacker(_mod.MAVLink_duv_mode_detail_message)
+_DUV_SCHED_STATS: Final = StreamPacker(_mod.MAVLink_duv_sched_stats_message)
+_GLOBAL_POSITION_INT: Final = StreamPacker(_mod.MAVLink_global_position_int_message)
+_HEARTBEAT: Final = StreamPacker(_mod.MAVLink_heartbeat_message)
+_MISSION_CURRENT: Final = StreamPacker(_mod.MAVLink_mission_current_message)
+_SCALED_PRESSURE: Final = StreamPacker(_mod.MAVLink_scaled_pressure_message)
+_SYS_STATUS: Final = StreamPacker(_mod.MAVLink_sys_status_message)
 
 _DIVE_MODES: Final[frozenset[DuvMode]] = frozenset(
     {
@@ -108,18 +123,17 @@ class Telemetry:
         t, cond, temp, pres, depth = self._last_ctd
         est = self.fw.estimator
         by_gps = est.at_surface and est.has_fix and self.fw.inputs.gps_fix > 0.0
-        self._mav.send(
-            self._mav.duv_ctd_sample_encode(
-                self._boot_ms(t),
-                self.ctd_seq,
-                cond,
-                temp,
-                pres,
-                depth,
-                _deg_e7(est.lat_deg),
-                _deg_e7(est.lon_deg),
-                0 if by_gps else 1,
-            )
+        _DUV_CTD_SAMPLE.send(
+            self._mav,
+            self._boot_ms(t),
+            self.ctd_seq,
+            cond,
+            temp,
+            pres,
+            depth,
+            _deg_e7(est.lat_deg),
+            _deg_e7(est.lon_deg),
+            0 if by_gps else 1,
         )
 
     def _mission_state(self) -> int:
@@ -172,18 +186,17 @@ class Telemetry:
         fw = self.fw
         ms = self._boot_ms(t_s)
         if msg_id == _HEARTBEAT_ID:
-            mav.send(
-                mav.heartbeat_encode(
-                    pm.DUV_MAV_TYPE,
-                    pm.DUV_MAV_AUTOPILOT,
-                    int(_mod.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED),
-                    int(fw.mode),
-                    self._system_status(),
-                )
+            _HEARTBEAT.send(
+                mav,
+                pm.DUV_MAV_TYPE,
+                pm.DUV_MAV_AUTOPILOT,
+                int(_mod.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED),
+                int(fw.mode),
+                self._system_status(),
             )
         elif msg_id == _mod.MAVLINK_MSG_ID_ATTITUDE:
             nav = fw.nav
-            mav.send(mav.attitude_encode(ms, nav.phi, nav.theta, nav.psi, nav.p, nav.q, nav.r))
+            _ATTITUDE.send(mav, ms, nav.phi, nav.theta, nav.psi, nav.p, nav.q, nav.r)
         elif msg_id == _mod.MAVLINK_MSG_ID_GLOBAL_POSITION_INT:
             self._send_global_position(ms)
         elif msg_id == _mod.MAVLINK_MSG_ID_SCALED_PRESSURE:
@@ -191,37 +204,32 @@ class Telemetry:
             p = si.pressure_dbar
             hpa_abs = (p + ATM_DBAR) * 100.0 if p == p else 0.0
             hpa_sea = p * 100.0 if p == p else 0.0
-            mav.send(
-                mav.scaled_pressure_encode(
-                    ms, hpa_abs, hpa_sea, _clamp_int(si.ctd_temp_c * 100.0, -32768, 32767)
-                )
-            )
+            _SCALED_PRESSURE.send(mav, ms, hpa_abs, hpa_sea, _clamp_int(si.ctd_temp_c * 100.0, -32768, 32767))
         elif msg_id == _mod.MAVLINK_MSG_ID_SYS_STATUS:
             self._send_sys_status()
         elif msg_id == _mod.MAVLINK_MSG_ID_BATTERY_STATUS:
             self._send_battery_status()
         elif msg_id == _mod.MAVLINK_MSG_ID_MISSION_CURRENT:
             seq = fw.sequencer
-            mav.send(mav.mission_current_encode(seq.leg_index, seq.n_legs, self._mission_state()))
+            _MISSION_CURRENT.send(mav, seq.leg_index, seq.n_legs, self._mission_state())
         elif msg_id == pm.MSG_ID_DUV_MODE_DETAIL:
             self._send_mode_detail(t_s, ms)
         elif msg_id == pm.MSG_ID_DUV_ACTUATOR_STATE:
             self._send_actuator_state(ms)
         elif msg_id == pm.MSG_ID_DUV_CURRENT_ESTIMATE:
             cur = fw.estimator.current
-            mav.send(mav.duv_current_estimate_encode(ms, cur.north_mps, cur.east_mps, cur.updates % 65536))
+            _DUV_CURRENT_ESTIMATE.send(mav, ms, cur.north_mps, cur.east_mps, cur.updates % 65536)
         else:  # DUV_SCHED_STATS
             g = fw.ctl_group
-            mav.send(
-                mav.duv_sched_stats_encode(
-                    ms,
-                    g.runs % (1 << 32),
-                    g.overruns % (1 << 32),
-                    _clamp_int(g.max_jitter_us, 0, 2**32 - 1),
-                    _clamp_int(g.max_exec_us, 0, 2**32 - 1),
-                    _clamp_int(fw.sched_prm.SCH_CTL_PER_S * 1e6, 0, 2**32 - 1),
-                    self.counters.bad_frames() % (1 << 32),
-                )
+            _DUV_SCHED_STATS.send(
+                mav,
+                ms,
+                g.runs % (1 << 32),
+                g.overruns % (1 << 32),
+                _clamp_int(g.max_jitter_us, 0, 2**32 - 1),
+                _clamp_int(g.max_exec_us, 0, 2**32 - 1),
+                _clamp_int(fw.sched_prm.SCH_CTL_PER_S * 1e6, 0, 2**32 - 1),
+                self.counters.bad_frames() % (1 << 32),
             )
 
     def _system_status(self) -> int:
@@ -244,18 +252,17 @@ class Telemetry:
         vh = est.horiz_speed_mps * 100.0
         hdg_cdeg = math.degrees(nav.psi) % 360.0 * 100.0
         hdg = UINT16_UNKNOWN if hdg_cdeg != hdg_cdeg else int(hdg_cdeg) % 36000
-        self._mav.send(
-            self._mav.global_position_int_encode(
-                ms,
-                _deg_e7(est.lat_deg),
-                _deg_e7(est.lon_deg),
-                depth_mm,
-                depth_mm,
-                _clamp_int(vh * math.cos(nav.psi), -32768, 32767),
-                _clamp_int(vh * math.sin(nav.psi), -32768, 32767),
-                _clamp_int(nav.depth_rate_mps * 100.0, -32768, 32767),
-                hdg,
-            )
+        _GLOBAL_POSITION_INT.send(
+            self._mav,
+            ms,
+            _deg_e7(est.lat_deg),
+            _deg_e7(est.lon_deg),
+            depth_mm,
+            depth_mm,
+            _clamp_int(vh * math.cos(nav.psi), -32768, 32767),
+            _clamp_int(vh * math.sin(nav.psi), -32768, 32767),
+            _clamp_int(nav.depth_rate_mps * 100.0, -32768, 32767),
+            hdg,
         )
 
     def _sensor_health(self) -> int:
@@ -276,23 +283,22 @@ class Telemetry:
         load = _clamp_int(g.last_exec_us / (fw.sched_prm.SCH_CTL_PER_S * 1e6) * 1000.0, 0, 1000)
         mv = UINT16_UNKNOWN if si.batt_v != si.batt_v else _clamp_int(si.batt_v * 1000.0, 0, 65534)
         ca = -1 if si.batt_a != si.batt_a else _clamp_int(si.batt_a * 100.0, -32768, 32767)
-        self._mav.send(
-            self._mav.sys_status_encode(
-                _SENSOR_BITS,
-                _SENSOR_BITS,
-                self._sensor_health(),
-                load,
-                mv,
-                ca,
-                -1,  # remaining [%]: the power node reports energy, not capacity
-                0,
-                self.counters.bad_frames() % 65536,
-                # errors_count1..3: CAN frames the firmware refused (corrupt, stale/replayed, unknown id)
-                _clamp_int(si.can_rx_corrupt, 0, 65535),
-                _clamp_int(si.can_rx_stale, 0, 65535),
-                _clamp_int(si.can_rx_unknown, 0, 65535),
-                0,
-            )
+        _SYS_STATUS.send(
+            self._mav,
+            _SENSOR_BITS,
+            _SENSOR_BITS,
+            self._sensor_health(),
+            load,
+            mv,
+            ca,
+            -1,  # remaining [%]: the power node reports energy, not capacity
+            0,
+            self.counters.bad_frames() % 65536,
+            # errors_count1..3: CAN frames the firmware refused (corrupt, stale/replayed, unknown id)
+            _clamp_int(si.can_rx_corrupt, 0, 65535),
+            _clamp_int(si.can_rx_stale, 0, 65535),
+            _clamp_int(si.can_rx_unknown, 0, 65535),
+            0,
         )
 
     def _send_battery_status(self) -> None:
@@ -304,18 +310,17 @@ class Telemetry:
         mv = UINT16_UNKNOWN if si.batt_v != si.batt_v else _clamp_int(si.batt_v * 1000.0, 0, 65534)
         ca = -1 if si.batt_a != si.batt_a else _clamp_int(si.batt_a * 100.0, -32768, 32767)
         cells = [mv] + [UINT16_UNKNOWN] * 9  # pack voltage in cell 0 (no per-cell data)
-        self._mav.send(
-            self._mav.battery_status_encode(
-                0,
-                int(_mod.MAV_BATTERY_FUNCTION_ALL),
-                int(_mod.MAV_BATTERY_TYPE_LION),
-                32767,  # temperature unknown
-                cells,
-                ca,
-                -1,
-                consumed_hj,
-                -1,
-            )
+        _BATTERY_STATUS.send(
+            self._mav,
+            0,
+            int(_mod.MAV_BATTERY_FUNCTION_ALL),
+            int(_mod.MAV_BATTERY_TYPE_LION),
+            32767,  # temperature unknown
+            cells,
+            ca,
+            -1,
+            consumed_hj,
+            -1,
         )
 
     def _depth_target_m(self) -> float:
@@ -336,19 +341,18 @@ class Telemetry:
         seq = fw.sequencer
         sp = fw.setpoint
         t_in = t_s - seq.phase_t0_s
-        self._mav.send(
-            self._mav.duv_mode_detail_encode(
-                ms,
-                int(fw.mode),
-                seq.leg_index % 65536,
-                seq.yo_count % 65536,
-                sp.theta_d,
-                sp.psi_d,
-                sp.u_d,
-                self._depth_target_m(),
-                int(fw.failsafes.active) & 0xFFFFFFFF,
-                t_in if t_in == t_in else 0.0,
-            )
+        _DUV_MODE_DETAIL.send(
+            self._mav,
+            ms,
+            int(fw.mode),
+            seq.leg_index % 65536,
+            seq.yo_count % 65536,
+            sp.theta_d,
+            sp.psi_d,
+            sp.u_d,
+            self._depth_target_m(),
+            int(fw.failsafes.active) & 0xFFFFFFFF,
+            t_in if t_in == t_in else 0.0,
         )
 
     def _send_actuator_state(self, ms: int) -> None:
@@ -370,20 +374,19 @@ class Telemetry:
         if abs(tg.gamma_dot) >= act.ACT_GAM_RATE:
             flags |= _BIT_ROTATOR
         dropped = tg.release_drop_weight or si.drop_weight_released > 0.5
-        self._mav.send(
-            self._mav.duv_actuator_state_encode(
-                ms,
-                si.m_b_kg,
-                tg.m_b_kg,
-                tg.m_b_dot,
-                math.nan,  # oil volume: no feedback for it in SensorInputs yet
-                si.r_mrx_m,
-                tg.r_mrx_m,
-                tg.r_mrx_dot,
-                si.gamma_rad,
-                tg.gamma_rad,
-                tg.gamma_dot,
-                flags,
-                1 if dropped else 0,
-            )
+        _DUV_ACTUATOR_STATE.send(
+            self._mav,
+            ms,
+            si.m_b_kg,
+            tg.m_b_kg,
+            tg.m_b_dot,
+            math.nan,  # oil volume: no feedback for it in SensorInputs yet
+            si.r_mrx_m,
+            tg.r_mrx_m,
+            tg.r_mrx_dot,
+            si.gamma_rad,
+            tg.gamma_rad,
+            tg.gamma_dot,
+            flags,
+            1 if dropped else 0,
         )
