@@ -31,8 +31,8 @@ ROOT = Path(__file__).resolve().parents[1]
 
 #: Sources compiled, relative to the repository. Package ``__init__`` files stay Python (they import this
 #: package's finder); so do modules that read files beside themselves (``__file__``), Protocol classes and
-#: sim/ocean.py, whose OceanConfig takes user input: a compiled constructor raises TypeError on a wrongly
-#: typed field before the ConfigError its validation gives.
+#: sim/ocean_config.py, whose OceanConfig takes user input: a compiled constructor raises TypeError on a
+#: wrongly typed field before the ConfigError its validation gives.
 MODULES: tuple[str, ...] = (
     "firmware_py/can_bus.py",
     "firmware_py/can_node.py",
@@ -87,7 +87,9 @@ MODULES: tuple[str, ...] = (
     "sim/actuators.py",
     "sim/can_node.py",
     "sim/dynamics.py",
+    "sim/ocean.py",
     "sim/plant.py",
+    "sim/rigid_body_math.py",
     "sim/sensors.py",
     "sim/truth.py",
     "tools/gcs/lockstep.py",

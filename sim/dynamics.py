@@ -1,6 +1,6 @@
 """6-DOF rigid-body dynamics of the DUV with internal moving masses and quasi-steady hydrodynamics.
 
-The physics core: plain floats in, plain floats out; the RK4 arithmetic is in :mod:`sim.rigid_body_kernel`.
+The physics core: plain floats in, plain floats out; the RK4 arithmetic is in :mod:`sim.rigid_body_math`.
 Notation as in docs/model.md (paper Eqs. 4-25): inertial frame x north, y east, z down; body frame x bow,
 y starboard, z keel, origin at the centre of buoyancy (CB). State (13 floats, one list): position
 b = (x, y, z) [m], attitude quaternion body->inertial (q0, q1, q2, q3), body velocity V = (u, v, w) [m/s],
@@ -23,10 +23,17 @@ from __future__ import annotations
 
 from math import asin, atan2, cos, sin, sqrt
 
-from sim import rigid_body_kernel
-from sim.rigid_body_kernel import G_MPS2
+from sim import rigid_body_kernel, rigid_body_math
+from sim.rigid_body_math import G_MPS2, State
 
 N_STATE = 13
+
+
+def _state(x: list[float]) -> State:
+    """The state list as the kernel's fixed 13-tuple (compiled: a C struct, nothing boxed)."""
+    return (x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7], x[8], x[9], x[10], x[11], x[12])
+
+
 # Indices into the state list.
 IX, IY, IZ, IQ0, IQ1, IQ2, IQ3, IU, IV, IW, IP, IQ, IR = range(N_STATE)
 
@@ -173,6 +180,9 @@ class RigidBody:
         self._pack()
         # The coefficients as one tuple of floats for the kernel (they are fixed at construction).
         self._coef = tuple(float(c) for c in self.kernel_coefficients())
+        # The native kernel is called directly (compiled to compiled: the state passes unboxed); the others
+        # through sim.rigid_body_kernel.
+        self._native_kernel = rigid_body_kernel.KERNEL == "native"
         # Load (or compile) the kernel now, not at the first step: a real-time or paced run must not stall
         # ~0.3-1 s at its first step, with its live link already up. A hull at rest, level, at 1 m.
         rigid_body_kernel.rk4(
@@ -272,18 +282,30 @@ class RigidBody:
     # ------------------------------------------------------------------ equations of motion
     def derivative(self, x: list[float], out: list[float]) -> None:
         """Write dx/dt of state ``x`` into ``out`` (both lists of 13 floats)."""
-        out[:] = rigid_body_kernel.rates(
-            tuple(x), self._inputs, self._solve, self._coef, self.free_surface, self.hydrodynamics
-        )
+        state = _state(x)
+        if self._native_kernel:
+            out[:] = rigid_body_math.rates(
+                state, self._inputs, self._solve, self._coef, self.free_surface, self.hydrodynamics
+            )
+        else:
+            out[:] = rigid_body_kernel.rates(
+                state, self._inputs, self._solve, self._coef, self.free_surface, self.hydrodynamics
+            )
 
     def step(self, x: list[float], dt_s: float) -> None:
         """Advance state ``x`` in place by ``dt_s`` with classical RK4; renormalise the quaternion.
 
-        The arithmetic is :mod:`sim.rigid_body_kernel` (compiled with numba or not: the same bits).
+        The arithmetic is :mod:`sim.rigid_body_math`, run as :mod:`sim.rigid_body_kernel` chose (same bits).
         """
-        x[:] = rigid_body_kernel.rk4(
-            tuple(x), dt_s, self._inputs, self._solve, self._coef, self.free_surface, self.hydrodynamics
-        )
+        state = _state(x)
+        if self._native_kernel:
+            x[:] = rigid_body_math.rk4(
+                state, dt_s, self._inputs, self._solve, self._coef, self.free_surface, self.hydrodynamics
+            )
+        else:
+            x[:] = rigid_body_kernel.rk4(
+                state, dt_s, self._inputs, self._solve, self._coef, self.free_surface, self.hydrodynamics
+            )
         self.update_diagnostics(x)
 
     def kernel_coefficients(self) -> tuple[float, ...]:

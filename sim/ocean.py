@@ -22,18 +22,26 @@ and the internal waves' vertical velocity d(eta)/dt. ``currents=False`` is the p
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
-from dataclasses import dataclass, fields
-from typing import Any
 
 import numpy as np
 
+from sim.ocean_config import OceanConfig
 from sim.ocean_profiles import DepthTables, teos10_state
-from userinput.errors import ConfigError
 
-_SOURCE = "OceanConfig"
-_POLARITIES = ("warm", "cold", "random")
-_PROFILES = ("south_china_sea",)
+__all__ = ["SAMPLE_FIELDS", "Ocean", "OceanConfig", "OceanSample"]
+
+
+#: The fields of an :class:`OceanSample` (kept here: a natively compiled class has no ``__slots__`` to read).
+SAMPLE_FIELDS = (
+    "temperature_c",
+    "salinity_psu",
+    "conductivity_s_per_m",
+    "pressure_dbar",
+    "density_kg_m3",
+    "current_n_mps",
+    "current_e_mps",
+    "current_d_mps",
+)
 
 
 class OceanSample:
@@ -43,16 +51,7 @@ class OceanSample:
     m/s (current, inertial north/east/down).
     """
 
-    __slots__ = (
-        "temperature_c",
-        "salinity_psu",
-        "conductivity_s_per_m",
-        "pressure_dbar",
-        "density_kg_m3",
-        "current_n_mps",
-        "current_e_mps",
-        "current_d_mps",
-    )
+    __slots__ = SAMPLE_FIELDS
 
     def __init__(self) -> None:
         self.temperature_c = 0.0
@@ -63,110 +62,6 @@ class OceanSample:
         self.current_n_mps = 0.0
         self.current_e_mps = 0.0
         self.current_d_mps = 0.0
-
-
-def _check(name: str, value: float, lo: float, hi: float, unit: str) -> None:
-    if not isinstance(value, (int, float)) or isinstance(value, bool) or not (lo <= value <= hi):
-        raise ConfigError(_SOURCE, name, f"must be a number in [{lo:g}, {hi:g}] {unit} (got {value!r})")
-
-
-def _check_flag(name: str, value: object) -> None:
-    if not isinstance(value, bool):
-        raise ConfigError(_SOURCE, name, f"must be true or false (got {value!r})")
-
-
-@dataclass(frozen=True)
-class OceanConfig:
-    """Ocean parameters (SI units; angles in degrees). Validated on construction.
-
-    The defaults describe the South China Sea near the paper's trial area: a 50 km warm eddy placed by the
-    seed within ``eddy_placement_radius_m`` of the origin and drifting at 0.07 m/s, an M2-like internal tide
-    (8 m, 12.42 h, 40 km) plus a shorter wave (4 m, 3 h, 15 km), and a 0.15 m/s surface current decaying to
-    0.02 m/s at depth.
-    """
-
-    profile: str = "south_china_sea"
-    latitude_deg: float = 18.0
-    longitude_deg: float = 116.0
-    max_depth_m: float = 6000.0
-    table_step_m: float = 1.0
-    # the 3-D, time-varying perturbation
-    perturbations: bool = True
-    eddy_polarity: str = "warm"  # warm (anticyclonic, isotherms down), cold (cyclonic) or random (seeded)
-    eddy_radius_m: float = 50_000.0  # e-folding radius of the Gaussian, exp(-r^2 / (2 R^2))
-    eddy_displacement_m: float = 20.0  # isotherm displacement at the centre, at the structure's peak
-    eddy_decay_depth_m: float = 800.0  # e-folding depth of the eddy's vertical structure
-    eddy_placement_radius_m: float = 60_000.0  # initial centre uniform in a disc of this radius (seeded)
-    eddy_drift_speed_mps: float = 0.07  # drift direction is seeded
-    eddy_surface_temperature_anomaly_c: float = 0.5  # mixed-layer anomaly at the centre (sign of polarity)
-    eddy_surface_salinity_anomaly_psu: float = 0.05
-    internal_wave_amplitude_m: float = 8.0
-    internal_wave_period_s: float = 44_712.0  # M2, 12.42 h
-    internal_wave_wavelength_m: float = 40_000.0
-    internal_wave2_amplitude_m: float = 4.0
-    internal_wave2_period_s: float = 10_800.0
-    internal_wave2_wavelength_m: float = 15_000.0
-    internal_wave_peak_depth_m: float = 150.0  # mode-1-like shape (z/zp) exp(1 - z/zp)
-    # currents
-    currents: bool = True
-    current_surface_mps: float = 0.15
-    current_deep_mps: float = 0.02
-    current_decay_depth_m: float = 200.0
-    current_toward_deg: float = 45.0  # direction the background current flows toward, clockwise from north
-    eddy_currents: bool = False  # geostrophic swirl of the eddy (needs perturbations)
-    eddy_current_max_mps: float = 0.3  # peak swirl speed, at r = R
-
-    def __post_init__(self) -> None:
-        if self.profile not in _PROFILES:
-            raise ConfigError(
-                _SOURCE, "profile", f"must be one of {', '.join(_PROFILES)} (got {self.profile!r})"
-            )
-        if self.eddy_polarity not in _POLARITIES:
-            raise ConfigError(
-                _SOURCE,
-                "eddy_polarity",
-                f"must be one of {', '.join(_POLARITIES)} (got {self.eddy_polarity!r})",
-            )
-        for flag in ("perturbations", "currents", "eddy_currents"):
-            _check_flag(flag, getattr(self, flag))
-        _check("latitude_deg", self.latitude_deg, -80.0, 80.0, "deg")
-        _check("longitude_deg", self.longitude_deg, -180.0, 360.0, "deg")
-        _check("max_depth_m", self.max_depth_m, 100.0, 11_000.0, "m")
-        _check("table_step_m", self.table_step_m, 0.1, 10.0, "m")
-        _check("eddy_radius_m", self.eddy_radius_m, 1_000.0, 500_000.0, "m")
-        _check("eddy_displacement_m", self.eddy_displacement_m, 0.0, 100.0, "m")
-        _check("eddy_decay_depth_m", self.eddy_decay_depth_m, 50.0, 10_000.0, "m")
-        _check("eddy_placement_radius_m", self.eddy_placement_radius_m, 0.0, 1_000_000.0, "m")
-        _check("eddy_drift_speed_mps", self.eddy_drift_speed_mps, 0.0, 1.0, "m/s")
-        # The fast path linearises in the surface anomaly: larger anomalies would exceed its error budget.
-        _check(
-            "eddy_surface_temperature_anomaly_c", self.eddy_surface_temperature_anomaly_c, 0.0, 1.0, "deg C"
-        )
-        _check("eddy_surface_salinity_anomaly_psu", self.eddy_surface_salinity_anomaly_psu, 0.0, 0.3, "psu")
-        _check("internal_wave_amplitude_m", self.internal_wave_amplitude_m, 0.0, 50.0, "m")
-        _check("internal_wave_period_s", self.internal_wave_period_s, 600.0, 1e6, "s")
-        _check("internal_wave_wavelength_m", self.internal_wave_wavelength_m, 500.0, 1e6, "m")
-        _check("internal_wave2_amplitude_m", self.internal_wave2_amplitude_m, 0.0, 50.0, "m")
-        _check("internal_wave2_period_s", self.internal_wave2_period_s, 600.0, 1e6, "s")
-        _check("internal_wave2_wavelength_m", self.internal_wave2_wavelength_m, 500.0, 1e6, "m")
-        _check("internal_wave_peak_depth_m", self.internal_wave_peak_depth_m, 10.0, 2_000.0, "m")
-        _check("current_surface_mps", self.current_surface_mps, 0.0, 3.0, "m/s")
-        _check("current_deep_mps", self.current_deep_mps, 0.0, 3.0, "m/s")
-        _check("current_decay_depth_m", self.current_decay_depth_m, 1.0, 10_000.0, "m")
-        _check("current_toward_deg", self.current_toward_deg, -360.0, 360.0, "deg")
-        _check("eddy_current_max_mps", self.eddy_current_max_mps, 0.0, 3.0, "m/s")
-
-    @classmethod
-    def from_mapping(cls, data: Mapping[str, Any], source: str = _SOURCE) -> OceanConfig:
-        """Build from a parsed file section (e.g. a mission's ``[ocean]`` table); unknown keys are errors."""
-        known = {f.name for f in fields(cls)}
-        for key in data:
-            if key not in known:
-                raise ConfigError(source, str(key), f"unknown ocean key; allowed: {', '.join(sorted(known))}")
-        try:
-            return cls(**dict(data))
-        except ConfigError as err:
-            raise ConfigError(source, err.field, err.allowed) from None
 
 
 def _interp(table: list[float], inv_dz: float, z_max: float, z_m: float) -> float:
@@ -239,7 +134,7 @@ class Ocean:
             -z / cfg.current_decay_depth_m
         )
         self._eddy_vs_np, self._iw_vs_np, self._sfc_vs_np, self._cur_vs_np = eddy_vs, iw_vs, sfc_vs, cur_vs
-        pad = [np.append(a, a[-1]).tolist() for a in (eddy_vs, iw_vs, sfc_vs, cur_vs)]
+        pad: list[list[float]] = [np.append(a, a[-1]).tolist() for a in (eddy_vs, iw_vs, sfc_vs, cur_vs)]
         self._eddy_vs, self._iw_vs, self._sfc_vs, self._cur_vs = pad
         toward = math.radians(cfg.current_toward_deg)
         self._cur_cos = math.cos(toward)

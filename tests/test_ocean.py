@@ -9,7 +9,7 @@ import gsw
 import numpy as np
 import pytest
 
-from sim.ocean import Ocean, OceanConfig, OceanSample
+from sim.ocean import SAMPLE_FIELDS, Ocean, OceanConfig, OceanSample
 from sim.ocean_profiles import background_temperature_c
 from userinput.errors import ConfigError
 
@@ -139,7 +139,7 @@ def test_determinism_and_seed_dependence() -> None:
     assert a.eddy_center_m(1000.0) == b.eddy_center_m(1000.0)
     assert a.eddy_center_m(0.0) != c.eddy_center_m(0.0)
     sa, sb = _sample(a, 1e4, 2e4, 80.0, 500.0), _sample(b, 1e4, 2e4, 80.0, 500.0)
-    assert [getattr(sa, k) for k in OceanSample.__slots__] == [getattr(sb, k) for k in OceanSample.__slots__]
+    assert [getattr(sa, k) for k in SAMPLE_FIELDS] == [getattr(sb, k) for k in SAMPLE_FIELDS]
     sc = _sample(c, 1e4, 2e4, 80.0, 500.0)
     assert sc.temperature_c != sa.temperature_c
 

@@ -1,4 +1,4 @@
-"""The plant's compiled RK4 kernel: the default, and the same bits as the same functions interpreted."""
+"""The plant's compiled RK4 kernels (native, numba): the defaults, and the same bits as the source."""
 
 from __future__ import annotations
 
@@ -12,7 +12,9 @@ from pathlib import Path
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+import duv_native
 from sim import rigid_body_kernel as kernel
+from sim import rigid_body_math
 from tools.bench.plant_bench import _plant
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -25,9 +27,18 @@ def _body_tuples() -> tuple[tuple[float, ...], tuple[float, ...], tuple[float, .
     return body._inputs, body._solve, body._coef
 
 
-def test_the_compiled_kernel_is_the_default() -> None:
-    assert kernel.KERNEL == "numba"  # numba is pinned: a silent fall-back to Python would cost ~2x here
-    assert hasattr(kernel.rk4, "py_func")
+SOURCE = kernel.source_module()  # the functions interpreted, whatever this process compiled
+
+
+def test_a_compiled_kernel_is_the_default() -> None:
+    """Native with the native build, else numba (pinned): a silent fall-back to Python would cost ~2x."""
+    if duv_native.STATUS.active:
+        assert kernel.KERNEL == "native"
+        assert kernel.rk4 is rigid_body_math.rk4
+        assert not hasattr(rigid_body_math, "__code__") and rigid_body_math.__file__.endswith(".so")
+    else:
+        assert kernel.KERNEL == "numba"
+        assert hasattr(kernel.rk4, "py_func")
 
 
 @settings(max_examples=300, deadline=None)
@@ -47,7 +58,7 @@ def test_compiled_rates_are_the_interpreted_rates_bit_for_bit(
     env = (*inputs[:5], current, -current, 0.0, *inputs[8:])
     for hydro in (True, False):
         args = (tuple(x), env, solve, coef, hydro, hydro)
-        assert kernel.rates(*args) == kernel.rates.py_func(*args)  # type: ignore[attr-defined]
+        assert kernel.rates(*args) == SOURCE.rates(*args)
 
 
 _RUN = r"""
@@ -74,8 +85,28 @@ def test_a_plant_run_is_identical_with_the_kernel_compiled_or_interpreted() -> N
     interpreted = _run("python")
     assert (compiled["kernel"], interpreted["kernel"]) == ("numba", "python")
     assert compiled["x"] == interpreted["x"]
+    if duv_native.STATUS.active:  # and the native build's kernel
+        native = _run("native")
+        assert native["kernel"] == "native"
+        assert native["x"] == interpreted["x"]
     depth = float(compiled["x"][2])  # type: ignore[index]
     assert depth > 50.0  # 300 s of a sinking hull: the comparison covers a real trajectory
+
+
+def test_native_without_the_native_build_is_a_one_line_error() -> None:
+    env = dict(os.environ, DUV_PLANT_KERNEL="native", DUV_NATIVE="0")
+    out = subprocess.run(
+        [sys.executable, "-m", "tools", "run", "missions/hil_short_argo.toml"],
+        cwd=ROOT,
+        env=env,
+        capture_output=True,
+        text=True,
+    )
+    assert out.returncode == 2
+    assert out.stderr.strip().splitlines() == [
+        "duv: error: environment: field 'DUV_PLANT_KERNEL': native needs the native build (make native); "
+        "it is not loaded: DUV_NATIVE=0"
+    ]
 
 
 def test_an_unknown_kernel_is_a_one_line_error() -> None:
@@ -89,7 +120,8 @@ def test_an_unknown_kernel_is_a_one_line_error() -> None:
     )
     assert out.returncode == 2
     assert out.stderr.strip().splitlines() == [
-        "duv: error: environment: field 'DUV_PLANT_KERNEL': must be one of numba, python (got 'fortran')"
+        "duv: error: environment: field 'DUV_PLANT_KERNEL': must be one of native, numba, python "
+        "(got 'fortran')"
     ]
 
 
@@ -97,7 +129,7 @@ def test_without_a_cache_directory_the_kernel_is_still_compiled() -> None:
     """A read-only checkout (as the CI VM mounts it) has no cache locator: numba compiles in each process."""
     namespace: dict[str, object] = {}
     exec("def f(x):\n    return 0.5 * x + 1.0\n", namespace)  # no source file: numba finds no cache locator
-    f = kernel._jit(namespace["f"])  # type: ignore[arg-type]
+    f = kernel._jit(namespace["f"])  # type: ignore[type-var]
     assert f(3.0) == 2.5
     assert hasattr(f, "py_func")  # a numba dispatcher, not the Python function handed in
 
@@ -111,5 +143,8 @@ def test_building_a_plant_loads_the_kernel_before_the_first_step() -> None:
         "p = _plant()\n"
         "print(before, len(k.rk4.signatures), p.steps)\n"
     )
-    out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True)
+    env = dict(os.environ, DUV_PLANT_KERNEL="numba")  # the kernel that loads (native has nothing to load)
+    out = subprocess.run(
+        [sys.executable, "-c", code], cwd=ROOT, env=env, capture_output=True, text=True, check=True
+    )
     assert out.stdout.split() == ["0", "1", "0"]  # loaded by the constructor, no step taken
