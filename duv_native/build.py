@@ -1,10 +1,10 @@
 """``python -m duv_native.build``: compile the lockstep's per-step modules with mypyc (``make native``).
 
-The modules (:data:`MODULES`) are the ones every 0.1 s step runs through: the flight software, the CAN frame
-path (transmit, receive health, sync), the plant's dynamics, actuators, sensors and CAN node, the harness
-loop, the in-process bus and CAN log, and the vehicle's MAVLink hook. Not the frame codecs: they are
-generated Python exec'd at import (protocol/can/codec.py), and compiled they were ~8 % slower in a mission
-(each ``round()`` and ``struct`` call boxes its arguments again; docs/hil.md, "Fourth round").
+The modules (:data:`MODULES`) are the ones every 0.1 s step runs through: the flight software with its
+telemetry packer, the CAN frame path (the typed frame codecs protocol/can/codecs_typed.py, transmit, receive
+health, sync), the plant's dynamics, RK4 arithmetic, ocean, actuators, sensors and CAN node, the harness
+loop, the in-process bus and CAN log, and the vehicle's MAVLink hook (docs/hil.md, "Fourth round" and
+"Fifth round").
 mypyc turns type-annotated Python into C with the same semantics (IEEE doubles, CPython's libm; no
 fast-math), so a mission gives the same bits either way (tests/test_native.py). The build goes to a fresh
 directory that replaces ``<venv>/duv-native/`` only when complete; see :mod:`duv_native` for how it is loaded.
