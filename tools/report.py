@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import BinaryIO
 
 import matplotlib
 
@@ -11,8 +12,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 
-def write_report(columns: dict[str, np.ndarray], path: Path, title: str) -> None:
-    """Render the report for trace ``columns`` (see hil.trace.COLUMNS) to ``path`` (PNG)."""
+def write_report(columns: dict[str, np.ndarray], path: Path | BinaryIO, title: str) -> None:
+    """Render the report for trace ``columns`` (see hil.trace.COLUMNS) to ``path`` (PNG; or a binary file)."""
     t = columns["t_s"]
     fig = plt.figure(figsize=(16, 11), dpi=90)
     fig.suptitle(title)
@@ -49,6 +50,7 @@ def write_report(columns: dict[str, np.ndarray], path: Path, title: str) -> None
     # Fixed margins, not tight_layout: that renders the whole figure once more to measure its text (a third of
     # the report's time on a long mission); a fixed legend corner, not "best", which searches every line.
     fig.subplots_adjust(left=0.06, right=0.98, bottom=0.05, top=0.94, wspace=0.28, hspace=0.3)
-    path.parent.mkdir(parents=True, exist_ok=True)
+    if isinstance(path, Path):
+        path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, pil_kwargs={"compress_level": 1})  # zlib level 1: faster, ~7 % more bytes
     plt.close(fig)

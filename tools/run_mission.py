@@ -32,7 +32,7 @@ from hil.node_process import firmware_command
 from hil.scenario import Scenario, load_scenario
 from sim.variation import Variation, from_mission_tables, from_overrides, load_variation
 from tools.gcs.lockstep import LockstepGroundStation
-from tools.report import write_report
+from tools.report_process import ReportProcess
 from tools.staged_dir import staged_dir
 from tools.telemetry import write_recording
 from userinput.errors import ConfigError
@@ -280,6 +280,10 @@ def _run_into(
             if limit_s is None:
                 limit_s = mission.limits.max_duration_s
             station_process = use_station_process(limit_s)
+        # with a core for the station there is one for the report too: warmed up while the mission flies
+        report = ReportProcess(tmp / "report.png") if station_process else None
+        if report is not None:
+            closing.callback(report.kill)  # after a failed run (a finished one has waited for it already)
         # in process, telemetry.rrd is what a ground station receives over MAVLink (tools/gcs)
         gcs: LockstepGroundStation | None = None
         if harness.fw is not None:
@@ -332,6 +336,7 @@ def _run_into(
             t0,
             variation,
             station_process=bool(station_process),
+            report=report,
         )
 
 
@@ -350,8 +355,11 @@ def _finish_run(
     variation: Variation,
     *,
     station_process: bool,
+    report: ReportProcess | None = None,
 ) -> dict[str, Any]:
-    """Checks, summary, trace, report and onboard log of a flown run (the station may still be writing)."""
+    """Checks, summary, trace, report and onboard log of a flown run (the station may still be writing).
+
+    With a ``report`` process the report is drawn there while the other outputs are written here."""
     wall = time.perf_counter() - t0
     trace = harness.trace
     if scenario is None:
@@ -395,12 +403,20 @@ def _finish_run(
     if live is not None:
         summary["mavlink"] = live.stats()
     columns = trace.as_dict()
+    title = f"{mission.name} (seed {seed}): {summary['result']}"
+    if report is not None:
+        report.render(columns, title)
     # the run's 1 Hz trace, so checks can be re-evaluated and runs compared without flying them again
     np.savez_compressed(tmp / "trace.npz", **columns)  # type: ignore[arg-type]
     if gcs is None:  # other processes run the firmware: record the plant's trace instead
         write_recording(tmp / "telemetry.rrd", columns, harness.events, name=mission.name, seed=seed)
     if harness.onboard_log is not None:  # the vehicle's flash, as the science-data download would fetch it
         (tmp / "onboard.log").write_bytes(harness.onboard_log.getvalue())
-    write_report(columns, tmp / "report.png", f"{mission.name} (seed {seed}): {summary['result']}")
+    if report is None:
+        from tools.report import write_report  # matplotlib: imported only by the runs that draw here
+
+        write_report(columns, tmp / "report.png", title)
     (tmp / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    if report is not None:
+        report.wait()
     return summary

@@ -3,8 +3,8 @@
 ``python -m tools.bench.identity MISSION [--seed N] [--bus B] [--out DIR]`` runs ``tools.run_mission`` and
 prints one JSON object: the SHA-256 of can.log and onboard.log, of summary.json without its wall-clock fields
 (``wall_time_s``, ``rtf``; ``bus`` and ``station`` too, since they name the bus that carried the run and
-where the ground station ran) and of each trace column (the arrays the report is drawn from, captured on
-their way to it). Two runs agree when their fingerprints are equal; a performance change must not move any
+where the ground station ran) and of each trace column (the arrays the report is drawn from, as the run
+saved them in trace.npz). Two runs agree when their fingerprints are equal; a performance change must not move any
 of them. telemetry.rrd is left out: its bytes differ between two runs of one seed (the Rerun SDK stamps its
 own wall-clock times into the file; tools.gcs.rrd_read.recording_content compares what it holds).
 
@@ -49,21 +49,11 @@ def fingerprint(
     """Run ``mission_path`` (a mission or a scenario); returns its fingerprint (see the module docstring)."""
     import tools.run_mission as rm
 
-    captured: dict[str, np.ndarray] = {}
-    module = vars(rm)  # run_mission imported write_report by name: wrap it there
-    original = module["write_report"]
-
-    def capture(columns: dict[str, np.ndarray], *args: Any, **kwargs: Any) -> None:
-        captured.update({k: np.array(v, copy=True) for k, v in columns.items()})
-        original(columns, *args, **kwargs)
-
     with tempfile.TemporaryDirectory(prefix="duv-ident-") as tmp:
         run_dir = out if out is not None else Path(tmp) / "run"
-        module["write_report"] = capture
-        try:
-            summary = rm.run_mission(mission_path, run_dir, seed=seed, bus=bus, quiet=True)
-        finally:
-            module["write_report"] = original
+        summary = rm.run_mission(mission_path, run_dir, seed=seed, bus=bus, quiet=True)
+        with np.load(run_dir / "trace.npz") as npz:  # the columns the report is drawn from
+            captured = {k: npz[k] for k in npz.files}
         onboard = run_dir / "onboard.log"
         return {
             "mission": mission_path,
