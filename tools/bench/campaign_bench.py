@@ -1,9 +1,11 @@
 """``campaign_speedup_2w``: the campaign engine's throughput at 1 and 2 Dask workers, same cases.
 
-A campaign of the five-minute ``argo_shallow`` mission (8 replicates; 4 with ``--quick``) through
+A campaign of the short ``argo_shallow`` mission (16 replicates; 4 with ``--quick``) through
 ``duv campaign``'s own runner, once on a one-worker and once on a two-worker LocalCluster, each from a cold
 start (cluster start-up included, as a user sees it). Figures: cases per hour at each size, the speed-up,
-and the peak resident memory of a worker process.
+and the peak resident memory of a worker process. 16 cases, not 8 as before the native build: a case now
+takes ~1-2 s, and with 8 the ~3 s of start-up every size pays (the cluster, each worker's first import)
+weighed as much as half the cases; a real campaign has hundreds (docs/campaigns.md).
 """
 
 from __future__ import annotations
@@ -20,7 +22,7 @@ ROOT = Path(__file__).resolve().parents[2]
 
 def run(quick: bool) -> dict[str, float]:
     """Run the same small campaign on 1 and 2 workers."""
-    n = 4 if quick else 8
+    n = 4 if quick else 16
     out: dict[str, float] = {}
     walls: dict[int, float] = {}
     with tempfile.TemporaryDirectory(prefix="duv-bench-campaign-") as tmp:

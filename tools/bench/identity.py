@@ -4,9 +4,9 @@
 prints one JSON object: the SHA-256 of can.log and onboard.log, of summary.json without its wall-clock fields
 (``wall_time_s``, ``rtf``; ``bus`` and ``station`` too, since they name the bus that carried the run and
 where the ground station ran) and of each trace column (the arrays the report is drawn from, as the run
-saved them in trace.npz). Two runs agree when their fingerprints are equal; a performance change must not move any
-of them. telemetry.rrd is left out: its bytes differ between two runs of one seed (the Rerun SDK stamps its
-own wall-clock times into the file; tools.gcs.rrd_read.recording_content compares what it holds).
+saved them in trace.npz). Two runs agree when their fingerprints are equal; a performance change must not
+move any of them. telemetry.rrd is left out: its bytes differ between two runs of one seed (the Rerun SDK
+stamps its own wall-clock times into the file; tools.gcs.rrd_read.recording_content compares what it holds).
 
 The firmware's scheduler times each tick; in lockstep its timer is an execution-time model
 (``firmware_py.scheduler.modelled_exec_clock``), never the wall clock, so a process descheduled on a loaded
