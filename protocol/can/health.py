@@ -29,7 +29,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 
-from protocol.can.codec import CODECS, COUNTER_MODULO, Buffer, FrameCodec
+from protocol.can.codec import CODECS, COUNTER_MODULO, Buffer, DecodeFn, FrameCodec
 from protocol.can.status import (
     MISSING,
     N_STATUS,
@@ -109,8 +109,9 @@ class Receiver:
         self.health: dict[str, FrameHealth] = {}
         #: Totals per status over all frames, including UNKNOWN_ID and STALE.
         self.counts = [0] * N_STATUS
-        # frame id -> (codec, values, scratch for end-to-end frames, health)
-        self._slots: dict[int, tuple[FrameCodec, list[float], list[float], FrameHealth]] = {}
+        # frame id -> (codec, its decoder, whether it is end-to-end protected, values, scratch for end-to-end
+        # frames, health); the decoder and the flag read once: each read of a codec's field is a dict lookup
+        self._slots: dict[int, tuple[FrameCodec, DecodeFn, bool, list[float], list[float], FrameHealth]] = {}
         for name in names:
             codec = CODECS[name]
             timeout = overrides.get(name, _default_timeout(codec, timeout_periods))
@@ -118,7 +119,8 @@ class Receiver:
             values = codec.new_values()
             self.values[name] = values
             self.health[name] = health
-            self._slots[codec.frame_id] = (codec, values, codec.new_values(), health)
+            slot = (codec, codec.decode_into, codec.has_crc, values, codec.new_values(), health)
+            self._slots[codec.frame_id] = slot
         self._polled = tuple(h for h in self.health.values() if h.timeout_s is not None)
 
     def feed(self, frame_id: int, data: Buffer, t_s: float) -> int:
@@ -127,10 +129,10 @@ class Receiver:
         if slot is None:
             self.counts[UNKNOWN_ID] += 1
             return UNKNOWN_ID
-        codec, values, scratch, health = slot
-        if codec.has_crc:
+        codec, decode, has_crc, values, scratch, health = slot
+        if has_crc:
             # Decode into scratch first: a repeated frame must not touch the values.
-            status = codec.decode_into(data, scratch)
+            status = decode(data, scratch)
             if status <= SATURATED:
                 counter = codec.last_counter
                 last = health.last_counter
@@ -150,7 +152,7 @@ class Receiver:
                     health.resync_run = 0
                     values[:] = scratch
         else:
-            status = codec.decode_into(data, values)
+            status = decode(data, values)
         if status > MISSING:
             health.counts[status] += 1
             self.counts[status] += 1

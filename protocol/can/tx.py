@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-from protocol.can.codec import CODECS, COUNTER_MODULO, FrameCodec
+from protocol.can.codec import CODECS, COUNTER_MODULO, EncodeFn, FrameCodec
 
 #: How a node hands a finished frame to its bus: ``send(frame_id, data)``.
 SendFn = Callable[[int, bytearray], None]
@@ -17,7 +17,7 @@ SendFn = Callable[[int, bytearray], None]
 class TxFrame:
     """A frame a node sends: codec, physical values (signal order), buffer and rolling counter."""
 
-    __slots__ = ("codec", "values", "buf", "counter", "_send")
+    __slots__ = ("codec", "values", "buf", "counter", "_send", "_encode", "_has_crc", "_frame_id")
 
     def __init__(self, name: str, send: SendFn) -> None:
         self.codec: FrameCodec = CODECS[name]
@@ -25,11 +25,14 @@ class TxFrame:
         self.buf = self.codec.new_buffer()
         self.counter = 0
         self._send = send
+        # the codec's fields, read once: a codec is a plain Python object, so each read is a dict lookup
+        self._encode: EncodeFn = self.codec.encode_into
+        self._has_crc: bool = self.codec.has_crc
+        self._frame_id: int = self.codec.frame_id
 
     def emit(self) -> None:
         """Encode ``values`` (advancing the counter of a protected frame) and send the frame."""
-        codec = self.codec
-        if codec.has_crc:
+        if self._has_crc:
             self.counter = (self.counter + 1) % COUNTER_MODULO
-        codec.encode_into(self.values, self.buf, self.counter)
-        self._send(codec.frame_id, self.buf)
+        self._encode(self.values, self.buf, self.counter)
+        self._send(self._frame_id, self.buf)
