@@ -52,11 +52,13 @@ class StreamPacker:
         "encode_name",
         "msg_id",
         "crc_extra",
+        "extra",
         "payload",
         "n_fields",
         "defaults",
         "order",
         "arrays",
+        "scalars",
     )
 
     def __init__(self, cls: type[Any]) -> None:
@@ -81,9 +83,13 @@ class StreamPacker:
         #: Position in the caller's arguments of each field in wire order, and its array length (0: scalar).
         self.order: tuple[int, ...] = tuple(names.index(n) for n in cls.ordered_fieldnames)
         self.arrays: tuple[int, ...] = tuple(int(lengths[n]) for n in cls.ordered_fieldnames)
+        self.scalars: bool = not any(self.arrays)  # the common case: reorder only
+        self.extra: bytes = bytes([self.crc_extra])
 
     def _wire_values(self, fields: tuple[Any, ...]) -> list[Any]:
         n = len(fields)
+        if n == self.n_fields and self.scalars:
+            return [fields[i] for i in self.order]
         if n < self.n_fields:
             missing = self.n_fields - n
             if missing > len(self.defaults):
@@ -118,9 +124,8 @@ class StreamPacker:
             msg_id & 0xFFFF,
             msg_id >> 16,
         )
-        frame = header + payload[:plen]
-        crc = _crc16(bytes([self.crc_extra]), _crc16(frame[1:], 0xFFFF))
-        frame += _CRC.pack(crc)
+        body = header[1:] + payload[:plen]  # what the CRC covers, with the CRC extra after it
+        frame = header[:1] + body + _CRC.pack(_crc16(body + self.extra, 0xFFFF))
         if signed:
             frame += _SIGN_HEAD.pack(signing.link_id, signing.timestamp)[:7]
             h = hashlib.new("sha256")
