@@ -56,6 +56,9 @@ def score_candidate(
             "grid_rmse": _rmse(fe.value.ravel() - truth[name]),
             "cv_rmse": cv["kriging"]["rmse"],
             "trend_window_h": trend_window_h(fit),
+            "family": fit.model.family,
+            "variance_factor": fit.variance_factor,
+            "family_evidence": fit.family_evidence,
             "wall_s": time.perf_counter() - t0,
         }
     return out

@@ -121,7 +121,9 @@ class Estimator:
     variances of a nested estimator are calibrated by cross-validation (:func:`calibrated`).
     ``nested_buffer_s``: the long component is chosen by the buffered score (:func:`_with_nested`).
     ``medium_time``: the selection also tries :data:`MEDIUM_COMPONENTS` (large horizontal and vertical
-    ranges, time ranges of hours to a day).
+    ranges, time ranges of hours to a day). ``calibration_ratio_max`` (finite: coverage-aware family
+    selection, :func:`_calibration_aware`): a family whose variance factor is more than this ratio farther
+    from 1 than the best-calibrated family's is not chosen, whatever its score.
     """
 
     name: str
@@ -134,6 +136,7 @@ class Estimator:
     nested_buffer_s: float = 0.0
     medium_time: bool = False
     trend_windows_s: tuple[float, ...] = (math.inf,)
+    calibration_ratio_max: float = math.inf
 
     def describe(self) -> str:
         """One line for file metadata."""
@@ -153,6 +156,11 @@ class Estimator:
                 "inf" if not math.isfinite(w) else f"{w / 3600:g} h" for w in self.trend_windows_s
             )
             trend = f"time-local mean profile, window among {hours} chosen per variable by {lopo}"
+        if math.isfinite(self.calibration_ratio_max):
+            two += (
+                f"; a family whose variance factor is > {self.calibration_ratio_max:g}x farther from 1 than"
+                " another's is not chosen"
+            )
         return (
             f"estimator {self.name}: trend ({trend}) + {kind} of the {sign} standardised residual; "
             f"metric space-time {self.family} variogram{two}, {self.n_neighbours} data per neighbourhood"
@@ -162,6 +170,11 @@ class Estimator:
 #: The trend windows the ``-tw`` candidate chooses among per variable (round 4): inf is the mean profile of
 #: all casts (today's default), the others time-local trends (:mod:`tools.fields.trend`).
 TREND_WINDOWS_S: tuple[float, ...] = (math.inf, 48 * 3600.0, 24 * 3600.0, 12 * 3600.0, 6 * 3600.0)
+
+#: The ``-cf`` candidate's limit (round 5): a family is passed over when its variance factor is more than
+#: twice as far from 1 (as a ratio) as the best-calibrated family's, i.e. when its fitted variogram needs its
+#: 95 % interval widened or narrowed by > sqrt(2) more than the other family's does to cover held-out casts.
+CALIBRATION_RATIO_MAX = 2.0
 
 #: Round 3's winner; the later candidates are variants of it (another buffer, medium-time components, a
 #: time-local trend), so that each differs from it in the one choice the comparison is about.
@@ -193,6 +206,7 @@ CANDIDATES: dict[str, Estimator] = {
         replace(_B3H, name="sk-signed-select-nested-b12h", nested_buffer_s=12 * 3600.0),
         replace(_B3H, name="sk-signed-select-nested-b3h-mt", medium_time=True),
         replace(_B3H, name="sk-signed-select-nested-b3h-tw", trend_windows_s=TREND_WINDOWS_S),
+        replace(_B3H, name="sk-signed-select-nested-b3h-cf", calibration_ratio_max=CALIBRATION_RATIO_MAX),
     )
 }
 #: The estimator ``duv fields`` uses: the winner of the comparison (docs/fields.md).
@@ -212,6 +226,9 @@ class VariableFit:
     variance_factor: float = 1.0  # the calibration of the variances by cross-validation (:func:`calibrated`)
     estimator: Estimator = ESTIMATOR
     trend_window_s: float = math.inf  # window of the time-local trend (:mod:`tools.fields.trend`); inf: mean
+    #: per covariance family, (selection score, variance factor) of its calibrated fit, when the estimator
+    #: chooses the family with them (``Estimator.calibration_ratio_max``; metrics.json)
+    family_evidence: dict[str, tuple[float, float]] = field(default_factory=dict)
 
 
 def _per_bin(b: BinnedProfiles, zc: np.ndarray, a: np.ndarray) -> np.ndarray:
@@ -311,6 +328,7 @@ def _fit_window(
     families = choice.get(estimator.family, (estimator.family,))
     signs = (True, False) if estimator.select_sign else (estimator.signed,)
     best: tuple[float, VariableFit] | None = None
+    per_family: dict[str, tuple[float, VariableFit]] = {}
     for signed in signs:
         est = replace(estimator, signed=signed)
         zc, mean, spread, res = residuals(b, name, signed, window_s)
@@ -328,8 +346,42 @@ def _fit_window(
                 rmse = _selection_score(trial, b)
                 if best is None or rmse < best[0]:
                     best = (rmse, trial)
+                if family not in per_family or rmse < per_family[family][0]:
+                    per_family[family] = (rmse, trial)
     assert best is not None
+    if math.isfinite(estimator.calibration_ratio_max) and len(per_family) > 1 and b.n_casts >= 6:
+        return _calibration_aware(per_family, b, estimator.calibration_ratio_max)
     return calibrated(_with_nested(best[1], b), b)
+
+
+def _calibration_aware(
+    per_family: dict[str, tuple[float, VariableFit]], b: BinnedProfiles, ratio_max: float
+) -> VariableFit:
+    """The calibrated fit of the family with the lowest selection score among those whose variance factor
+    (:func:`calibrated`) lies within ``ratio_max`` (as a ratio) of the best-calibrated family's distance
+    from 1.
+
+    The factor says how far the family's own fitted variogram is from describing the held-out casts'
+    errors; one factor makes those casts covered, but the grid nodes lie elsewhere in the data's geometry,
+    and a family that needed a large correction there did not carry it to the grid (docs/fields.md, round 5:
+    the week's salinity, Gaussian, factor 3.5, covered 56 % of the grid). Ties keep the order of
+    ``per_family`` (the order of the families tried), so the choice is deterministic.
+    """
+    fits = {fam: calibrated(_with_nested(trial, b), b) for fam, (_score, trial) in per_family.items()}
+    evidence = {fam: (per_family[fam][0], fits[fam].variance_factor) for fam in per_family}
+    out = fits[choose_family(evidence, ratio_max)]
+    out.family_evidence = evidence
+    return out
+
+
+def choose_family(evidence: dict[str, tuple[float, float]], ratio_max: float) -> str:
+    """The family of ``evidence`` (family -> (selection score, variance factor)) with the lowest score among
+    those whose factor's distance from 1, |log factor|, is within log ``ratio_max`` of the smallest such
+    distance; the first in ``evidence``'s order on a tie. With ``ratio_max`` = inf: the lowest score."""
+    miss = {fam: abs(math.log(factor)) for fam, (_score, factor) in evidence.items()}
+    limit = min(miss.values()) + math.log(ratio_max)
+    eligible = [fam for fam in evidence if miss[fam] <= limit]
+    return min(eligible, key=lambda fam: evidence[fam][0])
 
 
 def calibrated(fit: VariableFit, b: BinnedProfiles) -> VariableFit:

@@ -1,0 +1,89 @@
+"""Coverage-aware family selection (issue 16, round 5): the variance factor as evidence against a family."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+from hypothesis import given
+from hypothesis import strategies as st
+
+from tools.fields.profiles import BinnedProfiles
+from tools.fields.reconstruct import CANDIDATES, ESTIMATOR, choose_family, fit_variable
+
+_EVIDENCE = st.dictionaries(
+    st.sampled_from(("Exponential", "Gaussian", "Matern")),
+    st.tuples(st.floats(1e-4, 10.0), st.floats(1e-3, 1e3)),
+    min_size=1,
+)
+
+
+@given(_EVIDENCE, st.floats(1.0, 100.0))
+def test_the_chosen_family_is_calibrated_within_the_ratio_and_best_scored_among_those(
+    evidence: dict[str, tuple[float, float]], ratio_max: float
+) -> None:
+    chosen = choose_family(evidence, ratio_max)
+    miss = {fam: abs(math.log(factor)) for fam, (_s, factor) in evidence.items()}
+    limit = min(miss.values()) + math.log(ratio_max)
+    assert miss[chosen] <= limit
+    assert all(evidence[chosen][0] <= evidence[f][0] for f in evidence if miss[f] <= limit)
+
+
+@given(_EVIDENCE)
+def test_without_a_limit_the_lowest_score_wins_as_in_the_default(
+    evidence: dict[str, tuple[float, float]],
+) -> None:
+    lowest = min(evidence, key=lambda fam: evidence[fam][0])
+    assert choose_family(evidence, math.inf) == lowest
+
+
+def test_a_family_that_needs_a_far_larger_correction_is_passed_over_despite_its_score() -> None:
+    # round 4's week, salinity: the Gaussian scores lower but needs its variances x 3.5 (the Exponential,
+    # here x 1.2, covered the grid; the Gaussian 56 %); a small difference in calibration changes nothing
+    assert choose_family({"Exponential": (0.020, 1.2), "Gaussian": (0.018, 3.5)}, 2.0) == "Exponential"
+    assert choose_family({"Exponential": (0.020, 1.18), "Gaussian": (0.018, 1.16)}, 2.0) == "Gaussian"
+    # a factor below one (intervals too wide) counts as far from one as its inverse above one
+    assert choose_family({"Exponential": (0.020, 1.0 / 3.5), "Gaussian": (0.018, 1.2)}, 2.0) == "Gaussian"
+    assert choose_family({"Exponential": (0.020, 1.0 / 3.5), "Gaussian": (0.018, 1.2)}, 4.0) == "Gaussian"
+    assert choose_family({"Exponential": (0.018, 1.0 / 3.5), "Gaussian": (0.020, 1.2)}, 4.0) == "Exponential"
+
+
+def _wandering(seed: int = 3) -> BinnedProfiles:
+    """Two vehicles 8 km apart casting every 40 min for a day; the column heaves by a random walk shared by
+    both (slow) plus each cast's own internal wave of a few metres."""
+    rng = np.random.default_rng(seed)
+    z, n = np.arange(5.0, 400.0, 10.0), 36
+    cast_t = np.concatenate([np.arange(n) * 2400.0, np.arange(n) * 2400.0 + 1200.0])
+    sid = np.repeat([1.0, 2.0], n)
+    cx = np.where(sid == 1.0, 0.0, 8_000.0) + rng.uniform(0.0, 800.0, sid.size)
+    walk = np.cumsum(rng.normal(0.0, 3.0, 2 * n))[np.argsort(np.argsort(cast_t))]
+    eta = walk + rng.normal(0.0, 4.0, sid.size)
+    cast = np.repeat(np.arange(sid.size), z.size)
+    zz = np.tile(z, sid.size)
+    t_c = 28.0 - 0.04 * (zz - eta[cast]) + rng.normal(0.0, 0.01, cast.size)
+    s_p = 34.6 + 0.3 * np.exp(-((((zz - eta[cast]) - 150.0) / 60.0) ** 2)) + rng.normal(0.0, 0.002, cast.size)
+    values = {"temperature_c": t_c, "salinity_psu": s_p, "conductivity_s_per_m": 0.1 * t_c}
+    return BinnedProfiles(
+        10.0, cast, cx[cast], np.zeros(cast.size), cast_t[cast], zz, values,
+        sid, np.ones(sid.size), cast_t, cx, np.zeros(sid.size),
+    )  # fmt: skip
+
+
+def test_the_coverage_aware_fit_is_the_default_fit_of_the_family_its_evidence_chooses() -> None:
+    b = _wandering()
+    est = CANDIDATES["sk-signed-select-nested-b3h-cf"]
+    assert replace(est, name=ESTIMATOR.name, calibration_ratio_max=math.inf) == ESTIMATOR
+    for name in ("temperature_c", "salinity_psu"):
+        fit = fit_variable(b, name, estimator=est)
+        evidence = fit.family_evidence
+        assert set(evidence) == {"Exponential", "Gaussian"}
+        assert fit.model.family == choose_family(evidence, est.calibration_ratio_max)
+        assert fit.variance_factor == evidence[fit.model.family][1]
+        default = fit_variable(b, name, estimator=ESTIMATOR)
+        assert default.family_evidence == {}
+        # the default takes the lowest score; where that family is the chosen one, the fits are the same
+        if default.model.family == fit.model.family:
+            assert default.model == fit.model and default.variance_factor == fit.variance_factor
+        else:
+            assert evidence[default.model.family][0] < evidence[fit.model.family][0]
