@@ -10,43 +10,77 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from tools.fields.profiles import BinnedProfiles
-from tools.fields.reconstruct import CANDIDATES, ESTIMATOR, choose_family, fit_variable
+from tools.fields.reconstruct import (
+    CANDIDATES,
+    ESTIMATOR,
+    FamilyEvidence,
+    choose_family,
+    fit_variable,
+    probe_points,
+)
 
 _EVIDENCE = st.dictionaries(
     st.sampled_from(("Exponential", "Gaussian", "Matern")),
-    st.tuples(st.floats(1e-4, 10.0), st.floats(1e-3, 1e3)),
+    st.builds(FamilyEvidence, st.floats(1e-4, 10.0), st.floats(1e-3, 1e3), st.floats(-20.0, 5.0)),
     min_size=1,
 )
 
 
+def _ev(score: float, factor: float, log_var: float = math.nan) -> FamilyEvidence:
+    return FamilyEvidence(score, factor, log_var)
+
+
 @given(_EVIDENCE, st.floats(1.0, 100.0))
 def test_the_chosen_family_is_calibrated_within_the_ratio_and_best_scored_among_those(
-    evidence: dict[str, tuple[float, float]], ratio_max: float
+    evidence: dict[str, FamilyEvidence], ratio_max: float
 ) -> None:
     chosen = choose_family(evidence, ratio_max)
-    miss = {fam: abs(math.log(factor)) for fam, (_s, factor) in evidence.items()}
+    miss = {fam: abs(math.log(ev.variance_factor)) for fam, ev in evidence.items()}
     limit = min(miss.values()) + math.log(ratio_max)
     assert miss[chosen] <= limit
-    assert all(evidence[chosen][0] <= evidence[f][0] for f in evidence if miss[f] <= limit)
+    assert all(evidence[chosen].score <= evidence[f].score for f in evidence if miss[f] <= limit)
+
+
+@given(_EVIDENCE, st.floats(0.01, 1.0))
+def test_a_family_far_more_certain_away_from_the_casts_than_another_is_never_chosen(
+    evidence: dict[str, FamilyEvidence], ratio_min: float
+) -> None:
+    chosen = choose_family(evidence, probe_ratio_min=ratio_min)
+    widest = max(ev.probe_log_variance for ev in evidence.values())
+    eligible = [f for f, ev in evidence.items() if ev.probe_log_variance >= widest + math.log(ratio_min)]
+    assert chosen in eligible  # the widest family always is
+    assert all(evidence[chosen].score <= evidence[f].score for f in eligible)
 
 
 @given(_EVIDENCE)
-def test_without_a_limit_the_lowest_score_wins_as_in_the_default(
-    evidence: dict[str, tuple[float, float]],
-) -> None:
-    lowest = min(evidence, key=lambda fam: evidence[fam][0])
-    assert choose_family(evidence, math.inf) == lowest
+def test_without_a_limit_the_lowest_score_wins_as_in_the_default(evidence: dict[str, FamilyEvidence]) -> None:
+    lowest = min(evidence, key=lambda fam: evidence[fam].score)
+    assert choose_family(evidence) == lowest
 
 
 def test_a_family_that_needs_a_far_larger_correction_is_passed_over_despite_its_score() -> None:
     # round 4's week, salinity: the Gaussian scores lower but needs its variances x 3.5 (the Exponential,
     # here x 1.2, covered the grid; the Gaussian 56 %); a small difference in calibration changes nothing
-    assert choose_family({"Exponential": (0.020, 1.2), "Gaussian": (0.018, 3.5)}, 2.0) == "Exponential"
-    assert choose_family({"Exponential": (0.020, 1.18), "Gaussian": (0.018, 1.16)}, 2.0) == "Gaussian"
+    assert choose_family({"Exponential": _ev(0.020, 1.2), "Gaussian": _ev(0.018, 3.5)}, 2.0) == "Exponential"
+    assert choose_family({"Exponential": _ev(0.020, 1.18), "Gaussian": _ev(0.018, 1.16)}, 2.0) == "Gaussian"
     # a factor below one (intervals too wide) counts as far from one as its inverse above one
-    assert choose_family({"Exponential": (0.020, 1.0 / 3.5), "Gaussian": (0.018, 1.2)}, 2.0) == "Gaussian"
-    assert choose_family({"Exponential": (0.020, 1.0 / 3.5), "Gaussian": (0.018, 1.2)}, 4.0) == "Gaussian"
-    assert choose_family({"Exponential": (0.018, 1.0 / 3.5), "Gaussian": (0.020, 1.2)}, 4.0) == "Exponential"
+    assert (
+        choose_family({"Exponential": _ev(0.018, 1.0 / 3.5), "Gaussian": _ev(0.020, 1.2)}, 2.0) == "Gaussian"
+    )
+    assert (
+        choose_family({"Exponential": _ev(0.018, 1.0 / 3.5), "Gaussian": _ev(0.020, 1.2)}, 4.0)
+        == "Exponential"
+    )
+
+
+def test_a_family_whose_variance_away_from_the_casts_is_a_third_of_the_others_is_passed_over() -> None:
+    # the week's salinity (round 5): the Gaussian scores lower, is as well calibrated on the held-out casts,
+    # and its variance away from them is ~0.1 of the Exponential's; at 0.6 it would stay chosen
+    week = {"Exponential": _ev(0.0227, 4.3, -1.0), "Gaussian": _ev(0.0216, 3.5, -1.0 + math.log(0.1))}
+    assert choose_family(week, probe_ratio_min=0.5) == "Exponential"
+    close = {"Exponential": _ev(0.0227, 4.3, -1.0), "Gaussian": _ev(0.0216, 3.5, -1.0 + math.log(0.6))}
+    assert choose_family(close, probe_ratio_min=0.5) == "Gaussian"
+    assert choose_family(week) == "Gaussian"
 
 
 def _wandering(seed: int = 3) -> BinnedProfiles:
@@ -79,11 +113,32 @@ def test_the_coverage_aware_fit_is_the_default_fit_of_the_family_its_evidence_ch
         evidence = fit.family_evidence
         assert set(evidence) == {"Exponential", "Gaussian"}
         assert fit.model.family == choose_family(evidence, est.calibration_ratio_max)
-        assert fit.variance_factor == evidence[fit.model.family][1]
+        assert fit.variance_factor == evidence[fit.model.family].variance_factor
         default = fit_variable(b, name, estimator=ESTIMATOR)
         assert default.family_evidence == {}
         # the default takes the lowest score; where that family is the chosen one, the fits are the same
         if default.model.family == fit.model.family:
             assert default.model == fit.model and default.variance_factor == fit.variance_factor
         else:
-            assert evidence[default.model.family][0] < evidence[fit.model.family][0]
+            assert evidence[default.model.family].score < evidence[fit.model.family].score
+
+
+def test_the_probes_cover_the_casts_box_and_depths_at_five_instants() -> None:
+    b = _wandering()
+    x, _y, z, t = probe_points(b)
+    assert x.size == 5 * 6 * 6 * 20
+    assert np.unique(t).size == 5 and b.t_s.min() < t.min() and t.max() < b.t_s.max()
+    assert x.min() < b.x_m.min() and x.max() > b.x_m.max()
+    assert z.min() >= b.depth_m.min() - 5.0 and z.max() <= b.depth_m.max() + 5.0
+
+
+def test_the_spread_aware_fit_records_the_probe_variance_of_every_family_and_follows_choose_family() -> None:
+    b = _wandering()
+    est = CANDIDATES["sk-signed-select-nested-b3h-cs"]
+    fit = fit_variable(b, "salinity_psu", estimator=est)
+    ev = fit.family_evidence
+    assert set(ev) == {"Exponential", "Gaussian"}
+    assert all(math.isfinite(e.probe_log_variance) for e in ev.values())
+    assert fit.model.family == choose_family(ev, probe_ratio_min=est.probe_variance_ratio_min)
+    # deterministic: the same data give the same evidence, bit for bit
+    assert fit_variable(b, "salinity_psu", estimator=est).family_evidence == ev

@@ -13,6 +13,7 @@ import argparse
 import json
 import sys
 import time
+from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
@@ -58,7 +59,7 @@ def score_candidate(
             "trend_window_h": trend_window_h(fit),
             "family": fit.model.family,
             "variance_factor": fit.variance_factor,
-            "family_evidence": fit.family_evidence,
+            "family_evidence": {fam: asdict(ev) for fam, ev in fit.family_evidence.items()},
             "wall_s": time.perf_counter() - t0,
         }
     return out

@@ -241,10 +241,7 @@ def _metrics(
                 "range_z_selected_by": "lopo-cv, every 5th cast",
                 "standardisation": "signed" if f.estimator.signed else "unsigned",
                 "trend_window_h": trend_window_h(f),
-                "family_evidence": {
-                    fam: {"selection_score": score, "variance_factor": factor}
-                    for fam, (score, factor) in f.family_evidence.items()
-                },
+                "family_evidence": {fam: asdict(ev) for fam, ev in f.family_evidence.items()},
             }
             for name, f in rec.fits.items()
         },

@@ -123,7 +123,9 @@ class Estimator:
     ``medium_time``: the selection also tries :data:`MEDIUM_COMPONENTS` (large horizontal and vertical
     ranges, time ranges of hours to a day). ``calibration_ratio_max`` (finite: coverage-aware family
     selection, :func:`_calibration_aware`): a family whose variance factor is more than this ratio farther
-    from 1 than the best-calibrated family's is not chosen, whatever its score.
+    from 1 than the best-calibrated family's is not chosen, whatever its score; ``probe_variance_ratio_min``
+    (> 0): nor is one whose geometric-mean kriging variance at :func:`probe_points` is below this share of
+    another calibrated family's.
     """
 
     name: str
@@ -137,6 +139,12 @@ class Estimator:
     medium_time: bool = False
     trend_windows_s: tuple[float, ...] = (math.inf,)
     calibration_ratio_max: float = math.inf
+    probe_variance_ratio_min: float = 0.0
+
+    @property
+    def chooses_family_by_evidence(self) -> bool:
+        """Whether the family is chosen with calibration evidence besides the score (round 5)."""
+        return math.isfinite(self.calibration_ratio_max) or self.probe_variance_ratio_min > 0.0
 
     def describe(self) -> str:
         """One line for file metadata."""
@@ -161,6 +169,11 @@ class Estimator:
                 f"; a family whose variance factor is > {self.calibration_ratio_max:g}x farther from 1 than"
                 " another's is not chosen"
             )
+        if self.probe_variance_ratio_min > 0.0:
+            two += (
+                "; a family whose variance away from the casts is < "
+                f"{self.probe_variance_ratio_min:g}x another calibrated family's is not chosen"
+            )
         return (
             f"estimator {self.name}: trend ({trend}) + {kind} of the {sign} standardised residual; "
             f"metric space-time {self.family} variogram{two}, {self.n_neighbours} data per neighbourhood"
@@ -175,6 +188,10 @@ TREND_WINDOWS_S: tuple[float, ...] = (math.inf, 48 * 3600.0, 24 * 3600.0, 12 * 3
 #: twice as far from 1 (as a ratio) as the best-calibrated family's, i.e. when its fitted variogram needs its
 #: 95 % interval widened or narrowed by > sqrt(2) more than the other family's does to cover held-out casts.
 CALIBRATION_RATIO_MAX = 2.0
+#: The ``-cs`` candidate's limit (round 5): a family whose calibrated variance away from the casts
+#: (geometric mean at :func:`probe_points`) is below half another calibrated family's is passed over: both
+#: cover the same held-out casts, so that certainty comes from the family's shape, not from the data.
+PROBE_VARIANCE_RATIO_MIN = 0.5
 
 #: Round 3's winner; the later candidates are variants of it (another buffer, medium-time components, a
 #: time-local trend), so that each differs from it in the one choice the comparison is about.
@@ -207,6 +224,9 @@ CANDIDATES: dict[str, Estimator] = {
         replace(_B3H, name="sk-signed-select-nested-b3h-mt", medium_time=True),
         replace(_B3H, name="sk-signed-select-nested-b3h-tw", trend_windows_s=TREND_WINDOWS_S),
         replace(_B3H, name="sk-signed-select-nested-b3h-cf", calibration_ratio_max=CALIBRATION_RATIO_MAX),
+        replace(
+            _B3H, name="sk-signed-select-nested-b3h-cs", probe_variance_ratio_min=PROBE_VARIANCE_RATIO_MIN
+        ),
     )
 }
 #: The estimator ``duv fields`` uses: the winner of the comparison (docs/fields.md).
@@ -226,9 +246,9 @@ class VariableFit:
     variance_factor: float = 1.0  # the calibration of the variances by cross-validation (:func:`calibrated`)
     estimator: Estimator = ESTIMATOR
     trend_window_s: float = math.inf  # window of the time-local trend (:mod:`tools.fields.trend`); inf: mean
-    #: per covariance family, (selection score, variance factor) of its calibrated fit, when the estimator
-    #: chooses the family with them (``Estimator.calibration_ratio_max``; metrics.json)
-    family_evidence: dict[str, tuple[float, float]] = field(default_factory=dict)
+    #: per covariance family, the evidence on its calibrated fit when the estimator chooses the family with
+    #: it (``Estimator.chooses_family_by_evidence``; metrics.json)
+    family_evidence: dict[str, FamilyEvidence] = field(default_factory=dict)
 
 
 def _per_bin(b: BinnedProfiles, zc: np.ndarray, a: np.ndarray) -> np.ndarray:
@@ -349,39 +369,96 @@ def _fit_window(
                 if family not in per_family or rmse < per_family[family][0]:
                     per_family[family] = (rmse, trial)
     assert best is not None
-    if math.isfinite(estimator.calibration_ratio_max) and len(per_family) > 1 and b.n_casts >= 6:
-        return _calibration_aware(per_family, b, estimator.calibration_ratio_max)
+    if estimator.chooses_family_by_evidence and len(per_family) > 1 and b.n_casts >= 6:
+        return _evidence_aware(per_family, b)
     return calibrated(_with_nested(best[1], b), b)
 
 
-def _calibration_aware(
-    per_family: dict[str, tuple[float, VariableFit]], b: BinnedProfiles, ratio_max: float
-) -> VariableFit:
-    """The calibrated fit of the family with the lowest selection score among those whose variance factor
-    (:func:`calibrated`) lies within ``ratio_max`` (as a ratio) of the best-calibrated family's distance
-    from 1.
+@dataclass(frozen=True)
+class FamilyEvidence:
+    """What the coverage-aware selection knows of one covariance family's calibrated fit, from the data
+    alone: its selection score, its variance factor (:func:`calibrated`) and the mean log kriging variance
+    (in standardised units) at :func:`probe_points` (NaN when the estimator does not look at it)."""
 
-    The factor says how far the family's own fitted variogram is from describing the held-out casts'
-    errors; one factor makes those casts covered, but the grid nodes lie elsewhere in the data's geometry,
-    and a family that needed a large correction there did not carry it to the grid (docs/fields.md, round 5:
-    the week's salinity, Gaussian, factor 3.5, covered 56 % of the grid). Ties keep the order of
-    ``per_family`` (the order of the families tried), so the choice is deterministic.
+    score: float
+    variance_factor: float
+    probe_log_variance: float = math.nan
+
+
+def _evidence_aware(per_family: dict[str, tuple[float, VariableFit]], b: BinnedProfiles) -> VariableFit:
+    """The calibrated fit of the family :func:`choose_family` takes from each family's evidence.
+
+    Every family's fit is calibrated on the same held-out casts, so each covers them; where they differ is
+    away from the casts. There a smooth family (the Gaussian: its variance grows with the square of the
+    distance to the data) can claim far more certainty than a rough one from its shape alone, and on the
+    week that claim failed: its 95 % interval covered 58 % of the salinity grid where the Exponential's,
+    three times wider, covered 95 % (docs/fields.md, round 5). Ties keep the order of ``per_family`` (the
+    order of the families tried), so the choice is deterministic.
     """
+    est = next(iter(per_family.values()))[1].estimator
     fits = {fam: calibrated(_with_nested(trial, b), b) for fam, (_score, trial) in per_family.items()}
-    evidence = {fam: (per_family[fam][0], fits[fam].variance_factor) for fam in per_family}
-    out = fits[choose_family(evidence, ratio_max)]
+    probes = probe_points(b) if est.probe_variance_ratio_min > 0.0 else None
+    evidence = {
+        fam: FamilyEvidence(
+            per_family[fam][0],
+            fits[fam].variance_factor,
+            math.nan if probes is None else _probe_log_variance(b, fits[fam], probes),
+        )
+        for fam in per_family
+    }
+    out = fits[choose_family(evidence, est.calibration_ratio_max, est.probe_variance_ratio_min)]
     out.family_evidence = evidence
     return out
 
 
-def choose_family(evidence: dict[str, tuple[float, float]], ratio_max: float) -> str:
-    """The family of ``evidence`` (family -> (selection score, variance factor)) with the lowest score among
-    those whose factor's distance from 1, |log factor|, is within log ``ratio_max`` of the smallest such
-    distance; the first in ``evidence``'s order on a tie. With ``ratio_max`` = inf: the lowest score."""
-    miss = {fam: abs(math.log(factor)) for fam, (_score, factor) in evidence.items()}
+#: Probe targets of the coverage-aware selection (:func:`probe_points`): horizontal nodes per axis, depth
+#: levels, and the instants (as fractions of the data's time span).
+PROBE_SHAPE: tuple[int, int, int] = (6, 6, 20)
+PROBE_TIMES: tuple[float, ...] = (0.1, 0.3, 0.5, 0.7, 0.9)
+
+
+def probe_points(b: BinnedProfiles) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(x, y, z, t) of targets where the families' variances are compared: a coarse grid over the casts'
+    box and depths (:func:`make_grid`) at several instants, so the comparison does not depend on the grid
+    or the time a user asks for."""
+    t0, t1 = float(b.t_s.min()), float(b.t_s.max())
+    parts = []
+    for frac in PROBE_TIMES:
+        g = make_grid(b, PROBE_SHAPE, t_s=t0 + frac * (t1 - t0))
+        x, y, z = g.points()
+        parts.append((x, y, z, np.full(x.size, g.t_s)))
+    x, y, z, t = (np.concatenate([p[k] for p in parts]) for k in range(4))
+    return x, y, z, t
+
+
+def _probe_log_variance(
+    b: BinnedProfiles, fit: VariableFit, probes: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
+) -> float:
+    """Mean log kriging variance of ``fit`` at the probes, in the standardised residual's units (the
+    depth-dependent scale divides out, so families are compared node by node)."""
+    x, y, z, t = probes
+    _est, var = krige_points(b, fit, x, y, z, t, n_neighbours=fit.estimator.n_neighbours)
+    scale2 = np.interp(z, fit.trend_z_m, np.abs(fit.spread)) ** 2
+    return float(np.mean(np.log(np.maximum(var / scale2, 1e-300))))
+
+
+def choose_family(
+    evidence: dict[str, FamilyEvidence], ratio_max: float = math.inf, probe_ratio_min: float = 0.0
+) -> str:
+    """The family of ``evidence`` with the lowest score among the eligible ones; the first in
+    ``evidence``'s order on a tie. Eligible: its variance factor's distance from 1, |log factor|, is within
+    log ``ratio_max`` of the smallest such distance, and (``probe_ratio_min`` > 0) its geometric-mean
+    variance at the probes is at least ``probe_ratio_min`` times the largest family's. With the defaults
+    (inf, 0): the lowest score, as the default estimator chooses."""
+    miss = {fam: abs(math.log(ev.variance_factor)) for fam, ev in evidence.items()}
     limit = min(miss.values()) + math.log(ratio_max)
     eligible = [fam for fam in evidence if miss[fam] <= limit]
-    return min(eligible, key=lambda fam: evidence[fam][0])
+    if probe_ratio_min > 0.0:
+        widest = max(ev.probe_log_variance for ev in evidence.values())
+        eligible = [
+            fam for fam in eligible if evidence[fam].probe_log_variance >= widest + math.log(probe_ratio_min)
+        ]
+    return min(eligible or list(evidence), key=lambda fam: evidence[fam].score)
 
 
 def calibrated(fit: VariableFit, b: BinnedProfiles) -> VariableFit:
