@@ -249,6 +249,8 @@ class VariableFit:
     #: per covariance family, the evidence on its calibrated fit when the estimator chooses the family with
     #: it (``Estimator.chooses_family_by_evidence``; metrics.json)
     family_evidence: dict[str, FamilyEvidence] = field(default_factory=dict)
+    #: the (reduced leave-one-out) score that chose the family, sign and vertical range; NaN when unscored
+    selection_score: float = math.nan
 
 
 def _per_bin(b: BinnedProfiles, zc: np.ndarray, a: np.ndarray) -> np.ndarray:
@@ -363,7 +365,7 @@ def _fit_window(
                 return _with_nested(fit, b)
             for rz in (fit.model.range_z_m, *RANGE_Z_CANDIDATES_M) if can_select else (fit.model.range_z_m,):
                 trial = replace(fit, model=replace(fit.model, range_z_m=rz))
-                rmse = _selection_score(trial, b)
+                trial.selection_score = rmse = _selection_score(trial, b)
                 if best is None or rmse < best[0]:
                     best = (rmse, trial)
                 if family not in per_family or rmse < per_family[family][0]:
