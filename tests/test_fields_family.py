@@ -26,6 +26,10 @@ _EVIDENCE = st.dictionaries(
 )
 
 
+#: The default of rounds 3 and 4: the lowest score chooses the family.
+ROUND_4 = CANDIDATES["sk-signed-select-nested-b3h"]
+
+
 def _ev(score: float, factor: float, log_var: float = math.nan) -> FamilyEvidence:
     return FamilyEvidence(score, factor, log_var)
 
@@ -107,16 +111,16 @@ def _wandering(seed: int = 3) -> BinnedProfiles:
 def test_the_coverage_aware_fit_is_the_default_fit_of_the_family_its_evidence_chooses() -> None:
     b = _wandering()
     est = CANDIDATES["sk-signed-select-nested-b3h-cf"]
-    assert replace(est, name=ESTIMATOR.name, calibration_ratio_max=math.inf) == ESTIMATOR
+    assert replace(est, name=ROUND_4.name, calibration_ratio_max=math.inf) == ROUND_4
     for name in ("temperature_c", "salinity_psu"):
         fit = fit_variable(b, name, estimator=est)
         evidence = fit.family_evidence
         assert set(evidence) == {"Exponential", "Gaussian"}
         assert fit.model.family == choose_family(evidence, est.calibration_ratio_max)
         assert fit.variance_factor == evidence[fit.model.family].variance_factor
-        default = fit_variable(b, name, estimator=ESTIMATOR)
+        default = fit_variable(b, name, estimator=ROUND_4)
         assert default.family_evidence == {}
-        # the default takes the lowest score; where that family is the chosen one, the fits are the same
+        # round 4's default takes the lowest score; where that family is the chosen one, the fits are the same
         if default.model.family == fit.model.family:
             assert default.model == fit.model and default.variance_factor == fit.variance_factor
         else:
@@ -142,3 +146,9 @@ def test_the_spread_aware_fit_records_the_probe_variance_of_every_family_and_fol
     assert fit.model.family == choose_family(ev, probe_ratio_min=est.probe_variance_ratio_min)
     # deterministic: the same data give the same evidence, bit for bit
     assert fit_variable(b, "salinity_psu", estimator=est).family_evidence == ev
+
+
+def test_the_default_is_round_4s_estimator_with_the_spread_aware_family_choice() -> None:
+    assert ESTIMATOR.name == "sk-signed-select-nested-b3h-cs"
+    assert replace(ESTIMATOR, name=ROUND_4.name, probe_variance_ratio_min=0.0) == ROUND_4
+    assert ESTIMATOR.chooses_family_by_evidence and not ROUND_4.chooses_family_by_evidence

@@ -229,8 +229,10 @@ CANDIDATES: dict[str, Estimator] = {
         ),
     )
 }
-#: The estimator ``duv fields`` uses: the winner of the comparison (docs/fields.md).
-ESTIMATOR = CANDIDATES["sk-signed-select-nested-b3h"]
+#: The estimator ``duv fields`` uses: the winner of the comparison (docs/fields.md; round 5: round 3's
+#: ``-b3h`` with the coverage-aware family selection, which moved the week's salinity coverage from 56 % to
+#: 95 % and changed no figure the ``-b3h`` won).
+ESTIMATOR = CANDIDATES["sk-signed-select-nested-b3h-cs"]
 
 
 @dataclass
