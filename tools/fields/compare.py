@@ -19,8 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from sim.ocean import Ocean
-from tools.fields.profiles import BinnedProfiles, bin_profiles
+from tools.fields.profiles import BinnedProfiles
 from tools.fields.reconstruct import (
     CANDIDATES,
     ESTIMATOR,
@@ -33,9 +32,7 @@ from tools.fields.reconstruct import (
     time_scale,
     trend_window_h,
 )
-from tools.fields.samples import load_run
-
-SCORED = ("temperature_c", "salinity_psu")
+from tools.fields.trend_study import SCORED, run_with_truth
 
 
 def _rmse(e: np.ndarray) -> float:
@@ -69,14 +66,8 @@ def compare(
     run_dir: Path, shape: tuple[int, int, int], only: list[str] | None = None, baselines: bool = True
 ) -> dict[str, Any]:
     """Every candidate (or ``only``) and, unless ``baselines`` is false, the baselines on one run."""
-    samples, meta = load_run(run_dir, "reported")
-    if meta.seed is None:
-        raise SystemExit(f"{run_dir}: fleet.json has no seed: no truth to score against")
-    binned = bin_profiles(samples)
-    grid = make_grid(binned, shape)
+    binned, grid, truth = run_with_truth(run_dir, shape)
     x, y, z = grid.points()
-    tr = Ocean(seed=meta.seed).truth_fields(x, y, z, grid.t_s)
-    truth = {name: tr[name] for name in SCORED}
     rows: dict[str, Any] = {}
     for name in only or list(CANDIDATES):
         print(f"[compare] {name} ...", file=sys.stderr, flush=True)

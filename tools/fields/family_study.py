@@ -19,8 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sim.ocean import Ocean
-from tools.fields.profiles import BinnedProfiles, bin_profiles
+from tools.fields.profiles import BinnedProfiles
 from tools.fields.reconstruct import (
     CANDIDATES,
     SELECT_FAMILIES_SHORT,
@@ -31,12 +30,10 @@ from tools.fields.reconstruct import (
     coverage,
     fit_variable,
     krige_grid,
-    make_grid,
     probe_points,
 )
-from tools.fields.samples import load_run
+from tools.fields.trend_study import SCORED, run_with_truth
 
-SCORED = ("temperature_c", "salinity_psu")
 #: The candidate whose rule the table shows; its family-fixed variants are the rows.
 STUDIED = CANDIDATES["sk-signed-select-nested-b3h-cs"]
 
@@ -77,13 +74,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--grid", default="20,20,50")
     a = p.parse_args(argv)
     nx, ny, nz = (int(v) for v in a.grid.split(","))
-    samples, meta = load_run(a.run_dir, "reported")
-    if meta.seed is None:
-        raise SystemExit(f"{a.run_dir}: fleet.json has no seed: no truth to score against")
-    b = bin_profiles(samples)
-    grid = make_grid(b, (nx, ny, nz))
-    x, y, z = grid.points()
-    tr = Ocean(seed=meta.seed).truth_fields(x, y, z, grid.t_s)
+    b, grid, tr = run_with_truth(a.run_dir, (nx, ny, nz))
     print("| variable | family | score | variance factor | probe log variance | grid RMSE | coverage |")
     print("|---|---|---|---|---|---|---|")
     for name in SCORED:

@@ -39,6 +39,21 @@ def study_row(
     return out
 
 
+def run_with_truth(
+    run_dir: Path, shape: tuple[int, int, int]
+) -> tuple[BinnedProfiles, GridSpec, dict[str, np.ndarray]]:
+    """The binned casts of a run (positions as reported), a grid of ``shape`` over them at mid-run and the
+    truth of T and S on it (``Ocean(seed)``; a run without a seed in fleet.json has none: exit)."""
+    samples, meta = load_run(run_dir, "reported")
+    if meta.seed is None:
+        raise SystemExit(f"{run_dir}: fleet.json has no seed: no truth to score against")
+    b = bin_profiles(samples)
+    grid = make_grid(b, shape)
+    x, y, z = grid.points()
+    tr = Ocean(seed=meta.seed).truth_fields(x, y, z, grid.t_s)
+    return b, grid, {name: tr[name] for name in SCORED}
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="python -m tools.fields.trend_study", description=__doc__)
     p.add_argument("run_dir", type=Path)
@@ -49,14 +64,7 @@ def main(argv: list[str] | None = None) -> int:
     nx, ny, nz = (int(v) for v in a.grid.split(","))
     windows = [float(v) for v in a.windows.split(",")]
     buffers = [float(v) for v in a.buffers.split(",")]
-    samples, meta = load_run(a.run_dir, "reported")
-    if meta.seed is None:
-        raise SystemExit(f"{a.run_dir}: fleet.json has no seed: no truth to score against")
-    b = bin_profiles(samples)
-    grid = make_grid(b, (nx, ny, nz))
-    x, y, z = grid.points()
-    tr = Ocean(seed=meta.seed).truth_fields(x, y, z, grid.t_s)
-    truth = {name: tr[name] for name in SCORED}
+    b, grid, truth = run_with_truth(a.run_dir, (nx, ny, nz))
     cols = [f"{v} {k}" for v in ("T", "S") for k in ("grid", *(f"CV B={h:g} h" for h in buffers))]
     print("| window | " + " | ".join(cols) + " |")
     print("|---" * (len(cols) + 1) + "|")
