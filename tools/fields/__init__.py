@@ -7,5 +7,6 @@ Eq. 66), :mod:`~tools.fields.baselines` (IDW, nearest profile), :mod:`~tools.fie
 cross-validation, truth scores), :mod:`~tools.fields.exports`, :mod:`~tools.fields.isosurfaces`,
 :mod:`~tools.fields.synthetic` (casts sampled from the truth, for the bench and tests),
 :mod:`~tools.fields.trend` (the mean profile or a time-local one), :mod:`~tools.fields.trend_study` (the
-trend alone per window, docs/fields.md round 4).
+trend alone per window, docs/fields.md round 4), :mod:`~tools.fields.family_study` (each covariance family's
+calibrated fit with the evidence the default chooses it by, round 5).
 """
