@@ -2,13 +2,17 @@
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
+import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
+from tools.fields import family_study
 from tools.fields.profiles import BinnedProfiles
 from tools.fields.reconstruct import (
     CANDIDATES,
@@ -18,6 +22,8 @@ from tools.fields.reconstruct import (
     fit_variable,
     probe_points,
 )
+from tools.fields.samples import CTD_COLUMNS, write_ctd_csv
+from tools.fields.synthetic import synthetic_samples
 
 _EVIDENCE = st.dictionaries(
     st.sampled_from(("Exponential", "Gaussian", "Matern")),
@@ -152,3 +158,19 @@ def test_the_default_is_round_4s_estimator_with_the_spread_aware_family_choice()
     assert ESTIMATOR.name == "sk-signed-select-nested-b3h-cs"
     assert replace(ESTIMATOR, name=ROUND_4.name, probe_variance_ratio_min=0.0) == ROUND_4
     assert ESTIMATOR.chooses_family_by_evidence and not ROUND_4.chooses_family_by_evidence
+
+
+@pytest.mark.parametrize(
+    ("grid", "field"), [("20,20", "NX,NY,NZ"), ("20,x,50", "NX,NY,NZ"), ("1,20,50", "NX")]
+)
+def test_the_family_study_rejects_a_bad_grid_in_one_line_with_exit_2(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], grid: str, field: str
+) -> None:
+    run = tmp_path / "run"
+    s = synthetic_samples(0, profiles=(3, 3))
+    run.mkdir()
+    write_ctd_csv(run / "ctd.csv", {c: getattr(s, c) for c in CTD_COLUMNS})
+    (run / "fleet.json").write_text(json.dumps({"seed": 0}))
+    assert family_study.main([str(run), "--grid", grid]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "--grid" in err and f"'{field}'" in err

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 from dataclasses import replace
 from pathlib import Path
 
@@ -33,6 +34,7 @@ from tools.fields.reconstruct import (
     probe_points,
 )
 from tools.fields.trend_study import SCORED, run_with_truth
+from userinput.errors import ConfigError
 
 #: The candidate whose rule the table shows; its family-fixed variants are the rows.
 STUDIED = CANDIDATES["sk-signed-select-nested-b3h-cs"]
@@ -68,13 +70,27 @@ def family_rows(b: BinnedProfiles, grid: GridSpec, truth: np.ndarray, name: str)
     return rows
 
 
+def grid_shape(text: str) -> tuple[int, int, int]:
+    """``NX,NY,NZ`` as three integers (their ranges are :func:`tools.fields.reconstruct.make_grid`'s)."""
+    parts = text.split(",")
+    if len(parts) != 3 or not all(p.strip().isdigit() for p in parts):
+        raise ConfigError(
+            "--grid", "NX,NY,NZ", f"must be three comma-separated integers in [2, 400] (got {text!r})"
+        )
+    nx, ny, nz = (int(p) for p in parts)
+    return nx, ny, nz
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="python -m tools.fields.family_study", description=__doc__)
     p.add_argument("run_dir", type=Path)
     p.add_argument("--grid", default="20,20,50")
     a = p.parse_args(argv)
-    nx, ny, nz = (int(v) for v in a.grid.split(","))
-    b, grid, tr = run_with_truth(a.run_dir, (nx, ny, nz))
+    try:
+        b, grid, tr = run_with_truth(a.run_dir, grid_shape(a.grid))
+    except ConfigError as err:
+        print(err, file=sys.stderr)
+        return 2
     print("| variable | family | score | variance factor | probe log variance | grid RMSE | coverage |")
     print("|---|---|---|---|---|---|---|")
     for name in SCORED:
