@@ -419,6 +419,10 @@ def _evidence_aware(per_family: dict[str, tuple[float, VariableFit]], b: BinnedP
 #: levels, and the instants (as fractions of the data's time span).
 PROBE_SHAPE: tuple[int, int, int] = (6, 6, 20)
 PROBE_TIMES: tuple[float, ...] = (0.1, 0.3, 0.5, 0.7, 0.9)
+#: Data per neighbourhood at the probes: the selection score's 60 (:func:`_selection_score`), not the grid's
+#: 300; the probes compare two families' variances, and with 300 their kriging cost 7-8 s per family and
+#: variable on the synthetic bench, three quarters of the coverage-aware fit (docs/fields.md, round 5).
+PROBE_NEIGHBOURS = 60
 
 
 def probe_points(b: BinnedProfiles) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -441,7 +445,7 @@ def _probe_log_variance(
     """Mean log kriging variance of ``fit`` at the probes, in the standardised residual's units (the
     depth-dependent scale divides out, so families are compared node by node)."""
     x, y, z, t = probes
-    _est, var = krige_points(b, fit, x, y, z, t, n_neighbours=fit.estimator.n_neighbours)
+    _est, var = krige_points(b, fit, x, y, z, t, n_neighbours=PROBE_NEIGHBOURS)
     scale2 = np.interp(z, fit.trend_z_m, np.abs(fit.spread)) ** 2
     return float(np.mean(np.log(np.maximum(var / scale2, 1e-300))))
 
