@@ -93,33 +93,28 @@ def test_a_plant_run_is_identical_with_the_kernel_compiled_or_interpreted() -> N
     assert depth > 50.0  # 300 s of a sinking hull: the comparison covers a real trajectory
 
 
-def test_native_without_the_native_build_is_a_one_line_error() -> None:
-    env = dict(os.environ, DUV_PLANT_KERNEL="native", DUV_NATIVE="0")
+def _duv_run_stderr(**env: str) -> list[str]:
+    """stderr lines of ``duv run`` of a short mission with ``env`` added, which must exit 2."""
     out = subprocess.run(
         [sys.executable, "-m", "tools", "run", "missions/hil_short_argo.toml"],
         cwd=ROOT,
-        env=env,
+        env=dict(os.environ, **env),
         capture_output=True,
         text=True,
     )
     assert out.returncode == 2
-    assert out.stderr.strip().splitlines() == [
+    return out.stderr.strip().splitlines()
+
+
+def test_native_without_the_native_build_is_a_one_line_error() -> None:
+    assert _duv_run_stderr(DUV_PLANT_KERNEL="native", DUV_NATIVE="0") == [
         "duv: error: environment: field 'DUV_PLANT_KERNEL': native needs the native build (make native); "
         "it is not loaded: DUV_NATIVE=0"
     ]
 
 
 def test_an_unknown_kernel_is_a_one_line_error() -> None:
-    env = dict(os.environ, DUV_PLANT_KERNEL="fortran")
-    out = subprocess.run(
-        [sys.executable, "-m", "tools", "run", "missions/hil_short_argo.toml"],
-        cwd=ROOT,
-        env=env,
-        capture_output=True,
-        text=True,
-    )
-    assert out.returncode == 2
-    assert out.stderr.strip().splitlines() == [
+    assert _duv_run_stderr(DUV_PLANT_KERNEL="fortran") == [
         "duv: error: environment: field 'DUV_PLANT_KERNEL': must be one of native, numba, python "
         "(got 'fortran')"
     ]

@@ -295,7 +295,8 @@ def _float(x: float) -> str:
     return repr(float(x))
 
 
-def _encode_signal(s: SignalSpec, i: int) -> list[str]:
+def _encode_signal(s: SignalSpec, i: int, round_fn: str = "round") -> list[str]:
+    """Source lines giving ``r{i}``, the raw value of physical ``x{i}`` (``round_fn`` rounds half to even)."""
     if s.offset == 0.0:
         scaled = f"x{i}" if s.scale == 1.0 else f"x{i} / {_float(s.scale)}"
     else:
@@ -307,14 +308,14 @@ def _encode_signal(s: SignalSpec, i: int) -> list[str]:
         back = "" if s.raw_min == 0 else f" + {s.raw_min}"
         lines += [
             f"    if -1e15 < x{i} < 1e15:",
-            f"        r{i} = (round({scaled}){shift}) % {modulus}{back}",
+            f"        r{i} = ({round_fn}({scaled}){shift}) % {modulus}{back}",
             "    else:",
             f"        r{i} = {s.raw_min}",
         ]
         return lines
     lines += [
         f"    if {_float(s.minimum)} <= x{i} <= {_float(s.maximum)}:",
-        f"        r{i} = round({scaled})",
+        f"        r{i} = {round_fn}({scaled})",
         f"    elif x{i} > {_float(s.maximum)}:",
         f"        r{i} = {s.raw_max}",
         f"    elif x{i} < {_float(s.minimum)}:",
@@ -326,6 +327,7 @@ def _encode_signal(s: SignalSpec, i: int) -> list[str]:
 
 
 def _decode_check(s: SignalSpec, i: int) -> list[str]:
+    """Source lines applying the range policy to raw ``r{i}`` (may ``return`` a status)."""
     if s.full_range:
         return []
     lo, hi = s.raw_min, s.raw_max

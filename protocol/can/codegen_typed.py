@@ -20,7 +20,7 @@ from collections.abc import Iterable, Sequence
 from typing import Any, Final
 
 from protocol.can import crc as _crc
-from protocol.can.status import BAD_CRC, BAD_LENGTH, OK, OUT_OF_RANGE, SATURATED
+from protocol.can.status import BAD_CRC, BAD_LENGTH, OK
 
 _HEADER: Final = '''\
 """The frame codecs as typed Python: GENERATED from protocol/duv.dbc by ``duv can docs``. Do not edit.
@@ -57,35 +57,11 @@ def _float(x: float) -> str:
     return repr(float(x))
 
 
-def _scaled(s: Any, i: int) -> str:
-    if s.offset == 0.0:
-        return f"x{i}" if s.scale == 1.0 else f"x{i} / {_float(s.scale)}"
-    return f"(x{i} - {_float(s.offset)}) / {_float(s.scale)}"
-
-
 def _encode_signal(s: Any, i: int) -> list[str]:
-    """The raw value ``r{i}`` of physical ``x{i}``: the rules of ``protocol.can.codec._encode_signal``."""
-    scaled = _scaled(s, i)
-    if s.policy == "wrap":
-        modulus = s.raw_max - s.raw_min + 1
-        shift = "" if s.raw_min == 0 else f" - {s.raw_min}"
-        back = "" if s.raw_min == 0 else f" + {s.raw_min}"
-        return [
-            f"    if -1e15 < x{i} < 1e15:",
-            f"        r{i} = (_rhe({scaled}){shift}) % {modulus}{back}",
-            "    else:",
-            f"        r{i} = {s.raw_min}",
-        ]
-    return [
-        f"    if {_float(s.minimum)} <= x{i} <= {_float(s.maximum)}:",
-        f"        r{i} = _rhe({scaled})",
-        f"    elif x{i} > {_float(s.maximum)}:",
-        f"        r{i} = {s.raw_max}",
-        f"    elif x{i} < {_float(s.minimum)}:",
-        f"        r{i} = {s.raw_min}",
-        "    else:",
-        f"        r{i} = {s._raw_nan()}",
-    ]
+    """The raw value ``r{i}`` of physical ``x{i}``: protocol.can.codec's rule, rounding with ``_rhe``."""
+    from protocol.can.codec import _encode_signal as rule  # codec imports this module lazily: no cycle
+
+    return rule(s, i, "_rhe")
 
 
 def _byte_exprs(codec: Any) -> list[str]:
@@ -121,23 +97,10 @@ def _raw_from_bytes(s: Any, i: int) -> list[str]:
 
 
 def _decode_check(s: Any, i: int) -> list[str]:
-    """The range rule of ``protocol.can.codec._decode_check``."""
-    if s.full_range:
-        return []
-    lo, hi = s.raw_min, s.raw_max
-    if s.policy == "reject":
-        return [f"    if r{i} < {lo} or r{i} > {hi}:", f"        return {OUT_OF_RANGE}"]
-    if s.policy == "saturate":
-        return [
-            f"    if r{i} > {hi}:",
-            f"        r{i} = {hi}",
-            f"        st = {SATURATED}",
-            f"    elif r{i} < {lo}:",
-            f"        r{i} = {lo}",
-            f"        st = {SATURATED}",
-        ]
-    modulus = hi - lo + 1
-    return [f"    if r{i} < {lo} or r{i} > {hi}:", f"        r{i} = (r{i} - {lo}) % {modulus} + {lo}"]
+    """The range rule of ``protocol.can.codec._decode_check`` (the same lines: raw values are ``r{i}``)."""
+    from protocol.can.codec import _decode_check as rule
+
+    return rule(s, i)
 
 
 def _encoder(codec: Any) -> list[str]:
