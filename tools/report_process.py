@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+import os
 import pickle
 import subprocess
 import sys
@@ -83,6 +84,9 @@ def main(argv: list[str] | None = None) -> int:
     """``python -m tools.report_process PNG``: warm up, read (title, columns) from stdin, draw PNG."""
     args = sys.argv[1:] if argv is None else argv
     path = Path(args[0])
+    # Behind the ground station process on the second core: its decoding keeps pace with the lockstep, and a
+    # station that falls behind is what the run waits for at its end. The warm-up takes what is left.
+    os.nice(10)
     _warm_up()
     try:
         title, columns = pickle.load(sys.stdin.buffer)
