@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -45,3 +47,16 @@ def test_a_run_that_ends_without_a_report_leaves_no_file(tmp_path: Path) -> None
     proc = ReportProcess(tmp_path / "r.png")
     proc.wait()  # no render: the child reads end of input and exits 0
     assert not (tmp_path / "r.png").exists()
+
+
+def test_the_child_without_its_one_argument_is_a_usage_line() -> None:
+    out = subprocess.run(
+        [sys.executable, "-m", "tools.report_process"],
+        capture_output=True,
+        text=True,
+        stdin=subprocess.DEVNULL,
+    )
+    assert out.returncode == 2
+    assert out.stderr.strip().splitlines() == [
+        "usage: python -m tools.report_process PNG (the run's report.png; it reads stdin)"
+    ]

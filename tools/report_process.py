@@ -83,6 +83,12 @@ def _warm_up() -> None:
 def main(argv: list[str] | None = None) -> int:
     """``python -m tools.report_process PNG``: warm up, read (title, columns) from stdin, draw PNG."""
     args = sys.argv[1:] if argv is None else argv
+    if len(args) != 1 or not args[0].endswith(".png"):
+        print(
+            "usage: python -m tools.report_process PNG (the run's report.png; it reads stdin)",
+            file=sys.stderr,
+        )
+        return 2
     path = Path(args[0])
     # Behind the ground station process on the second core: its decoding keeps pace with the lockstep, and a
     # station that falls behind is what the run waits for at its end. The warm-up takes what is left.
