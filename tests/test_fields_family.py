@@ -154,9 +154,13 @@ def test_the_spread_aware_fit_records_the_probe_variance_of_every_family_and_fol
     assert fit_variable(b, "salinity_psu", estimator=est).family_evidence == ev
 
 
-def test_the_default_is_round_4s_estimator_with_the_spread_aware_family_choice() -> None:
-    assert ESTIMATOR.name == "sk-signed-select-nested-b3h-cs"
-    assert replace(ESTIMATOR, name=ROUND_4.name, probe_variance_ratio_min=0.0) == ROUND_4
+def test_the_default_is_round_4s_estimator_with_the_spread_aware_family_choice_and_the_tide() -> None:
+    # round 6: round 5's default plus the tidal component, nothing else changed
+    round_5 = CANDIDATES["sk-signed-select-nested-b3h-cs"]
+    assert ESTIMATOR.name == "sk-signed-select-nested-b3h-cs-tide"
+    assert replace(ESTIMATOR, name=round_5.name, tidal=False) == round_5
+    assert ESTIMATOR.tidal and ESTIMATOR.harmonic_trend == "no"
+    assert replace(round_5, name=ROUND_4.name, probe_variance_ratio_min=0.0) == ROUND_4
     assert ESTIMATOR.chooses_family_by_evidence and not ROUND_4.chooses_family_by_evidence
 
 
@@ -174,3 +178,11 @@ def test_the_family_study_rejects_a_bad_grid_in_one_line_with_exit_2(
     assert family_study.main([str(run), "--grid", grid]) == 2
     err = capsys.readouterr().err.strip()
     assert err.count("\n") == 0 and "--grid" in err and f"'{field}'" in err
+
+
+def test_the_family_study_rejects_an_unknown_estimator_in_one_line_with_exit_2(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert family_study.main([str(tmp_path), "--estimator", "kriging-deluxe"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "--estimator" in err and "kriging-deluxe" in err

@@ -5,6 +5,12 @@ Markdown table (and writes ``compare_<grid>[_<names>].json`` into the run direct
 :data:`tools.fields.reconstruct.CANDIDATES` and the two baselines, RMSE of temperature and salinity on the
 grid against ``Ocean(seed).truth_fields`` and in leave-one-profile-out cross-validation. The baselines use
 the time-to-space scale of the chosen estimator's temperature fit, as ``duv fields`` does.
+
+The grid at one instant (mid-run, as ``duv fields`` makes it) is one sample of where the vehicles happen to
+be against the eddy and the phase of the tide; so the same grid is also scored at five instants (10, 30,
+50, 70 and 90 % of the run, :data:`INSTANTS`), and the table gives the RMSE over all five
+(``grid5_rmse``; the mid-run grid is the third of them when the run's samples are symmetric in time,
+here always within a minute of it).
 """
 
 from __future__ import annotations
@@ -19,11 +25,13 @@ from typing import Any
 
 import numpy as np
 
+from sim.ocean import Ocean
 from tools.fields.profiles import BinnedProfiles
 from tools.fields.reconstruct import (
     CANDIDATES,
     ESTIMATOR,
     Estimator,
+    GridSpec,
     baselines_at,
     cross_validate,
     fit_variable,
@@ -39,10 +47,37 @@ def _rmse(e: np.ndarray) -> float:
     return float(np.sqrt(np.mean(e[np.isfinite(e)] ** 2)))
 
 
+#: Fractions of the run at which the grid is also scored (``grid5_rmse``).
+INSTANTS: tuple[float, ...] = (0.1, 0.3, 0.5, 0.7, 0.9)
+
+
+def instant_grids(
+    binned: BinnedProfiles, shape: tuple[int, int, int], seed: int
+) -> list[tuple[GridSpec, dict[str, np.ndarray]]]:
+    """The grid of ``shape`` at each of :data:`INSTANTS` and the truth of T and S on it."""
+    ocean = Ocean(seed=seed)
+    t0, t1 = float(binned.t_s.min()), float(binned.t_s.max())
+    out = []
+    for frac in INSTANTS:
+        g = make_grid(binned, shape, t_s=t0 + frac * (t1 - t0))
+        x, y, z = g.points()
+        tr = ocean.truth_fields(x, y, z, g.t_s)
+        out.append((g, {name: tr[name] for name in SCORED}))
+    return out
+
+
+#: The tidal component's entries of :meth:`MetricModel.as_dict` (present only when it has one).
+TIDAL_KEYS = ("sill3", "range3_h_m", "range3_z_m", "range3_t_s", "period3_s")
+
+
 def score_candidate(
-    binned: BinnedProfiles, est: Estimator, shape: tuple[int, int, int], truth: dict[str, np.ndarray]
+    binned: BinnedProfiles,
+    est: Estimator,
+    shape: tuple[int, int, int],
+    truth: dict[str, np.ndarray],
+    instants: list[tuple[GridSpec, dict[str, np.ndarray]]] | None = None,
 ) -> dict[str, Any]:
-    """Grid RMSE and LOPO-CV RMSE of T and S for one estimator."""
+    """Grid RMSE and LOPO-CV RMSE of T and S for one estimator (and the RMSE over ``instants``' grids)."""
     grid = make_grid(binned, shape)
     out: dict[str, Any] = {}
     for name in SCORED:
@@ -50,10 +85,14 @@ def score_candidate(
         fit = fit_variable(binned, name, estimator=est)
         fe = krige_grid(binned, fit, grid)
         cv = cross_validate(fit, binned, baselines=False)
+        errs = [krige_grid(binned, fit, g).value.ravel() - tr[name] for g, tr in instants or ()]
         out[name] = {
             "grid_rmse": _rmse(fe.value.ravel() - truth[name]),
+            "grid5_rmse": _rmse(np.concatenate(errs)) if errs else float("nan"),
             "cv_rmse": cv["kriging"]["rmse"],
             "trend_window_h": trend_window_h(fit),
+            "harmonic_trend_periods_h": [p / 3600.0 for p in fit.trend_periods_s],
+            "tidal_component": {k: v for k, v in fit.model.as_dict().items() if k in TIDAL_KEYS},
             "family": fit.model.family,
             "variance_factor": fit.variance_factor,
             "family_evidence": {fam: asdict(ev) for fam, ev in fit.family_evidence.items()},
@@ -67,20 +106,28 @@ def compare(
 ) -> dict[str, Any]:
     """Every candidate (or ``only``) and, unless ``baselines`` is false, the baselines on one run."""
     binned, grid, truth = run_with_truth(run_dir, shape)
+    # run_with_truth has checked fleet.json's seed (no seed, no truth: it exits)
+    instants = instant_grids(binned, shape, int(json.loads((run_dir / "fleet.json").read_text())["seed"]))
     x, y, z = grid.points()
     rows: dict[str, Any] = {}
     for name in only or list(CANDIDATES):
         print(f"[compare] {name} ...", file=sys.stderr, flush=True)
-        rows[name] = score_candidate(binned, CANDIDATES[name], shape, truth)
+        rows[name] = score_candidate(binned, CANDIDATES[name], shape, truth, instants)
     t = np.full(x.size, grid.t_s)
     for name in SCORED if baselines else ():
         fit = fit_variable(binned, name, estimator=ESTIMATOR)
         scale = time_scale(fit)
         grid_bl = baselines_at(binned, name, x, y, z, t, scale)
+        per_instant = [
+            baselines_at(binned, name, *g.points(), np.full(g.nx * g.ny * g.nz, g.t_s), scale)
+            for g, _ in instants
+        ]
         cv = cross_validate(fit, binned)
         for method, est in grid_bl.items():
+            errs = [p[method] - tr[name] for p, (_g, tr) in zip(per_instant, instants, strict=True)]
             rows.setdefault(method, {})[name] = {
                 "grid_rmse": _rmse(est - truth[name]),
+                "grid5_rmse": _rmse(np.concatenate(errs)),
                 "cv_rmse": cv[method]["rmse"],
             }
     return {"run_dir": str(run_dir), "grid": list(shape), "casts": binned.n_casts, "rows": rows}
@@ -89,12 +136,13 @@ def compare(
 def markdown(result: dict[str, Any]) -> str:
     """The comparison as a Markdown table (RMSE; T in deg C, S in psu)."""
     lines = [
-        "| estimator | T grid vs truth | T LOPO CV | S grid vs truth | S LOPO CV |",
-        "|---|---|---|---|---|",
+        "| estimator | T grid vs truth | T grid, 5 instants | T LOPO CV"
+        " | S grid vs truth | S grid, 5 instants | S LOPO CV |",
+        "|---|---|---|---|---|---|---|",
     ]
     for name, row in result["rows"].items():
         t, s = row["temperature_c"], row["salinity_psu"]
-        keys = ("grid_rmse", "cv_rmse")
+        keys = ("grid_rmse", "grid5_rmse", "cv_rmse")
         cells = [f"{t[k]:.4f}" for k in keys] + [f"{s[k]:.5f}" for k in keys]
         lines.append(f"| {name} | " + " | ".join(cells) + " |")
     return "\n".join(lines)

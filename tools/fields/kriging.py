@@ -95,7 +95,12 @@ def _solve_blocks(
     # a nested model also takes the data nearest in its long component's scaled space (days, tens of km)
     ratio2 = model.ratio2() if model.nested else None
     tree2 = cKDTree(data_pos * ratio2) if ratio2 is not None else None
-    k2 = min(n_neighbours // 2, data_val.size)
+    # and a tidal model the data nearest in its envelope's space (the same phase days before or after)
+    ratio3 = model.ratio3() if model.tidal else None
+    tree3 = cKDTree(data_pos * ratio3) if ratio3 is not None else None
+    # the extra data are half the short component's count, shared when there are two extra components (a
+    # system of 600 instead of 450 data doubled the kriging's time on the synthetic bench: round 6)
+    k2 = min(n_neighbours // (4 if tree2 is not None and tree3 is not None else 2), data_val.size)
     est: list[np.ndarray] = []
     var: list[np.ndarray] = []
     for q in block_targets:
@@ -105,6 +110,9 @@ def _solve_blocks(
         if tree2 is not None and ratio2 is not None:
             _, nb2 = tree2.query(centre * ratio2, k=k2)
             nb = np.union1d(nb, np.atleast_1d(nb2))
+        if tree3 is not None and ratio3 is not None:
+            _, nb3 = tree3.query(centre * ratio3, k=k2)
+            nb = np.union1d(nb, np.atleast_1d(nb3))
         n = nb.size
         m = n if simple else n + 1  # simple kriging has no unbiasedness row
         a_mat = np.empty((m, m))

@@ -241,6 +241,7 @@ def _metrics(
                 "range_z_selected_by": "lopo-cv, every 5th cast",
                 "standardisation": "signed" if f.estimator.signed else "unsigned",
                 "trend_window_h": trend_window_h(f),
+                "harmonic_trend_periods_h": [p / 3600.0 for p in f.trend_periods_s],
                 "family_evidence": {fam: asdict(ev) for fam, ev in f.family_evidence.items()},
             }
             for name, f in rec.fits.items()

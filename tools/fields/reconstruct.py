@@ -20,7 +20,13 @@ from tools.fields.baselines import ProfileMatrix, idw, nearest_profile
 from tools.fields.kriging import Runner, krige
 from tools.fields.profiles import VARIABLES, BinnedProfiles, mean_profile
 from tools.fields.trend import Trend, fit_trend, held_out_casts
-from tools.fields.variogram import MetricModel, empirical, fit_metric, with_long_component
+from tools.fields.variogram import (
+    MetricModel,
+    empirical,
+    fit_metric,
+    with_long_component,
+    with_tidal_component,
+)
 from userinput.errors import ConfigError
 
 
@@ -140,6 +146,8 @@ class Estimator:
     trend_windows_s: tuple[float, ...] = (math.inf,)
     calibration_ratio_max: float = math.inf
     probe_variance_ratio_min: float = 0.0
+    tidal: bool = False
+    harmonic_trend: str = "no"
 
     @property
     def chooses_family_by_evidence(self) -> bool:
@@ -199,6 +207,9 @@ _B3H = Estimator(
     "sk-signed-select-nested-b3h", signed=True, family="select", nested="select", nested_buffer_s=3 * 3600.0
 )
 
+#: Round 5's winner; round 6's candidates add a tidal covariance component or a harmonic trend to it.
+_CS = replace(_B3H, name="sk-signed-select-nested-b3h-cs", probe_variance_ratio_min=PROBE_VARIANCE_RATIO_MIN)
+
 #: The candidates of the comparison in docs/fields.md, in its order.
 CANDIDATES: dict[str, Estimator] = {
     e.name: e
@@ -224,15 +235,16 @@ CANDIDATES: dict[str, Estimator] = {
         replace(_B3H, name="sk-signed-select-nested-b3h-mt", medium_time=True),
         replace(_B3H, name="sk-signed-select-nested-b3h-tw", trend_windows_s=TREND_WINDOWS_S),
         replace(_B3H, name="sk-signed-select-nested-b3h-cf", calibration_ratio_max=CALIBRATION_RATIO_MAX),
-        replace(
-            _B3H, name="sk-signed-select-nested-b3h-cs", probe_variance_ratio_min=PROBE_VARIANCE_RATIO_MIN
-        ),
+        _CS,
+        replace(_CS, name="sk-signed-select-nested-b3h-cs-tide", tidal=True),
+        replace(_CS, name="sk-signed-select-nested-b3h-cs-ht", harmonic_trend="select"),
+        replace(_CS, name="sk-signed-select-nested-b3h-cs-ht-tide", harmonic_trend="select", tidal=True),
     )
 }
-#: The estimator ``duv fields`` uses: the winner of the comparison (docs/fields.md; round 5: round 3's
-#: ``-b3h`` with the coverage-aware family selection, which moved the week's salinity coverage from 56 % to
-#: 95 % and changed no figure the ``-b3h`` won).
-ESTIMATOR = CANDIDATES["sk-signed-select-nested-b3h-cs"]
+#: The estimator ``duv fields`` uses: the winner of the comparison (docs/fields.md; round 6: round 5's
+#: ``-cs`` with an M2 tidal covariance component where the buffered score prefers it, which lowered every
+#: grid and CV figure of the three data sets).
+ESTIMATOR = CANDIDATES["sk-signed-select-nested-b3h-cs-tide"]
 
 
 @dataclass
@@ -248,6 +260,8 @@ class VariableFit:
     variance_factor: float = 1.0  # the calibration of the variances by cross-validation (:func:`calibrated`)
     estimator: Estimator = ESTIMATOR
     trend_window_s: float = math.inf  # window of the time-local trend (:mod:`tools.fields.trend`); inf: mean
+    #: tidal periods of a harmonic trend (:mod:`tools.fields.trend`); () for none
+    trend_periods_s: tuple[float, ...] = ()
     #: per covariance family, the evidence on its calibrated fit when the estimator chooses the family with
     #: it (``Estimator.chooses_family_by_evidence``; metrics.json)
     family_evidence: dict[str, FamilyEvidence] = field(default_factory=dict)
@@ -265,7 +279,11 @@ def _per_bin(b: BinnedProfiles, zc: np.ndarray, a: np.ndarray) -> np.ndarray:
 
 
 def residuals(
-    b: BinnedProfiles, name: str, signed: bool = False, window_s: float = math.inf
+    b: BinnedProfiles,
+    name: str,
+    signed: bool = False,
+    window_s: float = math.inf,
+    periods_s: tuple[float, ...] = (),
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """(trend depths, mean profile, residual scale, standardised residual of every bin).
 
@@ -283,16 +301,17 @@ def residuals(
 
     ``window_s``: the residual is taken from the time-local trend of that window (:mod:`tools.fields.trend`);
     the sign is always that of the residuals from the mean profile, a property of the mean column's shape.
+    ``periods_s``: the residual is taken from the harmonic trend of those tidal periods.
     """
-    trend, spread, res = _standardised(b, name, signed, window_s)
+    trend, spread, res = _standardised(b, name, signed, window_s, periods_s)
     return trend.z_m, trend.mean, spread, res
 
 
 def _standardised(
-    b: BinnedProfiles, name: str, signed: bool, window_s: float
+    b: BinnedProfiles, name: str, signed: bool, window_s: float, periods_s: tuple[float, ...] = ()
 ) -> tuple[Trend, np.ndarray, np.ndarray]:
     """The trend, the signed or unsigned residual scale at the trend's depths, the standardised residuals."""
-    trend = fit_trend(b, name, window_s)
+    trend = fit_trend(b, name, window_s, periods_s)
     zc = trend.z_m
     res = b.values[name] - trend.at_bins(b)
     spread = np.sqrt(_per_bin(b, zc, res**2))
@@ -329,9 +348,11 @@ def fit_variable(
     ``trend_windows_s`` the whole fit is made for each window and the one with the lowest
     :func:`_trend_score` is kept.
     """
+    harmonic = {"no": ((),), "yes": (TIDAL_PERIODS_S,), "select": ((), TIDAL_PERIODS_S)}
     fits = [
-        _fit_window(b, name, estimator, w, seed=seed, select_range_z=select_range_z)
+        _fit_window(b, name, estimator, w, seed=seed, select_range_z=select_range_z, periods_s=periods)
         for w in estimator.trend_windows_s
+        for periods in harmonic[estimator.harmonic_trend]
     ]
     if len(fits) == 1 or b.n_casts < 6:
         return fits[0]
@@ -345,9 +366,16 @@ def _trend_score(fit: VariableFit, b: BinnedProfiles) -> float:
 
 
 def _fit_window(
-    b: BinnedProfiles, name: str, estimator: Estimator, window_s: float, *, seed: int, select_range_z: bool
+    b: BinnedProfiles,
+    name: str,
+    estimator: Estimator,
+    window_s: float,
+    *,
+    seed: int,
+    select_range_z: bool,
+    periods_s: tuple[float, ...] = (),
 ) -> VariableFit:
-    """:func:`fit_variable` for one trend window."""
+    """:func:`fit_variable` for one trend (window, harmonic periods)."""
     choice = {"auto": SELECT_FAMILIES, "select": SELECT_FAMILIES_SHORT}
     families = choice.get(estimator.family, (estimator.family,))
     signs = (True, False) if estimator.select_sign else (estimator.signed,)
@@ -355,12 +383,13 @@ def _fit_window(
     per_family: dict[str, tuple[float, VariableFit]] = {}
     for signed in signs:
         est = replace(estimator, signed=signed)
-        zc, mean, spread, res = residuals(b, name, signed, window_s)
+        zc, mean, spread, res = residuals(b, name, signed, window_s, periods_s)
         emp = empirical(b.x_m, b.y_m, b.depth_m, b.t_s, res, b.cast, seed=seed)
         for family in families:
             fit = VariableFit(
-                name, zc, mean, spread, fit_metric(emp, family), estimator=est, trend_window_s=window_s
-            )
+                name, zc, mean, spread, fit_metric(emp, family), estimator=est, trend_window_s=window_s,
+                trend_periods_s=periods_s,
+            )  # fmt: skip
             fit.wls_range_z_m = fit.model.range_z_m
             can_select = select_range_z and b.n_casts >= 6
             if not can_select and len(families) * len(signs) == 1:
@@ -400,18 +429,74 @@ def _evidence_aware(per_family: dict[str, tuple[float, VariableFit]], b: BinnedP
     order of the families tried), so the choice is deterministic.
     """
     est = next(iter(per_family.values()))[1].estimator
-    fits = {fam: calibrated(_with_nested(trial, b), b) for fam, (_score, trial) in per_family.items()}
     probes = probe_points(b) if est.probe_variance_ratio_min > 0.0 else None
-    evidence = {
+    longs = {fam: _with_long(trial, b) for fam, (_score, trial) in per_family.items()}
+    fits = {fam: calibrated(fit, b) for fam, (_s, fit) in longs.items()}
+    evidence = _evidence(per_family, fits, b, probes)
+    out = fits[choose_family(evidence, est.calibration_ratio_max, est.probe_variance_ratio_min)]
+    if est.tidal:
+        out = _tidal_if_supported(per_family, longs, fits, out, evidence, b, probes)
+    else:
+        out.family_evidence = evidence
+    return out
+
+
+#: Suffix of a tidal fit's entry in ``VariableFit.family_evidence`` (metrics.json).
+TIDAL_TAG = "+tide"
+
+
+def _evidence(
+    per_family: dict[str, tuple[float, VariableFit]],
+    fits: dict[str, VariableFit],
+    b: BinnedProfiles,
+    probes: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None,
+) -> dict[str, FamilyEvidence]:
+    """Each family's evidence on its calibrated fit in ``fits``."""
+    return {
         fam: FamilyEvidence(
             per_family[fam][0],
             fits[fam].variance_factor,
             math.nan if probes is None else _probe_log_variance(b, fits[fam], probes),
         )
-        for fam in per_family
+        for fam in fits
     }
-    out = fits[choose_family(evidence, est.calibration_ratio_max, est.probe_variance_ratio_min)]
-    out.family_evidence = evidence
+
+
+def _tidal_if_supported(
+    per_family: dict[str, tuple[float, VariableFit]],
+    longs: dict[str, tuple[float, VariableFit]],
+    plain_fits: dict[str, VariableFit],
+    plain: VariableFit,
+    plain_evidence: dict[str, FamilyEvidence],
+    b: BinnedProfiles,
+    probes: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None,
+) -> VariableFit:
+    """The tidal estimator's choice: each family's fit with the tidal component its score prefers, the
+    family chosen by the same rule as without it; but where the chosen fit has a tidal component whose
+    variance away from the casts is below ``probe_variance_ratio_min`` of the widest calibrated fit
+    without one, ``plain`` (round 5's choice) instead. The same rule as between two families: both
+    cover the same held-out casts, so a model that claims far more certainty between the casts than
+    the models without the tide does so from its shape, and on the week's salinity that claim failed
+    (docs/fields.md, round 6)."""
+    est = plain.estimator
+    tidal = {}
+    for fam in longs:
+        fit = _with_tidal(longs[fam], b)[1]
+        # no tidal component chosen: the calibrated fit without one is this family's fit
+        tidal[fam] = calibrated(fit, b) if fit.model.tidal else plain_fits[fam]
+    with_tide = {fam: fit for fam, fit in tidal.items() if fit.model.tidal}
+    tidal_evidence = {**plain_evidence, **_evidence(per_family, with_tide, b, probes)}
+    chosen = tidal[choose_family(tidal_evidence, est.calibration_ratio_max, est.probe_variance_ratio_min)]
+    every = {**plain_evidence, **{fam + TIDAL_TAG: tidal_evidence[fam] for fam in with_tide}}
+    widest_plain = max(ev.probe_log_variance for ev in plain_evidence.values())
+    fam = chosen.model.family
+    supported = (
+        probes is None
+        or not chosen.model.tidal
+        or tidal_evidence[fam].probe_log_variance >= widest_plain + math.log(est.probe_variance_ratio_min)
+    )
+    out = chosen if supported else plain
+    out.family_evidence = every
     return out
 
 
@@ -493,7 +578,9 @@ def calibrated(fit: VariableFit, b: BinnedProfiles) -> VariableFit:
         return fit
     f = ratio**2
     m = fit.model
-    out = replace(fit, model=replace(m, sill=m.sill * f, nugget=m.nugget * f, sill2=m.sill2 * f))
+    out = replace(
+        fit, model=replace(m, sill=m.sill * f, nugget=m.nugget * f, sill2=m.sill2 * f, sill3=m.sill3 * f)
+    )
     out.variance_factor = f * fit.variance_factor
     return out
 
@@ -518,6 +605,21 @@ MEDIUM_COMPONENTS: tuple[tuple[float, float, float, float], ...] = tuple(
 )
 
 
+#: Tidal periods [s] a ``tidal`` estimator tries: the principal semidiurnal (M2) and diurnal (K1) lunar
+#: constituents, the two that dominate the internal tide in the South China Sea (and most seas).
+TIDAL_PERIODS_S: tuple[float, ...] = (12.4206 * 3600.0,)
+#: The tidal components a ``tidal`` estimator tries (:func:`_with_nested`): (share of the short component's
+#: partial sill, envelope ranges horizontal [m], vertical [m], temporal [s], period [s]). The envelope is
+#: long: a low-mode internal tide heaves the whole column (1 000 m) in phase over a good part of its
+#: wavelength (tens of km) and keeps its phase for days; the share is chosen by the score.
+TIDAL_COMPONENTS: tuple[tuple[float, float, float, float, float], ...] = tuple(
+    (share, h_m, 1_000.0, 4 * 86_400.0, period)
+    for period in TIDAL_PERIODS_S
+    for h_m in (10_000.0, 30_000.0)
+    for share in (0.3, 0.6)
+)
+
+
 def _with_nested(fit: VariableFit, b: BinnedProfiles) -> VariableFit:
     """``fit`` with the long-scale component of :data:`LONG_COMPONENTS` that lowers the selection score
     (buffered by the estimator's ``nested_buffer_s``) most (estimator ``nested`` "select"; unchanged if none
@@ -526,19 +628,40 @@ def _with_nested(fit: VariableFit, b: BinnedProfiles) -> VariableFit:
     The long component matters where the data are hours and kilometres away, as they are from most grid
     nodes; scored on plain leave-one-out, where the same vehicle's cast of an hour before stands beside the
     held-out one, it was chosen where it made the grid worse (docs/fields.md)."""
+    return _with_tidal(_with_long(fit, b), b)[1]
+
+
+def _with_long(fit: VariableFit, b: BinnedProfiles) -> tuple[float, VariableFit]:
+    """The long-component step of :func:`_with_nested`: (buffered score, fit); the score is NaN where
+    nothing was scored (nested "no" or "yes", or fewer than 6 casts)."""
     if fit.estimator.nested == "no":
-        return fit
+        return math.nan, fit
     components = LONG_COMPONENTS + (MEDIUM_COMPONENTS if fit.estimator.medium_time else ())
     trials = [replace(fit, model=with_long_component(fit.model, *c)) for c in components]
     if fit.estimator.nested == "yes" or b.n_casts < 6:
-        return trials[0]
+        return math.nan, trials[0]
     buffer_s = fit.estimator.nested_buffer_s
     best = (_selection_score(fit, b, buffer_s), fit)
     for trial in trials:
         rmse = _selection_score(trial, b, buffer_s)
         if rmse < best[0]:
             best = (rmse, trial)
-    return best[1]
+    return best
+
+
+def _with_tidal(scored: tuple[float, VariableFit], b: BinnedProfiles) -> tuple[float, VariableFit]:
+    """On top of the long component chosen, the tidal component of :data:`TIDAL_COMPONENTS` that lowers the
+    same buffered score most (estimator ``tidal``; unchanged if none does)."""
+    best = scored
+    chosen = scored[1]
+    if not chosen.estimator.tidal or not math.isfinite(scored[0]):
+        return best
+    for c in TIDAL_COMPONENTS:
+        trial = replace(chosen, model=with_tidal_component(chosen.model, *c))
+        rmse = _selection_score(trial, b, chosen.estimator.nested_buffer_s)
+        if rmse < best[0]:
+            best = (rmse, trial)
+    return best
 
 
 #: Covariance families tried when an estimator's family is ``auto`` (chosen per variable by LOPO error).
@@ -583,7 +706,9 @@ def krige_points(
     runner: Runner | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Trend + kriged residual (and its variance) at points, from the bins of ``b`` (trend refit on ``b``)."""
-    trend, spread, res = _standardised(b, fit.name, fit.estimator.signed, fit.trend_window_s)
+    trend, spread, res = _standardised(
+        b, fit.name, fit.estimator.signed, fit.trend_window_s, fit.trend_periods_s
+    )
     zc = trend.z_m
     m = fit.model
     data = m.scale(b.x_m, b.y_m, b.depth_m, b.t_s)
@@ -599,7 +724,7 @@ def krige_points(
     # trend (the residual changes sign), but the variance takes the magnitude of the scale
     sd = np.interp(z, zc, spread)
     sd_abs = np.interp(z, zc, np.abs(spread))
-    return trend.at(z, t) + sd * r.estimate, sd_abs**2 * r.variance
+    return trend.at(z, t, x, y) + sd * r.estimate, sd_abs**2 * r.variance
 
 
 def krige_grid(
@@ -685,7 +810,9 @@ def cross_validate(
         est, var = krige_points(rest, fit, x, y, z, t, n_neighbours=nn)
         errs["kriging"].append(est - truth)
         # a held-out bin is an observation: its error includes the nugget (measurement and small scales)
-        zc, _m, spread, _r = residuals(rest, fit.name, fit.estimator.signed, fit.trend_window_s)
+        zc, _m, spread, _r = residuals(
+            rest, fit.name, fit.estimator.signed, fit.trend_window_s, fit.trend_periods_s
+        )
         var_obs.append(var + fit.model.nugget * np.interp(z, zc, np.abs(spread)) ** 2)
         if baselines:
             for k, v in baselines_at(b, fit.name, x, y, z, t, scale, exclude_cast=out_casts).items():

@@ -6,6 +6,14 @@ kriging, whose weights do not sum to one, returns to the mean wherever the data 
 *time-local* trend of window W is, at each time t, the mean of the casts' profiles weighted by
 exp(-((t - t_cast) / W)^2 / 2) per depth bin, so the trend moves with the column; W = inf is the mean
 profile. The window is chosen per variable by cross-validation (:mod:`tools.fields.reconstruct`).
+
+A *harmonic* trend (issue 16, round 6) is the mean profile plus, per depth, a least-squares regression of
+the residual on the tide: cos and sin of 2 pi t / P for each tidal period P, each also times the position
+(x, y) relative to the casts' centre, plus x and y themselves. A low-mode internal tide heaves the whole
+column with one phase that changes slowly across the box (a plane wave of tens of km: to first order a
+phase gradient, hence the terms times x and y), and the eddy's slope across the box is the linear term.
+Fitted from all casts of the run, it carries the tide's phase to every instant, where the mean profile and
+the kriging of a short-range residual know nothing hours away from a cast.
 """
 
 from __future__ import annotations
@@ -23,6 +31,41 @@ from tools.fields.profiles import BinnedProfiles, mean_profile
 #: hour a continuously profiling pair gives (~8 for W = 2 h), so it pulls a trend near casts by ~1 %.
 PRIOR_CASTS = 0.1
 
+#: Length [m] that scales the positions in the harmonic regression (keeps its normal equations balanced).
+HARMONIC_LENGTH_M = 10_000.0
+#: Ridge of the harmonic regression, relative to the data count: small; it keeps a depth whose casts
+#: sample the tide's phase poorly from a singular solve.
+HARMONIC_RIDGE = 1e-3
+
+
+@dataclass(frozen=True)
+class Harmonic:
+    """A harmonic regression of a variable's residual: coefficients per trend depth, (n_z, n_features)."""
+
+    periods_s: tuple[float, ...]
+    x0_m: float
+    y0_m: float
+    coef: np.ndarray
+
+    def features(self, x_m: np.ndarray, y_m: np.ndarray, t_s: np.ndarray) -> np.ndarray:
+        """The regressors at points: (n, n_features)."""
+        return harmonic_features(x_m, y_m, t_s, self.x0_m, self.y0_m, self.periods_s)
+
+
+def harmonic_features(
+    x_m: np.ndarray, y_m: np.ndarray, t_s: np.ndarray, x0_m: float, y0_m: float, periods_s: tuple[float, ...]
+) -> np.ndarray:
+    """1, x, y and, per period, cos, sin, x cos, x sin, y cos, y sin (positions about the centre, in
+    :data:`HARMONIC_LENGTH_M`)."""
+    xs = (np.asarray(x_m, dtype=float) - x0_m) / HARMONIC_LENGTH_M
+    ys = (np.asarray(y_m, dtype=float) - y0_m) / HARMONIC_LENGTH_M
+    cols = [np.ones_like(xs), xs, ys]
+    for period in periods_s:
+        w = 2.0 * math.pi / period
+        c, s = np.cos(w * t_s), np.sin(w * t_s)
+        cols += [c, s, xs * c, xs * s, ys * c, ys * s]
+    return np.stack(cols, axis=-1)
+
 
 @dataclass(frozen=True)
 class Trend:
@@ -36,6 +79,7 @@ class Trend:
     cast_t_s: np.ndarray
     cast_values: np.ndarray
     cast_mask: np.ndarray
+    harmonic: Harmonic | None = None
 
     def profiles(self, t_s: np.ndarray) -> np.ndarray:
         """The trend's profile at each time of ``t_s``: (len(t_s), n_z)."""
@@ -47,8 +91,21 @@ class Trend:
         out: np.ndarray = num / den
         return out
 
-    def at(self, z_m: np.ndarray, t_s: np.ndarray) -> np.ndarray:
-        """The trend at points (depth, time), linear between the depth bins as :func:`numpy.interp`."""
+    def at(
+        self, z_m: np.ndarray, t_s: np.ndarray, x_m: np.ndarray | None = None, y_m: np.ndarray | None = None
+    ) -> np.ndarray:
+        """The trend at points (depth, time; and position for a harmonic trend), linear between the depth
+        bins as :func:`numpy.interp`."""
+        base = self._at(z_m, t_s)
+        if self.harmonic is None:
+            return base
+        if x_m is None or y_m is None:
+            raise ValueError("a harmonic trend needs the points' positions")
+        coef = _interp_rows(self.z_m, self.harmonic.coef, z_m)
+        out: np.ndarray = base + np.einsum("ij,ij->i", self.harmonic.features(x_m, y_m, t_s), coef)
+        return out
+
+    def _at(self, z_m: np.ndarray, t_s: np.ndarray) -> np.ndarray:
         if not math.isfinite(self.window_s):
             out: np.ndarray = np.interp(z_m, self.z_m, self.mean)
             return out
@@ -65,12 +122,56 @@ class Trend:
     def at_bins(self, b: BinnedProfiles) -> np.ndarray:
         """The trend at every bin of ``b``, at its cast's mean time (one profile per cast, not per bin: the
         window is hours, a cast's bins are minutes apart)."""
-        return self.at(b.depth_m, b.cast_t_s[b.cast])
+        if self.harmonic is None:
+            return self.at(b.depth_m, b.cast_t_s[b.cast])
+        return self.at(b.depth_m, b.t_s, b.x_m, b.y_m)
 
 
-def fit_trend(b: BinnedProfiles, name: str, window_s: float = math.inf) -> Trend:
-    """The trend of ``name`` from the bins of ``b`` (only the casts that have bins in ``b`` count)."""
+def _interp_rows(zc: np.ndarray, rows: np.ndarray, z_m: np.ndarray) -> np.ndarray:
+    """Rows of ``rows`` (one per depth of ``zc``) interpolated linearly to the depths ``z_m``."""
+    f = np.interp(z_m, zc, np.arange(zc.size, dtype=float))
+    i0 = np.minimum(np.floor(f).astype(np.int64), zc.size - 1)
+    i1 = np.minimum(i0 + 1, zc.size - 1)
+    w = (f - i0)[:, None]
+    out: np.ndarray = (1.0 - w) * rows[i0] + w * rows[i1]
+    return out
+
+
+def fit_harmonic(
+    b: BinnedProfiles, name: str, zc: np.ndarray, mean: np.ndarray, periods_s: tuple[float, ...]
+) -> Harmonic:
+    """The harmonic regression (module docstring) of ``name``'s residual from ``mean`` at the depths ``zc``:
+    per depth, ridge least squares over the bins of that depth and its two neighbours (a depth with fewer
+    than three data per coefficient keeps none: the trend there is the mean profile)."""
+    x0, y0 = float(np.mean(b.x_m)), float(np.mean(b.y_m))
+    k = np.clip(np.searchsorted(zc, b.depth_m - 1e-9), 0, zc.size - 1)
+    r = b.values[name] - mean[k]
+    feats = harmonic_features(b.x_m, b.y_m, b.t_s, x0, y0, periods_s)
+    nf = feats.shape[1]
+    coef = np.zeros((zc.size, nf))
+    for j in range(zc.size):
+        m = np.abs(k - j) <= 1
+        n = int(m.sum())
+        if n < 3 * nf:
+            continue
+        a = feats[m]
+        coef[j] = np.linalg.solve(a.T @ a + HARMONIC_RIDGE * n * np.eye(nf), a.T @ r[m])
+    return Harmonic(tuple(periods_s), x0, y0, coef)
+
+
+def fit_trend(
+    b: BinnedProfiles, name: str, window_s: float = math.inf, harmonic_periods_s: tuple[float, ...] = ()
+) -> Trend:
+    """The trend of ``name`` from the bins of ``b`` (only the casts that have bins in ``b`` count); with
+    ``harmonic_periods_s``, the mean profile plus the harmonic regression of those tidal periods."""
     zc, mean = mean_profile(b, name)
+    if harmonic_periods_s:
+        if math.isfinite(window_s):
+            raise ValueError("a harmonic trend is built on the mean profile (window inf)")
+        empty = np.empty((0, zc.size))
+        return Trend(
+            zc, mean, window_s, np.empty(0), empty, empty, fit_harmonic(b, name, zc, mean, harmonic_periods_s)
+        )
     if not math.isfinite(window_s):
         empty = np.empty((0, zc.size))
         return Trend(zc, mean, window_s, np.empty(0), empty, empty)

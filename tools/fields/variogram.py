@@ -47,6 +47,14 @@ class MetricModel:
     range2_h_m: float = 1.0
     range2_z_m: float = 1.0
     range2_t_s: float = 1.0
+    #: Optional third, tidal component (:func:`with_tidal_component`): a Gaussian envelope of partial sill
+    #: ``sill3`` and its own ranges times cos(2 pi u / ``period3_s``) in the time lag u, the covariance of a
+    #: heave that oscillates at one tidal frequency. 0 = none.
+    sill3: float = 0.0
+    range3_h_m: float = 1.0
+    range3_z_m: float = 1.0
+    range3_t_s: float = 1.0
+    period3_s: float = 1.0
 
     def gstools(self) -> gs.CovModel:
         """The GSTools model in scaled coordinates (len_scale 1, dim 4: x, y, z, t scaled)."""
@@ -58,9 +66,14 @@ class MetricModel:
         return self.sill2 > 0.0
 
     @property
+    def tidal(self) -> bool:
+        """Whether the model has a tidal (periodic in time) component."""
+        return self.sill3 > 0.0
+
+    @property
     def total_sill(self) -> float:
-        """Variance of the correlated part (both components)."""
-        return self.sill + self.sill2
+        """Variance of the correlated part (every component)."""
+        return self.sill + self.sill2 + self.sill3
 
     def ratio2(self) -> np.ndarray:
         """Per-axis factor from the first component's scaled coordinates to the second's."""
@@ -73,6 +86,21 @@ class MetricModel:
             ]
         )
 
+    def ratio3(self) -> np.ndarray:
+        """Per-axis factor from the first component's scaled coordinates to the tidal component's."""
+        return np.array(
+            [
+                self.range_h_m / self.range3_h_m,
+                self.range_h_m / self.range3_h_m,
+                self.range_z_m / self.range3_z_m,
+                self.range_t_s / self.range3_t_s,
+            ]
+        )
+
+    def _omega_scaled(self) -> float:
+        # the tidal frequency per unit of the first component's scaled time
+        return 2.0 * np.pi * self.range_t_s / self.period3_s
+
     def covariance(self, diff: np.ndarray) -> np.ndarray:
         """Covariance (without nugget) of lags ``diff`` (..., 4) given in the first component's scaled
         coordinates (:meth:`scale`)."""
@@ -80,6 +108,9 @@ class MetricModel:
         if self.nested:
             r2 = np.sqrt(((diff * self.ratio2()) ** 2).sum(axis=-1))
             c = c + self.sill2 * np.exp(-(r2**2))
+        if self.tidal:
+            r3 = ((diff * self.ratio3()) ** 2).sum(axis=-1)
+            c = c + self.sill3 * np.exp(-r3) * np.cos(self._omega_scaled() * diff[..., 3])
         return c
 
     def covariance_between(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -90,6 +121,18 @@ class MetricModel:
         if self.nested:
             ratio = self.ratio2()
             c += self.sill2 * np.exp(-cdist(a * ratio, b * ratio, "sqeuclidean"))
+        if self.tidal:
+            ratio = self.ratio3()
+            w = self._omega_scaled()
+            # cos(w (ta - tb)) = cos wta cos wtb + sin wta sin wtb: two outer products, no (n, m) cosine
+            ca, sa, cb, sb = (
+                np.cos(w * a[:, 3]),
+                np.sin(w * a[:, 3]),
+                np.cos(w * b[:, 3]),
+                np.sin(w * b[:, 3]),
+            )
+            phase = np.outer(ca, cb) + np.outer(sa, sb)
+            c += self.sill3 * np.exp(-cdist(a * ratio, b * ratio, "sqeuclidean")) * phase
         return c
 
     def scale(self, x_m: np.ndarray, y_m: np.ndarray, z_m: np.ndarray, t_s: np.ndarray) -> np.ndarray:
@@ -107,10 +150,13 @@ class MetricModel:
                 (h_m / self.range2_h_m) ** 2 + (dz_m / self.range2_z_m) ** 2 + (dt_s / self.range2_t_s) ** 2
             )
             g = g + self.sill2 * (1.0 - np.exp(-(r2**2)))
+        if self.tidal:
+            r3 = (h_m / self.range3_h_m) ** 2 + (dz_m / self.range3_z_m) ** 2 + (dt_s / self.range3_t_s) ** 2
+            g = g + self.sill3 * (1.0 - np.exp(-r3) * np.cos(2.0 * np.pi * dt_s / self.period3_s))
         return g
 
     def as_dict(self) -> dict[str, float | str]:
-        return {
+        out: dict[str, float | str] = {
             "family": self.family,
             "sill": self.sill,
             "nugget": self.nugget,
@@ -122,6 +168,12 @@ class MetricModel:
             "range2_z_m": self.range2_z_m,
             "range2_t_s": self.range2_t_s,
         }
+        if self.tidal:  # only then: a model without one writes what it wrote before
+            out.update(
+                sill3=self.sill3, range3_h_m=self.range3_h_m, range3_z_m=self.range3_z_m,
+                range3_t_s=self.range3_t_s, period3_s=self.period3_s,
+            )  # fmt: skip
+        return out
 
 
 @lru_cache(maxsize=64)
@@ -259,4 +311,17 @@ def with_long_component(
     return replace(
         short, sill=short.sill * (1.0 - share), sill2=short.sill * share,
         range2_h_m=range_h_m, range2_z_m=range_z_m, range2_t_s=range_t_s,
+    )  # fmt: skip
+
+
+def with_tidal_component(
+    model: MetricModel, share: float, range_h_m: float, range_z_m: float, range_t_s: float, period_s: float
+) -> MetricModel:
+    """``model`` with ``share`` of its short component's partial sill moved to a tidal component: a Gaussian
+    envelope of the given ranges times cos(2 pi u / ``period_s``) in the time lag u (the total variance is
+    unchanged). A product of two covariances, so still a covariance: a heave of one tidal frequency whose
+    amplitude and phase change over the envelope's scales."""
+    return replace(
+        model, sill=model.sill * (1.0 - share), sill3=model.sill * share,
+        range3_h_m=range_h_m, range3_z_m=range_z_m, range3_t_s=range_t_s, period3_s=period_s,
     )  # fmt: skip
