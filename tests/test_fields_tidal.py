@@ -10,17 +10,19 @@ import pytest
 
 from tools.fields.kriging import krige
 from tools.fields.profiles import BinnedProfiles
-from tools.fields.trend import fit_trend
 from tools.fields.reconstruct import (
     CANDIDATES,
     TIDAL_COMPONENTS,
     TIDAL_PERIODS_S,
+    FamilyEvidence,
     VariableFit,
     _selection_score,
     _with_nested,
     coverage,
     residuals,
+    tide_supported,
 )
+from tools.fields.trend import fit_trend
 from tools.fields.variogram import MetricModel, with_long_component, with_tidal_component
 
 M2_S = TIDAL_PERIODS_S[0]
@@ -40,7 +42,12 @@ def _tidal() -> MetricModel:
 
 def _points(rng: np.random.Generator, n: int, t_lo: float, t_hi: float) -> np.ndarray:
     return np.column_stack(
-        (rng.uniform(0, 20000, n), rng.uniform(0, 20000, n), rng.uniform(0, 400, n), rng.uniform(t_lo, t_hi, n))
+        (
+            rng.uniform(0, 20000, n),
+            rng.uniform(0, 20000, n),
+            rng.uniform(0, 400, n),
+            rng.uniform(t_lo, t_hi, n),
+        )
     )
 
 
@@ -53,9 +60,10 @@ def _from_variogram(m: MetricModel, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return out
 
 
-def test_the_tidal_covariance_is_the_variograms_and_positive_definite() -> None:
+@pytest.mark.parametrize("family", ["Exponential", "Gaussian", "Matern"])
+def test_the_tidal_covariance_is_the_variograms_and_positive_definite(family: str) -> None:
     rng = np.random.default_rng(21)
-    m = _tidal()
+    m = replace(_tidal(), family=family)
     assert m.tidal and m.total_sill == pytest.approx(_short().sill)
     a, b = _points(rng, 60, 0.0, 5e5), _points(rng, 40, 0.0, 5e5)
     sa, sb = m.scale(*a.T), m.scale(*b.T)
@@ -109,7 +117,12 @@ def test_a_tidal_component_carries_the_tide_across_a_gap_where_a_plain_envelope_
         obs = f[:180] + rng.normal(0.0, math.sqrt(m.nugget), 180)
         for name, model in (("tidal", m), ("plain", plain)):
             r = krige(
-                model, model.scale(*pts[:180].T), obs, model.scale(*pts[180:].T), n_neighbours=180, simple=True
+                model,
+                model.scale(*pts[:180].T),
+                obs,
+                model.scale(*pts[180:].T),
+                n_neighbours=180,
+                simple=True,
             )
             errs[name].append(r.estimate - f[180:])
             if name == "tidal":
@@ -180,3 +193,18 @@ def test_a_harmonic_trend_follows_a_tidal_heave_that_the_mean_profile_does_not()
         tidal_trend.at(z, t)
     with pytest.raises(ValueError, match="mean profile"):
         fit_trend(b, name, 3600.0, (M2_S,))
+
+
+def test_a_tidal_fit_is_supported_only_if_its_variance_away_from_the_casts_is_not_far_below_the_plain() -> (
+    None
+):
+    # the week's salinity (round 6): the Gaussian with the tide at -1.762 against the Exponential chosen
+    # without it at -0.604 is 0.31 of its variance: passed over; the week's temperature (-0.237 against the
+    # Exponential's -0.343) is not
+    plain_s = FamilyEvidence(0.0227, 4.35, -0.604)
+    assert not tide_supported(FamilyEvidence(0.0216, 1.52, -1.762), plain_s, 0.5)
+    assert tide_supported(FamilyEvidence(0.34, 3.24, -0.237), FamilyEvidence(0.28, 10.2, -0.343), 0.5)
+    # the limit is a ratio of variances: exactly half is still supported, a little less is not
+    half = math.log(0.5)
+    assert tide_supported(FamilyEvidence(0.0, 1.0, -0.604 + half), plain_s, 0.5)
+    assert not tide_supported(FamilyEvidence(0.0, 1.0, -0.604 + half - 1e-9), plain_s, 0.5)

@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 from scipy.linalg import cho_solve, cholesky, lu_factor, lu_solve, solve_triangular
 from scipy.spatial import cKDTree
-from threadpoolctl import threadpool_limits
+from threadpoolctl import ThreadpoolController
 
 from tools.fields.variogram import MetricModel
 
@@ -45,6 +45,19 @@ Runner = Callable[[Callable[..., Any], list[tuple[Any, ...]]], list[Any]]
 def serial_runner(fn: Callable[..., Any], args_list: list[tuple[Any, ...]]) -> list[Any]:
     """Run every task here, one after the other."""
     return [fn(*args) for args in args_list]
+
+
+#: The BLAS thread controller, made on first use (scipy's BLAS is loaded by then): building one scans the
+#: process's libraries, 2.8 ms each time, which the selection's ~700 small kriging calls per variable paid
+#: every call (2 s of a 19 s fit on the synthetic bench, round 6).
+_BLAS: list[ThreadpoolController] = []
+
+
+def _one_blas_thread() -> Any:
+    """A context manager that holds BLAS to one thread inside it."""
+    if not _BLAS:
+        _BLAS.append(ThreadpoolController())
+    return _BLAS[0].limit(limits=1, user_api="blas")
 
 
 def block_groups(target_pos: np.ndarray, block_keys: np.ndarray | None = None) -> list[np.ndarray]:
@@ -75,7 +88,7 @@ def krige_blocks(
     the systems are small (~300), and a threaded LU of that size was 37x slower on a loaded 2-core machine
     (4.7 ms against 171 ms per factorisation, measured).
     """
-    with threadpool_limits(limits=1, user_api="blas"):
+    with _one_blas_thread():
         return _solve_blocks(model, data_pos, data_val, block_targets, n_neighbours, simple, tree)
 
 
@@ -98,9 +111,10 @@ def _solve_blocks(
     # and a tidal model the data nearest in its envelope's space (the same phase days before or after)
     ratio3 = model.ratio3() if model.tidal else None
     tree3 = cKDTree(data_pos * ratio3) if ratio3 is not None else None
-    # the extra data are half the short component's count, shared when there are two extra components (a
-    # system of 600 instead of 450 data doubled the kriging's time on the synthetic bench: round 6)
-    k2 = min(n_neighbours // (4 if tree2 is not None and tree3 is not None else 2), data_val.size)
+    # each extra component brings half the short component's count: sharing that half between the long and
+    # the tidal component left the selection score (60 data) 15 of each, too few to see the tide, which it
+    # then never chose on the synthetic bench (round 6); a system is up to 600 data when there are both
+    k2 = min(n_neighbours // 2, data_val.size)
     est: list[np.ndarray] = []
     var: list[np.ndarray] = []
     for q in block_targets:

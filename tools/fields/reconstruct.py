@@ -441,6 +441,12 @@ def _evidence_aware(per_family: dict[str, tuple[float, VariableFit]], b: BinnedP
     return out
 
 
+def tide_supported(tidal: FamilyEvidence, plain: FamilyEvidence, probe_ratio_min: float) -> bool:
+    """Whether a tidal fit's geometric-mean variance at the probes is at least ``probe_ratio_min`` times
+    that of the fit chosen without the tide (:func:`choose_family`'s rule between two families)."""
+    return tidal.probe_log_variance >= plain.probe_log_variance + math.log(probe_ratio_min)
+
+
 #: Suffix of a tidal fit's entry in ``VariableFit.family_evidence`` (metrics.json).
 TIDAL_TAG = "+tide"
 
@@ -473,10 +479,10 @@ def _tidal_if_supported(
 ) -> VariableFit:
     """The tidal estimator's choice: each family's fit with the tidal component its score prefers, the
     family chosen by the same rule as without it; but where the chosen fit has a tidal component whose
-    variance away from the casts is below ``probe_variance_ratio_min`` of the widest calibrated fit
-    without one, ``plain`` (round 5's choice) instead. The same rule as between two families: both
-    cover the same held-out casts, so a model that claims far more certainty between the casts than
-    the models without the tide does so from its shape, and on the week's salinity that claim failed
+    variance away from the casts is below ``probe_variance_ratio_min`` of ``plain``'s (the fit chosen
+    without the tide, round 5's choice), ``plain`` instead. The same rule as between two families: both
+    cover the same held-out casts, so a model that claims far more certainty between the casts than the
+    model without the tide does so from its shape, and on the week's salinity that claim failed
     (docs/fields.md, round 6)."""
     est = plain.estimator
     tidal = {}
@@ -488,12 +494,14 @@ def _tidal_if_supported(
     tidal_evidence = {**plain_evidence, **_evidence(per_family, with_tide, b, probes)}
     chosen = tidal[choose_family(tidal_evidence, est.calibration_ratio_max, est.probe_variance_ratio_min)]
     every = {**plain_evidence, **{fam + TIDAL_TAG: tidal_evidence[fam] for fam in with_tide}}
-    widest_plain = max(ev.probe_log_variance for ev in plain_evidence.values())
-    fam = chosen.model.family
     supported = (
         probes is None
         or not chosen.model.tidal
-        or tidal_evidence[fam].probe_log_variance >= widest_plain + math.log(est.probe_variance_ratio_min)
+        or tide_supported(
+            tidal_evidence[chosen.model.family],
+            plain_evidence[plain.model.family],
+            est.probe_variance_ratio_min,
+        )
     )
     out = chosen if supported else plain
     out.family_evidence = every

@@ -117,7 +117,17 @@ class MetricModel:
         """Covariance matrix (without nugget) between points ``a`` (n, 4) and ``b`` (m, 4) in the first
         component's scaled coordinates: :meth:`covariance` of every pair, through scipy's ``cdist``, which
         avoids the (n, m, 4) lag array (the kriging's dominant cost before)."""
-        c: np.ndarray = self.gstools().covariance(cdist(a, b))
+        c: np.ndarray
+        # the two families the selection uses, written out (GSTools' covariance call costs as much again as
+        # the exponential itself on a 600 x 600 system); tested equal to GSTools' to 1e-12
+        if self.family == "Exponential":
+            c = np.exp(-cdist(a, b))
+            c *= self.sill
+        elif self.family == "Gaussian":  # GSTools rescales the Gaussian's length by 2 / sqrt(pi)
+            c = np.exp(cdist(a, b, "sqeuclidean") * (-np.pi / 4.0))
+            c *= self.sill
+        else:
+            c = self.gstools().covariance(cdist(a, b))
         if self.nested:
             ratio = self.ratio2()
             c += self.sill2 * np.exp(-cdist(a * ratio, b * ratio, "sqeuclidean"))
