@@ -131,7 +131,11 @@ class Estimator:
     selection, :func:`_calibration_aware`): a family whose variance factor is more than this ratio farther
     from 1 than the best-calibrated family's is not chosen, whatever its score; ``probe_variance_ratio_min``
     (> 0): nor is one whose geometric-mean kriging variance at :func:`probe_points` is below this share of
-    another calibrated family's.
+    another calibrated family's. ``tidal``: a tidal covariance component (:data:`TIDAL_COMPONENTS`) is added
+    where the buffered score prefers it and kept where :func:`tide_supported` (round 6). ``harmonic_trend``:
+    "select" makes the whole fit with the mean profile and with the harmonic trend of
+    :data:`TIDAL_PERIODS_S` (:mod:`tools.fields.trend`) and keeps the lower buffered score, "yes" only the
+    harmonic one.
     """
 
     name: str
@@ -177,6 +181,10 @@ class Estimator:
                 f"; a family whose variance factor is > {self.calibration_ratio_max:g}x farther from 1 than"
                 " another's is not chosen"
             )
+        if self.tidal:
+            two += "; an M2 tidal component where the buffered score prefers it and its variance supports it"
+        if self.harmonic_trend != "no":
+            trend += " or a harmonic (M2) trend, chosen by the buffered score"
         if self.probe_variance_ratio_min > 0.0:
             two += (
                 "; a family whose variance away from the casts is < "
@@ -242,8 +250,8 @@ CANDIDATES: dict[str, Estimator] = {
     )
 }
 #: The estimator ``duv fields`` uses: the winner of the comparison (docs/fields.md; round 6: round 5's
-#: ``-cs`` with an M2 tidal covariance component where the buffered score prefers it, which lowered every
-#: grid and CV figure of the three data sets).
+#: ``-cs`` with an M2 tidal covariance component where the buffered score prefers it and its variance away
+#: from the casts supports it; no figure of the three data sets got worse, 17 of 18 beat both baselines).
 ESTIMATOR = CANDIDATES["sk-signed-select-nested-b3h-cs-tide"]
 
 
@@ -613,8 +621,10 @@ MEDIUM_COMPONENTS: tuple[tuple[float, float, float, float], ...] = tuple(
 )
 
 
-#: Tidal periods [s] a ``tidal`` estimator tries: the principal semidiurnal (M2) and diurnal (K1) lunar
-#: constituents, the two that dominate the internal tide in the South China Sea (and most seas).
+#: Tidal periods [s] a ``tidal`` estimator tries: the principal semidiurnal lunar constituent M2 (a week's
+#: record cannot separate it from S2, 12.00 h, so it stands for the band). The diurnal K1 (23.93 h) was tried
+#: too: on the synthetic bench, whose ocean has no diurnal tide, the score chose it from the casts' regular
+#: timing and the grid got worse (docs/fields.md, round 6).
 TIDAL_PERIODS_S: tuple[float, ...] = (12.4206 * 3600.0,)
 #: The tidal components a ``tidal`` estimator tries (:func:`_with_nested`): (share of the short component's
 #: partial sill, envelope ranges horizontal [m], vertical [m], temporal [s], period [s]). The envelope is
@@ -635,7 +645,8 @@ def _with_nested(fit: VariableFit, b: BinnedProfiles) -> VariableFit:
 
     The long component matters where the data are hours and kilometres away, as they are from most grid
     nodes; scored on plain leave-one-out, where the same vehicle's cast of an hour before stands beside the
-    held-out one, it was chosen where it made the grid worse (docs/fields.md)."""
+    held-out one, it was chosen where it made the grid worse (docs/fields.md). A ``tidal`` estimator then
+    adds the tidal component the same score prefers (:func:`_with_tidal`)."""
     return _with_tidal(_with_long(fit, b), b)[1]
 
 
