@@ -9,6 +9,7 @@ import gstools as gs
 import numpy as np
 import pytest
 
+from tests.helpers.field_models import heaved_casts, krige_drawn_fields, physical_points, reference_covariance
 from tools.engine import EngineSpec, dask_client
 from tools.fields.kriging import krige
 from tools.fields.parallel import dask_runner
@@ -19,6 +20,7 @@ from tools.fields.reconstruct import (
     ESTIMATOR,
     LONG_COMPONENTS,
     MEDIUM_COMPONENTS,
+    TIDAL_PERIODS_S,
     VariableFit,
     _selection_score,
     _with_nested,
@@ -28,7 +30,7 @@ from tools.fields.reconstruct import (
     krige_points,
     residuals,
 )
-from tools.fields.variogram import MetricModel, with_long_component
+from tools.fields.variogram import MetricModel, with_long_component, with_tidal_component
 
 
 def _model() -> MetricModel:
@@ -160,39 +162,23 @@ def _nested() -> MetricModel:
     return with_long_component(_model(), 0.4, 60_000.0, 400.0, 5 * 86_400.0)
 
 
-def _physical_points(rng: np.random.Generator, n: int, t_lo: float, t_hi: float) -> np.ndarray:
-    return np.column_stack(
-        (
-            rng.uniform(0, 20000, n),
-            rng.uniform(0, 20000, n),
-            rng.uniform(0, 400, n),
-            rng.uniform(t_lo, t_hi, n),
-        )
-    )
-
-
-def _reference_covariance(m: MetricModel, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """The covariance from the variogram in physical lags (metres, seconds): C = sill + nugget - gamma."""
-    h = np.hypot(a[:, None, 0] - b[None, :, 0], a[:, None, 1] - b[None, :, 1])
-    dz = np.abs(a[:, None, 2] - b[None, :, 2])
-    dt = np.abs(a[:, None, 3] - b[None, :, 3])
-    out: np.ndarray = m.total_sill + m.nugget - m.gamma(h, dz, dt)
-    return out
-
-
-def test_nested_kriging_with_all_data_equals_a_dense_solve_from_the_variogram() -> None:
-    # the kriging code works in the short component's scaled space; the reference in metres and seconds
+@pytest.mark.parametrize("tidal", [False, True])
+def test_nested_kriging_with_all_data_equals_a_dense_solve_from_the_variogram(tidal: bool) -> None:
+    # the kriging code works in the short component's scaled space; the reference in metres and seconds;
+    # with a tidal component (round 6) on top too
     rng = np.random.default_rng(11)
     m = _nested()
-    assert m.nested and m.total_sill == pytest.approx(_model().sill)
-    data, tgt = _physical_points(rng, 80, 0.0, 4e5), _physical_points(rng, 15, 0.0, 4e5)
+    if tidal:
+        m = with_tidal_component(m, 0.5, 20_000.0, 1_000.0, 4 * 86_400.0, TIDAL_PERIODS_S[0])
+    assert m.nested and m.tidal == tidal and m.total_sill == pytest.approx(_model().sill)
+    data, tgt = physical_points(rng, 80, 0.0, 4e5), physical_points(rng, 15, 0.0, 4e5)
     val = rng.standard_normal(80)
     ours = krige(
         m, m.scale(*data.T), val, m.scale(*tgt.T), n_neighbours=200,
         block_keys=np.zeros((15, 1), dtype=np.int64), simple=True,
     )  # fmt: skip
-    c_dd = _reference_covariance(m, data, data) + m.nugget * np.eye(80)
-    c_dt = _reference_covariance(m, data, tgt)
+    c_dd = reference_covariance(m, data, data) + m.nugget * np.eye(80)
+    c_dt = reference_covariance(m, data, tgt)
     w = np.linalg.solve(c_dd, c_dt)
     np.testing.assert_allclose(ours.estimate, w.T @ val, rtol=1e-7, atol=1e-9)
     np.testing.assert_allclose(ours.variance, m.total_sill - (w * c_dt).sum(axis=0), rtol=1e-6, atol=1e-9)
@@ -201,30 +187,14 @@ def test_nested_kriging_with_all_data_equals_a_dense_solve_from_the_variogram() 
 def test_a_long_component_predicts_between_casts_where_a_short_model_reverts_to_the_trend() -> None:
     # a field drawn from the nested model, targets a day from the data (beyond the short component's
     # 8 h time range): only the long component carries information there
-    m, short = _nested(), _model()
-    errs: dict[str, list[np.ndarray]] = {"nested": [], "short": []}
-    var_nested: list[np.ndarray] = []
-    for seed in range(20):
-        rng = np.random.default_rng(300 + seed)
-        pts = np.vstack((_physical_points(rng, 150, 0.0, 2e5), _physical_points(rng, 40, 2.9e5, 3.1e5)))
-        c = _reference_covariance(m, pts, pts) - m.nugget + 1e-9 * np.eye(190)
-        f = np.linalg.cholesky(c) @ rng.standard_normal(190)
-        obs = f[:150] + rng.normal(0.0, np.sqrt(m.nugget), 150)
-        for name, model in (("nested", m), ("short", short)):
-            r = krige(
-                model,
-                model.scale(*pts[:150].T),
-                obs,
-                model.scale(*pts[150:].T),
-                n_neighbours=150,
-                simple=True,
-            )
-            errs[name].append(r.estimate - f[150:])
-            if name == "nested":
-                var_nested.append(r.variance)
-    rmse = {k: float(np.sqrt(np.mean(np.concatenate(v) ** 2))) for k, v in errs.items()}
+    m = _nested()
+
+    def points(rng: np.random.Generator) -> tuple[np.ndarray, int]:
+        return np.vstack((physical_points(rng, 150, 0.0, 2e5), physical_points(rng, 40, 2.9e5, 3.1e5))), 150
+
+    rmse, cov = krige_drawn_fields(m, {"nested": m, "short": _model()}, points, range(300, 320))
     assert rmse["nested"] < 0.9 * rmse["short"]
-    assert 0.90 <= coverage(np.concatenate(errs["nested"]), np.concatenate(var_nested)) <= 0.98
+    assert 0.90 <= cov <= 0.98
 
 
 def test_calibration_scales_the_variance_to_cover_95_percent_of_held_out_casts_and_keeps_the_estimate() -> (
@@ -294,19 +264,12 @@ def _drifting_profiles(drift_m: float) -> BinnedProfiles:
     """Two vehicles 12 km apart casting every hour for two days; the whole column heaves by ``drift_m``
     x sin(2 pi t / 1 day) (the same everywhere in the box, slow in time) plus each cast's own 4 m."""
     rng = np.random.default_rng(8)
-    z, hours = np.arange(5.0, 400.0, 10.0), np.arange(48)
+    hours = np.arange(48)
     cast_t = np.concatenate([hours * 3600.0, hours * 3600.0 + 1800.0])
     sid = np.repeat([1.0, 2.0], hours.size)
     cx = np.where(sid == 1.0, 0.0, 12_000.0) + rng.uniform(0.0, 500.0, sid.size)
     eta = drift_m * np.sin(2 * np.pi * cast_t / 86_400.0) + rng.normal(0.0, 4.0, sid.size)
-    cast = np.repeat(np.arange(sid.size), z.size)
-    zz = np.tile(z, sid.size)
-    t_c = 28.0 - 0.04 * (zz - eta[cast])
-    values = {"temperature_c": t_c, "salinity_psu": 34.6 + 0.0 * zz, "conductivity_s_per_m": 0.1 * t_c}
-    return BinnedProfiles(
-        10.0, cast, cx[cast], np.zeros(cast.size), cast_t[cast], zz, values,
-        sid, np.ones(sid.size), cast_t, cx, np.zeros(sid.size),
-    )  # fmt: skip
+    return heaved_casts(cast_t, sid, cx, eta)
 
 
 @pytest.mark.parametrize("drift_m", [25.0, 0.0])

@@ -8,7 +8,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from tools.fields.kriging import krige
+from tests.helpers.field_models import heaved_casts, krige_drawn_fields, physical_points, reference_covariance
 from tools.fields.profiles import BinnedProfiles
 from tools.fields.reconstruct import (
     CANDIDATES,
@@ -18,7 +18,6 @@ from tools.fields.reconstruct import (
     VariableFit,
     _selection_score,
     _with_nested,
-    coverage,
     residuals,
     tide_supported,
 )
@@ -40,35 +39,15 @@ def _tidal() -> MetricModel:
     return with_tidal_component(nested, 0.5, 20_000.0, 1_000.0, 4 * 86_400.0, M2_S)
 
 
-def _points(rng: np.random.Generator, n: int, t_lo: float, t_hi: float) -> np.ndarray:
-    return np.column_stack(
-        (
-            rng.uniform(0, 20000, n),
-            rng.uniform(0, 20000, n),
-            rng.uniform(0, 400, n),
-            rng.uniform(t_lo, t_hi, n),
-        )
-    )
-
-
-def _from_variogram(m: MetricModel, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """C = total sill + nugget - gamma in metres and seconds: independent of the scaled-space code."""
-    h = np.hypot(a[:, None, 0] - b[None, :, 0], a[:, None, 1] - b[None, :, 1])
-    dz = np.abs(a[:, None, 2] - b[None, :, 2])
-    dt = np.abs(a[:, None, 3] - b[None, :, 3])
-    out: np.ndarray = m.total_sill + m.nugget - m.gamma(h, dz, dt)
-    return out
-
-
 @pytest.mark.parametrize("family", ["Exponential", "Gaussian", "Matern"])
 def test_the_tidal_covariance_is_the_variograms_and_positive_definite(family: str) -> None:
     rng = np.random.default_rng(21)
     m = replace(_tidal(), family=family)
     assert m.tidal and m.total_sill == pytest.approx(_short().sill)
-    a, b = _points(rng, 60, 0.0, 5e5), _points(rng, 40, 0.0, 5e5)
+    a, b = physical_points(rng, 60, 0.0, 5e5), physical_points(rng, 40, 0.0, 5e5)
     sa, sb = m.scale(*a.T), m.scale(*b.T)
     between = m.covariance_between(sa, sb)
-    np.testing.assert_allclose(between, _from_variogram(m, a, b), rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(between, reference_covariance(m, a, b), rtol=1e-9, atol=1e-12)
     np.testing.assert_allclose(between, m.covariance(sa[:, None, :] - sb[None, :, :]), rtol=1e-9, atol=1e-12)
     # half a period apart at one place, the tidal component is anti-correlated: the covariance dips below
     # what the other two components give
@@ -80,22 +59,6 @@ def test_the_tidal_covariance_is_the_variograms_and_positive_definite(family: st
     assert np.linalg.eigvalsh(full).min() > -1e-9
 
 
-def test_tidal_kriging_with_all_data_equals_a_dense_solve_from_the_variogram() -> None:
-    rng = np.random.default_rng(22)
-    m = _tidal()
-    data, tgt = _points(rng, 80, 0.0, 4e5), _points(rng, 15, 0.0, 4e5)
-    val = rng.standard_normal(80)
-    ours = krige(
-        m, m.scale(*data.T), val, m.scale(*tgt.T), n_neighbours=200,
-        block_keys=np.zeros((15, 1), dtype=np.int64), simple=True,
-    )  # fmt: skip
-    c_dd = _from_variogram(m, data, data) + m.nugget * np.eye(80)
-    c_dt = _from_variogram(m, data, tgt)
-    w = np.linalg.solve(c_dd, c_dt)
-    np.testing.assert_allclose(ours.estimate, w.T @ val, rtol=1e-7, atol=1e-9)
-    np.testing.assert_allclose(ours.variance, m.total_sill - (w * c_dt).sum(axis=0), rtol=1e-6, atol=1e-9)
-
-
 def test_a_tidal_component_carries_the_tide_across_a_gap_where_a_plain_envelope_does_not() -> None:
     # a field drawn from the tidal model; targets in a 20 h gap (beyond the short component's 8 h): the
     # same envelope without the cosine (a plain long component) cannot tell the tide's phase there
@@ -105,51 +68,27 @@ def test_a_tidal_component_carries_the_tide_across_a_gap_where_a_plain_envelope_
         range2_t_s=m.range3_t_s,
     )  # fmt: skip
     assert plain.total_sill == pytest.approx(m.total_sill)
-    errs: dict[str, list[np.ndarray]] = {"tidal": [], "plain": []}
-    var_tidal: list[np.ndarray] = []
-    for seed in range(20):
-        rng = np.random.default_rng(400 + seed)
-        pts = np.vstack(
-            (_points(rng, 90, 0.0, 1.5e5), _points(rng, 90, 2.3e5, 3.8e5), _points(rng, 40, 1.7e5, 2.1e5))
-        )
-        c = _from_variogram(m, pts, pts) - m.nugget + 1e-9 * np.eye(pts.shape[0])
-        f = np.linalg.cholesky(c) @ rng.standard_normal(pts.shape[0])
-        obs = f[:180] + rng.normal(0.0, math.sqrt(m.nugget), 180)
-        for name, model in (("tidal", m), ("plain", plain)):
-            r = krige(
-                model,
-                model.scale(*pts[:180].T),
-                obs,
-                model.scale(*pts[180:].T),
-                n_neighbours=180,
-                simple=True,
-            )
-            errs[name].append(r.estimate - f[180:])
-            if name == "tidal":
-                var_tidal.append(r.variance)
-    rmse = {k: float(np.sqrt(np.mean(np.concatenate(v) ** 2))) for k, v in errs.items()}
+
+    def points(rng: np.random.Generator) -> tuple[np.ndarray, int]:
+        data = (physical_points(rng, 90, 0.0, 1.5e5), physical_points(rng, 90, 2.3e5, 3.8e5))
+        return np.vstack((*data, physical_points(rng, 40, 1.7e5, 2.1e5))), 180
+
+    rmse, cov = krige_drawn_fields(m, {"tidal": m, "plain": plain}, points, range(400, 420))
     assert rmse["tidal"] < 0.8 * rmse["plain"]
-    assert 0.90 <= coverage(np.concatenate(errs["tidal"]), np.concatenate(var_tidal)) <= 0.98
+    assert 0.90 <= cov <= 0.98
 
 
 def _tidal_profiles(amplitude_m: float) -> BinnedProfiles:
     """Two vehicles 12 km apart casting every 100 min for three days; the column heaves by ``amplitude_m``
     x cos(2 pi t / M2) with the phase of a 40 km plane wave, plus each cast's own 4 m."""
     rng = np.random.default_rng(9)
-    z, k = np.arange(5.0, 400.0, 10.0), np.arange(43)
+    k = np.arange(43)
     cast_t = np.concatenate([k * 6000.0, k * 6000.0 + 3000.0])
     sid = np.repeat([1.0, 2.0], k.size)
     cx = np.where(sid == 1.0, 0.0, 12_000.0) + rng.uniform(0.0, 500.0, sid.size)
     phase = 2 * np.pi * cx / 40_000.0 - 2 * np.pi * cast_t / M2_S
     eta = amplitude_m * np.cos(phase) + rng.normal(0.0, 4.0, sid.size)
-    cast = np.repeat(np.arange(sid.size), z.size)
-    zz = np.tile(z, sid.size)
-    t_c = 28.0 - 0.04 * (zz - eta[cast])
-    values = {"temperature_c": t_c, "salinity_psu": 34.6 + 0.0 * zz, "conductivity_s_per_m": 0.1 * t_c}
-    return BinnedProfiles(
-        10.0, cast, cx[cast], np.zeros(cast.size), cast_t[cast], zz, values,
-        sid, np.ones(sid.size), cast_t, cx, np.zeros(sid.size),
-    )  # fmt: skip
+    return heaved_casts(cast_t, sid, cx, eta)
 
 
 @pytest.mark.parametrize("amplitude_m", [20.0, 0.0])

@@ -77,25 +77,15 @@ class MetricModel:
 
     def ratio2(self) -> np.ndarray:
         """Per-axis factor from the first component's scaled coordinates to the second's."""
-        return np.array(
-            [
-                self.range_h_m / self.range2_h_m,
-                self.range_h_m / self.range2_h_m,
-                self.range_z_m / self.range2_z_m,
-                self.range_t_s / self.range2_t_s,
-            ]
-        )
+        return self._ratio(self.range2_h_m, self.range2_z_m, self.range2_t_s)
 
     def ratio3(self) -> np.ndarray:
         """Per-axis factor from the first component's scaled coordinates to the tidal component's."""
-        return np.array(
-            [
-                self.range_h_m / self.range3_h_m,
-                self.range_h_m / self.range3_h_m,
-                self.range_z_m / self.range3_z_m,
-                self.range_t_s / self.range3_t_s,
-            ]
-        )
+        return self._ratio(self.range3_h_m, self.range3_z_m, self.range3_t_s)
+
+    def _ratio(self, h_m: float, z_m: float, t_s: float) -> np.ndarray:
+        rh = self.range_h_m / h_m
+        return np.array([rh, rh, self.range_z_m / z_m, self.range_t_s / t_s])
 
     def _omega_scaled(self) -> float:
         # the tidal frequency per unit of the first component's scaled time
