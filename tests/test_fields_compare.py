@@ -2,11 +2,17 @@
 
 from __future__ import annotations
 
+import json
+from pathlib import Path
+
 import numpy as np
+import pytest
 
 from sim.ocean import Ocean
 from tools.fields.compare import INSTANTS, instant_grids, markdown
+from tools.fields.compare import main as compare_main
 from tools.fields.profiles import bin_profiles
+from tools.fields.samples import CTD_COLUMNS, write_ctd_csv
 from tools.fields.synthetic import synthetic_samples
 
 
@@ -29,3 +35,25 @@ def test_the_table_shows_the_five_instant_column_for_both_variables() -> None:
     header, _rule, row = text.splitlines()
     assert header.count("5 instants") == 2
     assert row == "| idw | 0.2000 | 0.1500 | 0.1000 | 0.20000 | 0.15000 | 0.10000 |"
+
+
+@pytest.mark.parametrize(
+    ("args", "field"),
+    [
+        (["--grid", "20,x,50"], "--grid"),
+        (["--grid", "1,20,50"], "--grid"),
+        (["--only", "kriging-deluxe"], "--only"),
+    ],
+)
+def test_bad_arguments_give_one_line_exit_2_and_write_nothing(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], args: list[str], field: str
+) -> None:
+    run = tmp_path / "run"
+    run.mkdir()
+    s = synthetic_samples(0, profiles=(3, 3))
+    write_ctd_csv(run / "ctd.csv", {c: getattr(s, c) for c in CTD_COLUMNS})
+    (run / "fleet.json").write_text(json.dumps({"seed": 0}))
+    assert compare_main([str(run), *args]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and field in err
+    assert sorted(p.name for p in run.iterdir()) == ["ctd.csv", "fleet.json"]

@@ -40,7 +40,8 @@ from tools.fields.reconstruct import (
     time_scale,
     trend_window_h,
 )
-from tools.fields.trend_study import SCORED, run_with_truth
+from tools.fields.trend_study import SCORED, grid_shape, run_with_truth
+from userinput.errors import ConfigError
 
 
 def _rmse(e: np.ndarray) -> float:
@@ -155,9 +156,18 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--only", default=None, help="comma-separated candidate names")
     p.add_argument("--no-baselines", action="store_true", help="score the candidates only")
     a = p.parse_args(argv)
-    nx, ny, nz = (int(v) for v in a.grid.split(","))
     only = a.only.split(",") if a.only else None
-    res = compare(a.run_dir, (nx, ny, nz), only, baselines=not a.no_baselines)
+    try:
+        nx, ny, nz = grid_shape(a.grid)
+        unknown = [name for name in only or () if name not in CANDIDATES]
+        if unknown:
+            raise ConfigError(
+                "--only", "NAME", f"must be among {', '.join(CANDIDATES)} (got {', '.join(unknown)})"
+            )
+        res = compare(a.run_dir, (nx, ny, nz), only, baselines=not a.no_baselines)
+    except ConfigError as err:
+        print(err, file=sys.stderr)
+        return 2
     tag = f"{nx}x{ny}x{nz}" + ("_" + "_".join(only) if only else "")
     (a.run_dir / f"compare_{tag}.json").write_text(json.dumps(res, indent=2) + "\n")
     print(markdown(res))

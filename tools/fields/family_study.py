@@ -34,7 +34,7 @@ from tools.fields.reconstruct import (
     krige_grid,
     probe_points,
 )
-from tools.fields.trend_study import SCORED, run_with_truth
+from tools.fields.trend_study import SCORED, grid_shape, run_with_truth
 from userinput.errors import ConfigError
 
 #: The candidate whose rule the table shows by default (round 5's); its family-fixed variants are the rows.
@@ -71,17 +71,6 @@ def family_rows(
         f"{studied.probe_variance_ratio_min:g}) | | |"
     )
     return rows
-
-
-def grid_shape(text: str) -> tuple[int, int, int]:
-    """``NX,NY,NZ`` as three integers (their ranges are :func:`tools.fields.reconstruct.make_grid`'s)."""
-    parts = text.split(",")
-    if len(parts) != 3 or not all(p.strip().isdigit() for p in parts):
-        raise ConfigError(
-            "--grid", "NX,NY,NZ", f"must be three comma-separated integers in [2, 400] (got {text!r})"
-        )
-    nx, ny, nz = (int(p) for p in parts)
-    return nx, ny, nz
 
 
 def main(argv: list[str] | None = None) -> int:

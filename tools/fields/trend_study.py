@@ -20,6 +20,7 @@ from tools.fields.profiles import BinnedProfiles, bin_profiles
 from tools.fields.reconstruct import GridSpec, make_grid
 from tools.fields.samples import load_run
 from tools.fields.trend import fit_trend, trend_cv_rmse
+from userinput.errors import ConfigError
 
 SCORED = ("temperature_c", "salinity_psu")
 
@@ -52,6 +53,17 @@ def run_with_truth(
     x, y, z = grid.points()
     tr = Ocean(seed=meta.seed).truth_fields(x, y, z, grid.t_s)
     return b, grid, {name: tr[name] for name in SCORED}
+
+
+def grid_shape(text: str) -> tuple[int, int, int]:
+    """``NX,NY,NZ`` as three integers (their ranges are :func:`tools.fields.reconstruct.make_grid`'s)."""
+    parts = text.split(",")
+    if len(parts) != 3 or not all(p.strip().isdigit() for p in parts):
+        raise ConfigError(
+            "--grid", "NX,NY,NZ", f"must be three comma-separated integers in [2, 400] (got {text!r})"
+        )
+    nx, ny, nz = (int(p) for p in parts)
+    return nx, ny, nz
 
 
 def main(argv: list[str] | None = None) -> int:
