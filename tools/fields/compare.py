@@ -41,6 +41,7 @@ from tools.fields.reconstruct import (
     trend_window_h,
 )
 from tools.fields.trend_study import SCORED, grid_shape, run_with_truth
+from tools.fields.variogram import TIDAL_KEYS
 from userinput.errors import ConfigError
 
 
@@ -65,10 +66,6 @@ def instant_grids(
         tr = ocean.truth_fields(x, y, z, g.t_s)
         out.append((g, {name: tr[name] for name in SCORED}))
     return out
-
-
-#: The tidal component's entries of :meth:`MetricModel.as_dict` (present only when it has one).
-TIDAL_KEYS = ("sill3", "range3_h_m", "range3_z_m", "range3_t_s", "period3_s")
 
 
 def score_candidate(

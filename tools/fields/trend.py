@@ -111,10 +111,7 @@ class Trend:
             return out
         times, inv = np.unique(t_s, return_inverse=True)
         prof = self.profiles(times)
-        f = np.interp(z_m, self.z_m, np.arange(self.z_m.size, dtype=float))
-        i0 = np.minimum(np.floor(f).astype(np.int64), self.z_m.size - 1)
-        i1 = np.minimum(i0 + 1, self.z_m.size - 1)
-        w = f - i0
+        i0, i1, w = _depth_weights(self.z_m, z_m)
         rows = inv.ravel()
         out = (1.0 - w) * prof[rows, i0] + w * prof[rows, i1]
         return out
@@ -127,13 +124,19 @@ class Trend:
         return self.at(b.depth_m, b.t_s, b.x_m, b.y_m)
 
 
-def _interp_rows(zc: np.ndarray, rows: np.ndarray, z_m: np.ndarray) -> np.ndarray:
-    """Rows of ``rows`` (one per depth of ``zc``) interpolated linearly to the depths ``z_m``."""
+def _depth_weights(zc: np.ndarray, z_m: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The two trend depths around each of ``z_m`` and the weight of the lower one's neighbour, as
+    :func:`numpy.interp` (clamped at the ends)."""
     f = np.interp(z_m, zc, np.arange(zc.size, dtype=float))
     i0 = np.minimum(np.floor(f).astype(np.int64), zc.size - 1)
     i1 = np.minimum(i0 + 1, zc.size - 1)
-    w = (f - i0)[:, None]
-    out: np.ndarray = (1.0 - w) * rows[i0] + w * rows[i1]
+    return i0, i1, f - i0
+
+
+def _interp_rows(zc: np.ndarray, rows: np.ndarray, z_m: np.ndarray) -> np.ndarray:
+    """Rows of ``rows`` (one per depth of ``zc``) interpolated linearly to the depths ``z_m``."""
+    i0, i1, w = _depth_weights(zc, z_m)
+    out: np.ndarray = (1.0 - w[:, None]) * rows[i0] + w[:, None] * rows[i1]
     return out
 
 

@@ -169,11 +169,12 @@ class MetricModel:
             "range2_t_s": self.range2_t_s,
         }
         if self.tidal:  # only then: a model without one writes what it wrote before
-            out.update(
-                sill3=self.sill3, range3_h_m=self.range3_h_m, range3_z_m=self.range3_z_m,
-                range3_t_s=self.range3_t_s, period3_s=self.period3_s,
-            )  # fmt: skip
+            out.update({k: getattr(self, k) for k in TIDAL_KEYS})
         return out
+
+
+#: The tidal component's fields, in :meth:`MetricModel.as_dict` only when the model has one.
+TIDAL_KEYS: tuple[str, ...] = ("sill3", "range3_h_m", "range3_z_m", "range3_t_s", "period3_s")
 
 
 @lru_cache(maxsize=64)
