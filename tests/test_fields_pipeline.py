@@ -6,6 +6,7 @@ import json
 from pathlib import Path
 from typing import Any
 
+import gsw
 import numpy as np
 import pytest
 import rerun.chunk as rrc
@@ -166,3 +167,19 @@ def test_true_positions_need_the_truth_track(run_dir: Path, capsys: pytest.Captu
     code, err = _cli(["fields", str(run_dir), "--positions", "gps", "--out", str(out)], capsys)
     assert code == 2 and "reported, true" in err
     assert not out.exists()
+
+
+def test_conductivity_is_derived_from_the_kriged_temperature_and_salinity(
+    run_dir: Path, metrics: dict[str, Any]
+) -> None:
+    with xr.open_dataset(run_dir / "fields" / "fields.nc") as ds:
+        t, sp, c = (ds[v].values[0] for v in ("temperature", "salinity", "conductivity"))
+        depth = ds["depth"].values
+        assert "TEOS-10" in ds["conductivity"].attrs["comment"]
+    lat = float(np.mean(np.genfromtxt(run_dir / "ctd.csv", delimiter=",", names=True)["lat_deg"]))
+    p = np.broadcast_to(gsw.p_from_z(-depth, lat)[:, None, None], t.shape)
+    np.testing.assert_allclose(c, gsw.C_from_SP(sp, t, p) / 10.0, rtol=1e-12)
+    # not kriged: no variogram of its own; as unconstrained as the less constrained of T and S
+    assert set(metrics["variogram"]) == {"temperature_c", "salinity_psu"}
+    shares = [metrics["unconstrained"][n]["share_of_grid"] for n in ("temperature_c", "salinity_psu")]
+    assert metrics["unconstrained"]["conductivity_s_per_m"]["share_of_grid"] >= max(shares)

@@ -39,18 +39,19 @@ def krige_drawn_fields(
     models: dict[str, MetricModel],
     draw_points: Callable[[np.random.Generator], tuple[np.ndarray, int]],
     seeds: range,
+    covariance: Callable[[MetricModel, np.ndarray, np.ndarray], np.ndarray] = reference_covariance,
 ) -> tuple[dict[str, float], float]:
-    """For each seed: a field drawn from ``truth`` at the points ``draw_points`` gives (data first, then
-    targets; and the number of data), observed with the nugget's noise at the data, simple-kriged by each
-    of ``models`` at the targets. Returns each model's RMSE over every draw and the 95 % coverage of the
-    first model's intervals."""
+    """For each seed: a field drawn from ``truth`` (its ``covariance`` of physical points) at the points
+    ``draw_points`` gives (data first, then targets; and the number of data), observed with the nugget's
+    noise at the data, simple-kriged by each of ``models`` at the targets. Returns each model's RMSE over
+    every draw and the 95 % coverage of the first model's intervals."""
     errs: dict[str, list[np.ndarray]] = {k: [] for k in models}
     first = next(iter(models))
     var_first: list[np.ndarray] = []
     for seed in seeds:
         rng = np.random.default_rng(seed)
         pts, n_data = draw_points(rng)
-        c = reference_covariance(truth, pts, pts) - truth.nugget + 1e-9 * np.eye(pts.shape[0])
+        c = covariance(truth, pts, pts) - truth.nugget + 1e-9 * np.eye(pts.shape[0])
         f = np.linalg.cholesky(c) @ rng.standard_normal(pts.shape[0])
         obs = f[:n_data] + rng.normal(0.0, np.sqrt(truth.nugget), n_data)
         for name, model in models.items():

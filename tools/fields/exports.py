@@ -3,7 +3,8 @@
 ``fields.nc``: dims (time=1, depth, x, y); x north and y east of the origin in metres (projection
 coordinates), latitude(x) and longitude(y) as auxiliary coordinates (a local tangent plane), depth positive
 down. Each field has its kriging standard deviation (CF ``standard_error``) and variance as ancillary
-variables.
+variables. Conductivity is derived from the kriged temperature and salinity (:mod:`tools.fields.derived`);
+its comment says so.
 
 ``profiles.nc``: one CF ``featureType = "profile"`` file in the contiguous ragged-array representation (CF 1.8
 H.3.4): a ``profile`` dimension (one per cast) with ``time``, ``latitude``, ``longitude``, ``profile_id``,
@@ -21,11 +22,22 @@ import numpy as np
 import xarray as xr
 
 from hil.geodesy import latlon_from_xy
+from tools.fields.derived import DERIVED_FROM
 from tools.fields.profiles import split_casts
 from tools.fields.reconstruct import Reconstruction
 from tools.fields.samples import CtdSamples
 
 _EPOCH = "seconds since 2021-04-24 00:00:00"  # the paper's trial started 24 Apr 2021; simulated t = 0 there
+
+#: The ``comment`` of a derived variable in fields.nc (a kriged one's is its estimator's description).
+DERIVED_COMMENTS: dict[str, str] = {
+    "conductivity_s_per_m": (
+        "derived from the kriged temperature and practical salinity by TEOS-10 (gsw.C_from_SP at the casts' "
+        "mean pressure of each depth); its kriging std is the bound |dC/dT| sT + |dC/dS| sS, which holds "
+        "whatever the correlation of the T and S errors"
+    )
+}
+assert set(DERIVED_COMMENTS) == set(DERIVED_FROM)
 
 _ATTRS: dict[str, dict[str, str]] = {
     "temperature_c": {
@@ -60,7 +72,7 @@ def write_fields_nc(rec: Reconstruction, path: Path, lat0_deg: float, lon0_deg: 
         nc = _NC_NAMES[name]
         attrs = dict(_ATTRS[name])
         attrs["ancillary_variables"] = f"{nc}_kriging_std {nc}_kriging_variance"
-        attrs["comment"] = rec.fits[name].estimator.describe()
+        attrs["comment"] = rec.fits[name].estimator.describe() if name in rec.fits else DERIVED_COMMENTS[name]
         # (nx, ny, nz) -> (time, depth, x, y)
         data_vars[nc] = (("time", "depth", "x", "y"), np.transpose(fe.value, (2, 0, 1))[None], attrs)
         u = attrs["units"]

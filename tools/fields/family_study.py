@@ -81,9 +81,7 @@ def main(argv: list[str] | None = None) -> int:
     a = p.parse_args(argv)
     try:
         if a.estimator not in CANDIDATES:
-            raise ConfigError(
-                "--estimator", "NAME", f"must be one of {', '.join(CANDIDATES)} (got {a.estimator!r})"
-            )
+            raise ConfigError("--estimator", a.estimator, f"must be one of {', '.join(CANDIDATES)}")
         studied = CANDIDATES[a.estimator]
         b, grid, tr = run_with_truth(a.run_dir, grid_shape(a.grid))
     except ConfigError as err:

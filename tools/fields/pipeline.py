@@ -14,6 +14,7 @@ import numpy as np
 from hil.fleet import position_error_summary
 from sim.ocean import Ocean
 from tools.engine import EngineSpec, dask_client
+from tools.fields.derived import DERIVED_FROM, KRIGED, conductivity, grid_pressure_dbar
 from tools.fields.exports import write_fields_nc, write_profiles
 from tools.fields.isosurfaces import Isosurface, default_levels, isosurface, write_recording
 from tools.fields.kriging import Runner
@@ -25,6 +26,8 @@ from tools.fields.reconstruct import (
     ESTIMATOR,
     UNCONSTRAINED,
     Estimator,
+    FieldEstimate,
+    GridSpec,
     Reconstruction,
     baselines_at,
     cross_validate,
@@ -55,10 +58,13 @@ def reconstruct(
     estimator: Estimator = ESTIMATOR,
     baselines: bool = True,
     runner: Runner | None = None,
+    latitude_deg: float = 0.0,
 ) -> Reconstruction:
-    """Fit every variable and krige it (and the baselines) on the grid; timings in ``timings_s``.
+    """Fit temperature and salinity and krige them (and every variable's baselines) on the grid, derive
+    conductivity from them (:mod:`tools.fields.derived`); timings in ``timings_s``.
 
     ``runner`` solves the kriging neighbourhoods (default: here; :mod:`tools.fields.parallel` for Dask).
+    ``latitude_deg``: the survey's, for the grid's pressure (the derived conductivity).
     """
     if binned.n_casts < MIN_CASTS:
         raise ConfigError(
@@ -66,9 +72,10 @@ def reconstruct(
         )
     grid = make_grid(binned, shape, t_s, depth_m)
     t0 = time.perf_counter()
-    fits = {name: fit_variable(binned, name, estimator=estimator) for name in VARIABLES}
+    fits = {name: fit_variable(binned, name, estimator=estimator) for name in KRIGED}
     t1 = time.perf_counter()
-    fields = {name: krige_grid(binned, fits[name], grid, runner=runner) for name in VARIABLES}
+    fields = {name: krige_grid(binned, fits[name], grid, runner=runner) for name in KRIGED}
+    fields.update(_derived_fields(grid, fields, latitude_deg))
     t2 = time.perf_counter()
     rec = Reconstruction(grid, fits, fields, timings_s={"fit_s": t1 - t0, "krige_s": t2 - t1})
     if baselines:
@@ -76,10 +83,22 @@ def reconstruct(
         t = np.full(x.size, grid.t_s)
         shape3 = (grid.nx, grid.ny, grid.nz)
         for name in VARIABLES:
-            bl = baselines_at(binned, name, x, y, z, t, time_scale(fits[name]))
+            # a derived variable's baselines interpolate its own measurements, at its sources' time scale
+            scale = time_scale(fits[DERIVED_FROM[name][0] if name in DERIVED_FROM else name])
+            bl = baselines_at(binned, name, x, y, z, t, scale)
             rec.baselines[name] = {k: v.reshape(shape3) for k, v in bl.items()}
         rec.timings_s["baselines_s"] = time.perf_counter() - t2
     return rec
+
+
+def _derived_fields(
+    grid: GridSpec, kriged: dict[str, FieldEstimate], latitude_deg: float
+) -> dict[str, FieldEstimate]:
+    """The variables of :data:`DERIVED_FROM` on the grid, from the kriged ones (:mod:`.derived`)."""
+    p = grid_pressure_dbar(grid.z_m, latitude_deg)[None, None, :]
+    t_c, sp = (kriged[n] for n in DERIVED_FROM["conductivity_s_per_m"])
+    value, variance = conductivity(t_c.value, sp.value, p, t_c.variance, sp.variance)
+    return {"conductivity_s_per_m": FieldEstimate(value, variance)}
 
 
 def _parse_levels(text: str | None, source: str) -> list[float] | None:
@@ -127,7 +146,10 @@ def run_fields(
         if engine is not None:
             client = stack.enter_context(dask_client(engine, quiet=True))
             runner = dask_runner(client)
-        rec = reconstruct(binned, shape, t_s, depth_m, estimator=CANDIDATES[estimator], runner=runner)
+        rec = reconstruct(
+            binned, shape, t_s, depth_m, estimator=CANDIDATES[estimator], runner=runner,
+            latitude_deg=float(np.mean(samples.lat_deg)),
+        )  # fmt: skip
     truth = _truth(rec, meta)
     metrics = _metrics(rec, binned, samples, meta, truth, cross_validation)
     metrics["estimator"] = {"name": estimator, "description": CANDIDATES[estimator].describe()}

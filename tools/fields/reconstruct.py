@@ -1,6 +1,7 @@
 """The reconstruction pipeline: binned casts -> trend + residual variogram -> local kriging on a 3-D grid.
 
-Each variable (in-situ temperature, practical salinity, conductivity) is modelled as a horizontally uniform
+Each kriged variable (in-situ temperature, practical salinity; conductivity is derived from them by
+TEOS-10, :mod:`tools.fields.derived`) is modelled as a horizontally uniform
 trend (the mean profile of all casts, in depth bins, or a time-local mean profile: :mod:`tools.fields.trend`)
 plus a residual that is a stationary spatio-temporal random field: its metric variogram is fitted by
 weighted least squares and simple (or ordinary) kriging estimates it at the grid time. Field = trend + kriged
@@ -17,8 +18,10 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from tools.fields.baselines import ProfileMatrix, idw, nearest_profile
+from tools.fields.derived import DERIVED_FROM
 from tools.fields.kriging import Runner, krige
 from tools.fields.profiles import VARIABLES, BinnedProfiles, mean_profile
+from tools.fields.tide_wave import wave_vector
 from tools.fields.trend import Trend, fit_trend, held_out_casts
 from tools.fields.variogram import (
     MetricModel,
@@ -135,7 +138,8 @@ class Estimator:
     where the buffered score prefers it and kept where :func:`tide_supported` (round 6). ``harmonic_trend``:
     "select" makes the whole fit with the mean profile and with the harmonic trend of
     :data:`TIDAL_PERIODS_S` (:mod:`tools.fields.trend`) and keeps the lower buffered score, "yes" only the
-    harmonic one.
+    harmonic one. ``tidal_wave``: the tidal component propagates, with the wave vector
+    :func:`tools.fields.tide_wave.wave_vector` estimates from the residual (round 7).
     """
 
     name: str
@@ -152,6 +156,7 @@ class Estimator:
     probe_variance_ratio_min: float = 0.0
     tidal: bool = False
     harmonic_trend: str = "no"
+    tidal_wave: bool = False
 
     @property
     def chooses_family_by_evidence(self) -> bool:
@@ -182,7 +187,11 @@ class Estimator:
                 " another's is not chosen"
             )
         if self.tidal:
-            two += "; an M2 tidal component where the buffered score prefers it and its variance supports it"
+            wave = " propagating (wave vector fitted to the casts)" if self.tidal_wave else ""
+            two += (
+                f"; an M2{wave} tidal component where the buffered score prefers it and its variance"
+                " supports it"
+            )
         if self.harmonic_trend != "no":
             trend += " or a harmonic (M2) trend, chosen by the buffered score"
         if self.probe_variance_ratio_min > 0.0:
@@ -247,6 +256,7 @@ CANDIDATES: dict[str, Estimator] = {
         replace(_CS, name="sk-signed-select-nested-b3h-cs-tide", tidal=True),
         replace(_CS, name="sk-signed-select-nested-b3h-cs-ht", harmonic_trend="select"),
         replace(_CS, name="sk-signed-select-nested-b3h-cs-ht-tide", harmonic_trend="select", tidal=True),
+        replace(_CS, name="sk-signed-select-nested-b3h-cs-wave", tidal=True, tidal_wave=True),
     )
 }
 #: The estimator ``duv fields`` uses: the winner of the comparison (docs/fields.md; round 6: round 5's
@@ -494,8 +504,14 @@ def _tidal_if_supported(
     (docs/fields.md, round 6)."""
     est = plain.estimator
     tidal = {}
+    # the wave vector depends on the residual only (its standardisation), not on the family: one estimate each
+    waves: dict[bool, dict[float, tuple[float, float]]] = {}
     for fam in longs:
-        fit = _with_tidal(longs[fam], b)[1]
+        fam_fit = longs[fam][1]
+        signed = fam_fit.estimator.signed
+        if signed not in waves:
+            waves[signed] = tidal_waves(fam_fit, b)
+        fit = _with_tidal(longs[fam], b, waves[signed])[1]
         # no tidal component chosen: the calibrated fit without one is this family's fit
         tidal[fam] = calibrated(fit, b) if fit.model.tidal else plain_fits[fam]
     with_tide = {fam: fit for fam, fit in tidal.items() if fit.model.tidal}
@@ -668,15 +684,34 @@ def _with_long(fit: VariableFit, b: BinnedProfiles) -> tuple[float, VariableFit]
     return best
 
 
-def _with_tidal(scored: tuple[float, VariableFit], b: BinnedProfiles) -> tuple[float, VariableFit]:
+def tidal_waves(fit: VariableFit, b: BinnedProfiles) -> dict[float, tuple[float, float]]:
+    """The wave vector [rad/m] of each of :data:`TIDAL_PERIODS_S` for ``fit``'s tidal component: estimated
+    from its standardised residual (:func:`tools.fields.tide_wave.wave_vector`) by a ``tidal_wave``
+    estimator, else (0, 0)."""
+    if not fit.estimator.tidal_wave:
+        return {period: (0.0, 0.0) for period in TIDAL_PERIODS_S}
+    _trend, _spread, res = _standardised(
+        b, fit.name, fit.estimator.signed, fit.trend_window_s, fit.trend_periods_s
+    )
+    return {period: wave_vector(b, res, period) for period in TIDAL_PERIODS_S}
+
+
+def _with_tidal(
+    scored: tuple[float, VariableFit],
+    b: BinnedProfiles,
+    waves: dict[float, tuple[float, float]] | None = None,
+) -> tuple[float, VariableFit]:
     """On top of the long component chosen, the tidal component of :data:`TIDAL_COMPONENTS` that lowers the
-    same buffered score most (estimator ``tidal``; unchanged if none does)."""
+    same buffered score most (estimator ``tidal``; unchanged if none does), with the wave vectors ``waves``
+    (default: :func:`tidal_waves`)."""
     best = scored
     chosen = scored[1]
     if not chosen.estimator.tidal or not math.isfinite(scored[0]):
         return best
+    if waves is None:
+        waves = tidal_waves(chosen, b)
     for c in TIDAL_COMPONENTS:
-        trial = replace(chosen, model=with_tidal_component(chosen.model, *c))
+        trial = replace(chosen, model=with_tidal_component(chosen.model, *c, wave_per_m=waves[c[4]]))
         rmse = _selection_score(trial, b, chosen.estimator.nested_buffer_s)
         if rmse < best[0]:
             best = (rmse, trial)
@@ -873,7 +908,12 @@ def coverage(err: np.ndarray, variance: np.ndarray) -> float:
 
 def variance_ratio(rec: Reconstruction, name: str) -> np.ndarray:
     """Kriging variance over the residual's prior variance, on the grid (0: the data fix the field, 1:
-    they say nothing about it). The field is *unconstrained* where this is >= :data:`UNCONSTRAINED`."""
+    they say nothing about it). The field is *unconstrained* where this is >= :data:`UNCONSTRAINED`. A
+    derived variable (:data:`tools.fields.derived.DERIVED_FROM`) is as unconstrained as the least
+    constrained of its sources."""
+    if name in DERIVED_FROM:
+        out_d: np.ndarray = np.maximum(*(variance_ratio(rec, src) for src in DERIVED_FROM[name]))
+        return out_d
     fe = rec.fields[name]
     fit = rec.fits[name]
     _x, _y, z = rec.grid.points()

@@ -23,6 +23,9 @@ import numpy as np
 from scipy.optimize import least_squares
 from scipy.spatial.distance import cdist
 
+from tools.fields import covariance_kernel
+from tools.fields.covariance_kernel import FAMILY_CODES
+
 #: GSTools covariance families we allow (names as in GSTools).
 FAMILIES: tuple[str, ...] = ("Exponential", "Gaussian", "Matern", "Stable", "Spherical")
 
@@ -55,6 +58,11 @@ class MetricModel:
     range3_z_m: float = 1.0
     range3_t_s: float = 1.0
     period3_s: float = 1.0
+    #: The tidal component's horizontal wave vector [rad/m] (x north, y east): its phase is
+    #: cos(kx dx + ky dy - 2 pi u / ``period3_s``), a plane wave that propagates (round 7); 0, 0: a heave in
+    #: phase over the whole envelope (round 6).
+    wave3_kx_per_m: float = 0.0
+    wave3_ky_per_m: float = 0.0
 
     def gstools(self) -> gs.CovModel:
         """The GSTools model in scaled coordinates (len_scale 1, dim 4: x, y, z, t scaled)."""
@@ -91,6 +99,24 @@ class MetricModel:
         # the tidal frequency per unit of the first component's scaled time
         return 2.0 * np.pi * self.range_t_s / self.period3_s
 
+    @property
+    def propagating(self) -> bool:
+        """Whether the tidal component is a propagating wave (a nonzero wave vector)."""
+        return self.tidal and (self.wave3_kx_per_m != 0.0 or self.wave3_ky_per_m != 0.0)
+
+    def _wave_scaled(self) -> np.ndarray:
+        """(kx, ky, omega) per unit of the first component's scaled coordinates: the tidal phase of a point
+        p is omega p_t - kx p_x - ky p_y, and the component's phase factor cos(phase_a - phase_b)."""
+        return np.array(
+            [self.wave3_kx_per_m * self.range_h_m, self.wave3_ky_per_m * self.range_h_m, self._omega_scaled()]
+        )
+
+    def tidal_phase(self, p: np.ndarray) -> np.ndarray:
+        """The tidal phase of points ``p`` (n, 4) in the first component's scaled coordinates."""
+        kx, ky, w = self._wave_scaled()
+        out: np.ndarray = w * p[:, 3] - kx * p[:, 0] - ky * p[:, 1]
+        return out
+
     def covariance(self, diff: np.ndarray) -> np.ndarray:
         """Covariance (without nugget) of lags ``diff`` (..., 4) given in the first component's scaled
         coordinates (:meth:`scale`)."""
@@ -100,13 +126,42 @@ class MetricModel:
             c = c + self.sill2 * np.exp(-(r2**2))
         if self.tidal:
             r3 = ((diff * self.ratio3()) ** 2).sum(axis=-1)
-            c = c + self.sill3 * np.exp(-r3) * np.cos(self._omega_scaled() * diff[..., 3])
+            kx, ky, w = self._wave_scaled()
+            c = c + self.sill3 * np.exp(-r3) * np.cos(
+                w * diff[..., 3] - kx * diff[..., 0] - ky * diff[..., 1]
+            )
         return c
 
     def covariance_between(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """Covariance matrix (without nugget) between points ``a`` (n, 4) and ``b`` (m, 4) in the first
-        component's scaled coordinates: :meth:`covariance` of every pair, through scipy's ``cdist``, which
-        avoids the (n, m, 4) lag array (the kriging's dominant cost before)."""
+        component's scaled coordinates: :meth:`covariance` of every pair. A system's own matrix (``a is b``)
+        of the Exponential or Gaussian family in one compiled pass over one triangle
+        (:mod:`tools.fields.covariance_kernel`), else (or without numba) :meth:`covariance_between_numpy`:
+        between data and targets numpy's vectorised exponential beat the compiled loop's scalar one (0.67
+        against 1.4 ms for 600 x 60 pairs of a tidal model, measured)."""
+        code = FAMILY_CODES.get(self.family)
+        if covariance_kernel.fill is None or code is None or a is not b:
+            return self.covariance_between_numpy(a, b)
+        out = np.empty((a.shape[0], b.shape[0]))
+        ones = np.ones(4)
+        covariance_kernel.fill(
+            np.ascontiguousarray(a, dtype=float),
+            np.ascontiguousarray(b, dtype=float),
+            a is b,
+            code,
+            self.sill,
+            self.ratio2() if self.nested else ones,
+            self.sill2 if self.nested else 0.0,
+            self.ratio3() if self.tidal else ones,
+            self.sill3 if self.tidal else 0.0,
+            self._wave_scaled() if self.tidal else np.zeros(3),
+            out,
+        )
+        return out
+
+    def covariance_between_numpy(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """:meth:`covariance_between` through scipy's ``cdist`` (which avoids the (n, m, 4) lag array, the
+        kriging's dominant cost before): every family, and the reference of the compiled pass."""
         c: np.ndarray
         # the two families the selection uses, written out (GSTools' covariance call costs as much again as
         # the exponential itself on a 600 x 600 system); tested equal to GSTools' to 1e-12
@@ -123,14 +178,9 @@ class MetricModel:
             c += self.sill2 * np.exp(-cdist(a * ratio, b * ratio, "sqeuclidean"))
         if self.tidal:
             ratio = self.ratio3()
-            w = self._omega_scaled()
-            # cos(w (ta - tb)) = cos wta cos wtb + sin wta sin wtb: two outer products, no (n, m) cosine
-            ca, sa, cb, sb = (
-                np.cos(w * a[:, 3]),
-                np.sin(w * a[:, 3]),
-                np.cos(w * b[:, 3]),
-                np.sin(w * b[:, 3]),
-            )
+            # cos(pa - pb) = cos pa cos pb + sin pa sin pb: two outer products, no (n, m) cosine
+            pa, pb = self.tidal_phase(a), self.tidal_phase(b)
+            ca, sa, cb, sb = np.cos(pa), np.sin(pa), np.cos(pb), np.sin(pb)
             phase = np.outer(ca, cb) + np.outer(sa, sb)
             c += self.sill3 * np.exp(-cdist(a * ratio, b * ratio, "sqeuclidean")) * phase
         return c
@@ -142,7 +192,10 @@ class MetricModel:
         )
 
     def gamma(self, h_m: np.ndarray, dz_m: np.ndarray, dt_s: np.ndarray) -> np.ndarray:
-        """Model variogram at the lags (nugget included for nonzero lags)."""
+        """Model variogram at the lags (nugget included for nonzero lags). Not for a propagating tidal
+        component, whose phase needs the horizontal lag's direction (:meth:`covariance` takes it)."""
+        if self.propagating:
+            raise ValueError("gamma() of a propagating tidal component needs the lag's direction")
         r = np.sqrt((h_m / self.range_h_m) ** 2 + (dz_m / self.range_z_m) ** 2 + (dt_s / self.range_t_s) ** 2)
         g = np.asarray(self.gstools().variogram(r))
         if self.nested:
@@ -174,7 +227,9 @@ class MetricModel:
 
 
 #: The tidal component's fields, in :meth:`MetricModel.as_dict` only when the model has one.
-TIDAL_KEYS: tuple[str, ...] = ("sill3", "range3_h_m", "range3_z_m", "range3_t_s", "period3_s")
+TIDAL_KEYS: tuple[str, ...] = (
+    "sill3", "range3_h_m", "range3_z_m", "range3_t_s", "period3_s", "wave3_kx_per_m", "wave3_ky_per_m",
+)  # fmt: skip
 
 
 @lru_cache(maxsize=64)
@@ -316,13 +371,22 @@ def with_long_component(
 
 
 def with_tidal_component(
-    model: MetricModel, share: float, range_h_m: float, range_z_m: float, range_t_s: float, period_s: float
+    model: MetricModel,
+    share: float,
+    range_h_m: float,
+    range_z_m: float,
+    range_t_s: float,
+    period_s: float,
+    wave_per_m: tuple[float, float] = (0.0, 0.0),
 ) -> MetricModel:
     """``model`` with ``share`` of its short component's partial sill moved to a tidal component: a Gaussian
-    envelope of the given ranges times cos(2 pi u / ``period_s``) in the time lag u (the total variance is
-    unchanged). A product of two covariances, so still a covariance: a heave of one tidal frequency whose
-    amplitude and phase change over the envelope's scales."""
+    envelope of the given ranges times cos(kx dx + ky dy - 2 pi u / ``period_s``) in the lag (dx, dy, u),
+    (kx, ky) = ``wave_per_m`` (the total variance is unchanged). The phase factor is the covariance of a
+    plane wave of random phase, so the product is still a covariance: a heave of one tidal frequency that
+    propagates with that wave vector (0, 0: in phase everywhere) and whose amplitude and phase change over
+    the envelope's scales."""
     return replace(
         model, sill=model.sill * (1.0 - share), sill3=model.sill * share,
         range3_h_m=range_h_m, range3_z_m=range_z_m, range3_t_s=range_t_s, period3_s=period_s,
+        wave3_kx_per_m=wave_per_m[0], wave3_ky_per_m=wave_per_m[1],
     )  # fmt: skip
