@@ -56,6 +56,50 @@ def _distances(
     return v, d
 
 
+def _idw_of(v: np.ndarray, d: np.ndarray, power: float) -> np.ndarray:
+    w = 1.0 / np.maximum(d, 1.0) ** power
+    w[~np.isfinite(d)] = 0.0
+    tot = w.sum(axis=1)
+    out: np.ndarray = np.where(
+        tot > 0.0, (w * np.nan_to_num(v)).sum(axis=1) / np.where(tot > 0.0, tot, 1.0), np.nan
+    )
+    return out
+
+
+def _nearest_of(v: np.ndarray, d: np.ndarray) -> np.ndarray:
+    j = np.argmin(d, axis=1)
+    rows = np.arange(j.size)
+    est: np.ndarray = v[rows, j]
+    est[~np.isfinite(d[rows, j])] = np.nan
+    return est
+
+
+def idw_and_nearest(
+    pm: ProfileMatrix,
+    x: np.ndarray,
+    y: np.ndarray,
+    z: np.ndarray,
+    t: np.ndarray,
+    *,
+    time_scale_m_per_s: float,
+    power: float = 2.0,
+    exclude_cast: int | np.ndarray | None = None,
+    chunk: int = 4096,
+) -> tuple[np.ndarray, np.ndarray]:
+    """(:func:`idw`, :func:`nearest_profile`) from one computation of the distances (half the cost of
+    the two calls: the distances are most of it)."""
+    out_idw = np.empty(x.size)
+    out_near = np.empty(x.size)
+    for a in range(0, x.size, chunk):
+        s = slice(a, a + chunk)
+        v, d = _distances(pm, x[s], y[s], z[s], t[s], time_scale_m_per_s)
+        if exclude_cast is not None:
+            d[:, exclude_cast] = np.inf
+        out_idw[s] = _idw_of(v, d, power)
+        out_near[s] = _nearest_of(v, d)
+    return out_idw, out_near
+
+
 def idw(
     pm: ProfileMatrix,
     x: np.ndarray,
@@ -70,18 +114,10 @@ def idw(
 ) -> np.ndarray:
     """Inverse-distance weighted estimate (weights 1 / d^power over every cast covering the depth, except the
     cast or casts ``exclude_cast``)."""
-    out = np.empty(x.size)
-    for a in range(0, x.size, chunk):
-        s = slice(a, a + chunk)
-        v, d = _distances(pm, x[s], y[s], z[s], t[s], time_scale_m_per_s)
-        if exclude_cast is not None:
-            d[:, exclude_cast] = np.inf
-        w = 1.0 / np.maximum(d, 1.0) ** power
-        w[~np.isfinite(d)] = 0.0
-        tot = w.sum(axis=1)
-        est = np.where(tot > 0.0, (w * np.nan_to_num(v)).sum(axis=1) / np.where(tot > 0.0, tot, 1.0), np.nan)
-        out[s] = est
-    return out
+    return idw_and_nearest(
+        pm, x, y, z, t, time_scale_m_per_s=time_scale_m_per_s, power=power, exclude_cast=exclude_cast,
+        chunk=chunk,
+    )[0]  # fmt: skip
 
 
 def nearest_profile(
@@ -97,15 +133,6 @@ def nearest_profile(
 ) -> np.ndarray:
     """The value of the nearest cast (space-time distance) that covers the target's depth (not one of
     ``exclude_cast``)."""
-    out = np.empty(x.size)
-    for a in range(0, x.size, chunk):
-        s = slice(a, a + chunk)
-        v, d = _distances(pm, x[s], y[s], z[s], t[s], time_scale_m_per_s)
-        if exclude_cast is not None:
-            d[:, exclude_cast] = np.inf
-        j = np.argmin(d, axis=1)
-        rows = np.arange(j.size)
-        est = v[rows, j]
-        est[~np.isfinite(d[rows, j])] = np.nan
-        out[s] = est
-    return out
+    return idw_and_nearest(
+        pm, x, y, z, t, time_scale_m_per_s=time_scale_m_per_s, exclude_cast=exclude_cast, chunk=chunk
+    )[1]

@@ -17,7 +17,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from scipy.spatial import cKDTree
 
-from tools.fields.baselines import ProfileMatrix, idw, nearest_profile
+from tools.fields.baselines import ProfileMatrix, idw_and_nearest
 from tools.fields.derived import DERIVED_FROM
 from tools.fields.kriging import Runner, krige
 from tools.fields.profiles import VARIABLES, BinnedProfiles, mean_profile
@@ -113,6 +113,10 @@ N_NEIGHBOURS = 300
 BLOCK_H_M = 5_000.0
 BLOCK_Z_M = 100.0
 BLOCK_T_S = 21_600.0
+#: The grid's blocks are twice as tall (:func:`krige_grid`): half the systems for ~160 targets more each. On
+#: the synthetic bench's temperature (40 x 40 x 100) the kriging took 7.5 s instead of 10.4 s, RMSE 0.1775
+#: against 0.1793, coverage 96.0 % both (round 7, measured; 10 km x 100 m blocks: 5.3 s but 0.1799).
+GRID_BLOCK_Z_M = 200.0
 
 
 @dataclass(frozen=True)
@@ -259,10 +263,11 @@ CANDIDATES: dict[str, Estimator] = {
         replace(_CS, name="sk-signed-select-nested-b3h-cs-wave", tidal=True, tidal_wave=True),
     )
 }
-#: The estimator ``duv fields`` uses: the winner of the comparison (docs/fields.md; round 6: round 5's
+#: The estimator ``duv fields`` uses: the winner of the comparison (docs/fields.md). Round 6: round 5's
 #: ``-cs`` with an M2 tidal covariance component where the buffered score prefers it and its variance away
-#: from the casts supports it; no figure of the three data sets got worse, 17 of 18 beat both baselines).
-ESTIMATOR = CANDIDATES["sk-signed-select-nested-b3h-cs-tide"]
+#: from the casts supports it. Round 7: that tide propagates, with the wave vector fitted to the casts; every
+#: figure of the two synthetic data sets improved (grid RMSE by 21-30 %), 17 of 18 beat both baselines.
+ESTIMATOR = CANDIDATES["sk-signed-select-nested-b3h-cs-wave"]
 
 
 @dataclass
@@ -758,8 +763,10 @@ def krige_points(
     *,
     n_neighbours: int,
     runner: Runner | None = None,
+    block_z_m: float = BLOCK_Z_M,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Trend + kriged residual (and its variance) at points, from the bins of ``b`` (trend refit on ``b``)."""
+    """Trend + kriged residual (and its variance) at points, from the bins of ``b`` (trend refit on ``b``);
+    the targets of one block (:data:`BLOCK_H_M` x ``block_z_m`` x :data:`BLOCK_T_S`) share a system."""
     trend, spread, res = _standardised(
         b, fit.name, fit.estimator.signed, fit.trend_window_s, fit.trend_periods_s
     )
@@ -768,7 +775,7 @@ def krige_points(
     data = m.scale(b.x_m, b.y_m, b.depth_m, b.t_s)
     tgt = m.scale(x, y, z, t)
     keys = np.column_stack(
-        (np.floor(x / BLOCK_H_M), np.floor(y / BLOCK_H_M), np.floor(z / BLOCK_Z_M), np.floor(t / BLOCK_T_S))
+        (np.floor(x / BLOCK_H_M), np.floor(y / BLOCK_H_M), np.floor(z / block_z_m), np.floor(t / BLOCK_T_S))
     ).astype(np.int64)
     r = krige(
         m, data, res, tgt, n_neighbours=n_neighbours, block_keys=keys, tree=cKDTree(data),
@@ -787,7 +794,9 @@ def krige_grid(
     """The field of ``fit.name`` on ``grid`` (its estimator's neighbourhood size)."""
     x, y, z = grid.points()
     t = np.full(x.size, grid.t_s)
-    est, var = krige_points(b, fit, x, y, z, t, n_neighbours=fit.estimator.n_neighbours, runner=runner)
+    est, var = krige_points(
+        b, fit, x, y, z, t, n_neighbours=fit.estimator.n_neighbours, runner=runner, block_z_m=GRID_BLOCK_Z_M
+    )
     shape = (grid.nx, grid.ny, grid.nz)
     return FieldEstimate(est.reshape(shape), var.reshape(shape))
 
@@ -821,12 +830,8 @@ def baselines_at(
 ) -> dict[str, np.ndarray]:
     """IDW and nearest-profile estimates at the points."""
     pm = ProfileMatrix(b, name)
-    return {
-        "idw": idw(pm, x, y, z, t, time_scale_m_per_s=scale, exclude_cast=exclude_cast),
-        "nearest_profile": nearest_profile(
-            pm, x, y, z, t, time_scale_m_per_s=scale, exclude_cast=exclude_cast
-        ),
-    }
+    est_idw, est_near = idw_and_nearest(pm, x, y, z, t, time_scale_m_per_s=scale, exclude_cast=exclude_cast)
+    return {"idw": est_idw, "nearest_profile": est_near}
 
 
 def cross_validate(

@@ -23,8 +23,9 @@ from tools.fields.profiles import BinnedProfiles
 
 #: The shortest wavelength [m] searched: below twice the box's sampling scale the fit aliases.
 MIN_WAVELENGTH_M = 10_000.0
-#: Nodes per axis of the coarse wave-vector grid (odd: (0, 0) is a node) and of its refinement.
-COARSE_NODES = 41
+#: Nodes per axis of the coarse wave-vector grid (odd: (0, 0) is a node) and of its refinement. The coarse
+#: spacing (2 pi / 60 km) is well inside the periodogram's peak (~2 pi / the box's ~15 km).
+COARSE_NODES = 25
 FINE_NODES = 11
 #: Wave vectors per block of the vectorised regressions (bounds the (k, n) temporaries to ~50 MB).
 _K_BLOCK = 96
