@@ -231,6 +231,9 @@ _B3H = Estimator(
 #: Round 5's winner; round 6's candidates add a tidal covariance component or a harmonic trend to it.
 _CS = replace(_B3H, name="sk-signed-select-nested-b3h-cs", probe_variance_ratio_min=PROBE_VARIANCE_RATIO_MIN)
 
+#: Round 7: round 6's default with a propagating tide (:mod:`tools.fields.tide_wave`).
+_WAVE = replace(_CS, name="sk-signed-select-nested-b3h-cs-wave", tidal=True, tidal_wave=True)
+
 #: The candidates of the comparison in docs/fields.md, in its order.
 CANDIDATES: dict[str, Estimator] = {
     e.name: e
@@ -260,7 +263,8 @@ CANDIDATES: dict[str, Estimator] = {
         replace(_CS, name="sk-signed-select-nested-b3h-cs-tide", tidal=True),
         replace(_CS, name="sk-signed-select-nested-b3h-cs-ht", harmonic_trend="select"),
         replace(_CS, name="sk-signed-select-nested-b3h-cs-ht-tide", harmonic_trend="select", tidal=True),
-        replace(_CS, name="sk-signed-select-nested-b3h-cs-wave", tidal=True, tidal_wave=True),
+        _WAVE,
+        replace(_WAVE, name="sk-signed-select-nested-b3h-cs-wave-n450", n_neighbours=450),
     )
 }
 #: The estimator ``duv fields`` uses: the winner of the comparison (docs/fields.md). Round 6: round 5's
