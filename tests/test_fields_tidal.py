@@ -18,7 +18,9 @@ from tools.fields.reconstruct import (
     VariableFit,
     _selection_score,
     _with_nested,
+    offered_tidal_components,
     residuals,
+    tidal_waves,
     tide_supported,
 )
 from tools.fields.trend import fit_trend
@@ -78,11 +80,12 @@ def test_a_tidal_component_carries_the_tide_across_a_gap_where_a_plain_envelope_
     assert 0.90 <= cov <= 0.98
 
 
-def _tidal_profiles(amplitude_m: float) -> BinnedProfiles:
-    """Two vehicles 12 km apart casting every 100 min for three days; the column heaves by ``amplitude_m``
-    x cos(2 pi t / M2) with the phase of a 40 km plane wave, plus each cast's own 4 m."""
+def _tidal_profiles(amplitude_m: float, casts: int = 60) -> BinnedProfiles:
+    """Two vehicles 12 km apart casting every 100 min (``casts`` each: 60 is 4.2 days, longer than the
+    tidal envelope's 4 days); the column heaves by ``amplitude_m`` x cos(2 pi t / M2) with the phase of a
+    40 km plane wave, plus each cast's own 4 m."""
     rng = np.random.default_rng(9)
-    k = np.arange(43)
+    k = np.arange(casts)
     cast_t = np.concatenate([k * 6000.0, k * 6000.0 + 3000.0])
     sid = np.repeat([1.0, 2.0], k.size)
     cx = np.where(sid == 1.0, 0.0, 12_000.0) + rng.uniform(0.0, 500.0, sid.size)
@@ -108,6 +111,19 @@ def test_the_selection_adds_a_tidal_component_only_where_the_column_heaves_with_
         assert _selection_score(replace(fit, model=chosen), b, buf) < 0.8 * _selection_score(untidal, b, buf)
     else:
         assert not chosen.tidal
+
+
+def test_no_tidal_component_is_offered_on_a_record_shorter_than_its_envelope() -> None:
+    # three days of the same heaving column: the envelope's 4 days cannot be tested on it
+    b = _tidal_profiles(20.0, casts=43)
+    assert float(b.t_s.max() - b.t_s.min()) < min(c[3] for c in TIDAL_COMPONENTS)
+    assert offered_tidal_components(b) == ()
+    assert offered_tidal_components(_tidal_profiles(20.0)) == TIDAL_COMPONENTS
+    est = CANDIDATES["sk-signed-select-nested-b3h-cs-wave"]
+    short = replace(_short(), range_z_m=1000.0, range_t_s=3600.0)
+    fit = VariableFit("temperature_c", *residuals(b, "temperature_c", signed=True)[:3], short, estimator=est)
+    assert not _with_nested(fit, b).model.tidal
+    assert tidal_waves(fit, b)[M2_S] == (0.0, 0.0)  # nor is a wave vector estimated
 
 
 def test_a_harmonic_trend_follows_a_tidal_heave_that_the_mean_profile_does_not() -> None:

@@ -96,10 +96,10 @@ def test_kriging_with_the_wave_beats_the_standing_heave_on_fields_of_a_travellin
 def _travelling_casts(
     k: tuple[float, float],
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Two vehicles on crossing tracks for four days, a cast every 100 min each; the column heaves by 20 m
+    """Two vehicles on crossing tracks for 4.2 days, a cast every 100 min each; the column heaves by 20 m
     x cos(w t - k . x) plus each cast's own 4 m."""
     rng = np.random.default_rng(4)
-    n = 58
+    n = 60
     cast_t = np.concatenate([np.arange(n) * 6000.0, np.arange(n) * 6000.0 + 3000.0])
     sid = np.repeat([1.0, 2.0], n)
     along = 8000.0 * np.sin(2 * math.pi * cast_t / (2.1 * 86_400.0))

@@ -34,16 +34,20 @@ class KrigingResult:
     variance: np.ndarray
 
 
-#: Neighbourhood blocks per task when the blocks run on a Dask cluster. A constant, not a function of the
-#: number of workers, so the same blocks are solved the same way on 1 worker or 100 (identical results).
-BLOCKS_PER_TASK = 24
+#: Neighbourhood blocks per task when the blocks run on a Dask cluster (6: the week's 40 x 40 x 100 grid
+#: makes 20 tasks per variable; with 24 it made 5, and 2 workers were slower than 1, round 7). A constant,
+#: not a function of the number of workers, so the same blocks are solved the same way on 1 worker or 100
+#: (identical results).
+BLOCKS_PER_TASK = 6
 
 #: ``runner(fn, args_list)`` -> results in the order of ``args_list`` (serial or a Dask cluster).
 Runner = Callable[[Callable[..., Any], list[tuple[Any, ...]]], list[Any]]
 
 
 #: Targets per piece of a block's data-to-target covariance: a 600 x 640 matrix in one piece took 19.7 ms,
-#: in pieces of 128 targets 7.3 ms (its temporaries stay in the cache; a tidal model, measured round 7).
+#: in pieces of 128 targets 7.3 ms (its temporaries stay in the cache; a tidal model, measured round 7). In
+#: place, with blocks of ~160 targets, it made no measurable difference; it bounds the temporaries of
+#: larger blocks.
 RHS_CHUNK = 128
 
 

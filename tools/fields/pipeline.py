@@ -58,7 +58,7 @@ def reconstruct(
     estimator: Estimator = ESTIMATOR,
     baselines: bool = True,
     runner: Runner | None = None,
-    latitude_deg: float = 0.0,
+    latitude_deg: float,
 ) -> Reconstruction:
     """Fit temperature and salinity and krige them (and every variable's baselines) on the grid, derive
     conductivity from them (:mod:`tools.fields.derived`); timings in ``timings_s``.

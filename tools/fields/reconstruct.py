@@ -270,7 +270,7 @@ CANDIDATES: dict[str, Estimator] = {
 #: The estimator ``duv fields`` uses: the winner of the comparison (docs/fields.md). Round 6: round 5's
 #: ``-cs`` with an M2 tidal covariance component where the buffered score prefers it and its variance away
 #: from the casts supports it. Round 7: that tide propagates, with the wave vector fitted to the casts; every
-#: figure of the two synthetic data sets improved (grid RMSE by 21-30 %), 17 of 18 beat both baselines.
+#: grid figure of the two synthetic data sets improved by 14-32 %, 17 of 18 figures beat both baselines.
 ESTIMATOR = CANDIDATES["sk-signed-select-nested-b3h-cs-wave"]
 
 
@@ -693,11 +693,21 @@ def _with_long(fit: VariableFit, b: BinnedProfiles) -> tuple[float, VariableFit]
     return best
 
 
+def offered_tidal_components(b: BinnedProfiles) -> tuple[tuple[float, float, float, float, float], ...]:
+    """The :data:`TIDAL_COMPONENTS` whose envelope's time range the record spans (the casts' first to last
+    time). A component says the tide keeps its phase for that long; a shorter record holds no pair of casts
+    that far apart to show it, and the buffered score cannot test it. On a 45 h run of 14 dives the
+    propagating tide was chosen and covered 77 % of the grid with 95 % intervals, its temperature grid
+    losing to IDW (docs/fields.md, round 7)."""
+    span_s = float(b.t_s.max() - b.t_s.min()) if b.n else 0.0
+    return tuple(c for c in TIDAL_COMPONENTS if c[3] <= span_s)
+
+
 def tidal_waves(fit: VariableFit, b: BinnedProfiles) -> dict[float, tuple[float, float]]:
     """The wave vector [rad/m] of each of :data:`TIDAL_PERIODS_S` for ``fit``'s tidal component: estimated
     from its standardised residual (:func:`tools.fields.tide_wave.wave_vector`) by a ``tidal_wave``
-    estimator, else (0, 0)."""
-    if not fit.estimator.tidal_wave:
+    estimator where a tidal component is offered (:func:`offered_tidal_components`), else (0, 0)."""
+    if not fit.estimator.tidal_wave or not offered_tidal_components(b):
         return {period: (0.0, 0.0) for period in TIDAL_PERIODS_S}
     _trend, _spread, res = _standardised(
         b, fit.name, fit.estimator.signed, fit.trend_window_s, fit.trend_periods_s
@@ -710,16 +720,16 @@ def _with_tidal(
     b: BinnedProfiles,
     waves: dict[float, tuple[float, float]] | None = None,
 ) -> tuple[float, VariableFit]:
-    """On top of the long component chosen, the tidal component of :data:`TIDAL_COMPONENTS` that lowers the
-    same buffered score most (estimator ``tidal``; unchanged if none does), with the wave vectors ``waves``
-    (default: :func:`tidal_waves`)."""
+    """On top of the long component chosen, the tidal component of :func:`offered_tidal_components` that
+    lowers the same buffered score most (estimator ``tidal``; unchanged if none does), with the wave vectors
+    ``waves`` (default: :func:`tidal_waves`)."""
     best = scored
     chosen = scored[1]
     if not chosen.estimator.tidal or not math.isfinite(scored[0]):
         return best
     if waves is None:
         waves = tidal_waves(chosen, b)
-    for c in TIDAL_COMPONENTS:
+    for c in offered_tidal_components(b):
         trial = replace(chosen, model=with_tidal_component(chosen.model, *c, wave_per_m=waves[c[4]]))
         rmse = _selection_score(trial, b, chosen.estimator.nested_buffer_s)
         if rmse < best[0]:
