@@ -4,7 +4,7 @@ A CTD measures conductivity, but practical salinity is computed from it (``gsw.S
 (:func:`tools.fields.samples.add_teos10`), so the conductivity field carries no information that the
 temperature and salinity fields do not. Kriging it as a third variable cost a third of ``duv fields``' fit
 and kriging time and could give a field inconsistent with the other two (docs/fields.md, round 7). Here it
-is ``gsw.C_from_SP`` of the kriged salinity and temperature at each depth's mean measured pressure.
+is ``gsw.C_from_SP`` of the kriged salinity and temperature at each depth's pressure (``gsw.p_from_z``).
 
 Its kriging standard deviation is the bound ``|dC/dT| sT + |dC/dS| sS`` (Cauchy-Schwarz): the errors of T
 and S are correlated (an error in the heave moves both along the column's T-S relation) by an amount the

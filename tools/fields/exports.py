@@ -32,8 +32,8 @@ _EPOCH = "seconds since 2021-04-24 00:00:00"  # the paper's trial started 24 Apr
 #: The ``comment`` of a derived variable in fields.nc (a kriged one's is its estimator's description).
 DERIVED_COMMENTS: dict[str, str] = {
     "conductivity_s_per_m": (
-        "derived from the kriged temperature and practical salinity by TEOS-10 (gsw.C_from_SP at the casts' "
-        "mean pressure of each depth); its kriging std is the bound |dC/dT| sT + |dC/dS| sS, which holds "
+        "derived from the kriged temperature and practical salinity by TEOS-10 (gsw.C_from_SP at "
+        "gsw.p_from_z of each depth); its kriging std is the bound |dC/dT| sT + |dC/dS| sS, which holds "
         "whatever the correlation of the T and S errors"
     )
 }

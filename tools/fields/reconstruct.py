@@ -113,9 +113,10 @@ N_NEIGHBOURS = 300
 BLOCK_H_M = 5_000.0
 BLOCK_Z_M = 100.0
 BLOCK_T_S = 21_600.0
-#: The grid's blocks are twice as tall (:func:`krige_grid`): half the systems for ~160 targets more each. On
-#: the synthetic bench's temperature (40 x 40 x 100) the kriging took 7.5 s instead of 10.4 s, RMSE 0.1775
-#: against 0.1793, coverage 96.0 % both (round 7, measured; 10 km x 100 m blocks: 5.3 s but 0.1799).
+#: The grid's blocks are twice as tall (:func:`krige_grid`, by default): half the systems for ~160 targets
+#: more each. On the synthetic bench's temperature (40 x 40 x 100) the kriging took 7.5 s instead of 10.4 s,
+#: RMSE 0.1775 against 0.1793, coverage 96.0 % both (round 7, measured; 10 km x 100 m blocks: 5.3 s but
+#: 0.1799).
 GRID_BLOCK_Z_M = 200.0
 
 
@@ -143,7 +144,9 @@ class Estimator:
     "select" makes the whole fit with the mean profile and with the harmonic trend of
     :data:`TIDAL_PERIODS_S` (:mod:`tools.fields.trend`) and keeps the lower buffered score, "yes" only the
     harmonic one. ``tidal_wave``: the tidal component propagates, with the wave vector
-    :func:`tools.fields.tide_wave.wave_vector` estimates from the residual (round 7).
+    :func:`tools.fields.tide_wave.wave_vector` estimates from the residual (round 7). ``grid_neighbours``
+    (0: ``n_neighbours``) and ``grid_block_z_m``: the data per system and the blocks' height on the grid
+    (:func:`krige_grid`); the fit, its calibration and the cross-validation keep ``n_neighbours``.
     """
 
     name: str
@@ -161,6 +164,8 @@ class Estimator:
     tidal: bool = False
     harmonic_trend: str = "no"
     tidal_wave: bool = False
+    grid_neighbours: int = 0
+    grid_block_z_m: float = GRID_BLOCK_Z_M
 
     @property
     def chooses_family_by_evidence(self) -> bool:
@@ -203,9 +208,12 @@ class Estimator:
                 "; a family whose variance away from the casts is < "
                 f"{self.probe_variance_ratio_min:g}x another calibrated family's is not chosen"
             )
+        data = f"{self.n_neighbours} data per neighbourhood"
+        if self.grid_neighbours:
+            data += f" ({self.grid_neighbours} on the grid, in blocks {self.grid_block_z_m:g} m tall)"
         return (
             f"estimator {self.name}: trend ({trend}) + {kind} of the {sign} standardised residual; "
-            f"metric space-time {self.family} variogram{two}, {self.n_neighbours} data per neighbourhood"
+            f"metric space-time {self.family} variogram{two}, {data}"
         )
 
 
@@ -233,6 +241,11 @@ _CS = replace(_B3H, name="sk-signed-select-nested-b3h-cs", probe_variance_ratio_
 
 #: Round 7: round 6's default with a propagating tide (:mod:`tools.fields.tide_wave`).
 _WAVE = replace(_CS, name="sk-signed-select-nested-b3h-cs-wave", tidal=True, tidal_wave=True)
+
+#: ``-cs-wave`` with 450 data per system on the grid, in 400 m blocks (the fit unchanged; round 7's default).
+_WAVE_G450 = replace(
+    _WAVE, name="sk-signed-select-nested-b3h-cs-wave-g450", grid_neighbours=450, grid_block_z_m=400.0
+)
 
 #: The candidates of the comparison in docs/fields.md, in its order.
 CANDIDATES: dict[str, Estimator] = {
@@ -265,13 +278,16 @@ CANDIDATES: dict[str, Estimator] = {
         replace(_CS, name="sk-signed-select-nested-b3h-cs-ht-tide", harmonic_trend="select", tidal=True),
         _WAVE,
         replace(_WAVE, name="sk-signed-select-nested-b3h-cs-wave-n450", n_neighbours=450),
+        _WAVE_G450,
     )
 }
 #: The estimator ``duv fields`` uses: the winner of the comparison (docs/fields.md). Round 6: round 5's
 #: ``-cs`` with an M2 tidal covariance component where the buffered score prefers it and its variance away
-#: from the casts supports it. Round 7: that tide propagates, with the wave vector fitted to the casts; every
-#: grid figure of the two synthetic data sets improved by 14-32 %, 17 of 18 figures beat both baselines.
-ESTIMATOR = CANDIDATES["sk-signed-select-nested-b3h-cs-wave"]
+#: from the casts supports it. Round 7: that tide propagates, with the wave vector fitted to the casts (every
+#: grid figure of the two synthetic data sets 14-32 % lower), and the grid's systems hold 450 data in 400 m
+#: blocks (the week's mid-run temperature grid 0.146 -> 0.121; 11 of 12 grid figures lower): all 18 figures
+#: beat both baselines (docs/fields.md, round 7).
+ESTIMATOR = CANDIDATES["sk-signed-select-nested-b3h-cs-wave-g450"]
 
 
 @dataclass
@@ -805,14 +821,17 @@ def krige_points(
 def krige_grid(
     b: BinnedProfiles, fit: VariableFit, grid: GridSpec, *, runner: Runner | None = None
 ) -> FieldEstimate:
-    """The field of ``fit.name`` on ``grid`` (its estimator's neighbourhood size)."""
+    """The field of ``fit.name`` on ``grid`` (its estimator's grid neighbourhoods: ``grid_neighbours`` data,
+    else ``n_neighbours``, in blocks ``grid_block_z_m`` tall)."""
     x, y, z = grid.points()
     t = np.full(x.size, grid.t_s)
-    est, var = krige_points(
-        b, fit, x, y, z, t, n_neighbours=fit.estimator.n_neighbours, runner=runner, block_z_m=GRID_BLOCK_Z_M
-    )
+    est = fit.estimator
+    est_v, var = krige_points(
+        b, fit, x, y, z, t, n_neighbours=est.grid_neighbours or est.n_neighbours, runner=runner,
+        block_z_m=est.grid_block_z_m,
+    )  # fmt: skip
     shape = (grid.nx, grid.ny, grid.nz)
-    return FieldEstimate(est.reshape(shape), var.reshape(shape))
+    return FieldEstimate(est_v.reshape(shape), var.reshape(shape))
 
 
 def trend_window_h(fit: VariableFit) -> float | None:

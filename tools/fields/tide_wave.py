@@ -3,7 +3,7 @@
 A low-mode internal tide is, over a survey box of tens of km, a plane wave: the isotherms heave as
 cos(w t - k . x + phi(z)). Round 6's tidal covariance took k = 0 (the whole envelope heaves in phase),
 which on the week's 16 x 15 km box puts the phase of a node 6 km from the casts wrong by up to a
-quarter of a cycle for a 40 km wave. Here k comes from the data: for each (kx, ky) on a grid, the residual
+sixth of a cycle for a 40 km wave. Here k comes from the data: for each (kx, ky) on a grid, the residual
 of every depth bin is regressed on cos and sin of w t - kx x - ky y (and a constant), and the k whose
 regressions explain the most variance, summed over the bins, is kept; k = (0, 0) is on the grid, so a
 standing heave is found as one. A refinement around the best node follows. The frequency w is the tidal
