@@ -17,6 +17,7 @@ from tools.fields.profiles import BinnedProfiles
 from tools.fields.reconstruct import (
     CANDIDATES,
     ESTIMATOR,
+    GRID_BLOCK_Z_M,
     FamilyEvidence,
     choose_family,
     fit_variable,
@@ -155,15 +156,13 @@ def test_the_spread_aware_fit_records_the_probe_variance_of_every_family_and_fol
 
 
 def test_the_default_is_round_4s_estimator_with_the_spread_aware_family_choice_and_the_tide() -> None:
-    # round 6: round 5's default plus the tidal component; round 7: that component propagates, and the grid's
-    # systems are larger (the fit's are not); nothing else
+    # round 6: round 5's default plus the tidal component; round 7: that component propagates; nothing else
     round_5 = CANDIDATES["sk-signed-select-nested-b3h-cs"]
     round_6 = CANDIDATES["sk-signed-select-nested-b3h-cs-tide"]
-    wave = CANDIDATES["sk-signed-select-nested-b3h-cs-wave"]
-    assert ESTIMATOR.name == "sk-signed-select-nested-b3h-cs-wave-g450"
-    assert (ESTIMATOR.grid_neighbours, ESTIMATOR.grid_block_z_m, ESTIMATOR.n_neighbours) == (450, 400.0, 300)
-    assert replace(ESTIMATOR, name=wave.name, grid_neighbours=0, grid_block_z_m=wave.grid_block_z_m) == wave
-    assert replace(wave, name=round_6.name, tidal_wave=False) == round_6
+    assert ESTIMATOR.name == "sk-signed-select-nested-b3h-cs-wave"
+    assert replace(ESTIMATOR, name=round_6.name, tidal_wave=False) == round_6
+    g450 = CANDIDATES["sk-signed-select-nested-b3h-cs-wave-g450"]  # round 7's negative result: the grid only
+    assert replace(g450, name=ESTIMATOR.name, grid_neighbours=0, grid_block_z_m=GRID_BLOCK_Z_M) == ESTIMATOR
     assert replace(round_6, name=round_5.name, tidal=False) == round_5
     assert ESTIMATOR.tidal and ESTIMATOR.tidal_wave and ESTIMATOR.harmonic_trend == "no"
     assert replace(round_5, name=ROUND_4.name, probe_variance_ratio_min=0.0) == ROUND_4

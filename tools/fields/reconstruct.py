@@ -242,7 +242,8 @@ _CS = replace(_B3H, name="sk-signed-select-nested-b3h-cs", probe_variance_ratio_
 #: Round 7: round 6's default with a propagating tide (:mod:`tools.fields.tide_wave`).
 _WAVE = replace(_CS, name="sk-signed-select-nested-b3h-cs-wave", tidal=True, tidal_wave=True)
 
-#: ``-cs-wave`` with 450 data per system on the grid, in 400 m blocks (the fit unchanged; round 7's default).
+#: ``-cs-wave`` with 450 data per system on the grid, in 400 m blocks (the fit unchanged): lower grid errors,
+#: but the estimate steps at block edges (docs/fields.md, round 7; not the default).
 _WAVE_G450 = replace(
     _WAVE, name="sk-signed-select-nested-b3h-cs-wave-g450", grid_neighbours=450, grid_block_z_m=400.0
 )
@@ -283,11 +284,9 @@ CANDIDATES: dict[str, Estimator] = {
 }
 #: The estimator ``duv fields`` uses: the winner of the comparison (docs/fields.md). Round 6: round 5's
 #: ``-cs`` with an M2 tidal covariance component where the buffered score prefers it and its variance away
-#: from the casts supports it. Round 7: that tide propagates, with the wave vector fitted to the casts (every
-#: grid figure of the two synthetic data sets 14-32 % lower), and the grid's systems hold 450 data in 400 m
-#: blocks (the week's mid-run temperature grid 0.146 -> 0.121; 11 of 12 grid figures lower): all 18 figures
-#: beat both baselines (docs/fields.md, round 7).
-ESTIMATOR = CANDIDATES["sk-signed-select-nested-b3h-cs-wave-g450"]
+#: from the casts supports it. Round 7: that tide propagates, with the wave vector fitted to the casts; every
+#: grid figure of the two synthetic data sets is 14-32 % lower, 17 of 18 figures beat both baselines.
+ESTIMATOR = CANDIDATES["sk-signed-select-nested-b3h-cs-wave"]
 
 
 @dataclass
