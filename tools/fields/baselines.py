@@ -86,8 +86,11 @@ def idw_and_nearest(
     exclude_cast: int | np.ndarray | None = None,
     chunk: int = 4096,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """(:func:`idw`, :func:`nearest_profile`) from one computation of the distances (half the cost of
-    the two calls: the distances are most of it)."""
+    """(IDW, nearest profile) at the points, from one computation of the distances (most of the cost).
+
+    IDW: weights 1 / d^power over every cast covering the target's depth. Nearest profile: the value of
+    the nearest cast (space-time distance) covering it. The cast or casts ``exclude_cast`` are left out of
+    both."""
     out_idw = np.empty(x.size)
     out_near = np.empty(x.size)
     for a in range(0, x.size, chunk):
@@ -98,41 +101,3 @@ def idw_and_nearest(
         out_idw[s] = _idw_of(v, d, power)
         out_near[s] = _nearest_of(v, d)
     return out_idw, out_near
-
-
-def idw(
-    pm: ProfileMatrix,
-    x: np.ndarray,
-    y: np.ndarray,
-    z: np.ndarray,
-    t: np.ndarray,
-    *,
-    time_scale_m_per_s: float,
-    power: float = 2.0,
-    exclude_cast: int | np.ndarray | None = None,
-    chunk: int = 4096,
-) -> np.ndarray:
-    """Inverse-distance weighted estimate (weights 1 / d^power over every cast covering the depth, except the
-    cast or casts ``exclude_cast``)."""
-    return idw_and_nearest(
-        pm, x, y, z, t, time_scale_m_per_s=time_scale_m_per_s, power=power, exclude_cast=exclude_cast,
-        chunk=chunk,
-    )[0]  # fmt: skip
-
-
-def nearest_profile(
-    pm: ProfileMatrix,
-    x: np.ndarray,
-    y: np.ndarray,
-    z: np.ndarray,
-    t: np.ndarray,
-    *,
-    time_scale_m_per_s: float,
-    exclude_cast: int | np.ndarray | None = None,
-    chunk: int = 4096,
-) -> np.ndarray:
-    """The value of the nearest cast (space-time distance) that covers the target's depth (not one of
-    ``exclude_cast``)."""
-    return idw_and_nearest(
-        pm, x, y, z, t, time_scale_m_per_s=time_scale_m_per_s, exclude_cast=exclude_cast, chunk=chunk
-    )[1]

@@ -44,13 +44,6 @@ BLOCKS_PER_TASK = 6
 Runner = Callable[[Callable[..., Any], list[tuple[Any, ...]]], list[Any]]
 
 
-#: Targets per piece of a block's data-to-target covariance: a 600 x 640 matrix in one piece took 19.7 ms,
-#: in pieces of 128 targets 7.3 ms (its temporaries stay in the cache; a tidal model, measured round 7). In
-#: place, with blocks of ~160 targets, it made no measurable difference; it bounds the temporaries of
-#: larger blocks.
-RHS_CHUNK = 128
-
-
 def serial_runner(fn: Callable[..., Any], args_list: list[tuple[Any, ...]]) -> list[Any]:
     """Run every task here, one after the other."""
     return [fn(*args) for args in args_list]
@@ -147,8 +140,7 @@ def _solve_blocks(
             a_mat[n, :n] = 1.0
             a_mat[n, n] = 0.0
         rhs = np.empty((m, q.shape[0]))
-        for j in range(0, q.shape[0], RHS_CHUNK):
-            rhs[:n, j : j + RHS_CHUNK] = model.covariance_between(p, q[j : j + RHS_CHUNK])
+        rhs[:n] = model.covariance_between(p, q)
         if simple:
             # C + nugget is symmetric positive definite: with C = L L^T the estimate is c^T (C^-1 z) (one
             # solve for the data, not one per target) and the variance sill - |L^-1 c|^2 (one triangular
