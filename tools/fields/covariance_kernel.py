@@ -1,11 +1,13 @@
-"""The kriging's covariance matrices in one compiled pass (numba), for the two families the selection uses.
+"""A kriging system's own covariance matrix in one compiled pass (numba), for the two families the
+selection uses.
 
 :meth:`tools.fields.variogram.MetricModel.covariance_between` was the kriging's largest cost (a third of
 ``duv fields`` on the synthetic bench, round 6): a nested tidal model made three ``cdist`` matrices, three
-exponentials and two outer products per system, each a full (n, m) array. Here one loop over the pairs
-computes every component from the four coordinate differences, with no temporary array, and fills only
-one triangle of a system's symmetric matrix. The same arithmetic as the numpy path, to rounding
-(``tests/test_fields_kernel.py``: equal to 1e-12).
+exponentials and two outer products per system, each a full (n, n) array. Here one loop over one triangle
+of the symmetric matrix computes every component from the four coordinate differences, with no temporary
+array (7.3 against 15.3 ms for 600 data of a tidal model). Between data and targets numpy's path stays:
+its vectorised exponentials beat this loop's scalar ones there. The same arithmetic as the numpy path, to
+rounding (``tests/test_fields_derived.py``, ``tests/test_fields_tide_wave.py``: equal to 1e-12).
 
 Compiled on first use and cached on disk next to this module (numba's ``cache=True``; its user-wide cache
 when that is read-only). Without numba, :data:`fill` is None and the numpy path runs.
@@ -25,38 +27,33 @@ FAMILY_CODES: dict[str, int] = {"Exponential": 0, "Gaussian": 1}
 
 def _fill_source(
     a: np.ndarray,
-    b: np.ndarray,
-    symmetric: bool,
     family: int,
     sill: float,
     k2: np.ndarray,
     sill2: float,
     k3: np.ndarray,
     sill3: float,
-    wave: np.ndarray,
+    phase: np.ndarray,
     out: np.ndarray,
 ) -> None:
-    """``out[i, j]`` = covariance of ``a[i]`` and ``b[j]`` (scaled coordinates, (n, 4) and (m, 4)).
+    """``out[i, j]`` = covariance of ``a[i]`` and ``a[j]`` (scaled coordinates, (n, 4)); the lower triangle is
+    computed and mirrored.
 
     First component: ``sill`` exp(-r) (family 0, Exponential) or ``sill`` exp(-pi r^2 / 4) (1, GSTools'
-    Gaussian); then ``sill2`` exp(-|k2 d|^2) and ``sill3`` exp(-|k3 d|^2) cos(w d_t - kx d_x - ky d_y),
-    (kx, ky, w) = ``wave``, where their sills are > 0 (``k2``, ``k3``: per-axis factors to their scaled
-    coordinates). ``symmetric``: ``a`` is ``b``; the lower triangle is computed and mirrored."""
+    Gaussian); then ``sill2`` exp(-|k2 d|^2) and ``sill3`` exp(-|k3 d|^2) cos(phase[i] - phase[j]) where their
+    sills are > 0 (``k2``, ``k3``: per-axis factors to their scaled coordinates; ``phase``: each point's tidal
+    phase, :meth:`tools.fields.variogram.MetricModel.tidal_phase`)."""
     n = a.shape[0]
-    m = b.shape[0]
     quarter_pi = math.pi / 4.0
-    # cos(pa - pb) = cos pa cos pb + sin pa sin pb (p: a point's phase): n + m cosines instead of n m
-    pa = wave[2] * a[:, 3] - wave[0] * a[:, 0] - wave[1] * a[:, 1]
-    pb = wave[2] * b[:, 3] - wave[0] * b[:, 0] - wave[1] * b[:, 1]
-    ca, sa, cb, sb = np.cos(pa), np.sin(pa), np.cos(pb), np.sin(pb)
+    # cos(pi - pj) = cos pi cos pj + sin pi sin pj: n cosines instead of n^2
+    ca, sa = np.cos(phase), np.sin(phase)
     for i in range(n):
         a0, a1, a2, a3 = a[i, 0], a[i, 1], a[i, 2], a[i, 3]
-        stop = i + 1 if symmetric else m
-        for j in range(stop):
-            d0 = a0 - b[j, 0]
-            d1 = a1 - b[j, 1]
-            d2 = a2 - b[j, 2]
-            d3 = a3 - b[j, 3]
+        for j in range(i + 1):
+            d0 = a0 - a[j, 0]
+            d1 = a1 - a[j, 1]
+            d2 = a2 - a[j, 2]
+            d3 = a3 - a[j, 3]
             r2 = d0 * d0 + d1 * d1 + d2 * d2 + d3 * d3
             c = sill * math.exp(-math.sqrt(r2)) if family == 0 else sill * math.exp(-quarter_pi * r2)
             if sill2 > 0.0:
@@ -70,11 +67,10 @@ def _fill_source(
                 e1 = d1 * k3[1]
                 e2 = d2 * k3[2]
                 e3 = d3 * k3[3]
-                phase = ca[i] * cb[j] + sa[i] * sb[j]
-                c += sill3 * math.exp(-(e0 * e0 + e1 * e1 + e2 * e2 + e3 * e3)) * phase
+                cos_phase = ca[i] * ca[j] + sa[i] * sa[j]
+                c += sill3 * math.exp(-(e0 * e0 + e1 * e1 + e2 * e2 + e3 * e3)) * cos_phase
             out[i, j] = c
-            if symmetric:
-                out[j, i] = c
+            out[j, i] = c
 
 
 def _compiled() -> Callable[..., Any] | None:

@@ -142,19 +142,18 @@ class MetricModel:
         code = FAMILY_CODES.get(self.family)
         if covariance_kernel.fill is None or code is None or a is not b:
             return self.covariance_between_numpy(a, b)
-        out = np.empty((a.shape[0], b.shape[0]))
+        p = np.ascontiguousarray(a, dtype=float)
+        out = np.empty((p.shape[0], p.shape[0]))
         ones = np.ones(4)
         covariance_kernel.fill(
-            np.ascontiguousarray(a, dtype=float),
-            np.ascontiguousarray(b, dtype=float),
-            a is b,
+            p,
             code,
             self.sill,
             self.ratio2() if self.nested else ones,
             self.sill2 if self.nested else 0.0,
             self.ratio3() if self.tidal else ones,
             self.sill3 if self.tidal else 0.0,
-            self._wave_scaled() if self.tidal else np.zeros(3),
+            self.tidal_phase(p) if self.tidal else np.zeros(p.shape[0]),
             out,
         )
         return out
