@@ -128,9 +128,12 @@ def test_signed_standardisation_makes_salinity_follow_the_heave_across_its_maxim
     assert np.corrcoef(r_u[below], r_t[below])[0, 1] > 0.9
 
 
-@pytest.mark.parametrize("window_s", [math.inf, 6 * 3600.0])
-def test_dask_neighbourhoods_give_identical_fields_on_one_and_two_workers(window_s: float) -> None:
-    # also with a time-local trend (round 4), which is evaluated here, around the kriging the workers do
+@pytest.mark.parametrize(("window_s", "blend"), [(math.inf, 0.0), (6 * 3600.0, 0.25)])
+def test_dask_neighbourhoods_give_identical_fields_on_one_and_two_workers(
+    window_s: float, blend: float
+) -> None:
+    # also with a time-local trend (round 4), which is evaluated here, around the kriging the workers do,
+    # and with the blocks blended across their edges (round 8), whose (point, block) pairs the workers share
     b = _heave_profiles()
     fit = VariableFit(
         "salinity_psu",
@@ -143,11 +146,12 @@ def test_dask_neighbourhoods_give_identical_fields_on_one_and_two_workers(window
     n = 3000
     x, y = rng.uniform(0, 10000, n), rng.uniform(0, 5000, n)
     z, t = rng.uniform(5, 395, n), rng.uniform(0, 40 * 3600.0, n)
-    serial = krige_points(b, fit, x, y, z, t, n_neighbours=80)
+    serial = krige_points(b, fit, x, y, z, t, n_neighbours=80, blend=blend)
     results = []
     for workers in (1, 2):
         with dask_client(EngineSpec(workers=workers), quiet=True) as client:
-            results.append(krige_points(b, fit, x, y, z, t, n_neighbours=80, runner=dask_runner(client)))
+            runner = dask_runner(client)
+            results.append(krige_points(b, fit, x, y, z, t, n_neighbours=80, runner=runner, blend=blend))
     for est, var in results:
         np.testing.assert_array_equal(est, serial[0])
         np.testing.assert_array_equal(var, serial[1])

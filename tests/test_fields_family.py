@@ -17,6 +17,7 @@ from tools.fields.profiles import BinnedProfiles
 from tools.fields.reconstruct import (
     CANDIDATES,
     ESTIMATOR,
+    GRID_BLEND,
     GRID_BLOCK_Z_M,
     FamilyEvidence,
     choose_family,
@@ -156,13 +157,18 @@ def test_the_spread_aware_fit_records_the_probe_variance_of_every_family_and_fol
 
 
 def test_the_default_is_round_4s_estimator_with_the_spread_aware_family_choice_and_the_tide() -> None:
-    # round 6: round 5's default plus the tidal component; round 7: that component propagates; nothing else
+    # round 6: round 5's default plus the tidal component; round 7: that component propagates; round 8: a
+    # second wave under its envelope; nothing else
     round_5 = CANDIDATES["sk-signed-select-nested-b3h-cs"]
     round_6 = CANDIDATES["sk-signed-select-nested-b3h-cs-tide"]
-    assert ESTIMATOR.name == "sk-signed-select-nested-b3h-cs-wave"
-    assert replace(ESTIMATOR, name=round_6.name, tidal_wave=False) == round_6
+    round_7 = CANDIDATES["sk-signed-select-nested-b3h-cs-wave"]
+    assert ESTIMATOR.name == "sk-signed-select-nested-b3h-cs-wave2"
+    assert ESTIMATOR.second_wave and not round_7.second_wave
+    assert replace(ESTIMATOR, name=round_7.name, second_wave=False, grid_blend=0.0) == round_7
+    assert ESTIMATOR.grid_blend == GRID_BLEND > 0.0
+    assert replace(round_7, name=round_6.name, tidal_wave=False) == round_6
     g450 = CANDIDATES["sk-signed-select-nested-b3h-cs-wave-g450"]  # round 7's negative result: the grid only
-    assert replace(g450, name=ESTIMATOR.name, grid_neighbours=0, grid_block_z_m=GRID_BLOCK_Z_M) == ESTIMATOR
+    assert replace(g450, name=round_7.name, grid_neighbours=0, grid_block_z_m=GRID_BLOCK_Z_M) == round_7
     assert replace(round_6, name=round_5.name, tidal=False) == round_5
     assert ESTIMATOR.tidal and ESTIMATOR.tidal_wave and ESTIMATOR.harmonic_trend == "no"
     assert replace(round_5, name=ROUND_4.name, probe_variance_ratio_min=0.0) == ROUND_4

@@ -41,7 +41,7 @@ from tools.fields.reconstruct import (
     trend_window_h,
 )
 from tools.fields.trend_study import SCORED, grid_shape, run_with_truth
-from tools.fields.variogram import TIDAL_KEYS
+from tools.fields.variogram import SECOND_WAVE_KEYS, TIDAL_KEYS
 from userinput.errors import ConfigError
 
 
@@ -90,7 +90,9 @@ def score_candidate(
             "cv_rmse": cv["kriging"]["rmse"],
             "trend_window_h": trend_window_h(fit),
             "harmonic_trend_periods_h": [p / 3600.0 for p in fit.trend_periods_s],
-            "tidal_component": {k: v for k, v in fit.model.as_dict().items() if k in TIDAL_KEYS},
+            "tidal_component": {
+                k: v for k, v in fit.model.as_dict().items() if k in TIDAL_KEYS + SECOND_WAVE_KEYS
+            },
             "family": fit.model.family,
             "variance_factor": fit.variance_factor,
             "family_evidence": {fam: asdict(ev) for fam, ev in fit.family_evidence.items()},

@@ -33,20 +33,20 @@ def _fill_source(
     sill2: float,
     k3: np.ndarray,
     sill3: float,
-    phase: np.ndarray,
+    features: np.ndarray,
     out: np.ndarray,
 ) -> None:
     """``out[i, j]`` = covariance of ``a[i]`` and ``a[j]`` (scaled coordinates, (n, 4)); the lower triangle is
     computed and mirrored.
 
     First component: ``sill`` exp(-r) (family 0, Exponential) or ``sill`` exp(-pi r^2 / 4) (1, GSTools'
-    Gaussian); then ``sill2`` exp(-|k2 d|^2) and ``sill3`` exp(-|k3 d|^2) cos(phase[i] - phase[j]) where their
-    sills are > 0 (``k2``, ``k3``: per-axis factors to their scaled coordinates; ``phase``: each point's tidal
-    phase, :meth:`tools.fields.variogram.MetricModel.tidal_phase`)."""
+    Gaussian); then ``sill2`` exp(-|k2 d|^2) and ``sill3`` exp(-|k3 d|^2) times the tidal phase factor, where
+    their sills are > 0 (``k2``, ``k3``: per-axis factors to their scaled coordinates). ``features``: each
+    point's :meth:`tools.fields.variogram.MetricModel.tidal_features`, whose dot product is the phase factor
+    (cos(pi - pj) = cos pi cos pj + sin pi sin pj per wave: n cosines instead of n^2)."""
     n = a.shape[0]
+    nf = features.shape[1]
     quarter_pi = math.pi / 4.0
-    # cos(pi - pj) = cos pi cos pj + sin pi sin pj: n cosines instead of n^2
-    ca, sa = np.cos(phase), np.sin(phase)
     for i in range(n):
         a0, a1, a2, a3 = a[i, 0], a[i, 1], a[i, 2], a[i, 3]
         for j in range(i + 1):
@@ -67,7 +67,9 @@ def _fill_source(
                 e1 = d1 * k3[1]
                 e2 = d2 * k3[2]
                 e3 = d3 * k3[3]
-                cos_phase = ca[i] * ca[j] + sa[i] * sa[j]
+                cos_phase = 0.0
+                for f in range(nf):
+                    cos_phase += features[i, f] * features[j, f]
                 c += sill3 * math.exp(-(e0 * e0 + e1 * e1 + e2 * e2 + e3 * e3)) * cos_phase
             out[i, j] = c
             out[j, i] = c

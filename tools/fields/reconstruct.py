@@ -21,7 +21,7 @@ from tools.fields.baselines import ProfileMatrix, idw_and_nearest
 from tools.fields.derived import DERIVED_FROM
 from tools.fields.kriging import Runner, krige
 from tools.fields.profiles import VARIABLES, BinnedProfiles, mean_profile
-from tools.fields.tide_wave import wave_vector
+from tools.fields.tide_wave import replicated_second_wave, wave_vector
 from tools.fields.trend import Trend, fit_trend, held_out_casts
 from tools.fields.variogram import (
     MetricModel,
@@ -118,6 +118,13 @@ BLOCK_T_S = 21_600.0
 #: RMSE 0.1775 against 0.1793, coverage 96.0 % both (round 7, measured; 10 km x 100 m blocks: 5.3 s but
 #: 0.1799).
 GRID_BLOCK_Z_M = 200.0
+#: Round 8's grid blends neighbouring blocks across their horizontal edges, over a quarter of a block on
+#: each side (:func:`krige_points` ``blend``). With the second wave the week's temperature stepped at the
+#: edges (p99 0.150 degC at 146 m against the truth's 0.066); blended over 1/8, 1/4 and 1/2 of a block:
+#: 0.112, 0.078, 0.074, RMSE 0.1073, 0.1040, 0.1018 (0.1081 unblended), kriging 1.6, 2.3, 4.0 x the
+#: targets (measured, 40 x 40 x 100). Vertical block edges showed no step (p99 of the vertical change at
+#: them 0.9-1.2 x the truth's, as elsewhere), so the blend is horizontal only.
+GRID_BLEND = 0.25
 
 
 @dataclass(frozen=True)
@@ -144,9 +151,12 @@ class Estimator:
     "select" makes the whole fit with the mean profile and with the harmonic trend of
     :data:`TIDAL_PERIODS_S` (:mod:`tools.fields.trend`) and keeps the lower buffered score, "yes" only the
     harmonic one. ``tidal_wave``: the tidal component propagates, with the wave vector
-    :func:`tools.fields.tide_wave.wave_vector` estimates from the residual (round 7). ``grid_neighbours``
-    (0: ``n_neighbours``) and ``grid_block_z_m``: the data per system and the blocks' height on the grid
-    (:func:`krige_grid`); the fit, its calibration and the cross-validation keep ``n_neighbours``.
+    :func:`tools.fields.tide_wave.wave_vector` estimates from the residual (round 7). ``second_wave``: the
+    chosen tidal fit is then tried with the strongest other plane wave of the residual under its envelope
+    (:func:`tools.fields.tide_wave.second_wave`, round 8), kept where the score prefers it.
+    ``grid_neighbours`` (0: ``n_neighbours``) and ``grid_block_z_m``: the data per system and the blocks'
+    height on the grid (:func:`krige_grid`); the fit, its calibration and the cross-validation keep
+    ``n_neighbours``.
     """
 
     name: str
@@ -164,8 +174,10 @@ class Estimator:
     tidal: bool = False
     harmonic_trend: str = "no"
     tidal_wave: bool = False
+    second_wave: bool = False
     grid_neighbours: int = 0
     grid_block_z_m: float = GRID_BLOCK_Z_M
+    grid_blend: float = 0.0
 
     @property
     def chooses_family_by_evidence(self) -> bool:
@@ -197,6 +209,8 @@ class Estimator:
             )
         if self.tidal:
             wave = " propagating (wave vector fitted to the casts)" if self.tidal_wave else ""
+            if self.second_wave:
+                wave += " (and a second wave of fitted period and wave vector where the score prefers it)"
             two += (
                 f"; an M2{wave} tidal component where the buffered score prefers it and its variance"
                 " supports it"
@@ -211,6 +225,8 @@ class Estimator:
         data = f"{self.n_neighbours} data per neighbourhood"
         if self.grid_neighbours:
             data += f" ({self.grid_neighbours} on the grid, in blocks {self.grid_block_z_m:g} m tall)"
+        if self.grid_blend:
+            data += f"; the grid's blocks blended across their horizontal edges over {self.grid_blend:g} block"
         return (
             f"estimator {self.name}: trend ({trend}) + {kind} of the {sign} standardised residual; "
             f"metric space-time {self.family} variogram{two}, {data}"
@@ -241,6 +257,9 @@ _CS = replace(_B3H, name="sk-signed-select-nested-b3h-cs", probe_variance_ratio_
 
 #: Round 7: round 6's default with a propagating tide (:mod:`tools.fields.tide_wave`).
 _WAVE = replace(_CS, name="sk-signed-select-nested-b3h-cs-wave", tidal=True, tidal_wave=True)
+
+#: Round 8: ``-cs-wave`` with a second internal wave under the tidal envelope where the score prefers it.
+_WAVE2 = replace(_WAVE, name="sk-signed-select-nested-b3h-cs-wave2", second_wave=True, grid_blend=GRID_BLEND)
 
 #: ``-cs-wave`` with 450 data per system on the grid, in 400 m blocks (the fit unchanged): lower grid errors,
 #: but the estimate steps at block edges (docs/fields.md, round 7; not the default).
@@ -280,13 +299,16 @@ CANDIDATES: dict[str, Estimator] = {
         _WAVE,
         replace(_WAVE, name="sk-signed-select-nested-b3h-cs-wave-n450", n_neighbours=450),
         _WAVE_G450,
+        _WAVE2,
     )
 }
 #: The estimator ``duv fields`` uses: the winner of the comparison (docs/fields.md). Round 6: round 5's
 #: ``-cs`` with an M2 tidal covariance component where the buffered score prefers it and its variance away
 #: from the casts supports it. Round 7: that tide propagates, with the wave vector fitted to the casts; every
-#: grid figure of the two synthetic data sets is 14-32 % lower, 17 of 18 figures beat both baselines.
-ESTIMATOR = CANDIDATES["sk-signed-select-nested-b3h-cs-wave"]
+#: grid figure of the two synthetic data sets is 14-32 % lower, 17 of 18 figures beat both baselines. Round
+#: 8: a second internal wave under the tidal envelope where the record replicates it and the score prefers
+#: it; the week's temperature grid 0.1095 against 0.1456 (the nearest profile: 0.1431), all 18 won.
+ESTIMATOR = CANDIDATES["sk-signed-select-nested-b3h-cs-wave2"]
 
 
 @dataclass
@@ -552,8 +574,46 @@ def _tidal_if_supported(
         )
     )
     out = chosen if supported else plain
+    if out.model.tidal:
+        out = _with_second_wave(out, b, waves[out.estimator.signed])
     out.family_evidence = every
     return out
+
+
+#: The largest share of the short component's sill a second wave takes (:func:`_with_second_wave`): the
+#: short component keeps a tenth, whatever the periodogram says.
+SECOND_WAVE_SHORT_MAX = 0.9
+
+
+def _with_second_wave(
+    fit: VariableFit, b: BinnedProfiles, waves: dict[float, tuple[float, float]]
+) -> VariableFit:
+    """``fit`` (tidal, chosen) with the second wave of :func:`second_wave_of` under its tidal envelope,
+    recalibrated, where that lowers the buffered selection score; else ``fit``. A last step after the family
+    and the tide are chosen, so that those choices stay round 7's: tried inside the family selection, the
+    second wave lowered the tidal fits' variances at the probes and the rule of :func:`tide_supported`
+    then dropped the tide altogether (the week's temperature grid 0.1789 against 0.1457, round 8).
+
+    The wave's variance comes from the short component, which held it before (on the week its time range
+    is an hour, its horizontal range 500 km: the 3 h wave's signature): sill3 share / (1 - share) of it, so
+    that the M2 wave keeps its own, and at most :data:`SECOND_WAVE_SHORT_MAX` of the short component's
+    sill. Taking the share from the M2 wave instead lowered the week's grid RMSE less (0.1237 against
+    0.1100) and raised its CV (0.1506 against 0.1242)."""
+    second = second_wave_of(fit, b, waves)
+    if second is None:
+        return fit
+    m = fit.model
+    period, kx, ky, share = second
+    extra = min(m.sill3 * share / (1.0 - share), SECOND_WAVE_SHORT_MAX * m.sill)
+    model = replace(
+        m, sill=m.sill - extra, sill3=m.sill3 + extra, share3b=extra / (m.sill3 + extra),
+        period3b_s=period, wave3b_kx_per_m=kx, wave3b_ky_per_m=ky,
+    )  # fmt: skip
+    trial = replace(fit, model=model)
+    buffer_s = fit.estimator.nested_buffer_s
+    if _selection_score(trial, b, buffer_s) >= _selection_score(fit, b, buffer_s):
+        return fit
+    return calibrated(trial, b)
 
 
 #: Probe targets of the coverage-aware selection (:func:`probe_points`): horizontal nodes per axis, depth
@@ -730,6 +790,22 @@ def tidal_waves(fit: VariableFit, b: BinnedProfiles) -> dict[float, tuple[float,
     return {period: wave_vector(b, res, period) for period in TIDAL_PERIODS_S}
 
 
+def second_wave_of(
+    fit: VariableFit, b: BinnedProfiles, waves: dict[float, tuple[float, float]]
+) -> tuple[float, float, float, float] | None:
+    """The second plane wave a ``second_wave`` estimator tries under the tidal envelope: (period [s], kx, ky
+    [rad/m], share), the strongest in ``fit``'s standardised residual once the M2 wave of ``waves`` is
+    removed, found again in both halves of the record (:func:`tools.fields.tide_wave.replicated_second_wave`);
+    None where it is not, for other estimators, or where no tidal component is offered."""
+    if not fit.estimator.second_wave or not offered_tidal_components(b):
+        return None
+    _trend, _spread, res = _standardised(
+        b, fit.name, fit.estimator.signed, fit.trend_window_s, fit.trend_periods_s
+    )
+    period = TIDAL_PERIODS_S[0]
+    return replicated_second_wave(b, res, period, waves[period])
+
+
 def _with_tidal(
     scored: tuple[float, VariableFit],
     b: BinnedProfiles,
@@ -793,9 +869,15 @@ def krige_points(
     n_neighbours: int,
     runner: Runner | None = None,
     block_z_m: float = BLOCK_Z_M,
+    blend: float = 0.0,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Trend + kriged residual (and its variance) at points, from the bins of ``b`` (trend refit on ``b``);
-    the targets of one block (:data:`BLOCK_H_M` x ``block_z_m`` x :data:`BLOCK_T_S`) share a system."""
+    the targets of one block (:data:`BLOCK_H_M` x ``block_z_m`` x :data:`BLOCK_T_S`) share a system.
+
+    ``blend`` > 0: a point within ``blend`` x :data:`BLOCK_H_M` of a horizontal block edge is estimated by
+    the blocks on both sides (four at a corner), the estimates weighted by a partition of unity that ramps
+    linearly across the edge (:func:`horizontal_blend`), so that the field has no step there; its standard
+    deviation is the same weighted sum of theirs, a bound on the blend's (Minkowski's inequality)."""
     trend, spread, res = _standardised(
         b, fit.name, fit.estimator.signed, fit.trend_window_s, fit.trend_periods_s
     )
@@ -803,18 +885,64 @@ def krige_points(
     m = fit.model
     data = m.scale(b.x_m, b.y_m, b.depth_m, b.t_s)
     tgt = m.scale(x, y, z, t)
-    keys = np.column_stack(
-        (np.floor(x / BLOCK_H_M), np.floor(y / BLOCK_H_M), np.floor(z / block_z_m), np.floor(t / BLOCK_T_S))
-    ).astype(np.int64)
+    if blend > 0.0:
+        idx, weight, bx, by = horizontal_blend(x / BLOCK_H_M, y / BLOCK_H_M, blend)
+    else:
+        idx, weight, bx, by = (
+            np.arange(x.size),
+            np.ones(x.size),
+            np.floor(x / BLOCK_H_M),
+            np.floor(y / BLOCK_H_M),
+        )
+    keys = np.column_stack((bx, by, np.floor(z[idx] / block_z_m), np.floor(t[idx] / BLOCK_T_S))).astype(
+        np.int64
+    )
     r = krige(
-        m, data, res, tgt, n_neighbours=n_neighbours, block_keys=keys, tree=cKDTree(data),
+        m, data, res, tgt[idx], n_neighbours=n_neighbours, block_keys=keys, tree=cKDTree(data),
         simple=fit.estimator.simple, runner=runner,
     )  # fmt: skip
+    estimate, variance = r.estimate, r.variance
+    if blend > 0.0:
+        estimate = np.bincount(idx, weight * r.estimate, minlength=x.size)
+        variance = np.bincount(idx, weight * np.sqrt(r.variance), minlength=x.size) ** 2
     # the signed scale passes through zero between two bins of opposite sign: the estimate there is the
     # trend (the residual changes sign), but the variance takes the magnitude of the scale
     sd = np.interp(z, zc, spread)
     sd_abs = np.interp(z, zc, np.abs(spread))
-    return trend.at(z, t, x, y) + sd * r.estimate, sd_abs**2 * r.variance
+    return trend.at(z, t, x, y) + sd * estimate, sd_abs**2 * variance
+
+
+def _edge_ramp(u: np.ndarray, half_width: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Along one axis in block units (block i holds i <= u < i + 1): the block of ``u``, its weight, and the
+    nearer neighbouring block (weight 1 - that). The weight is 1 farther than ``half_width`` from an edge
+    and falls linearly to 1/2 at it; the neighbour's rises to 1/2 there: a partition of unity."""
+    i = np.floor(u)
+    f = u - i
+    own = np.minimum(
+        np.clip((f + half_width) / (2.0 * half_width), 0.0, 1.0),
+        np.clip((1.0 - f + half_width) / (2.0 * half_width), 0.0, 1.0),
+    )
+    return i, own, np.where(f < 0.5, i - 1.0, i + 1.0)
+
+
+def horizontal_blend(
+    ux: np.ndarray, uy: np.ndarray, half_width: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The (point, block) pairs of a blend across horizontal block edges: point index, weight, block x and
+    y (positions ``ux``, ``uy`` in block units; ``half_width`` in block units, at most 1/2). Pairs of zero
+    weight are left out; each point's weights sum to 1."""
+    ix, wx, nx = _edge_ramp(ux, half_width)
+    iy, wy, ny = _edge_ramp(uy, half_width)
+    idx, weight, bx, by = [], [], [], []
+    for block_x, w_x in ((ix, wx), (nx, 1.0 - wx)):
+        for block_y, w_y in ((iy, wy), (ny, 1.0 - wy)):
+            w = w_x * w_y
+            keep = np.flatnonzero(w > 0.0)
+            idx.append(keep)
+            weight.append(w[keep])
+            bx.append(block_x[keep])
+            by.append(block_y[keep])
+    return np.concatenate(idx), np.concatenate(weight), np.concatenate(bx), np.concatenate(by)
 
 
 def krige_grid(
@@ -827,7 +955,7 @@ def krige_grid(
     est = fit.estimator
     est_v, var = krige_points(
         b, fit, x, y, z, t, n_neighbours=est.grid_neighbours or est.n_neighbours, runner=runner,
-        block_z_m=est.grid_block_z_m,
+        block_z_m=est.grid_block_z_m, blend=est.grid_blend,
     )  # fmt: skip
     shape = (grid.nx, grid.ny, grid.nz)
     return FieldEstimate(est_v.reshape(shape), var.reshape(shape))

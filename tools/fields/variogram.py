@@ -63,6 +63,14 @@ class MetricModel:
     #: phase over the whole envelope (round 6).
     wave3_kx_per_m: float = 0.0
     wave3_ky_per_m: float = 0.0
+    #: A second plane wave under the same envelope (round 8, :func:`tools.fields.tide_wave.second_wave`):
+    #: the phase factor is (1 - ``share3b``) cos(phase 1) + ``share3b`` cos(phase 2), phase 2 of period
+    #: ``period3b_s`` and wave vector (``wave3b_kx_per_m``, ``wave3b_ky_per_m``). A mixture of two plane
+    #: waves' covariances, still a covariance. 0 = the tidal wave alone.
+    share3b: float = 0.0
+    period3b_s: float = 1.0
+    wave3b_kx_per_m: float = 0.0
+    wave3b_ky_per_m: float = 0.0
 
     def gstools(self) -> gs.CovModel:
         """The GSTools model in scaled coordinates (len_scale 1, dim 4: x, y, z, t scaled)."""
@@ -95,27 +103,32 @@ class MetricModel:
         rh = self.range_h_m / h_m
         return np.array([rh, rh, self.range_z_m / z_m, self.range_t_s / t_s])
 
-    def _omega_scaled(self) -> float:
-        # the tidal frequency per unit of the first component's scaled time
-        return 2.0 * np.pi * self.range_t_s / self.period3_s
-
     @property
     def propagating(self) -> bool:
-        """Whether the tidal component is a propagating wave (a nonzero wave vector)."""
-        return self.tidal and (self.wave3_kx_per_m != 0.0 or self.wave3_ky_per_m != 0.0)
+        """Whether the tidal component has a propagating wave (a nonzero wave vector)."""
+        return self.tidal and any(kx != 0.0 or ky != 0.0 for _w, kx, ky, _p in self.waves())
 
-    def _wave_scaled(self) -> np.ndarray:
-        """(kx, ky, omega) per unit of the first component's scaled coordinates: the tidal phase of a point
-        p is omega p_t - kx p_x - ky p_y, and the component's phase factor cos(phase_a - phase_b)."""
-        return np.array(
-            [self.wave3_kx_per_m * self.range_h_m, self.wave3_ky_per_m * self.range_h_m, self._omega_scaled()]
-        )
+    def waves(self) -> list[tuple[float, float, float, float]]:
+        """The tidal component's plane waves: (weight, kx, ky [rad/m], period [s]), weights summing to 1."""
+        first = (1.0 - self.share3b, self.wave3_kx_per_m, self.wave3_ky_per_m, self.period3_s)
+        if self.share3b <= 0.0:
+            return [first]
+        return [first, (self.share3b, self.wave3b_kx_per_m, self.wave3b_ky_per_m, self.period3b_s)]
 
-    def tidal_phase(self, p: np.ndarray) -> np.ndarray:
-        """The tidal phase of points ``p`` (n, 4) in the first component's scaled coordinates."""
-        kx, ky, w = self._wave_scaled()
-        out: np.ndarray = w * p[:, 3] - kx * p[:, 0] - ky * p[:, 1]
-        return out
+    def _waves_scaled(self) -> list[tuple[float, float, float, float]]:
+        """(weight, kx, ky, omega) per unit of the first component's scaled coordinates: a wave's phase at a
+        point p is omega p_t - kx p_x - ky p_y."""
+        h, t = self.range_h_m, self.range_t_s
+        return [(w, kx * h, ky * h, 2.0 * np.pi * t / per) for w, kx, ky, per in self.waves()]
+
+    def tidal_features(self, p: np.ndarray) -> np.ndarray:
+        """(n, 2 per wave) features of points ``p`` (n, 4, scaled): sqrt(weight) (cos, sin) of each wave's
+        phase, so that the tidal phase factor of two points is the dot product of their features."""
+        cols = []
+        for w, kx, ky, om in self._waves_scaled():
+            phase = om * p[:, 3] - kx * p[:, 0] - ky * p[:, 1]
+            cols += [np.sqrt(w) * np.cos(phase), np.sqrt(w) * np.sin(phase)]
+        return np.column_stack(cols)
 
     def covariance(self, diff: np.ndarray) -> np.ndarray:
         """Covariance (without nugget) of lags ``diff`` (..., 4) given in the first component's scaled
@@ -126,10 +139,11 @@ class MetricModel:
             c = c + self.sill2 * np.exp(-(r2**2))
         if self.tidal:
             r3 = ((diff * self.ratio3()) ** 2).sum(axis=-1)
-            kx, ky, w = self._wave_scaled()
-            c = c + self.sill3 * np.exp(-r3) * np.cos(
-                w * diff[..., 3] - kx * diff[..., 0] - ky * diff[..., 1]
+            phase = sum(
+                w * np.cos(om * diff[..., 3] - kx * diff[..., 0] - ky * diff[..., 1])
+                for w, kx, ky, om in self._waves_scaled()
             )
+            c = c + self.sill3 * np.exp(-r3) * phase
         return c
 
     def covariance_between(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -153,7 +167,7 @@ class MetricModel:
             self.sill2 if self.nested else 0.0,
             self.ratio3() if self.tidal else ones,
             self.sill3 if self.tidal else 0.0,
-            self.tidal_phase(p) if self.tidal else np.zeros(p.shape[0]),
+            self.tidal_features(p) if self.tidal else np.zeros((p.shape[0], 2)),
             out,
         )
         return out
@@ -177,10 +191,8 @@ class MetricModel:
             c += self.sill2 * np.exp(-cdist(a * ratio, b * ratio, "sqeuclidean"))
         if self.tidal:
             ratio = self.ratio3()
-            # cos(pa - pb) = cos pa cos pb + sin pa sin pb: two outer products, no (n, m) cosine
-            pa, pb = self.tidal_phase(a), self.tidal_phase(b)
-            ca, sa, cb, sb = np.cos(pa), np.sin(pa), np.cos(pb), np.sin(pb)
-            phase = np.outer(ca, cb) + np.outer(sa, sb)
+            # cos(pa - pb) = cos pa cos pb + sin pa sin pb: one product of features, no (n, m) cosine
+            phase = self.tidal_features(a) @ self.tidal_features(b).T
             c += self.sill3 * np.exp(-cdist(a * ratio, b * ratio, "sqeuclidean")) * phase
         return c
 
@@ -204,7 +216,8 @@ class MetricModel:
             g = g + self.sill2 * (1.0 - np.exp(-(r2**2)))
         if self.tidal:
             r3 = (h_m / self.range3_h_m) ** 2 + (dz_m / self.range3_z_m) ** 2 + (dt_s / self.range3_t_s) ** 2
-            g = g + self.sill3 * (1.0 - np.exp(-r3) * np.cos(2.0 * np.pi * dt_s / self.period3_s))
+            phase = sum(w * np.cos(2.0 * np.pi * dt_s / per) for w, _kx, _ky, per in self.waves())
+            g = g + self.sill3 * (1.0 - np.exp(-r3) * phase)
         return g
 
     def as_dict(self) -> dict[str, float | str]:
@@ -222,6 +235,8 @@ class MetricModel:
         }
         if self.tidal:  # only then: a model without one writes what it wrote before
             out.update({k: getattr(self, k) for k in TIDAL_KEYS})
+        if self.share3b > 0.0:
+            out.update({k: getattr(self, k) for k in SECOND_WAVE_KEYS})
         return out
 
 
@@ -229,6 +244,8 @@ class MetricModel:
 TIDAL_KEYS: tuple[str, ...] = (
     "sill3", "range3_h_m", "range3_z_m", "range3_t_s", "period3_s", "wave3_kx_per_m", "wave3_ky_per_m",
 )  # fmt: skip
+#: The second wave's fields, in :meth:`MetricModel.as_dict` only when the model has one.
+SECOND_WAVE_KEYS: tuple[str, ...] = ("share3b", "period3b_s", "wave3b_kx_per_m", "wave3b_ky_per_m")
 
 
 @lru_cache(maxsize=64)
@@ -377,15 +394,19 @@ def with_tidal_component(
     range_t_s: float,
     period_s: float,
     wave_per_m: tuple[float, float] = (0.0, 0.0),
+    second: tuple[float, float, float, float] | None = None,
 ) -> MetricModel:
     """``model`` with ``share`` of its short component's partial sill moved to a tidal component: a Gaussian
     envelope of the given ranges times cos(kx dx + ky dy - 2 pi u / ``period_s``) in the lag (dx, dy, u),
     (kx, ky) = ``wave_per_m`` (the total variance is unchanged). The phase factor is the covariance of a
     plane wave of random phase, so the product is still a covariance: a heave of one tidal frequency that
     propagates with that wave vector (0, 0: in phase everywhere) and whose amplitude and phase change over
-    the envelope's scales."""
+    the envelope's scales. ``second``: (period [s], kx, ky [rad/m], share of the component's sill) of a
+    second plane wave under the envelope (:attr:`MetricModel.share3b`)."""
+    period_b, kx_b, ky_b, share_b = second if second is not None else (1.0, 0.0, 0.0, 0.0)
     return replace(
         model, sill=model.sill * (1.0 - share), sill3=model.sill * share,
         range3_h_m=range_h_m, range3_z_m=range_z_m, range3_t_s=range_t_s, period3_s=period_s,
         wave3_kx_per_m=wave_per_m[0], wave3_ky_per_m=wave_per_m[1],
+        share3b=share_b, period3b_s=period_b, wave3b_kx_per_m=kx_b, wave3b_ky_per_m=ky_b,
     )  # fmt: skip
