@@ -226,7 +226,7 @@ class Estimator:
         if self.grid_neighbours:
             data += f" ({self.grid_neighbours} on the grid, in blocks {self.grid_block_z_m:g} m tall)"
         if self.grid_blend:
-            data += f"; the grid's blocks blended across their horizontal edges over {self.grid_blend:g} block"
+            data += f"; grid blocks blended across horizontal edges over {self.grid_blend:g} block"
         return (
             f"estimator {self.name}: trend ({trend}) + {kind} of the {sign} standardised residual; "
             f"metric space-time {self.family} variogram{two}, {data}"
