@@ -152,11 +152,12 @@ class Estimator:
     :data:`TIDAL_PERIODS_S` (:mod:`tools.fields.trend`) and keeps the lower buffered score, "yes" only the
     harmonic one. ``tidal_wave``: the tidal component propagates, with the wave vector
     :func:`tools.fields.tide_wave.wave_vector` estimates from the residual (round 7). ``second_wave``: the
-    chosen tidal fit is then tried with the strongest other plane wave of the residual under its envelope
-    (:func:`tools.fields.tide_wave.second_wave`, round 8), kept where the score prefers it.
-    ``grid_neighbours`` (0: ``n_neighbours``) and ``grid_block_z_m``: the data per system and the blocks'
-    height on the grid (:func:`krige_grid`); the fit, its calibration and the cross-validation keep
-    ``n_neighbours``.
+    chosen tidal fit is then tried with the strongest other plane wave of the residual under its envelope,
+    where both halves of the record find it (:func:`tools.fields.tide_wave.replicated_second_wave`, round
+    8), kept where the score prefers it. ``grid_neighbours`` (0: ``n_neighbours``) and ``grid_block_z_m``:
+    the data per system and the blocks' height on the grid (:func:`krige_grid`); the fit, its calibration
+    and the cross-validation keep ``n_neighbours``. ``grid_blend`` (> 0): the grid's blocks are blended
+    across their horizontal edges over that share of a block (:func:`krige_points` ``blend``, round 8).
     """
 
     name: str
@@ -306,8 +307,9 @@ CANDIDATES: dict[str, Estimator] = {
 #: ``-cs`` with an M2 tidal covariance component where the buffered score prefers it and its variance away
 #: from the casts supports it. Round 7: that tide propagates, with the wave vector fitted to the casts; every
 #: grid figure of the two synthetic data sets is 14-32 % lower, 17 of 18 figures beat both baselines. Round
-#: 8: a second internal wave under the tidal envelope where the record replicates it and the score prefers
-#: it; the week's temperature grid 0.1095 against 0.1456 (the nearest profile: 0.1431), all 18 won.
+#: 8: a second internal wave under the tidal envelope where both halves of the record find it and the score
+#: prefers it, and the grid's blocks blended across their edges; the week's temperature grid 0.1057 against
+#: round 7's 0.1456 (the nearest profile: 0.1431), all 18 figures won.
 ESTIMATOR = CANDIDATES["sk-signed-select-nested-b3h-cs-wave2"]
 
 
@@ -592,7 +594,7 @@ def _with_second_wave(
     recalibrated, where that lowers the buffered selection score; else ``fit``. A last step after the family
     and the tide are chosen, so that those choices stay round 7's: tried inside the family selection, the
     second wave lowered the tidal fits' variances at the probes and the rule of :func:`tide_supported`
-    then dropped the tide altogether (the week's temperature grid 0.1789 against 0.1457, round 8).
+    then dropped the tide altogether (the week's temperature grid 0.1789 against 0.1456, round 8).
 
     The wave's variance comes from the short component, which held it before (on the week its time range
     is an hour, its horizontal range 500 km: the 3 h wave's signature): sill3 share / (1 - share) of it, so
@@ -604,7 +606,8 @@ def _with_second_wave(
         return fit
     m = fit.model
     period, kx, ky, share = second
-    extra = min(m.sill3 * share / (1.0 - share), SECOND_WAVE_SHORT_MAX * m.sill)
+    # share -> 1 (no M2 wave in the periodogram) asks for everything: the cap then holds
+    extra = min(m.sill3 * share / max(1.0 - share, 1e-12), SECOND_WAVE_SHORT_MAX * m.sill)
     model = replace(
         m, sill=m.sill - extra, sill3=m.sill3 + extra, share3b=extra / (m.sill3 + extra),
         period3b_s=period, wave3b_kx_per_m=kx, wave3b_ky_per_m=ky,
