@@ -9,11 +9,12 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from tests.helpers.field_models import heaved_casts, physical_points, reference_covariance
+from tests.helpers.field_models import assert_every_covariance_path_matches, heaved_casts
+from tests.test_fields_tide_wave import M2_S, _wave_model, crossing_tracks
+from tests.test_fields_tide_wave import K as K1
 from tools.fields.profiles import BinnedProfiles
 from tools.fields.reconstruct import (
     CANDIDATES,
-    TIDAL_PERIODS_S,
     VariableFit,
     _selection_score,
     _with_second_wave,
@@ -21,14 +22,10 @@ from tools.fields.reconstruct import (
     second_wave_of,
 )
 from tools.fields.tide_wave import replicated_second_wave, second_wave, wave_vector, without_wave
-from tools.fields.variogram import SECOND_WAVE_KEYS, MetricModel, with_long_component, with_tidal_component
+from tools.fields.variogram import SECOND_WAVE_KEYS, MetricModel, with_tidal_component
 
-M2_S = TIDAL_PERIODS_S[0]
-#: The tide: 40 km towards 120 degrees; the second wave: 3 h, 15 km towards -45 degrees (x north, y east)
-K1 = (
-    2 * math.pi / 40_000.0 * math.cos(math.radians(120.0)),
-    2 * math.pi / 40_000.0 * math.sin(math.radians(120.0)),
-)
+#: The tide (from the round 7 tests): 40 km towards 120 degrees; the second wave: 3 h, 15 km towards
+#: -45 degrees (x north, y east)
 K2 = (
     2 * math.pi / 15_000.0 * math.cos(math.radians(-45.0)),
     2 * math.pi / 15_000.0 * math.sin(math.radians(-45.0)),
@@ -37,43 +34,17 @@ P2_S = 3 * 3600.0
 
 
 def _two_wave_model(family: str = "Exponential", share: float = 0.3) -> MetricModel:
-    short = MetricModel(family, sill=1.0, nugget=0.02, range_h_m=6000.0, range_z_m=80.0, range_t_s=30000.0)
-    nested = with_long_component(short, 0.2, 60_000.0, 400.0, 5 * 86_400.0)
-    return with_tidal_component(
-        nested, 0.5, 30_000.0, 1_000.0, 4 * 86_400.0, M2_S, wave_per_m=K1, second=(P2_S, *K2, share)
+    """Round 7's travelling-tide model with the second wave under its envelope."""
+    return replace(
+        _wave_model(family), share3b=share, period3b_s=P2_S, wave3b_kx_per_m=K2[0], wave3b_ky_per_m=K2[1]
     )
-
-
-def _physical_covariance(m: MetricModel, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Written out in physical lags: the components without the tide plus sill3 x Gaussian envelope x
-    ((1 - a) cos(k1 . d - w1 dt) + a cos(k2 . d - w2 dt))."""
-    d = a[:, None, :] - b[None, :, :]
-    env = (d[..., 0] ** 2 + d[..., 1] ** 2) / m.range3_h_m**2 + (d[..., 2] / m.range3_z_m) ** 2
-    env = env + (d[..., 3] / m.range3_t_s) ** 2
-    one = np.cos(
-        m.wave3_kx_per_m * d[..., 0] + m.wave3_ky_per_m * d[..., 1] - 2 * math.pi * d[..., 3] / m.period3_s
-    )
-    two = np.cos(
-        m.wave3b_kx_per_m * d[..., 0] + m.wave3b_ky_per_m * d[..., 1] - 2 * math.pi * d[..., 3] / m.period3b_s
-    )
-    phase = (1.0 - m.share3b) * one + m.share3b * two
-    out: np.ndarray = reference_covariance(replace(m, sill3=0.0), a, b) + m.sill3 * np.exp(-env) * phase
-    return out
 
 
 @pytest.mark.parametrize("family", ["Exponential", "Gaussian", "Matern"])
 def test_the_two_wave_covariance_is_the_mixture_of_plane_waves_and_positive_definite(family: str) -> None:
-    rng = np.random.default_rng(5)
     m = _two_wave_model(family)
     assert m.propagating and len(m.waves()) == 2
-    a, b = physical_points(rng, 60, 0.0, 5e5), physical_points(rng, 40, 0.0, 5e5)
-    sa, sb = m.scale(*a.T), m.scale(*b.T)
-    ref = _physical_covariance(m, a, b)
-    np.testing.assert_allclose(m.covariance_between(sa, sb), ref, rtol=1e-9, atol=1e-12)
-    np.testing.assert_allclose(m.covariance(sa[:, None, :] - sb[None, :, :]), ref, rtol=1e-9, atol=1e-12)
-    full = m.covariance_between(sa, sa)  # the compiled triangle for Exponential and Gaussian
-    np.testing.assert_allclose(full, _physical_covariance(m, a, a), rtol=1e-9, atol=1e-12)
-    assert np.linalg.eigvalsh(full).min() > -1e-9
+    sa, full = assert_every_covariance_path_matches(m, np.random.default_rng(5))
     # the second wave changes the covariance (it is not silently dropped), and its keys are written
     assert np.abs(full - replace(m, share3b=0.0).covariance_between(sa, sa)).max() > 0.01
     assert set(SECOND_WAVE_KEYS) <= set(m.as_dict())
@@ -97,15 +68,10 @@ def test_a_standing_two_wave_variogram_mixes_the_two_periods() -> None:
 
 
 def _casts(amp2: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Two vehicles on crossing tracks for 4.2 days, a cast every 100 min each; the column heaves by the
-    40 km tide (20 m) and the 3 h, 15 km wave (``amp2`` m), plus each cast's own 3 m."""
+    """Round 7's :func:`crossing_tracks`; the column heaves by the 40 km tide (20 m) and the 3 h, 15 km wave
+    (``amp2`` m), plus each cast's own 3 m."""
     rng = np.random.default_rng(6)
-    n = 60
-    cast_t = np.concatenate([np.arange(n) * 6000.0, np.arange(n) * 6000.0 + 3000.0])
-    sid = np.repeat([1.0, 2.0], n)
-    along = 8000.0 * np.sin(2 * math.pi * cast_t / (2.1 * 86_400.0))
-    cx = np.where(sid == 1.0, along, 6000.0)
-    cy = np.where(sid == 1.0, 2000.0, along)
+    cast_t, sid, cx, cy = crossing_tracks()
     eta = 20.0 * np.cos(2 * math.pi * cast_t / M2_S - K1[0] * cx - K1[1] * cy)
     eta += amp2 * np.cos(2 * math.pi * cast_t / P2_S - K2[0] * cx - K2[1] * cy + 1.0)
     return cast_t, sid, cx, cy, eta + rng.normal(0.0, 3.0, sid.size)

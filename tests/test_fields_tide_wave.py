@@ -8,7 +8,13 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from tests.helpers.field_models import heaved_casts, krige_drawn_fields, physical_points, reference_covariance
+from tests.helpers.field_models import (
+    assert_every_covariance_path_matches,
+    heaved_casts,
+    krige_drawn_fields,
+    physical_points,
+    wave_covariance,
+)
 from tools.fields.reconstruct import CANDIDATES, TIDAL_PERIODS_S, VariableFit, residuals, tidal_waves
 from tools.fields.tide_wave import wave_vector
 from tools.fields.variogram import MetricModel, with_long_component, with_tidal_component
@@ -27,34 +33,11 @@ def _wave_model(family: str = "Exponential") -> MetricModel:
     return with_tidal_component(nested, 0.5, 30_000.0, 1_000.0, 4 * 86_400.0, M2_S, wave_per_m=K)
 
 
-def _physical_covariance(m: MetricModel, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """The covariance in physical lags written out: the components without the tide (from the variogram)
-    plus sill3 x Gaussian envelope x cos(kx dx + ky dy - w dt)."""
-    d = a[:, None, :] - b[None, :, :]
-    env = (d[..., 0] ** 2 + d[..., 1] ** 2) / m.range3_h_m**2 + (d[..., 2] / m.range3_z_m) ** 2
-    env = env + (d[..., 3] / m.range3_t_s) ** 2
-    phase = (
-        m.wave3_kx_per_m * d[..., 0] + m.wave3_ky_per_m * d[..., 1] - 2 * math.pi * d[..., 3] / m.period3_s
-    )
-    out: np.ndarray = reference_covariance(replace(m, sill3=0.0), a, b) + m.sill3 * np.exp(-env) * np.cos(
-        phase
-    )
-    return out
-
-
 @pytest.mark.parametrize("family", ["Exponential", "Gaussian", "Matern"])
 def test_the_propagating_covariance_is_a_plane_waves_and_positive_definite(family: str) -> None:
-    rng = np.random.default_rng(3)
     m = _wave_model(family)
     assert m.propagating
-    a, b = physical_points(rng, 60, 0.0, 5e5), physical_points(rng, 40, 0.0, 5e5)
-    sa, sb = m.scale(*a.T), m.scale(*b.T)
-    ref = _physical_covariance(m, a, b)
-    np.testing.assert_allclose(m.covariance_between(sa, sb), ref, rtol=1e-9, atol=1e-12)
-    np.testing.assert_allclose(m.covariance(sa[:, None, :] - sb[None, :, :]), ref, rtol=1e-9, atol=1e-12)
-    full = m.covariance_between(sa, sa)  # the compiled triangle for Exponential and Gaussian
-    np.testing.assert_allclose(full, _physical_covariance(m, a, a), rtol=1e-9, atol=1e-12)
-    assert np.linalg.eigvalsh(full).min() > -1e-9
+    assert_every_covariance_path_matches(m, np.random.default_rng(3))
     # a crest travels: a point a quarter wavelength along k, a quarter period later, is in phase
     lam = 2 * math.pi / math.hypot(*K)
     p = np.array(
@@ -87,24 +70,28 @@ def test_kriging_with_the_wave_beats_the_standing_heave_on_fields_of_a_travellin
         return np.vstack((data, targets)), 200
 
     rmse, cov = krige_drawn_fields(
-        m, {"wave": m, "standing": standing}, points, range(500, 512), covariance=_physical_covariance
+        m, {"wave": m, "standing": standing}, points, range(500, 512), covariance=wave_covariance
     )
     assert rmse["wave"] < 0.85 * rmse["standing"]
     assert 0.90 <= cov <= 0.98
 
 
-def _travelling_casts(
-    k: tuple[float, float],
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Two vehicles on crossing tracks for 4.2 days, a cast every 100 min each; the column heaves by 20 m
-    x cos(w t - k . x) plus each cast's own 4 m."""
-    rng = np.random.default_rng(4)
+def crossing_tracks() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Two vehicles on crossing tracks for 4.2 days, a cast every 100 min each: cast times, vehicle ids,
+    x and y of the casts."""
     n = 60
     cast_t = np.concatenate([np.arange(n) * 6000.0, np.arange(n) * 6000.0 + 3000.0])
     sid = np.repeat([1.0, 2.0], n)
     along = 8000.0 * np.sin(2 * math.pi * cast_t / (2.1 * 86_400.0))
-    cx = np.where(sid == 1.0, along, 6000.0)
-    cy = np.where(sid == 1.0, 2000.0, along)
+    return cast_t, sid, np.where(sid == 1.0, along, 6000.0), np.where(sid == 1.0, 2000.0, along)
+
+
+def _travelling_casts(
+    k: tuple[float, float],
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`crossing_tracks`; the column heaves by 20 m x cos(w t - k . x) plus each cast's own 4 m."""
+    rng = np.random.default_rng(4)
+    cast_t, sid, cx, cy = crossing_tracks()
     eta = 20.0 * np.cos(2 * math.pi * cast_t / M2_S - k[0] * cx - k[1] * cy) + rng.normal(0.0, 4.0, sid.size)
     return cast_t, sid, cx, cy, eta
 

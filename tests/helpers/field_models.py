@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import replace
 
 import numpy as np
 
@@ -32,6 +33,46 @@ def reference_covariance(m: MetricModel, a: np.ndarray, b: np.ndarray) -> np.nda
     dt = np.abs(a[:, None, 3] - b[None, :, 3])
     out: np.ndarray = m.total_sill + m.nugget - m.gamma(h, dz, dt)
     return out
+
+
+def wave_covariance(m: MetricModel, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The covariance of a model with a propagating tidal component, written out in physical lags: the
+    components without the tide (:func:`reference_covariance`) plus sill3 x the Gaussian envelope x
+    (1 - share3b) cos(k . d - 2 pi dt / period3) + share3b cos(k3b . d - 2 pi dt / period3b), from the
+    model's fields (not its own ``waves()``)."""
+    d = a[:, None, :] - b[None, :, :]
+    env = (d[..., 0] ** 2 + d[..., 1] ** 2) / m.range3_h_m**2 + (d[..., 2] / m.range3_z_m) ** 2
+    env = env + (d[..., 3] / m.range3_t_s) ** 2
+    one = np.cos(
+        m.wave3_kx_per_m * d[..., 0] + m.wave3_ky_per_m * d[..., 1] - 2 * np.pi * d[..., 3] / m.period3_s
+    )
+    phase = (1.0 - m.share3b) * one
+    if m.share3b > 0.0:
+        lag = (
+            m.wave3b_kx_per_m * d[..., 0]
+            + m.wave3b_ky_per_m * d[..., 1]
+            - 2 * np.pi * d[..., 3] / m.period3b_s
+        )
+        phase = phase + m.share3b * np.cos(lag)
+    out: np.ndarray = reference_covariance(replace(m, sill3=0.0), a, b) + m.sill3 * np.exp(-env) * phase
+    return out
+
+
+def assert_every_covariance_path_matches(
+    m: MetricModel, rng: np.random.Generator
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`wave_covariance` equals the model's three covariance paths (numpy between two point sets, the
+    lag form, and a system's own matrix, compiled for Exponential and Gaussian) on random points, and that
+    own matrix is positive semi-definite; returns the scaled points and the matrix."""
+    a, b = physical_points(rng, 60, 0.0, 5e5), physical_points(rng, 40, 0.0, 5e5)
+    sa, sb = m.scale(*a.T), m.scale(*b.T)
+    ref = wave_covariance(m, a, b)
+    np.testing.assert_allclose(m.covariance_between(sa, sb), ref, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(m.covariance(sa[:, None, :] - sb[None, :, :]), ref, rtol=1e-9, atol=1e-12)
+    full = m.covariance_between(sa, sa)
+    np.testing.assert_allclose(full, wave_covariance(m, a, a), rtol=1e-9, atol=1e-12)
+    assert np.linalg.eigvalsh(full).min() > -1e-9
+    return sa, full
 
 
 def krige_drawn_fields(

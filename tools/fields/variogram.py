@@ -394,19 +394,15 @@ def with_tidal_component(
     range_t_s: float,
     period_s: float,
     wave_per_m: tuple[float, float] = (0.0, 0.0),
-    second: tuple[float, float, float, float] | None = None,
 ) -> MetricModel:
     """``model`` with ``share`` of its short component's partial sill moved to a tidal component: a Gaussian
     envelope of the given ranges times cos(kx dx + ky dy - 2 pi u / ``period_s``) in the lag (dx, dy, u),
     (kx, ky) = ``wave_per_m`` (the total variance is unchanged). The phase factor is the covariance of a
     plane wave of random phase, so the product is still a covariance: a heave of one tidal frequency that
     propagates with that wave vector (0, 0: in phase everywhere) and whose amplitude and phase change over
-    the envelope's scales. ``second``: (period [s], kx, ky [rad/m], share of the component's sill) of a
-    second plane wave under the envelope (:attr:`MetricModel.share3b`)."""
-    period_b, kx_b, ky_b, share_b = second if second is not None else (1.0, 0.0, 0.0, 0.0)
+    the envelope's scales."""
     return replace(
         model, sill=model.sill * (1.0 - share), sill3=model.sill * share,
         range3_h_m=range_h_m, range3_z_m=range_z_m, range3_t_s=range_t_s, period3_s=period_s,
         wave3_kx_per_m=wave_per_m[0], wave3_ky_per_m=wave_per_m[1],
-        share3b=share_b, period3b_s=period_b, wave3b_kx_per_m=kx_b, wave3b_ky_per_m=ky_b,
     )  # fmt: skip
