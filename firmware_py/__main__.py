@@ -2,7 +2,8 @@
 
     python -m firmware_py --mission FILE [--bus INTERFACE[:CHANNEL][@BITRATE]] [--bus-config FILE]
         [--params FILE] [--log-dir DIR] [--mavlink udpout:HOST:PORT|udp:HOST:PORT] [--key KEYFILE]
-        [--system-id N] [--clock monotonic|sync] [--duration S]
+        [--signing-store FILE] [--reset-signing-store] [--system-id N] [--gcs-system-id N]
+        [--clock monotonic|sync] [--duration S]
 
 See :mod:`firmware_py.main_loop` and docs/firmware.md ("The executable"). Exit codes: 0 done or stopped by
 SIGTERM/SIGINT, 1 the plant never sent SYNC (``--clock sync``), 2 bad input (one line on stderr).
@@ -45,7 +46,16 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         help="MAVLink endpoint: send to a ground station (udpout) or listen (udp)",
     )
     p.add_argument("--key", default=None, metavar="KEYFILE", help="MAVLink 2 signing key for --mavlink")
+    add_signing_store_arguments(p)
     p.add_argument("--system-id", type=int, default=1, help="MAVLink system id (default 1)")
+    p.add_argument(
+        "--gcs-system-id",
+        type=int,
+        default=255,
+        metavar="N",
+        help="the ground station's MAVLink system id: only its accepted frames move the reply address "
+        "(default 255)",
+    )
     p.add_argument(
         "--clock",
         choices=CLOCKS,
@@ -54,6 +64,23 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "SYNC frames (lockstep simulation)",
     )
     p.add_argument("--duration", type=float, default=float("inf"), metavar="S", help="stop after S s")
+
+
+def add_signing_store_arguments(p: argparse.ArgumentParser) -> None:
+    """``--signing-store FILE`` and ``--reset-signing-store`` (every entry point that takes ``--key``)."""
+    p.add_argument(
+        "--signing-store",
+        default=None,
+        metavar="FILE",
+        help="signing timestamps kept across restarts (replay protection); default KEYFILE.sysN.store beside "
+        "the key (N: the system id); created when missing, a damaged one refuses to start",
+    )
+    p.add_argument(
+        "--reset-signing-store",
+        action="store_true",
+        help="start the signing store afresh (deliberately: signed frames captured in the last minute could "
+        "then be replayed)",
+    )
 
 
 def config_from_args(args: argparse.Namespace) -> FswConfig:
@@ -67,6 +94,9 @@ def config_from_args(args: argparse.Namespace) -> FswConfig:
         mavlink=args.mavlink,
         key=args.key,
         system_id=args.system_id,
+        signing_store=args.signing_store,
+        reset_signing_store=args.reset_signing_store,
+        gcs_system_id=args.gcs_system_id,
         clock=args.clock,
         duration_s=args.duration,
     )

@@ -34,6 +34,7 @@ import can
 from firmware_py.can_bus import BusSpec, open_can_bus
 from firmware_py.can_node import FirmwareCanNode
 from firmware_py.flight import FlightSoftware, build_flight_software
+from firmware_py.mavlink.signing_storage import default_store_path
 from firmware_py.mavlink_endpoint import MavlinkEndpoint
 from firmware_py.mission import load_mission
 from firmware_py.params import ParamStore
@@ -67,6 +68,9 @@ class FswConfig:
     mavlink: str | None = None
     key: str | None = None
     system_id: int = 1
+    signing_store: str | None = None  # None with a key: beside it (signing_storage.default_store_path)
+    reset_signing_store: bool = False
+    gcs_system_id: int = 255
     clock: str = "monotonic"
     duration_s: float = float("inf")
     idle_timeout_s: float = 10.0
@@ -81,6 +85,14 @@ class FswConfig:
             raise ConfigError("--key", self.key, "signs the MAVLink link: give --mavlink too")
         if not 1 <= self.system_id <= 255:
             raise ConfigError("--system-id", str(self.system_id), "must be in [1, 255]")
+        if not 1 <= self.gcs_system_id <= 255 or self.gcs_system_id == self.system_id:
+            raise ConfigError(
+                "--gcs-system-id", str(self.gcs_system_id), "must be in [1, 255] and not --system-id"
+            )
+        if (self.signing_store is not None or self.reset_signing_store) and self.key is None:
+            raise ConfigError(
+                "--signing-store", str(self.signing_store), "keeps signing timestamps: give --key"
+            )
 
 
 class StopFlag:
@@ -112,13 +124,32 @@ class GroundLink:
         key_path: str | None = None,
         system_id: int = 1,
         log_source: Callable[[], bytes] | None = None,
+        signing_store: str | None = None,
+        reset_signing_store: bool = False,
+        gcs_system_id: int = 255,
     ) -> None:
         key = load_key(key_path) if key_path else None
+        # with a key, always a signing store (a restart must not reopen the replay window): beside the key
+        store: str | Path | None = None
+        if key_path:
+            store = signing_store if signing_store else default_store_path(key_path, system_id)
         self.link: UdpLink = open_udp_link(spec, "--mavlink")
         # time_boot_ms is the firmware's own time: simulated in lockstep, monotonic since start in real time
-        self.endpoint = MavlinkEndpoint(
-            fw, self.link, key=key, t_boot_s=0.0, system_id=system_id, log_source=log_source
-        )
+        try:
+            self.endpoint = MavlinkEndpoint(
+                fw,
+                self.link,
+                key=key,
+                t_boot_s=0.0,
+                system_id=system_id,
+                log_source=log_source,
+                signing_store=store,
+                reset_signing_store=reset_signing_store,
+                gcs_system_ids=(gcs_system_id,),
+            )
+        except ConfigError:
+            self.link.close()
+            raise
 
     def service(self, t_s: float) -> None:
         self.endpoint.service(t_s)
@@ -278,7 +309,16 @@ def run(cfg: FswConfig, stop: StopFlag | None = None) -> int:
         )
         if cfg.mavlink is not None:
             source = log.read if log is not None else None
-            ground = GroundLink(fw, cfg.mavlink, key_path=cfg.key, system_id=cfg.system_id, log_source=source)
+            ground = GroundLink(
+                fw,
+                cfg.mavlink,
+                key_path=cfg.key,
+                system_id=cfg.system_id,
+                log_source=source,
+                signing_store=cfg.signing_store,
+                reset_signing_store=cfg.reset_signing_store,
+                gcs_system_id=cfg.gcs_system_id,
+            )
         bus = open_can_bus(cfg.bus, cfg.bus_config)
         node = FirmwareCanNode(fw, _sender(bus))
         where = cfg.bus.text if cfg.bus is not None else "python-can's configured bus"

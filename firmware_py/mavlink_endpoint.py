@@ -17,7 +17,9 @@ docs/firmware_mavlink.md and docs/security.md. In short:
 * With a key every incoming message must be validly signed and at most a minute ahead of the vehicle's clock;
   with a ``signing_store`` the timestamps survive restarts (no replay of a command captured before one).
 * Link discipline (:mod:`firmware_py.mavlink.receiver`): each datagram parsed on its own, a per-call budget,
-  unknown ids dropped; only an accepted frame counts as ground-link activity or may move the reply address.
+  unknown ids and frames bearing our own system id dropped; only an accepted frame counts as ground-link
+  activity, and only an accepted frame from a ground station's system id (``gcs_system_ids``) may move the
+  reply address.
 
 Wire input never raises: bad frames are dropped and counted in :class:`EndpointCounters`.
 """
@@ -42,7 +44,7 @@ from firmware_py.mavlink.log_handler import (
 )
 from firmware_py.mavlink.parameters import PARAMS_PER_SERVICE, ParameterService
 from firmware_py.mavlink.receiver import RX_BUDGET_BYTES, RX_BUDGET_FRAMES, Receiver
-from firmware_py.mavlink.signing_storage import SigningStore
+from firmware_py.mavlink.signing_storage import SigningStore, open_signing_store
 from firmware_py.mavlink.streams import (
     MAX_STREAM_HZ,
     MIN_HEARTBEAT_HZ,
@@ -146,7 +148,10 @@ class MavlinkEndpoint:
     of boot, so ``time_boot_ms`` = ``t_s - t_boot_s``. ``log_source``: returns the onboard log's bytes so far
     (e.g. ``Path(p).read_bytes``); None: no log is offered (LOG_ENTRY with ``num_logs`` 0).
     ``signing_store``: a file keeping the signing timestamps across restarts (with a key; see
-    :mod:`firmware_py.mavlink.signing_storage`).
+    :mod:`firmware_py.mavlink.signing_storage`): created when missing, ConfigError when damaged, started
+    afresh when ``reset_signing_store``. ``gcs_system_ids``: the system ids of ground stations; only an
+    accepted frame from one of them may move the reply address (a UdpLink in listen mode). Frames bearing
+    ``system_id`` itself are refused (``rx_own_sysid``).
     """
 
     def __init__(
@@ -163,6 +168,8 @@ class MavlinkEndpoint:
         t_boot_s: float = 0.0,
         log_source: Callable[[], bytes] | None = None,
         signing_store: str | Path | None = None,
+        reset_signing_store: bool = False,
+        gcs_system_ids: tuple[int, ...] = (pm.GCS_SYSTEM_ID_DEFAULT,),
     ) -> None:
         if not 1 <= system_id <= 255:
             raise ConfigError("MavlinkEndpoint", "system_id", f"must be in [1, 255] (got {system_id})")
@@ -172,6 +179,12 @@ class MavlinkEndpoint:
         self.link = link
         self.system_id = system_id
         self.component_id = component_id
+        for g in gcs_system_ids:
+            if not 1 <= g <= 255 or g == system_id:
+                raise ConfigError(
+                    "MavlinkEndpoint", "gcs_system_ids", f"must be in [1, 255] and not {system_id} (got {g})"
+                )
+        self.gcs_system_ids: frozenset[int] = frozenset(gcs_system_ids)
         self.counters = EndpointCounters()
         self.rates = rates if rates is not None else StreamRates()
         self.t_boot_s = t_boot_s
@@ -186,7 +199,7 @@ class MavlinkEndpoint:
             configure_signing(self._mav, key, link_id, self._signing_clock, allow_unsigned_ids=())
             install_signature_check(self._mav, self._signing_clock)
             if signing_store is not None:
-                self._store = SigningStore(signing_store)
+                self._store = open_signing_store(signing_store, reset=reset_signing_store)
                 own, streams = self._store.load()
                 self._signing_clock.advance_to(own)
                 self._mav.signing.stream_timestamps.update(streams)
@@ -201,7 +214,7 @@ class MavlinkEndpoint:
         confirm = getattr(link, "confirm_sender", None)
         self._confirm_sender: Callable[[], None] | None = confirm if callable(confirm) else None
         self.streams = StreamSchedule(self.rates)
-        self.receiver = Receiver(self._mav, self.counters)
+        self.receiver = Receiver(self._mav, self.counters, system_id)
         self.telemetry = Telemetry(fw, self._mav, self.counters, self.streams, t_boot_s)
         self.parameters = ParameterService(fw, self._mav, self.counters, self.statustext)
         self.logs = LogService(self._mav, self.counters, log_source)
@@ -229,10 +242,12 @@ class MavlinkEndpoint:
             if data is None:
                 break
             accepted = rx.feed(data)
+            from_gcs = False
             for msg in accepted:
+                from_gcs = from_gcs or msg.get_srcSystem() in self.gcs_system_ids
                 self._handle(t_s, msg)
-            if accepted and self._confirm_sender is not None:
-                self._confirm_sender()
+            if from_gcs and self._confirm_sender is not None:
+                self._confirm_sender()  # a ground station's accepted frame: its sender may become the peer
         self._send_events(t_s)
         tm = self.telemetry
         tm.send_ctd_if_new(t_s)
@@ -255,8 +270,8 @@ class MavlinkEndpoint:
         return bool(ok)
 
     def _handle(self, t_s: float, msg: Any) -> None:
-        if msg.get_srcSystem() != self.system_id:
-            self.fw.inputs.t_ground_link_s = t_s  # a live ground station (or another vehicle's relay)
+        # a live ground station (or another vehicle's relay); our own system id never gets here (Receiver)
+        self.fw.inputs.t_ground_link_s = t_s
         kind = msg.get_type()
         if kind not in _ADDRESSED_TYPES or not self._for_us(msg):
             return

@@ -40,6 +40,7 @@ def firmware_command(
     key_path: str | None = None,
     log_dir: str | None = None,
     duration_s: float | None = None,
+    signing_store: str | None = None,
 ) -> list[str]:
     """The argv that starts the flight executable as the firmware node."""
     argv = [sys.executable, "-m", "firmware_py", "--mission", mission_path, "--clock", clock]
@@ -48,6 +49,7 @@ def firmware_command(
         ("--bus-config", bus_config),
         ("--mavlink", mavlink),
         ("--key", key_path),
+        ("--signing-store", signing_store),
         ("--log-dir", log_dir),
         ("--duration", None if duration_s is None else repr(duration_s)),
     ):
@@ -66,14 +68,22 @@ def run_firmware(
     bus_config: str | None = None,
     log_dir: str | None = None,
     realtime_s: float | None = None,
+    signing_store: str | None = None,
+    reset_signing_store: bool = False,
 ) -> int:
-    """The flight executable's loop in this process: lockstep (SYNC), or ``realtime_s`` on the wall clock."""
+    """The flight executable's loop in this process: lockstep (SYNC), or ``realtime_s`` on the wall clock.
+
+    With ``key_path`` the signing store is ``signing_store`` or, by default, beside the key (as the
+    executable's ``--signing-store`` / ``--reset-signing-store``).
+    """
     cfg = FswConfig(
         mission=mission_path,
         bus=parse_bus(bus_spec) if bus_spec is not None else None,
         bus_config=bus_config,
         mavlink=mavlink,
         key=key_path,
+        signing_store=signing_store,
+        reset_signing_store=reset_signing_store,
         log_dir=log_dir,
         clock="sync" if realtime_s is None else "monotonic",
         duration_s=float("inf") if realtime_s is None else realtime_s,

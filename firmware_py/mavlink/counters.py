@@ -15,6 +15,7 @@ _COUNTER_FIELDS: tuple[str, ...] = (
     "rx_oversize",
     "rx_over_budget",
     "rx_not_for_us",
+    "rx_own_sysid",
     "cmds_accepted",
     "cmds_denied",
     "cmds_invalid",
@@ -45,6 +46,7 @@ class EndpointCounters:
     rx_oversize: int  # datagrams longer than the receiver parses at all (dropped unparsed)
     rx_over_budget: int  # datagrams read past the per-call byte/frame budget (dropped unparsed)
     rx_not_for_us: int  # COMMAND_* / PARAM_* / LOG_* addressed to another system or component
+    rx_own_sysid: int  # valid frames bearing the vehicle's own system id (an echo of ours): refused
     cmds_accepted: int
     cmds_denied: int  # answered with anything but ACCEPTED or UNSUPPORTED (invalid ones included)
     cmds_invalid: int  # refused by the validator: NaN, inf, non-integer or out-of-range parameter
@@ -77,4 +79,5 @@ class EndpointCounters:
             + self.rx_truncated
             + self.rx_oversize
             + self.rx_over_budget
+            + self.rx_own_sysid
         )

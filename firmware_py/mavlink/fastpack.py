@@ -12,12 +12,20 @@ counts. The frames are byte-identical to pymavlink's, signed or not, and leave `
 
 Only messages without ``char`` arrays take this path (strings stay with pymavlink: STATUSTEXT, parameters),
 and a codec with a ``send_callback`` (which wants the message object) is sent through pymavlink as well.
+
+Packing never raises on a value (defence in depth behind the callers' own clamps): when the fields do not fit
+their wire types, :meth:`StreamPacker.saturate` rewrites them by one rule and the frame is packed from that
+(counted in :attr:`StreamPacker.saturated`). Integer fields: clamped to the type's range, a non-integral
+number truncated toward zero, NaN 0, +-inf the type's bounds, anything else 0. Float fields: beyond the
+type's largest finite value +-inf, anything not a number NaN. Values that fit are untouched (the frames
+stay pymavlink's, byte for byte).
 """
 
 from __future__ import annotations
 
 import hashlib
 import inspect
+import math
 import struct
 from typing import Any, Final
 
@@ -28,6 +36,51 @@ _SIGN_HEAD: Final = struct.Struct("<BQ")
 _CRC: Final = struct.Struct("<H")
 _MARKER_V2: Final = 253
 _IFLAG_SIGNED: Final = int(_dialect.MAVLINK_IFLAG_SIGNED)
+
+
+#: Integer wire types and their ranges (MAVLink's C types).
+_INT_RANGES: Final[dict[str, tuple[int, int]]] = {
+    "uint8_t": (0, (1 << 8) - 1),
+    "int8_t": (-(1 << 7), (1 << 7) - 1),
+    "uint16_t": (0, (1 << 16) - 1),
+    "int16_t": (-(1 << 15), (1 << 15) - 1),
+    "uint32_t": (0, (1 << 32) - 1),
+    "int32_t": (-(1 << 31), (1 << 31) - 1),
+    "uint64_t": (0, (1 << 64) - 1),
+    "int64_t": (-(1 << 63), (1 << 63) - 1),
+}
+#: Largest finite value of the float wire types.
+_FLOAT_MAX: Final[dict[str, float]] = {"float": 3.4028234663852886e38, "double": 1.7976931348623157e308}
+
+
+def saturate_value(value: Any, kind: str) -> Any:
+    """``value`` as the wire type ``kind`` can hold it (the rule in the module docstring)."""
+    rng = _INT_RANGES.get(kind)
+    if rng is not None:
+        lo, hi = rng
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            return 0
+        if isinstance(value, float):
+            if value != value:
+                return 0
+            if math.isinf(value):
+                return hi if value > 0.0 else lo
+            value = int(value)
+        return lo if value < lo else (hi if value > hi else value)
+    top = _FLOAT_MAX.get(kind)
+    if top is not None:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            return math.nan
+        try:
+            x = float(value)
+        except OverflowError:  # an int beyond any double
+            return math.inf if value > 0 else -math.inf
+        if x > top:
+            return math.inf
+        if x < -top:
+            return -math.inf
+        return x
+    return value
 
 
 _MCRF4XX: Final[Any] = _dialect.mcrf4xx  # fastcrc's, as pymavlink uses it (None without fastcrc)
@@ -59,6 +112,8 @@ class StreamPacker:
         "order",
         "arrays",
         "scalars",
+        "kinds",
+        "saturated",
     )
 
     def __init__(self, cls: type[Any]) -> None:
@@ -85,6 +140,20 @@ class StreamPacker:
         self.arrays: tuple[int, ...] = tuple(int(lengths[n]) for n in cls.ordered_fieldnames)
         self.scalars: bool = not any(self.arrays)  # the common case: reorder only
         self.extra: bytes = bytes([self.crc_extra])
+        #: Wire type of each field, in the caller's (declaration) order.
+        self.kinds: tuple[str, ...] = tuple(str(types[n]) for n in names)
+        #: Frames packed from saturated fields (values their wire types could not hold).
+        self.saturated = 0
+
+    def saturate(self, fields: tuple[Any, ...]) -> tuple[Any, ...]:
+        """``fields`` (caller's order) with every value saturated to its wire type (module docstring)."""
+        out: list[Any] = []
+        for value, kind in zip(fields, self.kinds, strict=False):
+            if isinstance(value, (list, tuple)):
+                out.append([saturate_value(v, kind) for v in value])
+            else:
+                out.append(saturate_value(value, kind))
+        return tuple(out)
 
     def _wire_values(self, fields: tuple[Any, ...]) -> list[Any]:
         n = len(fields)
@@ -106,7 +175,12 @@ class StreamPacker:
     def pack(self, mav: Any, *fields: Any) -> bytes:
         """The frame ``mav.send(mav.<name>_encode(*fields))`` would write; consumes a signing timestamp when
         signing."""
-        payload = self.payload.pack(*self._wire_values(fields))
+        try:
+            payload = self.payload.pack(*self._wire_values(fields))
+        except (struct.error, OverflowError):
+            # a value its wire type cannot hold: saturate (never raise out of the telemetry path)
+            self.saturated += 1
+            payload = self.payload.pack(*self._wire_values(self.saturate(fields)))
         plen = len(payload)
         while plen > 1 and payload[plen - 1] == 0:  # MAVLink 2 cuts trailing zero bytes
             plen -= 1
@@ -138,7 +212,12 @@ class StreamPacker:
     def send(self, mav: Any, *fields: Any) -> None:
         """``mav.send(mav.<name>_encode(*fields))``: the same bytes and the same codec state after it."""
         if mav.send_callback is not None:  # it wants the message object: let pymavlink make one
-            mav.send(getattr(mav, self.encode_name)(*fields))
+            encode = getattr(mav, self.encode_name)
+            try:
+                mav.send(encode(*fields))
+            except (struct.error, OverflowError):  # raised while packing the payload, before any state moved
+                self.saturated += 1
+                mav.send(encode(*self.saturate(fields)))
             return
         buf = self.pack(mav, *fields)
         mav.file.write(buf)

@@ -11,6 +11,11 @@ Link discipline (what an attacker on the radio or a faulty modem must not be abl
 * **Unknown ids**: pymavlink returns a frame of an id the dialect lacks before any CRC or signature check (it
   cannot check them); such frames are dropped and counted (``rx_unknown_id``), never handled and never taken
   as link activity.
+* **Our own system id**: a valid frame whose source is the vehicle's own system id is one of our own frames
+  echoed back (no other node on the ground link speaks for this vehicle): it is refused and counted
+  (``rx_own_sysid``), never handled and never taken as link activity. Signed, such an echo is authentic (we
+  signed it) and on a stream the vehicle had never accepted, so without this check it passed every signature
+  test, and in ``udp:`` listen mode moved the reply address to whoever echoed it.
 * Anything the parser raises (it should not) is counted as bad data; wire input never raises.
 """
 
@@ -34,13 +39,17 @@ _HEADER_EMPTY_EXPECTED: Final[int] = int(_mod.HEADER_LEN_V1) + 2
 
 
 class Receiver:
-    """Parses datagrams with ``mav`` (a robust-parsing pymavlink codec) and counts into ``counters``."""
+    """Parses datagrams with ``mav`` (a robust-parsing pymavlink codec) and counts into ``counters``.
 
-    __slots__ = ("_mav", "counters", "_bytes_left", "_frames_left", "_seen_badsig")
+    ``own_system_id``: frames from this source system are refused (``rx_own_sysid``); -1: none.
+    """
 
-    def __init__(self, mav: Any, counters: EndpointCounters) -> None:
+    __slots__ = ("_mav", "counters", "_bytes_left", "_frames_left", "_seen_badsig", "_own")
+
+    def __init__(self, mav: Any, counters: EndpointCounters, own_system_id: int = -1) -> None:
         self._mav = mav
         self.counters = counters
+        self._own = own_system_id
         self._bytes_left = RX_BUDGET_BYTES
         self._frames_left = RX_BUDGET_FRAMES
         self._seen_badsig = 0
@@ -101,6 +110,8 @@ class Receiver:
                 c.rx_bad_other += 1
         elif isinstance(msg, _UNKNOWN):
             c.rx_unknown_id += 1
+        elif msg.get_srcSystem() == self._own:
+            c.rx_own_sysid += 1  # our own frame echoed back: never an order, never a peer
         else:
             c.rx_ok += 1
             out.append(msg)

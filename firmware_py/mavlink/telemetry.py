@@ -4,7 +4,10 @@
 that :class:`~firmware_py.mavlink.streams.StreamSchedule` says are due, DUV_CTD_SAMPLE for each new CTD sample
 and the on-change messages (DUV_MODE_DETAIL on a mode change, MISSION_CURRENT on a leg or mission change).
 Field choices are docs/firmware_mavlink.md's. NaN and out-of-range core values are clamped or sent as the
-MAVLink "unknown" marker, never raised on.
+MAVLink "unknown" marker, never raised on. MISSION_CURRENT's uint16 ``seq`` and ``total`` saturate at
+:data:`UINT16_SATURATED` (65,534: 65,535 means "no mission" in ``total``), so a mission of 65,536 legs or more
+reports 65,534 there instead of killing the process; DUV_MODE_DETAIL's leg field wraps (mod 65,536). Behind
+these, :class:`~firmware_py.mavlink.fastpack.StreamPacker` saturates any value a field cannot hold.
 """
 
 from __future__ import annotations
@@ -26,6 +29,8 @@ ATM_DBAR: Final[float] = 10.1325
 #: MAVLink "unknown" markers.
 INT32_UNKNOWN: Final[int] = 2**31 - 1
 UINT16_UNKNOWN: Final[int] = 65535
+#: Largest leg index / count MISSION_CURRENT reports (the largest uint16 that is not the "unknown" marker).
+UINT16_SATURATED: Final[int] = 65534
 _J_PER_WH: Final[float] = 3600.0
 _HEARTBEAT_ID: Final[int] = int(_mod.MAVLINK_MSG_ID_HEARTBEAT)
 
@@ -211,7 +216,12 @@ class Telemetry:
             self._send_battery_status()
         elif msg_id == _mod.MAVLINK_MSG_ID_MISSION_CURRENT:
             seq = fw.sequencer
-            _MISSION_CURRENT.send(mav, seq.leg_index, seq.n_legs, self._mission_state())
+            _MISSION_CURRENT.send(
+                mav,
+                _clamp_int(seq.leg_index, 0, UINT16_SATURATED),
+                _clamp_int(seq.n_legs, 0, UINT16_SATURATED),
+                self._mission_state(),
+            )
         elif msg_id == pm.MSG_ID_DUV_MODE_DETAIL:
             self._send_mode_detail(t_s, ms)
         elif msg_id == pm.MSG_ID_DUV_ACTUATOR_STATE:

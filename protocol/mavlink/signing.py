@@ -4,6 +4,13 @@ Key file format: **64 hexadecimal characters and a newline** (what :func:`genera
 diff-able, copy-pasteable into a ground station). :func:`load_key` also reads the other common form,
 **exactly 32 raw bytes** (what some tools store). Anything else is a :class:`ConfigError`.
 
+:func:`load_key` is the one place a key file is read (vehicle and ground alike). It *warns* (one line on
+stderr, the key is still used: refusing would ground a vehicle whose operator has no other key at hand) when
+the key is weak (:func:`key_weaknesses`: all bytes equal, e.g. all zero; fewer than
+:data:`MIN_DISTINCT_BYTES` distinct byte values; 32 raw bytes that are all printable text, i.e. a password
+rather than random bytes) or when the file's mode lets group or others read or write it (a key anyone on the
+machine can read signs for anyone). ``duv mavlink keygen`` writes neither.
+
 Timestamps: MAVLink's signing timestamp counts 10 microsecond units since 2015-01-01 00:00:00 UTC. Each
 side keeps its own monotonically increasing timestamp; :class:`SigningClock` derives it from an injected
 clock (wall time on the vehicle, simulated time plus an epoch in the harness) and never lets it go back.
@@ -24,6 +31,7 @@ import hashlib
 import hmac
 import os
 import stat
+import sys
 from collections.abc import Callable, Iterable
 from datetime import UTC, datetime
 from enum import IntEnum
@@ -40,6 +48,11 @@ SIGNING_EPOCH_UNIX_S: Final[float] = datetime(2015, 1, 1, tzinfo=UTC).timestamp(
 SIGNING_TICKS_PER_S: Final[int] = 100_000
 #: The signing timestamp is a 48-bit field.
 SIGNING_TIMESTAMP_MAX: Final[int] = (1 << 48) - 1
+#: A key with fewer distinct byte values than this is weak (32 random bytes have ~30 on average; fewer than
+#: 8 happens by chance with probability below 1e-30).
+MIN_DISTINCT_BYTES: Final[int] = 8
+#: Warnings already printed by this process, (file, text): a key read again (a fuzz loop) warns once.
+_WARNED: set[tuple[str, str]] = set()
 
 
 class LinkId(IntEnum):
@@ -53,7 +66,9 @@ class LinkId(IntEnum):
 def load_key(path: str | Path) -> bytes:
     """Read a 32-byte signing key from ``path`` (64 hex characters + optional newline, or 32 raw bytes).
 
-    Raises ConfigError naming the file when it is missing, unreadable, of the wrong length or not hex.
+    Raises ConfigError naming the file when it is missing, unreadable, of the wrong length or not hex. A weak
+    key or a file readable or writable by group/others is used, with one warning line on stderr (module
+    docstring).
     """
     source = str(path)
     try:
@@ -64,19 +79,57 @@ def load_key(path: str | Path) -> bytes:
         ) from None
     except OSError as exc:
         raise ConfigError(source, "key", f"cannot be read ({exc.strerror})") from None
-    if len(data) == KEY_LEN_BYTES:  # raw form (32 hex characters would be a 16-byte key: invalid anyway)
-        return data
-    text = data.strip()
-    if len(text) != 2 * KEY_LEN_BYTES:
-        raise ConfigError(
-            source,
-            "key",
-            f"must be 64 hex characters (or 32 raw bytes), got {len(data)} bytes",
-        )
+    raw = len(data) == KEY_LEN_BYTES  # raw form (32 hex characters would be a 16-byte key: invalid anyway)
+    if raw:
+        key = data
+    else:
+        text = data.strip()
+        if len(text) != 2 * KEY_LEN_BYTES:
+            raise ConfigError(
+                source,
+                "key",
+                f"must be 64 hex characters (or 32 raw bytes), got {len(data)} bytes",
+            )
+        try:
+            key = binascii.unhexlify(text)
+        except (binascii.Error, ValueError):
+            raise ConfigError(
+                source, "key", f"must be {2 * KEY_LEN_BYTES} hex characters [0-9a-fA-F]"
+            ) from None
+    problems = key_weaknesses(key, raw=raw)
     try:
-        return binascii.unhexlify(text)
-    except (binascii.Error, ValueError):
-        raise ConfigError(source, "key", f"must be {2 * KEY_LEN_BYTES} hex characters [0-9a-fA-F]") from None
+        mode = stat.S_IMODE(os.stat(path).st_mode)
+    except OSError:
+        mode = 0
+    if mode & 0o077:
+        problems.append(f"file mode {mode:04o} lets group/others read or write it (chmod 600 {source})")
+    if problems:
+        _warn(source, "; ".join(problems) + "; used anyway")
+    return key
+
+
+def key_weaknesses(key: bytes, *, raw: bool = False) -> list[str]:
+    """Why ``key`` is weak (empty list: no known weakness). ``raw``: it came as 32 raw bytes (text there is
+    a password, not a key)."""
+    out: list[str] = []
+    distinct = len(set(key))
+    if distinct == 1:
+        out.append(f"weak key (all {len(key)} bytes are 0x{key[0]:02x})")
+    elif distinct < MIN_DISTINCT_BYTES:
+        out.append(f"weak key (only {distinct} distinct byte values)")
+    elif raw and all(0x20 <= b < 0x7F for b in key):
+        out.append("weak key (32 printable characters: a password, not random bytes)")
+    if out:
+        out[-1] += "; make a new one with `duv mavlink keygen FILE`"
+    return out
+
+
+def _warn(source: str, text: str) -> None:
+    """One warning line on stderr, once per (file, text) in this process."""
+    if (source, text) in _WARNED:
+        return
+    _WARNED.add((source, text))
+    print(f"warning: {source}: signing key: {text}", file=sys.stderr, flush=True)
 
 
 def format_key(key: bytes) -> str:

@@ -1,6 +1,7 @@
 """``duv gcs``: the ground station (live view and recording, commands, parameters, science-log download).
 
     duv gcs [--connect udp:127.0.0.1:14550] [--rrd FILE | --spawn | --serve] [--key KEYFILE] [--duration S]
+        [--signing-store FILE] [--reset-signing-store]
     duv gcs cmd mode NAME | cmd abort | cmd mission start
     duv gcs param list | param get NAME | param set NAME VALUE
     duv gcs log download FILE
@@ -39,6 +40,18 @@ def _common(p: argparse.ArgumentParser, top: bool) -> None:
         help=f"listen on udp:HOST:PORT (default {DEFAULT_CONNECT}) or send to udpout:HOST:PORT",
     )
     p.add_argument("--key", default=d(None), metavar="KEYFILE", help="MAVLink 2 signing key file")
+    p.add_argument(
+        "--signing-store",
+        default=d(None),
+        metavar="FILE",
+        help="signing timestamps kept across restarts; default KEYFILE.sys255.store beside the key",
+    )
+    p.add_argument(
+        "--reset-signing-store",
+        action="store_true",
+        default=d(False),
+        help="start the signing store afresh (deliberately)",
+    )
     p.add_argument(
         "--timeout", type=float, default=d(3.0), metavar="S", help="seconds to wait for an answer (default 3)"
     )
@@ -110,10 +123,23 @@ def open_link(spec: str) -> UdpLink:
 
 
 def _make_client(args: argparse.Namespace, recorder: Any = None) -> Any:
+    import protocol.mavlink as pm
+    from firmware_py.mavlink.signing_storage import default_store_path
     from tools.gcs import Client, GroundStation
 
     key = load_key(args.key) if args.key else None
-    station = GroundStation(open_link(args.connect), recorder=recorder, key=key)
+    store = None
+    if key is not None:  # with a key, always a store: beside it unless named
+        store = args.signing_store or default_store_path(args.key, pm.GCS_SYSTEM_ID_DEFAULT)
+    elif args.signing_store or args.reset_signing_store:
+        raise ConfigError("--signing-store", str(args.signing_store), "keeps signing timestamps: give --key")
+    station = GroundStation(
+        open_link(args.connect),
+        recorder=recorder,
+        key=key,
+        signing_store=store,
+        reset_signing_store=args.reset_signing_store,
+    )
     return Client(station)
 
 

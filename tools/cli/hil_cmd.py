@@ -19,6 +19,8 @@ _BUS_CONFIG_HELP = "python-can config file (INI, [default] section) for what --b
 
 
 def register(sub: Any) -> None:
+    from firmware_py.__main__ import add_signing_store_arguments
+
     p = sub.add_parser("hil", help="run one HIL node as its own process (plant, firmware or safety)")
     nodes = p.add_subparsers(dest="node", metavar="NODE", parser_class=type(p))
     nodes.required = True
@@ -43,6 +45,7 @@ def register(sub: Any) -> None:
         help="also run the MAVLink endpoint: send to a ground station (udpout) or listen (udp)",
     )
     fw.add_argument("--key", default=None, metavar="KEYFILE", help="MAVLink 2 signing key for --mavlink")
+    add_signing_store_arguments(fw)
     fw.set_defaults(func=_firmware)
     safety = nodes.add_parser("safety", help="the independent safety node (watchdog, drop weight)")
     safety.add_argument("--bus", default=None, help=_BUS_HELP)
@@ -77,6 +80,8 @@ def _firmware(args: argparse.Namespace) -> int:
         key_path=args.key,
         bus_config=args.bus_config,
         realtime_s=args.realtime,
+        signing_store=args.signing_store,
+        reset_signing_store=args.reset_signing_store,
     )
 
 

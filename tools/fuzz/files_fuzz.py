@@ -55,7 +55,7 @@ def _params_text() -> bytes:
 
 
 def _store_text() -> bytes:
-    return b"own 123456789\nstream 0 255 190 123456700\nstream 1 255 190 5\n"
+    return b"own 123456789\nstream 0 255 190 123456700\nstream 1 255 190 5\nend 2\n"
 
 
 class FilesTarget:

@@ -15,9 +15,11 @@ import time
 from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, Final
 
 import protocol.mavlink as pm
+from firmware_py.mavlink.signing_storage import SigningPersistence, open_signing_store
 from firmware_py.udp_link import Link
 from protocol.enums import DuvMode
 from protocol.mavlink.signing import (
@@ -110,7 +112,9 @@ class GroundStation:
     ``key``: a 32-byte signing key (sign everything sent, accept only validly signed messages).
     ``target_system``: the vehicle's system id (commands and parameters are addressed to it).
     ``origin_deg``: (lat, lon) the 3-D scene is centred on; default: the vehicle's first position fix. A fleet
-    gives every vehicle's station the same origin so the tracks share one scene.
+    gives every vehicle's station the same origin so the tracks share one scene. ``signing_store`` (with a
+    key): the signing timestamps kept across restarts (:class:`SigningPersistence`); ``reset_signing_store``
+    starts it afresh.
     """
 
     def __init__(
@@ -126,6 +130,8 @@ class GroundStation:
         target_system: int = pm.DUV_SYSTEM_ID_DEFAULT,
         target_component: int = pm.DUV_COMPONENT_ID,
         origin_deg: tuple[float, float] | None = None,
+        signing_store: str | Path | None = None,
+        reset_signing_store: bool = False,
     ) -> None:
         self.link = link
         self.recorder = recorder
@@ -140,6 +146,11 @@ class GroundStation:
             self._signing_clock = SigningClock(clock_unix_s)
             configure_signing(self.mav, key, link_id, self._signing_clock, allow_unsigned_ids=())
             install_signature_check(self.mav)
+        # with a key and a store: timestamps survive restarts (firmware_py/mavlink/signing_storage.py)
+        self.signing: SigningPersistence | None = None
+        if self._signing_clock is not None and signing_store is not None:
+            store = open_signing_store(signing_store, reset=reset_signing_store)
+            self.signing = SigningPersistence(self.mav, store, clock_unix_s, self._signing_clock.advance_to)
         self.acks: deque[Any] = deque(maxlen=_KEEP)
         self.statustexts: deque[tuple[float, int, str]] = deque(maxlen=_KEEP)
         self.params: dict[str, tuple[float, int, int, int]] = {}  # name -> (value, type, index, count)
@@ -177,6 +188,8 @@ class GroundStation:
             if data is None:
                 break
             n += self.feed(data)
+        if self.signing is not None:
+            self.signing.save()
         return n
 
     def feed(self, data: bytes) -> int:
@@ -357,6 +370,8 @@ class GroundStation:
         if self._signing_clock is not None:
             refresh_timestamp(self.mav, self._signing_clock)
         self.mav.send(msg)
+        if self.signing is not None and msg.get_type() in ("COMMAND_LONG", "COMMAND_INT", "PARAM_SET"):
+            self.signing.save(force=True)  # the vehicle accepts it: our next frames must be newer
 
     def command_long(self, command: int, *params: float, confirmation: int = 0) -> None:
         """Send COMMAND_LONG ``command`` to the vehicle (up to seven parameters, the rest 0)."""
