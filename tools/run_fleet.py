@@ -51,7 +51,7 @@ from tools.gcs.lockstep import SIM_EPOCH_UNIX_S, open_recording, recording_id
 from tools.gcs.recorder import RerunRecorder
 from tools.gcs.station import GroundStation
 from tools.gcs.tlog import TlogLink, frame_system_id, read_tlog
-from tools.staged_dir import staged_dir
+from tools.output_dir import check_out_dir, staged_dir
 from userinput.errors import ConfigError
 
 _INT32_UNKNOWN = 2**31 - 1
@@ -346,14 +346,17 @@ def run_fleet(
 ) -> dict[str, Any]:
     """Run every vehicle, then the ground station, and write the run directory; returns fleet.json's content.
 
-    Outputs go to a temporary directory beside ``out_dir`` and are moved into place only when complete.
+    Outputs go to a staging folder beside ``out_dir`` and are moved into place only when complete;
+    ``out_dir`` is checked first and only an empty directory or a previous output of ours is replaced
+    (:mod:`tools.output_dir`).
     ``mavlink``: stream every vehicle live (its own system id) through one hub to a ground station there;
     ``speed``: pace each vehicle at that many times real time.
     """
+    check_out_dir(out_dir, "--out", [cfg.source])  # before any vehicle flies
     t0 = time.perf_counter()
     hub = FleetHub(mavlink) if mavlink is not None else None
     live = hub.vehicle_spec if hub is not None else None
-    with staged_dir(out_dir) as tmp:
+    with staged_dir(out_dir, inputs=[cfg.source]) as tmp:
         jobs = [
             (cfg, v, tmp / f"telemetry_{v.system_id}.tlog", max_duration_s, quiet, bus, link, live, speed)
             for v in cfg.vehicles

@@ -1,7 +1,8 @@
 """``duv run``: run a mission in the HIL harness and write summary.json, telemetry.rrd, can.log, report.png.
 
-Outputs are written into a temporary directory beside ``--out`` and moved into place only when complete, so a
-failed or interrupted run leaves nothing half-written.
+Outputs are written into a staging folder beside ``--out`` and moved into place only when complete, so a
+failed or interrupted run leaves nothing half-written; ``--out`` is checked before the run and only an empty
+directory or a previous output of ours is ever replaced (:mod:`tools.output_dir`).
 """
 
 from __future__ import annotations
@@ -32,8 +33,8 @@ from hil.node_process import firmware_command
 from hil.scenario import Scenario, load_scenario
 from sim.variation import Variation, from_mission_tables, from_overrides, load_variation
 from tools.gcs.lockstep import LockstepGroundStation
+from tools.output_dir import check_out_dir, staged_dir
 from tools.report_process import ReportProcess
-from tools.staged_dir import staged_dir
 from tools.telemetry import write_recording
 from userinput.errors import ConfigError
 from userinput.toml_file import read_toml
@@ -94,6 +95,8 @@ def run_mission(
     :data:`STATION_PROCESS_MIN_S` of simulated time and the machine has a second core, else inline. A
     campaign keeps it inline: its workers already use every core.
     """
+    inputs = [p for p in (mission_path, plant, ocean) if p is not None]
+    check_out_dir(out_dir, "--out", inputs)  # before anything runs: a bad --out costs no flight
     if speed is not None and not (math.isfinite(speed) and 0.0 < speed <= 1000.0):
         raise ConfigError("--speed", str(speed), "must be a number in (0, 1000] (times real time)")
     if mavlink is not None:
@@ -121,7 +124,7 @@ def run_mission(
         load_variation(plant, ocean),
         from_overrides(overrides or {}, "campaign factors"),
     )
-    with staged_dir(out_dir) as tmp:
+    with staged_dir(out_dir, inputs=[*inputs, mission_path]) as tmp:
         summary = _run_into(
             mission,
             mission_path,

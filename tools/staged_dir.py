@@ -1,32 +1,11 @@
-"""Output directories that appear whole or not at all.
+"""Output directories that appear whole or not at all, and never replace what is not ours.
 
-Every long job (``duv run``, ``duv fleet``, ``duv fields``) writes into a hidden temporary directory beside
-its output directory and moves it into place only when everything is written, so a failed or interrupted
-run leaves nothing half-written, and the previous output stays until the new one is complete.
+The implementation and the rule (a marker file, checks before any work, staging folders removed on signals
+and after crashes) live in :mod:`tools.output_dir`; this module keeps the name the writers import.
 """
 
 from __future__ import annotations
 
-import os
-import shutil
-import tempfile
-from collections.abc import Iterator
-from contextlib import contextmanager
-from pathlib import Path
+from tools.output_dir import MARKER, check_out_dir, is_ours, staged_dir
 
-
-@contextmanager
-def staged_dir(out_dir: Path) -> Iterator[Path]:
-    """Yield a fresh temporary directory: on success it replaces ``out_dir``; on an exception it goes."""
-    out_dir = out_dir.resolve()
-    out_dir.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", dir=out_dir.parent))
-    try:
-        yield tmp
-        os.chmod(tmp, 0o755)  # mkdtemp makes it private; the finished output is an ordinary directory
-        if out_dir.exists():
-            shutil.rmtree(out_dir)
-        tmp.rename(out_dir)
-    finally:
-        if tmp.exists():
-            shutil.rmtree(tmp)
+__all__ = ["MARKER", "check_out_dir", "is_ours", "staged_dir"]

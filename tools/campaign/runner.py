@@ -10,6 +10,10 @@ Layout of ``--out DIR``::
     summary.json, report.png, failures.txt   written at the end
 
 Ctrl-C or a lost worker leaves every file consistent: re-running the same command skips the finished cases.
+``--out`` is checked before any case runs (:mod:`tools.output_dir`): it may be missing, empty, or a campaign
+directory of ours (the ``.duv-output`` marker, or a ``campaign.json`` written before markers existed); any
+other non-empty directory, a file or a bad link is one line, exit 2. A ``cases/<case>.json`` that cannot be
+read (truncated, not JSON, not a record) is not a finished case: it is re-run, and one line says so.
 """
 
 from __future__ import annotations
@@ -26,6 +30,7 @@ from typing import Any
 
 from tools.campaign.spec import Campaign, Case
 from tools.engine import EngineSpec, TaskOutcome, dask_client, run_tasks
+from tools.output_dir import check_out_dir, claim_dir
 from userinput.errors import ConfigError
 
 FINISHED = ("pass", "fail")
@@ -60,6 +65,25 @@ def _write_atomic(path: Path, text: str) -> None:
     tmp = path.with_name(f".{path.name}.tmp")
     tmp.write_text(text)
     os.replace(tmp, path)
+
+
+def _read_record(path: Path) -> dict[str, Any] | None:
+    """A JSON object from ``path``, or None if it cannot be read, is not JSON or is not an object."""
+    try:
+        rec = json.loads(path.read_bytes())
+    except (OSError, ValueError):
+        return None
+    return rec if isinstance(rec, dict) else None
+
+
+def _well_formed(rec: dict[str, Any]) -> bool:
+    """A case record as :func:`run_campaign` writes it: a result and checks of ``{ok, value}``."""
+    checks = rec.get("checks", {})
+    return (
+        isinstance(rec.get("result"), str)
+        and isinstance(checks, dict)
+        and all(isinstance(c, dict) and "ok" in c and "value" in c for c in checks.values())
+    )
 
 
 def _row(camp: Campaign, case: Case, out: Path, record: dict[str, Any]) -> dict[str, Any]:
@@ -145,24 +169,33 @@ def run_campaign(
     """Run every unfinished case of ``camp`` into ``out``; returns summary.json's content."""
     from tools.campaign.report import summarize, write_report
 
-    out = out.resolve()
-    for sub in ("cases", "runs", "errors"):
-        (out / sub).mkdir(parents=True, exist_ok=True)
+    inputs = [camp.source, *sorted({c.path for c in camp.cases})]
+    out = check_out_dir(out, "--out", inputs, accept=lambda d: (d / "campaign.json").is_file())
     meta_path = out / "campaign.json"
     meta = {"name": camp.name, "source": camp.source, "digest": camp.digest(), "cases": len(camp.cases)}
+    old = _read_record(meta_path) if meta_path.exists() else None
     if meta_path.exists():
-        old = json.loads(meta_path.read_text())
+        if old is None:
+            raise ConfigError(str(meta_path), "campaign.json", "cannot be read; use a new --out")
         if old.get("digest") != meta["digest"]:
             raise ConfigError(
                 str(out), "campaign.json", f"holds another campaign ({old.get('name')!r}); use a new --out"
             )
-    else:
+    claim_dir(out)
+    for sub in ("cases", "runs", "errors"):
+        (out / sub).mkdir(parents=True, exist_ok=True)
+    if old is None:
         _write_atomic(meta_path, json.dumps(meta, indent=2) + "\n")
     by_id = {c.case: c for c in camp.cases}
     records: dict[str, dict[str, Any]] = {}
-    for f in (out / "cases").glob("*.json"):
-        rec = json.loads(f.read_text())
-        if f.stem in by_id and rec.get("result") in FINISHED:
+    for f in sorted((out / "cases").glob("*.json")):
+        if f.stem not in by_id:
+            continue
+        rec = _read_record(f)
+        if rec is None or not _well_formed(rec):
+            print(f"[campaign] {f} cannot be read: case {f.stem} runs again", file=sys.stderr, flush=True)
+            continue
+        if rec.get("result") in FINISHED:
             records[f.stem] = rec
     todo = [c for c in camp.cases if c.case not in records]
     if not quiet:

@@ -1,7 +1,8 @@
 """``duv sim argo-dive --out DIR``: an open-loop Argo dive and ascent of the plant alone.
 
 No firmware, no controller: full heavy and vertical to ``--depth`` (default 1000 m), then full light back
-to the surface. Writes DIR/summary.json and DIR/report.png and prints where they are.
+to the surface. Writes DIR/summary.json and DIR/report.png and prints where they are. DIR is checked before
+the dive and replaced whole, only if empty or a previous output of ours (:mod:`tools.output_dir`).
 """
 
 from __future__ import annotations
@@ -34,8 +35,11 @@ def run(args: argparse.Namespace) -> int:
 
     if not (math.isfinite(args.depth) and 10.0 <= args.depth <= 4000.0):
         raise ConfigError("--depth", "depth", f"must be in [10, 4000] m (got {args.depth:g})")
+    from tools.output_dir import check_out_dir, staged_dir
+
     params = load_params(args.params)
     out = Path(args.out)
+    check_out_dir(out, "--out", [args.params] if Path(args.params).suffix == ".toml" else [])
     plant = Plant(params, Ocean(seed=args.seed), seed=args.seed)
     mp = params.mass
     wall0 = time.perf_counter()
@@ -86,9 +90,9 @@ def run(args: argparse.Namespace) -> int:
         "energy_used_wh": plant.battery.consumed_wh,
         "params": params.source,
     }
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
-    _plot(series, out / "report.png", args.depth)
+    with staged_dir(out) as tmp:
+        (tmp / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+        _plot(series, tmp / "report.png", args.depth)
     print(f"argo dive: {summary['result']}, max depth {max_depth:.1f} m, {plant.t_s:.0f} s simulated")
     print(f"wrote {out / 'summary.json'} and {out / 'report.png'}")
     return 0 if surfaced else 1

@@ -103,7 +103,7 @@ def run(args: argparse.Namespace) -> int:
         f"fleet: {meta['ctd_samples']} CTD samples, {meta['wall_time_s']:.1f} s wall "
         f"(ground station {meta['ground_station_wall_time_s']:.1f} s), fleet rtf {meta['fleet_rtf']}x"
     )
-    files = ", ".join(sorted(p.name for p in out.iterdir()))
+    files = ", ".join(sorted(p.name for p in out.iterdir() if not p.name.startswith(".")))
     print(f"outputs in {out}/: {files}", file=sys.stderr)
     if not meta["ctd_complete"]:
         print("FAIL: some CTD samples did not reach the ground station (see fleet.json)", file=sys.stderr)

@@ -156,7 +156,7 @@ def run(args: argparse.Namespace) -> int:
     )
     for name, c in summary["checks"].items():
         print(f"  {'ok  ' if c['ok'] else 'FAIL'} {name}: {c['value']} ({c['limit']})")
-    files = ", ".join(sorted(p.name for p in out.iterdir()))
+    files = ", ".join(sorted(p.name for p in out.iterdir() if not p.name.startswith(".")))
     print(
         f"{summary['result']}: {summary['sim_time_s']:.0f} s simulated in {summary['wall_time_s']:.1f} s "
         f"({summary['rtf']}x real time); outputs in {out}/: {files}"

@@ -41,7 +41,7 @@ from tools.fields.reconstruct import (
 )
 from tools.fields.samples import CtdSamples, RunMeta, load_run
 from tools.fields.steps import neighbour_step_p99
-from tools.staged_dir import staged_dir
+from tools.output_dir import check_out_dir, staged_dir
 from userinput.errors import ConfigError
 
 MIN_CASTS = 3
@@ -131,13 +131,16 @@ def run_fields(
     :data:`tools.fields.reconstruct.CANDIDATES` (default: the comparison's winner). ``engine``: solve the
     kriging neighbourhoods as Dask tasks there (:mod:`tools.engine`); None solves them here.
 
-    Outputs go to a temporary directory and are moved into ``out_dir`` (default: ``RUN_DIR/fields``) only
-    when complete.
+    Outputs go to a staging folder and are moved into ``out_dir`` (default: ``RUN_DIR/fields``) only
+    when complete; ``out_dir`` is checked first: only an empty directory or a previous output of ours is
+    replaced, and it must not hold ``run_dir`` (:mod:`tools.output_dir`).
     """
     t_start = time.perf_counter()
     if estimator not in CANDIDATES:
         raise ConfigError("--estimator", estimator, f"must be one of {', '.join(CANDIDATES)}")
     samples, meta = load_run(run_dir, positions)
+    out = out_dir if out_dir is not None else run_dir / "fields"
+    check_out_dir(out, "--out", [run_dir])  # before the kriging: a bad --out costs nothing
     binned = bin_profiles(samples)
     levels_t = _parse_levels(iso_t, "--iso-t")
     levels_s = _parse_levels(iso_s, "--iso-s")
@@ -157,8 +160,7 @@ def run_fields(
     metrics["positions"] = positions
     if positions == "true":
         metrics["position_source"] = "the plant's true track (trace_<id>.csv) at each sample time"
-    out = out_dir if out_dir is not None else run_dir / "fields"
-    with staged_dir(out) as tmp:
+    with staged_dir(out, inputs=[run_dir]) as tmp:
         title = f"DUV network trial fields ({run_dir.name})"
         write_fields_nc(rec, tmp / "fields.nc", meta.origin_lat_deg, meta.origin_lon_deg, title)
         n_prof = write_profiles(samples, tmp / "profiles.nc", tmp / "profiles.csv", title)
