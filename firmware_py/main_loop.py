@@ -151,6 +151,23 @@ class GroundLink:
             self.link.close()
             raise
 
+    @staticmethod
+    def from_config(
+        fw: FlightSoftware, cfg: FswConfig, log_source: Callable[[], bytes] | None = None
+    ) -> GroundLink:
+        """The ground link ``cfg`` asks for (``--mavlink``, ``--key``, the signing store, the system ids)."""
+        assert cfg.mavlink is not None
+        return GroundLink(
+            fw,
+            cfg.mavlink,
+            key_path=cfg.key,
+            system_id=cfg.system_id,
+            log_source=log_source,
+            signing_store=cfg.signing_store,
+            reset_signing_store=cfg.reset_signing_store,
+            gcs_system_id=cfg.gcs_system_id,
+        )
+
     def service(self, t_s: float) -> None:
         self.endpoint.service(t_s)
 
@@ -309,16 +326,7 @@ def run(cfg: FswConfig, stop: StopFlag | None = None) -> int:
         )
         if cfg.mavlink is not None:
             source = log.read if log is not None else None
-            ground = GroundLink(
-                fw,
-                cfg.mavlink,
-                key_path=cfg.key,
-                system_id=cfg.system_id,
-                log_source=source,
-                signing_store=cfg.signing_store,
-                reset_signing_store=cfg.reset_signing_store,
-                gcs_system_id=cfg.gcs_system_id,
-            )
+            ground = GroundLink.from_config(fw, cfg, source)
         bus = open_can_bus(cfg.bus, cfg.bus_config)
         node = FirmwareCanNode(fw, _sender(bus))
         where = cfg.bus.text if cfg.bus is not None else "python-can's configured bus"

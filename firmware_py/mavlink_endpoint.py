@@ -242,12 +242,15 @@ class MavlinkEndpoint:
             if data is None:
                 break
             accepted = rx.feed(data)
-            from_gcs = False
+            if self._confirm_sender is not None:
+                for msg in accepted:
+                    if msg.get_srcSystem() in self.gcs_system_ids:
+                        # a ground station's accepted frame: its sender may become the peer, before the
+                        # frame is handled so that the answer (COMMAND_ACK...) goes there too
+                        self._confirm_sender()
+                        break
             for msg in accepted:
-                from_gcs = from_gcs or msg.get_srcSystem() in self.gcs_system_ids
                 self._handle(t_s, msg)
-            if from_gcs and self._confirm_sender is not None:
-                self._confirm_sender()  # a ground station's accepted frame: its sender may become the peer
         self._send_events(t_s)
         tm = self.telemetry
         tm.send_ctd_if_new(t_s)

@@ -190,12 +190,14 @@ class SigningPersistence:
         self.save_errors = 0
 
     def save(self, force: bool = False) -> None:
-        """Save when ``force`` (after an acting frame) or when due and changed; file errors are counted."""
+        """Save when changed and ``force`` (after an acting frame), a new stream appeared, or
+        :data:`SAVE_PERIOD_S` passed since the last save; file errors are counted, never raised."""
         sig = self._mav.signing
         now = self._clock()
         state = (int(sig.timestamp), sig.stream_timestamps)
         changed = state[0] != self._saved[0] or state[1] != self._saved[1]
-        if not changed or not (force or now - self._t_saved >= SAVE_PERIOD_S):
+        new_stream = len(state[1]) != len(self._saved[1])  # a new peer: keep it at once
+        if not changed or not (force or new_stream or now - self._t_saved >= SAVE_PERIOD_S):
             return
         if self.store.save(state[0], state[1]):
             self.saves += 1
