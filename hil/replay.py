@@ -2,7 +2,9 @@
 
 A regression tool for firmware changes: with the firmware unchanged and the lockstep deterministic, the
 replayed firmware sends exactly the frames the log holds, in the same order. Anything else is a behaviour
-change (or a non-deterministic firmware), and the first difference is reported with its time.
+change (or a non-deterministic firmware), and the first difference is reported with its time. A log that
+holds no firmware frame (empty, garbage, another tool's text) proves nothing: it is a one-line ConfigError,
+never "identical".
 """
 
 from __future__ import annotations
@@ -78,6 +80,13 @@ def replay(log_path: Path, mission_path: str) -> ReplayResult:
             node.handle(frame_id, data)
     result.expected = len(expected)
     result.produced = len(produced)
+    if result.expected == 0:  # nothing to compare: "identical" would be a vacuous pass
+        raise ConfigError(
+            str(log_path),
+            "firmware frames",
+            f"none found ({result.frames_in} other frames, {result.bad_lines} unreadable lines): "
+            "not the can.log of a run",
+        )
     for (eid, edata, et), (pid, pdata, _) in zip(expected, produced, strict=False):
         if eid != pid or edata != pdata:
             name = BY_ID[eid].name if eid in BY_ID else hex(eid)

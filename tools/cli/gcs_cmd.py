@@ -114,6 +114,13 @@ def register(sub: Any) -> None:
     dl = lwhat.add_parser("download", help="download the onboard log to FILE (resumes FILE.part)")
     _common(dl, top=False)
     dl.add_argument("file", metavar="FILE")
+    dl.add_argument(
+        "--max-log-bytes",
+        type=int,
+        default=None,
+        metavar="N",
+        help="refuse a vehicle announcing a larger log (default 268435456, 256 MiB: months of records)",
+    )
 
 
 # ---------------------------------------------------------------------- wiring (tests replace _make_client)
@@ -237,11 +244,16 @@ def run_param(args: argparse.Namespace, client: Any) -> int:
 def run_log(args: argparse.Namespace, client: Any) -> int:
     """``duv gcs log download FILE``: 0 when the verified log is written; 1 (partial kept) otherwise."""
     from tools.gcs.client import GcsTimeoutError
-    from tools.gcs.logdl import LogDownloader
+    from tools.gcs.logdl import MAX_LOG_BYTES, LogDownloader
 
     out = Path(args.file)
-    part = out.with_name(out.name + ".part")
-    dl = LogDownloader(client.station, resume_from=out if part.exists() else None)
+    max_bytes = getattr(args, "max_log_bytes", None)
+    max_bytes = MAX_LOG_BYTES if max_bytes is None else max_bytes
+    if not 0 < max_bytes <= 2**32 - 1:
+        raise ConfigError("--max-log-bytes", str(max_bytes), "must be in [1, 4294967295] (LOG_ENTRY.size)")
+    if out.is_dir() or not out.parent.is_dir():
+        raise ConfigError(str(out), "FILE", "must be a file in an existing directory")
+    dl = LogDownloader(client.station, path=out, max_bytes=max_bytes)
     try:
         _connect(client, args.timeout)
         # the whole download may take minutes on a slow link; give up only after `timeout` of silence
@@ -249,6 +261,14 @@ def run_log(args: argparse.Namespace, client: Any) -> int:
         held = -1
         while not dl.step(client.clock()):
             client.station.poll()
+            if dl.oversize >= 0 and dl.size < 0:
+                print(
+                    f"duv gcs: error: the vehicle announced a log of {dl.oversize} bytes, more than "
+                    f"--max-log-bytes {max_bytes}; refused (nothing allocated or written)",
+                    file=sys.stderr,
+                )
+                dl.close()
+                return 1
             now_held = dl.n_chunks - dl.missing
             if now_held != held:
                 held, last_progress = now_held, client.clock()
@@ -257,9 +277,15 @@ def run_log(args: argparse.Namespace, client: Any) -> int:
             client.pump()
     except GcsTimeoutError as exc:
         dl.save_partial(out)
+        dl.close()
         return _timeout(exc)
+    except KeyboardInterrupt:
+        dl.save_partial(out)  # Ctrl-C keeps what arrived: the same command resumes
+        dl.close()
+        raise
     if dl.no_log:
         print("duv gcs: error: the vehicle has no log", file=sys.stderr)
+        dl.close()
         return 1
     dl.save(out)
     print(f"{out}: {dl.size} bytes, CRC-32 ok, {dl.sample_count} CTD samples ({dl.requests_sent} requests)")

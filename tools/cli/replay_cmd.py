@@ -1,6 +1,7 @@
 """``duv replay RUN_DIR/can.log [--mission FILE]``: does a fresh firmware send exactly the logged commands?
 
-Exit 0 when identical, 1 when the firmware's frames differ, 2 on bad input.
+Exit 0 when identical, 1 when the firmware's frames differ, 2 on bad input (including a log with no firmware
+frames: an empty or garbage file is never "identical").
 """
 
 from __future__ import annotations
@@ -28,10 +29,10 @@ def run(args: argparse.Namespace) -> int:
         summary = args.log.parent / "summary.json"
         try:
             mission = json.loads(summary.read_text())["mission_path"]
-        except (OSError, KeyError, ValueError):
-            raise ConfigError(
-                str(summary), "mission_path", "needed to find the mission: pass --mission"
-            ) from None
+        except (OSError, KeyError, TypeError, ValueError):
+            mission = None
+        if not isinstance(mission, str):
+            raise ConfigError(str(summary), "mission_path", "needed to find the mission: pass --mission")
     result = replay(args.log, mission)
     print(
         f"fed {result.frames_in} frames; firmware frames: {result.expected} logged, "

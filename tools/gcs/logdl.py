@@ -8,14 +8,21 @@ missing range is asked for. Lost requests, lost chunks and link drops only cost 
 everything is fetched again. :meth:`LogDownloader.save_partial` / ``resume_from`` carry a download across
 ground-station restarts (``FILE.part`` holds the bytes, ``FILE.part.map`` one byte per chunk).
 
+What the link says is not trusted with memory or disk: a LOG_ENTRY announcing more than ``max_bytes``
+(:data:`MAX_LOG_BYTES` by default; ``duv gcs log download --max-log-bytes``) is refused before anything is
+allocated (:attr:`LogDownloader.oversize`; a spoofed size of 2^32-1 used to allocate 4 GiB at once), and with
+``path`` the bytes stream into ``FILE.part`` (sparse, written chunk by chunk, renamed to FILE when the CRC-32
+matches) instead of living in memory. A LOG_DATA whose count does not fit its chunk is ignored.
+
 Time comes from the caller (``step(now_s)``): simulated in tests, monotonic on the command line.
 """
 
 from __future__ import annotations
 
+import os
 import zlib
 from pathlib import Path
-from typing import Any, Final
+from typing import IO, Any, Final
 
 from firmware_py.mavlink_endpoint import LOG_CHUNK_BYTES, SCIENCE_LOG_ID
 from tools.gcs.station import GroundStation
@@ -25,13 +32,20 @@ MAX_REQUEST_CHUNKS: Final[int] = 256
 #: Holes closer than this many held chunks are fetched in one request (resending a few is cheaper than a
 #: round trip per hole).
 MERGE_GAP_CHUNKS: Final[int] = 4
+#: Largest onboard log the ground accepts [bytes] unless told otherwise: the onboard science log grows by
+#: about 3 MB a day (CTD at 1 Hz, events, progress), so 256 MiB is months of records with room to spare.
+MAX_LOG_BYTES: Final[int] = 256 * 1024 * 1024
+#: Block size of the streamed CRC-32 over the part file.
+_CRC_BLOCK: Final[int] = 1 << 20
 
 
 class LogDownloader:
     """Download the vehicle's science log through ``station``; see the module docstring.
 
     ``retry_s``: resend LOG_REQUEST_LIST this often until answered. ``idle_s``: a request whose stream has
-    been silent this long is over (its missing chunks are asked for again).
+    been silent this long is over (its missing chunks are asked for again). ``max_bytes``: a larger
+    announced log is refused (:attr:`oversize`). ``path``: stream the bytes into ``path``'s part file
+    (and resume from it); without it they are held in :attr:`data`.
     """
 
     def __init__(
@@ -42,8 +56,16 @@ class LogDownloader:
         retry_s: float = 1.0,
         idle_s: float = 0.5,
         resume_from: Path | None = None,
+        max_bytes: int = MAX_LOG_BYTES,
+        path: Path | None = None,
     ) -> None:
         self.station = station
+        self.max_bytes = max_bytes
+        self.oversize = -1  # the last announced size over max_bytes (refused), -1 none
+        self.path = path
+        self._fh: IO[bytes] | None = None
+        self._writes = 0  # part-file writes so far: the streamed CRC-32 is recomputed only after one
+        self._crc_at = (-1, False)
         self.log_id = log_id
         self.retry_s = retry_s
         self.idle_s = idle_s
@@ -61,7 +83,7 @@ class LogDownloader:
         self._req_end = -1  # chunk index just past the request in flight, -1 none
         self._last_activity_s = float("-inf")
         self._list_sent_s = float("-inf")
-        self._resume = resume_from
+        self._resume = resume_from if path is None else (path if _part(path).exists() else None)
         station.listeners.append(self._on_message)
 
     # ------------------------------------------------------------------ state
@@ -88,23 +110,55 @@ class LogDownloader:
         return held * LOG_CHUNK_BYTES
 
     def _crc_ok(self) -> bool:
-        return zlib.crc32(bytes(self.data)) == self.crc32
+        if self._fh is None:
+            return zlib.crc32(bytes(self.data)) == self.crc32
+        if self._crc_at[0] == self._writes:
+            return self._crc_at[1]
+        self._fh.flush()
+        self._fh.seek(0)
+        crc = 0
+        while block := self._fh.read(_CRC_BLOCK):
+            crc = zlib.crc32(block, crc)
+        self._crc_at = (self._writes, crc == self.crc32)
+        return self._crc_at[1]
+
+    def _open_part(self) -> IO[bytes]:
+        assert self.path is not None
+        part = _part(self.path)
+        if self._fh is None:
+            self._fh = open(part, "r+b" if part.exists() else "w+b")  # noqa: SIM115 - held open
+        return self._fh
 
     def _set_size(self, size: int) -> None:
         if size == self.size:
             return
+        if not 0 <= size <= self.max_bytes:
+            self.oversize = size  # nothing allocated, nothing requested
+            return
         if size < self.size:  # the log is append-only: a smaller one is another log; start over
             self.data = bytearray()
             self.have = bytearray()
+            if self._fh is not None:
+                self._fh.truncate(0)
+                self._writes += 1
         old_n = len(self.have)
         if old_n and self.size % LOG_CHUNK_BYTES:
             self.have[old_n - 1] = 0  # the old last chunk was short: fetch it again in full
         self.size = size
         n = self.n_chunks
-        self.data.extend(bytes(size - len(self.data)))
+        if self.path is None:
+            self.data.extend(bytes(size - len(self.data)))
         self.have.extend(bytes(n - old_n))
         self.missing = n - sum(self.have)
-        if self._resume is not None:
+        if self.path is not None:
+            fh = self._open_part()
+            held = fh.seek(0, os.SEEK_END)  # a resumed part file: what an earlier run wrote
+            fh.truncate(size)  # sparse: no memory, and disk only for what arrives
+            self._writes += 1
+            if self._resume is not None:
+                self._load_map(self._resume, min(held, size))
+                self._resume = None
+        elif self._resume is not None:
             self._load_partial(self._resume)
             self._resume = None
 
@@ -128,12 +182,20 @@ class LogDownloader:
             if ofs >= self.size:
                 self._req_end = -1  # the vehicle says: past the end
             return
+        if count != min(LOG_CHUNK_BYTES, self.size - ofs) or len(payload) < count:
+            return  # not a whole chunk: it would shift the bytes after it (or hold a hole)
         i = ofs // LOG_CHUNK_BYTES
         self.chunks_received += 1
         if self.have[i]:
             self.duplicates += 1
         else:
-            self.data[ofs : ofs + count] = bytes(payload[:count])
+            chunk = bytes(payload[:count])
+            if self._fh is not None:
+                self._fh.seek(ofs)
+                self._fh.write(chunk)
+                self._writes += 1
+            else:
+                self.data[ofs : ofs + count] = chunk
             self.have[i] = 1
             self.missing -= 1
         if i + 1 >= self._req_end:
@@ -146,6 +208,8 @@ class LogDownloader:
         """Send whatever request is due at ``now_s``; returns True when the download is complete."""
         self._now_s = now_s
         st = self.station
+        if self.oversize >= 0 and self.size < 0:
+            return False  # refused: see `oversize`; the caller reports it
         if self.size < 0 or self.crc32 < 0:
             if now_s - self._list_sent_s >= self.retry_s:
                 st.send(st.mav.log_request_list_encode(st.target_system, st.target_component, 0, 0xFFFF))
@@ -200,19 +264,52 @@ class LogDownloader:
 
     # ------------------------------------------------------------------ files
     def save(self, path: Path) -> None:
-        """Write the complete, verified log to ``path`` (and remove any partial files)."""
+        """Write the complete, verified log to ``path`` (and remove any partial files).
+
+        Streamed to ``self.path``'s part file: the part file is renamed (``path`` must be ``self.path``)."""
         if not self.complete:
             raise RuntimeError("the log is not complete")
-        path.write_bytes(bytes(self.data))
+        if self._fh is not None:
+            if path != self.path:
+                raise ValueError(f"streamed to {self.path}, not {path}")
+            self._fh.close()
+            self._fh = None
+            os.replace(_part(path), path)
+        else:
+            path.write_bytes(bytes(self.data))
         for extra in (_part(path), _map(path)):
             extra.unlink(missing_ok=True)
 
     def save_partial(self, path: Path) -> None:
-        """Keep what arrived so far, so a later run can resume (``resume_from=path``)."""
+        """Keep what arrived so far, so a later run can resume (``resume_from=path``, or ``path=path``)."""
         if self.size < 0:
             return
-        _part(path).write_bytes(bytes(self.data))
-        _map(path).write_bytes(bytes(self.have))
+        if self._fh is not None:
+            self._fh.flush()  # the bytes before the map that says they are there
+            os.fsync(self._fh.fileno())
+        else:
+            _part(path).write_bytes(bytes(self.data))
+        tmp = _map(path).with_name(_map(path).name + ".tmp")
+        tmp.write_bytes(bytes(self.have))
+        os.replace(tmp, _map(path))
+
+    def close(self) -> None:
+        """Close the part file (streamed downloads); what arrived stays in it."""
+        if self._fh is not None:
+            self._fh.close()
+            self._fh = None
+
+    def _load_map(self, path: Path, held_bytes: int) -> None:
+        """A streamed resume: the bytes are already in the part file; the map says which chunks are good."""
+        try:
+            have = _map(path).read_bytes()
+        except OSError:
+            return
+        n = min(len(have), len(self.have), held_bytes // LOG_CHUNK_BYTES)
+        for i in range(n):  # whole chunks only; the old last chunk may have been short
+            if have[i] and not self.have[i]:
+                self.have[i] = 1
+                self.missing -= 1
 
     def _load_partial(self, path: Path) -> None:
         try:
