@@ -8,6 +8,11 @@ follow a desired course chi through a current c at horizontal speed V through wa
 
     psi = chi - asin(c_perp / V),   c_perp = -c_n sin(chi) + c_e cos(chi)  (the current across the course).
 
+Two plausibility bounds keep one bad fix from steering the vehicle (docs/security.md, "Navigation"):
+the estimator (firmware_py/estimator.py) refuses a fix whose jump from dead reckoning the water cannot explain
+(:func:`max_fix_jump_m`), and this class refuses an estimate faster than any ocean current it could fly in
+(:data:`MAX_PLAUSIBLE_CURRENT_MPS`): the previous estimate is kept and the refusal counted (:attr:`refused`).
+
 Plain floats; no allocation.
 """
 
@@ -17,8 +22,18 @@ import math
 
 #: A shorter time under water says too little about the current: the fix only resets the position.
 MIN_DIVE_S = 300.0
-#: Bound of each component of the estimate [m/s] (a larger residual is a navigation fault, not water).
-MAX_CURRENT_MPS = 1.5
+#: The largest depth-averaged current [m/s] an estimate may show; a faster one is refused, not flown.
+#: Why 1.0 m/s: the fastest western boundary currents (Gulf Stream, Kuroshio) run at about 2 m/s in a thin
+#: surface core, but averaged over a dive of tens to hundreds of metres they stay well below 1 m/s; and a
+#: glider at 0.3-0.5 m/s through the water can crab against at most MAX_CRAB_SIN of its speed, so an estimate
+#: of twice its speed could not be flown anyway. The one-frame GPS spoof of issue 27 (+0.05 deg) made 1.5 m/s.
+MAX_PLAUSIBLE_CURRENT_MPS = 1.0
+#: Dead-reckoning speed error [m/s] allowed on top of the water: the speed through water is modelled from
+#: the depth rate and pitch (no DVL); 25 % of a 0.4 m/s glide.
+DR_SPEED_ERROR_MPS = 0.1
+#: Position error [m] any fix may show against dead reckoning whatever the time: GPS noise (3 m per axis,
+#: 5 sigma), the filtered-depth surface flag's timing (~10 s of drift at 1 m/s) and rounding, with margin.
+NAV_ERROR_M = 100.0
 #: |c_perp / V| above this cannot be crabbed against: the correction is capped there.
 MAX_CRAB_SIN = 0.8
 
@@ -26,7 +41,15 @@ MAX_CRAB_SIN = 0.8
 class CurrentEstimate:
     """The depth-averaged current [m/s] (north, east) and the time submerged since the last fix."""
 
-    __slots__ = ("east_mps", "north_mps", "submerged_s", "updates")
+    __slots__ = (
+        "east_mps",
+        "north_mps",
+        "submerged_s",
+        "updates",
+        "refused",
+        "refused_n_mps",
+        "refused_e_mps",
+    )
 
     def __init__(self) -> None:
         self.north_mps = 0.0
@@ -34,19 +57,43 @@ class CurrentEstimate:
         self.submerged_s = 0.0
         #: How many dives have refined the estimate (0: none yet, the estimate is zero).
         self.updates = 0
+        #: How many estimates were refused as faster than :data:`MAX_PLAUSIBLE_CURRENT_MPS`, and the last one.
+        self.refused = 0
+        self.refused_n_mps = 0.0
+        self.refused_e_mps = 0.0
 
     def at_fix(self, err_north_m: float, err_east_m: float) -> bool:
-        """A GPS fix: ``err`` = fix minus the dead-reckoned position [m]. True if the estimate moved."""
+        """A GPS fix: ``err`` = fix minus the dead-reckoned position [m]. True if the estimate moved.
+
+        An estimate beyond :data:`MAX_PLAUSIBLE_CURRENT_MPS` is refused: the previous one stays in force and
+        :attr:`refused` counts it (the flight software logs an event).
+        """
         t = self.submerged_s
         self.submerged_s = 0.0
         if t < MIN_DIVE_S or not (math.isfinite(err_north_m) and math.isfinite(err_east_m)):
             return False
         n = self.north_mps + err_north_m / t
         e = self.east_mps + err_east_m / t
-        self.north_mps = max(-MAX_CURRENT_MPS, min(MAX_CURRENT_MPS, n))
-        self.east_mps = max(-MAX_CURRENT_MPS, min(MAX_CURRENT_MPS, e))
+        if n * n + e * e > MAX_PLAUSIBLE_CURRENT_MPS * MAX_PLAUSIBLE_CURRENT_MPS:
+            self.refused += 1
+            self.refused_n_mps = n
+            self.refused_e_mps = e
+            return False
+        self.north_mps = n
+        self.east_mps = e
         self.updates += 1
         return True
+
+    def max_fix_jump_m(self, since_fix_s: float) -> float:
+        """How far [m] a fix may lie from dead reckoning ``since_fix_s`` after the last accepted fix.
+
+        Dead reckoning already adds this estimate, so what the water can still explain is the true current
+        minus the estimate: at most ``MAX_PLAUSIBLE_CURRENT_MPS + |estimate|``, plus the dead-reckoning speed
+        error, for the time since the last fix, plus the fix's own error (:data:`NAV_ERROR_M`).
+        """
+        c = math.sqrt(self.north_mps * self.north_mps + self.east_mps * self.east_mps)
+        t = since_fix_s if since_fix_s > 0.0 else 0.0
+        return NAV_ERROR_M + (MAX_PLAUSIBLE_CURRENT_MPS + c + DR_SPEED_ERROR_MPS) * t
 
     def heading_for_course(self, course_rad: float, speed_mps: float) -> float:
         """The heading [rad] whose velocity through water plus the current points along ``course_rad``."""

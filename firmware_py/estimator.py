@@ -19,6 +19,19 @@
 - Position: dead reckoning while submerged (horizontal speed U cos(xi) along the heading, plus the current
   estimated from the previous dives: firmware_py/current_estimate.py), reset to the GPS fix at the surface;
   the first fix after a dive refines the current estimate.
+- GPS plausibility (issue 27: one frame heard while submerged was kept and used at the next surfacing; one
+  spoofed frame at a surfacing made a 1.5 m/s current). A fix is used only while the surface flag is set,
+  only if it was received after the surfacing (``t_surfaced_s``), and only if its distance from dead
+  reckoning is within :meth:`CurrentEstimate.max_fix_jump_m` of the time since the last accepted fix (time x
+  plausible current + navigation error). Each received fix is looked at once; a refused one is counted in
+  :attr:`Estimator.gps_rejected` by reason (``GPS_REJECT_*``; the flight software logs an event and telemetry
+  reports the count). A vehicle whose dead reckoning really is off is not locked out: when
+  :data:`GPS_REACQUIRE_N` refused fixes in a row agree with each other (each within :data:`GPS_AGREE_M` of
+  the previous) over at least :data:`GPS_REACQUIRE_S`, the position is reset to them (the current estimate
+  learns nothing from that dive). One genuine fix between them (accepted) restarts the count.
+- Boot: :class:`BootDepthVote` decides "at the surface" from the median of several pressure samples spanning
+  seconds, confirmed by the CTD's pressure (a second source), within a bounded wait; the flight software then
+  seeds the depth filter with it (:meth:`Estimator.settle_depth`). One noisy first sample decided it before.
 """
 
 from __future__ import annotations
@@ -41,6 +54,117 @@ _ALPHA_TABLE_STEP_DEG = 0.25
 ALPHA_MAX_RAD = 0.5
 #: So the table never has more than this many entries ((90 deg + 29 deg) / 0.25 deg + 2).
 ALPHA_TABLE_MAX_LEN = int((90.0 + math.degrees(ALPHA_MAX_RAD)) / _ALPHA_TABLE_STEP_DEG) + 2
+
+
+#: Why a GPS fix was refused (``Estimator.gps_reject_reason``, the GPS_REJECTED event's first argument).
+GPS_REJECT_SUBMERGED = 1  # received while the surface flag was down: the antenna is under water
+GPS_REJECT_STALE = 2  # received before the surfacing it would be used for
+GPS_REJECT_JUMP = 3  # further from dead reckoning than the water can have carried the vehicle
+#: Re-acquisition after refused jumps: this many refused fixes in a row, each within GPS_AGREE_M [m] (3 m GPS
+#: noise per axis and 1 s of surface drift, with margin) of the one before, spanning GPS_REACQUIRE_S [s].
+GPS_REACQUIRE_N = 30
+GPS_REACQUIRE_S = 60.0
+GPS_AGREE_M = 30.0
+
+#: Boot surface vote: at least this many pressure samples, spanning at least this long [s] (at 10 Hz: 20
+#: samples; their median at 3 x the sensor's noise, 1.8 dbar, has 0.5 dbar of noise: the 2 dbar between a
+#: hull floating at 1.5 m and the 3.5 m threshold is 4 sigma; a slow sensor gives 10 samples over longer) ...
+BOOT_MIN_SAMPLES = 10
+BOOT_MIN_SPAN_S = 1.9
+#: ... and a CTD sample (0.5 Hz) if one comes within this long [s] of the first pressure sample ...
+BOOT_CTD_WAIT_S = 5.0
+#: ... but never longer than this [s]: then decide with what there is (disagreement: submerged, come up).
+BOOT_MAX_WAIT_S = 10.0
+_BOOT_CAPACITY = 32
+_BOOT_CTD_CAPACITY = 8
+
+
+def _insert_sorted(buf: array[float], n: int, x: float) -> int:
+    """Insert ``x`` into the sorted first ``n`` entries of ``buf`` (full: ignored); returns the new count."""
+    if n >= len(buf):
+        return n
+    i = n
+    while i > 0 and buf[i - 1] > x:
+        buf[i] = buf[i - 1]
+        i -= 1
+    buf[i] = x
+    return n + 1
+
+
+def _median(buf: array[float], n: int) -> float:
+    """Median of the sorted first ``n`` (> 0) entries of ``buf``."""
+    h = n // 2
+    return buf[h] if n % 2 else 0.5 * (buf[h - 1] + buf[h])
+
+
+class BootDepthVote:
+    """The boot's "at the surface" decision from several consistent samples and two pressure sources.
+
+    Fed every tick in BOOT (:meth:`update`); it answers -1 (not yet), 1 (at the surface) or 0 (submerged).
+    The pressure sensor's samples go into a sorted buffer; once :data:`BOOT_MIN_SAMPLES` of them span
+    :data:`BOOT_MIN_SPAN_S` and a CTD sample has come (or :data:`BOOT_CTD_WAIT_S` passed without one), the
+    median depth decides, and the CTD's median must agree. While they disagree the vote goes on collecting (up
+    to 32 samples, a steadier median) until they agree or :data:`BOOT_MAX_WAIT_S`, and then says submerged:
+    the vehicle comes up and stays SAFE rather than start a mission on a depth it is not sure of. One outlier
+    (the 4.09 dbar first frame of a hull floating at 1.5 m, issue 27) moves a median by one rank.
+    Preallocated; no allocation per update.
+    """
+
+    __slots__ = (
+        "p",
+        "n",
+        "ctd",
+        "n_ctd",
+        "t_first",
+        "t_last",
+        "_last_tp",
+        "_last_tc",
+        "depth_m",
+        "ctd_depth_m",
+    )
+
+    def __init__(self) -> None:
+        self.p = array("d", [0.0]) * _BOOT_CAPACITY
+        self.ctd = array("d", [0.0]) * _BOOT_CTD_CAPACITY
+        self.n = 0
+        self.n_ctd = 0
+        self.t_first = math.nan
+        self.t_last = math.nan
+        self._last_tp = math.nan
+        self._last_tc = math.nan
+        #: The medians [m] the decision used (NaN before).
+        self.depth_m = math.nan
+        self.ctd_depth_m = math.nan
+
+    def update(self, t_s: float, si: SensorInputs, lat_deg: float, surface_m: float) -> int:
+        """Take the new samples; -1 while undecided, else 1 (shallower than ``surface_m``) or 0."""
+        tp = si.t_pressure_s
+        if tp == tp and tp != self._last_tp and math.isfinite(si.pressure_dbar):
+            self._last_tp = tp
+            if self.n == 0:
+                self.t_first = tp
+            self.t_last = tp
+            self.n = _insert_sorted(self.p, self.n, depth_from_pressure_m(si.pressure_dbar, lat_deg))
+        tc = si.t_ctd_s
+        if tc == tc and tc != self._last_tc and math.isfinite(si.ctd_pres_dbar):
+            self._last_tc = tc
+            self.n_ctd = _insert_sorted(
+                self.ctd, self.n_ctd, depth_from_pressure_m(si.ctd_pres_dbar, lat_deg)
+            )
+        if self.n == 0:
+            return -1
+        waited = t_s - self.t_first
+        timed_out = waited >= BOOT_MAX_WAIT_S
+        enough = self.n >= BOOT_MIN_SAMPLES and self.t_last - self.t_first >= BOOT_MIN_SPAN_S
+        if not (timed_out or (enough and (self.n_ctd > 0 or waited >= BOOT_CTD_WAIT_S))):
+            return -1
+        self.depth_m = _median(self.p, self.n)
+        surface = self.depth_m < surface_m
+        if self.n_ctd > 0:
+            self.ctd_depth_m = _median(self.ctd, self.n_ctd)
+            if (self.ctd_depth_m < surface_m) != surface:
+                return 0 if timed_out else -1
+        return 1 if surface else 0
 
 
 def depth_from_pressure_m(p_dbar: float, lat_deg: float) -> float:
@@ -87,6 +211,17 @@ class Estimator:
         "_last_gps_t",
         "_last_t",
         "current",
+        "t_surfaced_s",
+        "gps_hold",
+        "gps_rejected",
+        "gps_reject_reason",
+        "gps_reject_jump_m",
+        "gps_reacquired",
+        "_t_fix_s",
+        "_rej_lat",
+        "_rej_lon",
+        "_rej_t0",
+        "_rej_n",
     )
 
     def __init__(self, prm: EstParams) -> None:
@@ -115,6 +250,21 @@ class Estimator:
         self._last_t = math.nan
         #: Depth-averaged current from the surfacing fixes (dead reckoning adds it).
         self.current = CurrentEstimate()
+        #: When the surface flag last went up (pressure sample time; -inf: at the surface since start-up).
+        self.t_surfaced_s = -math.inf
+        #: True while the boot has not settled the depth: received fixes wait (not used, not refused).
+        self.gps_hold = False
+        #: Fixes refused so far (any reason), the last reason (GPS_REJECT_*) and, for a jump, its size [m].
+        self.gps_rejected = 0
+        self.gps_reject_reason = 0
+        self.gps_reject_jump_m = 0.0
+        #: Times the position was reset to a run of agreeing refused fixes (see the module docstring).
+        self.gps_reacquired = 0
+        self._t_fix_s = math.nan
+        self._rej_lat = math.nan
+        self._rej_lon = math.nan
+        self._rej_t0 = math.nan
+        self._rej_n = 0
 
     def configure(self, prm: EstParams) -> None:
         """Apply parameters and tabulate alpha(|pitch|) of the steady glide."""
@@ -158,6 +308,71 @@ class Estimator:
         self.lon_deg = lon_deg
         self.north_m = 0.0
         self.east_m = 0.0
+
+    def settle_depth(self, depth_m: float, at_surface: bool) -> None:
+        """The boot vote (:class:`BootDepthVote`): seed the depth filter at rest, set the surface flag."""
+        if math.isfinite(depth_m):
+            self.nav.depth_m = depth_m
+            self.nav.depth_rate_mps = 0.0
+        self.at_surface = at_surface
+        self.gps_hold = False
+
+    def _refuse_fix(self, reason: int, jump_m: float) -> None:
+        self.gps_rejected += 1
+        self.gps_reject_reason = reason
+        self.gps_reject_jump_m = jump_m
+
+    def _gps(self, si: SensorInputs) -> None:
+        """One new GPS sample (module docstring: at the surface, newer than the surfacing, plausible)."""
+        t = si.t_gps_s
+        self._last_gps_t = t
+        if si.gps_fix <= 0.0:
+            return  # the receiver itself says it has no fix: nothing claimed, nothing refused
+        if not self.at_surface:
+            self._refuse_fix(GPS_REJECT_SUBMERGED, 0.0)
+            return
+        if t < self.t_surfaced_s:
+            self._refuse_fix(GPS_REJECT_STALE, 0.0)
+            return
+        lat, lon = si.gps_lat_deg, si.gps_lon_deg
+        k = math.radians(EARTH_RADIUS_M)
+        if self.has_fix:  # the water's drift over the dive: fix minus dead reckoning
+            cos_lat = math.cos(math.radians(self.lat_deg))
+            err_n = (lat - self.lat_deg) * k
+            err_e = (lon - self.lon_deg) * k * cos_lat
+            jump = math.sqrt(err_n * err_n + err_e * err_e)
+            if not jump <= self.current.max_fix_jump_m(t - self._t_fix_s):  # NaN refused too
+                self._refuse_fix(GPS_REJECT_JUMP, jump)
+                if self._rej_n > 0:
+                    dn = (lat - self._rej_lat) * k
+                    de = (lon - self._rej_lon) * k * cos_lat
+                    agree = dn * dn + de * de <= GPS_AGREE_M * GPS_AGREE_M
+                else:
+                    agree = False
+                if agree:
+                    self._rej_n += 1
+                else:
+                    self._rej_n = 1
+                    self._rej_t0 = t
+                self._rej_lat = lat
+                self._rej_lon = lon
+                if self._rej_n >= GPS_REACQUIRE_N and t - self._rej_t0 >= GPS_REACQUIRE_S:
+                    # the receiver insists, consistently, for a minute: dead reckoning was wrong. Take the
+                    # position, learn nothing about the water from this dive.
+                    self.gps_reacquired += 1
+                    self.current.submerged_s = 0.0
+                    self._accept_fix(t, lat, lon)
+                return
+            self.current.at_fix(err_n, err_e)
+        else:  # no fix before the dive: the dead reckoning had no origin, nothing to learn
+            self.current.submerged_s = 0.0
+        self._accept_fix(t, lat, lon)
+
+    def _accept_fix(self, t: float, lat: float, lon: float) -> None:
+        self.reset_position(lat, lon)
+        self.has_fix = True
+        self._t_fix_s = t
+        self._rej_n = 0
 
     def update(self, t_s: float, si: SensorInputs) -> NavState:
         """One estimator step at tick time ``t_s``."""
@@ -217,24 +432,11 @@ class Estimator:
                 self.at_surface = nav.depth_m < prm.EST_SURF_M + 0.5
             else:
                 self.at_surface = nav.depth_m < prm.EST_SURF_M
-        # GPS (after the depth, which says whether we are at the surface): dead-reckoning reset, latitude
-        if (
-            self.at_surface
-            and si.gps_fix > 0.0
-            and si.t_gps_s == si.t_gps_s
-            and si.t_gps_s != self._last_gps_t
-        ):
-            self._last_gps_t = si.t_gps_s
-            if self.has_fix:  # the water's drift over the dive: fix minus dead reckoning
-                k = math.radians(EARTH_RADIUS_M)
-                self.current.at_fix(
-                    (si.gps_lat_deg - self.lat_deg) * k,
-                    (si.gps_lon_deg - self.lon_deg) * k * math.cos(math.radians(self.lat_deg)),
-                )
-            else:  # no fix before the dive: the dead reckoning had no origin, nothing to learn
-                self.current.submerged_s = 0.0
-            self.reset_position(si.gps_lat_deg, si.gps_lon_deg)
-            self.has_fix = True
+                if self.at_surface:
+                    self.t_surfaced_s = tp
+        # GPS (after the depth, which says whether we are at the surface): each new sample is looked at once
+        if not self.gps_hold and si.t_gps_s == si.t_gps_s and si.t_gps_s != self._last_gps_t:
+            self._gps(si)
         self._speed(nav)
         # dead reckoning while submerged
         if dt > 0.0 and not self.at_surface:

@@ -33,6 +33,10 @@ class EventId(IntEnum):
     PARAM_SET = 13  # a0 = parameter index, a1 = new value
     LOG_WRITE_FAILED = 14
     CURRENT_ESTIMATE = 15  # a0 = north [m/s], a1 = east [m/s] (depth-averaged, from the surfacing fix)
+    GPS_REJECTED = 16  # a0 = reason (estimator.GPS_REJECT_*), a1 = jump from dead reckoning [m] (0: n/a)
+    CURRENT_REFUSED = 17  # a0 = north [m/s], a1 = east [m/s] of the refused (implausibly fast) estimate
+    GPS_REACQUIRED = 18  # a0 = refused fixes so far, a1 = jump from dead reckoning [m]
+    BOOT_DEPTH = 19  # a0 = median depth [m] (pressure sensor), a1 = CTD median depth [m] (NaN: none)
 
 
 #: Severity and template of each event; ``{0}``/``{1}`` are the numeric arguments, named by :data:`_ARG_KIND`.
@@ -53,13 +57,27 @@ EVENT_TABLE: dict[EventId, tuple[Severity, str]] = {
     EventId.PARAM_SET: (Severity.INFO, "parameter {0} set to {1}"),
     EventId.LOG_WRITE_FAILED: (Severity.ERROR, "onboard log write failed"),
     EventId.CURRENT_ESTIMATE: (Severity.INFO, "current estimate {0} m/s north, {1} m/s east"),
+    EventId.GPS_REJECTED: (Severity.WARNING, "GPS fix rejected: {0} ({1} m from dead reckoning)"),
+    EventId.CURRENT_REFUSED: (
+        Severity.WARNING,
+        "current estimate refused: {0} m/s north, {1} m/s east is beyond a plausible current",
+    ),
+    EventId.GPS_REACQUIRED: (
+        Severity.NOTICE,
+        "GPS position re-acquired after {0} refused fixes ({1} m jump)",
+    ),
+    EventId.BOOT_DEPTH: (Severity.INFO, "boot depth {0} m (pressure median), {1} m (CTD)"),
 }
 
 _MODE_ARGS = {EventId.MODE_CHANGED: (True, True), EventId.REQUEST_REJECTED: (True, False)}
 _ACTION_NAMES = ("NONE", "WARN", "SURFACE", "ABORT")
+#: GPS_REJECTED's reason codes (firmware_py.estimator.GPS_REJECT_*), as text.
+_GPS_REJECT_NAMES = ("?", "submerged", "older than the surfacing", "jump from dead reckoning")
 
 
 def _num(x: float) -> str:
+    if x != x or x in (float("inf"), float("-inf")):
+        return str(x)
     return str(int(x)) if x == int(x) else f"{x:.6g}"
 
 
@@ -79,6 +97,10 @@ def event_text(event_id: int, a0: float, a1: float) -> str:
         from firmware_py.results import CommandResult
 
         s1 = f"{ModeEvent(int(a1) // 100).name}: {CommandResult(int(a1) % 100).name}"
+    if eid is EventId.GPS_REJECTED:
+        r = int(a0)
+        s0 = _GPS_REJECT_NAMES[r] if 0 <= r < len(_GPS_REJECT_NAMES) else s0
+        s1 = f"{a1:.0f}"
     if eid in (EventId.FAULT_RAISED, EventId.FAULT_CLEARED):
         s0 = Fault(int(a0)).name or "NONE"
         if eid is EventId.FAULT_RAISED:

@@ -23,7 +23,7 @@ from typing import IO
 from firmware_py.control.interface import AttitudeController, LearnsBuoyancyOffset, ReportsBuoyancyOffset
 from firmware_py.control.model import ActuatorLimits
 from firmware_py.control.types import ActuatorRates, NavState, Setpoint
-from firmware_py.estimator import Estimator
+from firmware_py.estimator import BootDepthVote, Estimator
 from firmware_py.events import EventId, EventRing
 from firmware_py.failsafes import ABORT_FAULT_BITS, FailsafeAction, FailsafeInputs, Failsafes
 from firmware_py.inputs import ActuatorTargets, SensorInputs
@@ -64,6 +64,8 @@ _TELEMETRY_FIELDS: tuple[str, ...] = (
     "events_dropped",
     "current_n_mps",
     "current_e_mps",
+    "nav_gps_rejected",
+    "nav_current_refused",
 )
 
 
@@ -94,6 +96,8 @@ class Telemetry:
     events_dropped: int
     current_n_mps: float  # depth-averaged current estimate (firmware_py/current_estimate.py)
     current_e_mps: float
+    nav_gps_rejected: int  # GPS fixes refused (firmware_py/estimator.py, "GPS plausibility")
+    nav_current_refused: int  # current estimates refused as implausibly fast
 
     def __init__(self) -> None:
         for name in _TELEMETRY_FIELDS:
@@ -144,6 +148,12 @@ class FlightSoftware:
         self.sched_prm = p.section(SchedParams)
         self.act = p.section(ActParams)
         self.estimator = Estimator(p.section(EstParams))
+        # the boot decides "at the surface" from several samples and the CTD; fixes wait for that decision
+        self.boot_vote = BootDepthVote()
+        self.estimator.gps_hold = True
+        self._gps_rejected_seen = 0
+        self._gps_reacquired_seen = 0
+        self._current_refused_seen = 0
         self.failsafes = Failsafes(p.section(FsParams), self.act, self.events, t_start_s)
         self.fs_ctx = FailsafeInputs()
         if mission is not None:
@@ -330,6 +340,7 @@ class FlightSoftware:
         nav = self.estimator.update(t_s, self.inputs)
         if cur.updates != n_updates:
             self.events.push(t_s, EventId.CURRENT_ESTIMATE, cur.north_mps, cur.east_mps)
+        self._nav_events(t_s)
         self._refresh_ctx()
         modes = self.modes
         seq = self.sequencer
@@ -353,8 +364,9 @@ class FlightSoftware:
             modes.dispatch(t_s, ModeEvent.FAULT)
         mode = modes.mode
         if mode is M.BOOT:
-            if modes.ctx.sensors_ok:
-                boot_to = M.SURFACE if self.estimator.at_surface else M.ARGO_ASCENT
+            verdict = self._boot_vote(t_s)
+            if modes.ctx.sensors_ok and verdict >= 0:
+                boot_to = M.SURFACE if verdict == 1 else M.ARGO_ASCENT
                 if boot_to is M.ARGO_ASCENT:  # no resume point: abandon the mission, come up, stay SAFE
                     self.sequencer.recover(t_s)
                     self._start_tried = True
@@ -370,9 +382,38 @@ class FlightSoftware:
             if seq.event >= 0:
                 modes.dispatch(t_s, ModeEvent(seq.event), seq.target)
         mode = modes.mode
+        if mode is not M.BOOT:
+            self.estimator.gps_hold = False  # left BOOT by any path (vote, resume, fault)
         self._waypoint(nav)
         seq.setpoint(t_s, mode, nav, self.setpoint)
         self._actuate(mode, nav)
+
+    def _boot_vote(self, t_s: float) -> int:
+        """BOOT: the surface vote (-1 undecided); when decided, the depth filter starts from its median."""
+        est = self.estimator
+        prm = est.prm
+        vote = self.boot_vote
+        verdict = vote.update(t_s, self.inputs, prm.EST_LAT_DEG, prm.EST_SURF_M + 0.5)
+        if verdict >= 0 and self.modes.ctx.sensors_ok:
+            est.settle_depth(vote.depth_m, verdict == 1)
+            self.modes.ctx.at_surface = est.at_surface
+            self.events.push(t_s, EventId.BOOT_DEPTH, vote.depth_m, vote.ctd_depth_m)
+        return verdict
+
+    def _nav_events(self, t_s: float) -> None:
+        """An event per refused GPS fix, re-acquisition and refused current estimate."""
+        est = self.estimator
+        ev = self.events
+        if est.gps_rejected != self._gps_rejected_seen:
+            self._gps_rejected_seen = est.gps_rejected
+            ev.push(t_s, EventId.GPS_REJECTED, float(est.gps_reject_reason), est.gps_reject_jump_m)
+        if est.gps_reacquired != self._gps_reacquired_seen:
+            self._gps_reacquired_seen = est.gps_reacquired
+            ev.push(t_s, EventId.GPS_REACQUIRED, float(est.gps_rejected), est.gps_reject_jump_m)
+        cur = est.current
+        if cur.refused != self._current_refused_seen:
+            self._current_refused_seen = cur.refused
+            ev.push(t_s, EventId.CURRENT_REFUSED, cur.refused_n_mps, cur.refused_e_mps)
 
     def _waypoint(self, nav: NavState) -> None:
         leg = self.sequencer.leg()
@@ -499,6 +540,8 @@ class FlightSoftware:
         tm.events_dropped = ev.dropped
         tm.current_n_mps = est.current.north_mps
         tm.current_e_mps = est.current.east_mps
+        tm.nav_gps_rejected = est.gps_rejected
+        tm.nav_current_refused = est.current.refused
 
     def _ctd(self, t_s: float) -> None:
         si = self.inputs
