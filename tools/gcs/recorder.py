@@ -21,6 +21,7 @@ from matplotlib import colormaps
 from scipy.spatial.transform import Rotation
 
 from tools.gcs.entities import TIMELINE, E
+from tools.gcs.linktext import printable
 
 #: Hull half sizes in its own frame (x forward) [m]: length 2.95 m, diameter 0.301 m (Table A1).
 HULL_HALF_SIZES_M: Final[tuple[float, float, float]] = (1.475, 0.1505, 0.1505)
@@ -133,9 +134,11 @@ class RerunRecorder:
         self._row()
 
     def text(self, t_s: float, text: str, level: str) -> None:
-        """One line of the mode/event log (level: a Rerun TextLog level, e.g. INFO, WARN, ERROR)."""
+        """One line of the mode/event log (level: a Rerun TextLog level, e.g. INFO, WARN, ERROR); text from
+        the link is recorded with its non-printable characters escaped (:func:`tools.gcs.linktext.printable`).
+        """
         self._text_t.append(t_s)
-        self._text.append(text)
+        self._text.append(printable(text))
         self._level.append(level)
         self._row()
 

@@ -30,6 +30,7 @@ from protocol.mavlink.signing import (
     refresh_timestamp,
 )
 from tools.gcs.entities import E
+from tools.gcs.linktext import printable
 from tools.gcs.recorder import RerunRecorder, local_en_m
 
 _mod = pm.mavlink_module()
@@ -308,7 +309,7 @@ class GroundStation:
         self._scalar(E.LEG, st.t_s, float(st.leg))
 
     def _on_statustext(self, msg: Any) -> None:
-        text = str(msg.text)
+        text = printable(str(msg.text))  # the vehicle echoes names it was sent: never raw to a terminal
         sev = int(msg.severity)
         t = self.state.t_s
         self.statustexts.append((t, sev, text))
@@ -356,7 +357,7 @@ class GroundStation:
         self.acks.append(msg)
 
     def _on_param_value(self, msg: Any) -> None:
-        self.params[str(msg.param_id)] = (
+        self.params[printable(str(msg.param_id))] = (
             float(msg.param_value),
             int(msg.param_type),
             int(msg.param_index),
