@@ -32,7 +32,7 @@ from firmware_py.modes import Action, ModeEvent, ModeMachine
 from firmware_py.onboard_log import OnboardLog, Progress
 from firmware_py.params import ActParams, EstParams, FsParams, LogParams, MisParams, ParamStore, SchedParams
 from firmware_py.results import CommandResult
-from firmware_py.scheduler import Scheduler
+from firmware_py.scheduler import RateGroup, Scheduler
 from firmware_py.sequencer import ARGO_MODES, GLIDE_MODES, Sequencer
 from protocol.enums import DuvMode
 
@@ -232,7 +232,17 @@ class FlightSoftware:
         return CommandResult.ACCEPTED
 
     def set_param(self, t_s: float, name: str, value: object) -> CommandResult:
-        """Validated parameter set (MAVLink PARAM_SET); the subsystems pick the new value up at once."""
+        """Validated parameter set (MAVLink PARAM_SET), handed at once to the component that uses it.
+
+        A reboot-required parameter (``ParamDef.reboot``) is refused with DENIED even when its value is valid:
+        it is read at start-up only and nothing here stores it for the next boot, so accepting it would report
+        a value that is not in force (the rate groups used to keep their periods while PARAM_VALUE echoed the
+        new one). The store keeps the value in force; the caller says why (STATUSTEXT).
+        """
+        d = self.params.defs.get(name)
+        if d is not None and d.reboot:
+            checked = d.check(value)
+            return CommandResult.DENIED if checked is CommandResult.ACCEPTED else checked
         result = self.params.set(name, value)
         if result is CommandResult.ACCEPTED:
             p = self.params
@@ -241,6 +251,13 @@ class FlightSoftware:
             self.failsafes.configure(p.section(FsParams), self.act)
             self.sequencer.prm = p.section(MisParams)
             self.sequencer.configure_vehicle(self.act.ACT_MB_RATE, p.section(EstParams).EST_KD0)
+            self.sched_prm = sp = p.section(SchedParams)
+            _set_period(self.hk_group, sp.SCH_HK_PER_S, t_s)
+            _set_period(self.ctd_group, sp.SCH_CTD_PER_S, t_s)
+            log_prm = p.section(LogParams)
+            self._log_ctd = bool(log_prm.LOG_CTD)
+            if self.log is not None:
+                self.log.fsync_interval_s = log_prm.LOG_FSYNC_S
             self.events.push(t_s, EventId.PARAM_SET, float(p.index[name]), float(p.get(name)))
         return result
 
@@ -550,6 +567,25 @@ class FlightSoftware:
             return
         self._last_ctd_t = t
         self.log.ctd(t, si.ctd_cond_s_m, si.ctd_temp_c, si.ctd_pres_dbar, self.estimator.nav.depth_m)
+
+
+def _set_period(group: RateGroup, period_s: float, t_s: float) -> None:
+    """A new period for a running rate group, from its last run on: no burst of runs, no slips counted.
+
+    The next tick is the last run plus the new period, or, when that is already past, the first tick of the
+    new period's grid (anchored at the last run) after ``t_s``.
+    """
+    new_us = round(period_s * 1e6)
+    old_us = group.period_us
+    if new_us == old_us or new_us < 1:
+        return
+    last_us = group.next_due_us - old_us
+    due = last_us + new_us
+    t_us = round(t_s * 1e6)
+    if due <= t_us:
+        due = last_us + ((t_us - last_us) // new_us + 1) * new_us
+    group.period_us = new_us
+    group.next_due_us = due
 
 
 def control_limits(act: ActParams) -> ActuatorLimits:

@@ -6,6 +6,12 @@ A mission is a list of legs (``[[leg]]`` with ``kind`` = ``"argo"``, ``"glide"``
 time-scheduled. Angles carry their unit in the key (``_deg`` or ``_rad``). Every problem raises
 :class:`userinput.errors.ConfigError` naming the file, the field (``leg[2].pitch_down_deg``, legs and checks
 counted from 0) and what is allowed; unknown keys are rejected. See docs/missions.md.
+
+Values that are sent on a wire are bounded by that wire field (:mod:`firmware_py.wire_limits`, read from the
+dialect and the DBC): the number of legs by the fields carrying the leg index (MISSION_CURRENT.total, whose
+UINT16_MAX means "no mission", is the tightest: 65,534 legs), a glide leg's ``yo_count`` by
+DUV_MODE_DETAIL.yo_count. A mission with 65,536 legs used to pass and then kill the flight executable when
+MISSION_CURRENT's uint16 fields overflowed.
 """
 
 from __future__ import annotations
@@ -15,12 +21,17 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from firmware_py import wire_limits as wl
 from protocol.enums import DuvMode
 from userinput.errors import ConfigError
 from userinput.toml_file import read_toml
 
 MAX_DEPTH_M = 6000.0
 MAX_SPEED_MPS = 1.5
+#: The most legs a mission may have, and the wire field that sets it (every leg index, done included, fits).
+MAX_LEGS, MAX_LEGS_FIELD = wl.max_legs()
+#: The largest glide ``yo_count``: the vehicle's own bound, or the wire field's if that were tighter.
+MAX_YO_COUNT = min(10000, wl.max_yo_count()[0])
 
 
 @dataclass(frozen=True)
@@ -331,7 +342,7 @@ def _glide_leg(t: _Table, limits: Limits) -> GlideLeg:
     bottom = t.number("bottom_m", 0.0, limits.max_depth_m, "m")
     if bottom <= top:
         raise ConfigError(t.source, t.field("bottom_m"), f"must be deeper than top_m ({top:g} m)")
-    yo = t.integer("yo_count", 0, 10000, default=1)
+    yo = t.integer("yo_count", 0, MAX_YO_COUNT, default=1)
     speed = t.number("speed_mps", 0.01, MAX_SPEED_MPS, "m/s")
     until = _until(t)
     if yo == 0 and math.isnan(until):
@@ -452,6 +463,13 @@ def parse_mission(data: dict[str, Any], source: str) -> Mission:
     raw_legs = data.get("leg")
     if not isinstance(raw_legs, list) or not raw_legs:
         raise ConfigError(source, "leg", "required: at least one [[leg]] with kind = argo | glide | surface")
+    if len(raw_legs) > MAX_LEGS:
+        raise ConfigError(
+            source,
+            "leg",
+            f"at most {MAX_LEGS} legs (the leg index is sent in {wl.describe(MAX_LEGS_FIELD)}, "
+            f"[0, {MAX_LEGS}]; got {len(raw_legs)})",
+        )
     legs: list[Leg] = []
     last_until = 0.0
     for i, raw in enumerate(raw_legs):

@@ -1,10 +1,17 @@
 """Parameters: one schema per subsystem (PX4 ``*_params.yaml`` style, as Python data).
 
 Each :class:`ParamDef` has a name with its subsystem prefix (<= 16 characters, the MAVLink PARAM id limit), a
-type, default, range, unit and description. :class:`ParamStore` holds the live values; ``set`` validates and
-returns a :class:`~firmware_py.results.CommandResult` (never raises: the MAVLink PARAM_SET handler calls it).
-``section(...)`` snapshots a subsystem into its frozen dataclass, which the subsystem reads on the hot path.
-The Markdown table in docs/parameters.md is generated from these schemas (:mod:`firmware_py.params_doc`).
+type, default, range, unit and description, and says when a new value takes effect: ``reboot=False``
+(applied live: :meth:`firmware_py.flight.FlightSoftware.set_param` hands it to the component that uses it at
+once) or ``reboot=True`` (read once at start-up; a live set is refused, because nothing would store it for
+the next boot, and PARAM_VALUE keeps reporting the value in force). A parameter whose value reaches a wire
+field (``wire``: an actuator target on the CAN bus, a period in a MAVLink message) has its range bounded by
+that field as the wire schema declares it (:mod:`firmware_py.wire_limits`); a declared bound of -inf/+inf
+means "the wire field's", a finite one outside it is an error at import. :class:`ParamStore` holds the live
+values; ``set`` validates and returns a :class:`~firmware_py.results.CommandResult` (never raises: the MAVLink
+PARAM_SET handler calls it). ``section(...)`` snapshots a subsystem into its frozen dataclass, which the
+subsystem reads on the hot path. The Markdown table in docs/parameters.md is generated from these schemas
+(:mod:`firmware_py.params_doc`).
 """
 
 from __future__ import annotations
@@ -14,11 +21,15 @@ from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any, TypeVar
 
+from firmware_py import wire_limits as wl
 from firmware_py.results import CommandResult
 from userinput.errors import ConfigError
 from userinput.toml_file import read_toml
 
-MAX_NAME_LEN = 16
+#: A parameter name must fit PARAM_VALUE.param_id (char[16] in the dialect).
+MAX_NAME_LEN = wl.max_param_name_len()
+#: ``(wire, message, field, scale)``: the parameter's value times ``scale`` is sent in that field.
+WireUse = tuple[str, str, str, float]
 
 
 @dataclass(frozen=True)
@@ -32,6 +43,10 @@ class ParamDef:
     max: float
     unit: str
     description: str
+    #: True: read at start-up only (a live set is refused); False: applied live.
+    reboot: bool = False
+    #: The wire fields the value reaches besides PARAM_VALUE (its range lies inside theirs).
+    wire: tuple[WireUse, ...] = ()
 
     def __post_init__(self) -> None:
         if len(self.name) > MAX_NAME_LEN:
@@ -54,8 +69,43 @@ class ParamDef:
         return CommandResult.ACCEPTED
 
 
-def _p(name: str, typ: type, default: float, lo: float, hi: float, unit: str, desc: str) -> ParamDef:
-    return ParamDef(name, typ, default, lo, hi, unit, desc)
+def wire_bounds(typ: type, wire: tuple[WireUse, ...]) -> tuple[float, float]:
+    """The range a parameter's values must keep to fit its wire fields (PARAM_VALUE's float included)."""
+    lo, hi = wl.wire_range(wl.PARAM_VALUE_FIELD)
+    if typ is int:  # an integer parameter travels in PARAM_VALUE's float32: exact only up to 2^24
+        lo, hi = -float(wl.FLOAT32_EXACT_INT), float(wl.FLOAT32_EXACT_INT)
+    for kind, message, field, scale in wire:
+        wlo, whi = wl.wire_range((kind, message, field))
+        lo, hi = max(lo, wlo / scale), min(hi, whi / scale)
+    return lo, hi
+
+
+def _p(
+    name: str,
+    typ: type,
+    default: float,
+    lo: float,
+    hi: float,
+    unit: str,
+    desc: str,
+    reboot: bool = False,
+    wire: tuple[WireUse, ...] = (),
+) -> ParamDef:
+    """A parameter; -inf/+inf bounds take the wire fields' (a finite bound outside them is an error)."""
+    wlo, whi = wire_bounds(typ, wire)
+    if lo < wlo or hi > whi:
+        if math.isinf(lo) and lo < 0.0:
+            lo = wlo
+        if math.isinf(hi) and hi > 0.0:
+            hi = whi
+        if lo < wlo or hi > whi:
+            raise ValueError(f"{name}: range [{lo}, {hi}] exceeds its wire fields' [{wlo}, {whi}]")
+    return ParamDef(name, typ, default, lo, hi, unit, desc, reboot, wire)
+
+
+_TICK_PERIOD_US: WireUse = ("mavlink", "DUV_SCHED_STATS", "tick_period_us", 1e6)
+_TARGET_M_B: WireUse = ("can", "BUOYANCY_CMD", "TARGET_M_B", 1.0)
+_TARGET_R_MRX: WireUse = ("can", "SHIFTER_CMD", "TARGET_R_MRX", 1.0)
 
 
 #: Subsystem -> its parameters. The prefix of each name is the subsystem's.
@@ -69,6 +119,10 @@ SCHEMAS: dict[str, tuple[ParamDef, ...]] = {
             1.0,
             "s",
             "Control rate group period (estimator, modes, controller)",
+            # the controllers' integration step and the estimator's filters are built on it at start-up;
+            # changing it under a running control law would step it
+            reboot=True,
+            wire=(_TICK_PERIOD_US,),
         ),
         _p(
             "SCH_HK_PER_S",
@@ -197,8 +251,26 @@ SCHEMAS: dict[str, tuple[ParamDef, ...]] = {
         ),
     ),
     "ACT": (
-        _p("ACT_MB_MIN_KG", float, -1.5, -5.0, 0.0, "kg", "Ballast target lower limit (most buoyant)"),
-        _p("ACT_MB_MAX_KG", float, 1.5, 0.0, 5.0, "kg", "Ballast target upper limit (heaviest)"),
+        _p(
+            "ACT_MB_MIN_KG",
+            float,
+            -1.5,
+            -math.inf,
+            0.0,
+            "kg",
+            "Ballast target lower limit (most buoyant)",
+            wire=(_TARGET_M_B,),
+        ),
+        _p(
+            "ACT_MB_MAX_KG",
+            float,
+            1.5,
+            0.0,
+            math.inf,
+            "kg",
+            "Ballast target upper limit (heaviest)",
+            wire=(_TARGET_M_B,),
+        ),
         _p(
             "ACT_MB_RATE",
             float,
@@ -208,8 +280,26 @@ SCHEMAS: dict[str, tuple[ParamDef, ...]] = {
             "kg/s",
             "Ballast rate limit (pump: 1.5 mL/s at 4500 dbar)",
         ),
-        _p("ACT_RMX_MIN_M", float, -0.21, -1.0, 0.0, "m", "Moving-mass position lower limit (from trim)"),
-        _p("ACT_RMX_MAX_M", float, 0.171, 0.0, 1.0, "m", "Moving-mass position upper limit (from trim)"),
+        _p(
+            "ACT_RMX_MIN_M",
+            float,
+            -0.21,
+            -math.inf,
+            0.0,
+            "m",
+            "Moving-mass position lower limit (from trim)",
+            wire=(_TARGET_R_MRX,),
+        ),
+        _p(
+            "ACT_RMX_MAX_M",
+            float,
+            0.171,
+            0.0,
+            math.inf,
+            "m",
+            "Moving-mass position upper limit (from trim)",
+            wire=(_TARGET_R_MRX,),
+        ),
         _p("ACT_RMX_RATE", float, 3e-3, 1e-5, 0.1, "m/s", "Moving-mass rate limit (shifter: 3 mm/s)"),
         _p("ACT_GAM_MIN_RAD", float, -1.5, -1.57, 0.0, "rad", "Eccentric-mass angle lower limit"),
         _p(
@@ -338,6 +428,10 @@ T = TypeVar("T")
 def all_defs() -> tuple[ParamDef, ...]:
     """Every parameter, in schema order (its position is its MAVLink PARAM index)."""
     return tuple(d for defs in SCHEMAS.values() for d in defs)
+
+
+if len(all_defs()) > wl.max_param_count():  # PARAM_VALUE.param_count / param_index number them
+    raise ValueError(f"{len(all_defs())} parameters: PARAM_VALUE can number {wl.max_param_count()}")
 
 
 class ParamStore:

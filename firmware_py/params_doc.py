@@ -36,13 +36,20 @@ def render() -> str:
         "Generated from `firmware_py/params.py` by `python -m firmware_py.params_doc`; do not edit by hand.",
         "Names are at most 16 characters (the MAVLink PARAM id limit).",
         "",
+        "*applied*: **live**: a PARAM_SET takes effect at once in the component that uses the value;",
+        "**reboot**: the value is read at start-up only (give it in the `--params` file); a PARAM_SET of it",
+        "is refused with a STATUSTEXT saying so and PARAM_VALUE keeps reporting the value in force.",
+        "*wire*: the CAN signal or MAVLink field the value reaches besides PARAM_VALUE; its range lies",
+        "inside that field's, as the DBC or the dialect declares it (`firmware_py/wire_limits.py`).",
+        "",
     ]
     for prefix, defs in SCHEMAS.items():
         lines.append(f"### {_SUBSYSTEM_TITLES[prefix]} (`{prefix}_*`)")
         lines.append("")
-        lines.append("| name | type | default | min | max | unit | description |")
-        lines.append("|---|---|---|---|---|---|---|")
+        lines.append("| name | type | default | min | max | unit | applied | wire | description |")
+        lines.append("|---|---|---|---|---|---|---|---|---|")
         for d in defs:
+            wire = ", ".join(f"{'CAN' if w[0] == 'can' else 'MAVLink'} {w[1]}.{w[2]}" for w in d.wire)
             row = [
                 f"`{d.name}`",
                 d.type.__name__,
@@ -50,6 +57,8 @@ def render() -> str:
                 _fmt(d.min),
                 _fmt(d.max),
                 d.unit or "-",
+                "reboot" if d.reboot else "live",
+                wire or "-",
                 d.description,
             ]
             lines.append("| " + " | ".join(row) + " |")

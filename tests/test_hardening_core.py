@@ -17,11 +17,13 @@ from hypothesis import strategies as st
 
 from firmware_py.estimator import ALPHA_TABLE_MAX_LEN, Estimator
 from firmware_py.events import EventId, EventRing
+from firmware_py.flight import build_flight_software
+from firmware_py.mission import load_mission
 from firmware_py.modes import TRANSITIONS, ModeEvent, ModeMachine
 from firmware_py.params import SCHEMAS, ParamStore
 from firmware_py.params import EstParams as _EstParams
 from protocol.enums import DuvMode
-from tests.helpers.mavlink_bench import Bench, feed_sensors
+from tests.helpers.mavlink_bench import MISSION, Bench, feed_sensors
 from userinput.errors import MAX_PART_CHARS, ConfigError
 from userinput.toml_file import MAX_NESTING, read_toml
 
@@ -57,6 +59,16 @@ def test_every_parameter_across_its_range_then_ticks_stay_bounded(pdef: object) 
     bench.boot_to_surface()
     for value in _sweep_values(float(d.min), float(d.max), d.type is int):  # type: ignore[attr-defined]
         t0 = time.process_time()
+        if d.reboot:  # type: ignore[attr-defined]
+            # read at start-up only (a live set is refused, tests/test_hardening_params.py): boot with it
+            store = ParamStore()
+            assert store.set(d.name, value).name == "ACCEPTED"  # type: ignore[attr-defined]
+            fw = build_flight_software(load_mission(MISSION), store, auto_start=False)
+            for k in range(5):
+                feed_sensors(fw, k * 0.1)
+                fw.tick(k * 0.1)
+            assert time.process_time() - t0 < 2.0, (d.name, value)  # type: ignore[attr-defined]
+            continue
         result = bench.fw.set_param(bench.t_s, d.name, int(value) if d.type is int else value)  # type: ignore[attr-defined]
         assert result.name == "ACCEPTED", (d.name, value)  # type: ignore[attr-defined]
         bench.run(0.5)

@@ -2,7 +2,10 @@
 
 PARAM_REQUEST_LIST answers with every PARAM_VALUE, :data:`PARAMS_PER_SERVICE` per service call;
 PARAM_REQUEST_READ by index or name; PARAM_SET goes through ``fw.set_param`` (the schema's range, NaN and inf
-refused there) and is answered with the value in force.
+refused there) and is answered with the value in force. A reboot-required parameter is refused live with a
+STATUSTEXT saying so (PARAM_VALUE then still reports the value in force). A name from the link is echoed in a
+STATUSTEXT only after :func:`printable` (control characters and bytes beyond ASCII become ``?``: a ground
+station's console must not receive terminal escapes).
 """
 
 from __future__ import annotations
@@ -24,6 +27,11 @@ _mod = pm.mavlink_module()
 PARAMS_PER_SERVICE: Final[int] = 10
 
 TextFn = Callable[[Severity | int, str], None]
+
+
+def printable(text: str, limit: int = 16) -> str:
+    """``text`` with each character outside printable ASCII (0x20-0x7e) made ``?``, cut to ``limit``."""
+    return "".join(c if " " <= c <= "~" else "?" for c in text[:limit])
 
 
 def float32_as_typed(value: float) -> float:
@@ -85,7 +93,7 @@ class ParameterService:
         if name in params.index:
             self._param_value(params.index[name])
         else:
-            self._text(Severity.WARNING, f"unknown parameter {name}")
+            self._text(Severity.WARNING, f"unknown parameter {printable(name)}")
 
     def set(self, t_s: float, msg: Any) -> None:
         """PARAM_SET through ``fw.set_param``; answered with the value in force."""
@@ -94,7 +102,7 @@ class ParameterService:
         c = self.counters
         if name not in params.index:
             c.params_rejected += 1
-            self._text(Severity.WARNING, f"unknown parameter {name}")
+            self._text(Severity.WARNING, f"unknown parameter {printable(name)}")
             return
         value = float32_as_typed(float(msg.param_value))
         result = self.fw.set_param(t_s, name, value)
@@ -103,5 +111,9 @@ class ParameterService:
         else:
             c.params_rejected += 1
             d = params.defs[name]
-            self._text(Severity.WARNING, f"{name}={value:g} rejected: [{d.min:g}, {d.max:g}]")
+            if d.reboot and d.check(value) is CommandResult.ACCEPTED:
+                # valid, but read at start-up only (set it in the --params file): say so; the old value stays
+                self._text(Severity.WARNING, f"{name}={value:g}: reboot-required, refused")
+            else:
+                self._text(Severity.WARNING, f"{name}={value:g} rejected: [{d.min:g}, {d.max:g}]")
         self._param_value(params.index[name])  # the value now in force (unchanged when rejected)
