@@ -253,6 +253,8 @@ class FirmwareCanNode:
         v[F.FW_HEARTBEAT.MODE] = float(int(self.fw.mode))
         v[F.FW_HEARTBEAT.FAULTS] = float(tm.faults_latched & 0xFFFF)
         v[F.FW_HEARTBEAT.LEG] = float(min(max(tm.leg_index, 0), 255))
+        # emit() fills COUNTER and SEQ: the freshness value the safety node's watchdog insists goes up, so a
+        # loop of recorded heartbeats cannot stand in for a firmware that stopped
         self.tx_hb.emit()
         v = self.tx_node_hb.values
         v[0] = float(NodeId.FIRMWARE)

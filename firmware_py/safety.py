@@ -12,6 +12,13 @@ Evidence discipline (a single bad frame must not release the weight):
 * every frame goes through a protocol :class:`~protocol.can.health.Receiver` (length, CRC, range, rolling
   counter freshness; rejects counted by reason in :attr:`SafetyNode.rx`), SYNC also through
   :class:`~protocol.can.sync.SyncGuard` (no time leaps);
+* the watchdog counts only a heartbeat whose freshness value (FW_HEARTBEAT.SEQ * 16 + COUNTER, 20 bits)
+  moves forward past the last one taken: a firmware that stopped is "firmware silent" after ``timeout_s``
+  however its recorded heartbeats are replayed (a loop of the last 16 keeps the 4-bit counter consecutive;
+  each is REPLAYED here). DEPTH and DROP_WEIGHT_STATUS carry SEQ too: a looped DEPTH recording cannot
+  stand in for a sensor that stopped, nor hide a real descent behind old samples. A firmware that restarts
+  counts from 1 again (exactly what a replay of its boot looks like): it is followed once its count passes
+  the last one taken, i.e. after as long as its previous run lasted; longer than ``timeout_s``, it trips;
 * the depth trips only after :data:`DEPTH_TRIP_FRAMES` consecutive over-limit DEPTH frames spanning at least
   :data:`DEPTH_TRIP_S`, each plausible: within :data:`MAX_DEPTH_RATE_DBAR_S` of the last plausible sample
   for the time between them (a hull cannot move faster), implausible ones are counted and restart the run;

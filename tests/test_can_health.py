@@ -43,7 +43,7 @@ def _frame(name: str, values: list[float], counter: int = 0) -> bytes:
 
 def test_reference_crc_agrees_with_the_codec() -> None:
     assert _crc_ref(b"123456789") == 0x4B
-    data = _frame("FW_HEARTBEAT", [3.0, 5.0, 2.0], 9)
+    data = _frame("FW_HEARTBEAT", [3.0, 5.0, 2.0, 1.0], 9)
     fid = CODECS["FW_HEARTBEAT"].frame_id
     assert data[-1] == _crc_ref(bytes([fid & 0xFF, fid >> 8]) + data[:-1])
 

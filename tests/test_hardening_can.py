@@ -52,12 +52,9 @@ def test_a_frame_replayed_2_to_15_transmissions_late_is_refused(age: int) -> Non
         assert rx.feed(fid, wire[-1], k * period) == OK
     replay = wire[n - 1 - age]
     status = rx.feed(fid, replay, (n - 1) * period)
-    if age == 15:
-        # the 4-bit counter's blind spot: 15 late is the next counter value; it is taken, and the genuine
-        # frame that follows is then refused as a repeat (documented in docs/security.md)
-        assert accepted(status)
-        return
-    assert status == REPLAYED  # before the fix: accepted (MISSING) for every age but 16 * n
+    # before the fix: accepted (MISSING) for every age but 16 * n; 15 late (the next counter value, the 4-bit
+    # counter's blind spot) is refused since DEPTH carries SEQ (tests/test_hardening_replay.py)
+    assert status == REPLAYED
     assert rx.values["DEPTH"][0] == 100.0 + n - 1  # the values were not touched
     tx.emit()  # the stream goes on unharmed
     assert rx.feed(fid, wire[-1], n * period) == OK

@@ -28,7 +28,8 @@ def test_safety_node_releases_the_drop_weight_when_the_firmware_falls_silent() -
     for step in range(600):  # 60 s at 10 Hz; the firmware's heartbeat stops at 10 s
         t = step * 0.1
         if t < 10.0:
-            node.handle(*_frame("FW_HEARTBEAT", step % 16, MODE=2))
+            # a live firmware's heartbeat: its freshness value SEQ * 16 + COUNTER goes up by one each time
+            node.handle(*_frame("FW_HEARTBEAT", step % 16, MODE=2, SEQ=step // 16))
         node.handle(*_frame("SYNC", step % 16, STEP=step, SIM_TIME=t))  # SYNC is protected: counter
         # A heartbeat is stamped with the last SYNC's time (the node's clock): the trip comes within one step
         # of 30 s after the last heartbeat (9.9 s), never earlier.

@@ -10,6 +10,12 @@ DBC conventions this module relies on (checked at import; a DBC that breaks them
 - every signal little-endian, byte aligned, 8/16/24/32 bits, laid out contiguously from bit 0;
 - end-to-end protected frames end with ``COUNTER`` (8-bit slot, 4-bit value in the low nibble) and ``CRC``
   (the last byte); see :mod:`protocol.can.crc`;
+- an end-to-end frame a safety function trusts also carries ``SEQ`` right before ``COUNTER`` (unsigned,
+  16/24/32 bits, scale 1, offset 0, full range): the rolling counter's wrap count, so that the freshness value
+  ``SEQ * 16 + COUNTER`` (modulo ``16 << bits``) increases by one per transmission. The 4-bit counter alone
+  repeats every 16 frames: a loop of the last 16 frames, or one frame replayed exactly 15 late, looked fresh.
+  :class:`~protocol.can.tx.TxFrame` fills it, :class:`~protocol.can.health.Receiver` refuses a frame whose
+  freshness value does not increase;
 - the signal attribute ``DuvRangePolicy`` says what happens outside [minimum, maximum]:
   ``Reject`` (default; decode drops the frame with OUT_OF_RANGE), ``Saturate`` (decode clamps and returns
   SATURATED), ``Wrap`` (angles: encode and decode wrap modulo the range). Encoding always saturates at the DBC
@@ -38,6 +44,7 @@ DBC_PATH: Final = Path(__file__).resolve().parent.parent / "duv.dbc"
 DROP_WEIGHT_ARM_KEY: Final = 0x5AFE0D0A
 
 COUNTER_SIGNAL: Final = "COUNTER"
+SEQ_SIGNAL: Final = "SEQ"
 CRC_SIGNAL: Final = "CRC"
 COUNTER_MODULO: Final = 16
 
@@ -133,6 +140,14 @@ class FrameCodec:
         self.signals: tuple[SignalSpec, ...] = self._build_specs(message, policy_names)
         self.signal_names: tuple[str, ...] = tuple([spec.name for spec in self.signals])
         self._index: dict[str, int] = {n: i for i, n in enumerate(self.signal_names)}
+        #: Position of SEQ in the values (-1: the frame has none) and the modulo of the freshness value
+        #: ``SEQ * 16 + COUNTER`` (0 without SEQ); see the module docstring.
+        self.seq_index: int = -1
+        self.freshness_modulo: int = 0
+        if SEQ_SIGNAL in self.signal_names:
+            seq = self.signals[-1]
+            self.seq_index = len(self.signals) - 1
+            self.freshness_modulo = COUNTER_MODULO << seq.bits
         self.source: str = _generate(self)
         namespace: dict[str, Any] = {
             "_pack_into": struct.Struct(_layout(self)).pack_into,
@@ -159,6 +174,21 @@ class FrameCodec:
         names = [s.name for s in message.signals]
         if self.has_crc and names[-2:] != [COUNTER_SIGNAL, CRC_SIGNAL]:
             raise ConfigError(where, "signals", "an end-to-end frame must end with COUNTER then CRC")
+        if SEQ_SIGNAL in names:
+            seq = message.get_signal_by_name(SEQ_SIGNAL)
+            if not self.has_crc or names[-3:-2] != [SEQ_SIGNAL]:
+                raise ConfigError(where, SEQ_SIGNAL, "must come right before COUNTER in an end-to-end frame")
+            if (
+                seq.length < 16
+                or seq.is_signed
+                or float(seq.scale) != 1.0
+                or float(seq.offset) != 0.0
+                or (seq.minimum is not None and float(seq.minimum) != 0.0)
+                or (seq.maximum is not None and float(seq.maximum) != float((1 << seq.length) - 1))
+            ):
+                raise ConfigError(
+                    where, SEQ_SIGNAL, "must be unsigned, >= 16 bits, scale 1, offset 0, full range"
+                )
         bit = 0
         specs: list[SignalSpec] = []
         for sig in message.signals:

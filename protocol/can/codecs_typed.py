@@ -13,7 +13,7 @@ from typing import Any
 from protocol.can.crc import TABLE8 as _T8
 from protocol.can.crc import TABLE16 as _T16
 
-BODY_SHA256 = "5fcbb68e0e2f8af3d6fb2abf5666f635da62f80e1916755b57ae950562da9a6f"
+BODY_SHA256 = "e0ccfc0dcb0356c68dbc447b574067ac536be3dd3ca50362c50ad73d9e71a9f2"
 
 Buffer = bytes | bytearray | memoryview
 
@@ -244,6 +244,7 @@ def _decode_DROP_WEIGHT_CMD(data: bytes, values: list[float]) -> int:
 def encode_LEAK(values: Sequence[float], buf: bytearray, counter: int = 0) -> None:
     x0: float = values[0]
     x1: float = values[1]
+    x2: float = values[2]
     r0: int
     if 0.0 <= x0 <= 255.0:
         r0 = _rhe(x0)
@@ -262,15 +263,29 @@ def encode_LEAK(values: Sequence[float], buf: bytearray, counter: int = 0) -> No
         r1 = 0
     else:
         r1 = 0
+    r2: int
+    if 0.0 <= x2 <= 65535.0:
+        r2 = _rhe(x2)
+    elif x2 > 65535.0:
+        r2 = 65535
+    elif x2 < 0.0:
+        r2 = 0
+    else:
+        r2 = 0
     b0 = r0 & 255
     b1 = r1 & 255
-    b2 = counter & 15
+    b2 = r2 & 255
+    b3 = (r2 >> 8) & 255
+    b4 = counter & 15
     buf[0] = b0
     buf[1] = b1
     buf[2] = b2
+    buf[3] = b3
+    buf[4] = b4
     c = _T16[((b0 << 8) | b1) ^ 27904]
-    c = _T8[c ^ b2]
-    buf[3] = c ^ 255
+    c = _T16[((b2 << 8) | b3) ^ (c << 8)]
+    c = _T8[c ^ b4]
+    buf[5] = c ^ 255
 
 
 def decode_LEAK(data: Buffer, values: list[float]) -> int:
@@ -278,14 +293,17 @@ def decode_LEAK(data: Buffer, values: list[float]) -> int:
 
 
 def _decode_LEAK(data: bytes, values: list[float]) -> int:
-    if len(data) != 4:
+    if len(data) != 6:
         return 3
     b0 = data[0]
     b1 = data[1]
     b2 = data[2]
+    b3 = data[3]
+    b4 = data[4]
     c = _T16[((b0 << 8) | b1) ^ 27904]
-    c = _T8[c ^ b2]
-    if c ^ 255 != data[3]:
+    c = _T16[((b2 << 8) | b3) ^ (c << 8)]
+    c = _T8[c ^ b4]
+    if c ^ 255 != data[5]:
         return 4
     st = 0
     r0 = b0
@@ -296,15 +314,18 @@ def _decode_LEAK(data: bytes, values: list[float]) -> int:
     elif r1 < 0:
         r1 = 0
         st = 1
+    r2 = b2 | (b3 << 8)
     values[0] = r0 * 1.0
     values[1] = r1 * 1.0
-    _CODEC_LEAK.last_counter = b2 & 15
+    values[2] = r2 * 1.0
+    _CODEC_LEAK.last_counter = b4 & 15
     return st
 
 
 def encode_DROP_WEIGHT_STATUS(values: Sequence[float], buf: bytearray, counter: int = 0) -> None:
     x0: float = values[0]
     x1: float = values[1]
+    x2: float = values[2]
     r0: int
     if 0.0 <= x0 <= 3.0:
         r0 = _rhe(x0)
@@ -323,15 +344,29 @@ def encode_DROP_WEIGHT_STATUS(values: Sequence[float], buf: bytearray, counter: 
         r1 = 0
     else:
         r1 = 0
+    r2: int
+    if 0.0 <= x2 <= 65535.0:
+        r2 = _rhe(x2)
+    elif x2 > 65535.0:
+        r2 = 65535
+    elif x2 < 0.0:
+        r2 = 0
+    else:
+        r2 = 0
     b0 = r0 & 255
     b1 = r1 & 255
-    b2 = counter & 15
+    b2 = r2 & 255
+    b3 = (r2 >> 8) & 255
+    b4 = counter & 15
     buf[0] = b0
     buf[1] = b1
     buf[2] = b2
+    buf[3] = b3
+    buf[4] = b4
     c = _T16[((b0 << 8) | b1) ^ 8448]
-    c = _T8[c ^ b2]
-    buf[3] = c ^ 255
+    c = _T16[((b2 << 8) | b3) ^ (c << 8)]
+    c = _T8[c ^ b4]
+    buf[5] = c ^ 255
 
 
 def decode_DROP_WEIGHT_STATUS(data: Buffer, values: list[float]) -> int:
@@ -339,14 +374,17 @@ def decode_DROP_WEIGHT_STATUS(data: Buffer, values: list[float]) -> int:
 
 
 def _decode_DROP_WEIGHT_STATUS(data: bytes, values: list[float]) -> int:
-    if len(data) != 4:
+    if len(data) != 6:
         return 3
     b0 = data[0]
     b1 = data[1]
     b2 = data[2]
+    b3 = data[3]
+    b4 = data[4]
     c = _T16[((b0 << 8) | b1) ^ 8448]
-    c = _T8[c ^ b2]
-    if c ^ 255 != data[3]:
+    c = _T16[((b2 << 8) | b3) ^ (c << 8)]
+    c = _T8[c ^ b4]
+    if c ^ 255 != data[5]:
         return 4
     st = 0
     r0 = b0
@@ -355,9 +393,11 @@ def _decode_DROP_WEIGHT_STATUS(data: bytes, values: list[float]) -> int:
     r1 = b1
     if r1 < 0 or r1 > 10:
         return 5
+    r2 = b2 | (b3 << 8)
     values[0] = r0 * 1.0
     values[1] = r1 * 1.0
-    _CODEC_DROP_WEIGHT_STATUS.last_counter = b2 & 15
+    values[2] = r2 * 1.0
+    _CODEC_DROP_WEIGHT_STATUS.last_counter = b4 & 15
     return st
 
 
@@ -444,6 +484,7 @@ def encode_FW_HEARTBEAT(values: Sequence[float], buf: bytearray, counter: int = 
     x0: float = values[0]
     x1: float = values[1]
     x2: float = values[2]
+    x3: float = values[3]
     r0: int
     if 0.0 <= x0 <= 10.0:
         r0 = _rhe(x0)
@@ -471,20 +512,34 @@ def encode_FW_HEARTBEAT(values: Sequence[float], buf: bytearray, counter: int = 
         r2 = 0
     else:
         r2 = 0
+    r3: int
+    if 0.0 <= x3 <= 65535.0:
+        r3 = _rhe(x3)
+    elif x3 > 65535.0:
+        r3 = 65535
+    elif x3 < 0.0:
+        r3 = 0
+    else:
+        r3 = 0
     b0 = r0 & 255
     b1 = r1 & 255
     b2 = (r1 >> 8) & 255
     b3 = r2 & 255
-    b4 = counter & 15
+    b4 = r3 & 255
+    b5 = (r3 >> 8) & 255
+    b6 = counter & 15
     buf[0] = b0
     buf[1] = b1
     buf[2] = b2
     buf[3] = b3
     buf[4] = b4
+    buf[5] = b5
+    buf[6] = b6
     c = _T16[((b0 << 8) | b1) ^ 37888]
     c = _T16[((b2 << 8) | b3) ^ (c << 8)]
-    c = _T8[c ^ b4]
-    buf[5] = c ^ 255
+    c = _T16[((b4 << 8) | b5) ^ (c << 8)]
+    c = _T8[c ^ b6]
+    buf[7] = c ^ 255
 
 
 def decode_FW_HEARTBEAT(data: Buffer, values: list[float]) -> int:
@@ -492,17 +547,20 @@ def decode_FW_HEARTBEAT(data: Buffer, values: list[float]) -> int:
 
 
 def _decode_FW_HEARTBEAT(data: bytes, values: list[float]) -> int:
-    if len(data) != 6:
+    if len(data) != 8:
         return 3
     b0 = data[0]
     b1 = data[1]
     b2 = data[2]
     b3 = data[3]
     b4 = data[4]
+    b5 = data[5]
+    b6 = data[6]
     c = _T16[((b0 << 8) | b1) ^ 37888]
     c = _T16[((b2 << 8) | b3) ^ (c << 8)]
-    c = _T8[c ^ b4]
-    if c ^ 255 != data[5]:
+    c = _T16[((b4 << 8) | b5) ^ (c << 8)]
+    c = _T8[c ^ b6]
+    if c ^ 255 != data[7]:
         return 4
     st = 0
     r0 = b0
@@ -510,10 +568,12 @@ def _decode_FW_HEARTBEAT(data: bytes, values: list[float]) -> int:
         return 5
     r1 = b1 | (b2 << 8)
     r2 = b3
+    r3 = b4 | (b5 << 8)
     values[0] = r0 * 1.0
     values[1] = r1 * 1.0
     values[2] = r2 * 1.0
-    _CODEC_FW_HEARTBEAT.last_counter = b4 & 15
+    values[3] = r3 * 1.0
+    _CODEC_FW_HEARTBEAT.last_counter = b6 & 15
     return st
 
 
@@ -1061,6 +1121,7 @@ def _decode_MASS_STATUS(data: bytes, values: list[float]) -> int:
 def encode_DEPTH(values: Sequence[float], buf: bytearray, counter: int = 0) -> None:
     x0: float = values[0]
     x1: float = values[1]
+    x2: float = values[2]
     r0: int
     if -10.0 <= x0 <= 7000.0:
         r0 = _rhe((x0 - -10.0) / 0.01)
@@ -1079,20 +1140,34 @@ def encode_DEPTH(values: Sequence[float], buf: bytearray, counter: int = 0) -> N
         r1 = 0
     else:
         r1 = 0
+    r2: int
+    if 0.0 <= x2 <= 65535.0:
+        r2 = _rhe(x2)
+    elif x2 > 65535.0:
+        r2 = 65535
+    elif x2 < 0.0:
+        r2 = 0
+    else:
+        r2 = 0
     b0 = r0 & 255
     b1 = (r0 >> 8) & 255
     b2 = (r0 >> 16) & 255
     b3 = r1 & 255
-    b4 = counter & 15
+    b4 = r2 & 255
+    b5 = (r2 >> 8) & 255
+    b6 = counter & 15
     buf[0] = b0
     buf[1] = b1
     buf[2] = b2
     buf[3] = b3
     buf[4] = b4
+    buf[5] = b5
+    buf[6] = b6
     c = _T16[((b0 << 8) | b1) ^ 31488]
     c = _T16[((b2 << 8) | b3) ^ (c << 8)]
-    c = _T8[c ^ b4]
-    buf[5] = c ^ 255
+    c = _T16[((b4 << 8) | b5) ^ (c << 8)]
+    c = _T8[c ^ b6]
+    buf[7] = c ^ 255
 
 
 def decode_DEPTH(data: Buffer, values: list[float]) -> int:
@@ -1100,17 +1175,20 @@ def decode_DEPTH(data: Buffer, values: list[float]) -> int:
 
 
 def _decode_DEPTH(data: bytes, values: list[float]) -> int:
-    if len(data) != 6:
+    if len(data) != 8:
         return 3
     b0 = data[0]
     b1 = data[1]
     b2 = data[2]
     b3 = data[3]
     b4 = data[4]
+    b5 = data[5]
+    b6 = data[6]
     c = _T16[((b0 << 8) | b1) ^ 31488]
     c = _T16[((b2 << 8) | b3) ^ (c << 8)]
-    c = _T8[c ^ b4]
-    if c ^ 255 != data[5]:
+    c = _T16[((b4 << 8) | b5) ^ (c << 8)]
+    c = _T8[c ^ b6]
+    if c ^ 255 != data[7]:
         return 4
     st = 0
     r0 = b0 | (b1 << 8) | (b2 << 16)
@@ -1123,9 +1201,11 @@ def _decode_DEPTH(data: bytes, values: list[float]) -> int:
     r1 = b3
     if r1 < 0 or r1 > 4:
         return 5
+    r2 = b4 | (b5 << 8)
     values[0] = r0 * 0.01 + -10.0
     values[1] = r1 * 1.0
-    _CODEC_DEPTH.last_counter = b4 & 15
+    values[2] = r2 * 1.0
+    _CODEC_DEPTH.last_counter = b6 & 15
     return st
 
 

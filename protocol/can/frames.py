@@ -37,9 +37,10 @@ class LEAK:
 
     NAME: Final = "LEAK"
     FRAME_ID: Final = 0x012
-    LENGTH: Final = 4
+    LENGTH: Final = 6
     FLAGS: Final = 0
     HUMIDITY: Final = 1
+    SEQ: Final = 2
 
 
 class DROP_WEIGHT_STATUS:  # noqa: N801 - named as in the DBC
@@ -47,9 +48,10 @@ class DROP_WEIGHT_STATUS:  # noqa: N801 - named as in the DBC
 
     NAME: Final = "DROP_WEIGHT_STATUS"
     FRAME_ID: Final = 0x013
-    LENGTH: Final = 4
+    LENGTH: Final = 6
     STATE: Final = 0
     SOURCE: Final = 1
+    SEQ: Final = 2
 
 
 class SAFETY_HEARTBEAT:  # noqa: N801 - named as in the DBC
@@ -64,14 +66,17 @@ class SAFETY_HEARTBEAT:  # noqa: N801 - named as in the DBC
 
 
 class FW_HEARTBEAT:  # noqa: N801 - named as in the DBC
-    """0x015: Firmware heartbeat, once per control tick; the safety node's watchdog listens to it."""
+    """0x015: Firmware heartbeat (1 Hz; cycle time = the fastest it may be sent); the safety node's
+    watchdog listens to it.
+    """
 
     NAME: Final = "FW_HEARTBEAT"
     FRAME_ID: Final = 0x015
-    LENGTH: Final = 6
+    LENGTH: Final = 8
     MODE: Final = 0
     FAULTS: Final = 1
     LEG: Final = 2
+    SEQ: Final = 3
 
 
 class SYNC:
@@ -154,9 +159,10 @@ class DEPTH:
 
     NAME: Final = "DEPTH"
     FRAME_ID: Final = 0x200
-    LENGTH: Final = 6
+    LENGTH: Final = 8
     PRESSURE: Final = 0
     STATUS: Final = 1
+    SEQ: Final = 2
 
 
 class AHRS_QUAT:  # noqa: N801 - named as in the DBC

@@ -12,9 +12,17 @@ only when at least ``(d - 1) / 2`` periods have passed since that one (``d - 1``
 ``d`` periods must have gone by). Anything else is REPLAYED: a copy of a frame 2 to 15 transmissions old,
 replayed between two genuine frames, is refused. After a real gap longer than the window the receiver
 resynchronises on :data:`RESYNC_FRAMES` consecutive frames whose counters follow each other, or once the
-frame has gone stale. The 4-bit counter cannot tell a frame replayed exactly 15 transmissions late, right
-before the genuine one, from that genuine one: it is accepted and the genuine frame is then REPEATED (one
-period of old values; a longer counter or a MAC would be needed to do better).
+frame has gone stale.
+
+The 4-bit counter repeats every 16 frames: it cannot tell a frame replayed exactly 15 transmissions late,
+right before the genuine one, from that genuine one, and a loop of a sender's last 16 frames keeps it
+consecutive forever. Frames that carry ``SEQ`` (the counter's wrap count; :mod:`protocol.can.codec`) are
+also checked on their freshness value ``SEQ * 16 + COUNTER``: it must move forward (by less than half its
+modulo) past the last accepted one, and by no more than the time since then allows (``ahead - 1`` frames
+lost need ``(ahead - 1) / 2`` of the sender's shortest intervals); anything else is REPLAYED. The baseline
+survives staleness (a replay cannot wait for a stale frame and start over); only a new Receiver forgets it.
+A sender that restarts counts from 1 again, exactly what a replay of its boot looks like: it is followed
+once its freshness value passes the last one taken (after as many frames as its previous run sent).
 
 Usage on a hot path::
 
@@ -62,6 +70,7 @@ class FrameHealth:
         "counts",
         "resync_counter",
         "resync_run",
+        "last_fresh",
     )
 
     def __init__(self, codec: FrameCodec, timeout_s: float | None) -> None:
@@ -81,6 +90,8 @@ class FrameHealth:
         #: Counter of the last frame refused as REPLAYED, and how many in a row followed each other.
         self.resync_counter = -1
         self.resync_run = 0
+        #: Freshness value SEQ * 16 + COUNTER of the last accepted frame (-1: none yet, or no SEQ).
+        self.last_fresh = -1
 
     def age_s(self, t_s: float) -> float:
         """Time since the last accepted frame (inf before the first)."""
@@ -110,8 +121,11 @@ class Receiver:
         #: Totals per status over all frames, including UNKNOWN_ID and STALE.
         self.counts = [0] * N_STATUS
         # frame id -> (codec, its decoder, whether it is end-to-end protected, values, scratch for end-to-end
-        # frames, health); the decoder and the flag read once: each read of a codec's field is a dict lookup
-        self._slots: dict[int, tuple[FrameCodec, DecodeFn, bool, list[float], list[float], FrameHealth]] = {}
+        # frames, health, SEQ index or -1, freshness modulo); the decoder and the flags read once: each read
+        # of a codec's field is a dict lookup
+        self._slots: dict[
+            int, tuple[FrameCodec, DecodeFn, bool, list[float], list[float], FrameHealth, int, int]
+        ] = {}
         for name in names:
             codec = CODECS[name]
             timeout = overrides.get(name, _default_timeout(codec, timeout_periods))
@@ -119,7 +133,16 @@ class Receiver:
             values = codec.new_values()
             self.values[name] = values
             self.health[name] = health
-            slot = (codec, codec.decode_into, codec.has_crc, values, codec.new_values(), health)
+            slot = (
+                codec,
+                codec.decode_into,
+                codec.has_crc,
+                values,
+                codec.new_values(),
+                health,
+                codec.seq_index,
+                codec.freshness_modulo,
+            )
             self._slots[codec.frame_id] = slot
         self._polled = tuple(h for h in self.health.values() if h.timeout_s is not None)
 
@@ -129,25 +152,38 @@ class Receiver:
         if slot is None:
             self.counts[UNKNOWN_ID] += 1
             return UNKNOWN_ID
-        codec, decode, has_crc, values, scratch, health = slot
+        codec, decode, has_crc, values, scratch, health, seq_index, modulo = slot
         if has_crc:
             # Decode into scratch first: a repeated frame must not touch the values.
             status = decode(data, scratch)
             if status <= SATURATED:
                 counter = codec.last_counter
                 last = health.last_counter
+                lost = 0
                 if last >= 0:
                     delta = (counter - last) % COUNTER_MODULO
                     if delta == 0:
                         status = REPEATED
                     elif not self._fresh(codec, health, delta, t_s) and not self._resync(health, counter):
                         status = REPLAYED
-                    elif delta > 1:
-                        health.counts[MISSING] += delta - 1
-                        self.counts[MISSING] += delta - 1
+                    else:
+                        lost = delta - 1
+                if seq_index >= 0 and status != REPEATED and status != REPLAYED:
+                    fresh = int(scratch[seq_index]) * COUNTER_MODULO + counter
+                    if health.last_fresh >= 0:
+                        ahead = (fresh - health.last_fresh) % modulo
+                        if ahead == 0 or 2 * ahead >= modulo or not self._in_time(codec, health, ahead, t_s):
+                            status = REPLAYED
+                        else:
+                            lost = ahead - 1
+                    if status != REPLAYED:
+                        health.last_fresh = fresh
+                if status != REPEATED and status != REPLAYED:
+                    if lost > 0:
+                        health.counts[MISSING] += lost
+                        self.counts[MISSING] += lost
                         if status == OK:
                             status = MISSING
-                if status != REPEATED and status != REPLAYED:
                     health.last_counter = counter
                     health.resync_run = 0
                     values[:] = scratch
@@ -175,6 +211,18 @@ class Receiver:
         if delta == 1 or period is None or health.last_rx_s is None:
             return True
         return t_s - health.last_rx_s >= 0.5 * (delta - 1) * period
+
+    @staticmethod
+    def _in_time(codec: FrameCodec, health: FrameHealth, ahead: int, t_s: float) -> bool:
+        """A freshness value ``ahead`` of the last one is plausible for the time since it: ``ahead - 1``
+        frames lost need ``(ahead - 1) / 2`` of the sender's shortest intervals (a leap no clock allows is
+        refused: one frame must not lock out the genuine ones that follow)."""
+        if ahead == 1 or health.last_rx_s is None:
+            return True
+        fastest = codec.min_interval_s if codec.min_interval_s is not None else codec.cycle_time_s
+        if fastest is None:
+            return True
+        return t_s - health.last_rx_s >= 0.5 * (ahead - 1) * fastest
 
     @staticmethod
     def _resync(health: FrameHealth, counter: int) -> bool:
@@ -220,8 +268,20 @@ class Receiver:
         return self.counts[OK]
 
 
+def freshness_value(name: str, data: Buffer) -> int:
+    """The freshness value ``SEQ * 16 + COUNTER`` of one intact frame of ``name`` (-1: the frame has no SEQ,
+    or it does not decode). For tools and tests (fuzz oracles, replay checks); it allocates."""
+    codec = CODECS[name]
+    if codec.seq_index < 0:
+        return -1
+    values = codec.new_values()
+    if codec.decode_into(data, values) > SATURATED:
+        return -1
+    return int(values[codec.seq_index]) * COUNTER_MODULO + (data[len(data) - 2] & (COUNTER_MODULO - 1))
+
+
 def _default_timeout(codec: FrameCodec, periods: float) -> float | None:
     return None if codec.cycle_time_s is None else periods * codec.cycle_time_s
 
 
-__all__ = ["COUNTER_WINDOW", "RESYNC_FRAMES", "TIMEOUT_PERIODS", "FrameHealth", "Receiver"]
+__all__ = ["COUNTER_WINDOW", "RESYNC_FRAMES", "TIMEOUT_PERIODS", "FrameHealth", "Receiver", "freshness_value"]
