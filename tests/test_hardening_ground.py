@@ -129,14 +129,14 @@ def test_a_log_data_count_that_does_not_fit_its_chunk_is_ignored() -> None:
     log = onboard_log_bytes(300)
     rig = Rig(log, loss=0.0)
     dl = rig.downloader()
-    for _ in range(20):
+    while dl.size < 0:  # the LOG_ENTRY: the size is known, no chunk has been asked for yet
         rig.step(dl)
-    assert dl.size == len(log)
+    i = dl.have.index(0)
     spoof = pm.new_mavlink(pm.DUV_SYSTEM_ID_DEFAULT, 1)
-    frame = spoof.log_data_encode(SCIENCE_LOG_ID, 90 * 3, 200, bytes(90)).pack(spoof)  # count 200 > 90
+    frame = spoof.log_data_encode(SCIENCE_LOG_ID, 90 * i, 200, bytes(90)).pack(spoof)  # count 200 > 90
     before = len(dl.data)
     rig.station.feed(frame)
-    assert len(dl.data) == before  # a slice of 200 replaced by 90 bytes used to shift the whole log
+    assert len(dl.data) == before and not dl.have[i]  # a 200-byte slice set to 90 bytes shifted the log
     assert rig.run(dl, max_s=120.0) and bytes(dl.data) == log
 
 
