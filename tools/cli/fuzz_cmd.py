@@ -2,7 +2,8 @@
 
 ``can``, ``mavlink`` and ``files`` fuzz single inputs; ``sequence`` runs the Hypothesis state machines of
 :mod:`tools.fuzz.sequence_fuzz` (``--machine mavlink|can|both``; a case is one example, a sequence of rules)
-and ``paths`` the command-line path fuzz of :mod:`tools.fuzz.paths_fuzz`. Prints, per campaign, the cases run, crashes, hangs, accepted-but-invalid inputs (with the first few, and the
+and ``paths`` the command-line path fuzz of :mod:`tools.fuzz.paths_fuzz`. Prints, per campaign, the cases
+run, crashes, hangs, accepted-but-invalid inputs (with the first few, and the
 case number that reproduces each with the same seed), cases per second and the code's own reject counters.
 ``mavlink`` runs an unsigned and a signed link (``--link`` picks one). Exit 0 when every campaign is clean,
 1 when anything was found. Progress goes to stderr every 10 s.

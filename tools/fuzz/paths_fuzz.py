@@ -73,7 +73,7 @@ interval_s = 5.0
 
 @dataclass(frozen=True)
 class Command:
-    """One command under test: its argv for a path, whether the path is an output, whether a full run is fast."""
+    """One command under test: its argv for a path; is the path an output; is a full run fast."""
 
     name: str
     argv: Callable[[str, Path], list[str]]
@@ -110,7 +110,7 @@ def _commands() -> tuple[Command, ...]:
 
 
 def snapshot(root: Path) -> dict[str, tuple[str, str]]:
-    """Every entry under ``root`` (symlinks not followed): relative path -> (kind, content digest or target)."""
+    """Every entry under ``root`` (symlinks not followed): relative path -> (kind, digest or link target)."""
     out: dict[str, tuple[str, str]] = {}
     for dirpath, dirnames, filenames in os.walk(root, followlinks=False):
         for name in dirnames + filenames:

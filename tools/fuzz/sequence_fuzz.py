@@ -5,18 +5,18 @@ replayed after a restart, a heartbeat loop after the firmware died, one spoofed 
 expensive requests in one tick. Two :class:`hypothesis.stateful.RuleBasedStateMachine` s drive the real code:
 
 * :class:`MavlinkMachine`: the vehicle's MAVLink endpoint built *as the flight executable builds it*
-  (:class:`firmware_py.main_loop.GroundLink` from the parsed ``python -m firmware_py`` options, so whatever the
-  entry point wires, a signing store above all, is what is fuzzed), signed or unsigned, over an in-memory link
-  or a :class:`~firmware_py.udp_link.UdpLink` in ``udp:`` listen mode on loopback, with a ground station and an
-  attacker (on UDP: its own socket). Rules: ground commands and requests (captured), replay one (at once, late,
-  in a loop), reorder two, restart the firmware and its endpoint, echo one of the vehicle's own frames back,
-  ``LOG_REQUEST_LIST`` x N against a large onboard log, ``PARAM_SET`` of every parameter, a mission whose leg
-  count overflows MISSION_CURRENT's uint16.
-* :class:`CanMachine`: the firmware's CAN node (its core ticking on each SYNC), the safety node and a scripted
-  plant (every sensor frame the plant sends, GPS at the surface only) on one bus in simulated time. Rules: plant
-  steps, a dive with an optional GPS_POS injected while submerged and an optional spoofed first fix at the
-  surfacing, kill the firmware, replay captured FW_HEARTBEAT frames (once, late, the last 16 in a loop), replay
-  and reorder captured frames, restart the firmware.
+  (:class:`firmware_py.main_loop.GroundLink` from the parsed ``python -m firmware_py`` options, so whatever
+  the entry point wires, a signing store above all, is what is fuzzed), signed or unsigned, over an in-memory
+  link or a :class:`~firmware_py.udp_link.UdpLink` in ``udp:`` listen mode on loopback, with a ground station
+  and an attacker (on UDP: its own socket). Rules: ground commands and requests (captured), replay one (at
+  once, late, in a loop), reorder two, restart the firmware and its endpoint, echo one of the vehicle's own
+  frames back, ``LOG_REQUEST_LIST`` x N against a large onboard log, ``PARAM_SET`` of every parameter, a
+  mission whose leg count overflows MISSION_CURRENT's uint16.
+* :class:`CanMachine`: the firmware's CAN node (its core ticking on each SYNC), the safety node and a
+  scripted plant (every sensor frame the plant sends, GPS at the surface only) on one bus in simulated time.
+  Rules: plant steps, a dive with a GPS_POS injected while submerged or a spoofed first fix at the surfacing,
+  kill the firmware, replay captured FW_HEARTBEAT frames (once, late, the last 16 in a loop), replay and
+  reorder captured frames, restart the firmware.
 
 Oracles (each a key, see :data:`ORACLES`), written against behaviour that every version exposes:
 
@@ -109,7 +109,7 @@ MANY_LEGS: Final[int] = 65_536
 BIG_LOG_HOURS: Final[float] = 24.0
 
 
-class OracleFailure(AssertionError):
+class OracleFailure(AssertionError):  # noqa: N818 - a failure of the code under test, not of the fuzzer
     """An oracle saw the code under test misbehave: ``key`` (one of :data:`ORACLES`) and what it saw."""
 
     def __init__(self, key: str, detail: str) -> None:
@@ -452,17 +452,16 @@ class MavlinkMachine(_OracleMixin, RuleBasedStateMachine):
                     self.replies.append(m)
 
     def _service(self) -> None:
-        """One control tick and one endpoint service call; bytes read and CPU are measured, raises are found."""
+        """One control tick and one endpoint service call (bytes read, CPU and raises checked)."""
         self.t_s += STEP_S
         read0 = self.log_bytes_read
         cpu0 = time.process_time()
         try:
             self.fw.tick(self.t_s)
             self.ep.service(self.t_s)
-        except Exception:
-            self.check(
-                "raises", False, lambda: f"service at t={self.t_s:.1f} s raised {type(exc).__name__}: {exc}"
-            )
+        except Exception as exc:
+            msg = f"service at t={self.t_s:.1f} s raised {type(exc).__name__}: {exc}"
+            self.check("raises", False, lambda: msg)
             return  # found before (the oracle is off): the next call tries again
         cpu = time.process_time() - cpu0
         read = self.log_bytes_read - read0
@@ -471,7 +470,8 @@ class MavlinkMachine(_OracleMixin, RuleBasedStateMachine):
             "bounded",
             read <= size + 65_536,
             lambda: (
-                f"one service call read {read} bytes of a {size}-byte onboard log ({read / max(size, 1):.1f} x)"
+                f"one service call read {read} bytes of a {size}-byte onboard log "
+                f"({read / max(size, 1):.1f} x)"
             ),
         )
         self.check("bounded", cpu <= SERVICE_CPU_S, lambda: f"one service call used {cpu:.2f} s of CPU")
@@ -629,8 +629,9 @@ class MavlinkMachine(_OracleMixin, RuleBasedStateMachine):
             self.check(
                 "params",
                 close or rebooted,
-                lambda: (
-                    f"PARAM_SET {d.name}={new:g}: PARAM_VALUE says {echoed:g}, in force {now:g}, no reboot text"
+                lambda d=d, new=new, echoed=echoed, now=now: (  # type: ignore[misc]
+                    f"PARAM_SET {d.name}={new:g}: PARAM_VALUE says {echoed:g}, in force {now:g}, "
+                    "no reboot text"
                 ),
             )
 
@@ -709,8 +710,9 @@ class CanMachine(_OracleMixin, RuleBasedStateMachine):
             if self.alive:
                 self.node.handle(frame_id, data)
             self.safety.handle(frame_id, data)
-        except Exception:
-            self.check("raises", False, lambda: f"frame 0x{frame_id:03X} {data.hex()} raised {exc!r}")
+        except Exception as exc:
+            msg = f"frame 0x{frame_id:03X} {data.hex()} raised {exc!r}"
+            self.check("raises", False, lambda: msg)
             raise
 
     # ------------------------------------------------------------------ the plant
@@ -772,7 +774,8 @@ class CanMachine(_OracleMixin, RuleBasedStateMachine):
             ],
             speed <= PLAUSIBLE_CURRENT_MPS,
             lambda: (
-                f"current estimate {speed:.2f} m/s (n {cur.north_mps:.2f}, e {cur.east_mps:.2f}) in still water"
+                f"current estimate {speed:.2f} m/s (n {cur.north_mps:.2f}, e {cur.east_mps:.2f}) "
+                "in still water"
             ),
         )
 
