@@ -1,5 +1,5 @@
-"""``duv fields RUN_DIR [--out DIR] [--grid NX,NY,NZ] [--time T_S] [--depth MIN,MAX] [--iso-t/--iso-s L]
-[--estimator NAME] [--workers N | --scheduler ADDR]``."""
+"""``duv fields RUN_DIR|FILE... [--out DIR] [--grid NX,NY,NZ] [--time T_S|ISO] [--depth MIN,MAX]
+[--iso-t/--iso-s L] [--estimator NAME] [--workers N | --scheduler ADDR]``."""
 
 from __future__ import annotations
 
@@ -30,13 +30,45 @@ def _floats(text: str, option: str, n: int) -> tuple[float, ...]:
     return values
 
 
+def _time(text: str) -> float:
+    """``--time``: seconds since the package's epoch (:data:`tools.fields.readers.EPOCH`) or ISO 8601 UTC."""
+    import datetime as dt
+
+    from tools.fields.readers import EPOCH
+
+    try:
+        return float(text)
+    except ValueError:
+        pass
+    try:
+        when = dt.datetime.fromisoformat(text.strip().replace("Z", "+00:00"))
+    except ValueError:
+        raise ConfigError(
+            "--time", text, "must be seconds (T_S) or an ISO 8601 time (2019-07-22T12:00Z)"
+        ) from None
+    if when.tzinfo is None:
+        when = when.replace(tzinfo=dt.UTC)
+    return (when - EPOCH).total_seconds()
+
+
 def register(sub: Any) -> None:
     p = sub.add_parser("fields", help="reconstruct T/S/C fields from a run's CTD casts (kriging)")
-    p.add_argument("run_dir", metavar="RUN_DIR", help="run directory holding ctd.csv (and fleet.json)")
+    p.add_argument(
+        "run_dir",
+        nargs="+",
+        metavar="INPUT",
+        help="a run directory holding ctd.csv (and fleet.json), or data files: IOOS Glider DAC or OG1 "
+        "NetCDF, "
+        "Argo *_prof.nc, ctd.csv (each file a platform; --out required; see docs/fields.md)",
+    )
     p.add_argument("--out", default=None, help="output directory (default RUN_DIR/fields)")
     p.add_argument("--grid", default="40,40,100", metavar="NX,NY,NZ", help="grid nodes (default 40,40,100)")
     p.add_argument(
-        "--time", type=float, default=None, metavar="T_S", help="field time [s] (default: mid-run)"
+        "--time",
+        default=None,
+        metavar="T_S|ISO",
+        help="field time: seconds since 2021-04-24T00:00Z (a run's t = 0) or an ISO 8601 UTC time "
+        "(default: mid-data)",
     )
     p.add_argument("--depth", default=None, metavar="MIN,MAX", help="depth range [m] (default: the data's)")
     p.add_argument(
@@ -83,10 +115,10 @@ def run(args: argparse.Namespace) -> int:
         engine = EngineSpec(scheduler=args.scheduler, workers=args.workers)
     depth = _floats(args.depth, "--depth", 2) if args.depth is not None else None
     m = run_fields(
-        Path(args.run_dir),
+        Path(args.run_dir[0]) if len(args.run_dir) == 1 else [Path(p) for p in args.run_dir],
         Path(args.out) if args.out else None,
         shape=(nx, ny, nz),
-        t_s=args.time,
+        t_s=_time(args.time) if args.time is not None else None,
         depth_m=(depth[0], depth[1]) if depth is not None else None,
         iso_t=args.iso_t,
         iso_s=args.iso_s,
@@ -95,7 +127,7 @@ def run(args: argparse.Namespace) -> int:
         estimator=args.estimator or ESTIMATOR.name,
         engine=engine,
     )
-    out = Path(args.out) if args.out else Path(args.run_dir) / "fields"
+    out = Path(args.out) if args.out else Path(args.run_dir[0]) / "fields"
     print(
         f"{m['casts']} casts, {m['samples']} samples ({m['samples_below_50m']} below 50 m) -> {out} "
         f"in {m['fields_s']:.1f} s; estimator {m['estimator']['name']}, {m['engine']}"

@@ -130,9 +130,14 @@ def write_fields_nc(rec: Reconstruction, path: Path, lat0_deg: float, lon0_deg: 
     ds.to_netcdf(path, encoding=encoding)
 
 
-def write_profiles(samples: CtdSamples, nc_path: Path, csv_path: Path, title: str) -> int:
-    """The CTD casts as a CF ragged-array profile NetCDF and a CSV; returns the number of profiles."""
-    cast = split_casts(samples)
+def write_profiles(
+    samples: CtdSamples, nc_path: Path, csv_path: Path, title: str, cast: np.ndarray | None = None
+) -> int:
+    """The CTD casts as a CF ragged-array profile NetCDF and a CSV; returns the number of profiles.
+
+    ``cast``: each sample's cast when the data give it (:mod:`tools.fields.readers`), else split here.
+    """
+    cast = split_casts(samples) if cast is None else cast
     keep = cast >= 0
     order = np.lexsort((samples.t_s[keep], cast[keep]))
     idx = np.flatnonzero(keep)[order]

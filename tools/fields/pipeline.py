@@ -5,6 +5,7 @@ from __future__ import annotations
 import contextlib
 import json
 import time
+from collections.abc import Sequence
 from dataclasses import asdict
 from pathlib import Path
 from typing import Any
@@ -14,13 +15,15 @@ import numpy as np
 from hil.fleet import position_error_summary
 from sim.ocean import Ocean
 from tools.engine import EngineSpec, dask_client
+from tools.fields.archive_export import write_ngdac_profiles
 from tools.fields.derived import DERIVED_FROM, KRIGED, conductivity, grid_pressure_dbar
 from tools.fields.exports import write_fields_nc, write_profiles
 from tools.fields.isosurfaces import Isosurface, default_levels, isosurface, write_recording
 from tools.fields.kriging import Runner
 from tools.fields.parallel import dask_runner
 from tools.fields.plots import write_isosurfaces_png, write_sections, write_uncertainty
-from tools.fields.profiles import VARIABLES, BinnedProfiles, bin_profiles
+from tools.fields.profiles import VARIABLES, BinnedProfiles, bin_profiles, split_casts
+from tools.fields.readers import EPOCH, load_files
 from tools.fields.reconstruct import (
     CANDIDATES,
     ESTIMATOR,
@@ -110,8 +113,35 @@ def _parse_levels(text: str | None, source: str) -> list[float] | None:
         raise ConfigError(source, "LEVELS", f"must be comma-separated numbers (got {text!r})") from None
 
 
+def _load_inputs(
+    inputs: Path | Sequence[Path], out_dir: Path | None, positions: str
+) -> tuple[CtdSamples, RunMeta, np.ndarray | None, list[Path], Path, str, list[dict[str, Any]] | None]:
+    """A run directory (``ctd.csv`` + ``fleet.json``) or data files (:mod:`tools.fields.readers`).
+
+    Returns samples, metadata, the casts when the files give them, the input paths, the output directory,
+    a label for titles, and (data files only) what was read from each file.
+    """
+    paths = [inputs] if isinstance(inputs, Path) else [Path(p) for p in inputs]
+    if len(paths) == 1 and paths[0].is_dir():
+        run_dir = paths[0]
+        samples, meta = load_run(run_dir, positions)
+        return samples, meta, None, paths, out_dir or run_dir / "fields", run_dir.name, None
+    for p in paths:
+        if p.is_dir():
+            raise ConfigError(
+                str(p), "INPUT", "give one run directory or data files, not a directory among files"
+            )
+    if positions != "reported":
+        raise ConfigError("--positions", positions, "needs a run directory (data files have no truth track)")
+    if out_dir is None:
+        raise ConfigError("--out", "(none)", "is required when the input is data files (no run directory)")
+    data = load_files(paths)
+    label = paths[0].name if len(paths) == 1 else f"{len(paths)} files"
+    return data.samples, data.meta, data.cast, paths, out_dir, label, data.files
+
+
 def run_fields(
-    run_dir: Path,
+    run_dir: Path | Sequence[Path],
     out_dir: Path | None = None,
     *,
     shape: tuple[int, int, int] = (40, 40, 100),
@@ -131,6 +161,9 @@ def run_fields(
     :data:`tools.fields.reconstruct.CANDIDATES` (default: the comparison's winner). ``engine``: solve the
     kriging neighbourhoods as Dask tasks there (:mod:`tools.engine`); None solves them here.
 
+    ``run_dir``: a run directory, or data files (IOOS Glider DAC, OG1, Argo ``*_prof.nc``, ``ctd.csv``;
+    :mod:`tools.fields.readers`), which need ``out_dir`` and are scored by cross-validation only (no truth).
+
     Outputs go to a staging folder and are moved into ``out_dir`` (default: ``RUN_DIR/fields``) only
     when complete; ``out_dir`` is checked first: only an empty directory or a previous output of ours is
     replaced, and it must not hold ``run_dir`` (:mod:`tools.output_dir`).
@@ -138,10 +171,9 @@ def run_fields(
     t_start = time.perf_counter()
     if estimator not in CANDIDATES:
         raise ConfigError("--estimator", estimator, f"must be one of {', '.join(CANDIDATES)}")
-    samples, meta = load_run(run_dir, positions)
-    out = out_dir if out_dir is not None else run_dir / "fields"
-    check_out_dir(out, "--out", [run_dir])  # before the kriging: a bad --out costs nothing
-    binned = bin_profiles(samples)
+    samples, meta, cast, inputs, out, label, files = _load_inputs(run_dir, out_dir, positions)
+    check_out_dir(out, "--out", inputs)  # before the kriging: a bad --out costs nothing
+    binned = bin_profiles(samples, cast=cast)
     levels_t = _parse_levels(iso_t, "--iso-t")
     levels_s = _parse_levels(iso_s, "--iso-s")
     with contextlib.ExitStack() as stack:
@@ -158,19 +190,24 @@ def run_fields(
     metrics["estimator"] = {"name": estimator, "description": CANDIDATES[estimator].describe()}
     metrics["engine"] = engine.describe() if engine is not None else "in process (no Dask)"
     metrics["positions"] = positions
+    if files is not None:
+        metrics["inputs"] = files
+        metrics["epoch"] = EPOCH.isoformat()
+        metrics["truth_scoring"] = "none: external data have no truth grid; leave-one-profile-out CV only"
+        metrics["position_source"] = "as the files give them (their lat/lon on a tangent plane at the centre)"
     if positions == "true":
         metrics["position_source"] = "the plant's true track (trace_<id>.csv) at each sample time"
-    with staged_dir(out, inputs=[run_dir]) as tmp:
-        title = f"DUV network trial fields ({run_dir.name})"
+    with staged_dir(out, inputs=inputs) as tmp:
+        title = f"DUV network trial fields ({label})" if files is None else f"DUV fields from {label}"
         write_fields_nc(rec, tmp / "fields.nc", meta.origin_lat_deg, meta.origin_lon_deg, title)
-        n_prof = write_profiles(samples, tmp / "profiles.nc", tmp / "profiles.csv", title)
+        n_prof = write_profiles(samples, tmp / "profiles.nc", tmp / "profiles.csv", title, cast)
         surfaces = _surfaces(rec, levels_t, levels_s)
         write_recording(
             tmp / "fields.rrd",
             rec,
             surfaces,
             binned,
-            run_dir.name,
+            label,
             recording_id=meta.recording_id,
             vehicle_roots=[f"/fleet/{name}" for name in meta.vehicles.values()]
             if meta.recording_id
@@ -189,6 +226,9 @@ def run_fields(
             for s in surfaces
         ]
         metrics["profiles_exported"] = n_prof
+        if files is None:  # a run of ours: its casts as IOOS Glider DAC profile files (archive_export)
+            ngdac = write_ngdac_profiles(samples, split_casts(samples), meta, tmp / "ngdac", title)
+            metrics["ngdac_profile_files"] = len(ngdac)
         metrics["fields_s"] = time.perf_counter() - t_start
         (tmp / "metrics.json").write_text(json.dumps(metrics, indent=2, sort_keys=True) + "\n")
     return metrics

@@ -115,12 +115,21 @@ def split_casts(s: CtdSamples, turn_m: float = 15.0, min_span_m: float = 50.0) -
 
 
 def bin_profiles(
-    s: CtdSamples, bin_m: float = 10.0, turn_m: float = 15.0, min_span_m: float = 50.0
+    s: CtdSamples,
+    bin_m: float = 10.0,
+    turn_m: float = 15.0,
+    min_span_m: float = 50.0,
+    cast: np.ndarray | None = None,
 ) -> BinnedProfiles:
-    """Split into casts and average each cast in depth bins of ``bin_m`` (centres at (k + 1/2) bin_m)."""
+    """Split into casts and average each cast in depth bins of ``bin_m`` (centres at (k + 1/2) bin_m).
+
+    ``cast``: the cast number of every sample when the data say it (an archive's profiles,
+    :mod:`tools.fields.readers`); None splits at the depth record's turning points (:func:`split_casts`).
+    """
     if s.salinity_psu is None or s.conservative_temperature_c is None or s.absolute_salinity_g_kg is None:
         raise ValueError("add_teos10() first")
-    cast = split_casts(s, turn_m, min_span_m)
+    if cast is None:
+        cast = split_casts(s, turn_m, min_span_m)
     keep = (cast >= 0) & (s.depth_m >= 0.0)
     c = cast[keep]
     k = np.floor(s.depth_m[keep] / bin_m).astype(int)
