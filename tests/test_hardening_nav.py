@@ -143,8 +143,8 @@ def test_a_spoofed_fix_at_the_surface_between_genuine_ones_is_refused() -> None:
     est, si = _surface_fix_then_dive()
     _fix(est, si, 1.0, LAT0 + 0.5 / M_PER_DEG, LON0)
     _fix(est, si, 2.0, LAT0 + SPOOF_DLAT_DEG, LON0)
-    assert est.gps_rejected == 1
     assert abs(est.lat_deg - LAT0) * M_PER_DEG < 1.0
+    assert est.gps_rejected == 1
 
 
 def test_an_estimate_beyond_a_plausible_current_is_refused_and_the_previous_one_kept() -> None:
