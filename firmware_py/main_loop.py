@@ -12,6 +12,11 @@ parameters file, its mission, the onboard log in a directory (``onboard.log``, a
   time) and answers STEP_DONE. It exits when the plant has been silent ``idle_timeout_s``. Its tick timer is
   the scheduler's execution-time model, not the wall clock, so the run does not depend on the host's load.
 
+The MAVLink service runs in the control slot after each tick, timed by the scheduler
+(:meth:`~firmware_py.scheduler.Scheduler.run_service`): a slow service call is an overrun like a slow tick.
+The onboard log's index (what LOG_REQUEST_LIST answers) is recovered from an existing ``onboard.log`` once,
+before the loop, and kept by the writer after that; the log service reads the file in bounded slices.
+
 SIGTERM or SIGINT (systemd's stop, Ctrl-C) ends the loop between two ticks: the onboard log is flushed,
 fsync'd and closed (a reader finds every record intact), the MAVLink socket and the bus are closed, and the
 process exits 0. The harness starts this same entry point as its firmware node process.
@@ -19,6 +24,7 @@ process exits 0. The harness starts this same entry point as its firmware node p
 
 from __future__ import annotations
 
+import math
 import os
 import signal
 import sys
@@ -37,6 +43,7 @@ from firmware_py.flight import FlightSoftware, build_flight_software
 from firmware_py.mavlink.signing_storage import default_store_path
 from firmware_py.mavlink_endpoint import MavlinkEndpoint
 from firmware_py.mission import load_mission
+from firmware_py.onboard_log import LogView, recover_index
 from firmware_py.params import ParamStore
 from firmware_py.realtime import GcDiscipline
 from firmware_py.scheduler import modelled_exec_clock
@@ -128,6 +135,7 @@ class GroundLink:
         reset_signing_store: bool = False,
         gcs_system_id: int = 255,
     ) -> None:
+        self.fw = fw
         key = load_key(key_path) if key_path else None
         # with a key, always a signing store (a restart must not reopen the replay window): beside the key
         store: str | Path | None = None
@@ -169,7 +177,8 @@ class GroundLink:
         )
 
     def service(self, t_s: float) -> None:
-        self.endpoint.service(t_s)
+        """Service the endpoint in the control slot, timed by the scheduler (over budget: an overrun)."""
+        self.fw.scheduler.run_service(self.endpoint.service, t_s)
 
     def close(self) -> None:
         self.link.close()
@@ -184,6 +193,8 @@ class OnboardLogFile:
             d.mkdir(parents=True, exist_ok=True)
             self.path = d / LOG_NAME
             self.fh: IO[bytes] = open(self.path, "ab")  # noqa: SIM115 - closed by close()
+            # a second descriptor for positional reads: the log service reads slices, never the whole file
+            self._rfd = os.open(self.path, os.O_RDONLY)
         except OSError as exc:
             raise ConfigError("--log-dir", log_dir, f"cannot open {LOG_NAME} for appending: {exc}") from None
 
@@ -192,15 +203,24 @@ class OnboardLogFile:
         os.fsync(self.fh.fileno())
 
     def read(self) -> bytes:
-        """What is on disk so far (the MAVLink log download serves it)."""
+        """What is on disk so far (the whole file: tests and tools; the log service reads slices)."""
         self.fh.flush()
         return self.path.read_bytes()
+
+    def read_at(self, offset: int, n: int) -> bytes:
+        """Up to ``n`` bytes at ``offset`` (fewer at the end of the file)."""
+        return os.pread(self._rfd, n, offset)
+
+    def file_size(self) -> int:
+        """Bytes in the file now."""
+        return os.fstat(self._rfd).st_size
 
     def close(self) -> None:
         """Flush, fsync and close (idempotent)."""
         if not self.fh.closed:
             self.sync()
             self.fh.close()
+            os.close(self._rfd)
 
 
 def _sender(bus: can.BusABC) -> Callable[[int, bytearray], None]:
@@ -294,12 +314,20 @@ def serve_realtime(
             if ground is not None:
                 ground.service(t)
             next_tick += cfg.period_s
+            behind = clock() - next_tick
+            if behind >= cfg.period_s:
+                # a stall longer than a period: go on from the latest slot boundary rather than run the
+                # missed slots back to back (the scheduler counts them as slips at the next tick)
+                next_tick += math.floor(behind / cfg.period_s) * cfg.period_s
             gcd.idle(next_tick)  # collect in the idle slot if it leaves time before the next tick
     gcd.stop()
     g = node.fw.ctl_group
+    sc = node.fw.scheduler
     print(
         f"[firmware] real time: {g.runs} control ticks, {g.overruns} overruns, {g.slips} slips, "
         f"max jitter {g.max_jitter_us:.0f} us, max exec {g.max_exec_us:.0f} us, "
+        f"max late {g.max_late_us:.0f} us, "
+        f"service max {sc.service_max_exec_us:.0f} us ({sc.service_overruns} over budget), "
         f"{gcd.collections} idle-slot collections (max {gcd.max_pause_s * 1e6:.0f} us)",
         file=sys.stderr,
     )
@@ -324,8 +352,13 @@ def run(cfg: FswConfig, stop: StopFlag | None = None) -> int:
             # lockstep: the tick timer is modelled, so a loaded host cannot log overruns (scheduler.py)
             perf_counter_ns=None if cfg.clock == "monotonic" else modelled_exec_clock(),
         )
+        source: LogView | None = None
+        if log is not None and fw.log is not None:
+            # once, before the loop: index what the file already held (with the BOOT just written); from
+            # here on the writer keeps the index as it appends
+            fw.log.index = recover_index(log.read_at, log.file_size())
+            source = LogView(fw.log, log.read_at, log.file_size)
         if cfg.mavlink is not None:
-            source = log.read if log is not None else None
             ground = GroundLink.from_config(fw, cfg, source)
         bus = open_can_bus(cfg.bus, cfg.bus_config)
         node = FirmwareCanNode(fw, _sender(bus))

@@ -13,6 +13,14 @@ that window and sparing the flash. Write errors are counted and reported once as
 the loop.
 
 On restart, :func:`last_progress` gives the leg index, yo count and mission time to resume from.
+
+Index (what the ground link serves without reading the log): the writer keeps a :class:`LogIndex` as it
+writes (size, CRC-32 of every byte so far, intact records, CTD samples), so LOG_REQUEST_LIST is answered in
+O(1) however long the log is. A log file that already exists is indexed once at start-up
+(:func:`recover_index`, before the loop); :meth:`LogIndex.extend` scans in bounded slices, and its counts
+are exactly what :func:`read_records` finds in the same bytes (a torn tail stays undecided until the bytes
+after it decide it). :class:`LogView` is what the MAVLink log service is given: the index and a
+positional reader.
 """
 
 from __future__ import annotations
@@ -80,6 +88,168 @@ def _noop() -> None:
     return None
 
 
+_MAGIC_BYTES = b"\xd5\x56"
+#: The longest record on disk [bytes]: an undecided tail is always shorter.
+RECORD_MAX_BYTES = 5 + MAX_PAYLOAD + 4
+_CTD = int(RecordType.CTD)
+_TYPE_SIZES: dict[int, int] = {int(t): st.size for t, st in _PAYLOADS.items()}
+
+
+class LogIndex:
+    """What LOG_ENTRY and DUV_LOG_SUMMARY need, kept as the log grows instead of re-read per request.
+
+    ``size``: bytes of the log covered; ``crc32``: CRC-32 of those bytes; ``records``, ``ctd_samples``,
+    ``skipped``: intact records, CTD records among them and damaged bytes in the decided part
+    ``[0, scan_pos)``. The rest, ``[scan_pos, size)``, is a tail shorter than one record that the bytes after
+    it will decide (a record being written, or a torn one): it is kept (``tail``) and counted as
+    :func:`read_records` would count it now (``tail_ctd``), so :attr:`ctd_total` always equals the CTD
+    records :func:`read_records` finds in the first ``size`` bytes. ``broken``: a write failed, the file may
+    hold bytes the index never saw (the log service then re-indexes the file itself).
+    """
+
+    __slots__ = (
+        "size",
+        "crc32",
+        "records",
+        "ctd_samples",
+        "skipped",
+        "scan_pos",
+        "tail",
+        "tail_ctd",
+        "broken",
+    )
+
+    def __init__(self) -> None:
+        self.size = 0
+        self.crc32 = 0
+        self.records = 0
+        self.ctd_samples = 0
+        self.skipped = 0
+        self.scan_pos = 0
+        self.tail = b""
+        self.tail_ctd = 0
+        self.broken = False
+
+    @property
+    def ctd_total(self) -> int:
+        """CTD records in the first ``size`` bytes, as :func:`read_records` counts them."""
+        return self.ctd_samples + self.tail_ctd
+
+    def note_record(self, record: bytes | memoryview, rtype: int) -> None:
+        """The writer appended one whole, intact record (the per-record path: no scan, no re-read)."""
+        if self.scan_pos == self.size:
+            self.crc32 = zlib.crc32(record, self.crc32)
+            self.size += len(record)
+            self.scan_pos = self.size
+            self.records += 1
+            if rtype == _CTD:
+                self.ctd_samples += 1
+            return
+        # after a torn tail (recovered at start-up): the new bytes decide it; tail + record < 2 records
+        data = self.tail + bytes(record)
+        self.crc32 = zlib.crc32(record, self.crc32)
+        self.size += len(record)
+        self._parse(data, self.scan_pos)
+
+    def extend(self, read_at: Callable[[int, int], bytes], end: int, limit: int) -> int:
+        """Index up to ``limit`` more bytes of the log towards offset ``end``; returns the bytes read.
+
+        ``read_at(offset, n)`` returns the log's bytes there (fewer at its end). One call reads at most the
+        undecided tail plus ``limit`` bytes and parses only those: the bounded slice a service call may spend.
+        """
+        new = min(end - self.size, limit)
+        if new <= 0:
+            return 0
+        start = self.scan_pos
+        want = self.size + new - start
+        data = read_at(start, want)
+        got = len(data)
+        if got < want:  # the source ended early (shorter than said): index what there is
+            new = got - (self.size - start)
+            if new <= 0:
+                return got
+        self.crc32 = zlib.crc32(memoryview(data)[self.size - start : self.size - start + new], self.crc32)
+        self.size += new
+        self._parse(data, start)
+        return got
+
+    def _parse(self, data: bytes, base: int) -> None:
+        """Decide records from ``scan_pos`` up to ``size``; ``data[k]`` is the byte at offset ``base + k``."""
+        hs, cs = _HEADER.size, _CRC.size
+        end_abs = self.size
+        i = self.scan_pos - base
+        n = end_abs - base
+        while i + 2 <= n:
+            j = data.find(_MAGIC_BYTES, i, n)
+            if j < 0:  # no record starts before the last byte, which the next byte decides
+                self.skipped += n - 1 - i
+                i = n - 1
+                break
+            self.skipped += j - i
+            i = j
+            if i + hs + cs > n:
+                break  # undecided: the header or CRC is not all there yet
+            _magic, rtype, length = _HEADER.unpack_from(data, i)
+            if length > MAX_PAYLOAD:
+                self.skipped += 1
+                i += 1
+                continue
+            rec_end = i + hs + length
+            if rec_end + cs > n:
+                break  # undecided: a record still being written, or torn
+            (crc,) = _CRC.unpack_from(data, rec_end)
+            if crc != zlib.crc32(memoryview(data)[i + 2 : rec_end]) or _TYPE_SIZES.get(rtype, -1) != length:
+                self.skipped += 1
+                i += 1
+                continue
+            self.records += 1
+            if rtype == _CTD:
+                self.ctd_samples += 1
+            i = rec_end + cs
+        self.scan_pos = base + i
+        tail = bytes(data[i:n])
+        if tail != self.tail:
+            self.tail = tail
+            self.tail_ctd = sum(1 for r in read_records(tail)[0] if r.type is RecordType.CTD) if tail else 0
+
+
+def recover_index(read_at: Callable[[int, int], bytes], size: int, slice_bytes: int = 1 << 20) -> LogIndex:
+    """Index an existing log of ``size`` bytes once (start-up, before the loop), ``slice_bytes`` at a time."""
+    index = LogIndex()
+    while index.size < size:
+        if index.extend(read_at, size, slice_bytes) == 0:
+            break
+    return index
+
+
+class LogView:
+    """The onboard log as the ground link serves it: the writer's index and a positional reader.
+
+    ``log``: the writer (its :attr:`OnboardLog.index` is read at each request, so an index recovered at
+    start-up and assigned to it is seen). ``read_at(offset, n)``: the log's bytes (at most ``n``; fewer at its
+    end). ``file_size()``: the bytes in the file now (only needed when a write failed: then the index may
+    have missed bytes, and the log service re-indexes the file in slices). Calling the view returns the whole
+    log, for consumers of the older ``Callable[[], bytes]`` contract (not the log service: it never does).
+    """
+
+    __slots__ = ("log", "read_at", "file_size")
+
+    def __init__(
+        self, log: OnboardLog, read_at: Callable[[int, int], bytes], file_size: Callable[[], int]
+    ) -> None:
+        self.log = log
+        self.read_at = read_at
+        self.file_size = file_size
+
+    @property
+    def index(self) -> LogIndex:
+        """The writer's index."""
+        return self.log.index
+
+    def __call__(self) -> bytes:
+        return self.read_at(0, self.file_size())
+
+
 class OnboardLog:
     """Writer: packs into preallocated buffers, one write + flush per record."""
 
@@ -95,6 +265,7 @@ class OnboardLog:
         "bytes_written",
         "errors",
         "_ok",
+        "index",
     )
 
     def __init__(
@@ -115,6 +286,9 @@ class OnboardLog:
         self.bytes_written = 0
         self.errors = 0
         self._ok = True
+        #: Kept as records are written (the file's earlier bytes: assign :func:`recover_index`'s result
+        #: before more records are written).
+        self.index = LogIndex()
 
     def _finish(self, rtype: int, n: int) -> int:
         buf = self._buf
@@ -127,12 +301,14 @@ class OnboardLog:
             self.file.flush()
         except (OSError, ValueError):
             self.errors += 1
+            self.index.broken = True  # part of the record may be in the file: the index no longer knows
             if self._ok:
                 self._ok = False
                 self.events.push(0.0, EventId.LOG_WRITE_FAILED, 0.0, 0.0)
             return 0
         self.records += 1
         self.bytes_written += total
+        self.index.note_record(self._mv[:total], rtype)
         return total
 
     def boot(self, t_s: float, counter: int) -> int:

@@ -13,6 +13,12 @@ The tick timer is an input like the clock. In real time it is the wall clock (``
 default). In lockstep it must not be: a process descheduled on a loaded host would log an overrun that a
 quiet host does not, and two runs of one seed would differ. There :func:`modelled_exec_clock` stands in, an
 execution-time model under which every group's run takes ``MODEL_EXEC_US``.
+
+The ground-link service shares the control slot: :meth:`Scheduler.run_service` runs it (after the tick) on
+the same timer, and a call longer than what the tick left of the control period (its budget) is a service
+overrun and an overrun of the control group, so ``overruns``, DUV_SCHED_STATS, the SCHED_OVERRUN event and
+the executable's exit line see a slow service as they see a slow tick (docs/security.md: a 40 s stall in the
+service used to report 0 overruns). The slips that follow are counted by :meth:`Scheduler.run_due` as ever.
 """
 
 from __future__ import annotations
@@ -53,6 +59,7 @@ class RateGroup:
         "max_exec_us",
         "last_jitter_us",
         "max_jitter_us",
+        "max_late_us",
     )
 
     def __init__(self, name: str, period_us: int, fn: Callable[[float], None]) -> None:
@@ -67,18 +74,35 @@ class RateGroup:
         self.max_exec_us = 0.0
         self.last_jitter_us = 0
         self.max_jitter_us = 0
+        #: Worst lateness of a run against the tick it was due at [us] (jitter plus the slipped periods).
+        self.max_late_us = 0
 
 
 class Scheduler:
     """Fixed set of rate groups, run in the order added (put the control group first)."""
 
-    __slots__ = ("groups", "_perf_ns", "_n")
+    __slots__ = (
+        "groups",
+        "_perf_ns",
+        "_n",
+        "_cycle_exec_us",
+        "service_runs",
+        "service_overruns",
+        "service_last_exec_us",
+        "service_max_exec_us",
+    )
 
     def __init__(self, perf_counter_ns: Callable[[], int] | None = None) -> None:
         """``perf_counter_ns``: the tick timer (default: the wall clock, looked up now)."""
         self.groups: list[RateGroup] = []
         self._perf_ns = perf_counter_ns if perf_counter_ns is not None else time.perf_counter_ns
         self._n = 0
+        self._cycle_exec_us = 0.0  # execution of the groups the last run_due ran [us]
+        #: Calls of :meth:`run_service`, those over their budget, and their execution times [us].
+        self.service_runs = 0
+        self.service_overruns = 0
+        self.service_last_exec_us = 0.0
+        self.service_max_exec_us = 0.0
 
     def add(self, name: str, period_s: float, fn: Callable[[float], None], start_s: float = 0.0) -> RateGroup:
         """Register a group called with the tick's nominal time ``fn(t_s)``; first tick at ``start_s``."""
@@ -102,12 +126,15 @@ class Scheduler:
         t_us = round(t_s * 1e6)
         ran = 0
         perf = self._perf_ns
+        cycle_us = 0.0
         for i in range(self._n):
             g = self.groups[i]
             due = g.next_due_us
             if t_us < due:
                 continue
             late_us = t_us - due
+            if late_us > g.max_late_us:
+                g.max_late_us = late_us
             period = g.period_us
             missed = late_us // period
             if missed:
@@ -121,6 +148,7 @@ class Scheduler:
             g.fn(nominal_us * 1e-6)
             exec_us = (perf() - t0) * 1e-3
             g.last_exec_us = exec_us
+            cycle_us += exec_us
             if exec_us > g.max_exec_us:
                 g.max_exec_us = exec_us
             if exec_us > period:
@@ -128,4 +156,31 @@ class Scheduler:
             g.runs += 1
             g.next_due_us = nominal_us + period
             ran += 1
+        self._cycle_exec_us = cycle_us
         return ran
+
+    def run_service(self, fn: Callable[[float], None], t_s: float) -> float:
+        """Run ``fn(t_s)`` (the ground-link service, after :meth:`run_due`) in the control slot, timed on the
+        tick timer; returns its execution time [us].
+
+        Its budget is the first group's period less what the last :meth:`run_due` spent. Over budget: a
+        service overrun, and an overrun of the first group (unless its tick had overrun the period alone,
+        which :meth:`run_due` counted already).
+        """
+        perf = self._perf_ns
+        t0 = perf()
+        fn(t_s)
+        exec_us = (perf() - t0) * 1e-3
+        self.service_runs += 1
+        self.service_last_exec_us = exec_us
+        if exec_us > self.service_max_exec_us:
+            self.service_max_exec_us = exec_us
+        if self._n:
+            g = self.groups[0]
+            used = self._cycle_exec_us
+            if used + exec_us > g.period_us:
+                self.service_overruns += 1
+                if used <= g.period_us:
+                    g.overruns += 1
+        self._cycle_exec_us = 0.0  # one service per cycle: a second call has the whole period again
+        return exec_us
