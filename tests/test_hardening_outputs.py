@@ -329,3 +329,21 @@ def test_fields_refuses_a_foreign_out_and_its_own_run_dir(
         assert main(["fields", str(run), "--out", str(out)]) == 2
         assert _tree(tmp_path) == before
         _one_line_error(capsys)
+
+
+def test_bench_history_naming_a_directory_is_exit_2_before_the_benchmarks(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import tools.bench
+
+    timed: list[bool] = []
+
+    def one_group(quick: bool) -> dict[str, float]:
+        timed.append(quick)
+        return {"x_s": 1.0}
+
+    monkeypatch.setattr(tools.bench, "available", lambda: {"x": one_group})
+    assert main(["bench", "--quick", "--history", str(tmp_path)]) == 2
+    assert timed == [] and list(tmp_path.iterdir()) == []
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--history" in err

@@ -40,6 +40,10 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError(
             "--peers", str(args.peers), "must be a directory (the peers' clones, see docs/hil.md)"
         )
+    for option, path in (("--history", args.history), ("--trend", args.trend)):
+        # checked before the benchmarks run: a bad path used to be a traceback after minutes of timing
+        if path is not None and (path.is_dir() or any(p.exists() and not p.is_dir() for p in path.parents)):
+            raise ConfigError(option, str(path), "must name a file (not a directory, not below a file)")
     selected = args.only or list(groups)
     results: dict[str, float] = {}
     for name in selected:
