@@ -204,6 +204,29 @@ def _acks_until(ground: Ground, command: int, timeout_s: float = 30.0) -> list[i
     raise AssertionError(f"no COMMAND_ACK for {command} (got {seen})")
 
 
+def _received(ground: Ground, kind: str, timeout_s: float) -> bool:
+    """True once a message of ``kind`` arrives within ``timeout_s`` (a real process on the wall clock)."""
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if any(m.get_type() == kind for m in ground.poll()):
+            return True
+        time.sleep(0.01)
+    return False
+
+
+def _hello(ground: Ground, timeout_s: float = 30.0) -> None:
+    """A fresh signed GCS HEARTBEAT until the vehicle answers with its own (it has learnt the peer)."""
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        ground.clock_s[0] = time.time() - T0_UNIX_S
+        ground.send(ground.mav.heartbeat_encode(6, 8, 0, 0, 4))
+        for _ in range(20):
+            if any(m.get_type() == "HEARTBEAT" for m in ground.poll()):
+                return
+            time.sleep(0.01)
+    raise AssertionError("the vehicle never answered")
+
+
 def test_the_executable_refuses_a_command_captured_before_its_restart(tmp_path: Path) -> None:
     """The real command line, started twice: ``python -m firmware_py --mavlink udp:... --key K``."""
     keyfile = _keyfile(tmp_path)
@@ -212,18 +235,21 @@ def test_the_executable_refuses_a_command_captured_before_its_restart(tmp_path: 
     argv = ["--mission", SHORT_MISSION, "--mavlink", f"udp:127.0.0.1:{port}", "--key", str(keyfile)]
     link = open_udp_link(f"udpout:127.0.0.1:{port}")
     ground = _wall_ground(link, key)
-    set_interval, request = int(MOD.MAV_CMD_SET_MESSAGE_INTERVAL), int(MOD.MAV_CMD_REQUEST_MESSAGE)
-    captured = ground.pack(ground.mav.command_long_encode(1, 1, set_interval, 0, 30, 0, *[0] * 5))
+    set_interval = int(MOD.MAV_CMD_SET_MESSAGE_INTERVAL)
+    attitude = int(MOD.MAVLINK_MSG_ID_ATTITUDE)
     try:
         with _executable(argv, tmp_path, "sign-1"):
+            _hello(ground)
+            # the command an attacker records: ATTITUDE off (-1)
+            off = ground.mav.command_long_encode(1, 1, set_interval, 0, attitude, -1, *[0] * 5)
+            captured = ground.pack(off)
             link.send(captured)
             assert _acks_until(ground, set_interval) == [set_interval]  # genuine: accepted and answered
-        with _executable(argv, tmp_path, "sign-2"):
-            ground.clock_s[0] = time.time() - T0_UNIX_S
-            link.send(captured)  # the recording, replayed to the restarted vehicle
-            ground.send(ground.mav.command_long_encode(1, 1, request, 0, 0, *[0] * 6))  # then a fresh one
-            # before the fix the replay was accepted: its ACK (511) came before the fresh one's (512)
-            assert _acks_until(ground, request) == [request]
+        with _executable(argv, tmp_path, "sign-2"):  # the restarted vehicle streams ATTITUDE at 4 Hz again
+            link.send(captured)  # the recording, replayed first (before the ground station speaks)
+            _hello(ground)
+            # before the fix the replay was accepted and ATTITUDE stayed off: this waited in vain
+            assert _received(ground, "ATTITUDE", 15.0)
     finally:
         link.close()
     store = (tmp_path / "duv.key.sys1.store").read_text()
