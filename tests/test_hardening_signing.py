@@ -489,7 +489,7 @@ def test_mission_current_of_65536_legs_does_not_raise() -> None:
     fw.sequencer.leg_index = 70_000  # a leg past the field too: MISSION_CURRENT on change
     ep.service(0.1)
     rx = pm.new_mavlink(255, 190)
-    current = []
+    current: list[Any] = []
     while (data := ground_link.recv()) is not None:
         current += [m for m in pm.parse_bytes(rx, data) if m.get_type() == "MISSION_CURRENT"]
     assert [(m.seq, m.total) for m in current] == [(0, 65534), (65534, 65534)]  # saturated, not "unknown"
