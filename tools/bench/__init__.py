@@ -23,6 +23,7 @@ BENCH_MODULES: tuple[str, ...] = (
     "tools.bench.campaign_bench",
     "tools.bench.fuzz_bench",
     "tools.bench.realtime_bench",
+    "tools.bench.logreq_bench",
 )
 
 
