@@ -8,9 +8,9 @@ time-scheduled. Angles carry their unit in the key (``_deg`` or ``_rad``). Every
 counted from 0) and what is allowed; unknown keys are rejected. See docs/missions.md.
 
 Values that are sent on a wire are bounded by that wire field (:mod:`firmware_py.wire_limits`, read from the
-dialect and the DBC): the number of legs by the fields carrying the leg index (MISSION_CURRENT.total, whose
-UINT16_MAX means "no mission", is the tightest: 65,534 legs), a glide leg's ``yo_count`` by
-DUV_MODE_DETAIL.yo_count. A mission with 65,536 legs used to pass and then kill the flight executable when
+dialect and the DBC): the number of legs by the fields carrying the leg index (MISSION_CURRENT's uint16
+seq and total, DUV_MODE_DETAIL.leg_index and the CAN FW_HEARTBEAT.LEG byte, the tightest: 255 legs), a glide
+leg's ``yo_count`` by DUV_MODE_DETAIL.yo_count. A mission with 65,536 legs used to pass and then kill the flight executable when
 MISSION_CURRENT's uint16 fields overflowed.
 """
 

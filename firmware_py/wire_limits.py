@@ -44,6 +44,7 @@ LEG_INDEX_FIELDS: Final[tuple[WireRef, ...]] = (
     ("mavlink", "MISSION_CURRENT", "seq"),
     ("mavlink", "MISSION_CURRENT", "total"),
     ("mavlink", "DUV_MODE_DETAIL", "leg_index"),
+    ("can", "FW_HEARTBEAT", "LEG"),
 )
 #: Values at the top of a field that mean something else: MISSION_CURRENT.total = UINT16_MAX is "no mission
 #: on the vehicle" (MAVLink common.xml), so a mission may not have that many legs.

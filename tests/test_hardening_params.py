@@ -22,7 +22,7 @@ from hypothesis import strategies as st
 from firmware_py.failsafes import _ROW
 from firmware_py.flight import FlightSoftware, build_flight_software
 from firmware_py.mavlink.counters import EndpointCounters
-from firmware_py.mavlink.parameters import ParameterService, float32_as_typed, printable
+from firmware_py.mavlink.parameters import ParameterService, float32_as_typed
 from firmware_py.mission import load_mission
 from firmware_py.params import ParamDef, all_defs
 from protocol.enums import Fault
@@ -198,7 +198,7 @@ def test_every_parameter_set_live_is_in_force_or_refused_as_reboot_required(
         before = PROBES[name](fw)
         stored = fw.params.get(name)
         echoed, texts = rig.set(name, value)
-        if d.reboot:
+        if getattr(d, "reboot", False):  # (getattr: the tree before the fix has no flag)
             # refused, said so, and nothing claims the new value: the store, the echo, the component
             assert any(name in t and "reboot-required" in t for t in texts), texts
             assert fw.params.get(name) == stored == before
@@ -280,6 +280,8 @@ def test_an_unknown_parameter_name_is_echoed_without_control_characters() -> Non
 
 @given(st.text(max_size=40))
 def test_printable_keeps_only_printable_ascii(text: str) -> None:
+    from firmware_py.mavlink.parameters import printable
+
     out = printable(text)
     assert len(out) == min(len(text), 16)
     assert all(" " <= c <= "~" for c in out)
@@ -292,4 +294,5 @@ def test_the_parameter_table_lists_how_each_parameter_takes_effect() -> None:
     text = params_doc.render()
     for d in all_defs():
         row = next(line for line in text.splitlines() if line.startswith(f"| `{d.name}` |"))
-        assert ("| reboot |" in row) == d.reboot and ("| live |" in row) == (not d.reboot)
+        reboot = getattr(d, "reboot", None)
+        assert reboot is not None and ("| reboot |" in row) == reboot and ("| live |" in row) == (not reboot)
