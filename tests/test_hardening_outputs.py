@@ -203,7 +203,8 @@ def test_sigterm_during_a_run_removes_the_staging_folder(tmp_path: Path) -> None
     )
     try:
         # the staging folder exists and the flight has started writing into it
-        _wait_for(lambda: any(any(s.iterdir()) for s in _staging(tmp_path, "run")), 120.0, proc)
+        flying = lambda: [p for s in _staging(tmp_path, "run") for p in s.iterdir() if p.name != MARKER]  # noqa: E731
+        _wait_for(flying, 120.0, proc)
         proc.send_signal(signal.SIGTERM)
         code = proc.wait(timeout=60)
     finally:
