@@ -104,7 +104,9 @@ def _commands() -> tuple[Command, ...]:
             ],
         ),
         Command("sim argo-dive", lambda p, _w: ["sim", "argo-dive", "--out", p, "--depth", "50"]),
-        Command("replay", lambda p, _w: ["replay", p], output=False, fast=True),
+        Command(
+            "replay", lambda p, w: ["replay", p, "--mission", str(w / "tiny.toml")], output=False, fast=True
+        ),
         Command("mission check", lambda p, _w: ["mission", "check", p], output=False, fast=True),
     )
 
