@@ -1,4 +1,4 @@
-"""``duv fuzz sequence|paths``: short seeded campaigns are clean, and each oracle fails when its defect is back.
+"""``duv fuzz sequence|paths``: short seeded campaigns are clean; each oracle fails when its defect is back.
 
 Each "oracle fails" test puts one failure of issue 27 back (by monkeypatching the fixed behaviour to the old
 one, or by driving the exact sequence of the attack against a stand-in with the old behaviour) and checks
@@ -116,8 +116,8 @@ def test_the_replay_oracle_sees_a_command_accepted_after_a_restart(monkeypatch: 
 
     def without_store(self: MavlinkMachine) -> None:
         original(self)
-        self.ep._store = None  # noqa: SLF001 - the old wiring: no store at all
-        self.ep._mav.signing.stream_timestamps.clear()  # noqa: SLF001
+        self.ep._store = None
+        self.ep._mav.signing.stream_timestamps.clear()
 
     monkeypatch.setattr(MavlinkMachine, "_start_vehicle", without_store)
     m = _mav(signed=True)
@@ -148,7 +148,7 @@ def test_the_peer_oracle_sees_an_own_sysid_echo_move_the_reply_address(
     m = _mav(transport=transport, signed=True)
     try:
         ep = m.ep
-        confirm = getattr(m.ground_link.link, "confirm_sender")
+        confirm = m.ground_link.link.confirm_sender
         original_feed = ep.receiver.feed
 
         def old_feed(data: bytes):  # type: ignore[no-untyped-def]
@@ -205,11 +205,11 @@ def test_the_params_oracle_sees_a_period_acknowledged_and_not_applied(
         monkeypatch.setattr(m.ep, "statustext", lambda *_a: None)  # no reboot-required text
         period = m.fw.ctl_group.period_us
         monkeypatch.setattr(sf, "in_force", lambda fw, name: period / 1e6)
-        values = m.fw.params._values  # noqa: SLF001
+        values = m.fw.params._values
 
         def old_set(t_s: float, msg: object) -> None:
             values["SCH_CTL_PER_S"] = 0.05
-            m.ep.parameters._param_value(0)  # noqa: SLF001 - the echo of the new value
+            m.ep.parameters._param_value(0)
 
         monkeypatch.setattr(m.ep.parameters, "set", old_set)
         monkeypatch.setattr(m.ep.parameters, "_defs", (defs["SCH_CTL_PER_S"],))
@@ -261,16 +261,16 @@ def test_the_path_oracle_sees_a_removed_sentinel_and_a_wrong_exit(tmp_path: Path
         before = snapshot(tmp_path)
         (tmp_path / "existing" / "SENTINEL.txt").unlink()
         after = snapshot(tmp_path)
-        found = target._check(cmd, "dir_with_sentinel", "../existing", before, after, 0, "", "", 1.0)  # noqa: SLF001
+        found = target._check(cmd, "dir_with_sentinel", "../existing", before, after, 0, "", "", 1.0)
         assert "SENTINEL.txt" in found and "removed" in found
-        ok = target._check(cmd, "dir_with_sentinel", "../existing", before, before, 2, "error: x\n", "", 0.5)  # noqa: SLF001
+        ok = target._check(cmd, "dir_with_sentinel", "../existing", before, before, 2, "error: x\n", "", 0.5)
         assert ok == ""
         wrong = target._check(
             cmd, "file", "../f", before, before, 1, "Traceback (most recent call last):\n", "", 9.0
-        )  # noqa: SLF001
+        )
         assert "traceback" in wrong
         leftover = dict(before, **{".existing.abc123": ("dir", "")})
-        assert "hidden directory" in target._check(cmd, "fresh", "../o", before, leftover, 0, "", "", 1.0)  # noqa: SLF001
+        assert "hidden directory" in target._check(cmd, "fresh", "../o", before, leftover, 0, "", "", 1.0)
     finally:
         target.close()
 
