@@ -36,7 +36,8 @@ LOG_CHUNK_BYTES: Final[int] = 90
 #: The one log the vehicle offers: the whole onboard log (append-only, so a later snapshot extends it).
 SCIENCE_LOG_ID: Final[int] = 1
 #: Bytes of the log read and parsed per service call to index it (a snapshot source, or after a write error):
-#: ~1-3 ms of Python per call; a one-day log (5.4 MB) is indexed in ~170 calls, once (later only new bytes).
+#: a few ms of Python per call (worst 4.8 ms measured); a one-day log (5.5 MB) is indexed in ~170 calls, once
+#: (later only the new bytes).
 LOG_SCAN_BYTES_PER_SERVICE: Final[int] = 32768
 #: Most bytes one service call reads from the log (data slice + index slice with its undecided tail).
 LOG_READ_BYTES_PER_SERVICE: Final[int] = (
