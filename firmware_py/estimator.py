@@ -71,6 +71,10 @@ GPS_AGREE_M = 30.0
 #: hull floating at 1.5 m and the 3.5 m threshold is 4 sigma; a slow sensor gives 10 samples over longer) ...
 BOOT_MIN_SAMPLES = 10
 BOOT_MIN_SPAN_S = 1.9
+#: ... or, sooner, when every one of at least BOOT_MIN_SAMPLES samples spanning this long [s] is on the same
+#: side of the threshold (and any CTD sample too): the usual boot, decided in 1 s. Ten samples all on the
+#: wrong side is 0.13^10 at 3 x noise for a hull at 1.5 m; one sample across the line means the full vote.
+BOOT_QUICK_SPAN_S = 0.9
 #: ... and a CTD sample (0.5 Hz) if one comes within this long [s] of the first pressure sample ...
 BOOT_CTD_WAIT_S = 5.0
 #: ... but never longer than this [s]: then decide with what there is (disagreement: submerged, come up).
@@ -103,16 +107,18 @@ class BootDepthVote:
     Fed every tick in BOOT (:meth:`update`); it answers -1 (not yet), 1 (at the surface) or 0 (submerged).
     The pressure sensor's samples go into a sorted buffer; once :data:`BOOT_MIN_SAMPLES` of them span
     :data:`BOOT_MIN_SPAN_S` and a CTD sample has come (or :data:`BOOT_CTD_WAIT_S` passed without one), the
-    median depth decides, and the CTD's median must agree. While they disagree the vote goes on collecting (up
-    to 32 samples, a steadier median) until they agree or :data:`BOOT_MAX_WAIT_S`, and then says submerged:
-    the vehicle comes up and stays SAFE rather than start a mission on a depth it is not sure of. One outlier
-    (the 4.09 dbar first frame of a hull floating at 1.5 m, issue 27) moves a median by one rank.
-    Preallocated; no allocation per update.
+    median depth decides, and the CTD's median must agree. When every sample is on the same side of the
+    threshold (all agree), :data:`BOOT_QUICK_SPAN_S` is enough. While the two sources disagree the vote goes
+    on collecting (up to 32 samples, a steadier median) until they agree or :data:`BOOT_MAX_WAIT_S`, and then
+    says submerged: the vehicle comes up and stays SAFE rather than start a mission on a depth it is not sure
+    of. One outlier (the 4.09 dbar first frame of a hull floating at 1.5 m, issue 27) moves a median by one
+    rank. Preallocated; no allocation per update.
     """
 
     __slots__ = (
         "p",
         "n",
+        "n_deep",
         "ctd",
         "n_ctd",
         "t_first",
@@ -127,6 +133,7 @@ class BootDepthVote:
         self.p = array("d", [0.0]) * _BOOT_CAPACITY
         self.ctd = array("d", [0.0]) * _BOOT_CTD_CAPACITY
         self.n = 0
+        self.n_deep = 0  # samples at or below the threshold
         self.n_ctd = 0
         self.t_first = math.nan
         self.t_last = math.nan
@@ -144,7 +151,10 @@ class BootDepthVote:
             if self.n == 0:
                 self.t_first = tp
             self.t_last = tp
-            self.n = _insert_sorted(self.p, self.n, depth_from_pressure_m(si.pressure_dbar, lat_deg))
+            depth = depth_from_pressure_m(si.pressure_dbar, lat_deg)
+            if self.n < len(self.p):
+                self.n_deep += 1 if depth >= surface_m else 0
+            self.n = _insert_sorted(self.p, self.n, depth)
         tc = si.t_ctd_s
         if tc == tc and tc != self._last_tc and math.isfinite(si.ctd_pres_dbar):
             self._last_tc = tc
@@ -155,8 +165,12 @@ class BootDepthVote:
             return -1
         waited = t_s - self.t_first
         timed_out = waited >= BOOT_MAX_WAIT_S
-        enough = self.n >= BOOT_MIN_SAMPLES and self.t_last - self.t_first >= BOOT_MIN_SPAN_S
-        if not (timed_out or (enough and (self.n_ctd > 0 or waited >= BOOT_CTD_WAIT_S))):
+        span = self.t_last - self.t_first
+        many = self.n >= BOOT_MIN_SAMPLES
+        unanimous = self.n_deep == 0 or self.n_deep == self.n
+        quick = many and span >= BOOT_QUICK_SPAN_S and unanimous
+        full = many and span >= BOOT_MIN_SPAN_S and (self.n_ctd > 0 or waited >= BOOT_CTD_WAIT_S)
+        if not (timed_out or quick or full):
             return -1
         self.depth_m = _median(self.p, self.n)
         surface = self.depth_m < surface_m

@@ -112,6 +112,7 @@ def test_a_forged_future_timestamp_does_not_lock_out_the_real_ground_station() -
 
 def test_signing_timestamp_follows_the_injected_clock() -> None:
     bench = _signed_bench()
+    bench.run(1.0)  # past the boot's burst of messages (each one moves the timestamp a tick ahead)
     ts0 = bench.endpoint._mav.signing.timestamp
     bench.run(10.0)
     ts1 = bench.endpoint._mav.signing.timestamp

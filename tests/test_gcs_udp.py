@@ -44,6 +44,12 @@ def test_plain_pymavlink_mavutil_as_the_ground_station(monkeypatch: pytest.Monke
     try:
         port = conn.port.getsockname()[1]
         vehicle = UdpVehicle(("127.0.0.1", port))
+        for _ in range(100):  # the boot votes on ~1 s of depth samples (firmware_py/estimator.py)
+            if vehicle.fw.mode is not DuvMode.BOOT:
+                break
+            vehicle.step()
+        while conn.recv_match(blocking=False) is not None:
+            pass  # what was sent during the boot
         seen: dict[str, Any] = {}
         for _ in range(100):  # 10 s simulated: every 1 Hz stream at least once
             vehicle.step()
@@ -82,6 +88,8 @@ def test_duv_gcs_cmd_over_udp(monkeypatch: pytest.MonkeyPatch, capsys: pytest.Ca
     def make_client(args: argparse.Namespace, recorder: Any = None) -> Client:
         link = gcs_cmd.open_link(args.connect)  # the real parser and socket
         vehicle = UdpVehicle(link.local_address)
+        while vehicle.fw.mode is DuvMode.BOOT and vehicle.t < 10.0:  # the boot votes on ~1 s of samples
+            vehicle.step()
         made.append(vehicle)
         return Client(GroundStation(link), clock=lambda: vehicle.t, pump=vehicle.step)
 

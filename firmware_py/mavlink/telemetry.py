@@ -308,7 +308,8 @@ class Telemetry:
             _clamp_int(si.can_rx_corrupt, 0, 65535),
             _clamp_int(si.can_rx_stale, 0, 65535),
             _clamp_int(si.can_rx_unknown, 0, 65535),
-            0,
+            # errors_count4: navigation inputs refused (GPS fixes, implausible current estimates)
+            _clamp_int(float(fw.telemetry.nav_gps_rejected + fw.telemetry.nav_current_refused), 0, 65535),
         )
 
     def _send_battery_status(self) -> None:
