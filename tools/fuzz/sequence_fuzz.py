@@ -346,7 +346,7 @@ class MavlinkMachine(_OracleMixin, RuleBasedStateMachine):
         self.sockets.append(s)
         return s
 
-    def _start_vehicle(self) -> None:
+    def _start_vehicle(self, hello: bool = True) -> None:
         """Boot the flight software and its endpoint as ``python -m firmware_py`` does (a restart too)."""
         assert self.mission is not None
         spec = "udp:127.0.0.1:0"
@@ -379,9 +379,9 @@ class MavlinkMachine(_OracleMixin, RuleBasedStateMachine):
         self.ep = self.ground_link.endpoint
         self.t_boot = self.t_s
         self._tick(2)
-        # a ground station says hello (in listen mode the vehicle learns where to send from it)
-        self._ground_send("HEARTBEAT", self.ground.heartbeat_encode(6, 8, 0, 0, 4))
-        self._tick(2)
+        if hello:  # a ground station says hello (in listen mode the vehicle learns where to send from it)
+            self._ground_send("HEARTBEAT", self.ground.heartbeat_encode(6, 8, 0, 0, 4))
+            self._tick(2)
 
     def _stop_vehicle(self) -> None:
         if self.ground_link is not None:
@@ -545,8 +545,7 @@ class MavlinkMachine(_OracleMixin, RuleBasedStateMachine):
         """Replay a command captured in an earlier boot (restart first when there was none)."""
         if not any(kind in _ACTING for _e, kind, _d in self.captured):
             self.ground_command("heartbeat_interval")
-        if self.epoch == 0:
-            self.restart(0)
+        self.restart(0, ground_first=False)  # the attacker replays before the ground station speaks again
         old = [c for c in self.captured if c[0] < self.epoch and c[1] in _ACTING]
         if old:
             self._replay(*old[which % len(old)])
@@ -568,13 +567,14 @@ class MavlinkMachine(_OracleMixin, RuleBasedStateMachine):
         self.captured += [(self.epoch, "PARAM_REQUEST_READ", b), (self.epoch, "HEARTBEAT", a)]
         self._service()
 
-    @rule(ticks_before=st.integers(0, 5))
-    def restart(self, ticks_before: int) -> None:
-        """The firmware process dies and starts again (no clean shutdown of the endpoint)."""
+    @rule(ticks_before=st.integers(0, 5), ground_first=st.booleans())
+    def restart(self, ticks_before: int, ground_first: bool = True) -> None:
+        """The firmware process dies and starts again (no clean shutdown of the endpoint); the ground station
+        speaks first, or the attacker gets there before it."""
         self._tick(ticks_before)
         self._stop_vehicle()
         self.epoch += 1
-        self._start_vehicle()
+        self._start_vehicle(hello=ground_first)
 
     @rule(which=st.integers(0, 10_000))
     def echo_own(self, which: int) -> None:
