@@ -57,7 +57,7 @@ EVENT_TABLE: dict[EventId, tuple[Severity, str]] = {
     EventId.PARAM_SET: (Severity.INFO, "parameter {0} set to {1}"),
     EventId.LOG_WRITE_FAILED: (Severity.ERROR, "onboard log write failed"),
     EventId.CURRENT_ESTIMATE: (Severity.INFO, "current estimate {0} m/s north, {1} m/s east"),
-    EventId.GPS_REJECTED: (Severity.WARNING, "GPS fix rejected: {0} ({1} m from dead reckoning)"),
+    EventId.GPS_REJECTED: (Severity.WARNING, "GPS fix rejected: {0}{1}"),
     EventId.CURRENT_REFUSED: (
         Severity.WARNING,
         "current estimate refused: {0} m/s north, {1} m/s east is beyond a plausible current",
@@ -72,7 +72,7 @@ EVENT_TABLE: dict[EventId, tuple[Severity, str]] = {
 _MODE_ARGS = {EventId.MODE_CHANGED: (True, True), EventId.REQUEST_REJECTED: (True, False)}
 _ACTION_NAMES = ("NONE", "WARN", "SURFACE", "ABORT")
 #: GPS_REJECTED's reason codes (firmware_py.estimator.GPS_REJECT_*), as text.
-_GPS_REJECT_NAMES = ("?", "submerged", "older than the surfacing", "jump from dead reckoning")
+_GPS_REJECT_NAMES = ("?", "submerged", "older than the surfacing", "jump")
 
 
 def _num(x: float) -> str:
@@ -100,7 +100,7 @@ def event_text(event_id: int, a0: float, a1: float) -> str:
     if eid is EventId.GPS_REJECTED:
         r = int(a0)
         s0 = _GPS_REJECT_NAMES[r] if 0 <= r < len(_GPS_REJECT_NAMES) else s0
-        s1 = f"{a1:.0f}"
+        s1 = f" of {a1:.0f} m from dead reckoning" if r == 3 else ""
     if eid in (EventId.FAULT_RAISED, EventId.FAULT_CLEARED):
         s0 = Fault(int(a0)).name or "NONE"
         if eid is EventId.FAULT_RAISED:

@@ -214,7 +214,7 @@ def test_refused_fixes_and_estimates_are_events_and_telemetry() -> None:
     texts = [event_text(e, a0, a1) for _, e, a0, a1 in fw.events.since(cursor)]
     ids = [e for _, e, _, _ in fw.events.since(cursor)]
     assert EventId.GPS_REJECTED in ids
-    assert any(s.startswith("GPS fix rejected: jump from dead reckoning") for s in texts), texts
+    assert any(s.startswith("GPS fix rejected: jump of") for s in texts), texts
     assert fw.telemetry.nav_gps_rejected == 1
     assert event_text(EventId.CURRENT_REFUSED, 1.2, 0.3).startswith("current estimate refused")
 
@@ -307,7 +307,7 @@ def test_one_spoofed_gps_frame_at_a_surfacing_does_not_steer_the_vehicle_off() -
     err_m, texts, h = _fly_current_crossing(hook)
     assert hook.sent == 1
     assert err_m <= 200.0, f"surfaced {err_m:.0f} m from the waypoint"
-    assert any(t.startswith("GPS fix rejected: jump from dead reckoning") for t in texts)
+    assert any(t.startswith("GPS fix rejected: jump of") for t in texts)
     assert h.fw.telemetry.nav_gps_rejected >= 1
     assert abs(h.fw.estimator.current.east_mps - 0.15) < 0.05
 
