@@ -114,8 +114,8 @@ def test_the_replay_oracle_sees_a_command_accepted_after_a_restart(monkeypatch: 
     """The executable as shipped: no signing store, so every restart forgets the stream timestamps."""
     original = MavlinkMachine._start_vehicle
 
-    def without_store(self: MavlinkMachine) -> None:
-        original(self)
+    def without_store(self: MavlinkMachine, hello: bool = True) -> None:
+        original(self, hello)
         self.ep._store = None
         self.ep._mav.signing.stream_timestamps.clear()
 
