@@ -86,6 +86,23 @@ def test_out_naming_a_foreign_directory_is_exit_2_before_the_run(
     assert "not a duv output" in _one_line_error(capsys)
 
 
+@pytest.mark.parametrize("name", ["a" * 230, "x/" + "b" * 300 + "/y", "\u00e9" * 120])
+def test_out_with_a_name_too_long_for_the_file_system_is_exit_2_before_the_run(
+    tmp_path: Path,
+    flight: _Flight,
+    monkeypatch: pytest.MonkeyPatch,
+    capsys: pytest.CaptureFixture[str],
+    name: str,
+) -> None:
+    """Found by ``duv fuzz paths`` on main: a 256-byte name ended the run in ENAMETOOLONG (a traceback).
+
+    The staging folder decorates the name, so a name that fits on its own (230 bytes) is refused too."""
+    monkeypatch.chdir(tmp_path)
+    assert main(["run", SHORT, "--out", name, "--quiet"]) == 2
+    assert flight.calls == 0 and list(tmp_path.iterdir()) == []
+    assert "name longer than" in _one_line_error(capsys)
+
+
 @pytest.mark.parametrize("kind", ["file", "under_a_file", "link_to_file", "dangling_link", "link_to_foreign"])
 def test_out_naming_a_file_or_a_bad_link_is_exit_2_before_the_run(
     tmp_path: Path, flight: _Flight, kind: str, capsys: pytest.CaptureFixture[str]

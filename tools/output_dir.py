@@ -190,6 +190,22 @@ def _is_within(path: Path, root: Path) -> bool:
     return True
 
 
+#: Bytes the staging folder's and the aside copy's decorations add to an output's name (a hidden prefix,
+#: ``.staging.`` and mkdtemp's random part; ``.new-PID-N``).
+_NAME_ROOM = 40
+
+
+def _name_max(parent: Path) -> int:
+    """The longest name (bytes) the file system holding ``parent`` (or its nearest existing parent) takes."""
+    anc = parent
+    while not os.path.isdir(anc) and anc != anc.parent:
+        anc = anc.parent
+    try:
+        return int(os.pathconf(anc, "PC_NAME_MAX"))
+    except (OSError, ValueError):
+        return 255
+
+
 def check_out_dir(
     path: Path | str,
     option: str = "--out",
@@ -211,6 +227,15 @@ def check_out_dir(
     if os.path.islink(given) and not os.path.exists(given):
         raise ConfigError(option, text, "is a symbolic link to nothing; name a directory")
     real = Path(os.path.realpath(given))
+    # The staging folder and the aside copy add a prefix and a suffix to the name: it must leave room for
+    # them within the file system's name limit (else the run would end in ENAMETOOLONG after all its work).
+    limit = _name_max(real.parent)
+    for part in real.parts:
+        if len(os.fsencode(part)) > limit:
+            raise ConfigError(option, text, f"has a name longer than {limit} bytes; name a shorter one")
+    room = limit - _NAME_ROOM
+    if len(os.fsencode(real.name)) > room:
+        raise ConfigError(option, text, f"has a name longer than {room} bytes; name a shorter one")
     if real.exists():
         if not real.is_dir():
             raise ConfigError(option, text, "is a file, not a directory; name a directory")
