@@ -10,8 +10,8 @@ counted from 0) and what is allowed; unknown keys are rejected. See docs/mission
 Values that are sent on a wire are bounded by that wire field (:mod:`firmware_py.wire_limits`, read from the
 dialect and the DBC): the number of legs by the fields carrying the leg index (MISSION_CURRENT's uint16
 seq and total, DUV_MODE_DETAIL.leg_index and the CAN FW_HEARTBEAT.LEG byte, the tightest: 255 legs), a glide
-leg's ``yo_count`` by DUV_MODE_DETAIL.yo_count. A mission with 65,536 legs used to pass and then kill the flight executable when
-MISSION_CURRENT's uint16 fields overflowed.
+leg's ``yo_count`` by DUV_MODE_DETAIL.yo_count. A mission with 65,536 legs used to pass and then kill the
+flight executable when MISSION_CURRENT's uint16 fields overflowed.
 """
 
 from __future__ import annotations

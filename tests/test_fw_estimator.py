@@ -138,7 +138,7 @@ def test_dead_reckoning_and_gps_reset() -> None:
     assert est.east_m == pytest.approx(vh * (600.0 - t_submerged), rel=0.02)
     assert abs(est.north_m) < 1.0
     assert est.lon_deg > 110.0 and est.lat_deg == pytest.approx(18.0, abs=1e-4)
-    # back at the surface with a new fix (a plausible one, ~120 m from dead reckoning): the position resets to it
+    # back at the surface with a new fix (plausible: ~120 m from dead reckoning): the position resets to it
     si.pressure_dbar, si.t_pressure_s = 0.1, 700.0
     si.gps_lat_deg, si.gps_lon_deg, si.t_gps_s = 18.001, 110.002, 700.0
     est.update(700.0, si)

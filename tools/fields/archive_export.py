@@ -120,7 +120,7 @@ def _scalar(
         attrs["valid_min"], attrs["valid_max"] = valid
     v.setncatts(attrs)
     v.assignValue(value if np.isfinite(value) else FILL)
-    _qc(nc, name, std, (), np.int8(qc))
+    _qc(nc, name, std, (), int(qc))
 
 
 def write_profile_file(

@@ -580,8 +580,8 @@ def load_files(paths: Sequence[Path]) -> DataInput:
     if not paths:
         raise ConfigError("duv fields", "INPUT", "needs a run directory or at least one data file")
     parts: list[PlatformData] = []
-    for p in sorted({Path(p) for p in paths}, key=str):
-        parts.extend(read_file(p))
+    for path in sorted({Path(q) for q in paths}, key=str):
+        parts.extend(read_file(path))
     names = sorted({d.platform for d in parts})
     sid_of = {name: i + 1 for i, name in enumerate(names)}
     cat = {

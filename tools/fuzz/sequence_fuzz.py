@@ -224,12 +224,15 @@ class TaggedMemoryLink:
 
 @contextmanager
 def _patched_open_udp_link(link: TaggedMemoryLink) -> Iterator[None]:
-    original = main_loop.open_udp_link
-    main_loop.open_udp_link = lambda _spec, _source="--mavlink": link  # type: ignore[assignment,return-value]
+    # main_loop imports open_udp_link from udp_link; the executable's builder looks it up in main_loop's
+    # namespace, so that is where the in-memory link goes in
+    space = vars(main_loop)
+    original = space["open_udp_link"]
+    space["open_udp_link"] = lambda _spec, _source="--mavlink": link
     try:
         yield
     finally:
-        main_loop.open_udp_link = original
+        space["open_udp_link"] = original
 
 
 class _OracleMixin:
