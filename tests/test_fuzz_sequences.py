@@ -7,11 +7,15 @@ that the oracle reports it: the fuzzers can find every class, not only pass.
 
 from __future__ import annotations
 
+import os
 import random
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
 
+import duv_native
 from tools.cli import main
 from tools.fuzz import run_campaign
 from tools.fuzz import sequence_fuzz as sf
@@ -19,6 +23,23 @@ from tools.fuzz.paths_fuzz import PathsTarget, snapshot
 from tools.fuzz.sequence_fuzz import CanMachine, MavlinkMachine, OracleFailure, run_sequence_campaign
 
 pytestmark = pytest.mark.slow
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _ran_with_the_sources(request: pytest.FixtureRequest) -> bool:
+    """Run this test again on the Python sources when the native build is loaded; True if it was.
+
+    The "oracle fails" tests put an old behaviour back by monkeypatching methods of the endpoint, the safety
+    node and their parts; the compiled (mypyc) classes have read-only attributes, so under the native build
+    the test runs in a child process with ``DUV_NATIVE=0`` (the same code: the builds give the same bits).
+    """
+    if not duv_native.STATUS.active:
+        return False
+    env = {**os.environ, "DUV_NATIVE": "0"}
+    cmd = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", request.node.nodeid]
+    done = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stdout[-4000:] + done.stderr[-2000:]
+    return True
 
 
 def _mav(transport: str = "memory", signed: bool = True, mission: str = "short", log_hours: float = 0.0):
@@ -64,8 +85,11 @@ def test_duv_fuzz_sequence_prints_the_report(capsys: pytest.CaptureFixture[str])
 
 def test_the_watchdog_oracle_sees_a_heartbeat_loop_that_keeps_the_safety_node_quiet(
     monkeypatch: pytest.MonkeyPatch,
+    request: pytest.FixtureRequest,
 ) -> None:
     """Round 2's safety node: any accepted FW_HEARTBEAT counts as the firmware alive (no freshness value)."""
+    if _ran_with_the_sources(request):
+        return
     m = CanMachine()
     m.steps(100)
     original = m.safety.handle
@@ -110,8 +134,12 @@ def test_the_current_oracle_sees_a_gps_attack_taken(
     assert exc.value.key == key
 
 
-def test_the_replay_oracle_sees_a_command_accepted_after_a_restart(monkeypatch: pytest.MonkeyPatch) -> None:
+def test_the_replay_oracle_sees_a_command_accepted_after_a_restart(
+    monkeypatch: pytest.MonkeyPatch, request: pytest.FixtureRequest
+) -> None:
     """The executable as shipped: no signing store, so every restart forgets the stream timestamps."""
+    if _ran_with_the_sources(request):
+        return
     original = MavlinkMachine._start_vehicle
 
     def without_store(self: MavlinkMachine, hello: bool = True) -> None:
@@ -142,9 +170,13 @@ def test_the_replay_oracle_passes_with_the_executables_store() -> None:
 
 @pytest.mark.parametrize("transport", ["memory", "udp"])
 def test_the_peer_oracle_sees_an_own_sysid_echo_move_the_reply_address(
-    monkeypatch: pytest.MonkeyPatch, transport: str
+    monkeypatch: pytest.MonkeyPatch,
+    transport: str,
+    request: pytest.FixtureRequest,
 ) -> None:
     """The old receiver: a frame bearing our own system id counted as accepted (and confirmed its sender)."""
+    if _ran_with_the_sources(request):
+        return
     m = _mav(transport=transport, signed=True)
     try:
         ep = m.ep
@@ -175,8 +207,12 @@ def test_the_peer_oracle_sees_an_own_sysid_echo_move_the_reply_address(
         m.teardown()
 
 
-def test_the_bounded_oracle_sees_a_request_that_rereads_the_log(monkeypatch: pytest.MonkeyPatch) -> None:
+def test_the_bounded_oracle_sees_a_request_that_rereads_the_log(
+    monkeypatch: pytest.MonkeyPatch, request: pytest.FixtureRequest
+) -> None:
     """The old LOG_REQUEST_LIST: a fresh snapshot (the whole log read and parsed) per request."""
+    if _ran_with_the_sources(request):
+        return
     m = _mav(signed=False, log_hours=1.0)
     try:
         logs = m.ep.logs
@@ -195,8 +231,11 @@ def test_the_bounded_oracle_sees_a_request_that_rereads_the_log(monkeypatch: pyt
 
 def test_the_params_oracle_sees_a_period_acknowledged_and_not_applied(
     monkeypatch: pytest.MonkeyPatch,
+    request: pytest.FixtureRequest,
 ) -> None:
     """The old parameter service: SCH_CTL_PER_S echoed as set, the rate group unchanged, no reboot text."""
+    if _ran_with_the_sources(request):
+        return
     m = _mav(signed=False)
     try:
         store = m.fw.params
@@ -220,7 +259,11 @@ def test_the_params_oracle_sees_a_period_acknowledged_and_not_applied(
         m.teardown()
 
 
-def test_the_raises_oracle_sees_mission_current_overflow(monkeypatch: pytest.MonkeyPatch) -> None:
+def test_the_raises_oracle_sees_mission_current_overflow(
+    monkeypatch: pytest.MonkeyPatch, request: pytest.FixtureRequest
+) -> None:
+    if _ran_with_the_sources(request):
+        return
     m = _mav(signed=False)
     try:
 

@@ -57,6 +57,10 @@ def test_mode_log_matches_summary_modes(run: tuple[Path, dict[str, Any]]) -> Non
     rrd, summary = run
     seen = [(t, text.removeprefix("mode ")) for t, text in read_texts(rrd, E.EVENTS)]
     modes = [(t, m) for t, m in seen if "->" not in m and m.isupper()]
+    # the station names the mode of the first HEARTBEAT it hears: BOOT, while the boot's surface vote
+    # collects its samples (about 2 s); summary.json lists the modes entered, so BOOT is not among them
+    assert modes and modes[0][1] == "BOOT" and "BOOT" not in [m for _, m in modes[1:]]
+    modes = modes[1:]
     assert [m for _, m in modes] == [m["mode"] for m in summary["modes"]]
     for (t, _), want in zip(modes, summary["modes"], strict=True):
         assert t == pytest.approx(want["t_s"], abs=0.15)
