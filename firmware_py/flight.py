@@ -600,6 +600,9 @@ def control_limits(act: ActParams) -> ActuatorLimits:
         m_b_min_kg=act.ACT_MB_MIN_KG,
         m_b_max_kg=act.ACT_MB_MAX_KG,
         m_b_rate_max_kgps=act.ACT_MB_RATE,
+        r_mrx_tau_s=act.ACT_RMX_TAU_S,
+        gamma_tau_s=act.ACT_GAM_TAU_S,
+        m_b_tau_s=act.ACT_MB_TAU_S,
     )
 
 

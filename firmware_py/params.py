@@ -321,6 +321,36 @@ SCHEMAS: dict[str, tuple[ParamDef, ...]] = {
             "Eccentric-mass angle upper limit (pi = vertical hang)",
         ),
         _p("ACT_GAM_RATE", float, 0.1, 1e-3, 2.0, "rad/s", "Eccentric-mass rate limit (rotator: 0.1 rad/s)"),
+        _p(
+            "ACT_RMX_TAU_S",
+            float,
+            1.0,
+            0.0,
+            100.0,
+            "s",
+            "Moving-mass lag time constant (the glide law's lead inverts it)",
+            reboot=True,
+        ),
+        _p(
+            "ACT_GAM_TAU_S",
+            float,
+            1.0,
+            0.0,
+            100.0,
+            "s",
+            "Eccentric-mass lag time constant (the glide law's lead inverts it)",
+            reboot=True,
+        ),
+        _p(
+            "ACT_MB_TAU_S",
+            float,
+            2.0,
+            0.0,
+            100.0,
+            "s",
+            "Ballast lag time constant (the glide law's lead inverts it)",
+            reboot=True,
+        ),
     ),
     "LOG": (
         _p(
@@ -403,6 +433,9 @@ class ActParams:
     ACT_GAM_GLIDE: float
     ACT_GAM_MAX_RAD: float
     ACT_GAM_RATE: float
+    ACT_RMX_TAU_S: float
+    ACT_GAM_TAU_S: float
+    ACT_MB_TAU_S: float
 
 
 @dataclass(frozen=True)

@@ -54,3 +54,36 @@ class CommandFilter:
             y = self._lo
             self.d1 = 0.0
         self.y = y
+
+
+class ActuatorLead:
+    """Lead-lag ``(1 + tau s) / (1 + tau_f s)`` on a commanded actuator rate: undoes the actuator's lag.
+
+    The flight software integrates the commanded rate into the actuator's target and the actuator approaches
+    its target as a first-order lag ``tau`` (``x' = (target - x) / tau``, then rate-limited), so the position
+    moves at ``rate / (1 + tau s)``: at the pitch loop's crossover the lag costs ``atan(omega tau)`` of phase.
+    Passing the rate through this lead makes the position move at the asked rate up to ``1 / tau_f``
+    (docs/control.md, "Actuator dynamics": the margin it buys). ``tau`` = 0 is a pass-through.
+    """
+
+    __slots__ = ("_gain", "_tau_f", "x")
+
+    def __init__(self, tau_s: float, ratio: float) -> None:
+        self._tau_f = tau_s * ratio
+        self._gain = 1.0 / ratio if tau_s > 0.0 else 1.0
+        #: The lag part's state (the low-passed rate).
+        self.x = 0.0
+
+    def reset(self, rate: float = 0.0) -> None:
+        """Start in steady state at ``rate`` (bumpless)."""
+        self.x = rate
+
+    def step(self, rate: float, dt_s: float) -> float:
+        """The led rate for this step's commanded ``rate``."""
+        if self._tau_f <= 0.0:
+            self.x = rate
+            return rate
+        a = dt_s / (self._tau_f + dt_s)  # backward Euler: stable for any dt
+        x = self.x + a * (rate - self.x)
+        self.x = x
+        return x + self._gain * (rate - x)

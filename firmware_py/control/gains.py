@@ -163,6 +163,7 @@ class GlideBacksteppingGains:
     filter_omega_rad_s: float = 0.5  # command-filter bandwidth (moving mass, gamma) [rad/s]
     filter_omega_mb_rad_s: float = 0.2  # command-filter bandwidth (ballast) [rad/s]
     rate_margin: float = 0.9  # fraction of each actuator rate limit the command filter may use
+    lead_ratio: float = 0.25  # actuator lead's pole over its zero: tau_f = lead_ratio x the actuator's tau
     ref_omega_rad_s: float = 0.12  # pitch/heading reference filter bandwidth (0 = off)
     ref_omega_u_rad_s: float = 0.05  # speed reference filter bandwidth (0 = off)
     ref_rate_max_rad_s: float = 0.02  # max reference pitch/heading rate
@@ -176,3 +177,5 @@ class GlideBacksteppingGains:
                 raise ConfigError("backstepping gains", name, "must be < 1")
         if self.rate_margin > 1.0:
             raise ConfigError("backstepping gains", "rate_margin", "must be <= 1")
+        if self.lead_ratio > 1.0:
+            raise ConfigError("backstepping gains", "lead_ratio", "must be <= 1 (a lead, not a lag)")

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import math
 
-from .command_filter import CommandFilter
+from .command_filter import ActuatorLead, CommandFilter
 from .gains import GlideBacksteppingGains
 from .model import ActuatorLimits, ControlModel
 from .reference import SecondOrderReference, ThirdOrderReference
@@ -53,6 +53,10 @@ class GlideBacksteppingController:
         self._f_mb = CommandFilter(
             g.filter_omega_mb_rad_s, lim.m_b_min_kg, lim.m_b_max_kg, k * lim.m_b_rate_max_kgps
         )
+        # leads that undo the actuators' first-order lag (their rate limits stay the filters' and the clamp's)
+        self._lead_rmx = ActuatorLead(lim.r_mrx_tau_s, g.lead_ratio)
+        self._lead_gam = ActuatorLead(lim.gamma_tau_s, g.lead_ratio)
+        self._lead_mb = ActuatorLead(lim.m_b_tau_s, g.lead_ratio)
         m = model
         self._J2 = m.J2
         self._M1 = m.M1
@@ -150,6 +154,9 @@ class GlideBacksteppingController:
         self._f_rmx.reset(nav.r_mrx_m, r1)
         self._f_gam.reset(nav.gamma_rad, r2)
         self._f_mb.reset(nav.m_b_kg, r3)
+        self._lead_rmx.reset(r1)
+        self._lead_gam.reset(r2)
+        self._lead_mb.reset(r3)
 
     # ------------------------------------------------------------------ the law
     def step(self, nav: NavState, sp: Setpoint, dt_s: float, out: ActuatorRates) -> None:
@@ -299,6 +306,9 @@ class GlideBacksteppingController:
 
         if not (math.isfinite(u1) and math.isfinite(u2) and math.isfinite(u3)):
             u1 = u2 = u3 = 0.0  # corrupt navigation input must not reach the actuators: hold still
+        u1 = self._lead_rmx.step(u1, dt_s)
+        u2 = self._lead_gam.step(u2, dt_s)
+        u3 = self._lead_mb.step(u3, dt_s)
         out.r_mrx_dot = limit_rate(
             u1, nav.r_mrx_m, lim.r_mrx_min_m, lim.r_mrx_max_m, lim.r_mrx_rate_max_mps, dt_s
         )

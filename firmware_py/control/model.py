@@ -144,6 +144,11 @@ class ActuatorLimits:
     m_b_min_kg: float = -1.5
     m_b_max_kg: float = 1.5
     m_b_rate_max_kgps: float = 1.0e-3
+    #: First-order time constants of the actuators' approach to their targets [s] (0: none). The glide law
+    #: inverts them with a lead (docs/control.md, "Actuator dynamics"); the vehicle's ACT_*_TAU_S.
+    r_mrx_tau_s: float = 0.0
+    gamma_tau_s: float = 0.0
+    m_b_tau_s: float = 0.0
 
     def __post_init__(self) -> None:
         src = "actuator limits"
@@ -158,3 +163,5 @@ class ActuatorLimits:
             _require(src, hi, getattr(self, hi) > getattr(self, lo), f"must be > {lo}", getattr(self, hi))
         for name in ("r_mrx_rate_max_mps", "gamma_rate_max_rad_s", "m_b_rate_max_kgps"):
             _require(src, name, getattr(self, name) > 0.0, "must be > 0", getattr(self, name))
+        for name in ("r_mrx_tau_s", "gamma_tau_s", "m_b_tau_s"):
+            _require(src, name, 0.0 <= getattr(self, name) <= 100.0, "in [0, 100] s", getattr(self, name))
