@@ -24,6 +24,17 @@ Evidence discipline (a single bad frame must not release the weight):
   for the time between them (a hull cannot move faster), implausible ones are counted and restart the run;
 * cross-check: while the CTD (a second pressure sensor) is fresh and reads well below the limit, the trip
   waits until the over-limit evidence has lasted :data:`DISAGREE_TRIP_S`.
+
+Bench inhibit (``bench_inhibit=True``; ``duv hil safety --bench-inhibit``): what a real vehicle takes from a
+physical jumper on the safety board. The node runs exactly the same watchdog and trips for the same reasons,
+but goes to :data:`STATE_WOULD_RELEASE` instead of releasing and never sends SAFETY_DROP_WEIGHT_CMD; every
+SAFETY_HEARTBEAT says so (ARMED 0, STATE WOULD_RELEASE, TRIP the reason), so the bench sees "would release:
+firmware silent" without a weight on the desk. It is a constructor parameter only, fixed for the node's life:
+no CAN frame can set or clear it. A frame that could inhibit would be forgeable by anything on the bus (the
+CRC and counter protect integrity and freshness, not origin), and what it would push is the unsafe direction:
+a real vehicle's release suppressed. Without a frame, nothing on the bus can make the node less safe; the
+firmware's own disarmed state (the flight software's arming) never reaches this node either, so a vehicle
+whose firmware dies disarmed or armed still releases (the node's independent path).
 """
 
 from __future__ import annotations
@@ -42,6 +53,16 @@ from protocol.enums import NodeId
 STATE_MONITORING = 1
 STATE_TRIPPED = 2
 STATE_RELEASED = 3
+#: Tripped while bench-inhibited: the release it would have sent is withheld (SAFETY_HEARTBEAT STATE 5).
+STATE_WOULD_RELEASE = 5
+#: SAFETY_HEARTBEAT.TRIP values (the DBC's VAL_ table).
+TRIP_NONE = 0
+TRIP_FIRMWARE_SILENT = 1
+TRIP_DEPTH_LIMIT = 2
+_TRIP_CODES: Final[dict[str, int]] = {
+    "firmware silent": TRIP_FIRMWARE_SILENT,
+    "depth limit": TRIP_DEPTH_LIMIT,
+}
 
 #: Consecutive plausible over-limit DEPTH frames needed to trip, and the time they must span [s].
 DEPTH_TRIP_FRAMES: Final[int] = 10
@@ -62,8 +83,18 @@ class SafetyNode:
     """Watchdog state machine; ``handle`` every received frame, it sends through ``send``."""
 
     def __init__(
-        self, send: SendFn, *, timeout_s: float = 30.0, max_depth_m: float = 4000.0, heartbeat_s: float = 1.0
+        self,
+        send: SendFn,
+        *,
+        timeout_s: float = 30.0,
+        max_depth_m: float = 4000.0,
+        heartbeat_s: float = 1.0,
+        bench_inhibit: bool = False,
     ) -> None:
+        #: The bench jumper: trip and report, never release (fixed for the node's life; see the module doc).
+        self.bench_inhibit = bench_inhibit
+        #: SAFETY_DROP_WEIGHT_CMD frames sent (0 forever while inhibited).
+        self.releases_sent = 0
         self.timeout_s = timeout_s
         self.max_depth_dbar = max_depth_m * 1.02  # ~1.02 dbar per m of seawater at depth: a coarse margin
         self.heartbeat_s = heartbeat_s
@@ -170,16 +201,32 @@ class SafetyNode:
             self._t_next_hb = t_s + self.heartbeat_s
             hb = self._tx_hb.values
             hb[F.SAFETY_HEARTBEAT.STATE] = float(self.state)
-            hb[F.SAFETY_HEARTBEAT.ARMED] = 1.0
+            hb[F.SAFETY_HEARTBEAT.ARMED] = 0.0 if self.bench_inhibit else 1.0
             hb[F.SAFETY_HEARTBEAT.FW_SILENCE] = min(t_s - last, 655.35)
+            hb[F.SAFETY_HEARTBEAT.TRIP] = float(_TRIP_CODES.get(self.trip_reason, TRIP_NONE))
             self._tx_hb.emit()
 
     def _trip(self, reason: str) -> None:
         if self.state == STATE_MONITORING:
-            self.state = STATE_TRIPPED
+            # inhibited: the same detection, reported, with the release withheld (advance sends only TRIPPED)
+            self.state = STATE_WOULD_RELEASE if self.bench_inhibit else STATE_TRIPPED
             self.trip_reason = reason
 
+    @property
+    def report(self) -> str:
+        """One line for the bench: ``monitoring``, ``tripped: R``, ``released: R`` or ``would release: R``."""
+        if self.state == STATE_WOULD_RELEASE:
+            return f"would release: {self.trip_reason} (bench inhibit)"
+        if self.state == STATE_TRIPPED:
+            return f"tripped: {self.trip_reason}"
+        if self.state == STATE_RELEASED:
+            return f"released: {self.trip_reason}"
+        return "monitoring" + (" (bench inhibit)" if self.bench_inhibit else "")
+
     def _send_release(self) -> None:
+        if self.bench_inhibit:  # belt and braces: STATE_TRIPPED is unreachable while inhibited
+            return
+        self.releases_sent += 1
         cmd = self._tx_release.values
         cmd[F.SAFETY_DROP_WEIGHT_CMD.RELEASE] = 1.0
         cmd[F.SAFETY_DROP_WEIGHT_CMD.SOURCE] = float(NodeId.SAFETY)

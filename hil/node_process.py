@@ -99,15 +99,23 @@ def run_safety(
     idle_timeout_s: float = 10.0,
     *,
     bus_config: str | None = None,
+    bench_inhibit: bool = False,
 ) -> int:
-    """The safety node process (watchdog on FW_HEARTBEAT, depth limit; drop weight)."""
+    """The safety node process (watchdog on FW_HEARTBEAT, depth limit; drop weight).
+
+    ``bench_inhibit``: the bench jumper (:class:`~firmware_py.safety.SafetyNode`): it trips and reports
+    ("would release: firmware silent") but never sends SAFETY_DROP_WEIGHT_CMD.
+    """
     bus = open_bus(bus_spec, config_file=bus_config)
     try:
-        node = SafetyNode(_sender(bus), timeout_s=timeout_s, max_depth_m=max_depth_m)
-        print(f"[safety] up on {bus_spec or 'the configured bus'}", file=sys.stderr, flush=True)
+        node = SafetyNode(
+            _sender(bus), timeout_s=timeout_s, max_depth_m=max_depth_m, bench_inhibit=bench_inhibit
+        )
+        inhibit = " (bench inhibit: no release will be sent)" if bench_inhibit else ""
+        print(f"[safety] up on {bus_spec or 'the configured bus'}{inhibit}", file=sys.stderr, flush=True)
         code = serve_lockstep(bus, "safety", NodeId.SAFETY, node.handle, idle_timeout_s)
         if node.trip_reason:
-            print(f"[safety] tripped: {node.trip_reason}", file=sys.stderr)
+            print(f"[safety] {node.report}", file=sys.stderr)
         return code
     finally:
         bus.shutdown()

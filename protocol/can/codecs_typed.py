@@ -13,7 +13,7 @@ from typing import Any
 from protocol.can.crc import TABLE8 as _T8
 from protocol.can.crc import TABLE16 as _T16
 
-BODY_SHA256 = "e0ccfc0dcb0356c68dbc447b574067ac536be3dd3ca50362c50ad73d9e71a9f2"
+BODY_SHA256 = "0d239bc421517189fc29e3191c6d723366a15d8553ad957923a42163a602d8a6"
 
 Buffer = bytes | bytearray | memoryview
 
@@ -405,11 +405,12 @@ def encode_SAFETY_HEARTBEAT(values: Sequence[float], buf: bytearray, counter: in
     x0: float = values[0]
     x1: float = values[1]
     x2: float = values[2]
+    x3: float = values[3]
     r0: int
-    if 0.0 <= x0 <= 4.0:
+    if 0.0 <= x0 <= 5.0:
         r0 = _rhe(x0)
-    elif x0 > 4.0:
-        r0 = 4
+    elif x0 > 5.0:
+        r0 = 5
     elif x0 < 0.0:
         r0 = 0
     else:
@@ -432,20 +433,31 @@ def encode_SAFETY_HEARTBEAT(values: Sequence[float], buf: bytearray, counter: in
         r2 = 0
     else:
         r2 = 0
+    r3: int
+    if 0.0 <= x3 <= 2.0:
+        r3 = _rhe(x3)
+    elif x3 > 2.0:
+        r3 = 2
+    elif x3 < 0.0:
+        r3 = 0
+    else:
+        r3 = 0
     b0 = r0 & 255
     b1 = r1 & 255
     b2 = r2 & 255
     b3 = (r2 >> 8) & 255
-    b4 = counter & 15
+    b4 = r3 & 255
+    b5 = counter & 15
     buf[0] = b0
     buf[1] = b1
     buf[2] = b2
     buf[3] = b3
     buf[4] = b4
+    buf[5] = b5
     c = _T16[((b0 << 8) | b1) ^ 55296]
     c = _T16[((b2 << 8) | b3) ^ (c << 8)]
-    c = _T8[c ^ b4]
-    buf[5] = c ^ 255
+    c = _T16[((b4 << 8) | b5) ^ (c << 8)]
+    buf[6] = c ^ 255
 
 
 def decode_SAFETY_HEARTBEAT(data: Buffer, values: list[float]) -> int:
@@ -453,30 +465,35 @@ def decode_SAFETY_HEARTBEAT(data: Buffer, values: list[float]) -> int:
 
 
 def _decode_SAFETY_HEARTBEAT(data: bytes, values: list[float]) -> int:
-    if len(data) != 6:
+    if len(data) != 7:
         return 3
     b0 = data[0]
     b1 = data[1]
     b2 = data[2]
     b3 = data[3]
     b4 = data[4]
+    b5 = data[5]
     c = _T16[((b0 << 8) | b1) ^ 55296]
     c = _T16[((b2 << 8) | b3) ^ (c << 8)]
-    c = _T8[c ^ b4]
-    if c ^ 255 != data[5]:
+    c = _T16[((b4 << 8) | b5) ^ (c << 8)]
+    if c ^ 255 != data[6]:
         return 4
     st = 0
     r0 = b0
-    if r0 < 0 or r0 > 4:
+    if r0 < 0 or r0 > 5:
         return 5
     r1 = b1
     if r1 < 0 or r1 > 1:
         return 5
     r2 = b2 | (b3 << 8)
+    r3 = b4
+    if r3 < 0 or r3 > 2:
+        return 5
     values[0] = r0 * 1.0
     values[1] = r1 * 1.0
     values[2] = r2 * 0.01
-    _CODEC_SAFETY_HEARTBEAT.last_counter = b4 & 15
+    values[3] = r3 * 1.0
+    _CODEC_SAFETY_HEARTBEAT.last_counter = b5 & 15
     return st
 
 

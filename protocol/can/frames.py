@@ -59,10 +59,11 @@ class SAFETY_HEARTBEAT:  # noqa: N801 - named as in the DBC
 
     NAME: Final = "SAFETY_HEARTBEAT"
     FRAME_ID: Final = 0x014
-    LENGTH: Final = 6
+    LENGTH: Final = 7
     STATE: Final = 0
     ARMED: Final = 1
     FW_SILENCE: Final = 2
+    TRIP: Final = 3
 
 
 class FW_HEARTBEAT:  # noqa: N801 - named as in the DBC

@@ -52,6 +52,11 @@ def register(sub: Any) -> None:
     safety.add_argument("--bus-config", default=None, metavar="FILE", help=_BUS_CONFIG_HELP)
     safety.add_argument("--max-depth", type=float, default=4000.0, help="depth that trips the release [m]")
     safety.add_argument("--timeout", type=float, default=30.0, help="firmware silence that trips it [s]")
+    safety.add_argument(
+        "--bench-inhibit",
+        action="store_true",
+        help="the bench jumper: trip and report ('would release: ...') but never send the release",
+    )
     safety.set_defaults(func=_safety)
 
 
@@ -91,4 +96,6 @@ def _safety(args: argparse.Namespace) -> int:
 
     if args.bus is not None:
         parse_bus_spec(args.bus)
-    return run_safety(args.bus, args.max_depth, args.timeout, bus_config=args.bus_config)
+    return run_safety(
+        args.bus, args.max_depth, args.timeout, bus_config=args.bus_config, bench_inhibit=args.bench_inhibit
+    )
