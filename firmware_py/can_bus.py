@@ -10,7 +10,11 @@ FILE`` (its INI format, section ``[default]``), its environment variables ``CAN_
 command line names wins over the configuration; with no ``--bus`` at all the configuration alone decides.
 
 ``udp_multicast`` is refused: it sends every frame to the real network, which a flight bus must never do.
-A failure to open names the interface, the channel and what python-can said (a :class:`ConfigError`).
+A failure to open is one line naming the spec, the interface, the channel and the adapter's own reason, e.g.
+``--bus kvaser:0: cannot open: interface 'kvaser' channel '0': the vendor library is not installed (...)``
+(a :class:`ConfigError`, exit 2): a missing vendor library (python-can's drivers raise NameError, ImportError,
+OSError or CanInterfaceNotImplementedError for it), a missing serial port, a missing network interface, a
+bitrate the adapter refuses.
 
 This is the one module of the flight software that imports python-can (the CAN driver layer); the core
 (:mod:`firmware_py.flight`) never does.
@@ -72,6 +76,10 @@ def parse_spec(text: str, source: str = "--bus", extra: frozenset[str] = frozens
         bitrate = int(rate)
         if not 1_000 <= bitrate <= 8_000_000:
             raise ConfigError(source, text, f"BITRATE must be in [1000, 8000000] bit/s (got {bitrate})")
+    elif at and "/" not in rate:  # "kvaser:0@500k": a bitrate that is not one (a path may hold an '@')
+        raise ConfigError(
+            source, text, f"must be {SPEC_FORM}: BITRATE is an integer in bit/s, e.g. @500000 (got '{rate}')"
+        )
     else:
         body = text
     interface, _, channel = body.partition(":")
@@ -146,17 +154,54 @@ def open_can_bus(
         spec = BusSpec(kwargs=dict(kwargs))
     cfg = resolve(spec, config_file, source)
     interface = cfg["interface"]
-    channel = cfg.get("channel") or "(none)"
-    shown = spec.text if spec is not None and spec.text else (config_file or "python-can configuration")
-    # drivers log at import (pcan: "uptime library not available"); the outcome is ours to report in one line
+    given = cfg.get("channel")
+    # python-can turns a numeric channel into an int: "kvaser:0" has channel 0, which is a channel
+    channel = "(none: the driver's default)" if given is None or given == "" else str(given)
+    if spec is not None and spec.text:
+        where = f"{source} {spec.text}"
+    else:
+        where = f"--bus-config {config_file}" if config_file else "python-can configuration"
+    # drivers log at import ("Kvaser canlib is unavailable."); the outcome is ours to report in one line
     quiet = logging.getLogger("can")
     level = quiet.level
-    quiet.setLevel(logging.ERROR)
+    quiet.setLevel(logging.CRITICAL)
     try:
         return can.Bus(**cfg)
-    except Exception as exc:  # drivers raise OSError, CanError, ValueError, ImportError...: all reported
-        raise ConfigError(
-            source, shown, f"python-can could not open interface '{interface}' channel '{channel}': {exc}"
-        ) from None
+    except Exception as exc:  # every driver failure is the user's to fix on the bench: one line, exit 2
+        raise open_error(where, interface, channel, adapter_reason(exc)) from None
     finally:
         quiet.setLevel(level)
+
+
+#: errno values whose OS text alone does not tell a bench engineer what is wrong, and what it means.
+_ERRNO_HINTS: Final[dict[int, str]] = {
+    97: "this kernel has no SocketCAN (modprobe can; in a container, the host's kernel decides)",
+    19: "no such network interface (ip link show; for a test bus: ip link add dev vcan0 type vcan)",
+    13: "permission denied (the device's group, e.g. dialout for a serial adapter)",
+}
+
+
+def adapter_reason(exc: BaseException) -> str:
+    """The adapter's own reason for a failed open, as one line (python-can's words, plus what they mean).
+
+    python-can's drivers report a missing vendor library in several ways: kvaser leaves its CANlib functions
+    undefined (NameError), pcan raises OSError("pcanbasic library not found."), the importers raise
+    CanInterfaceNotImplementedError (gs_usb: "No module named 'usb'"; vector: "only supported on Windows").
+    """
+    text = " ".join(str(exc).split()) or type(exc).__name__
+    if isinstance(exc, NameError):
+        return f"the vendor library is not installed (python-can's driver: {text})"
+    if isinstance(exc, ImportError):
+        return f"the driver's Python module is missing ({text})"
+    errno = getattr(exc, "errno", None)
+    if isinstance(errno, int) and errno in _ERRNO_HINTS:
+        return f"{text}: {_ERRNO_HINTS[errno]}"
+    return text
+
+
+def open_error(where: str, interface: str, channel: str, reason: str) -> ConfigError:
+    """A ConfigError whose one line is ``WHERE: cannot open: interface 'I' channel 'C': REASON``."""
+    err = ConfigError(where, f"interface '{interface}' channel '{channel}'", reason)
+    # the bench's form, not ConfigError's "field '...'": the spec is what the engineer typed
+    err.args = (f"{where}: cannot open: interface '{interface}' channel '{channel}': {err.allowed}",)
+    return err
