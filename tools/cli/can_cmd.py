@@ -1,4 +1,5 @@
-"""``duv can budget|decode|docs``: the CAN database's bus budget, a candump decoder, generated docs."""
+"""``duv can budget|decode|docs|check``: the CAN database's bus budget, a candump decoder, generated docs,
+and the bench's bus health check (tools/can_check.py)."""
 
 from __future__ import annotations
 
@@ -12,7 +13,7 @@ from userinput.errors import ConfigError
 
 
 def register(sub: Any) -> None:
-    p = sub.add_parser("can", help="CAN database tools (budget, decode, docs)")
+    p = sub.add_parser("can", help="CAN database tools (budget, decode, docs, check)")
     can_sub = p.add_subparsers(dest="can_command", metavar="ACTION")
     can_sub.required = True
 
@@ -29,6 +30,26 @@ def register(sub: Any) -> None:
     )
     g.add_argument("--check", action="store_true", help="only check they are current (exit 1 if not)")
     g.set_defaults(func=run_docs)
+
+    c = can_sub.add_parser(
+        "check",
+        help="listen (never send) and report each node, frame rates against the DBC, rejects, error frames, "
+        "bus load; exit 1 if a needed node is missing or unhealthy",
+    )
+    src = c.add_mutually_exclusive_group(required=True)
+    src.add_argument("--bus", metavar="INTERFACE[:CHANNEL][@BITRATE]", help="the bus to listen to")
+    src.add_argument("--log", metavar="FILE", help="a candump log instead (e.g. a run's can.log)")
+    c.add_argument("--bus-config", metavar="FILE", help="python-can config file (INI) for --bus")
+    c.add_argument("--seconds", type=float, default=10.0, help="listening window [s] (default 10)")
+    c.add_argument("--mission", metavar="FILE", help="mission file (validated; its nodes are the firmware's)")
+    c.add_argument(
+        "--need",
+        metavar="NODES",
+        help="comma-separated nodes that must be healthy (default: the senders of every frame the firmware "
+        "subscribes to)",
+    )
+    c.add_argument("--bitrate", type=int, help="bit rate [bit/s] of a --log's bus, for the load")
+    c.set_defaults(func=run_check)
 
 
 def run_budget(args: argparse.Namespace) -> int:
@@ -125,3 +146,72 @@ def run_docs(args: argparse.Namespace) -> int:
     for path in changed:
         print(f"rewrote {path}")
     return 0
+
+
+def run_check(args: argparse.Namespace) -> int:
+    from tools import can_check
+
+    seconds = can_check.finite_seconds(args.seconds)
+    if args.mission is not None:
+        from firmware_py.mission import load_mission
+
+        load_mission(args.mission)  # bad file: ConfigError, exit 2
+    need = can_check.parse_need(args.need) if args.need is not None else can_check.needed_nodes()
+    if args.bitrate is not None and not 1_000 <= args.bitrate <= 8_000_000:
+        raise ConfigError("--bitrate", str(args.bitrate), "must be in [1000, 8000000] bit/s")
+    if args.log is not None:
+        try:
+            with open(args.log, encoding="utf-8", errors="replace") as f:
+                result = can_check.analyse(
+                    can_check.frames_from_log(f, args.log),
+                    seconds,
+                    need,
+                    source=args.log,
+                    bitrate_bps=args.bitrate,
+                    bitrate_from="--bitrate" if args.bitrate else "unknown",
+                    listen_only="a log: nothing is opened",
+                )
+        except OSError as exc:
+            raise ConfigError(args.log, "--log", f"must be a readable candump log ({exc.strerror})") from None
+        can_check.format_result(result, sys.stdout)
+        return result.exit_code
+    bus, spec_text, bitrate, bitrate_from, listen = _open_listen_only(args.bus, args.bus_config)
+    try:
+        result = can_check.analyse(
+            can_check.frames_from_bus(bus, seconds),
+            seconds,
+            need,
+            source=spec_text,
+            bitrate_bps=bitrate,
+            bitrate_from=bitrate_from,
+            listen_only=listen,
+        )
+    finally:
+        bus.shutdown()
+    can_check.format_result(result, sys.stdout)
+    return result.exit_code
+
+
+def _open_listen_only(text: str, config_file: str | None) -> tuple[Any, str, int | None, str, str]:
+    """Open ``text`` listen-only where python-can can; returns (bus, text, bit rate, its source, mode)."""
+    import can
+
+    from firmware_py.can_bus import open_can_bus, resolve
+    from hil.bus import open_bus, parse_bus
+    from tools import can_check
+
+    spec = parse_bus(text)
+    kwargs, mode = can_check.listen_only_kwargs(spec.interface)
+    if spec.interface in ("virtual", "lockstep"):
+        bus = open_bus(text)
+        return bus, text, spec.bitrate, "--bus" if spec.bitrate else "unknown", mode
+    cfg = resolve(spec, config_file)
+    bitrate = cfg.get("bitrate")
+    source = "--bus" if spec.bitrate else ("python-can configuration" if bitrate else "adapter default")
+    bus = open_can_bus(spec, config_file, **kwargs)
+    if spec.interface == "pcan":
+        try:
+            bus.state = can.BusState.PASSIVE
+        except Exception as exc:  # the driver refuses: say so rather than listen actively unannounced
+            mode = f"not set ({exc}): receive only (this tool never sends)"
+    return bus, text, int(bitrate) if bitrate else None, source, mode
