@@ -3,7 +3,7 @@
     python -m firmware_py --mission FILE [--bus INTERFACE[:CHANNEL][@BITRATE]] [--bus-config FILE]
         [--params FILE] [--log-dir DIR] [--mavlink udpout:HOST:PORT|udp:HOST:PORT] [--key KEYFILE]
         [--signing-store FILE] [--reset-signing-store] [--system-id N] [--gcs-system-id N]
-        [--clock monotonic|sync] [--duration S]
+        [--clock monotonic|sync] [--duration S] [--arm-at-start auto|operator|mission]
 
 See :mod:`firmware_py.main_loop` and docs/firmware.md ("The executable"). Exit codes: 0 done or stopped by
 SIGTERM/SIGINT, 1 the plant never sent SYNC (``--clock sync``), 2 bad input (one line on stderr).
@@ -17,7 +17,7 @@ from collections.abc import Sequence
 from typing import NoReturn
 
 from firmware_py.can_bus import SPEC_FORM, parse_spec
-from firmware_py.main_loop import CLOCKS, FswConfig, StopFlag, run
+from firmware_py.main_loop import ARM_AT_START, CLOCKS, FswConfig, StopFlag, run
 from userinput.errors import ConfigError
 
 
@@ -64,6 +64,14 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "SYNC frames (lockstep simulation)",
     )
     p.add_argument("--duration", type=float, default=float("inf"), metavar="S", help="stop after S s")
+    p.add_argument(
+        "--arm-at-start",
+        choices=ARM_AT_START,
+        default="mission",
+        help="auto: arm once the pre-arm checks pass; operator: boot disarmed and wait for the arm command "
+        "(MAV_CMD_COMPONENT_ARM_DISARM); mission: what the file's [arming] at_start says, operator when it "
+        "says nothing (default)",
+    )
 
 
 def add_signing_store_arguments(p: argparse.ArgumentParser) -> None:
@@ -99,6 +107,7 @@ def config_from_args(args: argparse.Namespace) -> FswConfig:
         gcs_system_id=args.gcs_system_id,
         clock=args.clock,
         duration_s=args.duration,
+        arm_at_start=args.arm_at_start,
     )
 
 

@@ -227,20 +227,25 @@ class FirmwareCanNode:
         return ran
 
     def _send_targets(self) -> None:
+        # Disarmed (FlightSoftware.armed): the commands still go out, so the nodes see a live firmware,
+        # but with ENABLE = 0 (hold, motor off) and never a drop-weight release. Gated here as well as in
+        # the core: the last line before the wire.
+        armed = self.fw.armed
+        enable = 1.0 if armed else 0.0
         tg = self.fw.targets
         v = self.tx_cmd_mb.values
         v[F.BUOYANCY_CMD.TARGET_M_B] = tg.m_b_kg
-        v[F.BUOYANCY_CMD.ENABLE] = 1.0
+        v[F.BUOYANCY_CMD.ENABLE] = enable
         self.tx_cmd_mb.emit()
         v = self.tx_cmd_sh.values
         v[F.SHIFTER_CMD.TARGET_R_MRX] = tg.r_mrx_m
-        v[F.SHIFTER_CMD.ENABLE] = 1.0
+        v[F.SHIFTER_CMD.ENABLE] = enable
         self.tx_cmd_sh.emit()
         v = self.tx_cmd_rot.values
         v[F.ROTATOR_CMD.TARGET_GAMMA] = tg.gamma_rad % _TWO_PI
-        v[F.ROTATOR_CMD.ENABLE] = 1.0
+        v[F.ROTATOR_CMD.ENABLE] = enable
         self.tx_cmd_rot.emit()
-        if tg.release_drop_weight and self.fw.inputs.drop_weight_released < 0.5:
+        if armed and tg.release_drop_weight and self.fw.inputs.drop_weight_released < 0.5:
             v = self.tx_dw.values
             v[F.DROP_WEIGHT_CMD.RELEASE] = 1.0
             v[F.DROP_WEIGHT_CMD.SOURCE] = float(NodeId.FIRMWARE)

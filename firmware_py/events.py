@@ -19,7 +19,7 @@ class EventId(IntEnum):
 
     BOOTED = 0
     MODE_CHANGED = 1  # a0 = from mode, a1 = to mode
-    REQUEST_REJECTED = 2  # a0 = mode, a1 = mode event * 100 + result code
+    REQUEST_REJECTED = 2  # a0 = mode, a1 = mode event (99: disarm) * 100 + result code
     FAULT_RAISED = 3  # a0 = fault bit, a1 = action
     FAULT_CLEARED = 4  # a0 = fault bit
     LEG_STARTED = 5  # a0 = leg index, a1 = leg kind
@@ -37,6 +37,9 @@ class EventId(IntEnum):
     CURRENT_REFUSED = 17  # a0 = north [m/s], a1 = east [m/s] of the refused (implausibly fast) estimate
     GPS_REACQUIRED = 18  # a0 = refused fixes so far, a1 = jump from dead reckoning [m]
     BOOT_DEPTH = 19  # a0 = median depth [m] (pressure sensor), a1 = CTD median depth [m] (NaN: none)
+    ARMED = 20  # a0 = 1 forced (pre-arm checks bypassed), 0 not; a1 = failed pre-arm checks (prearm mask)
+    DISARMED = 21  # a0 = 1 forced, 0 not; a1 = the mode it disarmed in
+    ARM_REFUSED = 22  # a0 = failed pre-arm checks (prearm mask), a1 = how many
 
 
 #: Severity and template of each event; ``{0}``/``{1}`` are the numeric arguments, named by :data:`_ARG_KIND`.
@@ -67,6 +70,9 @@ EVENT_TABLE: dict[EventId, tuple[Severity, str]] = {
         "GPS position re-acquired after {0} refused fixes ({1} m jump)",
     ),
     EventId.BOOT_DEPTH: (Severity.INFO, "boot depth {0} m (pressure median), {1} m (CTD)"),
+    EventId.ARMED: (Severity.NOTICE, "armed{0}{1}"),
+    EventId.DISARMED: (Severity.NOTICE, "disarmed{0} in {1}"),
+    EventId.ARM_REFUSED: (Severity.WARNING, "arm refused: {0} ({1} pre-arm checks failed)"),
 }
 
 _MODE_ARGS = {EventId.MODE_CHANGED: (True, True), EventId.REQUEST_REJECTED: (True, False)}
@@ -96,11 +102,24 @@ def event_text(event_id: int, a0: float, a1: float) -> str:
         from firmware_py.modes import ModeEvent  # local: modes imports this module
         from firmware_py.results import CommandResult
 
-        s1 = f"{ModeEvent(int(a1) // 100).name}: {CommandResult(int(a1) % 100).name}"
+        ev = int(a1) // 100  # 99: a disarm request (FlightSoftware.command_disarm), not a mode event
+        ev_name = "DISARM" if ev == 99 else ModeEvent(ev).name
+        s1 = f"{ev_name}: {CommandResult(int(a1) % 100).name}"
     if eid is EventId.GPS_REJECTED:
         r = int(a0)
         s0 = _GPS_REJECT_NAMES[r] if 0 <= r < len(_GPS_REJECT_NAMES) else s0
         s1 = f" of {a1:.0f} m from dead reckoning" if r == 3 else ""
+    if eid in (EventId.ARMED, EventId.ARM_REFUSED):
+        from firmware_py.prearm import mask_names  # local: prearm imports the failsafes, which import this
+
+        if eid is EventId.ARMED:
+            s0 = " (forced)" if a0 >= 0.5 else ""
+            s1 = f", bypassing: {mask_names(int(a1))}" if int(a1) else ""
+        else:
+            s0 = mask_names(int(a0))
+    if eid is EventId.DISARMED:
+        s0 = " (forced)" if a0 >= 0.5 else ""
+        s1 = DuvMode(int(a1)).name
     if eid in (EventId.FAULT_RAISED, EventId.FAULT_CLEARED):
         s0 = Fault(int(a0)).name or "NONE"
         if eid is EventId.FAULT_RAISED:

@@ -11,6 +11,12 @@ Controllers are injected (``firmware_py.control.make_controller`` in the real bu
 TO_GLIDE, GLIDE_DOWN and GLIDE_UP, ``vertical`` in the Argo modes and TO_ARGO. In BOOT the targets hold the
 feedback; in SURFACE, SAFE and ABORT the targets slew at the rate limits to the vertical, most buoyant
 configuration (gamma = pi, r_mrx = 0, m_b = ACT_MB_MIN_KG), and ABORT also releases the drop weight.
+
+Arming (docs/firmware.md, "Arming"): the core boots DISARMED. While disarmed the targets hold the actuators'
+feedback (the CAN node sends them with ENABLE = 0 and never sends a release), the mode table refuses every
+mode that moves an actuator and MISSION_START, and the failsafes detect and report but their ABORT is
+refused. :meth:`FlightSoftware.command_arm` runs the pre-arm checks (:mod:`firmware_py.prearm`);
+``arm_at_start="auto"`` arms as soon as they pass after the boot's surface decision.
 """
 
 from __future__ import annotations
@@ -28,9 +34,10 @@ from firmware_py.events import EventId, EventRing
 from firmware_py.failsafes import ABORT_FAULT_BITS, FailsafeAction, FailsafeInputs, Failsafes
 from firmware_py.inputs import ActuatorTargets, SensorInputs
 from firmware_py.mission import LEG_KIND_CODE, Mission
-from firmware_py.modes import Action, ModeEvent, ModeMachine
+from firmware_py.modes import ARMED_MODES, Action, ModeEvent, ModeMachine
 from firmware_py.onboard_log import OnboardLog, Progress
 from firmware_py.params import ActParams, EstParams, FsParams, LogParams, MisParams, ParamStore, SchedParams
+from firmware_py.prearm import PreArm
 from firmware_py.results import CommandResult
 from firmware_py.scheduler import RateGroup, Scheduler
 from firmware_py.sequencer import ARGO_MODES, GLIDE_MODES, Sequencer
@@ -66,6 +73,7 @@ _TELEMETRY_FIELDS: tuple[str, ...] = (
     "current_e_mps",
     "nav_gps_rejected",
     "nav_current_refused",
+    "armed",
 )
 
 
@@ -98,10 +106,12 @@ class Telemetry:
     current_e_mps: float
     nav_gps_rejected: int  # GPS fixes refused (firmware_py/estimator.py, "GPS plausibility")
     nav_current_refused: int  # current estimates refused as implausibly fast
+    armed: bool  # FlightSoftware.armed (MAVLink HEARTBEAT's MAV_MODE_FLAG_SAFETY_ARMED)
 
     def __init__(self) -> None:
         for name in _TELEMETRY_FIELDS:
             setattr(self, name, 0)
+        self.armed = False
         self.mission_elapsed_s = math.nan
         self.lat_deg = math.nan
         self.lon_deg = math.nan
@@ -131,6 +141,7 @@ class FlightSoftware:
         event_capacity: int = 128,
         t_start_s: float = 0.0,
         perf_counter_ns: Callable[[], int] | None = None,
+        arm_at_start: str | None = None,
     ) -> None:
         self.params = params if params is not None else ParamStore()
         self.mission = mission
@@ -163,6 +174,21 @@ class FlightSoftware:
         self.sequencer.configure_vehicle(self.act.ACT_MB_RATE, p.section(EstParams).EST_KD0)
         self.modes = ModeMachine(self.events, self._on_transition)
         self.modes.ctx.mission_loaded = mission is not None
+        # arming: boots disarmed; "auto" (the caller's, else the mission's [arming] at_start, else auto)
+        # arms once the pre-arm checks pass, "operator" waits for command_arm
+        policy = arm_at_start
+        if policy is None:
+            policy = mission.arm_at_start if mission is not None and mission.arm_at_start else "auto"
+        if policy not in ARM_POLICIES:
+            raise ValueError(f"arm_at_start must be one of {', '.join(ARM_POLICIES)} (got {policy!r})")
+        self.arm_at_start = policy
+        self._armed = False
+        self.modes.ctx.armed = False
+        self._auto_arm_pending = policy == "auto"
+        self._arm_refused_mask = -1  # the failure set last reported by ARM_REFUSED (once per distinct set)
+        self._key_set = False
+        self._store_ok = True
+        self.prearm = PreArm(mission, p.section(FsParams))
         self._now = t_start_s
         self._dt_s = self.sched_prm.SCH_CTL_PER_S
         self._active_ctl: AttitudeController | None = None
@@ -201,6 +227,88 @@ class FlightSoftware:
     def nav(self) -> NavState:
         """The estimator's navigation state."""
         return self.estimator.nav
+
+    @property
+    def armed(self) -> bool:
+        """True while armed: actuators enabled, the drop weight and the mission allowed."""
+        return self._armed
+
+    def prearm_failures(self) -> tuple[str, ...]:
+        """The pre-arm checks failing now, as short names ("CTD silent"; host side, allocates)."""
+        self._evaluate_prearm(self._now)
+        return self.prearm.failures()
+
+    def set_link_security(self, key_set: bool, store_ok: bool) -> None:
+        """The ground link's signing state: with a key set, arming needs its signing store (``store_ok``)."""
+        self._key_set = key_set
+        self._store_ok = store_ok
+
+    def command_arm(self, t_s: float, force: bool = False) -> CommandResult:
+        """Operator (MAV_CMD_COMPONENT_ARM_DISARM, param1 = 1): arm if every pre-arm check passes.
+
+        DENIED, with an ARM_REFUSED event, when one fails; :meth:`prearm_failures` names them. ``force``
+        (MAVLink's 21196 magic) arms despite failed checks, as PX4's force-arm does: the operator's deliberate
+        choice on a bench; the ARMED event records which checks it bypassed. Already armed: ACCEPTED.
+        """
+        if self._armed:
+            return CommandResult.ACCEPTED
+        mask = self._evaluate_prearm(t_s)
+        if mask and not force:
+            self.events.push(t_s, EventId.ARM_REFUSED, float(mask), float(_popcount(mask)))
+            self._arm_refused_mask = mask
+            return CommandResult.DENIED
+        self._arm(t_s, force and mask != 0, mask)
+        return CommandResult.ACCEPTED
+
+    def command_disarm(self, t_s: float, force: bool = False) -> CommandResult:
+        """Operator (MAV_CMD_COMPONENT_ARM_DISARM, param1 = 0): disarm.
+
+        Without ``force`` allowed in BOOT, SAFE and SURFACE with no mission running; refused (DENIED) while
+        submerged, in ABORT or at the surface between the legs of a running mission. ``force`` (21196)
+        always disarms, in any mode: the actuators stop at once (ENABLE = 0) wherever the vehicle is.
+        Already disarmed: ACCEPTED. A disarm also cancels a pending automatic arm.
+        """
+        if not self._armed:
+            self._auto_arm_pending = False
+            return CommandResult.ACCEPTED
+        mode = self.modes.mode
+        seq = self.sequencer
+        running = seq.started and not seq.done
+        if not force and (mode in ARMED_MODES or (mode is M.SURFACE and running)):
+            self.events.push(t_s, EventId.REQUEST_REJECTED, float(mode), float(_DISARM_REJECT))
+            return CommandResult.DENIED
+        self._armed = False
+        self.modes.ctx.armed = False
+        self.telemetry.armed = False
+        self._auto_arm_pending = False
+        self.events.push(t_s, EventId.DISARMED, 1.0 if force else 0.0, float(mode))
+        return CommandResult.ACCEPTED
+
+    def _arm(self, t_s: float, forced: bool, mask: int) -> None:
+        self._armed = True
+        self.modes.ctx.armed = True
+        self.telemetry.armed = True
+        self._auto_arm_pending = False
+        self._arm_refused_mask = -1
+        # a fault latched while disarmed was reported, not acted on; arming (checks passed, or forced)
+        # takes the vehicle as it is now
+        self._abort_handled = self.failsafes.latched & ABORT_FAULT_BITS
+        self._fault_handled = self.failsafes.latched
+        self.events.push(t_s, EventId.ARMED, 1.0 if forced else 0.0, float(mask if forced else 0))
+
+    def _evaluate_prearm(self, t_s: float) -> int:
+        return self.prearm.evaluate(
+            t_s, self.inputs, self.failsafes.latched, self._key_set, self._store_ok, self.estimator.prm.EST_LAT_DEG
+        )
+
+    def _try_auto_arm(self, t_s: float) -> None:
+        """``arm_at_start = "auto"``: arm when the checks pass; report each distinct failure set once."""
+        mask = self._evaluate_prearm(t_s)
+        if mask == 0:
+            self._arm(t_s, False, 0)
+        elif mask != self._arm_refused_mask:
+            self._arm_refused_mask = mask
+            self.events.push(t_s, EventId.ARM_REFUSED, float(mask), float(_popcount(mask)))
 
     def tick(self, t_s: float) -> int:
         """Run every rate group due at ``t_s`` (lockstep time or a monotonic clock); returns how many ran."""
@@ -249,6 +357,7 @@ class FlightSoftware:
             self.act = p.section(ActParams)
             self.estimator.configure(p.section(EstParams))
             self.failsafes.configure(p.section(FsParams), self.act)
+            self.prearm.configure(self.mission, p.section(FsParams))
             self.sequencer.prm = p.section(MisParams)
             self.sequencer.configure_vehicle(self.act.ACT_MB_RATE, p.section(EstParams).EST_KD0)
             self.sched_prm = sp = p.section(SchedParams)
@@ -348,6 +457,7 @@ class FlightSoftware:
         ctx.sensors_ok = si.t_pressure_s == si.t_pressure_s and si.t_ahrs_s == si.t_ahrs_s
         ctx.mission_done = self.sequencer.done
         ctx.inhibit_start = self.failsafes.action >= FailsafeAction.SURFACE
+        ctx.armed = self._armed
 
     # ------------------------------------------------------------------ rate groups
     def _control(self, t_s: float) -> None:
@@ -380,15 +490,25 @@ class FlightSoftware:
             self._fault_handled = latched
             modes.dispatch(t_s, ModeEvent.FAULT)
         mode = modes.mode
+        if self._auto_arm_pending and mode is not M.BOOT:
+            self._try_auto_arm(t_s)  # e.g. resumed from the log, or a check failed at boot: arms once they pass
         if mode is M.BOOT:
             verdict = self._boot_vote(t_s)
             if modes.ctx.sensors_ok and verdict >= 0:
+                if self._auto_arm_pending:  # after the boot's surface decision, never before
+                    self._try_auto_arm(t_s)
                 boot_to = M.SURFACE if verdict == 1 else M.ARGO_ASCENT
-                if boot_to is M.ARGO_ASCENT:  # no resume point: abandon the mission, come up, stay SAFE
-                    self.sequencer.recover(t_s)
+                if boot_to is M.ARGO_ASCENT and self._armed:  # no resume point: abandon the mission,
+                    self.sequencer.recover(t_s)  # come up, stay SAFE (disarmed: refused, stays in BOOT)
                     self._start_tried = True
                 modes.dispatch(t_s, ModeEvent.BOOT_DONE, boot_to)
-        elif mode is M.SURFACE and self.auto_start and not self._start_tried and self.mission is not None:
+        elif (
+            mode is M.SURFACE
+            and self.auto_start
+            and self._armed
+            and not self._start_tried
+            and self.mission is not None
+        ):
             self._start_tried = True
             self.command_start_mission(t_s)
         elif mode is M.ABORT:
@@ -452,14 +572,14 @@ class FlightSoftware:
         act = self.act
         dt = self._dt_s
         si = self.inputs
-        if not self._targets_init or mode is M.BOOT:
+        if not self._targets_init or mode is M.BOOT or not self._armed:
             if si.m_b_kg == si.m_b_kg:  # hold the feedback (nav: gamma already unwrapped)
                 tg.m_b_kg = nav.m_b_kg
                 tg.r_mrx_m = nav.r_mrx_m
                 tg.gamma_rad = nav.gamma_rad
                 self._targets_init = True
             r.m_b_dot = r.r_mrx_dot = r.gamma_dot = 0.0
-            if mode is M.BOOT:
+            if mode is M.BOOT or not self._armed:  # disarmed: hold where the actuators are
                 self._publish_rates()
                 return
         ctl = self._active_ctl
@@ -559,6 +679,7 @@ class FlightSoftware:
         tm.current_e_mps = est.current.east_mps
         tm.nav_gps_rejected = est.gps_rejected
         tm.nav_current_refused = est.current.refused
+        tm.armed = self._armed
 
     def _ctd(self, t_s: float) -> None:
         si = self.inputs
@@ -567,6 +688,20 @@ class FlightSoftware:
             return
         self._last_ctd_t = t
         self.log.ctd(t, si.ctd_cond_s_m, si.ctd_temp_c, si.ctd_pres_dbar, self.estimator.nav.depth_m)
+
+
+#: ``arm_at_start`` values: arm once the pre-arm checks pass, or wait for the operator's command_arm.
+ARM_POLICIES: tuple[str, ...] = ("auto", "operator")
+# REQUEST_REJECTED's a1 for a refused disarm: "event" 99 (no mode event; events.py names it), DENIED
+_DISARM_REJECT = 99 * 100 + int(CommandResult.DENIED)
+
+
+def _popcount(x: int) -> int:
+    n = 0
+    while x:
+        x &= x - 1
+        n += 1
+    return n
 
 
 def _set_period(group: RateGroup, period_s: float, t_s: float) -> None:

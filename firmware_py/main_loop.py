@@ -54,6 +54,9 @@ from protocol.mavlink.signing import load_key
 from userinput.errors import ConfigError
 
 CLOCKS: Final[tuple[str, ...]] = ("monotonic", "sync")
+#: ``--arm-at-start``: auto, operator, or mission (what the file's ``[arming] at_start`` says; the flight
+#: executable's default, and "operator" when the file does not say: a bench is the place it starts alone).
+ARM_AT_START: Final[tuple[str, ...]] = ("auto", "operator", "mission")
 #: The onboard log's file name inside ``--log-dir``.
 LOG_NAME: Final[str] = "onboard.log"
 #: Longest single wait on the bus [s]: bounds how long a stop request waits.
@@ -82,8 +85,11 @@ class FswConfig:
     duration_s: float = float("inf")
     idle_timeout_s: float = 10.0
     period_s: float = 0.1
+    arm_at_start: str = "mission"  # ARM_AT_START; "mission" without [arming]: "operator"
 
     def __post_init__(self) -> None:
+        if self.arm_at_start not in ARM_AT_START:
+            raise ConfigError("--arm-at-start", self.arm_at_start, f"must be one of {', '.join(ARM_AT_START)}")
         if self.clock not in CLOCKS:
             raise ConfigError("--clock", self.clock, f"must be one of {', '.join(CLOCKS)}")
         if not self.duration_s > 0.0:
@@ -334,6 +340,13 @@ def serve_realtime(
     return 0
 
 
+def resolve_arm_at_start(flag: str, in_mission: str | None) -> str:
+    """The arming policy the executable flies: the flag, or with "mission" the file's, else "operator"."""
+    if flag != "mission":
+        return flag
+    return in_mission if in_mission is not None else "operator"
+
+
 def run(cfg: FswConfig, stop: StopFlag | None = None) -> int:
     """Build the flight software from ``cfg`` and run it until done or stopped; returns the exit code."""
     mission = load_mission(cfg.mission)
@@ -351,6 +364,7 @@ def run(cfg: FswConfig, stop: StopFlag | None = None) -> int:
             log_sync=log.sync if log else None,
             # lockstep: the tick timer is modelled, so a loaded host cannot log overruns (scheduler.py)
             perf_counter_ns=None if cfg.clock == "monotonic" else modelled_exec_clock(),
+            arm_at_start=resolve_arm_at_start(cfg.arm_at_start, mission.arm_at_start),
         )
         source: LogView | None = None
         if log is not None and fw.log is not None:
@@ -360,6 +374,9 @@ def run(cfg: FswConfig, stop: StopFlag | None = None) -> int:
             source = LogView(fw.log, log.read_at, log.file_size)
         if cfg.mavlink is not None:
             ground = GroundLink.from_config(fw, cfg, source)
+        # arming needs the signing store when a key is set; opening it above refuses a damaged one, so a
+        # link that came up has its store
+        fw.set_link_security(key_set=cfg.key is not None, store_ok=cfg.key is None or ground is not None)
         bus = open_can_bus(cfg.bus, cfg.bus_config)
         node = FirmwareCanNode(fw, _sender(bus))
         where = cfg.bus.text if cfg.bus is not None else "python-can's configured bus"

@@ -145,6 +145,10 @@ class Mission:
     controller: str
     checks: tuple[Check, ...]
     description: str = ""
+    #: ``[arming] at_start``: "auto" (arm once the pre-arm checks pass), "operator" (wait for the arm
+    #: command), or None when the file does not say (the caller's default: the lockstep harness and
+    #: ``duv run`` auto, the flight executable operator; docs/firmware.md, "Arming").
+    arm_at_start: str | None = None
 
 
 # metric -> (required keys, optional keys); values are numbers except "text" and "mode"
@@ -191,6 +195,8 @@ WINDOW_KEYS = ("leg", "mode", "occurrence", "t_from_s", "t_to_s", "skip_s", "end
 #: Unbounded check values (a signal statistic's limits, a position in the local frame).
 _FREE_CHECK_KEYS = ("min", "max", "threshold", "x_m", "y_m")
 CONTROLLER_KINDS = ("backstepping", "mimo", "pid")
+#: ``[arming] at_start`` values.
+ARM_AT_START = ("auto", "operator")
 
 
 class _Table:
@@ -456,6 +462,11 @@ def parse_mission(data: dict[str, Any], source: str) -> Mission:
     if ctl is not None:
         controller = ctl.choice("kind", CONTROLLER_KINDS)
         ctl.done()
+    arming = root.sub("arming")
+    arm_at_start: str | None = None
+    if arming is not None:
+        arm_at_start = arming.choice("at_start", ARM_AT_START)
+        arming.done()
     # The plant and ocean the harness simulates this mission against (sim/variation.py validates them):
     # the flight software neither reads nor needs them, exactly as a real vehicle cannot know its sea.
     root.used.update(("plant", "ocean"))
@@ -513,6 +524,7 @@ def parse_mission(data: dict[str, Any], source: str) -> Mission:
         controller=controller,
         checks=checks,
         description=description,
+        arm_at_start=arm_at_start,
     )
 
 

@@ -9,6 +9,14 @@ Some successors depend on the mission (the next leg's entry mode, where a descen
 ``next=None`` and an ``allowed`` set; the caller proposes ``target`` and the guard checks it is allowed.
 
 Invariants (tested): ABORT is accepted from every mode; from ABORT the only way out is SAFE, at the surface.
+
+Arming: every mode that moves an actuator or fires an irreversible action (:data:`ARMED_MODES`: the
+submerged modes and ABORT, whose entry releases the drop weight) refuses entry while
+:attr:`ModeContext.armed` is false, and so does MISSION_START whatever its target (a disarmed vehicle does
+not start its mission clock): DENIED, with a REQUEST_REJECTED event. RESUME is exempt: a restart in the middle
+of a dive resumes the mode its log says, and the flight software keeps the actuators disabled until it is
+armed again (docs/firmware.md, "Arming"). The context defaults to armed, so the table on its own reads as
+before; the flight software boots it disarmed.
 """
 
 from __future__ import annotations
@@ -67,6 +75,7 @@ class ModeContext:
     mission_loaded: bool = False
     mission_done: bool = False
     inhibit_start: bool = False  # a latched fault forbids starting the mission
+    armed: bool = True  # the flight software boots it False (FlightSoftware.armed)
 
 
 Guard = Callable[[ModeContext], bool]
@@ -109,6 +118,8 @@ class Transition:
 
 
 SUBMERGED = (M.ARGO_DESCENT, M.ARGO_PARK, M.ARGO_ASCENT, M.TO_GLIDE, M.GLIDE_DOWN, M.GLIDE_UP, M.TO_ARGO)
+#: Modes entered only while armed (they move actuators, or release the drop weight).
+ARMED_MODES = frozenset(SUBMERGED) | {M.ABORT}
 LEG_ENTRY = frozenset({M.ARGO_DESCENT, M.ARGO_ASCENT, M.TO_GLIDE, M.TO_ARGO, M.GLIDE_DOWN, M.GLIDE_UP})
 
 
@@ -248,6 +259,9 @@ class ModeMachine:
             nxt = _MODES[target]
             if nxt not in row.allowed:
                 return self._reject(t_s, event, row.reject)
+        if not self.ctx.armed and event is not ModeEvent.RESUME:
+            if nxt in ARMED_MODES or event is ModeEvent.MISSION_START:
+                return self._reject(t_s, event, CommandResult.DENIED)
         if not row.guard(self.ctx):
             return self._reject(t_s, event, row.reject)
         src = self.mode

@@ -88,6 +88,7 @@ def run_firmware(
         clock="sync" if realtime_s is None else "monotonic",
         duration_s=float("inf") if realtime_s is None else realtime_s,
         idle_timeout_s=idle_timeout_s,
+        arm_at_start="auto",  # a HIL node against a simulated plant flies unattended, as `duv run` does
     )
     return run(cfg)
 
