@@ -13,6 +13,10 @@ docs/firmware_mavlink.md and docs/security.md. In short:
   floor and ceiling, for files and ``MAV_CMD_SET_MESSAGE_INTERVAL`` alike (HEARTBEAT cannot be turned off).
 * COMMAND_LONG / COMMAND_INT for the commands of :data:`firmware_py.mavlink.commands.COMMANDS`: one validator
   refuses NaN, inf and out-of-range parameters (COMMAND_ACK DENIED + STATUSTEXT) before any handler runs.
+* Arming: ``MAV_CMD_COMPONENT_ARM_DISARM`` (p1 1 arm / 0 disarm, p2 21196 force, as the MAVLink spec says);
+  a refused arm is one STATUSTEXT per failed pre-arm check, "PreArm: <reason>" at CRITICAL as PX4 words
+  and grades them, sent before the COMMAND_ACK DENIED so the ground has the reasons when the ACK arrives.
+  HEARTBEAT ``base_mode`` carries ``MAV_MODE_FLAG_SAFETY_ARMED`` while the core is armed.
 * The parameter protocol, the LOG_* protocol, STATUSTEXT for core events (rate limited).
 * With a key every incoming message must be validly signed and at most a minute ahead of the vehicle's clock;
   with a ``signing_store`` the timestamps survive restarts (no replay of a command captured before one).
@@ -34,7 +38,7 @@ from typing import Any, Final
 import protocol.mavlink as pm
 from firmware_py.events import event_severity, event_text
 from firmware_py.flight import FlightSoftware
-from firmware_py.mavlink.commands import COMMANDS, command_params, validate
+from firmware_py.mavlink.commands import ARM_DISARM_FORCE, COMMANDS, command_params, validate
 from firmware_py.mavlink.counters import EndpointCounters
 from firmware_py.mavlink.log_handler import (
     LOG_CHUNK_BYTES,
@@ -85,6 +89,9 @@ _CMD_MISSION_START: Final[int] = int(_mod.MAV_CMD_MISSION_START)
 _CMD_TERMINATE: Final[int] = int(_mod.MAV_CMD_DO_FLIGHTTERMINATION)
 _CMD_SET_INTERVAL: Final[int] = int(_mod.MAV_CMD_SET_MESSAGE_INTERVAL)
 _CMD_REQUEST_MESSAGE: Final[int] = int(_mod.MAV_CMD_REQUEST_MESSAGE)
+_CMD_ARM_DISARM: Final[int] = int(_mod.MAV_CMD_COMPONENT_ARM_DISARM)
+#: The prefix of a refused arm's STATUSTEXTs (PX4's wording, which ground stations and operators know).
+PREARM_PREFIX: Final[str] = "PreArm: "
 #: Incoming messages the endpoint acts on (all carry target_system / target_component).
 _ADDRESSED_TYPES: Final[frozenset[str]] = frozenset(
     {
@@ -110,6 +117,7 @@ __all__ = [
     "MAX_STREAM_HZ",
     "MIN_HEARTBEAT_HZ",
     "PARAMS_PER_SERVICE",
+    "PREARM_PREFIX",
     "RX_BUDGET_BYTES",
     "RX_BUDGET_FRAMES",
     "SCIENCE_LOG_ID",
@@ -320,6 +328,12 @@ class MavlinkEndpoint:
                 result, reason = CommandResult.DENIED, "abort needs param1 > 0.5"
         elif cmd == _CMD_SET_INTERVAL:
             result, reason = self._cmd_set_interval(int(p[0]), p[1])
+        elif cmd == _CMD_ARM_DISARM:
+            result, reason = self._cmd_arm_disarm(t_s, int(p[0]), int(p[1]))
+            if result is not CommandResult.ACCEPTED and not reason:
+                self._ack(msg, cmd, result)  # the PreArm STATUSTEXTs went out already
+                c.cmds_denied += 1
+                return
         else:  # _CMD_REQUEST_MESSAGE: the ACK goes first, then the message
             result, reason = self._cmd_request_message_check(int(p[0]))
         self._ack(msg, cmd, result)
@@ -356,6 +370,33 @@ class MavlinkEndpoint:
         if result is CommandResult.UNSUPPORTED:
             result = CommandResult.DENIED
         return result, f"MISSION_START in {src.name}: {result.name}"
+
+    def _cmd_arm_disarm(self, t_s: float, arm: int, force_code: int) -> tuple[CommandResult, str]:
+        """Arm (p1 1) or disarm (p1 0), forced when p2 is :data:`ARM_DISARM_FORCE`.
+
+        A refused arm sends its "PreArm: ..." STATUSTEXTs here and returns an empty reason (the caller then
+        only ACKs); any other refusal returns the one reason for the caller's STATUSTEXT.
+        """
+        if force_code not in (0, ARM_DISARM_FORCE):
+            return CommandResult.DENIED, f"ARM_DISARM: p2 is 0 or {ARM_DISARM_FORCE} (force)"
+        force = force_code == ARM_DISARM_FORCE
+        fw = self.fw
+        if arm == 0:
+            result = fw.command_disarm(t_s, force=force)
+            if result is CommandResult.UNSUPPORTED:
+                result = CommandResult.DENIED
+            return result, f"disarm in {fw.mode.name}: {result.name}"
+        result = fw.command_arm(t_s, force=force)
+        if result is CommandResult.UNSUPPORTED:
+            result = CommandResult.DENIED
+        if result is CommandResult.ACCEPTED:
+            return result, ""
+        failures = fw.prearm_failures()
+        if not failures:
+            return result, f"arm in {fw.mode.name}: {result.name}"
+        for failure in failures:  # one per failed check, uncounted by the event rate limit (one request)
+            self.statustext(Severity.CRITICAL, PREARM_PREFIX + failure)
+        return result, ""
 
     def _cmd_set_interval(self, msg_id: int, interval_us: float) -> tuple[CommandResult, str]:
         i = STREAM_OF_MSG.get(msg_id)

@@ -26,6 +26,8 @@ _mod = pm.mavlink_module()
 MSG_ID_MAX: Final[int] = (1 << 24) - 1
 #: Longest SET_MESSAGE_INTERVAL interval accepted [us] (the streams' rate floors are checked afterwards).
 INTERVAL_MAX_US: Final[float] = 1e9
+#: MAV_CMD_COMPONENT_ARM_DISARM param2 that forces the arm or disarm (MAVLink common.xml; PX4 and ArduPilot).
+ARM_DISARM_FORCE: Final[int] = 21196
 
 
 @dataclass(frozen=True)
@@ -95,6 +97,16 @@ COMMANDS: Final[dict[int, CommandSpec]] = {
             int(_mod.MAV_CMD_REQUEST_MESSAGE),
             "REQUEST_MESSAGE",
             (ParamSpec(1, "message_id", "", 0, MSG_ID_MAX, integer=True),),
+        ),
+        CommandSpec(
+            int(_mod.MAV_CMD_COMPONENT_ARM_DISARM),
+            "ARM_DISARM",
+            (
+                ParamSpec(1, "arm", "", 0, 1, integer=True),  # 1 arm, 0 disarm
+                # 0 normal, ARM_DISARM_FORCE forced; the handler refuses the values between (ArduPilot's
+                # 2989 "force arm" included: a force must be the spec's, never a surprise)
+                ParamSpec(2, "force", "", 0, ARM_DISARM_FORCE, integer=True),
+            ),
         ),
     )
 }

@@ -33,6 +33,9 @@ UINT16_UNKNOWN: Final[int] = 65535
 UINT16_SATURATED: Final[int] = 65534
 _J_PER_WH: Final[float] = 3600.0
 _HEARTBEAT_ID: Final[int] = int(_mod.MAVLINK_MSG_ID_HEARTBEAT)
+_BASE_MODE: Final[int] = int(_mod.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED)
+#: HEARTBEAT base_mode while armed: the flag every ground station reads as ARMED (MAVProxy, QGC, pymavlink).
+_BASE_MODE_ARMED: Final[int] = _BASE_MODE | int(_mod.MAV_MODE_FLAG_SAFETY_ARMED)
 
 # One packer per streamed message (firmware_py/mavlink/fastpack.py: pymavlink's bytes, fewer steps).
 _ATTITUDE: Final = StreamPacker(_mod.MAVLink_attitude_message)
@@ -195,7 +198,7 @@ class Telemetry:
                 mav,
                 pm.DUV_MAV_TYPE,
                 pm.DUV_MAV_AUTOPILOT,
-                int(_mod.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED),
+                _BASE_MODE_ARMED if fw.armed else _BASE_MODE,
                 int(fw.mode),
                 self._system_status(),
             )

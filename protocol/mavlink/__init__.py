@@ -58,6 +58,7 @@ ACCEPTED_COMMANDS: Final[frozenset[int]] = frozenset(
         int(_duv.MAV_CMD_DO_FLIGHTTERMINATION),
         int(_duv.MAV_CMD_SET_MESSAGE_INTERVAL),
         int(_duv.MAV_CMD_REQUEST_MESSAGE),
+        int(_duv.MAV_CMD_COMPONENT_ARM_DISARM),
     }
 )
 

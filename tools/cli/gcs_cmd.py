@@ -2,7 +2,7 @@
 
     duv gcs [--connect udp:127.0.0.1:14550] [--rrd FILE | --spawn | --serve] [--key KEYFILE] [--duration S]
         [--signing-store FILE] [--reset-signing-store]
-    duv gcs cmd mode NAME | cmd abort | cmd mission start
+    duv gcs cmd mode NAME | cmd abort | cmd mission start | cmd arm [--force] | cmd disarm [--force]
     duv gcs param list | param get NAME | param set NAME VALUE
     duv gcs log download FILE
 
@@ -90,6 +90,15 @@ def register(sub: Any) -> None:
         what.add_parser("abort", help="flight termination: drop weight, full buoyancy (irreversible)"),
         top=False,
     )
+    for verb, text in (
+        ("arm", "arm the vehicle (refused with the vehicle's PreArm reasons unless --force)"),
+        ("disarm", "disarm the vehicle (actuators to their safe targets, no irreversible action)"),
+    ):
+        a = what.add_parser(verb, help=text)
+        _common(a, top=False)
+        a.add_argument(
+            "--force", action="store_true", help=f"force the {verb} (MAVLink param2 21196: skips the checks)"
+        )
     mission = what.add_parser("mission", help="mission commands")
     _common(mission, top=False)
     mission.add_argument("mission_action", choices=["start"])
@@ -197,6 +206,11 @@ def run_cmd(args: argparse.Namespace, client: Any) -> int:
             result, what = client.set_mode(args.name, args.timeout), f"mode {args.name.upper()}"
         elif args.command_name == "abort":
             result, what = client.abort(args.timeout), "abort"
+        elif args.command_name in ("arm", "disarm"):
+            force = bool(getattr(args, "force", False))
+            verb = client.arm if args.command_name == "arm" else client.disarm
+            result = verb(force, args.timeout)
+            what = args.command_name + (" (forced)" if force else "")
         else:
             result, what = client.mission_start(args.timeout), "mission start"
     except GcsTimeoutError as exc:

@@ -22,6 +22,7 @@ TIME_SERIES: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("r_mrx [mm]", (E.R_MRX, E.R_MRX_TARGET)),
     ("battery", (E.BATTERY_V, E.BATTERY_USED_WH)),
     ("CTD temperature [degC]", (E.CTD_TEMP,)),
+    ("armed (1) / disarmed (0)", (E.ARMED,)),
 )
 
 

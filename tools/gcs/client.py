@@ -28,6 +28,9 @@ COMMAND_ATTEMPTS: Final[int] = 3
 CMD_SET_MODE: Final[int] = int(_mod.MAV_CMD_DO_SET_MODE)
 CMD_MISSION_START: Final[int] = int(_mod.MAV_CMD_MISSION_START)
 CMD_TERMINATE: Final[int] = int(_mod.MAV_CMD_DO_FLIGHTTERMINATION)
+CMD_ARM_DISARM: Final[int] = int(_mod.MAV_CMD_COMPONENT_ARM_DISARM)
+#: MAV_CMD_COMPONENT_ARM_DISARM param2 that forces it (MAVLink common.xml).
+ARM_DISARM_FORCE: Final[float] = 21196.0
 _INT32: Final[int] = int(_mod.MAV_PARAM_TYPE_INT32)
 _REAL32: Final[int] = int(_mod.MAV_PARAM_TYPE_REAL32)
 
@@ -119,6 +122,14 @@ class Client:
     def abort(self, timeout_s: float = 3.0) -> int:
         """Flight termination (drop weight, full buoyancy): the MAV_RESULT."""
         return self.command(CMD_TERMINATE, 1.0, timeout_s=timeout_s)
+
+    def arm(self, force: bool = False, timeout_s: float = 3.0) -> int:
+        """Arm (pre-arm checks run on the vehicle unless ``force``): the MAV_RESULT."""
+        return self.command(CMD_ARM_DISARM, 1.0, ARM_DISARM_FORCE if force else 0.0, timeout_s=timeout_s)
+
+    def disarm(self, force: bool = False, timeout_s: float = 3.0) -> int:
+        """Disarm (``force``: also where the vehicle would refuse, e.g. mid-dive): the MAV_RESULT."""
+        return self.command(CMD_ARM_DISARM, 0.0, ARM_DISARM_FORCE if force else 0.0, timeout_s=timeout_s)
 
     def mission_start(self, timeout_s: float = 3.0) -> int:
         """Start the loaded mission (all legs): the MAV_RESULT."""

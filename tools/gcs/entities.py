@@ -35,6 +35,7 @@ class E:
     BATTERY_V = "/duv/power/battery_v"
     BATTERY_USED_WH = "/duv/power/consumed_wh"
     MODE = "/duv/mode"  # DuvMode number (HEARTBEAT custom_mode)
+    ARMED = "/duv/armed"  # 1 armed, 0 disarmed (HEARTBEAT base_mode MAV_MODE_FLAG_SAFETY_ARMED)
     LEG = "/duv/mission/leg"
     CTD_TEMP = "/duv/ctd/temperature_c"
     CTD_COND = "/duv/ctd/conductivity_s_m"

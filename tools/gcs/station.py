@@ -38,6 +38,7 @@ _mod = pm.mavlink_module()
 INT32_UNKNOWN: Final[int] = 2**31 - 1
 UINT16_UNKNOWN: Final[int] = 65535
 _DEG: Final[float] = 180.0 / math.pi
+_ARMED_FLAG: Final[int] = int(_mod.MAV_MODE_FLAG_SAFETY_ARMED)
 #: MAV_SEVERITY -> Rerun TextLog level.
 _LEVELS: Final[tuple[str, ...]] = (
     "CRITICAL",
@@ -60,6 +61,7 @@ class VehicleState:
     t_s: float = math.nan  # latest time_boot_ms / 1000
     mode: int = -1  # DuvMode (HEARTBEAT custom_mode)
     system_status: int = -1
+    armed: int = -1  # HEARTBEAT base_mode MAV_MODE_FLAG_SAFETY_ARMED: 1 armed, 0 disarmed, -1 not heard
     heartbeats: int = 0
     depth_m: float = math.nan
     pitch_rad: float = math.nan
@@ -79,6 +81,11 @@ class VehicleState:
     def mode_name(self) -> str:
         """The mode's name, or ``?`` before the first HEARTBEAT."""
         return DuvMode(self.mode).name if 0 <= self.mode < len(DuvMode) else "?"
+
+    @property
+    def armed_name(self) -> str:
+        """``ARMED``, ``DISARMED``, or ``?`` before the first HEARTBEAT."""
+        return "?" if self.armed < 0 else ("ARMED" if self.armed else "DISARMED")
 
 
 class StationCounters:
@@ -254,7 +261,13 @@ class GroundStation:
         mode = int(msg.custom_mode)
         t = st.t_s
         self._mode_seen(mode, t)
+        armed = 1 if int(msg.base_mode) & _ARMED_FLAG else 0
+        if armed != st.armed:
+            st.armed = armed
+            if self.recorder is not None and t == t:
+                self.recorder.text(t, f"heartbeat: {st.armed_name}", "WARN" if armed else "INFO")
         self._scalar(E.MODE, t, float(mode))
+        self._scalar(E.ARMED, t, float(armed))
         self._scalar(E.LINK_QUALITY, t, self.link_quality_pct)
 
     def _mode_seen(self, mode: int, t_s: float) -> None:
@@ -385,11 +398,11 @@ class GroundStation:
 
     # ------------------------------------------------------------------ the console
     def status_line(self) -> str:
-        """One line for the live console: mode, depth, pitch, heading, battery, link quality, progress."""
+        """One line for the live console: armed, mode, depth, pitch, heading, battery, link, progress."""
         st = self.state
         leg = f"{st.leg + 1}/{st.n_legs}" if st.n_legs else "-"
         return (
-            f"t {st.t_s:8.1f} s  {st.mode_name:<12} depth {st.depth_m:7.1f} m  "
+            f"t {st.t_s:8.1f} s  {st.armed_name:<8} {st.mode_name:<12} depth {st.depth_m:7.1f} m  "
             f"pitch {st.pitch_rad * _DEG:+6.1f} deg  hdg {(st.heading_rad * _DEG) % 360.0:5.1f} deg  "
             f"batt {st.battery_v:5.2f} V  link {self.link_quality_pct:5.1f} %  leg {leg}  "
             f"ctd {st.ctd_samples}"
