@@ -14,6 +14,8 @@ from __future__ import annotations
 
 from typing import Any
 
+import pytest
+
 from firmware_py.flight import FlightSoftware, build_flight_software
 from firmware_py.mission import load_mission
 from firmware_py.udp_link import memory_link_pair
@@ -167,3 +169,27 @@ def test_disarm_mid_dive_is_refused_unless_forced() -> None:
     b.ground.command(ARM, 0.0, FORCE)
     assert _acks(b.step()) == [int(MOD.MAV_RESULT_ACCEPTED)] and not b.fw.armed
     assert not any(_heartbeat_armed(b.run(2.0)))
+
+
+def test_duv_gcs_cmd_arm_prints_the_prearm_reasons_exits_1_and_force_arms(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    from tests.test_gcs_commands import Rig, _args
+    from tools.cli import gcs_cmd
+
+    rig = Rig()  # the paper mission on plausible sensors but a silent CTD: "CTD silent"
+    assert gcs_cmd.run_cmd(_args(command_name="arm", force=False), rig.client) == 1
+    out = capsys.readouterr().out
+    assert "arm: COMMAND_ACK DENIED" in out and "  vehicle: PreArm: CTD silent" in out
+    assert not rig.fw.armed and " DISARMED " in rig.station.status_line()
+    assert gcs_cmd.run_cmd(_args(command_name="arm", force=True), rig.client) == 0
+    assert "arm (forced): COMMAND_ACK ACCEPTED" in capsys.readouterr().out
+    for _ in range(20):  # the next HEARTBEATs
+        rig.step()
+    rig.station.poll()
+    assert rig.fw.armed and " ARMED " in rig.station.status_line()
+    assert gcs_cmd.run_cmd(_args(command_name="disarm", force=False), rig.client) == 0
+    for _ in range(20):
+        rig.step()
+    rig.station.poll()
+    assert not rig.fw.armed and " DISARMED " in rig.station.status_line()
