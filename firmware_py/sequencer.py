@@ -29,7 +29,21 @@ RECOVERY_ASCENT_MPS = 0.3  # ascent speed asked for when coming up outside an Ar
 BRAKE_MARGIN = 0.5  # fraction of the buoyancy engine's braking capability the depth-rate profile uses
 PARK_HOLD_K_1_S = 0.01  # park depth hold: depth rate per metre of depth error [1/s]
 PARK_HOLD_MAX_MPS = 0.05  # ... at most
-BRAKE_MIN_MPS = 0.03  # the braking profile never asks for less (the goal is reached in finite time)
+BRAKE_MIN_MPS = (
+    0.03  # the braking profile never asks for less (the goal is reached in finite time)
+)
+#: The inflection look-ahead's coast share (docs/control.md, "Band edges"): its priors, measured on the plant
+#: with the filtered lead (bottom turns ~0.8 of the modelled swap depth at -20..-30 deg, top turns ~1.25 at
+#: +25 deg), the share learnt per turn, its bounds, how far past the turn's extreme the hull must be before it
+#: is learnt, and the shortest lead worth learning from.
+COAST_K0_BOTTOM = 0.8
+COAST_K0_TOP = 1.2
+COAST_LEARN = 0.7
+COAST_K_MIN = 0.3
+COAST_K_MAX = 1.6
+COAST_DONE_M = 3.0
+COAST_MIN_LEAD_M = 5.0
+LEAD_TAU_S = 60.0  # low-pass of the modelled lead [s]
 
 FLAG_STARTED = 1
 FLAG_RECOVERING = 2
@@ -59,6 +73,14 @@ class Sequencer:
         "brake_c",
         "swap_s_per_kg",
         "_k_d0",
+        "coast_k_bottom",
+        "coast_k_top",
+        "_turn_dir",
+        "_turn_d0",
+        "_turn_lead",
+        "_turn_ext",
+        "_lead_f",
+        "_lead_t",
     )
 
     def __init__(self, mission: Mission | None, prm: MisParams) -> None:
@@ -81,6 +103,22 @@ class Sequencer:
         #: Seconds per kg of ballast change (the pump's rate limit), for the inflection look-ahead.
         self.swap_s_per_kg = 1.0 / 1.5e-3
         self._k_d0 = 18.6
+        #: Share of the modelled swap depth the hull really covers after an inflection, bottom and top turns:
+        #: the model (a quasi-steady glide at the held pitch) over-predicts it (lift carries part of the net
+        #: weight, the pitch-over ends the descent before the hull is neutral); learnt at each turn.
+        self.coast_k_bottom = COAST_K0_BOTTOM
+        self.coast_k_top = COAST_K0_TOP
+        self._turn_dir = 0  # +1: a bottom turn under way, -1: a top turn, 0: none
+        self._turn_d0 = 0.0  # depth at the inflection [m]
+        self._turn_lead = 0.0  # the modelled (unscaled) lead there [m]
+        self._turn_ext = (
+            0.0  # deepest (bottom turn) or shallowest (top turn) depth since [m]
+        )
+        #: The modelled lead, low-passed (LEAD_TAU_S): the pressure-derived depth rate and the estimated surge
+        #: are noisy, and the first tick past "bottom - lead" is picked, so an unfiltered lead inflects on its
+        #: noise peaks (~12 m early on a shallow yo).
+        self._lead_f = 0.0
+        self._lead_t = math.nan
 
     # ---------------------------------------------------------------- state and callbacks
     def elapsed(self, t_s: float) -> float:
@@ -238,6 +276,37 @@ class Sequencer:
         self.target = int(target)
 
     # ---------------------------------------------------------------- per tick
+    def _start_turn(self, direction: int, depth: float, raw_lead: float) -> None:
+        """Remember an inflection (its depth and modelled lead) to learn the coast from the turn."""
+        self._turn_dir = direction
+        self._turn_d0 = depth
+        self._turn_lead = raw_lead
+        self._turn_ext = depth
+
+    def _learn_coast(self, depth: float) -> None:
+        """Per glide tick: follow the turn's extreme depth; once the hull is COAST_DONE_M past it, learn."""
+        d = self._turn_dir
+        if d == 0:
+            return
+        if (depth - self._turn_ext) * d > 0.0:
+            self._turn_ext = depth
+            return
+        if (self._turn_ext - depth) * d < COAST_DONE_M:
+            return
+        self._turn_dir = 0
+        if self._turn_lead < COAST_MIN_LEAD_M:
+            return  # too short a lead to say anything (a capped or near-level inflection)
+        k_new = (self._turn_ext - self._turn_d0) * d / self._turn_lead
+        k_new = (
+            COAST_K_MIN
+            if k_new < COAST_K_MIN
+            else (COAST_K_MAX if k_new > COAST_K_MAX else k_new)
+        )
+        if d > 0:
+            self.coast_k_bottom += COAST_LEARN * (k_new - self.coast_k_bottom)
+        else:
+            self.coast_k_top += COAST_LEARN * (k_new - self.coast_k_top)
+
     def update(self, t_s: float, mode: DuvMode, nav: NavState) -> None:
         """Propose at most one event (``self.event``/``self.target``; -1 = none)."""
         self.event = -1
@@ -250,15 +319,21 @@ class Sequencer:
         leg = self.leg()
         recovering = bool(self.flags & FLAG_RECOVERING)
         if mode is M.SURFACE:
-            finished = bool(self.flags & FLAG_LEG_FINISHED) or not isinstance(leg, SurfaceLeg)
+            finished = bool(self.flags & FLAG_LEG_FINISHED) or not isinstance(
+                leg, SurfaceLeg
+            )
             if isinstance(leg, SurfaceLeg) and not self.flags & FLAG_LEG_FINISHED:
-                finished = t_s - self.leg_t0_s >= leg.interval_s or self._until_reached(t_s, leg.until_t_s)
+                finished = t_s - self.leg_t0_s >= leg.interval_s or self._until_reached(
+                    t_s, leg.until_t_s
+                )
             if not finished:
                 return
             if recovering or self.leg_index + 1 >= self.n_legs:
                 self._propose(ModeEvent.MISSION_DONE, M.SAFE)
             else:
-                self._propose(ModeEvent.LEG_DONE, self.entry_mode(self.leg_index + 1, mode))
+                self._propose(
+                    ModeEvent.LEG_DONE, self.entry_mode(self.leg_index + 1, mode)
+                )
             return
         if mode not in GLIDE_MODES and mode not in ARGO_MODES:
             return
@@ -279,22 +354,36 @@ class Sequencer:
             if mode is M.TO_GLIDE:
                 # the eccentric mass is under the axis and the pitch is near the glide pitch
                 pitch_err = abs(nav.theta - self._glide_pitch(leg))
-                done = abs(nav.gamma_rad) < prm.MIS_TRANS_TOL and pitch_err < math.radians(
-                    prm.MIS_TR_PITCH_DEG
-                )
+                done = abs(
+                    nav.gamma_rad
+                ) < prm.MIS_TRANS_TOL and pitch_err < math.radians(prm.MIS_TR_PITCH_DEG)
             else:
                 done = abs(nav.gamma_rad - math.pi) < prm.MIS_TRANS_TOL
             done = done or t_s - self.phase_t0_s > prm.MIS_TRANS_MAX_S
             if done:
                 if mode is M.TO_GLIDE:
                     start_up = isinstance(leg, GlideLeg) and leg.start == "up"
-                    self._propose(ModeEvent.TRANSITION_DONE, M.GLIDE_UP if start_up else M.GLIDE_DOWN)
+                    self._propose(
+                        ModeEvent.TRANSITION_DONE,
+                        M.GLIDE_UP if start_up else M.GLIDE_DOWN,
+                    )
                 else:
-                    descend = isinstance(leg, ArgoLeg) and leg.start == "descent" and not recovering
-                    self._propose(ModeEvent.TRANSITION_DONE, M.ARGO_DESCENT if descend else M.ARGO_ASCENT)
+                    descend = (
+                        isinstance(leg, ArgoLeg)
+                        and leg.start == "descent"
+                        and not recovering
+                    )
+                    self._propose(
+                        ModeEvent.TRANSITION_DONE,
+                        M.ARGO_DESCENT if descend else M.ARGO_ASCENT,
+                    )
             return
-        if recovering or leg is None:  # ARGO_ASCENT and the transitions were handled above
-            self._propose(ModeEvent.LEG_DONE, M.TO_ARGO if mode in GLIDE_MODES else M.ARGO_ASCENT)
+        if (
+            recovering or leg is None
+        ):  # ARGO_ASCENT and the transitions were handled above
+            self._propose(
+                ModeEvent.LEG_DONE, M.TO_ARGO if mode in GLIDE_MODES else M.ARGO_ASCENT
+            )
             return
         if mode is M.ARGO_DESCENT:
             if isinstance(leg, GlideLeg):
@@ -309,7 +398,9 @@ class Sequencer:
                     elif parked or leg.target_depth_m <= leg.park_depth_m + tol:
                         self._end_argo_leg(leg, mode)
                     else:
-                        self.flags |= FLAG_PARKED  # no park: continue to the profile depth
+                        self.flags |= (
+                            FLAG_PARKED  # no park: continue to the profile depth
+                        )
             else:
                 self._propose(ModeEvent.LEG_DONE, M.ARGO_ASCENT)
             return
@@ -322,14 +413,34 @@ class Sequencer:
                     self._end_argo_leg(leg, mode)
             return
         if isinstance(leg, GlideLeg):
+            self._learn_coast(depth)
             # inflect early by the depth the ballast swap still covers, so the turn happens at the band
-            # (at most half the band: through level pitch, K_D0 u^2 / sin theta is no steady glide's ballast)
-            lead = min(self.inflection_lead_m(nav, mode is M.GLIDE_DOWN), 0.5 * (leg.bottom_m - leg.top_m))
+            # (at most half the band: through level pitch, K_D0 u^2 / sin theta is no steady glide's ballast),
+            # scaled by the learnt share of it the hull really coasts
+            raw = min(
+                self.inflection_lead_m(nav, mode is M.GLIDE_DOWN),
+                0.5 * (leg.bottom_m - leg.top_m),
+            )
+            dt = t_s - self._lead_t
+            self._lead_t = t_s
+            if raw <= 0.0 or self._lead_f <= 0.0 or not dt < LEAD_TAU_S:
+                self._lead_f = (
+                    raw  # a new leg side (0 just after an inflection) or a gap: restart
+                )
+            else:
+                self._lead_f += dt / (LEAD_TAU_S + dt) * (raw - self._lead_f)
+            raw = self._lead_f
+            k = self.coast_k_bottom if mode is M.GLIDE_DOWN else self.coast_k_top
+            lead = k * raw
             if mode is M.GLIDE_DOWN and depth >= leg.bottom_m - tol - lead:
+                self._start_turn(1, depth, raw)
                 self._propose(ModeEvent.INFLECT, M.GLIDE_UP)
             elif mode is M.GLIDE_UP and depth <= leg.top_m + tol + lead:
+                self._start_turn(-1, depth, raw)
                 if leg.yo_count > 0 and self.yo_count + 1 >= leg.yo_count:
-                    self._propose(ModeEvent.LEG_DONE, self.entry_mode(self.leg_index + 1, mode))
+                    self._propose(
+                        ModeEvent.LEG_DONE, self.entry_mode(self.leg_index + 1, mode)
+                    )
                 else:
                     self._propose(ModeEvent.INFLECT, M.GLIDE_DOWN)
         elif mode in GLIDE_MODES:
@@ -349,7 +460,9 @@ class Sequencer:
         """The first glide pitch [rad] of a glide leg (0 for other legs)."""
         if not isinstance(leg, GlideLeg):
             return 0.0
-        return math.radians(leg.pitch_up_deg if leg.start == "up" else leg.pitch_down_deg)
+        return math.radians(
+            leg.pitch_up_deg if leg.start == "up" else leg.pitch_down_deg
+        )
 
     def _until_reached(self, t_s: float, until_t_s: float) -> bool:
         return until_t_s == until_t_s and t_s - self.t0_s >= until_t_s
@@ -365,11 +478,17 @@ class Sequencer:
         if mode is M.GLIDE_DOWN or mode is M.GLIDE_UP or mode is M.TO_GLIDE:
             if isinstance(leg, GlideLeg):
                 up = mode is M.GLIDE_UP or (mode is M.TO_GLIDE and leg.start == "up")
-                sp.theta_d = math.radians(leg.pitch_up_deg if up else leg.pitch_down_deg)
+                sp.theta_d = math.radians(
+                    leg.pitch_up_deg if up else leg.pitch_down_deg
+                )
                 sp.u_d = leg.speed_up_mps if up else leg.speed_mps
                 h = leg.heading
                 if h.has_waypoint:
-                    sp.psi_d = self.waypoint_psi if self.waypoint_psi == self.waypoint_psi else nav.psi
+                    sp.psi_d = (
+                        self.waypoint_psi
+                        if self.waypoint_psi == self.waypoint_psi
+                        else nav.psi
+                    )
                 else:
                     psi, rate = h.at(t_s - self.leg_t0_s)
                     sp.psi_d = psi
@@ -379,12 +498,16 @@ class Sequencer:
                 sp.psi_d = nav.psi
                 sp.u_d = RECOVERY_ASCENT_MPS
             return
-        sp.psi_d = math.radians(leg.heading_deg) if isinstance(leg, ArgoLeg) else nav.psi
+        sp.psi_d = (
+            math.radians(leg.heading_deg) if isinstance(leg, ArgoLeg) else nav.psi
+        )
         if mode is M.ARGO_DESCENT:
             sp.theta_d = -HALF_PI
             if isinstance(leg, ArgoLeg):
                 # brake ahead of the park or profile depth: ask for no more than the engine can stop from
-                goal = leg.target_depth_m if self.flags & FLAG_PARKED else leg.park_depth_m
+                goal = (
+                    leg.target_depth_m if self.flags & FLAG_PARKED else leg.park_depth_m
+                )
                 w = self.brake_speed(goal - nav.depth_m)
                 sp.u_d = w if w < leg.descent_speed_mps else leg.descent_speed_mps
             elif isinstance(leg, GlideLeg):
@@ -397,14 +520,22 @@ class Sequencer:
             if isinstance(leg, ArgoLeg):  # hold the park depth (+ u_d descends)
                 e = leg.park_depth_m - nav.depth_m
                 w = PARK_HOLD_K_1_S * e
-                sp.u_d = w if abs(w) < PARK_HOLD_MAX_MPS else math.copysign(PARK_HOLD_MAX_MPS, w)
+                sp.u_d = (
+                    w
+                    if abs(w) < PARK_HOLD_MAX_MPS
+                    else math.copysign(PARK_HOLD_MAX_MPS, w)
+                )
         elif mode is M.ARGO_ASCENT:
             sp.theta_d = HALF_PI
             sp.u_d = (
-                leg.ascent_speed_mps if isinstance(leg, ArgoLeg) and not recovering else RECOVERY_ASCENT_MPS
+                leg.ascent_speed_mps
+                if isinstance(leg, ArgoLeg) and not recovering
+                else RECOVERY_ASCENT_MPS
             )
         elif mode is M.TO_ARGO:
-            descend = isinstance(leg, ArgoLeg) and leg.start == "descent" and not recovering
+            descend = (
+                isinstance(leg, ArgoLeg) and leg.start == "descent" and not recovering
+            )
             sp.theta_d = -HALF_PI if descend else HALF_PI
             if isinstance(leg, ArgoLeg):
                 sp.u_d = leg.descent_speed_mps if descend else leg.ascent_speed_mps
