@@ -88,6 +88,9 @@ class RunConfig:
     step_hooks: list[Callable[[Harness], None]] = field(default_factory=list)
     #: The plant, ocean and sensors flown against (sim/variation.py); the firmware's constants never change.
     variation: Variation = field(default_factory=Variation.none)
+    #: Mixed bench: plant nodes that are real hardware on the bus (sim/can_node.py PLANT_NODES); the plant
+    #: sends none of their frames and takes the real actuators' feedback from the bus.
+    real_nodes: frozenset[str] = frozenset()
 
 
 class Endpoint:
@@ -215,7 +218,7 @@ class Harness:
             self.fw_node = None
             self.safety = None
             self.onboard_log = None
-        self.plant_node = PlantCanNode(self.plant, self.sensors, self.ep_plant.send)
+        self.plant_node = PlantCanNode(self.plant, self.sensors, self.ep_plant.send, real=cfg.real_nodes)
         self.firmware_alive = True
         #: Topology "plant": kills the firmware process (set by whoever started it).
         self.kill_hook: Callable[[], None] | None = None

@@ -3,7 +3,10 @@
 The firmware sends targets over CAN (ballast mass, moving-mass position, rotation angle, drop-weight release);
 each actuator approaches its target as ``x_dot = clip((target - x) / tau, rate limits)`` within its range and
 draws electric power while it moves. Power flows into :class:`Battery`. Fault hooks for the HIL: ``jam()`` /
-``stuck`` (the actuator stops where it is and draws no power), :attr:`Battery.sag_factor`.
+``stuck`` (the actuator stops where it is and draws no power), :attr:`Battery.sag_factor`. On a mixed bench
+(a real node on the bus, docs/hil.md "Mixed bench") ``external`` is set: the actuator no longer moves by
+itself nor draws from the simulated battery, and ``follow(...)`` sets its state from the real node's status
+frame.
 All state is plain floats; :meth:`advance` allocates nothing.
 """
 
@@ -54,6 +57,8 @@ class BuoyancyEngine:
         self.m_b_kg = min(m_b_max_kg, max(m_b_min_kg, m_b0_kg))
         self.target_m_b_kg = self.m_b_kg
         self.stuck = False
+        #: Mixed bench: a real engine's feedback sets m_b (:meth:`follow`); :meth:`advance` moves nothing.
+        self.external = False
         self.power_w = 0.0
         self.rate_kg_per_s = 0.0
         self.pumped_volume_m3 = 0.0  # total oil pumped out (odometer)
@@ -67,6 +72,11 @@ class BuoyancyEngine:
     def jam(self) -> None:
         """Fault: the pump and valve stop; m_b stays where it is."""
         self.stuck = True
+
+    def follow(self, oil_volume_m3: float) -> None:
+        """Mixed bench: the real engine reports ``oil_volume_m3`` outside; m_b follows (clipped)."""
+        m_b = self.m_b_max_kg - self.rho_conv * oil_volume_m3
+        self.m_b_kg = min(self.m_b_max_kg, max(self.m_b_min_kg, m_b))
 
     def set_target(self, m_b_kg: float) -> None:
         """Target ballast [kg]; clipped to the range."""
@@ -84,7 +94,7 @@ class BuoyancyEngine:
         """Move m_b towards the target for ``dt_s`` at sea pressure ``pressure_dbar``; sets ``power_w``."""
         self.power_w = 0.0
         self.rate_kg_per_s = 0.0
-        if self.stuck:
+        if self.stuck or self.external:
             return
         p = self.p
         err = self.target_m_b_kg - self.m_b_kg
@@ -123,6 +133,8 @@ class MassShifter:
         self.r_mrx_m = min(r_max_m, max(r_min_m, r0_m))
         self.target_r_mrx_m = self.r_mrx_m
         self.stuck = False
+        #: Mixed bench: a real drive's feedback sets r_mrx (:meth:`follow`); :meth:`advance` moves nothing.
+        self.external = False
         self.power_w = 0.0
         self.rate_mps = 0.0
         self.saturated_steps = 0  # steps at the rate limit (a tracking-quality measure)
@@ -130,6 +142,10 @@ class MassShifter:
     def jam(self) -> None:
         """Fault: the drive stops where it is."""
         self.stuck = True
+
+    def follow(self, r_mrx_m: float) -> None:
+        """Mixed bench: the real drive reports its position [m]; clipped to the travel."""
+        self.r_mrx_m = min(self.r_max_m, max(self.r_min_m, r_mrx_m))
 
     def set_target(self, r_mrx_m: float) -> None:
         """Target position [m]; clipped to the travel."""
@@ -139,7 +155,7 @@ class MassShifter:
         """Move towards the target for ``dt_s``; sets ``power_w``."""
         self.power_w = 0.0
         self.rate_mps = 0.0
-        if self.stuck:
+        if self.stuck or self.external:
             return
         err = self.target_r_mrx_m - self.r_mrx_m
         if err == 0.0:
@@ -166,6 +182,8 @@ class MassRotator:
         self.gamma_rad = wrap_pi(gamma0_rad)
         self.target_gamma_rad = self.gamma_rad
         self.stuck = False
+        #: Mixed bench: a real drive's feedback sets gamma (:meth:`follow`); :meth:`advance` moves nothing.
+        self.external = False
         self.power_w = 0.0
         self.rate_rps = 0.0
         self.saturated_steps = 0  # steps at the rate limit (a tracking-quality measure)
@@ -173,6 +191,10 @@ class MassRotator:
     def jam(self) -> None:
         """Fault: the drive stops where it is."""
         self.stuck = True
+
+    def follow(self, gamma_rad: float) -> None:
+        """Mixed bench: the real drive reports its angle [rad] (any value; wrapped)."""
+        self.gamma_rad = wrap_pi(gamma_rad)
 
     def set_target(self, gamma_rad: float) -> None:
         """Target angle [rad] (any value; wrapped)."""
@@ -182,7 +204,7 @@ class MassRotator:
         """Turn towards the target the shortest way for ``dt_s``; sets ``power_w``."""
         self.power_w = 0.0
         self.rate_rps = 0.0
-        if self.stuck:
+        if self.stuck or self.external:
             return
         err = wrap_pi(self.target_gamma_rad - self.gamma_rad)
         if err == 0.0:

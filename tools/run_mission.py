@@ -79,6 +79,7 @@ def run_mission(
     overrides: dict[str, Any] | None = None,
     controller: str | None = None,
     station_process: bool | None = False,
+    real_nodes: frozenset[str] = frozenset(),
 ) -> dict[str, Any]:
     """Run ``mission_path`` and write the outputs into ``out_dir``; returns the summary.
 
@@ -94,6 +95,7 @@ def run_mission(
     ``--station auto``): in its own process when the run may last longer than
     :data:`STATION_PROCESS_MIN_S` of simulated time and the machine has a second core, else inline. A
     campaign keeps it inline: its workers already use every core.
+    ``real_nodes``: mixed bench, plant nodes that are real hardware on the bus (sim/can_node.py).
     """
     inputs = [p for p in (mission_path, plant, ocean) if p is not None]
     check_out_dir(out_dir, "--out", inputs)  # before anything runs: a bad --out costs no flight
@@ -141,6 +143,7 @@ def run_mission(
             speed=speed,
             variation=variation,
             station_process=station_process,
+            real_nodes=real_nodes,
         )
     return summary
 
@@ -253,6 +256,7 @@ def _run_into(
     speed: float | None = None,
     variation: Variation | None = None,
     station_process: bool | None = False,
+    real_nodes: frozenset[str] = frozenset(),
 ) -> dict[str, Any]:
     t0 = time.perf_counter()
     variation = variation if variation is not None else Variation.none()
@@ -276,6 +280,7 @@ def _run_into(
                 speed=speed if speed is not None else 1.0,
                 bus_config=bus_config,
                 variation=variation,
+                real_nodes=real_nodes,
             )
         )
         if station_process is None:
