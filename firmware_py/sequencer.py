@@ -29,9 +29,7 @@ RECOVERY_ASCENT_MPS = 0.3  # ascent speed asked for when coming up outside an Ar
 BRAKE_MARGIN = 0.5  # fraction of the buoyancy engine's braking capability the depth-rate profile uses
 PARK_HOLD_K_1_S = 0.01  # park depth hold: depth rate per metre of depth error [1/s]
 PARK_HOLD_MAX_MPS = 0.05  # ... at most
-BRAKE_MIN_MPS = (
-    0.03  # the braking profile never asks for less (the goal is reached in finite time)
-)
+BRAKE_MIN_MPS = 0.03  # the braking profile never asks for less (the goal is reached in finite time)
 #: The inflection look-ahead's coast share (docs/control.md, "Band edges"): its priors, measured on the plant
 #: with the filtered lead (bottom turns ~0.8 of the modelled swap depth at -20..-30 deg, top turns ~1.25 at
 #: +25 deg), the share learnt per turn, its bounds, how far past the turn's extreme the hull must be before it
@@ -111,9 +109,7 @@ class Sequencer:
         self._turn_dir = 0  # +1: a bottom turn under way, -1: a top turn, 0: none
         self._turn_d0 = 0.0  # depth at the inflection [m]
         self._turn_lead = 0.0  # the modelled (unscaled) lead there [m]
-        self._turn_ext = (
-            0.0  # deepest (bottom turn) or shallowest (top turn) depth since [m]
-        )
+        self._turn_ext = 0.0  # deepest (bottom turn) or shallowest (top turn) depth since [m]
         #: The modelled lead, low-passed (LEAD_TAU_S): the pressure-derived depth rate and the estimated surge
         #: are noisy, and the first tick past "bottom - lead" is picked, so an unfiltered lead inflects on its
         #: noise peaks (~12 m early on a shallow yo).
@@ -297,11 +293,7 @@ class Sequencer:
         if self._turn_lead < COAST_MIN_LEAD_M:
             return  # too short a lead to say anything (a capped or near-level inflection)
         k_new = (self._turn_ext - self._turn_d0) * d / self._turn_lead
-        k_new = (
-            COAST_K_MIN
-            if k_new < COAST_K_MIN
-            else (COAST_K_MAX if k_new > COAST_K_MAX else k_new)
-        )
+        k_new = COAST_K_MIN if k_new < COAST_K_MIN else (COAST_K_MAX if k_new > COAST_K_MAX else k_new)
         if d > 0:
             self.coast_k_bottom += COAST_LEARN * (k_new - self.coast_k_bottom)
         else:
@@ -319,21 +311,15 @@ class Sequencer:
         leg = self.leg()
         recovering = bool(self.flags & FLAG_RECOVERING)
         if mode is M.SURFACE:
-            finished = bool(self.flags & FLAG_LEG_FINISHED) or not isinstance(
-                leg, SurfaceLeg
-            )
+            finished = bool(self.flags & FLAG_LEG_FINISHED) or not isinstance(leg, SurfaceLeg)
             if isinstance(leg, SurfaceLeg) and not self.flags & FLAG_LEG_FINISHED:
-                finished = t_s - self.leg_t0_s >= leg.interval_s or self._until_reached(
-                    t_s, leg.until_t_s
-                )
+                finished = t_s - self.leg_t0_s >= leg.interval_s or self._until_reached(t_s, leg.until_t_s)
             if not finished:
                 return
             if recovering or self.leg_index + 1 >= self.n_legs:
                 self._propose(ModeEvent.MISSION_DONE, M.SAFE)
             else:
-                self._propose(
-                    ModeEvent.LEG_DONE, self.entry_mode(self.leg_index + 1, mode)
-                )
+                self._propose(ModeEvent.LEG_DONE, self.entry_mode(self.leg_index + 1, mode))
             return
         if mode not in GLIDE_MODES and mode not in ARGO_MODES:
             return
@@ -354,9 +340,9 @@ class Sequencer:
             if mode is M.TO_GLIDE:
                 # the eccentric mass is under the axis and the pitch is near the glide pitch
                 pitch_err = abs(nav.theta - self._glide_pitch(leg))
-                done = abs(
-                    nav.gamma_rad
-                ) < prm.MIS_TRANS_TOL and pitch_err < math.radians(prm.MIS_TR_PITCH_DEG)
+                done = abs(nav.gamma_rad) < prm.MIS_TRANS_TOL and pitch_err < math.radians(
+                    prm.MIS_TR_PITCH_DEG
+                )
             else:
                 done = abs(nav.gamma_rad - math.pi) < prm.MIS_TRANS_TOL
             done = done or t_s - self.phase_t0_s > prm.MIS_TRANS_MAX_S
@@ -368,22 +354,14 @@ class Sequencer:
                         M.GLIDE_UP if start_up else M.GLIDE_DOWN,
                     )
                 else:
-                    descend = (
-                        isinstance(leg, ArgoLeg)
-                        and leg.start == "descent"
-                        and not recovering
-                    )
+                    descend = isinstance(leg, ArgoLeg) and leg.start == "descent" and not recovering
                     self._propose(
                         ModeEvent.TRANSITION_DONE,
                         M.ARGO_DESCENT if descend else M.ARGO_ASCENT,
                     )
             return
-        if (
-            recovering or leg is None
-        ):  # ARGO_ASCENT and the transitions were handled above
-            self._propose(
-                ModeEvent.LEG_DONE, M.TO_ARGO if mode in GLIDE_MODES else M.ARGO_ASCENT
-            )
+        if recovering or leg is None:  # ARGO_ASCENT and the transitions were handled above
+            self._propose(ModeEvent.LEG_DONE, M.TO_ARGO if mode in GLIDE_MODES else M.ARGO_ASCENT)
             return
         if mode is M.ARGO_DESCENT:
             if isinstance(leg, GlideLeg):
@@ -398,9 +376,7 @@ class Sequencer:
                     elif parked or leg.target_depth_m <= leg.park_depth_m + tol:
                         self._end_argo_leg(leg, mode)
                     else:
-                        self.flags |= (
-                            FLAG_PARKED  # no park: continue to the profile depth
-                        )
+                        self.flags |= FLAG_PARKED  # no park: continue to the profile depth
             else:
                 self._propose(ModeEvent.LEG_DONE, M.ARGO_ASCENT)
             return
@@ -424,9 +400,7 @@ class Sequencer:
             dt = t_s - self._lead_t
             self._lead_t = t_s
             if raw <= 0.0 or self._lead_f <= 0.0 or not dt < LEAD_TAU_S:
-                self._lead_f = (
-                    raw  # a new leg side (0 just after an inflection) or a gap: restart
-                )
+                self._lead_f = raw  # a new leg side (0 just after an inflection) or a gap: restart
             else:
                 self._lead_f += dt / (LEAD_TAU_S + dt) * (raw - self._lead_f)
             raw = self._lead_f
@@ -438,9 +412,7 @@ class Sequencer:
             elif mode is M.GLIDE_UP and depth <= leg.top_m + tol + lead:
                 self._start_turn(-1, depth, raw)
                 if leg.yo_count > 0 and self.yo_count + 1 >= leg.yo_count:
-                    self._propose(
-                        ModeEvent.LEG_DONE, self.entry_mode(self.leg_index + 1, mode)
-                    )
+                    self._propose(ModeEvent.LEG_DONE, self.entry_mode(self.leg_index + 1, mode))
                 else:
                     self._propose(ModeEvent.INFLECT, M.GLIDE_DOWN)
         elif mode in GLIDE_MODES:
@@ -460,9 +432,7 @@ class Sequencer:
         """The first glide pitch [rad] of a glide leg (0 for other legs)."""
         if not isinstance(leg, GlideLeg):
             return 0.0
-        return math.radians(
-            leg.pitch_up_deg if leg.start == "up" else leg.pitch_down_deg
-        )
+        return math.radians(leg.pitch_up_deg if leg.start == "up" else leg.pitch_down_deg)
 
     def _until_reached(self, t_s: float, until_t_s: float) -> bool:
         return until_t_s == until_t_s and t_s - self.t0_s >= until_t_s
@@ -478,17 +448,11 @@ class Sequencer:
         if mode is M.GLIDE_DOWN or mode is M.GLIDE_UP or mode is M.TO_GLIDE:
             if isinstance(leg, GlideLeg):
                 up = mode is M.GLIDE_UP or (mode is M.TO_GLIDE and leg.start == "up")
-                sp.theta_d = math.radians(
-                    leg.pitch_up_deg if up else leg.pitch_down_deg
-                )
+                sp.theta_d = math.radians(leg.pitch_up_deg if up else leg.pitch_down_deg)
                 sp.u_d = leg.speed_up_mps if up else leg.speed_mps
                 h = leg.heading
                 if h.has_waypoint:
-                    sp.psi_d = (
-                        self.waypoint_psi
-                        if self.waypoint_psi == self.waypoint_psi
-                        else nav.psi
-                    )
+                    sp.psi_d = self.waypoint_psi if self.waypoint_psi == self.waypoint_psi else nav.psi
                 else:
                     psi, rate = h.at(t_s - self.leg_t0_s)
                     sp.psi_d = psi
@@ -498,16 +462,12 @@ class Sequencer:
                 sp.psi_d = nav.psi
                 sp.u_d = RECOVERY_ASCENT_MPS
             return
-        sp.psi_d = (
-            math.radians(leg.heading_deg) if isinstance(leg, ArgoLeg) else nav.psi
-        )
+        sp.psi_d = math.radians(leg.heading_deg) if isinstance(leg, ArgoLeg) else nav.psi
         if mode is M.ARGO_DESCENT:
             sp.theta_d = -HALF_PI
             if isinstance(leg, ArgoLeg):
                 # brake ahead of the park or profile depth: ask for no more than the engine can stop from
-                goal = (
-                    leg.target_depth_m if self.flags & FLAG_PARKED else leg.park_depth_m
-                )
+                goal = leg.target_depth_m if self.flags & FLAG_PARKED else leg.park_depth_m
                 w = self.brake_speed(goal - nav.depth_m)
                 sp.u_d = w if w < leg.descent_speed_mps else leg.descent_speed_mps
             elif isinstance(leg, GlideLeg):
@@ -520,22 +480,14 @@ class Sequencer:
             if isinstance(leg, ArgoLeg):  # hold the park depth (+ u_d descends)
                 e = leg.park_depth_m - nav.depth_m
                 w = PARK_HOLD_K_1_S * e
-                sp.u_d = (
-                    w
-                    if abs(w) < PARK_HOLD_MAX_MPS
-                    else math.copysign(PARK_HOLD_MAX_MPS, w)
-                )
+                sp.u_d = w if abs(w) < PARK_HOLD_MAX_MPS else math.copysign(PARK_HOLD_MAX_MPS, w)
         elif mode is M.ARGO_ASCENT:
             sp.theta_d = HALF_PI
             sp.u_d = (
-                leg.ascent_speed_mps
-                if isinstance(leg, ArgoLeg) and not recovering
-                else RECOVERY_ASCENT_MPS
+                leg.ascent_speed_mps if isinstance(leg, ArgoLeg) and not recovering else RECOVERY_ASCENT_MPS
             )
         elif mode is M.TO_ARGO:
-            descend = (
-                isinstance(leg, ArgoLeg) and leg.start == "descent" and not recovering
-            )
+            descend = isinstance(leg, ArgoLeg) and leg.start == "descent" and not recovering
             sp.theta_d = -HALF_PI if descend else HALF_PI
             if isinstance(leg, ArgoLeg):
                 sp.u_d = leg.descent_speed_mps if descend else leg.ascent_speed_mps
