@@ -297,9 +297,9 @@ class FlightSoftware:
         self.events.push(t_s, EventId.ARMED, 1.0 if forced else 0.0, float(mask if forced else 0))
 
     def _evaluate_prearm(self, t_s: float) -> int:
-        return self.prearm.evaluate(
-            t_s, self.inputs, self.failsafes.latched, self._key_set, self._store_ok, self.estimator.prm.EST_LAT_DEG
-        )
+        fs = self.failsafes
+        lat = self.estimator.prm.EST_LAT_DEG
+        return self.prearm.evaluate(t_s, self.inputs, fs.latched, self._key_set, self._store_ok, lat)
 
     def _try_auto_arm(self, t_s: float) -> None:
         """``arm_at_start = "auto"``: arm when the checks pass; report each distinct failure set once."""
@@ -491,7 +491,7 @@ class FlightSoftware:
             modes.dispatch(t_s, ModeEvent.FAULT)
         mode = modes.mode
         if self._auto_arm_pending and mode is not M.BOOT:
-            self._try_auto_arm(t_s)  # e.g. resumed from the log, or a check failed at boot: arms once they pass
+            self._try_auto_arm(t_s)  # resumed from the log, or a check failed at boot: arms once they pass
         if mode is M.BOOT:
             verdict = self._boot_vote(t_s)
             if modes.ctx.sensors_ok and verdict >= 0:

@@ -89,7 +89,8 @@ class FswConfig:
 
     def __post_init__(self) -> None:
         if self.arm_at_start not in ARM_AT_START:
-            raise ConfigError("--arm-at-start", self.arm_at_start, f"must be one of {', '.join(ARM_AT_START)}")
+            allowed = ", ".join(ARM_AT_START)
+            raise ConfigError("--arm-at-start", self.arm_at_start, f"must be one of {allowed}")
         if self.clock not in CLOCKS:
             raise ConfigError("--clock", self.clock, f"must be one of {', '.join(CLOCKS)}")
         if not self.duration_s > 0.0:

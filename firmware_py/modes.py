@@ -259,9 +259,12 @@ class ModeMachine:
             nxt = _MODES[target]
             if nxt not in row.allowed:
                 return self._reject(t_s, event, row.reject)
-        if not self.ctx.armed and event is not ModeEvent.RESUME:
-            if nxt in ARMED_MODES or event is ModeEvent.MISSION_START:
-                return self._reject(t_s, event, CommandResult.DENIED)
+        if (
+            not self.ctx.armed
+            and event is not ModeEvent.RESUME
+            and (nxt in ARMED_MODES or event is ModeEvent.MISSION_START)
+        ):
+            return self._reject(t_s, event, CommandResult.DENIED)
         if not row.guard(self.ctx):
             return self._reject(t_s, event, row.reject)
         src = self.mode

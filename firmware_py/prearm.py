@@ -6,16 +6,17 @@ short names the ground link sends as ``"PreArm: " + name`` STATUSTEXTs, e.g. ``"
 
 The checks, in order (docs/firmware.md, "Arming"):
 
-| check | fails when |
-|---|---|
-| every node present and fresh | a node's newest frame is older than its freshness timeout (never heard counts as silent): :data:`TIMEOUT_PERIODS` cycle times of its fastest DBC frame, at least :data:`MIN_FRESH_S` |
-| leak | the leak detector reports wet |
-| pressure vs CTD depth | the two depths differ by more than :data:`DEPTH_AGREE_M` |
-| AHRS plausible | a quaternion component or Euler angle is not finite, the quaternion's norm is off 1 by more than :data:`QUAT_NORM_TOL`, or a body rate exceeds :data:`MAX_RATE_RPS` |
-| battery | voltage below FS_BATT_MIN_V, or energy below the mission's need (below) |
-| mission valid | no mission, or a leg deeper than the vehicle's FS_DEPTH_MAX_M |
-| signing store | a signing key is set and its store is missing or damaged |
-| faults latched | a latched fault whose failsafe action is SURFACE or ABORT (clear it first) |
+- every node present and fresh: fails when a node's newest frame is older than its freshness timeout (never
+  heard counts as silent): TIMEOUT_PERIODS (the bus discipline's 3) cycle times of its fastest DBC frame,
+  at least :data:`MIN_FRESH_S`; nodes: pressure sensor, AHRS, CTD, leak detector, power monitor, actuators;
+- leak: the leak detector reports wet;
+- pressure vs CTD depth: the two depths differ by more than :data:`DEPTH_AGREE_M`;
+- AHRS plausible: a quaternion component or Euler angle is not finite, the quaternion's norm is off 1 by more
+  than :data:`QUAT_NORM_TOL`, or a body rate exceeds :data:`MAX_RATE_RPS`;
+- battery: voltage below FS_BATT_MIN_V, or energy below the mission's need (below);
+- mission valid: no mission, or a leg deeper than the vehicle's FS_DEPTH_MAX_M;
+- signing store: a signing key is set and its store is missing or damaged;
+- faults latched: a latched fault whose failsafe action is SURFACE or ABORT (the operator clears it first).
 
 The battery rule: ``need = FS_BATT_MIN_WH + MEAN_LOAD_W x limits.max_duration_s / 3600`` [Wh]: the reserve at
 which the BATTERY_LOW failsafe surfaces the vehicle, plus the mission's longest duration at a conservative
@@ -175,7 +176,8 @@ class PreArm:
         # sensor agreement and plausibility only on sensors that are there (silence is its own failure)
         if not m & (1 << PA_PRESSURE_SILENT | 1 << PA_CTD_SILENT):
             diff = abs(
-                depth_from_pressure_m(si.pressure_dbar, lat_deg) - depth_from_pressure_m(si.ctd_pres_dbar, lat_deg)
+                depth_from_pressure_m(si.pressure_dbar, lat_deg)
+                - depth_from_pressure_m(si.ctd_pres_dbar, lat_deg)
             )
             v[PA_DEPTH_DISAGREE] = diff
             if not diff <= DEPTH_AGREE_M:  # NaN fails
@@ -211,7 +213,9 @@ class PreArm:
 
     def failures(self) -> tuple[str, ...]:
         """The last evaluation's failed checks as short names with their numbers (host side, allocates)."""
-        return describe(self.mask, self.values, self.mission_reason, self.need_wh, self.batt_min_v, self.fault_bits)
+        return describe(
+            self.mask, self.values, self.mission_reason, self.need_wh, self.batt_min_v, self.fault_bits
+        )
 
 
 def describe(

@@ -100,6 +100,7 @@ def test_the_flight_software_hands_the_offset_over_at_the_argo_to_glide_mode_cha
         feed_sensors(fw, t)
         fw.tick(t)
     assert _mode(fw) is DuvMode.SURFACE
+    fw.command_arm(t, force=True)  # feed_sensors sends no CTD: the pre-arm checks fail on "CTD silent"
     fw.auto_start = True
     handed = math.nan
     while _mode(fw) is not DuvMode.TO_GLIDE and t < 1700.0:

@@ -143,5 +143,8 @@ class Bench:
         return self.fw.mode
 
     def boot_to_surface(self) -> None:
+        # the bench feeds no CTD (its tests feed their own samples), so the pre-arm checks fail on "CTD
+        # silent": force-armed, as the link tests before arming existed expect an armed vehicle
+        self.fw.command_arm(self.t_s, force=True)
         self.run(1.0)
         assert int(self.fw.mode) == int(pm.enum_values("DUV_MODE")["DUV_MODE_SURFACE"])
