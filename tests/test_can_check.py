@@ -122,6 +122,7 @@ def test_the_runs_can_log_gives_the_same_table(healthy: tuple[can_check.CheckRes
 def test_rates_agree_with_cantools_reading_the_dbc(healthy: tuple[can_check.CheckResult, str]) -> None:
     result, log = healthy
     db = cantools.database.load_file(str(DBC_PATH))
+    assert isinstance(db, cantools.database.can.Database)
     counts: dict[str, int] = {}
     t0 = None
     for line in log.splitlines():

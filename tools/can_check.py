@@ -240,12 +240,12 @@ def analyse(
             result.error_frames += 1
             continue
         result.load_bits += worst_case_bits(min(len(data), 8))
-        codec = BY_ID.get(frame_id)
-        if codec is None:
+        heard_codec = BY_ID.get(frame_id)
+        if heard_codec is None:
             result.unknown_ids[frame_id] = result.unknown_ids.get(frame_id, 0) + 1
             continue
         rx.poll(t)
-        rows[codec.name].heard += 1
+        rows[heard_codec.name].heard += 1
         rx.feed(frame_id, data, t)
     rx.poll(window_s)
     for name, row in rows.items():
