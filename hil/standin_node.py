@@ -228,7 +228,7 @@ def run_standin(
         )
         print(
             f"[node buoyancy] stopped: {sn.sent_status} status frames, {sn.commands} commands, "
-            f"drop weight {'released' if sn.released else 'held'}",
+            f"m_b {sn.engine.m_b_kg:.4f} kg, drop weight {'released' if sn.released else 'held'}",
             file=sys.stderr,
             flush=True,
         )

@@ -12,6 +12,7 @@ pump, which the simulated engine outruns.
 from __future__ import annotations
 
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -260,9 +261,14 @@ def test_argo_shallow_flies_over_slcan_with_the_standin_engine_as_its_own_proces
     assert {"ARGO_DESCENT", "ARGO_ASCENT"} <= {m["mode"] for m in h.modes}
     assert not set(sent) & _ids("BUOYANCY_STATUS", "DROP_WEIGHT_STATUS", "NODE_HB_BUOYANCY")
     assert h.plant_node.feedback_applied > 3000  # the stand-in's status frames reached the plant
-    mb = np.asarray(h.trace.col("m_b_kg"))
-    rate = np.diff(mb) / np.diff(np.asarray(h.trace.col("t_s")))
-    vp = load_params("consistent")
-    assert rate[1:].min() >= -SCALE * vp.buoyancy_engine.pump_rate_surface * vp.hull.rho_oil_conversion - 2e-4
     assert all(d.errors == 0 for d in devices)
     assert node.returncode == 0 and "[node buoyancy] stopped:" in node_err, node_err[-1500:]
+    # the hull ends where the stand-in's engine ended (the last status it sent, 0.1 mL on the wire)
+    final = float(re.search(r"m_b (-?[0-9.]+) kg", node_err).group(1))  # type: ignore[union-attr]
+    assert h.plant.buoyancy.m_b_kg == pytest.approx(final, abs=2e-4)
+    # across processes a status may arrive some steps late, and by a varying lag: over 30 s windows the
+    # ballast still gets lighter no faster than the stand-in's pump (plus a lag allowance)
+    mb = np.asarray(h.trace.col("m_b_kg"))
+    rate = (mb[31:] - mb[1:-30]) / 30.0
+    vp = load_params("consistent")
+    assert rate.min() >= -SCALE * vp.buoyancy_engine.pump_rate_surface * vp.hull.rho_oil_conversion - 1.5e-4
