@@ -97,12 +97,20 @@ class CurrentEstimate:
 
     def heading_for_course(self, course_rad: float, speed_mps: float) -> float:
         """The heading [rad] whose velocity through water plus the current points along ``course_rad``."""
-        if speed_mps <= 0.05:
-            return course_rad
-        across = -self.north_mps * math.sin(course_rad) + self.east_mps * math.cos(course_rad)
-        s = across / speed_mps
-        if s > MAX_CRAB_SIN:
-            s = MAX_CRAB_SIN
-        elif s < -MAX_CRAB_SIN:
-            s = -MAX_CRAB_SIN
-        return course_rad - math.asin(s)
+        return crab_heading(course_rad, speed_mps, self.north_mps, self.east_mps)
+
+
+def crab_heading(course_rad: float, speed_mps: float, north_mps: float, east_mps: float) -> float:
+    """The heading [rad] that flies ``course_rad`` over ground at ``speed_mps`` through a current (n, e).
+
+    The crab is capped at asin(:data:`MAX_CRAB_SIN`); below 0.05 m/s through the water there is none.
+    """
+    if speed_mps <= 0.05:
+        return course_rad
+    across = -north_mps * math.sin(course_rad) + east_mps * math.cos(course_rad)
+    s = across / speed_mps
+    if s > MAX_CRAB_SIN:
+        s = MAX_CRAB_SIN
+    elif s < -MAX_CRAB_SIN:
+        s = -MAX_CRAB_SIN
+    return course_rad - math.asin(s)

@@ -40,6 +40,9 @@ class EventId(IntEnum):
     ARMED = 20  # a0 = 1 forced (pre-arm checks bypassed), 0 not; a1 = failed pre-arm checks (prearm mask)
     DISARMED = 21  # a0 = 1 forced, 0 not; a1 = the mode it disarmed in
     ARM_REFUSED = 22  # a0 = failed pre-arm checks (prearm mask), a1 = how many
+    # 20-23 left to the arming gate (issue 28), appended in the same wave
+    NAV_UNREACHABLE = 24  # a0 = best progress toward the waypoint [m/s], a1 = current speed [m/s]
+    NAV_REACHABLE = 25  # a0 = progress toward the waypoint [m/s], a1 = time of arrival from now [s]
 
 
 #: Severity and template of each event; ``{0}``/``{1}`` are the numeric arguments, named by :data:`_ARG_KIND`.
@@ -70,6 +73,11 @@ EVENT_TABLE: dict[EventId, tuple[Severity, str]] = {
         "GPS position re-acquired after {0} refused fixes ({1} m jump)",
     ),
     EventId.BOOT_DEPTH: (Severity.INFO, "boot depth {0} m (pressure median), {1} m (CTD)"),
+    EventId.NAV_UNREACHABLE: (
+        Severity.WARNING,
+        "cannot reach the waypoint: best progress {0} m/s against {1} m/s current",
+    ),
+    EventId.NAV_REACHABLE: (Severity.NOTICE, "waypoint reachable: progress {0} m/s, ETA {1} s"),
     EventId.ARMED: (Severity.NOTICE, "armed{0}{1}"),
     EventId.DISARMED: (Severity.NOTICE, "disarmed{0} in {1}"),
     EventId.ARM_REFUSED: (Severity.WARNING, "arm refused: {0} ({1} pre-arm checks failed)"),
@@ -109,6 +117,9 @@ def event_text(event_id: int, a0: float, a1: float) -> str:
         r = int(a0)
         s0 = _GPS_REJECT_NAMES[r] if 0 <= r < len(_GPS_REJECT_NAMES) else s0
         s1 = f" of {a1:.0f} m from dead reckoning" if r == 3 else ""
+    if eid in (EventId.NAV_UNREACHABLE, EventId.NAV_REACHABLE):  # m/s to the cm/s, seconds whole
+        s0 = f"{a0:.2f}"
+        s1 = f"{a1:.2f}" if eid is EventId.NAV_UNREACHABLE else f"{a1:.0f}"
     if eid in (EventId.ARMED, EventId.ARM_REFUSED):
         from firmware_py.prearm import mask_names  # local: prearm imports the failsafes, which import this
 

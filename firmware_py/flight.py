@@ -73,6 +73,8 @@ _TELEMETRY_FIELDS: tuple[str, ...] = (
     "current_e_mps",
     "nav_gps_rejected",
     "nav_current_refused",
+    "nav_eta_s",
+    "nav_progress_mps",
     "armed",
 )
 
@@ -106,6 +108,8 @@ class Telemetry:
     current_e_mps: float
     nav_gps_rejected: int  # GPS fixes refused (firmware_py/estimator.py, "GPS plausibility")
     nav_current_refused: int  # current estimates refused as implausibly fast
+    nav_eta_s: float  # waypoint leg: time of arrival from now [s] (NaN: no waypoint, or unreachable)
+    nav_progress_mps: float  # ... best speed made good toward it [m/s] (firmware_py/navigation.py)
     armed: bool  # FlightSoftware.armed (MAVLink HEARTBEAT's MAV_MODE_FLAG_SAFETY_ARMED)
 
     def __init__(self) -> None:
@@ -113,6 +117,8 @@ class Telemetry:
             setattr(self, name, 0)
         self.armed = False
         self.mission_elapsed_s = math.nan
+        self.nav_eta_s = math.nan
+        self.nav_progress_mps = math.nan
         self.lat_deg = math.nan
         self.lon_deg = math.nan
 
@@ -553,18 +559,12 @@ class FlightSoftware:
             ev.push(t_s, EventId.CURRENT_REFUSED, cur.refused_n_mps, cur.refused_e_mps)
 
     def _waypoint(self, nav: NavState) -> None:
-        leg = self.sequencer.leg()
-        heading = getattr(leg, "heading", None)
-        if heading is None or not heading.has_waypoint:
-            return
+        # the sequencer's navigation (firmware_py/navigation.py): crab, glide search, ETA, reachability
         est = self.estimator
-        if est.lat_deg != est.lat_deg:
-            return
-        dlat = heading.waypoint_lat_deg - est.lat_deg
-        dlon = (heading.waypoint_lon_deg - est.lon_deg) * math.cos(math.radians(est.lat_deg))
-        # the bearing is the course over ground wanted; crab into the estimated current to fly it
-        course = math.atan2(dlon, dlat)
-        self.sequencer.waypoint_psi = est.current.heading_for_course(course, est.horiz_speed_mps)
+        cur = est.current
+        self.sequencer.navigate(
+            self._now, est.lat_deg, est.lon_deg, cur.north_mps, cur.east_mps, est.horiz_speed_mps, self.events
+        )
 
     def _actuate(self, mode: DuvMode, nav: NavState) -> None:
         tg = self.targets
@@ -679,6 +679,9 @@ class FlightSoftware:
         tm.current_e_mps = est.current.east_mps
         tm.nav_gps_rejected = est.gps_rejected
         tm.nav_current_refused = est.current.refused
+        nv = self.sequencer.navigator
+        tm.nav_eta_s = nv.eta_s
+        tm.nav_progress_mps = nv.progress_mps
         tm.armed = self._armed
 
     def _ctd(self, t_s: float) -> None:

@@ -93,6 +93,16 @@ class GlideLeg:
     speed_up_mps: float
     start: str = "down"  # or "up"
     until_t_s: float = math.nan
+    #: "through_water" (the heading is the hull's) or "over_ground" (crab into the current to fly it as a
+    #: course); a waypoint leg always steers over ground.
+    course: str = "through_water"
+    #: A waypoint leg's policy when no glide makes progress: "continue", "hold" (station-keep into the
+    #: current) or "surface" (abandon the mission, surface and wait for orders). firmware_py/navigation.py.
+    on_unreachable: str = "continue"
+    #: The glide the navigator may choose on a waypoint leg: pitch magnitudes from pitch_min_deg to the leg's
+    #: pitches, speeds from speed_mps to max_speed_mps (NaN: the leg's own, no choice).
+    pitch_min_deg: float = math.nan
+    max_speed_mps: float = math.nan
     kind: str = "glide"
 
 
@@ -175,6 +185,8 @@ CHECK_METRICS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
     "mode_changes": ((), ("window", "min", "max")),
     "event_count": (("text",), ("window", "min", "max")),
     "final_position": (("x_m", "y_m", "max_error_m"), ()),
+    # the closest the track came to a point (x north, y east) over the window: did the leg get there at all
+    "closest_approach": (("x_m", "y_m", "max_error_m"), ("window",)),
 }
 #: Metrics bounded by ``min``/``max`` (at least one of them is required).
 BOUNDED_METRICS = (
@@ -364,9 +376,27 @@ def _glide_leg(t: _Table, limits: Limits) -> GlideLeg:
         speed_up_mps=t.number("speed_up_mps", 0.01, MAX_SPEED_MPS, "m/s", default=speed),
         start=t.choice("start", ("down", "up"), default="down"),
         until_t_s=until,
+        **_navigation_keys(t, heading, min(-down, up), speed),
     )
     t.done()
     return leg
+
+
+def _navigation_keys(t: _Table, heading: HeadingProfile, pitch_deg: float, speed: float) -> dict[str, Any]:
+    """A glide leg's navigation keys: course, on_unreachable, pitch_min_deg, max_speed_mps."""
+    course = t.choice("course", ("through_water", "over_ground"), default="through_water")
+    wp = heading.has_waypoint
+    if wp and t.has("course"):
+        raise ConfigError(
+            t.source, t.field("course"), "a waypoint leg always steers over ground: drop course"
+        )
+    for key in ("on_unreachable", "pitch_min_deg", "max_speed_mps"):
+        if t.has(key) and not wp:
+            raise ConfigError(t.source, t.field(key), "needs a waypoint (the goal progress is measured to)")
+    policy = t.choice("on_unreachable", ("continue", "hold", "surface"), default="continue")
+    pmin = t.number("pitch_min_deg", 10.0, pitch_deg, "deg", default=math.nan)
+    vmax = t.number("max_speed_mps", speed, MAX_SPEED_MPS, "m/s", default=math.nan)
+    return {"course": course, "on_unreachable": policy, "pitch_min_deg": pmin, "max_speed_mps": vmax}
 
 
 def _surface_leg(t: _Table) -> SurfaceLeg:

@@ -16,8 +16,11 @@ from __future__ import annotations
 import math
 
 from firmware_py.control.types import NavState, Setpoint
+from firmware_py.current_estimate import crab_heading
+from firmware_py.events import EventId, EventRing
 from firmware_py.mission import ArgoLeg, GlideLeg, Mission, SurfaceLeg
 from firmware_py.modes import ModeEvent
+from firmware_py.navigation import Navigator
 from firmware_py.params import MisParams
 from protocol.enums import DuvMode
 
@@ -42,6 +45,13 @@ COAST_K_MAX = 1.6
 COAST_DONE_M = 3.0
 COAST_MIN_LEAD_M = 5.0
 LEAD_TAU_S = 60.0  # low-pass of the modelled lead [s]
+#: How often a waypoint leg's glide search reruns [s] (and at once when the current estimate moves): the
+#: bearing turns slowly, and the chosen glide is only adopted at an inflection anyway.
+NAV_REPLAN_S = 30.0
+#: A waypoint is reached within this distance [m]; the leg then station-keeps into the current until it
+#: drifts out past twice the radius. Chasing the bearing inside it turned the hull about the point (the
+#: bearing swings through pi as it passes), which cost 0.3-0.7 rad of heading-error rms on current_crossing.
+NAV_ARRIVAL_M = 50.0
 
 FLAG_STARTED = 1
 FLAG_RECOVERING = 2
@@ -79,6 +89,15 @@ class Sequencer:
         "_turn_ext",
         "_lead_f",
         "_lead_t",
+        "navigator",
+        "glide_pitch_rad",
+        "glide_speed_mps",
+        "nav_unreachable",
+        "nav_t_plan_s",
+        "nav_cur_n",
+        "nav_cur_e",
+        "nav_leg",
+        "nav_arrived",
     )
 
     def __init__(self, mission: Mission | None, prm: MisParams) -> None:
@@ -115,6 +134,17 @@ class Sequencer:
         #: noise peaks (~12 m early on a shallow yo).
         self._lead_f = 0.0
         self._lead_t = math.nan
+        #: Waypoint legs: the glide of best progress through the estimated current (firmware_py/navigation.py)
+        self.navigator = Navigator()
+        #: The glide adopted at the last glide entry or inflection (NaN: the leg's own pitch and speed).
+        self.glide_pitch_rad = math.nan
+        self.glide_speed_mps = math.nan
+        self.nav_unreachable = False
+        self.nav_t_plan_s = math.nan
+        self.nav_cur_n = 0.0  # the current estimate (n, e) [m/s] the heading legs crab into
+        self.nav_cur_e = 0.0
+        self.nav_leg = -1  # the leg the last plan was for
+        self.nav_arrived = False  # within NAV_ARRIVAL_M of the waypoint (until out past twice that)
 
     # ---------------------------------------------------------------- state and callbacks
     def elapsed(self, t_s: float) -> float:
@@ -138,6 +168,13 @@ class Sequencer:
         self.phase_t0_s = t_s
         self.flags &= ~(FLAG_PARKED | FLAG_LEG_FINISHED | FLAG_GLIDE_PENDING)
         self.yo_count = 0
+        self.glide_pitch_rad = math.nan
+        self.glide_speed_mps = math.nan
+        self.nav_unreachable = False
+        self.nav_arrived = False
+        self.nav_t_plan_s = math.nan
+        self.navigator.eta_s = math.nan
+        self.navigator.progress_mps = math.nan
         leg = self.leg()
         if isinstance(leg, GlideLeg):
             self.flags |= FLAG_GLIDE_PENDING  # cleared once gliding
@@ -155,10 +192,13 @@ class Sequencer:
         if to_mode is M.GLIDE_DOWN:
             self.yo_count += 1
         self.phase_t0_s = t_s
+        self._adopt_glide()
 
     def entered(self, t_s: float, mode: DuvMode) -> None:
         """Any accepted transition into ``mode`` (phase timers, pending flags)."""
         self.phase_t0_s = t_s
+        if mode is M.GLIDE_DOWN or mode is M.GLIDE_UP or mode is M.TO_GLIDE:
+            self._adopt_glide()
         if mode is M.GLIDE_DOWN or mode is M.GLIDE_UP:
             self.flags &= ~FLAG_GLIDE_PENDING
         elif mode is M.ARGO_PARK:
@@ -243,6 +283,7 @@ class Sequencer:
         self.brake_c = BRAKE_MARGIN * 9.81 * ballast_rate_kgps / (2.0 * drag_k_d0)
         self.swap_s_per_kg = 1.0 / ballast_rate_kgps
         self._k_d0 = drag_k_d0
+        self.navigator.configure(drag_k_d0, ballast_rate_kgps)
 
     def brake_speed(self, distance_m: float) -> float:
         """Depth rate [m/s] from which the buoyancy engine still stops within ``distance_m``."""
@@ -267,11 +308,6 @@ class Sequencer:
         m_net = self._k_d0 * nav.u * nav.u / (9.81 * s)
         return 2.0 / 3.0 * abs(nav.depth_rate_mps) * m_net * self.swap_s_per_kg
 
-    def _propose(self, event: ModeEvent, target: DuvMode | int) -> None:
-        self.event = int(event)
-        self.target = int(target)
-
-    # ---------------------------------------------------------------- per tick
     def _start_turn(self, direction: int, depth: float, raw_lead: float) -> None:
         """Remember an inflection (its depth and modelled lead) to learn the coast from the turn."""
         self._turn_dir = direction
@@ -299,6 +335,111 @@ class Sequencer:
         else:
             self.coast_k_top += COAST_LEARN * (k_new - self.coast_k_top)
 
+    # ---------------------------------------------------------------- navigation
+    def navigate(
+        self,
+        t_s: float,
+        lat_deg: float,
+        lon_deg: float,
+        cur_n_mps: float,
+        cur_e_mps: float,
+        horiz_speed_mps: float,
+        events: EventRing,
+    ) -> None:
+        """Per tick, before :meth:`setpoint`: a waypoint leg's heading, glide search, ETA and reachability.
+
+        The bearing to the waypoint is the course over ground wanted; the heading crabs into the estimated
+        current to fly it. The glide search (:class:`~firmware_py.navigation.Navigator`) reruns every
+        :data:`NAV_REPLAN_S` and when the estimate moves; when no glide makes progress the leg's
+        ``on_unreachable`` policy applies and NAV_UNREACHABLE is logged (once per change; NAV_REACHABLE when
+        a later estimate makes it reachable again).
+        """
+        moved = cur_n_mps != self.nav_cur_n or cur_e_mps != self.nav_cur_e
+        self.nav_cur_n = cur_n_mps
+        self.nav_cur_e = cur_e_mps
+        leg = self.leg()
+        if not isinstance(leg, GlideLeg) or not self.flags & FLAG_STARTED or self.flags & FLAG_RECOVERING:
+            return
+        h = leg.heading
+        if not h.has_waypoint or lat_deg != lat_deg:
+            return
+        dlat = h.waypoint_lat_deg - lat_deg
+        dlon = (h.waypoint_lon_deg - lon_deg) * math.cos(math.radians(lat_deg))
+        course = math.atan2(dlon, dlat)
+        distance = 111_320.0 * math.hypot(dlat, dlon)
+        nv = self.navigator
+        if (
+            self.nav_leg != self.leg_index
+            or moved
+            or not t_s - self.nav_t_plan_s < NAV_REPLAN_S  # NaN: never planned on this leg
+        ):
+            self.nav_leg = self.leg_index
+            self.nav_t_plan_s = t_s
+            hi = math.radians(min(-leg.pitch_down_deg, leg.pitch_up_deg))
+            lo = math.radians(leg.pitch_min_deg) if leg.pitch_min_deg == leg.pitch_min_deg else hi
+            v_hi = leg.max_speed_mps if leg.max_speed_mps == leg.max_speed_mps else leg.speed_mps
+            nv.plan(
+                course, distance, cur_n_mps, cur_e_mps, lo, hi, leg.speed_mps, v_hi, leg.bottom_m - leg.top_m
+            )
+            self._reachability(t_s, nv, cur_n_mps, cur_e_mps, leg, events)
+        else:
+            nv.update_eta(distance)
+        if distance < NAV_ARRIVAL_M:
+            self.nav_arrived = True
+        elif distance > 2.0 * NAV_ARRIVAL_M:
+            self.nav_arrived = False
+        if self.nav_arrived:
+            nv.eta_s = 0.0
+        hold = self.nav_unreachable and leg.on_unreachable == "hold"
+        if hold or self.nav_arrived:
+            # station keeping: head into the current, losing as little ground as physics allows (in still
+            # water keep the heading: any is as good, and a turn costs tracking)
+            if cur_n_mps * cur_n_mps + cur_e_mps * cur_e_mps > 1e-4:
+                self.waypoint_psi = math.atan2(-cur_e_mps, -cur_n_mps)
+            elif self.waypoint_psi != self.waypoint_psi:
+                self.waypoint_psi = course
+            return
+        # crab for the glide's steady horizontal speed, not the instantaneous one: through an inflection the
+        # hull all but stops, and a crab recomputed from that speed swung the setpoint by up to 0.9 rad
+        speed = horiz_speed_mps
+        p = self.glide_pitch_rad
+        if p == p:
+            speed = self.glide_speed_mps * math.cos(p)
+        elif nv.pitch_rad == nv.pitch_rad:
+            speed = nv.speed_mps * math.cos(nv.pitch_rad)
+        self.waypoint_psi = crab_heading(course, speed, cur_n_mps, cur_e_mps)
+
+    def _reachability(
+        self, t_s: float, nv: Navigator, cur_n: float, cur_e: float, leg: GlideLeg, events: EventRing
+    ) -> None:
+        if not nv.reachable and not self.nav_unreachable:
+            self.nav_unreachable = True
+            events.push(t_s, EventId.NAV_UNREACHABLE, nv.progress_mps, math.hypot(cur_n, cur_e))
+            if leg.on_unreachable == "surface":
+                self.recover(t_s)  # abandon the mission: come up, finish in SAFE, wait for orders
+        elif nv.reachable and self.nav_unreachable:
+            self.nav_unreachable = False
+            events.push(t_s, EventId.NAV_REACHABLE, nv.progress_mps, nv.eta_s)
+
+    def _adopt_glide(self) -> None:
+        """At a glide entry or inflection: fly the navigator's glide if the leg lets it choose one."""
+        leg = self.leg()
+        if not isinstance(leg, GlideLeg):
+            return
+        if leg.pitch_min_deg != leg.pitch_min_deg and leg.max_speed_mps != leg.max_speed_mps:
+            return
+        nv = self.navigator
+        hold = self.nav_unreachable and leg.on_unreachable == "hold"
+        p = nv.hold_pitch_rad if hold else nv.pitch_rad
+        if p == p:
+            self.glide_pitch_rad = p
+            self.glide_speed_mps = nv.hold_speed_mps if hold else nv.speed_mps
+
+    def _propose(self, event: ModeEvent, target: DuvMode | int) -> None:
+        self.event = int(event)
+        self.target = int(target)
+
+    # ---------------------------------------------------------------- per tick
     def update(self, t_s: float, mode: DuvMode, nav: NavState) -> None:
         """Propose at most one event (``self.event``/``self.target``; -1 = none)."""
         self.event = -1
@@ -349,16 +490,10 @@ class Sequencer:
             if done:
                 if mode is M.TO_GLIDE:
                     start_up = isinstance(leg, GlideLeg) and leg.start == "up"
-                    self._propose(
-                        ModeEvent.TRANSITION_DONE,
-                        M.GLIDE_UP if start_up else M.GLIDE_DOWN,
-                    )
+                    self._propose(ModeEvent.TRANSITION_DONE, M.GLIDE_UP if start_up else M.GLIDE_DOWN)
                 else:
                     descend = isinstance(leg, ArgoLeg) and leg.start == "descent" and not recovering
-                    self._propose(
-                        ModeEvent.TRANSITION_DONE,
-                        M.ARGO_DESCENT if descend else M.ARGO_ASCENT,
-                    )
+                    self._propose(ModeEvent.TRANSITION_DONE, M.ARGO_DESCENT if descend else M.ARGO_ASCENT)
             return
         if recovering or leg is None:  # ARGO_ASCENT and the transitions were handled above
             self._propose(ModeEvent.LEG_DONE, M.TO_ARGO if mode in GLIDE_MODES else M.ARGO_ASCENT)
@@ -393,10 +528,7 @@ class Sequencer:
             # inflect early by the depth the ballast swap still covers, so the turn happens at the band
             # (at most half the band: through level pitch, K_D0 u^2 / sin theta is no steady glide's ballast),
             # scaled by the learnt share of it the hull really coasts
-            raw = min(
-                self.inflection_lead_m(nav, mode is M.GLIDE_DOWN),
-                0.5 * (leg.bottom_m - leg.top_m),
-            )
+            raw = min(self.inflection_lead_m(nav, mode is M.GLIDE_DOWN), 0.5 * (leg.bottom_m - leg.top_m))
             dt = t_s - self._lead_t
             self._lead_t = t_s
             if raw <= 0.0 or self._lead_f <= 0.0 or not dt < LEAD_TAU_S:
@@ -427,11 +559,13 @@ class Sequencer:
         else:
             self._propose(ModeEvent.DEPTH_REACHED, M.ARGO_ASCENT)
 
-    @staticmethod
-    def _glide_pitch(leg: ArgoLeg | GlideLeg | SurfaceLeg | None) -> float:
+    def _glide_pitch(self, leg: ArgoLeg | GlideLeg | SurfaceLeg | None) -> float:
         """The first glide pitch [rad] of a glide leg (0 for other legs)."""
         if not isinstance(leg, GlideLeg):
             return 0.0
+        p = self.glide_pitch_rad
+        if p == p:
+            return p if leg.start == "up" else -p
         return math.radians(leg.pitch_up_deg if leg.start == "up" else leg.pitch_down_deg)
 
     def _until_reached(self, t_s: float, until_t_s: float) -> bool:
@@ -448,13 +582,21 @@ class Sequencer:
         if mode is M.GLIDE_DOWN or mode is M.GLIDE_UP or mode is M.TO_GLIDE:
             if isinstance(leg, GlideLeg):
                 up = mode is M.GLIDE_UP or (mode is M.TO_GLIDE and leg.start == "up")
-                sp.theta_d = math.radians(leg.pitch_up_deg if up else leg.pitch_down_deg)
-                sp.u_d = leg.speed_up_mps if up else leg.speed_mps
+                p = self.glide_pitch_rad
+                if p == p:  # the navigator's glide (adopted at the entry or the last inflection)
+                    sp.theta_d = p if up else -p
+                    sp.u_d = self.glide_speed_mps
+                else:
+                    sp.theta_d = math.radians(leg.pitch_up_deg if up else leg.pitch_down_deg)
+                    sp.u_d = leg.speed_up_mps if up else leg.speed_mps
                 h = leg.heading
                 if h.has_waypoint:
                     sp.psi_d = self.waypoint_psi if self.waypoint_psi == self.waypoint_psi else nav.psi
                 else:
                     psi, rate = h.at(t_s - self.leg_t0_s)
+                    if leg.course == "over_ground":
+                        # a course-over-ground leg: crab into the estimated current like a waypoint leg
+                        psi = crab_heading(psi, sp.u_d * math.cos(sp.theta_d), self.nav_cur_n, self.nav_cur_e)
                     sp.psi_d = psi
                     sp.psi_d_dot = rate
             else:

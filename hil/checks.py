@@ -134,6 +134,15 @@ def evaluate(
             return _result(False, math.nan, limit)
         err = math.hypot(float(trace.col("x_m")[-1]) - x, float(trace.col("y_m")[-1]) - y)
         return _result(err <= most, err, limit)
+    if m == "closest_approach":
+        x, y, most = _num(check, "x_m"), _num(check, "y_m"), _num(check, "max_error_m")
+        win = select(trace, check)
+        limit = f"closest approach within {most:g} m of ({x:g}, {y:g}) m north/east over {win.label}"
+        if win.empty_reason or not win.mask.any():
+            return _result(False, math.nan, f"{limit}: {win.empty_reason or 'empty window'}")
+        d = np.hypot(trace.col("x_m")[win.mask] - x, trace.col("y_m")[win.mask] - y)
+        v = float(np.min(d))
+        return _result(v <= most, v, limit)
     return _result(False, f"unknown metric {m}", "a known metric")
 
 
