@@ -59,13 +59,14 @@ def _plant_node(real: frozenset[str]) -> tuple[PlantCanNode, list[int]]:
 
 def test_plant_nodes_are_the_dbc_senders_of_every_frame_the_plant_sends() -> None:
     db = cantools.database.load_file(str(DBC))  # cantools' reading of the DBC, not ours
+    assert isinstance(db, cantools.database.can.Database)
     for node, frames in PLANT_NODES.items():
         for name in frames:
             senders = db.get_message_by_name(name).senders
             assert senders == (["SAFETY"] if name == "LEAK" else [node]), (name, senders)
-    node, _ = _plant_node(frozenset())
+    plant_node, _ = _plant_node(frozenset())
     mixable = {f for frames in PLANT_NODES.values() for f in frames}
-    assert set(node.tx) - mixable == {"SYNC", "NODE_HB_PLANT_CLOCK"}  # the clock stays the plant's
+    assert set(plant_node.tx) - mixable == {"SYNC", "NODE_HB_PLANT_CLOCK"}  # the clock stays the plant's
 
 
 def test_simulate_and_real_name_the_same_split_and_bad_names_say_why() -> None:
@@ -140,12 +141,15 @@ def test_the_standin_speaks_only_its_own_frames_each_one_accepted() -> None:
 def _fly_in_process(bus: str, real: frozenset[str]) -> tuple[Harness, list[float]]:
     h = Harness(RunConfig(mission=load_mission(MISSION), bus=bus, real_nodes=real))
     gaps: list[float] = []
-    standin = None
+    standin: InProcessStandin | None = None
     if real:
+
+        def gap(hh: Harness) -> None:
+            assert standin is not None
+            gaps.append(abs(hh.plant.buoyancy.m_b_kg - standin.node.engine.m_b_kg))
+
         # before the stand-in's own hook: the plant's ballast against what the stand-in last reported
-        h.cfg.step_hooks.append(
-            lambda hh: gaps.append(abs(hh.plant.buoyancy.m_b_kg - standin.node.engine.m_b_kg))
-        )
+        h.cfg.step_hooks.append(gap)
         standin = InProcessStandin(h, rate_scale=SCALE)
         standin.node.engine.m_b_kg = -1.0  # the real engine starts elsewhere than the plant's -0.5 kg
     try:
@@ -241,8 +245,12 @@ def test_argo_shallow_flies_over_slcan_with_the_standin_engine_as_its_own_proces
             sync_timeout_s=30.0,
         )
     )
-    filt = h.ep_plant.tx_filter
-    h.ep_plant.tx_filter = lambda i, d: (sent.append(i), d)[1] if filt is None else filt(i, d)
+
+    def record(frame_id: int, data: bytes) -> bytes:
+        sent.append(frame_id)
+        return data
+
+    h.ep_plant.tx_filter = record
     try:
         h.run()
     finally:
