@@ -161,6 +161,8 @@ STATE_ONLY: dict[str, set[str]] = {
         "depth_target",
         "faults",
         "time_in_mode",
+        "eta",  # float32 seconds and m/s: any arrival time or progress fits
+        "progress",
     },
     "DUV_ACTUATOR_STATE": {
         "time_boot_ms",

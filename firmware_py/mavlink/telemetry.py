@@ -367,6 +367,8 @@ class Telemetry:
             self._depth_target_m(),
             int(fw.failsafes.active) & 0xFFFFFFFF,
             t_in if t_in == t_in else 0.0,
+            fw.telemetry.nav_eta_s,  # extensions: the navigator's arrival time and progress
+            fw.telemetry.nav_progress_mps,
         )
 
     def _send_actuator_state(self, ms: int) -> None:

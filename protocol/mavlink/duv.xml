@@ -158,6 +158,9 @@
       <field type="float" name="depth_target" units="m">Depth the current mode is heading for (park or inflection depth); NaN if none.</field>
       <field type="uint32_t" name="faults" enum="DUV_FAULT" display="bitmask">Active fault bits.</field>
       <field type="float" name="time_in_mode" units="s">Time since the current mode was entered.</field>
+      <extensions/>
+      <field type="float" name="eta" units="s">Waypoint leg: estimated time of arrival from now at the best glide's progress (0 once within the arrival radius); NaN without a waypoint or when no glide makes progress.</field>
+      <field type="float" name="progress" units="m/s">Waypoint leg: best speed made good toward the waypoint through the estimated current (negative: losing ground); NaN without a waypoint.</field>
     </message>
     <message id="58003" name="DUV_SCHED_STATS">
       <description>Flight-software scheduler health, 0.2 Hz by default (counters since boot, maxima since the last report).</description>

@@ -6720,22 +6720,22 @@ class MAVLink_duv_mode_detail_message(MAVLink_message):
 
     id = MAVLINK_MSG_ID_DUV_MODE_DETAIL
     msgname = "DUV_MODE_DETAIL"
-    fieldnames = ["time_boot_ms", "mode", "leg_index", "yo_count", "theta_d", "psi_d", "u_d", "depth_target", "faults", "time_in_mode"]
-    ordered_fieldnames = ["time_boot_ms", "theta_d", "psi_d", "u_d", "depth_target", "faults", "time_in_mode", "leg_index", "yo_count", "mode"]
-    fieldtypes = ["uint32_t", "uint8_t", "uint16_t", "uint16_t", "float", "float", "float", "float", "uint32_t", "float"]
+    fieldnames = ["time_boot_ms", "mode", "leg_index", "yo_count", "theta_d", "psi_d", "u_d", "depth_target", "faults", "time_in_mode", "eta", "progress"]
+    ordered_fieldnames = ["time_boot_ms", "theta_d", "psi_d", "u_d", "depth_target", "faults", "time_in_mode", "leg_index", "yo_count", "mode", "eta", "progress"]
+    fieldtypes = ["uint32_t", "uint8_t", "uint16_t", "uint16_t", "float", "float", "float", "float", "uint32_t", "float", "float", "float"]
     fielddisplays_by_name: Dict[str, str] = {"faults": "bitmask"}
     fieldenums_by_name: Dict[str, str] = {"mode": "DUV_MODE", "faults": "DUV_FAULT"}
-    fieldunits_by_name: Dict[str, str] = {"time_boot_ms": "ms", "theta_d": "rad", "psi_d": "rad", "u_d": "m/s", "depth_target": "m", "time_in_mode": "s"}
-    native_format = bytearray(b"<IffffIfHHB")
-    orders = [0, 9, 7, 8, 1, 2, 3, 4, 5, 6]
-    lengths = [1, 1, 1, 1, 1, 1, 1, 1, 1, 1]
-    array_lengths = [0, 0, 0, 0, 0, 0, 0, 0, 0, 0]
+    fieldunits_by_name: Dict[str, str] = {"time_boot_ms": "ms", "theta_d": "rad", "psi_d": "rad", "u_d": "m/s", "depth_target": "m", "time_in_mode": "s", "eta": "s", "progress": "m/s"}
+    native_format = bytearray(b"<IffffIfHHBff")
+    orders = [0, 9, 7, 8, 1, 2, 3, 4, 5, 6, 10, 11]
+    lengths = [1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1]
+    array_lengths = [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0]
     crc_extra = 1
-    unpacker = struct.Struct("<IffffIfHHB")
+    unpacker = struct.Struct("<IffffIfHHBff")
     instance_field = None
     instance_offset = -1
 
-    def __init__(self, time_boot_ms: int, mode: int, leg_index: int, yo_count: int, theta_d: float, psi_d: float, u_d: float, depth_target: float, faults: int, time_in_mode: float):
+    def __init__(self, time_boot_ms: int, mode: int, leg_index: int, yo_count: int, theta_d: float, psi_d: float, u_d: float, depth_target: float, faults: int, time_in_mode: float, eta: float = 0, progress: float = 0):
         MAVLink_message.__init__(self, MAVLink_duv_mode_detail_message.id, MAVLink_duv_mode_detail_message.msgname)
         self._fieldnames = MAVLink_duv_mode_detail_message.fieldnames
         self._instance_field = MAVLink_duv_mode_detail_message.instance_field
@@ -6750,9 +6750,11 @@ class MAVLink_duv_mode_detail_message(MAVLink_message):
         self.depth_target = depth_target
         self.faults = faults
         self.time_in_mode = time_in_mode
+        self.eta = eta
+        self.progress = progress
 
     def pack(self, mav: "MAVLink", force_mavlink1: bool = False) -> bytes:
-        return self._pack(mav, self.crc_extra, self.unpacker.pack(self.time_boot_ms, self.theta_d, self.psi_d, self.u_d, self.depth_target, self.faults, self.time_in_mode, self.leg_index, self.yo_count, self.mode), force_mavlink1=force_mavlink1)
+        return self._pack(mav, self.crc_extra, self.unpacker.pack(self.time_boot_ms, self.theta_d, self.psi_d, self.u_d, self.depth_target, self.faults, self.time_in_mode, self.leg_index, self.yo_count, self.mode, self.eta, self.progress), force_mavlink1=force_mavlink1)
 
 
 # Define name on the class for backwards compatibility (it is now msgname).
@@ -17664,7 +17666,7 @@ class MAVLink(object):
         """
         self.send(self.duv_actuator_state_encode(time_boot_ms, m_b, m_b_target, m_b_rate_cmd, oil_volume, r_mrx, r_mrx_target, r_mrx_rate_cmd, gamma, gamma_target, gamma_rate_cmd, limit_flags, drop_weight_released), force_mavlink1=force_mavlink1)
 
-    def duv_mode_detail_encode(self, time_boot_ms: int, mode: int, leg_index: int, yo_count: int, theta_d: float, psi_d: float, u_d: float, depth_target: float, faults: int, time_in_mode: float) -> MAVLink_duv_mode_detail_message:
+    def duv_mode_detail_encode(self, time_boot_ms: int, mode: int, leg_index: int, yo_count: int, theta_d: float, psi_d: float, u_d: float, depth_target: float, faults: int, time_in_mode: float, eta: float = 0, progress: float = 0) -> MAVLink_duv_mode_detail_message:
         """
         Mode machine detail that HEARTBEAT.custom_mode cannot carry, 1 Hz and
         on every mode change.
@@ -17679,11 +17681,13 @@ class MAVLink(object):
         depth_target              : Depth the current mode is heading for (park or inflection depth); NaN if none. [m] (type:float)
         faults                    : Active fault bits. (type:uint32_t, values:DUV_FAULT)
         time_in_mode              : Time since the current mode was entered. [s] (type:float)
+        eta                       : Waypoint leg: estimated time of arrival from now at the best glide's progress (0 once within the arrival radius); NaN without a waypoint or when no glide makes progress. [s] (type:float)
+        progress                  : Waypoint leg: best speed made good toward the waypoint through the estimated current (negative: losing ground); NaN without a waypoint. [m/s] (type:float)
 
         """
-        return MAVLink_duv_mode_detail_message(time_boot_ms, mode, leg_index, yo_count, theta_d, psi_d, u_d, depth_target, faults, time_in_mode)
+        return MAVLink_duv_mode_detail_message(time_boot_ms, mode, leg_index, yo_count, theta_d, psi_d, u_d, depth_target, faults, time_in_mode, eta, progress)
 
-    def duv_mode_detail_send(self, time_boot_ms: int, mode: int, leg_index: int, yo_count: int, theta_d: float, psi_d: float, u_d: float, depth_target: float, faults: int, time_in_mode: float, force_mavlink1: bool = False) -> None:
+    def duv_mode_detail_send(self, time_boot_ms: int, mode: int, leg_index: int, yo_count: int, theta_d: float, psi_d: float, u_d: float, depth_target: float, faults: int, time_in_mode: float, eta: float = 0, progress: float = 0, force_mavlink1: bool = False) -> None:
         """
         Mode machine detail that HEARTBEAT.custom_mode cannot carry, 1 Hz and
         on every mode change.
@@ -17698,9 +17702,11 @@ class MAVLink(object):
         depth_target              : Depth the current mode is heading for (park or inflection depth); NaN if none. [m] (type:float)
         faults                    : Active fault bits. (type:uint32_t, values:DUV_FAULT)
         time_in_mode              : Time since the current mode was entered. [s] (type:float)
+        eta                       : Waypoint leg: estimated time of arrival from now at the best glide's progress (0 once within the arrival radius); NaN without a waypoint or when no glide makes progress. [s] (type:float)
+        progress                  : Waypoint leg: best speed made good toward the waypoint through the estimated current (negative: losing ground); NaN without a waypoint. [m/s] (type:float)
 
         """
-        self.send(self.duv_mode_detail_encode(time_boot_ms, mode, leg_index, yo_count, theta_d, psi_d, u_d, depth_target, faults, time_in_mode), force_mavlink1=force_mavlink1)
+        self.send(self.duv_mode_detail_encode(time_boot_ms, mode, leg_index, yo_count, theta_d, psi_d, u_d, depth_target, faults, time_in_mode, eta, progress), force_mavlink1=force_mavlink1)
 
     def duv_sched_stats_encode(self, time_boot_ms: int, tick_count: int, overrun_count: int, max_jitter_us: int, max_exec_us: int, tick_period_us: int, bad_frame_count: int) -> MAVLink_duv_sched_stats_message:
         """

@@ -1,0 +1,214 @@
+"""Navigation that knows what it can reach (issue 30): the glide polar against the estimated current, the
+best-progress glide, the arrival time, the unreachable warning and its policies, course-over-ground legs."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from firmware_py.control.types import NavState, Setpoint
+from firmware_py.events import EventId, EventRing, event_text
+from firmware_py.mission import parse_mission
+from firmware_py.navigation import (
+    NAV_MB_MAX_KG,
+    Navigator,
+    glide_speed_max,
+    mean_horizontal_speed,
+    progress_toward,
+)
+from firmware_py.params import MisParams, ParamStore
+from firmware_py.sequencer import FLAG_RECOVERING, Sequencer
+from protocol.enums import DuvMode
+from userinput.errors import ConfigError
+
+M = DuvMode
+LAT0, LON0 = 18.0, 116.0
+#: A waypoint ~1.1 km north of (LAT0, LON0).
+WP = {"lat_deg": LAT0 + 0.01, "lon_deg": LON0}
+
+
+def _mission(glide: dict[str, Any]) -> dict[str, Any]:
+    leg = {
+        "kind": "glide",
+        "pitch_down_deg": -25.0,
+        "pitch_up_deg": 25.0,
+        "top_m": 30.0,
+        "bottom_m": 120.0,
+        "yo_count": 4,
+        "speed_mps": 0.35,
+    }
+    leg.update(glide)
+    return {
+        "name": "nav",
+        "limits": {"max_depth_m": 400.0, "max_duration_s": 20000.0},
+        "leg": [leg, {"kind": "surface", "interval_s": 60.0}],
+    }
+
+
+def _seq(glide: dict[str, Any]) -> Sequencer:
+    seq = Sequencer(parse_mission(_mission(glide), "nav"), ParamStore().section(MisParams))
+    seq.begin_mission(0.0)
+    return seq
+
+
+# ---------------------------------------------------------------- the polar
+def test_the_polar_caps_speed_by_ballast_and_the_band_derates_it() -> None:
+    # K_D0 u^2 = m_b g sin(theta): 1 kg at 25 deg gives sqrt(9.81 * 0.4226 / 18.6) = 0.472 m/s
+    assert glide_speed_max(math.radians(25.0), 18.6, 1.0) == pytest.approx(0.4721, abs=1e-3)
+    # a 90 m band spends most of a half-yo swapping ballast: well under u cos(theta) = 0.317 m/s
+    v = mean_horizontal_speed(math.radians(25.0), 0.35, 90.0, 18.6, 1.5e-3)
+    assert 0.15 < v < 0.25
+    # a deep band (1000 m) derates less
+    assert mean_horizontal_speed(math.radians(25.0), 0.35, 1000.0, 18.6, 1.5e-3) > 0.28
+
+
+@given(
+    course=st.floats(-math.pi, math.pi),
+    v=st.floats(0.05, 0.6),
+    c=st.floats(0.0, 0.9),
+    toward=st.floats(-math.pi, math.pi),
+)
+def test_progress_is_bounded_by_speed_plus_current(course: float, v: float, c: float, toward: float) -> None:
+    n, e = c * math.cos(toward), c * math.sin(toward)
+    p = progress_toward(course, v, n, e)
+    assert p <= v + c + 1e-9
+    along = n * math.cos(course) + e * math.sin(course)
+    assert p >= along - 1e-9  # crabbing never loses more than drifting
+    if c == 0.0:
+        assert p == pytest.approx(v)
+
+
+def test_an_opposing_current_faster_than_the_best_glide_is_unreachable() -> None:
+    nv = Navigator()
+    lo, hi = math.radians(20.0), math.radians(25.0)
+    nv.plan(0.0, 1000.0, -0.1, 0.0, lo, hi, 0.35, 0.4, 90.0)
+    assert nv.reachable and nv.progress_mps > 0.05
+    assert nv.eta_s == pytest.approx(1000.0 / nv.progress_mps)
+    nv.plan(0.0, 1000.0, -0.3, 0.0, lo, hi, 0.35, 0.4, 90.0)
+    assert not nv.reachable and nv.progress_mps < 0.0 and math.isnan(nv.eta_s)
+
+
+@given(
+    cur=st.floats(0.0, 0.5),
+    toward=st.floats(-math.pi, math.pi),
+    band=st.floats(20.0, 1000.0),
+)
+def test_the_chosen_glide_is_within_the_limits_and_beats_the_legs_own(
+    cur: float, toward: float, band: float
+) -> None:
+    lo, hi, v_lo, v_hi = math.radians(15.0), math.radians(35.0), 0.25, 0.45
+    n, e = cur * math.cos(toward), cur * math.sin(toward)
+    nv = Navigator()
+    nv.plan(0.3, 800.0, n, e, lo, hi, v_lo, v_hi, band)
+    assert lo - 1e-9 <= nv.pitch_rad <= hi + 1e-9
+    assert nv.speed_mps <= min(v_hi, glide_speed_max(nv.pitch_rad, 18.6, NAV_MB_MAX_KG)) + 1e-9
+    # the leg's own glide (its pitch and speed) is one of the candidates: the choice is never worse
+    own = progress_toward(0.3, mean_horizontal_speed(hi, v_lo, band, 18.6, 1.5e-3), n, e)
+    assert nv.progress_mps >= own - 1e-9
+
+
+# ---------------------------------------------------------------- the sequencer
+def _navigate(seq: Sequencer, ring: EventRing, cur_n: float, cur_e: float, t: float = 100.0) -> None:
+    seq.navigate(t, LAT0, LON0, cur_n, cur_e, 0.3, ring)
+
+
+def test_unreachable_warns_once_with_the_numbers_and_continue_keeps_crabbing() -> None:
+    seq = _seq({"waypoint": WP})
+    ring = EventRing(16)
+    _navigate(seq, ring, -0.3, 0.0)
+    _navigate(seq, ring, -0.3, 0.0, t=200.0)  # replanned (30 s later): no second warning
+    evs = [e for e in ring.since(0) if e[1] == EventId.NAV_UNREACHABLE]
+    assert len(evs) == 1
+    text = event_text(*evs[0][1:])
+    assert (
+        text.startswith("cannot reach the waypoint: best progress -0.") and "against 0.30 m/s current" in text
+    )
+    assert not seq.flags & FLAG_RECOVERING
+    assert seq.waypoint_psi == pytest.approx(0.0, abs=1e-9)  # straight at it: no cross current
+    assert math.isnan(seq.navigator.eta_s)
+    # a later estimate makes it reachable: NAV_REACHABLE with the ETA
+    _navigate(seq, ring, -0.05, 0.0, t=300.0)
+    back = [e for e in ring.since(0) if e[1] == EventId.NAV_REACHABLE]
+    assert len(back) == 1 and back[0][3] == pytest.approx(seq.navigator.eta_s)
+    assert 1000.0 < seq.navigator.eta_s < 20000.0
+
+
+def test_the_surface_policy_abandons_the_mission() -> None:
+    seq = _seq({"waypoint": WP, "on_unreachable": "surface"})
+    _navigate(seq, EventRing(8), -0.3, 0.0)
+    assert seq.flags & FLAG_RECOVERING
+    seq.update(101.0, M.GLIDE_DOWN, NavState())
+    assert seq.target == int(M.TO_ARGO)  # coming up; the mission then finishes in SAFE
+
+
+def test_the_hold_policy_heads_into_the_current_at_the_fastest_glide() -> None:
+    seq = _seq({"waypoint": WP, "on_unreachable": "hold", "pitch_min_deg": 15.0, "max_speed_mps": 0.45})
+    _navigate(seq, EventRing(8), -0.3, -0.1)
+    assert seq.waypoint_psi == pytest.approx(math.atan2(0.1, 0.3))
+    seq.entered(110.0, M.GLIDE_DOWN)
+    nv = seq.navigator
+    assert seq.glide_pitch_rad == nv.hold_pitch_rad and seq.glide_speed_mps == nv.hold_speed_mps
+    sp = Setpoint()
+    seq.setpoint(111.0, M.GLIDE_DOWN, NavState(), sp)
+    assert sp.theta_d == pytest.approx(-nv.hold_pitch_rad) and sp.u_d == pytest.approx(nv.hold_speed_mps)
+
+
+def test_a_reachable_waypoint_crabs_and_adopts_the_best_glide_at_the_inflection() -> None:
+    seq = _seq({"waypoint": WP, "pitch_min_deg": 15.0, "max_speed_mps": 0.45})
+    _navigate(seq, EventRing(8), 0.0, 0.1)  # a cross current toward the east: crab west of north
+    assert seq.waypoint_psi < -0.2
+    seq.inflect(120.0, M.GLIDE_UP)
+    assert seq.glide_pitch_rad == seq.navigator.pitch_rad
+    assert math.radians(15.0) - 1e-9 <= seq.glide_pitch_rad <= math.radians(25.0) + 1e-9
+
+
+def test_without_glide_limits_the_leg_flies_its_own_glide() -> None:
+    seq = _seq({"waypoint": WP})
+    _navigate(seq, EventRing(8), 0.0, 0.1)
+    seq.entered(110.0, M.GLIDE_UP)
+    sp = Setpoint()
+    seq.setpoint(111.0, M.GLIDE_UP, NavState(), sp)
+    assert sp.theta_d == pytest.approx(math.radians(25.0)) and sp.u_d == pytest.approx(0.35)
+
+
+def test_within_the_arrival_radius_the_eta_is_zero_and_it_station_keeps() -> None:
+    seq = _seq({"waypoint": {"lat_deg": LAT0 + 0.0003, "lon_deg": LON0}})  # ~33 m north
+    _navigate(seq, EventRing(8), 0.1, 0.0)
+    assert seq.nav_arrived and seq.navigator.eta_s == 0.0
+    assert abs(seq.waypoint_psi) == pytest.approx(math.pi)  # into the northward current
+
+
+def test_an_over_ground_heading_leg_crabs_into_the_current() -> None:
+    seq = _seq({"heading_deg": 0.0, "course": "over_ground"})
+    seq.navigate(100.0, LAT0, LON0, 0.0, 0.1, 0.3, EventRing(8))
+    sp = Setpoint()
+    seq.setpoint(101.0, M.GLIDE_DOWN, NavState(), sp)
+    expect = -math.asin(0.1 / (0.35 * math.cos(math.radians(25.0))))
+    assert sp.psi_d == pytest.approx(expect)
+    plain = _seq({"heading_deg": 0.0})
+    plain.navigate(100.0, LAT0, LON0, 0.0, 0.1, 0.3, EventRing(8))
+    plain.setpoint(101.0, M.GLIDE_DOWN, NavState(), sp)
+    assert sp.psi_d == 0.0  # through the water: no crab
+
+
+@pytest.mark.parametrize(
+    ("glide", "field"),
+    [
+        ({"heading_deg": 0.0, "on_unreachable": "hold"}, "on_unreachable"),
+        ({"waypoint": WP, "on_unreachable": "drift"}, "on_unreachable"),
+        ({"waypoint": WP, "course": "over_ground"}, "course"),
+        ({"heading_deg": 0.0, "course": "sideways"}, "course"),
+        ({"waypoint": WP, "pitch_min_deg": 30.0}, "pitch_min_deg"),  # steeper than the leg's 25 deg
+        ({"waypoint": WP, "max_speed_mps": 0.2}, "max_speed_mps"),  # slower than speed_mps
+        ({"heading_deg": 0.0, "max_speed_mps": 0.5}, "max_speed_mps"),
+    ],
+)
+def test_bad_navigation_keys_are_one_line_config_errors(glide: dict[str, Any], field: str) -> None:
+    with pytest.raises(ConfigError) as err:
+        parse_mission(_mission(glide), "nav.toml")
+    msg = str(err.value)
+    assert field in msg and "\n" not in msg
