@@ -73,11 +73,9 @@ EVENT_TABLE: dict[EventId, tuple[Severity, str]] = {
         "GPS position re-acquired after {0} refused fixes ({1} m jump)",
     ),
     EventId.BOOT_DEPTH: (Severity.INFO, "boot depth {0} m (pressure median), {1} m (CTD)"),
-    EventId.NAV_UNREACHABLE: (
-        Severity.WARNING,
-        "cannot reach the waypoint: best progress {0} m/s against {1} m/s current",
-    ),
-    EventId.NAV_REACHABLE: (Severity.NOTICE, "waypoint reachable: progress {0} m/s, ETA {1} s"),
+    # STATUSTEXT carries 50 characters: these stay within them for any progress and current the bounds allow
+    EventId.NAV_UNREACHABLE: (Severity.WARNING, "cannot reach WP: best {0} m/s, current {1} m/s"),
+    EventId.NAV_REACHABLE: (Severity.NOTICE, "WP reachable: progress {0} m/s, ETA {1} s"),
     EventId.ARMED: (Severity.NOTICE, "armed{0}{1}"),
     EventId.DISARMED: (Severity.NOTICE, "disarmed{0} in {1}"),
     EventId.ARM_REFUSED: (Severity.WARNING, "arm refused: {0} ({1} pre-arm checks failed)"),

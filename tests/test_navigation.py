@@ -124,9 +124,10 @@ def test_unreachable_warns_once_with_the_numbers_and_continue_keeps_crabbing() -
     evs = [e for e in ring.since(0) if e[1] == EventId.NAV_UNREACHABLE]
     assert len(evs) == 1
     text = event_text(*evs[0][1:])
+    assert text.startswith("cannot reach WP: best -0.") and text.endswith(", current 0.30 m/s")
     assert (
-        text.startswith("cannot reach the waypoint: best progress -0.") and "against 0.30 m/s current" in text
-    )
+        len(text) <= 50
+    )  # one STATUSTEXT, not cut (MAVProxy showed the first 50 characters of a longer one)
     assert not seq.flags & FLAG_RECOVERING
     assert seq.waypoint_psi == pytest.approx(0.0, abs=1e-9)  # straight at it: no cross current
     assert math.isnan(seq.navigator.eta_s)
