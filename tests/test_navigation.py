@@ -213,3 +213,27 @@ def test_bad_navigation_keys_are_one_line_config_errors(glide: dict[str, Any], f
         parse_mission(_mission(glide), "nav.toml")
     msg = str(err.value)
     assert field in msg and "\n" not in msg
+
+
+def test_navigation_allocates_nothing_per_tick() -> None:
+    """Net memory blocks over 20,000 navigate() calls, replanning every 30 s of their 0.1 s ticks: ~0."""
+    import tracemalloc
+
+    seq = _seq({"waypoint": WP, "pitch_min_deg": 15.0, "max_speed_mps": 0.45})
+    ring = EventRing(8)
+    t = [100.0]
+
+    def one() -> None:
+        t[0] += 0.1
+        seq.navigate(t[0], LAT0, LON0, -0.05, 0.08, 0.3, ring)
+
+    for _ in range(2000):
+        one()
+    tracemalloc.start()
+    before = tracemalloc.take_snapshot()
+    for _ in range(20_000):
+        one()
+    after = tracemalloc.take_snapshot()
+    tracemalloc.stop()
+    delta = sum(s.count_diff for s in after.compare_to(before, "filename"))
+    assert abs(delta) <= 5, delta
