@@ -67,6 +67,7 @@ MODULES: tuple[str, ...] = (
     "firmware_py/mavlink_endpoint.py",
     "firmware_py/mission.py",
     "firmware_py/modes.py",
+    "firmware_py/navigation.py",
     "firmware_py/onboard_log.py",
     "firmware_py/params.py",
     "firmware_py/realtime.py",
