@@ -52,6 +52,10 @@ NAV_REPLAN_S = 30.0
 #: drifts out past twice the radius. Chasing the bearing inside it turned the hull about the point (the
 #: bearing swings through pi as it passes), which cost 0.3-0.7 rad of heading-error rms on current_crossing.
 NAV_ARRIVAL_M = 50.0
+#: The waypoint heading setpoint turns at most this fast [rad/s] (a half turn in ~5 min): a step of the
+#: bearing (the turn onto it, a flip to station keeping) becomes a ramp the heading loop can track, with its
+#: rate as feed-forward, instead of a setpoint jump that is tracking error by construction.
+NAV_TURN_RATE_RAD_S = 0.01
 
 FLAG_STARTED = 1
 FLAG_RECOVERING = 2
@@ -98,6 +102,8 @@ class Sequencer:
         "nav_cur_e",
         "nav_leg",
         "nav_arrived",
+        "nav_t_s",
+        "waypoint_psi_rate",
     )
 
     def __init__(self, mission: Mission | None, prm: MisParams) -> None:
@@ -145,6 +151,8 @@ class Sequencer:
         self.nav_cur_e = 0.0
         self.nav_leg = -1  # the leg the last plan was for
         self.nav_arrived = False  # within NAV_ARRIVAL_M of the waypoint (until out past twice that)
+        self.nav_t_s = math.nan  # the last navigate() call
+        self.waypoint_psi_rate = 0.0  # the ramp's rate [rad/s] (feed-forward psi_d_dot)
 
     # ---------------------------------------------------------------- state and callbacks
     def elapsed(self, t_s: float) -> float:
@@ -395,9 +403,9 @@ class Sequencer:
             # station keeping: head into the current, losing as little ground as physics allows (in still
             # water keep the heading: any is as good, and a turn costs tracking)
             if cur_n_mps * cur_n_mps + cur_e_mps * cur_e_mps > 1e-4:
-                self.waypoint_psi = math.atan2(-cur_e_mps, -cur_n_mps)
+                self._steer(t_s, math.atan2(-cur_e_mps, -cur_n_mps))
             elif self.waypoint_psi != self.waypoint_psi:
-                self.waypoint_psi = course
+                self._steer(t_s, course)
             return
         # crab for the glide's steady horizontal speed, not the instantaneous one: through an inflection the
         # hull all but stops, and a crab recomputed from that speed swung the setpoint by up to 0.9 rad
@@ -407,7 +415,26 @@ class Sequencer:
             speed = self.glide_speed_mps * math.cos(p)
         elif nv.pitch_rad == nv.pitch_rad:
             speed = nv.speed_mps * math.cos(nv.pitch_rad)
-        self.waypoint_psi = crab_heading(course, speed, cur_n_mps, cur_e_mps)
+        self._steer(t_s, crab_heading(course, speed, cur_n_mps, cur_e_mps))
+
+    def _steer(self, t_s: float, psi: float) -> None:
+        """Turn the waypoint heading toward ``psi`` at most at :data:`NAV_TURN_RATE_RAD_S` (first: jump)."""
+        prev = self.waypoint_psi
+        dt = t_s - self.nav_t_s
+        self.nav_t_s = t_s
+        if prev != prev or not dt > 0.0:  # no heading yet (or no time passed): take it
+            if prev != prev:
+                self.waypoint_psi = psi
+            self.waypoint_psi_rate = 0.0
+            return
+        err = math.remainder(psi - prev, 2.0 * math.pi)
+        step = NAV_TURN_RATE_RAD_S * dt
+        if err > step:
+            err = step
+        elif err < -step:
+            err = -step
+        self.waypoint_psi = math.remainder(prev + err, 2.0 * math.pi)
+        self.waypoint_psi_rate = err / dt
 
     def _reachability(
         self, t_s: float, nv: Navigator, cur_n: float, cur_e: float, leg: GlideLeg, events: EventRing
@@ -591,7 +618,11 @@ class Sequencer:
                     sp.u_d = leg.speed_up_mps if up else leg.speed_mps
                 h = leg.heading
                 if h.has_waypoint:
-                    sp.psi_d = self.waypoint_psi if self.waypoint_psi == self.waypoint_psi else nav.psi
+                    if self.waypoint_psi == self.waypoint_psi:
+                        sp.psi_d = self.waypoint_psi
+                        sp.psi_d_dot = self.waypoint_psi_rate
+                    else:
+                        sp.psi_d = nav.psi
                 else:
                     psi, rate = h.at(t_s - self.leg_t0_s)
                     if leg.course == "over_ground":
