@@ -237,3 +237,18 @@ def test_navigation_allocates_nothing_per_tick() -> None:
     tracemalloc.stop()
     delta = sum(s.count_diff for s in after.compare_to(before, "filename"))
     assert abs(delta) <= 5, delta
+
+
+def test_the_waypoint_heading_ramps_at_the_turn_rate_with_its_rate_as_feed_forward() -> None:
+    from firmware_py.sequencer import NAV_TURN_RATE_RAD_S
+
+    seq = _seq({"waypoint": WP})
+    ring = EventRing(8)
+    _navigate(seq, ring, 0.0, 0.0, t=100.0)  # first heading: taken as is (north)
+    assert seq.waypoint_psi == pytest.approx(0.0, abs=1e-9)
+    _navigate(seq, ring, 0.0, 0.0, t=200.0)  # arrived-free, still north
+    seq.navigate(210.0, LAT0, LON0 - 0.02, 0.0, 0.0, 0.3, ring)  # the waypoint now lies to the north-east
+    assert seq.waypoint_psi == pytest.approx(10.0 * NAV_TURN_RATE_RAD_S)
+    sp = Setpoint()
+    seq.setpoint(210.0, M.GLIDE_DOWN, NavState(), sp)
+    assert sp.psi_d_dot == pytest.approx(NAV_TURN_RATE_RAD_S)
