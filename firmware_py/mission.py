@@ -93,6 +93,16 @@ class GlideLeg:
     speed_up_mps: float
     start: str = "down"  # or "up"
     until_t_s: float = math.nan
+    #: "through_water" (the heading is the hull's) or "over_ground" (crab into the current to fly it as a
+    #: course); a waypoint leg always steers over ground.
+    course: str = "through_water"
+    #: A waypoint leg's policy when no glide makes progress: "continue", "hold" (station-keep into the
+    #: current) or "surface" (abandon the mission, surface and wait for orders). firmware_py/navigation.py.
+    on_unreachable: str = "continue"
+    #: The glide the navigator may choose on a waypoint leg: pitch magnitudes from pitch_min_deg to the leg's
+    #: pitches, speeds from speed_mps to max_speed_mps (NaN: the leg's own, no choice).
+    pitch_min_deg: float = math.nan
+    max_speed_mps: float = math.nan
     kind: str = "glide"
 
 
@@ -145,6 +155,10 @@ class Mission:
     controller: str
     checks: tuple[Check, ...]
     description: str = ""
+    #: ``[arming] at_start``: "auto" (arm once the pre-arm checks pass), "operator" (wait for the arm
+    #: command), or None when the file does not say (the caller's default: the lockstep harness and
+    #: ``duv run`` auto, the flight executable operator; docs/firmware.md, "Arming").
+    arm_at_start: str | None = None
 
 
 # metric -> (required keys, optional keys); values are numbers except "text" and "mode"
@@ -171,6 +185,8 @@ CHECK_METRICS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
     "mode_changes": ((), ("window", "min", "max")),
     "event_count": (("text",), ("window", "min", "max")),
     "final_position": (("x_m", "y_m", "max_error_m"), ()),
+    # the closest the track came to a point (x north, y east) over the window: did the leg get there at all
+    "closest_approach": (("x_m", "y_m", "max_error_m"), ("window",)),
 }
 #: Metrics bounded by ``min``/``max`` (at least one of them is required).
 BOUNDED_METRICS = (
@@ -191,6 +207,8 @@ WINDOW_KEYS = ("leg", "mode", "occurrence", "t_from_s", "t_to_s", "skip_s", "end
 #: Unbounded check values (a signal statistic's limits, a position in the local frame).
 _FREE_CHECK_KEYS = ("min", "max", "threshold", "x_m", "y_m")
 CONTROLLER_KINDS = ("backstepping", "mimo", "pid")
+#: ``[arming] at_start`` values.
+ARM_AT_START = ("auto", "operator")
 
 
 class _Table:
@@ -358,9 +376,27 @@ def _glide_leg(t: _Table, limits: Limits) -> GlideLeg:
         speed_up_mps=t.number("speed_up_mps", 0.01, MAX_SPEED_MPS, "m/s", default=speed),
         start=t.choice("start", ("down", "up"), default="down"),
         until_t_s=until,
+        **_navigation_keys(t, heading, min(-down, up), speed),
     )
     t.done()
     return leg
+
+
+def _navigation_keys(t: _Table, heading: HeadingProfile, pitch_deg: float, speed: float) -> dict[str, Any]:
+    """A glide leg's navigation keys: course, on_unreachable, pitch_min_deg, max_speed_mps."""
+    course = t.choice("course", ("through_water", "over_ground"), default="through_water")
+    wp = heading.has_waypoint
+    if wp and t.has("course"):
+        raise ConfigError(
+            t.source, t.field("course"), "a waypoint leg always steers over ground: drop course"
+        )
+    for key in ("on_unreachable", "pitch_min_deg", "max_speed_mps"):
+        if t.has(key) and not wp:
+            raise ConfigError(t.source, t.field(key), "needs a waypoint (the goal progress is measured to)")
+    policy = t.choice("on_unreachable", ("continue", "hold", "surface"), default="continue")
+    pmin = t.number("pitch_min_deg", 10.0, pitch_deg, "deg", default=math.nan)
+    vmax = t.number("max_speed_mps", speed, MAX_SPEED_MPS, "m/s", default=math.nan)
+    return {"course": course, "on_unreachable": policy, "pitch_min_deg": pmin, "max_speed_mps": vmax}
 
 
 def _surface_leg(t: _Table) -> SurfaceLeg:
@@ -456,6 +492,11 @@ def parse_mission(data: dict[str, Any], source: str) -> Mission:
     if ctl is not None:
         controller = ctl.choice("kind", CONTROLLER_KINDS)
         ctl.done()
+    arming = root.sub("arming")
+    arm_at_start: str | None = None
+    if arming is not None:
+        arm_at_start = arming.choice("at_start", ARM_AT_START)
+        arming.done()
     # The plant and ocean the harness simulates this mission against (sim/variation.py validates them):
     # the flight software neither reads nor needs them, exactly as a real vehicle cannot know its sea.
     root.used.update(("plant", "ocean"))
@@ -513,6 +554,7 @@ def parse_mission(data: dict[str, Any], source: str) -> Mission:
         controller=controller,
         checks=checks,
         description=description,
+        arm_at_start=arm_at_start,
     )
 
 
