@@ -114,7 +114,8 @@ class Telemetry:
 
     def __init__(self) -> None:
         for name in _TELEMETRY_FIELDS:
-            setattr(self, name, 0)
+            if name != "armed":  # compiled, a bool slot takes only a bool
+                setattr(self, name, 0)
         self.armed = False
         self.mission_elapsed_s = math.nan
         self.nav_eta_s = math.nan
