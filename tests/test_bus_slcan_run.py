@@ -49,7 +49,18 @@ def test_plant_firmware_and_safety_in_lockstep_over_slcan(tmp_path: Path) -> Non
     env = dict(os.environ, HOME=str(tmp_path))
     fw = subprocess.Popen(
         [
-            *(sys.executable, "-m", "firmware_py", "--mission", MISSION, "--clock", "sync"),
+            # the executable waits for the operator by default (docs/firmware.md, "Arming"); unattended here
+            *(
+                sys.executable,
+                "-m",
+                "firmware_py",
+                "--mission",
+                MISSION,
+                "--clock",
+                "sync",
+                "--arm-at-start",
+                "auto",
+            ),
             *("--bus-config", _ini(tmp_path / "fw.ini", ttys[0]), "--log-dir", str(tmp_path / "log")),
         ],
         cwd=ROOT,

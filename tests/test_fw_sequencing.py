@@ -14,7 +14,7 @@ from firmware_py.control.types import NavState, Setpoint
 from firmware_py.mission import parse_mission
 from firmware_py.modes import ModeEvent
 from firmware_py.params import MisParams, ParamStore
-from firmware_py.sequencer import FLAG_PARKED, Sequencer
+from firmware_py.sequencer import COAST_K0_BOTTOM, FLAG_PARKED, Sequencer
 from protocol.enums import DuvMode
 from userinput.errors import ConfigError
 
@@ -115,7 +115,11 @@ def test_the_glide_inflects_ahead_of_the_bottom_by_the_depth_the_ballast_swap_co
     lead = seq.inflection_lead_m(nav)
     # 2/3 w T, T = (K_D0 u^2 / (g sin 45 deg)) / 1.5 g/s ~ 287 s: ~54 m
     assert 45.0 < lead < 60.0
-    nav.depth_m = 650.0 - 2.0 - lead - 1.0
+    # the turn takes the learnt share of that lead the hull really coasts; a new sequencer starts from
+    # its prior (docs/control.md, "Band edges")
+    k = seq.coast_k_bottom
+    assert k == COAST_K0_BOTTOM
+    nav.depth_m = 650.0 - 2.0 - k * lead - 1.0
     seq.update(100.0, M.GLIDE_DOWN, nav)
     assert seq.event == -1
     nav.depth_m += 2.0

@@ -35,6 +35,9 @@ class Rig:
         self.client = Client(self.station, clock=lambda: self.t, pump=self.step)
         for _ in range(10):  # boot to SURFACE
             self.step()
+        # feed_sensors gives no CTD, so the pre-arm checks fail on "CTD silent": force-armed, as the
+        # commands below (mission start, abort) need an armed vehicle (tests/test_arming*.py test arming)
+        self.fw.command_arm(self.t, force=True)
 
     def unix_s(self) -> float:
         return T0_UNIX_S + self.t

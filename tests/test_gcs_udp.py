@@ -90,6 +90,7 @@ def test_duv_gcs_cmd_over_udp(monkeypatch: pytest.MonkeyPatch, capsys: pytest.Ca
         vehicle = UdpVehicle(link.local_address)
         while vehicle.fw.mode is DuvMode.BOOT and vehicle.t < 10.0:  # the boot votes on ~1 s of samples
             vehicle.step()
+        vehicle.fw.command_arm(vehicle.t, force=True)  # no CTD fed: "CTD silent"; mission start needs armed
         made.append(vehicle)
         return Client(GroundStation(link), clock=lambda: vehicle.t, pump=vehicle.step)
 

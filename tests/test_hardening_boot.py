@@ -37,10 +37,13 @@ def _boot(
     ctd_depth_m: float | None = None,
     ctd: bool = True,
     until_s: float = 15.0,
+    force_arm: bool = False,
 ) -> tuple[FlightSoftware, list[tuple[float, DuvMode]]]:
     """Feed a hull hanging at ``depth_m`` (pressure noise x3, CTD at 0.5 Hz) into the flight software at
-    10 Hz; returns it and its mode changes."""
+    10 Hz; returns it and its mode changes. ``force_arm``: armed before the first tick, checks skipped."""
     fw = standin_flight_software(load_mission(PAPER), ctl_period_s=0.1)
+    if force_arm:
+        fw.command_arm(0.0, force=True)
     rng = random.Random(seed)
     si = fw.inputs
     half = 0.25 * math.pi  # vertical, nose up
@@ -97,9 +100,18 @@ def test_noise_x3_never_makes_a_submerged_hull_boot_at_the_surface(seed: int, de
 
 def test_a_ctd_that_disagrees_holds_the_boot_then_comes_up() -> None:
     """The pressure sensor says 1.5 m, the CTD 30 m: not sure, so not a mission: wait, then come up."""
-    _, modes = _boot(1.5, 1, ctd_depth_m=30.0)
+    # the disagreement fails the pre-arm checks too, so the vehicle is force-armed: what is tested is the
+    # boot's own decision (coming up needs an armed vehicle; disarmed, see the next test)
+    _, modes = _boot(1.5, 1, ctd_depth_m=30.0, force_arm=True)
     assert modes[1][1] is M.ARGO_ASCENT, modes
     assert modes[1][0] >= BOOT_MAX_WAIT_S - 0.2
+
+
+def test_disarmed_a_disagreeing_boot_stays_in_boot_and_names_the_disagreement() -> None:
+    """Arming never bypasses the pre-arm checks: disarmed, the ascent is refused and the reason named."""
+    fw, modes = _boot(1.5, 1, ctd_depth_m=30.0)
+    assert [m for _, m in modes] == [M.BOOT] and not fw.armed
+    assert any("disagree" in reason for reason in fw.prearm_failures()), fw.prearm_failures()
 
 
 def test_without_a_ctd_the_boot_waits_a_bounded_time() -> None:

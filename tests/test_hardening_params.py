@@ -119,6 +119,10 @@ PROBES: dict[str, Callable[[FlightSoftware], float]] = {
     "ACT_GAM_GLIDE": _act("ACT_GAM_GLIDE"),
     "ACT_GAM_MAX_RAD": _act("ACT_GAM_MAX_RAD"),
     "ACT_GAM_RATE": _act("ACT_GAM_RATE"),
+    # reboot-required (the glide law's actuator leads are built at start-up): the record they are built from
+    "ACT_RMX_TAU_S": _act("ACT_RMX_TAU_S"),
+    "ACT_GAM_TAU_S": _act("ACT_GAM_TAU_S"),
+    "ACT_MB_TAU_S": _act("ACT_MB_TAU_S"),
     "LOG_FSYNC_S": _fsync,
     "LOG_CTD": _log_ctd,
 }

@@ -170,8 +170,13 @@ def test_argo_shallow_flies_to_the_end_on_a_standin_engines_feedback_in_process(
     assert 20.0 <= depth.max() <= 60.0  # the mission's own max_depth check
     assert max(gaps) <= 1.1e-4  # the hull's ballast is the stand-in's (0.1 mL on the wire)
     mb = np.asarray(h.trace.col("m_b_kg"))
-    assert mb[1] == pytest.approx(-1.0, abs=1e-3)  # at 1 s: the stand-in's ballast, not the plant's -0.5
-    rate = np.diff(mb) / np.diff(np.asarray(h.trace.col("t_s")))
+    # at 1 s: the stand-in's ballast (-1.0), not the plant's -0.5; armed at the boot's decision (0.9 s),
+    # the descent's bleed has begun to move it by a few grams (the step-by-step match is `gaps` above)
+    assert mb[1] == pytest.approx(-1.0, abs=5e-3)
+    dt = np.diff(np.asarray(h.trace.col("t_s")))
+    # over full trace periods only: the run's last sample can be a fraction of a second after the one
+    # before, where one 0.1 mL step of the wire value reads as a rate far above any pump's
+    rate = (np.diff(mb) / dt)[dt >= 0.5]
     vp = load_params("consistent")
     pump = SCALE * vp.buoyancy_engine.pump_rate_surface * vp.hull.rho_oil_conversion
     assert rate[1:].min() >= -pump - 1e-4  # after the first status: never lighter faster than its pump
