@@ -177,7 +177,7 @@ def test_duv_gcs_cmd_arm_prints_the_prearm_reasons_exits_1_and_force_arms(
     from tests.test_gcs_commands import Rig, _args
     from tools.cli import gcs_cmd
 
-    rig = Rig()  # the paper mission on plausible sensors but a silent CTD: "CTD silent"
+    rig = Rig(armed=False)  # the paper mission on plausible sensors but a silent CTD: "CTD silent"
     assert gcs_cmd.run_cmd(_args(command_name="arm", force=False), rig.client) == 1
     out = capsys.readouterr().out
     assert "arm: COMMAND_ACK DENIED" in out and "  vehicle: PreArm: CTD silent" in out

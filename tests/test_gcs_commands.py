@@ -26,7 +26,9 @@ ACCEPTED, DENIED = 0, 2
 class Rig:
     """Vehicle and ground station on simulated time; ``vehicle_key`` / ``ground_key`` sign each side."""
 
-    def __init__(self, vehicle_key: bytes | None = None, ground_key: bytes | None = None) -> None:
+    def __init__(
+        self, vehicle_key: bytes | None = None, ground_key: bytes | None = None, armed: bool = True
+    ) -> None:
         self.t = 0.0
         self.fw: FlightSoftware = paper_flight_software()
         veh, gnd = memory_link_pair()
@@ -37,7 +39,8 @@ class Rig:
             self.step()
         # feed_sensors gives no CTD, so the pre-arm checks fail on "CTD silent": force-armed, as the
         # commands below (mission start, abort) need an armed vehicle (tests/test_arming*.py test arming)
-        self.fw.command_arm(self.t, force=True)
+        if armed:
+            self.fw.command_arm(self.t, force=True)
 
     def unix_s(self) -> float:
         return T0_UNIX_S + self.t

@@ -279,9 +279,15 @@ def test_argo_shallow_flies_over_slcan_with_the_standin_engine_as_its_own_proces
     # the hull ends where the stand-in's engine ended (the last status it sent, 0.1 mL on the wire)
     final = float(re.search(r"m_b (-?[0-9.]+) kg", node_err).group(1))  # type: ignore[union-attr]
     assert h.plant.buoyancy.m_b_kg == pytest.approx(final, abs=2e-4)
-    # across processes a status may arrive some steps late, and by a varying lag: over 30 s windows the
-    # ballast still gets lighter no faster than the stand-in's pump (plus a lag allowance)
+    # across processes a status arrives some steps late, by a lag that varies with the load (30 s windows
+    # still read up to 2x the pump on a loaded machine): over the whole lightening, from the heaviest
+    # ballast to the lightest after it, the hull got lighter no faster than the stand-in's pump (the
+    # simulated engine's 1.5 g/s would not pass); the lag only moves the two ends
     mb = np.asarray(h.trace.col("m_b_kg"))
-    rate = (mb[31:] - mb[1:-30]) / 30.0
+    t = np.asarray(h.trace.col("t_s"))
+    i0 = int(np.argmax(mb))
+    i1 = i0 + int(np.argmin(mb[i0:]))
+    assert t[i1] - t[i0] > 60.0, (t[i0], t[i1])  # a real lightening phase, not two samples
+    mean_rate = (mb[i1] - mb[i0]) / (t[i1] - t[i0])
     vp = load_params("consistent")
-    assert rate.min() >= -SCALE * vp.buoyancy_engine.pump_rate_surface * vp.hull.rho_oil_conversion - 1.5e-4
+    assert mean_rate >= -SCALE * vp.buoyancy_engine.pump_rate_surface * vp.hull.rho_oil_conversion - 1.5e-4
