@@ -91,7 +91,11 @@ CASES = [
     (_set(("leg", 0, "target_depth_m"), 5000.0), "leg[0].target_depth_m", "[0, 1800]"),
     (_delete(("leg", 0, "ascent_speed_mps")), "leg[0].ascent_speed_mps", "required"),
     (_set(("leg", 1, "heading_deg"), 10.0), "leg[1].heading_deg", "exactly one of"),
-    (_set(("leg", 1, "heading", "ramp_rate_rad_s"), 1.0), "leg[1].heading.ramp_rate_rad_s", "[-0.1, 0.1]"),
+    (
+        _set(("leg", 1, "heading", "ramp_rate_deg_s"), 10.0),
+        "leg[1].heading.ramp_rate_deg_s",
+        "[-5.72958, 5.72958]",
+    ),
     (_set(("leg", 1, "yo_count"), 1.5), "leg[1].yo_count", "integer"),
     (_delete(("limits",)), "limits", "required"),
     (_set(("limits", "max_depth_m"), -3.0), "limits.max_depth_m", "[1, 6000]"),
