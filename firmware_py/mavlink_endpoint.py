@@ -30,6 +30,7 @@ Wire input never raises: bad frames are dropped and counted in :class:`EndpointC
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -49,6 +50,7 @@ from firmware_py.mavlink.log_handler import (
 from firmware_py.mavlink.parameters import PARAMS_PER_SERVICE, ParameterService
 from firmware_py.mavlink.receiver import RX_BUDGET_BYTES, RX_BUDGET_FRAMES, Receiver
 from firmware_py.mavlink.signing_storage import SigningStore, open_signing_store
+from firmware_py.mavlink.standard_modes import N_MODES, StandardModes
 from firmware_py.mavlink.streams import (
     MAX_STREAM_HZ,
     MIN_HEARTBEAT_HZ,
@@ -90,6 +92,14 @@ _CMD_TERMINATE: Final[int] = int(_mod.MAV_CMD_DO_FLIGHTTERMINATION)
 _CMD_SET_INTERVAL: Final[int] = int(_mod.MAV_CMD_SET_MESSAGE_INTERVAL)
 _CMD_REQUEST_MESSAGE: Final[int] = int(_mod.MAV_CMD_REQUEST_MESSAGE)
 _CMD_ARM_DISARM: Final[int] = int(_mod.MAV_CMD_COMPONENT_ARM_DISARM)
+_CMD_REQUEST_CAPABILITIES: Final[int] = int(_mod.MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES)
+_MSG_AVAILABLE_MODES: Final[int] = int(_mod.MAVLINK_MSG_ID_AVAILABLE_MODES)
+_MSG_CURRENT_MODE: Final[int] = int(_mod.MAVLINK_MSG_ID_CURRENT_MODE)
+_MSG_AVAILABLE_MODES_MONITOR: Final[int] = int(_mod.MAVLINK_MSG_ID_AVAILABLE_MODES_MONITOR)
+_MSG_AUTOPILOT_VERSION: Final[int] = int(_mod.MAVLINK_MSG_ID_AUTOPILOT_VERSION)
+#: The legacy SET_MODE message's id: its COMMAND_ACK carries it as ``command`` (ArduPilot's convention; the
+#: message itself defines no answer, and a silent refusal is what the operator saw before).
+_MSG_SET_MODE: Final[int] = int(_mod.MAVLINK_MSG_ID_SET_MODE)
 #: The prefix of a refused arm's STATUSTEXTs (PX4's wording, which ground stations and operators know).
 PREARM_PREFIX: Final[str] = "PreArm: "
 #: Incoming messages the endpoint acts on (all carry target_system / target_component).
@@ -106,7 +116,7 @@ _ADDRESSED_TYPES: Final[frozenset[str]] = frozenset(
     }
 )
 #: Accepted messages whose stream timestamps are saved at once (a replay of one of them would act).
-_ACTING_TYPES: Final[frozenset[str]] = frozenset({"COMMAND_LONG", "COMMAND_INT", "PARAM_SET"})
+_ACTING_TYPES: Final[frozenset[str]] = frozenset({"COMMAND_LONG", "COMMAND_INT", "PARAM_SET", "SET_MODE"})
 
 __all__ = [
     "ATM_DBAR",
@@ -226,6 +236,7 @@ class MavlinkEndpoint:
         self.telemetry = Telemetry(fw, self._mav, self.counters, self.streams, t_boot_s)
         self.parameters = ParameterService(fw, self._mav, self.counters, self.statustext)
         self.logs = LogService(self._mav, self.counters, log_source)
+        self.standard = StandardModes(fw, self._mav, t_boot_s, system_id)
         self._event_cursor = 0
         self._now_s = t_boot_s
         self._text_tokens = STATUSTEXT_BURST
@@ -264,6 +275,7 @@ class MavlinkEndpoint:
         tm.send_ctd_if_new(t_s)
         tm.send_on_change(t_s)
         tm.send_due_streams(t_s)
+        self.standard.service(t_s)
         self.parameters.send_burst()
         self.logs.send_burst()
         if self._store is not None:
@@ -284,6 +296,13 @@ class MavlinkEndpoint:
         # a live ground station (or another vehicle's relay); our own system id never gets here (Receiver)
         self.fw.inputs.t_ground_link_s = t_s
         kind = msg.get_type()
+        if kind == "SET_MODE":  # the legacy message: target_system only, no component
+            if msg.target_system in (0, self.system_id):
+                self._save_now = True
+                self._legacy_set_mode(t_s, msg)
+            else:
+                self.counters.rx_not_for_us += 1
+            return
         if kind not in _ADDRESSED_TYPES or not self._for_us(msg):
             return
         if kind in _ACTING_TYPES:
@@ -334,13 +353,19 @@ class MavlinkEndpoint:
                 self._ack(msg, cmd, result)  # the PreArm STATUSTEXTs went out already
                 c.cmds_denied += 1
                 return
+        elif cmd == _CMD_REQUEST_CAPABILITIES:  # p1 = 1 (the validator checked): AUTOPILOT_VERSION after the ACK
+            result, reason = CommandResult.ACCEPTED, ""
         else:  # _CMD_REQUEST_MESSAGE: the ACK goes first, then the message
-            result, reason = self._cmd_request_message_check(int(p[0]))
+            result, reason = self._cmd_request_message_check(int(p[0]), p[1])
         self._ack(msg, cmd, result)
         if result is CommandResult.ACCEPTED:
             c.cmds_accepted += 1
             if cmd == _CMD_REQUEST_MESSAGE:
-                self.telemetry.send_message_now(int(p[0]), t_s)
+                self._send_requested(int(p[0]), p[1], t_s)
+            elif cmd == _CMD_REQUEST_CAPABILITIES:
+                self.standard.send_autopilot_version()
+            elif cmd == _CMD_SET_MODE:
+                self.standard.operator_set(int(p[1]))
         elif result is CommandResult.UNSUPPORTED:
             c.cmds_unsupported += 1
         else:
@@ -419,8 +444,47 @@ class MavlinkEndpoint:
             return CommandResult.DENIED, reason.replace("_hz: rate", "")
         return CommandResult.ACCEPTED, ""
 
-    def _cmd_request_message_check(self, msg_id: int) -> tuple[CommandResult, str]:
+    def _legacy_set_mode(self, t_s: float, msg: Any) -> None:
+        """The SET_MODE message, handled as DO_SET_MODE (same validator, same table) and ACKed."""
+        c = self.counters
+        spec = COMMANDS[_CMD_SET_MODE]
+        reason = validate(spec, (float(msg.base_mode), float(msg.custom_mode), 0.0, 0.0, 0.0, 0.0, 0.0))
+        if reason:
+            c.cmds_invalid += 1
+            result = CommandResult.DENIED
+        else:
+            result, reason = self._cmd_set_mode(t_s, int(msg.base_mode), int(msg.custom_mode))
+        self._ack(msg, _MSG_SET_MODE, result)
+        if result is CommandResult.ACCEPTED:
+            c.cmds_accepted += 1
+            self.standard.operator_set(int(msg.custom_mode))
+        else:
+            c.cmds_denied += 1
+            self.statustext(Severity.WARNING, reason)
+
+    def _send_requested(self, msg_id: int, p2: float, t_s: float) -> None:
+        """The message a REQUEST_MESSAGE asked for (checked by :meth:`_cmd_request_message_check`)."""
+        std = self.standard
+        if msg_id == _MSG_AVAILABLE_MODES:
+            std.send_available(int(p2))  # checked finite and in range before the ACK
+        elif msg_id == _MSG_CURRENT_MODE:
+            std.send_current()
+        elif msg_id == _MSG_AVAILABLE_MODES_MONITOR:
+            std.send_monitor()
+        elif msg_id == _MSG_AUTOPILOT_VERSION:
+            std.send_autopilot_version()
+        else:
+            self.telemetry.send_message_now(msg_id, t_s)
+
+    def _cmd_request_message_check(self, msg_id: int, p2: float) -> tuple[CommandResult, str]:
         if msg_id in STREAM_OF_MSG:
+            return CommandResult.ACCEPTED, ""
+        if msg_id == _MSG_AVAILABLE_MODES:
+            # param2: the mode index (1..N_MODES) or 0 for all (MAVLink's AVAILABLE_MODES definition)
+            if not (math.isfinite(p2) and p2 == math.floor(p2) and 0 <= p2 <= N_MODES):
+                return CommandResult.DENIED, f"REQUEST_MESSAGE: p2 mode_index not in [0,{N_MODES}]"
+            return CommandResult.ACCEPTED, ""
+        if msg_id in (_MSG_CURRENT_MODE, _MSG_AVAILABLE_MODES_MONITOR, _MSG_AUTOPILOT_VERSION):
             return CommandResult.ACCEPTED, ""
         if msg_id == pm.MSG_ID_DUV_CTD_SAMPLE:
             if not self.telemetry.has_ctd:

@@ -39,7 +39,7 @@ def test_heartbeat_attitude_and_position_arrive_at_the_default_rates() -> None:
     gpi = bench.ground.of("GLOBAL_POSITION_INT", msgs)
     assert (len(hb), len(att), len(gpi)) == (10, 40, 10)  # 1 Hz, 4 Hz, 1 Hz over 10 s
     for m in hb:
-        assert m.type == MOD.MAV_TYPE_SUBMARINE and m.autopilot == MOD.MAV_AUTOPILOT_GENERIC
+        assert m.type == MOD.MAV_TYPE_GENERIC and m.autopilot == MOD.MAV_AUTOPILOT_GENERIC
         assert m.base_mode & MOD.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
         assert m.custom_mode == DuvMode.SURFACE == bench.fw.mode
         assert m.system_status == MOD.MAV_STATE_STANDBY

@@ -50,7 +50,7 @@ def test_endpoint_and_ground_talk_over_real_udp_loopback() -> None:
             assert "HEARTBEAT" in kinds and "ATTITUDE" in kinds
             assert ground_link.peer == vehicle_link.local_address  # the ground learnt the vehicle
             hb = [m for m in down if m.get_type() == "HEARTBEAT"][-1]
-            assert hb.type == MOD.MAV_TYPE_SUBMARINE and hb.get_srcSystem() == 1
+            assert hb.type == MOD.MAV_TYPE_GENERIC and hb.get_srcSystem() == 1
             # uplink: a command over UDP, answered over UDP
             cmd = gcs.command_long_encode(1, 1, MOD.MAV_CMD_DO_SET_MODE, 0, 1, DuvMode.SAFE, 0, 0, 0, 0, 0)
             ground_link.send(bytes(cmd.pack(gcs)))

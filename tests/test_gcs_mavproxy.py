@@ -2,7 +2,7 @@
 
 GIVEN the vehicle's MavlinkEndpoint on a UdpLink sending to 127.0.0.1:PORT, stepped in simulated time, WHEN
 MAVProxy runs headless (``--daemon --non-interactive``, no modules) listening there with a telemetry log,
-THEN MAVProxy detects the vehicle and its tlog (read back with pymavlink) holds HEARTBEAT (MAV_TYPE_SUBMARINE,
+THEN MAVProxy detects the vehicle and its tlog (read back with pymavlink) holds HEARTBEAT (MAV_TYPE_GENERIC,
 the firmware's mode number), ATTITUDE and GLOBAL_POSITION_INT from system 1. Bounded at 25 s of wall time.
 """
 
@@ -22,7 +22,7 @@ from tests.helpers.mavlink_bench import feed_sensors, paper_flight_software
 from tests.helpers.mavproxy import free_udp_port, mavproxy_argv, stop, vehicle_messages
 
 WALL_LIMIT_S = 25.0
-MAV_TYPE_SUBMARINE = 12
+MAV_TYPE_GENERIC = 0
 WANTED = ("HEARTBEAT", "ATTITUDE", "GLOBAL_POSITION_INT")
 
 pytestmark = pytest.mark.skipif(
@@ -73,7 +73,7 @@ def test_mavproxy_sees_heartbeat_attitude_and_position(tmp_path: Path) -> None:
     missing = [k for k in WANTED if not seen.get(k)]
     assert not missing, f"not in MAVProxy's tlog: {missing} (got {sorted(seen)})"
     for hb in seen["HEARTBEAT"]:
-        assert hb.type == MAV_TYPE_SUBMARINE
+        assert hb.type == MAV_TYPE_GENERIC
         assert hb.custom_mode in modes_sent  # the DuvMode number, as the firmware had it
     assert seen["HEARTBEAT"][-1].custom_mode == int(fw.mode)
     pos = seen["GLOBAL_POSITION_INT"][-1]

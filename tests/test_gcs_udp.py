@@ -58,7 +58,7 @@ def test_plain_pymavlink_mavutil_as_the_ground_station(monkeypatch: pytest.Monke
             if {"HEARTBEAT", "ATTITUDE", "GLOBAL_POSITION_INT"} <= seen.keys():
                 break
         hb = seen["HEARTBEAT"]
-        assert hb.type == mavutil.mavlink.MAV_TYPE_SUBMARINE
+        assert hb.type == mavutil.mavlink.MAV_TYPE_GENERIC
         assert hb.custom_mode == DuvMode.SURFACE
         assert seen["GLOBAL_POSITION_INT"].lat != 2**31 - 1  # a fix at the surface
         assert abs(seen["ATTITUDE"].pitch - math.pi / 2) < 0.05  # the vertical hull fed to the sensors

@@ -37,13 +37,14 @@ def test_include_resolves_to_pymavlinks_bundled_common_xml() -> None:
     assert bundled.is_relative_to(Path(pymavlink.__file__).parent)
     assert codegen.include_closure(codegen.DIALECT_XML, bundled) == [
         "common.xml",
+        "development.xml",
         "minimal.xml",
         "standard.xml",
     ]
     # no copy of common.xml lives next to duv.xml, so nothing can drift from pymavlink's
     assert not (codegen.DIALECT_XML.parent / "common.xml").exists()
     header = codegen.GENERATED_PY.read_text(encoding="utf-8")[:400]
-    assert "duv.xml,common.xml,standard.xml,minimal.xml" in header
+    assert "duv.xml,development.xml,common.xml,standard.xml,minimal.xml" in header
 
 
 def test_generated_module_has_every_common_message() -> None:

@@ -59,7 +59,7 @@ def test_generated_module_knows_common_and_dialect_messages() -> None:
     for msg_id in (0, 30, 33, 29, 1, 147, 253, 76, 77, 20, 23, 42, pm.MSG_ID_DUV_CTD_SAMPLE):
         assert msg_id in mod.mavlink_map
     assert pm.MSG_ID_DUV_LOG_SUMMARY == 58004
-    assert pm.DUV_MAV_TYPE == 12  # MAV_TYPE_SUBMARINE
+    assert pm.DUV_MAV_TYPE == 0  # MAV_TYPE_GENERIC: no ground-station mode table applies
 
 
 def _roundtrip(data: bytes) -> object:

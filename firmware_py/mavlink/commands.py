@@ -99,6 +99,11 @@ COMMANDS: Final[dict[int, CommandSpec]] = {
             (ParamSpec(1, "message_id", "", 0, MSG_ID_MAX, integer=True),),
         ),
         CommandSpec(
+            int(_mod.MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES),
+            "REQ_CAPABILITIES",
+            (ParamSpec(1, "version", "", 1, 1, integer=True),),  # 1: request AUTOPILOT_VERSION (the only use)
+        ),
+        CommandSpec(
             int(_mod.MAV_CMD_COMPONENT_ARM_DISARM),
             "ARM_DISARM",
             (

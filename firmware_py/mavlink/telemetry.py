@@ -73,6 +73,12 @@ _SENSOR_BITS: Final[int] = int(
     | _mod.MAV_SYS_STATUS_SENSOR_GPS
 )
 
+#: Health bits of subsystems the vehicle does not have, reported healthy: MAVLink's health field means "0:
+#: error", and MAVProxy's fence module announced "fence breach" on our first SYS_STATUS because the GEOFENCE
+#: health bit was clear (it starts from "healthy" and reads a clear bit as a breach). A geofence, when one is
+#: flown, sets the bit in present/enabled and clears it in health on a breach.
+_HEALTH_ABSENT_OK: Final[int] = int(_mod.MAV_SYS_STATUS_GEOFENCE)
+
 
 def _deg_e7(deg: float) -> int:
     return INT32_UNKNOWN if deg != deg else round(deg * 1e7)
@@ -280,7 +286,7 @@ class Telemetry:
 
     def _sensor_health(self) -> int:
         active = self.fw.failsafes.active
-        health = _SENSOR_BITS
+        health = _SENSOR_BITS | _HEALTH_ABSENT_OK
         if active & Fault.PRESSURE_TIMEOUT:
             health &= ~int(_mod.MAV_SYS_STATUS_SENSOR_ABSOLUTE_PRESSURE)
         if active & Fault.AHRS_TIMEOUT:

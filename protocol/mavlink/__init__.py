@@ -32,8 +32,11 @@ DUV_COMPONENT_ID: Final[int] = int(_duv.MAV_COMP_ID_AUTOPILOT1)
 #: The ground station's ids (MAVLink convention: system 255, component MISSIONPLANNER).
 GCS_SYSTEM_ID_DEFAULT: Final[int] = 255
 GCS_COMPONENT_ID: Final[int] = int(_duv.MAV_COMP_ID_MISSIONPLANNER)
-#: HEARTBEAT.type the vehicle sends.
-DUV_MAV_TYPE: Final[int] = int(_duv.MAV_TYPE_SUBMARINE)
+#: HEARTBEAT.type the vehicle sends: MAV_TYPE_GENERIC, not MAV_TYPE_SUBMARINE. pymavlink (and MAVProxy, which
+#: uses it) names custom modes by HEARTBEAT.type alone, whatever the autopilot field says: as a SUBMARINE our
+#: SURFACE showed as ArduSub's "ACRO". No tool has a mode table for GENERIC; ground stations learn our names
+#: from AVAILABLE_MODES (docs/firmware_mavlink.md, "Mode names").
+DUV_MAV_TYPE: Final[int] = int(_duv.MAV_TYPE_GENERIC)
 #: HEARTBEAT.autopilot: ours is no known autopilot stack.
 DUV_MAV_AUTOPILOT: Final[int] = int(_duv.MAV_AUTOPILOT_GENERIC)
 
@@ -59,6 +62,7 @@ ACCEPTED_COMMANDS: Final[frozenset[int]] = frozenset(
         int(_duv.MAV_CMD_SET_MESSAGE_INTERVAL),
         int(_duv.MAV_CMD_REQUEST_MESSAGE),
         int(_duv.MAV_CMD_COMPONENT_ARM_DISARM),
+        int(_duv.MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES),
     }
 )
 
