@@ -279,8 +279,10 @@ class _Table:
             return default
         v = self.data[key]
         if v not in allowed:
+            hint = nearest(v, allowed) if isinstance(v, str) else None
+            said = f"did you mean '{hint}'? " if hint is not None else ""
             raise ConfigError(
-                self.source, self.field(key), f"must be one of {', '.join(allowed)} (got {v!r})"
+                self.source, self.field(key), f"{said}must be one of {', '.join(allowed)} (got {v!r})"
             )
         return str(v)
 
@@ -935,9 +937,7 @@ def items_to_dict(
                     if v == v:
                         d[key] = v
             elif c == CMD_HEADING:
-                if kinds[-1] == "argo":
-                    d["heading_deg"] = it.param1
-                elif it.param2 == 0.0 and it.param3 == 0.0:
+                if kinds[-1] == "argo" or (it.param2 == 0.0 and it.param3 == 0.0):
                     d["heading_deg"] = it.param1
                 else:
                     d["heading"] = {

@@ -19,6 +19,7 @@ from hil.signals import SIGNALS, signal, wrap
 from hil.trace import Trace
 from hil.windows import Window, select
 from userinput.errors import ConfigError
+from userinput.keys import nearest
 
 #: Statistics of a signal over a window, NaN rows ignored.
 STATISTICS: dict[str, Callable[[np.ndarray, float], float]] = {
@@ -190,8 +191,10 @@ def validate_checks(checks: Sequence[Check], source: str) -> None:
     for i, c in enumerate(checks):
         name = c.get("signal")
         if name is not None and name not in SIGNALS:
+            hint = nearest(str(name), SIGNALS)
+            said = f"did you mean '{hint}'? " if hint is not None else ""
             raise ConfigError(
-                source, f"check[{i}].signal", f"must be one of {', '.join(SIGNALS)} (got {name!r})"
+                source, f"check[{i}].signal", f"{said}must be one of {', '.join(SIGNALS)} (got {name!r})"
             )
 
 

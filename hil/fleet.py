@@ -41,6 +41,7 @@ from hil.harness import Harness, RunConfig
 from sim.plant import InitialCondition
 from sim.sensors import SensorConfig
 from userinput.errors import ConfigError
+from userinput.keys import unknown_key
 from userinput.toml_file import read_toml
 
 #: Columns of ``ctd.csv`` in order (SI units; depth positive down; simulated seconds since the start).
@@ -146,7 +147,7 @@ def load_fleet(path: str) -> FleetConfig:
     data = read_toml(path)
     for key in data:
         if key not in _TOP_KEYS:
-            raise ConfigError(path, key, f"unknown key; allowed: {', '.join(_TOP_KEYS)}")
+            raise unknown_key(path, key, key, _TOP_KEYS)
     name = data.get("name")
     if not isinstance(name, str) or not name:
         raise ConfigError(path, "name", "must be a non-empty string")
@@ -171,7 +172,7 @@ def load_fleet(path: str) -> FleetConfig:
             raise ConfigError(path, f, "must be a table")
         for key in v:
             if key not in _VEHICLE_KEYS:
-                raise ConfigError(path, f"{f}.{key}", f"unknown key; allowed: {', '.join(_VEHICLE_KEYS)}")
+                raise unknown_key(path, f"{f}.{key}", key, _VEHICLE_KEYS)
         for key in _VEHICLE_KEYS:
             if key not in v:
                 raise ConfigError(path, f"{f}.{key}", "is required")

@@ -28,6 +28,7 @@ from typing import Any
 from firmware_py.mission import Check, Mission, load_mission, parse_mission
 from hil.faults import BUS_KINDS, ENDPOINTS, KINDS, NODES, SENSORS, FaultSpec
 from userinput.errors import ConfigError
+from userinput.keys import unknown_key
 from userinput.toml_file import read_toml
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -82,9 +83,7 @@ def _fault(raw: Any, source: str, i: int) -> FaultSpec:
         raise ConfigError(source, where, "must be a table")
     unknown = sorted(set(raw) - _FAULT_KEYS)
     if unknown:
-        raise ConfigError(
-            source, f"{where}.{unknown[0]}", f"unknown key; allowed: {', '.join(sorted(_FAULT_KEYS))}"
-        )
+        raise unknown_key(source, f"{where}.{unknown[0]}", unknown[0], _FAULT_KEYS)
     kind = _choice(raw, "kind", source, where, KINDS)
     t_s = _num(raw, "t_s", source, where, 0.0, 1e7, math.nan)
     until = _num(raw, "until_t_s", source, where, t_s, 1e7, math.inf) if "until_t_s" in raw else math.inf
@@ -116,7 +115,7 @@ def load_scenario(path: str | Path) -> Scenario:
     data = read_toml(path)
     unknown = sorted(set(data) - _TOP_KEYS)
     if unknown:
-        raise ConfigError(source, unknown[0], f"unknown key; allowed: {', '.join(sorted(_TOP_KEYS))}")
+        raise unknown_key(source, unknown[0], unknown[0], _TOP_KEYS)
     for key in ("name", "mission", "expect"):
         if not isinstance(data.get(key), str) or not data[key]:
             raise ConfigError(source, key, "required: a non-empty string")

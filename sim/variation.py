@@ -44,6 +44,7 @@ from sim.ocean import OceanConfig
 from sim.parameters import VehicleParams
 from sim.sensors import SensorConfig
 from userinput.errors import ConfigError
+from userinput.keys import unknown_key
 
 #: Reference density for the buoyancy offset [kg/m^3] (the hull's volume_ref is set at this density).
 RHO_REF = 1025.0
@@ -97,7 +98,7 @@ def _tables(raw: Any, source: str, prefix: str, allowed: tuple[str, ...]) -> dic
     for name, table in raw.items():
         field = f"{prefix}{name}"
         if name not in allowed:
-            raise ConfigError(source, field, f"unknown table; allowed: {', '.join(allowed)}")
+            raise unknown_key(source, field, str(name), allowed, "table")
         if not isinstance(table, Mapping):
             raise ConfigError(source, field, "must be a table")
         out[str(name)] = dict(table)
@@ -112,7 +113,7 @@ def validate_plant(raw: Any, source: str, prefix: str = "") -> dict[str, dict[st
         for key, v in values.items():
             field = f"{prefix}{table}.{key}"
             if key not in schema:
-                raise ConfigError(source, field, f"unknown key; allowed: {', '.join(schema)}")
+                raise unknown_key(source, field, str(key), schema)
             _, lo, hi, unit, _ = schema[key]
             out.setdefault(table, {})[key] = _number(source, field, v, lo, hi, unit)
     return out
@@ -126,7 +127,7 @@ def validate_ocean(raw: Any, source: str, prefix: str = "") -> dict[str, dict[st
         for key, v in values.items():
             field = f"{prefix}{table}.{key}"
             if key not in schema:
-                raise ConfigError(source, field, f"unknown key; allowed: {', '.join(schema)}")
+                raise unknown_key(source, field, str(key), schema)
             lo, hi, unit, _ = schema[key]
             if unit == "bool":
                 if not isinstance(v, bool):

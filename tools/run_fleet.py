@@ -32,10 +32,12 @@ import numpy as np
 import protocol.mavlink as pm
 from firmware_py.main_loop import GroundLink
 from firmware_py.mavlink_endpoint import MavlinkEndpoint, StreamRates
+from firmware_py.mission import Mission
 from hil.fleet import (
     CTD_COLUMNS,
     FleetConfig,
     FleetVehicle,
+    load_fleet,
     position_error_summary,
     vehicle_harness,
     vehicle_summary,
@@ -329,6 +331,29 @@ def received_ctd(
         "position_error_m": position_error_summary(err, dr),
     }
     return cols, stats
+
+
+def check_fleet(path: str) -> tuple[FleetConfig, list[Mission]]:
+    """Validate a fleet file as ``duv mission check`` does: the fleet, then every vehicle's mission in full.
+
+    Each mission passes what ``duv run`` checks (``load_mission_file``: the schema, the checks' signals, the
+    ``[plant]``/``[ocean]`` tables) and must fit its limits from that vehicle's launch point
+    (:func:`firmware_py.mission.check_fit`). ConfigError names the fleet file and the vehicle.
+    """
+    from firmware_py.mission import check_fit
+    from tools.run_mission import load_mission_file
+
+    cfg = load_fleet(path)
+    missions = []
+    for i, v in enumerate(cfg.vehicles):
+        mission = load_mission_file(v.mission_path)
+        try:
+            check_fit(mission, v.lat_deg, v.lon_deg)
+        except ConfigError as exc:
+            where = f"vehicle[{i}] {v.name} of {path}, launched at {v.lat_deg:g}, {v.lon_deg:g}"
+            raise ConfigError(exc.source, exc.field, f"{exc.allowed} ({where})") from None
+        missions.append(mission)
+    return cfg, missions
 
 
 def run_fleet(

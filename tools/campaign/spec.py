@@ -35,6 +35,7 @@ import numpy as np
 from firmware_py.mission import CONTROLLER_KINDS
 from sim.variation import from_overrides
 from userinput.errors import ConfigError
+from userinput.keys import unknown_key
 from userinput.toml_file import read_toml
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -140,7 +141,7 @@ def load_campaign(path: str | Path) -> Campaign:
     here = Path(path).resolve().parent
     for key in raw:
         if key not in _TOP_KEYS:
-            raise ConfigError(source, str(key), f"unknown key; allowed: {', '.join(sorted(_TOP_KEYS))}")
+            raise unknown_key(source, str(key), str(key), _TOP_KEYS)
     name = raw.get("name")
     if not isinstance(name, str) or not name:
         raise ConfigError(source, "name", "required: a non-empty string")
@@ -165,7 +166,7 @@ def load_campaign(path: str | Path) -> Campaign:
         raise ConfigError(source, "sampling", "must be a table (kind, cases)")
     for key in sampling:
         if key not in ("kind", "cases"):
-            raise ConfigError(source, f"sampling.{key}", "unknown key; allowed: kind, cases")
+            raise unknown_key(source, f"sampling.{key}", str(key), ("kind", "cases"))
     kind = sampling.get("kind", "grid")
     if kind not in ("grid", "random"):
         raise ConfigError(source, "sampling.kind", f"must be grid or random (got {kind!r})"[:200])
