@@ -49,6 +49,9 @@ _GPS = 1 << 3
 _LEAK = 1 << 4
 _POWER = 1 << 5
 _ACT = 1 << 6
+# per actuator node, on top of _ACT: the pre-arm checks name which node is silent (a mixed bench)
+_BUOY_ST = 1 << 7
+_MASS_ST = 1 << 8
 
 _RX_FRAMES = (
     "SYNC",
@@ -104,8 +107,8 @@ class FirmwareCanNode:
             CODECS["GPS_STATUS"].frame_id: _GPS,
             CODECS["LEAK"].frame_id: _LEAK,
             CODECS["POWER"].frame_id: _POWER,
-            CODECS["BUOYANCY_STATUS"].frame_id: _ACT,
-            CODECS["MASS_STATUS"].frame_id: _ACT,
+            CODECS["BUOYANCY_STATUS"].frame_id: _ACT | _BUOY_ST,
+            CODECS["MASS_STATUS"].frame_id: _ACT | _MASS_ST,
             CODECS["DROP_WEIGHT_STATUS"].frame_id: _ACT,
         }
         self._id_sync = CODECS["SYNC"].frame_id
@@ -212,6 +215,10 @@ class FirmwareCanNode:
             mass = int(self._v_mass[F.MASS_STATUS.FAULT_FLAGS])
             si.actuator_faults = float((1 if buoy else 0) | ((mass & 3) << 1))
             si.t_actuator_s = t_s
+            if fresh & _BUOY_ST:
+                si.t_buoyancy_s = t_s
+            if fresh & _MASS_ST:
+                si.t_mass_s = t_s
 
     # ------------------------------------------------------------------ outgoing
     def run_tick(self, t_s: float) -> int:

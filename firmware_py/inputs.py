@@ -58,7 +58,11 @@ SENSOR_INPUT_FIELDS: tuple[str, ...] = (
     "gamma_rad",
     "drop_weight_released",
     "actuator_faults",  # bit 0 buoyancy, bit 1 shifter, bit 2 rotator (the actuators' own flags)
-    "t_actuator_s",
+    "t_actuator_s",  # any actuator status frame (the failsafes' stall and timeout checks)
+    # each actuator node's own status frame (the pre-arm checks name the silent node): BUOYANCY_STATUS of the
+    # buoyancy engine, MASS_STATUS of the mass node (shifter and rotator)
+    "t_buoyancy_s",
+    "t_mass_s",
     # link liveness: last frame of any kind on the CAN bus, last message from the ground station
     "t_can_rx_s",
     "t_ground_link_s",
@@ -108,6 +112,8 @@ class SensorInputs:
     drop_weight_released: float
     actuator_faults: float
     t_actuator_s: float
+    t_buoyancy_s: float
+    t_mass_s: float
     t_can_rx_s: float
     t_ground_link_s: float
     can_rx_corrupt: float

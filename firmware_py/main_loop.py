@@ -354,10 +354,13 @@ def run(cfg: FswConfig, stop: StopFlag | None = None) -> int:
     store = ParamStore()
     if cfg.params is not None:
         store.load_toml(cfg.params)
-    log = OnboardLogFile(cfg.log_dir) if cfg.log_dir is not None else None
+    # the bus first: a bad --bus (or adapter) is one line and exit 2 with nothing written, no onboard log
+    # opened, no BOOT record appended, no signing store created (each of those comes after it)
+    bus = open_can_bus(cfg.bus, cfg.bus_config)
+    log: OnboardLogFile | None = None
     ground: GroundLink | None = None
-    bus: can.BusABC | None = None
     try:
+        log = OnboardLogFile(cfg.log_dir) if cfg.log_dir is not None else None
         fw = build_flight_software(
             mission,
             store,
@@ -378,7 +381,6 @@ def run(cfg: FswConfig, stop: StopFlag | None = None) -> int:
         # arming needs the signing store when a key is set; opening it above refuses a damaged one, so a
         # link that came up has its store
         fw.set_link_security(key_set=cfg.key is not None, store_ok=cfg.key is None or ground is not None)
-        bus = open_can_bus(cfg.bus, cfg.bus_config)
         node = FirmwareCanNode(fw, _sender(bus))
         where = cfg.bus.text if cfg.bus is not None else "python-can's configured bus"
         print(
@@ -403,8 +405,7 @@ def run(cfg: FswConfig, stop: StopFlag | None = None) -> int:
             print(f"[firmware] stopped by signal {stop.signal} at t = {node.t_s:.1f} s", file=sys.stderr)
         return code
     finally:
-        if bus is not None:
-            bus.shutdown()
+        bus.shutdown()
         if ground is not None:
             ground.close()
         if log is not None:

@@ -200,6 +200,15 @@ SCHEMAS: dict[str, tuple[ParamDef, ...]] = {
         ),
         _p("FS_BATT_MIN_V", float, 22.0, 0.0, 60.0, "V", "Battery voltage below this: surface"),
         _p("FS_BATT_MIN_WH", float, 200.0, 0.0, 10000.0, "Wh", "Remaining energy below this: surface"),
+        _p(
+            "FS_ARM_LOAD_W",
+            float,
+            5.0,
+            0.0,
+            500.0,
+            "W",
+            "Mean mission load for the pre-arm battery need (FS_BATT_MIN_WH + this x duration)",
+        ),
         _p("FS_ROLL_MAX_DEG", float, 60.0, 10.0, 180.0, "deg", "|roll| beyond this in glide modes: surface"),
     ),
     "MIS": (
@@ -404,6 +413,7 @@ class FsParams:
     FS_ACT_STALL_S: float
     FS_BATT_MIN_V: float
     FS_BATT_MIN_WH: float
+    FS_ARM_LOAD_W: float
     FS_ROLL_MAX_DEG: float
 
 

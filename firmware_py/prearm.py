@@ -8,7 +8,9 @@ The checks, in order (docs/firmware.md, "Arming"):
 
 - every node present and fresh: fails when a node's newest frame is older than its freshness timeout (never
   heard counts as silent): TIMEOUT_PERIODS (the bus discipline's 3) cycle times of its fastest DBC frame,
-  at least :data:`MIN_FRESH_S`; nodes: pressure sensor, AHRS, CTD, leak detector, power monitor, actuators;
+  at least :data:`MIN_FRESH_S`; nodes: pressure sensor, AHRS, CTD, leak detector, power monitor, and each
+  actuator node by its own status frame (the buoyancy engine by BUOYANCY_STATUS, the mass node, shifter and
+  rotator, by MASS_STATUS), so a mixed bench names which real node is silent;
 - leak: the leak detector reports wet;
 - pressure vs CTD depth: the two depths differ by more than :data:`DEPTH_AGREE_M`;
 - AHRS plausible: a quaternion component or Euler angle is not finite, the quaternion's norm is off 1 by more
@@ -18,9 +20,10 @@ The checks, in order (docs/firmware.md, "Arming"):
 - signing store: a signing key is set and its store is missing or damaged;
 - faults latched: a latched fault whose failsafe action is SURFACE or ABORT (the operator clears it first).
 
-The battery rule: ``need = FS_BATT_MIN_WH + MEAN_LOAD_W x limits.max_duration_s / 3600`` [Wh]: the reserve at
-which the BATTERY_LOW failsafe surfaces the vehicle, plus the mission's longest duration at a conservative
-mean electrical load (:data:`MEAN_LOAD_W`).
+The battery rule: ``need = FS_BATT_MIN_WH + FS_ARM_LOAD_W x limits.max_duration_s / 3600`` [Wh]: the reserve
+at which the BATTERY_LOW failsafe surfaces the vehicle, plus the mission's longest duration at a conservative
+mean electrical load (the parameter FS_ARM_LOAD_W, live; default 5 W: the always-on electronics, ~2 W, plus
+the buoyancy engine's pumping averaged over the Argo cycles, with margin).
 """
 
 from __future__ import annotations
@@ -45,9 +48,6 @@ DEPTH_AGREE_M = 3.0
 QUAT_NORM_TOL = 0.05
 #: Body rates beyond this at arming time [rad/s] (at the surface or on a bench) mean a broken gyro.
 MAX_RATE_RPS = 1.0
-#: Mean electrical load over a mission [W]: the always-on electronics (~2 W) plus the buoyancy engine's
-#: pumping averaged over the Argo cycles, with margin (the battery rule above).
-MEAN_LOAD_W = 5.0
 #: A freshness timeout is never shorter than this [s]: the CAN node stamps arrivals at the 10 Hz tick, so a
 #: 50 ms frame's 3-period timeout would flap with tick jitter.
 MIN_FRESH_S = 0.5
@@ -58,7 +58,9 @@ PA_AHRS_SILENT = 1
 PA_CTD_SILENT = 2
 PA_LEAK_SILENT = 3
 PA_POWER_SILENT = 4
-PA_ACTUATORS_SILENT = 5
+# bit 5 was "actuators silent" (any actuator status frame); it became the buoyancy engine's own check, which
+# reads true of every old mask that had it (all actuators silent means the buoyancy engine was too)
+PA_BUOYANCY_SILENT = 5
 PA_LEAK_WET = 6
 PA_DEPTH_DISAGREE = 7
 PA_AHRS_IMPLAUSIBLE = 8
@@ -67,6 +69,7 @@ PA_BATTERY_ENERGY = 10
 PA_MISSION_INVALID = 11
 PA_SIGNING_STORE = 12
 PA_FAULT_LATCHED = 13
+PA_MASS_SILENT = 14
 
 #: Short names (no numbers) of the checks, by bit: the ARM_REFUSED event's text lists these.
 CHECK_NAMES: tuple[str, ...] = (
@@ -75,7 +78,7 @@ CHECK_NAMES: tuple[str, ...] = (
     "CTD silent",
     "leak detector silent",
     "power monitor silent",
-    "actuators silent",
+    "buoyancy engine silent",
     "leak detected",
     "pressure and CTD depth disagree",
     "AHRS implausible",
@@ -84,6 +87,7 @@ CHECK_NAMES: tuple[str, ...] = (
     "mission invalid",
     "signing store missing",
     "fault latched",
+    "mass shifter and rotator silent",
 )
 N_CHECKS = len(CHECK_NAMES)
 
@@ -103,7 +107,8 @@ FRESH_AHRS_S = _fresh_timeout("AHRS_QUAT", "AHRS_EULER", "AHRS_RATES")
 FRESH_CTD_S = _fresh_timeout("CTD")
 FRESH_LEAK_S = _fresh_timeout("LEAK")
 FRESH_POWER_S = _fresh_timeout("POWER")
-FRESH_ACTUATORS_S = _fresh_timeout("BUOYANCY_STATUS", "MASS_STATUS")
+FRESH_BUOYANCY_S = _fresh_timeout("BUOYANCY_STATUS")
+FRESH_MASS_S = _fresh_timeout("MASS_STATUS")
 
 
 def mission_problem(mission: Mission | None, fs: FsParams) -> str:
@@ -124,7 +129,7 @@ def mission_problem(mission: Mission | None, fs: FsParams) -> str:
 def mission_need_wh(mission: Mission | None, fs: FsParams) -> float:
     """The energy a mission needs before it may arm [Wh] (the battery rule in the module docstring)."""
     duration_s = mission.limits.max_duration_s if mission is not None else 0.0
-    return fs.FS_BATT_MIN_WH + MEAN_LOAD_W * duration_s / 3600.0
+    return fs.FS_BATT_MIN_WH + fs.FS_ARM_LOAD_W * duration_s / 3600.0
 
 
 def _silent(t_s: float, t_rx: float, timeout_s: float) -> bool:
@@ -134,7 +139,7 @@ def _silent(t_s: float, t_rx: float, timeout_s: float) -> bool:
 class PreArm:
     """The fixed list of pre-arm checks (module docstring); :meth:`evaluate` allocates nothing."""
 
-    __slots__ = ("mask", "values", "mission_reason", "need_wh", "batt_min_v", "fault_bits")
+    __slots__ = ("mask", "values", "mission_reason", "need_wh", "load_w", "batt_min_v", "fault_bits")
 
     def __init__(self, mission: Mission | None, fs: FsParams) -> None:
         #: Failed checks of the last evaluation (bit i: CHECK_NAMES[i]).
@@ -143,6 +148,8 @@ class PreArm:
         self.values = array("d", [math.nan]) * N_CHECKS
         self.mission_reason = ""
         self.need_wh = 0.0
+        #: FS_ARM_LOAD_W in force [W] (the battery rule's mean load).
+        self.load_w = 0.0
         self.batt_min_v = 0.0
         self.fault_bits = 0
         self.configure(mission, fs)
@@ -151,6 +158,7 @@ class PreArm:
         """Recompute what depends on the mission and the parameters (start-up, parameter change)."""
         self.mission_reason = mission_problem(mission, fs)
         self.need_wh = mission_need_wh(mission, fs)
+        self.load_w = fs.FS_ARM_LOAD_W
         self.batt_min_v = fs.FS_BATT_MIN_V
 
     def evaluate(
@@ -169,8 +177,10 @@ class PreArm:
             m |= 1 << PA_LEAK_SILENT
         if _silent(t_s, si.t_power_s, FRESH_POWER_S):
             m |= 1 << PA_POWER_SILENT
-        if _silent(t_s, si.t_actuator_s, FRESH_ACTUATORS_S):
-            m |= 1 << PA_ACTUATORS_SILENT
+        if _silent(t_s, si.t_buoyancy_s, FRESH_BUOYANCY_S):
+            m |= 1 << PA_BUOYANCY_SILENT
+        if _silent(t_s, si.t_mass_s, FRESH_MASS_S):
+            m |= 1 << PA_MASS_SILENT
         if si.leak > 0.5:
             m |= 1 << PA_LEAK_WET
         # sensor agreement and plausibility only on sensors that are there (silence is its own failure)

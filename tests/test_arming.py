@@ -9,7 +9,9 @@ GIVEN the flight software behind its CAN node with a capturing send, on simulate
   nodes (CAN_SILENCE, PRESSURE_TIMEOUT): zero actuator frames with ENABLE = 1 and zero DROP_WEIGHT_CMD with
   RELEASE = 1, the faults reported as events; the same leak armed does release (the test can fail);
 - disarm is refused mid-dive unless forced; force-disarm stops the actuators at once;
-- MISSION_START and the armed-only modes are refused while disarmed.
+- MISSION_START and the armed-only modes are refused while disarmed;
+- a mixed bench whose mass node speaks on the bus (MASS_STATUS through the CAN node) but whose buoyancy
+  engine is silent is refused with the buoyancy engine named, and not the mass node (and the other way round).
 """
 
 from __future__ import annotations
@@ -25,6 +27,8 @@ from firmware_py.mission import load_mission
 from firmware_py.modes import ARMED_MODES, ModeEvent, ModeMachine
 from firmware_py.results import CommandResult
 from protocol.can import CODECS
+from protocol.can import frames as F  # noqa: N812
+from protocol.can.tx import TxFrame
 from protocol.enums import DuvMode, Fault
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -67,6 +71,7 @@ def feed(fw: FlightSoftware, t_s: float, depth_m: float = 0.3, leak: float = 0.0
     si.batt_v, si.batt_a, si.batt_wh, si.t_power_s = 28.0, 1.0, 3000.0, t_s
     tg = fw.targets
     si.m_b_kg, si.r_mrx_m, si.gamma_rad, si.t_actuator_s = tg.m_b_kg, tg.r_mrx_m, tg.gamma_rad, t_s
+    si.t_buoyancy_s = si.t_mass_s = t_s
     si.gps_lat_deg, si.gps_lon_deg, si.gps_fix, si.t_gps_s = 18.0, 110.0, 1.0, t_s
     si.t_can_rx_s = si.t_ground_link_s = t_s
 
@@ -109,7 +114,7 @@ def test_silent_nodes_deny_the_arm_with_the_silent_nodes_named() -> None:
     rig.run(3.0)
     assert rig.fw.command_arm(rig.t_s) is CommandResult.DENIED
     failures = rig.fw.prearm_failures()
-    for name in ("pressure sensor silent", "AHRS silent", "CTD silent", "actuators silent"):
+    for name in ("pressure sensor silent", "AHRS silent", "CTD silent", "buoyancy engine silent"):
         assert name in failures
     assert not rig.fw.armed
     (refused,) = rig.events(EventId.ARM_REFUSED)
@@ -252,3 +257,43 @@ def test_the_executables_default_is_operator_unless_the_mission_says() -> None:
     assert resolve_arm_at_start("mission", "auto") == "auto"
     assert resolve_arm_at_start("auto", "operator") == "auto"
     assert build_flight_software(MISSION).arm_at_start == "auto"  # the harness's default
+
+
+def _status_frames(rig: Rig, names: tuple[str, ...], seconds: float) -> None:
+    """``seconds`` at 10 Hz, the other nodes fed, ``names`` (actuator status frames) sent on the bus."""
+    frames: list[tuple[int, bytes]] = []
+    tx = [TxFrame(n, lambda i, d: frames.append((i, bytes(d)))) for n in names]
+    for t in tx:
+        if t.codec.name == "MASS_STATUS":
+            t.values[F.MASS_STATUS.GAMMA] = 0.0
+    end = rig.n + round(seconds * 10)
+    while rig.n < end:
+        rig.n += 1
+        rig.t_s = rig.n / 10.0
+        feed(rig.fw, rig.t_s)
+        si = rig.fw.inputs
+        si.t_actuator_s = si.t_buoyancy_s = si.t_mass_s = math.nan  # only the CAN node may stamp them
+        rig.node.on_time(rig.t_s)  # nothing fresh: keeps them NaN until the frames below arrive
+        for t in tx:
+            t.emit()
+        for frame_id, data in frames:
+            rig.node.handle(frame_id, data)
+        frames.clear()
+        rig.node.run_tick(rig.t_s)
+
+
+def test_a_silent_actuator_node_is_named_on_a_mixed_bench() -> None:
+    rig = Rig()
+    _status_frames(rig, ("MASS_STATUS",), 3.0)  # the mass node speaks; the buoyancy engine does not
+    assert rig.fw.command_arm(rig.t_s) is CommandResult.DENIED
+    failures = rig.fw.prearm_failures()
+    assert "buoyancy engine silent" in failures and "mass shifter and rotator silent" not in failures
+    rig = Rig()
+    _status_frames(rig, ("BUOYANCY_STATUS",), 3.0)
+    assert rig.fw.command_arm(rig.t_s) is CommandResult.DENIED
+    failures = rig.fw.prearm_failures()
+    assert "mass shifter and rotator silent" in failures and "buoyancy engine silent" not in failures
+    rig = Rig()
+    _status_frames(rig, ("BUOYANCY_STATUS", "MASS_STATUS"), 3.0)
+    assert rig.fw.prearm_failures() == ()
+    assert rig.fw.command_arm(rig.t_s) is CommandResult.ACCEPTED

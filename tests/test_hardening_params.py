@@ -102,6 +102,7 @@ PROBES: dict[str, Callable[[FlightSoftware], float]] = {
     "FS_ACT_STALL_S": _fs("FS_ACT_STALL_S"),
     "FS_BATT_MIN_V": _fs("FS_BATT_MIN_V"),
     "FS_BATT_MIN_WH": _fs("FS_BATT_MIN_WH"),
+    "FS_ARM_LOAD_W": lambda fw: float(fw.prearm.load_w),  # the pre-arm battery rule's mean load
     "FS_ROLL_MAX_DEG": _fs("FS_ROLL_MAX_DEG"),
     "MIS_GLIDE_ST_M": _mis("MIS_GLIDE_ST_M"),
     "MIS_SURF_M": _mis("MIS_SURF_M"),

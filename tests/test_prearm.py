@@ -3,8 +3,9 @@ passes on plausible readings.
 
 GIVEN plausible readings of every node (fresh, agreeing, a charged battery) the mask is 0; WHEN one reading
 is made implausible (a node silent, the depths 6.2 m apart, a quaternion of norm 0.5, a battery below the
-mission's need, a leg deeper than FS_DEPTH_MAX_M, a key without its store, a latched ABORT fault) exactly that
-check fails, with PX4-style wording.
+mission's need, a leg deeper than FS_DEPTH_MAX_M, a key without its store, a latched ABORT fault, one actuator
+node silent while the other speaks) exactly that check fails, with PX4-style wording; the battery rule's mean
+load is the live parameter FS_ARM_LOAD_W.
 """
 
 from __future__ import annotations
@@ -22,13 +23,16 @@ from firmware_py.mission import load_mission, parse_mission
 from firmware_py.params import FsParams, ParamStore
 from firmware_py.prearm import (
     DEPTH_AGREE_M,
+    FRESH_BUOYANCY_S,
     FRESH_CTD_S,
-    MEAN_LOAD_W,
+    FRESH_MASS_S,
     PA_AHRS_IMPLAUSIBLE,
     PA_BATTERY_ENERGY,
+    PA_BUOYANCY_SILENT,
     PA_CTD_SILENT,
     PA_DEPTH_DISAGREE,
     PA_FAULT_LATCHED,
+    PA_MASS_SILENT,
     PA_MISSION_INVALID,
     PA_SIGNING_STORE,
     PreArm,
@@ -53,6 +57,7 @@ def _plausible(t_s: float = T) -> SensorInputs:
     si.leak, si.t_leak_s = 0.0, t_s
     si.batt_v, si.batt_wh, si.t_power_s = 28.0, 3000.0, t_s
     si.m_b_kg, si.r_mrx_m, si.gamma_rad, si.t_actuator_s = 0.0, 0.0, math.pi, t_s
+    si.t_buoyancy_s = si.t_mass_s = t_s
     return si
 
 
@@ -76,8 +81,9 @@ def test_never_heard_nodes_are_each_named_silent() -> None:
         "CTD silent",
         "leak detector silent",
         "power monitor silent",
-        "actuators silent",
+        "buoyancy engine silent",
     )
+    assert names[-1] == "mass shifter and rotator silent"
     assert not mask & (1 << PA_DEPTH_DISAGREE)  # agreement is not judged on sensors that are not there
 
 
@@ -119,13 +125,45 @@ def test_an_ahrs_outside_its_own_limits_is_implausible() -> None:
 
 def test_battery_below_the_missions_need_is_named_with_both_figures() -> None:
     need = mission_need_wh(MISSION, FS)
-    assert need == pytest.approx(FS.FS_BATT_MIN_WH + MEAN_LOAD_W * MISSION.limits.max_duration_s / 3600.0)
+    assert need == pytest.approx(FS.FS_BATT_MIN_WH + 5.0 * MISSION.limits.max_duration_s / 3600.0)
     si = _plausible()
     si.batt_wh = need - 1.0
     mask, names = _eval(si)
     assert mask == 1 << PA_BATTERY_ENERGY
     assert names == (f"battery {need - 1.0:.0f} Wh below the mission's need {need:.0f} Wh",)
     si.batt_wh = need
+    assert _eval(si)[0] == 0
+
+
+def test_the_mean_load_of_the_battery_rule_is_the_parameter_fs_arm_load_w() -> None:
+    store = ParamStore()
+    base = mission_need_wh(MISSION, store.section(FsParams))
+    assert store.set("FS_ARM_LOAD_W", 20.0).name == "ACCEPTED"
+    fs = store.section(FsParams)
+    hours = MISSION.limits.max_duration_s / 3600.0
+    assert mission_need_wh(MISSION, fs) == pytest.approx(base + 15.0 * hours)
+    si = _plausible()
+    si.batt_wh = base + 1.0  # enough at 5 W, short at 20 W
+    assert _eval(si, PreArm(MISSION, FS))[0] == 0
+    assert _eval(si, PreArm(MISSION, fs))[0] == 1 << PA_BATTERY_ENERGY
+    assert store.set("FS_ARM_LOAD_W", -1.0).name != "ACCEPTED"  # a load is not negative
+
+
+@pytest.mark.parametrize(
+    ("stamp", "bit", "name", "fresh_s"),
+    [
+        ("t_buoyancy_s", PA_BUOYANCY_SILENT, "buoyancy engine silent", FRESH_BUOYANCY_S),
+        ("t_mass_s", PA_MASS_SILENT, "mass shifter and rotator silent", FRESH_MASS_S),
+    ],
+)
+def test_each_actuator_node_is_named_silent_on_its_own(
+    stamp: str, bit: int, name: str, fresh_s: float
+) -> None:
+    # a mixed bench: the other actuator node (real or simulated) speaks, so "any actuator frame" would pass
+    si = _plausible()
+    setattr(si, stamp, T - fresh_s - 0.01)
+    assert _eval(si) == (1 << bit, (name,))
+    setattr(si, stamp, T - fresh_s + 0.01)
     assert _eval(si)[0] == 0
 
 
