@@ -323,7 +323,7 @@ class _Table:
                         self.field(old),
                         f"must be in [{lo:g}, {hi:g}] {unit} as {key} (got {v!r} = {deg:.6g} {unit})",
                     )
-                return math.radians(deg)
+                return float(v)  # the radians as written: no round trip through degrees
         return math.radians(self.number(key, lo, hi, unit, default=default))
 
     def done(self) -> None:
@@ -970,13 +970,33 @@ def mission_from_items(
     return parse_mission(items_to_dict(items, source, name), source)
 
 
+def tidy_float32(v: float) -> float:
+    """A float32 value back to the decimal it most likely was (0.15, not 0.15000000596): float32 holds about
+    7 significant digits, so the 7-digit decimal is what the sender meant; NaN and inf stay."""
+    if not math.isfinite(v):
+        return v
+    return float(f"{v:.7g}")
+
+
+def tidy_items(items: tuple[MissionItem, ...] | list[MissionItem]) -> tuple[MissionItem, ...]:
+    """The items as they read after a trip through MAVLink's float32 params (:func:`tidy_float32`)."""
+    t = tidy_float32
+    return tuple(
+        MissionItem(
+            it.command, it.frame, t(it.param1), t(it.param2), t(it.param3), t(it.param4), it.x, it.y, t(it.z)
+        )
+        for it in items
+    )
+
+
 def mission_id_of(items: tuple[MissionItem, ...] | list[MissionItem]) -> int:
-    """The opaque mission id (non-zero): a CRC-32 of the items, so the same plan keeps the same id."""
+    """The opaque mission id (non-zero): a CRC-32 of the items as the wire carries them (float32, tidied),
+    so the same plan keeps the same id on the vehicle and after a download."""
     import struct
     import zlib
 
     crc = 0
-    for it in items:
+    for it in tidy_items(items):
         crc = zlib.crc32(
             struct.pack(
                 "<HBffffiif",
