@@ -33,7 +33,7 @@ from firmware_py.estimator import BootDepthVote, Estimator
 from firmware_py.events import EventId, EventRing
 from firmware_py.failsafes import ABORT_FAULT_BITS, FailsafeAction, FailsafeInputs, Failsafes
 from firmware_py.inputs import ActuatorTargets, SensorInputs
-from firmware_py.mission import LEG_KIND_CODE, Mission
+from firmware_py.mission import LEG_KIND_CODE, Mission, mission_id_of, mission_to_items
 from firmware_py.modes import ARMED_MODES, Action, ModeEvent, ModeMachine
 from firmware_py.onboard_log import OnboardLog, Progress
 from firmware_py.params import ActParams, EstParams, FsParams, LogParams, MisParams, ParamStore, SchedParams
@@ -203,6 +203,7 @@ class FlightSoftware:
             0  # latched ABORT-class bits whose ABORT has been dispatched (no re-abort per tick)
         )
         self._targets_init = False
+        self._staged_pending = False
         self.log: OnboardLog | None = None
         self._log_cursor = 0
         self._last_ctd_t = math.nan
@@ -222,6 +223,12 @@ class FlightSoftware:
         self.hk_group = self.scheduler.add("housekeeping", sp.SCH_HK_PER_S, self._housekeeping, t_start_s)
         self.ctd_group = self.scheduler.add("ctd", sp.SCH_CTD_PER_S, self._ctd, t_start_s)
         self.events.push(t_start_s, EventId.BOOTED, 0.0, 0.0)
+        # re-tasking (firmware_py/mavlink/mission_protocol.py): the mission flying, its opaque id, and an
+        # accepted upload waiting for the next surfacing (docs/missions.md, "Mission protocol and re-tasking")
+        self.mission_id = 0 if mission is None else mission_id_of(mission_to_items(mission))
+        self.staged_mission: Mission | None = None
+        self.staged_mission_id = 0
+        self.missions_swapped = 0
 
     # ------------------------------------------------------------------ public API
     @property
@@ -315,6 +322,67 @@ class FlightSoftware:
         elif mask != self._arm_refused_mask:
             self._arm_refused_mask = mask
             self.events.push(t_s, EventId.ARM_REFUSED, float(mask), float(_popcount(mask)))
+
+    def stage_mission(self, t_s: float, mission: Mission | None, mission_id: int) -> bool:
+        """Hand over a validated mission (None: clear); True when it flies at once, False when staged.
+
+        Disarmed it replaces the mission at once; armed it waits for the next surfacing (SURFACE or SAFE,
+        checked every control tick) so that what flies changes only between legs at the surface, never
+        half-way. A later upload replaces a staged one.
+        """
+        self.staged_mission = mission
+        self.staged_mission_id = mission_id
+        self._staged_pending = True
+        if not self._armed:
+            self._swap_staged(t_s)
+            return True
+        return False
+
+    def _swap_staged(self, t_s: float) -> None:
+        mission = self.staged_mission
+        seq_old = self.sequencer
+        was_running = seq_old.started and not seq_old.done
+        self.mission = mission
+        if mission is not None:
+            self.fs_ctx.max_depth_m = mission.limits.max_depth_m
+            self.fs_ctx.max_duration_s = mission.limits.max_duration_s
+        p = self.params
+        seq = Sequencer(mission, p.section(MisParams))
+        seq.configure_vehicle(self.act.ACT_MB_RATE, p.section(EstParams).EST_KD0)
+        seq.coast_k_bottom = seq_old.coast_k_bottom  # what the hull taught the old one still holds
+        seq.coast_k_top = seq_old.coast_k_top
+        seq.nav_cur_n = seq_old.nav_cur_n
+        seq.nav_cur_e = seq_old.nav_cur_e
+        self.sequencer = seq
+        self.prearm.configure(mission, p.section(FsParams))
+        self.modes.ctx.mission_loaded = mission is not None
+        self.mission_id = self.staged_mission_id
+        self.staged_mission = None
+        self.staged_mission_id = 0
+        self._staged_pending = False
+        self.missions_swapped += 1
+        seq.entered(t_s, self.modes.mode)
+        if mission is not None and self._armed and self.modes.mode is M.SURFACE and was_running:
+            self._start_tried = True
+            self.command_start_mission(t_s)  # the new plan from its first leg, its clock from now
+        elif mission is not None:
+            self._start_tried = False  # armed later (or now in SURFACE): auto-start as at boot
+
+    def command_set_current_leg(self, t_s: float, leg: int) -> bool:
+        """MISSION_SET_CURRENT: fly leg ``leg`` next (at the surface between the legs of a running mission
+        (elsewhere a jump would cut a leg half-way). True when accepted."""
+        seq = self.sequencer
+        if not (self.modes.mode is M.SURFACE and seq.started and not seq.done and 0 <= leg < seq.n_legs):
+            return False
+        self._refresh_ctx()
+        if leg == 0:
+            seq.flags = 0  # from the top: the plan's first leg and its clock restart
+            return self.command_start_mission(t_s) is CommandResult.ACCEPTED
+        seq.leg_index = leg - 1  # LEG_DONE's NEXT_LEG advances to ``leg``
+        return (
+            self.modes.dispatch(t_s, ModeEvent.LEG_DONE, seq.entry_mode(leg, M.SURFACE))
+            is CommandResult.ACCEPTED
+        )
 
     def tick(self, t_s: float) -> int:
         """Run every rate group due at ``t_s`` (lockstep time or a monotonic clock); returns how many ran."""
@@ -496,6 +564,10 @@ class FlightSoftware:
             self._fault_handled = latched
             modes.dispatch(t_s, ModeEvent.FAULT)
         mode = modes.mode
+        if self._staged_pending and (not self._armed or mode is M.SURFACE or mode is M.SAFE):
+            self._swap_staged(t_s)  # at the surface between legs (or disarmed): never half-way
+            mode = modes.mode
+            seq = self.sequencer
         if self._auto_arm_pending and mode is not M.BOOT:
             self._try_auto_arm(t_s)  # resumed from the log, or a check failed at boot: arms once they pass
         if mode is M.BOOT:

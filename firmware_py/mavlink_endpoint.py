@@ -47,6 +47,11 @@ from firmware_py.mavlink.log_handler import (
     SCIENCE_LOG_ID,
     LogService,
 )
+from firmware_py.mavlink.mission_protocol import (
+    MISSION_ACTING_TYPES,
+    MISSION_MESSAGE_TYPES,
+    MissionProtocol,
+)
 from firmware_py.mavlink.parameters import PARAMS_PER_SERVICE, ParameterService
 from firmware_py.mavlink.receiver import RX_BUDGET_BYTES, RX_BUDGET_FRAMES, Receiver
 from firmware_py.mavlink.signing_storage import SigningStore, open_signing_store
@@ -114,9 +119,12 @@ _ADDRESSED_TYPES: Final[frozenset[str]] = frozenset(
         "LOG_REQUEST_DATA",
         "LOG_REQUEST_END",
     }
+    | MISSION_MESSAGE_TYPES
 )
 #: Accepted messages whose stream timestamps are saved at once (a replay of one of them would act).
-_ACTING_TYPES: Final[frozenset[str]] = frozenset({"COMMAND_LONG", "COMMAND_INT", "PARAM_SET", "SET_MODE"})
+_ACTING_TYPES: Final[frozenset[str]] = (
+    frozenset({"COMMAND_LONG", "COMMAND_INT", "PARAM_SET", "SET_MODE"}) | MISSION_ACTING_TYPES
+)
 
 __all__ = [
     "ATM_DBAR",
@@ -236,6 +244,7 @@ class MavlinkEndpoint:
         self.telemetry = Telemetry(fw, self._mav, self.counters, self.streams, t_boot_s)
         self.parameters = ParameterService(fw, self._mav, self.counters, self.statustext)
         self.logs = LogService(self._mav, self.counters, log_source)
+        self.missions = MissionProtocol(fw, self._mav, self.statustext, t_boot_s)
         self.standard = StandardModes(fw, self._mav, t_boot_s, system_id)
         self._event_cursor = 0
         self._now_s = t_boot_s
@@ -271,6 +280,7 @@ class MavlinkEndpoint:
             for msg in accepted:
                 self._handle(t_s, msg)
         self._send_events(t_s)
+        self.missions.service(t_s)
         tm = self.telemetry
         tm.send_ctd_if_new(t_s)
         tm.send_on_change(t_s)
@@ -317,6 +327,8 @@ class MavlinkEndpoint:
             self.parameters.set(t_s, msg)
         elif kind == "LOG_REQUEST_LIST":
             self.logs.request_list()
+        elif kind in MISSION_MESSAGE_TYPES:
+            self.missions.handle(t_s, msg)
         elif kind == "LOG_REQUEST_DATA":
             self.logs.request_data(int(msg.id), int(msg.ofs), int(msg.count))
         else:  # LOG_REQUEST_END

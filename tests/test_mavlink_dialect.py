@@ -41,7 +41,11 @@ def test_dialect_ids_sit_in_their_block_and_clash_with_no_bundled_dialect() -> N
     ours = {int(i): name for i, name in _MSG_RE.findall(DIALECT_XML.read_text(encoding="utf-8"))}
     assert ours, "no messages parsed from duv.xml"
     assert all(pm.DUV_MSG_ID_FIRST <= i <= pm.DUV_MSG_ID_LAST for i in ours)
-    our_enums = set(_ENUM_RE.findall(DIALECT_XML.read_text(encoding="utf-8")))
+    # MAV_CMD is the standard enum our mission items extend (the user range): its values are checked instead
+    our_enums = set(_ENUM_RE.findall(DIALECT_XML.read_text(encoding="utf-8"))) - {"MAV_CMD"}
+    xml = DIALECT_XML.read_text(encoding="utf-8")
+    our_cmds = set(re.findall(r'<entry value="(\d+)" name="MAV_CMD_DUV_', xml))
+    assert our_cmds and all(31100 <= int(v) <= 31199 for v in our_cmds)
     assert len(_bundled_dialects()) > 10  # the scan below really looked at pymavlink's dialects
     for path in _bundled_dialects():
         text = path.read_text(encoding="utf-8")
@@ -49,6 +53,7 @@ def test_dialect_ids_sit_in_their_block_and_clash_with_no_bundled_dialect() -> N
         assert not set(theirs) & set(ours), f"{path.name} uses ids {sorted(set(theirs) & set(ours))}"
         assert not set(theirs.values()) & set(ours.values()), path.name
         assert not set(_ENUM_RE.findall(text)) & our_enums, path.name
+        assert not set(re.findall(r'<entry value="(\d+)" name="MAV_CMD_', text)) & our_cmds, path.name
         # the whole block is free, not just the ids used so far
         assert not [i for i in theirs if pm.DUV_MSG_ID_FIRST <= i <= pm.DUV_MSG_ID_LAST], path.name
 

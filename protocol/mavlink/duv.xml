@@ -11,7 +11,8 @@
       and all.xml include, so a ground station built from all.xml would mis-decode it;
     - upstream all.xml allocates new ranges upwards from 52100 ("52100 - ? < 60000"), and 60000+ is
       storm32/AVSSUAS: 58000 is the far end of the free band, the last to be handed out.
-  Commands: none of our own; the vehicle accepts standard MAV_CMDs only (docs/protocol_mavlink.md).
+  Commands: none of our own; the vehicle accepts standard MAV_CMDs only (docs/protocol_mavlink.md). Mission
+  items: MAV_CMD_DUV_* in the user range 31100 - 31199 (mission items only, never COMMAND_LONG).
   Enum values are protocol/enums.py's (DuvMode, Fault, Actuator); tests hold them in step. Never renumber.
 -->
 <mavlink>
@@ -118,6 +119,69 @@
         <description>Emergency drop weight (released once, never re-armed in flight).</description>
       </entry>
     </enum>
+    <enum name="MAV_CMD">
+      <description>DUV mission items (the user range, 31100 - 31199; firmware_py/mission.py maps them to legs). Each leg is one leg item followed by its optional modifier items (DUV_LEG_OPTIONS, DUV_HEADING, NAV_WAYPOINT); item 0 is DUV_MISSION_LIMITS.</description>
+      <entry value="31100" name="MAV_CMD_DUV_MISSION_LIMITS" hasLocation="false" isDestination="false">
+        <description>Mission header (item 0): the mission-wide limits and choices.</description>
+        <param index="1" label="Max depth" units="m" minValue="1">Depth limit (the failsafes enforce it).</param>
+        <param index="2" label="Max duration" units="s" minValue="1">Mission duration limit.</param>
+        <param index="3" label="Controller" minValue="0" maxValue="2" increment="1">Glide controller: 0 backstepping, 1 mimo, 2 pid.</param>
+        <param index="4" label="Arm at start" minValue="0" maxValue="2" increment="1">0 the caller's default, 1 auto, 2 operator.</param>
+        <param index="5" reserved="true" default="0"/>
+        <param index="6" reserved="true" default="0"/>
+        <param index="7" reserved="true" default="0"/>
+      </entry>
+      <entry value="31101" name="MAV_CMD_DUV_ARGO_PROFILE" hasLocation="false" isDestination="false">
+        <description>An Argo leg: a vertical profile on the buoyancy engine (descend, park, ascend).</description>
+        <param index="1" label="Target depth" units="m" minValue="0">Profile depth.</param>
+        <param index="2" label="Park depth" units="m" minValue="0">Park depth (= target depth: no park).</param>
+        <param index="3" label="Park time" units="s" minValue="0">Time at the park depth.</param>
+        <param index="4" label="Descent speed" units="m/s">Descent speed.</param>
+        <param index="5" label="Flags" minValue="0" maxValue="3" increment="1">Bit 0: start with the ascent; bit 1: end at the target depth (no ascent).</param>
+        <param index="6" reserved="true" default="0"/>
+        <param index="7" label="Ascent speed" units="m/s">Ascent speed.</param>
+      </entry>
+      <entry value="31102" name="MAV_CMD_DUV_GLIDE_LEG" hasLocation="false" isDestination="false">
+        <description>A glide leg: a sawtooth between two depths (the heading or waypoint follows in DUV_HEADING or NAV_WAYPOINT).</description>
+        <param index="1" label="Top" units="m" minValue="0">Top of the depth band.</param>
+        <param index="2" label="Bottom" units="m" minValue="0">Bottom of the depth band.</param>
+        <param index="3" label="Pitch down" units="deg">Pitch of the down glide (negative).</param>
+        <param index="4" label="Pitch up" units="deg">Pitch of the up glide (positive).</param>
+        <param index="5" label="Yo count" minValue="0" increment="1">Down-and-up cycles (0: until the leg's time).</param>
+        <param index="6" label="Flags" minValue="0" maxValue="11" increment="1">Bit 0: start up; bit 1: course over ground; bits 2-3: on_unreachable (0 continue, 1 hold, 2 surface).</param>
+        <param index="7" label="Speed" units="m/s">Surge speed setpoint.</param>
+      </entry>
+      <entry value="31103" name="MAV_CMD_DUV_SURFACE_INTERVAL" hasLocation="false" isDestination="false">
+        <description>A surface leg: stay at the surface (GPS fix, ground link) for the interval.</description>
+        <param index="1" label="Interval" units="s" minValue="0">Time at the surface.</param>
+        <param index="2" reserved="true" default="0"/>
+        <param index="3" reserved="true" default="0"/>
+        <param index="4" reserved="true" default="0"/>
+        <param index="5" reserved="true" default="0"/>
+        <param index="6" reserved="true" default="0"/>
+        <param index="7" reserved="true" default="0"/>
+      </entry>
+      <entry value="31104" name="MAV_CMD_DUV_LEG_OPTIONS" hasLocation="false" isDestination="false">
+        <description>Options of the leg item before it; NaN: absent (the leg's default).</description>
+        <param index="1" label="Until" units="s">End the leg at this mission time.</param>
+        <param index="2" label="Speed up" units="m/s">Glide: the up glide's speed.</param>
+        <param index="3" label="Pitch min" units="deg">Glide waypoint leg: the smallest pitch magnitude the navigator may choose.</param>
+        <param index="4" label="Max speed" units="m/s">Glide waypoint leg: the largest speed the navigator may choose.</param>
+        <param index="5" reserved="true" default="0"/>
+        <param index="6" reserved="true" default="0"/>
+        <param index="7" reserved="true" default="0"/>
+      </entry>
+      <entry value="31105" name="MAV_CMD_DUV_HEADING" hasLocation="false" isDestination="false">
+        <description>Heading of the leg item before it: hold, or ramp from a start heading at a rate to it.</description>
+        <param index="1" label="Heading" units="deg">Heading to hold, clockwise from north.</param>
+        <param index="2" label="Ramp rate" units="deg/s">0: no ramp.</param>
+        <param index="3" label="Ramp start" units="deg">Heading the ramp starts from.</param>
+        <param index="4" reserved="true" default="0"/>
+        <param index="5" reserved="true" default="0"/>
+        <param index="6" reserved="true" default="0"/>
+        <param index="7" reserved="true" default="0"/>
+      </entry>
+    </enum>
   </enums>
   <messages>
     <message id="58000" name="DUV_CTD_SAMPLE">
@@ -189,6 +253,16 @@
       <field type="float" name="current_n" units="m/s">North component of the current (the direction it flows toward), positive north.</field>
       <field type="float" name="current_e" units="m/s">East component of the current, positive east.</field>
       <field type="uint16_t" name="update_count">Estimates made since boot (0: none yet; the components are then 0).</field>
+    </message>
+    <message id="58010" name="DUV_MISSION_STATE">
+      <description>Which mission version flies and which is staged (MISSION_CURRENT in this pymavlink's common.xml has no mission_id), 0.2 Hz, on a change and after each MISSION_ACK.</description>
+      <field type="uint32_t" name="time_boot_ms" units="ms">Time since boot (simulated time in the simulator).</field>
+      <field type="uint32_t" name="running_id">Opaque id of the mission flying (0: none); changes with every accepted upload once swapped in.</field>
+      <field type="uint32_t" name="staged_id">Opaque id of an accepted mission waiting for the next surfacing (0: none).</field>
+      <field type="uint32_t" name="fence_id">Opaque id of the stored geofence (0: none).</field>
+      <field type="uint16_t" name="running_count">Items of the running mission.</field>
+      <field type="uint16_t" name="staged_count">Items of the staged mission (0: none).</field>
+      <field type="uint8_t" name="last_result" enum="MAV_MISSION_RESULT">Result of the last upload.</field>
     </message>
   </messages>
 </mavlink>

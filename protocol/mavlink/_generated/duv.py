@@ -436,37 +436,6 @@ enums["DUV_ACTUATOR"][3] = EnumEntry("DUV_ACTUATOR_DROP_WEIGHT", """Emergency dr
 DUV_ACTUATOR_ENUM_END = 4
 enums["DUV_ACTUATOR"][4] = EnumEntry("DUV_ACTUATOR_ENUM_END", """""")
 
-# RADIO_RC_CHANNELS_FLAGS
-enums["RADIO_RC_CHANNELS_FLAGS"] = Enum()
-enums["RADIO_RC_CHANNELS_FLAGS"].bitmask = True
-RADIO_RC_CHANNELS_FLAGS_FAILSAFE = 1
-enums["RADIO_RC_CHANNELS_FLAGS"][1] = EnumEntry("RADIO_RC_CHANNELS_FLAGS_FAILSAFE", """Failsafe is active. The content of the RC channels data in the RADIO_RC_CHANNELS message is implementation dependent.""")
-RADIO_RC_CHANNELS_FLAGS_OUTDATED = 2
-enums["RADIO_RC_CHANNELS_FLAGS"][2] = EnumEntry("RADIO_RC_CHANNELS_FLAGS_OUTDATED", """Channel data may be out of date. This is set when the receiver is unable to validate incoming data from the transmitter and has therefore resent the last valid data it received.""")
-RADIO_RC_CHANNELS_FLAGS_ENUM_END = 3
-enums["RADIO_RC_CHANNELS_FLAGS"][3] = EnumEntry("RADIO_RC_CHANNELS_FLAGS_ENUM_END", """""")
-
-# MAV_MODE_PROPERTY
-enums["MAV_MODE_PROPERTY"] = Enum()
-enums["MAV_MODE_PROPERTY"].bitmask = True
-MAV_MODE_PROPERTY_ADVANCED = 1
-enums["MAV_MODE_PROPERTY"][1] = EnumEntry(
-    "MAV_MODE_PROPERTY_ADVANCED",
-    """If set, this mode is an advanced mode.
-          For example a rate-controlled manual mode might be advanced, whereas a position-controlled manual mode is not.
-          A GCS can optionally use this flag to configure the UI for its intended users.
-        """,
-)
-MAV_MODE_PROPERTY_NOT_USER_SELECTABLE = 2
-enums["MAV_MODE_PROPERTY"][2] = EnumEntry(
-    "MAV_MODE_PROPERTY_NOT_USER_SELECTABLE",
-    """If set, this mode should not be added to the list of selectable modes.
-          The mode might still be selected by the FC directly (for example as part of a failsafe).
-        """,
-)
-MAV_MODE_PROPERTY_ENUM_END = 3
-enums["MAV_MODE_PROPERTY"][3] = EnumEntry("MAV_MODE_PROPERTY_ENUM_END", """""")
-
 # MAV_CMD
 enums["MAV_CMD"] = Enum()
 enums["MAV_CMD"].bitmask = False
@@ -2725,6 +2694,85 @@ enums["MAV_CMD"][31014].param[4] = """User defined"""
 enums["MAV_CMD"][31014].param[5] = """User defined"""
 enums["MAV_CMD"][31014].param[6] = """User defined"""
 enums["MAV_CMD"][31014].param[7] = """User defined"""
+MAV_CMD_DUV_MISSION_LIMITS = 31100
+enums["MAV_CMD"][31100] = EnumEntry("MAV_CMD_DUV_MISSION_LIMITS", """Mission header (item 0): the mission-wide limits and choices.""")
+enums["MAV_CMD"][31100].param[1] = """Depth limit (the failsafes enforce it)."""
+enums["MAV_CMD"][31100].label[1] = """Max depth"""
+enums["MAV_CMD"][31100].param[2] = """Mission duration limit."""
+enums["MAV_CMD"][31100].label[2] = """Max duration"""
+enums["MAV_CMD"][31100].param[3] = """Glide controller: 0 backstepping, 1 mimo, 2 pid."""
+enums["MAV_CMD"][31100].label[3] = """Controller"""
+enums["MAV_CMD"][31100].param[4] = """0 the caller's default, 1 auto, 2 operator."""
+enums["MAV_CMD"][31100].label[4] = """Arm at start"""
+enums["MAV_CMD"][31100].param[5] = """Reserved (default:0)"""
+enums["MAV_CMD"][31100].param[6] = """Reserved (default:0)"""
+enums["MAV_CMD"][31100].param[7] = """Reserved (default:0)"""
+MAV_CMD_DUV_ARGO_PROFILE = 31101
+enums["MAV_CMD"][31101] = EnumEntry("MAV_CMD_DUV_ARGO_PROFILE", """An Argo leg: a vertical profile on the buoyancy engine (descend, park, ascend).""")
+enums["MAV_CMD"][31101].param[1] = """Profile depth."""
+enums["MAV_CMD"][31101].label[1] = """Target depth"""
+enums["MAV_CMD"][31101].param[2] = """Park depth (= target depth: no park)."""
+enums["MAV_CMD"][31101].label[2] = """Park depth"""
+enums["MAV_CMD"][31101].param[3] = """Time at the park depth."""
+enums["MAV_CMD"][31101].label[3] = """Park time"""
+enums["MAV_CMD"][31101].param[4] = """Descent speed."""
+enums["MAV_CMD"][31101].label[4] = """Descent speed"""
+enums["MAV_CMD"][31101].param[5] = """Bit 0: start with the ascent; bit 1: end at the target depth (no ascent)."""
+enums["MAV_CMD"][31101].label[5] = """Flags"""
+enums["MAV_CMD"][31101].param[6] = """Reserved (default:0)"""
+enums["MAV_CMD"][31101].param[7] = """Ascent speed."""
+enums["MAV_CMD"][31101].label[7] = """Ascent speed"""
+MAV_CMD_DUV_GLIDE_LEG = 31102
+enums["MAV_CMD"][31102] = EnumEntry("MAV_CMD_DUV_GLIDE_LEG", """A glide leg: a sawtooth between two depths (the heading or waypoint follows in DUV_HEADING or NAV_WAYPOINT).""")
+enums["MAV_CMD"][31102].param[1] = """Top of the depth band."""
+enums["MAV_CMD"][31102].label[1] = """Top"""
+enums["MAV_CMD"][31102].param[2] = """Bottom of the depth band."""
+enums["MAV_CMD"][31102].label[2] = """Bottom"""
+enums["MAV_CMD"][31102].param[3] = """Pitch of the down glide (negative)."""
+enums["MAV_CMD"][31102].label[3] = """Pitch down"""
+enums["MAV_CMD"][31102].param[4] = """Pitch of the up glide (positive)."""
+enums["MAV_CMD"][31102].label[4] = """Pitch up"""
+enums["MAV_CMD"][31102].param[5] = """Down-and-up cycles (0: until the leg's time)."""
+enums["MAV_CMD"][31102].label[5] = """Yo count"""
+enums["MAV_CMD"][31102].param[6] = """Bit 0: start up; bit 1: course over ground; bits 2-3: on_unreachable (0 continue, 1 hold, 2 surface)."""
+enums["MAV_CMD"][31102].label[6] = """Flags"""
+enums["MAV_CMD"][31102].param[7] = """Surge speed setpoint."""
+enums["MAV_CMD"][31102].label[7] = """Speed"""
+MAV_CMD_DUV_SURFACE_INTERVAL = 31103
+enums["MAV_CMD"][31103] = EnumEntry("MAV_CMD_DUV_SURFACE_INTERVAL", """A surface leg: stay at the surface (GPS fix, ground link) for the interval.""")
+enums["MAV_CMD"][31103].param[1] = """Time at the surface."""
+enums["MAV_CMD"][31103].label[1] = """Interval"""
+enums["MAV_CMD"][31103].param[2] = """Reserved (default:0)"""
+enums["MAV_CMD"][31103].param[3] = """Reserved (default:0)"""
+enums["MAV_CMD"][31103].param[4] = """Reserved (default:0)"""
+enums["MAV_CMD"][31103].param[5] = """Reserved (default:0)"""
+enums["MAV_CMD"][31103].param[6] = """Reserved (default:0)"""
+enums["MAV_CMD"][31103].param[7] = """Reserved (default:0)"""
+MAV_CMD_DUV_LEG_OPTIONS = 31104
+enums["MAV_CMD"][31104] = EnumEntry("MAV_CMD_DUV_LEG_OPTIONS", """Options of the leg item before it; NaN: absent (the leg's default).""")
+enums["MAV_CMD"][31104].param[1] = """End the leg at this mission time."""
+enums["MAV_CMD"][31104].label[1] = """Until"""
+enums["MAV_CMD"][31104].param[2] = """Glide: the up glide's speed."""
+enums["MAV_CMD"][31104].label[2] = """Speed up"""
+enums["MAV_CMD"][31104].param[3] = """Glide waypoint leg: the smallest pitch magnitude the navigator may choose."""
+enums["MAV_CMD"][31104].label[3] = """Pitch min"""
+enums["MAV_CMD"][31104].param[4] = """Glide waypoint leg: the largest speed the navigator may choose."""
+enums["MAV_CMD"][31104].label[4] = """Max speed"""
+enums["MAV_CMD"][31104].param[5] = """Reserved (default:0)"""
+enums["MAV_CMD"][31104].param[6] = """Reserved (default:0)"""
+enums["MAV_CMD"][31104].param[7] = """Reserved (default:0)"""
+MAV_CMD_DUV_HEADING = 31105
+enums["MAV_CMD"][31105] = EnumEntry("MAV_CMD_DUV_HEADING", """Heading of the leg item before it: hold, or ramp from a start heading at a rate to it.""")
+enums["MAV_CMD"][31105].param[1] = """Heading to hold, clockwise from north."""
+enums["MAV_CMD"][31105].label[1] = """Heading"""
+enums["MAV_CMD"][31105].param[2] = """0: no ramp."""
+enums["MAV_CMD"][31105].label[2] = """Ramp rate"""
+enums["MAV_CMD"][31105].param[3] = """Heading the ramp starts from."""
+enums["MAV_CMD"][31105].label[3] = """Ramp start"""
+enums["MAV_CMD"][31105].param[4] = """Reserved (default:0)"""
+enums["MAV_CMD"][31105].param[5] = """Reserved (default:0)"""
+enums["MAV_CMD"][31105].param[6] = """Reserved (default:0)"""
+enums["MAV_CMD"][31105].param[7] = """Reserved (default:0)"""
 MAV_CMD_CAN_FORWARD = 32000
 enums["MAV_CMD"][32000] = EnumEntry("MAV_CMD_CAN_FORWARD", """Request forwarding of CAN packets from the given CAN bus to this component via this MAVLink channel. CAN Frames are sent using CAN_FRAME and CANFD_FRAME messages""")
 enums["MAV_CMD"][32000].param[1] = """Bus number (0 to disable forwarding, 1 for first bus, 2 for 2nd bus, 3 for 3rd bus)."""
@@ -2832,6 +2880,37 @@ enums["MAV_CMD"][43004].param[6] = """Reserved (default:0)"""
 enums["MAV_CMD"][43004].param[7] = """Reserved (default:0)"""
 MAV_CMD_ENUM_END = 43005
 enums["MAV_CMD"][43005] = EnumEntry("MAV_CMD_ENUM_END", """""")
+
+# RADIO_RC_CHANNELS_FLAGS
+enums["RADIO_RC_CHANNELS_FLAGS"] = Enum()
+enums["RADIO_RC_CHANNELS_FLAGS"].bitmask = True
+RADIO_RC_CHANNELS_FLAGS_FAILSAFE = 1
+enums["RADIO_RC_CHANNELS_FLAGS"][1] = EnumEntry("RADIO_RC_CHANNELS_FLAGS_FAILSAFE", """Failsafe is active. The content of the RC channels data in the RADIO_RC_CHANNELS message is implementation dependent.""")
+RADIO_RC_CHANNELS_FLAGS_OUTDATED = 2
+enums["RADIO_RC_CHANNELS_FLAGS"][2] = EnumEntry("RADIO_RC_CHANNELS_FLAGS_OUTDATED", """Channel data may be out of date. This is set when the receiver is unable to validate incoming data from the transmitter and has therefore resent the last valid data it received.""")
+RADIO_RC_CHANNELS_FLAGS_ENUM_END = 3
+enums["RADIO_RC_CHANNELS_FLAGS"][3] = EnumEntry("RADIO_RC_CHANNELS_FLAGS_ENUM_END", """""")
+
+# MAV_MODE_PROPERTY
+enums["MAV_MODE_PROPERTY"] = Enum()
+enums["MAV_MODE_PROPERTY"].bitmask = True
+MAV_MODE_PROPERTY_ADVANCED = 1
+enums["MAV_MODE_PROPERTY"][1] = EnumEntry(
+    "MAV_MODE_PROPERTY_ADVANCED",
+    """If set, this mode is an advanced mode.
+          For example a rate-controlled manual mode might be advanced, whereas a position-controlled manual mode is not.
+          A GCS can optionally use this flag to configure the UI for its intended users.
+        """,
+)
+MAV_MODE_PROPERTY_NOT_USER_SELECTABLE = 2
+enums["MAV_MODE_PROPERTY"][2] = EnumEntry(
+    "MAV_MODE_PROPERTY_NOT_USER_SELECTABLE",
+    """If set, this mode should not be added to the list of selectable modes.
+          The mode might still be selected by the FC directly (for example as part of a failsafe).
+        """,
+)
+MAV_MODE_PROPERTY_ENUM_END = 3
+enums["MAV_MODE_PROPERTY"][3] = EnumEntry("MAV_MODE_PROPERTY_ENUM_END", """""")
 
 # GPS_SYSTEM_ERROR_FLAGS
 enums["GPS_SYSTEM_ERROR_FLAGS"] = Enum()
@@ -6620,6 +6699,7 @@ MAVLINK_MSG_ID_DUV_MODE_DETAIL = 58002
 MAVLINK_MSG_ID_DUV_SCHED_STATS = 58003
 MAVLINK_MSG_ID_DUV_LOG_SUMMARY = 58004
 MAVLINK_MSG_ID_DUV_CURRENT_ESTIMATE = 58005
+MAVLINK_MSG_ID_DUV_MISSION_STATE = 58010
 MAVLINK_MSG_ID_MISSION_CHECKSUM = 53
 MAVLINK_MSG_ID_RADIO_RC_CHANNELS = 420
 MAVLINK_MSG_ID_AVAILABLE_MODES = 435
@@ -7122,6 +7202,52 @@ class MAVLink_duv_current_estimate_message(MAVLink_message):
 # Define name on the class for backwards compatibility (it is now msgname).
 # Done with setattr to hide the class variable from mypy.
 setattr(MAVLink_duv_current_estimate_message, "name", mavlink_msg_deprecated_name_property())
+
+
+class MAVLink_duv_mission_state_message(MAVLink_message):
+    """
+    Which mission version flies and which is staged (MISSION_CURRENT
+    in this pymavlink's common.xml has no mission_id), 0.2 Hz, on a
+    change and after each MISSION_ACK.
+    """
+
+    id = MAVLINK_MSG_ID_DUV_MISSION_STATE
+    msgname = "DUV_MISSION_STATE"
+    fieldnames = ["time_boot_ms", "running_id", "staged_id", "fence_id", "running_count", "staged_count", "last_result"]
+    ordered_fieldnames = ["time_boot_ms", "running_id", "staged_id", "fence_id", "running_count", "staged_count", "last_result"]
+    fieldtypes = ["uint32_t", "uint32_t", "uint32_t", "uint32_t", "uint16_t", "uint16_t", "uint8_t"]
+    fielddisplays_by_name: Dict[str, str] = {}
+    fieldenums_by_name: Dict[str, str] = {"last_result": "MAV_MISSION_RESULT"}
+    fieldunits_by_name: Dict[str, str] = {"time_boot_ms": "ms"}
+    native_format = bytearray(b"<IIIIHHB")
+    orders = [0, 1, 2, 3, 4, 5, 6]
+    lengths = [1, 1, 1, 1, 1, 1, 1]
+    array_lengths = [0, 0, 0, 0, 0, 0, 0]
+    crc_extra = 159
+    unpacker = struct.Struct("<IIIIHHB")
+    instance_field = None
+    instance_offset = -1
+
+    def __init__(self, time_boot_ms: int, running_id: int, staged_id: int, fence_id: int, running_count: int, staged_count: int, last_result: int):
+        MAVLink_message.__init__(self, MAVLink_duv_mission_state_message.id, MAVLink_duv_mission_state_message.msgname)
+        self._fieldnames = MAVLink_duv_mission_state_message.fieldnames
+        self._instance_field = MAVLink_duv_mission_state_message.instance_field
+        self._instance_offset = MAVLink_duv_mission_state_message.instance_offset
+        self.time_boot_ms = time_boot_ms
+        self.running_id = running_id
+        self.staged_id = staged_id
+        self.fence_id = fence_id
+        self.running_count = running_count
+        self.staged_count = staged_count
+        self.last_result = last_result
+
+    def pack(self, mav: "MAVLink", force_mavlink1: bool = False) -> bytes:
+        return self._pack(mav, self.crc_extra, self.unpacker.pack(self.time_boot_ms, self.running_id, self.staged_id, self.fence_id, self.running_count, self.staged_count, self.last_result), force_mavlink1=force_mavlink1)
+
+
+# Define name on the class for backwards compatibility (it is now msgname).
+# Done with setattr to hide the class variable from mypy.
+setattr(MAVLink_duv_mission_state_message, "name", mavlink_msg_deprecated_name_property())
 
 
 class MAVLink_mission_checksum_message(MAVLink_message):
@@ -17575,6 +17701,7 @@ mavlink_map: Dict[int, Type[MAVLink_message]] = {
     MAVLINK_MSG_ID_DUV_SCHED_STATS: MAVLink_duv_sched_stats_message,
     MAVLINK_MSG_ID_DUV_LOG_SUMMARY: MAVLink_duv_log_summary_message,
     MAVLINK_MSG_ID_DUV_CURRENT_ESTIMATE: MAVLink_duv_current_estimate_message,
+    MAVLINK_MSG_ID_DUV_MISSION_STATE: MAVLink_duv_mission_state_message,
     MAVLINK_MSG_ID_MISSION_CHECKSUM: MAVLink_mission_checksum_message,
     MAVLINK_MSG_ID_RADIO_RC_CHANNELS: MAVLink_radio_rc_channels_message,
     MAVLINK_MSG_ID_AVAILABLE_MODES: MAVLink_available_modes_message,
@@ -18409,6 +18536,40 @@ class MAVLink(object):
 
         """
         self.send(self.duv_current_estimate_encode(time_boot_ms, current_n, current_e, update_count), force_mavlink1=force_mavlink1)
+
+    def duv_mission_state_encode(self, time_boot_ms: int, running_id: int, staged_id: int, fence_id: int, running_count: int, staged_count: int, last_result: int) -> MAVLink_duv_mission_state_message:
+        """
+        Which mission version flies and which is staged (MISSION_CURRENT in
+        this pymavlink's common.xml has no mission_id), 0.2 Hz, on a
+        change and after each MISSION_ACK.
+
+        time_boot_ms              : Time since boot (simulated time in the simulator). [ms] (type:uint32_t)
+        running_id                : Opaque id of the mission flying (0: none); changes with every accepted upload once swapped in. (type:uint32_t)
+        staged_id                 : Opaque id of an accepted mission waiting for the next surfacing (0: none). (type:uint32_t)
+        fence_id                  : Opaque id of the stored geofence (0: none). (type:uint32_t)
+        running_count             : Items of the running mission. (type:uint16_t)
+        staged_count              : Items of the staged mission (0: none). (type:uint16_t)
+        last_result               : Result of the last upload. (type:uint8_t, values:MAV_MISSION_RESULT)
+
+        """
+        return MAVLink_duv_mission_state_message(time_boot_ms, running_id, staged_id, fence_id, running_count, staged_count, last_result)
+
+    def duv_mission_state_send(self, time_boot_ms: int, running_id: int, staged_id: int, fence_id: int, running_count: int, staged_count: int, last_result: int, force_mavlink1: bool = False) -> None:
+        """
+        Which mission version flies and which is staged (MISSION_CURRENT in
+        this pymavlink's common.xml has no mission_id), 0.2 Hz, on a
+        change and after each MISSION_ACK.
+
+        time_boot_ms              : Time since boot (simulated time in the simulator). [ms] (type:uint32_t)
+        running_id                : Opaque id of the mission flying (0: none); changes with every accepted upload once swapped in. (type:uint32_t)
+        staged_id                 : Opaque id of an accepted mission waiting for the next surfacing (0: none). (type:uint32_t)
+        fence_id                  : Opaque id of the stored geofence (0: none). (type:uint32_t)
+        running_count             : Items of the running mission. (type:uint16_t)
+        staged_count              : Items of the staged mission (0: none). (type:uint16_t)
+        last_result               : Result of the last upload. (type:uint8_t, values:MAV_MISSION_RESULT)
+
+        """
+        self.send(self.duv_mission_state_encode(time_boot_ms, running_id, staged_id, fence_id, running_count, staged_count, last_result), force_mavlink1=force_mavlink1)
 
     def mission_checksum_encode(self, mission_type: int, checksum: int) -> MAVLink_mission_checksum_message:
         """
