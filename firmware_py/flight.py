@@ -485,8 +485,10 @@ class FlightSoftware:
             self.events.push(t, EventId.INFLECTION, float(seq.yo_count), self.estimator.nav.depth_m)
         elif action is Action.SURFACE_ARRIVE:
             seq.surfaced(t)
-        elif action is Action.RECOVER or (action is Action.OPERATOR and dst is M.ARGO_ASCENT):
-            seq.recover(t)  # a fault, or the operator calling the vehicle up: the mission is abandoned
+        elif action is Action.RECOVER:
+            seq.recover(t)  # a fault: the mission is abandoned, it ends in SAFE
+        elif action is Action.OPERATOR and dst is M.ARGO_ASCENT:
+            seq.recall(t)  # the operator calling the vehicle up: abandoned, it ends in SURFACE (docs/firmware.md)
         elif action is Action.DROP_WEIGHT:
             seq.recover(t)
             self.targets.release_drop_weight = True

@@ -154,7 +154,11 @@ def _build_table() -> dict[tuple[DuvMode, ModeEvent], Transition]:
     table[(M.SURFACE, E.LEG_DONE)] = _t(
         always, A.NEXT_LEG, None, allowed=frozenset({M.ARGO_DESCENT, M.ARGO_ASCENT, M.SURFACE})
     )
-    table[(M.SURFACE, E.MISSION_DONE)] = _t(always, A.FINISH, M.SAFE)
+    # the mission's end: SAFE when it completed or a fault abandoned it, SURFACE (waiting for commands and a
+    # new mission) when the operator called the vehicle up; the sequencer proposes which (docs/firmware.md)
+    table[(M.SURFACE, E.MISSION_DONE)] = _t(
+        always, A.FINISH, None, CommandResult.DENIED, frozenset({M.SAFE, M.SURFACE})
+    )
     table[(M.SURFACE, E.FAULT)] = _t(always, A.RECOVER, M.SAFE)
     table[(M.SURFACE, E.SET_MODE)] = _t(always, A.OPERATOR, None, CommandResult.DENIED, frozenset({M.SAFE}))
     for mode in SUBMERGED:

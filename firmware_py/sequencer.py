@@ -8,7 +8,8 @@ Leg entry: a glide leg entered from the surface first descends vertically (ARGO_
 transition below MIS_GLIDE_ST_M (the sea-trial procedure: vertical at the surface, antenna up); entered from
 an Argo mode it goes through TO_GLIDE; from a glide mode it continues gliding. An Argo or surface leg entered
 from a glide goes through TO_ARGO. When the last leg ends submerged, the vehicle comes up (``recovering``) and
-the mission finishes at the surface (SAFE).
+the mission finishes at the surface (SAFE); an operator's ascent (:meth:`Sequencer.recall`) finishes it in
+SURFACE instead, waiting for commands and a new mission.
 """
 
 from __future__ import annotations
@@ -63,6 +64,7 @@ FLAG_GLIDE_PENDING = 4
 FLAG_PARKED = 8
 FLAG_LEG_FINISHED = 16
 FLAG_DONE = 32
+FLAG_OPERATOR = 64  # the operator called the vehicle up: the mission ends in SURFACE, not SAFE
 
 
 class Sequencer:
@@ -223,8 +225,12 @@ class Sequencer:
             self.flags |= FLAG_LEG_FINISHED
 
     def recover(self, t_s: float) -> None:
-        """A fault: abandon the mission, finish at the surface."""
-        self.flags |= FLAG_RECOVERING
+        """A fault: abandon the mission, finish at the surface (SAFE)."""
+        self.flags = (self.flags | FLAG_RECOVERING) & ~FLAG_OPERATOR
+
+    def recall(self, t_s: float) -> None:
+        """The operator's ascent: abandon the mission, finish at the surface in SURFACE, waiting for orders."""
+        self.flags |= FLAG_RECOVERING | FLAG_OPERATOR
 
     def finish(self, t_s: float) -> None:
         """MISSION_DONE accepted."""
@@ -485,7 +491,7 @@ class Sequencer:
             if not finished:
                 return
             if recovering or self.leg_index + 1 >= self.n_legs:
-                self._propose(ModeEvent.MISSION_DONE, M.SAFE)
+                self._propose(ModeEvent.MISSION_DONE, M.SURFACE if self.flags & FLAG_OPERATOR else M.SAFE)
             else:
                 self._propose(ModeEvent.LEG_DONE, self.entry_mode(self.leg_index + 1, mode))
             return

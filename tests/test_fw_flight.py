@@ -104,7 +104,10 @@ def test_operator_commands_return_codes_and_events() -> None:
     toy.run(50.0)
     assert fw.command_set_mode(toy.t_s, int(M.ARGO_ASCENT)) is CommandResult.ACCEPTED
     toy.run(400.0)
-    assert fw.mode is M.SAFE  # came up, mission abandoned
+    assert fw.mode is M.SURFACE  # came up, mission abandoned: waits in SURFACE (an operator's end, not SAFE)
+    assert fw.sequencer.done  # that mission is over: starting it again is refused (mission_ready)
+    assert fw.command_start_mission(toy.t_s) is CommandResult.TEMPORARILY_REJECTED
+    assert fw.command_set_mode(toy.t_s, int(M.SAFE)) is CommandResult.ACCEPTED
     assert fw.command_set_mode(toy.t_s, int(M.SURFACE)) is CommandResult.ACCEPTED
     assert fw.command_abort(toy.t_s) is CommandResult.ACCEPTED and fw.targets.release_drop_weight
 

@@ -168,3 +168,28 @@ def test_no_tool_names_our_modes_through_another_autopilots_table(bench: Bench) 
     fence = int(dev.MAV_SYS_STATUS_GEOFENCE)
     assert not sys_status.onboard_control_sensors_present & fence
     assert sys_status.onboard_control_sensors_health & fence  # MAVProxy: clear = "fence breach"
+
+
+def test_operator_ascent_ends_in_surface_and_a_failsafe_in_safe() -> None:
+    from firmware_py.modes import ModeEvent
+
+    for how, end in (("operator", DuvMode.SURFACE), ("failsafe", DuvMode.SAFE)):
+        b = Bench()
+        b.boot_to_surface()
+        assert b.fw.command_start_mission(b.t_s).name == "ACCEPTED"
+        b.depth_m = 20.0
+        b.run(5.0)
+        assert b.mode() is DuvMode.ARGO_DESCENT
+        if how == "operator":
+            b.ground.send(b.ground.mav.set_mode_encode(1, 1, int(DuvMode.ARGO_ASCENT)))
+        else:
+            b.fw.modes.dispatch(b.t_s, ModeEvent.FAULT)
+        b.run(2.0)
+        assert b.mode() is DuvMode.ARGO_ASCENT
+        b.depth_m = 0.3
+        got = DevGround().decode(b, b.run(30.0))
+        assert b.mode() is end, how
+        assert b.fw.sequencer.done
+        assert _of("CURRENT_MODE", got)[-1].custom_mode == int(end)
+        b.run(30.0)
+        assert b.mode() is end  # a deliberate final state: nothing moves it on its own
