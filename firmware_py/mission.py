@@ -810,7 +810,7 @@ def mission_to_items(m: Mission) -> tuple[MissionItem, ...]:
                 out.append(
                     MissionItem(
                         CMD_NAV_WAYPOINT,
-                        FRAME_GLOBAL_INT,
+                        FRAME_GLOBAL,
                         0.0,
                         0.0,
                         0.0,

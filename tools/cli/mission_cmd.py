@@ -24,7 +24,7 @@ ROOT = Path(__file__).resolve().parents[2]
 
 def register(sub: Any) -> None:
     """Add ``duv mission``."""
-    p = sub.add_parser("mission", help="mission files: check")
+    p = sub.add_parser("mission", help="mission files: check, export, import")
     msub = p.add_subparsers(dest="mission_command", metavar="ACTION")
     msub.required = True
     c = msub.add_parser("check", help="validate mission files against the schema (docs/missions.md)")
@@ -37,6 +37,54 @@ def register(sub: Any) -> None:
         "counted; a fleet file gives each vehicle's)",
     )
     c.set_defaults(func=run_check)
+    e = msub.add_parser(
+        "export", help="a mission as a QGroundControl .plan or a MAVLink waypoint file (docs/missions.md)"
+    )
+    e.add_argument("file", metavar="FILE")
+    e.add_argument("--format", choices=("plan", "waypoints"), required=True)
+    e.add_argument("--out", metavar="OUT", help="write there (default: standard output)")
+    e.set_defaults(func=run_export)
+    i = msub.add_parser("import", help="a .plan or waypoint file as a TOML mission (validated)")
+    i.add_argument("file", metavar="FILE")
+    i.add_argument("--out", metavar="OUT.toml", help="write there (default: standard output)")
+    i.set_defaults(func=run_import)
+
+
+def _write_out(out: str | None, text: str) -> None:
+    """Standard output, or ``out`` written whole (a temporary file renamed) so nothing is half-written."""
+    if out is None:
+        sys.stdout.write(text)
+        return
+    p = Path(out)
+    if p.is_dir() or not p.parent.is_dir():
+        raise ConfigError(out, "--out", "must be a file in an existing directory")
+    tmp = p.with_name(f".{p.name}.tmp")
+    tmp.write_text(text, encoding="utf-8")
+    tmp.replace(p)
+
+
+def run_export(args: argparse.Namespace) -> int:
+    """``duv mission export FILE --format plan|waypoints [--out OUT]``."""
+    import json
+
+    from tools.mission_convert import to_plan, to_waypoints
+    from tools.run_mission import load_mission_file
+
+    mission = load_mission_file(args.file)
+    if args.format == "plan":
+        text = json.dumps(to_plan(mission), indent=4, allow_nan=False) + "\n"
+    else:
+        text = to_waypoints(mission)
+    _write_out(args.out, text)
+    return 0
+
+
+def run_import(args: argparse.Namespace) -> int:
+    """``duv mission import FILE [--out OUT.toml]``: validated by the rules of ``duv mission check``."""
+    from tools.mission_convert import load_plan_file, to_toml
+
+    _write_out(args.out, to_toml(load_plan_file(args.file)))
+    return 0
 
 
 def describe(m: Mission) -> str:
