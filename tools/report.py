@@ -1,4 +1,10 @@
-"""report.png: a run's trajectory, control inputs and states on one page (the paper's Figs. 4-6 together)."""
+"""report.png: a run's trajectory, control inputs and states on one page (the paper's Figs. 4-6 together).
+
+Every time panel is shaded by the vehicle's mode (the trace's ``mode`` column, one colour per DuvMode, the
+legend under the title), so a transient reads against the phase it happened in. Heading is drawn in degrees,
+unwrapped (a turn through north is a continuous line, not a jump of 360), with its setpoint on the heading's
+own branch: the gap between the two lines is the heading error.
+"""
 
 from __future__ import annotations
 
@@ -10,10 +16,81 @@ import matplotlib
 matplotlib.use("Agg")  # no screen here or in CI
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
+from matplotlib.patches import Patch
+
+from protocol.enums import DuvMode
+
+#: Title of the heading panel's y axis (tests find the panel by it).
+HEADING_LABEL = "heading [deg] (unwrapped)"
+#: Opacity of the mode shading (behind the lines).
+MODE_ALPHA = 0.18
 
 
-def write_report(columns: dict[str, np.ndarray], path: Path | BinaryIO, title: str) -> None:
-    """Render the report for trace ``columns`` (see hil.trace.COLUMNS) to ``path`` (PNG; or a binary file)."""
+def heading_deg_unwrapped(heading_rad: np.ndarray, setpoint_rad: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(heading, setpoint) in degrees: the heading unwrapped, the setpoint put on the heading's branch.
+
+    The setpoint is heading + (setpoint - heading) wrapped to [-180, 180): the error a reader sees is the one
+    the controller steers on (shortest way round), wherever either angle has wrapped. NaN stays NaN.
+    """
+    h = np.asarray(heading_rad, dtype=float)
+    sp = np.asarray(setpoint_rad, dtype=float)
+    finite = np.isfinite(h)
+    hu = np.full_like(h, np.nan)
+    if finite.any():
+        hu[finite] = np.unwrap(h[finite])
+        # carry the last unwrapped value over NaN gaps so the setpoint still has a branch
+        idx = np.where(finite, np.arange(len(h)), 0)
+        np.maximum.accumulate(idx, out=idx)
+        branch = hu[idx]
+    else:
+        branch = np.zeros_like(h)
+    err = (sp - branch + np.pi) % (2.0 * np.pi) - np.pi
+    return np.degrees(hu), np.degrees(branch + err)
+
+
+def mode_segments(t: np.ndarray, mode: np.ndarray) -> list[tuple[int, float, float]]:
+    """(mode number, start, end) of each stretch of constant mode (NaN / unknown numbers are left out)."""
+    m = np.asarray(mode, dtype=float)
+    if len(t) == 0:
+        return []
+    code = np.where(np.isfinite(m), np.rint(m), -1).astype(np.int64)
+    change = np.flatnonzero(np.diff(code)) + 1
+    starts = np.concatenate([[0], change])
+    ends = np.concatenate([change, [len(t)]])
+    out = []
+    for a, b in zip(starts, ends, strict=True):
+        c = int(code[a])
+        if 0 <= c < len(DuvMode):
+            # a stretch ends where the next begins (the last at the last sample)
+            out.append((c, float(t[a]), float(t[b] if b < len(t) else t[-1])))
+    return out
+
+
+def _mode_color(code: int) -> tuple[float, float, float, float]:
+    return tuple(plt.get_cmap("tab20")((2 * code) % 20 + (code // 10)))  # type: ignore[return-value]
+
+
+def _shade(ax: Axes, segments: list[tuple[int, float, float]]) -> None:
+    """One collection per mode (not a span per stretch: a week-long mission has hundreds of them)."""
+    by_mode: dict[int, list[tuple[float, float]]] = {}
+    for code, a, b in segments:
+        by_mode.setdefault(code, []).append((a, b - a))
+    for code, spans in by_mode.items():
+        ax.broken_barh(
+            spans,
+            (0.0, 1.0),
+            transform=ax.get_xaxis_transform(),  # x in data, y across the whole axis
+            facecolors=_mode_color(code),
+            alpha=MODE_ALPHA,
+            zorder=0,
+            linewidth=0,
+        )
+
+
+def build_report(columns: dict[str, np.ndarray], title: str) -> Figure:
+    """The report's figure for trace ``columns`` (see hil.trace.COLUMNS); :func:`write_report` saves it."""
     t = columns["t_s"]
     fig = plt.figure(figsize=(16, 11), dpi=90)
     fig.suptitle(title)
@@ -23,9 +100,11 @@ def write_report(columns: dict[str, np.ndarray], path: Path | BinaryIO, title: s
     ax3.set_ylabel("north [m]")
     ax3.set_zlabel("z [m]")
     ax3.set_title("trajectory")
+    segments = mode_segments(t, columns["mode"]) if "mode" in columns else []
 
     def panel(index: int, names: list[tuple[str, str, float]], ylabel: str) -> None:
         ax = fig.add_subplot(3, 3, index)
+        _shade(ax, segments)
         for name, label, scale in names:
             ax.plot(t, columns[name] * scale, label=label, lw=1)
         ax.set_xlabel("t [s]")
@@ -39,17 +118,41 @@ def write_report(columns: dict[str, np.ndarray], path: Path | BinaryIO, title: s
     columns = dict(columns)
     for name in ("gamma_rad", "gamma_target_rad"):
         columns[name] = (columns[name] + np.pi / 2.0) % (2.0 * np.pi) - np.pi / 2.0
+    columns["heading_deg_unwrapped"], columns["psi_d_deg_unwrapped"] = heading_deg_unwrapped(
+        columns["heading_rad"], columns["psi_d_rad"]
+    )
     panel(2, [("depth_m", "depth", 1.0)], "depth [m]")
     panel(3, [("speed_mps", "speed", 1.0), ("u_mps", "u", 1.0), ("u_d_mps", "u_d", 1.0)], "speed [m/s]")
     panel(4, [("pitch_rad", "pitch", deg), ("theta_d_rad", "pitch_d", deg)], "pitch [deg]")
-    panel(5, [("heading_rad", "heading", 1.0), ("psi_d_rad", "heading_d", 1.0)], "heading [rad]")
+    panel(
+        5,
+        [("heading_deg_unwrapped", "heading", 1.0), ("psi_d_deg_unwrapped", "heading_d", 1.0)],
+        HEADING_LABEL,
+    )
     panel(6, [("roll_rad", "roll", deg)], "roll [deg]")
     panel(7, [("m_b_kg", "m_b", 1.0), ("m_b_target_kg", "target", 1.0)], "ballast m_b [kg]")
     panel(8, [("gamma_rad", "gamma", deg), ("gamma_target_rad", "target", deg)], "rotation gamma [deg]")
     panel(9, [("r_mrx_m", "r_mrx", 1000.0), ("r_mrx_target_m", "target", 1000.0)], "shift r_mrx [mm]")
+    seen = sorted({code for code, _, _ in segments})
+    if seen:
+        fig.legend(
+            handles=[Patch(facecolor=_mode_color(c), alpha=0.5, label=DuvMode(c).name) for c in seen],
+            loc="upper center",
+            bbox_to_anchor=(0.5, 0.965),
+            ncol=len(seen),
+            fontsize=8,
+            frameon=False,
+            title=None,
+        )
     # Fixed margins, not tight_layout: that renders the whole figure once more to measure its text (a third of
     # the report's time on a long mission); a fixed legend corner, not "best", which searches every line.
-    fig.subplots_adjust(left=0.06, right=0.98, bottom=0.05, top=0.94, wspace=0.28, hspace=0.3)
+    fig.subplots_adjust(left=0.06, right=0.98, bottom=0.05, top=0.92, wspace=0.28, hspace=0.3)
+    return fig
+
+
+def write_report(columns: dict[str, np.ndarray], path: Path | BinaryIO, title: str) -> None:
+    """Render the report for trace ``columns`` (see hil.trace.COLUMNS) to ``path`` (PNG; or a binary file)."""
+    fig = build_report(columns, title)
     if isinstance(path, Path):
         path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, pil_kwargs={"compress_level": 1})  # zlib level 1: faster, ~7 % more bytes

@@ -77,6 +77,7 @@ def _warm_up() -> None:
     t = np.arange(WARMUP_ROWS, dtype=float)
     columns = {name: np.sin(t / (100.0 + i)) for i, name in enumerate(COLUMNS)}
     columns["t_s"] = t
+    columns["mode"] = (t // 900.0) % 11.0  # a dozen mode stretches: the shading's code paths warm up too
     write_report(columns, io.BytesIO(), "warm-up")
 
 

@@ -33,6 +33,7 @@ from hil.node_process import firmware_command
 from hil.scenario import Scenario, load_scenario
 from sim.variation import Variation, from_mission_tables, from_overrides, load_variation
 from tools.gcs.lockstep import LockstepGroundStation
+from tools.gcs.recorder import mission_waypoints
 from tools.output_dir import check_out_dir, staged_dir
 from tools.report_process import ReportProcess
 from tools.telemetry import write_recording
@@ -304,6 +305,7 @@ def _run_into(
                 log_source=flash.getvalue if flash is not None else None,
                 link=link,
                 process=station_process,
+                waypoints=mission_waypoints(mission),
             )
             harness.cfg.step_hooks.append(gcs)
             closing.callback(gcs.close)

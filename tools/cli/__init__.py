@@ -27,6 +27,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "tools.cli.fsw_cmd",
     "tools.cli.replay_cmd",
     "tools.cli.gcs_cmd",
+    "tools.cli.view_cmd",
     "tools.cli.bench_cmd",
     "tools.cli.fleet_cmd",
     "tools.cli.fields_cmd",

@@ -5,6 +5,7 @@
     duv gcs cmd mode NAME | cmd abort | cmd mission start | cmd arm [--force] | cmd disarm [--force]
     duv gcs param list | param get NAME | param set NAME VALUE
     duv gcs log download FILE
+    duv gcs mission upload FILE | mission download FILE
 
 ``--connect udp:HOST:PORT`` listens there (the default 127.0.0.1:14550 is where the vehicle sends, like
 QGroundControl and MAVProxy); ``udpout:HOST:PORT`` sends to a vehicle listening there. Exit codes: 0 done /
@@ -65,8 +66,12 @@ def register(sub: Any) -> None:
     out.add_argument("--spawn", action="store_true", help="open the Rerun viewer")
     out.add_argument(
         "--serve",
-        action="store_true",
-        help="serve Rerun's web viewer on 127.0.0.1 (open the printed URL in a browser)",
+        nargs="?",
+        const=True,
+        default=False,
+        metavar="FILE.rrd",
+        help="serve Rerun's web viewer on 127.0.0.1 (open the printed URL in a browser): live data, or a "
+        "finished recording FILE.rrd (as duv view FILE.rrd --web)",
     )
     p.add_argument(
         "--web-port", type=int, default=9090, metavar="P", help="--serve: HTTP port (default 9090)"
@@ -131,6 +136,17 @@ def register(sub: Any) -> None:
         help="refuse a vehicle announcing a larger log (default 268435456, 256 MiB: months of records)",
     )
 
+    mis = acts.add_parser("mission", help="upload or download the mission (the MAVLink mission protocol)")
+    _common(mis, top=False)
+    mwhat = mis.add_subparsers(dest="mission_action", metavar="ACTION", parser_class=type(p))
+    mwhat.required = True
+    up = mwhat.add_parser("upload", help="upload FILE (.toml, .plan or waypoint file); validated on board")
+    _common(up, top=False)
+    up.add_argument("file", metavar="FILE")
+    down = mwhat.add_parser("download", help="download to FILE (.toml, .plan, else a waypoint file)")
+    _common(down, top=False)
+    down.add_argument("file", metavar="FILE")
+
 
 # ---------------------------------------------------------------------- wiring (tests replace _make_client)
 def open_link(spec: str) -> UdpLink:
@@ -173,6 +189,14 @@ def run(args: argparse.Namespace) -> int:
         return run_param(args, _make_client(args))
     if args.action == "log":
         return run_log(args, _make_client(args))
+    if args.action == "mission":
+        return run_mission(args)
+    if isinstance(args.serve, str):  # a finished recording: no link, no vehicle
+        from tools.cli.view_cmd import serve_file
+        from tools.gcs.web import check_recording
+
+        check_recording(Path(args.serve))
+        return serve_file(Path(args.serve), args.web_port, args.grpc_port, args.duration)
     return run_monitor(args)
 
 
@@ -219,6 +243,53 @@ def run_cmd(args: argparse.Namespace, client: Any) -> int:
     for _, _, text in client.station.statustexts:
         print(f"  vehicle: {text}")
     return 0 if result == 0 else 1
+
+
+def run_mission(args: argparse.Namespace, client: Any = None) -> int:
+    """``duv gcs mission upload FILE | download FILE``: 0 when the vehicle ACKs ACCEPTED, else 1."""
+    from firmware_py.mission import mission_from_items, mission_to_items
+    from tools.gcs.client import GcsTimeoutError
+    from tools.gcs.mission_client import run_transfer
+    from tools.mission_convert import load_plan_file, to_plan, to_toml, to_waypoints
+    from tools.run_mission import load_mission_file
+
+    path = Path(args.file)
+    items = None
+    if args.mission_action == "upload":  # bad input before touching the link: exit 2
+        m = load_mission_file(str(path)) if path.suffix == ".toml" else load_plan_file(path)
+        items = mission_to_items(m)
+    elif path.is_dir() or not path.parent.is_dir():
+        raise ConfigError(str(path), "FILE", "must be a file in an existing directory")
+    client = client if client is not None else _make_client(args)
+    try:
+        _connect(client, args.timeout)
+        tr = run_transfer(client, items, args.timeout)
+    except GcsTimeoutError as exc:
+        return _timeout(exc)
+    for text in tr.texts:
+        print(f"  vehicle: {text}")
+    if tr.result != 0:
+        what = "no MISSION_ACK" if tr.result < 0 else f"MISSION_ACK {tr.result}"
+        print(f"duv gcs: error: mission {args.mission_action} failed: {what}", file=sys.stderr)
+        return 1
+    took = tr.t_done_s - tr.t_start_s
+    if items is not None:
+        print(f"mission upload: {len(items)} items ACCEPTED in {took:.1f} s ({tr.sent} messages sent)")
+        return 0
+    mission = mission_from_items(tr.items, str(path), name=path.stem)
+    if path.suffix == ".toml":
+        text = to_toml(mission)
+    elif path.suffix == ".plan":
+        import json
+
+        text = json.dumps(to_plan(mission), indent=4, allow_nan=False) + "\n"
+    else:
+        text = to_waypoints(mission)
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(text, encoding="utf-8")
+    tmp.replace(path)
+    print(f"mission download: {len(tr.items)} items in {took:.1f} s -> {path}")
+    return 0
 
 
 def run_param(args: argparse.Namespace, client: Any) -> int:

@@ -47,3 +47,9 @@ class E:
     PATH = "/duv/world/path"  # LineStrips3D of the whole track (static, rewritten at each flush)
     HULL = "/duv/world/hull"  # Transform3D per ATTITUDE; the ellipsoid is static in its frame
     CTD_POINTS = "/duv/world/ctd"  # Points3D per CTD sample, coloured by temperature
+    GEO = "/duv/geo"  # the map view's subtree (latitude / longitude, EPSG:4326 degrees)
+    GEO_POSITION = "/duv/geo/position"  # GeoPoints, one per GLOBAL_POSITION_INT: the estimate at the cursor
+    GEO_TRACK = "/duv/geo/track"  # GeoLineStrings of the whole track (static, rewritten at each flush)
+    WAYPOINTS = "/duv/geo/waypoints"  # GeoPoints of the mission's waypoints, one row per mission received
+    ROUTE = "/duv/geo/route"  # GeoLineStrings joining the waypoints in order (the planned route)
+    MODES = "/duv/modes"  # the mode timeline: one SeriesPoints entity per mode name (MODES/<NAME>)

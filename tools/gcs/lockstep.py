@@ -71,6 +71,7 @@ class LockstepGroundStation:
         link: str = "bench",
         surface: SurfaceLinkConfig | None = None,
         process: bool = False,
+        waypoints: list[tuple[float, float]] | None = None,
     ) -> None:
         if link not in LINK_MODELS:
             raise ConfigError("--link", link, f"must be one of {', '.join(LINK_MODELS)}")
@@ -101,10 +102,12 @@ class LockstepGroundStation:
             # (tools/gcs/__init__.py imports this module) must not have imported it before
             from tools.gcs.station_process import StationPipe
 
-            self.pipe = StationPipe(rrd_path, name=name, seed=seed)
+            self.pipe = StationPipe(rrd_path, name=name, seed=seed, waypoints=waypoints)
         else:
             self.recording = open_recording(rrd_path, name=name, seed=seed)
             self.recorder = RerunRecorder(self.recording, flush_rows=0)  # one chunk per entity at close
+            if waypoints:  # the mission's, for the map view (a live link's come from the mission protocol)
+                self.recorder.waypoints(0.0, waypoints)
             self.station = GroundStation(ground_end, recorder=self.recorder, clock_unix_s=self._unix_s)
 
     def _is_up(self) -> bool:

@@ -13,6 +13,7 @@ invisible on a track of kilometres), posed by a Transform3D per ATTITUDE sample.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from typing import Final
 
 import numpy as np
@@ -20,6 +21,7 @@ import rerun as rr
 from matplotlib import colormaps
 from scipy.spatial.transform import Rotation
 
+from protocol.enums import DuvMode
 from tools.gcs.entities import TIMELINE, E
 from tools.gcs.linktext import printable
 
@@ -32,6 +34,35 @@ CTD_TEMP_RANGE_C: Final[tuple[float, float]] = (2.0, 30.0)
 CTD_POINT_RADIUS: Final[float] = 4.0
 #: Rotation from the vehicle's NED axes to the world's east-north-up axes (a proper rotation, det +1).
 _NED_TO_ENU: Final[np.ndarray] = np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])
+#: Map view sizes in UI points (Rerun: a negative radius is in points, so they stay visible at any zoom).
+GEO_TRACK_RADIUS: Final[float] = -1.5
+GEO_VEHICLE_RADIUS: Final[float] = -7.0
+GEO_WAYPOINT_RADIUS: Final[float] = -5.0
+GEO_TRACK_COLOR: Final[tuple[int, int, int, int]] = (40, 120, 230, 255)
+GEO_VEHICLE_COLOR: Final[tuple[int, int, int, int]] = (240, 200, 40, 255)
+GEO_WAYPOINT_COLOR: Final[tuple[int, int, int, int]] = (220, 40, 40, 255)
+GEO_ROUTE_COLOR: Final[tuple[int, int, int, int]] = (220, 40, 40, 140)
+#: The mode timeline's row (y value) of the armed state: below every DuvMode number.
+ARMED_ROW: Final[float] = -1.0
+#: Marker size of the mode timeline's points (UI points): at a HEARTBEAT a second they touch, a band.
+MODE_MARKER_SIZE: Final[float] = 4.0
+
+
+def mode_colors() -> dict[str, tuple[int, int, int, int]]:
+    """A distinct colour per mode band (``tab20``), ARMED red and DISARMED grey."""
+    cmap = colormaps["tab20"]
+    out = {
+        m.name: (*(round(255 * c) for c in cmap((2 * i) % 20 + (i // 10))[:3]), 255)
+        for i, m in enumerate(DuvMode)
+    }
+    out["ARMED"] = (210, 30, 30, 255)
+    out["DISARMED"] = (150, 150, 150, 255)
+    return out  # type: ignore[return-value]
+
+
+def mode_entity(name: str) -> str:
+    """The mode timeline's entity of one mode (or ``ARMED`` / ``DISARMED``)."""
+    return f"{E.MODES}/{name}"
 
 
 def hull_quaternions_xyzw(roll: np.ndarray, pitch: np.ndarray, yaw: np.ndarray) -> np.ndarray:
@@ -89,6 +120,12 @@ class RerunRecorder:
         self._text_t: list[float] = []
         self._text: list[str] = []
         self._level: list[str] = []
+        self._geo_t: list[float] = []
+        self._geo: list[tuple[float, float]] = []
+        self._geo_path: list[tuple[float, float]] = []
+        self._wp_t: list[float] = []
+        self._wp: list[list[tuple[float, float]]] = []
+        self._styled: set[str] = set()  # mode-timeline entities whose SeriesPoints style is logged
         self.rows_logged = 0
         self._hull_logged = False
 
@@ -104,6 +141,37 @@ class RerunRecorder:
             s = self._series[entity] = _Series()
         s.t.append(t_s)
         s.v.append(value)
+        if entity == E.MODE:
+            # the timeline's band: a point at the mode's own row (its number) on that mode's entity
+            n = int(value) if value == value else -1
+            name = DuvMode(n).name if 0 <= n < len(DuvMode) else "UNKNOWN"
+            self._band(mode_entity(name), t_s, float(n))
+        elif entity == E.ARMED and value == value:
+            self._band(mode_entity("ARMED" if value else "DISARMED"), t_s, ARMED_ROW)
+        self._row()  # after the band: a flush here sends it too
+
+    def _band(self, entity: str, t_s: float, row: float) -> None:
+        s = self._series.get(entity)
+        if s is None:
+            s = self._series[entity] = _Series()
+        s.t.append(t_s)
+        s.v.append(row)
+
+    def geo(self, t_s: float, lat_deg: float, lon_deg: float) -> None:
+        """One position fix in latitude / longitude [deg] (the map view's track and current estimate)."""
+        self._geo_t.append(t_s)
+        self._geo.append((lat_deg, lon_deg))
+        self._row()
+
+    def waypoints(self, t_s: float, lat_lon_deg: Sequence[tuple[float, float]]) -> None:
+        """The mission's waypoints (lat, lon) [deg] in flying order, in force from ``t_s`` on.
+
+        ``duv run`` gives the mission file's at t = 0; a live link can give the ones the mission protocol
+        reports whenever a mission arrives (each call is a row: the map shows the latest at the cursor). An
+        empty list clears them.
+        """
+        self._wp_t.append(t_s)
+        self._wp.append([(float(a), float(b)) for a, b in lat_lon_deg])
         self._row()
 
     def position(self, t_s: float, east_m: float, north_m: float, up_m: float) -> None:
@@ -154,6 +222,8 @@ class RerunRecorder:
             return
         rec = self.rec
         for entity, s in self._series.items():
+            if s.t and entity.startswith(E.MODES + "/") and entity not in self._styled:
+                self._style_band(entity)
             if s.t:
                 rr.send_columns(
                     self.entity(entity),
@@ -182,6 +252,8 @@ class RerunRecorder:
             self._pos.clear()
         if self._pose:
             self._send_poses()
+        if self._geo or self._wp:
+            self._send_geo()
         if self._ctd:
             c = np.asarray(self._ctd, dtype=float)
             n = len(c)
@@ -209,6 +281,80 @@ class RerunRecorder:
             self._level.clear()
         self.rows_logged += self._pending
         self._pending = 0
+
+    def _style_band(self, entity: str) -> None:
+        """A mode band is drawn as points (no line joins one stretch of a mode to its next)."""
+        name = entity.rsplit("/", 1)[1]
+        rr.log(
+            self.entity(entity),
+            rr.SeriesPoints(
+                colors=[mode_colors().get(name, (255, 255, 255, 255))],
+                names=[name if self.root == E.ROOT else f"{self.label} {name}"],
+                markers=["square"],
+                marker_sizes=[MODE_MARKER_SIZE],
+            ),
+            static=True,
+            recording=self.rec,
+        )
+        self._styled.add(entity)
+
+    def _send_geo(self) -> None:
+        rec = self.rec
+        if self._geo:
+            ll = np.asarray(self._geo, dtype=np.float64)
+            n = len(ll)
+            rr.send_columns(
+                self.entity(E.GEO_POSITION),
+                indexes=[rr.TimeColumn(TIMELINE, duration=np.asarray(self._geo_t))],
+                columns=rr.GeoPoints.columns(
+                    positions=ll,
+                    radii=np.full(n, GEO_VEHICLE_RADIUS, dtype=np.float32),
+                    colors=np.tile(np.asarray(GEO_VEHICLE_COLOR, dtype=np.uint8), (n, 1)),
+                ).partition(np.ones(n, dtype=np.int64)),
+                recording=rec,
+            )
+            self._geo_path.extend(self._geo)
+            rr.log(
+                self.entity(E.GEO_TRACK),
+                rr.GeoLineStrings(
+                    lat_lon=[np.asarray(self._geo_path, dtype=np.float64)],
+                    radii=[GEO_TRACK_RADIUS],
+                    colors=[GEO_TRACK_COLOR],
+                ),
+                static=True,
+                recording=rec,
+            )
+            self._geo_t.clear()
+            self._geo.clear()
+        if self._wp:
+            lengths = np.asarray([len(w) for w in self._wp], dtype=np.int64)
+            flat = np.asarray([p for w in self._wp for p in w], dtype=np.float64).reshape(-1, 2)
+            times = [rr.TimeColumn(TIMELINE, duration=np.asarray(self._wp_t))]
+            rr.send_columns(
+                self.entity(E.WAYPOINTS),
+                indexes=times,
+                columns=rr.GeoPoints.columns(
+                    positions=flat,
+                    radii=np.full(len(flat), GEO_WAYPOINT_RADIUS, dtype=np.float32),
+                    colors=np.tile(np.asarray(GEO_WAYPOINT_COLOR, dtype=np.uint8), (len(flat), 1)),
+                ).partition(lengths),
+                recording=rec,
+            )
+            for t, w in zip(self._wp_t, self._wp, strict=True):
+                # the planned route: the vehicle's first fix is not known here, so it joins the waypoints only
+                rec.set_time(TIMELINE, duration=t)
+                rr.log(
+                    self.entity(E.ROUTE),
+                    rr.GeoLineStrings(
+                        lat_lon=[np.asarray(w, dtype=np.float64).reshape(-1, 2)] if len(w) > 1 else [],
+                        radii=[GEO_TRACK_RADIUS],
+                        colors=[GEO_ROUTE_COLOR],
+                    ),
+                    recording=rec,
+                )
+            rec.reset_time()
+            self._wp_t.clear()
+            self._wp.clear()
 
     def _send_poses(self) -> None:
         p = np.asarray(self._pose, dtype=float)
@@ -245,3 +391,13 @@ def local_en_m(lat_deg: float, lon_deg: float, lat0_deg: float, lon0_deg: float)
     north = (lat_deg - lat0_deg) * m_per_deg
     east = (lon_deg - lon0_deg) * m_per_deg * math.cos(math.radians(lat0_deg))
     return east, north
+
+
+def mission_waypoints(mission: object) -> list[tuple[float, float]]:
+    """(lat, lon) [deg] of every waypoint leg of a :class:`firmware_py.mission.Mission`, in flying order."""
+    out: list[tuple[float, float]] = []
+    for leg in getattr(mission, "legs", ()):
+        heading = getattr(leg, "heading", None)
+        if heading is not None and heading.has_waypoint:
+            out.append((float(heading.waypoint_lat_deg), float(heading.waypoint_lon_deg)))
+    return out

@@ -91,3 +91,9 @@ def recording_content(path: Path) -> dict[tuple[str, str], list[tuple[int, str]]
     for rows in out.values():
         rows.sort()
     return out
+
+
+def read_geo_points(path: Path, entity: str) -> tuple[np.ndarray, list[np.ndarray]]:
+    """(t_s, [(n, 2) array of (lat, lon) deg per row]) of a GeoPoints entity, sorted by time."""
+    t, v = _column(path, entity, "GeoPoints:positions")
+    return t, [np.asarray(x, dtype=float).reshape(-1, 2) for x in v]

@@ -305,6 +305,8 @@ class GroundStation:
             rec.scalar(E.SPEED, t, st.speed_mps)
             rec.scalar(E.VSPEED, t, msg.vz / 100.0)
             rec.position(t, self._east_m, self._north_m, -st.depth_m)
+            if st.lat_deg == st.lat_deg:  # the map view: only a real fix (not NaN)
+                rec.geo(t, st.lat_deg, st.lon_deg)
 
     def _on_sys_status(self, msg: Any) -> None:
         if msg.voltage_battery != UINT16_UNKNOWN:

@@ -41,12 +41,15 @@ class StationPipe:
     memory. The thread releases the GIL while it writes; it holds no state the lockstep reads.
     """
 
-    def __init__(self, rrd_path: Path, *, name: str, seed: int) -> None:
+    def __init__(
+        self, rrd_path: Path, *, name: str, seed: int, waypoints: list[tuple[float, float]] | None = None
+    ) -> None:
         self.rrd_path = rrd_path
         self._buf = bytearray()
         self.bytes_sent = 0
+        wp = ";".join(f"{a!r},{b!r}" for a, b in waypoints or [])
         self._proc = subprocess.Popen(
-            [sys.executable, "-m", "tools.gcs.station_process", str(rrd_path), name, str(seed)],
+            [sys.executable, "-m", "tools.gcs.station_process", str(rrd_path), name, str(seed), wp],
             stdin=subprocess.PIPE,
         )
         self._queue: queue.Queue[bytes | None] = queue.Queue(maxsize=QUEUE_BATCHES)
@@ -120,7 +123,15 @@ class _ListenOnly:
         return None
 
 
-def record(stream: object, rrd_path: Path, *, name: str, seed: int, chunk: int = BATCH_BYTES) -> int:
+def record(
+    stream: object,
+    rrd_path: Path,
+    *,
+    name: str,
+    seed: int,
+    chunk: int = BATCH_BYTES,
+    waypoints: list[tuple[float, float]] | None = None,
+) -> int:
     """Decode the MAVLink byte ``stream`` (a binary file) into ``rrd_path``; returns the messages handled."""
     from tools.gcs.lockstep import SIM_EPOCH_UNIX_S, open_recording
     from tools.gcs.recorder import RerunRecorder
@@ -128,6 +139,8 @@ def record(stream: object, rrd_path: Path, *, name: str, seed: int, chunk: int =
 
     recording = open_recording(rrd_path, name=name, seed=seed)
     recorder = RerunRecorder(recording, flush_rows=0)  # one chunk per entity at close, as in process
+    if waypoints:
+        recorder.waypoints(0.0, waypoints)
     station = GroundStation(_ListenOnly(), recorder=recorder, clock_unix_s=lambda: SIM_EPOCH_UNIX_S)
     read = stream.read1 if hasattr(stream, "read1") else stream.read  # type: ignore[attr-defined]
     n = 0
@@ -144,10 +157,14 @@ def record(stream: object, rrd_path: Path, *, name: str, seed: int, chunk: int =
 def main(argv: list[str] | None = None) -> int:
     """``python -m tools.gcs.station_process RRD NAME SEED``: stdin's MAVLink bytes into RRD."""
     args = sys.argv[1:] if argv is None else argv
-    if len(args) != 3 or not args[2].lstrip("-").isdigit():
-        print("usage: python -m tools.gcs.station_process RRD NAME SEED", file=sys.stderr)
+    if len(args) not in (3, 4) or not args[2].lstrip("-").isdigit():
+        print("usage: python -m tools.gcs.station_process RRD NAME SEED [LAT,LON;...]", file=sys.stderr)
         return 2
-    record(sys.stdin.buffer, Path(args[0]), name=args[1], seed=int(args[2]))
+    waypoints = [
+        (float(a), float(b))
+        for a, b in (p.split(",") for p in (args[3] if len(args) == 4 else "").split(";") if p)
+    ]
+    record(sys.stdin.buffer, Path(args[0]), name=args[1], seed=int(args[2]), waypoints=waypoints)
     return 0
 
 

@@ -5,6 +5,10 @@ HTTP (``--web-port``, default 9090) and a gRPC proxy (``--grpc-port``, default 9
 recording streams into the proxy with the blueprint as its default, and any browser on this machine opens
 :attr:`WebViewer.url`. Both sockets are bound to 127.0.0.1 only (the Python SDK's ``serve_web_viewer``
 would bind every interface): reach it from elsewhere through an SSH tunnel.
+
+A finished recording (``duv gcs --serve FILE.rrd``, ``duv view FILE.rrd --web``) is handed to the same server
+as a file argument: it loads the file (with the blueprint stored in it) into the proxy's buffer, and every
+browser that connects is sent all of it.
 """
 
 from __future__ import annotations
@@ -15,6 +19,7 @@ import signal
 import socket
 import subprocess
 import time
+from pathlib import Path
 from typing import IO
 
 import rerun as rr
@@ -46,7 +51,13 @@ def _accepts(port: int) -> bool:
 class WebViewer:
     """Rerun's web-viewer server as a child process; :meth:`recording` streams into it."""
 
-    def __init__(self, web_port: int = 9090, grpc_port: int = 9876, log: IO[bytes] | None = None) -> None:
+    def __init__(
+        self,
+        web_port: int = 9090,
+        grpc_port: int = 9876,
+        log: IO[bytes] | None = None,
+        rrd: Path | None = None,
+    ) -> None:
         for flag, port in (("--web-port", web_port), ("--grpc-port", grpc_port)):
             if not 1 <= port <= 65535:
                 raise ConfigError(flag, str(port), "must be a TCP port in [1, 65535]")
@@ -54,8 +65,11 @@ class WebViewer:
                 raise ConfigError(flag, str(port), f"port {port} on {BIND} is in use: pick another")
         self.web_port = web_port
         self.grpc_port = grpc_port
+        if rrd is not None:
+            check_recording(rrd)
         cmd = [
             rerun_binary(),
+            *([str(rrd.resolve())] if rrd is not None else []),
             "--serve-web",
             "--bind",
             BIND,
@@ -96,6 +110,18 @@ class WebViewer:
     def close(self) -> None:
         """Stop the server and its children (idempotent)."""
         stop_group(self.proc)
+
+
+def check_recording(rrd: Path) -> None:
+    """ConfigError unless ``rrd`` is a readable Rerun recording (checked before any server starts)."""
+    if rrd.suffix != ".rrd":
+        raise ConfigError(str(rrd), "FILE", "must be a Rerun recording (.rrd), e.g. RUN/telemetry.rrd")
+    if not rrd.is_file():
+        raise ConfigError(str(rrd), "FILE", "no such recording (duv run writes RUN/telemetry.rrd)")
+    with rrd.open("rb") as f:
+        magic = f.read(4)
+    if magic != b"RRF2":
+        raise ConfigError(str(rrd), "FILE", f"is not a Rerun recording (starts {magic!r}, not b'RRF2')")
 
 
 def stop_group(proc: subprocess.Popen[bytes]) -> None:
