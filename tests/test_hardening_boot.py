@@ -55,6 +55,7 @@ def _boot(
         si.p_rps = si.q_rps = si.r_rps = 0.0
         si.t_ahrs_s = t
         si.m_b_kg, si.r_mrx_m, si.gamma_rad, si.t_actuator_s = 0.0, 0.0, math.pi, t
+        si.t_buoyancy_s = si.t_mass_s = t  # each actuator node (the pre-arm checks)
         si.batt_v, si.batt_a, si.batt_wh, si.t_power_s = 28.0, 1.0, 1000.0, t
         si.leak, si.t_leak_s = 0.0, t
         si.t_can_rx_s = si.t_ground_link_s = t

@@ -48,7 +48,7 @@ def feed_sensors(
     si.t_ahrs_s = t_s
     tg = fw.targets  # ideal actuators: the feedback is the target (no stall fault)
     si.m_b_kg, si.r_mrx_m, si.gamma_rad = tg.m_b_kg, tg.r_mrx_m, tg.gamma_rad
-    si.t_actuator_s = t_s
+    si.t_actuator_s = si.t_buoyancy_s = si.t_mass_s = t_s  # every actuator node
     si.leak, si.t_leak_s = 0.0, t_s
     si.batt_v, si.batt_a, si.batt_wh, si.t_power_s = 28.5, 1.25, 990.0, t_s
     si.t_can_rx_s = t_s

@@ -73,7 +73,7 @@ class ToyVehicle:
         si.p_rps = si.q_rps = si.r_rps = 0.0
         si.t_ahrs_s = t
         si.m_b_kg, si.r_mrx_m, si.gamma_rad = self.m_b, self.r_mrx, self.gamma
-        si.t_actuator_s = t
+        si.t_actuator_s = si.t_buoyancy_s = si.t_mass_s = t  # every actuator node
         si.ctd_cond_s_m, si.ctd_temp_c, si.ctd_pres_dbar = 4.5, 15.0, si.pressure_dbar
         si.t_ctd_s = t
         si.leak = self.leak

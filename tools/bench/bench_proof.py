@@ -332,7 +332,7 @@ def run_mixed(mission_path: str, how: str, check_s: float, arm_at_s: float, out:
         *("--mission", mission_path),
     ]
     check: dict[str, Any] = {"argv": check_argv}
-    state: dict[str, Any] = {"check_proc": None, "paced_until_wall": 0.0, "started_at_s": -1.0}
+    state: dict[str, Any] = {"check_proc": None, "started_at_s": -1.0, "wall0": -1.0, "fast_from_s": -1.0}
     can_log = open(out / "can.log", "w")  # noqa: SIM115
     h = Harness(
         RunConfig(
@@ -365,7 +365,15 @@ def run_mixed(mission_path: str, how: str, check_s: float, arm_at_s: float, out:
         cp = state["check_proc"]
         check_done = cp is not None and cp.poll() is not None
         if not (arming.done and check_done):
-            time.sleep(0.1)  # a bench script pacing the plant to the operator's wall time, not a test
+            # paced to the wall clock, one 0.1 s step per 0.1 s on a fixed schedule (as the harness's
+            # --realtime does), so the bus check sees the DBC's rates; a bench script, not a test
+            if state["wall0"] < 0:
+                state["wall0"] = time.monotonic() - t
+            delay = state["wall0"] + t + 0.1 - time.monotonic()
+            if delay > 0:
+                time.sleep(delay)
+        elif state["fast_from_s"] < 0:
+            state["fast_from_s"] = t
 
     h.cfg.step_hooks.append(pace)
     t0 = time.monotonic()
@@ -399,6 +407,12 @@ def run_mixed(mission_path: str, how: str, check_s: float, arm_at_s: float, out:
         fw_err.close()
         node_err.close()
         can_log.close()
+    # the same bus from the plant's CAN log (every frame on the adapters' far side, stamped in simulated
+    # time): the whole flight, at the rates the DBC speaks of
+    log_argv = [*duv, "can", "check", "--log", str(out / "can.log"), "--bitrate", "500000"]
+    log_argv += ["--seconds", f"{h.plant.t_s:.0f}", "--mission", mission_path]
+    done = subprocess.run(log_argv, cwd=ROOT, env=env, capture_output=True, text=True, check=False)
+    log_check = {"argv": log_argv, "exit": done.returncode, "output": done.stdout + done.stderr}
     modes = h.modes
     first: dict[str, Any] = {}
     for m in modes:
@@ -418,14 +432,16 @@ def run_mixed(mission_path: str, how: str, check_s: float, arm_at_s: float, out:
         "end_reason": h.end_reason,
         "sim_end_s": round(h.plant.t_s, 1),
         "first_time_in_mode": first,
-        "max_depth_m": round(float(max(h.trace.col("z_m"))), 2),
+        "max_depth_m": round(float(max(h.trace.col("depth_m"))), 2),
         "feedback_applied": h.plant_node.feedback_applied,
         "standin_final": m_final.group(0) if m_final else "",
         "firmware_arm_lines": arm_lines[-6:],
         "firmware_exit": fw.returncode,
         "wall_s": round(wall, 1),
         "adapter_errors": [dev.errors for dev, _, _ in adapters],
+        "paced_until_sim_s": state["fast_from_s"],
         "can_check": check,
+        "can_check_log": log_check,
         "ok": ok,
     }
 
