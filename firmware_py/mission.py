@@ -1031,8 +1031,9 @@ def glide_horizontal_speed(leg: GlideLeg) -> float:
 
     The navigator's polar (``mean_horizontal_speed``: the steady ``u cos theta`` derated by the ballast
     swaps at the inflections, each speed capped by the 1 kg of ballast it may use) over a 7 x 6 grid of the
-    glides the leg allows: pitch magnitudes from ``pitch_min_deg`` to the leg's pitch, speeds from ``speed_mps`` to
-    ``max_speed_mps``. current_crossing's 90 m band: 0.198 m/s (measured in flight: 0.180-0.195).
+    glides the leg allows: pitch magnitudes from ``pitch_min_deg`` to the leg's pitch, speeds from
+    ``speed_mps`` to ``max_speed_mps``. current_crossing's waypoint leg (90 m band): 0.205 m/s (measured in
+    flight: 0.18-0.195).
     """
     from firmware_py.navigation import NAV_MB_MAX_KG, glide_speed_max, mean_horizontal_speed
 

@@ -274,7 +274,7 @@ def test_time_cut_leg_does_not_count_past_its_until() -> None:
 
 
 def test_unreachable_waypoint_flagged() -> None:
-    doc = {
+    doc: dict[str, Any] = {
         "name": "far",
         "limits": {"max_depth_m": 200.0, "max_duration_s": 20000.0},
         "leg": [
