@@ -2,8 +2,8 @@
 
 Every time panel is shaded by the vehicle's mode (the trace's ``mode`` column, one colour per DuvMode, the
 legend under the title), so a transient reads against the phase it happened in. Heading is drawn in degrees,
-unwrapped (a turn through north is a continuous line, not a jump of 360), with its setpoint on the heading's
-own branch: the gap between the two lines is the heading error.
+unwrapped against its setpoint (:func:`heading_deg_unwrapped`: a turn through north is a continuous line, not
+a jump of 360, and the gap between the two lines is the heading error).
 """
 
 from __future__ import annotations
@@ -28,26 +28,33 @@ HEADING_LABEL = "heading [deg] (unwrapped)"
 MODE_ALPHA = 0.18
 
 
-def heading_deg_unwrapped(heading_rad: np.ndarray, setpoint_rad: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(heading, setpoint) in degrees: the heading unwrapped, the setpoint put on the heading's branch.
+def _unwrap_nan(a: np.ndarray) -> np.ndarray:
+    """np.unwrap over the finite samples (NaN stays NaN; a gap does not restart the count of turns)."""
+    out = np.full_like(a, np.nan)
+    finite = np.isfinite(a)
+    if finite.any():
+        out[finite] = np.unwrap(a[finite])
+    return out
 
-    The setpoint is heading + (setpoint - heading) wrapped to [-180, 180): the error a reader sees is the one
-    the controller steers on (shortest way round), wherever either angle has wrapped. NaN stays NaN.
+
+def heading_deg_unwrapped(heading_rad: np.ndarray, setpoint_rad: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(heading, setpoint) in degrees, unwrapped against the setpoint.
+
+    The setpoint is unwrapped (a commanded turn through north is a continuous line); the heading is drawn at
+    setpoint + (heading - setpoint) wrapped to [-180, 180): the gap between the lines is the error the
+    controller steers on (the shortest way round), whichever angle has wrapped. Unwrapping the heading on its
+    own instead would add up every spin of the vertical (Argo) phases, where heading is ill-defined, and push
+    the glides thousands of degrees away. Where the setpoint is NaN the heading is unwrapped on its own.
     """
     h = np.asarray(heading_rad, dtype=float)
     sp = np.asarray(setpoint_rad, dtype=float)
-    finite = np.isfinite(h)
-    hu = np.full_like(h, np.nan)
-    if finite.any():
-        hu[finite] = np.unwrap(h[finite])
-        # carry the last unwrapped value over NaN gaps so the setpoint still has a branch
-        idx = np.where(finite, np.arange(len(h)), 0)
-        np.maximum.accumulate(idx, out=idx)
-        branch = hu[idx]
-    else:
-        branch = np.zeros_like(h)
-    err = (sp - branch + np.pi) % (2.0 * np.pi) - np.pi
-    return np.degrees(hu), np.degrees(branch + err)
+    spu = _unwrap_nan(sp)
+    err = (h - spu + np.pi) % (2.0 * np.pi) - np.pi
+    hu = spu + err
+    alone = ~np.isfinite(spu) & np.isfinite(h)
+    if alone.any():
+        hu[alone] = _unwrap_nan(h)[alone]
+    return np.degrees(hu), np.degrees(spu)
 
 
 def mode_segments(t: np.ndarray, mode: np.ndarray) -> list[tuple[int, float, float]]:
