@@ -365,7 +365,7 @@ class MavlinkEndpoint:
                 self._ack(msg, cmd, result)  # the PreArm STATUSTEXTs went out already
                 c.cmds_denied += 1
                 return
-        elif cmd == _CMD_REQUEST_CAPABILITIES:  # p1 = 1 (the validator checked): AUTOPILOT_VERSION after the ACK
+        elif cmd == _CMD_REQUEST_CAPABILITIES:  # p1 = 1 (validated): AUTOPILOT_VERSION after the ACK
             result, reason = CommandResult.ACCEPTED, ""
         else:  # _CMD_REQUEST_MESSAGE: the ACK goes first, then the message
             result, reason = self._cmd_request_message_check(int(p[0]), p[1])

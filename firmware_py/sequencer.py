@@ -229,7 +229,7 @@ class Sequencer:
         self.flags = (self.flags | FLAG_RECOVERING) & ~FLAG_OPERATOR
 
     def recall(self, t_s: float) -> None:
-        """The operator's ascent: abandon the mission, finish at the surface in SURFACE, waiting for orders."""
+        """The operator's ascent: abandon the mission, finish in SURFACE (waiting for orders), not SAFE."""
         self.flags |= FLAG_RECOVERING | FLAG_OPERATOR
 
     def finish(self, t_s: float) -> None:

@@ -1,4 +1,4 @@
-"""The standard-modes microservice, AUTOPILOT_VERSION, legacy SET_MODE and HEARTBEAT fields, read by pymavlink.
+"""Standard modes, AUTOPILOT_VERSION, legacy SET_MODE, HEARTBEAT fields and mission ends, read by pymavlink.
 
 GIVEN the paper mission's flight software behind the endpoint on a memory link, in simulated time, and a
 ground side that decodes with pymavlink's own ``development`` dialect (a codec nobody here wrote), WHEN it
@@ -65,7 +65,7 @@ def test_available_modes_all_carry_our_names_numbers_and_properties(bench: Bench
     assert [(a.command, a.result) for a in acks] == [(REQUEST_MESSAGE, dev.MAV_RESULT_ACCEPTED)]
     modes = _of("AVAILABLE_MODES", got)
     assert [m.mode_index for m in modes] == list(range(1, N_MODES + 1))
-    assert N_MODES == len(DuvMode)
+    assert len(DuvMode) == N_MODES
     for m in modes:
         mode = DuvMode(m.custom_mode)
         assert m.mode_name == mode.name and m.number_modes == N_MODES
