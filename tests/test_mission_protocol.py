@@ -248,3 +248,25 @@ def test_items_round_trip_every_stock_mission_leg_for_leg() -> None:
         assert same(back.legs, m.legs), (path, first_difference(back.legs, m.legs))
         assert back.limits == m.limits and back.controller == m.controller, path
         assert any(isinstance(leg, GlideLeg) for leg in m.legs) or path.name.startswith(("argo", "hil"))
+
+
+def test_retasking_at_a_surfacing_over_the_surface_link_losing_30_percent() -> None:
+    """The dive's CTD backlog queues at the surface; the mission protocol's frames go first (linkmodel's
+    control class), so the new plan flies seconds after the link comes up, not minutes (the failure it fixes
+    is shown with the class off)."""
+    from tests.helpers.retask import retask
+
+    for seed in (1, 2, 3):
+        r = retask(seed)
+        assert r.seconds < 30.0 and r.result == 0, r
+    slow = retask(1, priority=False)
+    assert slow.seconds > 120.0  # behind ~300 CTD samples at 300 B/s, every item request timed out
+
+
+def test_the_same_plan_uploaded_again_restarts_nothing() -> None:
+    bench = _bench(armed=True)
+    items = mission_to_items(bench.fw.mission)  # type: ignore[arg-type]
+    before = bench.fw.missions_swapped
+    tr = _transfer(bench, items)
+    assert tr.result == MOD.MAV_MISSION_ACCEPTED and any("already on board" in t for t in tr.texts)
+    assert bench.fw.staged_mission_id == 0 and bench.fw.missions_swapped == before

@@ -434,8 +434,13 @@ class MissionProtocol:
                 return R_UNSUPPORTED
             return R_INVALID
         self.uploads_accepted += 1
+        fw = self.fw
+        if mid == (fw.staged_mission_id or fw.mission_id):
+            # the same plan again (a ground that lost our ACK starts over): already on board, nothing restarts
+            self._text(int(Severity.INFO), f"Mission {mid:08x} accepted: already on board")
+            return R_ACCEPTED
         self.plans[mid] = items
-        now = self.fw.stage_mission(t_s, mission, mid)
+        now = fw.stage_mission(t_s, mission, mid)
         self._text(
             int(Severity.INFO),
             f"Mission {mid:08x} accepted: {'flying' if now else 'staged for the surfacing'}",

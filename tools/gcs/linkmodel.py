@@ -58,7 +58,26 @@ TELEMETRY_MSG_IDS: Final[frozenset[int]] = frozenset(
         pm.MSG_ID_DUV_ACTUATOR_STATE,
         pm.MSG_ID_DUV_SCHED_STATS,
         pm.MSG_ID_DUV_CURRENT_ESTIMATE,
+        int(_mod.MAVLINK_MSG_ID_DUV_MISSION_STATE),
     }
+)
+#: The mission protocol's transaction (tools/gcs/mission_client.py, firmware_py/mavlink/mission_protocol.py):
+#: first out, ahead of the telemetry snapshot and the science backlog, and never queued twice. A surfacing
+#: starts with the whole dive's CTD samples queued; behind them (~45 s at 300 B/s after a 10-minute dive)
+#: every item request timed out and a re-tasking could not finish within a surfacing window.
+CONTROL_MSG_IDS: Final[frozenset[int]] = frozenset(
+    int(getattr(_mod, f"MAVLINK_MSG_ID_{n}"))
+    for n in (
+        "MISSION_COUNT",
+        "MISSION_REQUEST_LIST",
+        "MISSION_REQUEST_INT",
+        "MISSION_REQUEST",
+        "MISSION_ITEM_INT",
+        "MISSION_ITEM",
+        "MISSION_ACK",
+        "MISSION_CLEAR_ALL",
+        "MISSION_SET_CURRENT",
+    )
 )
 #: Bulk data the receiver re-requests when it is missing.
 BULK_MSG_IDS: Final[frozenset[int]] = frozenset({int(_mod.MAVLINK_MSG_ID_LOG_DATA)})
@@ -71,6 +90,7 @@ IDEMPOTENT_MSG_IDS: Final[frozenset[int]] = BULK_MSG_IDS | frozenset(
         pm.MSG_ID_DUV_LOG_SUMMARY,
         int(_mod.MAVLINK_MSG_ID_PARAM_REQUEST_LIST),
     }
+    | CONTROL_MSG_IDS
 )
 #: The largest MAVLink 2 frame (signed): the budget must hold at least one.
 MAX_FRAME_BYTES: Final[int] = 280
@@ -180,6 +200,7 @@ class SurfaceLink:
         self.cfg = cfg if cfg is not None else SurfaceLinkConfig()
         self.counters = LinkCounters()
         self._science: deque[tuple[int, bytes]] = deque()
+        self._control: deque[tuple[int, bytes]] = deque()
         self._bulk: deque[bytes] = deque()
         self._waiting: set[bytes] = set()  # idempotent frames waiting (msg id + payload): refuse copies
         self._telemetry: dict[int, bytes] = {}  # newest per message id, oldest first
@@ -219,6 +240,8 @@ class SurfaceLink:
             self._waiting.add(key)
         if msg_id in TELEMETRY_MSG_IDS:
             self._telemetry[msg_id] = data
+        elif msg_id in CONTROL_MSG_IDS:
+            self._control.append((msg_id, data))
         elif bulk:
             self._bulk.append(data)
         else:
@@ -242,7 +265,7 @@ class SurfaceLink:
     @property
     def pending(self) -> int:
         """Datagrams waiting in the outgoing queue."""
-        return len(self._science) + len(self._bulk) + len(self._telemetry)
+        return len(self._science) + len(self._bulk) + len(self._telemetry) + len(self._control)
 
     def pump(self) -> int:
         """Send what the budget allows now; returns the datagrams sent."""
@@ -274,6 +297,8 @@ class SurfaceLink:
         return bool(self._telemetry) and (not backlog or t - self._t_snapshot >= self.cfg.telemetry_period_s)
 
     def _peek(self, t: float) -> bytes | None:
+        if self._control:
+            return self._control[0][1]
         if self._snapshot_due(t):
             return next(iter(self._telemetry.values()))
         if self._science:
@@ -283,7 +308,9 @@ class SurfaceLink:
         return None
 
     def _pop(self, t: float) -> None:
-        if self._snapshot_due(t):
+        if self._control:
+            self._forget(*self._control.popleft())
+        elif self._snapshot_due(t):
             del self._telemetry[next(iter(self._telemetry))]
             if not self._telemetry:
                 self._t_snapshot = t  # the whole snapshot is out: the next one is due a period later
@@ -313,6 +340,8 @@ class SurfaceLink:
                 old = self._telemetry.pop(key)
             elif self._science:
                 key, old = self._science.popleft()
+            elif self._control:
+                key, old = self._control.popleft()
             else:
                 return False
             self._pending_bytes -= len(old)
@@ -333,7 +362,9 @@ class SurfaceLink:
             return int(msg_id in self._telemetry)
         if msg_id in BULK_MSG_IDS:
             return len(self._bulk)
-        return sum(1 for m, _ in self._science if m == msg_id)
+        return sum(1 for m, _ in self._science if m == msg_id) + sum(
+            1 for m, _ in self._control if m == msg_id
+        )
 
     def stats(self) -> dict[str, object]:
         """Counters plus what is still queued (for summary.json)."""

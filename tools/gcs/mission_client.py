@@ -23,6 +23,7 @@ from firmware_py.mission import tidy_float32 as _t
 
 _mod = pm.mavlink_module()
 TYPE_MISSION = int(_mod.MAV_MISSION_TYPE_MISSION)
+CANCELLED = int(_mod.MAV_MISSION_OPERATION_CANCELLED)
 #: Ground-side timeout before a repeat [s] and the repeats per step before giving up.
 TIMEOUT_S = 1.5
 RETRIES = 15
@@ -40,6 +41,7 @@ class MissionTransfer:
         mission_type: int = TYPE_MISSION,
         timeout_s: float = TIMEOUT_S,
         retries: int = RETRIES,
+        attempts: int = 3,
     ) -> None:
         self.send = send
         self.mav = mav
@@ -49,6 +51,9 @@ class MissionTransfer:
         self.mission_type = mission_type
         self.timeout_s = timeout_s
         self.retries = retries
+        #: whole uploads tried before a MISSION_ACK OPERATION_CANCELLED (the vehicle timed out) is final
+        self.attempts = attempts
+        self.attempt = 1
         self.done = False
         #: MAV_MISSION_RESULT of the finished transfer (-1: gave up without an ACK)
         self.result = -1
@@ -85,14 +90,21 @@ class MissionTransfer:
 
     def poll(self, t_s: float) -> None:
         """Repeat what went unanswered past the timeout; give up after the retries."""
-        if self.done or t_s - self._t_s < self.timeout_s:
-            return
+        if self.done or self.t_start_s != self.t_start_s or t_s - self._t_s < self.timeout_s:
+            return  # finished, not started, or not yet timed out
         self._tries += 1
         if self._tries > self.retries:
             self._finish(t_s, -1)
             return
         if self.upload and self._count >= 0:
-            self._t_s = t_s  # the vehicle re-requests by itself; our part is just to wait
+            # the vehicle re-requests by itself; silence for three timeouts: it gave up (its ACK lost), so
+            # start over with MISSION_COUNT
+            if self._tries % 3 == 0:
+                self._count = -1
+                self._next = 0
+                self._kick(t_s)
+            else:
+                self._t_s = t_s
             return
         self._kick(t_s)
 
@@ -103,7 +115,7 @@ class MissionTransfer:
 
     def handle(self, msg: Any, t_s: float) -> None:
         """One message from the vehicle."""
-        if self.done:
+        if self.done or self.t_start_s != self.t_start_s:
             return
         kind = msg.get_type()
         if kind == "STATUSTEXT":
@@ -164,6 +176,13 @@ class MissionTransfer:
                         )
                     )
             elif kind == "MISSION_ACK":
+                if int(msg.type) == CANCELLED and self.attempt < self.attempts:
+                    self.attempt += 1  # the vehicle timed out waiting for an item: the whole upload again
+                    self._count = -1
+                    self._next = 0
+                    self._tries = 0
+                    self._kick(t_s)
+                    return
                 self._finish(t_s, int(msg.type))
             return
         if kind == "MISSION_COUNT" and self._count < 0:
