@@ -78,8 +78,10 @@ from userinput.errors import ConfigError
 
 _mod = pm.mavlink_module()
 
-#: STATUSTEXT carries at most this many characters.
+#: One STATUSTEXT carries at most this many characters; a longer text goes in chunks (:meth:`statustext`).
 STATUSTEXT_MAX_CHARS: Final[int] = 50
+#: A text is cut to this many chunks at most (250 characters): event and refusal texts are far shorter.
+STATUSTEXT_MAX_CHUNKS: Final[int] = 5
 #: Event STATUSTEXT rate limit: a token bucket of this many messages, refilled at this rate [1/s]. Command
 #: refusals bypass it (one per ground request).
 STATUSTEXT_BURST: Final[float] = 10.0
@@ -141,6 +143,7 @@ __all__ = [
     "SCIENCE_LOG_ID",
     "STATUSTEXT_BURST",
     "STATUSTEXT_MAX_CHARS",
+    "STATUSTEXT_MAX_CHUNKS",
     "STATUSTEXT_PER_S",
     "UINT16_UNKNOWN",
     "EndpointCounters",
@@ -251,6 +254,7 @@ class MavlinkEndpoint:
         self._text_tokens = STATUSTEXT_BURST
         self._text_t_s = t_boot_s
         self._text_held = 0
+        self._text_id = 0  # STATUSTEXT.id of the last chunked text (1..65535; 0 means "not chunked")
 
     @property
     def ctd_seq(self) -> int:
@@ -519,9 +523,23 @@ class MavlinkEndpoint:
 
     # ------------------------------------------------------------------ event-driven messages
     def statustext(self, severity: Severity | int, text: str) -> None:
-        """Send one STATUSTEXT now (text cut to 50 characters)."""
-        raw = text.encode("ascii", "replace")[:STATUSTEXT_MAX_CHARS]
-        self._mav.send(self._mav.statustext_encode(int(severity), raw))
+        """Send ``text`` now: one STATUSTEXT up to 50 characters, else chunks (MAVLink 2 ``id``/``chunk_seq``).
+
+        A text of up to :data:`STATUSTEXT_MAX_CHARS` goes as one message with ``id`` 0 ("the only chunk", as
+        the spec says). A longer one goes in 50-character chunks sharing a non-zero ``id``, ``chunk_seq`` 0, 1,
+        ...; the last chunk is shorter than 50 (NUL-terminated on the wire), so a text of an exact multiple of
+        50 characters ends with an empty chunk. Cut at :data:`STATUSTEXT_MAX_CHUNKS` chunks.
+        """
+        raw = text.encode("ascii", "replace")
+        sev = int(severity)
+        n = STATUSTEXT_MAX_CHARS
+        if len(raw) <= n:
+            self._mav.send(self._mav.statustext_encode(sev, raw, 0, 0))
+            return
+        raw = raw[: n * STATUSTEXT_MAX_CHUNKS - 1]  # room for the terminating (shorter) chunk
+        self._text_id = self._text_id % 65535 + 1
+        for seq in range(len(raw) // n + 1):
+            self._mav.send(self._mav.statustext_encode(sev, raw[seq * n : (seq + 1) * n], self._text_id, seq))
 
     def _send_events(self, t_s: float) -> None:
         """New core events as STATUSTEXT, through a token bucket so an event storm cannot flood the link.

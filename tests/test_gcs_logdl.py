@@ -20,6 +20,7 @@ from tests.helpers.mavlink_bench import feed_sensors, paper_flight_software
 from tests.helpers.onboard_log import onboard_log_bytes
 from tools.cli import gcs_cmd
 from tools.gcs import Client, GroundStation, LogDownloader, LossyLink
+from tools.gcs.logdl import MERGE_GAP_CHUNKS
 
 DT_S = 0.1
 
@@ -104,6 +105,9 @@ def test_download_resumes_across_ground_station_restarts(tmp_path: Path) -> None
     first.run(dl1, max_s=25.0)
     held = dl1.n_chunks - dl1.missing
     assert 0 < held < dl1.n_chunks
+    # held chunks a resumed request may fetch again: runs of at most MERGE_GAP_CHUNKS between two holes
+    runs = "".join("1" if h else "0" for h in dl1.have).strip("1").split("0")
+    refetchable = sum(len(r) for r in runs if len(r) <= MERGE_GAP_CHUNKS)
     dl1.save_partial(out)
     # a new ground station process: only the holes are fetched
     second = Rig(log, loss=0.0, seed=4)
@@ -111,7 +115,7 @@ def test_download_resumes_across_ground_station_restarts(tmp_path: Path) -> None
     assert second.run(dl2, max_s=600.0)
     dl2.save(out)
     assert out.read_bytes() == log
-    assert dl2.chunks_received <= dl2.n_chunks - held + 4 * dl2.requests_sent  # holes (plus merged gaps)
+    assert dl2.chunks_received <= dl2.n_chunks - held + refetchable  # the holes, plus the small gaps merged
     assert not (tmp_path / "science.bin.part").exists()
 
 

@@ -15,6 +15,7 @@ import os
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -182,11 +183,13 @@ class LiveLink:
 
     A ground station there (``duv gcs``, MAVProxy, QGroundControl) watches the run live and commands it.
     Without one talking, nothing it does reaches the firmware, so the run is the run without it.
+    ``log_source``: the in-memory onboard log (the flash), served over LOG_* as the flight executable serves
+    its file (without it the endpoint offered no log: ``duv gcs log download`` got nothing to fetch).
     """
 
-    def __init__(self, fw: FlightSoftware, spec: str) -> None:
+    def __init__(self, fw: FlightSoftware, spec: str, log_source: Callable[[], bytes] | None = None) -> None:
         self.spec = spec
-        self.ground = GroundLink(fw, spec)
+        self.ground = GroundLink(fw, spec, log_source=log_source)
 
     def __call__(self, harness: Harness) -> None:
         if harness.firmware_alive:  # a dead firmware sends nothing
@@ -309,7 +312,10 @@ def _run_into(
             )
             harness.cfg.step_hooks.append(gcs)
             closing.callback(gcs.close)
-        live = LiveLink(harness.fw, mavlink) if mavlink is not None and harness.fw is not None else None
+        live = None
+        if mavlink is not None and harness.fw is not None:
+            flash = harness.onboard_log
+            live = LiveLink(harness.fw, mavlink, flash.getvalue if flash is not None else None)
         if live is not None:
             harness.cfg.step_hooks.append(live)
         procs = (

@@ -52,6 +52,57 @@ _LEVELS: Final[tuple[str, ...]] = (
 )
 #: COMMAND_ACKs / STATUSTEXTs kept for the command line (the oldest drop out).
 _KEEP: Final[int] = 64
+#: A chunked STATUSTEXT whose chunks have not all arrived this long [s of vehicle time] after its first is
+#: shown with what arrived (" ... " where a chunk is missing), as MAVProxy does.
+STATUSTEXT_CHUNK_TIMEOUT_S: Final[float] = 3.0
+#: Chunked texts assembled at once at most (a flood of ids cannot grow the table without bound).
+_MAX_PENDING_TEXTS: Final[int] = 16
+_CHUNK_CHARS: Final[int] = 50
+
+
+class TextChunks:
+    """Reassembles chunked STATUSTEXTs (MAVLink 2 ``id`` / ``chunk_seq``); pure, on the time it is given.
+
+    ``add`` returns the whole text when it is complete (``id`` 0: at once); ``expire`` returns the texts that
+    waited longer than :data:`STATUSTEXT_CHUNK_TIMEOUT_S` for a lost chunk, gaps marked " ... ".
+    """
+
+    def __init__(self) -> None:
+        #: id -> [first time, severity, {chunk_seq: text}, last chunk_seq (-1: not seen)]
+        self.pending: dict[int, list[Any]] = {}
+        self.timed_out = 0
+
+    def add(self, t_s: float, text_id: int, seq: int, severity: int, text: str) -> str | None:
+        """One chunk; the assembled text when this completed it, else None."""
+        if text_id == 0:
+            return text
+        entry = self.pending.get(text_id)
+        if entry is None:
+            if len(self.pending) >= _MAX_PENDING_TEXTS:  # the oldest is dropped (counted in timed_out)
+                oldest = min(self.pending, key=lambda k: self.pending[k][0])
+                self.pending.pop(oldest)
+                self.timed_out += 1
+            entry = [t_s, severity, {}, -1]
+            self.pending[text_id] = entry
+        entry[2][seq] = text
+        if len(text) < _CHUNK_CHARS:
+            entry[3] = seq
+        last = entry[3]
+        if last >= 0 and all(i in entry[2] for i in range(last + 1)):
+            self.pending.pop(text_id)
+            return "".join(entry[2][i] for i in range(last + 1))
+        return None
+
+    def expire(self, t_s: float) -> list[tuple[int, str]]:
+        """(severity, text so far) of every text older than the timeout (removed from :attr:`pending`)."""
+        out: list[tuple[int, str]] = []
+        for text_id in [k for k, e in self.pending.items() if t_s - e[0] > STATUSTEXT_CHUNK_TIMEOUT_S]:
+            _t, sev, chunks, last = self.pending.pop(text_id)
+            end = last if last >= 0 else max(chunks)
+            parts = [chunks.get(i, " ... ") for i in range(end + 1)]
+            out.append((sev, "".join(parts) + ("" if last >= 0 else " ...")))
+            self.timed_out += 1
+        return out
 
 
 @dataclass
@@ -161,6 +212,7 @@ class GroundStation:
             self.signing = SigningPersistence(self.mav, store, clock_unix_s, self._signing_clock.advance_to)
         self.acks: deque[Any] = deque(maxlen=_KEEP)
         self.statustexts: deque[tuple[float, int, str]] = deque(maxlen=_KEEP)
+        self.text_chunks = TextChunks()
         self.params: dict[str, tuple[float, int, int, int]] = {}  # name -> (value, type, index, count)
         self.param_count = -1
         self.listeners: list[Callable[[Any], None]] = []
@@ -234,6 +286,9 @@ class GroundStation:
         handler = self._handlers.get(msg.get_type())
         if handler is not None:
             handler(msg)
+        if self.text_chunks.pending:  # a chunked text that lost a chunk: show what came, after the timeout
+            for sev, text in self.text_chunks.expire(self.state.t_s):
+                self._text(sev, text)
         for listener in self.listeners:
             listener(msg)
 
@@ -324,8 +379,13 @@ class GroundStation:
         self._scalar(E.LEG, st.t_s, float(st.leg))
 
     def _on_statustext(self, msg: Any) -> None:
-        text = printable(str(msg.text))  # the vehicle echoes names it was sent: never raw to a terminal
         sev = int(msg.severity)
+        whole = self.text_chunks.add(self.state.t_s, int(msg.id), int(msg.chunk_seq), sev, str(msg.text))
+        if whole is not None:
+            self._text(sev, whole)
+
+    def _text(self, sev: int, raw: str) -> None:
+        text = printable(raw, _CHUNK_CHARS * 5)  # the vehicle echoes names it was sent: never raw to a tty
         t = self.state.t_s
         self.statustexts.append((t, sev, text))
         if self.recorder is not None and t == t:
