@@ -1,0 +1,78 @@
+"""MAVProxy 1.8.75 (nobody here wrote it) against the vehicle's mission protocol: ``wp list``, ``wp load``.
+
+GIVEN ``duv run missions/hil_short_argo.toml --mavlink udpout:127.0.0.1:PORT --speed 5`` (armed, diving) and
+MAVProxy headless with its ``wp`` module, repeating ``wp list`` every 3 s and ``wp load FILE`` (our waypoint
+file of missions/shallow_yo.toml, ``duv mission export --format waypoints``) every 8 s, THEN MAVProxy first
+downloads the mission flying (3 items), its upload is ACCEPTED and staged (the vehicle is armed and
+submerged: it flies at the next surfacing), the next ``wp list`` downloads the staged plan, and the file
+MAVProxy saves of it (``way.txt``, written by pymavlink's mavwp) imports to the very legs of shallow_yo.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from firmware_py.mission import load_mission, mission_to_items, tidy_items
+from tests.helpers.mavproxy import free_udp_port, mavproxy_argv, stop, vehicle_messages
+from tests.helpers.mission_compare import same
+from tools.mission_convert import load_plan_file, to_waypoints
+
+ROOT = Path(__file__).resolve().parents[1]
+
+pytestmark = [
+    pytest.mark.slow,
+    pytest.mark.skipif(importlib.util.find_spec("MAVProxy") is None, reason="MAVProxy not installed"),
+]
+
+
+def test_mavproxy_wp_list_and_wp_load_round_trip(tmp_path: Path) -> None:
+    new = load_mission(ROOT / "missions" / "shallow_yo.toml")
+    wpfile = tmp_path / "shallow.waypoints"
+    wpfile.write_text(to_waypoints(new), encoding="utf-8")
+    port = free_udp_port()
+    tlog = tmp_path / "mavproxy.tlog"
+    console = tmp_path / "mavproxy.out"
+    argv = mavproxy_argv(
+        port, tlog, tmp_path, "wp,misc", f"--cmd=repeat add 3 wp list;repeat add 8 wp load {wpfile}"
+    )
+    run = [
+        sys.executable, "-m", "tools", "run", str(ROOT / "missions" / "hil_short_argo.toml"),
+        "--out", str(tmp_path / "run"), "--quiet", "--mavlink", f"udpout:127.0.0.1:{port}", "--speed", "5",
+    ]  # fmt: skip
+    with open(console, "w") as fh:
+        gcs = subprocess.Popen(
+            argv, cwd=tmp_path, stdin=subprocess.DEVNULL, stdout=fh, stderr=subprocess.STDOUT
+        )
+        vehicle = subprocess.Popen(run, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        try:
+            deadline = time.monotonic() + 120.0
+            while time.monotonic() < deadline:
+                text = console.read_text()
+                if "staged for the surfacing" in text and "Saved 4 waypoints" in text:
+                    break
+                time.sleep(0.5)  # waiting on two real processes, not on simulated time
+        finally:
+            stop(vehicle)
+            stop(gcs)
+    text = console.read_text()
+    assert "Detected vehicle 1:1" in text, text[-2000:]
+    assert "Requesting 3 waypoints" in text, text[-3000:]  # the mission flying ...
+    assert text.index("Requesting 3 waypoints") < text.index("staged for the surfacing")  # ... before ours
+    assert "Got MISSION_ACK: TYPE_MISSION: ACCEPTED" in text
+    assert "accepted: staged for the surfacing" in text  # armed and submerged: staged, not swapped
+    seen = vehicle_messages(tlog)
+    assert any(a.type == 0 and a.mission_type == 0 for a in seen["MISSION_ACK"])
+    staged = [m for m in seen["MISSION_ITEM_INT"] if m.seq < 4]
+    want = tidy_items(mission_to_items(new))
+    for it in staged[-4:]:
+        w = want[it.seq]
+        assert (it.command, it.frame) == (w.command, w.frame)
+    # MAVProxy's own save of the downloaded plan imports to shallow_yo's legs
+    back = load_plan_file(tmp_path / "way.txt")
+    assert same(back.legs, new.legs, rel=1e-6) and back.limits == new.limits
