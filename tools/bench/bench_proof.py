@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import re
 import signal
@@ -53,6 +54,8 @@ DEFAULT_MISSION = "missions/argo_shallow.toml"
 ARM_DISARM = 400  # MAV_CMD_COMPONENT_ARM_DISARM
 MAV_MODE_FLAG_SAFETY_ARMED = 128
 MAV_RESULT_ACCEPTED = 0
+#: The longest the executable may take to put its first frame on the bus [s].
+STARTUP_S = 120.0
 ENABLE_FRAMES = ("BUOYANCY_CMD", "SHIFTER_CMD", "ROTATOR_CMD")
 DROP_FRAMES = ("DROP_WEIGHT_CMD", "SAFETY_DROP_WEIGHT_CMD")
 
@@ -150,13 +153,19 @@ def run_alone(mission: str, seconds: float, arm_every_s: float, out: Path) -> di
         *(sys.executable, "-m", "firmware_py", "--mission", mission, "--bus", f"slcan:{tty}@500000"),
         *("--mavlink", f"udpout:127.0.0.1:{port}", "--log-dir", str(out / "log")),
     ]
-    t0 = time.monotonic()
+    started = time.monotonic()
     with open(err_path, "w") as err:
         fw = subprocess.Popen(argv, cwd=ROOT, stderr=err, stdout=subprocess.DEVNULL)
-        next_arm = t0 + min(5.0, arm_every_s)
+        # the window starts at the executable's first frame on the bus (its start-up, imports on a loaded
+        # host, is not bench time), at most STARTUP_S after the start
+        t0 = started + STARTUP_S
+        next_arm = math.inf
         try:
             while time.monotonic() - t0 < seconds and fw.poll() is None:
                 msg = listener.recv(0.02)
+                if msg is not None and counts.frames == 0:
+                    t0 = time.monotonic()
+                    next_arm = t0 + min(5.0, arm_every_s)
                 while msg is not None:
                     counts.take(db, msg)
                     msg = listener.recv(0.0)
@@ -203,6 +212,7 @@ def run_alone(mission: str, seconds: float, arm_every_s: float, out: Path) -> di
         "mode": "alone",
         "command": " ".join(argv),
         "wall_s": round(wall, 1),
+        "startup_s": round(t0 - started, 1),
         "bus": asdict(counts),
         "actuator_enable_frames": enables,
         "drop_weight_cmds": drops,
@@ -332,7 +342,8 @@ def run_mixed(mission_path: str, how: str, check_s: float, arm_at_s: float, out:
         *("--mission", mission_path),
     ]
     check: dict[str, Any] = {"argv": check_argv}
-    state: dict[str, Any] = {"check_proc": None, "started_at_s": -1.0, "wall0": -1.0, "fast_from_s": -1.0}
+    state: dict[str, Any] = {"check_proc": None, "started_at_s": -1.0, "wall0": -1.0}
+    state.update(fast_from_s=-1.0, paced_wall_s=0.0)
     can_log = open(out / "can.log", "w")  # noqa: SIM115
     h = Harness(
         RunConfig(
@@ -374,6 +385,7 @@ def run_mixed(mission_path: str, how: str, check_s: float, arm_at_s: float, out:
                 time.sleep(delay)
         elif state["fast_from_s"] < 0:
             state["fast_from_s"] = t
+            state["paced_wall_s"] = time.monotonic() - state["wall0"] if state["wall0"] >= 0 else 0.0
 
     h.cfg.step_hooks.append(pace)
     t0 = time.monotonic()
@@ -440,6 +452,7 @@ def run_mixed(mission_path: str, how: str, check_s: float, arm_at_s: float, out:
         "wall_s": round(wall, 1),
         "adapter_errors": [dev.errors for dev, _, _ in adapters],
         "paced_until_sim_s": state["fast_from_s"],
+        "paced_wall_s": round(state["paced_wall_s"], 1),
         "can_check": check,
         "can_check_log": log_check,
         "ok": ok,
