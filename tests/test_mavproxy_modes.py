@@ -8,9 +8,10 @@ an ascent request (so the dive lasts until the next one), THEN MAVProxy's consol
 "Mode ARGO_DESCENT", "Mode ARGO_ASCENT" and SURFACE again (the operator's ascent ends there, not in SAFE),
 never ArduSub's ACRO / ALT_HOLD / GUIDED nor "Mode(n)" once the names are learnt; its ``mode NAME``
 commands carry our numbers (DO_SET_MODE p2 = 4 and 2) and the ascent is ACCEPTED; ``status`` prints
-DUV_MODE_DETAIL by name; it never says "fence breach". Without the module the same MAVProxy announces
-"Mode(1)" and prints no DUV_MODE_DETAIL (the second test; with the GEOFENCE health bit clear it says "fence
-breach", as the issue saw). Bounded at 60 s of wall time each.
+DUV_MODE_DETAIL by name; a 54-character STATUSTEXT (two chunks) shows whole; it never says "fence breach".
+Without the module the same MAVProxy announces "Mode(1)" and prints no DUV_MODE_DETAIL (the second test;
+with the GEOFENCE health bit clear it says "fence breach", as the issue saw). Bounded at 60 s of wall time
+each.
 """
 
 from __future__ import annotations
@@ -29,13 +30,15 @@ from firmware_py.flight import build_flight_software
 from firmware_py.mavlink_endpoint import MavlinkEndpoint
 from firmware_py.mission import load_mission
 from firmware_py.udp_link import UdpLink
-from protocol.enums import DuvMode
+from protocol.enums import DuvMode, Severity
 from tests.helpers.mavlink_bench import MISSION, feed_sensors
 from tests.helpers.mavproxy import free_udp_port, mavproxy_argv, stop, vehicle_messages
 
 ROOT = Path(__file__).resolve().parents[1]
 WALL_LIMIT_S = 60.0
 DO_SET_MODE = 176
+#: The text the issue saw cut at 50 characters (a current-estimate event's wording).
+LONG_TEXT = "current estimate 0.07863 m/s north, 0.0756132 m/s east"
 
 pytestmark = [
     pytest.mark.slow,  # an external ground-station process, up to WALL_LIMIT_S of wall time
@@ -98,6 +101,7 @@ def _run(tmp_path: Path, modules: str, extra: str, with_mission: bool) -> tuple[
                     if with_mission and not started and asked_up and "11 modes" in text:
                         started = True  # right after an ascent request: the dive lasts until the next one
                         assert fw.command_start_mission(t_s).name == "ACCEPTED"
+                        endpoint.statustext(Severity.NOTICE, LONG_TEXT)  # 2 chunks: MAVProxy joins them
                         depth = 20.0
                     if started and t_ascent < 0.0 and fw.mode is DuvMode.ARGO_ASCENT:
                         t_ascent = t_s
@@ -143,6 +147,7 @@ def test_mavproxy_with_our_module_names_and_sets_our_modes(tmp_path: Path) -> No
     acks = [(int(a.command), int(a.result)) for a in seen.get("COMMAND_ACK", [])]
     assert (DO_SET_MODE, 0) in acks and (DO_SET_MODE, 2) in acks  # the ascent ACCEPTED, the descent DENIED
     assert "DUV_MODE_DETAIL {" in text and "UNKNOWN_58" not in text  # our dialect, by name
+    assert f"AP: {LONG_TEXT}\n" in text  # the chunked STATUSTEXT, whole
     assert seen.get("AVAILABLE_MODES") and seen.get("CURRENT_MODE")
 
 
