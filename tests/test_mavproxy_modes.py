@@ -57,7 +57,8 @@ class _SpyLink:
     def recv(self) -> bytes | None:
         data = self.link.recv()
         if data is not None:
-            for m in pm.parse_bytes(self.mav, data):
+            msgs: list[Any] = pm.parse_bytes(self.mav, data)
+            for m in msgs:
                 if m.get_type() == "COMMAND_LONG" and m.command == DO_SET_MODE:
                     self.set_mode_targets.append(int(m.param2))
         return data
@@ -86,7 +87,7 @@ def _run(tmp_path: Path, modules: str, extra: str, with_mission: bool) -> tuple[
             cmd, cwd=tmp_path, env=env, stdin=subprocess.DEVNULL, stdout=out, stderr=subprocess.STDOUT
         )
         try:
-            endpoint = MavlinkEndpoint(fw, spy)  # type: ignore[arg-type]
+            endpoint = MavlinkEndpoint(fw, spy)
             fw.command_arm(0.0, force=True)  # the bench feeds no CTD: force past "CTD silent"
             deadline = time.monotonic() + WALL_LIMIT_S
             while time.monotonic() < deadline:

@@ -28,7 +28,7 @@ def _sent(bench: Bench, text: str) -> list[Any]:
     bench.endpoint.statustext(Severity.INFO, text)
     mav = common.MAVLink(None)
     mav.robust_parsing = True
-    out = []
+    out: list[Any] = []
     while (data := bench.ground_link.recv()) is not None:
         out.extend(m for m in mav.parse_buffer(data) or [] if m.get_type() == "STATUSTEXT")
     return out

@@ -61,7 +61,7 @@ class _Vehicle:
         return self.expected > 0 and len(self.names) >= self.expected
 
 
-class DuvModule(mp_module.MPModule):
+class DuvModule(mp_module.MPModule):  # type: ignore[misc]  # MAVProxy ships no type hints
     """Mode names from the standard-modes microservice, and the DUV dialect's messages by name."""
 
     def __init__(self, mpstate: Any) -> None:
