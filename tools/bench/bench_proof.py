@@ -113,6 +113,7 @@ class LinkSeen:
     arm_answers: dict[str, int] = field(default_factory=dict)
     prearm_texts: dict[str, int] = field(default_factory=dict)
     other_texts: dict[str, int] = field(default_factory=dict)
+    _chunks: dict[int, str] = field(default_factory=dict, repr=False)
 
     def take(self, msg: Any) -> None:
         kind = msg.get_type()
@@ -122,6 +123,12 @@ class LinkSeen:
                 self.armed_heartbeats += 1
         elif kind == "STATUSTEXT":
             text = str(msg.text).rstrip("\x00")
+            chunk_id = int(getattr(msg, "id", 0) or 0)
+            if chunk_id:  # MAVLink 2 chunks of a longer text: whole once a chunk is short of 50 characters
+                text = self._chunks.pop(chunk_id, "") + text
+                if len(str(msg.text).rstrip("\x00")) >= 50:
+                    self._chunks[chunk_id] = text
+                    return
             bucket = self.prearm_texts if text.startswith("PreArm:") else self.other_texts
             bucket[text] = bucket.get(text, 0) + 1
         elif kind == "COMMAND_ACK" and msg.command == ARM_DISARM:
@@ -216,7 +223,7 @@ def run_alone(mission: str, seconds: float, arm_every_s: float, out: Path) -> di
         "bus": asdict(counts),
         "actuator_enable_frames": enables,
         "drop_weight_cmds": drops,
-        "link": asdict(link),
+        "link": {k: v for k, v in asdict(link).items() if not k.startswith("_")},
         "adapter": {"to_host": dev.to_host, "to_bus": dev.to_bus, "errors": dev.errors},
         "firmware_exit": fw.returncode,
         "firmware_stderr_tail": stderr.splitlines()[-6:],
@@ -425,13 +432,21 @@ def run_mixed(mission_path: str, how: str, check_s: float, arm_at_s: float, out:
     log_argv += ["--seconds", f"{h.plant.t_s:.0f}", "--mission", mission_path]
     done = subprocess.run(log_argv, cwd=ROOT, env=env, capture_output=True, text=True, check=False)
     log_check = {"argv": log_argv, "exit": done.returncode, "output": done.stdout + done.stderr}
+    from hil.checks import evaluate_all
+
+    checks = evaluate_all(h.cfg.mission, h.trace, h.events, h.modes)
     modes = h.modes
     first: dict[str, Any] = {}
     for m in modes:
         first.setdefault(m["mode"], m.get("t_s", m.get("t")))
     stderr = (out / "firmware.stderr").read_text()
     arm_lines = [ln for ln in stderr.splitlines() if "arm" in ln.lower()]
-    ok = h.end_reason == "mission done, at the surface" and "ARGO_DESCENT" in first
+    ok = (
+        h.end_reason == "mission done, at the surface"
+        and "ARGO_DESCENT" in first
+        and "ACCEPTED" in arming.answer
+        and all(c["ok"] for c in checks.values())
+    )
     node_text = (out / "node.stderr").read_text()
     m_final = re.search(r"m_b (-?[0-9.]+) kg", node_text)
     return {
@@ -445,6 +460,7 @@ def run_mixed(mission_path: str, how: str, check_s: float, arm_at_s: float, out:
         "sim_end_s": round(h.plant.t_s, 1),
         "first_time_in_mode": first,
         "max_depth_m": round(float(max(h.trace.col("depth_m"))), 2),
+        "checks": {name: f"{'ok' if c['ok'] else 'FAIL'} {c.get('value')}" for name, c in checks.items()},
         "feedback_applied": h.plant_node.feedback_applied,
         "standin_final": m_final.group(0) if m_final else "",
         "firmware_arm_lines": arm_lines[-6:],
