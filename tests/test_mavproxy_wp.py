@@ -54,7 +54,7 @@ def test_mavproxy_wp_list_and_wp_load_round_trip(tmp_path: Path) -> None:
             deadline = time.monotonic() + 120.0
             while time.monotonic() < deadline:
                 text = console.read_text()
-                if "staged for the surfacing" in text and "Saved 4 waypoints" in text:
+                if "flies at the surfacing" in text and "Saved 4 waypoints" in text:
                     break
                 time.sleep(0.5)  # waiting on two real processes, not on simulated time
         finally:
@@ -63,9 +63,9 @@ def test_mavproxy_wp_list_and_wp_load_round_trip(tmp_path: Path) -> None:
     text = console.read_text()
     assert "Detected vehicle 1:1" in text, text[-2000:]
     assert "Requesting 3 waypoints" in text, text[-3000:]  # the mission flying ...
-    assert text.index("Requesting 3 waypoints") < text.index("staged for the surfacing")  # ... before ours
+    assert text.index("Requesting 3 waypoints") < text.index("flies at the surfacing")  # ... before ours
     assert "Got MISSION_ACK: TYPE_MISSION: ACCEPTED" in text
-    assert "accepted: staged for the surfacing" in text  # armed and submerged: staged, not swapped
+    assert "accepted: flies at the surfacing" in text  # armed and submerged: staged, not swapped
     seen = vehicle_messages(tlog)
     assert any(a.type == 0 and a.mission_type == 0 for a in seen["MISSION_ACK"])
     staged = [m for m in seen["MISSION_ITEM_INT"] if m.seq < 4]

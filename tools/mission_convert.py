@@ -186,10 +186,14 @@ def items_from_plan(doc: Any, source: str) -> tuple[tuple[MissionItem, ...], str
         if not isinstance(p, list) or len(p) != 7:
             raise ConfigError(source, f"{f}.params", "must be a list of 7 numbers (null for NaN)")
         out.append(_item(source, f, raw.get("command"), raw.get("frame"), p))
-    duv = doc.get("duv") if isinstance(doc.get("duv"), dict) else {}
-    name = duv.get("name") if isinstance(duv.get("name"), str) else Path(source).stem
-    desc = duv.get("description") if isinstance(duv.get("description"), str) else ""
-    return tuple(out), name, desc
+    raw_duv = doc.get("duv")
+    duv: dict[str, Any] = raw_duv if isinstance(raw_duv, dict) else {}
+    name, desc = duv.get("name"), duv.get("description")
+    return (
+        tuple(out),
+        name if isinstance(name, str) else Path(source).stem,
+        desc if isinstance(desc, str) else "",
+    )
 
 
 def items_from_waypoints(text: str, source: str) -> tuple[MissionItem, ...]:

@@ -443,7 +443,7 @@ class MissionProtocol:
         now = fw.stage_mission(t_s, mission, mid)
         self._text(
             int(Severity.INFO),
-            f"Mission {mid:08x} accepted: {'flying' if now else 'staged for the surfacing'}",
+            f"Mission {mid:08x} {'accepted: flying' if now else 'staged: flies at the surfacing'}",
         )
         return R_ACCEPTED
 
