@@ -89,7 +89,7 @@ def test_heartbeat_carries_mode_as_custom_mode() -> None:
     msg = _roundtrip(data)
     assert msg.get_type() == "HEARTBEAT"
     assert DuvMode(msg.custom_mode) is DuvMode.GLIDE_DOWN
-    assert msg.get_srcSystem() == pm.DUV_SYSTEM_ID_DEFAULT and msg.type == 12
+    assert msg.get_srcSystem() == pm.DUV_SYSTEM_ID_DEFAULT and msg.type == 0  # MAV_TYPE_GENERIC
 
 
 _f32 = st.floats(width=32, allow_nan=False, allow_infinity=False)
