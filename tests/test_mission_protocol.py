@@ -270,3 +270,22 @@ def test_the_same_plan_uploaded_again_restarts_nothing() -> None:
     tr = _transfer(bench, items)
     assert tr.result == MOD.MAV_MISSION_ACCEPTED and any("already on board" in t for t in tr.texts)
     assert bench.fw.staged_mission_id == 0 and bench.fw.missions_swapped == before
+
+
+def test_idle_service_and_the_staging_check_allocate_nothing() -> None:
+    """The per-call path with nothing due (no upload, no state due) and the core's per-tick staging check."""
+    import tracemalloc
+
+    bench = _bench(armed=True)
+    mp = bench.endpoint.missions
+    mp.service(bench.t_s)
+    t = bench.t_s + 0.01
+    tracemalloc.start()
+    before = tracemalloc.take_snapshot()
+    for k in range(2000):
+        mp.service(t + k * 1e-6)  # within one STATE_PERIOD_S: nothing due
+    after = tracemalloc.take_snapshot()
+    tracemalloc.stop()
+    blocks = sum(d.count_diff for d in after.compare_to(before, "filename"))
+    assert abs(blocks) <= 5, blocks  # as tests/test_navigation.py: nothing kept per call
+    assert not bench.fw._staged_pending  # the core's check is one attribute read per tick when idle

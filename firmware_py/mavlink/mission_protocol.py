@@ -174,7 +174,9 @@ class MissionProtocol:
         self._up_finished_type = TYPE_MISSION
         self._up_finished_result = R_ACCEPTED
         self._last_leg = fw.sequencer.leg_index
-        self._last_ids = (-1, -1, -1)
+        self._last_mid = -1  # the ids last reported (-1: nothing yet)
+        self._last_sid = -1
+        self._last_fid = -1
         self._t_state_s = -math.inf
 
     # ------------------------------------------------------------------ per service call
@@ -198,12 +200,14 @@ class MissionProtocol:
                 if self._last_leg < len(seqs):
                     self._mav.send(self._mav.mission_item_reached_encode(seqs[self._last_leg]))
             self._last_leg = leg
-        ids = (fw.mission_id, fw.staged_mission_id, self.fence_id)
-        if ids != self._last_ids:
-            if ids[0] != self._last_ids[0] and self._last_ids[0] >= 0:
-                self._text(int(Severity.NOTICE), f"Mission {fw.mission_id:08x} running")
+        mid = fw.mission_id
+        if mid != self._last_mid or fw.staged_mission_id != self._last_sid or self.fence_id != self._last_fid:
+            if mid != self._last_mid and self._last_mid >= 0:
+                self._text(int(Severity.NOTICE), f"Mission {mid:08x} running")
                 self._last_leg = fw.sequencer.leg_index
-            self._last_ids = ids
+            self._last_mid = mid
+            self._last_sid = fw.staged_mission_id
+            self._last_fid = self.fence_id
             self._prune()
             self.send_state(t_s)
         elif t_s - self._t_state_s >= STATE_PERIOD_S:
