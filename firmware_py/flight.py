@@ -674,7 +674,10 @@ class FlightSoftware:
         if mode is M.ABORT:  # the controller is not trusted: full buoyancy, vertical
             r.m_b_dot = -act.ACT_MB_RATE
         # rate limits, then integrate into range-limited targets (targets go on the bus)
-        r.m_b_dot = _clamp(r.m_b_dot, -act.ACT_MB_RATE, act.ACT_MB_RATE)
+        # the vertical law may ask for the valve's rate (heavier) and the pump's shallow rate (lighter)
+        up = act.ACT_MB_BLEED if act.ACT_MB_BLEED > act.ACT_MB_RATE else act.ACT_MB_RATE
+        down = act.ACT_MB_PUMP0 if act.ACT_MB_PUMP0 > act.ACT_MB_RATE else act.ACT_MB_RATE
+        r.m_b_dot = _clamp(r.m_b_dot, -down, up)
         r.r_mrx_dot = _clamp(r.r_mrx_dot, -act.ACT_RMX_RATE, act.ACT_RMX_RATE)
         r.gamma_dot = _clamp(r.gamma_dot, -act.ACT_GAM_RATE, act.ACT_GAM_RATE)
         tg.m_b_kg = _clamp(tg.m_b_kg + r.m_b_dot * dt, act.ACT_MB_MIN_KG, act.ACT_MB_MAX_KG)
@@ -815,6 +818,8 @@ def control_limits(act: ActParams) -> ActuatorLimits:
         r_mrx_tau_s=act.ACT_RMX_TAU_S,
         gamma_tau_s=act.ACT_GAM_TAU_S,
         m_b_tau_s=act.ACT_MB_TAU_S,
+        m_b_bleed_rate_max_kgps=act.ACT_MB_BLEED,
+        m_b_pump0_rate_kgps=act.ACT_MB_PUMP0,
     )
 
 

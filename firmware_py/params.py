@@ -360,6 +360,26 @@ SCHEMAS: dict[str, tuple[ParamDef, ...]] = {
             "Ballast lag time constant (the glide law's lead inverts it)",
             reboot=True,
         ),
+        _p(
+            "ACT_MB_BLEED",
+            float,
+            1.0e-2,
+            1e-5,
+            0.1,
+            "kg/s",
+            "Ballast rate limit heavier (valve: 10 mL/s; the vertical law)",
+            reboot=True,
+        ),
+        _p(
+            "ACT_MB_PUMP0",
+            float,
+            4.5e-3,
+            1e-5,
+            0.1,
+            "kg/s",
+            "Ballast rate lighter at 0 m (pump: 5 mL/s; the vertical law)",
+            reboot=True,
+        ),
     ),
     "LOG": (
         _p(
@@ -446,6 +466,8 @@ class ActParams:
     ACT_RMX_TAU_S: float
     ACT_GAM_TAU_S: float
     ACT_MB_TAU_S: float
+    ACT_MB_BLEED: float
+    ACT_MB_PUMP0: float
 
 
 @dataclass(frozen=True)

@@ -14,7 +14,7 @@ from firmware_py.control.types import NavState, Setpoint
 from firmware_py.mission import parse_mission
 from firmware_py.modes import ModeEvent
 from firmware_py.params import MisParams, ParamStore
-from firmware_py.sequencer import FLAG_PARKED, Sequencer
+from firmware_py.sequencer import COAST_DONE_M, COAST_K0_BOTTOM, COAST_K_MAX, COAST_LEARN, FLAG_PARKED, Sequencer
 from protocol.enums import DuvMode
 from userinput.errors import ConfigError
 
@@ -115,12 +115,72 @@ def test_the_glide_inflects_ahead_of_the_bottom_by_the_depth_the_ballast_swap_co
     lead = seq.inflection_lead_m(nav)
     # 2/3 w T, T = (K_D0 u^2 / (g sin 45 deg)) / 1.5 g/s ~ 287 s: ~54 m
     assert 45.0 < lead < 60.0
+    # The sequencer inflects that far ahead scaled by the share of it the hull really coasts (the prior
+    # before any turn was learnt: docs/control.md, "Band edges"); 1 m either side of that point.
+    lead *= seq.coast_k_bottom
+    assert seq.coast_k_bottom == COAST_K0_BOTTOM
     nav.depth_m = 650.0 - 2.0 - lead - 1.0
     seq.update(100.0, M.GLIDE_DOWN, nav)
     assert seq.event == -1
     nav.depth_m += 2.0
     seq.update(100.1, M.GLIDE_DOWN, nav)
     assert seq.event == int(ModeEvent.INFLECT) and seq.target == int(M.GLIDE_UP)
+
+
+def _turn_at_the_bottom(seq: Sequencer, nav: NavState, coast_m: float, t0: float) -> float:
+    """Fly a glide down to its inflection, then the coast past it (``coast_m`` deeper) and back up."""
+    nav.theta = math.radians(-30.0)
+    nav.u = 0.35
+    nav.depth_rate_mps = 0.17
+    k = seq.coast_k_bottom
+    raw = seq.inflection_lead_m(nav)
+    nav.depth_m = 650.0 - 20.0 - k * raw  # well above the turn point: no event
+    seq.update(t0, M.GLIDE_DOWN, nav)
+    assert seq.event == -1
+    t = t0
+    while seq.event == -1:  # descend 0.1 m a tick until the sequencer asks for the inflection
+        t += 0.1
+        nav.depth_m += 0.1
+        seq.update(t, M.GLIDE_DOWN, nav)
+    assert seq.event == int(ModeEvent.INFLECT)
+    d0 = nav.depth_m
+    seq.event = -1
+    # the hull coasts on (the glide law's ballast swap) while the pitch turns, then climbs
+    steps = round(coast_m / 0.1)
+    for _ in range(steps):
+        t += 0.1
+        nav.depth_m += 0.1
+        seq.update(t, M.GLIDE_UP, nav)
+    nav.theta = math.radians(25.0)
+    nav.depth_rate_mps = -0.15
+    for _ in range(round((COAST_DONE_M + 1.0) / 0.1)):
+        t += 0.1
+        nav.depth_m -= 0.1
+        seq.update(t, M.GLIDE_UP, nav)
+    return d0
+
+
+def test_the_bottom_turn_learns_the_share_of_the_lead_the_hull_coasts() -> None:
+    """A turn that coasts 1.2 of the modelled lead moves the share by COAST_LEARN towards 1.2 (and 0.5 down)."""
+    seq = _seq({"target_depth_m": 450.0, "end": "depth"})
+    seq.next_leg(10.0)
+    nav = NavState()
+    k0 = seq.coast_k_bottom
+    nav.theta = math.radians(-30.0)
+    nav.u = 0.35
+    nav.depth_rate_mps = 0.17
+    raw = seq.inflection_lead_m(nav)
+    assert raw > 10.0  # long enough to learn from
+    _turn_at_the_bottom(seq, nav, 1.2 * raw, 100.0)
+    expected = k0 + COAST_LEARN * (1.2 - k0)
+    assert seq.coast_k_bottom == pytest.approx(expected, abs=0.02)
+    # a turn that coasts only half the lead pulls it back down (the next inflection comes later)
+    k1 = seq.coast_k_bottom
+    _turn_at_the_bottom(seq, nav, 0.5 * raw, 2000.0)
+    assert seq.coast_k_bottom == pytest.approx(k1 + COAST_LEARN * (0.5 - k1), abs=0.02)
+    # and an absurd coast (a stalled turn) is bounded
+    _turn_at_the_bottom(seq, nav, 5.0 * raw, 4000.0)
+    assert seq.coast_k_bottom <= COAST_K_MAX
 
 
 def test_no_inflection_straight_back_after_one_at_the_top_of_a_shallow_band() -> None:

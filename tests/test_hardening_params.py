@@ -55,6 +55,17 @@ def _act(name: str) -> Callable[[FlightSoftware], float]:
     return probe
 
 
+def _ctl_limit(field: str) -> Callable[[FlightSoftware], float]:
+    # the controllers take these at build time (reboot-required): the vertical law's limits, and the glide
+    # law's must agree
+    def probe(fw: FlightSoftware) -> float:
+        v = float(getattr(fw.vertical.limits, field))  # type: ignore[attr-defined]
+        assert float(getattr(fw.glide.limits, field)) == v  # type: ignore[attr-defined]
+        return v
+
+    return probe
+
+
 def _persist(fault: Fault) -> Callable[[FlightSoftware], float]:
     return lambda fw: float(fw.failsafes.persist[_ROW[fault]])
 
@@ -120,6 +131,12 @@ PROBES: dict[str, Callable[[FlightSoftware], float]] = {
     "ACT_GAM_GLIDE": _act("ACT_GAM_GLIDE"),
     "ACT_GAM_MAX_RAD": _act("ACT_GAM_MAX_RAD"),
     "ACT_GAM_RATE": _act("ACT_GAM_RATE"),
+    # the actuators' lags and the vertical law's heavier/lighter rates: in force in the controllers' limits
+    "ACT_RMX_TAU_S": _ctl_limit("r_mrx_tau_s"),
+    "ACT_GAM_TAU_S": _ctl_limit("gamma_tau_s"),
+    "ACT_MB_TAU_S": _ctl_limit("m_b_tau_s"),
+    "ACT_MB_BLEED": _ctl_limit("m_b_bleed_rate_max_kgps"),
+    "ACT_MB_PUMP0": _ctl_limit("m_b_pump0_rate_kgps"),
     "LOG_FSYNC_S": _fsync,
     "LOG_CTD": _log_ctd,
 }

@@ -105,8 +105,8 @@ class VerticalGains:
     gamma_k_1_s: float = 1.0  # gamma rate = k * wrap(pi - gamma)
     mass_pos_k_1_s: float = 0.2  # mass rate = k * (park position - position)
     rate_kp_kg_s_per_m: float = 2.0  # ballast per m/s of depth-rate error
-    rate_ki_kg_per_m: float = 0.02
-    ballast_k_1_s: float = 0.05  # ballast rate = k * (ballast command - ballast)
+    rate_ki_kg_per_m: float = 0.06
+    ballast_k_1_s: float = 0.1  # ballast rate = k * (ballast command - ballast)
     r_mrx_nose_down_m: float = 0.171  # mass park position for a nose-down hang (theta_d < 0)
     r_mrx_nose_up_m: float = -0.21  # ... for a nose-up hang (theta_d > 0)
 

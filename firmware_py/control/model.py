@@ -144,6 +144,13 @@ class ActuatorLimits:
     m_b_min_kg: float = -1.5
     m_b_max_kg: float = 1.5
     m_b_rate_max_kgps: float = 1.0e-3
+    #: The ballast's rate limit when it gets heavier [kg/s] (the valve lets the sea push the oil back in,
+    #: much faster than the pump pushes it out; 0: m_b_rate_max_kgps). Only the vertical law uses it: the
+    #: glide laws' filters and the inflection look-ahead stay on the symmetric pump rate.
+    m_b_bleed_rate_max_kgps: float = 0.0
+    #: The pump's rate at the surface [kg/s] (0: m_b_rate_max_kgps at every depth): the vertical law's
+    #: lighter rate falls linearly from it at 0 m to m_b_rate_max_kgps at PUMP_RATED_DEPTH_M.
+    m_b_pump0_rate_kgps: float = 0.0
     #: First-order time constants of the actuators' approach to their targets [s] (0: none). The glide law
     #: inverts them with a lead (docs/control.md, "Actuator dynamics"); the vehicle's ACT_*_TAU_S.
     r_mrx_tau_s: float = 0.0
@@ -163,5 +170,7 @@ class ActuatorLimits:
             _require(src, hi, getattr(self, hi) > getattr(self, lo), f"must be > {lo}", getattr(self, hi))
         for name in ("r_mrx_rate_max_mps", "gamma_rate_max_rad_s", "m_b_rate_max_kgps"):
             _require(src, name, getattr(self, name) > 0.0, "must be > 0", getattr(self, name))
+        for name in ("m_b_bleed_rate_max_kgps", "m_b_pump0_rate_kgps"):
+            _require(src, name, getattr(self, name) >= 0.0, "must be >= 0", getattr(self, name))
         for name in ("r_mrx_tau_s", "gamma_tau_s", "m_b_tau_s"):
             _require(src, name, 0.0 <= getattr(self, name) <= 100.0, "in [0, 100] s", getattr(self, name))

@@ -23,6 +23,15 @@ from .types import ActuatorRates, NavState, Setpoint
 SETTLED_ERR_MPS = 0.02
 #: ... and the PI's integral is the hull's offset once it has been held this long [s].
 SETTLED_S = 120.0
+#: The heavier ballast rate is the valve's while the hull, this far ahead at its present acceleration [s], ...
+PREDICT_S = 60.0
+#: ... is short of half the target depth rate; the acceleration is low-passed with this time constant [s].
+ACC_TAU_S = 3.0
+VALVE_SHARE = 0.7
+#: The depth at which the pump delivers its rated rate (ACT_MB_RATE: 4500 dbar) [m].
+PUMP_RATED_DEPTH_M = 4400.0
+#: The PI integrates (learns the offset) only while the depth-rate error is below this [m/s].
+INTEGRATE_ERR_MPS = 0.1
 
 
 class VerticalController:
@@ -36,6 +45,8 @@ class VerticalController:
         self.limits = limits if limits is not None else ActuatorLimits()
         self.rate = PidTerm(gains.rate_kp_kg_s_per_m, gains.rate_ki_kg_per_m, 0.0)
         self._settled_s = 0.0
+        self._w_prev = math.nan
+        self._acc = 0.0
 
     def drag_ballast_kg(self, depth_rate_mps: float) -> float:
         """Ballast whose weight balances the axial drag at this depth rate (+ heavy when descending)."""
@@ -59,6 +70,8 @@ class VerticalController:
         """Bumpless: the ballast command starts at the present ballast."""
         self.rate.preset(nav.m_b_kg - self.drag_ballast_kg(nav.depth_rate_mps))
         self._settled_s = 0.0
+        self._w_prev = math.nan
+        self._acc = 0.0
 
     def step(self, nav: NavState, sp: Setpoint, dt_s: float, out: ActuatorRates) -> None:
         """One control step: write saturated (r_mrx_dot, gamma_dot, m_b_dot) into ``out``."""
@@ -83,24 +96,44 @@ class VerticalController:
             dt_s,
         )
         w_d = -sp.u_d * math.sin(sp.theta_d)
+        if self._w_prev == self._w_prev and dt_s > 0.0:  # the depth rate's rate, low-passed (ACC_TAU_S)
+            a = (nav.depth_rate_mps - self._w_prev) / dt_s
+            self._acc += dt_s / (ACC_TAU_S + dt_s) * (a - self._acc)
+        self._w_prev = nav.depth_rate_mps
         e = w_d - nav.depth_rate_mps
         pid = self.rate.output(e, 0.0)
         m_cmd = self.drag_ballast_kg(w_d) + pid
         m_sat = clamp(m_cmd, lim.m_b_min_kg, lim.m_b_max_kg)
-        u3 = limit_rate(
-            g.ballast_k_1_s * (m_sat - nav.m_b_kg),
-            nav.m_b_kg,
-            lim.m_b_min_kg,
-            lim.m_b_max_kg,
-            lim.m_b_rate_max_kgps,
-            dt_s,
-        )
-        # Anti-windup: the ballast pump is slow (rate-limited), so freeze on rate saturation too.
-        r_max = lim.m_b_rate_max_kgps * (1.0 - 1e-9)
-        self.rate.integrate(
-            e, dt_s, m_cmd >= lim.m_b_max_kg or u3 >= r_max, m_cmd <= lim.m_b_min_kg or u3 <= -r_max
-        )
-        held = abs(e) < SETTLED_ERR_MPS and -r_max < u3 < r_max
+        raw = g.ballast_k_1_s * (m_sat - nav.m_b_kg)
+        # Heavier is the valve (sea pressure pushes the oil back in), lighter the pump: a light hull's first
+        # descent is bounded by how fast ballast can be taken on, and at the pump's rate a 0.3 kg offset alone
+        # costs 200 s (docs/control.md, "The first descent of an off-ballast hull").
+        bleed = lim.m_b_bleed_rate_max_kgps
+        pump = lim.m_b_rate_max_kgps
+        p0 = lim.m_b_pump0_rate_kgps
+        if p0 > pump:  # the pump is faster against a lower sea pressure (rated at PUMP_RATED_DEPTH_M)
+            frac = nav.depth_m / PUMP_RATED_DEPTH_M
+            frac = 0.0 if frac < 0.0 else (1.0 if frac > 1.0 else frac)
+            pump = p0 + (pump - p0) * frac
+        # The valve's rate only while the hull, extrapolated PREDICT_S ahead at its present acceleration, is
+        # still short of half the target depth rate (a light hull sitting at the surface): once the ballast
+        # already moves it, taking on more at the valve's rate than the pump can give back overshoots (a heavy
+        # hull's first descent went 126 m deep at 300 s instead of 106 with the valve's rate until 0.2 m/s).
+        w_pred = nav.depth_rate_mps + PREDICT_S * self._acc
+        rated = lim.m_b_rate_max_kgps
+        up_max = bleed if bleed > rated and w_d * w_pred < VALVE_SHARE * w_d * w_d else rated
+        u3 = limit_rate(raw, nav.m_b_kg, lim.m_b_min_kg, lim.m_b_max_kg, up_max if raw > 0.0 else pump, dt_s)
+        # Anti-windup: the ballast engine is slow (rate-limited), so freeze on rate saturation too.
+        r_up = up_max * (1.0 - 1e-9)
+        r_max = pump * (1.0 - 1e-9)
+        # ... and only near the target depth rate: while the hull still accelerates from rest (a first
+        # descent) the error is the hull's inertia, not an offset, and integrating it wound up ~0.45 kg in
+        # 25 s (a heavy hull then overshot to 0.54 m/s). Within the band the integral is the offset estimate.
+        if -INTEGRATE_ERR_MPS < e < INTEGRATE_ERR_MPS:
+            self.rate.integrate(
+                e, dt_s, m_cmd >= lim.m_b_max_kg or u3 >= r_up, m_cmd <= lim.m_b_min_kg or u3 <= -r_max
+            )
+        held = abs(e) < SETTLED_ERR_MPS and -r_max < u3 < r_up
         self._settled_s = self._settled_s + dt_s if held else 0.0
         if not (math.isfinite(u1) and math.isfinite(u2) and math.isfinite(u3)):
             u1 = u2 = u3 = 0.0
