@@ -204,20 +204,39 @@ def test_clear_all_disarmed_clears_armed_is_denied() -> None:
 
 
 def test_set_current_at_the_surface_and_item_reached() -> None:
-    bench = _bench(armed=True)
+    bench = _bench(armed=False)
     g = bench.ground
-    items = mission_to_items(bench.fw.mission)  # type: ignore[arg-type]
+    cc = load_mission(MISSION.parent / "current_crossing.toml")  # argo, surface 120 s, argo, surface, ...
+    items = mission_to_items(cc)
+    assert _transfer(bench, items).result == MOD.MAV_MISSION_ACCEPTED
     g.send(g.mav.mission_set_current_encode(1, 1, 3))  # not running: refused with a reason
     assert any("SET_CURRENT" in m.text for m in g.of("STATUSTEXT", bench.run(0.2)))
-    assert not bench.fw.sequencer.started
+    bench.fw.command_arm(bench.t_s, force=True)
     bench.ground.command(MOD.MAV_CMD_MISSION_START, 0, 0)
-    bench.run(0.2)
-    bench.fw.command_set_mode(bench.t_s, DuvMode.ARGO_ASCENT)  # come back up between legs
-    msgs = bench.run(2.0)
-    assert bench.mode() is DuvMode.SURFACE or bench.mode() is DuvMode.SAFE
-    reached = g.of("MISSION_ITEM_REACHED", msgs)
-    assert reached == [] or reached[0].seq == 1  # leg 0's item
-    assert len(items) > 3
+    bench.run(1.0)
+    assert bench.mode() is DuvMode.ARGO_DESCENT
+    bench.depth_m = 101.0  # at the profile depth (once the depth filter follows): up again
+    bench.run(6.0)
+    assert bench.mode() is DuvMode.ARGO_ASCENT
+    bench.depth_m = 0.3
+    msgs: list[Any] = []
+    for _ in range(300):
+        msgs += bench.step()
+        if bench.mode() is DuvMode.SURFACE:
+            break
+    msgs += bench.run(1.0)
+    assert bench.mode() is DuvMode.SURFACE and bench.fw.sequencer.leg_index == 1  # the surface leg
+    assert [m.seq for m in g.of("MISSION_ITEM_REACHED", msgs)] == [1]  # leg 0's item
+    seqs = [i for i, it in enumerate(items) if it.command in (31101, 31102, 31103)]
+    g.send(g.mav.mission_set_current_encode(1, 1, seqs[3]))  # jump to leg 3 (the second surface leg)
+    msgs = bench.run(0.3)
+    assert bench.fw.sequencer.leg_index == 3 and bench.mode() is DuvMode.SURFACE
+    assert any("leg 3 next" in m.text for m in g.of("STATUSTEXT", msgs))
+    g.send(g.mav.mission_set_current_encode(1, 1, 999))  # no such item: refused, nothing moves
+    msgs = bench.run(0.3)
+    assert (
+        any("no such item" in m.text for m in g.of("STATUSTEXT", msgs)) and bench.fw.sequencer.leg_index == 3
+    )
 
 
 def test_fence_items_are_stored_and_served() -> None:
