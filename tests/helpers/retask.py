@@ -51,13 +51,12 @@ def retask(
     import tools.gcs.linkmodel as lm
 
     saved = (lm.CONTROL_MSG_IDS, lm.IDEMPOTENT_MSG_IDS)
-    if not priority:
-        lm.CONTROL_MSG_IDS = frozenset()
-        lm.IDEMPOTENT_MSG_IDS = saved[1] - saved[0]
+    if not priority:  # the module's constants, swapped for this call only
+        lm.__dict__.update(CONTROL_MSG_IDS=frozenset(), IDEMPOTENT_MSG_IDS=saved[1] - saved[0])
     try:
         return _retask(seed, loss, dive_s, max_s)
     finally:
-        lm.CONTROL_MSG_IDS, lm.IDEMPOTENT_MSG_IDS = saved
+        lm.__dict__.update(CONTROL_MSG_IDS=saved[0], IDEMPOTENT_MSG_IDS=saved[1])
 
 
 def _retask(seed: int, loss: float, dive_s: float, max_s: float) -> Retask:
