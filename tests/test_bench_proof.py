@@ -31,7 +31,8 @@ MISSION = str(ROOT / "missions" / "argo_shallow.toml")
 
 def test_a_bad_bus_leaves_no_onboard_log_behind(tmp_path: Path) -> None:
     log_dir = tmp_path / "log"
-    cfg = FswConfig(mission=MISSION, bus=parse_spec("slcan:/dev/nonexistent-duv@500000"), log_dir=str(log_dir))
+    bus = parse_spec("slcan:/dev/nonexistent-duv@500000")
+    cfg = FswConfig(mission=MISSION, bus=bus, log_dir=str(log_dir))
     with pytest.raises(ConfigError, match=r"--bus slcan:/dev/nonexistent-duv@500000: cannot open"):
         run(cfg)
     assert not (log_dir / "onboard.log").exists()
