@@ -14,7 +14,14 @@ from firmware_py.control.types import NavState, Setpoint
 from firmware_py.mission import parse_mission
 from firmware_py.modes import ModeEvent
 from firmware_py.params import MisParams, ParamStore
-from firmware_py.sequencer import COAST_DONE_M, COAST_K0_BOTTOM, COAST_K_MAX, COAST_LEARN, FLAG_PARKED, Sequencer
+from firmware_py.sequencer import (
+    COAST_DONE_M,
+    COAST_K0_BOTTOM,
+    COAST_K_MAX,
+    COAST_LEARN,
+    FLAG_PARKED,
+    Sequencer,
+)
 from protocol.enums import DuvMode
 from userinput.errors import ConfigError
 
@@ -161,7 +168,7 @@ def _turn_at_the_bottom(seq: Sequencer, nav: NavState, coast_m: float, t0: float
 
 
 def test_the_bottom_turn_learns_the_share_of_the_lead_the_hull_coasts() -> None:
-    """A turn that coasts 1.2 of the modelled lead moves the share by COAST_LEARN towards 1.2 (and 0.5 down)."""
+    """A turn coasting 1.2 of the modelled lead moves the share by COAST_LEARN towards 1.2 (0.5: down)."""
     seq = _seq({"target_depth_m": 450.0, "end": "depth"})
     seq.next_leg(10.0)
     nav = NavState()

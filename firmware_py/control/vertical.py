@@ -30,8 +30,10 @@ ACC_TAU_S = 3.0
 VALVE_SHARE = 0.7
 #: The depth at which the pump delivers its rated rate (ACT_MB_RATE: 4500 dbar) [m].
 PUMP_RATED_DEPTH_M = 4400.0
-#: The PI integrates (learns the offset) only while the depth-rate error is below this [m/s].
+#: The PI integrates (learns the offset) while the depth-rate error is below this [m/s] ...
 INTEGRATE_ERR_MPS = 0.1
+#: ... or while the error is not closing by at least this acceleration [m/s^2].
+CLOSING_ACC_MPS2 = 0.001
 
 
 class VerticalController:
@@ -126,10 +128,12 @@ class VerticalController:
         # Anti-windup: the ballast engine is slow (rate-limited), so freeze on rate saturation too.
         r_up = up_max * (1.0 - 1e-9)
         r_max = pump * (1.0 - 1e-9)
-        # ... and only near the target depth rate: while the hull still accelerates from rest (a first
-        # descent) the error is the hull's inertia, not an offset, and integrating it wound up ~0.45 kg in
-        # 25 s (a heavy hull then overshot to 0.54 m/s). Within the band the integral is the offset estimate.
-        if -INTEGRATE_ERR_MPS < e < INTEGRATE_ERR_MPS:
+        # ... and not while a large error is closing on its own: while the hull still accelerates from rest
+        # (a first descent) the error is the hull's inertia, not an offset, and integrating it wound up
+        # ~0.45 kg in 25 s (a heavy hull then overshot to 0.54 m/s). Near the target, or with an error that
+        # stands still (an offset the proportional term alone cannot hold), the integral learns the offset.
+        closing = e * self._acc > CLOSING_ACC_MPS2 * abs(e)
+        if (-INTEGRATE_ERR_MPS < e < INTEGRATE_ERR_MPS) or not closing:
             self.rate.integrate(
                 e, dt_s, m_cmd >= lim.m_b_max_kg or u3 >= r_up, m_cmd <= lim.m_b_min_kg or u3 <= -r_max
             )
