@@ -128,6 +128,9 @@ def test_autopilot_version_answers_with_truthful_capabilities(bench: Bench, how:
         assert not av.capabilities & getattr(dev, f"MAV_PROTOCOL_CAPABILITY_{absent}")
     mission_int = int(dev.MAV_PROTOCOL_CAPABILITY_MISSION_INT)
     assert bool(av.capabilities & mission_int) == any(b == mission_int for b, _ in PROTOCOL_CAPABILITIES)
+    if av.capabilities & mission_int:  # claimed: a ground station's MISSION_REQUEST_LIST gets its count
+        bench.ground.send(bench.ground.mav.mission_request_list_encode(1, 1, 0))
+        assert _of("MISSION_COUNT", DevGround().decode(bench, bench.step()))
 
 
 def test_capabilities_request_with_a_bad_param_is_denied(bench: Bench) -> None:

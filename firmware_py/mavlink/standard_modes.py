@@ -42,6 +42,14 @@ PROTOCOL_CAPABILITIES: Final[tuple[tuple[int, str], ...]] = (
     (int(_mod.MAV_PROTOCOL_CAPABILITY_COMMAND_INT), "COMMAND_INT is handled like COMMAND_LONG"),
     (int(_mod.MAV_PROTOCOL_CAPABILITY_PARAM_ENCODE_C_CAST), "integer parameters go as their float value"),
     (int(_mod.MAV_PROTOCOL_CAPABILITY_FLIGHT_TERMINATION), "MAV_CMD_DO_FLIGHTTERMINATION: abort"),
+    (
+        int(_mod.MAV_PROTOCOL_CAPABILITY_MISSION_INT),
+        "the mission protocol with MISSION_ITEM_INT (mission_protocol.py)",
+    ),
+    (
+        int(_mod.MAV_PROTOCOL_CAPABILITY_MISSION_FENCE),
+        "fence items up- and downloaded (MAV_MISSION_TYPE_FENCE)",
+    ),
 )
 
 
