@@ -87,3 +87,70 @@ class ActuatorLead:
         x = self.x + a * (rate - self.x)
         self.x = x
         return x + self._gain * (rate - x)
+
+
+class ActuatorLagMonitor:
+    """In-flight estimate of an actuator's lag from its target and its reported position (issue 30).
+
+    The design assumes ``x' = (target - x) / tau`` while the actuator is off its rate limit. Each step with a
+    clear lag (``|target - x|`` above ``floor``) and a reported rate well inside the limit adds to a
+    recursive least-squares fit of ``tau`` in ``target - x = tau x'`` with forgetting time ``window_s``.
+    :attr:`exceeded` is set once the fit has seen enough motion (``min_excitation``) and the estimate is above
+    ``tau_design (1 + margin)``: the lead was designed for a faster actuator, and the pitch loop's margin is
+    the nominal one only up to about twice the design lag (docs/control.md, "Actuator dynamics"). Floats only:
+    nothing is allocated per step. Not yet wired into the flight software (no event): a check to build on.
+    """
+
+    __slots__ = (
+        "_den",
+        "_floor",
+        "_margin",
+        "_min_exc",
+        "_num",
+        "_rate_max",
+        "_tau_d",
+        "_window",
+        "_x_prev",
+        "exceeded",
+        "tau_s",
+    )
+
+    def __init__(
+        self,
+        tau_design_s: float,
+        rate_max: float,
+        floor: float,
+        margin: float = 0.5,
+        window_s: float = 600.0,
+        min_excitation: float = 0.0,
+    ) -> None:
+        self._tau_d = tau_design_s
+        self._rate_max = rate_max
+        self._floor = floor
+        self._margin = margin
+        self._window = window_s
+        self._min_exc = min_excitation if min_excitation > 0.0 else 100.0 * rate_max * rate_max
+        self._num = 0.0
+        self._den = 0.0
+        self._x_prev = float("nan")
+        #: The estimated lag [s] (NaN until the fit has seen enough motion).
+        self.tau_s = float("nan")
+        #: True once the estimate exceeds the design's lag by the margin.
+        self.exceeded = False
+
+    def step(self, target: float, position: float, dt_s: float) -> None:
+        """Feed one step's target (sent) and reported position."""
+        xp = self._x_prev
+        self._x_prev = position
+        if xp != xp or dt_s <= 0.0:  # no previous position yet (NaN)
+            return
+        rate = (position - xp) / dt_s
+        err = target - position
+        if abs(err) < self._floor or abs(rate) > 0.8 * self._rate_max:
+            return  # no lag to see, or rate-limited (the lag model does not hold there)
+        f = 1.0 - dt_s / self._window
+        self._num = f * self._num + err * rate * dt_s
+        self._den = f * self._den + rate * rate * dt_s
+        if self._den >= self._min_exc * dt_s and self._den > 0.0:
+            self.tau_s = self._num / self._den
+            self.exceeded = self.tau_s > self._tau_d * (1.0 + self._margin)
