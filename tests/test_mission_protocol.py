@@ -14,6 +14,8 @@ import random
 from typing import Any
 
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from firmware_py.mavlink.mission_protocol import ITEM_RETRIES, ITEM_TIMEOUT_S, STATE_PERIOD_S, fence_problem
 from firmware_py.mission import (
@@ -308,3 +310,44 @@ def test_idle_service_and_the_staging_check_allocate_nothing() -> None:
     blocks = sum(d.count_diff for d in after.compare_to(before, "filename"))
     assert abs(blocks) <= 5, blocks  # as tests/test_navigation.py: nothing kept per call
     assert not bench.fw._staged_pending  # the core's check is one attribute read per tick when idle
+
+
+_F32 = st.one_of(st.floats(width=32), st.sampled_from([0.0, 1.0, 50.0, -30.0, 0.35]))
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    st.lists(
+        st.tuples(
+            st.sampled_from([31100, 31101, 31102, 31103, 31104, 31105, 16, 0, 31999]),
+            st.sampled_from([0, 2, 5, 7]),
+            _F32,
+            _F32,
+            _F32,
+            _F32,
+            st.integers(-(2**31), 2**31 - 1),
+            st.integers(-(2**31), 2**31 - 1),
+            _F32,
+        ),
+        min_size=1,
+        max_size=8,
+    )
+)
+def test_any_uploaded_items_never_raise_and_fly_only_when_valid(raw: list[tuple[Any, ...]]) -> None:
+    from firmware_py.mission import mission_from_items, tidy_items
+    from userinput.errors import ConfigError
+
+    bench = _bench(armed=False)
+    before = bench.fw.mission_id
+    items = tuple(MissionItem(*r) for r in raw)
+    tr = _transfer(bench, items, max_s=30.0)
+    try:
+        mission_from_items(tidy_items(items), "x")
+        valid = True
+    except ConfigError:
+        valid = False
+    assert tr.result == (MOD.MAV_MISSION_ACCEPTED if valid else tr.result)
+    if valid:
+        assert bench.fw.mission_id == mission_id_of(items)
+    else:
+        assert tr.result != MOD.MAV_MISSION_ACCEPTED and bench.fw.mission_id == before
