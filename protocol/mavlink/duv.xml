@@ -5,7 +5,7 @@
   Everything a common.xml message already carries goes in that message (see docs/protocol_mavlink.md);
   this file holds only what none fits. Regenerate the Python module with `duv mavlink regen`.
 
-  Message id range: 58000 - 58099 (only 58000 - 58005 used). Why it is safe:
+  Message id range: 58000 - 58099 (58000 - 58005 and 58010 used). Why it is safe:
     - no dialect bundled with pymavlink 2.4.50 uses an id in 53000 - 59999 (a test scans them all);
       42000 - 42999 (the range examples often suggest) is taken by icarous.xml, which ardupilotmega.xml
       and all.xml include, so a ground station built from all.xml would mis-decode it;
