@@ -351,3 +351,42 @@ def test_any_uploaded_items_never_raise_and_fly_only_when_valid(raw: list[tuple[
         assert bench.fw.mission_id == mission_id_of(items)
     else:
         assert tr.result != MOD.MAV_MISSION_ACCEPTED and bench.fw.mission_id == before
+
+
+def test_duv_gcs_mission_download_and_upload(tmp_path: Any, capsys: Any) -> None:
+    import argparse
+
+    from firmware_py.mavlink_endpoint import MavlinkEndpoint
+    from firmware_py.udp_link import memory_link_pair
+    from tests.helpers.mavlink_bench import feed_sensors, paper_flight_software
+    from tools.cli.gcs_cmd import run_mission
+    from tools.gcs import Client, GroundStation
+    from tools.mission_convert import load_plan_file
+
+    fw = paper_flight_software()
+    veh, gnd = memory_link_pair()
+    ep = MavlinkEndpoint(fw, veh)
+    t = [0.0]
+
+    def step() -> None:
+        t[0] = round(t[0] + 0.1, 6)
+        feed_sensors(fw, t[0])
+        fw.tick(t[0])
+        ep.service(t[0])
+
+    client = Client(GroundStation(gnd), clock=lambda: t[0], pump=step)
+    for _ in range(10):
+        step()
+    out = tmp_path / "dl.plan"
+    args = argparse.Namespace(mission_action="download", file=str(out), timeout=3.0)
+    assert run_mission(args, client) == 0
+    assert same(load_plan_file(out).legs, fw.mission.legs, rel=1e-6)  # type: ignore[union-attr]
+    up = argparse.Namespace(mission_action="upload", file=str(SHALLOW), timeout=3.0)
+    assert run_mission(up, client) == 0 and "ACCEPTED" in capsys.readouterr().out
+    assert fw.mission_id == mission_id_of(mission_to_items(load_mission(SHALLOW)))  # disarmed: at once
+    bad = tmp_path / "bad.toml"
+    bad.write_text(SHALLOW.read_text().replace("bottom_m = 700.0", "bottom_m = 7000.0"))
+    from userinput.errors import ConfigError
+
+    with pytest.raises(ConfigError, match="bottom_m"):  # bad input is found before the link (exit 2)
+        run_mission(argparse.Namespace(mission_action="upload", file=str(bad), timeout=3.0), client)
