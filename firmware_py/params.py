@@ -200,6 +200,15 @@ SCHEMAS: dict[str, tuple[ParamDef, ...]] = {
         ),
         _p("FS_BATT_MIN_V", float, 22.0, 0.0, 60.0, "V", "Battery voltage below this: surface"),
         _p("FS_BATT_MIN_WH", float, 200.0, 0.0, 10000.0, "Wh", "Remaining energy below this: surface"),
+        _p(
+            "FS_ARM_LOAD_W",
+            float,
+            5.0,
+            0.0,
+            500.0,
+            "W",
+            "Mean mission load for the pre-arm battery need (FS_BATT_MIN_WH + this x duration)",
+        ),
         _p("FS_ROLL_MAX_DEG", float, 60.0, 10.0, 180.0, "deg", "|roll| beyond this in glide modes: surface"),
     ),
     "MIS": (
@@ -351,6 +360,26 @@ SCHEMAS: dict[str, tuple[ParamDef, ...]] = {
             "Ballast lag time constant (the glide law's lead inverts it)",
             reboot=True,
         ),
+        _p(
+            "ACT_MB_BLEED",
+            float,
+            1.0e-2,
+            1e-5,
+            0.1,
+            "kg/s",
+            "Ballast rate limit heavier (valve: 10 mL/s; the vertical law)",
+            reboot=True,
+        ),
+        _p(
+            "ACT_MB_PUMP0",
+            float,
+            4.5e-3,
+            1e-5,
+            0.1,
+            "kg/s",
+            "Ballast rate lighter at 0 m (pump: 5 mL/s; the vertical law)",
+            reboot=True,
+        ),
     ),
     "LOG": (
         _p(
@@ -404,6 +433,7 @@ class FsParams:
     FS_ACT_STALL_S: float
     FS_BATT_MIN_V: float
     FS_BATT_MIN_WH: float
+    FS_ARM_LOAD_W: float
     FS_ROLL_MAX_DEG: float
 
 
@@ -436,6 +466,8 @@ class ActParams:
     ACT_RMX_TAU_S: float
     ACT_GAM_TAU_S: float
     ACT_MB_TAU_S: float
+    ACT_MB_BLEED: float
+    ACT_MB_PUMP0: float
 
 
 @dataclass(frozen=True)
