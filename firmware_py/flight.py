@@ -489,7 +489,9 @@ class FlightSoftware:
         elif action is Action.RECOVER:
             seq.recover(t)  # a fault: the mission is abandoned, it ends in SAFE
         elif action is Action.OPERATOR and dst is M.ARGO_ASCENT:
-            seq.recall(t)  # the operator calling the vehicle up: abandoned, it ends in SURFACE (docs/firmware.md)
+            seq.recall(
+                t
+            )  # the operator calling the vehicle up: abandoned, it ends in SURFACE (docs/firmware.md)
         elif action is Action.DROP_WEIGHT:
             seq.recover(t)
             self.targets.release_drop_weight = True

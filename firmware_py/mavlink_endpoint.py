@@ -523,12 +523,12 @@ class MavlinkEndpoint:
 
     # ------------------------------------------------------------------ event-driven messages
     def statustext(self, severity: Severity | int, text: str) -> None:
-        """Send ``text`` now: one STATUSTEXT up to 50 characters, else chunks (MAVLink 2 ``id``/``chunk_seq``).
+        """Send ``text`` now: one STATUSTEXT up to 50 characters, else chunks (MAVLink 2 id, chunk_seq).
 
-        A text of up to :data:`STATUSTEXT_MAX_CHARS` goes as one message with ``id`` 0 ("the only chunk", as
-        the spec says). A longer one goes in 50-character chunks sharing a non-zero ``id``, ``chunk_seq`` 0, 1,
-        ...; the last chunk is shorter than 50 (NUL-terminated on the wire), so a text of an exact multiple of
-        50 characters ends with an empty chunk. Cut at :data:`STATUSTEXT_MAX_CHUNKS` chunks.
+        A text of up to :data:`STATUSTEXT_MAX_CHARS` goes as one message with ``id`` 0 ("the only chunk",
+        as the spec says). A longer one goes in 50-character chunks sharing a non-zero ``id``, ``chunk_seq``
+        0, 1, ...; the last chunk is shorter than 50 (NUL-terminated on the wire), so a text of an exact
+        multiple of 50 characters ends with an empty chunk. Cut at :data:`STATUSTEXT_MAX_CHUNKS` chunks.
         """
         raw = text.encode("ascii", "replace")
         sev = int(severity)

@@ -956,7 +956,8 @@ def items_to_dict(
             raise ConfigError(
                 source,
                 f + ".command",
-                f"unknown mission command {c} (DUV items {CMD_MISSION_LIMITS}-{CMD_HEADING}, NAV_WAYPOINT 16)",
+                f"unknown mission command {c} "
+                f"(DUV items {CMD_MISSION_LIMITS}-{CMD_HEADING}, NAV_WAYPOINT 16)",
             )
     doc["leg"] = legs
     return doc
