@@ -7,6 +7,8 @@ A fleet file (TOML) lists the vehicles::
     max_duration_s = 604800.0      # optional: cut every vehicle's run here
     [rates]                        # optional: MAVLink stream rates [Hz] (StreamRates fields)
     attitude_hz = 0.1
+    [ocean.eddy]                   # optional: the one ocean every vehicle flies in (a mission's [ocean]
+    radius_m = 20000.0             # tables, sim/variation.py OCEAN_SCHEMA; written to the run's ocean.json)
     [[vehicle]]
     system_id = 1                  # MAVLink system id (1..255, unique)
     name = "DUV1"
@@ -26,8 +28,8 @@ from __future__ import annotations
 import math
 import re
 import sys
-from collections.abc import Callable, Sequence
-from dataclasses import asdict, dataclass
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -38,8 +40,10 @@ from firmware_py.mission import load_mission
 from firmware_py.onboard_log import RecordType, read_records
 from hil.geodesy import xy_from_latlon
 from hil.harness import Harness, RunConfig
+from sim.ocean_config import OceanConfig
 from sim.plant import InitialCondition
 from sim.sensors import SensorConfig
+from sim.variation import Variation, validate_ocean
 from userinput.errors import ConfigError
 from userinput.keys import unknown_key
 from userinput.toml_file import read_toml
@@ -66,7 +70,7 @@ _CTD_FMT = ("%d", "%.1f", "%.2f", "%.2f", "%.7f", "%.7f", "%.3f", "%.5f", "%.6f"
 #: Vehicle names become Rerun entity paths (/fleet/<name>/...) and file names.
 _NAME = re.compile(r"[A-Za-z0-9_-]{1,32}")
 _VEHICLE_KEYS = ("system_id", "name", "mission", "lat_deg", "lon_deg")
-_TOP_KEYS = ("name", "description", "seed", "max_duration_s", "rates", "vehicle")
+_TOP_KEYS = ("name", "description", "seed", "max_duration_s", "rates", "ocean", "vehicle")
 #: MAVLink stream rates of a fleet run unless the fleet file says otherwise: a week at the bench defaults
 #: (about 12 messages a second) would be a 300 MB telemetry log per vehicle; CTD samples always go, each one.
 FLEET_RATES = StreamRates(
@@ -106,6 +110,12 @@ class FleetConfig:
     rates: StreamRates = FLEET_RATES
     origin_lat_deg: float = SensorConfig().gps_origin_lat_deg
     origin_lon_deg: float = SensorConfig().gps_origin_lon_deg
+    #: The fleet file's ``[ocean]`` tables (validated; only the keys it sets): one ocean for every vehicle.
+    ocean: Mapping[str, Mapping[str, float | bool | str]] = field(default_factory=dict)
+
+    def ocean_config(self) -> OceanConfig:
+        """The ocean every vehicle flies in and ``duv fields`` scores against (the seed places it)."""
+        return Variation(plant={}, ocean=self.ocean).ocean_config()
 
     def start_xy_m(self, v: FleetVehicle) -> tuple[float, float]:
         """The vehicle's start position north/east of the GPS origin [m] (local tangent plane)."""
@@ -161,6 +171,7 @@ def load_fleet(path: str) -> FleetConfig:
     if not isinstance(raw_rates, dict):
         raise ConfigError(path, "rates", "must be a table of stream rates [Hz]")
     rates = StreamRates.from_mapping({**asdict(FLEET_RATES), **raw_rates}, f"{path} [rates]")
+    ocean = validate_ocean(data["ocean"], path, "ocean.") if "ocean" in data else {}
     raw = data.get("vehicle")
     if not isinstance(raw, list) or not raw:
         raise ConfigError(path, "vehicle", "must list at least one [[vehicle]]")
@@ -191,10 +202,16 @@ def load_fleet(path: str) -> FleetConfig:
             str((base / v["mission"]).resolve()) if not Path(v["mission"]).is_absolute() else v["mission"]
         )
         load_mission(mission_path)  # validate now: one clear error before anything runs
+        if "ocean" in read_toml(mission_path):
+            # the vehicles share one ocean (and duv fields scores one truth): it is the fleet's to set
+            raise ConfigError(
+                mission_path, "ocean", f"a fleet's vehicles share one ocean: set it in {path} [ocean]"
+            )
         lat = _number(path, f"{f}.lat_deg", v["lat_deg"], -80.0, 80.0, "deg")
         lon = _number(path, f"{f}.lon_deg", v["lon_deg"], -180.0, 360.0, "deg")
         vehicles.append(FleetVehicle(sid, v["name"], mission_path, lat, lon))
-    cfg = FleetConfig(name, seed, tuple(vehicles), max_dur, path, rates)
+    cfg = FleetConfig(name, seed, tuple(vehicles), max_dur, path, rates, ocean=ocean)
+    cfg.ocean_config()  # the combination is checked too (OceanConfig's own ranges)
     for v in vehicles:
         x, y = cfg.start_xy_m(v)
         if math.hypot(x, y) > 500_000.0:
@@ -244,9 +261,10 @@ def vehicle_harness(
             progress=None if quiet else progress,
             step_hooks=list(step_hooks),
             bus=bus,
+            variation=Variation(plant={}, ocean=cfg.ocean),
         )
     )
-    # the ocean is shared (cfg.seed); the sensor noise is the vehicle's own
+    # the ocean is shared (cfg.seed, cfg.ocean); the sensor noise is the vehicle's own
     h.sensors = type(h.sensors)(seed=cfg.seed + v.system_id)
     h.plant.sensors = h.sensors
     h.plant_node.sensors = h.sensors

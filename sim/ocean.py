@@ -2,7 +2,8 @@
 
 Frames: x north, y east, z down (depth, m); t is simulated time [s]. The field is
 
-- a background profile T(z), S(z) shaped like the South China Sea (:mod:`sim.ocean_profiles`);
+- a background profile T(z), S(z) shaped like the South China Sea (default) or another stratification
+  (``OceanConfig.profile``; :mod:`sim.ocean_profiles`);
 - displaced vertically by eta(x, y, z, t) [m, down positive]: a drifting Gaussian mesoscale eddy (warm eddies
   push the isotherms down) plus two internal-wave components, so that T(x, y, z, t) = T_bg(z - eta) and
   S likewise (water keeps its T-S signature and is carried to the pressure at z);
@@ -84,7 +85,7 @@ class Ocean:
         cfg = config if config is not None else OceanConfig()
         self.config = cfg
         self.seed = seed
-        tab = DepthTables(cfg.max_depth_m, cfg.table_step_m, cfg.longitude_deg, cfg.latitude_deg)
+        tab = DepthTables(cfg.max_depth_m, cfg.table_step_m, cfg.longitude_deg, cfg.latitude_deg, cfg.profile)
         self.tables = tab
         z = tab.z_np
 
@@ -100,8 +101,12 @@ class Ocean:
         sign = 1.0 if warm else -1.0
 
         # Eddy: centre (x0 + vx t, y0 + vy t); Gaussian exp(-r^2 / (2 R^2)).
+        # (the draws above happen either way: a given centre leaves the waves' seeded directions as they are)
         self._ex0 = place_r * math.cos(place_a)
         self._ey0 = place_r * math.sin(place_a)
+        if cfg.eddy_north_m is not None and cfg.eddy_east_m is not None:
+            self._ex0 = float(cfg.eddy_north_m)
+            self._ey0 = float(cfg.eddy_east_m)
         self._evx = cfg.eddy_drift_speed_mps * math.cos(drift_a)
         self._evy = cfg.eddy_drift_speed_mps * math.sin(drift_a)
         self._inv_2r2 = 1.0 / (2.0 * cfg.eddy_radius_m**2)

@@ -8,15 +8,20 @@ naming the field and its range.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
-from dataclasses import dataclass, fields
+import json
+from collections.abc import Mapping, Sequence
+from dataclasses import asdict, dataclass, fields
+from pathlib import Path
 from typing import Any
 
 from userinput.errors import ConfigError
 
 _SOURCE = "OceanConfig"
 _POLARITIES = ("warm", "cold", "random")
-_PROFILES = ("south_china_sea",)
+#: The stratifications (sim.ocean_profiles.PROFILES; repeated here so this module imports no gsw/scipy).
+_PROFILES = ("south_china_sea", "sargasso_sea")
+#: The file a run directory keeps its ocean in (written by ``duv fleet``, read by ``duv fields``).
+OCEAN_JSON = "ocean.json"
 
 
 def _check(name: str, value: float, lo: float, hi: float, unit: str) -> None:
@@ -51,6 +56,9 @@ class OceanConfig:
     eddy_displacement_m: float = 20.0  # isotherm displacement at the centre, at the structure's peak
     eddy_decay_depth_m: float = 800.0  # e-folding depth of the eddy's vertical structure
     eddy_placement_radius_m: float = 60_000.0  # initial centre uniform in a disc of this radius (seeded)
+    # the initial centre given instead (x north, y east of the origin) [m]; None: placed by the seed
+    eddy_north_m: float | None = None
+    eddy_east_m: float | None = None
     eddy_drift_speed_mps: float = 0.07  # drift direction is seeded
     eddy_surface_temperature_anomaly_c: float = 0.5  # mixed-layer anomaly at the centre (sign of polarity)
     eddy_surface_salinity_anomaly_psu: float = 0.05
@@ -91,6 +99,13 @@ class OceanConfig:
         _check("eddy_displacement_m", self.eddy_displacement_m, 0.0, 100.0, "m")
         _check("eddy_decay_depth_m", self.eddy_decay_depth_m, 50.0, 10_000.0, "m")
         _check("eddy_placement_radius_m", self.eddy_placement_radius_m, 0.0, 1_000_000.0, "m")
+        if (self.eddy_north_m is None) != (self.eddy_east_m is None):
+            missing = "eddy_east_m" if self.eddy_east_m is None else "eddy_north_m"
+            raise ConfigError(_SOURCE, missing, "must be given with the other eddy centre coordinate")
+        for name in ("eddy_north_m", "eddy_east_m"):
+            value = getattr(self, name)
+            if value is not None:
+                _check(name, value, -1_000_000.0, 1_000_000.0, "m")
         _check("eddy_drift_speed_mps", self.eddy_drift_speed_mps, 0.0, 1.0, "m/s")
         # The fast path linearises in the surface anomaly: larger anomalies would exceed its error budget.
         _check(
@@ -121,3 +136,36 @@ class OceanConfig:
             return cls(**dict(data))
         except ConfigError as err:
             raise ConfigError(source, err.field, err.allowed) from None
+
+    def as_dict(self) -> dict[str, Any]:
+        """Every field by name (JSON-ready): what a run directory's ``ocean.json`` holds."""
+        return asdict(self)
+
+
+def write_ocean_json(path: Path, config: OceanConfig, seed: int) -> None:
+    """Write the ocean a run flew in (its seed and every :class:`OceanConfig` field) to ``path``."""
+    path.write_text(json.dumps({"seed": seed, "config": config.as_dict()}, indent=2) + "\n")
+
+
+def load_run_ocean(run_dir: Path | str | Sequence[Path | str]) -> OceanConfig:
+    """The ocean a run directory was flown in: its ``ocean.json``, else the default ocean.
+
+    Runs made before ``ocean.json`` existed flew the default ocean (a fleet ignored ``[ocean]`` then), so the
+    default is the right truth for them. Data files (not a directory) have no ocean: the default is returned
+    and the caller scores no truth for them anyway.
+    """
+    if not isinstance(run_dir, (str, Path)):
+        dirs = [Path(p) for p in run_dir if Path(p).is_dir()]
+        if len(dirs) != 1:
+            return OceanConfig()
+        run_dir = dirs[0]
+    path = Path(run_dir) / OCEAN_JSON
+    if not path.is_file():
+        return OceanConfig()
+    try:
+        doc = json.loads(path.read_text())
+    except (OSError, ValueError) as exc:
+        raise ConfigError(str(path), "-", f"must be JSON written by duv fleet ({exc})"[:200]) from None
+    if not isinstance(doc, dict) or not isinstance(doc.get("config"), dict):
+        raise ConfigError(str(path), "config", "must be a table of OceanConfig fields")
+    return OceanConfig.from_mapping(doc["config"], str(path))

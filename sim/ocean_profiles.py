@@ -1,4 +1,4 @@
-"""Background ocean profiles (South China Sea shape) and the depth tables the fast ocean path reads.
+"""Background ocean profiles (stratifications) and the depth tables the fast ocean path reads.
 
 The background is analytic in depth only; :class:`DepthTables` evaluates it once, with TEOS-10 (``gsw``), on
 a uniform depth grid, together with the partial derivatives the fast path needs to linearise density and
@@ -11,12 +11,25 @@ Shapes (chosen to resemble South China Sea climatology near 18 N, 116 E; see doc
   300 m) and a slow decay to ~2.2 deg C at 3500 m and ~2.0 deg C at 6000 m;
 - practical salinity: ~33.55 at the surface, a subsurface maximum ~34.6 near 150 m, an intermediate minimum
   ~34.39 near 450 m, and 34.62 below ~1000 m.
+
+A second stratification, ``sargasso_sea`` (subtropical North Atlantic near Bermuda), is read from knots in
+``sim/data/stratification_sargasso_sea.toml`` (the file says where its numbers come from) and interpolated
+by a monotone cubic (PCHIP), so it has no kinks for the displacement to turn into steps.
 """
 
 from __future__ import annotations
 
+import tomllib
+from functools import lru_cache
+from pathlib import Path
+
 import gsw
 import numpy as np
+from scipy.interpolate import PchipInterpolator
+
+#: The stratifications :class:`DepthTables` knows (``OceanConfig.profile``); the first is the default.
+PROFILES = ("south_china_sea", "sargasso_sea")
+_DATA = Path(__file__).resolve().parent / "data"
 
 #: Temperature profile constants [deg C, m].
 T_SURFACE_C = 28.4
@@ -67,6 +80,31 @@ def background_salinity_psu(z_m: np.ndarray) -> np.ndarray:
     return s + S_MIN_ANOMALY_PSU * np.exp(-(((z - S_MIN_DEPTH_M) / S_MIN_WIDTH_M) ** 2))
 
 
+@lru_cache(maxsize=4)
+def _knots(profile: str) -> tuple[PchipInterpolator, PchipInterpolator]:
+    """The (temperature, salinity) interpolants of a stratification read from its knots file."""
+    with open(_DATA / f"stratification_{profile}.toml", "rb") as f:
+        data = tomllib.load(f)
+    z = np.asarray(data["depth_m"], dtype=float)
+    t = np.asarray(data["temperature_c"], dtype=float)
+    s = np.asarray(data["salinity_psu"], dtype=float)
+    return PchipInterpolator(z, t), PchipInterpolator(z, s)
+
+
+def profile_temperature_c(profile: str, z_m: np.ndarray) -> np.ndarray:
+    """Background in-situ temperature of stratification ``profile`` (one of :data:`PROFILES`)."""
+    if profile == PROFILES[0]:
+        return background_temperature_c(z_m)
+    return np.asarray(_knots(profile)[0](np.asarray(z_m, dtype=float)), dtype=float)
+
+
+def profile_salinity_psu(profile: str, z_m: np.ndarray) -> np.ndarray:
+    """Background practical salinity of stratification ``profile`` (one of :data:`PROFILES`)."""
+    if profile == PROFILES[0]:
+        return background_salinity_psu(z_m)
+    return np.asarray(_knots(profile)[1](np.asarray(z_m, dtype=float)), dtype=float)
+
+
 def teos10_state(
     temperature_c: np.ndarray,
     salinity_psu: np.ndarray,
@@ -101,11 +139,18 @@ class DepthTables:
     The numpy arrays (without the pad) are kept as ``*_np`` for vectorised use.
     """
 
-    def __init__(self, max_depth_m: float, dz_m: float, longitude_deg: float, latitude_deg: float) -> None:
+    def __init__(
+        self,
+        max_depth_m: float,
+        dz_m: float,
+        longitude_deg: float,
+        latitude_deg: float,
+        profile: str = PROFILES[0],
+    ) -> None:
         n = round(max_depth_m / dz_m) + 1
         z = np.arange(n, dtype=float) * dz_m
-        t = background_temperature_c(z)
-        s = background_salinity_psu(z)
+        t = profile_temperature_c(profile, z)
+        s = profile_salinity_psu(profile, z)
         p = np.asarray(gsw.p_from_z(-z, latitude_deg), dtype=float)
         lon, lat = longitude_deg, latitude_deg
 

@@ -81,7 +81,50 @@ OCEAN_SCHEMA: dict[str, dict[str, tuple[float, float, str, str]]] = {
         "currents": (0.0, 1.0, "bool", "the eddy's geostrophic swirl on"),
         "current_max_mps": (0.0, 3.0, "m/s", "peak swirl speed, at the radius"),
         "radius_m": (1_000.0, 500_000.0, "m", "e-folding radius"),
+        "displacement_m": (0.0, 100.0, "m", "isotherm displacement at the centre"),
+        "decay_depth_m": (50.0, 10_000.0, "m", "e-folding depth of the vertical structure"),
+        "drift_speed_mps": (0.0, 1.0, "m/s", "drift speed (direction seeded)"),
+        "north_m": (-1e6, 1e6, "m", "initial centre north of the origin (with east_m; default seeded)"),
+        "east_m": (-1e6, 1e6, "m", "initial centre east of the origin (with north_m)"),
+        "polarity": (0.0, 0.0, "choice", "warm, cold or random (seeded)"),
     },
+    "tide": {  # the internal tide (M2-like plane wave)
+        "amplitude_m": (0.0, 50.0, "m", "isotherm heave amplitude at the peak depth"),
+        "period_s": (600.0, 1e6, "s", "period (default M2, 44712 s)"),
+        "wavelength_m": (500.0, 1e6, "m", "wavelength (direction seeded)"),
+        "peak_depth_m": (10.0, 2_000.0, "m", "depth of the mode-1-like peak (both waves)"),
+    },
+    "wave": {  # the second, shorter internal wave
+        "amplitude_m": (0.0, 50.0, "m", "isotherm heave amplitude at the peak depth"),
+        "period_s": (600.0, 1e6, "s", "period (default 10800 s)"),
+        "wavelength_m": (500.0, 1e6, "m", "wavelength (direction seeded)"),
+    },
+    "stratification": {
+        "profile": (0.0, 0.0, "choice", "the background T(z), S(z): south_china_sea or sargasso_sea"),
+    },
+}
+#: The allowed values of the ``choice`` keys of :data:`OCEAN_SCHEMA`.
+OCEAN_CHOICES: dict[tuple[str, str], tuple[str, ...]] = {
+    ("eddy", "polarity"): ("warm", "cold", "random"),
+    ("stratification", "profile"): ("south_china_sea", "sargasso_sea"),
+}
+#: (table, key) of :data:`OCEAN_SCHEMA` -> the :class:`OceanConfig` field it sets (current and the eddy's
+#: swirl are mapped in :meth:`Variation.ocean_config` by hand: a uniform speed sets two fields).
+_OCEAN_FIELDS: dict[tuple[str, str], str] = {
+    ("eddy", "displacement_m"): "eddy_displacement_m",
+    ("eddy", "decay_depth_m"): "eddy_decay_depth_m",
+    ("eddy", "drift_speed_mps"): "eddy_drift_speed_mps",
+    ("eddy", "north_m"): "eddy_north_m",
+    ("eddy", "east_m"): "eddy_east_m",
+    ("eddy", "polarity"): "eddy_polarity",
+    ("tide", "amplitude_m"): "internal_wave_amplitude_m",
+    ("tide", "period_s"): "internal_wave_period_s",
+    ("tide", "wavelength_m"): "internal_wave_wavelength_m",
+    ("tide", "peak_depth_m"): "internal_wave_peak_depth_m",
+    ("wave", "amplitude_m"): "internal_wave2_amplitude_m",
+    ("wave", "period_s"): "internal_wave2_period_s",
+    ("wave", "wavelength_m"): "internal_wave2_wavelength_m",
+    ("stratification", "profile"): "profile",
 }
 
 
@@ -119,9 +162,10 @@ def validate_plant(raw: Any, source: str, prefix: str = "") -> dict[str, dict[st
     return out
 
 
-def validate_ocean(raw: Any, source: str, prefix: str = "") -> dict[str, dict[str, float | bool]]:
-    """Check an ocean document (``[current]``, ``[eddy]``); returns only the keys it sets."""
-    out: dict[str, dict[str, float | bool]] = {}
+def validate_ocean(raw: Any, source: str, prefix: str = "") -> dict[str, dict[str, float | bool | str]]:
+    """Check an ocean document (``[current]``, ``[eddy]``, ``[tide]``, ``[wave]``, ``[stratification]``);
+    returns only the keys it sets."""
+    out: dict[str, dict[str, float | bool | str]] = {}
     for table, values in _tables(raw, source, prefix, tuple(OCEAN_SCHEMA)).items():
         schema = OCEAN_SCHEMA[table]
         for key, v in values.items():
@@ -129,12 +173,21 @@ def validate_ocean(raw: Any, source: str, prefix: str = "") -> dict[str, dict[st
             if key not in schema:
                 raise unknown_key(source, field, str(key), schema)
             lo, hi, unit, _ = schema[key]
-            if unit == "bool":
+            if unit == "choice":
+                allowed = OCEAN_CHOICES[(table, key)]
+                if v not in allowed:
+                    raise ConfigError(source, field, f"must be one of {', '.join(allowed)} (got {v!r})"[:200])
+                out.setdefault(table, {})[key] = v
+            elif unit == "bool":
                 if not isinstance(v, bool):
                     raise ConfigError(source, field, f"must be true or false (got {v!r})"[:200])
                 out.setdefault(table, {})[key] = v
             else:
                 out.setdefault(table, {})[key] = _number(source, field, v, lo, hi, unit)
+    eddy = out.get("eddy", {})
+    if ("north_m" in eddy) != ("east_m" in eddy):
+        given, other = ("north_m", "east_m") if "north_m" in eddy else ("east_m", "north_m")
+        raise ConfigError(source, f"{prefix}eddy.{given}", f"must be given with eddy.{other} (the centre)")
     cur = out.get("current", {})
     if "speed_mps" in cur and ({"surface_mps", "deep_mps", "decay_depth_m"} & set(cur)):
         raise ConfigError(
@@ -156,7 +209,7 @@ class Variation:
     """A validated plant + ocean variation (only the keys that were set; the rest take their defaults)."""
 
     plant: Mapping[str, Mapping[str, float]]
-    ocean: Mapping[str, Mapping[str, float | bool]]
+    ocean: Mapping[str, Mapping[str, float | bool | str]]
 
     @classmethod
     def none(cls) -> Variation:
@@ -291,6 +344,9 @@ class Variation:
         ):
             if key in eddy:
                 changes[name] = eddy[key]
+        for (table, key), name in _OCEAN_FIELDS.items():
+            if key in self.ocean.get(table, {}):
+                changes[name] = self.ocean[table][key]
         return replace(cfg, **changes) if changes else cfg
 
 

@@ -45,6 +45,7 @@ from hil.fleet import (
 )
 from hil.geodesy import xy_from_latlon
 from hil.harness import Harness
+from sim.ocean_config import OCEAN_JSON, write_ocean_json
 from tools.engine import EngineSpec, dask_client
 from tools.gcs.blueprint import build_fleet_blueprint
 from tools.gcs.hub import FleetHub
@@ -415,6 +416,8 @@ def run_fleet(
         sim_max = max(r["summary"]["sim_time_s"] for r in results)
         meta["fleet_rtf"] = round(sim_max / meta["wall_time_s"], 1) if meta["wall_time_s"] > 0 else None
         (tmp / "fleet.json").write_text(json.dumps(meta, indent=2) + "\n")
+        # the ocean flown in, for duv fields to rebuild the same truth (sim.ocean_config.load_run_ocean)
+        write_ocean_json(tmp / OCEAN_JSON, cfg.ocean_config(), cfg.seed)
     return meta
 
 
@@ -473,6 +476,7 @@ def _ground_station(
         "name": cfg.name,
         "fleet_file": cfg.source,
         "seed": cfg.seed,
+        "ocean": cfg.ocean_config().as_dict(),
         "origin_lat_deg": cfg.origin_lat_deg,
         "origin_lon_deg": cfg.origin_lon_deg,
         "recording_id": gcs.recording_id,

@@ -20,6 +20,7 @@ BENCH_MODULES: tuple[str, ...] = (
     "tools.bench.vcan_bench",
     "tools.bench.gcs_bench",
     "tools.bench.fields_bench",
+    "tools.bench.fields_suite",
     "tools.bench.campaign_bench",
     "tools.bench.fuzz_bench",
     "tools.bench.realtime_bench",

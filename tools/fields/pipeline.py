@@ -14,6 +14,7 @@ import numpy as np
 
 from hil.fleet import position_error_summary
 from sim.ocean import Ocean
+from sim.ocean_config import load_run_ocean
 from tools.engine import EngineSpec, dask_client
 from tools.fields.archive_export import write_ngdac_profiles
 from tools.fields.derived import DERIVED_FROM, KRIGED, conductivity, grid_pressure_dbar
@@ -185,7 +186,7 @@ def run_fields(
             binned, shape, t_s, depth_m, estimator=CANDIDATES[estimator], runner=runner,
             latitude_deg=float(np.mean(samples.lat_deg)),
         )  # fmt: skip
-    truth = _truth(rec, meta)
+    truth = _truth(rec, meta, run_dir)
     metrics = _metrics(rec, binned, samples, meta, truth, cross_validation)
     metrics["estimator"] = {"name": estimator, "description": CANDIDATES[estimator].describe()}
     metrics["engine"] = engine.describe() if engine is not None else "in process (no Dask)"
@@ -247,11 +248,14 @@ def _surfaces(
     return out
 
 
-def _truth(rec: Reconstruction, meta: RunMeta) -> dict[str, np.ndarray] | None:
+def _truth(
+    rec: Reconstruction, meta: RunMeta, run_dir: Path | Sequence[Path]
+) -> dict[str, np.ndarray] | None:
     if meta.seed is None:
         return None
     x, y, z = rec.grid.points()
-    tr = Ocean(seed=meta.seed).truth_fields(x, y, z, rec.grid.t_s)
+    # the run's own ocean (ocean.json; the default for runs made before it existed), not the default's
+    tr = Ocean(load_run_ocean(run_dir), seed=meta.seed).truth_fields(x, y, z, rec.grid.t_s)
     shape = (rec.grid.nx, rec.grid.ny, rec.grid.nz)
     return {name: tr[name].reshape(shape) for name in VARIABLES}
 
