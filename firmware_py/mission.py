@@ -1,7 +1,8 @@
 """Missions: TOML files with a validated schema, loaded into frozen dataclasses.
 
 A mission is a list of legs (``[[leg]]`` with ``kind`` = ``"argo"``, ``"glide"`` or ``"surface"``),
-``[limits]``, ``[controller]`` and ``[[check]]`` entries that the HIL harness evaluates after a run. Times
+``[limits]``, ``[controller]`` and ``[[check]]`` entries that the HIL harness evaluates after a run (kept
+raw here: their vocabulary is the harness's, hil/check_spec.py validates them). Times
 (``until_t_s``, check times) are seconds since the mission start, because the paper's scenario (Eq. 63) is
 time-scheduled. Every angle in a file is in degrees (``_deg`` keys; the radians of the dataclasses are
 converted at the parse); the old ``_rad`` keys are still read for one release with a one-line deprecation
@@ -27,7 +28,6 @@ from pathlib import Path
 from typing import Any
 
 from firmware_py import wire_limits as wl
-from protocol.enums import DuvMode
 from userinput.errors import ConfigError
 from userinput.keys import nearest, unknown_key
 from userinput.toml_file import read_toml
@@ -137,22 +137,6 @@ class Limits:
 
 
 @dataclass(frozen=True)
-class Check:
-    """A post-run check for the HIL harness: ``metric`` with its parameters (``params`` as sorted pairs)."""
-
-    name: str
-    metric: str
-    params: tuple[tuple[str, float | str], ...]
-
-    def get(self, key: str, default: float | str | None = None) -> float | str | None:
-        """The value of one parameter (``default`` when absent)."""
-        for k, v in self.params:
-            if k == key:
-                return v
-        return default
-
-
-@dataclass(frozen=True)
 class Mission:
     """A validated mission."""
 
@@ -161,7 +145,9 @@ class Mission:
     legs: tuple[Leg, ...]
     limits: Limits
     controller: str
-    checks: tuple[Check, ...]
+    #: The raw ``[[check]]`` tables, as the file has them: the harness's, not the vehicle's (hil/check_spec.py
+    #: parses and validates them, naming ``source``); the flight software never reads them.
+    check_tables: tuple[Any, ...]
     description: str = ""
     #: ``[arming] at_start``: "auto" (arm once the pre-arm checks pass), "operator" (wait for the arm
     #: command), or None when the file does not say (the caller's default: the lockstep harness and
@@ -169,52 +155,6 @@ class Mission:
     arm_at_start: str | None = None
 
 
-# metric -> (required keys, optional keys); values are numbers except "text" and "mode"
-CHECK_METRICS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
-    "depth_at_time": (("t_s", "min_m", "max_m"), ()),
-    "pitch_settled": (("t_from_s", "t_to_s", "value_deg", "tol_deg"), ()),
-    # in degrees in the file; kept as value_rad / tol_rad in Check.params (hil/checks.py's unit)
-    "heading_reached": (("value_deg", "tol_deg"), ("t_from_s", "t_to_s")),
-    "max_depth_between": (("min_m", "max_m"), ("t_from_s", "t_to_s")),
-    "reaches_surface": ((), ("by_t_s", "depth_m")),
-    "min_speed_at_pitch": (("pitch_deg", "tol_deg", "min_mps"), ("t_from_s", "t_to_s")),
-    "argo_overshoot": (("target_m", "max_overshoot_m"), ()),
-    "event_seen": (("text",), ()),
-    "mode_seen": (("mode",), ()),
-    "final_mode": (("mode",), ()),
-    # statistics of a signal over a window (hil/checks.py names the signals); min and/or max bound them
-    "rms": (("signal",), ("window", "min", "max")),
-    "max_abs": (("signal",), ("window", "min", "max")),
-    "p95_abs": (("signal",), ("window", "min", "max")),
-    "mean": (("signal",), ("window", "min", "max")),
-    "fraction_above": (("signal", "threshold"), ("window", "min", "max")),
-    "minimum": (("signal",), ("window", "min", "max")),
-    "maximum": (("signal",), ("window", "min", "max")),
-    # counts over a window: mode changes, events whose text contains ``text``
-    "mode_changes": ((), ("window", "min", "max")),
-    "event_count": (("text",), ("window", "min", "max")),
-    "final_position": (("x_m", "y_m", "max_error_m"), ()),
-    # the closest the track came to a point (x north, y east) over the window: did the leg get there at all
-    "closest_approach": (("x_m", "y_m", "max_error_m"), ("window",)),
-}
-#: Metrics bounded by ``min``/``max`` (at least one of them is required).
-BOUNDED_METRICS = (
-    "rms",
-    "max_abs",
-    "p95_abs",
-    "mean",
-    "fraction_above",
-    "minimum",
-    "maximum",
-    "mode_changes",
-    "event_count",
-)
-_STRING_CHECK_KEYS = ("text", "mode", "signal")
-#: Keys of a check's ``window`` table: by leg (0-based, as ``leg[i]`` counts), by mode, or by mission time;
-#: then trimmed by ``skip_s`` from the start, ``end_skip_s`` from the end, cut to ``duration_s``.
-WINDOW_KEYS = ("leg", "mode", "occurrence", "t_from_s", "t_to_s", "skip_s", "end_skip_s", "duration_s")
-#: Unbounded check values (a signal statistic's limits, a position in the local frame).
-_FREE_CHECK_KEYS = ("min", "max", "threshold", "x_m", "y_m")
 CONTROLLER_KINDS = ("backstepping", "mimo", "pid")
 #: ``[arming] at_start`` values.
 ARM_AT_START = ("auto", "operator")
@@ -223,13 +163,15 @@ ARM_AT_START = ("auto", "operator")
 class _Table:
     """A TOML table being validated: typed getters that raise ConfigError naming the field path."""
 
-    def __init__(self, data: Any, source: str, path: str) -> None:
+    def __init__(self, data: Any, source: str, path: str, known: frozenset[str] | None = None) -> None:
         if not isinstance(data, dict):
             raise ConfigError(source, path, "must be a table")
         self.data: dict[str, Any] = data
         self.source = source
         self.path = path
         self.used: set[str] = set()
+        #: Keys never taken for a misspelling (:data:`KNOWN_KEYS`; hil/check_spec.py adds the checks').
+        self.known: frozenset[str] = _KNOWN_KEYS if known is None else known
 
     def field(self, key: str) -> str:
         return f"{self.path}.{key}" if self.path else key
@@ -239,7 +181,7 @@ class _Table:
 
     def missing(self, key: str, allowed: str) -> ConfigError:
         """The error for a required ``key`` that is absent: a misspelling of it named first, if any."""
-        strays = [k for k in self.data if k not in self.used and k != key and k not in _KNOWN_KEYS]
+        strays = [k for k in self.data if k not in self.used and k != key and k not in self.known]
         for k in strays:
             if nearest(k, (key,)) is not None:
                 return ConfigError(self.source, self.field(k), f"unknown key; did you mean '{key}'?")
@@ -301,7 +243,7 @@ class _Table:
         self.used.add(key)
         if key not in self.data:
             return None
-        return _Table(self.data[key], self.source, self.field(key))
+        return _Table(self.data[key], self.source, self.field(key), self.known)
 
     def angle(self, key: str, lo: float, hi: float, unit: str, default: float | None = None) -> float:
         """A ``*_deg`` key (``unit`` "deg" or "deg/s") returned in radians; the old ``*_rad`` key still read.
@@ -347,15 +289,17 @@ _OLD_KEYS = frozenset(DEPRECATED_RAD_KEYS.values())
 _KNOWN_KEYS = frozenset(
     (
         *("name", "description", "limits", "controller", "arming", "plant", "ocean", "leg", "check"),
-        *("max_depth_m", "max_duration_s", "at_start", "kind", "start", "until_t_s", "end", "metric"),
+        *("max_depth_m", "max_duration_s", "at_start", "kind", "start", "until_t_s", "end"),
         *("target_depth_m", "park_depth_m", "park_time_s", "descent_speed_mps", "ascent_speed_mps"),
         *("heading_deg", "heading", "waypoint", "lat_deg", "lon_deg", "top_m", "bottom_m", "yo_count"),
         *("pitch_down_deg", "pitch_up_deg", "speed_mps", "speed_up_mps", "course", "on_unreachable"),
         *("pitch_min_deg", "max_speed_mps", "interval_s", *DEPRECATED_RAD_KEYS, *_OLD_KEYS),
-        *(k for req, opt in CHECK_METRICS.values() for k in (*req, *opt)),
-        *WINDOW_KEYS,
     )
 )
+#: The mission tables' known keys and their validating reader, public for hil/check_spec.py: the harness's
+#: ``[[check]]`` tables are read by the same rules (and messages) as a leg.
+KNOWN_KEYS = _KNOWN_KEYS
+Table = _Table
 
 
 def _deprecated(source: str, field: str, instead: str) -> None:
@@ -483,79 +427,6 @@ def _surface_leg(t: _Table) -> SurfaceLeg:
     return leg
 
 
-def _window(t: _Table) -> list[tuple[str, float | str]]:
-    """A check's ``window`` table, flattened to ``window.<key>`` parameters."""
-    w = t.sub("window")
-    assert w is not None
-    params: list[tuple[str, float | str]] = []
-    if w.has("leg"):
-        params.append(("window.leg", float(w.integer("leg", 0, 9999))))
-    if w.has("mode"):
-        params.append(("window.mode", w.choice("mode", tuple(m.name for m in DuvMode))))
-    if w.has("occurrence"):
-        params.append(("window.occurrence", float(w.integer("occurrence", 0, 100000))))
-    for key in ("t_from_s", "t_to_s", "skip_s", "end_skip_s", "duration_s"):
-        if w.has(key):
-            params.append((f"window.{key}", w.number(key, 0.0, 1e7, "s")))
-    w.done()
-    if not params:
-        raise ConfigError(t.source, t.field("window"), f"give at least one of {', '.join(WINDOW_KEYS)}")
-    if w.has("leg") and w.has("mode"):
-        raise ConfigError(t.source, w.field("mode"), "give leg or mode, not both")
-    if w.has("t_from_s") and w.has("t_to_s") and w.data["t_to_s"] < w.data["t_from_s"]:
-        raise ConfigError(t.source, w.field("t_to_s"), f"must be >= t_from_s ({w.data['t_from_s']})")
-    return params
-
-
-def _check(t: _Table) -> Check:
-    name = t.string("name")
-    metric = t.choice("metric", tuple(CHECK_METRICS))
-    required, optional = CHECK_METRICS[metric]
-    params: list[tuple[str, float | str]] = []
-    for key in required + optional:
-        if metric == "heading_reached" and key in ("value_deg", "tol_deg"):
-            # the evaluation's unit is radians (hil/checks.py); the file's is degrees
-            params.append((key.replace("_deg", "_rad"), t.angle(key, -360.0, 360.0, "deg")))
-            continue
-        if key not in t.data and key in optional:
-            t.used.add(key)
-            continue
-        if key == "window":
-            params.extend(_window(t))
-            continue
-        if key in _FREE_CHECK_KEYS:
-            params.append((key, t.number(key, -1e9, 1e9, "")))
-            continue
-        if key in _STRING_CHECK_KEYS:
-            if key == "mode":
-                value: float | str = t.choice(key, tuple(m.name for m in DuvMode))
-            else:
-                value = t.string(key)
-        elif key.endswith("_deg"):
-            value = t.number(key, -360.0, 360.0, "deg")
-        elif key.endswith("_rad"):
-            value = t.number(key, -2 * math.pi, 2 * math.pi, "rad")
-        elif key.endswith("_mps"):
-            value = t.number(key, 0.0, MAX_SPEED_MPS, "m/s")
-        elif key.endswith("_m"):
-            value = t.number(key, 0.0, MAX_DEPTH_M, "m")
-        else:  # times
-            value = t.number(key, 0.0, 1e7, "s")
-        params.append((key, value))
-    t.done()
-    if metric in BOUNDED_METRICS and not (t.has("min") or t.has("max")):
-        raise ConfigError(t.source, t.field("max"), f"{metric} needs min and/or max")
-    lo_hi = [
-        (a, b)
-        for a, b in (("min_m", "max_m"), ("t_from_s", "t_to_s"), ("min", "max"))
-        if t.has(a) and t.has(b)
-    ]
-    for lo, hi in lo_hi:
-        if t.data[hi] < t.data[lo]:
-            raise ConfigError(t.source, t.field(hi), f"must be >= {lo} ({t.data[lo]})")
-    return Check(name=name, metric=metric, params=tuple(sorted(params)))
-
-
 def parse_mission(data: dict[str, Any], source: str) -> Mission:
     """Validate a parsed TOML document into a :class:`Mission` (ConfigError on any problem)."""
     root = _Table(data, source, "")
@@ -623,11 +494,7 @@ def parse_mission(data: dict[str, Any], source: str) -> Mission:
     raw_checks = data.get("check", [])
     if not isinstance(raw_checks, list):
         raise ConfigError(source, "check", "must be an array of tables ([[check]])")
-    checks = tuple(_check(_Table(raw, source, f"check[{i}]")) for i, raw in enumerate(raw_checks))
-    names = [c.name for c in checks]
-    for i, n in enumerate(names):
-        if n in names[:i]:
-            raise ConfigError(source, f"check[{i}].name", f"must be unique ({n!r} repeats)")
+    # kept raw: the harness validates and evaluates them (hil/check_spec.py), the vehicle never reads them
     root.done()
     return Mission(
         name=name,
@@ -635,7 +502,7 @@ def parse_mission(data: dict[str, Any], source: str) -> Mission:
         legs=tuple(legs),
         limits=limits,
         controller=controller,
-        checks=checks,
+        check_tables=tuple(raw_checks),
         description=description,
         arm_at_start=arm_at_start,
     )

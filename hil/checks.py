@@ -1,7 +1,7 @@
 """Mission checks: each ``[[check]]`` of a mission file evaluated on a finished run.
 
 A check yields ``{"ok": bool, "value": float | str, "limit": str}`` as summary.json records it. Metrics are
-those :data:`firmware_py.mission.CHECK_METRICS` declares; all angles in the trace are radians. The window
+those :data:`hil.check_spec.CHECK_METRICS` declares; all angles in the trace are radians. The window
 metrics (``rms``, ``max_abs``, ``p95_abs``, ``mean``, ``fraction_above``, ``mode_changes``, ``event_count``)
 measure a whole window (hil/windows.py) of a signal (hil/signals.py): a verdict one lucky sample cannot pass.
 """
@@ -14,7 +14,8 @@ from typing import Any
 
 import numpy as np
 
-from firmware_py.mission import Check, Mission
+from firmware_py.mission import Mission
+from hil.check_spec import Check, mission_checks
 from hil.signals import SIGNALS, signal, wrap
 from hil.trace import Trace
 from hil.windows import Window, select
@@ -202,4 +203,4 @@ def evaluate_all(
     mission: Mission, trace: Trace, events: Sequence[dict[str, Any]], modes: Sequence[dict[str, Any]]
 ) -> dict[str, dict[str, Any]]:
     """Every check of the mission, by name, in file order."""
-    return {c.name: evaluate(c, trace, events, modes) for c in mission.checks}
+    return {c.name: evaluate(c, trace, events, modes) for c in mission_checks(mission)}

@@ -25,7 +25,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from firmware_py.mission import Check, Mission, load_mission, parse_mission
+from firmware_py.mission import Mission, load_mission
+from hil.check_spec import Check, mission_checks, parse_checks
 from hil.faults import BUS_KINDS, ENDPOINTS, KINDS, NODES, SENSORS, FaultSpec
 from userinput.errors import ConfigError
 from userinput.keys import unknown_key
@@ -124,6 +125,7 @@ def load_scenario(path: str | Path) -> Scenario:
     if mission_path is None:
         raise ConfigError(source, "mission", f"no such mission file: {rel}")
     mission = load_mission(mission_path)
+    mission_checks(mission)  # its own [[check]] tables too: one clear error before anything runs
     duration = (
         _num(data, "duration_s", source, "scenario", 1.0, 1e7, math.nan) if "duration_s" in data else None
     )
@@ -131,14 +133,8 @@ def load_scenario(path: str | Path) -> Scenario:
     if not isinstance(raw_faults, list):
         raise ConfigError(source, "fault", "must be an array of tables ([[fault]])")
     faults = tuple(_fault(raw, source, i) for i, raw in enumerate(raw_faults))
-    # Checks share the mission schema: validate them through the mission parser, naming this file.
-    shell: dict[str, Any] = {
-        "name": "scenario",
-        "limits": {"max_depth_m": 1.0, "max_duration_s": 1.0},
-        "leg": [{"kind": "surface", "interval_s": 0.0}],
-        "check": data.get("check", []),
-    }
-    checks = parse_mission(shell, source).checks
+    # Checks share the mission file's vocabulary (hil/check_spec.py), named by this file.
+    checks = parse_checks(data.get("check", []), source)
     lockstep = data.get("expect_lockstep_failure", False)
     if not isinstance(lockstep, bool):
         raise ConfigError(source, "expect_lockstep_failure", "must be true or false")

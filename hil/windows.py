@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from firmware_py.mission import Check
+from hil.check_spec import Check
 from hil.trace import Trace
 from protocol.enums import DuvMode
 

@@ -12,7 +12,8 @@ import math
 import numpy as np
 import pytest
 
-from firmware_py.mission import Check, load_mission, parse_mission
+from firmware_py.mission import load_mission, parse_mission
+from hil.check_spec import Check, mission_checks
 from hil.checks import evaluate, evaluate_all, validate_checks
 from hil.signals import SIGNALS, signal
 from hil.trace import COLUMNS, Trace
@@ -73,8 +74,8 @@ def test_heading_limit_cycle_fails_the_paper_checks_and_the_old_check_alone_did_
 
 def test_paper_checks_name_only_known_signals():
     mission = load_mission(PAPER)
-    validate_checks(mission.checks, PAPER)  # raises on an unknown signal
-    assert any(c.metric == "rms" for c in mission.checks)
+    validate_checks(mission_checks(mission), PAPER)  # raises on an unknown signal
+    assert any(c.metric == "rms" for c in mission_checks(mission))
 
 
 def _check(metric: str, **params: float | str) -> Check:
@@ -220,7 +221,7 @@ def test_bad_window_checks_name_the_field(check, field, text):
 
     doc = tomllib.loads(MISSION_HEAD + '[[check]]\nname = "c"\n' + check + "\n")
     with pytest.raises(ConfigError) as err:
-        parse_mission(doc, "m.toml")
+        mission_checks(parse_mission(doc, "m.toml"))
     assert field in str(err.value) and text in str(err.value)
 
 
@@ -232,4 +233,4 @@ def test_unknown_signal_is_a_config_error():
     )
     m = parse_mission(doc, "m.toml")
     with pytest.raises(ConfigError, match=r"check\[0\].signal.*pitch_error_deg"):
-        validate_checks(m.checks, "m.toml")
+        validate_checks(mission_checks(m), "m.toml")

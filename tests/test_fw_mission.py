@@ -11,7 +11,8 @@ from typing import Any
 
 import pytest
 
-from firmware_py.mission import CHECK_METRICS, ArgoLeg, GlideLeg, SurfaceLeg, load_mission, parse_mission
+from firmware_py.mission import ArgoLeg, GlideLeg, SurfaceLeg, load_mission, parse_mission
+from hil.check_spec import CHECK_METRICS, mission_checks
 from hil.fleet import is_fleet_file
 from tools.cli import main
 from userinput.errors import ConfigError
@@ -32,8 +33,8 @@ def test_stock_missions_exist_and_load() -> None:
     } <= names
     for path in STOCK:
         m = load_mission(path)
-        assert m.legs and m.checks
-        assert all(c.metric in CHECK_METRICS for c in m.checks)
+        assert m.legs and m.check_tables
+        assert all(c.metric in CHECK_METRICS for c in mission_checks(m))
 
 
 def test_paper_mission_is_the_eq63_schedule() -> None:
@@ -51,7 +52,7 @@ def test_paper_mission_is_the_eq63_schedule() -> None:
     assert g1.heading.at(1000.0) == pytest.approx((2.0, 0.002))
     assert g1.heading.at(1700.0) == (3.2, 0.0)
     assert g2.heading.at(0.0) == (3.2, 0.0)
-    checks = {c.name: c for c in m.checks}
+    checks = {c.name: c for c in mission_checks(m)}
     assert checks["max_depth"].get("min_m") == 1400.0 and checks["max_depth"].get("max_m") == 1600.0
     assert checks["spiral_heading_reached"].get("tol_rad") == 0.1
 
@@ -118,7 +119,8 @@ def test_schema_errors_name_file_and_field(
     data = copy.deepcopy(_paper())
     mutate(data)
     with pytest.raises(ConfigError) as exc:
-        parse_mission(data, "missions/x.toml")
+        # the checks through the harness's vocabulary (hil/check_spec.py): the same messages
+        mission_checks(parse_mission(data, "missions/x.toml"))
     msg = str(exc.value)
     assert "\n" not in msg
     assert msg.startswith("missions/x.toml: field '")
@@ -149,7 +151,7 @@ def test_minimal_surface_and_argo_legs() -> None:
         "mini",
     )
     assert isinstance(m.legs[0], SurfaceLeg) and isinstance(m.legs[1], ArgoLeg)
-    assert m.legs[1].park_depth_m == 50.0 and m.controller == "backstepping" and m.checks == ()
+    assert m.legs[1].park_depth_m == 50.0 and m.controller == "backstepping" and m.check_tables == ()
 
 
 def test_cli_mission_check(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:

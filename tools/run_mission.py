@@ -26,6 +26,7 @@ from firmware_py.main_loop import GroundLink
 from firmware_py.mission import CONTROLLER_KINDS, Mission, load_mission
 from firmware_py.udp_link import open_udp_link
 from hil.bus import IN_PROCESS, parse_bus_spec
+from hil.check_spec import mission_checks
 from hil.checks import evaluate, evaluate_all, validate_checks
 from hil.faults import schedule
 from hil.harness import STEP_S, Harness, RunConfig
@@ -54,7 +55,7 @@ def load_mission_file(path: str) -> Mission:
     """A mission file as ``duv run`` and ``duv mission check`` accept it: the firmware's schema, the checks'
     signal names and the ``[plant]`` / ``[ocean]`` tables (which the flight software itself never reads)."""
     mission = load_mission(path)
-    validate_checks(mission.checks, path)
+    validate_checks(mission_checks(mission), path)
     from_mission_tables(read_toml(path), path)
     return mission
 
@@ -116,7 +117,7 @@ def run_mission(
     else:
         mission = load_mission(mission_path)
     validate_checks(
-        scenario.checks if scenario is not None else mission.checks,
+        scenario.checks if scenario is not None else mission_checks(mission),
         scenario.source if scenario else mission_path,
     )
     if controller is not None:

@@ -90,7 +90,7 @@ def run_import(args: argparse.Namespace) -> int:
 def describe(m: Mission) -> str:
     """One line per leg, for the operator."""
     out = [
-        f"{m.source}: {m.name}: {len(m.legs)} legs, {len(m.checks)} checks, controller {m.controller}, "
+        f"{m.source}: {m.name}: {len(m.legs)} legs, {len(m.check_tables)} checks, controller {m.controller}, "
         f"max depth {m.limits.max_depth_m:g} m, max duration {m.limits.max_duration_s:g} s"
     ]
     for i, leg in enumerate(m.legs):
