@@ -43,6 +43,8 @@ class EventId(IntEnum):
     # 20-23 left to the arming gate (issue 28), appended in the same wave
     NAV_UNREACHABLE = 24  # a0 = best progress toward the waypoint [m/s], a1 = current speed [m/s]
     NAV_REACHABLE = 25  # a0 = progress toward the waypoint [m/s], a1 = time of arrival from now [s]
+    GEOFENCE_BREACH = 26  # a0 = metres outside the allowed area, a1 = fence action (0 surface, 1 report)
+    GEOFENCE_INSIDE = 27  # a0 = fence checks so far
 
 
 #: Severity and template of each event; ``{0}``/``{1}`` are the numeric arguments, named by :data:`_ARG_KIND`.
@@ -76,6 +78,8 @@ EVENT_TABLE: dict[EventId, tuple[Severity, str]] = {
     # STATUSTEXT carries 50 characters: these stay within them for any progress and current the bounds allow
     EventId.NAV_UNREACHABLE: (Severity.WARNING, "cannot reach WP: best {0} m/s, current {1} m/s"),
     EventId.NAV_REACHABLE: (Severity.NOTICE, "WP reachable: progress {0} m/s, ETA {1} s"),
+    EventId.GEOFENCE_BREACH: (Severity.CRITICAL, "geofence breach: {0} m outside, action {1}"),
+    EventId.GEOFENCE_INSIDE: (Severity.NOTICE, "back inside the geofence"),
     EventId.ARMED: (Severity.NOTICE, "armed{0}{1}"),
     EventId.DISARMED: (Severity.NOTICE, "disarmed{0} in {1}"),
     EventId.ARM_REFUSED: (Severity.WARNING, "arm refused: {0} ({1} pre-arm checks failed)"),
@@ -129,6 +133,9 @@ def event_text(event_id: int, a0: float, a1: float) -> str:
     if eid is EventId.DISARMED:
         s0 = " (forced)" if a0 >= 0.5 else ""
         s1 = DuvMode(int(a1)).name
+    if eid is EventId.GEOFENCE_BREACH:
+        s0 = f"{a0:.0f}"
+        s1 = "SURFACE" if int(a1) == 0 else "REPORT"
     if eid in (EventId.FAULT_RAISED, EventId.FAULT_CLEARED):
         s0 = Fault(int(a0)).name or "NONE"
         if eid is EventId.FAULT_RAISED:

@@ -240,3 +240,171 @@ class Failsafes:
             if self.latched & _BITS[i] and _ACTIONS[i] > worst:
                 worst = _ACTIONS[i]
         self.action = FailsafeAction(worst)
+
+
+# ---------------------------------------------------------------------- geofence (MAVLink FENCE items)
+#: Zone kinds of :class:`Geofence` (the four MAV_CMD_NAV_FENCE_* items).
+FENCE_POLY_IN = 0
+FENCE_POLY_OUT = 1
+FENCE_CIRCLE_IN = 2
+FENCE_CIRCLE_OUT = 3
+#: The most fence items (vertices and circles); the arrays are this long from construction on.
+FENCE_MAX_ITEMS = 64
+#: Fence actions (a mission's ``[limits] fence_action``): surface and wait for orders, or report only.
+FENCE_ACTIONS: tuple[str, ...] = ("surface", "report")
+_M_PER_DEG = 111_320.0  # local metres per degree of latitude (fences are a few km: the flat Earth is enough)
+
+
+class Geofence:
+    """Inclusion / exclusion zones on local metres; :meth:`check` is allocation-free (preallocated arrays).
+
+    The zones (:meth:`load`, outside the tick) are polygons of vertices and circles in latitude/longitude,
+    turned once into metres north/east of the first item (east scaled by cos(latitude) there). The vehicle is
+    *outside* the fence when inclusion zones exist and it is in none of them (their union is the allowed
+    area, as PX4 reads several inclusion zones), or when it is inside any exclusion zone. :meth:`check` keeps
+    :attr:`breached` and :attr:`outside_m`: how far outside the allowed area (to the nearest edge of the
+    nearest inclusion zone, or how deep inside an exclusion zone).
+    """
+
+    __slots__ = (
+        "n_items",
+        "n_zones",
+        "n_inclusion",
+        "lat0",
+        "lon0",
+        "kx",
+        "vn",
+        "ve",
+        "z_kind",
+        "z_start",
+        "z_count",
+        "z_radius",
+        "breached",
+        "outside_m",
+        "checks",
+    )
+
+    def __init__(self) -> None:
+        self.n_items = 0
+        self.n_zones = 0
+        self.n_inclusion = 0
+        self.lat0 = 0.0
+        self.lon0 = 0.0
+        self.kx = 1.0
+        self.vn = array("d", [0.0]) * FENCE_MAX_ITEMS  # vertex (or circle centre) metres north
+        self.ve = array("d", [0.0]) * FENCE_MAX_ITEMS  # ... and east
+        self.z_kind = array("i", [0]) * FENCE_MAX_ITEMS
+        self.z_start = array("i", [0]) * FENCE_MAX_ITEMS
+        self.z_count = array("i", [0]) * FENCE_MAX_ITEMS
+        self.z_radius = array("d", [0.0]) * FENCE_MAX_ITEMS
+        self.breached = False
+        self.outside_m = 0.0
+        self.checks = 0
+
+    def clear(self) -> None:
+        """No fence (nothing is checked)."""
+        self.n_items = 0
+        self.n_zones = 0
+        self.n_inclusion = 0
+        self.breached = False
+        self.outside_m = 0.0
+
+    def load(
+        self, kinds: list[int], counts: list[int], radii: list[float], lats: list[float], lons: list[float]
+    ) -> None:
+        """Replace the zones: one entry per fence item (``counts``: a polygon's vertex count, repeated on each
+        of its vertices; ``radii``: a circle's radius [m]). The caller checked the form
+        (mission_protocol.fence_problem); more than :data:`FENCE_MAX_ITEMS` items raise ValueError."""
+        n = len(kinds)
+        if n > FENCE_MAX_ITEMS:
+            raise ValueError(f"at most {FENCE_MAX_ITEMS} fence items (got {n})")
+        self.clear()
+        if n == 0:
+            return
+        self.lat0 = lats[0]
+        self.lon0 = lons[0]
+        self.kx = _M_PER_DEG * math.cos(math.radians(lats[0]))
+        for i in range(n):
+            self.vn[i] = (lats[i] - self.lat0) * _M_PER_DEG
+            self.ve[i] = (lons[i] - self.lon0) * self.kx
+        i = 0
+        z = 0
+        while i < n:
+            k = kinds[i]
+            self.z_kind[z] = k
+            self.z_start[z] = i
+            if k in (FENCE_CIRCLE_IN, FENCE_CIRCLE_OUT):
+                self.z_count[z] = 1
+                self.z_radius[z] = radii[i]
+                i += 1
+            else:
+                c = max(3, counts[i])
+                self.z_count[z] = c
+                self.z_radius[z] = 0.0
+                i += c
+            if k in (FENCE_POLY_IN, FENCE_CIRCLE_IN):
+                self.n_inclusion += 1
+            z += 1
+        self.n_items = n
+        self.n_zones = z
+
+    def _zone(self, z: int, n: float, e: float) -> float:
+        """Signed distance to zone ``z``'s boundary [m]: > 0 inside, < 0 outside."""
+        s = self.z_start[z]
+        if self.z_count[z] == 1 and self.z_kind[z] >= FENCE_CIRCLE_IN:
+            dn = n - self.vn[s]
+            de = e - self.ve[s]
+            return self.z_radius[z] - math.sqrt(dn * dn + de * de)
+        c = self.z_count[z]
+        inside = False
+        best = math.inf
+        j = s + c - 1
+        for i in range(s, s + c):
+            ni = self.vn[i]
+            ei = self.ve[i]
+            nj = self.vn[j]
+            ej = self.ve[j]
+            # crossing number (ray toward +east)
+            if (ni > n) != (nj > n):
+                e_cross = ei + (n - ni) * (ej - ei) / (nj - ni)
+                if e < e_cross:
+                    inside = not inside
+            # distance to the edge j -> i
+            dn = ni - nj
+            de = ei - ej
+            l2 = dn * dn + de * de
+            u = 0.0 if l2 <= 0.0 else ((n - nj) * dn + (e - ej) * de) / l2
+            u = 0.0 if u < 0.0 else (1.0 if u > 1.0 else u)
+            pn = nj + u * dn - n
+            pe = ej + u * de - e
+            d = math.sqrt(pn * pn + pe * pe)
+            if d < best:
+                best = d
+            j = i
+        return best if inside else -best
+
+    def check(self, lat_deg: float, lon_deg: float) -> bool:
+        """Is the position outside the fence? Updates :attr:`breached` and :attr:`outside_m` (no fence, or
+        no position (NaN): False and the last verdict kept)."""
+        if self.n_zones == 0 or lat_deg != lat_deg or lon_deg != lon_deg:
+            return self.breached if self.n_zones else False
+        self.checks += 1
+        n = (lat_deg - self.lat0) * _M_PER_DEG
+        e = (lon_deg - self.lon0) * self.kx
+        best_in = -math.inf  # the deepest inside any inclusion zone (negative: outside all of them)
+        worst_out = 0.0  # the deepest inside an exclusion zone
+        for z in range(self.n_zones):
+            d = self._zone(z, n, e)
+            if self.z_kind[z] == FENCE_POLY_IN or self.z_kind[z] == FENCE_CIRCLE_IN:
+                if d > best_in:
+                    best_in = d
+            elif d > worst_out:
+                worst_out = d
+        out = 0.0
+        if self.n_inclusion and best_in < 0.0:
+            out = -best_in
+        if worst_out > out:
+            out = worst_out
+        self.outside_m = out
+        self.breached = out > 0.0
+        return self.breached

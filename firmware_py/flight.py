@@ -31,7 +31,7 @@ from firmware_py.control.model import ActuatorLimits
 from firmware_py.control.types import ActuatorRates, NavState, Setpoint
 from firmware_py.estimator import BootDepthVote, Estimator
 from firmware_py.events import EventId, EventRing
-from firmware_py.failsafes import ABORT_FAULT_BITS, FailsafeAction, FailsafeInputs, Failsafes
+from firmware_py.failsafes import ABORT_FAULT_BITS, FailsafeAction, FailsafeInputs, Failsafes, Geofence
 from firmware_py.inputs import ActuatorTargets, SensorInputs
 from firmware_py.mission import LEG_KIND_CODE, Mission, mission_id_of, mission_to_items
 from firmware_py.modes import ARMED_MODES, Action, ModeEvent, ModeMachine
@@ -174,6 +174,9 @@ class FlightSoftware:
         self._current_refused_seen = 0
         self.failsafes = Failsafes(p.section(FsParams), self.act, self.events, t_start_s)
         self.fs_ctx = FailsafeInputs()
+        # the geofence (MAVLink FENCE items, loaded by set_fence): checked each control tick when it has zones
+        self.geofence = Geofence()
+        self.fence_breaches = 0
         if mission is not None:
             self.fs_ctx.max_depth_m = mission.limits.max_depth_m
             self.fs_ctx.max_duration_s = mission.limits.max_duration_s
@@ -605,8 +608,43 @@ class FlightSoftware:
         if mode is not M.BOOT:
             self.estimator.gps_hold = False  # left BOOT by any path (vote, resume, fault)
         self._waypoint(nav)
+        if self.geofence.n_zones:
+            self._check_fence(t_s)
+            mode = modes.mode
         seq.setpoint(t_s, mode, nav, self.setpoint)
         self._actuate(mode, nav)
+
+    def set_fence(
+        self, kinds: list[int], counts: list[int], radii: list[float], lats: list[float], lons: list[float]
+    ) -> None:
+        """Replace the geofence (empty lists: none); see :meth:`firmware_py.failsafes.Geofence.load`."""
+        self.geofence.load(kinds, counts, radii, lats, lons)
+
+    def _check_fence(self, t_s: float) -> None:
+        """The geofence failsafe: on leaving the allowed area an event (with how far outside), and with the
+        mission's fence action "surface" the operator's ascent (the mission ends in SURFACE, waiting for
+        orders; docs/firmware.md, "Geofence"). Once per excursion; back inside is an event too."""
+        gf = self.geofence
+        was = gf.breached
+        est = self.estimator
+        out = gf.check(est.lat_deg, est.lon_deg)
+        if out == was:
+            return
+        if not out:
+            self.events.push(t_s, EventId.GEOFENCE_INSIDE, float(gf.checks), 0.0)
+            return
+        self.fence_breaches += 1
+        m = self.mission
+        act = 0 if m is None else m.limits.fence_action_code
+        self.events.push(t_s, EventId.GEOFENCE_BREACH, gf.outside_m, float(act))
+        seq = self.sequencer
+        if act != 0 or not self._armed or not seq.started or seq.done:
+            return
+        mode = self.modes.mode
+        if mode is M.SURFACE or mode is M.ARGO_ASCENT:
+            seq.recall(t_s)  # already up, or coming up: the mission ends at the surface, in SURFACE
+        elif mode is not M.ABORT and mode is not M.SAFE:
+            self.command_set_mode(t_s, int(M.ARGO_ASCENT))
 
     def _boot_vote(self, t_s: float) -> int:
         """BOOT: the surface vote (-1 undecided); when decided, the depth filter starts from its median."""

@@ -134,6 +134,15 @@ class Limits:
 
     max_depth_m: float
     max_duration_s: float
+    #: What the vehicle does when its estimated position leaves the geofence (MAVLink FENCE items):
+    #: "surface" (the operator's ascent: the mission ends in SURFACE, waiting for orders) or "report" (an
+    #: event and SYS_STATUS's GEOFENCE health bit only). Item 0's ``x`` carries it (0 surface, 1 report).
+    fence_action: str = "surface"
+
+    @property
+    def fence_action_code(self) -> int:
+        """0 surface, 1 report (item 0's ``x``)."""
+        return 1 if self.fence_action == "report" else 0
 
 
 @dataclass(frozen=True)
@@ -438,6 +447,7 @@ def parse_mission(data: dict[str, Any], source: str) -> Mission:
     limits = Limits(
         max_depth_m=lim.number("max_depth_m", 1.0, MAX_DEPTH_M, "m"),
         max_duration_s=lim.number("max_duration_s", 1.0, 1e7, "s"),
+        fence_action=lim.choice("fence_action", _FENCE_ACTIONS, default="surface"),
     )
     lim.done()
     ctl = root.sub("controller")
@@ -530,6 +540,7 @@ FRAME_GLOBAL_INT = 5
 MAX_ITEMS = 1 + 4 * MAX_LEGS
 _ON_UNREACHABLE = ("continue", "hold", "surface")
 _ARM_CODES = (None, "auto", "operator")
+_FENCE_ACTIONS = ("surface", "report")  # firmware_py.failsafes.FENCE_ACTIONS, item 0's x
 
 
 @dataclass(frozen=True)
@@ -554,6 +565,8 @@ def mission_to_dict(m: Mission) -> dict[str, Any]:
     if m.description:
         doc["description"] = m.description
     doc["limits"] = {"max_depth_m": m.limits.max_depth_m, "max_duration_s": m.limits.max_duration_s}
+    if m.limits.fence_action != "surface":
+        doc["limits"]["fence_action"] = m.limits.fence_action
     doc["controller"] = {"kind": m.controller}
     if m.arm_at_start is not None:
         doc["arming"] = {"at_start": m.arm_at_start}
@@ -622,6 +635,7 @@ def mission_to_items(m: Mission) -> tuple[MissionItem, ...]:
             m.limits.max_duration_s,
             float(CONTROLLER_KINDS.index(m.controller)),
             float(_ARM_CODES.index(m.arm_at_start)),
+            m.limits.fence_action_code,
         )
     ]
     for leg in m.legs:
@@ -741,6 +755,12 @@ def items_to_dict(
         "limits": {"max_depth_m": head.param1, "max_duration_s": head.param2},
         "controller": {"kind": _code(source, "item[0].param3", head.param3, CONTROLLER_KINDS)},
     }
+    if head.x:
+        if not 0 <= head.x < len(_FENCE_ACTIONS):
+            raise ConfigError(
+                source, "item[0].x", f"fence action must be 0 (surface) or 1 (report) (got {head.x})"
+            )
+        doc["limits"]["fence_action"] = _FENCE_ACTIONS[head.x]
     arm = _code(source, "item[0].param4", head.param4, _ARM_CODES)
     if arm is not None:
         doc["arming"] = {"at_start": arm}

@@ -22,7 +22,9 @@ The ground side speaks the standard microservice (mavlink.io, "Mission Protocol"
   surface between legs of a running mission only (anywhere else a STATUSTEXT says why and MISSION_CURRENT
   stays). **MISSION_ITEM_REACHED**: the leg item's seq when its leg is done.
 * **Fence** (MAV_MISSION_TYPE_FENCE): polygon inclusion/exclusion vertices and circle items are stored,
-  checked for form (a polygon's vertex count, a positive radius) and served back; RALLY is UNSUPPORTED.
+  checked for form (a polygon's vertex count, a positive radius), served back, and enforced by the flight
+  core (:class:`~firmware_py.failsafes.Geofence`, the mission's ``[limits] fence_action``); RALLY is
+  UNSUPPORTED.
 
 MISSION_CURRENT keeps its contract (``seq`` = the leg index, ``total`` = the legs; docs/firmware_mavlink.md);
 the pymavlink 2.4.50 common.xml has no ``mission_id`` field there, so DUV_MISSION_STATE carries the opaque
@@ -39,6 +41,7 @@ from collections.abc import Callable
 from typing import Any, Final
 
 import protocol.mavlink as pm
+from firmware_py.failsafes import FENCE_CIRCLE_IN, FENCE_CIRCLE_OUT, FENCE_POLY_IN, FENCE_POLY_OUT
 from firmware_py.flight import FlightSoftware
 from firmware_py.mission import (
     MAX_ITEMS,
@@ -125,6 +128,28 @@ def fence_problem(items: tuple[MissionItem, ...]) -> str:
         else:
             return f"fence item {i}: command {c} is no fence item"
     return ""
+
+
+_FENCE_KIND: Final[dict[int, int]] = {
+    _FENCE_POLY_IN: FENCE_POLY_IN,
+    _FENCE_POLY_OUT: FENCE_POLY_OUT,
+    _FENCE_CIRCLE_IN: FENCE_CIRCLE_IN,
+    _FENCE_CIRCLE_OUT: FENCE_CIRCLE_OUT,
+}
+
+
+def load_fence(fw: FlightSoftware, items: tuple[MissionItem, ...]) -> None:
+    """Hand checked fence items (:func:`fence_problem` said '') to the flight core, which enforces them."""
+    kinds = [_FENCE_KIND[it.command] for it in items]
+    counts = [
+        int(it.param1) if k in (FENCE_POLY_IN, FENCE_POLY_OUT) else 1
+        for it, k in zip(items, kinds, strict=True)
+    ]
+    radii = [
+        float(it.param1) if k in (FENCE_CIRCLE_IN, FENCE_CIRCLE_OUT) else 0.0
+        for it, k in zip(items, kinds, strict=True)
+    ]
+    fw.set_fence(kinds, counts, radii, [it.x / 1e7 for it in items], [it.y / 1e7 for it in items])
 
 
 class MissionProtocol:
@@ -424,6 +449,7 @@ class MissionProtocol:
                 return R_INVALID
             self.fence = items
             self.fence_id = mid
+            load_fence(self.fw, items)
             self.uploads_accepted += 1
             self._text(int(Severity.INFO), f"Fence {mid:08x} stored: {len(items)} items")
             return R_ACCEPTED
@@ -456,6 +482,7 @@ class MissionProtocol:
         if mtype in (TYPE_FENCE, TYPE_ALL):
             self.fence = ()
             self.fence_id = 0
+            load_fence(self.fw, ())
         if mtype in (TYPE_MISSION, TYPE_ALL):
             if self.fw.armed:
                 self.last_result = R_DENIED
@@ -508,5 +535,6 @@ __all__ = [
     "MISSION_MESSAGE_TYPES",
     "MissionProtocol",
     "fence_problem",
+    "load_fence",
     "tidy_float32",
 ]

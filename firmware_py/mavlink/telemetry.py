@@ -287,6 +287,8 @@ class Telemetry:
     def _sensor_health(self) -> int:
         active = self.fw.failsafes.active
         health = _SENSOR_BITS | _HEALTH_ABSENT_OK
+        if self.fw.geofence.breached:
+            health &= ~_HEALTH_ABSENT_OK  # outside the fence: MAVProxy's fence module says "fence breach"
         if active & Fault.PRESSURE_TIMEOUT:
             health &= ~int(_mod.MAV_SYS_STATUS_SENSOR_ABSOLUTE_PRESSURE)
         if active & Fault.AHRS_TIMEOUT:
@@ -302,10 +304,11 @@ class Telemetry:
         load = _clamp_int(g.last_exec_us / (fw.sched_prm.SCH_CTL_PER_S * 1e6) * 1000.0, 0, 1000)
         mv = UINT16_UNKNOWN if si.batt_v != si.batt_v else _clamp_int(si.batt_v * 1000.0, 0, 65534)
         ca = -1 if si.batt_a != si.batt_a else _clamp_int(si.batt_a * 100.0, -32768, 32767)
+        fence = _HEALTH_ABSENT_OK if fw.geofence.n_zones else 0  # a fence flown: present and enabled
         _SYS_STATUS.send(
             self._mav,
-            _SENSOR_BITS,
-            _SENSOR_BITS,
+            _SENSOR_BITS | fence,
+            _SENSOR_BITS | fence,
             self._sensor_health(),
             load,
             mv,
