@@ -82,6 +82,10 @@ class PidGains:
     ballast_k_1_s: float = 0.05  # inner loop: ballast rate = k * (ballast command - ballast)
     sin_theta_min: float = 0.15  # below this |sin theta_d| the ballast feed-forward is capped
     on_leg_rad: float = 0.2  # |theta - theta_d| below this: on the leg, the integrators run
+    sched_ref_pitch_rad: float = math.radians(45.0)  # the glide the pitch gains were tuned at (the paper's)
+    sched_ref_speed_mps: float = 0.4
+    sched_min: float = 0.25  # lowest pitch-gain scale (1: no schedule)
+    lead_ratio: float = 0.25  # actuator lead's pole over its zero: tau_f = lead_ratio x the actuator's tau
 
     def __post_init__(self) -> None:
         _check_all(
@@ -96,6 +100,10 @@ class PidGains:
                 "speed_kp_kg_s_per_m",
             ),
         )
+        if self.lead_ratio > 1.0:
+            raise ConfigError("pid gains", "lead_ratio", "must be <= 1 (a lead, not a lag)")
+        if self.sched_min > 1.0:
+            raise ConfigError("pid gains", "sched_min", "must be <= 1 (the schedule only lowers the gains)")
 
 
 @dataclass(frozen=True)

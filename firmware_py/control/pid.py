@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 
+from .command_filter import ActuatorLead
 from .gains import PidGains
 from .model import ActuatorLimits, ControlModel
 from .pid_term import PidTerm
@@ -40,6 +41,16 @@ class PidController:
         self.speed = PidTerm(g.speed_kp_kg_s_per_m, g.speed_ki_kg_per_m, 0.0)
         #: True while a leg change holds the pitch target (ballast sign still wrong).
         self.governor_active = False
+        # The same actuator leads as the backstepping law (docs/control.md, "Actuator dynamics"): the inner
+        # loops ask for a rate, the actuator delivers it through its first-order lag tau; the lead undoes
+        # that lag up to 1 / (lead_ratio tau), so the pitch loop keeps its phase margin when tau grows.
+        lim = self.limits
+        self._lead_rmx = ActuatorLead(lim.r_mrx_tau_s, g.lead_ratio)
+        self._lead_gam = ActuatorLead(lim.gamma_tau_s, g.lead_ratio)
+        self._lead_mb = ActuatorLead(lim.m_b_tau_s, g.lead_ratio)
+        #: The pitch loop's gain schedule of the last step (1 at the design glide; docs/control.md).
+        self.pitch_schedule = 1.0
+        self._peak_ref = self.pitch_peak_gain(g.sched_ref_pitch_rad, g.sched_ref_speed_mps)
 
     def mass_feedforward_m(self, theta_d: float, m_b: float, gamma: float = 0.0, phi: float = 0.0) -> float:
         """r_mrx that zeroes the gravity pitch moment at pitch ``theta_d``.
@@ -55,6 +66,22 @@ class PidController:
         cphi = max(math.cos(phi), 0.5)
         c_x = -c_z * t / cphi
         return (c_x - m.m_rb * m.x_rb - m.m_mr * m.x_mr0 - m_b * m.x_b) / m.m_mr
+
+    def pitch_peak_gain(self, theta: float, u: float) -> float:
+        """The design model's pitch response to the moving mass at its resonance [rad/m], glide (theta, u).
+
+        Linearised about a steady glide at gamma = 0 the pitch obeys ``J2 th'' + |K_q| u^2 th' + K th =
+        g m_mr cos(theta) r`` with the stiffness ``K = g c_z / cos(theta) + |K_M| u^2`` (bottom-heaviness and
+        the hydrodynamic moment). The PID's phase crossover sits at that lightly damped resonance
+        ``w_n = sqrt(K / J2)``, where ``|P| = g m_mr cos(theta) / (|K_q| u^2 w_n)``: the loop's gain margin is
+        set by this peak, which is ~3x higher in a slow shallow glide than in the paper's 45 deg at 0.4 m/s.
+        """
+        m = self.model
+        c = max(abs(math.cos(theta)), 0.2)
+        v2 = max(u, 0.1) ** 2
+        c_z = m.m_rb * m.z_rb + m.m_mr * m.R_mr
+        k = m.g * c_z / c + abs(m.K_M) * v2
+        return m.g * m.m_mr * c / (abs(m.K_q) * v2 * math.sqrt(k / m.J2))
 
     def ballast_feedforward_kg(self, theta_d: float, u_d: float) -> float:
         """Steady-glide ballast for (theta_d, u_d) from the surge balance (capped near level)."""
@@ -86,6 +113,14 @@ class PidController:
             self.pitch.integral = 0.0
         gmax = min(g.gamma_max_rad, self.limits.gamma_max_rad)
         self.heading.preset(clamp(nav.gamma_rad, -gmax, gmax))
+        if rates is not None:
+            self._lead_rmx.reset(rates.r_mrx_dot)
+            self._lead_gam.reset(rates.gamma_dot)
+            self._lead_mb.reset(rates.m_b_dot)
+        else:
+            self._lead_rmx.reset()
+            self._lead_gam.reset()
+            self._lead_mb.reset()
 
     def step(self, nav: NavState, sp: Setpoint, dt_s: float, out: ActuatorRates) -> None:
         """One control step: write saturated (r_mrx_dot, gamma_dot, m_b_dot) into ``out``."""
@@ -107,10 +142,16 @@ class PidController:
         e = theta_t - nav.theta
         e_rate = theta_t_dot - (nav.q * cphi - nav.r * sphi)
         ff = self.mass_feedforward_m(theta_t, nav.m_b_kg, nav.gamma_rad, nav.phi)
-        r_cmd = ff - self.pitch.output(e, e_rate)
+        # Gain schedule (docs/control.md, "The pitch loop's margin"): the proportional and derivative gains
+        # scale by the design glide's resonant peak over this glide's, so the gain margin stays the design
+        # point's; never above the tuned gains (steep fast glides keep them), never below sched_min.
+        pt = self.pitch
+        sc = clamp(self._peak_ref / self.pitch_peak_gain(theta_t, sp.u_d), g.sched_min, 1.0)
+        self.pitch_schedule = sc
+        r_cmd = ff - (sc * (pt.kp * e + pt.kd * e_rate) + pt.ki * pt.integral)
         r_cmd_sat = clamp(r_cmd, lim.r_mrx_min_m, lim.r_mrx_max_m)
         u1 = limit_rate(
-            g.mass_pos_k_1_s * (r_cmd_sat - nav.r_mrx_m),
+            self._lead_rmx.step(g.mass_pos_k_1_s * (r_cmd_sat - nav.r_mrx_m), dt_s),
             nav.r_mrx_m,
             lim.r_mrx_min_m,
             lim.r_mrx_max_m,
@@ -137,7 +178,7 @@ class PidController:
         gamma_cmd = self.heading.output(e_psi, sp.psi_d_dot - psi_dot)
         gamma_cmd_sat = clamp(gamma_cmd, -gmax, gmax)
         u2 = limit_rate(
-            g.gamma_k_1_s * (gamma_cmd_sat - nav.gamma_rad),
+            self._lead_gam.step(g.gamma_k_1_s * (gamma_cmd_sat - nav.gamma_rad), dt_s),
             nav.gamma_rad,
             lim.gamma_min_rad,
             lim.gamma_max_rad,
@@ -155,7 +196,7 @@ class PidController:
         m_cmd = m_ff + b + p_u
         m_cmd_sat = clamp(m_cmd, lim.m_b_min_kg, lim.m_b_max_kg)
         u3 = limit_rate(
-            g.ballast_k_1_s * (m_cmd_sat - nav.m_b_kg),
+            self._lead_mb.step(g.ballast_k_1_s * (m_cmd_sat - nav.m_b_kg), dt_s),
             nav.m_b_kg,
             lim.m_b_min_kg,
             lim.m_b_max_kg,
