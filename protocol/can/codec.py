@@ -1,9 +1,13 @@
-"""Hot CAN codecs compiled from protocol/duv.dbc at import.
+"""The hot CAN codecs of protocol/duv.dbc: one :class:`FrameCodec` per frame.
 
-cantools parses the DBC once; each frame then gets an ``encode_into``/``decode_into`` pair generated as plain
-Python source with its constants folded in (scale, offset, raw limits, struct layout, CRC seed), the way
-``collections.namedtuple`` builds its classes. A call does one ``struct`` pack/unpack, a few compares and,
-for end-to-end protected frames, four or five table lookups; it allocates nothing that outlives the call.
+cantools parses the DBC once at import; each frame's :class:`SignalSpec` list is checked against the
+conventions below. The per-frame ``encode_into``/``decode_into`` are the functions of
+protocol/can/codecs_typed.py, generated from these specs by protocol.can.codegen_typed (``duv can docs``)
+and committed: constants folded in (scale, offset, raw limits, CRC seed), each byte by shift and mask, so a
+call does a few compares and, for end-to-end protected frames, four or five table lookups, and allocates
+nothing that outlives the call. The same code runs interpreted and compiled by the native build. Import
+binds them by name; nothing is generated, exec'd or hashed here (tests/test_can_codegen.py catches a
+committed module that drifted from the DBC).
 
 DBC conventions this module relies on (checked at import; a DBC that breaks them raises ConfigError):
 - standard 11-bit ids, no multiplexing, no floats;
@@ -25,7 +29,6 @@ DBC conventions this module relies on (checked at import; a DBC that breaks them
 from __future__ import annotations
 
 import math
-import struct
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -33,8 +36,8 @@ from typing import Any, Final, Protocol, cast
 
 import cantools
 
-from protocol.can import crc as _crc
-from protocol.can.status import BAD_CRC, BAD_LENGTH, OK, OUT_OF_RANGE, SATURATED
+from protocol.can import codecs_typed as _generated
+from protocol.can.status import SATURATED
 from userinput.errors import ConfigError
 
 #: The CAN database (single source of truth for every frame).
@@ -104,9 +107,10 @@ class SignalSpec:
             return self.raw_max
         if value < self.minimum:
             return self.raw_min
-        return self._raw_nan()
+        return self.raw_nan()
 
-    def _raw_nan(self) -> int:
+    def raw_nan(self) -> int:
+        """The raw value NaN encodes as: that of 0.0 clamped into [minimum, maximum]."""
         zero = min(max(0.0, self.minimum), self.maximum)
         return round((zero - self.offset) / self.scale)
 
@@ -114,8 +118,9 @@ class SignalSpec:
 class FrameCodec:
     """Encoder/decoder of one DBC frame; values are physical, in ``signal_names`` order.
 
-    ``encode_into`` and ``decode_into`` are generated per frame (see the module docstring). After an accepted
-    decode of an end-to-end protected frame ``last_counter`` holds its rolling counter (0..15).
+    ``encode_into`` and ``decode_into`` are the frame's functions in protocol/can/codecs_typed.py (see the
+    module docstring). After an accepted decode of an end-to-end protected frame ``last_counter`` holds its
+    rolling counter (0..15).
     """
 
     encode_into: EncodeFn
@@ -148,22 +153,10 @@ class FrameCodec:
             seq = self.signals[-1]
             self.seq_index = len(self.signals) - 1
             self.freshness_modulo = COUNTER_MODULO << seq.bits
-        self.source: str = _generate(self)
-        namespace: dict[str, Any] = {
-            "_pack_into": struct.Struct(_layout(self)).pack_into,
-            "_unpack_from": struct.Struct(_layout(self)).unpack_from,
-            "_crc_words": struct.Struct(_crc_layout(self.length)).unpack_from,
-            "_T8": _crc.TABLE8,
-            "_T16": _crc.TABLE16,
-            "_codec": self,
-        }
-        exec(compile(self.source, f"<codec {self.name}>", "exec"), namespace)
-        #: The ``exec``'d functions; ``encode_into``/``decode_into`` are these or their compiled twins in
-        #: protocol/can/codecs_typed.py (see :data:`TYPED_UNBOUND_REASON`).
-        self.exec_encode_into = cast(EncodeFn, namespace["encode_into"])
-        self.exec_decode_into = cast(DecodeFn, namespace["decode_into"])
-        self.encode_into = self.exec_encode_into
-        self.decode_into = self.exec_decode_into
+        # A frame new to the DBC has no generated functions until ``duv can docs`` writes them (which needs
+        # this module to import): it gets ones that refuse to run, and the drift test fails meanwhile.
+        self.encode_into = cast(EncodeFn, getattr(_generated, f"encode_{self.name}", _not_generated))
+        self.decode_into = cast(DecodeFn, getattr(_generated, f"decode_{self.name}", _not_generated))
 
     def _build_specs(self, message: Any, policy_names: Sequence[str]) -> tuple[SignalSpec, ...]:
         where = f"{DBC_PATH.name}: frame {message.name}"
@@ -275,156 +268,14 @@ class FrameCodec:
         return f"FrameCodec({self.name}, 0x{self.frame_id:03X}, {self.length} bytes)"
 
 
+def _not_generated(*args: object) -> Any:
+    raise RuntimeError("protocol/can/codecs_typed.py has no codec for this frame: run duv can docs")
+
+
 def _type_range(bits: int, signed: bool) -> tuple[int, int]:
     if signed:
         return -(1 << (bits - 1)), (1 << (bits - 1)) - 1
     return 0, (1 << bits) - 1
-
-
-_FMT: Final = {
-    (8, False): "B",
-    (8, True): "b",
-    (16, False): "H",
-    (16, True): "h",
-    (32, False): "I",
-    (32, True): "i",
-}
-
-
-def _layout(codec: FrameCodec) -> str:
-    """struct format of the frame without its CRC byte (24-bit signals: low 16 bits 'H', high 'B'/'b')."""
-    parts = ["<"]
-    for s in codec.signals:
-        parts.append(("Hb" if s.signed else "HB") if s.bits == 24 else _FMT[(s.bits, s.signed)])
-    if codec.has_crc:
-        parts.append("B")  # the COUNTER slot
-    return "".join(parts)
-
-
-def _crc_layout(length: int) -> str:
-    """Big-endian 16-bit words over the bytes the CRC covers (all but the last byte), plus an odd byte."""
-    covered = max(length - 1, 0)
-    return ">" + "H" * (covered // 2) + "B" * (covered % 2)
-
-
-def _crc_lines(codec: FrameCodec, src: str, indent: str) -> list[str]:
-    covered = codec.length - 1
-    n_words, odd = covered // 2, covered % 2
-    names = [f"w{i}" for i in range(n_words)] + (["wb"] if odd else [])
-    lines = [f"{indent}{', '.join(names)}{',' if len(names) == 1 else ''} = _crc_words({src}, 0)"]
-    seed = _crc.frame_seed(codec.frame_id)
-    for i in range(n_words):
-        reg = repr(seed << 8) if i == 0 else "(c << 8)"
-        lines.append(f"{indent}c = _T16[w{i} ^ {reg}]")
-    if odd:
-        lines.append(f"{indent}c = _T8[{'c' if n_words else repr(seed)} ^ wb]")
-    return lines
-
-
-def _float(x: float) -> str:
-    return repr(float(x))
-
-
-def _encode_signal(s: SignalSpec, i: int, round_fn: str = "round") -> list[str]:
-    """Source lines giving ``r{i}``, the raw value of physical ``x{i}`` (``round_fn`` rounds half to even)."""
-    if s.offset == 0.0:
-        scaled = f"x{i}" if s.scale == 1.0 else f"x{i} / {_float(s.scale)}"
-    else:
-        scaled = f"(x{i} - {_float(s.offset)}) / {_float(s.scale)}"
-    lines = []
-    if s.policy == "wrap":
-        modulus = s.raw_max - s.raw_min + 1
-        shift = "" if s.raw_min == 0 else f" - {s.raw_min}"
-        back = "" if s.raw_min == 0 else f" + {s.raw_min}"
-        lines += [
-            f"    if -1e15 < x{i} < 1e15:",
-            f"        r{i} = ({round_fn}({scaled}){shift}) % {modulus}{back}",
-            "    else:",
-            f"        r{i} = {s.raw_min}",
-        ]
-        return lines
-    lines += [
-        f"    if {_float(s.minimum)} <= x{i} <= {_float(s.maximum)}:",
-        f"        r{i} = {round_fn}({scaled})",
-        f"    elif x{i} > {_float(s.maximum)}:",
-        f"        r{i} = {s.raw_max}",
-        f"    elif x{i} < {_float(s.minimum)}:",
-        f"        r{i} = {s.raw_min}",
-        "    else:",
-        f"        r{i} = {s._raw_nan()}",
-    ]
-    return lines
-
-
-def _decode_check(s: SignalSpec, i: int) -> list[str]:
-    """Source lines applying the range policy to raw ``r{i}`` (may ``return`` a status)."""
-    if s.full_range:
-        return []
-    lo, hi = s.raw_min, s.raw_max
-    if s.policy == "reject":
-        return [f"    if r{i} < {lo} or r{i} > {hi}:", f"        return {OUT_OF_RANGE}"]
-    if s.policy == "saturate":
-        return [
-            f"    if r{i} > {hi}:",
-            f"        r{i} = {hi}",
-            f"        st = {SATURATED}",
-            f"    elif r{i} < {lo}:",
-            f"        r{i} = {lo}",
-            f"        st = {SATURATED}",
-        ]
-    modulus = hi - lo + 1
-    return [f"    if r{i} < {lo} or r{i} > {hi}:", f"        r{i} = (r{i} - {lo}) % {modulus} + {lo}"]
-
-
-def _generate(codec: FrameCodec) -> str:
-    """Python source of ``encode_into`` and ``decode_into`` for one frame."""
-    pack_args: list[str] = []
-    unpack_names: list[str] = []
-    for i, s in enumerate(codec.signals):
-        if s.bits == 24:
-            pack_args += [f"r{i} & 65535", f"r{i} >> 16"]
-            unpack_names += [f"r{i}", f"h{i}"]
-        else:
-            pack_args.append(f"r{i}")
-            unpack_names.append(f"r{i}")
-    if codec.has_crc:
-        pack_args.append("counter & 15")
-        unpack_names.append("rc")
-    last = codec.length - 1
-
-    enc = ["def encode_into(values, buf, counter=0):"]
-    names = [f"x{i}" for i in range(len(codec.signals))]
-    enc.append(f"    {', '.join(names)}{',' if len(names) == 1 else ''} = values")
-    for i, s in enumerate(codec.signals):
-        enc += _encode_signal(s, i)
-    enc.append(f"    _pack_into(buf, 0, {', '.join(pack_args)})")
-    if codec.has_crc:
-        enc += _crc_lines(codec, "buf", "    ")
-        enc.append(f"    buf[{last}] = c ^ {_crc.XOR_OUT}")
-
-    dec = [
-        "def decode_into(data, values):",
-        f"    if len(data) != {codec.length}:",
-        f"        return {BAD_LENGTH}",
-    ]
-    if codec.has_crc:
-        dec += _crc_lines(codec, "data", "    ")
-        dec += [f"    if c ^ {_crc.XOR_OUT} != data[{last}]:", f"        return {BAD_CRC}"]
-    dec.append(
-        f"    {', '.join(unpack_names)}{',' if len(unpack_names) == 1 else ''} = _unpack_from(data, 0)"
-    )
-    dec.append(f"    st = {OK}")
-    for i, s in enumerate(codec.signals):
-        if s.bits == 24:
-            dec.append(f"    r{i} += h{i} << 16")
-        dec += _decode_check(s, i)
-    for i, s in enumerate(codec.signals):
-        off = "" if s.offset == 0.0 else f" + {_float(s.offset)}"
-        dec.append(f"    values[{i}] = r{i} * {_float(s.scale)}{off}")
-    if codec.has_crc:
-        dec.append("    _codec.last_counter = rc & 15")
-    dec.append("    return st")
-    return "\n".join(enc) + "\n\n\n" + "\n".join(dec) + "\n"
 
 
 def _load() -> tuple[Any, dict[str, FrameCodec]]:
@@ -448,33 +299,4 @@ CODECS: dict[str, FrameCodec]
 DATABASE, CODECS = _load()
 #: Every frame codec by 11-bit frame id.
 BY_ID: dict[int, FrameCodec] = {c.frame_id: c for c in CODECS.values()}
-
-
-def _bind_typed(codecs: Mapping[str, FrameCodec]) -> str:
-    """Run protocol/can/codecs_typed.py's functions in place of the ``exec``'d ones when the native build is
-    loaded and that module is the generator's output for these codecs; returns why not ("" when bound).
-
-    Interpreted, the ``exec``'d functions are the faster of the two (they lean on ``struct``); compiled, the
-    typed ones are (plain C arithmetic). Both give the same bytes, values and status.
-    """
-    import duv_native
-
-    if not duv_native.STATUS.active:
-        return "the native build is not loaded"
-    try:
-        from protocol.can import codecs_typed as gen
-    except ImportError:  # not written yet: duv can docs writes it
-        return "protocol/can/codecs_typed.py is missing (duv can docs)"
-    from protocol.can.codegen_typed import body_digest, render_body
-
-    if body_digest(render_body(codecs.values())) != gen.BODY_SHA256:
-        return "protocol/can/codecs_typed.py is not current (duv can docs)"
-    gen.bind(codecs)
-    for c in codecs.values():
-        c.encode_into = cast(EncodeFn, getattr(gen, f"encode_{c.name}"))
-        c.decode_into = cast(DecodeFn, getattr(gen, f"decode_{c.name}"))
-    return ""
-
-
-#: Why the codecs run the ``exec``'d functions ("" when they run protocol/can/codecs_typed.py's, compiled).
-TYPED_UNBOUND_REASON: str = _bind_typed(CODECS)
+_generated.bind(CODECS)  # each protected frame's decoder keeps its rolling counter in its FrameCodec

@@ -1,8 +1,8 @@
-"""The frame codecs as typed Python: GENERATED from protocol/duv.dbc by ``duv can docs``. Do not edit.
+"""The frame codecs: GENERATED from protocol/duv.dbc by ``duv can docs``. Do not edit.
 
-protocol.can.codegen_typed writes this module; the native build compiles it, and protocol.can.codec runs its
-functions instead of the ``exec``'d ones when the native build is loaded and ``BODY_SHA256`` is the digest of
-what the generator writes for the DBC it loaded. Same bytes, values and status as the ``exec``'d functions.
+protocol.can.codegen_typed writes it; protocol.can.codec binds its functions to the frame codecs at
+import; the native build compiles it. tests/test_can_codegen.py fails when this file is not what the
+generator writes for the DBC.
 """
 
 from __future__ import annotations
@@ -12,8 +12,6 @@ from typing import Any
 
 from protocol.can.crc import TABLE8 as _T8
 from protocol.can.crc import TABLE16 as _T16
-
-BODY_SHA256 = "0d239bc421517189fc29e3191c6d723366a15d8553ad957923a42163a602d8a6"
 
 Buffer = bytes | bytearray | memoryview
 
@@ -35,19 +33,19 @@ _CODEC_DEPTH: Any = None
 def bind(codecs: Mapping[str, Any]) -> None:
     """Give each protected frame's decoder its codec: it keeps the rolling counter there."""
     global _CODEC_SAFETY_DROP_WEIGHT_CMD, _CODEC_DROP_WEIGHT_CMD, _CODEC_LEAK, _CODEC_DROP_WEIGHT_STATUS, _CODEC_SAFETY_HEARTBEAT, _CODEC_FW_HEARTBEAT, _CODEC_SYNC, _CODEC_BUOYANCY_CMD, _CODEC_SHIFTER_CMD, _CODEC_ROTATOR_CMD, _CODEC_BUOYANCY_STATUS, _CODEC_MASS_STATUS, _CODEC_DEPTH
-    _CODEC_SAFETY_DROP_WEIGHT_CMD = codecs["SAFETY_DROP_WEIGHT_CMD"]
-    _CODEC_DROP_WEIGHT_CMD = codecs["DROP_WEIGHT_CMD"]
-    _CODEC_LEAK = codecs["LEAK"]
-    _CODEC_DROP_WEIGHT_STATUS = codecs["DROP_WEIGHT_STATUS"]
-    _CODEC_SAFETY_HEARTBEAT = codecs["SAFETY_HEARTBEAT"]
-    _CODEC_FW_HEARTBEAT = codecs["FW_HEARTBEAT"]
-    _CODEC_SYNC = codecs["SYNC"]
-    _CODEC_BUOYANCY_CMD = codecs["BUOYANCY_CMD"]
-    _CODEC_SHIFTER_CMD = codecs["SHIFTER_CMD"]
-    _CODEC_ROTATOR_CMD = codecs["ROTATOR_CMD"]
-    _CODEC_BUOYANCY_STATUS = codecs["BUOYANCY_STATUS"]
-    _CODEC_MASS_STATUS = codecs["MASS_STATUS"]
-    _CODEC_DEPTH = codecs["DEPTH"]
+    _CODEC_SAFETY_DROP_WEIGHT_CMD = codecs.get("SAFETY_DROP_WEIGHT_CMD")
+    _CODEC_DROP_WEIGHT_CMD = codecs.get("DROP_WEIGHT_CMD")
+    _CODEC_LEAK = codecs.get("LEAK")
+    _CODEC_DROP_WEIGHT_STATUS = codecs.get("DROP_WEIGHT_STATUS")
+    _CODEC_SAFETY_HEARTBEAT = codecs.get("SAFETY_HEARTBEAT")
+    _CODEC_FW_HEARTBEAT = codecs.get("FW_HEARTBEAT")
+    _CODEC_SYNC = codecs.get("SYNC")
+    _CODEC_BUOYANCY_CMD = codecs.get("BUOYANCY_CMD")
+    _CODEC_SHIFTER_CMD = codecs.get("SHIFTER_CMD")
+    _CODEC_ROTATOR_CMD = codecs.get("ROTATOR_CMD")
+    _CODEC_BUOYANCY_STATUS = codecs.get("BUOYANCY_STATUS")
+    _CODEC_MASS_STATUS = codecs.get("MASS_STATUS")
+    _CODEC_DEPTH = codecs.get("DEPTH")
 
 
 def _rhe(x: float) -> int:

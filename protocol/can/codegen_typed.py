@@ -1,39 +1,38 @@
-"""The frame codecs as typed Python: the source of protocol/can/codecs_typed.py, compiled by the native build.
+"""The frame codecs as generated Python: the source of protocol/can/codecs_typed.py, the one implementation.
 
-protocol.can.codec generates each frame's ``encode_into``/``decode_into`` as untyped Python around ``struct``
-and ``round()`` and runs it with ``exec``: fast when interpreted. Compiled, that code is slower (mypyc boxes
-every ``struct`` and ``round()`` argument). This generator writes the same functions for the same frames as
-typed code that compiles to plain C arithmetic: each byte by shift and mask, the CRC over the bytes it has
-just made, and :func:`round_half_even` in place of ``round()``. They give the same bytes, values and status
-as the ``exec``'d functions for every input (tests/test_can_codec_typed.py checks it with Hypothesis for every
-frame); protocol.can.codec runs them only when the native build is loaded, and only while the module on disk
-is this generator's output for the DBC it loaded (:data:`BODY_SHA256 <protocol.can.codecs_typed>`).
+Each DBC frame gets ``encode_<NAME>``/``decode_<NAME>`` with its constants folded in (scale, offset, raw
+limits, CRC seed): each byte by shift and mask, the CRC over the bytes just made, and
+:func:`round_half_even` in place of ``round()``. The code is typed, so the native build compiles it to plain C
+arithmetic (mypyc would box every ``struct`` and ``round()`` argument); interpreted it runs as it stands.
+protocol.can.codec binds these functions to its :class:`~protocol.can.codec.FrameCodec` objects at import
+(no code is generated, exec'd or hashed there).
 
-The rules of a frame (range policies, NaN, saturation, wrap) are those of protocol.can.codec; this module
-reads the :class:`~protocol.can.codec.SignalSpec` of each frame and does not decide anything itself.
+The generated module is committed. ``duv can docs`` rewrites it from protocol/duv.dbc; ``duv can docs
+--check`` and tests/test_can_codegen.py fail when the committed file is not what this generator writes for
+the DBC, so drift is caught in CI rather than at import. The rules of a frame (range policies, NaN,
+saturation, wrap) are read from the :class:`~protocol.can.codec.SignalSpec` of each frame; this module
+decides nothing itself.
+
+Imports: this module reads protocol.can.codec's specs; codec imports the generated module, never this one.
 """
 
 from __future__ import annotations
 
-import hashlib
 from collections.abc import Iterable, Sequence
-from typing import Any, Final
+from typing import Final
 
 from protocol.can import crc as _crc
-from protocol.can.status import BAD_CRC, BAD_LENGTH, OK
+from protocol.can.codec import FrameCodec, SignalSpec
+from protocol.can.status import BAD_CRC, BAD_LENGTH, OK, OUT_OF_RANGE, SATURATED
 
 _HEADER: Final = '''\
-"""The frame codecs as typed Python: GENERATED from protocol/duv.dbc by ``duv can docs``. Do not edit.
+"""The frame codecs: GENERATED from protocol/duv.dbc by ``duv can docs``. Do not edit.
 
-protocol.can.codegen_typed writes this module; the native build compiles it, and protocol.can.codec runs its
-functions instead of the ``exec``'d ones when the native build is loaded and ``BODY_SHA256`` is the digest of
-what the generator writes for the DBC it loaded. Same bytes, values and status as the ``exec``'d functions.
+protocol.can.codegen_typed writes it; protocol.can.codec binds its functions to the frame codecs at
+import; the native build compiles it. tests/test_can_codegen.py fails when this file is not what the
+generator writes for the DBC.
 """
 '''
-
-
-#: The first line after the imports; the digest line goes before it.
-_AFTER_IMPORTS: Final = "Buffer = bytes | bytearray | memoryview\n"
 
 
 def round_half_even(x: float) -> int:
@@ -57,14 +56,36 @@ def _float(x: float) -> str:
     return repr(float(x))
 
 
-def _encode_signal(s: Any, i: int) -> list[str]:
-    """The raw value ``r{i}`` of physical ``x{i}``: protocol.can.codec's rule, rounding with ``_rhe``."""
-    from protocol.can.codec import _encode_signal as rule  # codec imports this module lazily: no cycle
+def _encode_signal(s: SignalSpec, i: int) -> list[str]:
+    """Source lines giving ``r{i}``, the raw value of physical ``x{i}`` (saturate or wrap; NaN -> raw of 0.0),
+    rounding half to even with ``_rhe``: :meth:`SignalSpec.to_raw <protocol.can.codec.SignalSpec.to_raw>`."""
+    if s.offset == 0.0:
+        scaled = f"x{i}" if s.scale == 1.0 else f"x{i} / {_float(s.scale)}"
+    else:
+        scaled = f"(x{i} - {_float(s.offset)}) / {_float(s.scale)}"
+    if s.policy == "wrap":
+        modulus = s.raw_max - s.raw_min + 1
+        shift = "" if s.raw_min == 0 else f" - {s.raw_min}"
+        back = "" if s.raw_min == 0 else f" + {s.raw_min}"
+        return [
+            f"    if -1e15 < x{i} < 1e15:",
+            f"        r{i} = (_rhe({scaled}){shift}) % {modulus}{back}",
+            "    else:",
+            f"        r{i} = {s.raw_min}",
+        ]
+    return [
+        f"    if {_float(s.minimum)} <= x{i} <= {_float(s.maximum)}:",
+        f"        r{i} = _rhe({scaled})",
+        f"    elif x{i} > {_float(s.maximum)}:",
+        f"        r{i} = {s.raw_max}",
+        f"    elif x{i} < {_float(s.minimum)}:",
+        f"        r{i} = {s.raw_min}",
+        "    else:",
+        f"        r{i} = {s.raw_nan()}",
+    ]
 
-    return rule(s, i, "_rhe")
 
-
-def _byte_exprs(codec: Any) -> list[str]:
+def _byte_exprs(codec: FrameCodec) -> list[str]:
     """Expression of each byte before the CRC byte, from the raw values (little-endian, two's complement)."""
     exprs: list[str] = []
     for i, s in enumerate(codec.signals):
@@ -75,7 +96,7 @@ def _byte_exprs(codec: Any) -> list[str]:
     return exprs
 
 
-def _crc_lines(codec: Any, indent: str) -> list[str]:
+def _crc_lines(codec: FrameCodec, indent: str) -> list[str]:
     """``c`` = the CRC register over bytes ``b0..`` (the same table steps as protocol.can.codec's)."""
     covered = codec.length - 1
     seed = _crc.frame_seed(codec.frame_id)
@@ -88,7 +109,7 @@ def _crc_lines(codec: Any, indent: str) -> list[str]:
     return lines
 
 
-def _raw_from_bytes(s: Any, i: int) -> list[str]:
+def _raw_from_bytes(s: SignalSpec, i: int) -> list[str]:
     parts = [f"b{s.start_byte}"] + [f"(b{s.start_byte + k} << {8 * k})" for k in range(1, s.bits // 8)]
     lines = [f"    r{i} = {' | '.join(parts)}"]
     if s.signed:
@@ -96,14 +117,27 @@ def _raw_from_bytes(s: Any, i: int) -> list[str]:
     return lines
 
 
-def _decode_check(s: Any, i: int) -> list[str]:
-    """The range rule of ``protocol.can.codec._decode_check`` (the same lines: raw values are ``r{i}``)."""
-    from protocol.can.codec import _decode_check as rule
+def _decode_check(s: SignalSpec, i: int) -> list[str]:
+    """Source lines applying the range policy to raw ``r{i}`` (may ``return`` a status)."""
+    if s.full_range:
+        return []
+    lo, hi = s.raw_min, s.raw_max
+    if s.policy == "reject":
+        return [f"    if r{i} < {lo} or r{i} > {hi}:", f"        return {OUT_OF_RANGE}"]
+    if s.policy == "saturate":
+        return [
+            f"    if r{i} > {hi}:",
+            f"        r{i} = {hi}",
+            f"        st = {SATURATED}",
+            f"    elif r{i} < {lo}:",
+            f"        r{i} = {lo}",
+            f"        st = {SATURATED}",
+        ]
+    modulus = hi - lo + 1
+    return [f"    if r{i} < {lo} or r{i} > {hi}:", f"        r{i} = (r{i} - {lo}) % {modulus} + {lo}"]
 
-    return rule(s, i)
 
-
-def _encoder(codec: Any) -> list[str]:
+def _encoder(codec: FrameCodec) -> list[str]:
     n = len(codec.signals)
     out = [f"def encode_{codec.name}(values: Sequence[float], buf: bytearray, counter: int = 0) -> None:"]
     out += [f"    x{i}: float = values[{i}]" for i in range(n)]
@@ -119,7 +153,7 @@ def _encoder(codec: Any) -> list[str]:
     return out
 
 
-def _decoder(codec: Any) -> list[str]:
+def _decoder(codec: FrameCodec) -> list[str]:
     name, length = codec.name, codec.length
     out = [
         f"def decode_{name}(data: Buffer, values: list[float]) -> int:",
@@ -154,7 +188,7 @@ def _round_source() -> list[str]:
     return ["def _rhe(x: float) -> int:", *inspect.getsource(round_half_even).splitlines()[1:]]
 
 
-def render_body(codecs: Iterable[Any]) -> str:
+def render_body(codecs: Iterable[FrameCodec]) -> str:
     """Everything of the module after its header and digest line, for ``codecs`` (FrameCodec objects)."""
     ordered = sorted(codecs, key=lambda c: c.frame_id)
     protected = [c.name for c in ordered if c.has_crc]
@@ -168,7 +202,7 @@ def render_body(codecs: Iterable[Any]) -> str:
         "from protocol.can.crc import TABLE8 as _T8",
         "from protocol.can.crc import TABLE16 as _T16",
         "",
-        _AFTER_IMPORTS.rstrip("\n"),
+        "Buffer = bytes | bytearray | memoryview",
         "",
     ]
     out += [f"_CODEC_{name}: Any = None" for name in protected]
@@ -179,20 +213,13 @@ def render_body(codecs: Iterable[Any]) -> str:
         '    """Give each protected frame\'s decoder its codec: it keeps the rolling counter there."""',
         "    global " + ", ".join(f"_CODEC_{name}" for name in protected),
     ]
-    out += [f'    _CODEC_{name} = codecs["{name}"]' for name in protected]
+    out += [f'    _CODEC_{name} = codecs.get("{name}")' for name in protected]
     out += ["", "", *_round_source()]
     for c in ordered:
         out += ["", "", *_encoder(c), "", "", *_decoder(c)]
     return "\n".join(out) + "\n"
 
 
-def body_digest(body: str) -> str:
-    """SHA-256 of a rendered body: what protocol.can.codec compares with the module's ``BODY_SHA256``."""
-    return hashlib.sha256(body.encode()).hexdigest()
-
-
-def render_module(codecs: Sequence[Any]) -> str:
-    """The whole of protocol/can/codecs_typed.py for ``codecs``: header, imports, digest line, the rest."""
-    body = render_body(codecs)
-    imports, marker, rest = body.partition(_AFTER_IMPORTS)
-    return _HEADER + imports + f'BODY_SHA256 = "{body_digest(body)}"\n\n' + marker + rest
+def render_module(codecs: Sequence[FrameCodec]) -> str:
+    """The whole of protocol/can/codecs_typed.py for ``codecs``: its header, then :func:`render_body`."""
+    return _HEADER + render_body(codecs)
