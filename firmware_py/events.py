@@ -43,6 +43,9 @@ class EventId(IntEnum):
     # 20-23 left to the arming gate (issue 28), appended in the same wave
     NAV_UNREACHABLE = 24  # a0 = best progress toward the waypoint [m/s], a1 = current speed [m/s]
     NAV_REACHABLE = 25  # a0 = progress toward the waypoint [m/s], a1 = time of arrival from now [s]
+    # 30-31: the in-flight actuator-lag check (issue 30; 28-29 left free by the wave that added them)
+    ACT_LAG_RMX = 30  # a0 = measured moving-mass lag [s], a1 = ACT_RMX_TAU_S [s]
+    ACT_LAG_GAM = 31  # a0 = measured eccentric-mass lag [s], a1 = ACT_GAM_TAU_S [s]
     GEOFENCE_BREACH = 26  # a0 = metres outside the allowed area, a1 = fence action (0 surface, 1 report)
     GEOFENCE_INSIDE = 27  # a0 = fence checks so far
 
@@ -78,6 +81,8 @@ EVENT_TABLE: dict[EventId, tuple[Severity, str]] = {
     # STATUSTEXT carries 50 characters: these stay within them for any progress and current the bounds allow
     EventId.NAV_UNREACHABLE: (Severity.WARNING, "cannot reach WP: best {0} m/s, current {1} m/s"),
     EventId.NAV_REACHABLE: (Severity.NOTICE, "WP reachable: progress {0} m/s, ETA {1} s"),
+    EventId.ACT_LAG_RMX: (Severity.WARNING, "moving mass lags {0} s, design {1} s"),
+    EventId.ACT_LAG_GAM: (Severity.WARNING, "roll mass lags {0} s, design {1} s"),
     EventId.GEOFENCE_BREACH: (Severity.CRITICAL, "geofence breach: {0} m outside, action {1}"),
     EventId.GEOFENCE_INSIDE: (Severity.NOTICE, "back inside the geofence"),
     EventId.ARMED: (Severity.NOTICE, "armed{0}{1}"),

@@ -26,6 +26,7 @@ from collections.abc import Callable
 from dataclasses import replace
 from typing import IO
 
+from firmware_py.control.command_filter import ActuatorLagMonitor
 from firmware_py.control.interface import AttitudeController, LearnsBuoyancyOffset, ReportsBuoyancyOffset
 from firmware_py.control.model import ActuatorLimits
 from firmware_py.control.types import ActuatorRates, NavState, Setpoint
@@ -172,6 +173,16 @@ class FlightSoftware:
         self._gps_rejected_seen = 0
         self._gps_reacquired_seen = 0
         self._current_refused_seen = 0
+        # in-flight lag check (issue 30): the leads assume ACT_*_TAU_S; a slower actuator warns once
+        a = self.act
+        # (a steady glide moves the masses at a few % of their rate limits: the fit needs ~5 rate_max^2 s)
+        self.lag_rmx = ActuatorLagMonitor(
+            a.ACT_RMX_TAU_S, a.ACT_RMX_RATE, 2e-5, 0.5, 600.0, 5.0 * a.ACT_RMX_RATE**2
+        )
+        self.lag_gam = ActuatorLagMonitor(
+            a.ACT_GAM_TAU_S, a.ACT_GAM_RATE, 1e-3, 0.5, 600.0, 5.0 * a.ACT_GAM_RATE**2
+        )
+        self._lag_warned = 0  # bit 0: the moving mass reported, bit 1: the eccentric mass
         self.failsafes = Failsafes(p.section(FsParams), self.act, self.events, t_start_s)
         self.fs_ctx = FailsafeInputs()
         # the geofence (MAVLink FENCE items, loaded by set_fence): checked each control tick when it has zones
@@ -612,7 +623,24 @@ class FlightSoftware:
             self._check_fence(t_s)
             mode = modes.mode
         seq.setpoint(t_s, mode, nav, self.setpoint)
+        if mode is M.GLIDE_DOWN or mode is M.GLIDE_UP:
+            self._check_lag(t_s, nav)  # before _actuate: the targets the actuators chased this tick
         self._actuate(mode, nav)
+
+    def _check_lag(self, t_s: float, nav: NavState) -> None:
+        """Feed the lag monitors; ACT_LAG_* once when a measured lag exceeds its ACT_*_TAU_S by the margin."""
+        tg = self.targets
+        dt = self._dt_s
+        m = self.lag_rmx
+        m.step(tg.r_mrx_m, nav.r_mrx_m, dt)
+        if m.exceeded and not self._lag_warned & 1:
+            self._lag_warned |= 1
+            self.events.push(t_s, EventId.ACT_LAG_RMX, m.tau_s, self.act.ACT_RMX_TAU_S)
+        m = self.lag_gam
+        m.step(tg.gamma_rad, nav.gamma_rad, dt)
+        if m.exceeded and not self._lag_warned & 2:
+            self._lag_warned |= 2
+            self.events.push(t_s, EventId.ACT_LAG_GAM, m.tau_s, self.act.ACT_GAM_TAU_S)
 
     def set_fence(
         self, kinds: list[int], counts: list[int], radii: list[float], lats: list[float], lons: list[float]
