@@ -110,7 +110,15 @@ class DownlinkTap:
                 t_boot_s=0.0,
             )
             if self.live_spec is not None:
-                self.live = GroundLink(harness.fw, self.live_spec, system_id=self.system_id)
+                # the vehicle's flash, served over LOG_* as `duv run --mavlink` serves it (without it the
+                # science-log download against a fleet's vehicle stalled at "0 of 0 bytes")
+                flash = harness.onboard_log
+                self.live = GroundLink(
+                    harness.fw,
+                    self.live_spec,
+                    system_id=self.system_id,
+                    log_source=flash.getvalue if flash is not None else None,
+                )
         self._t_s = float(harness.plant.t_s)
         self._up = bool(harness.plant.truth.at_surface)
         self.endpoint.service(self._t_s)
