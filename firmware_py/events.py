@@ -2,7 +2,9 @@
 allocating.
 
 The loop pushes ``(t_s, event_id, a0, a1)`` as plain numbers into preallocated arrays; the text is formatted
-only when a consumer (MAVLink STATUSTEXT, the log reader, a test) asks for it. A full ring overwrites the
+only when a consumer (MAVLink STATUSTEXT, the log reader, a test) asks for it, by
+:func:`firmware_py.events_text.event_text` (host side: it names modes, pre-arm checks and mode events, so it
+imports the modules that import this one; the core never imports it). A full ring overwrites the
 oldest event and counts the loss in :attr:`EventRing.dropped`.
 """
 
@@ -11,7 +13,7 @@ from __future__ import annotations
 from array import array
 from enum import IntEnum
 
-from protocol.enums import DuvMode, Fault, Severity
+from protocol.enums import Severity
 
 
 class EventId(IntEnum):
@@ -43,11 +45,11 @@ class EventId(IntEnum):
     # 20-23 left to the arming gate (issue 28), appended in the same wave
     NAV_UNREACHABLE = 24  # a0 = best progress toward the waypoint [m/s], a1 = current speed [m/s]
     NAV_REACHABLE = 25  # a0 = progress toward the waypoint [m/s], a1 = time of arrival from now [s]
+    GEOFENCE_BREACH = 26  # a0 = metres outside the allowed area, a1 = fence action (0 surface, 1 report)
+    GEOFENCE_INSIDE = 27  # a0 = fence checks so far
     # 30-31: the in-flight actuator-lag check (issue 30; 28-29 left free by the wave that added them)
     ACT_LAG_RMX = 30  # a0 = measured moving-mass lag [s], a1 = ACT_RMX_TAU_S [s]
     ACT_LAG_GAM = 31  # a0 = measured eccentric-mass lag [s], a1 = ACT_GAM_TAU_S [s]
-    GEOFENCE_BREACH = 26  # a0 = metres outside the allowed area, a1 = fence action (0 surface, 1 report)
-    GEOFENCE_INSIDE = 27  # a0 = fence checks so far
 
 
 #: Severity and template of each event; ``{0}``/``{1}`` are the numeric arguments, named by :data:`_ARG_KIND`.
@@ -81,71 +83,14 @@ EVENT_TABLE: dict[EventId, tuple[Severity, str]] = {
     # STATUSTEXT carries 50 characters: these stay within them for any progress and current the bounds allow
     EventId.NAV_UNREACHABLE: (Severity.WARNING, "cannot reach WP: best {0} m/s, current {1} m/s"),
     EventId.NAV_REACHABLE: (Severity.NOTICE, "WP reachable: progress {0} m/s, ETA {1} s"),
-    EventId.ACT_LAG_RMX: (Severity.WARNING, "moving mass lags {0} s, design {1} s"),
-    EventId.ACT_LAG_GAM: (Severity.WARNING, "roll mass lags {0} s, design {1} s"),
     EventId.GEOFENCE_BREACH: (Severity.CRITICAL, "geofence breach: {0} m outside, action {1}"),
     EventId.GEOFENCE_INSIDE: (Severity.NOTICE, "back inside the geofence"),
+    EventId.ACT_LAG_RMX: (Severity.WARNING, "moving mass lags {0} s, design {1} s"),
+    EventId.ACT_LAG_GAM: (Severity.WARNING, "roll mass lags {0} s, design {1} s"),
     EventId.ARMED: (Severity.NOTICE, "armed{0}{1}"),
     EventId.DISARMED: (Severity.NOTICE, "disarmed{0} in {1}"),
     EventId.ARM_REFUSED: (Severity.WARNING, "arm refused: {0} ({1} pre-arm checks failed)"),
 }
-
-_MODE_ARGS = {EventId.MODE_CHANGED: (True, True), EventId.REQUEST_REJECTED: (True, False)}
-_ACTION_NAMES = ("NONE", "WARN", "SURFACE", "ABORT")
-#: GPS_REJECTED's reason codes (firmware_py.estimator.GPS_REJECT_*), as text.
-_GPS_REJECT_NAMES = ("?", "submerged", "older than the surfacing", "jump")
-
-
-def _num(x: float) -> str:
-    if x != x or x in (float("inf"), float("-inf")):
-        return str(x)
-    return str(int(x)) if x == int(x) else f"{x:.6g}"
-
-
-def event_text(event_id: int, a0: float, a1: float) -> str:
-    """The human-readable text of an event (host side; allocates, never called inside the loop)."""
-    eid = EventId(event_id)
-    _, template = EVENT_TABLE[eid]
-    s0, s1 = _num(a0), _num(a1)
-    modes = _MODE_ARGS.get(eid)
-    if modes is not None:
-        if modes[0]:
-            s0 = DuvMode(int(a0)).name
-        if modes[1]:
-            s1 = DuvMode(int(a1)).name
-    if eid is EventId.REQUEST_REJECTED:
-        from firmware_py.modes import ModeEvent  # local: modes imports this module
-        from firmware_py.results import CommandResult
-
-        ev = int(a1) // 100  # 99: a disarm request (FlightSoftware.command_disarm), not a mode event
-        ev_name = "DISARM" if ev == 99 else ModeEvent(ev).name
-        s1 = f"{ev_name}: {CommandResult(int(a1) % 100).name}"
-    if eid is EventId.GPS_REJECTED:
-        r = int(a0)
-        s0 = _GPS_REJECT_NAMES[r] if 0 <= r < len(_GPS_REJECT_NAMES) else s0
-        s1 = f" of {a1:.0f} m from dead reckoning" if r == 3 else ""
-    if eid in (EventId.NAV_UNREACHABLE, EventId.NAV_REACHABLE):  # m/s to the cm/s, seconds whole
-        s0 = f"{a0:.2f}"
-        s1 = f"{a1:.2f}" if eid is EventId.NAV_UNREACHABLE else f"{a1:.0f}"
-    if eid in (EventId.ARMED, EventId.ARM_REFUSED):
-        from firmware_py.prearm import mask_names  # local: prearm imports the failsafes, which import this
-
-        if eid is EventId.ARMED:
-            s0 = " (forced)" if a0 >= 0.5 else ""
-            s1 = f", bypassing: {mask_names(int(a1))}" if int(a1) else ""
-        else:
-            s0 = mask_names(int(a0))
-    if eid is EventId.DISARMED:
-        s0 = " (forced)" if a0 >= 0.5 else ""
-        s1 = DuvMode(int(a1)).name
-    if eid is EventId.GEOFENCE_BREACH:
-        s0 = f"{a0:.0f}"
-        s1 = "SURFACE" if int(a1) == 0 else "REPORT"
-    if eid in (EventId.FAULT_RAISED, EventId.FAULT_CLEARED):
-        s0 = Fault(int(a0)).name or "NONE"
-        if eid is EventId.FAULT_RAISED:
-            s1 = _ACTION_NAMES[int(a1)]
-    return template.format(s0, s1)
 
 
 def event_severity(event_id: int) -> Severity:

@@ -37,7 +37,8 @@ from pathlib import Path
 from typing import Any, Final
 
 import protocol.mavlink as pm
-from firmware_py.events import event_severity, event_text
+from firmware_py.events import event_severity
+from firmware_py.events_text import event_text
 from firmware_py.flight import FlightSoftware
 from firmware_py.mavlink.commands import ARM_DISARM_FORCE, COMMANDS, command_params, validate
 from firmware_py.mavlink.counters import EndpointCounters

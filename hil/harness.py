@@ -29,7 +29,8 @@ import can
 import numpy as np
 
 from firmware_py.can_node import FirmwareCanNode
-from firmware_py.events import event_severity, event_text
+from firmware_py.events import event_severity
+from firmware_py.events_text import event_text
 from firmware_py.flight import FlightSoftware, build_flight_software
 from firmware_py.mission import Mission
 from firmware_py.safety import SafetyNode

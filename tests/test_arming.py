@@ -20,7 +20,8 @@ import math
 from pathlib import Path
 
 from firmware_py.can_node import FirmwareCanNode
-from firmware_py.events import EventId, event_text
+from firmware_py.events import EventId
+from firmware_py.events_text import event_text
 from firmware_py.flight import FlightSoftware, build_flight_software
 from firmware_py.main_loop import resolve_arm_at_start
 from firmware_py.mission import load_mission

@@ -11,7 +11,8 @@ from pathlib import Path
 
 import pytest
 
-from firmware_py.events import EventId, event_text
+from firmware_py.events import EventId
+from firmware_py.events_text import event_text
 from firmware_py.flight import build_flight_software
 from firmware_py.mission import load_mission
 from firmware_py.onboard_log import RecordType, read_records

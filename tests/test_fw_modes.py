@@ -6,7 +6,8 @@ import itertools
 
 import pytest
 
-from firmware_py.events import EventId, EventRing, event_text
+from firmware_py.events import EventId, EventRing
+from firmware_py.events_text import event_text
 from firmware_py.modes import TRANSITIONS, Action, ModeContext, ModeEvent, ModeMachine
 from firmware_py.results import CommandResult
 from protocol.enums import DuvMode

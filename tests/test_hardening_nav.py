@@ -29,7 +29,8 @@ from firmware_py.estimator import (
     GPS_REJECT_SUBMERGED,
     Estimator,
 )
-from firmware_py.events import EventId, event_text
+from firmware_py.events import EventId
+from firmware_py.events_text import event_text
 from firmware_py.inputs import SensorInputs
 from firmware_py.mission import load_mission
 from firmware_py.params import EstParams, ParamStore

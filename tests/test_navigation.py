@@ -11,7 +11,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from firmware_py.control.types import NavState, Setpoint
-from firmware_py.events import EventId, EventRing, event_text
+from firmware_py.events import EventId, EventRing
+from firmware_py.events_text import event_text
 from firmware_py.mission import parse_mission
 from firmware_py.navigation import (
     NAV_MB_MAX_KG,

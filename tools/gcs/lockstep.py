@@ -15,46 +15,30 @@ The vehicle's endpoint and the link model stay in the lockstep either way.
 
 from __future__ import annotations
 
-import uuid
 from collections.abc import Callable
-from datetime import UTC, datetime
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Final
 
 import rerun as rr
-import rerun.blueprint as rrb
 
 from firmware_py.flight import FlightSoftware
 from firmware_py.mavlink_endpoint import MavlinkEndpoint
 from firmware_py.udp_link import Link, memory_link_pair
-from tools.gcs.blueprint import build_blueprint
 from tools.gcs.linkmodel import LINK_MODELS, SurfaceLink, SurfaceLinkConfig, surface_link_pair
 from tools.gcs.recorder import RerunRecorder
+from tools.gcs.recording import SIM_EPOCH_UNIX_S, open_recording, recording_id
 from tools.gcs.station import GroundStation
 from userinput.errors import ConfigError
 
 if TYPE_CHECKING:
     from tools.gcs.station_process import StationPipe
 
-#: Unix time the simulated run starts at (signing timestamps only; the recording uses time_boot_ms).
-SIM_EPOCH_UNIX_S: Final[float] = datetime(2026, 1, 1, tzinfo=UTC).timestamp()
 #: Queue bound of the in-memory link: far above one step's traffic, so nothing is ever dropped.
 LINK_CAPACITY: Final[int] = 65536
 
-
-def recording_id(name: str, seed: int) -> str:
-    """The Rerun recording id of a run (derived from its name and seed, so reruns and add-ons share it)."""
-    return str(uuid.uuid5(uuid.NAMESPACE_URL, f"duv:{name}:{seed}"))
-
-
-def open_recording(
-    path: Path, *, name: str, seed: int, blueprint: rrb.Blueprint | None = None
-) -> rr.RecordingStream:
-    """A stream saving to ``path`` with a blueprint (default: one vehicle's); its id is from (name, seed)."""
-    rec = rr.RecordingStream("duv", recording_id=recording_id(name, seed), send_properties=False)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    rec.save(str(path), default_blueprint=blueprint if blueprint is not None else build_blueprint())
-    return rec
+# SIM_EPOCH_UNIX_S, recording_id and open_recording live in tools/gcs/recording.py (the station process
+# imports them from there, not from here: no import circle); re-exported for their existing importers.
+__all__ = ["LINK_CAPACITY", "SIM_EPOCH_UNIX_S", "LockstepGroundStation", "open_recording", "recording_id"]
 
 
 class LockstepGroundStation:

@@ -133,8 +133,8 @@ def record(
     waypoints: list[tuple[float, float]] | None = None,
 ) -> int:
     """Decode the MAVLink byte ``stream`` (a binary file) into ``rrd_path``; returns the messages handled."""
-    from tools.gcs.lockstep import SIM_EPOCH_UNIX_S, open_recording
     from tools.gcs.recorder import RerunRecorder
+    from tools.gcs.recording import SIM_EPOCH_UNIX_S, open_recording
     from tools.gcs.station import GroundStation
 
     recording = open_recording(rrd_path, name=name, seed=seed)
