@@ -155,7 +155,7 @@ def test_bad_input_gives_one_line_and_exit_2(
     code, err = _cli(["fields", str(run_dir), "--grid", "1,10,10"], capsys)
     assert code == 2 and "NX" in err
     code, err = _cli(["fields", str(run_dir), "--estimator", "kriging", "--out", str(tmp_path / "x")], capsys)
-    assert code == 2 and "--estimator" in err and "sk-select" in err and not (tmp_path / "x").exists()
+    assert code == 2 and "--estimator" in err and "sk-blocked-cv" in err and not (tmp_path / "x").exists()
     code, err = _cli(["fields", str(run_dir), "--workers", "0", "--out", str(tmp_path / "x")], capsys)
     assert code == 2 and "--workers" in err and len(err.splitlines()) == 1
 

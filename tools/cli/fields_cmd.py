@@ -107,7 +107,7 @@ def register(sub: Any) -> None:
 def run(args: argparse.Namespace) -> int:
     from tools.engine import EngineSpec
     from tools.fields.pipeline import run_fields
-    from tools.fields.reconstruct import ESTIMATOR
+    from tools.fields.estimator import ESTIMATOR_NAME
 
     nx, ny, nz = _ints(args.grid, "--grid", 3)
     engine = None
@@ -124,7 +124,7 @@ def run(args: argparse.Namespace) -> int:
         iso_s=args.iso_s,
         cross_validation=not args.no_cv,
         positions=args.positions,
-        estimator=args.estimator or ESTIMATOR.name,
+        estimator=args.estimator or ESTIMATOR_NAME,
         engine=engine,
     )
     out = Path(args.out) if args.out else Path(args.run_dir[0]) / "fields"

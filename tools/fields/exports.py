@@ -24,7 +24,7 @@ import xarray as xr
 from hil.geodesy import latlon_from_xy
 from tools.fields.derived import DERIVED_FROM
 from tools.fields.profiles import split_casts
-from tools.fields.reconstruct import Reconstruction
+from tools.fields.estimator import Reconstruction
 from tools.fields.samples import CtdSamples
 
 _EPOCH = "seconds since 2021-04-24 00:00:00"  # the paper's trial started 24 Apr 2021; simulated t = 0 there
@@ -72,7 +72,7 @@ def write_fields_nc(rec: Reconstruction, path: Path, lat0_deg: float, lon0_deg: 
         nc = _NC_NAMES[name]
         attrs = dict(_ATTRS[name])
         attrs["ancillary_variables"] = f"{nc}_kriging_std {nc}_kriging_variance"
-        attrs["comment"] = rec.fits[name].estimator.describe() if name in rec.fits else DERIVED_COMMENTS[name]
+        attrs["comment"] = rec.fits[name].describe() if name in rec.fits else DERIVED_COMMENTS[name]
         # (nx, ny, nz) -> (time, depth, x, y)
         data_vars[nc] = (("time", "depth", "x", "y"), np.transpose(fe.value, (2, 0, 1))[None], attrs)
         u = attrs["units"]

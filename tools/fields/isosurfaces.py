@@ -9,7 +9,7 @@ import numpy as np
 from skimage.measure import marching_cubes
 
 from tools.fields.profiles import BinnedProfiles
-from tools.fields.reconstruct import GridSpec, Reconstruction
+from tools.fields.estimator import GridSpec, Reconstruction
 
 #: Depth is stretched by this factor in the 3-D view (tens of km wide, 1 km deep); coordinates in km.
 VERTICAL_EXAGGERATION = 20.0
@@ -169,7 +169,7 @@ def _log_unconstrained(stream: object, rec: Reconstruction) -> None:
     import rerun as rr
 
     from tools.fields.plots import unconstrained_share
-    from tools.fields.reconstruct import UNCONSTRAINED, variance_ratio
+    from tools.fields.estimator import UNCONSTRAINED, variance_ratio
 
     g = rec.grid
     X, Y, Z = (a.reshape(g.nx, g.ny, g.nz) for a in g.points())

@@ -25,26 +25,23 @@ from tools.fields.parallel import dask_runner
 from tools.fields.plots import write_isosurfaces_png, write_sections, write_uncertainty
 from tools.fields.profiles import VARIABLES, BinnedProfiles, bin_profiles, split_casts
 from tools.fields.readers import EPOCH, load_files
-from tools.fields.reconstruct import (
-    CANDIDATES,
-    ESTIMATOR,
+from tools.fields.estimator import (
+    ESTIMATOR_NAME,
+    baselines_at,
     UNCONSTRAINED,
-    Estimator,
     FieldEstimate,
     GridSpec,
     Reconstruction,
-    baselines_at,
     cross_validate,
+    estimate_grid,
     fit_variable,
-    krige_grid,
     make_grid,
     time_scale,
-    trend_window_h,
     truth_scores,
     variance_ratio,
 )
 from tools.fields.samples import CtdSamples, RunMeta, load_run
-from tools.fields.steps import neighbour_step_p99
+from tools.fields.steps import along_track_steps, continuity, neighbour_step_p99
 from tools.output_dir import check_out_dir, staged_dir
 from userinput.errors import ConfigError
 
@@ -59,16 +56,17 @@ def reconstruct(
     t_s: float | None,
     depth_m: tuple[float, float] | None = None,
     *,
-    estimator: Estimator = ESTIMATOR,
     baselines: bool = True,
     runner: Runner | None = None,
     latitude_deg: float,
 ) -> Reconstruction:
-    """Fit temperature and salinity and krige them (and every variable's baselines) on the grid, derive
-    conductivity from them (:mod:`tools.fields.derived`); timings in ``timings_s``.
+    """Fit temperature and salinity (model, blocked CV, choice of method: :mod:`tools.fields.estimator`),
+    estimate them (and every variable's baselines) on the grid, derive conductivity from them
+    (:mod:`tools.fields.derived`); timings in ``timings_s``.
 
     ``runner`` solves the kriging neighbourhoods (default: here; :mod:`tools.fields.parallel` for Dask).
-    ``latitude_deg``: the survey's, for the grid's pressure (the derived conductivity).
+    ``latitude_deg``: the survey's, for the grid's pressure (the derived conductivity). ``baselines``:
+    kept for callers; the baselines' fields are always made (the choice needs them).
     """
     if binned.n_casts < MIN_CASTS:
         raise ConfigError(
@@ -76,22 +74,27 @@ def reconstruct(
         )
     grid = make_grid(binned, shape, t_s, depth_m)
     t0 = time.perf_counter()
-    fits = {name: fit_variable(binned, name, estimator=estimator) for name in KRIGED}
+    fits = {name: fit_variable(binned, name, (grid.z_min_m, grid.z_max_m)) for name in KRIGED}
     t1 = time.perf_counter()
-    fields = {name: krige_grid(binned, fits[name], grid, runner=runner) for name in KRIGED}
+    fields: dict[str, FieldEstimate] = {}
+    kriged: dict[str, FieldEstimate] = {}
+    bl: dict[str, dict[str, np.ndarray]] = {}
+    for name in KRIGED:
+        fields[name], kriged[name], bl[name] = estimate_grid(binned, fits[name], grid, runner=runner)
     fields.update(_derived_fields(grid, fields, latitude_deg))
     t2 = time.perf_counter()
-    rec = Reconstruction(grid, fits, fields, timings_s={"fit_s": t1 - t0, "krige_s": t2 - t1})
-    if baselines:
-        x, y, z = grid.points()
-        t = np.full(x.size, grid.t_s)
-        shape3 = (grid.nx, grid.ny, grid.nz)
-        for name in VARIABLES:
-            # a derived variable's baselines interpolate its own measurements, at its sources' time scale
-            scale = time_scale(fits[DERIVED_FROM[name][0] if name in DERIVED_FROM else name])
-            bl = baselines_at(binned, name, x, y, z, t, scale)
-            rec.baselines[name] = {k: v.reshape(shape3) for k, v in bl.items()}
-        rec.timings_s["baselines_s"] = time.perf_counter() - t2
+    rec = Reconstruction(grid, fits, fields, kriged=kriged, timings_s={"fit_s": t1 - t0, "krige_s": t2 - t1})
+    rec.baselines.update(bl)
+    x, y, z = grid.points()
+    t = np.full(x.size, grid.t_s)
+    for name in VARIABLES:
+        if name in rec.baselines:
+            continue
+        # a derived variable's baselines interpolate its own measurements, at its sources' time scale
+        scale = time_scale(fits[DERIVED_FROM[name][0]])
+        b3 = baselines_at(binned, name, x, y, z, t, scale)
+        rec.baselines[name] = {k: v.reshape((grid.nx, grid.ny, grid.nz)) for k, v in b3.items()}
+    rec.timings_s["baselines_s"] = time.perf_counter() - t2
     return rec
 
 
@@ -152,15 +155,15 @@ def run_fields(
     iso_s: str | None = None,
     cross_validation: bool = True,
     positions: str = "reported",
-    estimator: str = ESTIMATOR.name,
+    estimator: str = ESTIMATOR_NAME,
     engine: EngineSpec | None = None,
 ) -> dict[str, Any]:
     """The whole ``duv fields`` job; returns the metrics written to ``metrics.json``.
 
     ``positions``: ``reported`` (what the vehicles sent: GPS at the surface, dead reckoning below) or
-    ``true`` (the plant's track, to measure what navigation error costs the fields). ``estimator``: one of
-    :data:`tools.fields.reconstruct.CANDIDATES` (default: the comparison's winner). ``engine``: solve the
-    kriging neighbourhoods as Dask tasks there (:mod:`tools.engine`); None solves them here.
+    ``true`` (the plant's track, to measure what navigation error costs the fields). ``estimator``: only
+    :data:`tools.fields.estimator.ESTIMATOR_NAME` (the former candidates live in ``research/``). ``engine``:
+    solve the kriging neighbourhoods as Dask tasks there (:mod:`tools.engine`); None solves them here.
 
     ``run_dir``: a run directory, or data files (IOOS Glider DAC, OG1, Argo ``*_prof.nc``, ``ctd.csv``;
     :mod:`tools.fields.readers`), which need ``out_dir`` and are scored by cross-validation only (no truth).
@@ -170,8 +173,8 @@ def run_fields(
     replaced, and it must not hold ``run_dir`` (:mod:`tools.output_dir`).
     """
     t_start = time.perf_counter()
-    if estimator not in CANDIDATES:
-        raise ConfigError("--estimator", estimator, f"must be one of {', '.join(CANDIDATES)}")
+    if estimator != ESTIMATOR_NAME:
+        raise ConfigError("--estimator", estimator, f"must be {ESTIMATOR_NAME} (the one estimator)")
     samples, meta, cast, inputs, out, label, files = _load_inputs(run_dir, out_dir, positions)
     check_out_dir(out, "--out", inputs)  # before the kriging: a bad --out costs nothing
     binned = bin_profiles(samples, cast=cast)
@@ -183,18 +186,22 @@ def run_fields(
             client = stack.enter_context(dask_client(engine, quiet=True))
             runner = dask_runner(client)
         rec = reconstruct(
-            binned, shape, t_s, depth_m, estimator=CANDIDATES[estimator], runner=runner,
+            binned, shape, t_s, depth_m, runner=runner,
             latitude_deg=float(np.mean(samples.lat_deg)),
         )  # fmt: skip
     truth = _truth(rec, meta, run_dir)
     metrics = _metrics(rec, binned, samples, meta, truth, cross_validation)
-    metrics["estimator"] = {"name": estimator, "description": CANDIDATES[estimator].describe()}
+    metrics["estimator"] = {
+        "name": estimator,
+        "description": {name: f.describe() for name, f in rec.fits.items()},
+        "chosen": {name: f.chosen for name, f in rec.fits.items()},
+    }
     metrics["engine"] = engine.describe() if engine is not None else "in process (no Dask)"
     metrics["positions"] = positions
     if files is not None:
         metrics["inputs"] = files
         metrics["epoch"] = EPOCH.isoformat()
-        metrics["truth_scoring"] = "none: external data have no truth grid; leave-one-profile-out CV only"
+        metrics["truth_scoring"] = "none: external data have no truth grid; blocked and leave-one-profile-out CV"
         metrics["position_source"] = "as the files give them (their lat/lon on a tangent plane at the centre)"
     if positions == "true":
         metrics["position_source"] = "the plant's true track (trace_<id>.csv) at each sample time"
@@ -265,7 +272,8 @@ def _grid_steps(rec: Reconstruction, truth: dict[str, np.ndarray] | None) -> dic
     z = rec.grid.z_m
     out: dict[str, Any] = {}
     for name in ("temperature_c", "salinity_psu"):
-        row = {"kriging": neighbour_step_p99(rec.fields[name].value, z)}
+        row = {"default": neighbour_step_p99(rec.fields[name].value, z)}
+        row["kriging"] = neighbour_step_p99(rec.kriged[name].value, z)
         for method, est in rec.baselines.get(name, {}).items():
             row[method] = neighbour_step_p99(est, z)
         if truth is not None:
@@ -284,6 +292,12 @@ def _metrics(
 ) -> dict[str, Any]:
     g = rec.grid
     deep = samples.depth_m > DEEP_M
+    data_steps = {
+        name: along_track_steps(
+            binned.cast, binned.depth_m, binned.values[name], binned.cast_system_id, binned.cast_t_s
+        )
+        for name in rec.fits
+    }
     m: dict[str, Any] = {
         "samples": samples.n,
         "samples_below_50m": int(deep.sum()),
@@ -304,15 +318,30 @@ def _metrics(
         "variogram": {
             name: {
                 **f.model.as_dict(),
-                "wls_range_z_m": f.wls_range_z_m,
                 "variance_factor": f.variance_factor,
-                "range_z_selected_by": "lopo-cv, every 5th cast",
-                "standardisation": "signed" if f.estimator.signed else "unsigned",
-                "trend_window_h": trend_window_h(f),
-                "harmonic_trend_periods_h": [p / 3600.0 for p in f.trend_periods_s],
-                "family_evidence": {fam: asdict(ev) for fam, ev in f.family_evidence.items()},
+                "variance_calibrated_by": "blocked CV: (q95 |error / predicted std| / 1.96)^2",
+                "standardisation": "mean profile and spread by depth (data only)",
             }
             for name, f in rec.fits.items()
+        },
+        "cv": {
+            name: {
+                "chosen": f.chosen,
+                "selected_by": "least combined grid-like RMSE (space and time blocks, depths of the grid)",
+                "blocked": f.blocked_cv,
+            }
+            for name, f in rec.fits.items()
+        },
+        "continuity": {
+            name: {
+                method: continuity(field, data_steps[name])
+                for method, field in (
+                    ("default", rec.fields[name].value),
+                    ("kriging", rec.kriged[name].value),
+                    *rec.baselines.get(name, {}).items(),
+                )
+            }
+            for name in rec.fits
         },
         "unconstrained": {
             name: {

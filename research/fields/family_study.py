@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from tools.fields.profiles import BinnedProfiles
-from tools.fields.reconstruct import (
+from research.fields.reconstruct import (
     CANDIDATES,
     SELECT_FAMILIES_SHORT,
     Estimator,
@@ -34,7 +34,7 @@ from tools.fields.reconstruct import (
     krige_grid,
     probe_points,
 )
-from tools.fields.trend_study import SCORED, grid_shape, run_with_truth
+from research.fields.trend_study import SCORED, grid_shape, run_with_truth
 from userinput.errors import ConfigError
 
 #: The candidate whose rule the table shows by default (round 5's); its family-fixed variants are the rows.

@@ -18,9 +18,9 @@ import numpy as np
 from sim.ocean import Ocean
 from tools.fields.derived import KRIGED
 from tools.fields.profiles import BinnedProfiles, bin_profiles
-from tools.fields.reconstruct import GridSpec, make_grid
+from research.fields.reconstruct import GridSpec, make_grid
 from tools.fields.samples import load_run
-from tools.fields.trend import fit_trend, trend_cv_rmse
+from research.fields.trend import fit_trend, trend_cv_rmse
 from userinput.errors import ConfigError
 
 #: The variables the studies score: the kriged ones (conductivity is derived from them).

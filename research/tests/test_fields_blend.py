@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from tests.test_fields_estimator import _heave_profiles, _model
-from tools.fields.reconstruct import (
+from research.fields.reconstruct import (
     BLOCK_H_M,
     ESTIMATOR,
     VariableFit,

@@ -9,7 +9,7 @@ import numpy as np
 
 from tools.fields.kriging import krige
 from tools.fields.profiles import BinnedProfiles
-from tools.fields.reconstruct import coverage
+from research.fields.reconstruct import coverage
 from tools.fields.variogram import MetricModel
 
 

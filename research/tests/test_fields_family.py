@@ -14,7 +14,7 @@ from hypothesis import strategies as st
 
 from tools.fields import family_study
 from tools.fields.profiles import BinnedProfiles
-from tools.fields.reconstruct import (
+from research.fields.reconstruct import (
     CANDIDATES,
     ESTIMATOR,
     GRID_BLEND,

@@ -8,15 +8,15 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from tests.helpers.field_models import (
+from research.tests.field_models import (
     assert_every_covariance_path_matches,
     heaved_casts,
     krige_drawn_fields,
     physical_points,
     wave_covariance,
 )
-from tools.fields.reconstruct import CANDIDATES, TIDAL_PERIODS_S, VariableFit, residuals, tidal_waves
-from tools.fields.tide_wave import wave_vector
+from research.fields.reconstruct import CANDIDATES, TIDAL_PERIODS_S, VariableFit, residuals, tidal_waves
+from research.fields.tide_wave import wave_vector
 from tools.fields.variogram import MetricModel, with_long_component, with_tidal_component
 
 M2_S = TIDAL_PERIODS_S[0]

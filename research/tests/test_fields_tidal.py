@@ -8,9 +8,9 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from tests.helpers.field_models import heaved_casts, krige_drawn_fields, physical_points, reference_covariance
+from research.tests.field_models import heaved_casts, krige_drawn_fields, physical_points, reference_covariance
 from tools.fields.profiles import BinnedProfiles
-from tools.fields.reconstruct import (
+from research.fields.reconstruct import (
     CANDIDATES,
     TIDAL_COMPONENTS,
     TIDAL_PERIODS_S,
@@ -23,7 +23,7 @@ from tools.fields.reconstruct import (
     tidal_waves,
     tide_supported,
 )
-from tools.fields.trend import fit_trend
+from research.fields.trend import fit_trend
 from tools.fields.variogram import MetricModel, with_long_component, with_tidal_component
 
 M2_S = TIDAL_PERIODS_S[0]

@@ -27,7 +27,7 @@ import numpy as np
 
 from sim.ocean import Ocean
 from tools.fields.profiles import BinnedProfiles
-from tools.fields.reconstruct import (
+from research.fields.reconstruct import (
     CANDIDATES,
     ESTIMATOR,
     Estimator,
@@ -40,7 +40,7 @@ from tools.fields.reconstruct import (
     time_scale,
     trend_window_h,
 )
-from tools.fields.trend_study import SCORED, grid_shape, run_with_truth
+from research.fields.trend_study import SCORED, grid_shape, run_with_truth
 from tools.fields.variogram import SECOND_WAVE_KEYS, TIDAL_KEYS
 from userinput.errors import ConfigError
 
