@@ -1,0 +1,110 @@
+"""The fields benchmark suite (issue 32, item 3): it runs, its ocean variants change the truth, and
+``duv fields`` scores a run against the ocean the run was made in (ocean.json), not the default one."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from sim.ocean import Ocean, OceanConfig
+from sim.ocean_config import load_run_ocean
+from tools.bench import available
+from tools.bench.fields_suite import (
+    VARIANTS,
+    DataSet,
+    datasets,
+    main,
+    markdown_table,
+    ocean_of,
+    run_suite,
+    write_synthetic_run,
+)
+from tools.fields.pipeline import run_fields
+
+pytestmark = pytest.mark.slow  # two reconstructions (~30 s each on the shared 2 cores)
+
+#: The 18 h window of two vehicles, in the small strong eddy: a short record, so the test is quick.
+EDDY_18H = DataSet(
+    "eddy_18h",
+    "variant",
+    "18 h, synthetic, seed 0, small strong eddy",
+    "truth",
+    seed=0,
+    days=1.55,
+    window_s=(69_120.0, 133_920.0),
+    ocean=VARIANTS["eddy_small_strong"],
+)
+
+
+def test_every_variant_changes_the_truth() -> None:
+    x = np.linspace(-15_000.0, 15_000.0, 9)
+    xx, yy, zz = np.meshgrid(x, x, np.array([50.0, 150.0, 400.0]), indexing="ij")
+    base = Ocean(OceanConfig(), seed=0).truth_fields(xx, yy, zz, 250_000.0)["temperature_c"]
+    for name in VARIANTS:
+        cfg = ocean_of(DataSet(name, "variant", name, "truth", seed=0, ocean=VARIANTS[name]))
+        assert cfg != OceanConfig()
+        t = Ocean(cfg, seed=0).truth_fields(xx, yy, zz, 250_000.0)["temperature_c"]
+        assert np.sqrt(np.mean((t - base) ** 2)) > 0.05, name  # degC: more than the fields' own errors
+
+
+def test_fields_truth_is_the_run_ocean_not_the_default(tmp_path: Path) -> None:
+    run = tmp_path / "run"
+    cfg = write_synthetic_run(EDDY_18H, run)
+    assert load_run_ocean(run) == cfg and cfg.eddy_radius_m == 20_000.0
+    m = run_fields(run, tmp_path / "fields", shape=(8, 8, 12), cross_validation=False)
+    with xr.open_dataset(tmp_path / "fields" / "fields.nc", decode_times=False) as ds:
+        est = ds["temperature"].values[0]  # (depth, x, y)
+        z, xg, yg, t = ds["depth"].values, ds["x"].values, ds["y"].values, float(ds["time"].values[0])
+    zz, xx, yy = np.meshgrid(z, xg, yg, indexing="ij")
+
+    def rmse(ocean: Ocean) -> float:
+        return float(np.sqrt(np.mean((est - ocean.truth_fields(xx, yy, zz, t)["temperature_c"]) ** 2)))
+
+    block = m["truth"]["temperature_c"]
+    scored = block["default"]["rmse"] if "default" in block else block["kriging"]["rmse"]
+    against_variant = rmse(Ocean(cfg, seed=0))
+    against_default = rmse(Ocean(seed=0))
+    # the old rebuild, Ocean(seed), would have scored against_default
+    assert scored == pytest.approx(against_variant, rel=1e-9)
+    assert abs(against_default - against_variant) > 0.2 * against_variant
+
+
+def test_suite_runs_and_writes_its_table(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    rows = run_suite([EDDY_18H], (6, 6, 8), workers=1)
+    assert [r["name"] for r in rows] == ["eddy_18h"]
+    for var in ("temperature_c", "salinity_psu"):
+        fig = rows[0][var]
+        assert all(np.isfinite(fig[k]) and fig[k] > 0.0 for k in ("default", "idw", "nearest"))
+        assert 0.0 <= fig["coverage_95"] <= 1.0
+    table = markdown_table(rows)
+    assert table.count("\n") == 3 and "| 18 h, synthetic, seed 0, small strong eddy | truth grid |" in table
+    # the quick suite has one data set per family; the full one every family's sets
+    quick = datasets(quick=True)
+    assert sorted(d.family for d in quick) == ["real", "trial", "variant"]
+    full = datasets(quick=False)
+    assert {d.name for d in full} >= {
+        "trial_3h",
+        "synthetic_week_s21",
+        "variant_sargasso_sea",
+        "argo_6900388_40",
+    }
+    assert "fields_suite" in available()
+    # bad input: one line, exit 2
+    assert main(["--only", "nope"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--only" in err[0] and "synthetic_week_s0" in err[0]
+    assert main(["--grid", "2,2"]) == 2
+
+
+def test_suite_cli_writes_json_and_markdown(tmp_path: Path) -> None:
+    out = tmp_path / "out"
+    # the real glider set alone: cross-validation only, no truth
+    assert main(["--quick", "--only", "glider_dfo_eva035", "--grid", "6,6,8", "--out", str(out)]) == 0
+    doc = json.loads((out / "suite.json").read_text())
+    row = doc["rows"][0]
+    assert row["scoring"] == "leave-one-profile-out CV" and row["casts"] == 22
+    assert (out / "suite.md").read_text().startswith("| data set |")
