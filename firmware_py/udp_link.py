@@ -20,27 +20,17 @@ from __future__ import annotations
 
 import socket
 from collections import deque
-from typing import Final, Literal, Protocol
+from typing import Literal
 
+# The link contract and its constants are the wire's (protocol/link.py: the ground station uses them too);
+# re-exported here for the vehicle's modules.
+from protocol.link import GCS_DEFAULT_HOST as GCS_DEFAULT_HOST
+from protocol.link import GCS_DEFAULT_PORT as GCS_DEFAULT_PORT
+from protocol.link import MAX_DATAGRAM_BYTES as MAX_DATAGRAM_BYTES
+from protocol.link import Link as Link
 from userinput.errors import ConfigError
 
-#: Where ground stations listen by default (QGroundControl, MAVProxy; ArduPilot/PX4 SITL send here).
-GCS_DEFAULT_HOST: Final[str] = "127.0.0.1"
-GCS_DEFAULT_PORT: Final[int] = 14550
-#: Largest datagram read at once (a UDP datagram cannot be longer).
-MAX_DATAGRAM_BYTES: Final[int] = 65535
-
 PeerPolicy = Literal["first", "latest", "never"]
-
-
-class Link(Protocol):
-    """A non-blocking datagram link: what the MAVLink endpoint needs from a transport."""
-
-    def send(self, data: bytes) -> None:
-        """Queue or transmit one datagram; never raises on wire trouble."""
-
-    def recv(self) -> bytes | None:
-        """The next datagram that arrived, or ``None`` when nothing is waiting (never blocks)."""
 
 
 def parse_udp_endpoint(text: str, source: str = "udp endpoint") -> tuple[str, int]:

@@ -69,3 +69,35 @@ def test_a_broken_contract_fails_the_check(tmp_path: Path) -> None:
     code, output = run_lint_imports(config)
     assert code != 0, output
     assert not kept(output, contract_names(config)[0]), output
+
+
+def test_the_ground_station_imports_only_the_listed_flight_software() -> None:
+    """The station's contract names its exceptions one by one: no tools.gcs module other than the lockstep
+    rig imports firmware_py beyond them (a new import there must be added to the contract, with a reason)."""
+    import ast
+
+    table = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["importlinter"]
+    (contract,) = [c for c in table["contracts"] if c["name"].startswith("The ground station")]
+    allowed = {tuple(i.split(" -> ")) for i in contract["ignore_imports"]}
+    found = set()
+    for path in sorted((ROOT / "tools" / "gcs").glob("*.py")):
+        module = f"tools.gcs.{path.stem}"
+        for node in ast.walk(ast.parse(path.read_text())):
+            names = [node.module] if isinstance(node, ast.ImportFrom) and node.module else []
+            names += [a.name for a in node.names] if isinstance(node, ast.Import) else []
+            found |= {(module, n) for n in names if n.split(".")[0] == "firmware_py"}
+    unlisted = {(m, n) for m, n in found if (m, n) not in allowed and (m, "firmware_py.**") not in allowed}
+    assert not unlisted, unlisted
+    assert ("tools.gcs.logdl", "firmware_py.mavlink_endpoint") not in found  # its constants are protocol's
+
+
+def test_wire_constants_match_the_dialect() -> None:
+    """The log transfer's chunk is LOG_DATA.data's length in pymavlink's common dialect (not our codegen)."""
+    from pymavlink.dialects.v20 import common
+
+    from protocol.link import MAX_DATAGRAM_BYTES
+    from protocol.mavlink.log_transfer import LOG_CHUNK_BYTES
+
+    msg = common.MAVLink_log_data_message
+    assert LOG_CHUNK_BYTES == msg.array_lengths[msg.fieldnames.index("data")] == 90
+    assert MAX_DATAGRAM_BYTES == 2**16 - 1  # a UDP datagram's length field

@@ -29,12 +29,13 @@ from typing import Any, Final
 from firmware_py.mavlink.counters import EndpointCounters
 from firmware_py.onboard_log import RECORD_MAX_BYTES, LogIndex, LogView
 
+# LOG_CHUNK_BYTES (LOG_DATA's payload) and SCIENCE_LOG_ID are the wire's, shared with the ground station's
+# downloader (protocol/mavlink/log_transfer.py); re-exported for the vehicle's modules.
+from protocol.mavlink.log_transfer import LOG_CHUNK_BYTES as LOG_CHUNK_BYTES
+from protocol.mavlink.log_transfer import SCIENCE_LOG_ID as SCIENCE_LOG_ID
+
 #: LOG_DATA chunks sent per service call while answering LOG_REQUEST_DATA (90 bytes each: 9 kB/s at 10 Hz).
 LOG_CHUNKS_PER_SERVICE: Final[int] = 10
-#: LOG_DATA payload size [bytes] (MAVLink common.xml).
-LOG_CHUNK_BYTES: Final[int] = 90
-#: The one log the vehicle offers: the whole onboard log (append-only, so a later snapshot extends it).
-SCIENCE_LOG_ID: Final[int] = 1
 #: Bytes of the log read and parsed per service call to index it (a snapshot source, or after a write error):
 #: a few ms of Python per call (worst 4.8 ms measured); a one-day log (5.5 MB) is indexed in ~170 calls, once
 #: (later only the new bytes).

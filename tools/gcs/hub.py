@@ -15,7 +15,10 @@ import select
 import socket
 import threading
 
-from firmware_py.udp_link import MAX_DATAGRAM_BYTES, UdpLink, open_udp_link
+# The UDP socket class is the vehicle's (one implementation of the link both ends speak: pyproject.toml's
+# station contract lists this import); the datagram bound is the wire's.
+from firmware_py.udp_link import UdpLink, open_udp_link
+from protocol.link import MAX_DATAGRAM_BYTES
 
 
 class FleetHub:

@@ -35,7 +35,7 @@ from dataclasses import dataclass
 from typing import Final, Literal
 
 import protocol.mavlink as pm
-from firmware_py.udp_link import Link
+from protocol.link import Link
 from userinput.errors import ConfigError
 
 _mod = pm.mavlink_module()

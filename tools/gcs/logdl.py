@@ -24,7 +24,7 @@ import zlib
 from pathlib import Path
 from typing import IO, Any, Final
 
-from firmware_py.mavlink_endpoint import LOG_CHUNK_BYTES, SCIENCE_LOG_ID
+from protocol.mavlink.log_transfer import LOG_CHUNK_BYTES, SCIENCE_LOG_ID
 from tools.gcs.station import GroundStation
 
 #: Longest single LOG_REQUEST_DATA [chunks]: bounds what one lost request or a link drop wastes.

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from firmware_py.udp_link import Link
+from protocol.link import Link
 
 
 class LossyLink:

@@ -20,8 +20,8 @@ from typing import Any, Final
 
 import protocol.mavlink as pm
 from firmware_py.mavlink.signing_storage import SigningPersistence, open_signing_store
-from firmware_py.udp_link import Link
 from protocol.enums import DuvMode
+from protocol.link import Link
 from protocol.mavlink.signing import (
     LinkId,
     SigningClock,
