@@ -49,13 +49,11 @@ test-quick: $(STAMP) $(NATIVE)
 	$(BIN)/python -m pytest -m "not slow"
 
 ## The multi-process HIL run over a real vcan0: here directly if vcan0 exists, else inside a small VM.
-## In the VM (emulated CPU, read-only checkout) the plant runs its RK4 interpreted: numba's import and
-## compilation there would take minutes, and the results are the same bits (tests/test_plant_kernel.py).
 test-vcan: $(STAMP) $(NATIVE)
 	if ip link show vcan0 >/dev/null 2>&1; then \
 		DUV_SOCKETCAN=vcan0 $(BIN)/python -m pytest -m socketcan -p no:cacheprovider; \
 	else \
-		bash hil/vcan/vm_run.sh 'DUV_PLANT_KERNEL=python $(BIN)/python -m pytest -m socketcan -p no:cacheprovider'; \
+		bash hil/vcan/vm_run.sh '$(BIN)/python -m pytest -m socketcan -p no:cacheprovider'; \
 	fi
 
 bench: $(STAMP) $(NATIVE)

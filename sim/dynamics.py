@@ -23,7 +23,7 @@ from __future__ import annotations
 
 from math import asin, atan2, cos, sin, sqrt
 
-from sim import rigid_body_kernel, rigid_body_math
+from sim import rigid_body_math
 from sim.rigid_body_math import G_MPS2, State
 
 N_STATE = 13
@@ -180,20 +180,8 @@ class RigidBody:
         self._pack()
         # The coefficients as one tuple of floats for the kernel (they are fixed at construction).
         self._coef = tuple(float(c) for c in self.kernel_coefficients())
-        # The native kernel is called directly (compiled to compiled: the state passes unboxed); the others
-        # through sim.rigid_body_kernel.
-        self._native_kernel = rigid_body_kernel.KERNEL == "native"
-        # Load (or compile) the kernel now, not at the first step: a real-time or paced run must not stall
-        # ~0.3-1 s at its first step, with its live link already up. A hull at rest, level, at 1 m.
-        rigid_body_kernel.rk4(
-            (0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
-            0.1,
-            self._inputs,
-            self._solve,
-            self._coef,
-            self.free_surface,
-            self.hydrodynamics,
-        )
+        # The RK4 arithmetic is sim.rigid_body_math, called directly: compiled to compiled under the native
+        # build (the state passes unboxed), interpreted otherwise (docs/architecture.md, "Accelerator").
 
     def _pack(self) -> None:
         self._inputs = (
@@ -282,34 +270,22 @@ class RigidBody:
     # ------------------------------------------------------------------ equations of motion
     def derivative(self, x: list[float], out: list[float]) -> None:
         """Write dx/dt of state ``x`` into ``out`` (both lists of 13 floats)."""
-        state = _state(x)
-        if self._native_kernel:
-            out[:] = rigid_body_math.rates(
-                state, self._inputs, self._solve, self._coef, self.free_surface, self.hydrodynamics
-            )
-        else:
-            out[:] = rigid_body_kernel.rates(
-                state, self._inputs, self._solve, self._coef, self.free_surface, self.hydrodynamics
-            )
+        out[:] = rigid_body_math.rates(
+            _state(x), self._inputs, self._solve, self._coef, self.free_surface, self.hydrodynamics
+        )
 
     def step(self, x: list[float], dt_s: float) -> None:
         """Advance state ``x`` in place by ``dt_s`` with classical RK4; renormalise the quaternion.
 
-        The arithmetic is :mod:`sim.rigid_body_math`, run as :mod:`sim.rigid_body_kernel` chose (same bits).
+        The arithmetic is :mod:`sim.rigid_body_math` (compiled under the native build; the same bits).
         """
-        state = _state(x)
-        if self._native_kernel:
-            x[:] = rigid_body_math.rk4(
-                state, dt_s, self._inputs, self._solve, self._coef, self.free_surface, self.hydrodynamics
-            )
-        else:
-            x[:] = rigid_body_kernel.rk4(
-                state, dt_s, self._inputs, self._solve, self._coef, self.free_surface, self.hydrodynamics
-            )
+        x[:] = rigid_body_math.rk4(
+            _state(x), dt_s, self._inputs, self._solve, self._coef, self.free_surface, self.hydrodynamics
+        )
         self.update_diagnostics(x)
 
     def kernel_coefficients(self) -> tuple[float, ...]:
-        """The constant coefficients in the order :func:`sim.rigid_body_kernel.rates` unpacks them."""
+        """The constant coefficients in the order :func:`sim.rigid_body_math.rates` unpacks them."""
         return (
             self.K_D0,
             self.K_D,

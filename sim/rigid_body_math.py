@@ -1,11 +1,10 @@
-"""The rigid body's derivative and RK4 step as plain float arithmetic: one source, three ways to run it.
+"""The rigid body's derivative and RK4 step as plain float arithmetic: one source, compiled or interpreted.
 
 :func:`rates` is the derivative of :class:`~sim.dynamics.RigidBody` (docs/model.md) and :func:`rk4` one
-classical Runge-Kutta step of it with the quaternion renormalised. :mod:`sim.rigid_body_kernel` chooses how
-they run: compiled to C with the rest of the native build (``native``, the default when the native build is
-loaded: the state passes between the plant and the step as a C struct of 13 doubles, nothing boxed),
-compiled by numba from this source (``numba``, the default otherwise), or interpreted (``python``). The
-arithmetic is the same and so are the bits: no fast-math anywhere, ``sqrt`` is the correctly rounded
+classical Runge-Kutta step of it with the quaternion renormalised. Under the native build this module is
+compiled to C with the rest of the per-step path (the state passes between the plant and the step as a C
+struct of 13 doubles, nothing boxed); otherwise it is interpreted (:mod:`sim.rigid_body_kernel` says which).
+The arithmetic is the same and so are the bits: no fast-math anywhere, ``sqrt`` is the correctly rounded
 instruction, ``sin``/``cos``/``atan2``/``asin`` are the C library's as in CPython
 (tests/test_plant_kernel.py).
 """

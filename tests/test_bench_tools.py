@@ -24,7 +24,7 @@ def test_history_appends_records_with_commit_and_machine_and_plots(tmp_path: Pat
     assert "node" not in json.dumps(rec["machine"])  # no host name in a committed file
     # the compiled kernel measured, as users run it, and whether the native build ran (and why not)
     assert rec["build"] == {
-        "plant_kernel": "native" if duv_native.STATUS.active else "numba",
+        "plant_kernel": "native" if duv_native.STATUS.active else "python",
         "native": duv_native.STATUS.active,
         "native_reason": duv_native.STATUS.reason,
     }

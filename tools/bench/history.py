@@ -3,8 +3,7 @@
 One line per recorded run: ``{"date", "commit", "dirty", "machine", "build", "results"}``. ``machine`` says
 what the figures were measured on (architecture, cores, CPU model, Python), because a figure means nothing
 without it; it never holds the host name. ``build`` says how the code ran: ``plant_kernel`` is ``native``
-(the RK4 compiled with the native build), ``numba`` (compiled by numba) or ``python`` (interpreted; see
-sim/rigid_body_kernel.py);
+(the RK4 compiled with the native build) or ``python`` (interpreted; see sim/rigid_body_kernel.py);
 ``native`` is true when the per-step modules ran natively compiled (duv_native; ``native_reason`` says why
 not otherwise).
 ``duv bench --json --history docs/bench/history.jsonl --trend docs/bench/trend.png`` records a release;

@@ -66,7 +66,7 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``duv``; returns the process exit code."""
     try:
-        parser = build_parser()  # importing the subcommands reads the environment (DUV_PLANT_KERNEL)
+        parser = build_parser()  # importing the subcommands reads the environment (DUV_NATIVE)
         args = parser.parse_args(argv)
         code = int(args.func(args))
     except ConfigError as exc:
