@@ -18,7 +18,9 @@ by quantiles of their horizontal position) and once by time (windows of neighbou
 vehicle), each block predicted from the others, for kriging, IDW and the nearest profile alike. Errors are
 scored like the truth grid: only depths inside the grid, each depth bin weighing the same (the grid is
 uniform in depth; the data are not). The variable's field is the estimator of least blocked-CV RMSE, so the
-product never ships a field its own score puts behind IDW or the nearest profile.
+product never ships a field its own score puts behind IDW or the nearest profile. The maps must also be
+continuous (:func:`tools.fields.steps.continuity`): a kriging field that fails that measure gives way to the
+best-scored baseline that passes it (metrics.json says so, ``choice_note``).
 
 Variance: kriging's is calibrated by the blocked CV's standardised residuals z = error / predicted std
 (predicted for an observation: the kriging variance plus the nugget): the factor (q95(|z|) / 1.96)^2 scales
@@ -39,6 +41,7 @@ from tools.fields.baselines import ProfileMatrix, idw_and_nearest
 from tools.fields.derived import DERIVED_FROM
 from tools.fields.kriging import Runner, krige
 from tools.fields.profiles import VARIABLES, BinnedProfiles, mean_profile
+from tools.fields.steps import along_track_steps, continuity
 from tools.fields.variogram import MetricModel, empirical, fit_metric
 from userinput.errors import ConfigError
 
@@ -50,7 +53,8 @@ METHODS: tuple[str, ...] = ("kriging", "idw", "nearest_profile")
 #: Data per kriging neighbourhood (grid and cross-validation alike: the score judges the grid's estimator).
 N_NEIGHBOURS = 150
 #: The covariance family. Matern (nu = 1, smooth at the origin) was tried on the week (seed 0): fit 137 s
-#: against 7 s, T grid RMSE 0.2182 against 0.2196 and 55 isolated nodes against 16: not adopted.
+#: against 7 s, T grid RMSE 0.2182 against 0.2196 and 55 isolated nodes against 16; Gaussian: 0.2181 and 106
+#: isolated nodes (bull's-eyes around the casts near the grid's time): neither adopted.
 FAMILY = "Exponential"
 #: Grid nodes per kriging neighbourhood on the grid (x, y, z).
 GRID_BLOCK: tuple[int, int, int] = (4, 4, 10)
@@ -181,6 +185,8 @@ class VariableFit:
     blocked_cv: dict[str, dict[str, dict[str, float]]]
     #: Method of the variable's field: one of :data:`METHODS`.
     chosen: str
+    #: Why the field's method is what it is (the score, or a continuity fallback).
+    choice_note: str = "least combined blocked-CV grid-like RMSE"
     #: Per method but kriging: depth bins and the blocked-CV mean squared error there (the field's variance).
     baseline_mse: dict[str, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
 
@@ -358,7 +364,7 @@ def fit_variable(b: BinnedProfiles, name: str, z_range: tuple[float, float]) -> 
         zb, v = mse[m]
         sd = np.sqrt(np.interp(pool["z"], zb, v)) if zb.size else np.full(e.size, math.nan)
         scores["combined"][m]["coverage_95"] = float(np.mean(np.abs(e) <= Z95 * sd)) if e.size else math.nan
-    return VariableFit(name, trend, model, factor, scores, chosen, mse)
+    return VariableFit(name, trend, model, factor, scores, chosen, baseline_mse=mse)
 
 
 @dataclass
@@ -414,6 +420,15 @@ def estimate_grid(
     est, var = krige_at(b, fit.trend, fit.model, fit.name, x, y, z, t, runner=runner, block_keys=keys)
     kriged = FieldEstimate(est.reshape(shape), (fit.variance_factor * var).reshape(shape))
     bl = {k: v.reshape(shape) for k, v in baselines_at(b, fit.name, x, y, z, t, time_scale(fit)).items()}
+    steps = along_track_steps(b.cast, b.depth_m, b.values[fit.name], b.cast_system_id, b.cast_t_s)
+    if fit.chosen == "kriging" and not continuity(kriged.value, steps)["holds"]:
+        # the maps must be continuous: a kriging field that fails the neighbour-jump measure (bull's-eyes one
+        # node wide around casts near the grid's time) gives way to the best-scored baseline that passes
+        combined = fit.blocked_cv["combined"]
+        passing = [m for m in ("idw", "nearest_profile") if continuity(bl[m], steps)["holds"]]
+        if passing:
+            fit.chosen = min(passing, key=lambda m: combined[m]["grid_like_rmse"])
+            fit.choice_note = "kriging had the least blocked-CV RMSE but failed the continuity measure"
     if fit.chosen == "kriging":
         return kriged, kriged, bl
     zb, mse = fit.baseline_mse[fit.chosen]

@@ -328,6 +328,7 @@ def _metrics(
             name: {
                 "chosen": f.chosen,
                 "selected_by": "least combined grid-like RMSE (space and time blocks, depths of the grid)",
+                "choice_note": f.choice_note,
                 "blocked": f.blocked_cv,
             }
             for name, f in rec.fits.items()
