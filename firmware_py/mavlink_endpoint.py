@@ -101,6 +101,7 @@ _CMD_SET_INTERVAL: Final[int] = int(_mod.MAV_CMD_SET_MESSAGE_INTERVAL)
 _CMD_REQUEST_MESSAGE: Final[int] = int(_mod.MAV_CMD_REQUEST_MESSAGE)
 _CMD_ARM_DISARM: Final[int] = int(_mod.MAV_CMD_COMPONENT_ARM_DISARM)
 _CMD_REQUEST_CAPABILITIES: Final[int] = int(_mod.MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES)
+_CMD_SET_MISSION_CURRENT: Final[int] = int(_mod.MAV_CMD_DO_SET_MISSION_CURRENT)
 _MSG_AVAILABLE_MODES: Final[int] = int(_mod.MAVLINK_MSG_ID_AVAILABLE_MODES)
 _MSG_CURRENT_MODE: Final[int] = int(_mod.MAVLINK_MSG_ID_CURRENT_MODE)
 _MSG_AVAILABLE_MODES_MONITOR: Final[int] = int(_mod.MAVLINK_MSG_ID_AVAILABLE_MODES_MONITOR)
@@ -372,6 +373,9 @@ class MavlinkEndpoint:
                 return
         elif cmd == _CMD_REQUEST_CAPABILITIES:  # p1 = 1 (validated): AUTOPILOT_VERSION after the ACK
             result, reason = CommandResult.ACCEPTED, ""
+        elif cmd == _CMD_SET_MISSION_CURRENT:  # the same rules as the MISSION_SET_CURRENT message
+            ok, reason = self.missions.set_current(t_s, int(p[0]))
+            result = CommandResult.ACCEPTED if ok else CommandResult.DENIED
         else:  # _CMD_REQUEST_MESSAGE: the ACK goes first, then the message
             result, reason = self._cmd_request_message_check(int(p[0]), p[1])
         self._ack(msg, cmd, result)
@@ -383,11 +387,15 @@ class MavlinkEndpoint:
                 self.standard.send_autopilot_version()
             elif cmd == _CMD_SET_MODE:
                 self.standard.operator_set(int(p[1]))
+            elif cmd == _CMD_SET_MISSION_CURRENT:
+                self.statustext(Severity.INFO, reason)
         elif result is CommandResult.UNSUPPORTED:
             c.cmds_unsupported += 1
         else:
             c.cmds_denied += 1
             self.statustext(Severity.WARNING, reason or f"{spec.name}: {result.name}")
+        if cmd == _CMD_SET_MISSION_CURRENT:  # the spec: MISSION_CURRENT whether or not the item changed
+            self.telemetry.send_message_now(int(_mod.MAVLINK_MSG_ID_MISSION_CURRENT), t_s)
 
     def _ack(self, msg: Any, cmd: int, result: CommandResult) -> None:
         self._mav.send(

@@ -10,6 +10,7 @@ import pytest
 import protocol.mavlink as pm
 from firmware_py.events import EventId
 from firmware_py.mavlink_endpoint import STATUSTEXT_BURST, StreamRates
+from firmware_py.mission import leg_item_seqs, mission_to_items
 from protocol.enums import DuvMode
 from tests.helpers.mavlink_bench import MOD, SURFACE_LAT_DEG, SURFACE_LON_DEG, Bench
 from userinput.errors import ConfigError
@@ -170,7 +171,10 @@ def test_mission_start_then_abort() -> None:
     assert _acks(msgs, MOD.MAV_CMD_MISSION_START) == [MOD.MAV_RESULT_ACCEPTED]
     assert bench.mode() is DuvMode.ARGO_DESCENT
     mc = bench.ground.of("MISSION_CURRENT", msgs)
-    assert mc and mc[-1].mission_state == MOD.MISSION_STATE_ACTIVE and mc[-1].total == 4
+    # item numbers, as a ground station lists the plan: seq = leg 0's leg item (1), total = the items
+    items = mission_to_items(bench.fw.mission)  # type: ignore[arg-type]
+    assert mc and mc[-1].mission_state == MOD.MISSION_STATE_ACTIVE and mc[-1].total == len(items) > 4
+    assert mc[-1].seq == leg_item_seqs(items)[0] == 1 and mc[-1].mission_mode == 1
     assert bench.ground.of("HEARTBEAT", msgs)[-1].system_status == MOD.MAV_STATE_ACTIVE
     bench.depth_m = 20.0  # submerged: an abort stays in ABORT until the surface
     # a second start while diving is refused by the mode table

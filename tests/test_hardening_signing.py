@@ -492,7 +492,9 @@ def test_mission_current_of_65536_legs_does_not_raise() -> None:
     current: list[Any] = []
     while (data := ground_link.recv()) is not None:
         current += [m for m in pm.parse_bytes(rx, data) if m.get_type() == "MISSION_CURRENT"]
-    assert [(m.seq, m.total) for m in current] == [(0, 65534), (65534, 65534)]  # saturated, not "unknown"
+    # seq is the item of the leg flown (leg 0's item is 1, item 0 the limits), total the item count: both
+    # saturated, not "unknown"
+    assert [(m.seq, m.total) for m in current] == [(1, 65534), (65534, 65534)]
 
 
 _KINDS = [p for p in vars(telemetry).values() if isinstance(p, StreamPacker)]

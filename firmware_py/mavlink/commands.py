@@ -18,6 +18,7 @@ from dataclasses import dataclass
 from typing import Any, Final
 
 import protocol.mavlink as pm
+from firmware_py.mission import MAX_ITEMS
 from protocol.enums import DuvMode
 
 _mod = pm.mavlink_module()
@@ -111,6 +112,16 @@ COMMANDS: Final[dict[int, CommandSpec]] = {
                 # 0 normal, ARM_DISARM_FORCE forced; the handler refuses the values between (ArduPilot's
                 # 2989 "force arm" included: a force must be the spec's, never a surprise)
                 ParamSpec(2, "force", "", 0, ARM_DISARM_FORCE, integer=True),
+            ),
+        ),
+        CommandSpec(
+            int(_mod.MAV_CMD_DO_SET_MISSION_CURRENT),
+            "SET_MISSION_CUR",
+            (
+                # the item to fly next (MISSION_SET_CURRENT's rules: a leg's item, at the surface between
+                # legs); param2 "reset mission" is not offered: a plan restarts from item 0's leg instead
+                ParamSpec(1, "seq", "", 0, MAX_ITEMS - 1, integer=True),
+                ParamSpec(2, "reset", "", 0, 0, integer=True),
             ),
         ),
     )

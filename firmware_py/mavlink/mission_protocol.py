@@ -284,7 +284,8 @@ class MissionProtocol:
         elif kind == "MISSION_CLEAR_ALL":
             self._clear(t_s, mtype, sysid, compid)
         elif kind == "MISSION_SET_CURRENT":
-            self._set_current(t_s, int(msg.seq))
+            ok, text = self.set_current(t_s, int(msg.seq))
+            self._text(int(Severity.INFO if ok else Severity.WARNING), text)
         # MISSION_ACK from the ground ends a download: the vehicle keeps no download state
 
     def _served(self, mtype: int) -> tuple[MissionItem, ...]:
@@ -496,7 +497,9 @@ class MissionProtocol:
         self.last_result = R_ACCEPTED
         self._ack(sysid, compid, mtype, R_ACCEPTED)
 
-    def _set_current(self, t_s: float, seq: int) -> None:
+    def set_current(self, t_s: float, seq: int) -> tuple[bool, str]:
+        """MISSION_SET_CURRENT and MAV_CMD_DO_SET_MISSION_CURRENT: fly the leg of item ``seq`` next (the leg
+        holding that item; at the surface between legs of a running mission only). (accepted, why)."""
         seqs = self._leg_seqs()
         leg = -1
         for k in range(len(seqs)):
@@ -504,13 +507,11 @@ class MissionProtocol:
                 leg = k
         fw = self.fw
         if leg < 0 or seq >= len(self.plans.get(fw.mission_id, ())):
-            self._text(int(Severity.WARNING), f"SET_CURRENT {seq}: no such item")
-            return
+            return False, f"SET_CURRENT {seq}: no such item"
         if not fw.command_set_current_leg(t_s, leg):
-            self._text(int(Severity.WARNING), f"SET_CURRENT {seq}: only at the surface between legs")
-            return
+            return False, f"SET_CURRENT {seq}: only at the surface between legs"
         self._last_leg = fw.sequencer.leg_index
-        self._text(int(Severity.INFO), f"SET_CURRENT {seq}: leg {leg} next")
+        return True, f"SET_CURRENT {seq}: leg {leg} next"
 
     def _ack(self, sysid: int, compid: int, mtype: int, result: int) -> None:
         self._mav.send(self._mav.mission_ack_encode(sysid, compid, result, mtype))

@@ -20,6 +20,7 @@ from firmware_py.flight import FlightSoftware
 from firmware_py.mavlink.counters import EndpointCounters
 from firmware_py.mavlink.fastpack import StreamPacker
 from firmware_py.mavlink.streams import STREAM_OF_MSG, STREAMS, StreamSchedule
+from firmware_py.mission import Mission, leg_item_seqs, mission_to_items
 from protocol.enums import Actuator, DuvMode, Fault
 
 _mod = pm.mavlink_module()
@@ -114,6 +115,11 @@ class Telemetry:
         self._last_leg = -1
         self._last_mission_state = -1
         self._batt_wh0 = math.nan
+        # MISSION_CURRENT speaks item numbers (what a ground station lists): the leg items' seqs of the
+        # mission flying, recomputed only when the mission object changes (an upload swapped in)
+        self._mc_mission: Mission | None = None
+        self._mc_seqs: tuple[int, ...] = ()
+        self._mc_total = 0
 
     @property
     def has_ctd(self) -> bool:
@@ -150,6 +156,29 @@ class Telemetry:
             0 if by_gps else 1,
         )
 
+    def _mission_item(self) -> tuple[int, int]:
+        """MISSION_CURRENT's (seq, total): the item seq of the leg being flown (its leg item; the last leg's
+        once the mission is done) and the item count, as a standard ground station numbers the plan it
+        downloaded. The leg index itself is DUV_MODE_DETAIL.leg_index."""
+        fw = self.fw
+        if fw.mission is not self._mc_mission:
+            self._mc_mission = fw.mission
+            items = () if fw.mission is None else mission_to_items(fw.mission)
+            self._mc_seqs = leg_item_seqs(items)
+            self._mc_total = len(items)
+        seqs = self._mc_seqs
+        if not seqs:
+            return 0, self._mc_total
+        leg = fw.sequencer.leg_index
+        return (seqs[leg] if 0 <= leg < len(seqs) else seqs[len(seqs) - 1]), self._mc_total
+
+    def _mission_mode(self) -> int:
+        """MISSION_CURRENT.mission_mode: 1 flying the mission, 2 a mission held but not flown, 0 none."""
+        seq = self.fw.sequencer
+        if self.fw.mission is None or seq.n_legs == 0:
+            return 0
+        return 1 if seq.started and not seq.done else 2
+
     def _mission_state(self) -> int:
         seq = self.fw.sequencer
         if self.fw.mission is None or seq.n_legs == 0:
@@ -169,7 +198,11 @@ class Telemetry:
             self._last_mode = mode
         leg = self.fw.sequencer.leg_index
         state = self._mission_state()
-        if leg != self._last_leg or state != self._last_mission_state:
+        if (
+            leg != self._last_leg
+            or state != self._last_mission_state
+            or self.fw.mission is not self._mc_mission
+        ):
             if self._last_leg >= 0:
                 self.send_stream(STREAM_OF_MSG[int(_mod.MAVLINK_MSG_ID_MISSION_CURRENT)], t_s)
             self._last_leg = leg
@@ -224,12 +257,13 @@ class Telemetry:
         elif msg_id == _mod.MAVLINK_MSG_ID_BATTERY_STATUS:
             self._send_battery_status()
         elif msg_id == _mod.MAVLINK_MSG_ID_MISSION_CURRENT:
-            seq = fw.sequencer
+            item, total = self._mission_item()
             _MISSION_CURRENT.send(
                 mav,
-                _clamp_int(seq.leg_index, 0, UINT16_SATURATED),
-                _clamp_int(seq.n_legs, 0, UINT16_SATURATED),
+                _clamp_int(item, 0, UINT16_SATURATED),
+                _clamp_int(total, 0, UINT16_SATURATED),
                 self._mission_state(),
+                self._mission_mode(),
             )
         elif msg_id == pm.MSG_ID_DUV_MODE_DETAIL:
             self._send_mode_detail(t_s, ms)

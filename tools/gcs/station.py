@@ -121,8 +121,9 @@ class VehicleState:
     speed_mps: float = math.nan
     battery_v: float = math.nan
     consumed_wh: float = math.nan
-    leg: int = -1
-    n_legs: int = 0
+    leg: int = -1  # DUV_MODE_DETAIL.leg_index
+    item: int = -1  # MISSION_CURRENT.seq: the item of the leg being flown
+    n_items: int = 0  # MISSION_CURRENT.total
     mission_state: int = 0
     lat_deg: float = math.nan
     lon_deg: float = math.nan
@@ -375,8 +376,7 @@ class GroundStation:
 
     def _on_mission_current(self, msg: Any) -> None:
         st = self.state
-        st.leg, st.n_legs, st.mission_state = int(msg.seq), int(msg.total), int(msg.mission_state)
-        self._scalar(E.LEG, st.t_s, float(st.leg))
+        st.item, st.n_items, st.mission_state = int(msg.seq), int(msg.total), int(msg.mission_state)
 
     def _on_statustext(self, msg: Any) -> None:
         sev = int(msg.severity)
@@ -415,6 +415,8 @@ class GroundStation:
     def _on_mode_detail(self, msg: Any) -> None:
         t = self._t(msg.time_boot_ms)
         self._mode_seen(int(msg.mode), t)  # sent on every change: catches modes shorter than a HEARTBEAT
+        self.state.leg = int(msg.leg_index)
+        self._scalar(E.LEG, t, float(self.state.leg))
         rec = self.recorder
         if rec is not None:
             rec.scalar(E.PITCH_SP, t, float(msg.theta_d) * _DEG)
@@ -462,7 +464,7 @@ class GroundStation:
     def status_line(self) -> str:
         """One line for the live console: armed, mode, depth, pitch, heading, battery, link, progress."""
         st = self.state
-        leg = f"{st.leg + 1}/{st.n_legs}" if st.n_legs else "-"
+        leg = f"{st.leg + 1} (item {st.item}/{st.n_items})" if st.n_items else "-"
         return (
             f"t {st.t_s:8.1f} s  {st.armed_name:<8} {st.mode_name:<12} depth {st.depth_m:7.1f} m  "
             f"pitch {st.pitch_rad * _DEG:+6.1f} deg  hdg {(st.heading_rad * _DEG) % 360.0:5.1f} deg  "
