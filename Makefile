@@ -12,10 +12,17 @@ NATIVE_SOURCES := $(shell sed -n 's/^    "\(.*\.py\)",$$/\1/p' duv_native/build.
 
 venv: $(STAMP) $(NATIVE)
 
+# Each step says what it does and how long the venv has taken so far: a fresh clone spends minutes here, then
+# minutes in the native build (which prints its own progress, C file k of n), and silence read as a hang.
 $(STAMP): pyproject.toml requirements.lock
+	@echo "make venv: [1/3] Python virtual environment in $(VENV)"
 	test -x $(BIN)/python || $(PY) -m venv $(VENV)
+	@date +%s > $(VENV)/.t0
+	@echo "make venv: [2/3] upgrading pip"
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -c requirements.lock -e '.[dev]'
+	@echo "make venv: [3/3] installing the project and its pinned dependencies (requirements.lock; pip names each package; a few minutes on a fresh clone) ($$(( $$(date +%s) - $$(cat $(VENV)/.t0) )) s so far)"
+	$(BIN)/python -m pip install --progress-bar off -c requirements.lock -e '.[dev]'
+	@echo "make venv: installed in $$(( $$(date +%s) - $$(cat $(VENV)/.t0) )) s; next: the native build (make native)"
 	touch $(STAMP)
 
 ## Compile the per-step modules with mypyc (a few minutes; without a C compiler the Python sources run).

@@ -21,9 +21,11 @@ import os
 import shutil
 import sys
 import tempfile
+import threading
 import time
 from importlib.machinery import EXTENSION_SUFFIXES
 from pathlib import Path
+from typing import Any
 
 from duv_native import MANIFEST_FORMAT, MANIFEST_NAME, build_dir, source_digest
 
@@ -112,18 +114,74 @@ def _toolchain_missing() -> str:
     return ""
 
 
-def _compile(work: Path, jobs: int) -> Path:
-    """Run mypyc and the C compiler in ``work``; returns the directory holding the extension modules."""
+class _Progress:
+    """One line per C file compiled and per library linked: ``[k/n] file (elapsed)``; thread-safe (build_ext
+    compiles extensions on ``--jobs`` threads)."""
+
+    def __init__(self, total: int, t0: float) -> None:
+        self.total, self.t0, self.done = total, t0, 0
+        self._lock = threading.Lock()
+
+    def compiled(self, src: str) -> None:
+        with self._lock:
+            self.done += 1
+            print(
+                f"duv-native:   C {self.done}/{self.total}: {Path(src).name} ({self._elapsed()})", flush=True
+            )
+
+    def linked(self, output: str) -> None:
+        with self._lock:
+            print(f"duv-native:   linked {Path(output).name} ({self._elapsed()})", flush=True)
+
+    def _elapsed(self) -> str:
+        return f"{time.monotonic() - self.t0:.0f} s"
+
+
+def _compile(work: Path, jobs: int, t0: float) -> Path:
+    """Run mypyc and the C compiler in ``work``; returns the directory holding the extension modules.
+
+    Says what it is doing while it runs (a fresh ``make venv`` spends minutes here): the mypyc phase (type
+    check and translation to C, one step), then each C file compiled, k of n, and each library linked."""
     from mypyc.build import mypycify
     from setuptools import Distribution
 
+    print(
+        f"duv-native: [1/2] mypyc: type-checking {len(MODULES)} modules and translating them to C ...",
+        flush=True,
+    )
     exts = mypycify(list(MODULES), opt_level="3", multi_file=True, target_dir=str(work / "c"))
+    n_c = sum(len(e.sources) for e in exts)
+    print(
+        f"duv-native: [2/2] C compiler: {n_c} files into {len(exts)} extension modules, {jobs} at a time "
+        f"({time.monotonic() - t0:.0f} s so far)",
+        flush=True,
+    )
     dist = Distribution({"name": "duv-native", "ext_modules": exts})
-    dist.verbose = 0  # one line per module is noise in make venv; errors still print
+    dist.verbose = 0  # distutils' own lines (the full compiler command lines) are noise; errors still print
     cmd = dist.get_command_obj("build_ext")
     cmd.build_lib = str(work / "lib")
     cmd.build_temp = str(work / "tmp")
     cmd.parallel = jobs
+    progress = _Progress(n_c, t0)
+    build_all = cmd.build_extensions
+
+    def build_extensions() -> None:  # run() has made the compiler by now: report each file it compiles
+        compiler = cmd.compiler
+        compile_one, link = compiler._compile, compiler.link
+
+        def _compile_one(obj: str, src: str, *args: Any, **kwargs: Any) -> None:
+            compile_one(obj, src, *args, **kwargs)
+            progress.compiled(src)
+
+        def _link(target_desc: str, objects: Any, output_filename: str, *args: Any, **kwargs: Any) -> None:
+            link(target_desc, objects, output_filename, *args, **kwargs)
+            progress.linked(output_filename)
+
+        compiler._compile = _compile_one
+        compiler.link = _link
+        build_all()
+
+    cmd.build_extensions = build_extensions
     dist.run_command("build_ext")
     return work / "lib"
 
@@ -134,6 +192,7 @@ def _extension_of(lib: Path, dotted: str, suffix: str) -> Path:
 
 def build(out: Path, jobs: int) -> dict[str, object]:
     """Compile :data:`MODULES` and install them at ``out`` with their manifest; returns the manifest."""
+    t0 = time.monotonic()
     suffix = EXTENSION_SUFFIXES[0]
     out.parent.mkdir(parents=True, exist_ok=True)
     digests = {src: source_digest(ROOT / src) for src in MODULES}  # before: an edit during the build is stale
@@ -142,7 +201,7 @@ def build(out: Path, jobs: int) -> dict[str, object]:
         cwd = os.getcwd()
         os.chdir(ROOT)  # mypyc names modules by their paths
         try:
-            lib = _compile(work, jobs)
+            lib = _compile(work, jobs, t0)
         finally:
             os.chdir(cwd)
         stage = work / "stage"
@@ -190,10 +249,12 @@ def main(argv: list[str] | None = None) -> int:
         return 1 if args.require else 0
     t0 = time.monotonic()
     print(
-        f"duv-native: compiling {len(MODULES)} modules with mypyc into {out} (a few minutes) ...", flush=True
+        f"duv-native: compiling {len(MODULES)} modules with mypyc into {out} (a few minutes; "
+        f"DUV_NATIVE_DIR or --out chooses the directory) ...",
+        flush=True,
     )
     build(out, args.jobs)
-    print(f"duv-native: built in {time.monotonic() - t0:.0f} s")
+    print(f"duv-native: built {len(MODULES)} modules in {time.monotonic() - t0:.0f} s: {out}", flush=True)
     return 0
 
 
