@@ -9,7 +9,12 @@ import gstools as gs
 import numpy as np
 import pytest
 
-from research.tests.field_models import heaved_casts, krige_drawn_fields, physical_points, reference_covariance
+from research.tests.field_models import (
+    heaved_casts,
+    krige_drawn_fields,
+    physical_points,
+    reference_covariance,
+)
 from tools.engine import EngineSpec, dask_client
 from tools.fields.kriging import krige
 from tools.fields.parallel import dask_runner

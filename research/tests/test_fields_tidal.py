@@ -8,7 +8,12 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from research.tests.field_models import heaved_casts, krige_drawn_fields, physical_points, reference_covariance
+from research.tests.field_models import (
+    heaved_casts,
+    krige_drawn_fields,
+    physical_points,
+    reference_covariance,
+)
 from tools.fields.profiles import BinnedProfiles
 from research.fields.reconstruct import (
     CANDIDATES,

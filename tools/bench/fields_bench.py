@@ -6,7 +6,8 @@ takes ~33 min of wall time here (measured). ``fields_s`` times what ``duv fields
 casts and bins, three variogram fits (with the vertical-range selection), kriging of T, S and C on the grid
 (in process), the baselines, isosurfaces, figures and the output files; cross-validation is timed
 separately (``fields_cv_s``).
-``fields_*_coverage_95``: share of the truth inside the 95 % interval on the grid (target 0.90-0.98).
+``fields_*_coverage_95``: share of the truth inside the 95 % interval on the grid (target 0.90-0.98);
+``fields_*_rmse_default_*``: the shipped field (kriging or a baseline, per variable, by blocked CV).
 """
 
 from __future__ import annotations
@@ -42,6 +43,8 @@ def run(quick: bool) -> dict[str, float]:
         "fields_krige_s": float(m["timings_s"]["krige_s"]),
         "fields_fit_s": float(m["timings_s"]["fit_s"]),
         "fields_cv_s": float(cv_s),
+        "fields_t_rmse_default_c": tr["temperature_c"]["default"]["rmse"],
+        "fields_s_rmse_default_psu": tr["salinity_psu"]["default"]["rmse"],
         "fields_t_rmse_kriging_c": tr["temperature_c"]["kriging"]["rmse"],
         "fields_t_rmse_idw_c": tr["temperature_c"]["idw"]["rmse"],
         "fields_t_rmse_nearest_c": tr["temperature_c"]["nearest_profile"]["rmse"],

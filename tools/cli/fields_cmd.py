@@ -75,7 +75,12 @@ def register(sub: Any) -> None:
         "--iso-t", default=None, metavar="LEVELS", help="temperature isosurfaces, deg C (comma list)"
     )
     p.add_argument("--iso-s", default=None, metavar="LEVELS", help="salinity isosurfaces, psu (comma list)")
-    p.add_argument("--no-cv", action="store_true", help="skip leave-one-profile-out cross-validation")
+    p.add_argument(
+        "--no-cv",
+        action="store_true",
+        help="skip leave-one-profile-out cross-validation (the blocked CV that chooses the method "
+        "always runs)",
+    )
     p.add_argument(
         "--positions",
         default="reported",
@@ -86,7 +91,8 @@ def register(sub: Any) -> None:
         "--estimator",
         default=None,
         metavar="NAME",
-        help="reconstruction method (default: the comparison's winner; see docs/fields.md)",
+        help="reconstruction method: only sk-blocked-cv (kriging or a baseline per variable, by blocked CV; "
+        "docs/fields.md)",
     )
     p.add_argument(
         "--workers",
@@ -106,8 +112,8 @@ def register(sub: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from tools.engine import EngineSpec
-    from tools.fields.pipeline import run_fields
     from tools.fields.estimator import ESTIMATOR_NAME
+    from tools.fields.pipeline import run_fields
 
     nx, ny, nz = _ints(args.grid, "--grid", 3)
     engine = None
@@ -134,11 +140,21 @@ def run(args: argparse.Namespace) -> int:
     )
     for name in ("temperature_c", "salinity_psu"):
         line = [name]
+        if "cv" in m:
+            cv_b = m["cv"][name]["blocked"]["combined"]
+            line.append(
+                f"field by {m['cv'][name]['chosen']}; blocked-cv rmse "
+                + ", ".join(
+                    f"{k} {cv_b[k]['grid_like_rmse']:.4g}" for k in ("kriging", "idw", "nearest_profile")
+                )
+            )
         if "truth" in m:
             tr = m["truth"][name]
             line.append(
                 "grid rmse "
-                + ", ".join(f"{k} {tr[k]['rmse']:.4g}" for k in ("kriging", "idw", "nearest_profile"))
+                + ", ".join(
+                    f"{k} {tr[k]['rmse']:.4g}" for k in ("default", "kriging", "idw", "nearest_profile")
+                )
             )
             line.append(f"95 % coverage {tr['coverage_95']['all']:.1%}")
         if "lopo_cv" in m:

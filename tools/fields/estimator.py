@@ -253,7 +253,7 @@ def cv_blocks(b: BinnedProfiles, n_blocks: int = N_BLOCKS) -> dict[str, list[np.
     nb = max(2, min(n_blocks, n))
     by_t = casts[np.argsort(b.cast_t_s[casts], kind="stable")]
     time_blocks = [a for a in np.array_split(by_t, nb) if a.size]
-    nsx = max(1, int(round(math.sqrt(nb))))
+    nsx = max(1, round(math.sqrt(nb)))
     nsy = max(1, nb // nsx)
     space_blocks: list[np.ndarray] = []
     for slab in np.array_split(casts[np.argsort(b.cast_x_m[casts], kind="stable")], nsx):
@@ -264,7 +264,8 @@ def cv_blocks(b: BinnedProfiles, n_blocks: int = N_BLOCKS) -> dict[str, list[np.
 
 
 def grid_like_score(err: np.ndarray, z: np.ndarray, bin_m: float, z_range: tuple[float, float]) -> float:
-    """RMSE of ``err`` over the grid's support: depths in ``z_range`` only, each depth bin weighing the same."""
+    """RMSE of ``err`` over the grid's support: depths in ``z_range`` only, each depth bin weighing the
+    same."""
     ok = np.isfinite(err) & (z >= z_range[0] - 0.5 * bin_m) & (z <= z_range[1] + 0.5 * bin_m)
     if not ok.any():
         return math.nan
@@ -314,7 +315,8 @@ def held_out_predictions(
 
 
 def calibration_factor(err: np.ndarray, sd: np.ndarray) -> float:
-    """(q95(|err / sd|) / 1.96)^2: the variance factor that puts 95 % of held-out errors inside the interval."""
+    """(q95(|err / sd|) / 1.96)^2: the variance factor that puts 95 % of held-out errors inside the
+    interval."""
     ok = np.isfinite(err) & (sd > 0.0)
     if not ok.any():
         return 1.0
@@ -342,11 +344,16 @@ def fit_variable(b: BinnedProfiles, name: str, z_range: tuple[float, float]) -> 
         scores[kind] = {}
         for m in METHODS:
             err = p[m] - p["truth"]
-            scores[kind][m] = {**_score(err), "grid_like_rmse": grid_like_score(err, p["z"], b.bin_m, z_range)}
+            scores[kind][m] = {
+                **_score(err),
+                "grid_like_rmse": grid_like_score(err, p["z"], b.bin_m, z_range),
+            }
     pool = {k: np.concatenate(v) for k, v in pooled.items()}
     # the combined score: the root mean of the two kinds' grid-like mean squared errors
     combined = {
-        m: math.sqrt(0.5 * (scores["space"][m]["grid_like_rmse"] ** 2 + scores["time"][m]["grid_like_rmse"] ** 2))
+        m: math.sqrt(
+            0.5 * (scores["space"][m]["grid_like_rmse"] ** 2 + scores["time"][m]["grid_like_rmse"] ** 2)
+        )
         for m in METHODS
     }
     finite = {m: v for m, v in combined.items() if math.isfinite(v)}

@@ -23,8 +23,8 @@ import xarray as xr
 
 from hil.geodesy import latlon_from_xy
 from tools.fields.derived import DERIVED_FROM
-from tools.fields.profiles import split_casts
 from tools.fields.estimator import Reconstruction
+from tools.fields.profiles import split_casts
 from tools.fields.samples import CtdSamples
 
 _EPOCH = "seconds since 2021-04-24 00:00:00"  # the paper's trial started 24 Apr 2021; simulated t = 0 there

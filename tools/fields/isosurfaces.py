@@ -8,8 +8,8 @@ from pathlib import Path
 import numpy as np
 from skimage.measure import marching_cubes
 
-from tools.fields.profiles import BinnedProfiles
 from tools.fields.estimator import GridSpec, Reconstruction
+from tools.fields.profiles import BinnedProfiles
 
 #: Depth is stretched by this factor in the 3-D view (tens of km wide, 1 km deep); coordinates in km.
 VERTICAL_EXAGGERATION = 20.0
@@ -168,8 +168,8 @@ def _log_unconstrained(stream: object, rec: Reconstruction) -> None:
     """Where the data do not constrain each field: the grid nodes (points) and a map of the column share."""
     import rerun as rr
 
-    from tools.fields.plots import unconstrained_share
     from tools.fields.estimator import UNCONSTRAINED, variance_ratio
+    from tools.fields.plots import unconstrained_share
 
     g = rec.grid
     X, Y, Z = (a.reshape(g.nx, g.ny, g.nz) for a in g.points())

@@ -18,20 +18,13 @@ from sim.ocean_config import load_run_ocean
 from tools.engine import EngineSpec, dask_client
 from tools.fields.archive_export import write_ngdac_profiles
 from tools.fields.derived import DERIVED_FROM, KRIGED, conductivity, grid_pressure_dbar
-from tools.fields.exports import write_fields_nc, write_profiles
-from tools.fields.isosurfaces import Isosurface, default_levels, isosurface, write_recording
-from tools.fields.kriging import Runner
-from tools.fields.parallel import dask_runner
-from tools.fields.plots import write_isosurfaces_png, write_sections, write_uncertainty
-from tools.fields.profiles import VARIABLES, BinnedProfiles, bin_profiles, split_casts
-from tools.fields.readers import EPOCH, load_files
 from tools.fields.estimator import (
     ESTIMATOR_NAME,
-    baselines_at,
     UNCONSTRAINED,
     FieldEstimate,
     GridSpec,
     Reconstruction,
+    baselines_at,
     cross_validate,
     estimate_grid,
     fit_variable,
@@ -40,6 +33,13 @@ from tools.fields.estimator import (
     truth_scores,
     variance_ratio,
 )
+from tools.fields.exports import write_fields_nc, write_profiles
+from tools.fields.isosurfaces import Isosurface, default_levels, isosurface, write_recording
+from tools.fields.kriging import Runner
+from tools.fields.parallel import dask_runner
+from tools.fields.plots import write_isosurfaces_png, write_sections, write_uncertainty
+from tools.fields.profiles import VARIABLES, BinnedProfiles, bin_profiles, split_casts
+from tools.fields.readers import EPOCH, load_files
 from tools.fields.samples import CtdSamples, RunMeta, load_run
 from tools.fields.steps import along_track_steps, continuity, neighbour_step_p99
 from tools.output_dir import check_out_dir, staged_dir
@@ -201,7 +201,9 @@ def run_fields(
     if files is not None:
         metrics["inputs"] = files
         metrics["epoch"] = EPOCH.isoformat()
-        metrics["truth_scoring"] = "none: external data have no truth grid; blocked and leave-one-profile-out CV"
+        metrics["truth_scoring"] = (
+            "none: external data have no truth grid; blocked and leave-one-profile-out CV"
+        )
         metrics["position_source"] = "as the files give them (their lat/lon on a tangent plane at the centre)"
     if positions == "true":
         metrics["position_source"] = "the plant's true track (trace_<id>.csv) at each sample time"

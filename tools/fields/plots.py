@@ -7,8 +7,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from tools.fields.profiles import BinnedProfiles
 from tools.fields.estimator import UNCONSTRAINED, Reconstruction, variance_ratio
+from tools.fields.profiles import BinnedProfiles
 
 if TYPE_CHECKING:
     from tools.fields.isosurfaces import Isosurface
