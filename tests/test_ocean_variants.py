@@ -51,17 +51,19 @@ def test_given_eddy_centre_moves_the_eddy_and_keeps_the_seeded_waves() -> None:
     x = np.linspace(-20_000.0, 20_000.0, 7)
     still = Ocean(OceanConfig(eddy_displacement_m=0.0, eddy_surface_temperature_anomaly_c=0.0), seed=3)
     moved = Ocean(
-        OceanConfig(eddy_displacement_m=0.0, eddy_surface_temperature_anomaly_c=0.0, **_centre()), seed=3
+        OceanConfig(
+            eddy_displacement_m=0.0,
+            eddy_surface_temperature_anomaly_c=0.0,
+            eddy_north_m=40_000.0,
+            eddy_east_m=0.0,
+        ),
+        seed=3,
     )
-    a = still.displacement_m(x, x, 150.0, 5_000.0)["eta_m"]
-    b = moved.displacement_m(x, x, 150.0, 5_000.0)["eta_m"]
+    a = still.displacement_m(x, x, np.full(x.size, 150.0), 5_000.0)["eta_m"]
+    b = moved.displacement_m(x, x, np.full(x.size, 150.0), 5_000.0)["eta_m"]
     assert np.array_equal(a, b) and np.ptp(a) > 1.0
     with pytest.raises(ConfigError, match="eddy_east_m"):
         OceanConfig(eddy_north_m=1.0)
-
-
-def _centre() -> dict[str, float]:
-    return {"eddy_north_m": 40_000.0, "eddy_east_m": 0.0}
 
 
 def test_sargasso_stratification_has_the_climatology_shape() -> None:

@@ -188,12 +188,13 @@ def _sampling_ocean(config: OceanConfig) -> Iterator[None]:
     def make(seed: int = 0) -> Ocean:
         return Ocean(config, seed=seed)
 
-    saved = synthetic.Ocean
-    synthetic.Ocean = make  # type: ignore[assignment,misc]
+    names = vars(synthetic)
+    saved = names["Ocean"]
+    names["Ocean"] = make
     try:
         yield
     finally:
-        synthetic.Ocean = saved  # type: ignore[misc]
+        names["Ocean"] = saved
 
 
 def write_synthetic_run(ds: DataSet, run_dir: Path) -> OceanConfig:
