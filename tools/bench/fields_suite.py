@@ -285,22 +285,28 @@ def _figures(m: Mapping[str, Any], var: str, scoring: str) -> dict[str, Any]:
     """default / IDW / nearest RMSE and the 95 % coverage of one variable, from metrics.json's blocks.
 
     ``default`` is the shipped field: metrics.json's ``default`` entry where the estimator has one (the
-    field may be a baseline chosen by its score), else ``kriging`` (the shipped field before that choice).
+    field may be a baseline chosen by its score), else ``kriging`` (the shipped field before that choice);
+    in cross-validation, the LOPO score of the method chosen for the variable (``cv.<var>.chosen``).
     """
     if scoring == "truth":
         block = m["truth"][var]
         cov = block.get("coverage_95", {})
         coverage = cov.get("all") if isinstance(cov, Mapping) else cov
+        default = "default" if "default" in block else "kriging"
+        chosen = block.get("chosen", "kriging")
     else:
+        # LOPO scores each method; the shipped one is the method the estimator chose for that variable
         block = m["lopo_cv"][var]
+        chosen = m.get("cv", {}).get(var, {}).get("chosen", "kriging")
+        default = chosen if chosen in block else "kriging"
+        # kriging's calibrated interval (the only one LOPO scores), whatever was shipped
         coverage = block.get("kriging", {}).get("coverage_95")
-    default = "default" if "default" in block else "kriging"
     return {
         "default": _rmse(block, default),
         "idw": _rmse(block, "idw"),
         "nearest": _rmse(block, "nearest_profile"),
         "coverage_95": float(coverage) if coverage is not None else math.nan,
-        "chosen": block.get("chosen", "kriging"),
+        "chosen": chosen,
     }
 
 
@@ -350,10 +356,11 @@ def progress_line(row: Mapping[str, Any], wall_s: float) -> str:
 
 
 def markdown_table(rows: list[dict[str, Any]]) -> str:
-    """The suite's table: RMSE of default / IDW / nearest and the shipped field's 95 % coverage."""
+    """The suite's table: RMSE of default / IDW / nearest, the shipped field's 95 % coverage, and which
+    method the default shipped per variable (``kriging`` or a baseline its blocked CV preferred)."""
     head = (
         "| data set | scored by | casts | T default | T IDW | T nearest | T cov 95 | S default | S IDW | "
-        "S nearest | S cov 95 |\n|---|---|---|---|---|---|---|---|---|---|---|\n"
+        "S nearest | S cov 95 | shipped T / S |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n"
     )
     lines = []
     for r in rows:
@@ -367,7 +374,9 @@ def markdown_table(rows: list[dict[str, Any]]) -> str:
             return " | ".join([*out, f"{100 * cov:.1f} %" if math.isfinite(cov) else "-"])
 
         scored = "truth grid" if r["scoring"].startswith("grid") else "LOPO CV"
-        lines.append(f"| {r['what']} | {scored} | {r['casts']} | {cells(t, '.4f')} | {cells(s, '.5f')} |")
+        shipped = f"{t.get('chosen', 'kriging')} / {s.get('chosen', 'kriging')}"
+        row = f"| {r['what']} | {scored} | {r['casts']} | {cells(t, '.4f')} | {cells(s, '.5f')} | {shipped} |"
+        lines.append(row)
     return head + "\n".join(lines) + "\n"
 
 
