@@ -23,6 +23,7 @@ import numpy as np
 
 from firmware_py.flight import FlightSoftware
 from firmware_py.main_loop import GroundLink
+from firmware_py.mavlink_endpoint import MavlinkEndpoint
 from firmware_py.mission import CONTROLLER_KINDS, Mission, load_mission
 from firmware_py.udp_link import open_udp_link
 from hil.bus import IN_PROCESS, parse_bus_spec
@@ -34,6 +35,7 @@ from hil.lockstep_error import LockstepError
 from hil.node_process import firmware_command
 from hil.scenario import Scenario, load_scenario
 from sim.variation import Variation, from_mission_tables, from_overrides, load_variation
+from tools.gcs.live_surface import LiveSurfaceLink
 from tools.gcs.lockstep import LockstepGroundStation
 from tools.gcs.recorder import mission_waypoints
 from tools.output_dir import check_out_dir, staged_dir
@@ -83,6 +85,7 @@ def run_mission(
     controller: str | None = None,
     station_process: bool | None = False,
     real_nodes: frozenset[str] = frozenset(),
+    loss: float = 0.0,
 ) -> dict[str, Any]:
     """Run ``mission_path`` and write the outputs into ``out_dir``; returns the summary.
 
@@ -90,7 +93,9 @@ def run_mission(
     ``[ocean]`` tables; ``overrides`` (dotted keys, as a campaign's factors) go on top; ``controller``
     replaces the mission's ``[controller] kind``. All are validated before anything is written.
     ``bus_config``: python-can's config file for a bus in another process (topology "plant").
-    ``mavlink``: a live ground link (``udpout:HOST:PORT`` or ``udp:HOST:PORT``) served while the run goes on.
+    ``mavlink``: a live ground link (``udpout:HOST:PORT`` or ``udp:HOST:PORT``) served while the run goes on;
+    with ``link="surface"`` it is behind the surface link model too, and ``loss`` (0 to 0.9) loses that share
+    of its datagrams each way, seeded by ``seed`` (tools/gcs/live_surface.py).
     ``speed``: pace the run at ``speed`` x real time (``realtime`` is speed 1; None and not realtime:
     lockstep as fast as it goes).
     ``station_process``: the ground station that records telemetry.rrd runs in its own process
@@ -106,6 +111,10 @@ def run_mission(
         raise ConfigError("--speed", str(speed), "must be a number in (0, 1000] (times real time)")
     if mavlink is not None:
         open_udp_link(mavlink, "--mavlink").close()  # bad endpoint: exit 2 before anything runs
+    if not (math.isfinite(loss) and 0.0 <= loss <= 0.9):
+        raise ConfigError("--loss", str(loss), "must be a share in [0, 0.9] of the datagrams lost")
+    if loss > 0.0 and mavlink is None:
+        raise ConfigError("--loss", str(loss), "applies to the live link: needs --mavlink")
     parse_bus_spec(bus)
     if link != "bench" and bus.split(":", 1)[0] not in IN_PROCESS:
         raise ConfigError("--link", link, "surface needs the in-process topology (--bus virtual or lockstep)")
@@ -147,6 +156,7 @@ def run_mission(
             variation=variation,
             station_process=station_process,
             real_nodes=real_nodes,
+            loss=loss,
         )
     return summary
 
@@ -188,26 +198,71 @@ class LiveLink:
     its file (without it the endpoint offered no log: ``duv gcs log download`` got nothing to fetch).
     """
 
-    def __init__(self, fw: FlightSoftware, spec: str, log_source: Callable[[], bytes] | None = None) -> None:
+    def __init__(
+        self,
+        fw: FlightSoftware,
+        spec: str,
+        log_source: Callable[[], bytes] | None = None,
+        link: str = "bench",
+        loss: float = 0.0,
+        seed: int = 0,
+    ) -> None:
         self.spec = spec
-        self.ground = GroundLink(fw, spec, log_source=log_source)
+        self.fw = fw
+        self.surface: LiveSurfaceLink | None = None
+        self._t_s = 0.0
+        self._up = True
+        if link == "bench" and loss == 0.0:
+            self.ground: GroundLink | None = GroundLink(fw, spec, log_source=log_source)
+            self.udp = self.ground.link
+            self.endpoint = self.ground.endpoint
+            return
+        # ``--link surface`` (and/or ``--loss``): the vehicle's end of the live link behind the surface model
+        # (tools/gcs/live_surface.py), so a ground station against the run sees the lossy surface link
+        self.ground = None
+        self.udp = open_udp_link(spec, "--mavlink")
+        up = self._is_up if link == "surface" else _always_up
+        self.surface = LiveSurfaceLink(self.udp, up, self._sim_s, loss=loss, seed=seed)
+        self.endpoint = MavlinkEndpoint(fw, self.surface, t_boot_s=0.0, log_source=log_source)
+
+    def _is_up(self) -> bool:
+        return self._up
+
+    def _sim_s(self) -> float:
+        return self._t_s
 
     def __call__(self, harness: Harness) -> None:
-        if harness.firmware_alive:  # a dead firmware sends nothing
-            self.ground.service(float(harness.plant.t_s))
+        if not harness.firmware_alive:  # a dead firmware sends nothing
+            return
+        t = float(harness.plant.t_s)
+        if self.ground is not None:
+            self.ground.service(t)
+            return
+        self._t_s = t
+        self._up = bool(harness.plant.truth.at_surface)
+        self.fw.scheduler.run_service(self.endpoint.service, t)
+        assert self.surface is not None
+        self.surface.pump()  # what the endpoint just queued goes now, if the link and budget allow
 
     def stats(self) -> dict[str, Any]:
         """Datagrams each way and what the endpoint counted (commands accepted, bad frames...)."""
-        link = self.ground.link
-        return {
+        link = self.udp
+        out: dict[str, Any] = {
             "link": self.spec,
             "tx_datagrams": link.tx_datagrams,
             "rx_datagrams": link.rx_datagrams,
-            **self.ground.endpoint.counters.as_dict(),
+            **self.endpoint.counters.as_dict(),
         }
+        if self.surface is not None:
+            out["model"] = self.surface.stats()
+        return out
 
     def close(self) -> None:
-        self.ground.close()
+        self.udp.close()
+
+
+def _always_up() -> bool:
+    return True
 
 
 #: Simulated seconds per window over which a paced run's speed is measured (min and max in summary.json).
@@ -262,6 +317,7 @@ def _run_into(
     variation: Variation | None = None,
     station_process: bool | None = False,
     real_nodes: frozenset[str] = frozenset(),
+    loss: float = 0.0,
 ) -> dict[str, Any]:
     t0 = time.perf_counter()
     variation = variation if variation is not None else Variation.none()
@@ -316,7 +372,14 @@ def _run_into(
         live = None
         if mavlink is not None and harness.fw is not None:
             flash = harness.onboard_log
-            live = LiveLink(harness.fw, mavlink, flash.getvalue if flash is not None else None)
+            live = LiveLink(
+                harness.fw,
+                mavlink,
+                flash.getvalue if flash is not None else None,
+                link=link,
+                loss=loss,
+                seed=seed,
+            )
         if live is not None:
             harness.cfg.step_hooks.append(live)
         procs = (

@@ -48,7 +48,15 @@ def register(sub: Any) -> None:
         "--link",
         choices=("bench", "surface"),
         default="bench",
-        help="ground link model: bench (always on, default) or surface (only at the surface, ~300 B/s)",
+        help="ground link model: bench (always on, default) or surface (only at the surface, ~300 B/s); "
+        "with --mavlink the live link too",
+    )
+    p.add_argument(
+        "--loss",
+        type=float,
+        default=0.0,
+        metavar="P",
+        help="share of the live --mavlink link's datagrams lost each way, seeded by --seed (0 to 0.9)",
     )
     p.add_argument(
         "--station",
@@ -153,6 +161,7 @@ def run(args: argparse.Namespace) -> int:
         controller=args.controller,
         overrides=parse_set_options(args.set),
         station_process={"auto": None, "process": True, "inline": False}[args.station],
+        loss=args.loss,
     )
     for name, c in summary["checks"].items():
         print(f"  {'ok  ' if c['ok'] else 'FAIL'} {name}: {c['value']} ({c['limit']})")
