@@ -117,6 +117,20 @@ def test_reconstruction_is_close_to_the_truth_and_cross_validated(metrics: dict[
     assert metrics["isosurfaces"], "no isosurface at the default levels"
 
 
+def test_metrics_name_each_variables_method_and_its_blocked_cv_scores(metrics: dict[str, Any]) -> None:
+    for name in ("temperature_c", "salinity_psu"):
+        cv = metrics["cv"][name]
+        combined = {k: v["grid_like_rmse"] for k, v in cv["blocked"]["combined"].items()}
+        assert set(combined) == {"kriging", "idw", "nearest_profile"}
+        for kind in ("space", "time"):
+            assert set(cv["blocked"][kind]) == set(combined)
+        # the shipped field is never behind IDW by its own score (unless continuity forced a baseline)
+        assert combined[cv["chosen"]] <= combined["idw"] or "continuity" in cv["choice_note"]
+        assert metrics["estimator"]["chosen"][name] == cv["chosen"] == metrics["truth"][name]["chosen"]
+        assert metrics["continuity"][name]["default"]["holds"]
+        assert metrics["variogram"][name]["variance_factor"] > 0.0
+
+
 def test_variance_is_small_at_the_data_and_large_far_away(run_dir: Path) -> None:
     with xr.open_dataset(run_dir / "fields" / "fields.nc") as ds:
         v = ds["temperature_kriging_variance"].values[0]
