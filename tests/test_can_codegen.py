@@ -137,13 +137,42 @@ def test_encode_is_what_cantools_reads(c: FrameCodec, data: st.DataObject) -> No
 def _frame_bytes(c: FrameCodec) -> st.SearchStrategy[bytes]:
     exact = st.binary(min_size=c.length, max_size=c.length)
     if not c.has_crc:
-        return st.one_of(exact, st.binary(max_size=c.length + 1))
+        return st.one_of(exact, _in_range(c), _in_range(c), st.binary(max_size=c.length + 1))
 
     def with_crc(payload: bytes) -> bytes:
         return payload + bytes([frame_crc(c.frame_id, payload)])
 
     valid = st.binary(min_size=c.length - 1, max_size=c.length - 1).map(with_crc)
-    return st.one_of(valid, valid, exact, st.binary(max_size=c.length + 1))
+    return st.one_of(valid, _in_range(c), _in_range(c), exact, st.binary(max_size=c.length + 1))
+
+
+def _in_range(c: FrameCodec) -> st.SearchStrategy[bytes]:
+    """Frames cantools packs from raw values mostly inside each signal's range (random bytes rarely are:
+    a signal of range 1..10 in a byte passes 4 % of the time), with a valid CRC."""
+    message = DATABASE.get_message_by_frame_id(c.frame_id)
+    lo_hi = {s.name: (s.raw_min, s.raw_max) for s in c.signals}
+    width = {s.name: s.bits for s in c.signals}
+
+    def raw(name: str) -> st.SearchStrategy[int]:
+        lo, hi = lo_hi[name]
+        sig = message.get_signal_by_name(name)
+        t_lo, t_hi = (
+            (-(1 << (width[name] - 1)), (1 << (width[name] - 1)) - 1)
+            if sig.is_signed
+            else (0, (1 << width[name]) - 1)
+        )
+        return st.one_of(st.integers(lo, hi), st.integers(lo, hi), st.integers(t_lo, t_hi))
+
+    def pack(raws: dict[str, int]) -> bytes:
+        if c.has_crc:
+            raws = {**raws, "CRC": 0}
+        data = bytes(message.encode(raws, scaling=False, strict=False))
+        return data[:-1] + bytes([frame_crc(c.frame_id, data[:-1])]) if c.has_crc else data
+
+    fields = {s.name: raw(s.name) for s in c.signals}
+    if c.has_crc:
+        fields["COUNTER"] = st.integers(0, 255)
+    return st.fixed_dictionaries(fields).map(pack)
 
 
 def _decode(c: FrameCodec, wire: bytes) -> tuple[int, list[float] | None, int | None]:

@@ -6,7 +6,9 @@
 directory first) and then in this checkout, ``N`` rounds, and prints one JSON line per run: simulated
 seconds, wall time, the process's CPU time and its children's (the station process). Alternating the two
 puts them under the same load, which a shared machine changes from minute to minute. This checkout runs with
-``duv run``'s ``--station auto``; a base without that option runs its own default.
+``duv run``'s ``--station auto``; a base without that option runs its own default. ``--native-dirs BASE THIS``
+runs each side with its own native build (``DUV_NATIVE_DIR``, with ``DUV_NATIVE=1``: a missing or stale
+build is an error, not a silent interpreted run); without it both inherit this environment.
 """
 
 from __future__ import annotations
@@ -41,6 +43,13 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("base", type=Path, help="the other checkout's directory")
     p.add_argument("--rounds", type=int, default=3)
     p.add_argument("--mission", default="missions/paper_dual_mode.toml")
+    p.add_argument(
+        "--native-dirs",
+        nargs=2,
+        type=Path,
+        metavar=("BASE", "THIS"),
+        help="each side's native build directory",
+    )
     args = p.parse_args(argv)
     if not (args.base / "tools" / "run_mission.py").is_file():
         print(f"mission_ab: {args.base}: not a checkout (no tools/run_mission.py)", file=sys.stderr)
@@ -49,7 +58,11 @@ def main(argv: list[str] | None = None) -> int:
         for who, cwd in (("base", args.base), ("this", ROOT)):
             load = os.getloadavg()[0]
             cmd = [sys.executable, "-c", _ONE, args.mission]
-            out = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, check=True)
+            env = None
+            if args.native_dirs is not None:
+                native_dir = args.native_dirs[1 if who == "this" else 0]
+                env = dict(os.environ, DUV_NATIVE="1", DUV_NATIVE_DIR=str(native_dir.resolve()))
+            out = subprocess.run(cmd, cwd=cwd, env=env, capture_output=True, text=True, check=True)
             rec = json.loads(out.stdout.strip().splitlines()[-1])
             print(json.dumps({"who": who, "load_1min": load, **rec}), flush=True)
     return 0
