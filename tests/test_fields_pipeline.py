@@ -127,7 +127,11 @@ def test_metrics_name_each_variables_method_and_its_blocked_cv_scores(metrics: d
         # the shipped field is never behind IDW by its own score (unless continuity forced a baseline)
         assert combined[cv["chosen"]] <= combined["idw"] or "continuity" in cv["choice_note"]
         assert metrics["estimator"]["chosen"][name] == cv["chosen"] == metrics["truth"][name]["chosen"]
-        assert metrics["continuity"][name]["default"]["holds"]
+        # the continuity rule: a kriging field that fails the measure ships only if no baseline passes it
+        cont = metrics["continuity"][name]
+        if cv["chosen"] == "kriging" and not cont["default"]["holds"]:
+            assert not any(cont[m]["holds"] for m in ("idw", "nearest_profile"))
+        assert set(cont) == {"default", "kriging", "idw", "nearest_profile"}
         assert metrics["variogram"][name]["variance_factor"] > 0.0
 
 
