@@ -202,7 +202,7 @@ def run_fields(
         metrics["inputs"] = files
         metrics["epoch"] = EPOCH.isoformat()
         metrics["truth_scoring"] = (
-            "none: external data have no truth grid; blocked and leave-one-profile-out CV"
+            "none: external data have no truth grid; blocked and leave-one-profile-out CV only"
         )
         metrics["position_source"] = "as the files give them (their lat/lon on a tangent plane at the centre)"
     if positions == "true":
