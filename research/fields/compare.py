@@ -1,6 +1,6 @@
 """The estimator comparison of docs/fields.md: every candidate by grid RMSE against the truth and LOPO CV.
 
-``python -m tools.fields.compare RUN_DIR [--grid NX,NY,NZ] [--only NAME,...] [--no-baselines]`` prints a
+``python -m research.fields.compare RUN_DIR [--grid NX,NY,NZ] [--only NAME,...] [--no-baselines]`` prints a
 Markdown table (and writes ``compare_<grid>[_<names>].json`` into the run directory): for each candidate of
 :data:`tools.fields.reconstruct.CANDIDATES` and the two baselines, RMSE of temperature and salinity on the
 grid against ``Ocean(seed).truth_fields`` and in leave-one-profile-out cross-validation. The baselines use
@@ -149,7 +149,7 @@ def markdown(result: dict[str, Any]) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(prog="python -m tools.fields.compare", description=__doc__)
+    p = argparse.ArgumentParser(prog="python -m research.fields.compare", description=__doc__)
     p.add_argument("run_dir", type=Path)
     p.add_argument("--grid", default="40,40,100")
     p.add_argument("--only", default=None, help="comma-separated candidate names")

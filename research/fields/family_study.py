@@ -1,6 +1,6 @@
 """The covariance families side by side on one run: what the coverage-aware selection sees, and the truth.
 
-``python -m tools.fields.family_study RUN_DIR [--grid 20,20,50] [--estimator NAME]`` prints a Markdown table
+``python -m research.fields.family_study RUN_DIR [--grid 20,20,50] [--estimator NAME]`` prints a Markdown table
 (docs/fields.md, rounds 5 and 6): for temperature and salinity and each family the ``select`` estimators try,
 that family's whole calibrated fit as the default makes it (vertical range and long component chosen,
 variances calibrated; :func:`tools.fields.reconstruct.fit_variable` with the family fixed), and for it the
@@ -74,7 +74,7 @@ def family_rows(
 
 
 def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(prog="python -m tools.fields.family_study", description=__doc__)
+    p = argparse.ArgumentParser(prog="python -m research.fields.family_study", description=__doc__)
     p.add_argument("run_dir", type=Path)
     p.add_argument("--grid", default="20,20,50")
     p.add_argument("--estimator", default=STUDIED.name, help="the candidate whose families are compared")

@@ -1,6 +1,6 @@
 """The trend windows on one run: the time-local trend alone on the grid and in leave-one-profile-out CV.
 
-``python -m tools.fields.trend_study RUN_DIR [--grid 20,20,50] [--windows 0,48,24,12,6,3,2,1]
+``python -m research.fields.trend_study RUN_DIR [--grid 20,20,50] [--windows 0,48,24,12,6,3,2,1]
 [--buffers 0,3,6]`` prints a Markdown table (docs/fields.md, round 4): for each window (hours; 0 is the
 mean profile of all casts) the RMSE against ``Ocean(seed).truth_fields`` on the grid of the trend alone,
 without a kriged residual (what simple kriging returns to far from the data), and the leave-one-profile-out
@@ -69,7 +69,7 @@ def grid_shape(text: str) -> tuple[int, int, int]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(prog="python -m tools.fields.trend_study", description=__doc__)
+    p = argparse.ArgumentParser(prog="python -m research.fields.trend_study", description=__doc__)
     p.add_argument("run_dir", type=Path)
     p.add_argument("--grid", default="20,20,50")
     p.add_argument("--windows", default="0,48,24,12,6,3,2,1", help="hours; 0 = the mean profile")

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tests.test_fields_estimator import _heave_profiles, _model
+from research.tests.test_fields_estimator import _heave_profiles, _model
 from research.fields.reconstruct import (
     BLOCK_H_M,
     ESTIMATOR,

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from research.tests.field_models import assert_every_covariance_path_matches, heaved_casts
-from tests.test_fields_tide_wave import M2_S, _wave_model, crossing_tracks
-from tests.test_fields_tide_wave import K as K1
+from research.tests.test_fields_tide_wave import M2_S, _wave_model, crossing_tracks
+from research.tests.test_fields_tide_wave import K as K1
 from tools.fields.profiles import BinnedProfiles
 from research.fields.reconstruct import (
     CANDIDATES,
