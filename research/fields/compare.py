@@ -25,8 +25,6 @@ from typing import Any
 
 import numpy as np
 
-from sim.ocean import Ocean
-from tools.fields.profiles import BinnedProfiles
 from research.fields.reconstruct import (
     CANDIDATES,
     ESTIMATOR,
@@ -41,6 +39,8 @@ from research.fields.reconstruct import (
     trend_window_h,
 )
 from research.fields.trend_study import SCORED, grid_shape, run_with_truth
+from sim.ocean import Ocean
+from tools.fields.profiles import BinnedProfiles
 from tools.fields.variogram import SECOND_WAVE_KEYS, TIDAL_KEYS
 from userinput.errors import ConfigError
 

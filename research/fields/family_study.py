@@ -1,6 +1,6 @@
 """The covariance families side by side on one run: what the coverage-aware selection sees, and the truth.
 
-``python -m research.fields.family_study RUN_DIR [--grid 20,20,50] [--estimator NAME]`` prints a Markdown table
+``python -m research.fields.family_study RUN_DIR [--grid 20,20,50] [--estimator NAME]`` prints a table
 (docs/fields.md, rounds 5 and 6): for temperature and salinity and each family the ``select`` estimators try,
 that family's whole calibrated fit as the default makes it (vertical range and long component chosen,
 variances calibrated; :func:`tools.fields.reconstruct.fit_variable` with the family fixed), and for it the
@@ -20,7 +20,6 @@ from pathlib import Path
 
 import numpy as np
 
-from tools.fields.profiles import BinnedProfiles
 from research.fields.reconstruct import (
     CANDIDATES,
     SELECT_FAMILIES_SHORT,
@@ -35,6 +34,7 @@ from research.fields.reconstruct import (
     probe_points,
 )
 from research.fields.trend_study import SCORED, grid_shape, run_with_truth
+from tools.fields.profiles import BinnedProfiles
 from userinput.errors import ConfigError
 
 #: The candidate whose rule the table shows by default (round 5's); its family-fixed variants are the rows.

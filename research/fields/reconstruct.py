@@ -17,12 +17,12 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from scipy.spatial import cKDTree
 
+from research.fields.tide_wave import replicated_second_wave, wave_vector
+from research.fields.trend import Trend, fit_trend, held_out_casts
 from tools.fields.baselines import ProfileMatrix, idw_and_nearest
 from tools.fields.derived import DERIVED_FROM
 from tools.fields.kriging import Runner, krige
 from tools.fields.profiles import VARIABLES, BinnedProfiles, mean_profile
-from research.fields.tide_wave import replicated_second_wave, wave_vector
-from research.fields.trend import Trend, fit_trend, held_out_casts
 from tools.fields.variogram import (
     MetricModel,
     empirical,

@@ -15,12 +15,12 @@ from pathlib import Path
 
 import numpy as np
 
+from research.fields.reconstruct import GridSpec, make_grid
+from research.fields.trend import fit_trend, trend_cv_rmse
 from sim.ocean import Ocean
 from tools.fields.derived import KRIGED
 from tools.fields.profiles import BinnedProfiles, bin_profiles
-from research.fields.reconstruct import GridSpec, make_grid
 from tools.fields.samples import load_run
-from research.fields.trend import fit_trend, trend_cv_rmse
 from userinput.errors import ConfigError
 
 #: The variables the studies score: the kriged ones (conductivity is derived from them).

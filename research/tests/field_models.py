@@ -7,9 +7,9 @@ from dataclasses import replace
 
 import numpy as np
 
+from research.fields.reconstruct import coverage
 from tools.fields.kriging import krige
 from tools.fields.profiles import BinnedProfiles
-from research.fields.reconstruct import coverage
 from tools.fields.variogram import MetricModel
 
 

@@ -6,7 +6,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from research.tests.test_fields_estimator import _heave_profiles, _model
 from research.fields.reconstruct import (
     BLOCK_H_M,
     ESTIMATOR,
@@ -15,6 +14,7 @@ from research.fields.reconstruct import (
     krige_points,
     residuals,
 )
+from research.tests.test_fields_estimator import _heave_profiles, _model
 
 
 @pytest.mark.parametrize("half_width", [0.125, 0.25, 0.5])

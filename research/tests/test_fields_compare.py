@@ -8,9 +8,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sim.ocean import Ocean
 from research.fields.compare import INSTANTS, instant_grids, markdown
 from research.fields.compare import main as compare_main
+from sim.ocean import Ocean
 from tools.fields.profiles import bin_profiles
 from tools.fields.samples import CTD_COLUMNS, write_ctd_csv
 from tools.fields.synthetic import synthetic_samples

@@ -9,16 +9,6 @@ import gstools as gs
 import numpy as np
 import pytest
 
-from research.tests.field_models import (
-    heaved_casts,
-    krige_drawn_fields,
-    physical_points,
-    reference_covariance,
-)
-from tools.engine import EngineSpec, dask_client
-from tools.fields.kriging import krige
-from tools.fields.parallel import dask_runner
-from tools.fields.profiles import BinnedProfiles
 from research.fields.reconstruct import (
     CALIBRATION_BUFFER_S,
     CANDIDATES,
@@ -35,6 +25,16 @@ from research.fields.reconstruct import (
     krige_points,
     residuals,
 )
+from research.tests.field_models import (
+    heaved_casts,
+    krige_drawn_fields,
+    physical_points,
+    reference_covariance,
+)
+from tools.engine import EngineSpec, dask_client
+from tools.fields.kriging import krige
+from tools.fields.parallel import dask_runner
+from tools.fields.profiles import BinnedProfiles
 from tools.fields.variogram import MetricModel, with_long_component, with_tidal_component
 
 

@@ -13,7 +13,6 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from research.fields import family_study
-from tools.fields.profiles import BinnedProfiles
 from research.fields.reconstruct import (
     CANDIDATES,
     ESTIMATOR,
@@ -24,6 +23,7 @@ from research.fields.reconstruct import (
     fit_variable,
     probe_points,
 )
+from tools.fields.profiles import BinnedProfiles
 from tools.fields.samples import CTD_COLUMNS, write_ctd_csv
 from tools.fields.synthetic import synthetic_samples
 

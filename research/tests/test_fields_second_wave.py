@@ -9,10 +9,6 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from research.tests.field_models import assert_every_covariance_path_matches, heaved_casts
-from research.tests.test_fields_tide_wave import M2_S, _wave_model, crossing_tracks
-from research.tests.test_fields_tide_wave import K as K1
-from tools.fields.profiles import BinnedProfiles
 from research.fields.reconstruct import (
     CANDIDATES,
     VariableFit,
@@ -22,6 +18,10 @@ from research.fields.reconstruct import (
     second_wave_of,
 )
 from research.fields.tide_wave import replicated_second_wave, second_wave, wave_vector, without_wave
+from research.tests.field_models import assert_every_covariance_path_matches, heaved_casts
+from research.tests.test_fields_tide_wave import M2_S, _wave_model, crossing_tracks
+from research.tests.test_fields_tide_wave import K as K1
+from tools.fields.profiles import BinnedProfiles
 from tools.fields.variogram import SECOND_WAVE_KEYS, MetricModel, with_tidal_component
 
 #: The tide (from the round 7 tests): 40 km towards 120 degrees; the second wave: 3 h, 15 km towards

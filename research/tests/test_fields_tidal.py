@@ -8,13 +8,6 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from research.tests.field_models import (
-    heaved_casts,
-    krige_drawn_fields,
-    physical_points,
-    reference_covariance,
-)
-from tools.fields.profiles import BinnedProfiles
 from research.fields.reconstruct import (
     CANDIDATES,
     TIDAL_COMPONENTS,
@@ -29,6 +22,13 @@ from research.fields.reconstruct import (
     tide_supported,
 )
 from research.fields.trend import fit_trend
+from research.tests.field_models import (
+    heaved_casts,
+    krige_drawn_fields,
+    physical_points,
+    reference_covariance,
+)
+from tools.fields.profiles import BinnedProfiles
 from tools.fields.variogram import MetricModel, with_long_component, with_tidal_component
 
 M2_S = TIDAL_PERIODS_S[0]

@@ -8,6 +8,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from research.fields.reconstruct import CANDIDATES, TIDAL_PERIODS_S, VariableFit, residuals, tidal_waves
+from research.fields.tide_wave import wave_vector
 from research.tests.field_models import (
     assert_every_covariance_path_matches,
     heaved_casts,
@@ -15,8 +17,6 @@ from research.tests.field_models import (
     physical_points,
     wave_covariance,
 )
-from research.fields.reconstruct import CANDIDATES, TIDAL_PERIODS_S, VariableFit, residuals, tidal_waves
-from research.fields.tide_wave import wave_vector
 from tools.fields.variogram import MetricModel, with_long_component, with_tidal_component
 
 M2_S = TIDAL_PERIODS_S[0]

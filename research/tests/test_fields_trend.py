@@ -7,9 +7,9 @@ from dataclasses import replace
 
 import numpy as np
 
-from tools.fields.profiles import BinnedProfiles, mean_profile
 from research.fields.reconstruct import CANDIDATES, _trend_score, fit_variable, trend_window_h
 from research.fields.trend import fit_trend, held_out_casts, trend_cv_rmse
+from tools.fields.profiles import BinnedProfiles, mean_profile
 
 
 def _drifting(drift_m: float, n_hours: int = 48) -> tuple[BinnedProfiles, np.ndarray]:
