@@ -12,6 +12,7 @@ import os
 import subprocess
 import sys
 from pathlib import Path
+from typing import cast
 
 import pytest
 from hypothesis import given, settings
@@ -20,6 +21,7 @@ from hypothesis import strategies as st
 import duv_native
 from sim import rigid_body_kernel as kernel
 from sim import rigid_body_math
+from sim.rigid_body_math import State
 from tools.bench.plant_bench import _plant
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -45,12 +47,12 @@ def test_the_kernel_is_native_exactly_when_the_native_build_runs() -> None:
         assert hasattr(rigid_body_math.rk4, "__code__")  # a Python function: the source runs
 
 
-def _state(state: list[float], depth: float) -> tuple[float, ...]:
+def _state(state: list[float], depth: float) -> State:
     x = list(state)
     x[2] = depth  # across the free surface (the submerged fraction's branches)
     q = math.sqrt(sum(v * v for v in x[3:7])) or 1.0
     x[3:7] = [v / q for v in x[3:7]]
-    return tuple(x)
+    return cast(State, tuple(x))
 
 
 @settings(max_examples=300, deadline=None)
