@@ -31,7 +31,7 @@ blocked-CV mean squared error at that depth (interpolated between depth bins).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -39,7 +39,7 @@ from scipy.spatial import cKDTree
 
 from tools.fields.baselines import ProfileMatrix, idw_and_nearest
 from tools.fields.derived import DERIVED_FROM
-from tools.fields.kriging import Runner, krige
+from tools.fields.kriging import Runner, _one_blas_thread, krige
 from tools.fields.profiles import VARIABLES, BinnedProfiles, mean_profile
 from tools.fields.steps import along_track_steps, continuity
 from tools.fields.variogram import MetricModel, empirical, fit_metric
@@ -64,6 +64,30 @@ N_BLOCKS = 8
 Z95 = 1.959964
 #: Variance ratio at and above which the data do not constrain a node (half the prior variance).
 UNCONSTRAINED = 0.5
+#: Tidal constituents and their periods [h]: astronomical constants (not read from any generator), in the
+#: order of their equilibrium amplitude (M2 0.91, K1 0.53, S2 0.42, O1 0.38), which decides which of two
+#: constituents a record cannot separate is kept.
+TIDES: tuple[tuple[str, float], ...] = (
+    ("M2", 12.4206012),
+    ("K1", 23.9344697),
+    ("S2", 12.0),
+    ("O1", 25.8193417),
+)
+#: Rayleigh criterion (t_tide's default 1): a constituent needs a record of at least ``RAYLEIGH`` periods
+#: (else it cannot be told from the mean), two need ``RAYLEIGH`` / |f1 - f2| (else from each other).
+RAYLEIGH = 1.0
+#: Depth knots of the tide's amplitude profiles (piecewise linear between them, over the data's depths).
+TIDE_KNOTS = 12
+#: Ridge of the harmonic regression, relative to the mean diagonal of its normal matrix (keeps a knot few
+#: data reach from taking a wild amplitude).
+TIDE_RIDGE = 1e-2
+#: The wave-vector search of the tide uses every this many data (bins are ordered by cast and depth, so
+#: every cast keeps a quarter of its bins); the amplitudes are then fitted on all.
+SEARCH_STRIDE = 4
+#: Refit the covariance model for each held-out block of the blocked CV (else the whole data's).
+REFIT = True
+#: Depth bands of the variance calibration (equal counts of held-out data within the grid's depths).
+CAL_BANDS = 5
 
 
 @dataclass(frozen=True)
@@ -136,28 +160,180 @@ def make_grid(
     )  # fmt: skip
 
 
+def resolvable_tides(duration_s: float) -> tuple[str, ...]:
+    """The constituents of :data:`TIDES` a record of ``duration_s`` resolves (:data:`RAYLEIGH`), the larger
+    of an unresolved pair kept: a three-hour record resolves none, a week M2 and K1 (not S2 from M2, nor O1
+    from K1: those need 15 and 14 days)."""
+    kept: list[tuple[str, float]] = []
+    for name, period_h in TIDES:
+        f = 1.0 / (period_h * 3600.0)
+        if duration_s * f < RAYLEIGH:
+            continue
+        if any(abs(f - g) * duration_s < RAYLEIGH for _n, g in kept):
+            continue
+        kept.append((name, f))
+    return tuple(n for n, _f in kept)
+
+
+def _tide_omega(names: tuple[str, ...]) -> np.ndarray:
+    period = dict(TIDES)
+    return np.array([2.0 * math.pi / (period[n] * 3600.0) for n in names])
+
+
+def _hat(z: np.ndarray, knots: np.ndarray) -> np.ndarray:
+    """Piecewise-linear basis (n, K) on ``knots`` (constant beyond the end knots)."""
+    zc = np.clip(z, knots[0], knots[-1])
+    h = np.diff(knots)
+    i = np.clip(np.searchsorted(knots, zc, side="right") - 1, 0, knots.size - 2)
+    w = (zc - knots[i]) / h[i]
+    out = np.zeros((z.size, knots.size))
+    rows = np.arange(z.size)
+    out[rows, i] = 1.0 - w
+    out[rows, i + 1] += w
+    return out
+
+
+@dataclass(frozen=True)
+class Tide:
+    """A harmonic regression of the standardised residual at tidal constituents: per constituent a plane
+    wave cos(omega t - kx x - ky y) and its quadrature, each with an amplitude profile in depth (piecewise
+    linear on ``knots_z``; a heave's profile). The wave vector ``k_xy`` (rad/m, one row per constituent;
+    0, 0: a standing oscillation) is chosen among :func:`wave_vectors` by least squares on the data, the
+    constituents' periods are :data:`TIDES`'. ``coef``: (constituents, 2, knots)."""
+
+    names: tuple[str, ...]
+    knots_z: np.ndarray
+    k_xy: np.ndarray
+    coef: np.ndarray
+
+    def __call__(self, x: np.ndarray, y: np.ndarray, z: np.ndarray, t: np.ndarray) -> np.ndarray:
+        hat = _hat(z, self.knots_z)
+        out = np.zeros(z.size)
+        for w, (kx, ky), c in zip(_tide_omega(self.names), self.k_xy, self.coef, strict=True):
+            ph = w * t - kx * x - ky * y
+            out += np.cos(ph) * (hat @ c[0]) + np.sin(ph) * (hat @ c[1])
+        return out
+
+    def amplitude(self) -> dict[str, float]:
+        """Each constituent's largest amplitude over depth, in units of the spread."""
+        return {n: float(np.max(np.hypot(c[0], c[1]))) for n, c in zip(self.names, self.coef, strict=True)}
+
+    def wavelength_km(self) -> dict[str, float]:
+        """Each constituent's horizontal wavelength (inf: standing)."""
+        return {
+            n: (2.0 * math.pi / math.hypot(*k) / 1000.0 if math.hypot(*k) > 0 else math.inf)
+            for n, k in zip(self.names, self.k_xy, strict=True)
+        }
+
+
+def wave_vectors(extent_m: float) -> np.ndarray:
+    """The wave vectors a constituent's fit chooses among: standing (0, 0) and plane waves of wavelengths
+    from an eighth of the survey's extent to eight times it (13, in steps of sqrt 2), 16 directions each.
+    The survey's size, not any model of the sea, sets the scale."""
+    ks = [(0.0, 0.0)]
+    for j in range(-6, 7):
+        k = 2.0 * math.pi / (max(extent_m, 1000.0) * 2.0 ** (j / 2.0))
+        for th in np.linspace(0.0, 2.0 * math.pi, 16, endpoint=False):
+            ks.append((k * math.cos(th), k * math.sin(th)))
+    return np.array(ks)
+
+
+def _columns(hat: np.ndarray, ph: np.ndarray) -> np.ndarray:
+    return np.concatenate((np.cos(ph)[:, None] * hat, np.sin(ph)[:, None] * hat), axis=1)
+
+
+def _solve(a: np.ndarray, r: np.ndarray) -> np.ndarray:
+    g = a.T @ a
+    lam = TIDE_RIDGE * float(np.trace(g)) / max(g.shape[0], 1)
+    out: np.ndarray = np.linalg.solve(g + lam * np.eye(g.shape[0]), a.T @ r)
+    return out
+
+
+def fit_tide(
+    x: np.ndarray, y: np.ndarray, z: np.ndarray, t: np.ndarray, r: np.ndarray, names: tuple[str, ...],
+    knots: np.ndarray, k_xy: np.ndarray | None = None,
+) -> Tide:  # fmt: skip
+    """Least squares (ridge :data:`TIDE_RIDGE`) of the residual ``r`` on the constituents ``names``, each
+    constituent's wave vector chosen in turn (the earlier ones fixed) as the one of least residual sum of
+    squares, on every :data:`SEARCH_STRIDE`-th datum (then the amplitudes on all); ``k_xy`` given: those
+    wave vectors, only the amplitudes fitted."""
+    hat = _hat(z, knots)
+    if k_xy is not None:
+        a = np.concatenate(
+            [
+                _columns(hat, w * t - kx * x - ky * y)
+                for w, (kx, ky) in zip(_tide_omega(names), k_xy, strict=True)
+            ],
+            axis=1,
+        )
+        return Tide(names, knots, k_xy, _solve(a, r).reshape(len(names), 2, knots.size))
+    sub = slice(None, None, SEARCH_STRIDE)
+    k_found = _search_waves(x[sub], y[sub], t[sub], r[sub], hat[sub], names)
+    return fit_tide(x, y, z, t, r, names, knots, k_found)
+
+
+def _search_waves(
+    x: np.ndarray, y: np.ndarray, t: np.ndarray, r: np.ndarray, hat: np.ndarray, names: tuple[str, ...]
+) -> np.ndarray:
+    extent = math.hypot(float(np.ptp(x)), float(np.ptp(y)))
+    cands = wave_vectors(extent)
+    fixed: list[np.ndarray] = []
+    k_sel: list[tuple[float, float]] = []
+    for w in _tide_omega(names):
+        a0 = np.concatenate(fixed, axis=1) if fixed else np.zeros((r.size, 0))
+        g00, b0 = a0.T @ a0, a0.T @ r
+        best: tuple[float, tuple[float, float], np.ndarray, np.ndarray] | None = None
+        for kx, ky in cands:
+            ac = _columns(hat, w * t - kx * x - ky * y)
+            g = np.block([[g00, a0.T @ ac], [ac.T @ a0, ac.T @ ac]])
+            rhs = np.concatenate((b0, ac.T @ r))
+            lam = TIDE_RIDGE * float(np.trace(g)) / g.shape[0]
+            c = np.linalg.solve(g + lam * np.eye(g.shape[0]), rhs)
+            # residual sum of squares up to the constant r.r (ridge term ignored)
+            rss = float(c @ g @ c - 2.0 * c @ rhs)
+            if best is None or rss < best[0]:
+                best = (rss, (float(kx), float(ky)), c, ac)
+        assert best is not None
+        k_sel.append(best[1])
+        fixed.append(best[3])
+    return np.array(k_sel)
+
+
 @dataclass(frozen=True)
 class Trend:
-    """The mean profile and the spread about it, by depth bin (interpolated in depth between bins)."""
+    """The mean profile and the spread about it, by depth bin (interpolated in depth between bins), and
+    optionally a tide (:class:`Tide`) of the standardised residual."""
 
     z_m: np.ndarray
     mean: np.ndarray
     spread: np.ndarray
+    tide: Tide | None = None
 
-    def standardise(self, z: np.ndarray, v: np.ndarray) -> np.ndarray:
-        """(v - mean) / spread at depths ``z``."""
+    def standardise(
+        self, z: np.ndarray, v: np.ndarray, t: np.ndarray, x: np.ndarray, y: np.ndarray
+    ) -> np.ndarray:
+        """(v - mean) / spread - tide at (x, y, z, t)."""
         out: np.ndarray = (v - np.interp(z, self.z_m, self.mean)) / np.interp(z, self.z_m, self.spread)
+        if self.tide is not None:
+            out = out - self.tide(x, y, z, t)
         return out
 
-    def restore(self, z: np.ndarray, r: np.ndarray, var: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Value and variance from a standardised residual and its variance."""
+    def restore(
+        self, z: np.ndarray, r: np.ndarray, var: np.ndarray, t: np.ndarray, x: np.ndarray, y: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Value and variance from a standardised residual and its variance at (x, y, z, t)."""
         sd = np.interp(z, self.z_m, self.spread)
+        if self.tide is not None:
+            r = r + self.tide(x, y, z, t)
         return np.interp(z, self.z_m, self.mean) + sd * r, sd**2 * var
 
 
-def fit_trend(b: BinnedProfiles, name: str) -> Trend:
-    """Mean profile and spread of ``name`` over every cast of ``b``. A bin's spread is floored at a thousandth
-    of the largest (a bin one cast covers has none of its own)."""
+def fit_trend(
+    b: BinnedProfiles, name: str, tides: tuple[str, ...] = (), k_xy: np.ndarray | None = None
+) -> Trend:
+    """Mean profile and spread of ``name`` over every cast of ``b``, and the harmonic regression of the
+    standardised residual at the constituents ``tides`` (none: no tide). A bin's spread is floored at a
+    thousandth of the largest (a bin one cast covers has none of its own)."""
     zc, mu = mean_profile(b, name)
     k = np.round(b.depth_m / b.bin_m - 0.5).astype(int)
     kc = np.round(zc / b.bin_m - 0.5).astype(int)
@@ -169,7 +345,12 @@ def fit_trend(b: BinnedProfiles, name: str) -> Trend:
     # a bin of one or two casts: its neighbours' spread (smoothing over 5 bins keeps the profile's shape)
     sd = np.convolve(np.pad(sd, 2, mode="edge"), np.ones(5) / 5.0, mode="valid")
     floor = 1e-3 * float(sd.max()) + 1e-12
-    return Trend(zc, mu, np.maximum(sd, floor))
+    trend = Trend(zc, mu, np.maximum(sd, floor))
+    if not tides:
+        return trend
+    r = trend.standardise(b.depth_m, b.values[name], b.t_s, b.x_m, b.y_m)
+    knots = np.linspace(float(zc[0]), float(zc[-1]), min(TIDE_KNOTS, max(zc.size, 2)))
+    return replace(trend, tide=fit_tide(b.x_m, b.y_m, b.depth_m, b.t_s, r, tides, knots, k_xy))
 
 
 @dataclass
@@ -189,6 +370,19 @@ class VariableFit:
     choice_note: str = "least combined blocked-CV grid-like RMSE"
     #: Per method but kriging: depth bins and the blocked-CV mean squared error there (the field's variance).
     baseline_mse: dict[str, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
+    #: The tidal constituents the blocked CV kept (none: no tide), and the kriging's combined score of
+    #: every set tried (``"none"``, ``"M2"``, ``"M2+K1"``...).
+    tides: tuple[str, ...] = ()
+    tide_cv: dict[str, float] = field(default_factory=dict)
+    #: The constituents the record resolves (:func:`resolvable_tides`): those the selection could try.
+    tide_resolvable: tuple[str, ...] = ()
+    #: Depths and variance factors of the banded calibration (:func:`banded_calibration`).
+    calibration: tuple[np.ndarray, np.ndarray] = (np.array([0.0]), np.array([1.0]))
+
+    def factor_at(self, z: np.ndarray) -> np.ndarray:
+        """The kriging variance's calibration factor at depths ``z``."""
+        out: np.ndarray = np.interp(z, *self.calibration)
+        return out
 
     @property
     def trend_z_m(self) -> np.ndarray:
@@ -198,13 +392,27 @@ class VariableFit:
     def spread(self) -> np.ndarray:
         return self.trend.spread
 
+    def tide_summary(self) -> dict[str, Any]:
+        """What metrics.json says of the tide: the constituents kept, every set's blocked-CV score, and the
+        kept ones' largest amplitude (in spreads) and wavelength."""
+        tide = self.trend.tide
+        return {
+            "kept": list(self.tides),
+            "resolvable": list(self.tide_resolvable),
+            "blocked_cv_kriging": self.tide_cv,
+            "amplitude_in_spreads": tide.amplitude() if tide is not None else {},
+            "wavelength_km": tide.wavelength_km() if tide is not None else {},
+            "selected_by": "forward selection while the kriging's combined blocked-CV score falls",
+        }
+
     def describe(self) -> str:
         """One line for metadata."""
         m = self.model
         return (
             f"{ESTIMATOR_NAME}: field by {self.chosen} (least blocked-CV RMSE of kriging, IDW, nearest "
             f"profile); kriging: simple, {m.family} model fitted to the data, ranges {m.range_h_m:.0f} m, "
-            f"{m.range_z_m:.0f} m, {m.range_t_s / 3600.0:.1f} h, variance x {self.variance_factor:.3g}"
+            f"{m.range_z_m:.0f} m, {m.range_t_s / 3600.0:.1f} h, tide {_tide_label(self.tides)}, variance x "
+            f"{self.variance_factor:.3g} (by depth band {np.round(self.calibration[1], 2).tolist()})"
         )
 
 
@@ -213,10 +421,13 @@ def time_scale(fit: VariableFit) -> float:
     return fit.model.range_h_m / fit.model.range_t_s
 
 
-def fit_model(b: BinnedProfiles, name: str) -> tuple[Trend, MetricModel]:
-    """Trend and covariance of ``name`` from the bins of ``b``."""
-    trend = fit_trend(b, name)
-    r = trend.standardise(b.depth_m, b.values[name])
+def fit_model(
+    b: BinnedProfiles, name: str, tides: tuple[str, ...] = (), k_xy: np.ndarray | None = None
+) -> tuple[Trend, MetricModel]:
+    """Trend (with the constituents ``tides``, their wave vectors ``k_xy`` or searched) and covariance of
+    ``name`` from the bins of ``b``."""
+    trend = fit_trend(b, name, tides, k_xy)
+    r = trend.standardise(b.depth_m, b.values[name], b.t_s, b.x_m, b.y_m)
     emp = empirical(b.x_m, b.y_m, b.depth_m, b.t_s, r, b.cast)
     return trend, fit_metric(emp, FAMILY)
 
@@ -237,12 +448,12 @@ def krige_at(
     """Kriged value and (uncalibrated) variance of the smooth field at points, from the bins of ``b``
     (``block_keys``: targets sharing a neighbourhood, default :func:`tools.fields.kriging.block_groups`')."""
     data = model.scale(b.x_m, b.y_m, b.depth_m, b.t_s)
-    r = trend.standardise(b.depth_m, b.values[name])
+    r = trend.standardise(b.depth_m, b.values[name], b.t_s, b.x_m, b.y_m)
     res = krige(
         model, data, r, model.scale(x, y, z, t), n_neighbours=N_NEIGHBOURS, tree=cKDTree(data), simple=True,
         runner=runner, block_keys=block_keys,
     )  # fmt: skip
-    return trend.restore(z, res.estimate, res.variance)
+    return trend.restore(z, res.estimate, res.variance, t, x, y)
 
 
 def cv_blocks(b: BinnedProfiles, n_blocks: int = N_BLOCKS) -> dict[str, list[np.ndarray]]:
@@ -286,32 +497,66 @@ def _per_depth_mse(err: np.ndarray, z: np.ndarray, bin_m: float) -> tuple[np.nda
 
 
 def held_out_predictions(
-    b: BinnedProfiles, name: str, blocks: list[np.ndarray], model: MetricModel
+    b: BinnedProfiles,
+    name: str,
+    blocks: list[np.ndarray],
+    model: MetricModel,
+    tides: tuple[str, ...] = (),
+    *,
+    refit: bool = True,
+    baselines: bool = True,
+    k_xy: np.ndarray | None = None,
 ) -> dict[str, np.ndarray]:
-    """Each block's bins predicted from the other casts (trend refit without them; the covariance model is
-    the whole data's: refitting it per block would cost a variogram fit each). Arrays over every held-out
-    bin, in block order: ``truth``, ``z``, each method's estimate, and ``sd_obs`` (kriging's predicted std
-    of an observation: variance plus nugget)."""
-    out: dict[str, list[np.ndarray]] = {k: [] for k in ("truth", "z", "sd_obs", *METHODS)}
+    """Each block's bins predicted from the other casts: the trend (with the constituents ``tides``) refit
+    without them, and with ``refit`` the covariance too (a variogram fit per block, ~0.2 s; without it
+    ``model``, the whole data's, whose ranges saw the block); the tide's wave vectors are ``k_xy``
+    (the whole data's: a search per block would cost ~0.4 s a constituent), its amplitudes refit. Arrays
+    over every held-out bin, in block order: ``truth``, ``z``, kriging's estimate and ``sd_obs`` (its
+    predicted std of an observation: variance plus nugget), and with ``baselines`` IDW's and the nearest
+    profile's (time scale of ``model``)."""
+    keys = ("truth", "z", "sd_obs", "kriging", *(("idw", "nearest_profile") if baselines else ()))
+    out: dict[str, list[np.ndarray]] = {k: [] for k in keys}
     scale = model.range_h_m / model.range_t_s
-    pm = ProfileMatrix(b, name)
+    pm = ProfileMatrix(b, name) if baselines else None
     for held in blocks:
         here = np.isin(b.cast, held)
         if not here.any() or here.all():
             continue
         rest = b.subset(~here)
-        trend = fit_trend(rest, name)
+        if refit:
+            trend, mb = fit_model(rest, name, tides, k_xy)
+        else:
+            trend, mb = fit_trend(rest, name, tides, k_xy), model
         x, y, z, t = b.x_m[here], b.y_m[here], b.depth_m[here], b.t_s[here]
-        est, var = krige_at(rest, trend, model, name, x, y, z, t)
+        est, var = krige_at(rest, trend, mb, name, x, y, z, t)
         sd2 = np.interp(z, trend.z_m, trend.spread) ** 2
-        idw, near = idw_and_nearest(pm, x, y, z, t, time_scale_m_per_s=scale, exclude_cast=held)
         out["truth"].append(b.values[name][here])
         out["z"].append(z)
         out["kriging"].append(est)
-        out["idw"].append(idw)
-        out["nearest_profile"].append(near)
-        out["sd_obs"].append(np.sqrt(var + model.nugget * sd2))
+        out["sd_obs"].append(np.sqrt(var + mb.nugget * sd2))
+        if pm is not None:
+            idw, near = idw_and_nearest(pm, x, y, z, t, time_scale_m_per_s=scale, exclude_cast=held)
+            out["idw"].append(idw)
+            out["nearest_profile"].append(near)
     return {k: np.concatenate(v) if v else np.empty(0) for k, v in out.items()}
+
+
+def banded_calibration(
+    err: np.ndarray, sd: np.ndarray, z: np.ndarray, n_bands: int = CAL_BANDS
+) -> tuple[np.ndarray, np.ndarray]:
+    """(depths, factors): :func:`calibration_factor` in ``n_bands`` depth bands of equal counts of held-out
+    data, each at its median depth (the grid's variance factor is interpolated in depth between them: the
+    thermocline's errors need not be as over- or under-predicted as the deep water's)."""
+    ok = np.isfinite(err) & (sd > 0.0)
+    if ok.sum() < 20 * n_bands:
+        return np.array([0.0]), np.array([calibration_factor(err, sd)])
+    order = np.argsort(z[ok], kind="stable")
+    zs, es, ss = z[ok][order], err[ok][order], sd[ok][order]
+    centres, factors = [], []
+    for idx in np.array_split(np.arange(zs.size), n_bands):
+        centres.append(float(np.median(zs[idx])))
+        factors.append(calibration_factor(es[idx], ss[idx]))
+    return np.array(centres), np.array(factors)
 
 
 def calibration_factor(err: np.ndarray, sd: np.ndarray) -> float:
@@ -330,48 +575,124 @@ def _score(err: np.ndarray) -> dict[str, float]:
     return {"rmse": float(np.sqrt(np.mean(e**2))), "bias": float(np.mean(e)), "n": int(e.size)}
 
 
+def _combined(scores: dict[str, dict[str, dict[str, float]]], m: str) -> float:
+    """The root mean of the space and time blocks' grid-like mean squared errors of method ``m``."""
+    return math.sqrt(
+        0.5 * (scores["space"][m]["grid_like_rmse"] ** 2 + scores["time"][m]["grid_like_rmse"] ** 2)
+    )
+
+
+def _tide_label(tides: tuple[str, ...]) -> str:
+    return "+".join(tides) if tides else "none"
+
+
 def fit_variable(b: BinnedProfiles, name: str, z_range: tuple[float, float]) -> VariableFit:
+    """:func:`_fit_variable` with BLAS on one thread (its many small products otherwise wait on the BLAS
+    pool's wake-ups: 0.1 s each on a loaded machine against 1 ms)."""
+    with _one_blas_thread():
+        return _fit_variable(b, name, z_range)
+
+
+def _fit_variable(b: BinnedProfiles, name: str, z_range: tuple[float, float]) -> VariableFit:
     """Fit ``name``'s model, run the blocked CV for every method and choose the field's method.
 
+    The tide: the constituents the record resolves (:func:`resolvable_tides`) are added one at a time
+    (forward selection) while the kriging's combined blocked-CV score improves; none is kept otherwise.
     ``z_range``: the grid's depths (the score's support)."""
-    trend, model = fit_model(b, name)
-    scores: dict[str, dict[str, dict[str, float]]] = {}
-    pooled: dict[str, list[np.ndarray]] = {k: [] for k in ("truth", "z", "sd_obs", *METHODS)}
-    for kind, blocks in cv_blocks(b).items():
-        p = held_out_predictions(b, name, blocks, model)
-        for k in pooled:
-            pooled[k].append(p[k])
-        scores[kind] = {}
-        for m in METHODS:
+    blocks = cv_blocks(b)
+    available = resolvable_tides(float(np.ptp(b.t_s)))
+    tried: dict[str, float] = {}
+    runs: dict[tuple[str, ...], tuple[dict[str, dict[str, dict[str, float]]], dict[str, np.ndarray]]] = {}
+
+    def kriging_cv(tides: tuple[str, ...]) -> float:
+        trend_all, model = fit_model(b, name, tides)
+        k_xy = trend_all.tide.k_xy if trend_all.tide is not None else None
+        sc: dict[str, dict[str, dict[str, float]]] = {}
+        pooled: dict[str, list[np.ndarray]] = {k: [] for k in ("truth", "z", "sd_obs", "kriging")}
+        for kind, bl in blocks.items():
+            p = held_out_predictions(b, name, bl, model, tides, refit=REFIT, baselines=False, k_xy=k_xy)
+            for k in pooled:
+                pooled[k].append(p[k])
+            err = p["kriging"] - p["truth"]
+            sc[kind] = {
+                "kriging": {**_score(err), "grid_like_rmse": grid_like_score(err, p["z"], b.bin_m, z_range)}
+            }
+        runs[tides] = (sc, {k: np.concatenate(v) for k, v in pooled.items()})
+        tried[_tide_label(tides)] = _combined(sc, "kriging")
+        return tried[_tide_label(tides)]
+
+    tides: tuple[str, ...] = ()
+    best = kriging_cv(tides)
+    while True:
+        cands = [(*tides, c) for c in available if c not in tides]
+        if not cands:
+            break
+        score_c = {c: kriging_cv(c) for c in cands}
+        c_best = min(score_c, key=lambda c: score_c[c])
+        if not score_c[c_best] < best:
+            break
+        tides, best = c_best, score_c[c_best]
+    trend, model = fit_model(b, name, tides)
+    scores, pool = runs[tides]
+    # the baselines: held out the same way (their time scale from the chosen model)
+    pooled_b: dict[str, list[np.ndarray]] = {k: [] for k in ("truth", "z", "idw", "nearest_profile")}
+    for kind, bl in blocks.items():
+        p = held_out_predictions_baselines(b, name, bl, model)
+        for k in pooled_b:
+            pooled_b[k].append(p[k])
+        for m in ("idw", "nearest_profile"):
             err = p[m] - p["truth"]
             scores[kind][m] = {
                 **_score(err),
                 "grid_like_rmse": grid_like_score(err, p["z"], b.bin_m, z_range),
             }
-    pool = {k: np.concatenate(v) for k, v in pooled.items()}
-    # the combined score: the root mean of the two kinds' grid-like mean squared errors
-    combined = {
-        m: math.sqrt(
-            0.5 * (scores["space"][m]["grid_like_rmse"] ** 2 + scores["time"][m]["grid_like_rmse"] ** 2)
-        )
-        for m in METHODS
-    }
+    pool_b = {k: np.concatenate(v) for k, v in pooled_b.items()}
+    combined = {m: _combined(scores, m) for m in METHODS}
     finite = {m: v for m, v in combined.items() if math.isfinite(v)}
     chosen = min(finite, key=lambda m: (finite[m], METHODS.index(m))) if finite else "idw"
     err_k = pool["kriging"] - pool["truth"]
     factor = calibration_factor(err_k, pool["sd_obs"])
+    cal_z, cal_f = banded_calibration(err_k, pool["sd_obs"], pool["z"])
     raw = float(np.mean(np.abs(err_k) <= Z95 * pool["sd_obs"])) if err_k.size else math.nan
     scores["combined"] = {m: {"grid_like_rmse": combined[m]} for m in METHODS}
     scores["combined"]["kriging"]["coverage_95_uncalibrated"] = raw
-    cal = np.abs(err_k) <= Z95 * math.sqrt(factor) * pool["sd_obs"]
+    f_at = np.interp(pool["z"], cal_z, cal_f)
+    cal = np.abs(err_k) <= Z95 * np.sqrt(f_at) * pool["sd_obs"]
     scores["combined"]["kriging"]["coverage_95_calibrated"] = float(np.mean(cal)) if err_k.size else math.nan
-    mse = {m: _per_depth_mse(pool[m] - pool["truth"], pool["z"], b.bin_m) for m in ("idw", "nearest_profile")}
+    mse = {
+        m: _per_depth_mse(pool_b[m] - pool_b["truth"], pool_b["z"], b.bin_m)
+        for m in ("idw", "nearest_profile")
+    }
     for m in ("idw", "nearest_profile"):
-        e = pool[m] - pool["truth"]
+        e = pool_b[m] - pool_b["truth"]
         zb, v = mse[m]
-        sd = np.sqrt(np.interp(pool["z"], zb, v)) if zb.size else np.full(e.size, math.nan)
+        sd = np.sqrt(np.interp(pool_b["z"], zb, v)) if zb.size else np.full(e.size, math.nan)
         scores["combined"][m]["coverage_95"] = float(np.mean(np.abs(e) <= Z95 * sd)) if e.size else math.nan
-    return VariableFit(name, trend, model, factor, scores, chosen, baseline_mse=mse)
+    return VariableFit(
+        name, trend, model, factor, scores, chosen, baseline_mse=mse, tides=tides, tide_cv=tried,
+        tide_resolvable=available, calibration=(cal_z, cal_f),
+    )  # fmt: skip
+
+
+def held_out_predictions_baselines(
+    b: BinnedProfiles, name: str, blocks: list[np.ndarray], model: MetricModel
+) -> dict[str, np.ndarray]:
+    """IDW's and the nearest profile's predictions of each block from the other casts (``truth``, ``z``,
+    ``idw``, ``nearest_profile``; time scale of ``model``)."""
+    out: dict[str, list[np.ndarray]] = {k: [] for k in ("truth", "z", "idw", "nearest_profile")}
+    scale = model.range_h_m / model.range_t_s
+    pm = ProfileMatrix(b, name)
+    for held in blocks:
+        here = np.isin(b.cast, held)
+        if not here.any() or here.all():
+            continue
+        x, y, z, t = b.x_m[here], b.y_m[here], b.depth_m[here], b.t_s[here]
+        idw, near = idw_and_nearest(pm, x, y, z, t, time_scale_m_per_s=scale, exclude_cast=held)
+        out["truth"].append(b.values[name][here])
+        out["z"].append(z)
+        out["idw"].append(idw)
+        out["nearest_profile"].append(near)
+    return {k: np.concatenate(v) if v else np.empty(0) for k, v in out.items()}
 
 
 @dataclass
@@ -425,7 +746,7 @@ def estimate_grid(
     bx, by, bz = GRID_BLOCK
     keys = np.column_stack(((ix // bx).ravel(), (iy // by).ravel(), (iz // bz).ravel())).astype(np.int64)
     est, var = krige_at(b, fit.trend, fit.model, fit.name, x, y, z, t, runner=runner, block_keys=keys)
-    kriged = FieldEstimate(est.reshape(shape), (fit.variance_factor * var).reshape(shape))
+    kriged = FieldEstimate(est.reshape(shape), (fit.factor_at(z) * var).reshape(shape))
     bl = {k: v.reshape(shape) for k, v in baselines_at(b, fit.name, x, y, z, t, time_scale(fit)).items()}
     steps = along_track_steps(b.cast, b.depth_m, b.values[fit.name], b.cast_system_id, b.cast_t_s)
     if fit.chosen == "kriging" and not continuity(kriged.value, steps)["holds"]:
@@ -446,14 +767,14 @@ def cross_validate(fit: VariableFit, b: BinnedProfiles) -> dict[str, dict[str, f
     """Leave-one-profile-out RMSE of each method (the kriging model the whole data's, the trend refit),
     with kriging's calibrated 95 % coverage of the held-out observations."""
     blocks = [np.array([c]) for c in np.unique(b.cast)]
-    p = held_out_predictions(b, fit.name, blocks, fit.model)
+    k_xy = fit.trend.tide.k_xy if fit.trend.tide is not None else None
+    p = held_out_predictions(b, fit.name, blocks, fit.model, fit.tides, refit=False, k_xy=k_xy)
     out = {m: _score(p[m] - p["truth"]) for m in METHODS}
     e = p["kriging"] - p["truth"]
     ok = np.isfinite(e)
+    f = fit.factor_at(p["z"])[ok]
     out["kriging"]["coverage_95"] = (
-        float(np.mean(np.abs(e[ok]) <= Z95 * math.sqrt(fit.variance_factor) * p["sd_obs"][ok]))
-        if ok.any()
-        else math.nan
+        float(np.mean(np.abs(e[ok]) <= Z95 * np.sqrt(f) * p["sd_obs"][ok])) if ok.any() else math.nan
     )
     return out
 
@@ -477,7 +798,7 @@ def variance_ratio(rec: Reconstruction, name: str) -> np.ndarray:
     fit = rec.fits[name]
     _x, _y, z = rec.grid.points()
     prior = (np.interp(z, fit.trend_z_m, fit.spread) ** 2).reshape(fe.variance.shape)
-    prior = prior * fit.model.total_sill * fit.variance_factor
+    prior = prior * fit.model.total_sill * fit.factor_at(z).reshape(fe.variance.shape)
     out: np.ndarray = fe.variance / np.maximum(prior, 1e-30)
     return out
 

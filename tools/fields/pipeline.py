@@ -321,8 +321,15 @@ def _metrics(
             name: {
                 **f.model.as_dict(),
                 "variance_factor": f.variance_factor,
-                "variance_calibrated_by": "blocked CV: (q95 |error / predicted std| / 1.96)^2",
-                "standardisation": "mean profile and spread by depth (data only)",
+                "variance_factor_by_depth": {
+                    "depth_m": f.calibration[0].tolist(),
+                    "factor": f.calibration[1].tolist(),
+                },
+                "variance_calibrated_by": (
+                    "blocked CV: (q95 |error / predicted std| / 1.96)^2 in depth bands of equal counts, "
+                    "interpolated in depth (variance_factor: all bands pooled)"
+                ),
+                "standardisation": "mean profile and spread by depth, minus the tide kept (data only)",
             }
             for name, f in rec.fits.items()
         },
@@ -332,6 +339,7 @@ def _metrics(
                 "selected_by": "least combined grid-like RMSE (space and time blocks, depths of the grid)",
                 "choice_note": f.choice_note,
                 "blocked": f.blocked_cv,
+                "tide": f.tide_summary(),
             }
             for name, f in rec.fits.items()
         },
