@@ -84,6 +84,8 @@ TIDE_RIDGE = 1e-2
 #: The wave-vector search of the tide uses every this many data (bins are ordered by cast and depth, so
 #: every cast keeps a quarter of its bins); the amplitudes are then fitted on all.
 SEARCH_STRIDE = 4
+#: Bands of the kriging variance ratio of the variance calibration (equal counts of held-out data).
+CAL_RATIO_BANDS = 3
 #: Refit the covariance model for each held-out block of the blocked CV (else the whole data's).
 REFIT = True
 #: Depth bands of the variance calibration (equal counts of held-out data within the grid's depths).
@@ -376,13 +378,15 @@ class VariableFit:
     tide_cv: dict[str, float] = field(default_factory=dict)
     #: The constituents the record resolves (:func:`resolvable_tides`): those the selection could try.
     tide_resolvable: tuple[str, ...] = ()
-    #: Depths and variance factors of the banded calibration (:func:`banded_calibration`).
-    calibration: tuple[np.ndarray, np.ndarray] = (np.array([0.0]), np.array([1.0]))
+    #: The banded calibration of the kriging variance (:func:`banded_calibration`).
+    calibration: Calibration = field(
+        default_factory=lambda: Calibration(np.zeros(0), np.zeros((1, 1)), np.ones((1, 1)))
+    )
 
-    def factor_at(self, z: np.ndarray) -> np.ndarray:
-        """The kriging variance's calibration factor at depths ``z``."""
-        out: np.ndarray = np.interp(z, *self.calibration)
-        return out
+    def factor_at(self, z: np.ndarray, ratio: np.ndarray | None = None) -> np.ndarray:
+        """The kriging variance's calibration factor at depths ``z`` and variance ratios ``ratio`` (None:
+        unconstrained, the last band)."""
+        return self.calibration.at(z, np.full(z.size, np.inf) if ratio is None else ratio)
 
     @property
     def trend_z_m(self) -> np.ndarray:
@@ -412,7 +416,7 @@ class VariableFit:
             f"{ESTIMATOR_NAME}: field by {self.chosen} (least blocked-CV RMSE of kriging, IDW, nearest "
             f"profile); kriging: simple, {m.family} model fitted to the data, ranges {m.range_h_m:.0f} m, "
             f"{m.range_z_m:.0f} m, {m.range_t_s / 3600.0:.1f} h, tide {_tide_label(self.tides)}, variance x "
-            f"{self.variance_factor:.3g} (by depth band {np.round(self.calibration[1], 2).tolist()})"
+            f"{self.variance_factor:.3g} (by band {np.round(self.calibration.factor, 2).tolist()})"
         )
 
 
@@ -514,7 +518,7 @@ def held_out_predictions(
     over every held-out bin, in block order: ``truth``, ``z``, kriging's estimate and ``sd_obs`` (its
     predicted std of an observation: variance plus nugget), and with ``baselines`` IDW's and the nearest
     profile's (time scale of ``model``)."""
-    keys = ("truth", "z", "sd_obs", "kriging", *(("idw", "nearest_profile") if baselines else ()))
+    keys = ("truth", "z", "sd_obs", "ratio", "kriging", *(("idw", "nearest_profile") if baselines else ()))
     out: dict[str, list[np.ndarray]] = {k: [] for k in keys}
     scale = model.range_h_m / model.range_t_s
     pm = ProfileMatrix(b, name) if baselines else None
@@ -534,6 +538,7 @@ def held_out_predictions(
         out["z"].append(z)
         out["kriging"].append(est)
         out["sd_obs"].append(np.sqrt(var + mb.nugget * sd2))
+        out["ratio"].append(var / (sd2 * mb.total_sill))
         if pm is not None:
             idw, near = idw_and_nearest(pm, x, y, z, t, time_scale_m_per_s=scale, exclude_cast=held)
             out["idw"].append(idw)
@@ -541,22 +546,57 @@ def held_out_predictions(
     return {k: np.concatenate(v) if v else np.empty(0) for k, v in out.items()}
 
 
+@dataclass(frozen=True)
+class Calibration:
+    """Variance factors by band of the kriging variance ratio (variance over the prior: 0 at a cast, 1
+    where the data say nothing; the distance to the data as the model sees it) and, within each, by depth
+    (interpolated between the bands' median depths). ``edges``: the ratio bands' inner edges;
+    ``z_m`` and ``factor``: (ratio bands, depth bands)."""
+
+    edges: np.ndarray
+    z_m: np.ndarray
+    factor: np.ndarray
+
+    def at(self, z: np.ndarray, ratio: np.ndarray) -> np.ndarray:
+        """The factor at depths ``z`` and variance ratios ``ratio`` (a ratio above every band's: the last)."""
+        band = np.searchsorted(self.edges, ratio, side="right")
+        out = np.empty(z.size)
+        for i in range(self.factor.shape[0]):
+            sel = band == i
+            if sel.any():
+                out[sel] = np.interp(z[sel], self.z_m[i], self.factor[i])
+        return out
+
+    def as_dict(self) -> dict[str, Any]:
+        return {
+            "ratio_edges": self.edges.tolist(),
+            "depth_m": self.z_m.tolist(),
+            "factor": self.factor.tolist(),
+        }
+
+
 def banded_calibration(
-    err: np.ndarray, sd: np.ndarray, z: np.ndarray, n_bands: int = CAL_BANDS
-) -> tuple[np.ndarray, np.ndarray]:
-    """(depths, factors): :func:`calibration_factor` in ``n_bands`` depth bands of equal counts of held-out
-    data, each at its median depth (the grid's variance factor is interpolated in depth between them: the
-    thermocline's errors need not be as over- or under-predicted as the deep water's)."""
-    ok = np.isfinite(err) & (sd > 0.0)
-    if ok.sum() < 20 * n_bands:
-        return np.array([0.0]), np.array([calibration_factor(err, sd)])
-    order = np.argsort(z[ok], kind="stable")
-    zs, es, ss = z[ok][order], err[ok][order], sd[ok][order]
-    centres, factors = [], []
-    for idx in np.array_split(np.arange(zs.size), n_bands):
-        centres.append(float(np.median(zs[idx])))
-        factors.append(calibration_factor(es[idx], ss[idx]))
-    return np.array(centres), np.array(factors)
+    err: np.ndarray, sd: np.ndarray, z: np.ndarray, ratio: np.ndarray, n_bands: int = CAL_BANDS,
+    n_ratio: int = CAL_RATIO_BANDS,
+) -> Calibration:  # fmt: skip
+    """:func:`calibration_factor` in ``n_ratio`` bands of the variance ratio times ``n_bands`` depth bands,
+    each of equal counts of held-out data (the thermocline's errors need not be as over- or under-predicted
+    as the deep water's, nor those far from the casts as those near them)."""
+    ok = np.isfinite(err) & (sd > 0.0) & np.isfinite(ratio)
+    if ok.sum() < 20 * n_bands * n_ratio:
+        f = calibration_factor(err, sd)
+        return Calibration(np.zeros(0), np.zeros((1, 1)), np.full((1, 1), f))
+    e, s_, zz, rr = err[ok], sd[ok], z[ok], ratio[ok]
+    edges = np.quantile(rr, np.linspace(0.0, 1.0, n_ratio + 1)[1:-1])
+    band = np.searchsorted(edges, rr, side="right")
+    zs, fs = np.zeros((n_ratio, n_bands)), np.ones((n_ratio, n_bands))
+    for i in range(n_ratio):
+        sel = np.flatnonzero(band == i)
+        order = sel[np.argsort(zz[sel], kind="stable")]
+        for j, idx in enumerate(np.array_split(order, n_bands)):
+            zs[i, j] = float(np.median(zz[idx])) if idx.size else 0.0
+            fs[i, j] = calibration_factor(e[idx], s_[idx]) if idx.size else 1.0
+    return Calibration(edges, zs, fs)
 
 
 def calibration_factor(err: np.ndarray, sd: np.ndarray) -> float:
@@ -608,7 +648,7 @@ def _fit_variable(b: BinnedProfiles, name: str, z_range: tuple[float, float]) ->
         trend_all, model = fit_model(b, name, tides)
         k_xy = trend_all.tide.k_xy if trend_all.tide is not None else None
         sc: dict[str, dict[str, dict[str, float]]] = {}
-        pooled: dict[str, list[np.ndarray]] = {k: [] for k in ("truth", "z", "sd_obs", "kriging")}
+        pooled: dict[str, list[np.ndarray]] = {k: [] for k in ("truth", "z", "sd_obs", "ratio", "kriging")}
         for kind, bl in blocks.items():
             p = held_out_predictions(b, name, bl, model, tides, refit=REFIT, baselines=False, k_xy=k_xy)
             for k in pooled:
@@ -652,13 +692,14 @@ def _fit_variable(b: BinnedProfiles, name: str, z_range: tuple[float, float]) ->
     chosen = min(finite, key=lambda m: (finite[m], METHODS.index(m))) if finite else "idw"
     err_k = pool["kriging"] - pool["truth"]
     factor = calibration_factor(err_k, pool["sd_obs"])
-    cal_z, cal_f = banded_calibration(err_k, pool["sd_obs"], pool["z"])
+    cal = banded_calibration(err_k, pool["sd_obs"], pool["z"], pool["ratio"])
     raw = float(np.mean(np.abs(err_k) <= Z95 * pool["sd_obs"])) if err_k.size else math.nan
     scores["combined"] = {m: {"grid_like_rmse": combined[m]} for m in METHODS}
     scores["combined"]["kriging"]["coverage_95_uncalibrated"] = raw
-    f_at = np.interp(pool["z"], cal_z, cal_f)
-    cal = np.abs(err_k) <= Z95 * np.sqrt(f_at) * pool["sd_obs"]
-    scores["combined"]["kriging"]["coverage_95_calibrated"] = float(np.mean(cal)) if err_k.size else math.nan
+    inside = np.abs(err_k) <= Z95 * np.sqrt(cal.at(pool["z"], pool["ratio"])) * pool["sd_obs"]
+    scores["combined"]["kriging"]["coverage_95_calibrated"] = (
+        float(np.mean(inside)) if err_k.size else math.nan
+    )
     mse = {
         m: _per_depth_mse(pool_b[m] - pool_b["truth"], pool_b["z"], b.bin_m)
         for m in ("idw", "nearest_profile")
@@ -670,7 +711,7 @@ def _fit_variable(b: BinnedProfiles, name: str, z_range: tuple[float, float]) ->
         scores["combined"][m]["coverage_95"] = float(np.mean(np.abs(e) <= Z95 * sd)) if e.size else math.nan
     return VariableFit(
         name, trend, model, factor, scores, chosen, baseline_mse=mse, tides=tides, tide_cv=tried,
-        tide_resolvable=available, calibration=(cal_z, cal_f),
+        tide_resolvable=available, calibration=cal,
     )  # fmt: skip
 
 
@@ -746,7 +787,8 @@ def estimate_grid(
     bx, by, bz = GRID_BLOCK
     keys = np.column_stack(((ix // bx).ravel(), (iy // by).ravel(), (iz // bz).ravel())).astype(np.int64)
     est, var = krige_at(b, fit.trend, fit.model, fit.name, x, y, z, t, runner=runner, block_keys=keys)
-    kriged = FieldEstimate(est.reshape(shape), (fit.factor_at(z) * var).reshape(shape))
+    ratio = var / (np.interp(z, fit.trend.z_m, fit.trend.spread) ** 2 * fit.model.total_sill)
+    kriged = FieldEstimate(est.reshape(shape), (fit.factor_at(z, ratio) * var).reshape(shape))
     bl = {k: v.reshape(shape) for k, v in baselines_at(b, fit.name, x, y, z, t, time_scale(fit)).items()}
     steps = along_track_steps(b.cast, b.depth_m, b.values[fit.name], b.cast_system_id, b.cast_t_s)
     if fit.chosen == "kriging" and not continuity(kriged.value, steps)["holds"]:
@@ -772,7 +814,7 @@ def cross_validate(fit: VariableFit, b: BinnedProfiles) -> dict[str, dict[str, f
     out = {m: _score(p[m] - p["truth"]) for m in METHODS}
     e = p["kriging"] - p["truth"]
     ok = np.isfinite(e)
-    f = fit.factor_at(p["z"])[ok]
+    f = fit.factor_at(p["z"], p["ratio"])[ok]
     out["kriging"]["coverage_95"] = (
         float(np.mean(np.abs(e[ok]) <= Z95 * np.sqrt(f) * p["sd_obs"][ok])) if ok.any() else math.nan
     )

@@ -321,13 +321,10 @@ def _metrics(
             name: {
                 **f.model.as_dict(),
                 "variance_factor": f.variance_factor,
-                "variance_factor_by_depth": {
-                    "depth_m": f.calibration[0].tolist(),
-                    "factor": f.calibration[1].tolist(),
-                },
+                "variance_factor_by_band": f.calibration.as_dict(),
                 "variance_calibrated_by": (
-                    "blocked CV: (q95 |error / predicted std| / 1.96)^2 in depth bands of equal counts, "
-                    "interpolated in depth (variance_factor: all bands pooled)"
+                    "blocked CV: (q95 |error / predicted std| / 1.96)^2 in bands of the kriging variance "
+                    "ratio times depth bands, equal counts, interpolated in depth (variance_factor: pooled)"
                 ),
                 "standardisation": "mean profile and spread by depth, minus the tide kept (data only)",
             }
