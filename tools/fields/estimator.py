@@ -396,6 +396,11 @@ class VariableFit:
     def spread(self) -> np.ndarray:
         return self.trend.spread
 
+    @property
+    def tide_label(self) -> str:
+        """The kept constituents as :attr:`tide_cv` names them (``"none"``, ``"M2"``, ``"M2+K1"``)."""
+        return _tide_label(self.tides)
+
     def tide_summary(self) -> dict[str, Any]:
         """What metrics.json says of the tide: the constituents kept, every set's blocked-CV score, and the
         kept ones' largest amplitude (in spreads) and wavelength."""
