@@ -34,6 +34,12 @@ PUMP_RATED_DEPTH_M = 4400.0
 INTEGRATE_ERR_MPS = 0.1
 #: ... or while the error is not closing by at least this acceleration [m/s^2].
 CLOSING_ACC_MPS2 = 0.001
+#: The ballast target may lead the engine's feedback by the planned rate times (ACT_MB_TAU_S + this) [s]:
+#: a healthy engine trails a ramp by rate x tau (plus the status frame's latency); beyond that it is slower
+#: than the parameters say, and the law commands only what the feedback achieves.
+GAP_MARGIN_S = 2.0
+#: The achieved ballast rate (telemetry, tests) is the feedback's rate low-passed with this constant [s].
+RATE_TAU_S = 10.0
 
 
 class VerticalController:
@@ -49,6 +55,13 @@ class VerticalController:
         self._settled_s = 0.0
         self._w_prev = math.nan
         self._acc = 0.0
+        #: The ballast target the flight software integrates from this law's rates (own copy) [kg] ...
+        self._target = math.nan
+        #: ... the feedback of the tick before [kg] and its low-passed rate [kg/s].
+        self._mb_prev = math.nan
+        self.achieved_rate_kgps = 0.0
+        #: True while the last step's rate was bounded by the feedback (the engine slower than planned).
+        self.engine_bound = False
 
     def drag_ballast_kg(self, depth_rate_mps: float) -> float:
         """Ballast whose weight balances the axial drag at this depth rate (+ heavy when descending)."""
@@ -74,6 +87,10 @@ class VerticalController:
         self._settled_s = 0.0
         self._w_prev = math.nan
         self._acc = 0.0
+        self._target = nav.m_b_kg
+        self._mb_prev = nav.m_b_kg
+        self.achieved_rate_kgps = 0.0
+        self.engine_bound = False
 
     def step(self, nav: NavState, sp: Setpoint, dt_s: float, out: ActuatorRates) -> None:
         """One control step: write saturated (r_mrx_dot, gamma_dot, m_b_dot) into ``out``."""
@@ -125,6 +142,32 @@ class VerticalController:
         rated = lim.m_b_rate_max_kgps
         up_max = bleed if bleed > rated and w_d * w_pred < VALVE_SHARE * w_d * w_d else rated
         u3 = limit_rate(raw, nav.m_b_kg, lim.m_b_min_kg, lim.m_b_max_kg, up_max if raw > 0.0 else pump, dt_s)
+        # The engine's own rate, measured: the target (integrated from the rates this law sent) may lead the
+        # feedback by what a healthy engine trails at the planned rate; an engine slower than ACT_MB_* says
+        # would otherwise let the target run away (at a quarter of the rates the 30 m argo_shallow descent
+        # bled on for 90 s after the ascent began and sank to 103 m). Bounding the lead commands the rate
+        # the feedback achieves, so a reversal acts at once and the planned stop point holds.
+        mb = nav.m_b_kg
+        if self._target != self._target:
+            self._target = mb
+        if self._mb_prev == self._mb_prev and dt_s > 0.0:
+            self.achieved_rate_kgps += (
+                dt_s / (RATE_TAU_S + dt_s) * ((mb - self._mb_prev) / dt_s - self.achieved_rate_kgps)
+            )
+        self._mb_prev = mb
+        lead = self._target - mb
+        lag_s = lim.m_b_tau_s + GAP_MARGIN_S
+        bound = False
+        if dt_s > 0.0:
+            if u3 > 0.0 and lead + u3 * dt_s > up_max * lag_s:
+                u3 = (up_max * lag_s - lead) / dt_s
+                u3 = 0.0 if u3 < 0.0 else u3
+                bound = True
+            elif u3 < 0.0 and lead + u3 * dt_s < -pump * lag_s:
+                u3 = (-pump * lag_s - lead) / dt_s
+                u3 = 0.0 if u3 > 0.0 else u3
+                bound = True
+        self.engine_bound = bound
         # Anti-windup: the ballast engine is slow (rate-limited), so freeze on rate saturation too.
         r_up = up_max * (1.0 - 1e-9)
         r_max = pump * (1.0 - 1e-9)
@@ -135,12 +178,17 @@ class VerticalController:
         closing = e * self._acc > CLOSING_ACC_MPS2 * abs(e)
         if (-INTEGRATE_ERR_MPS < e < INTEGRATE_ERR_MPS) or not closing:
             self.rate.integrate(
-                e, dt_s, m_cmd >= lim.m_b_max_kg or u3 >= r_up, m_cmd <= lim.m_b_min_kg or u3 <= -r_max
+                e,
+                dt_s,
+                m_cmd >= lim.m_b_max_kg or u3 >= r_up or (bound and raw > 0.0),
+                m_cmd <= lim.m_b_min_kg or u3 <= -r_max or (bound and raw < 0.0),
             )
-        held = abs(e) < SETTLED_ERR_MPS and -r_max < u3 < r_up
+        held = abs(e) < SETTLED_ERR_MPS and -r_max < u3 < r_up and not bound
         self._settled_s = self._settled_s + dt_s if held else 0.0
         if not (math.isfinite(u1) and math.isfinite(u2) and math.isfinite(u3)):
             u1 = u2 = u3 = 0.0
         out.r_mrx_dot = u1
         out.gamma_dot = u2
         out.m_b_dot = u3
+        t = self._target + u3 * dt_s  # as flight.py integrates it (range-clamped)
+        self._target = clamp(t, lim.m_b_min_kg, lim.m_b_max_kg)
