@@ -6,10 +6,13 @@ Model (nothing in it is chosen by looking at a synthetic truth):
 - trend: the mean profile of the casts (bin means by depth) and the spread (the standard deviation of the
   casts about it, per depth); the residual divided by the spread is what is kriged (the thermocline's
   variance is orders of magnitude above the deep water's);
+- tide (:class:`Tide`): a harmonic regression of that residual at the tidal constituents (:data:`TIDES`,
+  astronomical periods, not the generator's), each a plane wave whose wave vector the data choose and whose
+  amplitude profile in depth is fitted; only the constituents the record resolves (:func:`resolvable_tides`)
+  are tried, and the blocked CV keeps those that lower its score (none: no tide);
 - covariance: one exponential metric model (sill, nugget, horizontal, vertical and temporal range) fitted by
-  weighted least squares to the empirical variogram of those residuals (:mod:`tools.fields.variogram`);
-  no tide or internal-wave term (the former candidates that had one took their period from the generator:
-  kept in ``research/``);
+  weighted least squares to the empirical variogram of the residuals after the tide
+  (:mod:`tools.fields.variogram`);
 - kriging: simple kriging around the trend (:mod:`tools.fields.kriging`), neighbourhoods of
   :data:`N_NEIGHBOURS` data.
 
@@ -23,9 +26,10 @@ continuous (:func:`tools.fields.steps.continuity`): a kriging field that fails t
 best-scored baseline that passes it (metrics.json says so, ``choice_note``).
 
 Variance: kriging's is calibrated by the blocked CV's standardised residuals z = error / predicted std
-(predicted for an observation: the kriging variance plus the nugget): the factor (q95(|z|) / 1.96)^2 scales
-the grid's variance, so that 95 % of held-out data fall inside the interval. A baseline's variance is its
-blocked-CV mean squared error at that depth (interpolated between depth bins).
+(predicted for an observation: the kriging variance plus the nugget): the factor (q95(|z|) / 1.96)^2, in
+bands of the kriging variance ratio and depth (:func:`banded_calibration`), scales the grid's variance, so
+that 95 % of held-out data fall inside the interval near and far from the casts alike. A baseline's variance
+is its blocked-CV mean squared error at that depth (interpolated between depth bins).
 """
 
 from __future__ import annotations
