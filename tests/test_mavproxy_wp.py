@@ -65,7 +65,7 @@ def test_mavproxy_wp_list_and_wp_load_round_trip(tmp_path: Path) -> None:
     assert "Requesting 3 waypoints" in text, text[-3000:]  # the mission flying ...
     assert text.index("Requesting 3 waypoints") < text.index("flies at the surfacing")  # ... before ours
     assert "Got MISSION_ACK: TYPE_MISSION: ACCEPTED" in text
-    assert "accepted: flies at the surfacing" in text  # armed and submerged: staged, not swapped
+    assert "staged: flies at the surfacing" in text  # armed and submerged: staged, not swapped
     seen = vehicle_messages(tlog)
     assert any(a.type == 0 and a.mission_type == 0 for a in seen["MISSION_ACK"])
     staged = [m for m in seen["MISSION_ITEM_INT"] if m.seq < 4]

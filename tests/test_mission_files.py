@@ -23,6 +23,7 @@ from firmware_py.mission import (
     load_mission,
     parse_mission,
 )
+from tests.helpers.mission_compare import same
 from tools.cli import main
 from tools.run_mission import load_mission_file
 from userinput.errors import ConfigError
@@ -230,7 +231,7 @@ def test_rad_keys_still_read_with_one_line_warning(capsys: pytest.CaptureFixture
     assert any("write hold_deg = 183.3464944" in line for line in err)
     assert any("write tol_deg = 5.729577951" in line for line in err)
     # the converted file flies the same setpoints to the last bit
-    assert old.legs == new.legs
+    assert same(old.legs, new.legs, rel=0.0)  # NaN == NaN (compiled classes unbox floats: no identity)
     assert old.checks[3] == new.checks[3]
     assert new.checks[3].get("value_rad") == 3.2 and new.checks[3].get("tol_rad") == 0.1
 

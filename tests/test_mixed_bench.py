@@ -42,9 +42,10 @@ ROOT = Path(__file__).resolve().parents[1]
 MISSION = str(ROOT / "missions" / "argo_shallow.toml")
 DBC = ROOT / "protocol" / "duv.dbc"
 ALL_FRESH = (1 << 16) - 1
-#: The stand-in's pump and bleed at this fraction of the simulated engine's: slower than the firmware's
-#: ballast rate limit when pumping (1.28 g/s < 1.5 g/s), still fast enough for the stall detector.
-SCALE = 0.25
+#: The stand-in's pump and bleed at this fraction of the simulated engine's (the slowest engine issue 30's
+#: robustness envelope names, rate x0.5): its pump (2.56 g/s) is slower than the firmware's shallow pump
+#: rate ACT_MB_PUMP0 (4.5 g/s), which the simulated engine reaches, so the two are told apart.
+SCALE = 0.5
 
 
 def _ids(*names: str) -> set[int]:
@@ -138,7 +139,7 @@ def test_the_standin_speaks_only_its_own_frames_each_one_accepted() -> None:
     assert sum(i == CODECS["NODE_HB_BUOYANCY"].frame_id for i, _ in sent) == 11  # 1 Hz
 
 
-def _fly_in_process(bus: str, real: frozenset[str]) -> tuple[Harness, list[float]]:
+def _fly_in_process(bus: str, real: frozenset[str], scale: float = SCALE) -> tuple[Harness, list[float]]:
     h = Harness(RunConfig(mission=load_mission(MISSION), bus=bus, real_nodes=real))
     gaps: list[float] = []
     standin: InProcessStandin | None = None
@@ -150,7 +151,7 @@ def _fly_in_process(bus: str, real: frozenset[str]) -> tuple[Harness, list[float
 
         # before the stand-in's own hook: the plant's ballast against what the stand-in last reported
         h.cfg.step_hooks.append(gap)
-        standin = InProcessStandin(h, rate_scale=SCALE)
+        standin = InProcessStandin(h, rate_scale=scale)
         standin.node.engine.m_b_kg = -1.0  # the real engine starts elsewhere than the plant's -0.5 kg
     try:
         h.run()
@@ -184,6 +185,18 @@ def test_argo_shallow_flies_to_the_end_on_a_standin_engines_feedback_in_process(
     ref_rate = np.diff(np.asarray(ref.trace.col("m_b_kg"))) / np.diff(np.asarray(ref.trace.col("t_s")))
     assert ref_rate.min() < -pump - 1e-4  # ...which the simulated engine does: the two are told apart
     assert h.plant_node.feedback_applied > 4000
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="issue 30: the vertical law plans with the ACT_MB_* rates; an engine 4x slower than they say "
+    "over-bleeds the descent and the 30 m profile sinks to ~103 m before the pump catches up",
+)
+def test_a_quarter_speed_engine_still_keeps_the_profile_within_its_max_depth_check() -> None:
+    h, _ = _fly_in_process("lockstep", frozenset({"BUOYANCY"}), scale=0.25)
+    depth = np.asarray(h.trace.col("depth_m"))
+    assert h.end_reason == "mission done, at the surface"
+    assert depth.max() <= 60.0  # the mission's own max_depth check
 
 
 def _ini(path: Path, tty: str) -> str:

@@ -21,7 +21,8 @@ The queue keeps three kinds of datagram (one MAVLink frame each, classified by m
 
 When the queue is full (``queue_bytes``) room is made in this order, each counted in :attr:`LinkCounters`
 and per message name in ``dropped_by_msg``: an arriving LOG_DATA is refused (the downloader fetches it
-again), else the oldest LOG_DATA, else the oldest telemetry, else the oldest science datagram goes. So a
+again), else the oldest LOG_DATA, else the oldest telemetry, else (an arriving telemetry frame is refused
+rather than evict science) the oldest science datagram goes. So a
 CTD sample or an event is lost only when the queue holds nothing else, and never silently; every CTD sample
 is also in the onboard log, which the science-log download brings home losslessly.
 """
@@ -59,6 +60,8 @@ TELEMETRY_MSG_IDS: Final[frozenset[int]] = frozenset(
         pm.MSG_ID_DUV_SCHED_STATS,
         pm.MSG_ID_DUV_CURRENT_ESTIMATE,
         int(_mod.MAVLINK_MSG_ID_DUV_MISSION_STATE),
+        int(_mod.MAVLINK_MSG_ID_CURRENT_MODE),  # the standard-modes stream: state, like HEARTBEAT's mode
+        int(_mod.MAVLINK_MSG_ID_AVAILABLE_MODES_MONITOR),
     }
 )
 #: The mission protocol's transaction (tools/gcs/mission_client.py, firmware_py/mavlink/mission_protocol.py):
@@ -164,7 +167,7 @@ class LinkCounters:
     )
 
     def __init__(self) -> None:
-        self.queued = 0  # datagrams accepted into the queue
+        self.queued = 0  # datagrams offered to the queue (a refused one is also counted as dropped)
         self.queued_bytes = 0
         self.sent = 0  # datagrams that crossed the link
         self.sent_bytes = 0
@@ -234,6 +237,8 @@ class SurfaceLink:
             c.queued_bytes += n
             return
         if not self._make_room(n, msg_id):
+            c.queued += 1  # offered, and refused: counted so queued = sent + superseded + dropped + pending
+            c.queued_bytes += n
             self._drop(msg_id, n)
             return
         if key:
@@ -338,6 +343,9 @@ class SurfaceLink:
             elif self._telemetry:
                 key = next(iter(self._telemetry))
                 old = self._telemetry.pop(key)
+            elif msg_id in TELEMETRY_MSG_IDS:
+                # a state snapshot never evicts an event or a sample: the next one supersedes it anyway
+                return False
             elif self._science:
                 key, old = self._science.popleft()
             elif self._control:
