@@ -52,7 +52,10 @@ class _SpyLink:
     def __init__(self, link: UdpLink) -> None:
         self.link = link
         self.mav = pm.new_mavlink(200, 1)
+        self.out = pm.new_mavlink(200, 1)
         self.set_mode_targets: list[int] = []
+        #: what the vehicle sent (MAVProxy's tlog is not reliably flushed when stopped on a loaded machine)
+        self.sent: dict[str, list[Any]] = {}
 
     def recv(self) -> bytes | None:
         data = self.link.recv()
@@ -64,6 +67,9 @@ class _SpyLink:
         return data
 
     def send(self, data: bytes) -> None:
+        for m in pm.parse_bytes(self.out, data):
+            if m.get_type() in ("COMMAND_ACK", "AVAILABLE_MODES", "CURRENT_MODE"):
+                self.sent.setdefault(m.get_type(), []).append(m)
         self.link.send(data)
 
     def __getattr__(self, name: str) -> Any:
@@ -145,11 +151,12 @@ def test_mavproxy_with_our_module_names_and_sets_our_modes(tmp_path: Path) -> No
     assert "fence breach" not in text
     assert int(DuvMode.ARGO_ASCENT) in spy.set_mode_targets  # `mode ARGO_ASCENT` by name: our number
     assert int(DuvMode.ARGO_DESCENT) in spy.set_mode_targets
-    acks = [(int(a.command), int(a.result)) for a in seen.get("COMMAND_ACK", [])]
+    acks = [(int(a.command), int(a.result)) for a in spy.sent.get("COMMAND_ACK", [])]
     assert (DO_SET_MODE, 0) in acks and (DO_SET_MODE, 2) in acks  # the ascent ACCEPTED, the descent DENIED
     assert "DUV_MODE_DETAIL {" in text and "UNKNOWN_58" not in text  # our dialect, by name
     assert f"AP: {LONG_TEXT}\n" in text  # the chunked STATUSTEXT, whole
-    assert seen.get("AVAILABLE_MODES") and seen.get("CURRENT_MODE")
+    assert spy.sent.get("AVAILABLE_MODES") and spy.sent.get("CURRENT_MODE")
+    assert seen.get("HEARTBEAT")  # and MAVProxy's own log holds the vehicle's stream
 
 
 def test_mavproxy_without_the_module_has_no_names_for_us(tmp_path: Path) -> None:
