@@ -23,6 +23,7 @@ from firmware_py.mission import (
     load_mission,
     parse_mission,
 )
+from hil.check_spec import mission_checks
 from tests.helpers.mission_compare import same
 from tools.cli import main
 from tools.run_mission import load_mission_file
@@ -122,7 +123,7 @@ def test_misspelled_key_names_the_nearest(edit: Any, field: str, hint: str) -> N
     doc = _doc()
     edit(doc)
     with pytest.raises(ConfigError) as err:
-        parse_mission(doc, "m.toml")
+        mission_checks(parse_mission(doc, "m.toml"))  # the [[check]] tables: the harness's vocabulary
     assert err.value.field == field
     assert f"did you mean '{hint}'?" in str(err.value)
     assert "\n" not in str(err.value) and str(err.value).startswith("m.toml: ")
@@ -142,7 +143,7 @@ def test_misspelled_choice_value_is_named() -> None:
     doc = _doc()
     doc["check"][-1]["metric"] = "event_cuont"
     with pytest.raises(ConfigError, match="did you mean 'event_count'"):
-        parse_mission(doc, "m.toml")
+        mission_checks(parse_mission(doc, "m.toml"))
 
 
 @pytest.mark.parametrize(
@@ -225,6 +226,7 @@ def test_rad_keys_still_read_with_one_line_warning(capsys: pytest.CaptureFixture
     c["value_rad"], c["tol_rad"] = 3.2, 0.1
     del c["value_deg"], c["tol_deg"]
     old = parse_mission(doc, "old.toml")
+    old_checks, new_checks = mission_checks(old), mission_checks(new)  # hil/check_spec.py reads [[check]]
     err = capsys.readouterr().err.splitlines()
     assert len(err) == 6  # one line per deprecated key
     assert "old.toml: field 'leg[1].heading.hold_rad': deprecated" in err[0]
@@ -232,8 +234,8 @@ def test_rad_keys_still_read_with_one_line_warning(capsys: pytest.CaptureFixture
     assert any("write tol_deg = 5.729577951" in line for line in err)
     # the converted file flies the same setpoints to the last bit
     assert same(old.legs, new.legs, rel=0.0)  # NaN == NaN (compiled classes unbox floats: no identity)
-    assert old.checks[3] == new.checks[3]
-    assert new.checks[3].get("value_rad") == 3.2 and new.checks[3].get("tol_rad") == 0.1
+    assert old_checks[3] == new_checks[3]
+    assert new_checks[3].get("value_rad") == 3.2 and new_checks[3].get("tol_rad") == 0.1
 
 
 def test_rad_and_deg_together_refused() -> None:
