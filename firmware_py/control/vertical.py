@@ -38,6 +38,11 @@ CLOSING_ACC_MPS2 = 0.001
 #: a healthy engine trails a ramp by rate x tau (plus the status frame's latency); beyond that it is slower
 #: than the parameters say, and the law commands only what the feedback achieves.
 GAP_MARGIN_S = 2.0
+#: The offset observer b = m_b - (M1 a + K_D0 w|w|) / g is valid below this depth (off the surface) ...
+OBS_MIN_DEPTH_M = 3.0
+#: ... and moving at least this fast [m/s]; its estimate is low-passed with this time constant [s].
+OBS_MIN_W_MPS = 0.05
+OBS_TAU_S = 10.0
 #: The achieved ballast rate (telemetry, tests) is the feedback's rate low-passed with this constant [s].
 RATE_TAU_S = 10.0
 
@@ -60,6 +65,8 @@ class VerticalController:
         #: ... the feedback of the tick before [kg] and its low-passed rate [kg/s].
         self._mb_prev = math.nan
         self.achieved_rate_kgps = 0.0
+        #: The observed buoyancy offset [kg] (NaN until the hull is submerged and moving).
+        self.observed_offset_kg = math.nan
         #: True while the last step's rate was bounded by the feedback (the engine slower than planned).
         self.engine_bound = False
 
@@ -91,6 +98,7 @@ class VerticalController:
         self._mb_prev = nav.m_b_kg
         self.achieved_rate_kgps = 0.0
         self.engine_bound = False
+        self.observed_offset_kg = math.nan
 
     def step(self, nav: NavState, sp: Setpoint, dt_s: float, out: ActuatorRates) -> None:
         """One control step: write saturated (r_mrx_dot, gamma_dot, m_b_dot) into ``out``."""
@@ -119,7 +127,21 @@ class VerticalController:
             a = (nav.depth_rate_mps - self._w_prev) / dt_s
             self._acc += dt_s / (ACC_TAU_S + dt_s) * (a - self._acc)
         self._w_prev = nav.depth_rate_mps
-        e = w_d - nav.depth_rate_mps
+        w = nav.depth_rate_mps
+        # The offset from the vehicle's own measurements: the net weight g (m_b - b) accelerates the hull
+        # (surge mass M1: it moves along its axis) against the axial drag. Off the surface only (a floating
+        # hull's weight is carried by the waterline, not by b) and moving (else a is the estimator's noise).
+        observing = nav.depth_m > OBS_MIN_DEPTH_M and abs(w) > OBS_MIN_W_MPS
+        if observing:
+            mdl = self.model
+            b_raw = nav.m_b_kg - (mdl.M1 * self._acc + mdl.K_D0 * w * abs(w)) / mdl.g
+            b_obs = self.observed_offset_kg
+            if b_obs != b_obs:
+                self.observed_offset_kg = b_raw
+            else:
+                self.observed_offset_kg = b_obs + dt_s / (OBS_TAU_S + dt_s) * (b_raw - b_obs)
+        known = self.observed_offset_kg == self.observed_offset_kg
+        e = w_d - w
         pid = self.rate.output(e, 0.0)
         m_cmd = self.drag_ballast_kg(w_d) + pid
         m_sat = clamp(m_cmd, lim.m_b_min_kg, lim.m_b_max_kg)
@@ -140,7 +162,11 @@ class VerticalController:
         # hull's first descent went 126 m deep at 300 s instead of 106 with the valve's rate until 0.2 m/s).
         w_pred = nav.depth_rate_mps + PREDICT_S * self._acc
         rated = lim.m_b_rate_max_kgps
-        up_max = bleed if bleed > rated and w_d * w_pred < VALVE_SHARE * w_d * w_d else rated
+        # Once the offset is known and the hull near its target, the valve's rate is allowed again: the
+        # water's density rise in a descent needs ~1.7 g/s more ballast, above the pump's rated 1.5 g/s.
+        near = known and -INTEGRATE_ERR_MPS < e < INTEGRATE_ERR_MPS
+        valve = w_d * w_pred < VALVE_SHARE * w_d * w_d or near
+        up_max = bleed if bleed > rated and valve else rated
         u3 = limit_rate(raw, nav.m_b_kg, lim.m_b_min_kg, lim.m_b_max_kg, up_max if raw > 0.0 else pump, dt_s)
         # The engine's own rate, measured: the target (integrated from the rates this law sent) may lead the
         # feedback by what a healthy engine trails at the planned rate; an engine slower than ACT_MB_* says
@@ -176,7 +202,13 @@ class VerticalController:
         # ~0.45 kg in 25 s (a heavy hull then overshot to 0.54 m/s). Near the target, or with an error that
         # stands still (an offset the proportional term alone cannot hold), the integral learns the offset.
         closing = e * self._acc > CLOSING_ACC_MPS2 * abs(e)
-        if (-INTEGRATE_ERR_MPS < e < INTEGRATE_ERR_MPS) or not closing:
+        if observing and self.rate.ki != 0.0:
+            # While the hull moves the integral is the observed offset: a heavy hull's preset was the floating
+            # hull's ballast, ~0.3 kg too heavy (it overshot to 0.51 m/s), and the integral alone trails the
+            # descent's ramp (the water's density rise, ~2 g/s) by ramp / ki (0.36 instead of 0.4 m/s). The
+            # drag model's error cancels: at w = w_d the feed-forward and the observer use the same K_D0.
+            self.rate.integral = self.observed_offset_kg / self.rate.ki
+        elif (-INTEGRATE_ERR_MPS < e < INTEGRATE_ERR_MPS) or not closing:
             self.rate.integrate(
                 e,
                 dt_s,
