@@ -15,8 +15,8 @@ from dataclasses import replace
 from firmware_py.control import make_controller
 from firmware_py.control.types import ActuatorRates, NavState, Setpoint
 from firmware_py.control.vertical import GAP_MARGIN_S
-from firmware_py.flight import control_limits
-from firmware_py.params import ActParams, ParamStore
+from firmware_py.core.flight import control_limits
+from firmware_py.core.params import ActParams, ParamStore
 
 DT_S = 0.1
 LIMITS = control_limits(ParamStore().section(ActParams))
