@@ -17,7 +17,7 @@ OSError or CanInterfaceNotImplementedError for it), a missing serial port, a mis
 bitrate the adapter refuses.
 
 This is the one module of the flight software that imports python-can (the CAN driver layer); the core
-(:mod:`firmware_py.flight`) never does.
+(:mod:`firmware_py.core.flight`) never does.
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """The firmware's CAN node: frames in -> :class:`SensorInputs`, :class:`ActuatorTargets` -> frames out.
 
-A thin shell (I/O only, around a pure law) around :class:`~firmware_py.flight.FlightSoftware`.
+A thin shell (I/O only, around a pure law) around :class:`~firmware_py.core.flight.FlightSoftware`.
 ``handle(frame_id, data)`` decodes each received frame into the protocol Receiver (which counts rejects by
 reason: length, CRC, range, unknown id, repeated or replayed counter; wire input never raises) and marks the
 sensor fresh. SYNC is also checked for plausibility (:class:`~protocol.can.sync.SyncGuard`: the step moves
@@ -18,7 +18,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 
-from firmware_py.flight import FlightSoftware
+from firmware_py.core.flight import FlightSoftware
 from protocol.can import CODECS
 from protocol.can import frames as F  # noqa: N812 - F.<FRAME>.<SIGNAL> reads like the DBC
 from protocol.can.codec import DROP_WEIGHT_ARM_KEY

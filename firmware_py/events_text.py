@@ -1,22 +1,23 @@
-"""The text of an event: :data:`firmware_py.events.EVENT_TABLE`'s template filled with named arguments.
+"""The text of an event: :data:`firmware_py.core.events.EVENT_TABLE`'s template filled with named arguments.
 
 Host side and the MAVLink shell's (STATUSTEXT, the log reader, tests); it allocates and is never called inside
-the loop. It lives apart from :mod:`firmware_py.events` because it names mode events
-(:mod:`firmware_py.modes`) and pre-arm checks (:mod:`firmware_py.prearm`), which import the event ring: here
+the loop. It lives apart from :mod:`firmware_py.core.events` because it names mode events
+(:mod:`firmware_py.core.modes`) and pre-arm checks (:mod:`firmware_py.core.prearm`), which import the event
+ring: here
 the imports run one way, with no circle (tests/test_import_cycles.py).
 """
 
 from __future__ import annotations
 
-from firmware_py.events import EVENT_TABLE, EventId
-from firmware_py.modes import ModeEvent
-from firmware_py.prearm import mask_names
-from firmware_py.results import CommandResult
+from firmware_py.core.events import EVENT_TABLE, EventId
+from firmware_py.core.modes import ModeEvent
+from firmware_py.core.prearm import mask_names
+from firmware_py.core.results import CommandResult
 from protocol.enums import DuvMode, Fault
 
 _MODE_ARGS = {EventId.MODE_CHANGED: (True, True), EventId.REQUEST_REJECTED: (True, False)}
 _ACTION_NAMES = ("NONE", "WARN", "SURFACE", "ABORT")
-#: GPS_REJECTED's reason codes (firmware_py.estimator.GPS_REJECT_*), as text.
+#: GPS_REJECTED's reason codes (firmware_py.core.estimator.GPS_REJECT_*), as text.
 _GPS_REJECT_NAMES = ("?", "submerged", "older than the surfacing", "jump")
 
 

@@ -1,6 +1,6 @@
 """The flight software's main loop: what ``python -m firmware_py`` runs on the vehicle computer.
 
-One process: the :class:`~firmware_py.flight.FlightSoftware` core behind its CAN node on a bus named like
+One process: the :class:`~firmware_py.core.flight.FlightSoftware` core behind its CAN node on a bus named like
 python-can's (``socketcan:can0``, ``pcan:PCAN_USBBUS1@500000``, ...; :mod:`firmware_py.can_bus`), its
 parameters file, its mission, the onboard log in a directory (``onboard.log``, appended, fsync'd per
 ``LOG_FSYNC_S``), and optionally its MAVLink endpoint on UDP. Two clocks:
@@ -13,7 +13,8 @@ parameters file, its mission, the onboard log in a directory (``onboard.log``, a
   the scheduler's execution-time model, not the wall clock, so the run does not depend on the host's load.
 
 The MAVLink service runs in the control slot after each tick, timed by the scheduler
-(:meth:`~firmware_py.scheduler.Scheduler.run_service`): a slow service call is an overrun like a slow tick.
+(:meth:`~firmware_py.core.scheduler.Scheduler.run_service`): a slow service call is an overrun like a slow
+tick.
 The onboard log's index (what LOG_REQUEST_LIST answers) is recovered from an existing ``onboard.log`` once,
 before the loop, and kept by the writer after that; the log service reads the file in bounded slices.
 
@@ -39,14 +40,14 @@ import can
 
 from firmware_py.can_bus import BusSpec, open_can_bus
 from firmware_py.can_node import FirmwareCanNode
-from firmware_py.flight import FlightSoftware, build_flight_software
+from firmware_py.core.flight import FlightSoftware, build_flight_software
+from firmware_py.core.mission import load_mission
+from firmware_py.core.onboard_log import LogView, recover_index
+from firmware_py.core.params import ParamStore
+from firmware_py.core.scheduler import modelled_exec_clock
+from firmware_py.gc_discipline import GcDiscipline
+from firmware_py.mavlink.endpoint import MavlinkEndpoint
 from firmware_py.mavlink.signing_storage import default_store_path
-from firmware_py.mavlink_endpoint import MavlinkEndpoint
-from firmware_py.mission import load_mission
-from firmware_py.onboard_log import LogView, recover_index
-from firmware_py.params import ParamStore
-from firmware_py.realtime import GcDiscipline
-from firmware_py.scheduler import modelled_exec_clock
 from firmware_py.udp_link import UdpLink, open_udp_link
 from protocol.can import CODECS
 from protocol.enums import NodeId
@@ -300,8 +301,8 @@ def serve_realtime(
     """Tick the core every ``cfg.period_s`` on ``clock``; frames in between (a SYNC is ignored).
 
     The garbage collector is frozen and disabled after start-up and collects only in idle slots
-    (:class:`~firmware_py.realtime.GcDiscipline`, docs/security.md), so no collection lands inside a tick;
-    the ground link is serviced after the tick, off its path.
+    (:class:`~firmware_py.gc_discipline.GcDiscipline`, docs/security.md), so no collection lands inside a
+    tick; the ground link is serviced after the tick, off its path.
     """
     gcd = GcDiscipline(clock=clock)
     gcd.start()

@@ -1,4 +1,5 @@
-"""Generate the firmware parameter table of docs/parameters.md from the schemas in :mod:`firmware_py.params`.
+"""Generate the firmware parameter table of docs/parameters.md from the schemas in
+:mod:`firmware_py.core.params`.
 
 ``python -m firmware_py.params_doc [--check] [FILE]`` rewrites (``--check``: verifies) the lines between
 :data:`BEGIN` and :data:`END`; the rest of the file belongs to the plant's documentation. Host-side only.
@@ -10,7 +11,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from firmware_py.params import SCHEMAS
+from firmware_py.core.params import SCHEMAS
 
 BEGIN = "<!-- BEGIN FIRMWARE PARAMETERS (generated) -->"
 END = "<!-- END FIRMWARE PARAMETERS -->"
@@ -33,7 +34,8 @@ def _fmt(x: float) -> str:
 def render() -> str:
     """The generated Markdown (without the markers)."""
     lines = [
-        "Generated from `firmware_py/params.py` by `python -m firmware_py.params_doc`; do not edit by hand.",
+        "Generated from `firmware_py/core/params.py` by `python -m firmware_py.params_doc`; "
+        "do not edit by hand.",
         "Names are at most 16 characters (the MAVLink PARAM id limit).",
         "",
         "*applied*: **live**: a PARAM_SET takes effect at once in the component that uses the value;",

@@ -1,7 +1,8 @@
 """Wire limits: the range of each MAVLink field and CAN signal that a mission or parameter value reaches.
 
 A mission that ``duv mission check`` accepted used to kill the flight executable: 65,536 legs overflowed
-MISSION_CURRENT's uint16 fields. The validators (:mod:`firmware_py.mission`, :mod:`firmware_py.params`) now
+MISSION_CURRENT's uint16 fields. The validators (:mod:`firmware_py.core.mission`,
+:mod:`firmware_py.core.params`) now
 bound every such value by the field it is sent in, and the bound is read here from the wire schema itself,
 never typed a second time: pymavlink's generated dialect (``protocol/mavlink/_generated``) for MAVLink
 fields, the DBC (``protocol/duv.dbc`` through :data:`protocol.can.CODECS`) for CAN signals. Widening or

@@ -1,11 +1,12 @@
 """The ``[[check]]`` vocabulary: which metrics a mission or scenario file may name, and their validation.
 
 A check is the harness's, not the vehicle's: the flight software keeps a mission's ``[[check]]`` tables raw
-(:attr:`firmware_py.mission.Mission.check_tables`) and this module parses and validates them into
+(:attr:`firmware_py.core.mission.Mission.check_tables`) and this module parses and validates them into
 :class:`Check` values that :mod:`hil.checks` evaluates on a finished run. The rules and every message are
 those the mission parser applied before the vocabulary moved here (``check[2].tol_deg``, "did you mean",
 ``must be unique``); the tables are read with the mission's own validating reader
-(:class:`firmware_py.mission.Table`), so a check names its fields exactly as a leg does. See docs/missions.md.
+(:class:`firmware_py.core.mission.Table`), so a check names its fields exactly as a leg does. See
+docs/missions.md.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
-from firmware_py.mission import KNOWN_KEYS, MAX_DEPTH_M, MAX_SPEED_MPS, Mission, Table
+from firmware_py.core.mission import KNOWN_KEYS, MAX_DEPTH_M, MAX_SPEED_MPS, Mission, Table
 from protocol.enums import DuvMode
 from userinput.errors import ConfigError
 

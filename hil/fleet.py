@@ -35,9 +35,9 @@ from typing import Any
 
 import numpy as np
 
-from firmware_py.mavlink_endpoint import StreamRates
-from firmware_py.mission import load_mission
-from firmware_py.onboard_log import RecordType, read_records
+from firmware_py.core.mission import load_mission
+from firmware_py.core.onboard_log import RecordType, read_records
+from firmware_py.mavlink.endpoint import StreamRates
 from hil.geodesy import xy_from_latlon
 from hil.harness import Harness, RunConfig
 from sim.ocean_config import OceanConfig

@@ -29,12 +29,12 @@ import can
 import numpy as np
 
 from firmware_py.can_node import FirmwareCanNode
-from firmware_py.events import event_severity
+from firmware_py.core.events import event_severity
+from firmware_py.core.flight import FlightSoftware, build_flight_software
+from firmware_py.core.mission import Mission
+from firmware_py.core.scheduler import modelled_exec_clock
 from firmware_py.events_text import event_text
-from firmware_py.flight import FlightSoftware, build_flight_software
-from firmware_py.mission import Mission
 from firmware_py.safety import SafetyNode
-from firmware_py.scheduler import modelled_exec_clock
 from hil.bus import IN_PROCESS, SharedMessage, open_bus, parse_bus_spec
 from hil.canlog import CandumpLog
 from hil.lockstep_bus import LockstepBus
@@ -193,7 +193,8 @@ class Harness:
             # The vehicle's flash: the onboard log (CTD samples, events, progress), CRC-framed.
             self.onboard_log: io.BytesIO | None = io.BytesIO()
             # The tick timer: the wall clock only when paced to it; in lockstep an execution-time model, so
-            # a descheduled process cannot log an overrun that changes the run (firmware_py/scheduler.py).
+            # a descheduled process cannot log an overrun that changes the run
+            # (firmware_py/core/scheduler.py).
             self.fw = build_flight_software(
                 cfg.mission,
                 log_file=self.onboard_log,

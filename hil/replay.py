@@ -13,8 +13,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from firmware_py.can_node import FirmwareCanNode
-from firmware_py.flight import build_flight_software
-from firmware_py.mission import load_mission
+from firmware_py.core.flight import build_flight_software
+from firmware_py.core.mission import load_mission
 from protocol.can import BY_ID, CODECS
 from protocol.can import frames as F  # noqa: N812 - F.<FRAME>.<SIGNAL> reads like the DBC
 from protocol.can.candump import parse_candump_line

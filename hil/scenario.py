@@ -25,7 +25,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from firmware_py.mission import Mission, load_mission
+from firmware_py.core.mission import Mission, load_mission
 from hil.check_spec import Check, mission_checks, parse_checks
 from hil.faults import BUS_KINDS, ENDPOINTS, KINDS, NODES, SENSORS, FaultSpec
 from userinput.errors import ConfigError

@@ -1,4 +1,4 @@
-"""Armed and disarmed (firmware_py/flight.py, modes.py, can_node.py): the core boots DISARMED and nothing
+"""Armed and disarmed (firmware_py/core/flight.py, modes.py, can_node.py): the core boots DISARMED and nothing
 moves or fires until it is armed.
 
 GIVEN the flight software behind its CAN node with a capturing send, on simulated time:
@@ -20,13 +20,13 @@ import math
 from pathlib import Path
 
 from firmware_py.can_node import FirmwareCanNode
-from firmware_py.events import EventId
+from firmware_py.core.events import EventId
+from firmware_py.core.flight import FlightSoftware, build_flight_software
+from firmware_py.core.mission import load_mission
+from firmware_py.core.modes import ARMED_MODES, ModeEvent, ModeMachine
+from firmware_py.core.results import CommandResult
 from firmware_py.events_text import event_text
-from firmware_py.flight import FlightSoftware, build_flight_software
 from firmware_py.main_loop import resolve_arm_at_start
-from firmware_py.mission import load_mission
-from firmware_py.modes import ARMED_MODES, ModeEvent, ModeMachine
-from firmware_py.results import CommandResult
 from protocol.can import CODECS
 from protocol.can import frames as F  # noqa: N812
 from protocol.can.tx import TxFrame
@@ -240,7 +240,7 @@ def test_mission_start_and_armed_modes_are_refused_while_disarmed() -> None:
 
 
 def test_the_mode_table_gate_covers_every_actuating_mode() -> None:
-    from firmware_py.events import EventRing
+    from firmware_py.core.events import EventRing
 
     m = ModeMachine(EventRing(8))
     assert m.ctx.armed  # the table alone reads as before

@@ -16,8 +16,8 @@ from typing import Any
 
 import pytest
 
-from firmware_py.flight import FlightSoftware, build_flight_software
-from firmware_py.mission import load_mission
+from firmware_py.core.flight import FlightSoftware, build_flight_software
+from firmware_py.core.mission import load_mission
 from firmware_py.udp_link import memory_link_pair
 from protocol.enums import DuvMode
 from tests.helpers.mavlink_bench import MISSION, MOD, Bench, feed_sensors
@@ -36,7 +36,7 @@ class _ArmBench(Bench):
 
     def __init__(self) -> None:
         super().__init__()
-        from firmware_py.mavlink_endpoint import MavlinkEndpoint
+        from firmware_py.mavlink.endpoint import MavlinkEndpoint
         from tests.helpers.mavlink_bench import T0_UNIX_S, Ground
 
         self.fw = _operator_fw()

@@ -18,9 +18,9 @@ from typing import Any
 
 import pytest
 
-from firmware_py.flight import build_flight_software
-from firmware_py.mavlink_endpoint import MavlinkEndpoint
-from firmware_py.mission import load_mission
+from firmware_py.core.flight import build_flight_software
+from firmware_py.core.mission import load_mission
+from firmware_py.mavlink.endpoint import MavlinkEndpoint
 from firmware_py.udp_link import UdpLink
 from tests.helpers.mavlink_bench import MISSION, feed_sensors
 from tests.helpers.mavproxy import free_udp_port, mavproxy_argv, stop, vehicle_messages

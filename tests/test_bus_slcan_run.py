@@ -19,7 +19,7 @@ from pathlib import Path
 
 import can
 
-from firmware_py.mission import load_mission
+from firmware_py.core.mission import load_mission
 from hil.harness import Harness, RunConfig
 from hil.slcan_device import SlcanDevice, open_pty
 from protocol.enums import DuvMode

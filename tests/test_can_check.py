@@ -16,7 +16,7 @@ import can
 import cantools
 import pytest
 
-from firmware_py.mission import parse_mission
+from firmware_py.core.mission import parse_mission
 from hil.harness import Harness, RunConfig
 from hil.slcan_device import SlcanDevice, open_pty
 from protocol.can import BY_ID, CODECS, DBC_PATH

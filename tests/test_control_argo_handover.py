@@ -18,9 +18,9 @@ from firmware_py.control.interface import LearnsBuoyancyOffset, ReportsBuoyancyO
 from firmware_py.control.saturation import clamp
 from firmware_py.control.types import ActuatorRates, NavState, Setpoint
 from firmware_py.control.vertical import SETTLED_ERR_MPS, VerticalController
-from firmware_py.flight import FlightSoftware, build_flight_software, control_limits
-from firmware_py.mission import load_mission
-from firmware_py.params import ActParams, ParamStore
+from firmware_py.core.flight import FlightSoftware, build_flight_software, control_limits
+from firmware_py.core.mission import load_mission
+from firmware_py.core.params import ActParams, ParamStore
 from protocol.enums import DuvMode
 from sim.parameters import load_params
 from sim.plant import InitialCondition, Plant, UniformWater

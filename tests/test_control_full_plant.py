@@ -15,8 +15,8 @@ from firmware_py.control import make_controller
 from firmware_py.control.interface import AttitudeController
 from firmware_py.control.saturation import wrap_pi
 from firmware_py.control.types import ActuatorRates, NavState, Setpoint
-from firmware_py.flight import control_limits
-from firmware_py.params import ActParams, ParamStore
+from firmware_py.core.flight import control_limits
+from firmware_py.core.params import ActParams, ParamStore
 from sim.open_loop import run_open_loop
 from sim.parameters import load_params
 from sim.plant import InitialCondition, Plant, UniformWater

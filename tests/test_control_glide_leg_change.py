@@ -22,8 +22,8 @@ from firmware_py.control import (
     NavState,
     Setpoint,
 )
-from firmware_py.flight import control_limits
-from firmware_py.params import ActParams, ParamStore
+from firmware_py.core.flight import control_limits
+from firmware_py.core.params import ActParams, ParamStore
 
 ACT = ParamStore().section(ActParams)
 LIMITS = replace(control_limits(ACT), gamma_min_rad=-ACT.ACT_GAM_GLIDE, gamma_max_rad=ACT.ACT_GAM_GLIDE)

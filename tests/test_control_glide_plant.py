@@ -11,8 +11,8 @@ from dataclasses import replace
 
 from firmware_py.control import GlideBacksteppingController, make_controller
 from firmware_py.control.saturation import wrap_pi
-from firmware_py.flight import control_limits
-from firmware_py.params import ActParams, ParamStore
+from firmware_py.core.flight import control_limits
+from firmware_py.core.params import ActParams, ParamStore
 from tests.test_control_full_plant import _Loop
 
 ACT = ParamStore().section(ActParams)

@@ -12,10 +12,10 @@ from pathlib import Path
 import pytest
 
 from firmware_py.control.types import NavState
-from firmware_py.events import EventId, event_severity
+from firmware_py.core.events import EventId, event_severity
+from firmware_py.core.flight import FlightSoftware, build_flight_software
+from firmware_py.core.mission import load_mission
 from firmware_py.events_text import event_text
-from firmware_py.flight import FlightSoftware, build_flight_software
-from firmware_py.mission import load_mission
 from protocol.enums import Severity
 
 MISSION = Path(__file__).resolve().parent.parent / "missions" / "glider_course_keeping.toml"

@@ -15,8 +15,8 @@ from dataclasses import replace
 from firmware_py.control import make_controller
 from firmware_py.control.model import ActuatorLimits
 from firmware_py.control.types import ActuatorRates, NavState, Setpoint
-from firmware_py.flight import control_limits
-from firmware_py.params import ActParams, ParamStore
+from firmware_py.core.flight import control_limits
+from firmware_py.core.params import ActParams, ParamStore
 from sim.parameters import load_params
 from sim.plant import InitialCondition, Plant, UniformWater
 from tests.helpers.truth_nav import nav_from_truth

@@ -17,9 +17,9 @@ from typing import Any
 
 from pymavlink.dialects.v20 import common as std
 
-from firmware_py.flight import build_flight_software
-from firmware_py.mavlink_endpoint import StreamRates
-from firmware_py.mission import load_mission
+from firmware_py.core.flight import build_flight_software
+from firmware_py.core.mission import load_mission
+from firmware_py.mavlink.endpoint import StreamRates
 from tools.run_fleet import DownlinkTap
 
 MISSION = Path(__file__).resolve().parents[1] / "missions" / "hil_short_argo.toml"

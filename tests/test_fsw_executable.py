@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from firmware_py.onboard_log import RecordType, read_records
+from firmware_py.core.onboard_log import RecordType, read_records
 from firmware_py.udp_link import open_udp_link
 from tools.gcs.station import GroundStation
 

@@ -8,9 +8,9 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from firmware_py.current_estimate import MIN_DIVE_S, CurrentEstimate
-from firmware_py.estimator import EARTH_RADIUS_M
-from firmware_py.inputs import SensorInputs
+from firmware_py.core.current_estimate import MIN_DIVE_S, CurrentEstimate
+from firmware_py.core.estimator import EARTH_RADIUS_M
+from firmware_py.core.inputs import SensorInputs
 from tests.test_fw_estimator import _est, _quat
 
 

@@ -7,9 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from firmware_py.estimator import Estimator, depth_from_pressure_m, glide_path_deg
-from firmware_py.inputs import SensorInputs
-from firmware_py.params import EstParams, ParamStore
+from firmware_py.core.estimator import Estimator, depth_from_pressure_m, glide_path_deg
+from firmware_py.core.inputs import SensorInputs
+from firmware_py.core.params import EstParams, ParamStore
 
 
 def _est() -> Estimator:

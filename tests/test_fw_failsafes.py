@@ -7,11 +7,11 @@ import math
 import pytest
 
 from firmware_py.control.types import NavState
-from firmware_py.events import EventId, EventRing
-from firmware_py.failsafes import FAILSAFES, FailsafeAction, FailsafeInputs, Failsafes
-from firmware_py.inputs import ActuatorTargets, SensorInputs
-from firmware_py.mission import load_mission
-from firmware_py.params import ActParams, FsParams, ParamStore
+from firmware_py.core.events import EventId, EventRing
+from firmware_py.core.failsafes import FAILSAFES, FailsafeAction, FailsafeInputs, Failsafes
+from firmware_py.core.inputs import ActuatorTargets, SensorInputs
+from firmware_py.core.mission import load_mission
+from firmware_py.core.params import ActParams, FsParams, ParamStore
 from protocol.enums import DuvMode, Fault
 from tests.helpers.toy_vehicle import PAPER_MISSION, ToyVehicle, standin_flight_software
 

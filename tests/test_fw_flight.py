@@ -11,12 +11,12 @@ from pathlib import Path
 
 import pytest
 
-from firmware_py.events import EventId
+from firmware_py.core.events import EventId
+from firmware_py.core.flight import build_flight_software
+from firmware_py.core.mission import load_mission
+from firmware_py.core.onboard_log import RecordType, read_records
+from firmware_py.core.results import CommandResult
 from firmware_py.events_text import event_text
-from firmware_py.flight import build_flight_software
-from firmware_py.mission import load_mission
-from firmware_py.onboard_log import RecordType, read_records
-from firmware_py.results import CommandResult
 from protocol.enums import DuvMode
 from tests.helpers.toy_vehicle import PAPER_MISSION, StandInController, ToyVehicle, standin_flight_software
 

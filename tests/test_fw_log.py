@@ -7,9 +7,9 @@ import math
 
 import pytest
 
-from firmware_py.events import EventId, EventRing
-from firmware_py.mission import load_mission
-from firmware_py.onboard_log import OnboardLog, RecordType, last_progress, read_records
+from firmware_py.core.events import EventId, EventRing
+from firmware_py.core.mission import load_mission
+from firmware_py.core.onboard_log import OnboardLog, RecordType, last_progress, read_records
 from protocol.enums import DuvMode
 from tests.helpers.toy_vehicle import PAPER_MISSION, ToyVehicle, standin_flight_software
 

@@ -8,9 +8,9 @@ from typing import Any
 import pytest
 
 import protocol.mavlink as pm
-from firmware_py.events import EventId
-from firmware_py.mavlink_endpoint import STATUSTEXT_BURST, StreamRates
-from firmware_py.mission import leg_item_seqs, mission_to_items
+from firmware_py.core.events import EventId
+from firmware_py.core.mission import leg_item_seqs, mission_to_items
+from firmware_py.mavlink.endpoint import STATUSTEXT_BURST, StreamRates
 from protocol.enums import DuvMode
 from tests.helpers.mavlink_bench import MOD, SURFACE_LAT_DEG, SURFACE_LON_DEG, Bench
 from userinput.errors import ConfigError

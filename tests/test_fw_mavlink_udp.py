@@ -9,7 +9,7 @@ from typing import Any
 import pytest
 
 import protocol.mavlink as pm
-from firmware_py.mavlink_endpoint import MavlinkEndpoint
+from firmware_py.mavlink.endpoint import MavlinkEndpoint
 from firmware_py.udp_link import GCS_DEFAULT_PORT, UdpLink, memory_link_pair, parse_udp_endpoint
 from protocol.enums import DuvMode
 from tests.helpers.mavlink_bench import MOD, feed_sensors, paper_flight_software

@@ -11,7 +11,7 @@ from typing import Any
 
 import pytest
 
-from firmware_py.mission import ArgoLeg, GlideLeg, SurfaceLeg, load_mission, parse_mission
+from firmware_py.core.mission import ArgoLeg, GlideLeg, SurfaceLeg, load_mission, parse_mission
 from hil.check_spec import CHECK_METRICS, mission_checks
 from hil.fleet import is_fleet_file
 from tools.cli import main

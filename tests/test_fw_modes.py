@@ -6,10 +6,10 @@ import itertools
 
 import pytest
 
-from firmware_py.events import EventId, EventRing
+from firmware_py.core.events import EventId, EventRing
+from firmware_py.core.modes import TRANSITIONS, Action, ModeContext, ModeEvent, ModeMachine
+from firmware_py.core.results import CommandResult
 from firmware_py.events_text import event_text
-from firmware_py.modes import TRANSITIONS, Action, ModeContext, ModeEvent, ModeMachine
-from firmware_py.results import CommandResult
 from protocol.enums import DuvMode
 
 CONTEXTS = {
@@ -128,7 +128,7 @@ def test_result_codes_are_mav_result_numbers() -> None:
 def test_docs_show_the_current_table() -> None:
     from pathlib import Path
 
-    from firmware_py.modes import table_markdown
+    from firmware_py.core.modes import table_markdown
 
     doc = (Path(__file__).resolve().parent.parent / "docs" / "firmware.md").read_text()
     start = doc.index("<!-- BEGIN MODE TABLE (generated) -->\n") + len(

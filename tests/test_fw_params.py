@@ -8,8 +8,8 @@ from pathlib import Path
 import pytest
 
 from firmware_py import params_doc
-from firmware_py.params import MAX_NAME_LEN, SCHEMAS, FsParams, ParamStore, all_defs
-from firmware_py.results import CommandResult
+from firmware_py.core.params import MAX_NAME_LEN, SCHEMAS, FsParams, ParamStore, all_defs
+from firmware_py.core.results import CommandResult
 from tests.helpers.toy_vehicle import standin_flight_software
 from userinput.errors import ConfigError
 

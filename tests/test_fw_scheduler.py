@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from firmware_py.scheduler import Scheduler
+from firmware_py.core.scheduler import Scheduler
 
 
 class FakePerf:

@@ -11,10 +11,10 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from firmware_py.control.types import NavState, Setpoint
-from firmware_py.mission import parse_mission
-from firmware_py.modes import ModeEvent
-from firmware_py.params import MisParams, ParamStore
-from firmware_py.sequencer import (
+from firmware_py.core.mission import parse_mission
+from firmware_py.core.modes import ModeEvent
+from firmware_py.core.params import MisParams, ParamStore
+from firmware_py.core.sequencer import (
     COAST_DONE_M,
     COAST_K0_BOTTOM,
     COAST_K_MAX,

@@ -11,8 +11,8 @@ import argparse
 
 import pytest
 
-from firmware_py.flight import FlightSoftware
-from firmware_py.mavlink_endpoint import MavlinkEndpoint
+from firmware_py.core.flight import FlightSoftware
+from firmware_py.mavlink.endpoint import MavlinkEndpoint
 from firmware_py.udp_link import memory_link_pair
 from protocol.enums import DuvMode
 from tests.helpers.mavlink_bench import KEY, T0_UNIX_S, feed_sensors, paper_flight_software

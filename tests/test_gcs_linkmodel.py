@@ -11,7 +11,7 @@ from __future__ import annotations
 import pytest
 
 import protocol.mavlink as pm
-from firmware_py.mavlink_endpoint import MavlinkEndpoint
+from firmware_py.mavlink.endpoint import MavlinkEndpoint
 from firmware_py.udp_link import memory_link_pair
 from tests.helpers.mavlink_bench import feed_sensors, paper_flight_software
 from tests.helpers.onboard_log import onboard_log_bytes

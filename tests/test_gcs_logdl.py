@@ -13,8 +13,8 @@ from pathlib import Path
 
 import pytest
 
-from firmware_py.mavlink_endpoint import MavlinkEndpoint
-from firmware_py.onboard_log import RecordType, read_records
+from firmware_py.core.onboard_log import RecordType, read_records
+from firmware_py.mavlink.endpoint import MavlinkEndpoint
 from firmware_py.udp_link import memory_link_pair
 from tests.helpers.mavlink_bench import feed_sensors, paper_flight_software
 from tests.helpers.onboard_log import onboard_log_bytes

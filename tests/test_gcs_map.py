@@ -22,7 +22,7 @@ import numpy as np
 import pytest
 import rerun.blueprint as rrb
 
-from firmware_py.mission import load_mission
+from firmware_py.core.mission import load_mission
 from protocol.enums import DuvMode
 from tools.gcs.blueprint import build_blueprint, build_fleet_blueprint
 from tools.gcs.entities import E

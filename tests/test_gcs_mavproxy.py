@@ -16,7 +16,7 @@ from typing import Any
 
 import pytest
 
-from firmware_py.mavlink_endpoint import MavlinkEndpoint
+from firmware_py.mavlink.endpoint import MavlinkEndpoint
 from firmware_py.udp_link import UdpLink
 from tests.helpers.mavlink_bench import feed_sensors, paper_flight_software
 from tests.helpers.mavproxy import free_udp_port, mavproxy_argv, stop, vehicle_messages

@@ -11,7 +11,7 @@ from typing import Any
 
 import pytest
 
-from firmware_py.mavlink_endpoint import MavlinkEndpoint
+from firmware_py.mavlink.endpoint import MavlinkEndpoint
 from firmware_py.udp_link import UdpLink
 from protocol.enums import DuvMode
 from tests.helpers.mavlink_bench import feed_sensors, paper_flight_software
@@ -44,7 +44,7 @@ def test_plain_pymavlink_mavutil_as_the_ground_station(monkeypatch: pytest.Monke
     try:
         port = conn.port.getsockname()[1]
         vehicle = UdpVehicle(("127.0.0.1", port))
-        for _ in range(100):  # the boot votes on ~1 s of depth samples (firmware_py/estimator.py)
+        for _ in range(100):  # the boot votes on ~1 s of depth samples (firmware_py/core/estimator.py)
             if vehicle.fw.mode is not DuvMode.BOOT:
                 break
             vehicle.step()

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import pytest
 
-from firmware_py.mavlink_endpoint import MavlinkEndpoint
+from firmware_py.mavlink.endpoint import MavlinkEndpoint
 from firmware_py.udp_link import UdpLink
 from tests.helpers.mavlink_bench import feed_sensors, paper_flight_software
 

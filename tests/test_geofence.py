@@ -1,4 +1,5 @@
-"""The geofence failsafe (firmware_py/failsafes.py Geofence, FlightSoftware._check_fence; issue 29 item 2).
+"""The geofence failsafe (firmware_py/core/failsafes.py Geofence, FlightSoftware._check_fence; issue 29 item
+2).
 
 Pins: the point-in-zone geometry (polygons and circles, inclusion union, exclusion) against a brute-force
 reference; a fenced glide mission that crosses its fence ends as its ``[limits] fence_action`` declares
@@ -18,14 +19,14 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from firmware_py.failsafes import (
+from firmware_py.core.failsafes import (
     FENCE_CIRCLE_IN,
     FENCE_CIRCLE_OUT,
     FENCE_POLY_IN,
     FENCE_POLY_OUT,
     Geofence,
 )
-from firmware_py.mission import parse_mission
+from firmware_py.core.mission import parse_mission
 from hil.harness import Harness, RunConfig
 from protocol.enums import DuvMode
 

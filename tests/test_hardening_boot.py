@@ -2,7 +2,8 @@
 
 Before: with sensor noise x3 on seed 0 the first DEPTH frame read 4.09 dbar on a hull floating at 1.5 m;
 BOOT -> ARGO_ASCENT -> SAFE in 1.7 s and the paper mission never flew. Now the boot takes the median of
-several pressure samples spanning ~2 s (firmware_py/estimator.py, ``BootDepthVote``), confirmed by the CTD's
+several pressure samples spanning ~2 s (firmware_py/core/estimator.py, ``BootDepthVote``), confirmed by the
+CTD's
 pressure, with a bounded wait; a disagreement ends on the safe side (come up).
 """
 
@@ -15,9 +16,9 @@ from pathlib import Path
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from firmware_py.estimator import BOOT_CTD_WAIT_S, BOOT_MAX_WAIT_S
-from firmware_py.flight import FlightSoftware
-from firmware_py.mission import load_mission
+from firmware_py.core.estimator import BOOT_CTD_WAIT_S, BOOT_MAX_WAIT_S
+from firmware_py.core.flight import FlightSoftware
+from firmware_py.core.mission import load_mission
 from protocol.enums import DuvMode
 from tests.helpers.toy_vehicle import standin_flight_software
 

@@ -15,13 +15,13 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from firmware_py.estimator import ALPHA_TABLE_MAX_LEN, Estimator
-from firmware_py.events import EventId, EventRing
-from firmware_py.flight import build_flight_software
-from firmware_py.mission import load_mission
-from firmware_py.modes import TRANSITIONS, ModeEvent, ModeMachine
-from firmware_py.params import SCHEMAS, ParamStore
-from firmware_py.params import EstParams as _EstParams
+from firmware_py.core.estimator import ALPHA_TABLE_MAX_LEN, Estimator
+from firmware_py.core.events import EventId, EventRing
+from firmware_py.core.flight import build_flight_software
+from firmware_py.core.mission import load_mission
+from firmware_py.core.modes import TRANSITIONS, ModeEvent, ModeMachine
+from firmware_py.core.params import SCHEMAS, ParamStore
+from firmware_py.core.params import EstParams as _EstParams
 from protocol.enums import DuvMode
 from tests.helpers.mavlink_bench import MISSION, Bench, feed_sensors
 from userinput.errors import MAX_PART_CHARS, ConfigError

@@ -9,9 +9,9 @@ from pathlib import Path
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from firmware_py.mission import load_mission
-from firmware_py.onboard_log import last_progress, read_records
-from firmware_py.params import ParamStore
+from firmware_py.core.mission import load_mission
+from firmware_py.core.onboard_log import last_progress, read_records
+from firmware_py.core.params import ParamStore
 from hil.scenario import load_scenario
 from protocol.enums import DuvMode
 from tools.fuzz.files_fuzz import FilesTarget

@@ -17,7 +17,7 @@ from typing import Any
 import pytest
 
 import protocol.mavlink as pm
-from firmware_py.mavlink_endpoint import SCIENCE_LOG_ID
+from firmware_py.mavlink.endpoint import SCIENCE_LOG_ID
 from firmware_py.udp_link import memory_link_pair
 from tests.helpers.onboard_log import onboard_log_bytes
 from tests.test_gcs_logdl import Rig, _client

@@ -3,8 +3,9 @@
 The attack (issue 27, item 4): each LOG_REQUEST_LIST re-read and re-parsed the whole onboard log inside the
 control loop; 64 of them against a one-day log silenced the heartbeat for seconds while the scheduler reported
 0 overruns (the MAVLink service ran outside every timed section). Now the writer keeps an index
-(:class:`firmware_py.onboard_log.LogIndex`), the log service answers from it and reads in bounded slices
-per service call, LIST requests coalesce, and :meth:`firmware_py.scheduler.Scheduler.run_service` times the
+(:class:`firmware_py.core.onboard_log.LogIndex`), the log service answers from it and reads in bounded slices
+per service call, LIST requests coalesce, and :meth:`firmware_py.core.scheduler.Scheduler.run_service` times
+the
 service in the control slot.
 
 Work is counted (bytes handed out by the log's reader, calls of the source, messages sent per service call,
@@ -26,12 +27,12 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import protocol.mavlink as pm
-from firmware_py.events import EventId, EventRing
-from firmware_py.flight import FlightSoftware, build_flight_software
+from firmware_py.core.events import EventId, EventRing
+from firmware_py.core.flight import FlightSoftware, build_flight_software
+from firmware_py.core.mission import load_mission
+from firmware_py.core.onboard_log import OnboardLog, RecordType, read_records
 from firmware_py.main_loop import GroundLink, OnboardLogFile
-from firmware_py.mavlink_endpoint import MavlinkEndpoint
-from firmware_py.mission import load_mission
-from firmware_py.onboard_log import OnboardLog, RecordType, read_records
+from firmware_py.mavlink.endpoint import MavlinkEndpoint
 from firmware_py.udp_link import memory_link_pair
 from tests.helpers.mavlink_bench import MISSION, feed_sensors
 from tools.cli import gcs_cmd
@@ -81,7 +82,7 @@ class _Vehicle:
     the index recovered once at start-up, the endpoint served from a LogView; an in-memory ground link."""
 
     def __init__(self, log_dir: Path, loss: float = 0.0, seed: int = 1) -> None:
-        from firmware_py.onboard_log import LogView, recover_index
+        from firmware_py.core.onboard_log import LogView, recover_index
 
         first = OnboardLogFile(str(log_dir))  # a previous flight's log, closed before this boot
         _write_flight(OnboardLog(first.fh, EventRing(16)), HOURS)
@@ -298,7 +299,7 @@ def test_a_slow_service_call_is_counted_as_an_overrun(tmp_path: Path) -> None:
 def test_a_service_within_what_the_tick_left_is_not_an_overrun() -> None:
     """The budget is the control period less the tick's own execution (the check above can pass only
     because 150 ms is over it): 30 ms after a 60 ms tick fits, 50 ms does not."""
-    from firmware_py.scheduler import Scheduler
+    from firmware_py.core.scheduler import Scheduler
 
     timer, now = _scripted_timer()
     sched = Scheduler(timer)
@@ -340,8 +341,8 @@ class _TearingFile(io.BytesIO):
 def test_after_a_failed_write_the_service_reindexes_the_file_in_slices() -> None:
     """A torn write leaves bytes the writer's index never saw: the service notices (``broken``) and answers
     from its own sliced index of the file, which matches a full read."""
+    from firmware_py.core.onboard_log import LogView
     from firmware_py.mavlink.log_handler import LOG_READ_BYTES_PER_SERVICE
-    from firmware_py.onboard_log import LogView
 
     f = _TearingFile(fail_at=5000)
     log = OnboardLog(f, EventRing(16))
@@ -405,7 +406,7 @@ def test_the_index_counts_what_a_full_read_finds(
     """Whatever the bytes (torn records, garbage, false starts), the index built in slices of any size, or
     recovered at a restart point and then kept by the writer, has the size, CRC-32 and CTD count of a full
     :func:`read_records` of the same bytes."""
-    from firmware_py.onboard_log import LogIndex, recover_index
+    from firmware_py.core.onboard_log import LogIndex, recover_index
 
     data, cuts = case
 

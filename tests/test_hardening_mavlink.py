@@ -20,9 +20,9 @@ from hypothesis import strategies as st
 
 import protocol.mavlink as pm
 from firmware_py.mavlink.commands import COMMANDS
+from firmware_py.mavlink.endpoint import MavlinkEndpoint
 from firmware_py.mavlink.receiver import RX_BUDGET_BYTES, RX_MAX_DATAGRAM_BYTES
 from firmware_py.mavlink.streams import MIN_HEARTBEAT_HZ
-from firmware_py.mavlink_endpoint import MavlinkEndpoint
 from firmware_py.udp_link import memory_link_pair, open_udp_link
 from protocol.enums import DuvMode
 from tests.helpers.mavlink_bench import KEY, MOD, T0_UNIX_S, Bench, Ground

@@ -19,8 +19,8 @@ from typing import Any
 
 import pytest
 
-from firmware_py.current_estimate import MAX_PLAUSIBLE_CURRENT_MPS, MIN_DIVE_S, CurrentEstimate
-from firmware_py.estimator import (
+from firmware_py.core.current_estimate import MAX_PLAUSIBLE_CURRENT_MPS, MIN_DIVE_S, CurrentEstimate
+from firmware_py.core.estimator import (
     EARTH_RADIUS_M,
     GPS_REACQUIRE_N,
     GPS_REACQUIRE_S,
@@ -29,11 +29,11 @@ from firmware_py.estimator import (
     GPS_REJECT_SUBMERGED,
     Estimator,
 )
-from firmware_py.events import EventId
+from firmware_py.core.events import EventId
+from firmware_py.core.inputs import SensorInputs
+from firmware_py.core.mission import load_mission
+from firmware_py.core.params import EstParams, ParamStore
 from firmware_py.events_text import event_text
-from firmware_py.inputs import SensorInputs
-from firmware_py.mission import load_mission
-from firmware_py.params import EstParams, ParamStore
 from tests.helpers.toy_vehicle import ToyVehicle, standin_flight_software
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -19,12 +19,12 @@ from typing import Any
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from firmware_py.failsafes import _ROW
-from firmware_py.flight import FlightSoftware, build_flight_software
+from firmware_py.core.failsafes import _ROW
+from firmware_py.core.flight import FlightSoftware, build_flight_software
+from firmware_py.core.mission import load_mission
+from firmware_py.core.params import ParamDef, all_defs
 from firmware_py.mavlink.counters import EndpointCounters
 from firmware_py.mavlink.parameters import ParameterService, float32_as_typed
-from firmware_py.mission import load_mission
-from firmware_py.params import ParamDef, all_defs
 from protocol.enums import Fault
 from tests.helpers.mavlink_bench import MISSION, Bench
 

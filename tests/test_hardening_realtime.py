@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import gc
 
-from firmware_py.realtime import GcDiscipline
+from firmware_py.gc_discipline import GcDiscipline
 
 
 def test_start_freezes_and_disables_and_stop_restores() -> None:

@@ -30,12 +30,12 @@ import firmware_py.main_loop as main_loop
 import protocol.mavlink as pm
 from firmware_py.__main__ import add_arguments, config_from_args
 from firmware_py.__main__ import main as fsw_main
-from firmware_py.flight import build_flight_software
+from firmware_py.core.flight import build_flight_software
+from firmware_py.core.mission import load_mission
 from firmware_py.main_loop import FswConfig, GroundLink
 from firmware_py.mavlink import telemetry
+from firmware_py.mavlink.endpoint import MavlinkEndpoint
 from firmware_py.mavlink.fastpack import StreamPacker
-from firmware_py.mavlink_endpoint import MavlinkEndpoint
-from firmware_py.mission import load_mission
 from firmware_py.udp_link import UdpLink, memory_link_pair, open_udp_link
 from protocol.mavlink.signing import generate_key, load_key
 from tests.helpers.mavlink_bench import KEY, MISSION, MOD, T0_UNIX_S, Bench, Ground, paper_flight_software

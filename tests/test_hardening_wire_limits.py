@@ -20,11 +20,11 @@ import cantools
 import pytest
 
 import protocol.mavlink as pm
-from firmware_py import mission as mission_mod
+from firmware_py.core import mission as mission_mod
+from firmware_py.core.mission import parse_mission
+from firmware_py.core.params import MAX_NAME_LEN, ParamStore, all_defs
+from firmware_py.core.results import CommandResult
 from firmware_py.mavlink.streams import STREAMS
-from firmware_py.mission import parse_mission
-from firmware_py.params import MAX_NAME_LEN, ParamStore, all_defs
-from firmware_py.results import CommandResult
 from tools.cli import main
 from userinput.errors import ConfigError
 

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from firmware_py.mission import load_mission
+from firmware_py.core.mission import load_mission
 from firmware_py.udp_link import open_udp_link
 from hil.harness import Harness, RunConfig
 from hil.node_process import run_firmware, run_safety

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from firmware_py.mission import load_mission
+from firmware_py.core.mission import load_mission
 from hil.faults import FaultSpec, schedule
 from hil.harness import Harness, RunConfig
 from hil.lockstep_error import LockstepError

@@ -2,7 +2,8 @@
 
 The graph is grimp's (the library import-linter builds its contracts on): every ``import`` statement counts,
 also one inside a function or under ``if TYPE_CHECKING`` — a local import only hides a circle, it does not
-remove it (firmware_py/events.py's text formatter once imported the modes module that imports the event ring;
+remove it (firmware_py/core/events.py's text formatter once imported the modes module that imports the event
+ring;
 the formatter now lives in firmware_py/events_text.py, which the core never imports). A circle is a strongly
 connected set of two or more modules; each is named with one concrete loop through it.
 """

@@ -88,7 +88,7 @@ def test_the_ground_station_imports_only_the_listed_flight_software() -> None:
             found |= {(module, n) for n in names if n.split(".")[0] == "firmware_py"}
     unlisted = {(m, n) for m, n in found if (m, n) not in allowed and (m, "firmware_py.**") not in allowed}
     assert not unlisted, unlisted
-    assert ("tools.gcs.logdl", "firmware_py.mavlink_endpoint") not in found  # its constants are protocol's
+    assert ("tools.gcs.logdl", "firmware_py.mavlink.endpoint") not in found  # its constants are protocol's
 
 
 def test_wire_constants_match_the_dialect() -> None:

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import pytest
 
-from firmware_py.onboard_log import RecordType, read_records
+from firmware_py.core.onboard_log import RecordType, read_records
 from firmware_py.udp_link import UdpLink
 from tests.helpers.mavproxy import free_udp_port
 from tools.cli import main

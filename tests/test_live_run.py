@@ -14,7 +14,7 @@ import socket
 import numpy as np
 import pytest
 
-from firmware_py.mission import load_mission
+from firmware_py.core.mission import load_mission
 from hil.harness import Harness, RunConfig
 from tools.cli import main
 from tools.run_mission import LiveLink, window_speeds

@@ -7,7 +7,7 @@ import io
 import can
 import pytest
 
-from firmware_py.mission import load_mission
+from firmware_py.core.mission import load_mission
 from hil.bus import open_bus
 from hil.harness import Harness, RunConfig
 from hil.lockstep_bus import LockstepBus

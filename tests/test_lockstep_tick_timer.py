@@ -13,9 +13,9 @@ from typing import Any
 import pytest
 
 import hil.harness as harness_mod
-from firmware_py.events import EventId
-from firmware_py.mission import load_mission
-from firmware_py.scheduler import MODEL_EXEC_US, Scheduler, modelled_exec_clock
+from firmware_py.core.events import EventId
+from firmware_py.core.mission import load_mission
+from firmware_py.core.scheduler import MODEL_EXEC_US, Scheduler, modelled_exec_clock
 from hil.harness import Harness, RunConfig
 
 #: What a descheduled process on a loaded host sees: 150 ms of wall time between any two timer readings,

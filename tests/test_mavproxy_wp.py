@@ -18,7 +18,7 @@ from pathlib import Path
 
 import pytest
 
-from firmware_py.mission import load_mission, mission_to_items, tidy_items
+from firmware_py.core.mission import load_mission, mission_to_items, tidy_items
 from tests.helpers.mavproxy import free_udp_port, mavproxy_argv, stop, vehicle_messages
 from tests.helpers.mission_compare import same
 from tools.mission_convert import load_plan_file, to_waypoints

@@ -1,6 +1,7 @@
 """The ``[[check]]`` vocabulary lives in the harness (hil/check_spec.py), the mission keeps the raw tables.
 
-``duv mission check`` still refuses a bad check with the message it gave when firmware_py/mission.py parsed
+``duv mission check`` still refuses a bad check with the message it gave when firmware_py/core/mission.py
+parsed
 them (file, field, the nearest valid key), and the flight software loads the same file without reading them.
 """
 
@@ -13,8 +14,8 @@ from typing import Any
 
 import pytest
 
-import firmware_py.mission as fw_mission
-from firmware_py.mission import load_mission, parse_mission
+import firmware_py.core.mission as fw_mission
+from firmware_py.core.mission import load_mission, parse_mission
 from hil.check_spec import CHECK_METRICS, Check, mission_checks, parse_checks
 from tools.cli import main
 from userinput.errors import ConfigError

@@ -18,7 +18,7 @@ from typing import Any
 import pytest
 from pymavlink import mavwp
 
-from firmware_py.mission import load_mission, mission_from_items, mission_to_items, parse_mission
+from firmware_py.core.mission import load_mission, mission_from_items, mission_to_items, parse_mission
 from tests.helpers.mission_compare import first_difference, same
 from tools.mission_convert import (
     items_from_plan,

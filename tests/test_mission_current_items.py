@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from firmware_py.mission import leg_item_seqs, load_mission, mission_to_items, tidy_items
+from firmware_py.core.mission import leg_item_seqs, load_mission, mission_to_items, tidy_items
 from protocol.enums import DuvMode
 from tests.helpers.mavlink_bench import MISSION, MOD, Bench
 from tests.test_mission_protocol import _transfer

@@ -14,7 +14,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from firmware_py.mission import (
+from firmware_py.core.mission import (
     DEPRECATED_RAD_KEYS,
     GlideLeg,
     check_fit,

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from firmware_py.mission import load_mission
+from firmware_py.core.mission import load_mission
 from hil.checks import evaluate_all
 from hil.harness import Harness, RunConfig
 

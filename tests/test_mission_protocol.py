@@ -17,8 +17,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from firmware_py.mavlink.mission_protocol import ITEM_RETRIES, ITEM_TIMEOUT_S, STATE_PERIOD_S, fence_problem
-from firmware_py.mission import (
+from firmware_py.core.mission import (
     CMD_GLIDE_LEG,
     GlideLeg,
     MissionItem,
@@ -27,6 +26,7 @@ from firmware_py.mission import (
     mission_to_items,
     tidy_items,
 )
+from firmware_py.mavlink.mission_protocol import ITEM_RETRIES, ITEM_TIMEOUT_S, STATE_PERIOD_S, fence_problem
 from protocol.enums import DuvMode
 from tests.helpers.mavlink_bench import MISSION, MOD, Bench
 from tests.helpers.mission_compare import first_difference, same
@@ -259,7 +259,7 @@ def test_fence_items_are_stored_and_served() -> None:
 
 
 def test_items_round_trip_every_stock_mission_leg_for_leg() -> None:
-    from firmware_py.mission import mission_from_items
+    from firmware_py.core.mission import mission_from_items
 
     for path in sorted(MISSION.parent.glob("*.toml")):
         if "network_trial" in path.name:
@@ -334,7 +334,7 @@ _F32 = st.one_of(st.floats(width=32), st.sampled_from([0.0, 1.0, 50.0, -30.0, 0.
     )
 )
 def test_any_uploaded_items_never_raise_and_fly_only_when_valid(raw: list[tuple[Any, ...]]) -> None:
-    from firmware_py.mission import mission_from_items, tidy_items
+    from firmware_py.core.mission import mission_from_items, tidy_items
     from userinput.errors import ConfigError
 
     bench = _bench(armed=False)
@@ -356,7 +356,7 @@ def test_any_uploaded_items_never_raise_and_fly_only_when_valid(raw: list[tuple[
 def test_duv_gcs_mission_download_and_upload(tmp_path: Any, capsys: Any) -> None:
     import argparse
 
-    from firmware_py.mavlink_endpoint import MavlinkEndpoint
+    from firmware_py.mavlink.endpoint import MavlinkEndpoint
     from firmware_py.udp_link import memory_link_pair
     from tests.helpers.mavlink_bench import feed_sensors, paper_flight_software
     from tools.cli.gcs_cmd import run_mission

@@ -23,7 +23,7 @@ import cantools
 import numpy as np
 import pytest
 
-from firmware_py.mission import load_mission
+from firmware_py.core.mission import load_mission
 from hil.harness import Harness, RunConfig
 from hil.slcan_device import SlcanDevice, open_pty
 from hil.standin_node import InProcessStandin, StandinBuoyancyNode

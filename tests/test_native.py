@@ -18,7 +18,7 @@ from duv_native import build as native_build
 ROOT = Path(__file__).resolve().parents[1]
 
 _PROBE = (
-    "import json, duv_native, firmware_py.flight as f, sim.plant as p; "
+    "import json, duv_native, firmware_py.core.flight as f, sim.plant as p; "
     "print(json.dumps({'active': duv_native.STATUS.active, 'reason': duv_native.STATUS.reason, "
     "'flight': f.__file__, 'plant': p.__file__}))"
 )
@@ -40,14 +40,14 @@ def _probe(**env: str) -> dict[str, object]:
 
 
 def _fake_build(tmp_path: Path, *, stale: bool) -> Path:
-    """A build directory whose manifest lists firmware_py.flight with its true digest or a wrong one."""
+    """A build directory whose manifest lists firmware_py.core.flight with its true digest or a wrong one."""
     src = ROOT / "firmware_py" / "flight.py"
     digest = "0" * 64 if stale else duv_native.source_digest(src)
     manifest = {
         "format": duv_native.MANIFEST_FORMAT,
         "cache_tag": sys.implementation.cache_tag,
         "suffix": EXTENSION_SUFFIXES[0],
-        "modules": {"firmware_py.flight": {"source": str(src), "sha256": digest, "file": "x.so"}},
+        "modules": {"firmware_py.core.flight": {"source": str(src), "sha256": digest, "file": "x.so"}},
         "shared": {},
     }
     (tmp_path / duv_native.MANIFEST_NAME).write_text(json.dumps(manifest))

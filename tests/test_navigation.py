@@ -11,18 +11,18 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from firmware_py.control.types import NavState, Setpoint
-from firmware_py.events import EventId, EventRing
-from firmware_py.events_text import event_text
-from firmware_py.mission import parse_mission
-from firmware_py.navigation import (
+from firmware_py.core.events import EventId, EventRing
+from firmware_py.core.mission import parse_mission
+from firmware_py.core.navigation import (
     NAV_MB_MAX_KG,
     Navigator,
     glide_speed_max,
     mean_horizontal_speed,
     progress_toward,
 )
-from firmware_py.params import MisParams, ParamStore
-from firmware_py.sequencer import FLAG_RECOVERING, Sequencer
+from firmware_py.core.params import MisParams, ParamStore
+from firmware_py.core.sequencer import FLAG_RECOVERING, Sequencer
+from firmware_py.events_text import event_text
 from protocol.enums import DuvMode
 from userinput.errors import ConfigError
 
@@ -241,7 +241,7 @@ def test_navigation_allocates_nothing_per_tick() -> None:
 
 
 def test_the_waypoint_heading_ramps_at_the_turn_rate_with_its_rate_as_feed_forward() -> None:
-    from firmware_py.sequencer import NAV_TURN_RATE_RAD_S
+    from firmware_py.core.sequencer import NAV_TURN_RATE_RAD_S
 
     seq = _seq({"waypoint": WP})
     ring = EventRing(8)

@@ -16,8 +16,8 @@ from pathlib import Path
 
 import pytest
 
-from firmware_py.mavlink_endpoint import MavlinkEndpoint
-from firmware_py.mission import load_mission, mission_to_items, tidy_float32
+from firmware_py.core.mission import load_mission, mission_to_items, tidy_float32
+from firmware_py.mavlink.endpoint import MavlinkEndpoint
 from firmware_py.udp_link import open_udp_link
 from tests.helpers.mavlink_bench import feed_sensors, paper_flight_software
 from tools.mission_convert import to_plan

@@ -1,4 +1,4 @@
-"""Pre-arm checks (firmware_py/prearm.py): each check fails on its own constructed failure, names it, and
+"""Pre-arm checks (firmware_py/core/prearm.py): each check fails on its own constructed failure, names it, and
 passes on plausible readings.
 
 GIVEN plausible readings of every node (fresh, agreeing, a charged battery) the mask is 0; WHEN one reading
@@ -18,10 +18,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from firmware_py.inputs import SensorInputs
-from firmware_py.mission import load_mission, parse_mission
-from firmware_py.params import FsParams, ParamStore
-from firmware_py.prearm import (
+from firmware_py.core.inputs import SensorInputs
+from firmware_py.core.mission import load_mission, parse_mission
+from firmware_py.core.params import FsParams, ParamStore
+from firmware_py.core.prearm import (
     DEPTH_AGREE_M,
     FRESH_BUOYANCY_S,
     FRESH_CTD_S,

@@ -174,7 +174,7 @@ def test_no_tool_names_our_modes_through_another_autopilots_table(bench: Bench) 
 
 
 def test_operator_ascent_ends_in_surface_and_a_failsafe_in_safe() -> None:
-    from firmware_py.modes import ModeEvent
+    from firmware_py.core.modes import ModeEvent
 
     for how, end in (("operator", DuvMode.SURFACE), ("failsafe", DuvMode.SAFE)):
         b = Bench()

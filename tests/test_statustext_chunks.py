@@ -17,7 +17,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from pymavlink.dialects.v20 import common
 
-from firmware_py.mavlink_endpoint import STATUSTEXT_MAX_CHARS, STATUSTEXT_MAX_CHUNKS
+from firmware_py.mavlink.endpoint import STATUSTEXT_MAX_CHARS, STATUSTEXT_MAX_CHUNKS
 from firmware_py.udp_link import memory_link_pair
 from protocol.enums import Severity
 from tests.helpers.mavlink_bench import Bench

@@ -1,10 +1,11 @@
 """Mission files <-> ground-station plans: QGroundControl's ``.plan`` JSON and the MAVLink waypoint file.
 
 Both formats carry the mission as the MAVLink items the vehicle's mission protocol speaks
-(:func:`firmware_py.mission.mission_to_items`: item 0 the limits, then each leg's DUV item and its modifiers,
+(:func:`firmware_py.core.mission.mission_to_items`: item 0 the limits, then each leg's DUV item and its
+modifiers,
 NAV_WAYPOINT for a glide target); so an exported file can be loaded by QGroundControl, MAVProxy (``wp load``)
 or pymavlink's ``mavwp`` and uploaded as is, and an imported one is validated by the same rules as ``duv
-mission check`` (:func:`firmware_py.mission.mission_from_items`).
+mission check`` (:func:`firmware_py.core.mission.mission_from_items`).
 
 Lossless for what both can say: every leg field round-trips exactly (floats are written as their shortest
 repr, NaN as JSON ``null`` / ``nan``; a waypoint as MAVLink's 1e-7 degrees). What a plan cannot say stays in
@@ -31,7 +32,7 @@ import math
 from pathlib import Path
 from typing import Any
 
-from firmware_py.mission import (
+from firmware_py.core.mission import (
     CMD_NAV_WAYPOINT,
     Mission,
     MissionItem,
@@ -254,7 +255,8 @@ def _toml_value(v: Any) -> str:
 
 
 def to_toml(m: Mission) -> str:
-    """The TOML mission file of ``m`` (:func:`firmware_py.mission.mission_to_dict`; checks are not kept)."""
+    """The TOML mission file of ``m`` (:func:`firmware_py.core.mission.mission_to_dict`; checks are not
+    kept)."""
     doc = mission_to_dict(m)
     out: list[str] = []
     for k, v in doc.items():

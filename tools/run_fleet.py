@@ -2,7 +2,7 @@
 
 Every vehicle runs in its own lockstep :class:`~hil.harness.Harness` (own in-process CAN bus, firmware and
 safety node), ``workers`` of them in parallel processes. Each vehicle's firmware speaks MAVLink as its own
-system id through a :class:`~firmware_py.mavlink_endpoint.MavlinkEndpoint` serviced at every 0.1 s step; what
+system id through a :class:`~firmware_py.mavlink.endpoint.MavlinkEndpoint` serviced at every 0.1 s step; what
 it sends is its downlink, kept as a standard telemetry log (``telemetry_<id>.tlog``: 8-byte big-endian Unix
 microseconds, then the MAVLink frame, as MAVProxy writes them). When the vehicles are done, one
 :class:`FleetGroundStation` reads the downlinks merged in time order, tells the vehicles apart by the frame's
@@ -30,9 +30,9 @@ from typing import Any
 import numpy as np
 
 import protocol.mavlink as pm
+from firmware_py.core.mission import Mission
 from firmware_py.main_loop import GroundLink
-from firmware_py.mavlink_endpoint import MavlinkEndpoint, StreamRates
-from firmware_py.mission import Mission
+from firmware_py.mavlink.endpoint import MavlinkEndpoint, StreamRates
 from hil.fleet import (
     CTD_COLUMNS,
     FleetConfig,
@@ -347,9 +347,9 @@ def check_fleet(path: str) -> tuple[FleetConfig, list[Mission]]:
 
     Each mission passes what ``duv run`` checks (``load_mission_file``: the schema, the checks' signals, the
     ``[plant]``/``[ocean]`` tables) and must fit its limits from that vehicle's launch point
-    (:func:`firmware_py.mission.check_fit`). ConfigError names the fleet file and the vehicle.
+    (:func:`firmware_py.core.mission.check_fit`). ConfigError names the fleet file and the vehicle.
     """
-    from firmware_py.mission import check_fit
+    from firmware_py.core.mission import check_fit
     from tools.run_mission import load_mission_file
 
     cfg = load_fleet(path)

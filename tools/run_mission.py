@@ -21,10 +21,10 @@ from typing import Any
 
 import numpy as np
 
-from firmware_py.flight import FlightSoftware
+from firmware_py.core.flight import FlightSoftware
+from firmware_py.core.mission import CONTROLLER_KINDS, Mission, load_mission
 from firmware_py.main_loop import GroundLink
-from firmware_py.mavlink_endpoint import MavlinkEndpoint
-from firmware_py.mission import CONTROLLER_KINDS, Mission, load_mission
+from firmware_py.mavlink.endpoint import MavlinkEndpoint
 from firmware_py.udp_link import open_udp_link
 from hil.bus import IN_PROCESS, parse_bus_spec
 from hil.check_spec import mission_checks

@@ -1,6 +1,6 @@
 """The vehicle's MAVLink services, one module each (as PX4's ``src/modules/mavlink`` is split).
 
-:class:`firmware_py.mavlink_endpoint.MavlinkEndpoint` assembles them; use that class, not these modules, from
+:class:`firmware_py.mavlink.endpoint.MavlinkEndpoint` assembles them; use that class, not these modules, from
 outside the firmware. The services:
 
 * :mod:`.receiver`: datagrams in, one at a time, within a per-call budget; frames classified and counted;

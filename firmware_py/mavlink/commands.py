@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from typing import Any, Final
 
 import protocol.mavlink as pm
-from firmware_py.mission import MAX_ITEMS
+from firmware_py.core.mission import MAX_ITEMS
 from protocol.enums import DuvMode
 
 _mod = pm.mavlink_module()

@@ -13,7 +13,7 @@ read and parsed for indexing. Pending requests are bounded: LIST requests coales
 
 Two kinds of source:
 
-* a :class:`~firmware_py.onboard_log.LogView` (the flight executable): the writer's index answers LIST at
+* a :class:`~firmware_py.core.onboard_log.LogView` (the flight executable): the writer's index answers LIST at
   once; data is read with ``pread`` in slices. If a write failed (the index may have missed bytes) the
   service re-indexes the file itself, in slices, as for the second kind.
 * any ``Callable[[], bytes]`` returning the log so far (the harness, tests): called once per pending LIST, and
@@ -26,8 +26,8 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any, Final
 
+from firmware_py.core.onboard_log import RECORD_MAX_BYTES, LogIndex, LogView
 from firmware_py.mavlink.counters import EndpointCounters
-from firmware_py.onboard_log import RECORD_MAX_BYTES, LogIndex, LogView
 
 # LOG_CHUNK_BYTES (LOG_DATA's payload) and SCIENCE_LOG_ID are the wire's, shared with the ground station's
 # downloader (protocol/mavlink/log_transfer.py); re-exported for the vehicle's modules.

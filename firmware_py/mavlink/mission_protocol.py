@@ -12,8 +12,9 @@ The ground side speaks the standard microservice (mavlink.io, "Mission Protocol"
   20-item plan, so more) -> MISSION_ACK. Items land in preallocated arrays of :data:`MAX_ITEMS`; an item of
   the wrong seq is answered by re-requesting the expected one; a repeated last item gets the ACK again (the
   ground lost it). A MISSION_COUNT during an upload restarts it.
-* **Validation and staging** (firmware_py/mission.py): the complete items are turned into the TOML document
-  they say and run through :func:`~firmware_py.mission.parse_mission`, the one validator ``duv mission
+* **Validation and staging** (firmware_py/core/mission.py): the complete items are turned into the TOML
+document
+  they say and run through :func:`~firmware_py.core.mission.parse_mission`, the one validator ``duv mission
   check`` runs. A refused plan is MISSION_ACK with the MAV_MISSION_RESULT and a STATUSTEXT naming the rule;
   an accepted one goes to :meth:`FlightSoftware.stage_mission`: at once when disarmed, else at the next
   surfacing. A partial, timed-out or refused upload never touches what flies.
@@ -23,7 +24,7 @@ The ground side speaks the standard microservice (mavlink.io, "Mission Protocol"
   stays). **MISSION_ITEM_REACHED**: the leg item's seq when its leg is done.
 * **Fence** (MAV_MISSION_TYPE_FENCE): polygon inclusion/exclusion vertices and circle items are stored,
   checked for form (a polygon's vertex count, a positive radius), served back, and enforced by the flight
-  core (:class:`~firmware_py.failsafes.Geofence`, the mission's ``[limits] fence_action``); RALLY is
+  core (:class:`~firmware_py.core.failsafes.Geofence`, the mission's ``[limits] fence_action``); RALLY is
   UNSUPPORTED.
 
 MISSION_CURRENT keeps its contract (``seq`` = the leg index, ``total`` = the legs; docs/firmware_mavlink.md);
@@ -41,9 +42,9 @@ from collections.abc import Callable
 from typing import Any, Final
 
 import protocol.mavlink as pm
-from firmware_py.failsafes import FENCE_CIRCLE_IN, FENCE_CIRCLE_OUT, FENCE_POLY_IN, FENCE_POLY_OUT
-from firmware_py.flight import FlightSoftware
-from firmware_py.mission import (
+from firmware_py.core.failsafes import FENCE_CIRCLE_IN, FENCE_CIRCLE_OUT, FENCE_POLY_IN, FENCE_POLY_OUT
+from firmware_py.core.flight import FlightSoftware
+from firmware_py.core.mission import (
     MAX_ITEMS,
     MissionItem,
     leg_item_seqs,

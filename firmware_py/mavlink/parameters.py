@@ -16,9 +16,9 @@ from typing import Any, Final
 import numpy as np
 
 import protocol.mavlink as pm
-from firmware_py.flight import FlightSoftware
+from firmware_py.core.flight import FlightSoftware
+from firmware_py.core.results import CommandResult
 from firmware_py.mavlink.counters import EndpointCounters
-from firmware_py.results import CommandResult
 from protocol.enums import Severity
 
 _mod = pm.mavlink_module()

@@ -5,7 +5,7 @@ Link discipline (what an attacker on the radio or a faulty modem must not be abl
 * **Datagram boundaries**: a datagram carries whole frames. When one ends inside a frame the partial frame is
   dropped with it (``rx_truncated``) and the parser starts clean, so a 3-byte datagram that begins a frame
   cannot swallow the next datagrams' valid commands.
-* **Budget**: one :meth:`Receiver.begin` .. :meth:`Receiver.feed` cycle (one service call) parses at most
+* **Budget**: one :meth:`MavlinkReceiver.begin` .. :meth:`MavlinkReceiver.feed` cycle (one service call) parses at most
   :data:`RX_BUDGET_BYTES` bytes and :data:`RX_BUDGET_FRAMES` frames; datagrams past it, and any longer than
   :data:`RX_MAX_DATAGRAM_BYTES`, are dropped unparsed and counted: a flood costs a bounded time per call.
 * **Unknown ids**: pymavlink returns a frame of an id the dialect lacks before any CRC or signature check (it
@@ -38,7 +38,7 @@ _UNKNOWN: Final[type] = _mod.MAVLink_unknown
 _HEADER_EMPTY_EXPECTED: Final[int] = int(_mod.HEADER_LEN_V1) + 2
 
 
-class Receiver:
+class MavlinkReceiver:
     """Parses datagrams with ``mav`` (a robust-parsing pymavlink codec) and counts into ``counters``.
 
     ``own_system_id``: frames from this source system are refused (``rx_own_sysid``); -1: none.

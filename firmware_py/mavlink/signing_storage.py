@@ -164,7 +164,7 @@ SAVE_PERIOD_S: Final[float] = 10.0
 class SigningPersistence:
     """A pymavlink codec's signing timestamps restored from ``store`` now and saved as they change.
 
-    The ground station's form of what :class:`~firmware_py.mavlink_endpoint.MavlinkEndpoint` does: its own
+    The ground station's form of what :class:`~firmware_py.mavlink.endpoint.MavlinkEndpoint` does: its own
     timestamp (so its next frames are newer than any the vehicle accepted, even if its clock stepped back)
     and the vehicle's streams (so recorded vehicle frames replayed to a restarted station are refused).
     ``clock`` gives seconds (any origin) for the save period. ``advance``: called with the restored own

@@ -7,7 +7,7 @@ A ground station that knows no DUV table learns our mode names from the vehicle 
   all, as the spec defines). ``standard_mode`` is NON_STANDARD for every mode: the vehicle does not accept
   ``MAV_CMD_DO_SET_STANDARD_MODE``, so claiming e.g. SAFE_RECOVERY would invite a command it refuses.
   ``properties``: NOT_USER_SELECTABLE for a mode no operator request can enter (derived from the mode table,
-  :data:`~firmware_py.modes.TRANSITIONS`: only SET_MODE rows and ABORT count), ADVANCED for ABORT (it
+  :data:`~firmware_py.core.modes.TRANSITIONS`: only SET_MODE rows and ABORT count), ADVANCED for ABORT (it
   releases the drop weight: irreversible).
 * CURRENT_MODE on every mode change and every :data:`CURRENT_MODE_PERIOD_S` (the spec's nominal 0.5 Hz);
   ``intended_custom_mode`` is the mode the operator last asked for and the vehicle accepted (0, the spec's
@@ -24,8 +24,8 @@ from __future__ import annotations
 from typing import Any, Final
 
 import protocol.mavlink as pm
-from firmware_py.flight import FlightSoftware
-from firmware_py.modes import TRANSITIONS, ModeEvent
+from firmware_py.core.flight import FlightSoftware
+from firmware_py.core.modes import TRANSITIONS, ModeEvent
 from protocol.enums import DuvMode
 
 _mod = pm.mavlink_module()

@@ -1,6 +1,6 @@
 """How each telemetry message is filled from the flight software core (the streams' encoders).
 
-:class:`Telemetry` sends one stream's message on demand (:meth:`Telemetry.send_stream`), the periodic ones
+:class:`TelemetrySender` sends one stream's message on demand (:meth:`TelemetrySender.send_stream`), the periodic ones
 that :class:`~firmware_py.mavlink.streams.StreamSchedule` says are due, DUV_CTD_SAMPLE for each new CTD sample
 and the on-change messages (DUV_MODE_DETAIL on a mode change, MISSION_CURRENT on a leg or mission change).
 Field choices are docs/firmware_mavlink.md's. NaN and out-of-range core values are clamped or sent as the
@@ -16,11 +16,11 @@ import math
 from typing import Any, Final
 
 import protocol.mavlink as pm
-from firmware_py.flight import FlightSoftware
+from firmware_py.core.flight import FlightSoftware
+from firmware_py.core.mission import Mission, leg_item_seqs, mission_to_items
 from firmware_py.mavlink.counters import EndpointCounters
 from firmware_py.mavlink.fastpack import StreamPacker
 from firmware_py.mavlink.streams import STREAM_OF_MSG, STREAMS, StreamSchedule
-from firmware_py.mission import Mission, leg_item_seqs, mission_to_items
 from protocol.enums import Actuator, DuvMode, Fault
 
 _mod = pm.mavlink_module()
@@ -91,7 +91,7 @@ def _clamp_int(x: float, lo: int, hi: int) -> int:
     return lo if x < lo else (hi if x > hi else round(x))
 
 
-class Telemetry:
+class TelemetrySender:
     """The vehicle's outgoing telemetry over one pymavlink codec (``mav``, which writes to the link)."""
 
     def __init__(

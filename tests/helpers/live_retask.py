@@ -19,7 +19,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import protocol.mavlink as pm
-from firmware_py.mission import load_mission, mission_id_of, mission_to_items
+from firmware_py.core.mission import load_mission, mission_id_of, mission_to_items
 from hil.harness import Harness, RunConfig
 from protocol.enums import DuvMode
 from tools.gcs.mission_client import MissionTransfer

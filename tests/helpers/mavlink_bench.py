@@ -12,9 +12,9 @@ from pathlib import Path
 from typing import Any
 
 import protocol.mavlink as pm
-from firmware_py.flight import FlightSoftware, build_flight_software
-from firmware_py.mavlink_endpoint import MavlinkEndpoint, StreamRates
-from firmware_py.mission import load_mission
+from firmware_py.core.flight import FlightSoftware, build_flight_software
+from firmware_py.core.mission import load_mission
+from firmware_py.mavlink.endpoint import MavlinkEndpoint, StreamRates
 from firmware_py.udp_link import Link, MemoryLink, memory_link_pair
 from protocol.enums import DuvMode
 from protocol.mavlink.signing import LinkId, SigningClock, configure_signing, refresh_timestamp

@@ -5,8 +5,8 @@ from __future__ import annotations
 import io
 import math
 
-from firmware_py.events import EventRing
-from firmware_py.onboard_log import OnboardLog
+from firmware_py.core.events import EventRing
+from firmware_py.core.onboard_log import OnboardLog
 
 
 def onboard_log_bytes(n_samples: int) -> bytes:

@@ -17,8 +17,8 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
-from firmware_py.mavlink_endpoint import MavlinkEndpoint
-from firmware_py.mission import load_mission, mission_id_of, mission_to_items
+from firmware_py.core.mission import load_mission, mission_id_of, mission_to_items
+from firmware_py.mavlink.endpoint import MavlinkEndpoint
 from firmware_py.udp_link import memory_link_pair
 from protocol.enums import DuvMode
 from tests.helpers.mavlink_bench import Ground, feed_sensors, paper_flight_software

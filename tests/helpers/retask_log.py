@@ -19,7 +19,7 @@ from typing import Any
 from pymavlink import mavutil
 
 import protocol.mavlink as pm
-from firmware_py.mission import GlideLeg, load_mission, mission_id_of, mission_to_items
+from firmware_py.core.mission import GlideLeg, load_mission, mission_id_of, mission_to_items
 from protocol.enums import DuvMode
 from tools.gcs.mission_client import MissionTransfer
 

@@ -12,9 +12,9 @@ import math
 from pathlib import Path
 
 from firmware_py.control.types import ActuatorRates, NavState, Setpoint
-from firmware_py.flight import FlightSoftware
-from firmware_py.mission import Mission
-from firmware_py.params import ParamStore
+from firmware_py.core.flight import FlightSoftware
+from firmware_py.core.mission import Mission
+from firmware_py.core.params import ParamStore
 
 PA_PER_DBAR_RHO_G = 1.0 / 1.0197  # ~1 dbar per 1.02 m: inverse used only to make plausible pressures
 PAPER_MISSION = Path(__file__).resolve().parents[2] / "missions" / "paper_dual_mode.toml"

@@ -310,7 +310,7 @@ class _Arming:
 
 def run_mixed(mission_path: str, how: str, check_s: float, arm_at_s: float, out: Path) -> dict[str, Any]:
     """Firmware, safety and stand-in buoyancy node as processes on their adapters; the plant here."""
-    from firmware_py.mission import load_mission
+    from firmware_py.core.mission import load_mission
     from hil.harness import Harness, RunConfig
     from protocol.enums import DuvMode
 

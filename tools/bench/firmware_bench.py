@@ -15,8 +15,8 @@ from pathlib import Path
 
 from firmware_py.can_node import FirmwareCanNode
 from firmware_py.control.types import ActuatorRates, NavState, Setpoint
-from firmware_py.flight import FlightSoftware
-from firmware_py.mission import load_mission
+from firmware_py.core.flight import FlightSoftware
+from firmware_py.core.mission import load_mission
 from tools.bench.timing import alloc_blocks, median_us
 
 MISSION = Path(__file__).resolve().parents[2] / "missions" / "paper_dual_mode.toml"

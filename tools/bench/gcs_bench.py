@@ -16,9 +16,9 @@ import time
 
 import rerun as rr
 
-from firmware_py.flight import build_flight_software
-from firmware_py.mavlink_endpoint import MavlinkEndpoint
-from firmware_py.mission import load_mission
+from firmware_py.core.flight import build_flight_software
+from firmware_py.core.mission import load_mission
+from firmware_py.mavlink.endpoint import MavlinkEndpoint
 from firmware_py.udp_link import memory_link_pair
 from tools.gcs.recorder import RerunRecorder
 from tools.gcs.station import GroundStation

@@ -9,7 +9,8 @@ move any of them. telemetry.rrd is left out: its bytes differ between two runs o
 stamps its own wall-clock times into the file; tools.gcs.rrd_read.recording_content compares what it holds).
 
 The firmware's scheduler times each tick; in lockstep its timer is an execution-time model
-(``firmware_py.scheduler.modelled_exec_clock``), never the wall clock, so a process descheduled on a loaded
+(``firmware_py.core.scheduler.modelled_exec_clock``), never the wall clock, so a process descheduled on a
+loaded
 machine cannot log a SCHED_OVERRUN event into summary.json and onboard.log that a quiet machine does not.
 """
 

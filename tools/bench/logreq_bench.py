@@ -44,8 +44,8 @@ import time
 from pathlib import Path
 from typing import Any
 
-from firmware_py.events import EventRing
-from firmware_py.onboard_log import OnboardLog
+from firmware_py.core.events import EventRing
+from firmware_py.core.onboard_log import OnboardLog
 from firmware_py.udp_link import open_udp_link
 from tools.gcs.station import GroundStation
 

@@ -5,7 +5,7 @@ frames encoded and handed to the CAN node, the core's tick (``run_tick``), the a
 the MAVLink endpoint serviced (a ground station asking for the parameter list every 5 s and sending a
 heartbeat a second), then the idle slot. ``realtime_worst_late_us`` is the worst lateness of a tick's *end*
 against its slot (start lateness + execution), ``realtime_gc_in_tick`` the collections that ran inside a
-tick; ``_gc`` names are with :class:`firmware_py.realtime.GcDiscipline`, ``_nogc`` without (CPython's
+tick; ``_gc`` names are with :class:`firmware_py.gc_discipline.GcDiscipline`, ``_nogc`` without (CPython's
 automatic collector). ``--quick``: 5 s each; else 60 s each (docs/security.md has a 10-minute run).
 
 ``tick_alloc_*``: the same tick without the clock (frames decoded and encoded, no toy vehicle): net
@@ -24,10 +24,10 @@ from typing import Any
 
 import protocol.mavlink as pm
 from firmware_py.can_node import FirmwareCanNode
-from firmware_py.flight import build_flight_software
-from firmware_py.mavlink_endpoint import MavlinkEndpoint
-from firmware_py.mission import load_mission
-from firmware_py.realtime import GcDiscipline
+from firmware_py.core.flight import build_flight_software
+from firmware_py.core.mission import load_mission
+from firmware_py.gc_discipline import GcDiscipline
+from firmware_py.mavlink.endpoint import MavlinkEndpoint
 from firmware_py.udp_link import memory_link_pair
 from protocol.can.tx import TxFrame
 from tools.fuzz.paths import MISSION

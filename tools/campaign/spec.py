@@ -32,7 +32,7 @@ from typing import Any
 
 import numpy as np
 
-from firmware_py.mission import CONTROLLER_KINDS
+from firmware_py.core.mission import CONTROLLER_KINDS
 from sim.variation import from_overrides
 from userinput.errors import ConfigError
 from userinput.keys import unknown_key

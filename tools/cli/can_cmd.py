@@ -153,7 +153,7 @@ def run_check(args: argparse.Namespace) -> int:
 
     seconds = can_check.finite_seconds(args.seconds)
     if args.mission is not None:
-        from firmware_py.mission import load_mission
+        from firmware_py.core.mission import load_mission
 
         load_mission(args.mission)  # bad file: ConfigError, exit 2
     need = can_check.parse_need(args.need) if args.need is not None else can_check.needed_nodes()

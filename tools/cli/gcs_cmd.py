@@ -247,7 +247,7 @@ def run_cmd(args: argparse.Namespace, client: Any) -> int:
 
 def run_mission(args: argparse.Namespace, client: Any = None) -> int:
     """``duv gcs mission upload FILE | download FILE``: 0 when the vehicle ACKs ACCEPTED, else 1."""
-    from firmware_py.mission import mission_from_items, mission_to_items
+    from firmware_py.core.mission import mission_from_items, mission_to_items
     from tools.gcs.client import GcsTimeoutError
     from tools.gcs.mission_client import run_transfer
     from tools.mission_convert import load_plan_file, to_plan, to_toml, to_waypoints

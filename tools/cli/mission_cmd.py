@@ -4,7 +4,7 @@ Every file given is checked (one does not hide the next): a valid file prints it
 ``--quiet``), a bad one its one-line error on stderr, and the exit code is 2 when any was bad, else 0.
 A fleet file (``[[vehicle]]``, tools/run_fleet.py) checks each vehicle's mission from its launch point; a
 scenario its mission and checks; a campaign its base and every scenario it names. Each mission must also fit
-its own limits (:func:`firmware_py.mission.check_fit`, docs/missions.md "Does it fit?").
+its own limits (:func:`firmware_py.core.mission.check_fit`, docs/missions.md "Does it fit?").
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from firmware_py.mission import Mission, check_fit
+from firmware_py.core.mission import Mission, check_fit
 from userinput.errors import ConfigError
 from userinput.toml_file import read_toml
 

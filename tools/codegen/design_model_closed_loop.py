@@ -46,7 +46,7 @@ def trim(model: ControlModel, theta_rad: float, u_mps: float) -> list[float]:
 
 
 @dataclass
-class Trace:
+class ClosedLoopHistory:
     """Sampled closed-loop history (one row per controller step)."""
 
     t_s: list[float] = field(default_factory=list)
@@ -122,11 +122,11 @@ def run_closed_loop(
     duration_s: float,
     dt_ctrl_s: float = 0.1,
     lyapunov: Callable[[], float] | None = None,
-) -> Trace:
+) -> ClosedLoopHistory:
     """Run ``controller`` (reset at the start: bumpless) against the simplified plant; return the trace."""
     sp = Setpoint()
     rates = ActuatorRates()
-    trace = Trace()
+    trace = ClosedLoopHistory()
     controller.reset(sim.fill_nav())  # type: ignore[attr-defined]
     steps = round(duration_s / dt_ctrl_s)
     for _ in range(steps):

@@ -17,9 +17,9 @@ import math
 import random
 
 from firmware_py.can_node import FirmwareCanNode
-from firmware_py.flight import FlightSoftware, build_flight_software
-from firmware_py.inputs import SENSOR_INPUT_FIELDS
-from firmware_py.mission import load_mission
+from firmware_py.core.flight import FlightSoftware, build_flight_software
+from firmware_py.core.inputs import SENSOR_INPUT_FIELDS
+from firmware_py.core.mission import load_mission
 from firmware_py.safety import SafetyNode
 from protocol.can import CODECS, Status
 from protocol.can.crc import frame_crc

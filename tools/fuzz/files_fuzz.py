@@ -22,10 +22,10 @@ import tempfile
 from collections.abc import Callable
 from pathlib import Path
 
-from firmware_py.events import EventRing
+from firmware_py.core.events import EventRing
+from firmware_py.core.onboard_log import OnboardLog, last_progress, read_records
+from firmware_py.core.params import ParamStore, all_defs
 from firmware_py.mavlink.signing_storage import SigningStore
-from firmware_py.onboard_log import OnboardLog, last_progress, read_records
-from firmware_py.params import ParamStore, all_defs
 from hil.scenario import load_scenario
 from protocol.enums import DuvMode
 from protocol.mavlink.signing import format_key, load_key

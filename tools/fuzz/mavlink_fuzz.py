@@ -1,6 +1,6 @@
 """MAVLink fuzz target: datagrams into the vehicle's real endpoint, on an unsigned or a signed link.
 
-Per case one datagram reaches :meth:`~firmware_py.mavlink_endpoint.MavlinkEndpoint.service` (the flight
+Per case one datagram reaches :meth:`~firmware_py.mavlink.endpoint.MavlinkEndpoint.service` (the flight
 software core ticking at 10 Hz beside it): random bytes; a fresh, valid (and on a signed link validly
 signed) message of an accepted kind with random field values (NaN, inf, huge, negative; random parameter
 names, log offsets, message ids); such a frame with bytes flipped; a prefix of one; two glued together.
@@ -18,10 +18,10 @@ from datetime import UTC, datetime
 from typing import Any
 
 import protocol.mavlink as pm
-from firmware_py.flight import FlightSoftware, build_flight_software
+from firmware_py.core.flight import FlightSoftware, build_flight_software
+from firmware_py.core.mission import load_mission
+from firmware_py.mavlink.endpoint import MavlinkEndpoint
 from firmware_py.mavlink.streams import STREAMS
-from firmware_py.mavlink_endpoint import MavlinkEndpoint
-from firmware_py.mission import load_mission
 from firmware_py.udp_link import memory_link_pair
 from protocol.enums import DuvMode
 from protocol.mavlink.signing import LinkId, SigningClock, configure_signing, refresh_timestamp

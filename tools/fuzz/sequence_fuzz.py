@@ -63,13 +63,13 @@ from hypothesis.stateful import RuleBasedStateMachine, initialize, rule, run_sta
 import protocol.mavlink as pm
 from firmware_py import main_loop
 from firmware_py.can_node import FirmwareCanNode
-from firmware_py.events import EventRing
-from firmware_py.flight import FlightSoftware, build_flight_software
-from firmware_py.mission import Mission, load_mission
-from firmware_py.onboard_log import OnboardLog
-from firmware_py.params import ParamStore
+from firmware_py.core.events import EventRing
+from firmware_py.core.flight import FlightSoftware, build_flight_software
+from firmware_py.core.mission import Mission, load_mission
+from firmware_py.core.onboard_log import OnboardLog
+from firmware_py.core.params import ParamStore
+from firmware_py.core.scheduler import modelled_exec_clock
 from firmware_py.safety import STATE_MONITORING, SafetyNode
-from firmware_py.scheduler import modelled_exec_clock
 from protocol.can import CODECS
 from protocol.can.tx import TxFrame
 from protocol.enums import DuvMode

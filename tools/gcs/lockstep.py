@@ -1,6 +1,6 @@
 """The ground station inside the lockstep harness: the vehicle's MAVLink endpoint and a GCS on a MemoryLink.
 
-``duv run`` records telemetry.rrd through this: a :class:`~firmware_py.mavlink_endpoint.MavlinkEndpoint` on
+``duv run`` records telemetry.rrd through this: a :class:`~firmware_py.mavlink.endpoint.MavlinkEndpoint` on
 the in-process firmware, serviced at every 0.1 s lockstep step with the simulated time, and a
 :class:`~tools.gcs.station.GroundStation` on the other end logging into the recording. Everything runs in
 simulated time on an in-memory link, so two runs with one seed record the same messages.
@@ -21,8 +21,8 @@ from typing import TYPE_CHECKING, Any, Final
 
 import rerun as rr
 
-from firmware_py.flight import FlightSoftware
-from firmware_py.mavlink_endpoint import MavlinkEndpoint
+from firmware_py.core.flight import FlightSoftware
+from firmware_py.mavlink.endpoint import MavlinkEndpoint
 from firmware_py.udp_link import Link, memory_link_pair
 from tools.gcs.linkmodel import LINK_MODELS, SurfaceLink, SurfaceLinkConfig, surface_link_pair
 from tools.gcs.recorder import RerunRecorder

@@ -18,8 +18,8 @@ from collections.abc import Callable
 from typing import Any
 
 import protocol.mavlink as pm
-from firmware_py.mission import MissionItem
-from firmware_py.mission import tidy_float32 as _t
+from firmware_py.core.mission import MissionItem
+from firmware_py.core.mission import tidy_float32 as _t
 
 _mod = pm.mavlink_module()
 TYPE_MISSION = int(_mod.MAV_MISSION_TYPE_MISSION)

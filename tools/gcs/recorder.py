@@ -394,7 +394,8 @@ def local_en_m(lat_deg: float, lon_deg: float, lat0_deg: float, lon0_deg: float)
 
 
 def mission_waypoints(mission: object) -> list[tuple[float, float]]:
-    """(lat, lon) [deg] of every waypoint leg of a :class:`firmware_py.mission.Mission`, in flying order."""
+    """(lat, lon) [deg] of every waypoint leg of a :class:`firmware_py.core.mission.Mission`, in flying
+    order."""
     out: list[tuple[float, float]] = []
     for leg in getattr(mission, "legs", ()):
         heading = getattr(leg, "heading", None)

@@ -130,11 +130,25 @@ class EventRing:
             self.dropped += 1
         self.total += 1
 
+    def first_since(self, cursor: int) -> int:
+        """The sequence number (0 = the first event ever pushed) of the oldest event after ``cursor`` (a
+        previous :attr:`total`) still in the ring; events ``first_since(cursor) .. total - 1`` are
+        readable."""
+        oldest = self.total - self.count
+        return cursor if cursor > oldest else oldest
+
+    def slot(self, n: int) -> int:
+        """The ring index holding event number ``n`` (``first_since(c) <= n < total``)."""
+        return (self.head - (self.total - n)) % self.capacity
+
     def since(self, cursor: int) -> list[tuple[float, int, float, float]]:
-        """Events pushed after ``cursor`` (a previous :attr:`total`) still in the ring, oldest first."""
-        first = max(cursor, self.total - self.count)
+        """Events pushed after ``cursor`` (a previous :attr:`total`) still in the ring, oldest first.
+
+        Builds a list (host side and the MAVLink shell); the core's 1 Hz drain into the onboard log reads
+        the same sequence through :meth:`first_since` and :meth:`slot` without allocating
+        (:mod:`firmware_py.core.event_drain`)."""
         out = []
-        for n in range(first, self.total):
-            i = (self.head - (self.total - n)) % self.capacity
+        for n in range(self.first_since(cursor), self.total):
+            i = self.slot(n)
             out.append((self.t_s[i], int(self.event_id[i]), self.a0[i], self.a1[i]))
         return out

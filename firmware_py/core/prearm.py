@@ -31,11 +31,11 @@ from __future__ import annotations
 import math
 from array import array
 
-from firmware_py.estimator import depth_from_pressure_m
-from firmware_py.failsafes import FAILSAFES, FailsafeAction
-from firmware_py.inputs import SensorInputs
-from firmware_py.mission import ArgoLeg, GlideLeg, Mission
-from firmware_py.params import FsParams
+from firmware_py.core.estimator import depth_from_pressure_m
+from firmware_py.core.failsafes import FAILSAFES, FailsafeAction
+from firmware_py.core.inputs import SensorInputs
+from firmware_py.core.mission import ArgoLeg, GlideLeg, Mission
+from firmware_py.core.params import FsParams
 from protocol.can import CODECS
 from protocol.can.health import TIMEOUT_PERIODS
 from protocol.enums import Fault

@@ -9,7 +9,8 @@ follow a desired course chi through a current c at horizontal speed V through wa
     psi = chi - asin(c_perp / V),   c_perp = -c_n sin(chi) + c_e cos(chi)  (the current across the course).
 
 Two plausibility bounds keep one bad fix from steering the vehicle (docs/security.md, "Navigation"):
-the estimator (firmware_py/estimator.py) refuses a fix whose jump from dead reckoning the water cannot explain
+the estimator (firmware_py/core/estimator.py) refuses a fix whose jump from dead reckoning the water cannot
+explain
 (:func:`max_fix_jump_m`), and this class refuses an estimate faster than any ocean current it could fly in
 (:data:`MAX_PLAUSIBLE_CURRENT_MPS`): the previous estimate is kept and the refusal counted (:attr:`refused`).
 

@@ -33,7 +33,7 @@ from dataclasses import dataclass
 from enum import IntEnum
 from typing import IO
 
-from firmware_py.events import EventId, EventRing
+from firmware_py.core.events import EventId, EventRing
 from protocol.enums import DuvMode
 
 MAGIC = 0x56D5  # bytes D5 56 on disk

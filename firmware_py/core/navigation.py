@@ -14,7 +14,7 @@ horizontal speed over a half-yo is, with the swap counted at half speed (:data:`
 
 so a faster glide needs more ballast and spends longer swapping it: the polar has an optimum inside the
 mission's limits, not at their corner. Through a current c (north, east) toward a goal along course chi the
-vehicle crabs (firmware_py/current_estimate.py) and makes good, toward the goal,
+vehicle crabs (firmware_py/core/current_estimate.py) and makes good, toward the goal,
 
     progress = V_h cos(crab) + c_along,   sin(crab) = clip(c_perp / V_h, +-MAX_CRAB_SIN)
 
@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import math
 
-from firmware_py.current_estimate import MAX_CRAB_SIN
+from firmware_py.core.current_estimate import MAX_CRAB_SIN
 
 #: The net buoyancy [kg] the navigator lets a glide use: two thirds of the 1.5 kg engine, leaving the rest for
 #: the trim error the glide law learns (a hull +-0.3 kg off) and for braking at the band edges.

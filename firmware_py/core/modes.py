@@ -1,7 +1,7 @@
 """The mode machine, as a table: (mode, event) -> Transition(guard, action, next mode).
 
 Pure: no I/O, no clock. :meth:`ModeMachine.dispatch` looks the pair up; a missing pair or a failing guard is a
-rejected request: it returns a :class:`~firmware_py.results.CommandResult` and pushes a REQUEST_REJECTED
+rejected request: it returns a :class:`~firmware_py.core.results.CommandResult` and pushes a REQUEST_REJECTED
 event, never raises. An accepted transition calls the injected ``on_transition(action, from_mode, to_mode)``
 (the flight software executes the action) and pushes MODE_CHANGED when the mode changes.
 
@@ -25,8 +25,8 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from enum import IntEnum
 
-from firmware_py.events import EventId, EventRing
-from firmware_py.results import CommandResult
+from firmware_py.core.events import EventId, EventRing
+from firmware_py.core.results import CommandResult
 from protocol.enums import DuvMode
 
 M = DuvMode

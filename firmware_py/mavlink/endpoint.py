@@ -1,6 +1,7 @@
 """The vehicle's MAVLink endpoint: streams, commands, parameters, logs and signing over a :class:`Link`.
 
-A thin shell around :class:`~firmware_py.flight.FlightSoftware` (the pure core) that assembles the services of
+A thin shell around :class:`~firmware_py.core.flight.FlightSoftware` (the pure core) that assembles the
+services of
 :mod:`firmware_py.mavlink` (one module each, as PX4's mavlink module is split): the firmware process calls
 :meth:`MavlinkEndpoint.service` (every control tick is fine); it reads what arrived, handles it, and sends
 what is due, all against the time it is given (simulated in lockstep, monotonic on the bench), never its own
@@ -37,9 +38,10 @@ from pathlib import Path
 from typing import Any, Final
 
 import protocol.mavlink as pm
-from firmware_py.events import event_severity
+from firmware_py.core.events import event_severity
+from firmware_py.core.flight import FlightSoftware
+from firmware_py.core.results import CommandResult
 from firmware_py.events_text import event_text
-from firmware_py.flight import FlightSoftware
 from firmware_py.mavlink.commands import ARM_DISARM_FORCE, COMMANDS, command_params, validate
 from firmware_py.mavlink.counters import EndpointCounters
 from firmware_py.mavlink.log_handler import (
@@ -54,7 +56,7 @@ from firmware_py.mavlink.mission_protocol import (
     MissionProtocol,
 )
 from firmware_py.mavlink.parameters import PARAMS_PER_SERVICE, ParameterService
-from firmware_py.mavlink.receiver import RX_BUDGET_BYTES, RX_BUDGET_FRAMES, Receiver
+from firmware_py.mavlink.receiver import RX_BUDGET_BYTES, RX_BUDGET_FRAMES, MavlinkReceiver
 from firmware_py.mavlink.signing_storage import SigningStore, open_signing_store
 from firmware_py.mavlink.standard_modes import N_MODES, StandardModes
 from firmware_py.mavlink.streams import (
@@ -65,8 +67,7 @@ from firmware_py.mavlink.streams import (
     StreamRates,
     StreamSchedule,
 )
-from firmware_py.mavlink.telemetry import ATM_DBAR, INT32_UNKNOWN, UINT16_UNKNOWN, Telemetry
-from firmware_py.results import CommandResult
+from firmware_py.mavlink.telemetry import ATM_DBAR, INT32_UNKNOWN, UINT16_UNKNOWN, TelemetrySender
 from firmware_py.udp_link import Link
 from protocol.enums import DuvMode, Severity
 from protocol.mavlink.signing import (
@@ -245,8 +246,8 @@ class MavlinkEndpoint:
         confirm = getattr(link, "confirm_sender", None)
         self._confirm_sender: Callable[[], None] | None = confirm if callable(confirm) else None
         self.streams = StreamSchedule(self.rates)
-        self.receiver = Receiver(self._mav, self.counters, system_id)
-        self.telemetry = Telemetry(fw, self._mav, self.counters, self.streams, t_boot_s)
+        self.receiver = MavlinkReceiver(self._mav, self.counters, system_id)
+        self.telemetry = TelemetrySender(fw, self._mav, self.counters, self.streams, t_boot_s)
         self.parameters = ParameterService(fw, self._mav, self.counters, self.statustext)
         self.logs = LogService(self._mav, self.counters, log_source)
         self.missions = MissionProtocol(fw, self._mav, self.statustext, t_boot_s)
@@ -309,7 +310,7 @@ class MavlinkEndpoint:
         return bool(ok)
 
     def _handle(self, t_s: float, msg: Any) -> None:
-        # a live ground station (or another vehicle's relay); our own system id never gets here (Receiver)
+        # a live ground station (or another vehicle's relay); our own system id never gets here (MavlinkReceiver)
         self.fw.inputs.t_ground_link_s = t_s
         kind = msg.get_type()
         if kind == "SET_MODE":  # the legacy message: target_system only, no component

@@ -105,7 +105,8 @@ class GlideLeg:
     #: course); a waypoint leg always steers over ground.
     course: str = "through_water"
     #: A waypoint leg's policy when no glide makes progress: "continue", "hold" (station-keep into the
-    #: current) or "surface" (abandon the mission, surface and wait for orders). firmware_py/navigation.py.
+    #: current) or "surface" (abandon the mission, surface and wait for orders).
+    # firmware_py/core/navigation.py.
     on_unreachable: str = "continue"
     #: The glide the navigator may choose on a waypoint leg: pitch magnitudes from pitch_min_deg to the leg's
     #: pitches, speeds from speed_mps to max_speed_mps (NaN: the leg's own, no choice).
@@ -540,7 +541,7 @@ FRAME_GLOBAL_INT = 5
 MAX_ITEMS = 1 + 4 * MAX_LEGS
 _ON_UNREACHABLE = ("continue", "hold", "surface")
 _ARM_CODES = (None, "auto", "operator")
-_FENCE_ACTIONS = ("surface", "report")  # firmware_py.failsafes.FENCE_ACTIONS, item 0's x
+_FENCE_ACTIONS = ("surface", "report")  # firmware_py.core.failsafes.FENCE_ACTIONS, item 0's x
 
 
 @dataclass(frozen=True)
@@ -906,7 +907,7 @@ def mission_id_of(items: tuple[MissionItem, ...] | list[MissionItem]) -> int:
 # ---- does the mission fit its own limits? (duv mission check, and uploads: the same rule) ----
 
 #: The drag coefficient K_D0 [kg/m] and pump rate [kg/s] of the fit estimate: the defaults of EST_KD0 and
-#: ACT_MB_RATE, the glide polar the navigator plans with (firmware_py/navigation.py).
+#: ACT_MB_RATE, the glide polar the navigator plans with (firmware_py/core/navigation.py).
 FIT_K_D0 = 18.6
 FIT_PUMP_KGPS = 1.5e-3
 #: A waypoint within this distance [m] counts as reached (the navigator's arrival radius).
@@ -923,7 +924,7 @@ def glide_horizontal_speed(leg: GlideLeg) -> float:
     ``speed_mps`` to ``max_speed_mps``. current_crossing's waypoint leg (90 m band): 0.205 m/s (measured in
     flight: 0.18-0.195).
     """
-    from firmware_py.navigation import NAV_MB_MAX_KG, glide_speed_max, mean_horizontal_speed
+    from firmware_py.core.navigation import NAV_MB_MAX_KG, glide_speed_max, mean_horizontal_speed
 
     pitch_hi = min(-leg.pitch_down_deg, leg.pitch_up_deg)
     pitch_lo = pitch_hi if math.isnan(leg.pitch_min_deg) else leg.pitch_min_deg

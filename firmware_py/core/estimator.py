@@ -17,7 +17,8 @@
   EST_VERT_DEG of |pitch| the hull is vertical and u = -dz/dt sin(pitch). When the motion disagrees with the
   nose (sinking nose up), no glide is assumed: u = -dz/dt sin(pitch), w = dz/dt cos(pitch).
 - Position: dead reckoning while submerged (horizontal speed U cos(xi) along the heading, plus the current
-  estimated from the previous dives: firmware_py/current_estimate.py), reset to the GPS fix at the surface;
+  estimated from the previous dives: firmware_py/core/current_estimate.py), reset to the GPS fix at the
+  surface;
   the first fix after a dive refines the current estimate.
 - GPS plausibility (issue 27: one frame heard while submerged was kept and used at the next surfacing; one
   spoofed frame at a surfacing made a 1.5 m/s current). A fix is used only while the surface flag is set,
@@ -40,9 +41,9 @@ import math
 from array import array
 
 from firmware_py.control.types import NavState
-from firmware_py.current_estimate import CurrentEstimate
-from firmware_py.inputs import SensorInputs
-from firmware_py.params import EstParams
+from firmware_py.core.current_estimate import CurrentEstimate
+from firmware_py.core.inputs import SensorInputs
+from firmware_py.core.params import EstParams
 
 EARTH_RADIUS_M = 6371000.0
 TWO_PI = 2.0 * math.pi

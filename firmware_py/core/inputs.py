@@ -2,7 +2,8 @@
 
 The CAN node (:mod:`firmware_py.can_node`) decodes received frames into preallocated buffers, copies
 the fresh values into :class:`SensorInputs` at each tick and encodes :class:`ActuatorTargets` into frames;
-the pure core (:mod:`firmware_py.flight`) only reads the one and writes the other. Both are slotted objects
+the pure core (:mod:`firmware_py.core.flight`) only reads the one and writes the other. Both are slotted
+objects
 of plain floats, allocated once: updating them overwrites fields, allocates nothing.
 
 Receive times ``t_*_s`` are simulated (lockstep) or monotonic (real time) seconds; NaN means "never received",

@@ -15,17 +15,21 @@ SURFACE instead, waiting for commands and a new mission.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 from firmware_py.control.types import NavState, Setpoint
-from firmware_py.current_estimate import crab_heading
-from firmware_py.events import EventId, EventRing
-from firmware_py.mission import ArgoLeg, GlideLeg, Mission, SurfaceLeg
-from firmware_py.modes import ModeEvent
-from firmware_py.navigation import Navigator
-from firmware_py.params import MisParams
+from firmware_py.core.current_estimate import crab_heading
+from firmware_py.core.events import EventId, EventRing
+from firmware_py.core.mission import ArgoLeg, GlideLeg, Mission, SurfaceLeg
+from firmware_py.core.modes import ModeEvent
+from firmware_py.core.navigation import Navigator
+from firmware_py.core.params import MisParams, default_of
 from protocol.enums import DuvMode
 
 M = DuvMode
+AnyLeg = ArgoLeg | GlideLeg | SurfaceLeg | None
+#: One (mode, leg kind) handler of :meth:`Sequencer.update`: (sequencer, t_s, mode, nav, leg).
+Handler = Callable[["Sequencer", float, DuvMode, NavState, AnyLeg], None]
 HALF_PI = 0.5 * math.pi
 GLIDE_MODES = (M.TO_GLIDE, M.GLIDE_DOWN, M.GLIDE_UP)
 ARGO_MODES = (M.ARGO_DESCENT, M.ARGO_PARK, M.ARGO_ASCENT, M.TO_ARGO)
@@ -124,10 +128,10 @@ class Sequencer:
         self.waypoint_psi = math.nan
         #: Braking constant C [m^2/s^3] of the buoyancy engine: the depth rate w it can stop from obeys
         #: w w' = -C (ballast rate over drag slope), so a stop from w takes w^3 / (3 C) metres.
-        self.brake_c = BRAKE_MARGIN * 9.81 * 1.5e-3 / (2.0 * 18.6)
+        self.brake_c = 0.0
         #: Seconds per kg of ballast change (the pump's rate limit), for the inflection look-ahead.
-        self.swap_s_per_kg = 1.0 / 1.5e-3
-        self._k_d0 = 18.6
+        self.swap_s_per_kg = 0.0
+        self._k_d0 = 0.0
         #: Share of the modelled swap depth the hull really covers after an inflection, bottom and top turns:
         #: the model (a quasi-steady glide at the held pitch) over-predicts it (lift carries part of the net
         #: weight, the pitch-over ends the descent before the hull is neutral); learnt at each turn.
@@ -142,7 +146,8 @@ class Sequencer:
         #: noise peaks (~12 m early on a shallow yo).
         self._lead_f = 0.0
         self._lead_t = math.nan
-        #: Waypoint legs: the glide of best progress through the estimated current (firmware_py/navigation.py)
+        #: Waypoint legs: the glide of best progress through the estimated current
+        # (firmware_py/core/navigation.py)
         self.navigator = Navigator()
         #: The glide adopted at the last glide entry or inflection (NaN: the leg's own pitch and speed).
         self.glide_pitch_rad = math.nan
@@ -155,6 +160,9 @@ class Sequencer:
         self.nav_arrived = False  # within NAV_ARRIVAL_M of the waypoint (until out past twice that)
         self.nav_t_s = math.nan  # the last navigate() call
         self.waypoint_psi_rate = 0.0  # the ramp's rate [rad/s] (feed-forward psi_d_dot)
+        # the vehicle's defaults until the flight software configures it: the parameter schema's
+        # (ACT_MB_RATE, EST_KD0), never written a second time here
+        self.configure_vehicle(default_of("ACT_MB_RATE"), default_of("EST_KD0"))
 
     # ---------------------------------------------------------------- state and callbacks
     def elapsed(self, t_s: float) -> float:
@@ -363,7 +371,7 @@ class Sequencer:
         """Per tick, before :meth:`setpoint`: a waypoint leg's heading, glide search, ETA and reachability.
 
         The bearing to the waypoint is the course over ground wanted; the heading crabs into the estimated
-        current to fly it. The glide search (:class:`~firmware_py.navigation.Navigator`) reruns every
+        current to fly it. The glide search (:class:`~firmware_py.core.navigation.Navigator`) reruns every
         :data:`NAV_REPLAN_S` and when the estimate moves; when no glide makes progress the leg's
         ``on_unreachable`` policy applies and NAV_UNREACHABLE is logged (once per change; NAV_REACHABLE when
         a later estimate makes it reachable again).
@@ -474,114 +482,143 @@ class Sequencer:
 
     # ---------------------------------------------------------------- per tick
     def update(self, t_s: float, mode: DuvMode, nav: NavState) -> None:
-        """Propose at most one event (``self.event``/``self.target``; -1 = none)."""
+        """Propose at most one event (``self.event``/``self.target``; -1 = none).
+
+        One handler per (mode, leg kind), looked up in :data:`UPDATE_TABLE`; a mode without a row (BOOT,
+        ABORT, SAFE) proposes nothing. While coming up (``recovering``) the leg-driven modes act as if
+        there were no leg. Before the handler, a submerged leg's time-scheduled end (Eq. 63) wins."""
         self.event = -1
         self.target = -1
         if not self.flags & (FLAG_STARTED | FLAG_RECOVERING) or self.flags & FLAG_DONE:
             return
-        prm = self.prm
-        depth = nav.depth_m
-        tol = prm.MIS_DEPTH_TOL_M
+        row = UPDATE_TABLE.get(mode)
+        if row is None:
+            return
         leg = self.leg()
         recovering = bool(self.flags & FLAG_RECOVERING)
-        if mode is M.SURFACE:
-            finished = bool(self.flags & FLAG_LEG_FINISHED) or not isinstance(leg, SurfaceLeg)
-            if isinstance(leg, SurfaceLeg) and not self.flags & FLAG_LEG_FINISHED:
-                finished = t_s - self.leg_t0_s >= leg.interval_s or self._until_reached(t_s, leg.until_t_s)
-            if not finished:
-                return
-            if recovering or self.leg_index + 1 >= self.n_legs:
-                self._propose(ModeEvent.MISSION_DONE, M.SURFACE if self.flags & FLAG_OPERATOR else M.SAFE)
-            else:
-                self._propose(ModeEvent.LEG_DONE, self.entry_mode(self.leg_index + 1, mode))
-            return
-        if mode not in GLIDE_MODES and mode not in ARGO_MODES:
-            return
-        # time-scheduled end of the leg (Eq. 63), while submerged
         if (
-            leg is not None
+            mode is not M.SURFACE
+            and mode is not M.TO_ARGO
+            and leg is not None
             and not recovering
             and self._until_reached(t_s, leg.until_t_s)
-            and mode is not M.TO_ARGO
         ):
             self._propose(ModeEvent.LEG_DONE, self.entry_mode(self.leg_index + 1, mode))
             return
-        if mode is M.ARGO_ASCENT:
-            if depth < prm.MIS_SURF_M:
-                self._propose(ModeEvent.SURFACED, M.SURFACE)
-            return
-        if mode is M.TO_GLIDE or mode is M.TO_ARGO:
-            if mode is M.TO_GLIDE:
-                # the eccentric mass is under the axis and the pitch is near the glide pitch
-                pitch_err = abs(nav.theta - self._glide_pitch(leg))
-                done = abs(nav.gamma_rad) < prm.MIS_TRANS_TOL and pitch_err < math.radians(
-                    prm.MIS_TR_PITCH_DEG
-                )
+        kind = KIND_NONE if recovering and mode in LEG_DRIVEN_MODES else leg_kind(leg)
+        row[kind](self, t_s, mode, nav, leg)
+
+    # ------------------------------------------------ the handlers of UPDATE_TABLE, (mode, leg kind)
+    def _surface_leg(self, t_s: float, mode: DuvMode, nav: NavState, leg: AnyLeg) -> None:
+        """SURFACE on a surface leg: its interval (or its ``until``) ends it."""
+        if not self.flags & FLAG_LEG_FINISHED:
+            assert isinstance(leg, SurfaceLeg)
+            if not (t_s - self.leg_t0_s >= leg.interval_s or self._until_reached(t_s, leg.until_t_s)):
+                return
+        self._surface_done(t_s, mode, nav, leg)
+
+    def _surface_done(self, t_s: float, mode: DuvMode, nav: NavState, leg: AnyLeg) -> None:
+        """SURFACE with the leg over (any other leg kind reaches the surface finished): next leg or done."""
+        if self.flags & FLAG_RECOVERING or self.leg_index + 1 >= self.n_legs:
+            self._propose(ModeEvent.MISSION_DONE, M.SURFACE if self.flags & FLAG_OPERATOR else M.SAFE)
+        else:
+            self._propose(ModeEvent.LEG_DONE, self.entry_mode(self.leg_index + 1, mode))
+
+    def _ascent(self, t_s: float, mode: DuvMode, nav: NavState, leg: AnyLeg) -> None:
+        """ARGO_ASCENT (any leg, recovering or not): surfaced above MIS_SURF_M."""
+        if nav.depth_m < self.prm.MIS_SURF_M:
+            self._propose(ModeEvent.SURFACED, M.SURFACE)
+
+    def _to_glide(self, t_s: float, mode: DuvMode, nav: NavState, leg: AnyLeg) -> None:
+        """TO_GLIDE: the eccentric mass under the axis and the pitch near the glide pitch (or timed out)."""
+        prm = self.prm
+        pitch_err = abs(nav.theta - self._glide_pitch(leg))
+        done = abs(nav.gamma_rad) < prm.MIS_TRANS_TOL and pitch_err < math.radians(prm.MIS_TR_PITCH_DEG)
+        if done or t_s - self.phase_t0_s > prm.MIS_TRANS_MAX_S:
+            start_up = isinstance(leg, GlideLeg) and leg.start == "up"
+            self._propose(ModeEvent.TRANSITION_DONE, M.GLIDE_UP if start_up else M.GLIDE_DOWN)
+
+    def _to_argo(self, t_s: float, mode: DuvMode, nav: NavState, leg: AnyLeg) -> None:
+        """TO_ARGO: the eccentric mass over the axis (or timed out); down only on an Argo leg starting so."""
+        prm = self.prm
+        done = abs(nav.gamma_rad - math.pi) < prm.MIS_TRANS_TOL
+        if done or t_s - self.phase_t0_s > prm.MIS_TRANS_MAX_S:
+            recovering = bool(self.flags & FLAG_RECOVERING)
+            descend = isinstance(leg, ArgoLeg) and leg.start == "descent" and not recovering
+            self._propose(ModeEvent.TRANSITION_DONE, M.ARGO_DESCENT if descend else M.ARGO_ASCENT)
+
+    def _no_leg(self, t_s: float, mode: DuvMode, nav: NavState, leg: AnyLeg) -> None:
+        """A leg-driven mode with no leg (or while recovering): come up, through TO_ARGO from a glide."""
+        self._propose(ModeEvent.LEG_DONE, M.TO_ARGO if mode in GLIDE_MODES else M.ARGO_ASCENT)
+
+    def _descent_glide(self, t_s: float, mode: DuvMode, nav: NavState, leg: AnyLeg) -> None:
+        """ARGO_DESCENT on a glide leg (from the surface): the transition starts below MIS_GLIDE_ST_M."""
+        if nav.depth_m >= self.prm.MIS_GLIDE_ST_M:
+            self._propose(ModeEvent.DEPTH_REACHED, M.TO_GLIDE)
+
+    def _descent_argo(self, t_s: float, mode: DuvMode, nav: NavState, leg: AnyLeg) -> None:
+        """ARGO_DESCENT on an Argo leg: park, continue to the profile depth, or end the leg there."""
+        assert isinstance(leg, ArgoLeg)
+        tol = self.prm.MIS_DEPTH_TOL_M
+        parked = bool(self.flags & FLAG_PARKED)
+        goal = leg.target_depth_m if parked else leg.park_depth_m
+        if nav.depth_m >= goal - tol:
+            if not parked and leg.park_time_s > 0.0:
+                self._propose(ModeEvent.DEPTH_REACHED, M.ARGO_PARK)
+            elif parked or leg.target_depth_m <= leg.park_depth_m + tol:
+                self._end_argo_leg(leg, mode)
             else:
-                done = abs(nav.gamma_rad - math.pi) < prm.MIS_TRANS_TOL
-            done = done or t_s - self.phase_t0_s > prm.MIS_TRANS_MAX_S
-            if done:
-                if mode is M.TO_GLIDE:
-                    start_up = isinstance(leg, GlideLeg) and leg.start == "up"
-                    self._propose(ModeEvent.TRANSITION_DONE, M.GLIDE_UP if start_up else M.GLIDE_DOWN)
-                else:
-                    descend = isinstance(leg, ArgoLeg) and leg.start == "descent" and not recovering
-                    self._propose(ModeEvent.TRANSITION_DONE, M.ARGO_DESCENT if descend else M.ARGO_ASCENT)
-            return
-        if recovering or leg is None:  # ARGO_ASCENT and the transitions were handled above
-            self._propose(ModeEvent.LEG_DONE, M.TO_ARGO if mode in GLIDE_MODES else M.ARGO_ASCENT)
-            return
-        if mode is M.ARGO_DESCENT:
-            if isinstance(leg, GlideLeg):
-                if depth >= prm.MIS_GLIDE_ST_M:
-                    self._propose(ModeEvent.DEPTH_REACHED, M.TO_GLIDE)
-            elif isinstance(leg, ArgoLeg):
-                parked = bool(self.flags & FLAG_PARKED)
-                goal = leg.target_depth_m if parked else leg.park_depth_m
-                if depth >= goal - tol:
-                    if not parked and leg.park_time_s > 0.0:
-                        self._propose(ModeEvent.DEPTH_REACHED, M.ARGO_PARK)
-                    elif parked or leg.target_depth_m <= leg.park_depth_m + tol:
-                        self._end_argo_leg(leg, mode)
-                    else:
-                        self.flags |= FLAG_PARKED  # no park: continue to the profile depth
+                self.flags |= FLAG_PARKED  # no park: continue to the profile depth
+
+    def _descent_surface(self, t_s: float, mode: DuvMode, nav: NavState, leg: AnyLeg) -> None:
+        """ARGO_DESCENT on a surface leg: the leg is at the surface, so go up."""
+        self._propose(ModeEvent.LEG_DONE, M.ARGO_ASCENT)
+
+    def _park_argo(self, t_s: float, mode: DuvMode, nav: NavState, leg: AnyLeg) -> None:
+        """ARGO_PARK on an Argo leg: after the park time, on to the profile depth or end the leg."""
+        assert isinstance(leg, ArgoLeg)
+        if t_s - self.phase_t0_s >= leg.park_time_s:
+            deeper = leg.target_depth_m > leg.park_depth_m + self.prm.MIS_DEPTH_TOL_M
+            if deeper:
+                self._propose(ModeEvent.PARK_DONE, M.ARGO_DESCENT)
             else:
-                self._propose(ModeEvent.LEG_DONE, M.ARGO_ASCENT)
-            return
-        if mode is M.ARGO_PARK:
-            if isinstance(leg, ArgoLeg) and t_s - self.phase_t0_s >= leg.park_time_s:
-                deeper = leg.target_depth_m > leg.park_depth_m + tol
-                if deeper:
-                    self._propose(ModeEvent.PARK_DONE, M.ARGO_DESCENT)
-                else:
-                    self._end_argo_leg(leg, mode)
-            return
-        if isinstance(leg, GlideLeg):
-            self._learn_coast(depth)
-            # inflect early by the depth the ballast swap still covers, so the turn happens at the band
-            # (at most half the band: through level pitch, K_D0 u^2 / sin theta is no steady glide's ballast),
-            # scaled by the learnt share of it the hull really coasts
-            raw = min(self.inflection_lead_m(nav, mode is M.GLIDE_DOWN), 0.5 * (leg.bottom_m - leg.top_m))
-            dt = t_s - self._lead_t
-            self._lead_t = t_s
-            if raw <= 0.0 or self._lead_f <= 0.0 or not dt < LEAD_TAU_S:
-                self._lead_f = raw  # a new leg side (0 just after an inflection) or a gap: restart
+                self._end_argo_leg(leg, mode)
+
+    def _nothing(self, t_s: float, mode: DuvMode, nav: NavState, leg: AnyLeg) -> None:
+        """No proposal (ARGO_PARK on a glide or surface leg)."""
+
+    def _glide_glide(self, t_s: float, mode: DuvMode, nav: NavState, leg: AnyLeg) -> None:
+        """GLIDE_DOWN/GLIDE_UP on a glide leg: inflect at the band, early by the coast; last yo ends it."""
+        assert isinstance(leg, GlideLeg)
+        depth = nav.depth_m
+        tol = self.prm.MIS_DEPTH_TOL_M
+        self._learn_coast(depth)
+        # inflect early by the depth the ballast swap still covers, so the turn happens at the band
+        # (at most half the band: through level pitch, K_D0 u^2 / sin theta is no steady glide's ballast),
+        # scaled by the learnt share of it the hull really coasts
+        raw = min(self.inflection_lead_m(nav, mode is M.GLIDE_DOWN), 0.5 * (leg.bottom_m - leg.top_m))
+        dt = t_s - self._lead_t
+        self._lead_t = t_s
+        if raw <= 0.0 or self._lead_f <= 0.0 or not dt < LEAD_TAU_S:
+            self._lead_f = raw  # a new leg side (0 just after an inflection) or a gap: restart
+        else:
+            self._lead_f += dt / (LEAD_TAU_S + dt) * (raw - self._lead_f)
+        raw = self._lead_f
+        k = self.coast_k_bottom if mode is M.GLIDE_DOWN else self.coast_k_top
+        lead = k * raw
+        if mode is M.GLIDE_DOWN and depth >= leg.bottom_m - tol - lead:
+            self._start_turn(1, depth, raw)
+            self._propose(ModeEvent.INFLECT, M.GLIDE_UP)
+        elif mode is M.GLIDE_UP and depth <= leg.top_m + tol + lead:
+            self._start_turn(-1, depth, raw)
+            if leg.yo_count > 0 and self.yo_count + 1 >= leg.yo_count:
+                self._propose(ModeEvent.LEG_DONE, self.entry_mode(self.leg_index + 1, mode))
             else:
-                self._lead_f += dt / (LEAD_TAU_S + dt) * (raw - self._lead_f)
-            raw = self._lead_f
-            k = self.coast_k_bottom if mode is M.GLIDE_DOWN else self.coast_k_top
-            lead = k * raw
-            if mode is M.GLIDE_DOWN and depth >= leg.bottom_m - tol - lead:
-                self._start_turn(1, depth, raw)
-                self._propose(ModeEvent.INFLECT, M.GLIDE_UP)
-            elif mode is M.GLIDE_UP and depth <= leg.top_m + tol + lead:
-                self._start_turn(-1, depth, raw)
-                if leg.yo_count > 0 and self.yo_count + 1 >= leg.yo_count:
-                    self._propose(ModeEvent.LEG_DONE, self.entry_mode(self.leg_index + 1, mode))
-                else:
-                    self._propose(ModeEvent.INFLECT, M.GLIDE_DOWN)
-        elif mode in GLIDE_MODES:
-            self._propose(ModeEvent.LEG_DONE, self.entry_mode(self.leg_index, mode))
+                self._propose(ModeEvent.INFLECT, M.GLIDE_DOWN)
+
+    def _glide_other(self, t_s: float, mode: DuvMode, nav: NavState, leg: AnyLeg) -> None:
+        """GLIDE_DOWN/GLIDE_UP on an Argo or surface leg: leave the glide by the leg's entry."""
+        self._propose(ModeEvent.LEG_DONE, self.entry_mode(self.leg_index, mode))
 
     def _end_argo_leg(self, leg: ArgoLeg, mode: DuvMode) -> None:
         """At the profile depth: ascend, or (``end = "depth"``) hand over to the next leg down here."""
@@ -675,3 +712,38 @@ class Sequencer:
         else:  # BOOT, SURFACE, SAFE, ABORT: vertical, antenna up, hold heading
             sp.theta_d = HALF_PI
             sp.u_d = 0.0
+
+
+#: Leg kinds, the columns of :data:`UPDATE_TABLE`.
+KIND_NONE = 0
+KIND_ARGO = 1
+KIND_GLIDE = 2
+KIND_SURFACE = 3
+
+#: The modes whose proposal follows the leg; while recovering they read the no-leg column.
+LEG_DRIVEN_MODES = (M.ARGO_DESCENT, M.ARGO_PARK, M.GLIDE_DOWN, M.GLIDE_UP)
+
+
+def leg_kind(leg: AnyLeg) -> int:
+    """The column of ``leg`` in :data:`UPDATE_TABLE`."""
+    if isinstance(leg, ArgoLeg):
+        return KIND_ARGO
+    if isinstance(leg, GlideLeg):
+        return KIND_GLIDE
+    if isinstance(leg, SurfaceLeg):
+        return KIND_SURFACE
+    return KIND_NONE
+
+
+S = Sequencer
+#: (mode, leg kind) -> handler: a row per mode that proposes, columns (no leg, Argo, glide, surface).
+UPDATE_TABLE: dict[DuvMode, tuple[Handler, Handler, Handler, Handler]] = {
+    M.SURFACE: (S._surface_done, S._surface_done, S._surface_done, S._surface_leg),
+    M.ARGO_ASCENT: (S._ascent, S._ascent, S._ascent, S._ascent),
+    M.TO_GLIDE: (S._to_glide, S._to_glide, S._to_glide, S._to_glide),
+    M.TO_ARGO: (S._to_argo, S._to_argo, S._to_argo, S._to_argo),
+    M.ARGO_DESCENT: (S._no_leg, S._descent_argo, S._descent_glide, S._descent_surface),
+    M.ARGO_PARK: (S._no_leg, S._park_argo, S._nothing, S._nothing),
+    M.GLIDE_DOWN: (S._no_leg, S._glide_other, S._glide_glide, S._glide_other),
+    M.GLIDE_UP: (S._no_leg, S._glide_other, S._glide_glide, S._glide_other),
+}

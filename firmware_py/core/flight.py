@@ -15,7 +15,7 @@ configuration (gamma = pi, r_mrx = 0, m_b = ACT_MB_MIN_KG), and ABORT also relea
 Arming (docs/firmware.md, "Arming"): the core boots DISARMED. While disarmed the targets hold the actuators'
 feedback (the CAN node sends them with ENABLE = 0 and never sends a release), the mode table refuses every
 mode that moves an actuator and MISSION_START, and the failsafes detect and report but their ABORT is
-refused. :meth:`FlightSoftware.command_arm` runs the pre-arm checks (:mod:`firmware_py.prearm`);
+refused. :meth:`FlightSoftware.command_arm` runs the pre-arm checks (:mod:`firmware_py.core.prearm`);
 ``arm_at_start="auto"`` arms as soon as they pass after the boot's surface decision.
 """
 
@@ -30,18 +30,28 @@ from firmware_py.control.command_filter import ActuatorLagMonitor
 from firmware_py.control.interface import AttitudeController, LearnsBuoyancyOffset, ReportsBuoyancyOffset
 from firmware_py.control.model import ActuatorLimits
 from firmware_py.control.types import ActuatorRates, NavState, Setpoint
-from firmware_py.estimator import BootDepthVote, Estimator
-from firmware_py.events import EventId, EventRing
-from firmware_py.failsafes import ABORT_FAULT_BITS, FailsafeAction, FailsafeInputs, Failsafes, Geofence
-from firmware_py.inputs import ActuatorTargets, SensorInputs
-from firmware_py.mission import LEG_KIND_CODE, Mission, mission_id_of, mission_to_items
-from firmware_py.modes import ARMED_MODES, Action, ModeEvent, ModeMachine
-from firmware_py.onboard_log import OnboardLog, Progress
-from firmware_py.params import ActParams, EstParams, FsParams, LogParams, MisParams, ParamStore, SchedParams
-from firmware_py.prearm import PreArm
-from firmware_py.results import CommandResult
-from firmware_py.scheduler import RateGroup, Scheduler
-from firmware_py.sequencer import ARGO_MODES, GLIDE_MODES, Sequencer
+from firmware_py.core.actuation import actuate
+from firmware_py.core.estimator import BootDepthVote, Estimator
+from firmware_py.core.event_drain import drain_events
+from firmware_py.core.events import EventId, EventRing
+from firmware_py.core.failsafes import ABORT_FAULT_BITS, FailsafeAction, FailsafeInputs, Failsafes, Geofence
+from firmware_py.core.inputs import ActuatorTargets, SensorInputs
+from firmware_py.core.mission import LEG_KIND_CODE, Mission, mission_id_of, mission_to_items
+from firmware_py.core.modes import ARMED_MODES, Action, ModeEvent, ModeMachine
+from firmware_py.core.onboard_log import OnboardLog, Progress
+from firmware_py.core.params import (
+    ActParams,
+    EstParams,
+    FsParams,
+    LogParams,
+    MisParams,
+    ParamStore,
+    SchedParams,
+)
+from firmware_py.core.prearm import PreArm
+from firmware_py.core.results import CommandResult
+from firmware_py.core.scheduler import RateGroup, Scheduler
+from firmware_py.core.sequencer import ARGO_MODES, GLIDE_MODES, Sequencer
 from protocol.enums import DuvMode
 
 M = DuvMode
@@ -80,7 +90,7 @@ _TELEMETRY_FIELDS: tuple[str, ...] = (
 )
 
 
-class Telemetry:
+class HousekeepingSnapshot:
     """Snapshot refreshed by the housekeeping group (MAVLink and CAN heartbeats read it)."""
 
     __slots__ = _TELEMETRY_FIELDS
@@ -105,12 +115,12 @@ class Telemetry:
     log_errors: int
     events_total: int
     events_dropped: int
-    current_n_mps: float  # depth-averaged current estimate (firmware_py/current_estimate.py)
+    current_n_mps: float  # depth-averaged current estimate (firmware_py/core/current_estimate.py)
     current_e_mps: float
-    nav_gps_rejected: int  # GPS fixes refused (firmware_py/estimator.py, "GPS plausibility")
+    nav_gps_rejected: int  # GPS fixes refused (firmware_py/core/estimator.py, "GPS plausibility")
     nav_current_refused: int  # current estimates refused as implausibly fast
     nav_eta_s: float  # waypoint leg: time of arrival from now [s] (NaN: no waypoint, or unreachable)
-    nav_progress_mps: float  # ... best speed made good toward it [m/s] (firmware_py/navigation.py)
+    nav_progress_mps: float  # ... best speed made good toward it [m/s] (firmware_py/core/navigation.py)
     armed: bool  # FlightSoftware.armed (MAVLink HEARTBEAT's MAV_MODE_FLAG_SAFETY_ARMED)
 
     def __init__(self) -> None:
@@ -123,15 +133,6 @@ class Telemetry:
         self.nav_progress_mps = math.nan
         self.lat_deg = math.nan
         self.lon_deg = math.nan
-
-
-def _clamp(x: float, lo: float, hi: float) -> float:
-    return lo if x < lo else (hi if x > hi else x)
-
-
-def _toward(x: float, goal: float, max_rate: float) -> float:
-    """A rate that moves ``x`` to ``goal`` at most at ``max_rate`` (proportional, 1 s, near it)."""
-    return _clamp(goal - x, -max_rate, max_rate)
 
 
 class FlightSoftware:
@@ -157,7 +158,7 @@ class FlightSoftware:
         self.targets = ActuatorTargets()
         self.rates = ActuatorRates()
         self.setpoint = Setpoint()
-        self.telemetry = Telemetry()
+        self.telemetry = HousekeepingSnapshot()
         self.events = EventRing(event_capacity)
         self.glide = glide
         self.vertical = vertical
@@ -645,7 +646,7 @@ class FlightSoftware:
     def set_fence(
         self, kinds: list[int], counts: list[int], radii: list[float], lats: list[float], lons: list[float]
     ) -> None:
-        """Replace the geofence (empty lists: none); see :meth:`firmware_py.failsafes.Geofence.load`."""
+        """Replace the geofence (empty lists: none); see :meth:`firmware_py.core.failsafes.Geofence.load`."""
         self.geofence.load(kinds, counts, radii, lats, lons)
 
     def _check_fence(self, t_s: float) -> None:
@@ -702,7 +703,7 @@ class FlightSoftware:
             ev.push(t_s, EventId.CURRENT_REFUSED, cur.refused_n_mps, cur.refused_e_mps)
 
     def _waypoint(self, nav: NavState) -> None:
-        # the sequencer's navigation (firmware_py/navigation.py): crab, glide search, ETA, reachability
+        # the sequencer's navigation (firmware_py/core/navigation.py): crab, glide search, ETA, reachability
         est = self.estimator
         cur = est.current
         self.sequencer.navigate(
@@ -710,81 +711,27 @@ class FlightSoftware:
         )
 
     def _actuate(self, mode: DuvMode, nav: NavState) -> None:
-        tg = self.targets
-        r = self.rates
-        act = self.act
-        dt = self._dt_s
-        si = self.inputs
-        if not self._targets_init or mode is M.BOOT or not self._armed:
-            if si.m_b_kg == si.m_b_kg:  # hold the feedback (nav: gamma already unwrapped)
-                tg.m_b_kg = nav.m_b_kg
-                tg.r_mrx_m = nav.r_mrx_m
-                tg.gamma_rad = nav.gamma_rad
-                self._targets_init = True
-            r.m_b_dot = r.r_mrx_dot = r.gamma_dot = 0.0
-            if mode is M.BOOT or not self._armed:  # disarmed: hold where the actuators are
-                self._publish_rates()
-                return
-        ctl = self._active_ctl
-        if ctl is not None:
-            ctl.step(nav, self.setpoint, dt, r)
-            # the transitions own the eccentric mass: rotate it under (glide) or over (vertical) at the rate
-            # limit through +pi/2, whatever the controller would do with gamma near its singular attitude
-            if mode is M.TO_GLIDE:
-                r.gamma_dot = _toward(nav.gamma_rad, 0.0, act.ACT_GAM_RATE)
-            elif mode is M.TO_ARGO:
-                r.gamma_dot = _toward(nav.gamma_rad, math.pi, act.ACT_GAM_RATE)
-        else:  # SURFACE, SAFE, ABORT: vertical, most buoyant
-            r.m_b_dot = _toward(tg.m_b_kg, act.ACT_MB_MIN_KG, act.ACT_MB_RATE)
-            r.r_mrx_dot = _toward(tg.r_mrx_m, 0.0, act.ACT_RMX_RATE)
-            r.gamma_dot = _toward(
-                tg.gamma_rad, _clamp(math.pi, act.ACT_GAM_MIN_RAD, act.ACT_GAM_MAX_RAD), act.ACT_GAM_RATE
-            )
-        if mode is M.ABORT:  # the controller is not trusted: full buoyancy, vertical
-            r.m_b_dot = -act.ACT_MB_RATE
-        # rate limits, then integrate into range-limited targets (targets go on the bus)
-        # the vertical law may ask for the valve's rate (heavier) and the pump's shallow rate (lighter)
-        up = act.ACT_MB_BLEED if act.ACT_MB_BLEED > act.ACT_MB_RATE else act.ACT_MB_RATE
-        down = act.ACT_MB_PUMP0 if act.ACT_MB_PUMP0 > act.ACT_MB_RATE else act.ACT_MB_RATE
-        r.m_b_dot = _clamp(r.m_b_dot, -down, up)
-        r.r_mrx_dot = _clamp(r.r_mrx_dot, -act.ACT_RMX_RATE, act.ACT_RMX_RATE)
-        r.gamma_dot = _clamp(r.gamma_dot, -act.ACT_GAM_RATE, act.ACT_GAM_RATE)
-        tg.m_b_kg = _clamp(tg.m_b_kg + r.m_b_dot * dt, act.ACT_MB_MIN_KG, act.ACT_MB_MAX_KG)
-        tg.r_mrx_m = _clamp(tg.r_mrx_m + r.r_mrx_dot * dt, act.ACT_RMX_MIN_M, act.ACT_RMX_MAX_M)
-        if mode is M.GLIDE_DOWN or mode is M.GLIDE_UP:
-            # envelope protection: while gliding the eccentric mass may roll the hull, never go over the top
-            # (that is the vertical configuration: the hull would flip)
-            lo, hi = -act.ACT_GAM_GLIDE, act.ACT_GAM_GLIDE
-        else:
-            lo, hi = act.ACT_GAM_MIN_RAD, act.ACT_GAM_MAX_RAD
-        free = tg.gamma_rad + r.gamma_dot * dt
-        g = _clamp(free, lo, hi)
-        if g != free:
-            r.gamma_dot = (g - tg.gamma_rad) / dt  # the rate actually applied (telemetry, bumpless hand-over)
-        tg.gamma_rad = g
-        self._publish_rates()
-
-    def _publish_rates(self) -> None:
-        tg = self.targets
-        r = self.rates
-        tg.m_b_dot = r.m_b_dot
-        tg.r_mrx_dot = r.r_mrx_dot
-        tg.gamma_dot = r.gamma_dot
+        # the actuator law (firmware_py/core/actuation.py) over the core's preallocated targets and rates
+        self._targets_init = actuate(
+            self.targets,
+            self.rates,
+            self.act,
+            self._dt_s,
+            self.inputs,
+            nav,
+            self.setpoint,
+            self._active_ctl,
+            mode,
+            self._armed,
+            self._targets_init,
+        )
 
     def _housekeeping(self, t_s: float) -> None:
         seq = self.sequencer
         log = self.log
         ev = self.events
         if log is not None:
-            # drain new events into the log without building lists
-            first = self._log_cursor
-            if first < ev.total - ev.count:
-                first = ev.total - ev.count
-            cap = ev.capacity
-            for n in range(first, ev.total):
-                i = (ev.head - (ev.total - n)) % cap
-                log.event(ev.t_s[i], ev.event_id[i], ev.a0[i], ev.a1[i])
-            self._log_cursor = ev.total
+            self._log_cursor = drain_events(ev, log, self._log_cursor)
             if seq.started:
                 log.progress(
                     t_s,

@@ -2,13 +2,15 @@
 
 Each :class:`ParamDef` has a name with its subsystem prefix (<= 16 characters, the MAVLink PARAM id limit), a
 type, default, range, unit and description, and says when a new value takes effect: ``reboot=False``
-(applied live: :meth:`firmware_py.flight.FlightSoftware.set_param` hands it to the component that uses it at
+(applied live: :meth:`firmware_py.core.flight.FlightSoftware.set_param` hands it to the component that uses it
+at
 once) or ``reboot=True`` (read once at start-up; a live set is refused, because nothing would store it for
 the next boot, and PARAM_VALUE keeps reporting the value in force). A parameter whose value reaches a wire
 field (``wire``: an actuator target on the CAN bus, a period in a MAVLink message) has its range bounded by
 that field as the wire schema declares it (:mod:`firmware_py.wire_limits`); a declared bound of -inf/+inf
 means "the wire field's", a finite one outside it is an error at import. :class:`ParamStore` holds the live
-values; ``set`` validates and returns a :class:`~firmware_py.results.CommandResult` (never raises: the MAVLink
+values; ``set`` validates and returns a :class:`~firmware_py.core.results.CommandResult` (never raises: the
+MAVLink
 PARAM_SET handler calls it). ``section(...)`` snapshots a subsystem into its frozen dataclass, which the
 subsystem reads on the hot path. The Markdown table in docs/parameters.md is generated from these schemas
 (:mod:`firmware_py.params_doc`).
@@ -22,7 +24,7 @@ from pathlib import Path
 from typing import Any, TypeVar
 
 from firmware_py import wire_limits as wl
-from firmware_py.results import CommandResult
+from firmware_py.core.results import CommandResult
 from userinput.errors import ConfigError
 from userinput.toml_file import read_toml
 
@@ -407,7 +409,7 @@ class SchedParams:
 
 @dataclass(frozen=True)
 class EstParams:
-    """Estimator settings (see :mod:`firmware_py.estimator`)."""
+    """Estimator settings (see :mod:`firmware_py.core.estimator`)."""
 
     EST_LAT_DEG: float
     EST_VZ_TAU_S: float
@@ -420,7 +422,7 @@ class EstParams:
 
 @dataclass(frozen=True)
 class FsParams:
-    """Failsafe thresholds and persistence (see :mod:`firmware_py.failsafes`)."""
+    """Failsafe thresholds and persistence (see :mod:`firmware_py.core.failsafes`)."""
 
     FS_LEAK_S: float
     FS_PERSIST_S: float
@@ -493,6 +495,14 @@ T = TypeVar("T")
 def all_defs() -> tuple[ParamDef, ...]:
     """Every parameter, in schema order (its position is its MAVLink PARAM index)."""
     return tuple(d for defs in SCHEMAS.values() for d in defs)
+
+
+def default_of(name: str) -> float:
+    """The schema's default of parameter ``name`` (the one place a default is written)."""
+    for d in all_defs():
+        if d.name == name:
+            return d.default
+    raise KeyError(name)
 
 
 if len(all_defs()) > wl.max_param_count():  # PARAM_VALUE.param_count / param_index number them

@@ -34,9 +34,9 @@ from array import array
 from enum import IntEnum
 
 from firmware_py.control.types import NavState
-from firmware_py.events import EventId, EventRing
-from firmware_py.inputs import ActuatorTargets, SensorInputs
-from firmware_py.params import ActParams, FsParams
+from firmware_py.core.events import EventId, EventRing
+from firmware_py.core.inputs import ActuatorTargets, SensorInputs
+from firmware_py.core.params import ActParams, FsParams
 from protocol.enums import Fault
 
 
