@@ -88,10 +88,14 @@ TIDE_RIDGE = 1e-2
 #: The wave-vector search of the tide uses every this many data (bins are ordered by cast and depth, so
 #: every cast keeps a quarter of its bins); the amplitudes are then fitted on all.
 SEARCH_STRIDE = 4
+#: Search the tide's wave vectors again for each held-out block (else the whole data's, which saw it).
+WAVES_PER_BLOCK = True
 #: Bands of the kriging variance ratio of the variance calibration (equal counts of held-out data).
 CAL_RATIO_BANDS = 3
 #: Refit the covariance model for each held-out block of the blocked CV (else the whole data's).
 REFIT = True
+#: The same for the search without each held-out block (16 searches a tide set: kept cheaper).
+SEARCH_STRIDE_CV = 12
 #: Depth bands of the variance calibration (equal counts of held-out data within the grid's depths).
 CAL_BANDS = 5
 
@@ -257,12 +261,12 @@ def _solve(a: np.ndarray, r: np.ndarray) -> np.ndarray:
 
 def fit_tide(
     x: np.ndarray, y: np.ndarray, z: np.ndarray, t: np.ndarray, r: np.ndarray, names: tuple[str, ...],
-    knots: np.ndarray, k_xy: np.ndarray | None = None,
+    knots: np.ndarray, k_xy: np.ndarray | None = None, stride: int = 0,
 ) -> Tide:  # fmt: skip
     """Least squares (ridge :data:`TIDE_RIDGE`) of the residual ``r`` on the constituents ``names``, each
     constituent's wave vector chosen in turn (the earlier ones fixed) as the one of least residual sum of
-    squares, on every :data:`SEARCH_STRIDE`-th datum (then the amplitudes on all); ``k_xy`` given: those
-    wave vectors, only the amplitudes fitted."""
+    squares, on every ``stride``-th datum (0: :data:`SEARCH_STRIDE`; then the amplitudes on all);
+    ``k_xy`` given: those wave vectors, only the amplitudes fitted."""
     hat = _hat(z, knots)
     if k_xy is not None:
         a = np.concatenate(
@@ -273,7 +277,7 @@ def fit_tide(
             axis=1,
         )
         return Tide(names, knots, k_xy, _solve(a, r).reshape(len(names), 2, knots.size))
-    sub = slice(None, None, SEARCH_STRIDE)
+    sub = slice(None, None, stride or SEARCH_STRIDE)
     k_found = _search_waves(x[sub], y[sub], t[sub], r[sub], hat[sub], names)
     return fit_tide(x, y, z, t, r, names, knots, k_found)
 
@@ -281,27 +285,33 @@ def fit_tide(
 def _search_waves(
     x: np.ndarray, y: np.ndarray, t: np.ndarray, r: np.ndarray, hat: np.ndarray, names: tuple[str, ...]
 ) -> np.ndarray:
+    """Each constituent's wave vector in turn (the earlier ones fixed): every candidate of
+    :func:`wave_vectors` solved at once (batched normal equations), the least residual sum of squares kept."""
     extent = math.hypot(float(np.ptp(x)), float(np.ptp(y)))
     cands = wave_vectors(extent)
     fixed: list[np.ndarray] = []
     k_sel: list[tuple[float, float]] = []
     for w in _tide_omega(names):
         a0 = np.concatenate(fixed, axis=1) if fixed else np.zeros((r.size, 0))
-        g00, b0 = a0.T @ a0, a0.T @ r
-        best: tuple[float, tuple[float, float], np.ndarray, np.ndarray] | None = None
-        for kx, ky in cands:
-            ac = _columns(hat, w * t - kx * x - ky * y)
-            g = np.block([[g00, a0.T @ ac], [ac.T @ a0, ac.T @ ac]])
-            rhs = np.concatenate((b0, ac.T @ r))
-            lam = TIDE_RIDGE * float(np.trace(g)) / g.shape[0]
-            c = np.linalg.solve(g + lam * np.eye(g.shape[0]), rhs)
-            # residual sum of squares up to the constant r.r (ridge term ignored)
-            rss = float(c @ g @ c - 2.0 * c @ rhs)
-            if best is None or rss < best[0]:
-                best = (rss, (float(kx), float(ky)), c, ac)
-        assert best is not None
-        k_sel.append(best[1])
-        fixed.append(best[3])
+        m0 = a0.shape[1]
+        ph = w * t[None, :] - cands[:, :1] * x[None, :] - cands[:, 1:] * y[None, :]  # (candidates, n)
+        ac = np.concatenate((np.cos(ph)[:, :, None] * hat[None], np.sin(ph)[:, :, None] * hat[None]), axis=2)
+        m = m0 + ac.shape[2]
+        g = np.empty((cands.shape[0], m, m))
+        g[:, :m0, :m0] = a0.T @ a0
+        act = np.transpose(ac, (0, 2, 1))
+        g0c = a0.T[None] @ ac
+        g[:, :m0, m0:] = g0c
+        g[:, m0:, :m0] = np.transpose(g0c, (0, 2, 1))
+        g[:, m0:, m0:] = act @ ac
+        rhs = np.concatenate((np.broadcast_to(a0.T @ r, (cands.shape[0], m0)), act @ r), axis=1)
+        lam = TIDE_RIDGE * np.trace(g, axis1=1, axis2=2) / m
+        c = np.linalg.solve(g + lam[:, None, None] * np.eye(m)[None], rhs[:, :, None])[:, :, 0]
+        # residual sum of squares up to the constant r.r (ridge term ignored)
+        rss = np.einsum("ci,cij,cj->c", c, g, c) - 2.0 * np.einsum("ci,ci->c", c, rhs)
+        i = int(np.argmin(rss))
+        k_sel.append((float(cands[i, 0]), float(cands[i, 1])))
+        fixed.append(ac[i])
     return np.array(k_sel)
 
 
@@ -335,7 +345,7 @@ class Trend:
 
 
 def fit_trend(
-    b: BinnedProfiles, name: str, tides: tuple[str, ...] = (), k_xy: np.ndarray | None = None
+    b: BinnedProfiles, name: str, tides: tuple[str, ...] = (), k_xy: np.ndarray | None = None, stride: int = 0
 ) -> Trend:
     """Mean profile and spread of ``name`` over every cast of ``b``, and the harmonic regression of the
     standardised residual at the constituents ``tides`` (none: no tide). A bin's spread is floored at a
@@ -356,7 +366,7 @@ def fit_trend(
         return trend
     r = trend.standardise(b.depth_m, b.values[name], b.t_s, b.x_m, b.y_m)
     knots = np.linspace(float(zc[0]), float(zc[-1]), min(TIDE_KNOTS, max(zc.size, 2)))
-    return replace(trend, tide=fit_tide(b.x_m, b.y_m, b.depth_m, b.t_s, r, tides, knots, k_xy))
+    return replace(trend, tide=fit_tide(b.x_m, b.y_m, b.depth_m, b.t_s, r, tides, knots, k_xy, stride))
 
 
 @dataclass
@@ -435,11 +445,11 @@ def time_scale(fit: VariableFit) -> float:
 
 
 def fit_model(
-    b: BinnedProfiles, name: str, tides: tuple[str, ...] = (), k_xy: np.ndarray | None = None
+    b: BinnedProfiles, name: str, tides: tuple[str, ...] = (), k_xy: np.ndarray | None = None, stride: int = 0
 ) -> tuple[Trend, MetricModel]:
     """Trend (with the constituents ``tides``, their wave vectors ``k_xy`` or searched) and covariance of
     ``name`` from the bins of ``b``."""
-    trend = fit_trend(b, name, tides, k_xy)
+    trend = fit_trend(b, name, tides, k_xy, stride)
     r = trend.standardise(b.depth_m, b.values[name], b.t_s, b.x_m, b.y_m)
     emp = empirical(b.x_m, b.y_m, b.depth_m, b.t_s, r, b.cast)
     return trend, fit_metric(emp, FAMILY)
@@ -537,9 +547,9 @@ def held_out_predictions(
             continue
         rest = b.subset(~here)
         if refit:
-            trend, mb = fit_model(rest, name, tides, k_xy)
+            trend, mb = fit_model(rest, name, tides, k_xy, SEARCH_STRIDE_CV)
         else:
-            trend, mb = fit_trend(rest, name, tides, k_xy), model
+            trend, mb = fit_trend(rest, name, tides, k_xy, SEARCH_STRIDE_CV), model
         x, y, z, t = b.x_m[here], b.y_m[here], b.depth_m[here], b.t_s[here]
         est, var = krige_at(rest, trend, mb, name, x, y, z, t)
         sd2 = np.interp(z, trend.z_m, trend.spread) ** 2
@@ -655,7 +665,8 @@ def _fit_variable(b: BinnedProfiles, name: str, z_range: tuple[float, float]) ->
 
     def kriging_cv(tides: tuple[str, ...]) -> float:
         trend_all, model = fit_model(b, name, tides)
-        k_xy = trend_all.tide.k_xy if trend_all.tide is not None else None
+        # the wave vectors searched again without each block (WAVES_PER_BLOCK), else the whole data's
+        k_xy = trend_all.tide.k_xy if trend_all.tide is not None and not WAVES_PER_BLOCK else None
         sc: dict[str, dict[str, dict[str, float]]] = {}
         pooled: dict[str, list[np.ndarray]] = {k: [] for k in ("truth", "z", "sd_obs", "ratio", "kriging")}
         for kind, bl in blocks.items():
@@ -747,10 +758,12 @@ def held_out_predictions_baselines(
 
 @dataclass
 class FieldEstimate:
-    """Field and variance on the grid, shape (nx, ny, nz)."""
+    """Field and variance on the grid, shape (nx, ny, nz); ``ratio``: the kriging variance over the prior
+    before calibration (how much the data constrain each node), when known."""
 
     value: np.ndarray
     variance: np.ndarray
+    ratio: np.ndarray | None = None
 
 
 @dataclass
@@ -797,7 +810,9 @@ def estimate_grid(
     keys = np.column_stack(((ix // bx).ravel(), (iy // by).ravel(), (iz // bz).ravel())).astype(np.int64)
     est, var = krige_at(b, fit.trend, fit.model, fit.name, x, y, z, t, runner=runner, block_keys=keys)
     ratio = var / (np.interp(z, fit.trend.z_m, fit.trend.spread) ** 2 * fit.model.total_sill)
-    kriged = FieldEstimate(est.reshape(shape), (fit.factor_at(z, ratio) * var).reshape(shape))
+    kriged = FieldEstimate(
+        est.reshape(shape), (fit.factor_at(z, ratio) * var).reshape(shape), ratio.reshape(shape)
+    )
     bl = {k: v.reshape(shape) for k, v in baselines_at(b, fit.name, x, y, z, t, time_scale(fit)).items()}
     steps = along_track_steps(b.cast, b.depth_m, b.values[fit.name], b.cast_system_id, b.cast_t_s)
     if fit.chosen == "kriging" and not continuity(kriged.value, steps)["holds"]:
@@ -811,7 +826,7 @@ def estimate_grid(
     if fit.chosen == "kriging":
         return kriged, kriged, bl
     zb, mse = fit.baseline_mse[fit.chosen]
-    return FieldEstimate(bl[fit.chosen], np.interp(z, zb, mse).reshape(shape)), kriged, bl
+    return FieldEstimate(bl[fit.chosen], np.interp(z, zb, mse).reshape(shape), kriged.ratio), kriged, bl
 
 
 def cross_validate(fit: VariableFit, b: BinnedProfiles) -> dict[str, dict[str, float]]:
@@ -846,6 +861,8 @@ def variance_ratio(rec: Reconstruction, name: str) -> np.ndarray:
         out_d: np.ndarray = np.maximum(*(variance_ratio(rec, src) for src in DERIVED_FROM[name]))
         return out_d
     fe = rec.fields[name]
+    if fe.ratio is not None:  # the data's constraint, whatever the calibration made of the variance
+        return fe.ratio
     fit = rec.fits[name]
     _x, _y, z = rec.grid.points()
     prior = (np.interp(z, fit.trend_z_m, fit.spread) ** 2).reshape(fe.variance.shape)
