@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 from typing import Any
 
@@ -73,10 +74,16 @@ def test_water_column_samples_are_counted_from_ctd_csv(run_dir: Path, metrics: d
 def test_coverage_and_unconstrained_share_are_reported(metrics: dict[str, Any]) -> None:
     for name in ("temperature_c", "salinity_psu"):
         cov = metrics["truth"][name]["coverage_95"]
-        assert 0.0 <= cov["all"] <= 1.0 and 0.0 <= cov["well_sampled"] <= 1.0
+        assert 0.0 <= cov["all"] <= 1.0
+        # no node well sampled (a residual the model decorrelates within minutes): NaN, said so by the count
+        assert 0.0 <= cov["well_sampled"] <= 1.0 or (
+            math.isnan(cov["well_sampled"]) and cov["n_well_sampled"] == 0
+        )
         assert 0.0 <= metrics["lopo_cv"][name]["kriging"]["coverage_95"] <= 1.0
-        # 14 dives on two small triangles inside a larger grid: some of it is constrained, some not
-        assert 0.0 < metrics["unconstrained"][name]["share_of_grid"] < 1.0
+        assert 0.0 <= metrics["unconstrained"][name]["share_of_grid"] <= 1.0
+    # 14 dives on two small triangles inside a larger grid: some of the temperature is constrained, some not
+    # (the salinity's residual after its tide decorrelates within ~10 min, so none of its grid is)
+    assert 0.0 < metrics["unconstrained"]["temperature_c"]["share_of_grid"] < 1.0
 
 
 def test_fields_rrd_joins_the_runs_recording(run_dir: Path, metrics: dict[str, Any]) -> None:

@@ -532,8 +532,8 @@ def held_out_predictions(
 ) -> dict[str, np.ndarray]:
     """Each block's bins predicted from the other casts: the trend (with the constituents ``tides``) refit
     without them, and with ``refit`` the covariance too (a variogram fit per block, ~0.2 s; without it
-    ``model``, the whole data's, whose ranges saw the block); the tide's wave vectors are ``k_xy``
-    (the whole data's: a search per block would cost ~0.4 s a constituent), its amplitudes refit. Arrays
+    ``model``, the whole data's, whose ranges saw the block); the tide's wave vectors are ``k_xy`` (None:
+    searched again without the block, on every :data:`SEARCH_STRIDE_CV`-th bin), its amplitudes refit. Arrays
     over every held-out bin, in block order: ``truth``, ``z``, kriging's estimate and ``sd_obs`` (its
     predicted std of an observation: variance plus nugget), and with ``baselines`` IDW's and the nearest
     profile's (time scale of ``model``)."""
