@@ -165,9 +165,21 @@ class VerticalController:
         # Once the offset is known and the hull near its target, the valve's rate is allowed again: the
         # water's density rise in a descent needs ~1.7 g/s more ballast, above the pump's rated 1.5 g/s.
         near = known and -INTEGRATE_ERR_MPS < e < INTEGRATE_ERR_MPS
-        valve = w_d * w_pred < VALVE_SHARE * w_d * w_d or near
-        up_max = bleed if bleed > rated and valve else rated
+        # ... and, once known, while the ballast is short of the observed steady need drag(w_d) + b: that is
+        # the equilibrium, so taking on up to it at the valve's rate cannot overshoot (a light hull, moving
+        # but not yet at speed, took its last 0.1 kg at the rated rate in 40 s before).
+        need = self.drag_ballast_kg(w_d) + self.observed_offset_kg if known else -math.inf
+        short = nav.m_b_kg < need
+        valve = w_d * w_pred < VALVE_SHARE * w_d * w_d
+        up_max = bleed if bleed > rated and (valve or short) else rated
+        if near and not (valve or short) and pump > up_max:
+            # near the target as fast as the pump gives back (not the valve's rate: an asymmetric limit
+            # cycles, 10 g/s heavier against 4.5 g/s lighter)
+            up_max = pump if pump < bleed else bleed
         u3 = limit_rate(raw, nav.m_b_kg, lim.m_b_min_kg, lim.m_b_max_kg, up_max if raw > 0.0 else pump, dt_s)
+        if short and not valve and u3 > rated and u3 * dt_s > need - nav.m_b_kg:
+            u3 = (need - nav.m_b_kg) / dt_s  # the valve up to the need, no further
+            u3 = rated if u3 < rated else u3
         # The engine's own rate, measured: the target (integrated from the rates this law sent) may lead the
         # feedback by what a healthy engine trails at the planned rate; an engine slower than ACT_MB_* says
         # would otherwise let the target run away (at a quarter of the rates the 30 m argo_shallow descent
