@@ -1,7 +1,7 @@
 """The firmware's CAN node: frames in -> :class:`SensorInputs`, :class:`ActuatorTargets` -> frames out.
 
 A thin shell (I/O only, around a pure law) around :class:`~firmware_py.core.flight.FlightSoftware`.
-``handle(frame_id, data)`` decodes each received frame into the protocol Receiver (which counts rejects by
+``handle(frame_id, data)`` decodes each received frame into the protocol CanReceiver (which counts rejects by
 reason: length, CRC, range, unknown id, repeated or replayed counter; wire input never raises) and marks the
 sensor fresh. SYNC is also checked for plausibility (:class:`~protocol.can.sync.SyncGuard`: the step moves
 forward a little, the time neither goes back nor leaps) before it may move the firmware's time; a refused
@@ -18,11 +18,11 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 
-from firmware_py.core.flight import FlightSoftware
+from firmware_py.core.interface import FlightCore
 from protocol.can import CODECS
 from protocol.can import frames as F  # noqa: N812 - F.<FRAME>.<SIGNAL> reads like the DBC
 from protocol.can.codec import DROP_WEIGHT_ARM_KEY
-from protocol.can.health import Receiver
+from protocol.can.health import CanReceiver
 from protocol.can.status import (
     BAD_CRC,
     BAD_LENGTH,
@@ -79,10 +79,10 @@ def gamma_from_wire(gamma_rad: float) -> float:
 class FirmwareCanNode:
     """Bridges the flight software core to the CAN bus (see the module docstring)."""
 
-    def __init__(self, fw: FlightSoftware, send: SendFn, *, heartbeat_s: float = 1.0) -> None:
+    def __init__(self, fw: FlightCore, send: SendFn, *, heartbeat_s: float = 1.0) -> None:
         self.fw = fw
         self.heartbeat_s = heartbeat_s
-        self.rx = Receiver(_RX_FRAMES)
+        self.rx = CanReceiver(_RX_FRAMES)
         v = self.rx.values
         self._v_depth = v["DEPTH"]
         self._v_quat = v["AHRS_QUAT"]

@@ -9,7 +9,7 @@ seen the step (lockstep determinism).
 
 Evidence discipline (a single bad frame must not release the weight):
 
-* every frame goes through a protocol :class:`~protocol.can.health.Receiver` (length, CRC, range, rolling
+* every frame goes through a protocol :class:`~protocol.can.health.CanReceiver` (length, CRC, range, rolling
   counter freshness; rejects counted by reason in :attr:`SafetyNode.rx`), SYNC also through
   :class:`~protocol.can.sync.SyncGuard` (no time leaps);
 * the watchdog counts only a heartbeat whose freshness value (FW_HEARTBEAT.SEQ * 16 + COUNTER, 20 bits)
@@ -44,7 +44,7 @@ from typing import Final
 
 from protocol.can import frames as F  # noqa: N812 - F.<FRAME>.<SIGNAL> reads like the DBC
 from protocol.can.codec import DROP_WEIGHT_ARM_KEY
-from protocol.can.health import Receiver
+from protocol.can.health import CanReceiver
 from protocol.can.status import IMPLAUSIBLE, accepted
 from protocol.can.sync import SyncGuard
 from protocol.can.tx import SendFn, TxFrame
@@ -105,7 +105,7 @@ class SafetyNode:
         self.trip_reason = ""
         self._t_next_hb = 0.0
         #: Every frame the node listens to, with per-reason reject counts.
-        self.rx = Receiver(_LISTENS, timeouts_s=dict.fromkeys(_LISTENS))
+        self.rx = CanReceiver(_LISTENS, timeouts_s=dict.fromkeys(_LISTENS))
         v = self.rx.values
         self._v_hb = v["FW_HEARTBEAT"]
         self._v_sync = v["SYNC"]

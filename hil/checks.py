@@ -3,7 +3,8 @@
 A check yields ``{"ok": bool, "value": float | str, "limit": str}`` as summary.json records it. Metrics are
 those :data:`hil.check_spec.CHECK_METRICS` declares; all angles in the trace are radians. The window
 metrics (``rms``, ``max_abs``, ``p95_abs``, ``mean``, ``fraction_above``, ``mode_changes``, ``event_count``)
-measure a whole window (hil/check_windows.py) of a signal (hil/check_signals.py): a verdict one lucky sample cannot pass.
+measure a whole window (hil/check_windows.py) of a signal (hil/check_signals.py): a verdict one lucky sample
+cannot pass.
 """
 
 from __future__ import annotations
@@ -15,10 +16,10 @@ from typing import Any
 import numpy as np
 
 from firmware_py.core.mission import Mission
-from hil.check_spec import Check, mission_checks
 from hil.check_signals import SIGNALS, signal, wrap
-from hil.trace import Trace
+from hil.check_spec import Check, mission_checks
 from hil.check_windows import Window, select
+from hil.trace import Trace
 from userinput.errors import ConfigError
 from userinput.keys import nearest
 
@@ -40,7 +41,8 @@ def _num(check: Check, key: str, default: float = math.nan) -> float:
 
 
 def _window(trace: Trace, check: Check) -> np.ndarray:
-    """The rows of the point checks' ``t_from_s``/``t_to_s`` span (hil/check_windows.py reads those keys too)."""
+    """The rows of the point checks' ``t_from_s``/``t_to_s`` span (hil/check_windows.py reads those keys
+    too)."""
     return select(trace, check).mask
 
 

@@ -33,7 +33,7 @@ from hil.bus import SharedMessage, open_bus
 from protocol.can import CODECS
 from protocol.can import frames as F  # noqa: N812 - F.<FRAME>.<SIGNAL> reads like the DBC
 from protocol.can.codec import DROP_WEIGHT_ARM_KEY
-from protocol.can.health import Receiver
+from protocol.can.health import CanReceiver
 from protocol.can.status import accepted
 from protocol.can.tx import SendFn, TxFrame
 from protocol.enums import NodeId
@@ -84,7 +84,7 @@ class StandinBuoyancyNode:
         self.tx_status = TxFrame("BUOYANCY_STATUS", send)
         self.tx_dw = TxFrame("DROP_WEIGHT_STATUS", send)
         self.tx_hb = TxFrame("NODE_HB_BUOYANCY", send)
-        self.rx = Receiver(("BUOYANCY_CMD", "DROP_WEIGHT_CMD", "SAFETY_DROP_WEIGHT_CMD", "SYNC"))
+        self.rx = CanReceiver(("BUOYANCY_CMD", "DROP_WEIGHT_CMD", "SAFETY_DROP_WEIGHT_CMD", "SYNC"))
         self._cmd = self.rx.values["BUOYANCY_CMD"]
         self.t_s = float("nan")  # the node's own time of the last advance (NaN before the first)
         self._t_status = 0.0

@@ -5,7 +5,7 @@ GPS, power, leak detector) and for the lockstep clock: :meth:`publish` sends the
 are fresh this step, the node heartbeats that are due, then SYNC; :meth:`handle` takes actuator commands
 (targets), drop-weight releases and STEP_DONE answers. Frames go out through an injected
 ``send(frame_id, data)``, so the same node runs on the in-process bus and on SocketCAN. Wire input never
-raises: the protocol Receiver counts rejects.
+raises: the protocol CanReceiver counts rejects.
 
 A jammed actuator does not know it is jammed: its status frames keep reporting the (unmoving) position with no
 fault flag, and the firmware must notice commanded motion without feedback, as it would on the vehicle.
@@ -26,7 +26,7 @@ from collections.abc import Iterable
 from protocol.can import CODECS
 from protocol.can import frames as F  # noqa: N812 - F.<FRAME>.<SIGNAL> reads like the DBC
 from protocol.can.codec import DROP_WEIGHT_ARM_KEY
-from protocol.can.health import Receiver
+from protocol.can.health import CanReceiver
 from protocol.can.status import accepted
 from protocol.can.tx import SendFn, TxFrame
 from protocol.enums import NodeId
@@ -167,7 +167,7 @@ class PlantCanNode:
             feedback += ("BUOYANCY_STATUS", "DROP_WEIGHT_STATUS")
         if not self._sim_mass:
             feedback += ("MASS_STATUS",)
-        self.rx = Receiver(
+        self.rx = CanReceiver(
             (
                 "BUOYANCY_CMD",
                 "SHIFTER_CMD",
@@ -193,7 +193,7 @@ class PlantCanNode:
         self._id_st_mb = CODECS["BUOYANCY_STATUS"].frame_id
         self._id_st_dw = CODECS["DROP_WEIGHT_STATUS"].frame_id
         self._id_st_mass = CODECS["MASS_STATUS"].frame_id
-        #: Status frames taken from real nodes (accepted by the Receiver and applied to the plant).
+        #: Status frames taken from real nodes (accepted by the CanReceiver and applied to the plant).
         self.feedback_applied = 0
         #: The firmware's mode as its heartbeat reports it (-1 before the first).
         self.fw_mode = -1

@@ -1,4 +1,4 @@
-"""Receiver health: corrupted, stale, repeated and missing frames are counted; fuzzing never raises."""
+"""CanReceiver health: corrupted, stale, repeated and missing frames are counted; fuzzing never raises."""
 
 from __future__ import annotations
 
@@ -18,7 +18,7 @@ from protocol.can import (
     SATURATED,
     STALE,
     UNKNOWN_ID,
-    Receiver,
+    CanReceiver,
     frames,
 )
 
@@ -49,7 +49,7 @@ def test_reference_crc_agrees_with_the_codec() -> None:
 
 
 def test_counter_sequence_repeated_missing_and_values() -> None:
-    rx = Receiver(["SHIFTER_CMD"])
+    rx = CanReceiver(["SHIFTER_CMD"])
     fid = frames.SHIFTER_CMD.FRAME_ID
     vals = rx.values["SHIFTER_CMD"]
     health = rx.health["SHIFTER_CMD"]
@@ -74,7 +74,7 @@ def test_counter_sequence_repeated_missing_and_values() -> None:
 
 
 def test_stale_in_simulated_time_and_resync() -> None:
-    rx = Receiver(["SHIFTER_CMD", "AHRS_EULER", "DROP_WEIGHT_CMD"])
+    rx = CanReceiver(["SHIFTER_CMD", "AHRS_EULER", "DROP_WEIGHT_CMD"])
     period = CODECS["SHIFTER_CMD"].cycle_time_s
     assert period == 0.1
     fid = frames.SHIFTER_CMD.FRAME_ID
@@ -93,7 +93,7 @@ def test_stale_in_simulated_time_and_resync() -> None:
 
 
 def test_saturated_and_out_of_range_are_counted() -> None:
-    rx = Receiver()
+    rx = CanReceiver()
     fid = frames.GPS_STATUS.FRAME_ID
     # SATS raw 200 > 64 (Saturate); HDOP raw 20000 > 99.99 (Saturate)
     data = bytes([2, 200]) + (20000).to_bytes(2, "little")
@@ -108,7 +108,7 @@ def test_saturated_and_out_of_range_are_counted() -> None:
 
 def test_100k_random_frames_never_raise_and_are_counted_exactly() -> None:
     rng = np.random.default_rng(20240617)
-    rx = Receiver()
+    rx = CanReceiver()
     known = sorted(BY_ID)
     expected = [0] * N_STATUS
     n = 100_000

@@ -13,11 +13,11 @@ import numpy as np
 import pytest
 
 from firmware_py.core.mission import load_mission, parse_mission
-from hil.check_spec import Check, mission_checks
-from hil.checks import evaluate, evaluate_all, validate_checks
 from hil.check_signals import SIGNALS, signal
-from hil.trace import COLUMNS, Trace
+from hil.check_spec import Check, mission_checks
 from hil.check_windows import select
+from hil.checks import evaluate, evaluate_all, validate_checks
+from hil.trace import COLUMNS, Trace
 from protocol.enums import DuvMode
 from userinput.errors import ConfigError
 

@@ -22,8 +22,8 @@ from firmware_py.control import (
 from tools.codegen.design_model_closed_loop import (
     PSI,
     THETA,
-    SimplifiedSim,
     ClosedLoopHistory,
+    SimplifiedSim,
     U,
     run_closed_loop,
     settling_time_s,
@@ -35,7 +35,9 @@ MODEL = ControlModel()
 LIMITS = ActuatorLimits()
 
 
-def _run(kind: str, th0_deg: float, thd_deg: float, psi_d: object, duration_s: float) -> tuple[ClosedLoopHistory, object]:
+def _run(
+    kind: str, th0_deg: float, thd_deg: float, psi_d: object, duration_s: float
+) -> tuple[ClosedLoopHistory, object]:
     sim = SimplifiedSim(MODEL, LIMITS, trim(MODEL, math.radians(th0_deg), 0.35))
     ctrl = make_controller(kind, MODEL, None, LIMITS)
 

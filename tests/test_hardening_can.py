@@ -21,7 +21,7 @@ from firmware_py.safety import (
     STATE_TRIPPED,
     SafetyNode,
 )
-from protocol.can import CODECS, IMPLAUSIBLE, REPLAYED, Receiver
+from protocol.can import CODECS, IMPLAUSIBLE, REPLAYED, CanReceiver
 from protocol.can.status import OK, accepted
 from protocol.can.sync import MAX_TIME_JUMP_S
 from protocol.can.tx import TxFrame
@@ -41,7 +41,7 @@ def _sender(name: str) -> tuple[TxFrame, list[bytes]]:
 def test_a_frame_replayed_2_to_15_transmissions_late_is_refused(age: int) -> None:
     """The attacker records DEPTH frames and replays one, right after a genuine frame (same instant)."""
     tx, wire = _sender("DEPTH")
-    rx = Receiver(("DEPTH",))
+    rx = CanReceiver(("DEPTH",))
     fid = CODECS["DEPTH"].frame_id
     period = CODECS["DEPTH"].cycle_time_s
     assert period is not None
@@ -62,7 +62,7 @@ def test_a_frame_replayed_2_to_15_transmissions_late_is_refused(age: int) -> Non
 
 def test_a_real_gap_longer_than_the_window_resynchronises() -> None:
     tx, wire = _sender("DEPTH")
-    rx = Receiver(("DEPTH",))
+    rx = CanReceiver(("DEPTH",))
     fid = CODECS["DEPTH"].frame_id
     tx.emit()
     rx.feed(fid, wire[-1], 0.0)

@@ -5,7 +5,7 @@ an attacker who killed the firmware and replayed its last 16 FW_HEARTBEAT frames
 consecutive, the safety node never tripped "firmware silent" and the drop weight stayed on; one frame
 replayed exactly 15 transmissions late, right before the genuine one, was accepted. Now the frames a safety
 function trusts (FW_HEARTBEAT, DEPTH, LEAK, DROP_WEIGHT_STATUS) carry SEQ, the counter's wrap count, and every
-Receiver refuses a frame whose freshness value SEQ * 16 + COUNTER does not move forward.
+CanReceiver refuses a frame whose freshness value SEQ * 16 + COUNTER does not move forward.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 
 from firmware_py.can_node import FirmwareCanNode
 from firmware_py.safety import STATE_MONITORING, SafetyNode
-from protocol.can import CODECS, REPEATED, REPLAYED, Receiver
+from protocol.can import CODECS, REPEATED, REPLAYED, CanReceiver
 from protocol.can.codec import DROP_WEIGHT_ARM_KEY
 from protocol.can.health import freshness_value
 from protocol.can.status import MISSING, OK, accepted
@@ -115,7 +115,7 @@ def test_a_heartbeat_replayed_15_transmissions_late_is_refused() -> None:
 @pytest.mark.parametrize("age", [*range(2, 18), 31, 32, 33, 255, 256])
 def test_no_old_heartbeat_is_taken_whatever_its_age(age: int) -> None:
     tx, wire = _sender("FW_HEARTBEAT")
-    rx = Receiver(("FW_HEARTBEAT",))
+    rx = CanReceiver(("FW_HEARTBEAT",))
     n = 300
     for k in range(n):
         tx.emit()
@@ -135,7 +135,7 @@ def test_a_loop_of_a_senders_last_16_frames_is_refused(name: str) -> None:
     """A DEPTH loop would hide a real descent (and PRESSURE_TIMEOUT); a LEAK loop a real leak."""
     tx, wire = _sender(name)
     fid = CODECS[name].frame_id
-    rx = Receiver((name,))
+    rx = CanReceiver((name,))
     for k in range(50):
         tx.values[0] = float(k % 3)
         tx.emit()
@@ -178,7 +178,7 @@ def test_a_forged_leap_ahead_cannot_lock_out_the_genuine_frames() -> None:
     """A frame whose freshness value jumps further than the time allows is refused (a random payload that
     passes CRC-8 by chance, or a forger): otherwise every genuine frame after it would look old."""
     tx, wire = _sender("FW_HEARTBEAT")
-    rx = Receiver(("FW_HEARTBEAT",))
+    rx = CanReceiver(("FW_HEARTBEAT",))
     for k in range(20):
         tx.emit()
         rx.feed(_HB, wire[-1], float(k))
@@ -194,7 +194,7 @@ def test_a_forged_leap_ahead_cannot_lock_out_the_genuine_frames() -> None:
 
 def test_a_real_gap_is_still_taken_and_counted_missing() -> None:
     tx, wire = _sender("DEPTH")
-    rx = Receiver(("DEPTH",))
+    rx = CanReceiver(("DEPTH",))
     fid = CODECS["DEPTH"].frame_id
     tx.emit()
     rx.feed(fid, wire[-1], 0.0)
@@ -243,7 +243,7 @@ def test_a_restarted_firmware_is_followed_only_once_its_count_passes_the_old_one
 def test_interleaved_replays_never_pass_and_never_block(ops: list[int | None]) -> None:
     """``None``: the sender's next frame; an int: replay the frame that many transmissions back."""
     tx, wire = _sender("DEPTH")
-    rx = Receiver(("DEPTH",))
+    rx = CanReceiver(("DEPTH",))
     fid = CODECS["DEPTH"].frame_id
     taken: list[float] = []
     for k, op in enumerate(ops):

@@ -8,7 +8,7 @@ from firmware_py.can_node import gamma_from_wire
 from firmware_py.safety import STATE_MONITORING, STATE_TRIPPED, SafetyNode
 from protocol.can import CODECS
 from protocol.can.codec import DROP_WEIGHT_ARM_KEY
-from protocol.can.health import Receiver
+from protocol.can.health import CanReceiver
 from protocol.can.status import MISSING, REPEATED
 from sim.can_node import PlantCanNode
 from sim.parameters import load_params
@@ -24,7 +24,7 @@ def _frame(name: str, counter: int = 0, **signals: float) -> tuple[int, bytes]:
 def test_safety_node_releases_the_drop_weight_when_the_firmware_falls_silent() -> None:
     sent: list[tuple[int, bytes]] = []
     node = SafetyNode(lambda i, d: sent.append((i, bytes(d))), timeout_s=30.0)
-    rx = Receiver(("SAFETY_DROP_WEIGHT_CMD", "SAFETY_HEARTBEAT", "STEP_DONE"))
+    rx = CanReceiver(("SAFETY_DROP_WEIGHT_CMD", "SAFETY_HEARTBEAT", "STEP_DONE"))
     for step in range(600):  # 60 s at 10 Hz; the firmware's heartbeat stops at 10 s
         t = step * 0.1
         if t < 10.0:

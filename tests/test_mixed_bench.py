@@ -30,7 +30,7 @@ from hil.standin_node import InProcessStandin, StandinBuoyancyNode
 from protocol.can import CODECS
 from protocol.can import frames as F  # noqa: N812
 from protocol.can.codec import DROP_WEIGHT_ARM_KEY
-from protocol.can.health import Receiver
+from protocol.can.health import CanReceiver
 from protocol.can.tx import TxFrame
 from sim.can_node import PLANT_NODES, PlantCanNode, real_nodes
 from sim.parameters import load_params
@@ -132,7 +132,7 @@ def test_the_standin_speaks_only_its_own_frames_each_one_accepted() -> None:
     for k in range(101):  # 10 s at 0.1 s
         sn.advance(k * 0.1)
     assert {i for i, _ in sent} == _ids("BUOYANCY_STATUS", "DROP_WEIGHT_STATUS", "NODE_HB_BUOYANCY")
-    rx = Receiver(("BUOYANCY_STATUS", "DROP_WEIGHT_STATUS", "NODE_HB_BUOYANCY"))
+    rx = CanReceiver(("BUOYANCY_STATUS", "DROP_WEIGHT_STATUS", "NODE_HB_BUOYANCY"))
     for n, (i, d) in enumerate(sent):
         assert rx.feed(i, d, n * 0.01) == 0  # counter, SEQ and CRC as the DBC wants (status OK)
     assert sum(i == CODECS["BUOYANCY_STATUS"].frame_id for i, _ in sent) == 101  # 10 Hz

@@ -1,7 +1,7 @@
 """``duv can check``: who is on the bus and how healthy, by the DBC and the receivers' own rules.
 
 Like ``candump`` plus protocol/duv.dbc plus the health rules of :mod:`protocol.can.health`: every frame heard
-in a window of N seconds is fed to a :class:`~protocol.can.health.Receiver` for every DBC frame (the same
+in a window of N seconds is fed to a :class:`~protocol.can.health.CanReceiver` for every DBC frame (the same
 counter, CRC, SEQ freshness and timeout checks the firmware and the safety node apply), attributed to its
 sending node by the DBC's ``BO_`` senders, and summed per node. The input is a live bus (listen-only where
 the adapter can be told so; this module never transmits) or a candump log (``--log``, e.g. a run's can.log).
@@ -14,7 +14,7 @@ The rule (a needed node is healthy when all hold; otherwise exit 1 naming it):
 
 - **present**: at least one of its frames was accepted in the window;
 - **fresh**: none of its judged frames went stale, i.e. never more than ``TIMEOUT_PERIODS`` (3) DBC cycle
-  times without an accepted frame (the Receiver's timeout: what the firmware would have flagged);
+  times without an accepted frame (the CanReceiver's timeout: what the firmware would have flagged);
 - **rate**: each judged frame arrived at no less than :data:`MIN_RATE_SHARE` (50 %) of its DBC rate, with one
   frame of slack for the window's edges;
 - **rejects**: its dropped frames (bad length, CRC, range, repeated, replayed) are at most
@@ -37,7 +37,7 @@ from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 from typing import Any, Final, TextIO
 
-from protocol.can import BY_ID, CODECS, N_STATUS, Receiver, Status, parse_candump_line
+from protocol.can import BY_ID, CODECS, N_STATUS, CanReceiver, Status, parse_candump_line
 from protocol.can.budget import MAX_LOAD_500K, frame_loads, frame_rate_hz, total_bps, worst_case_bits
 from protocol.can.health import TIMEOUT_PERIODS
 from userinput.errors import ConfigError
@@ -208,9 +208,9 @@ def analyse(
     bitrate_from: str = "unknown",
     listen_only: str = "",
 ) -> CheckResult:
-    """Feed the frames of one window (from its first frame for ``window_s`` of frame time) to a Receiver of
+    """Feed the frames of one window (from its first frame for ``window_s`` of frame time) to a CanReceiver of
     every DBC frame and judge each node by the module's rule."""
-    rx = Receiver()
+    rx = CanReceiver()
     need_set = set(need)
     subscribed = set(firmware_frames())
     rows: dict[str, FrameRow] = {}

@@ -39,7 +39,7 @@ from typing import Any, Final
 
 import protocol.mavlink as pm
 from firmware_py.core.events import event_severity
-from firmware_py.core.flight import FlightSoftware
+from firmware_py.core.interface import FlightCore
 from firmware_py.core.results import CommandResult
 from firmware_py.events_text import event_text
 from firmware_py.mavlink.commands import ARM_DISARM_FORCE, COMMANDS, command_params, validate
@@ -188,7 +188,7 @@ class MavlinkEndpoint:
 
     def __init__(
         self,
-        fw: FlightSoftware,
+        fw: FlightCore,
         link: Link,
         *,
         system_id: int = pm.DUV_SYSTEM_ID_DEFAULT,
@@ -310,7 +310,8 @@ class MavlinkEndpoint:
         return bool(ok)
 
     def _handle(self, t_s: float, msg: Any) -> None:
-        # a live ground station (or another vehicle's relay); our own system id never gets here (MavlinkReceiver)
+        # a live ground station (or another vehicle's relay); our own system id never gets here
+        # (MavlinkReceiver)
         self.fw.inputs.t_ground_link_s = t_s
         kind = msg.get_type()
         if kind == "SET_MODE":  # the legacy message: target_system only, no component

@@ -43,7 +43,7 @@ from typing import Any, Final
 
 import protocol.mavlink as pm
 from firmware_py.core.failsafes import FENCE_CIRCLE_IN, FENCE_CIRCLE_OUT, FENCE_POLY_IN, FENCE_POLY_OUT
-from firmware_py.core.flight import FlightSoftware
+from firmware_py.core.interface import FlightCore
 from firmware_py.core.mission import (
     MAX_ITEMS,
     MissionItem,
@@ -139,7 +139,7 @@ _FENCE_KIND: Final[dict[int, int]] = {
 }
 
 
-def load_fence(fw: FlightSoftware, items: tuple[MissionItem, ...]) -> None:
+def load_fence(fw: FlightCore, items: tuple[MissionItem, ...]) -> None:
     """Hand checked fence items (:func:`fence_problem` said '') to the flight core, which enforces them."""
     kinds = [_FENCE_KIND[it.command] for it in items]
     counts = [
@@ -162,7 +162,7 @@ class MissionProtocol:
 
     def __init__(
         self,
-        fw: FlightSoftware,
+        fw: FlightCore,
         mav: Any,
         statustext: Callable[[int, str], None],
         t_boot_s: float = 0.0,

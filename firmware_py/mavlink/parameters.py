@@ -16,7 +16,7 @@ from typing import Any, Final
 import numpy as np
 
 import protocol.mavlink as pm
-from firmware_py.core.flight import FlightSoftware
+from firmware_py.core.interface import FlightCore
 from firmware_py.core.results import CommandResult
 from firmware_py.mavlink.counters import EndpointCounters
 from protocol.enums import Severity
@@ -45,7 +45,7 @@ def float32_as_typed(value: float) -> float:
 class ParameterService:
     """Answers PARAM_REQUEST_LIST / PARAM_REQUEST_READ / PARAM_SET; ``text`` sends a STATUSTEXT."""
 
-    def __init__(self, fw: FlightSoftware, mav: Any, counters: EndpointCounters, text: TextFn) -> None:
+    def __init__(self, fw: FlightCore, mav: Any, counters: EndpointCounters, text: TextFn) -> None:
         self.fw = fw
         self._mav = mav
         self.counters = counters

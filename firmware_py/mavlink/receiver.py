@@ -5,7 +5,8 @@ Link discipline (what an attacker on the radio or a faulty modem must not be abl
 * **Datagram boundaries**: a datagram carries whole frames. When one ends inside a frame the partial frame is
   dropped with it (``rx_truncated``) and the parser starts clean, so a 3-byte datagram that begins a frame
   cannot swallow the next datagrams' valid commands.
-* **Budget**: one :meth:`MavlinkReceiver.begin` .. :meth:`MavlinkReceiver.feed` cycle (one service call) parses at most
+* **Budget**: one :meth:`MavlinkReceiver.begin` .. :meth:`MavlinkReceiver.feed` cycle (one service call)
+parses at most
   :data:`RX_BUDGET_BYTES` bytes and :data:`RX_BUDGET_FRAMES` frames; datagrams past it, and any longer than
   :data:`RX_MAX_DATAGRAM_BYTES`, are dropped unparsed and counted: a flood costs a bounded time per call.
 * **Unknown ids**: pymavlink returns a frame of an id the dialect lacks before any CRC or signature check (it

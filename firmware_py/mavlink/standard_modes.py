@@ -24,7 +24,7 @@ from __future__ import annotations
 from typing import Any, Final
 
 import protocol.mavlink as pm
-from firmware_py.core.flight import FlightSoftware
+from firmware_py.core.interface import FlightCore
 from firmware_py.core.modes import TRANSITIONS, ModeEvent
 from protocol.enums import DuvMode
 
@@ -93,7 +93,7 @@ N_MODES: Final[int] = len(MODE_TABLE)
 class StandardModes:
     """The vehicle's answers to the standard-modes and version requests, and its CURRENT_MODE broadcast."""
 
-    def __init__(self, fw: FlightSoftware, mav: Any, t_boot_s: float, system_id: int) -> None:
+    def __init__(self, fw: FlightCore, mav: Any, t_boot_s: float, system_id: int) -> None:
         self.fw = fw
         self._mav = mav
         self._last_mode = -1

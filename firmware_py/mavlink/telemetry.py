@@ -1,6 +1,7 @@
 """How each telemetry message is filled from the flight software core (the streams' encoders).
 
-:class:`TelemetrySender` sends one stream's message on demand (:meth:`TelemetrySender.send_stream`), the periodic ones
+:class:`TelemetrySender` sends one stream's message on demand (:meth:`TelemetrySender.send_stream`), the
+periodic ones
 that :class:`~firmware_py.mavlink.streams.StreamSchedule` says are due, DUV_CTD_SAMPLE for each new CTD sample
 and the on-change messages (DUV_MODE_DETAIL on a mode change, MISSION_CURRENT on a leg or mission change).
 Field choices are docs/firmware_mavlink.md's. NaN and out-of-range core values are clamped or sent as the
@@ -16,7 +17,7 @@ import math
 from typing import Any, Final
 
 import protocol.mavlink as pm
-from firmware_py.core.flight import FlightSoftware
+from firmware_py.core.interface import FlightCore
 from firmware_py.core.mission import Mission, leg_item_seqs, mission_to_items
 from firmware_py.mavlink.counters import EndpointCounters
 from firmware_py.mavlink.fastpack import StreamPacker
@@ -96,7 +97,7 @@ class TelemetrySender:
 
     def __init__(
         self,
-        fw: FlightSoftware,
+        fw: FlightCore,
         mav: Any,
         counters: EndpointCounters,
         schedule: StreamSchedule,

@@ -17,12 +17,12 @@ Public surface::
         def decode(self, data) -> tuple[int, dict[str, float]]  # convenience, allocates
     frames.<FRAME>.<SIGNAL>: int       # generated index constants, e.g. values[frames.AHRS_EULER.PITCH]
     Status / OK ... STALE              # status codes (protocol.can.status)
-    Receiver, FrameHealth              # dispatch by id + per-frame health (protocol.can.health)
+    CanReceiver, FrameHealth           # dispatch by id + per-frame health (protocol.can.health)
     crc8, frame_crc                    # CRC-8 SAE J1850 (protocol.can.crc)
     format_candump_line, parse_candump_line   # candump text (protocol.can.candump)
 
 Hot-path use: build codecs/receivers and look up values lists and indices at set-up; per frame only
-``encode_into``/``decode_into``/``Receiver.feed`` run, and they allocate nothing that outlives the call.
+``encode_into``/``decode_into``/``CanReceiver.feed`` run, and they allocate nothing that outlives the call.
 ``FrameCodec.last_counter`` is shared state: one thread per codec set.
 """
 
@@ -40,7 +40,7 @@ from protocol.can.codec import (
     SignalSpec,
 )
 from protocol.can.crc import crc8, frame_crc
-from protocol.can.health import FrameHealth, Receiver
+from protocol.can.health import CanReceiver, FrameHealth
 from protocol.can.status import (
     BAD_CRC,
     BAD_LENGTH,
@@ -76,9 +76,9 @@ __all__ = [
     "SATURATED",
     "STALE",
     "UNKNOWN_ID",
+    "CanReceiver",
     "FrameCodec",
     "FrameHealth",
-    "Receiver",
     "SignalSpec",
     "Status",
     "accepted",

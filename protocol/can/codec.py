@@ -18,7 +18,7 @@ DBC conventions this module relies on (checked at import; a DBC that breaks them
   16/24/32 bits, scale 1, offset 0, full range): the rolling counter's wrap count, so that the freshness value
   ``SEQ * 16 + COUNTER`` (modulo ``16 << bits``) increases by one per transmission. The 4-bit counter alone
   repeats every 16 frames: a loop of the last 16 frames, or one frame replayed exactly 15 late, looked fresh.
-  :class:`~protocol.can.tx.TxFrame` fills it, :class:`~protocol.can.health.Receiver` refuses a frame whose
+  :class:`~protocol.can.tx.TxFrame` fills it, :class:`~protocol.can.health.CanReceiver` refuses a frame whose
   freshness value does not increase;
 - the signal attribute ``DuvRangePolicy`` says what happens outside [minimum, maximum]:
   ``Reject`` (default; decode drops the frame with OUT_OF_RANGE), ``Saturate`` (decode clamps and returns

@@ -1,6 +1,7 @@
-"""Receiver side of the CAN contract: dispatch by id, decode, and keep per-frame health.
+"""The receiving side of the CAN contract (:class:`CanReceiver`): dispatch by id, decode, and keep per-frame
+health.
 
-A :class:`Receiver` owns one preallocated values list per subscribed frame. ``feed(frame_id, data, t_s)``
+A :class:`CanReceiver` owns one preallocated values list per subscribed frame. ``feed(frame_id, data, t_s)``
 never raises on wire input: it returns a status code (:mod:`protocol.can.status`) and counts every reject by
 reason, per frame and in total. ``poll(t_s)`` marks frames stale whose timeout (simulated time, passed in by
 the caller) has run out. Rolling counters of end-to-end frames detect repeated frames (dropped) and
@@ -20,13 +21,13 @@ consecutive forever. Frames that carry ``SEQ`` (the counter's wrap count; :mod:`
 also checked on their freshness value ``SEQ * 16 + COUNTER``: it must move forward (by less than half its
 modulo) past the last accepted one, and by no more than the time since then allows (``ahead - 1`` frames
 lost need ``(ahead - 1) / 2`` of the sender's shortest intervals); anything else is REPLAYED. The baseline
-survives staleness (a replay cannot wait for a stale frame and start over); only a new Receiver forgets it.
+survives staleness (a replay cannot wait for a stale frame and start over); only a new CanReceiver forgets it.
 A sender that restarts counts from 1 again, exactly what a replay of its boot looks like: it is followed
 once its freshness value passes the last one taken (after as many frames as its previous run sent).
 
 Usage on a hot path::
 
-    rx = Receiver()                       # every frame of the DBC
+    rx = CanReceiver()                       # every frame of the DBC
     euler = rx.values["AHRS_EULER"]       # look up once
     ...
     rx.feed(msg.arbitration_id, msg.data, t_s)
@@ -81,7 +82,7 @@ class FrameHealth:
         self.last_rx_s: float | None = None
         #: Counter of the last accepted frame (-1: none yet, or resynchronising after staleness).
         self.last_counter = -1
-        #: True while the frame is timed out (set by Receiver.poll, cleared by the next accepted frame).
+        #: True while the frame is timed out (set by CanReceiver.poll, cleared by the next accepted frame).
         self.stale = False
         #: Per-status counts, indexed by status code. counts[OK] = every accepted frame (also those returned
         #: as SATURATED or MISSING), counts[SATURATED] = accepted with a clamped value, counts[MISSING] =
@@ -98,7 +99,7 @@ class FrameHealth:
         return float("inf") if self.last_rx_s is None else t_s - self.last_rx_s
 
 
-class Receiver:
+class CanReceiver:
     """Dispatch frames by id to their codecs and track health; see the module docstring."""
 
     def __init__(
@@ -284,4 +285,11 @@ def _default_timeout(codec: FrameCodec, periods: float) -> float | None:
     return None if codec.cycle_time_s is None else periods * codec.cycle_time_s
 
 
-__all__ = ["COUNTER_WINDOW", "RESYNC_FRAMES", "TIMEOUT_PERIODS", "FrameHealth", "Receiver", "freshness_value"]
+__all__ = [
+    "COUNTER_WINDOW",
+    "RESYNC_FRAMES",
+    "TIMEOUT_PERIODS",
+    "CanReceiver",
+    "FrameHealth",
+    "freshness_value",
+]

@@ -1,7 +1,8 @@
 """SYNC plausibility: the lockstep clock frame unwrapped and checked before a node lets it move its time.
 
 SYNC carries the low 16 bits of the plant's step and the simulated time (1 ms). Its CRC-8 and rolling
-counter (checked by :class:`~protocol.can.health.Receiver`) catch corruption and repeats; :class:`SyncGuard`
+counter (checked by :class:`~protocol.can.health.CanReceiver`) catch corruption and repeats;
+:class:`SyncGuard`
 adds what only the content can tell: the step moves forward by 1 to :data:`MAX_STEP_JUMP` (unwrapped to a
 full count, so STEP_DONE can echo it), and the time neither goes back nor jumps more than
 :data:`MAX_TIME_JUMP_S` ahead. A random frame that passes CRC-8 by chance (1 in 256) would otherwise move

@@ -57,9 +57,9 @@ def run(quick: bool) -> dict[str, float]:
     ct_enc = median_us(ct_encode, max(repeats // 4, 5), max(inner // 4, 1)) / n
     ct_dec = median_us(ct_decode, max(repeats // 4, 5), max(inner // 4, 1)) / n
 
-    from protocol.can import Receiver
+    from protocol.can import CanReceiver
 
-    rx = Receiver()
+    rx = CanReceiver()
     feed = [(c.frame_id, d) for c, _v, _b, d, _m, _p in frames]
     t = [0.0]
 

@@ -88,14 +88,14 @@ def _format_values(codec: Any, values: list[float]) -> str:
 
 
 def run_decode(args: argparse.Namespace) -> int:
-    from protocol.can import Receiver, Status, accepted, parse_candump_line
+    from protocol.can import CanReceiver, Status, accepted, parse_candump_line
 
     path = Path(args.file)
     try:
         text = sys.stdin.read() if args.file == "-" else path.read_text(encoding="utf-8", errors="replace")
     except OSError as exc:
         raise ConfigError(args.file, "FILE", f"must be a readable candump log ({exc.strerror})") from None
-    rx = Receiver()
+    rx = CanReceiver()
     by_id = {h.codec.frame_id: (name, h.codec) for name, h in rx.health.items()}
     bad_lines = 0
     frames = 0
