@@ -41,7 +41,7 @@ def _probe(**env: str) -> dict[str, object]:
 
 def _fake_build(tmp_path: Path, *, stale: bool) -> Path:
     """A build directory whose manifest lists firmware_py.core.flight with its true digest or a wrong one."""
-    src = ROOT / "firmware_py" / "flight.py"
+    src = ROOT / "firmware_py" / "core" / "flight.py"
     digest = "0" * 64 if stale else duv_native.source_digest(src)
     manifest = {
         "format": duv_native.MANIFEST_FORMAT,
@@ -67,19 +67,19 @@ def test_built_where_a_compiler_is() -> None:
 def test_off_runs_the_sources() -> None:
     status = _probe(DUV_NATIVE="0")
     assert status["active"] is False
-    assert status["flight"] == str(ROOT / "firmware_py" / "flight.py")
+    assert status["flight"] == str(ROOT / "firmware_py" / "core" / "flight.py")
 
 
 def test_a_stale_build_never_loads(tmp_path: Path) -> None:
     build = _fake_build(tmp_path, stale=True)
     status = _probe(DUV_NATIVE_DIR=str(build))
     assert status["active"] is False
-    assert status["flight"] == str(ROOT / "firmware_py" / "flight.py")
+    assert status["flight"] == str(ROOT / "firmware_py" / "core" / "flight.py")
     assert str(status["reason"]).startswith("stale: ")
     assert "running the Python sources; the native build is stale" in str(status["stderr"])
     required = _python(_PROBE, DUV_NATIVE="1", DUV_NATIVE_DIR=str(build))
     assert required.returncode == 2
-    flight = ROOT / "firmware_py" / "flight.py"
+    flight = ROOT / "firmware_py" / "core" / "flight.py"
     assert required.stderr.strip().splitlines() == [
         f"DUV_NATIVE=1: no native build to run: stale: {flight} changed since the build (make native)"
     ]
