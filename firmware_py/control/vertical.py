@@ -169,7 +169,7 @@ class VerticalController:
         # the equilibrium, so taking on up to it at the valve's rate cannot overshoot (a light hull, moving
         # but not yet at speed, took its last 0.1 kg at the rated rate in 40 s before).
         need = self.drag_ballast_kg(w_d) + self.observed_offset_kg if known else -math.inf
-        short = nav.m_b_kg < need
+        short = nav.m_b_kg < need and abs(w_d) >= INTEGRATE_ERR_MPS  # in transit, not a hold
         valve = w_d * w_pred < VALVE_SHARE * w_d * w_d
         up_max = bleed if bleed > rated and (valve or short) else rated
         if near and not (valve or short) and pump > up_max:
