@@ -187,12 +187,9 @@ def test_argo_shallow_flies_to_the_end_on_a_standin_engines_feedback_in_process(
     assert h.plant_node.feedback_applied > 4000
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="issue 30: the vertical law plans with the ACT_MB_* rates; an engine 4x slower than they say "
-    "over-bleeds the descent and the 30 m profile sinks to ~103 m before the pump catches up",
-)
 def test_a_quarter_speed_engine_still_keeps_the_profile_within_its_max_depth_check() -> None:
+    # the vertical law bounds its ballast target by the rate it observes (issue 30): before, an engine 4x
+    # slower than the ACT_MB_* rates say was over-bled on the descent and the 30 m profile sank to ~103 m
     h, _ = _fly_in_process("lockstep", frozenset({"BUOYANCY"}), scale=0.25)
     depth = np.asarray(h.trace.col("depth_m"))
     assert h.end_reason == "mission done, at the surface"
