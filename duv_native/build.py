@@ -69,6 +69,7 @@ MODULES: tuple[str, ...] = (
     "firmware_py/core/results.py",
     "firmware_py/core/scheduler.py",
     "firmware_py/core/sequencer.py",
+    "firmware_py/flight_loop.py",
     "firmware_py/gc_discipline.py",
     "firmware_py/main_loop.py",
     "firmware_py/mavlink/commands.py",

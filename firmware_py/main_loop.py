@@ -45,6 +45,7 @@ from firmware_py.core.mission import load_mission
 from firmware_py.core.onboard_log import LogView, recover_index
 from firmware_py.core.params import ParamStore
 from firmware_py.core.scheduler import modelled_exec_clock
+from firmware_py.flight_loop import FlightLoop
 from firmware_py.gc_discipline import GcDiscipline
 from firmware_py.mavlink.endpoint import MavlinkEndpoint
 from firmware_py.mavlink.signing_storage import default_store_path
@@ -292,13 +293,13 @@ def serve_lockstep(
 
 def serve_realtime(
     bus: can.BusABC,
-    node: FirmwareCanNode,
-    ground: GroundLink | None,
+    loop: FlightLoop,
     cfg: FswConfig,
     stop: StopFlag | None = None,
     clock: Callable[[], float] = time.monotonic,
 ) -> int:
-    """Tick the core every ``cfg.period_s`` on ``clock``; frames in between (a SYNC is ignored).
+    """Tick the core every ``cfg.period_s`` on ``clock`` (:meth:`FlightLoop.tick`); frames in between
+    (:meth:`FlightLoop.frame`: a SYNC is ignored).
 
     The garbage collector is frozen and disabled after start-up and collects only in idle slots
     (:class:`~firmware_py.gc_discipline.GcDiscipline`, docs/security.md), so no collection lands inside a
@@ -313,14 +314,10 @@ def serve_realtime(
         if now - t0 >= cfg.duration_s:
             break
         msg = bus.recv(min(MAX_WAIT_S, max(0.0, next_tick - now)))
-        if msg is not None and msg.arbitration_id != _SYNC_ID:
-            node.handle(msg.arbitration_id, msg.data)
-            continue
+        if msg is not None and loop.frame(msg.arbitration_id, msg.data):
+            continue  # a frame between ticks (a SYNC is ignored: it falls through to the tick check)
         if clock() >= next_tick:
-            t = clock() - t0
-            node.run_tick(t)
-            if ground is not None:
-                ground.service(t)
+            loop.tick(clock() - t0)  # the tick, its frames, then the ground link's service
             next_tick += cfg.period_s
             behind = clock() - next_tick
             if behind >= cfg.period_s:
@@ -329,8 +326,8 @@ def serve_realtime(
                 next_tick += math.floor(behind / cfg.period_s) * cfg.period_s
             gcd.idle(next_tick)  # collect in the idle slot if it leaves time before the next tick
     gcd.stop()
-    g = node.fw.ctl_group
-    sc = node.fw.scheduler
+    g = loop.node.fw.ctl_group
+    sc = loop.node.fw.scheduler
     print(
         f"[firmware] real time: {g.runs} control ticks, {g.overruns} overruns, {g.slips} slips, "
         f"max jitter {g.max_jitter_us:.0f} us, max exec {g.max_exec_us:.0f} us, "
@@ -389,19 +386,12 @@ def run(cfg: FswConfig, stop: StopFlag | None = None) -> int:
             file=sys.stderr,
             flush=True,
         )
+        # the one firmware step (firmware_py/flight_loop.py), the same the in-process harness steps
+        loop = FlightLoop(node, ground.service if ground is not None else None)
         if cfg.clock == "monotonic":
-            code = serve_realtime(bus, node, ground, cfg, stop)
+            code = serve_realtime(bus, loop, cfg, stop)
         else:
-            handle = node.handle
-            if ground is not None:
-                link = ground
-
-                def handle(frame_id: int, data: bytes | bytearray) -> None:
-                    node.handle(frame_id, data)
-                    if frame_id == _SYNC_ID:
-                        link.service(node.t_s)
-
-            code = serve_lockstep(bus, "firmware", NodeId.FIRMWARE, handle, cfg.idle_timeout_s, stop)
+            code = serve_lockstep(bus, "firmware", NodeId.FIRMWARE, loop.handler, cfg.idle_timeout_s, stop)
         if stop:
             print(f"[firmware] stopped by signal {stop.signal} at t = {node.t_s:.1f} s", file=sys.stderr)
         return code

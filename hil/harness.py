@@ -34,6 +34,7 @@ from firmware_py.core.flight import FlightSoftware, build_flight_software
 from firmware_py.core.mission import Mission
 from firmware_py.core.scheduler import modelled_exec_clock
 from firmware_py.events_text import event_text
+from firmware_py.flight_loop import FlightLoop
 from firmware_py.safety import SafetyNode
 from hil.bus import IN_PROCESS, SharedMessage, open_bus, parse_bus_spec
 from hil.canlog import CandumpLog
@@ -201,6 +202,9 @@ class Harness:
                 perf_counter_ns=None if cfg.realtime else modelled_exec_clock(),
             )
             self.fw_node: FirmwareCanNode | None = FirmwareCanNode(self.fw, self.ep_fw.send)
+            # the flight executable's step (firmware_py/flight_loop.py), stepped here over the firmware's
+            # bus: the harness has no firmware-side step of its own
+            self.fw_loop: FlightLoop | None = FlightLoop(self.fw_node)
             self.safety: SafetyNode | None = SafetyNode(
                 self.ep_safety.send, max_depth_m=cfg.mission.limits.max_depth_m + 200.0
             )
@@ -218,6 +222,7 @@ class Harness:
             self.ep_plant = Endpoint(self, open_bus(cfg.bus, config_file=cfg.bus_config), "plant")
             self.endpoints = [self.ep_plant]
             self.fw_node = None
+            self.fw_loop = None
             self.safety = None
             self.onboard_log = None
         self.plant_node = PlantCanNode(self.plant, self.sensors, self.ep_plant.send, real=cfg.real_nodes)
@@ -291,7 +296,7 @@ class Harness:
         """Deliver this step's frames and make sure every live node answered SYNC ``k``."""
         pn = self.plant_node
         if self.inprocess:
-            assert self.fw_node is not None and self.safety is not None
+            assert self.fw_loop is not None and self.safety is not None
             for ep, fault in self.delayed:
                 due = [f for f in fault.held if f[0] <= k]
                 if due:
@@ -299,7 +304,7 @@ class Harness:
                     for _, frame_id, payload in due:
                         ep.raw_send(frame_id, payload)
             if self.firmware_alive:
-                self.ep_fw.pump(self.fw_node.handle)
+                self.fw_loop.step(self.ep_fw.pump)
             self.ep_safety.pump(self.safety.handle)
             self.ep_plant.pump(self._plant_rx)
         else:
