@@ -7,6 +7,12 @@ Law (docs/control.md):
   ballast command m_cmd = sign(w_d) K_D0 w_d^2 / g  (vertical drag balance) + PI(w_d - depth_rate);
   m_b_dot = k_ballast * (m_cmd - m_b). More ballast always means faster descent, whichever way the hull hangs.
 Anti-windup by conditional integration; bumpless by presetting the integrator in :meth:`reset`.
+
+Adaptation (docs/control.md, "The first descent of an off-ballast hull"): while the hull is submerged and
+moving, the integral is the observed buoyancy offset ``b = m_b - (M1 a + K_D0 w|w|) / g`` (the vehicle's own
+depth rate, its rate and the engine's ballast feedback), and the ballast target the flight software
+integrates from these rates may lead the feedback by no more than a healthy engine trails, so an engine
+slower than its ACT_MB_* parameters is commanded at the rate it achieves.
 """
 
 from __future__ import annotations
@@ -162,8 +168,8 @@ class VerticalController:
         # hull's first descent went 126 m deep at 300 s instead of 106 with the valve's rate until 0.2 m/s).
         w_pred = nav.depth_rate_mps + PREDICT_S * self._acc
         rated = lim.m_b_rate_max_kgps
-        # Once the offset is known and the hull near its target, the valve's rate is allowed again: the
-        # water's density rise in a descent needs ~1.7 g/s more ballast, above the pump's rated 1.5 g/s.
+        # Once the offset is known and the hull near its target, heavier as fast as the pump gives back
+        # (below): the water's density rise in a descent needs ~2 g/s more ballast, above the rated 1.5 g/s.
         near = known and -INTEGRATE_ERR_MPS < e < INTEGRATE_ERR_MPS
         # ... and, once known, while the ballast is short of the observed steady need drag(w_d) + b: that is
         # the equilibrium, so taking on up to it at the valve's rate cannot overshoot (a light hull, moving
