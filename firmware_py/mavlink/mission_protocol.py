@@ -226,6 +226,7 @@ class MissionProtocol:
                 if self._last_leg < len(seqs):
                     self._mav.send(self._mav.mission_item_reached_encode(seqs[self._last_leg]))
             self._last_leg = leg
+            self.send_state(t_s)  # DUV_MISSION_STATE.leg_index changed: "on a change"
         mid = fw.mission_id
         if mid != self._last_mid or fw.staged_mission_id != self._last_sid or self.fence_id != self._last_fid:
             if mid != self._last_mid and self._last_mid >= 0:
@@ -261,6 +262,7 @@ class MissionProtocol:
                 min(65535, len(self.plans.get(fw.mission_id, ()))),
                 min(65535, len(self.plans.get(fw.staged_mission_id, ()))) if fw.staged_mission_id else 0,
                 self.last_result,
+                fw.sequencer.leg_index % 65536,  # extension field (older readers stop before it)
             )
         )
 
@@ -512,6 +514,7 @@ class MissionProtocol:
         if not fw.command_set_current_leg(t_s, leg):
             return False, f"SET_CURRENT {seq}: only at the surface between legs"
         self._last_leg = fw.sequencer.leg_index
+        self.send_state(t_s)  # the leg index changed without a MISSION_ITEM_REACHED
         return True, f"SET_CURRENT {seq}: leg {leg} next"
 
     def _ack(self, sysid: int, compid: int, mtype: int, result: int) -> None:

@@ -263,6 +263,8 @@
       <field type="uint16_t" name="running_count">Items of the running mission.</field>
       <field type="uint16_t" name="staged_count">Items of the staged mission (0: none).</field>
       <field type="uint8_t" name="last_result" enum="MAV_MISSION_RESULT">Result of the last upload.</field>
+      <extensions/>
+      <field type="uint16_t" name="leg_index">Index of the leg of the running mission being flown (0-based; as DUV_MODE_DETAIL.leg_index, wrapping mod 65,536). MISSION_CURRENT.seq is its leg item's seq, not this index. An extension field: readers built from the older XML ignore it.</field>
     </message>
   </messages>
 </mavlink>

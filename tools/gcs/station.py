@@ -121,7 +121,9 @@ class VehicleState:
     speed_mps: float = math.nan
     battery_v: float = math.nan
     consumed_wh: float = math.nan
-    leg: int = -1  # DUV_MODE_DETAIL.leg_index
+    leg: int = -1  # the newer of DUV_MODE_DETAIL.leg_index and DUV_MISSION_STATE.leg_index
+    running_id: int = -1  # DUV_MISSION_STATE.running_id: the mission version ``leg`` belongs to (0 none)
+    staged_id: int = -1  # DUV_MISSION_STATE.staged_id: accepted, waiting for the next surfacing (0 none)
     item: int = -1  # MISSION_CURRENT.seq: the item of the leg being flown
     n_items: int = 0  # MISSION_CURRENT.total
     mission_state: int = 0
@@ -235,6 +237,7 @@ class GroundStation:
             "DUV_ACTUATOR_STATE": self._on_actuators,
             "DUV_MODE_DETAIL": self._on_mode_detail,
             "DUV_CURRENT_ESTIMATE": self._on_current,
+            "DUV_MISSION_STATE": self._on_mission_state,
             "COMMAND_ACK": self._on_ack,
             "PARAM_VALUE": self._on_param_value,
         }
@@ -378,6 +381,15 @@ class GroundStation:
         st = self.state
         st.item, st.n_items, st.mission_state = int(msg.seq), int(msg.total), int(msg.mission_state)
 
+    def _on_mission_state(self, msg: Any) -> None:
+        # The leg index beside the id of the mission it indexes: at a swap a DUV_MODE_DETAIL leg 0 could be
+        # the old plan's or the new one's; this message says both at once and is sent on every leg change,
+        # so the console's "leg N of ID" never pairs one plan's leg with another's id.
+        st = self.state
+        st.running_id, st.staged_id = int(msg.running_id), int(msg.staged_id)
+        st.leg = int(msg.leg_index)
+        self._scalar(E.LEG, self._t(msg.time_boot_ms), float(st.leg))
+
     def _on_statustext(self, msg: Any) -> None:
         sev = int(msg.severity)
         whole = self.text_chunks.add(self.state.t_s, int(msg.id), int(msg.chunk_seq), sev, str(msg.text))
@@ -465,6 +477,8 @@ class GroundStation:
         """One line for the live console: armed, mode, depth, pitch, heading, battery, link, progress."""
         st = self.state
         leg = f"{st.leg + 1} (item {st.item}/{st.n_items})" if st.n_items else "-"
+        if st.running_id > 0:
+            leg += f" of {st.running_id:08x}" + (f" (staged {st.staged_id:08x})" if st.staged_id > 0 else "")
         return (
             f"t {st.t_s:8.1f} s  {st.armed_name:<8} {st.mode_name:<12} depth {st.depth_m:7.1f} m  "
             f"pitch {st.pitch_rad * _DEG:+6.1f} deg  hdg {(st.heading_rad * _DEG) % 360.0:5.1f} deg  "

@@ -7213,22 +7213,22 @@ class MAVLink_duv_mission_state_message(MAVLink_message):
 
     id = MAVLINK_MSG_ID_DUV_MISSION_STATE
     msgname = "DUV_MISSION_STATE"
-    fieldnames = ["time_boot_ms", "running_id", "staged_id", "fence_id", "running_count", "staged_count", "last_result"]
-    ordered_fieldnames = ["time_boot_ms", "running_id", "staged_id", "fence_id", "running_count", "staged_count", "last_result"]
-    fieldtypes = ["uint32_t", "uint32_t", "uint32_t", "uint32_t", "uint16_t", "uint16_t", "uint8_t"]
+    fieldnames = ["time_boot_ms", "running_id", "staged_id", "fence_id", "running_count", "staged_count", "last_result", "leg_index"]
+    ordered_fieldnames = ["time_boot_ms", "running_id", "staged_id", "fence_id", "running_count", "staged_count", "last_result", "leg_index"]
+    fieldtypes = ["uint32_t", "uint32_t", "uint32_t", "uint32_t", "uint16_t", "uint16_t", "uint8_t", "uint16_t"]
     fielddisplays_by_name: Dict[str, str] = {}
     fieldenums_by_name: Dict[str, str] = {"last_result": "MAV_MISSION_RESULT"}
     fieldunits_by_name: Dict[str, str] = {"time_boot_ms": "ms"}
-    native_format = bytearray(b"<IIIIHHB")
-    orders = [0, 1, 2, 3, 4, 5, 6]
-    lengths = [1, 1, 1, 1, 1, 1, 1]
-    array_lengths = [0, 0, 0, 0, 0, 0, 0]
+    native_format = bytearray(b"<IIIIHHBH")
+    orders = [0, 1, 2, 3, 4, 5, 6, 7]
+    lengths = [1, 1, 1, 1, 1, 1, 1, 1]
+    array_lengths = [0, 0, 0, 0, 0, 0, 0, 0]
     crc_extra = 159
-    unpacker = struct.Struct("<IIIIHHB")
+    unpacker = struct.Struct("<IIIIHHBH")
     instance_field = None
     instance_offset = -1
 
-    def __init__(self, time_boot_ms: int, running_id: int, staged_id: int, fence_id: int, running_count: int, staged_count: int, last_result: int):
+    def __init__(self, time_boot_ms: int, running_id: int, staged_id: int, fence_id: int, running_count: int, staged_count: int, last_result: int, leg_index: int = 0):
         MAVLink_message.__init__(self, MAVLink_duv_mission_state_message.id, MAVLink_duv_mission_state_message.msgname)
         self._fieldnames = MAVLink_duv_mission_state_message.fieldnames
         self._instance_field = MAVLink_duv_mission_state_message.instance_field
@@ -7240,9 +7240,10 @@ class MAVLink_duv_mission_state_message(MAVLink_message):
         self.running_count = running_count
         self.staged_count = staged_count
         self.last_result = last_result
+        self.leg_index = leg_index
 
     def pack(self, mav: "MAVLink", force_mavlink1: bool = False) -> bytes:
-        return self._pack(mav, self.crc_extra, self.unpacker.pack(self.time_boot_ms, self.running_id, self.staged_id, self.fence_id, self.running_count, self.staged_count, self.last_result), force_mavlink1=force_mavlink1)
+        return self._pack(mav, self.crc_extra, self.unpacker.pack(self.time_boot_ms, self.running_id, self.staged_id, self.fence_id, self.running_count, self.staged_count, self.last_result, self.leg_index), force_mavlink1=force_mavlink1)
 
 
 # Define name on the class for backwards compatibility (it is now msgname).
@@ -18537,7 +18538,7 @@ class MAVLink(object):
         """
         self.send(self.duv_current_estimate_encode(time_boot_ms, current_n, current_e, update_count), force_mavlink1=force_mavlink1)
 
-    def duv_mission_state_encode(self, time_boot_ms: int, running_id: int, staged_id: int, fence_id: int, running_count: int, staged_count: int, last_result: int) -> MAVLink_duv_mission_state_message:
+    def duv_mission_state_encode(self, time_boot_ms: int, running_id: int, staged_id: int, fence_id: int, running_count: int, staged_count: int, last_result: int, leg_index: int = 0) -> MAVLink_duv_mission_state_message:
         """
         Which mission version flies and which is staged (MISSION_CURRENT in
         this pymavlink's common.xml has no mission_id), 0.2 Hz, on a
@@ -18550,11 +18551,12 @@ class MAVLink(object):
         running_count             : Items of the running mission. (type:uint16_t)
         staged_count              : Items of the staged mission (0: none). (type:uint16_t)
         last_result               : Result of the last upload. (type:uint8_t, values:MAV_MISSION_RESULT)
+        leg_index                 : Index of the leg of the running mission being flown (0-based; as DUV_MODE_DETAIL.leg_index, wrapping mod 65,536). MISSION_CURRENT.seq is its leg item's seq, not this index. An extension field: readers built from the older XML ignore it. (type:uint16_t)
 
         """
-        return MAVLink_duv_mission_state_message(time_boot_ms, running_id, staged_id, fence_id, running_count, staged_count, last_result)
+        return MAVLink_duv_mission_state_message(time_boot_ms, running_id, staged_id, fence_id, running_count, staged_count, last_result, leg_index)
 
-    def duv_mission_state_send(self, time_boot_ms: int, running_id: int, staged_id: int, fence_id: int, running_count: int, staged_count: int, last_result: int, force_mavlink1: bool = False) -> None:
+    def duv_mission_state_send(self, time_boot_ms: int, running_id: int, staged_id: int, fence_id: int, running_count: int, staged_count: int, last_result: int, leg_index: int = 0, force_mavlink1: bool = False) -> None:
         """
         Which mission version flies and which is staged (MISSION_CURRENT in
         this pymavlink's common.xml has no mission_id), 0.2 Hz, on a
@@ -18567,9 +18569,10 @@ class MAVLink(object):
         running_count             : Items of the running mission. (type:uint16_t)
         staged_count              : Items of the staged mission (0: none). (type:uint16_t)
         last_result               : Result of the last upload. (type:uint8_t, values:MAV_MISSION_RESULT)
+        leg_index                 : Index of the leg of the running mission being flown (0-based; as DUV_MODE_DETAIL.leg_index, wrapping mod 65,536). MISSION_CURRENT.seq is its leg item's seq, not this index. An extension field: readers built from the older XML ignore it. (type:uint16_t)
 
         """
-        self.send(self.duv_mission_state_encode(time_boot_ms, running_id, staged_id, fence_id, running_count, staged_count, last_result), force_mavlink1=force_mavlink1)
+        self.send(self.duv_mission_state_encode(time_boot_ms, running_id, staged_id, fence_id, running_count, staged_count, last_result, leg_index), force_mavlink1=force_mavlink1)
 
     def mission_checksum_encode(self, mission_type: int, checksum: int) -> MAVLink_mission_checksum_message:
         """
