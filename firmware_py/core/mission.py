@@ -729,7 +729,7 @@ _LEG_COMMANDS = (CMD_ARGO_PROFILE, CMD_GLIDE_LEG, CMD_SURFACE_INTERVAL)
 
 
 def _code(source: str, field: str, v: float, allowed: tuple[Any, ...]) -> Any:
-    if not (v == v and v == math.floor(v) and 0 <= v < len(allowed)):
+    if not (0 <= v < len(allowed) and v == math.floor(v)):  # range first: floor(inf) raises, NaN fails it
         raise ConfigError(source, field, f"must be an integer in [0, {len(allowed) - 1}] (got {v!r})")
     return allowed[int(v)]
 
