@@ -25,8 +25,9 @@ DT_S = 0.1
 LIMITS = control_limits(ParamStore().section(ActParams))
 
 
-def _depth_after(offset_kg: float, limits: ActuatorLimits, duration_s: float = 300.0) -> float:
-    """Depth after ``duration_s`` of an Argo descent at 0.4 m/s from the surface, ``offset_kg`` heavy."""
+def _fly(offset_kg: float, limits: ActuatorLimits, duration_s: float = 300.0) -> tuple[float, float, float]:
+    """(depth, max depth rate, observed offset) after ``duration_s`` of an Argo descent at 0.4 m/s from the
+    surface, ``offset_kg`` heavy."""
     base = load_params("consistent")
     params = replace(base, hull=replace(base.hull, volume_ref=base.hull.volume_ref - offset_kg / 1025.0))
     plant = Plant(params, UniformWater(), dt_s=DT_S, initial=InitialCondition(depth_m=1.5, m_b_kg=0.05))
@@ -36,6 +37,7 @@ def _depth_after(offset_kg: float, limits: ActuatorLimits, duration_s: float = 3
     nav_from_truth(plant, nav)
     ctl.reset(nav, rates)
     tg = [plant.truth.m_b_kg, plant.truth.r_mrx_m, plant.truth.gamma_rad]
+    w_max = 0.0
     for _ in range(round(duration_s / DT_S)):
         nav_from_truth(plant, nav)
         ctl.step(nav, sp, DT_S, rates)
@@ -44,7 +46,12 @@ def _depth_after(offset_kg: float, limits: ActuatorLimits, duration_s: float = 3
         tg[2] += rates.gamma_dot * DT_S
         plant.set_targets(tg[0], tg[1], tg[2])
         plant.step()
-    return float(plant.truth.z_m)
+        w_max = max(w_max, nav.depth_rate_mps)
+    return float(plant.truth.z_m), w_max, float(getattr(ctl, "observed_offset_kg", math.nan))
+
+
+def _depth_after(offset_kg: float, limits: ActuatorLimits, duration_s: float = 300.0) -> float:
+    return _fly(offset_kg, limits, duration_s)[0]
 
 
 def test_a_light_hulls_first_descent_keeps_near_the_nominal_profile() -> None:
@@ -62,3 +69,20 @@ def test_at_the_pump_rate_alone_the_light_hull_lags_by_the_offsets_pumping_time(
     nominal = _depth_after(0.0, LIMITS)
     light = _depth_after(-0.3, old)
     assert light < 0.8 * nominal, (light, nominal)
+
+
+def test_the_observer_finds_the_hulls_offset_and_the_profiles_stay_within_a_tighter_band() -> None:
+    """Wave 4: the integral is the observed offset b = m_b - (M1 a + K_D0 w|w|) / g while the hull moves.
+
+    The law sees only its NavState (depth, depth rate, ballast feedback); the plant's offset is its truth.
+    Before (integral preset from the floating hull, ballast held to the rated rate once moving): the heavy
+    hull overshot to 0.48 m/s and was 17 % ahead, the light one 14 % behind; no offset was observed.
+    """
+    nominal, _, b_nom = _fly(0.0, LIMITS)
+    light, _, b_light = _fly(-0.3, LIMITS)
+    heavy, w_heavy, b_heavy = _fly(0.3, LIMITS)
+    assert abs((b_light - b_nom) - 0.3) < 0.03, (b_light, b_nom)  # 0.3 kg more ballast to be neutral
+    assert abs((b_heavy - b_nom) + 0.3) < 0.03, (b_heavy, b_nom)
+    assert w_heavy < 0.43, w_heavy  # no overshoot past the 0.4 m/s target
+    assert heavy < 1.1 * nominal, (heavy, nominal)
+    assert light > 0.88 * nominal, (light, nominal)
