@@ -23,7 +23,12 @@ Evidence discipline (a single bad frame must not release the weight):
   :data:`DEPTH_TRIP_S`, each plausible: within :data:`MAX_DEPTH_RATE_DBAR_S` of the last plausible sample
   for the time between them (a hull cannot move faster), implausible ones are counted and restart the run;
 * cross-check: while the CTD (a second pressure sensor) is fresh and reads well below the limit, the trip
-  waits until the over-limit evidence has lasted :data:`DISAGREE_TRIP_S`.
+  waits until the over-limit evidence has lasted :data:`DISAGREE_TRIP_S`;
+* stuck at depth: a firmware that keeps answering but stays in BOOT (FW_HEARTBEAT.MODE) while the plausible
+  depth is below ``stuck_depth_m`` for ``stuck_s`` cannot bring the vehicle up: it rebooted under water and
+  its pre-arm checks fail (a dead sensor is the likeliest reason for the reboot), so it stays DISARMED and
+  holds its actuators, as arming requires. Nothing else would then release: its heartbeats are fresh and the
+  depth is inside the limit. No bench sits 20 m deep; a pressure chamber test sets the bench inhibit.
 
 Bench inhibit (``bench_inhibit=True``; ``duv hil safety --bench-inhibit``): what a real vehicle takes from a
 physical jumper on the safety board. The node runs exactly the same watchdog and trips for the same reasons,
@@ -59,10 +64,17 @@ STATE_WOULD_RELEASE = 5
 TRIP_NONE = 0
 TRIP_FIRMWARE_SILENT = 1
 TRIP_DEPTH_LIMIT = 2
+TRIP_STUCK_AT_DEPTH = 3
 _TRIP_CODES: Final[dict[str, int]] = {
     "firmware silent": TRIP_FIRMWARE_SILENT,
     "depth limit": TRIP_DEPTH_LIMIT,
+    "stuck at depth": TRIP_STUCK_AT_DEPTH,
 }
+#: FW_HEARTBEAT.MODE of a firmware that has not left its boot (DuvMode.BOOT; a disarmed one stays there).
+MODE_BOOT: Final[float] = 0.0
+#: Defaults of the stuck-at-depth rule: deeper than this [m] ... for this long in BOOT [s].
+STUCK_DEPTH_M: Final[float] = 20.0
+STUCK_S: Final[float] = 600.0
 
 #: Consecutive plausible over-limit DEPTH frames needed to trip, and the time they must span [s].
 DEPTH_TRIP_FRAMES: Final[int] = 10
@@ -90,6 +102,8 @@ class SafetyNode:
         max_depth_m: float = 4000.0,
         heartbeat_s: float = 1.0,
         bench_inhibit: bool = False,
+        stuck_depth_m: float = STUCK_DEPTH_M,
+        stuck_s: float = STUCK_S,
     ) -> None:
         #: The bench jumper: trip and report, never release (fixed for the node's life; see the module doc).
         self.bench_inhibit = bench_inhibit
@@ -98,6 +112,9 @@ class SafetyNode:
         self.timeout_s = timeout_s
         self.max_depth_dbar = max_depth_m * 1.02  # ~1.02 dbar per m of seawater at depth: a coarse margin
         self.heartbeat_s = heartbeat_s
+        self.stuck_depth_dbar = stuck_depth_m * 1.0  # shallow: ~1 dbar per m
+        self.stuck_s = stuck_s
+        self._t_stuck = math.nan  # since when the firmware is in BOOT below stuck_depth (NaN: it is not)
         self.state = STATE_MONITORING
         self.t_s = 0.0
         self.t_last_fw_s = math.nan
@@ -195,6 +212,7 @@ class SafetyNode:
         last = self.t_started_s if math.isnan(self.t_last_fw_s) else self.t_last_fw_s
         if self.state == STATE_MONITORING and t_s - last > self.timeout_s:
             self._trip("firmware silent")
+        self._stuck_at_depth(t_s)
         if self.state == STATE_TRIPPED:
             self._send_release()
         if t_s >= self._t_next_hb:
@@ -205,6 +223,18 @@ class SafetyNode:
             hb[F.SAFETY_HEARTBEAT.FW_SILENCE] = min(t_s - last, 655.35)
             hb[F.SAFETY_HEARTBEAT.TRIP] = float(_TRIP_CODES.get(self.trip_reason, TRIP_NONE))
             self._tx_hb.emit()
+
+    def _stuck_at_depth(self, t_s: float) -> None:
+        """The stuck-at-depth rule (module docstring): BOOT below ``stuck_depth_m`` for ``stuck_s``."""
+        heard = self.t_last_fw_s == self.t_last_fw_s  # a heartbeat was taken (its MODE is real)
+        deep = self._p_ref == self._p_ref and self._p_ref > self.stuck_depth_dbar
+        if not (heard and deep and self._v_hb[F.FW_HEARTBEAT.MODE] == MODE_BOOT):
+            self._t_stuck = math.nan
+            return
+        if self._t_stuck != self._t_stuck:
+            self._t_stuck = t_s
+        elif self.state == STATE_MONITORING and t_s - self._t_stuck >= self.stuck_s:
+            self._trip("stuck at depth")
 
     def _trip(self, reason: str) -> None:
         if self.state == STATE_MONITORING:

@@ -170,6 +170,7 @@ class FlightSoftware:
         self.estimator = Estimator(p.section(EstParams))
         # the boot decides "at the surface" from several samples and the CTD; fixes wait for that decision
         self.boot_vote = BootDepthVote()
+        self._boot_depth_told = False  # BOOT_DEPTH once: a BOOT that cannot leave (disarmed) votes every tick
         self.estimator.gps_hold = True
         self._gps_rejected_seen = 0
         self._gps_reacquired_seen = 0
@@ -684,7 +685,9 @@ class FlightSoftware:
         if verdict >= 0 and self.modes.ctx.sensors_ok:
             est.settle_depth(vote.depth_m, verdict == 1)
             self.modes.ctx.at_surface = est.at_surface
-            self.events.push(t_s, EventId.BOOT_DEPTH, vote.depth_m, vote.ctd_depth_m)
+            if not self._boot_depth_told:
+                self._boot_depth_told = True
+                self.events.push(t_s, EventId.BOOT_DEPTH, vote.depth_m, vote.ctd_depth_m)
         return verdict
 
     def _nav_events(self, t_s: float) -> None:

@@ -432,10 +432,10 @@ def encode_SAFETY_HEARTBEAT(values: Sequence[float], buf: bytearray, counter: in
     else:
         r2 = 0
     r3: int
-    if 0.0 <= x3 <= 2.0:
+    if 0.0 <= x3 <= 3.0:
         r3 = _rhe(x3)
-    elif x3 > 2.0:
-        r3 = 2
+    elif x3 > 3.0:
+        r3 = 3
     elif x3 < 0.0:
         r3 = 0
     else:
@@ -485,7 +485,7 @@ def _decode_SAFETY_HEARTBEAT(data: bytes, values: list[float]) -> int:
         return 5
     r2 = b2 | (b3 << 8)
     r3 = b4
-    if r3 < 0 or r3 > 2:
+    if r3 < 0 or r3 > 3:
         return 5
     values[0] = r0 * 1.0
     values[1] = r1 * 1.0
