@@ -46,6 +46,9 @@ class FlightLoop:
         self._sync_id = _SYNC_ID
         #: ``handle`` bound once: the drivers hand it to their bus every step without making a new one.
         self.handler: FrameHandler = self.handle
+        # without a service, ``handle`` is the node's own: :meth:`step` hands that over directly (one call
+        # less per frame in the harness, the same frames in the same order)
+        self._node_handle: FrameHandler = node.handle
 
     def handle(self, frame_id: int, data: bytes | bytearray) -> None:
         """Lockstep: one received frame to the CAN node; after a SYNC, the MAVLink service."""
@@ -58,7 +61,7 @@ class FlightLoop:
     def step(self, drain: Drain) -> int:
         """Lockstep: every frame ``drain`` holds through :meth:`handle` (the SYNC among them runs the tick);
         returns how many frames."""
-        return drain(self.handler)
+        return drain(self.handler if self.service is not None else self._node_handle)
 
     def frame(self, frame_id: int, data: bytes | bytearray) -> bool:
         """Real time: one frame between ticks to the CAN node; returns False for a SYNC, which is ignored

@@ -30,6 +30,7 @@ from hil.harness import Harness, RunConfig
 from protocol.can import BY_ID, CODECS
 from protocol.can import frames as F  # noqa: N812 - F.<FRAME>.<SIGNAL> reads like the DBC
 from protocol.can.candump import parse_candump_line
+from protocol.can.tx import TxFrame
 from protocol.enums import NodeId
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -159,14 +160,21 @@ def test_the_executables_lockstep_driver_sends_what_the_harness_firmware_sent() 
     assert sent[1:] == expected
 
 
-def _sync_frame(step: int, t_s: float) -> bytes:
-    codec = _SYNC
-    v = codec.new_values()
-    v[F.SYNC.STEP] = float(step)
-    v[F.SYNC.SIM_TIME] = t_s
-    buf = codec.new_buffer()
-    codec.encode_into(v, buf)
-    return bytes(buf)
+class _SyncSource:
+    """SYNC frames as the plant sends them (counter and CRC by :class:`protocol.can.tx.TxFrame`)."""
+
+    def __init__(self) -> None:
+        self.last = b""
+        self.tx = TxFrame("SYNC", self._keep)
+
+    def _keep(self, frame_id: int, data: bytearray) -> None:
+        self.last = bytes(data)
+
+    def frame(self, step: int, t_s: float) -> bytes:
+        self.tx.values[F.SYNC.STEP] = float(step)
+        self.tx.values[F.SYNC.SIM_TIME] = t_s
+        self.tx.emit()
+        return self.last
 
 
 def test_the_mavlink_service_runs_after_each_sync_and_each_real_time_tick() -> None:
@@ -174,21 +182,25 @@ def test_the_mavlink_service_runs_after_each_sync_and_each_real_time_tick() -> N
     sent: list[int] = []
     node = FirmwareCanNode(fw, lambda i, d: sent.append(i))
     served: list[tuple[float, int, int]] = []
+    sync = _SyncSource()
     loop = FlightLoop(node, lambda t: served.append((t, node.steps, node.ticks)))
     depth = CODECS["DEPTH"]
     dbuf = depth.new_buffer()
     depth.encode_into(depth.new_values(), dbuf)
     loop.handle(depth.frame_id, dbuf)
     assert served == []  # a sensor frame runs no step
-    loop.handle(_SYNC.frame_id, _sync_frame(1, 0.1))
+    loop.handle(_SYNC.frame_id, sync.frame(1, 0.1))
     # once, after the step (its ticks run, STEP_DONE sent), with the firmware's time
     assert len(served) == 1 and served[0][:2] == (node.t_s, 1) and served[0][2] >= 1
     assert _STEP_DONE.frame_id in sent
     # real time: a SYNC between ticks is ignored, a sensor frame is handed over, the tick then the service
-    assert loop.frame(_SYNC.frame_id, _sync_frame(2, 0.2)) is False
+    assert loop.frame(_SYNC.frame_id, sync.frame(2, 0.2)) is False
     assert node.steps == 1
     assert loop.frame(depth.frame_id, dbuf) is True
     ticks_before = node.ticks
     loop.tick(0.3)
     assert len(served) == 2 and served[1][0] == 0.3 and served[1][2] > ticks_before
+    # a lockstep step through a drain: the SYNC in it runs the step, then the service
+    assert loop.step(lambda handle: [handle(_SYNC.frame_id, sync.frame(3, 0.4)), 1][1]) == 1
+    assert len(served) == 3 and node.steps == 2
     assert FlightLoop(node).step(lambda handle: 0) == 0  # no ground link: nothing to service
