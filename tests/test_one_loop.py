@@ -16,6 +16,7 @@ from __future__ import annotations
 import ast
 import io
 from collections import deque
+from collections.abc import Callable
 from pathlib import Path
 
 import can
@@ -200,7 +201,12 @@ def test_the_mavlink_service_runs_after_each_sync_and_each_real_time_tick() -> N
     ticks_before = node.ticks
     loop.tick(0.3)
     assert len(served) == 2 and served[1][0] == 0.3 and served[1][2] > ticks_before
+
     # a lockstep step through a drain: the SYNC in it runs the step, then the service
-    assert loop.step(lambda handle: [handle(_SYNC.frame_id, sync.frame(3, 0.4)), 1][1]) == 1
+    def drain(handle: Callable[[int, bytes | bytearray], None]) -> int:
+        handle(_SYNC.frame_id, sync.frame(3, 0.4))
+        return 1
+
+    assert loop.step(drain) == 1
     assert len(served) == 3 and node.steps == 2
     assert FlightLoop(node).step(lambda handle: 0) == 0  # no ground link: nothing to service
