@@ -46,10 +46,9 @@ _NOW_KINDS = frozenset({"ATTITUDE", "GLOBAL_POSITION_INT", "DUV_MODE_DETAIL", "D
 #: more often than one transfer takes: 13-26 s simulated at 30 % loss, 1.3-2.6 s at --speed 10).
 RETYPE_S = 4.0
 #: The plan uploaded: one glide leg (20-80 m) to a waypoint ~90 m north and ~70 m east of where the second
-#: profile surfaces (the navigator crabs it against the estimated current), then 420 s at the surface: the
-#: surface link's queue is first in, first out behind the control frames, and the CTD samples and events of
-#: every dive wait in it (65 kB still pending when a run with 60 s there ended: over 200 s at 300 B/s), so
-#: the glide leg's MISSION_ITEM_REACHED and "leg 0 done" come minutes after the surfacing, not at it.
+#: profile surfaces (the navigator crabs it against the estimated current), then 60 s at the surface. The
+#: surface link's queue is first in, first out behind the control frames (MISSION_ITEM_REACHED among them),
+#: so the STATUSTEXTs that arrive are hours-old ones of earlier dives; the state snapshots are current.
 PLAN_TOML = """\
 name = "retask_wp"
 description = "Re-tasking demo: yos to a waypoint ~110 m north-east of the second profile's surfacing"
@@ -76,7 +75,7 @@ on_unreachable = "continue"
 
 [[leg]]
 kind = "surface"
-interval_s = 420.0
+interval_s = 60.0
 """
 
 

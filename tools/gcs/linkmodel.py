@@ -80,6 +80,9 @@ CONTROL_MSG_IDS: Final[frozenset[int]] = frozenset(
         "MISSION_ACK",
         "MISSION_CLEAR_ALL",
         "MISSION_SET_CURRENT",
+        # the plan's progress (9 bytes): behind the FIFO backlog of every dive, a leg's MISSION_ITEM_REACHED
+        # came ~40 minutes of vehicle time late, after the next leg's surfacing (tests/helpers/retask_log.py)
+        "MISSION_ITEM_REACHED",
     )
 )
 #: Bulk data the receiver re-requests when it is missing.
