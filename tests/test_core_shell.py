@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import ast
 import inspect
+import io
 from pathlib import Path
 
 from hypothesis import given
@@ -23,6 +24,7 @@ from firmware_py.core.event_drain import drain_events
 from firmware_py.core.events import EventRing
 from firmware_py.core.flight import build_flight_software
 from firmware_py.core.mission import load_mission
+from firmware_py.core.onboard_log import OnboardLog, RecordType, read_records
 from firmware_py.core.params import MisParams, ParamStore, default_of
 from firmware_py.core.sequencer import (
     KIND_ARGO,
@@ -105,30 +107,26 @@ def test_the_sequencer_defaults_are_the_parameter_schema_ones() -> None:
     assert seq.navigator.k_d0 == default_of("EST_KD0")
 
 
-class _LogSpy:
-    def __init__(self) -> None:
-        self.rows: list[tuple[float, int, float, float]] = []
-
-    def event(self, t_s: float, event_id: int, a0: float, a1: float) -> int:
-        self.rows.append((t_s, int(event_id), a0, a1))
-        return 0
-
-
 @given(
     st.integers(1, 8),
     st.lists(st.integers(0, 12), min_size=1, max_size=12),
 )
 def test_the_drain_logs_what_since_lists(capacity: int, bursts: list[int]) -> None:
     ring = EventRing(capacity)
-    spy = _LogSpy()
+    buf = io.BytesIO()
+    log = OnboardLog(buf, EventRing(1))  # a real log (the compiled drain takes no stand-in), read back
     cursor = 0
     n = 0
+    logged = 0
     for burst in bursts:
         for _ in range(burst):
-            ring.push(float(n), 1 + n % 5, 0.5 * n, -float(n))
+            ring.push(float(n), 1 + n % 5, 0.5 * n, -float(n))  # exact in the log's float32 fields
             n += 1
         expected = ring.since(cursor)
-        before = len(spy.rows)
-        cursor = drain_events(ring, spy, cursor)  # type: ignore[arg-type]
-        assert spy.rows[before:] == expected
+        cursor = drain_events(ring, log, cursor)
+        records, skipped = read_records(buf.getvalue())
+        rows = [tuple(r.fields) for r in records if r.type is RecordType.EVENT]
+        assert skipped == 0
+        assert [(float(t), int(i), float(a), float(b)) for t, i, a, b in rows[logged:]] == expected
+        logged = len(rows)
         assert cursor == ring.total

@@ -145,6 +145,32 @@ def test_actuator_stall_commanded_motion_without_feedback() -> None:
     assert rig.fs.latched == Fault.ACTUATOR_BUOYANCY and rig.fs.action is FailsafeAction.ABORT
 
 
+def test_a_ballast_target_held_back_by_the_law_still_stalls_a_stopped_engine() -> None:
+    """The vertical law bounds its target's lead over a slow engine's feedback (a few grams): a jammed pump's
+    target then sits "at the target" and the stall went unseen (scenarios/pump_jam.toml failed). While the
+    law says it holds the target back (``mb_held``), a feedback that does not move is a stall."""
+    rig = Rig()
+    rig.si.m_b_kg = 0.0
+    rig.tg.m_b_kg = 0.005  # held 5 g ahead: inside the at-target band (2 % of the 3 kg span)
+    rig.run(0.0, 40.0)
+    assert not rig.fs.latched  # without the law's word it is at its target
+    rig.ctx.mb_held = True
+    rig.run(40.1, 69.0)
+    assert not rig.fs.latched
+    rig.run(69.1, 71.0)
+    assert rig.fs.latched == Fault.ACTUATOR_BUOYANCY and rig.fs.action is FailsafeAction.ABORT
+
+
+def test_a_held_target_over_a_moving_engine_is_not_a_stall() -> None:
+    rig = Rig()
+    rig.ctx.mb_held = True  # a slow engine, bounded: it moves, just slower than the parameters say
+    for k in range(900):
+        rig.si.m_b_kg = k * 0.1 * 1.3e-3  # 1.3 g/s, a quarter of the simulated pump
+        rig.tg.m_b_kg = rig.si.m_b_kg + 0.004
+        rig.step(k * 0.1)
+    assert not rig.fs.latched
+
+
 def test_moving_actuator_is_not_stalled_and_flags_count() -> None:
     rig = Rig()
     rig.tg.r_mrx_m = 0.15

@@ -32,3 +32,12 @@ class LearnsBuoyancyOffset(ReportsBuoyancyOffset, Protocol):
 
     def adopt_buoyancy_offset(self, b_kg: float) -> None:
         """Start the estimate at ``b_kg`` (a handover from the law that flew before)."""
+
+
+@runtime_checkable
+class BoundsBallast(Protocol):
+    """A law that may hold its ballast target back from an engine slower than the parameters say."""
+
+    @property
+    def engine_bound(self) -> bool:
+        """True while the law commands less ballast motion than it wants (the engine's achieved rate)."""

@@ -81,10 +81,13 @@ _ACT_FLAG_BITS = (1, 2, 4)  # SensorInputs.actuator_faults bits: buoyancy, shift
 class FailsafeInputs:
     """Context the failsafes need beyond sensors: mode class, mission time and limits."""
 
-    __slots__ = ("glide_mode", "at_surface", "mission_elapsed_s", "max_depth_m", "max_duration_s")
+    __slots__ = ("glide_mode", "at_surface", "mission_elapsed_s", "max_depth_m", "max_duration_s", "mb_held")
 
     def __init__(self) -> None:
         self.glide_mode = False
+        #: The active law holds the ballast target back (control.vertical's engine bound): it wants motion the
+        #: target no longer shows, so a stopped engine is still "commanded motion without feedback change".
+        self.mb_held = False
         self.at_surface = True
         self.mission_elapsed_s = math.nan  # NaN: no mission running
         self.max_depth_m = math.inf
@@ -165,7 +168,7 @@ class Failsafes:
             ref = t_rx
         return t_s - ref > timeout
 
-    def _stalled(self, i: int, t_s: float, target: float, feedback: float, flags: int) -> bool:
+    def _stalled(self, i: int, t_s: float, target: float, feedback: float, flags: int, held: bool) -> bool:
         if flags & _ACT_FLAG_BITS[i]:
             return True
         if feedback != feedback:
@@ -176,7 +179,7 @@ class Failsafes:
             self._fb[i] = feedback
             self._fb_t[i] = t_s
             return False
-        if abs(target - feedback) <= 2.0 * eps:
+        if abs(target - feedback) <= 2.0 * eps and not held:
             self._fb_t[i] = t_s  # at the target: not moving is correct
             return False
         return t_s - self._fb_t[i] > self.fs.FS_ACT_STALL_S
@@ -198,10 +201,10 @@ class Failsafes:
         c[2] = self._stale(t_s, si.t_pressure_s, fs.FS_SENS_TO_S)
         c[3] = self._stale(t_s, si.t_can_rx_s, fs.FS_CAN_TO_S)
         fresh = si.m_b_kg == si.m_b_kg  # feedback from nav: gamma unwrapped like the targets
-        c[4] = self._stalled(0, t_s, tg.m_b_kg, nav.m_b_kg if fresh else math.nan, flags)
+        c[4] = self._stalled(0, t_s, tg.m_b_kg, nav.m_b_kg if fresh else math.nan, flags, ctx.mb_held)
         c[5] = self._stale(t_s, si.t_ahrs_s, fs.FS_SENS_TO_S)
-        c[6] = self._stalled(1, t_s, tg.r_mrx_m, nav.r_mrx_m if fresh else math.nan, flags)
-        c[7] = self._stalled(2, t_s, tg.gamma_rad, nav.gamma_rad if fresh else math.nan, flags)
+        c[6] = self._stalled(1, t_s, tg.r_mrx_m, nav.r_mrx_m if fresh else math.nan, flags, False)
+        c[7] = self._stalled(2, t_s, tg.gamma_rad, nav.gamma_rad if fresh else math.nan, flags, False)
         c[8] = si.batt_v < fs.FS_BATT_MIN_V or si.batt_wh < fs.FS_BATT_MIN_WH  # NaN compares False
         c[9] = ctx.mission_elapsed_s > ctx.max_duration_s
         c[10] = ctx.glide_mode and abs(nav.phi) > math.radians(fs.FS_ROLL_MAX_DEG)

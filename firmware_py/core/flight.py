@@ -27,7 +27,12 @@ from dataclasses import replace
 from typing import IO
 
 from firmware_py.control.command_filter import ActuatorLagMonitor
-from firmware_py.control.interface import AttitudeController, LearnsBuoyancyOffset, ReportsBuoyancyOffset
+from firmware_py.control.interface import (
+    AttitudeController,
+    BoundsBallast,
+    LearnsBuoyancyOffset,
+    ReportsBuoyancyOffset,
+)
 from firmware_py.control.model import ActuatorLimits
 from firmware_py.control.types import ActuatorRates, NavState, Setpoint
 from firmware_py.core.actuation import actuate
@@ -162,6 +167,7 @@ class FlightSoftware:
         self.events = EventRing(event_capacity)
         self.glide = glide
         self.vertical = vertical
+        self._ballast_bound: BoundsBallast | None = None  # the active law, when it can hold its ballast back
         self.auto_start = auto_start
         self._start_tried = False
         p = self.params
@@ -543,6 +549,7 @@ class FlightSoftware:
             ):
                 ctl.adopt_buoyancy_offset(prev.buoyancy_offset_kg)
             ctl.reset(self.estimator.nav, self.rates)  # bumpless: start from the rates being applied
+            self._ballast_bound = ctl if isinstance(ctl, BoundsBallast) else None
         self._active_ctl = ctl
 
     def _refresh_ctx(self) -> None:
@@ -572,6 +579,8 @@ class FlightSoftware:
         fctx.glide_mode = mode is M.GLIDE_DOWN or mode is M.GLIDE_UP
         fctx.at_surface = self.estimator.at_surface
         fctx.mission_elapsed_s = seq.elapsed(t_s) if seq.started and not seq.done else math.nan
+        bb = self._ballast_bound
+        fctx.mb_held = bb is not None and bb is self._active_ctl and bb.engine_bound
         latched = self.failsafes.update(t_s, self.inputs, nav, self.targets, fctx)
         action = self.failsafes.action
         # Edge-triggered: a latched ABORT fault aborts once. Re-aborting every tick while the fault stays
