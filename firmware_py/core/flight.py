@@ -550,6 +550,8 @@ class FlightSoftware:
                 ctl.adopt_buoyancy_offset(prev.buoyancy_offset_kg)
             ctl.reset(self.estimator.nav, self.rates)  # bumpless: start from the rates being applied
             self._ballast_bound = ctl if isinstance(ctl, BoundsBallast) else None
+        elif ctl is None:
+            self._ballast_bound = None
         self._active_ctl = ctl
 
     def _refresh_ctx(self) -> None:
@@ -580,7 +582,7 @@ class FlightSoftware:
         fctx.at_surface = self.estimator.at_surface
         fctx.mission_elapsed_s = seq.elapsed(t_s) if seq.started and not seq.done else math.nan
         bb = self._ballast_bound
-        fctx.mb_held = bb is not None and bb is self._active_ctl and bb.engine_bound
+        fctx.mb_held = bb is not None and bb.engine_bound  # the active law's (None while none flies)
         latched = self.failsafes.update(t_s, self.inputs, nav, self.targets, fctx)
         action = self.failsafes.action
         # Edge-triggered: a latched ABORT fault aborts once. Re-aborting every tick while the fault stays
