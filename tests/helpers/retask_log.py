@@ -37,6 +37,7 @@ from typing import Any
 import protocol.mavlink as pm
 from firmware_py.core.mission import GlideLeg, load_mission, mission_id_of, mission_to_items
 from protocol.enums import DuvMode
+from tests.helpers.mavproxy import stop
 from tools.mission_convert import to_waypoints
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -120,10 +121,8 @@ def main() -> int:
         try:
             _log(gcs, vehicle, console, tap, mav, wpfile, new_id, wp, timeout_s)
         finally:
-            vehicle.terminate()
-            gcs.terminate()
-            vehicle.wait(timeout=10)
-            gcs.wait(timeout=10)
+            stop(vehicle)
+            stop(gcs)  # MAVProxy at its prompt may ignore SIGTERM: stop() kills it after 10 s
     return 0
 
 
