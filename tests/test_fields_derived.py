@@ -8,7 +8,6 @@ import gsw
 import numpy as np
 import pytest
 
-from tools.fields import covariance_kernel
 from tools.fields.derived import conductivity, grid_pressure_dbar
 from tools.fields.variogram import MetricModel, with_long_component, with_tidal_component
 
@@ -54,16 +53,17 @@ def _models() -> list[MetricModel]:
     nested = with_long_component(base, 0.3, 50_000.0, 1_000.0, 4 * 86_400.0)
     tidal = with_tidal_component(nested, 0.6, 10_000.0, 1_000.0, 4 * 86_400.0, 12.42 * 3600.0)
     out = []
-    for family in covariance_kernel.FAMILY_CODES:
+    for family in ("Exponential", "Gaussian"):
         out += [replace(m, family=family) for m in (base, nested, tidal)]
     return out
 
 
 @pytest.mark.parametrize("model", _models(), ids=lambda m: f"{m.family}-{m.nested}-{m.tidal}")
-def test_the_compiled_covariance_equals_the_numpy_path(model: MetricModel) -> None:
-    assert covariance_kernel.fill is not None  # numba is a pinned dependency
+def test_a_systems_own_covariance_is_symmetric_and_positive_semidefinite(model: MetricModel) -> None:
+    """What the kriging solve needs of the matrix (the numba kernel that filled one triangle is gone)."""
     rng = np.random.default_rng(2)
     a = rng.normal(size=(80, 4)) * 2.0
     c = model.covariance_between(a, a)
-    np.testing.assert_allclose(c, model.covariance_between_numpy(a, a), rtol=0, atol=1e-12)
-    np.testing.assert_array_equal(c, c.T)  # one triangle, mirrored
+    np.testing.assert_array_equal(c, c.T)
+    assert np.linalg.eigvalsh(c).min() > -1e-9 * np.abs(c).max()
+    np.testing.assert_allclose(np.diag(c), np.full(80, c[0, 0]), rtol=0, atol=1e-12)  # stationary

@@ -23,9 +23,6 @@ import numpy as np
 from scipy.optimize import least_squares
 from scipy.spatial.distance import cdist
 
-from tools.fields import covariance_kernel
-from tools.fields.covariance_kernel import FAMILY_CODES
-
 #: GSTools covariance families we allow (names as in GSTools).
 FAMILIES: tuple[str, ...] = ("Exponential", "Gaussian", "Matern", "Stable", "Spherical")
 
@@ -148,29 +145,10 @@ class MetricModel:
 
     def covariance_between(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """Covariance matrix (without nugget) between points ``a`` (n, 4) and ``b`` (m, 4) in the first
-        component's scaled coordinates: :meth:`covariance` of every pair. A system's own matrix (``a is b``)
-        of the Exponential or Gaussian family in one compiled pass over one triangle
-        (:mod:`tools.fields.covariance_kernel`), else (or without numba) :meth:`covariance_between_numpy`:
-        between data and targets numpy's vectorised exponential beat the compiled loop's scalar one (0.67
-        against 1.4 ms for 600 x 60 pairs of a tidal model, measured)."""
-        code = FAMILY_CODES.get(self.family)
-        if covariance_kernel.fill is None or code is None or a is not b:
-            return self.covariance_between_numpy(a, b)
-        p = np.ascontiguousarray(a, dtype=float)
-        out = np.empty((p.shape[0], p.shape[0]))
-        ones = np.ones(4)
-        covariance_kernel.fill(
-            p,
-            code,
-            self.sill,
-            self.ratio2() if self.nested else ones,
-            self.sill2 if self.nested else 0.0,
-            self.ratio3() if self.tidal else ones,
-            self.sill3 if self.tidal else 0.0,
-            self.tidal_features(p) if self.tidal else np.zeros((p.shape[0], 2)),
-            out,
-        )
-        return out
+        component's scaled coordinates: :meth:`covariance` of every pair (numpy, vectorised). A numba kernel
+        for a system's own matrix was deleted with numba (one accelerator, docs/architecture.md): the whole
+        week's ``duv fields`` took 43.8 s without it against 41.4 s with it, the same figures to 1e-16."""
+        return self.covariance_between_numpy(a, b)
 
     def covariance_between_numpy(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """:meth:`covariance_between` through scipy's ``cdist`` (which avoids the (n, m, 4) lag array, the
