@@ -152,6 +152,36 @@ def test_science_overflow_drops_the_oldest_and_names_it() -> None:
     assert link.counters.sent == 1000 // per and link.pending == 0
 
 
+def test_a_warning_goes_ahead_of_the_dives_science_backlog_an_info_does_not() -> None:
+    """A fault or an unreachable waypoint behind a dive's CTD samples reached the operator a dive late."""
+    sent: list[bytes] = []
+
+    class Sink:
+        def send(self, data: bytes) -> None:
+            sent.append(data)
+
+        def recv(self) -> bytes | None:
+            return None
+
+    t = [0.0]
+    up = [False]
+    link = SurfaceLink(Sink(), lambda: up[0], lambda: t[0], SurfaceLinkConfig(queue_bytes=1 << 20))
+    mav = pm.new_mavlink(1, 1)
+    backlog = [mav.statustext_encode(6, f"sample {k:04d}".encode()).pack(mav) for k in range(300)]
+    info = mav.statustext_encode(6, b"leg 2 started").pack(mav)  # MAV_SEVERITY_INFO: science, FIFO
+    warning = mav.statustext_encode(4, b"cannot reach WP").pack(mav)  # MAV_SEVERITY_WARNING
+    critical = mav.statustext_encode(2, b"fault ACTUATOR_BUOYANCY").pack(mav)  # MAV_SEVERITY_CRITICAL
+    for frame in [*backlog, info, warning, critical]:
+        link.send(frame)
+    up[0] = True
+    for k in range(1, 400):
+        t[0] = float(k)
+        link.pump()
+    assert sent[:2] == [warning, critical]  # first out, in their order
+    assert sent.index(info) == len(sent) - 1  # behind the whole backlog, as before
+    assert len(sent) == len(backlog) + 3 and link.counters.dropped == 0
+
+
 def test_science_log_download_completes_at_the_surface() -> None:
     log = onboard_log_bytes(300)  # ~15 kB: 50-60 s of a 300 B/s link
     rig = SurfaceRig(log=log)

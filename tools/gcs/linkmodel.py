@@ -13,7 +13,9 @@ The queue keeps three kinds of datagram (one MAVLink frame each, classified by m
   worth nothing). While a backlog drains, a telemetry snapshot still goes out every ``telemetry_period_s``
   so the operator sees the vehicle's state.
 * **science** (everything else: DUV_CTD_SAMPLE, STATUSTEXT events, COMMAND_ACK, PARAM_VALUE, LOG_ENTRY, ...):
-  first in, first out, never superseded.
+  first in, first out, never superseded. A STATUSTEXT of severity WARNING or worse (a fault, an unreachable
+  waypoint, a refused arm) goes ahead of it with the mission protocol's frames (:data:`CONTROL_MSG_IDS`):
+  behind a dive's CTD samples it reached the operator a dive late.
 * **bulk** (LOG_DATA): sent after science; re-fetchable, because the log downloader re-requests holes. A
   chunk identical to one still waiting is not queued twice (counted as superseded): at 300 B/s the
   downloader's re-requests would otherwise fill the queue with copies. The same holds for the LOG_* requests
@@ -85,6 +87,9 @@ CONTROL_MSG_IDS: Final[frozenset[int]] = frozenset(
         "MISSION_ITEM_REACHED",
     )
 )
+_STATUSTEXT_ID: Final[int] = int(_mod.MAVLINK_MSG_ID_STATUSTEXT)
+#: MAV_SEVERITY_WARNING: a STATUSTEXT this severe or worse (lower) goes first out.
+URGENT_SEVERITY: Final[int] = 4
 #: Bulk data the receiver re-requests when it is missing.
 BULK_MSG_IDS: Final[frozenset[int]] = frozenset({int(_mod.MAVLINK_MSG_ID_LOG_DATA)})
 #: Requests and replies that mean the same when sent twice: a copy of one still waiting is not queued again.
@@ -125,6 +130,12 @@ def _idempotent_key(msg_id: int, data: bytes) -> bytes:
     if msg_id not in IDEMPOTENT_MSG_IDS:
         return b""
     return msg_id.to_bytes(3, "little") + frame_payload(data)
+
+
+def _urgent(data: bytes) -> bool:
+    """A STATUSTEXT frame of severity WARNING or worse (its payload's first byte)."""
+    payload = frame_payload(data)
+    return len(payload) > 0 and payload[0] <= URGENT_SEVERITY
 
 
 def msg_name(msg_id: int) -> str:
@@ -248,7 +259,7 @@ class SurfaceLink:
             self._waiting.add(key)
         if msg_id in TELEMETRY_MSG_IDS:
             self._telemetry[msg_id] = data
-        elif msg_id in CONTROL_MSG_IDS:
+        elif msg_id in CONTROL_MSG_IDS or (msg_id == _STATUSTEXT_ID and _urgent(data)):
             self._control.append((msg_id, data))
         elif bulk:
             self._bulk.append(data)
