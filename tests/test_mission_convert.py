@@ -211,3 +211,19 @@ def test_cli_export_then_import_gives_the_same_mission(tmp_path: Path) -> None:
             )
             assert r.returncode == 0, r.stderr
         assert same(load_mission(t).legs, load_mission(src).legs, rel=ULP)
+
+
+def test_a_global_item_that_is_not_a_waypoint_reads_back_as_it_was_written() -> None:
+    """One lat/lon rule (protocol.mavlink.GLOBAL_FRAMES) for export and import: a loiter at 18 N 116 E in
+    MAV_FRAME_GLOBAL went out in degrees but came back as the integers 18 and 116 (import scaled only
+    NAV_WAYPOINTs), 1e7 times off."""
+    text = (
+        "QGC WPL 110\n"
+        "0\t1\t0\t17\t0\t0\t0\t0\t18.0001\t116.0002\t0\t1\n"  # MAV_CMD_NAV_LOITER_UNLIM, MAV_FRAME_GLOBAL
+        "1\t0\t2\t31102\t30\t0\t0\t0\t7\t0\t0\t1\n"  # a DUV item in MAV_FRAME_MISSION: integers stay integers
+    )
+    loiter, duv = items_from_waypoints(text, "w.txt")
+    assert (loiter.x, loiter.y) == (180_001_000, 1_160_002_000)
+    assert (duv.x, duv.y) == (7, 0)
+    with pytest.raises(ConfigError, match="latitude in"):
+        items_from_waypoints(text.replace("18.0001", "95.0"), "w.txt")  # a global item's lat is range-checked

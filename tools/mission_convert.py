@@ -32,8 +32,8 @@ import math
 from pathlib import Path
 from typing import Any
 
+import protocol.mavlink as pm
 from firmware_py.core.mission import (
-    CMD_NAV_WAYPOINT,
     Mission,
     MissionItem,
     mission_from_items,
@@ -46,11 +46,10 @@ WPL_HEADER = "QGC WPL 110"
 #: MAV_AUTOPILOT_GENERIC, MAV_TYPE_GENERIC: what our HEARTBEAT says (no other autopilot's tables apply).
 PLAN_FIRMWARE_TYPE = 0
 PLAN_VEHICLE_TYPE = 0
-_GLOBAL_FRAMES = (0, 3, 5, 6, 10, 11)
 
 
 def _is_global(it: MissionItem) -> bool:
-    return it.frame in _GLOBAL_FRAMES
+    return it.frame in pm.GLOBAL_FRAMES
 
 
 def _num(v: float) -> float | None:
@@ -149,7 +148,7 @@ def _item(source: str, field: str, command: Any, frame: Any, p: list[Any]) -> Mi
             raise ConfigError(source, f"{field}.params[{k}]", f"must be a number or null (got {v!r})")
         else:
             vals.append(float(v))
-    glob = frame in _GLOBAL_FRAMES and command == CMD_NAV_WAYPOINT
+    glob = frame in pm.GLOBAL_FRAMES  # x/y are lat/lon whatever the command (as _is_global exports them)
     xs, ys = vals[4], vals[5]
     for k, v in ((4, xs), (5, ys)):
         if not math.isfinite(v):

@@ -83,7 +83,7 @@ _FENCE_POLY_IN: Final[int] = int(_mod.MAV_CMD_NAV_FENCE_POLYGON_VERTEX_INCLUSION
 _FENCE_POLY_OUT: Final[int] = int(_mod.MAV_CMD_NAV_FENCE_POLYGON_VERTEX_EXCLUSION)
 _FENCE_CIRCLE_IN: Final[int] = int(_mod.MAV_CMD_NAV_FENCE_CIRCLE_INCLUSION)
 _FENCE_CIRCLE_OUT: Final[int] = int(_mod.MAV_CMD_NAV_FENCE_CIRCLE_EXCLUSION)
-_GLOBAL_FRAMES: Final[frozenset[int]] = frozenset({0, 3, 5, 6, 10, 11})
+_GLOBAL_FRAMES: Final[frozenset[int]] = pm.GLOBAL_FRAMES
 
 #: Incoming message types this service handles (every one carries target_system/target_component).
 MISSION_MESSAGE_TYPES: Final[frozenset[str]] = frozenset(

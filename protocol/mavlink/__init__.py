@@ -53,6 +53,22 @@ MSG_ID_DUV_CURRENT_ESTIMATE: Final[int] = int(_duv.MAVLINK_MSG_ID_DUV_CURRENT_ES
 #: Names of the dialect's own enums in the generated module (``enums[name][value].name``).
 DUV_ENUM_NAMES: Final[tuple[str, ...]] = ("DUV_MODE", "DUV_FAULT", "DUV_ACTUATOR")
 
+#: Mission-item frames whose x/y are latitude/longitude (degE7 in the _INT messages, degrees in the legacy
+#: MISSION_ITEM and in .plan/waypoint files): GLOBAL, GLOBAL_RELATIVE_ALT, GLOBAL_INT,
+#: GLOBAL_RELATIVE_ALT_INT, GLOBAL_TERRAIN_ALT, GLOBAL_TERRAIN_ALT_INT. One rule for the vehicle, the ground
+#: station and the file converters (the ground's legacy encode once scaled only NAV_WAYPOINTs).
+GLOBAL_FRAMES: Final[frozenset[int]] = frozenset(
+    int(getattr(_duv, f"MAV_FRAME_{n}"))
+    for n in (
+        "GLOBAL",
+        "GLOBAL_RELATIVE_ALT",
+        "GLOBAL_INT",
+        "GLOBAL_RELATIVE_ALT_INT",
+        "GLOBAL_TERRAIN_ALT",
+        "GLOBAL_TERRAIN_ALT_INT",
+    )
+)
+
 #: The commands the vehicle accepts in COMMAND_LONG (docs/protocol_mavlink.md says how each is used).
 ACCEPTED_COMMANDS: Final[frozenset[int]] = frozenset(
     {

@@ -155,7 +155,7 @@ class MissionTransfer:
                         )
                     )
                 else:
-                    glob = it.command == 16
+                    glob = it.frame in pm.GLOBAL_FRAMES  # the vehicle's rule for legacy items
                     self._tx(
                         mav.mission_item_encode(
                             ts,
