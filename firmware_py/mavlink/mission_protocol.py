@@ -303,52 +303,7 @@ class MissionProtocol:
         if not 0 <= seq < len(items):
             self._ack(sysid, compid, mtype, R_INVALID_SEQUENCE)
             return
-        it = items[seq]
-        mav = self._mav
-        current = 1 if seq == 0 else 0
-        if as_int:
-            mav.send(
-                mav.mission_item_int_encode(
-                    sysid,
-                    compid,
-                    seq,
-                    it.frame,
-                    it.command,
-                    current,
-                    1,
-                    it.param1,
-                    it.param2,
-                    it.param3,
-                    it.param4,
-                    it.x,
-                    it.y,
-                    it.z,
-                    mtype,
-                )
-            )
-            return
-        glob = it.frame in _GLOBAL_FRAMES
-        x = it.x / 1e7 if glob else float(it.x)
-        y = it.y / 1e7 if glob else float(it.y)
-        mav.send(
-            mav.mission_item_encode(
-                sysid,
-                compid,
-                seq,
-                it.frame,
-                it.command,
-                current,
-                1,
-                it.param1,
-                it.param2,
-                it.param3,
-                it.param4,
-                x,
-                y,
-                it.z,
-                mtype,
-            )
-        )
+        self._mav.send(pm.encode_mission_item(self._mav, sysid, compid, seq, items[seq], as_int, mtype))
 
     # ------------------------------------------------------------------ upload
     def _count(self, t_s: float, count: int, mtype: int, sysid: int, compid: int) -> None:

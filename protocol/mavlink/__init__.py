@@ -15,7 +15,7 @@ Which message carries what, at which rate, and which commands the vehicle accept
 from __future__ import annotations
 
 from types import ModuleType
-from typing import Final
+from typing import Final, Protocol
 
 from protocol.mavlink._generated import duv as _duv
 
@@ -142,3 +142,50 @@ __all__ = [
     "new_mavlink",
     "parse_bytes",
 ]
+
+
+class MissionItemFields(Protocol):
+    """What a mission item carries on the wire (firmware_py.core.mission.MissionItem is one)."""
+
+    @property
+    def command(self) -> int: ...
+    @property
+    def frame(self) -> int: ...
+    @property
+    def param1(self) -> float: ...
+    @property
+    def param2(self) -> float: ...
+    @property
+    def param3(self) -> float: ...
+    @property
+    def param4(self) -> float: ...
+    @property
+    def x(self) -> int: ...
+    @property
+    def y(self) -> int: ...
+    @property
+    def z(self) -> float: ...
+
+
+def encode_mission_item(
+    mav: _duv.MAVLink, target_system: int, target_component: int, seq: int, it: MissionItemFields,
+    as_int: bool, mission_type: int,
+) -> _duv.MAVLink_message:  # fmt: skip
+    """MISSION_ITEM_INT (``as_int``) or the legacy MISSION_ITEM of ``it`` for whoever requested it.
+
+    The vehicle serving a download and the ground station serving an upload send the same message: x/y as
+    stored (degE7 or integers) in the _INT form, lat/lon in degrees in the legacy one for the
+    :data:`GLOBAL_FRAMES`; item 0 is ``current``, every item autocontinues.
+    """
+    current = 1 if seq == 0 else 0
+    if as_int:
+        return mav.mission_item_int_encode(
+            target_system, target_component, seq, it.frame, it.command, current, 1,
+            it.param1, it.param2, it.param3, it.param4, it.x, it.y, it.z, mission_type,
+        )  # fmt: skip
+    glob = it.frame in GLOBAL_FRAMES
+    return mav.mission_item_encode(
+        target_system, target_component, seq, it.frame, it.command, current, 1,
+        it.param1, it.param2, it.param3, it.param4,
+        it.x / 1e7 if glob else float(it.x), it.y / 1e7 if glob else float(it.y), it.z, mission_type,
+    )  # fmt: skip

@@ -133,48 +133,8 @@ class MissionTransfer:
                 self._count = len(self.items)
                 self._tries = 0
                 self._t_s = t_s
-                it = self.items[seq]
-                if kind == "MISSION_REQUEST_INT":
-                    self._tx(
-                        mav.mission_item_int_encode(
-                            ts,
-                            tc,
-                            seq,
-                            it.frame,
-                            it.command,
-                            1 if seq == 0 else 0,
-                            1,
-                            it.param1,
-                            it.param2,
-                            it.param3,
-                            it.param4,
-                            it.x,
-                            it.y,
-                            it.z,
-                            self.mission_type,
-                        )
-                    )
-                else:
-                    glob = it.frame in pm.GLOBAL_FRAMES  # the vehicle's rule for legacy items
-                    self._tx(
-                        mav.mission_item_encode(
-                            ts,
-                            tc,
-                            seq,
-                            it.frame,
-                            it.command,
-                            1 if seq == 0 else 0,
-                            1,
-                            it.param1,
-                            it.param2,
-                            it.param3,
-                            it.param4,
-                            it.x / 1e7 if glob else float(it.x),
-                            it.y / 1e7 if glob else float(it.y),
-                            it.z,
-                            self.mission_type,
-                        )
-                    )
+                as_int = kind == "MISSION_REQUEST_INT"
+                self._tx(pm.encode_mission_item(mav, ts, tc, seq, self.items[seq], as_int, self.mission_type))
             elif kind == "MISSION_ACK":
                 if int(msg.type) == CANCELLED and self.attempt < self.attempts:
                     self.attempt += 1  # the vehicle timed out waiting for an item: the whole upload again
