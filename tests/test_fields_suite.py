@@ -12,7 +12,7 @@ import xarray as xr
 
 from sim.ocean import Ocean, OceanConfig
 from sim.ocean_config import load_run_ocean
-from tools.bench import available
+from tools.bench import available, fields_suite
 from tools.bench.fields_suite import (
     VARIANTS,
     DataSet,
@@ -108,3 +108,26 @@ def test_suite_cli_writes_json_and_markdown(tmp_path: Path) -> None:
     row = doc["rows"][0]
     assert row["scoring"] == "leave-one-profile-out CV" and row["casts"] == 22
     assert (out / "suite.md").read_text().startswith("| data set |")
+    assert (out / ".duv-output").is_file()  # marked ours: a second run may write there again
+    assert main(["--quick", "--only", "glider_dfo_eva035", "--grid", "6,6,8", "--out", str(out)]) == 0
+
+
+def test_out_and_keep_that_are_not_ours_are_refused_before_any_work(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A suite runs ~12 minutes: a bad --out or --keep is one line and exit 2 at once, nothing replaced."""
+    a_file = tmp_path / "notes.txt"
+    a_file.write_text("mine\n")
+    foreign = tmp_path / "thesis"
+    foreign.mkdir()
+    (foreign / "chapter1.tex").write_text("mine\n")
+
+    def no_work(*args: object, **kwargs: object) -> None:
+        raise AssertionError("a data set was scored before the output was checked")
+
+    monkeypatch.setattr(fields_suite, "score_dataset", no_work)
+    for option, path in (("--out", a_file), ("--keep", foreign), ("--out", foreign)):
+        assert main(["--quick", "--only", "glider_dfo_eva035", option, str(path)]) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and option in err[0], err
+    assert a_file.read_text() == "mine\n" and sorted(p.name for p in foreign.iterdir()) == ["chapter1.tex"]

@@ -44,6 +44,7 @@ import numpy as np
 
 from sim.ocean import Ocean
 from sim.ocean_config import OCEAN_JSON, OceanConfig, write_ocean_json
+from tools.output_dir import check_out_dir, claim_dir
 from userinput.errors import ConfigError
 
 REPO = Path(__file__).resolve().parents[2]
@@ -428,6 +429,9 @@ def main(argv: list[str] | None = None) -> int:
                 known = ", ".join(d.name for d in sets)
                 raise ConfigError("--only", ",".join(sorted(unknown)), f"must name data sets among {known}")
             sets = [d for d in sets if d.name in names]
+        # before any work (a suite runs ~12 min): the project's output rule, nothing foreign replaced
+        out = check_out_dir(a.out, "--out") if a.out is not None else None
+        keep = check_out_dir(a.keep, "--keep") if a.keep is not None else None
     except ConfigError as exc:
         print(exc, file=sys.stderr)
         return 2
@@ -436,19 +440,21 @@ def main(argv: list[str] | None = None) -> int:
     def say(line: str) -> None:
         print(f"[fields-suite] {line}", file=sys.stderr, flush=True)
 
-    rows = run_suite(sets, shape, a.workers, a.keep, say)
+    if keep is not None:
+        claim_dir(keep)
+    rows = run_suite(sets, shape, a.workers, keep, say)
     table = markdown_table(rows)
     print(table, end="")
-    if a.out is not None:
-        a.out.mkdir(parents=True, exist_ok=True)
+    if out is not None:
+        claim_dir(out)
         res = {
             "grid": list(shape),
             "workers": a.workers,
             "wall_s": round(time.perf_counter() - t0, 1),
             "rows": rows,
         }
-        (a.out / "suite.json").write_text(json.dumps(res, indent=2, default=_json_default) + "\n")
-        (a.out / "suite.md").write_text(table)
+        (out / "suite.json").write_text(json.dumps(res, indent=2, default=_json_default) + "\n")
+        (out / "suite.md").write_text(table)
     return 0 if len(rows) == len(sets) else 1
 
 
