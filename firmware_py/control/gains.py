@@ -144,7 +144,7 @@ class GlideBacksteppingGains:
     """
 
     c_theta: float = 0.15  # pitch error [1/s]
-    c_q: float = 0.5  # pitch-rate error [1/s]
+    c_q: float = 0.5  # pitch-rate error [1/s] (at the design glide; scheduled by glide pitch and speed)
     rho_q: float = 25.0  # weight of the pitch-rate error [s^2]
     c_rmx: float = 0.5  # moving-mass error [1/s]
     rho_rmx: float = 2.0e3  # weight of the moving-mass error [1/m^2] (V's terms in rad^2)
@@ -172,6 +172,9 @@ class GlideBacksteppingGains:
     filter_omega_mb_rad_s: float = 0.2  # command-filter bandwidth (ballast) [rad/s]
     rate_margin: float = 0.9  # fraction of each actuator rate limit the command filter may use
     lead_ratio: float = 0.25  # actuator lead's pole over its zero: tau_f = lead_ratio x the actuator's tau
+    sched_ref_pitch_rad: float = math.radians(45.0)  # the glide the pitch chain was tuned at (the paper's)
+    sched_ref_speed_mps: float = 0.4
+    sched_min: float = 0.25  # lowest scale of c_q (1: no schedule; docs/control.md, "pitch schedule")
     ref_omega_rad_s: float = 0.12  # pitch/heading reference filter bandwidth (0 = off)
     ref_omega_u_rad_s: float = 0.05  # speed reference filter bandwidth (0 = off)
     ref_rate_max_rad_s: float = 0.02  # max reference pitch/heading rate
@@ -187,3 +190,7 @@ class GlideBacksteppingGains:
             raise ConfigError("backstepping gains", "rate_margin", "must be <= 1")
         if self.lead_ratio > 1.0:
             raise ConfigError("backstepping gains", "lead_ratio", "must be <= 1 (a lead, not a lag)")
+        if self.sched_min > 1.0:
+            raise ConfigError(
+                "backstepping gains", "sched_min", "must be <= 1 (the schedule only lowers the gains)"
+            )

@@ -25,6 +25,7 @@ import math
 from .command_filter import ActuatorLead, CommandFilter
 from .gains import GlideBacksteppingGains
 from .model import ActuatorLimits, ControlModel
+from .pitch_schedule import chain_peak_gain, gain_schedule
 from .reference import SecondOrderReference, ThirdOrderReference
 from .saturation import clamp, limit_rate, wrap_pi
 from .types import ActuatorRates, NavState, Setpoint
@@ -64,6 +65,15 @@ class GlideBacksteppingController:
         # static moments of the fixed parts about the CB [kg m]: x (without the moving mass's travel) and z
         self._cx0 = m.m_rb * m.x_rb + m.m_mr * m.x_mr0
         self._cz0 = m.m_rb * m.z_rb
+        # The pitch chain's gain schedule (docs/control.md, "The glide law's pitch schedule and margin"): the
+        # design impedance's coefficients and the chain's loop gain at the design glide's pitch resonance.
+        self._c_sum = g.c_theta + g.c_q
+        self._k0 = g.c_theta * g.c_q + 1.0 / g.rho_q
+        self._peak_ref = chain_peak_gain(
+            m, g.sched_ref_pitch_rad, g.sched_ref_speed_mps, self._c_sum, self._k0
+        )
+        #: The pitch-rate gain's schedule of the last step (1 at the design glide).
+        self.pitch_schedule = 1.0
         #: Estimate of the buoyancy offset b [kg]: net mass = m_b - b (kept across legs: it is the hull's).
         self.b_hat = 0.0
         #: Estimate of the pitch-moment offset [N m].
@@ -91,6 +101,15 @@ class GlideBacksteppingController:
         g = self.gains
         k = g.turn_gain_level - g.turn_gain_slope * math.sin(theta)
         return k if k > g.turn_gain_min else g.turn_gain_min
+
+    def pitch_schedule_at(self, theta: float, u: float) -> float:
+        """The pitch-rate gain's scale at the glide (``theta``, ``u``): 1 at the design glide, else lower.
+
+        The design glide's chain peak gain over this glide's (:func:`~.pitch_schedule.chain_peak_gain`),
+        within ``[sched_min, 1]`` (docs/control.md, "The glide law's pitch schedule and margin").
+        """
+        peak = chain_peak_gain(self.model, theta, u, self._c_sum, self._k0)
+        return gain_schedule(self._peak_ref, peak, self.gains.sched_min)
 
     def steady_ballast_kg(self, theta: float, u: float) -> float:
         """Ballast of the steady glide at pitch ``theta`` and speed ``u`` with the present offset estimate."""
@@ -185,8 +204,10 @@ class GlideBacksteppingController:
         lead_kg = lim.m_b_rate_max_kgps * 0.5 * abs(theta - sp.theta_d) / g.ref_rate_max_rad_s
         self.governor_active = glide and m_net * s_d > 0.0 and abs(m_net) > lead_kg
         self.ballast_drive = glide and (self.governor_active or sth * s_d < g.sin_theta_min * abs(s_d))
+        theta_t = sp.theta_d
         if self.governor_active:
-            self._theta_ref.step(-math.copysign(abs(sp.theta_d), m_net), 0.0, dt_s)
+            theta_t = -math.copysign(abs(sp.theta_d), m_net)
+            self._theta_ref.step(theta_t, 0.0, dt_s)
         else:
             self._theta_ref.step(sp.theta_d, sp.theta_d_dot, dt_s)
         if self.ballast_drive:
@@ -214,7 +235,13 @@ class GlideBacksteppingController:
         lever_c = cth if abs(cth) > g.cos_theta_min else math.copysign(g.cos_theta_min, cth if cth else 1.0)
         beta = -m.g * m.m_mr * cphi * lever_c  # d(moment)/d(r_mrx) [N m / m]
         cp = cphi if cphi > 0.5 else 0.5
-        m_des = self._J2 / cp * (wc_dot - g.c_q * z2 - z1 / g.rho_q) - m_hydro - self.d_hat
+        # Gain schedule by the glide flown (the held target during a leg change, as the PID's): the chain's
+        # loop gain at the hull's pitch resonance rises in slow shallow glides (less hull damping); scaling
+        # the pitch-rate gain c_q by the design glide's peak over this glide's keeps the design point's margin
+        # with the actuators' lag. Any c_q > 0 keeps V decreasing (docs/control.md, "Lyapunov argument").
+        sc = self.pitch_schedule_at(theta_t, sp.u_d)
+        self.pitch_schedule = sc
+        m_des = self._J2 / cp * (wc_dot - sc * g.c_q * z2 - z1 / g.rho_q) - m_hydro - self.d_hat
         # -g (c_z sin th + (c_x_fixed + m_mr r) cos phi cos th) = m_des, solved for r (lever guarded)
         r_c = (-m_des / m.g - c_z * sth - c_x_fixed * cphi * lever_c) / (m.m_mr * cphi * lever_c)
         f = self._f_rmx

@@ -22,6 +22,7 @@ from .command_filter import ActuatorLead
 from .gains import PidGains
 from .model import ActuatorLimits, ControlModel
 from .pid_term import PidTerm
+from .pitch_schedule import gain_schedule, mass_peak_gain
 from .saturation import clamp, limit_rate, wrap_pi
 from .types import ActuatorRates, NavState, Setpoint
 
@@ -70,18 +71,11 @@ class PidController:
     def pitch_peak_gain(self, theta: float, u: float) -> float:
         """The design model's pitch response to the moving mass at its resonance [rad/m], glide (theta, u).
 
-        Linearised about a steady glide at gamma = 0 the pitch obeys ``J2 th'' + |K_q| u^2 th' + K th =
-        g m_mr cos(theta) r`` with the stiffness ``K = g c_z / cos(theta) + |K_M| u^2`` (bottom-heaviness and
-        the hydrodynamic moment). The PID's phase crossover sits at that lightly damped resonance
-        ``w_n = sqrt(K / J2)``, where ``|P| = g m_mr cos(theta) / (|K_q| u^2 w_n)``: the loop's gain margin is
-        set by this peak, which is ~3x higher in a slow shallow glide than in the paper's 45 deg at 0.4 m/s.
+        The PID's phase crossover sits at the pitch's lightly damped resonance, where the loop's gain margin
+        is set by this peak (~3x higher in a slow shallow glide than in the paper's 45 deg at 0.4 m/s): the
+        shared linearisation's :func:`~firmware_py.control.pitch_schedule.mass_peak_gain`.
         """
-        m = self.model
-        c = max(abs(math.cos(theta)), 0.2)
-        v2 = max(u, 0.1) ** 2
-        c_z = m.m_rb * m.z_rb + m.m_mr * m.R_mr
-        k = m.g * c_z / c + abs(m.K_M) * v2
-        return m.g * m.m_mr * c / (abs(m.K_q) * v2 * math.sqrt(k / m.J2))
+        return mass_peak_gain(self.model, theta, u)
 
     def ballast_feedforward_kg(self, theta_d: float, u_d: float) -> float:
         """Steady-glide ballast for (theta_d, u_d) from the surge balance (capped near level)."""
@@ -146,7 +140,7 @@ class PidController:
         # scale by the design glide's resonant peak over this glide's, so the gain margin stays the design
         # point's; never above the tuned gains (steep fast glides keep them), never below sched_min.
         pt = self.pitch
-        sc = clamp(self._peak_ref / self.pitch_peak_gain(theta_t, sp.u_d), g.sched_min, 1.0)
+        sc = gain_schedule(self._peak_ref, self.pitch_peak_gain(theta_t, sp.u_d), g.sched_min)
         self.pitch_schedule = sc
         r_cmd = ff - (sc * (pt.kp * e + pt.kd * e_rate) + pt.ki * pt.integral)
         r_cmd_sat = clamp(r_cmd, lim.r_mrx_min_m, lim.r_mrx_max_m)
