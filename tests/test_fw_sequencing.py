@@ -116,11 +116,11 @@ def test_the_glide_inflects_ahead_of_the_bottom_by_the_depth_the_ballast_swap_co
     seq = _seq({"target_depth_m": 450.0, "end": "depth"})
     seq.next_leg(10.0)
     nav = NavState()
-    nav.theta = math.radians(-45.0)
+    nav.theta = math.radians(-35.0)  # the leg's glide (its climb, held through the turn, is 35 deg too)
     nav.u = 0.4
-    nav.depth_rate_mps = 0.28
+    nav.depth_rate_mps = 0.23
     lead = seq.inflection_lead_m(nav)
-    # 2/3 w T, T = (K_D0 u^2 / (g sin 45 deg)) / 1.5 g/s ~ 287 s: ~54 m
+    # 2/3 w T, T = (K_D0 u^2 / (g sin 35 deg)) / 1.5 g/s ~ 352 s: ~54 m
     assert 45.0 < lead < 60.0
     # The sequencer inflects that far ahead scaled by the share of it the hull really coasts (the prior
     # before any turn was learnt: docs/control.md, "Band edges"); 1 m either side of that point.

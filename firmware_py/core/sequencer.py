@@ -38,12 +38,15 @@ BRAKE_MARGIN = 0.5  # fraction of the buoyancy engine's braking capability the d
 PARK_HOLD_K_1_S = 0.01  # park depth hold: depth rate per metre of depth error [1/s]
 PARK_HOLD_MAX_MPS = 0.05  # ... at most
 BRAKE_MIN_MPS = 0.03  # the braking profile never asks for less (the goal is reached in finite time)
-#: The inflection look-ahead's coast share (docs/control.md, "Band edges"): its priors, measured on the plant
-#: with the filtered lead (bottom turns ~0.8 of the modelled swap depth at -20..-30 deg, top turns ~1.25 at
-#: +25 deg), the share learnt per turn, its bounds, how far past the turn's extreme the hull must be before it
-#: is learnt, and the shortest lead worth learning from.
-COAST_K0_BOTTOM = 0.8
-COAST_K0_TOP = 1.2
+#: The inflection look-ahead's coast share (docs/control.md, "Band edges"): the share of the modelled
+#: coast the hull really covers, its prior, learnt per turn, its bounds, how far past the turn's extreme the
+#: hull must be before it is learnt, and the shortest lead worth learning from. The model itself carries the
+#: glide's geometry (the pitch held through the turn, :meth:`Sequencer.inflection_lead_m`), so the prior is
+#: the quasi-steady model as it stands, 1, for either turn (the shares the plant shows against it:
+#: docs/control.md). Before, the model ignored the held pitch and the priors were the shallow yo's measured
+#: 0.8 / 1.2 (its pitch ratio (sin 25 / sin 30)^(3/2) = 0.78 and its inverse 1.29), which steep turns missed.
+COAST_K0_BOTTOM = 1.0
+COAST_K0_TOP = 1.0
 COAST_LEARN = 0.7
 COAST_K_MIN = 0.3
 COAST_K_MAX = 1.6
@@ -133,8 +136,8 @@ class Sequencer:
         self.swap_s_per_kg = 0.0
         self._k_d0 = 0.0
         #: Share of the modelled swap depth the hull really covers after an inflection, bottom and top turns:
-        #: the model (a quasi-steady glide at the held pitch) over-predicts it (lift carries part of the net
-        #: weight, the pitch-over ends the descent before the hull is neutral); learnt at each turn.
+        #: what the quasi-steady model (the glide at the held pitch, :meth:`inflection_lead_m`) leaves out
+        #: (the hull's inertia, the estimated drag's error, the pitch-over); learnt at each turn.
         self.coast_k_bottom = COAST_K0_BOTTOM
         self.coast_k_top = COAST_K0_TOP
         self._turn_dir = 0  # +1: a bottom turn under way, -1: a top turn, 0: none
@@ -317,10 +320,17 @@ class Sequencer:
     def inflection_lead_m(self, nav: NavState, down: bool | None = None) -> float:
         """Depth the glide still covers while the ballast swaps sign at an inflection [m].
 
-        The net buoyancy of the steady glide, K_D0 u^2 / (g |sin theta|), runs down at the pump's rate; the
-        depth rate falls as its square root, so the distance is 2/3 |w| T with T the run-down time. With
-        ``down`` given (the glide's direction), 0 while the pitch is not yet on that side: just after an
-        inflection the hull still has the old leg's pitch and no glide of the new leg to stop.
+        The net buoyancy of the steady glide, ``m = K_D0 u^2 / (g |sin theta|)``, runs down at the engine's
+        rated rate (both glide laws swap at ACT_MB_RATE, heavier and lighter alike) over ``T = m / rate``.
+        Meanwhile both laws hold the pitch on the present side at the *next* glide's pitch magnitude
+        (:meth:`held_pitch_sin`) until the hull is near neutral, and a quasi-steady glide at pitch ``theta_h``
+        with net weight ``m`` sinks at ``w = sqrt(g m sin^3 theta_h / K_D0)``: the depth rate falls as the
+        square root of the net buoyancy left, from ``|w| (sin theta_h / sin theta)^(3/2)``, so the distance
+        is ``2/3 |w| (sin theta_h / sin theta)^(3/2) T``. The pitch-over after the hold (the mass shifter's
+        travel at the pitch reference's rate) starts once the hull is nearly neutral and adds ~1 m of the
+        quasi-steady model (docs/control.md). With ``down`` given (the glide's direction), 0 while the pitch
+        is not yet on that side: just after an inflection the hull still has the old leg's pitch and no
+        glide of the new leg to stop.
         """
         if down is not None and (nav.theta >= 0.0) == down:
             return 0.0
@@ -328,7 +338,25 @@ class Sequencer:
         if s < 0.1:
             return 0.0
         m_net = self._k_d0 * nav.u * nav.u / (9.81 * s)
-        return 2.0 / 3.0 * abs(nav.depth_rate_mps) * m_net * self.swap_s_per_kg
+        s_h = self.held_pitch_sin(nav.theta < 0.0 if down is None else down, s)
+        r = s_h / s
+        return 2.0 / 3.0 * abs(nav.depth_rate_mps) * r * math.sqrt(r) * m_net * self.swap_s_per_kg
+
+    def held_pitch_sin(self, down: bool, s: float) -> float:
+        """|sin| of the pitch the glide law holds through the next turn (``s``: the present glide's).
+
+        The leg-change governor of both glide laws holds the pitch on the present side at the next glide's
+        magnitude while the net buoyancy still has the old sign: the climb's pitch through a bottom turn,
+        the dive's through a top turn. The navigator's glide (one magnitude both ways) and a climb that ends
+        the leg (no dive follows on it) keep the present pitch.
+        """
+        leg = self.leg()
+        if not isinstance(leg, GlideLeg) or self.glide_pitch_rad == self.glide_pitch_rad:
+            return s
+        if not down and leg.yo_count > 0 and self.yo_count + 1 >= leg.yo_count:
+            return s
+        s_h = abs(math.sin(math.radians(leg.pitch_up_deg if down else leg.pitch_down_deg)))
+        return s_h if s_h >= 0.1 else s
 
     def _start_turn(self, direction: int, depth: float, raw_lead: float) -> None:
         """Remember an inflection (its depth and modelled lead) to learn the coast from the turn."""
