@@ -11,10 +11,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
+from typing import Any
 
-from firmware_py.control import make_controller
+from firmware_py.control import make_controller, vertical
 from firmware_py.control.model import ActuatorLimits
 from firmware_py.control.types import ActuatorRates, NavState, Setpoint
+from firmware_py.control.vertical import VerticalController
 from firmware_py.core.flight import control_limits
 from firmware_py.core.params import ActParams, ParamStore
 from sim.parameters import load_params
@@ -86,3 +88,81 @@ def test_the_observer_finds_the_hulls_offset_and_the_profiles_stay_within_a_tigh
     assert w_heavy < 0.43, w_heavy  # no overshoot past the 0.4 m/s target
     assert heavy < 1.1 * nominal, (heavy, nominal)
     assert light > 0.88 * nominal, (light, nominal)
+
+
+def _profile(
+    offset_kg: float, duration_s: float = 450.0, brake_at_s: float = math.inf
+) -> tuple[list[float], Any]:
+    """Depth every tick of an Argo descent at 0.4 m/s from the surface (0.2 m/s from ``brake_at_s``, as the
+    sequencer's brake asks), and the controller at the end."""
+    base = load_params("consistent")
+    params = replace(base, hull=replace(base.hull, volume_ref=base.hull.volume_ref - offset_kg / 1025.0))
+    plant = Plant(params, UniformWater(), dt_s=DT_S, initial=InitialCondition(depth_m=1.5, m_b_kg=0.05))
+    ctl = make_controller("vertical", limits=LIMITS)
+    assert isinstance(ctl, VerticalController)
+    nav, sp, rates = NavState(), Setpoint(), ActuatorRates()
+    sp.theta_d, sp.u_d = -0.5 * math.pi, 0.4
+    nav_from_truth(plant, nav)
+    ctl.reset(nav, rates)
+    tg = [plant.truth.m_b_kg, plant.truth.r_mrx_m, plant.truth.gamma_rad]
+    depths: list[float] = []
+    for i in range(round(duration_s / DT_S)):
+        if i * DT_S >= brake_at_s:
+            sp.u_d = 0.2
+        nav_from_truth(plant, nav)
+        ctl.step(nav, sp, DT_S, rates)
+        assert ctl.catch_up_mps <= vertical.CATCH_MAX_MPS
+        tg[0] += rates.m_b_dot * DT_S
+        tg[1] += rates.r_mrx_dot * DT_S
+        tg[2] += rates.gamma_dot * DT_S
+        plant.set_targets(tg[0], tg[1], tg[2])
+        plant.step()
+        depths.append(float(plant.truth.z_m))
+    return depths, ctl
+
+
+def _time_to(depths: list[float], depth_m: float) -> float:
+    """First time [s] the profile is at ``depth_m`` or deeper."""
+    for i, z in enumerate(depths):
+        if z >= depth_m:
+            return (i + 1) * DT_S
+    return math.inf
+
+
+def test_a_light_hulls_first_descent_is_within_ten_percent_of_the_nominals_timing() -> None:
+    """Wave 5: the first descent catches up on its depth schedule (at most CATCH_MAX_MPS over the command).
+
+    Timing: the time each hull takes to the depth the nominal hull reaches at 300 s. Before (the law tracking
+    the commanded rate) the light hull took 329.9 s (+10.0 %) here and 332 s on the paper mission: it floats
+    while the valve takes its 0.3 kg on and keeps that lag at the commanded rate.
+    """
+    nominal, ctl_nom = _profile(0.0)
+    light, ctl_light = _profile(-0.3)
+    heavy, _ = _profile(0.3)
+    d300 = nominal[round(300.0 / DT_S) - 1]
+    assert 90.0 < d300 < 121.0
+    # within 10 % (the target), and within 5 %, which the old law (+10.0 %) fails: the next test
+    assert abs(_time_to(light, d300) / 300.0 - 1.0) < 0.05, _time_to(light, d300)
+    assert abs(_time_to(heavy, d300) / 300.0 - 1.0) < 0.10, _time_to(heavy, d300)
+    # the catch-up ran and ended (lag closed, ~410 s); the commanded extra stayed bounded (asserted per tick)
+    assert not ctl_light.catching_up
+    w_max = max(b - a for a, b in zip(light, light[10:], strict=False))  # over 1 s
+    assert w_max < 0.4 + vertical.CATCH_MAX_MPS + 0.01, w_max
+    # a hull neutral at the start lags no more than start_lag_m: the nominal's profile is not pushed on
+    assert not ctl_nom.catching_up
+
+
+def test_without_the_catch_up_the_light_hull_is_more_than_ten_percent_late(monkeypatch: Any) -> None:
+    """The constructed failure: the same law with the catch-up's bound at 0 (the law before this wave)."""
+    nominal, _ = _profile(0.0)
+    d300 = nominal[round(300.0 / DT_S) - 1]
+    monkeypatch.setattr(vertical, "CATCH_MAX_MPS", 0.0)
+    light, _ = _profile(-0.3)
+    assert _time_to(light, d300) / 300.0 - 1.0 >= 0.05, _time_to(light, d300)  # 329.9 s: +10.0 %
+
+
+def test_the_catch_up_ends_for_good_when_the_commanded_rate_falls() -> None:
+    """The sequencer's brake ahead of a park depth must get the rate it asks for: once the command falls the
+    catch-up stops and does not come back, though the light hull still lags its schedule."""
+    _, ctl = _profile(-0.3, duration_s=200.0, brake_at_s=100.0)
+    assert not ctl.catching_up and ctl.catch_up_mps == 0.0

@@ -13,6 +13,12 @@ moving, the integral is the observed buoyancy offset ``b = m_b - (M1 a + K_D0 w|
 depth rate, its rate and the engine's ballast feedback), and the ballast target the flight software
 integrates from these rates may lead the feedback by no more than a healthy engine trails, so an engine
 slower than its ACT_MB_* parameters is commanded at the rate it achieves.
+
+Catch-up (docs/control.md, same section): in a descent that starts at the surface, the law follows a depth
+schedule (the commanded depth rate integrated from the start) and, while the hull lags it by more than a
+neutral hull does reaching the rate (:meth:`VerticalController.start_lag_m`), asks for up to CATCH_MAX_MPS
+more than the commanded rate; it ends for good once that lag is closed or the commanded rate falls (the
+sequencer's brake).
 """
 
 from __future__ import annotations
@@ -51,6 +57,14 @@ OBS_MIN_W_MPS = 0.05
 OBS_TAU_S = 10.0
 #: The achieved ballast rate (telemetry, tests) is the feedback's rate low-passed with this constant [s].
 RATE_TAU_S = 10.0
+#: First descent's catch-up: a descent reset this close to the surface [m] follows its depth schedule ...
+CATCH_START_DEPTH_M = 3.0
+#: ... at most this much faster than commanded [m/s] (the descent-rate checks' margin: argo_3500m's mean
+#: 0.36-0.44 m/s at 0.4), the schedule's lag beyond the start lag closed over this time constant [s] ...
+CATCH_MAX_MPS = 0.05
+CATCH_TAU_S = 60.0
+#: ... and it ends once the lag beyond the start lag is below this [m].
+CATCH_END_M = 0.5
 
 
 class VerticalController:
@@ -75,6 +89,13 @@ class VerticalController:
         self.observed_offset_kg = math.nan
         #: True while the last step's rate was bounded by the feedback (the engine slower than planned).
         self.engine_bound = False
+        #: The first descent's depth schedule [m] (the commanded rate integrated from the surface start), the
+        #: highest commanded rate on it [m/s], and whether the catch-up still runs.
+        self._sched_m = 0.0
+        self._sched_w_max = 0.0
+        self.catching_up = False
+        #: The rate the last step added to the commanded one [m/s] (telemetry, tests).
+        self.catch_up_mps = 0.0
 
     def drag_ballast_kg(self, depth_rate_mps: float) -> float:
         """Ballast whose weight balances the axial drag at this depth rate (+ heavy when descending)."""
@@ -105,6 +126,50 @@ class VerticalController:
         self.achieved_rate_kgps = 0.0
         self.engine_bound = False
         self.observed_offset_kg = math.nan
+        self._sched_m = nav.depth_m
+        self._sched_w_max = 0.0
+        self.catching_up = nav.depth_m < CATCH_START_DEPTH_M
+        self.catch_up_mps = 0.0
+
+    def start_lag_m(self, w_d: float) -> float:
+        """The depth a hull neutral at the start loses to a schedule at ``w_d`` reaching it [m].
+
+        Two parts, both of the vehicle's model and parameters: the ballast ramp (the valve takes the drag's
+        ballast ``K_D0 w_d^2 / g`` on at ACT_MB_BLEED over ``T``; the quasi-steady rate grows as the square
+        root of the ballast, so the hull covers 2/3 of ``w_d T`` and trails by ``w_d T / 3``: 4.0 m at
+        0.4 m/s), and the inertia (along its axis ``M1 w' = g m - K_D0 w^2``; linearised about ``w_d`` the
+        hull approaches it with the time constant ``M1 / (2 K_D0 w_d)``, so it trails by ``M1 / (2 K_D0)``:
+        5.3 m whatever the rate). The catch-up leaves this lag alone: only a hull off its ballast lags more.
+        """
+        rate = self.limits.m_b_bleed_rate_max_kgps
+        if rate < self.limits.m_b_rate_max_kgps:
+            rate = self.limits.m_b_rate_max_kgps
+        ramp = w_d * self.drag_ballast_kg(w_d) / rate / 3.0 if rate > 0.0 else 0.0
+        return ramp + self.model.M1 / (2.0 * self.model.K_D0)
+
+    def _catch_up(self, w_d: float, depth_m: float, dt_s: float) -> float:
+        """The rate to add to the commanded ``w_d`` on the first descent's depth schedule [m/s].
+
+        A light hull floats until the valve has taken its offset on (~30 s for 0.3 kg) and then trails the
+        schedule by that time at the commanded rate; a law that tracks the commanded rate keeps the lag for
+        good. While the lag beyond the start lag is open the law asks for up to CATCH_MAX_MPS more; it ends
+        for good once that lag is closed, the descent stops, or the commanded rate falls below its highest
+        (the sequencer's brake ahead of a park or profile depth must get the rate it asks for).
+        """
+        if not self.catching_up:
+            return 0.0
+        if w_d <= 0.0 or w_d < self._sched_w_max - 1e-6:
+            self.catching_up = False
+            return 0.0
+        if w_d > self._sched_w_max:
+            self._sched_w_max = w_d
+        self._sched_m += w_d * dt_s
+        excess = self._sched_m - depth_m - self.start_lag_m(w_d)
+        if excess < CATCH_END_M and depth_m >= CATCH_START_DEPTH_M:
+            self.catching_up = False  # closed (a floating hull at the start has not begun to lag yet)
+            return 0.0
+        extra = excess / CATCH_TAU_S
+        return 0.0 if extra < 0.0 else (CATCH_MAX_MPS if extra > CATCH_MAX_MPS else extra)
 
     def step(self, nav: NavState, sp: Setpoint, dt_s: float, out: ActuatorRates) -> None:
         """One control step: write saturated (r_mrx_dot, gamma_dot, m_b_dot) into ``out``."""
@@ -129,6 +194,9 @@ class VerticalController:
             dt_s,
         )
         w_d = -sp.u_d * math.sin(sp.theta_d)
+        extra = self._catch_up(w_d, nav.depth_m, dt_s)
+        self.catch_up_mps = extra
+        w_d += extra
         if self._w_prev == self._w_prev and dt_s > 0.0:  # the depth rate's rate, low-passed (ACC_TAU_S)
             a = (nav.depth_rate_mps - self._w_prev) / dt_s
             self._acc += dt_s / (ACC_TAU_S + dt_s) * (a - self._acc)
