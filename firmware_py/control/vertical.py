@@ -63,8 +63,10 @@ CATCH_START_DEPTH_M = 3.0
 #: 0.36-0.44 m/s at 0.4), the schedule's lag beyond the start lag closed over this time constant [s] ...
 CATCH_MAX_MPS = 0.05
 CATCH_TAU_S = 60.0
-#: ... and it ends once the lag beyond the start lag is below this [m].
+#: ... and it ends once the lag beyond the start lag is below this [m] with the hull off the surface or at
+#: this share of the commanded rate (a floating hull is still deciding: it has not left yet).
 CATCH_END_M = 0.5
+CATCH_AT_RATE = 0.95
 
 
 class VerticalController:
@@ -89,8 +91,8 @@ class VerticalController:
         self.observed_offset_kg = math.nan
         #: True while the last step's rate was bounded by the feedback (the engine slower than planned).
         self.engine_bound = False
-        #: The first descent's depth schedule [m] (the commanded rate integrated from the surface start), the
-        #: highest commanded rate on it [m/s], and whether the catch-up still runs.
+        #: The hull's lag behind the first descent's depth schedule [m] (the rate error integrated from the
+        #: surface start), the highest commanded rate on it [m/s], and whether the catch-up still runs.
         self._sched_m = 0.0
         self._sched_w_max = 0.0
         self.catching_up = False
@@ -126,7 +128,7 @@ class VerticalController:
         self.achieved_rate_kgps = 0.0
         self.engine_bound = False
         self.observed_offset_kg = math.nan
-        self._sched_m = nav.depth_m
+        self._sched_m = 0.0
         self._sched_w_max = 0.0
         self.catching_up = nav.depth_m < CATCH_START_DEPTH_M
         self.catch_up_mps = 0.0
@@ -147,14 +149,18 @@ class VerticalController:
         ramp = w_d * self.drag_ballast_kg(w_d) / rate / 3.0 if rate > 0.0 else 0.0
         return ramp + self.model.M1 / (2.0 * self.model.K_D0)
 
-    def _catch_up(self, w_d: float, depth_m: float, dt_s: float) -> float:
+    def _catch_up(self, w_d: float, w: float, depth_m: float, dt_s: float) -> float:
         """The rate to add to the commanded ``w_d`` on the first descent's depth schedule [m/s].
 
         A light hull floats until the valve has taken its offset on (~30 s for 0.3 kg) and then trails the
         schedule by that time at the commanded rate; a law that tracks the commanded rate keeps the lag for
-        good. While the lag beyond the start lag is open the law asks for up to CATCH_MAX_MPS more; it ends
-        for good once that lag is closed, the descent stops, or the commanded rate falls below its highest
-        (the sequencer's brake ahead of a park or profile depth must get the rate it asks for).
+        good. The lag is the schedule's rate error integrated, ``int (w_d - w) dt`` (the depth rate the law
+        tracks, so a depth offset or a stuck depth sensor cannot hold the catch-up on). While the lag beyond
+        the start lag is open the law asks for up to CATCH_MAX_MPS more. It ends for good with that lag
+        closed once the hull has left the surface (CATCH_START_DEPTH_M: a hull that leaves within its start
+        lag is on its schedule, one that floated longer, off its ballast, catches up) or is at the commanded
+        rate; and once the command is no descent or falls below its highest (the sequencer's brake ahead of
+        a park or profile depth must get the rate it asks for).
         """
         if not self.catching_up:
             return 0.0
@@ -163,10 +169,10 @@ class VerticalController:
             return 0.0
         if w_d > self._sched_w_max:
             self._sched_w_max = w_d
-        self._sched_m += w_d * dt_s
-        excess = self._sched_m - depth_m - self.start_lag_m(w_d)
-        if excess < CATCH_END_M and depth_m >= CATCH_START_DEPTH_M:
-            self.catching_up = False  # closed (a floating hull at the start has not begun to lag yet)
+        self._sched_m += (w_d - w) * dt_s
+        excess = self._sched_m - self.start_lag_m(w_d)
+        if excess < CATCH_END_M and (depth_m >= CATCH_START_DEPTH_M or w >= CATCH_AT_RATE * w_d):
+            self.catching_up = False
             return 0.0
         extra = excess / CATCH_TAU_S
         return 0.0 if extra < 0.0 else (CATCH_MAX_MPS if extra > CATCH_MAX_MPS else extra)
@@ -194,7 +200,7 @@ class VerticalController:
             dt_s,
         )
         w_d = -sp.u_d * math.sin(sp.theta_d)
-        extra = self._catch_up(w_d, nav.depth_m, dt_s)
+        extra = self._catch_up(w_d, nav.depth_rate_mps, nav.depth_m, dt_s)
         self.catch_up_mps = extra
         w_d += extra
         if self._w_prev == self._w_prev and dt_s > 0.0:  # the depth rate's rate, low-passed (ACC_TAU_S)
