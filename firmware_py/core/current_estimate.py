@@ -14,6 +14,11 @@ explain
 (:func:`max_fix_jump_m`), and this class refuses an estimate faster than any ocean current it could fly in
 (:data:`MAX_PLAUSIBLE_CURRENT_MPS`): the previous estimate is kept and the refusal counted (:attr:`refused`).
 
+Each estimate is the water of the dive that gave it, and that dive's depths are kept with it
+(:attr:`CurrentEstimate.depth_max_m`, :attr:`CurrentEstimate.depth_mean_m`): under shear a deep Argo
+profile and a shallow glide see different water, so a waypoint leg plans with the estimate of a dive
+flown in its own band (missions/current_crossing.toml surfaces after its first yo for it).
+
 Plain floats; no allocation.
 """
 
@@ -50,6 +55,10 @@ class CurrentEstimate:
         "refused",
         "refused_n_mps",
         "refused_e_mps",
+        "dive_max_m",
+        "dive_depth_s",
+        "depth_max_m",
+        "depth_mean_m",
     )
 
     def __init__(self) -> None:
@@ -62,6 +71,26 @@ class CurrentEstimate:
         self.refused = 0
         self.refused_n_mps = 0.0
         self.refused_e_mps = 0.0
+        #: The dive under way: its deepest point [m] and its depth integrated over time [m s].
+        self.dive_max_m = 0.0
+        self.dive_depth_s = 0.0
+        #: Where the water of the estimate was measured: the deepest point [m] and the time-weighted mean
+        #: depth [m] of the dive that gave it (NaN: no estimate yet). A glide's yos between 30 and 120 m
+        #: measure that band, a 200 m Argo profile the whole column: under shear they differ (the campaign's
+        #: sheared current: ~0.43 of the surface speed over 0-200 m, 0.55-0.74 of it in 30-120 m).
+        self.depth_max_m = math.nan
+        self.depth_mean_m = math.nan
+
+    def dive_tick(self, dt_s: float, depth_m: float) -> None:
+        """One submerged step of ``dt_s`` at ``depth_m``: the time under water and the depths flown."""
+        if self.submerged_s == 0.0:  # a new dive (every fix, accepted or not, zeroes the time)
+            self.dive_max_m = 0.0
+            self.dive_depth_s = 0.0
+        self.submerged_s += dt_s
+        if depth_m == depth_m:
+            if depth_m > self.dive_max_m:
+                self.dive_max_m = depth_m
+            self.dive_depth_s += depth_m * dt_s
 
     def at_fix(self, err_north_m: float, err_east_m: float) -> bool:
         """A GPS fix: ``err`` = fix minus the dead-reckoned position [m]. True if the estimate moved.
@@ -82,6 +111,8 @@ class CurrentEstimate:
             return False
         self.north_mps = n
         self.east_mps = e
+        self.depth_max_m = self.dive_max_m
+        self.depth_mean_m = self.dive_depth_s / t
         self.updates += 1
         return True
 

@@ -457,7 +457,7 @@ class Estimator:
         if dt > 0.0 and not self.at_surface:
             vh = self.horiz_speed_mps
             cur = self.current
-            cur.submerged_s += dt
+            cur.dive_tick(dt, nav.depth_m)  # the time and the depths the estimate will stand for
             self.north_m += (vh * math.cos(nav.psi) + cur.north_mps) * dt
             self.east_m += (vh * math.sin(nav.psi) + cur.east_mps) * dt
             if self.ref_lat_deg == self.ref_lat_deg:

@@ -39,10 +39,32 @@ NAV_MB_MAX_KG = 1.0
 SWAP_SPEED_SHARE = 0.5
 #: Below this progress toward the goal [m/s] a waypoint is unreachable (an ETA beyond ~55 h at 1 km).
 NAV_MIN_PROGRESS_MPS = 0.005
+#: The shortest leg [s] whose fix-to-fix progress is believed (a glide leg of one yo takes ~1,800 s).
+MADE_GOOD_MIN_S = 600.0
 #: Grid of the glide search: pitch magnitudes x speeds.
 N_PITCH = 7
 N_SPEED = 6
 G = 9.81
+#: Below this share of the glide's steady horizontal speed the heading setpoint stops turning (see
+#: :func:`turn_share`): a hull at a twentieth of its glide speed has no turn to speak of.
+TURN_MIN_SHARE = 0.05
+
+
+def turn_share(horiz_speed_mps: float, glide_horiz_mps: float) -> float:
+    """How much of the setpoint's turn rate the hull can follow now: its horizontal speed over the glide's.
+
+    A glider turns by rolling its lift: the yaw rate it gets is proportional to its speed through the water,
+    and at an inflection that speed all but vanishes (the ballast swaps, the pitch passes level). A heading
+    setpoint ramping on at its full rate there runs away from a hull that cannot follow (current_crossing:
+    1.0-1.5 rad of error at each turn that met an inflection, 80 % of the GLIDE_DOWN heading-error rms in
+    the following and sheared cells), so the ramp is scaled by this share: 1 in a steady glide, 0 at a stop.
+    """
+    if not glide_horiz_mps > 0.0 or horiz_speed_mps != horiz_speed_mps:
+        return 1.0
+    share = horiz_speed_mps / glide_horiz_mps
+    if share < TURN_MIN_SHARE:
+        return 0.0
+    return share if share < 1.0 else 1.0
 
 
 def glide_speed_max(pitch_rad: float, k_d0: float, mb_max_kg: float) -> float:
@@ -100,6 +122,11 @@ class Navigator:
         "eta_s",
         "distance_m",
         "reachable",
+        "made_good_mps",
+        "leg_t0_s",
+        "leg_d0_m",
+        "leg_wp_lat",
+        "leg_wp_lon",
     )
 
     def __init__(
@@ -122,6 +149,31 @@ class Navigator:
         self.eta_s = math.nan
         self.distance_m = math.nan
         self.reachable = True
+        #: What the last glide leg to this waypoint made good toward it [m/s], from fix to fix (NaN: none).
+        #: The polar and the estimate are models (the estimate takes the dead reckoning's speed error for
+        #: water); this is the ground's word, and the plan takes the lower of the two.
+        self.made_good_mps = math.nan
+        self.leg_t0_s = math.nan
+        self.leg_d0_m = math.nan
+        self.leg_wp_lat = math.nan
+        self.leg_wp_lon = math.nan
+
+    def start_leg(self, t_s: float, distance_m: float, wp_lat_deg: float, wp_lon_deg: float) -> None:
+        """A waypoint leg begins ``distance_m`` from its waypoint (at the surface: a fix).
+
+        If the previous waypoint leg went to the same waypoint, what it made good since its start becomes
+        :attr:`made_good_mps` (the first glide leg of current_crossing is one yo and a surfacing for this).
+        """
+        same = wp_lat_deg == self.leg_wp_lat and wp_lon_deg == self.leg_wp_lon
+        dt = t_s - self.leg_t0_s
+        if same and dt >= MADE_GOOD_MIN_S:
+            self.made_good_mps = (self.leg_d0_m - distance_m) / dt
+        else:
+            self.made_good_mps = math.nan
+        self.leg_t0_s = t_s
+        self.leg_d0_m = distance_m
+        self.leg_wp_lat = wp_lat_deg
+        self.leg_wp_lon = wp_lon_deg
 
     def configure(self, k_d0: float, pump_kgps: float, mb_max_kg: float = NAV_MB_MAX_KG) -> None:
         """The drag K_D0 [kg/m], the pump's rate [kg/s] and the ballast a glide may use [kg]."""
@@ -170,6 +222,9 @@ class Navigator:
                     self.hold_pitch_rad = p
                     self.hold_speed_mps = u
                     self.hold_v_h_mps = vh
+        mg = self.made_good_mps
+        if mg == mg and mg < best:
+            best = mg  # the ground said less than the polar: believe the ground
         self.progress_mps = best
         self.reachable = best > NAV_MIN_PROGRESS_MPS
         self.update_eta(distance_m)

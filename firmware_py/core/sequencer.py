@@ -22,7 +22,7 @@ from firmware_py.core.current_estimate import crab_heading
 from firmware_py.core.events import EventId, EventRing
 from firmware_py.core.mission import ArgoLeg, GlideLeg, Mission, SurfaceLeg
 from firmware_py.core.modes import ModeEvent
-from firmware_py.core.navigation import Navigator
+from firmware_py.core.navigation import Navigator, turn_share
 from firmware_py.core.params import MisParams, default_of
 from protocol.enums import DuvMode
 
@@ -390,6 +390,8 @@ class Sequencer:
         course = math.atan2(dlon, dlat)
         distance = 111_320.0 * math.hypot(dlat, dlon)
         nv = self.navigator
+        if self.nav_leg != self.leg_index:
+            nv.start_leg(t_s, distance, h.waypoint_lat_deg, h.waypoint_lon_deg)
         if (
             self.nav_leg != self.leg_index
             or moved
@@ -412,27 +414,36 @@ class Sequencer:
             self.nav_arrived = False
         if self.nav_arrived:
             nv.eta_s = 0.0
-        hold = self.nav_unreachable and leg.on_unreachable == "hold"
-        if hold or self.nav_arrived:
-            # station keeping: head into the current, losing as little ground as physics allows (in still
-            # water keep the heading: any is as good, and a turn costs tracking)
-            if cur_n_mps * cur_n_mps + cur_e_mps * cur_e_mps > 1e-4:
-                self._steer(t_s, math.atan2(-cur_e_mps, -cur_n_mps))
-            elif self.waypoint_psi != self.waypoint_psi:
-                self._steer(t_s, course)
-            return
-        # crab for the glide's steady horizontal speed, not the instantaneous one: through an inflection the
-        # hull all but stops, and a crab recomputed from that speed swung the setpoint by up to 0.9 rad
+        # the glide's steady horizontal speed, not the instantaneous one: through an inflection the hull all
+        # but stops, and a crab recomputed from that speed swung the setpoint by up to 0.9 rad
         speed = horiz_speed_mps
         p = self.glide_pitch_rad
         if p == p:
             speed = self.glide_speed_mps * math.cos(p)
         elif nv.pitch_rad == nv.pitch_rad:
             speed = nv.speed_mps * math.cos(nv.pitch_rad)
-        self._steer(t_s, crab_heading(course, speed, cur_n_mps, cur_e_mps))
+        share = turn_share(horiz_speed_mps, speed)  # the turn the hull can follow now
+        if self.nav_unreachable and leg.on_unreachable == "hold":
+            # station keeping: head into the current, losing as little ground as physics allows (in still
+            # water keep the heading: any is as good, and a turn costs tracking)
+            if cur_n_mps * cur_n_mps + cur_e_mps * cur_e_mps > 1e-4:
+                self._steer(t_s, math.atan2(-cur_e_mps, -cur_n_mps), share)
+            elif self.waypoint_psi != self.waypoint_psi:
+                self._steer(t_s, course, share)
+            return
+        if self.nav_arrived and self.waypoint_psi == self.waypoint_psi:
+            # arrived: a deadband. The setpoint holds while the hull is inside the hysteresis circle (it
+            # passes the point on its heading and turns back once out past twice the radius): chasing the
+            # bearing turned it about the point, and flipping into the current turned it by up to pi at once
+            self._steer(t_s, self.waypoint_psi, share)
+            return
+        self._steer(t_s, crab_heading(course, speed, cur_n_mps, cur_e_mps), share)
 
-    def _steer(self, t_s: float, psi: float) -> None:
-        """Turn the waypoint heading toward ``psi`` at most at :data:`NAV_TURN_RATE_RAD_S` (first: jump)."""
+    def _steer(self, t_s: float, psi: float, share: float = 1.0) -> None:
+        """Turn the waypoint heading toward ``psi`` at most at ``share`` x :data:`NAV_TURN_RATE_RAD_S`.
+
+        The first heading is taken at once; ``share`` is what the hull can follow now
+        (:func:`~firmware_py.core.navigation.turn_share`)."""
         prev = self.waypoint_psi
         dt = t_s - self.nav_t_s
         self.nav_t_s = t_s
@@ -442,7 +453,11 @@ class Sequencer:
             self.waypoint_psi_rate = 0.0
             return
         err = math.remainder(psi - prev, 2.0 * math.pi)
-        step = NAV_TURN_RATE_RAD_S * dt
+        if abs(err) > 2.5 and err * self.waypoint_psi_rate < 0.0:
+            # a turn of about pi: keep the way it was turning (the shorter way flips sign as the bearing
+            # wanders about the opposite heading, and the ramp dithered there without turning)
+            err -= math.copysign(2.0 * math.pi, err)
+        step = NAV_TURN_RATE_RAD_S * share * dt
         if err > step:
             err = step
         elif err < -step:
