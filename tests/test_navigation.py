@@ -19,9 +19,10 @@ from firmware_py.core.navigation import (
     glide_speed_max,
     mean_horizontal_speed,
     progress_toward,
+    turn_share,
 )
 from firmware_py.core.params import MisParams, ParamStore
-from firmware_py.core.sequencer import FLAG_RECOVERING, Sequencer
+from firmware_py.core.sequencer import FLAG_RECOVERING, NAV_TURN_RATE_RAD_S, Sequencer
 from firmware_py.events_text import event_text
 from protocol.enums import DuvMode
 from userinput.errors import ConfigError
@@ -30,6 +31,8 @@ M = DuvMode
 LAT0, LON0 = 18.0, 116.0
 #: A waypoint ~1.1 km north of (LAT0, LON0).
 WP = {"lat_deg": LAT0 + 0.01, "lon_deg": LON0}
+#: The leg's own glide's steady horizontal speed (0.35 m/s at 25 deg): the heading ramps at its full rate.
+V_STEADY = 0.35 * math.cos(math.radians(25.0))
 
 
 def _mission(glide: dict[str, Any]) -> dict[str, Any]:
@@ -177,11 +180,58 @@ def test_without_glide_limits_the_leg_flies_its_own_glide() -> None:
     assert sp.theta_d == pytest.approx(math.radians(25.0)) and sp.u_d == pytest.approx(0.35)
 
 
-def test_within_the_arrival_radius_the_eta_is_zero_and_it_station_keeps() -> None:
-    seq = _seq({"waypoint": {"lat_deg": LAT0 + 0.0003, "lon_deg": LON0}})  # ~33 m north
-    _navigate(seq, EventRing(8), 0.1, 0.0)
+def test_within_the_arrival_radius_the_eta_is_zero_and_the_heading_holds_until_out_past_twice_it() -> None:
+    """The station keeping is a deadband: no flip into the current, no chase of the swinging bearing."""
+    wp_lat = LAT0 + 0.0003  # ~33 m north of (LAT0, LON0)
+    seq = _seq({"waypoint": {"lat_deg": wp_lat, "lon_deg": LON0}})
+    ring = EventRing(8)
+    m_per_deg = 111_320.0
+    seq.navigate(100.0, wp_lat - 200.0 / m_per_deg, LON0, 0.1, 0.0, V_STEADY, ring)  # 200 m south
+    assert not seq.nav_arrived and seq.waypoint_psi == pytest.approx(0.0, abs=1e-9)  # north, at it
+    seq.navigate(110.0, LAT0, LON0, 0.1, 0.0, V_STEADY, ring)  # 33 m short: arrived
     assert seq.nav_arrived and seq.navigator.eta_s == 0.0
-    assert abs(seq.waypoint_psi) == pytest.approx(math.pi)  # into the northward current
+    assert seq.waypoint_psi == pytest.approx(0.0, abs=1e-9)  # the old code turned into the current (pi)
+    # 40 m past it, the bearing now behind (pi) and the current still from the south: the heading holds
+    seq.navigate(200.0, wp_lat + 40.0 / m_per_deg, LON0, 0.1, 0.0, V_STEADY, ring)
+    assert seq.nav_arrived and seq.waypoint_psi == pytest.approx(0.0, abs=1e-9)
+    seq.navigate(300.0, wp_lat + 90.0 / m_per_deg, LON0, 0.1, 0.0, V_STEADY, ring)  # inside twice the radius
+    assert seq.nav_arrived and seq.waypoint_psi == pytest.approx(0.0, abs=1e-9)
+    # out past 100 m: it turns back toward the point (south), at the ramp's rate
+    seq.navigate(400.0, wp_lat + 120.0 / m_per_deg, LON0, 0.1, 0.0, V_STEADY, ring)
+    assert not seq.nav_arrived and seq.navigator.eta_s > 0.0
+    assert abs(seq.waypoint_psi) == pytest.approx(100.0 * NAV_TURN_RATE_RAD_S)
+
+
+def test_the_heading_ramp_waits_for_a_hull_too_slow_to_turn() -> None:
+    """At an inflection the hull all but stops: the setpoint turns no faster than the hull can follow."""
+    seq = _seq({"waypoint": WP})
+    ring = EventRing(8)
+    seq.navigate(100.0, LAT0, LON0, 0.0, 0.0, V_STEADY, ring)  # north, straight at it
+    east = LON0 - 0.02  # from here the waypoint lies to the north-east: a turn to the right
+    seq.navigate(110.0, LAT0, east, 0.0, 0.0, 0.0, ring)  # stopped at an inflection: no turn
+    assert seq.waypoint_psi == pytest.approx(0.0, abs=1e-12)
+    seq.navigate(120.0, LAT0, east, 0.0, 0.0, 0.5 * V_STEADY, ring)  # half the glide speed: half the rate
+    assert seq.waypoint_psi == pytest.approx(5.0 * NAV_TURN_RATE_RAD_S)
+    seq.navigate(130.0, LAT0, east, 0.0, 0.0, V_STEADY, ring)  # gliding again: the full rate
+    assert seq.waypoint_psi == pytest.approx(15.0 * NAV_TURN_RATE_RAD_S)
+    assert turn_share(0.01, 0.3) == 0.0 and turn_share(0.6, 0.3) == 1.0 and turn_share(0.1, 0.0) == 1.0
+
+
+def test_a_turn_of_about_pi_keeps_its_direction() -> None:
+    """The bearing wandering either side of the opposite heading must not dither the ramp in place."""
+    seq = _seq({"waypoint": WP})
+    ring = EventRing(8)
+    seq.navigate(100.0, LAT0, LON0, 0.0, 0.0, V_STEADY, ring)  # north
+    m_per_deg = 111_320.0
+    north_of = LAT0 + 0.02  # now the waypoint lies to the south: a half turn
+    t = 100.0
+    for k in range(30):  # the bearing alternates 0.05 rad either side of south, 1 s (0.01 rad of ramp) apart
+        t += 1.0
+        side = 1.0 if k % 2 else -1.0
+        lon = LON0 + side * math.tan(0.05) * (0.01 * m_per_deg) / (m_per_deg * math.cos(math.radians(LAT0)))
+        seq.navigate(t, north_of, lon, 0.0, 0.0, V_STEADY, ring)
+    # one way all along (the old ramp took the shorter way each tick and dithered about north)
+    assert abs(seq.waypoint_psi) == pytest.approx(30.0 * NAV_TURN_RATE_RAD_S)
 
 
 def test_an_over_ground_heading_leg_crabs_into_the_current() -> None:
@@ -241,15 +291,55 @@ def test_navigation_allocates_nothing_per_tick() -> None:
 
 
 def test_the_waypoint_heading_ramps_at_the_turn_rate_with_its_rate_as_feed_forward() -> None:
-    from firmware_py.core.sequencer import NAV_TURN_RATE_RAD_S
-
     seq = _seq({"waypoint": WP})
     ring = EventRing(8)
     _navigate(seq, ring, 0.0, 0.0, t=100.0)  # first heading: taken as is (north)
     assert seq.waypoint_psi == pytest.approx(0.0, abs=1e-9)
     _navigate(seq, ring, 0.0, 0.0, t=200.0)  # arrived-free, still north
-    seq.navigate(210.0, LAT0, LON0 - 0.02, 0.0, 0.0, 0.3, ring)  # the waypoint now lies to the north-east
+    seq.navigate(210.0, LAT0, LON0 - 0.02, 0.0, 0.0, V_STEADY, ring)  # now north-east of it
     assert seq.waypoint_psi == pytest.approx(10.0 * NAV_TURN_RATE_RAD_S)
     sp = Setpoint()
     seq.setpoint(210.0, M.GLIDE_DOWN, NavState(), sp)
     assert sp.psi_d_dot == pytest.approx(NAV_TURN_RATE_RAD_S)
+
+
+def test_the_plan_believes_the_progress_the_last_leg_made_good_when_it_is_less() -> None:
+    """Fix to fix toward the same waypoint beats the polar: a leg that lost ground warns, model or not."""
+    nv = Navigator()
+    args = (0.0, 1000.0, -0.1, 0.0, math.radians(20.0), math.radians(25.0), 0.35, 0.4, 90.0)
+    nv.start_leg(0.0, 1000.0, 18.01, 116.0)
+    nv.plan(*args)
+    polar = nv.progress_mps
+    assert math.isnan(nv.made_good_mps) and 0.05 < polar < 0.15 and nv.reachable  # the model: ~0.1 m/s
+    nv.start_leg(2000.0, 1040.0, 18.01, 116.0)  # the next leg to it starts 40 m further away
+    assert nv.made_good_mps == pytest.approx(-0.02)
+    nv.plan(*args)
+    assert nv.progress_mps == pytest.approx(-0.02) and not nv.reachable and math.isnan(nv.eta_s)
+    assert nv.pitch_rad == nv.pitch_rad  # the best glide of the polar is still the one flown
+    # a better leg than the polar does not raise the plan above the model
+    nv.start_leg(4000.0, 640.0, 18.01, 116.0)
+    assert nv.made_good_mps == pytest.approx(0.2)
+    nv.plan(*args)
+    assert nv.progress_mps == pytest.approx(polar)
+    # another waypoint, or a leg too short to say anything: no measurement
+    nv.start_leg(4100.0, 600.0, 18.02, 116.0)
+    assert math.isnan(nv.made_good_mps)
+    nv.start_leg(4200.0, 590.0, 18.02, 116.0)
+    assert math.isnan(nv.made_good_mps)  # 100 s < MADE_GOOD_MIN_S
+
+
+def test_a_second_waypoint_leg_warns_when_the_first_lost_ground() -> None:
+    """The sequencer measures each waypoint leg from its start: the second leg's plan uses it."""
+    mission = _mission({"waypoint": WP, "yo_count": 1})
+    mission["leg"] = [mission["leg"][0], {"kind": "surface", "interval_s": 60.0}, dict(mission["leg"][0])]
+    seq = Sequencer(parse_mission(mission, "nav"), ParamStore().section(MisParams))
+    seq.begin_mission(0.0)
+    ring = EventRing(8)
+    seq.navigate(10.0, LAT0, LON0, -0.05, 0.0, V_STEADY, ring)  # the model: reachable against 0.05 m/s
+    assert seq.navigator.reachable and not any(e[1] == EventId.NAV_UNREACHABLE for e in ring.since(0))
+    seq.next_leg(2000.0)
+    seq.next_leg(2100.0)
+    lat_back = LAT0 - 100.0 / 111_320.0  # 100 m further from it after 2,090 s: lost ground
+    seq.navigate(2100.0, lat_back, LON0, -0.05, 0.0, V_STEADY, ring)
+    evs = [e for e in ring.since(0) if e[1] == EventId.NAV_UNREACHABLE]
+    assert len(evs) == 1 and evs[0][2] == pytest.approx(-100.0 / 2090.0, rel=1e-3)
