@@ -77,7 +77,7 @@ class CurrentEstimate:
         #: Where the water of the estimate was measured: the deepest point [m] and the time-weighted mean
         #: depth [m] of the dive that gave it (NaN: no estimate yet). A glide's yos between 30 and 120 m
         #: measure that band, a 200 m Argo profile the whole column: under shear they differ (the campaign's
-        #: sheared current: ~0.43 of the surface speed over 0-200 m, 0.55-0.74 of it in 30-120 m).
+        #: sheared current: 0.46 of the surface speed over the profile's dive, 0.53 over a yo's).
         self.depth_max_m = math.nan
         self.depth_mean_m = math.nan
 
