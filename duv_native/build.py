@@ -33,10 +33,9 @@ ROOT = Path(__file__).resolve().parents[1]
 
 #: Sources compiled, relative to the repository. Package ``__init__`` files stay Python (they import this
 #: package's finder); so do modules that read files beside themselves (``__file__``), Protocol classes and
-#: sim/ocean_config.py, whose OceanConfig takes user input: a compiled constructor raises TypeError on a
-#: wrongly typed field before the ConfigError its validation gives. What the compiled sources do for mypyc
-#: (slot names outside classes, ``tuple()`` for ``()``, the exception and OceanConfig in Python modules) is
-#: listed once, in docs/architecture.md, "Accelerator".
+#: sim/ocean_config.py (user input: a compiled constructor would raise TypeError before its ConfigError).
+#: What the compiled sources do for mypyc is listed once, in docs/architecture.md, "What the sources do for
+#: the build"; slot names are read through duv_native.slots.slot_names.
 MODULES: tuple[str, ...] = (
     "firmware_py/can_bus.py",
     "firmware_py/can_node.py",

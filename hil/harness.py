@@ -39,7 +39,6 @@ from firmware_py.safety import SafetyNode
 from hil.bus import IN_PROCESS, SharedMessage, open_bus, parse_bus_spec
 from hil.canlog import CandumpLog
 from hil.lockstep_bus import LockstepBus
-from hil.lockstep_error import LockstepError
 from hil.trace import COLUMNS, Trace
 from protocol.can import CODECS
 from protocol.enums import DuvMode, NodeId
@@ -59,6 +58,11 @@ TRACE_EVERY = 10
 TAIL_S = 60.0
 _NODE_HB_FW = CODECS["NODE_HB_FIRMWARE"].frame_id
 _NODE_HB_SAFETY = CODECS["NODE_HB_SAFETY"].frame_id
+
+
+# Exception, not RuntimeError: a compiled class may subclass only a few built-ins (docs/architecture.md).
+class LockstepError(Exception):
+    """The lockstep broke (a node did not answer a SYNC): the run fails with this message."""
 
 
 @dataclass

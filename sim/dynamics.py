@@ -175,8 +175,8 @@ class RigidBody:
         self.surge_through_water_mps = 0.0  # u_r: what a glider's speed loop controls (a current changes u)
         # The per-step inputs again as two tuples the derivative unpacks into locals in one go (rebuilt by
         # set_mass_properties and set_environment, the only writers of these fields).
-        self._inputs: tuple[float, ...] = tuple()  # not (): mypyc would type the slot as the empty tuple
-        self._solve: tuple[float, ...] = tuple()
+        self._inputs: tuple[float, ...] = ()
+        self._solve: tuple[float, ...] = ()
         self._pack()
         # The coefficients as one tuple of floats for the kernel (they are fixed at construction).
         self._coef = tuple(float(c) for c in self.kernel_coefficients())

@@ -26,23 +26,11 @@ import math
 
 import numpy as np
 
+from duv_native.slots import slot_names
 from sim.ocean_config import OceanConfig
 from sim.ocean_profiles import DepthTables, teos10_state
 
 __all__ = ["SAMPLE_FIELDS", "Ocean", "OceanConfig", "OceanSample"]
-
-
-#: The fields of an :class:`OceanSample` (kept here: a natively compiled class has no ``__slots__`` to read).
-SAMPLE_FIELDS = (
-    "temperature_c",
-    "salinity_psu",
-    "conductivity_s_per_m",
-    "pressure_dbar",
-    "density_kg_m3",
-    "current_n_mps",
-    "current_e_mps",
-    "current_d_mps",
-)
 
 
 class OceanSample:
@@ -52,7 +40,16 @@ class OceanSample:
     m/s (current, inertial north/east/down).
     """
 
-    __slots__ = SAMPLE_FIELDS
+    __slots__ = (
+        "temperature_c",
+        "salinity_psu",
+        "conductivity_s_per_m",
+        "pressure_dbar",
+        "density_kg_m3",
+        "current_n_mps",
+        "current_e_mps",
+        "current_d_mps",
+    )
 
     def __init__(self) -> None:
         self.temperature_c = 0.0
@@ -63,6 +60,10 @@ class OceanSample:
         self.current_n_mps = 0.0
         self.current_e_mps = 0.0
         self.current_d_mps = 0.0
+
+
+#: The fields of an :class:`OceanSample`, in slot order.
+SAMPLE_FIELDS: tuple[str, ...] = slot_names(OceanSample)
 
 
 def _interp(table: list[float], inv_dz: float, z_max: float, z_m: float) -> float:

@@ -1,9 +1,7 @@
 """The ocean's parameters (:class:`OceanConfig`), validated on construction.
 
-Kept apart from :mod:`sim.ocean` so that the ocean's hot path can be compiled by the native build while
-this stays Python: a compiled dataclass checks its fields' types before ``__post_init__`` runs, so a wrongly
-typed value in a mission's ``[ocean]`` table would raise TypeError instead of the one-line ConfigError
-naming the field and its range.
+User input, off the per-step path: this module stays Python while :mod:`sim.ocean` is compiled (a compiled
+constructor would raise TypeError before the ConfigError; docs/architecture.md).
 """
 
 from __future__ import annotations

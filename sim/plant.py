@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from math import atan2, pi, sqrt
 from typing import Any, Protocol
 
+from duv_native.slots import slot_names
 from sim.actuators import Battery, BuoyancyEngine, DropWeight, MassRotator, MassShifter
 from sim.dynamics import (
     IQ0,
@@ -48,24 +49,19 @@ class SensorsLike(Protocol):
     def update(self, truth: Truth) -> int: ...
 
 
-#: The slot names, outside the class: a natively compiled class (docs/hil.md, "Fourth round") has no
-#: __slots__ to iterate.
-_WATER_SAMPLE_FIELDS: tuple[str, ...] = (
-    "temperature_c",
-    "salinity_psu",
-    "conductivity_s_per_m",
-    "pressure_dbar",
-    "density_kg_m3",
-    "current_n_mps",
-    "current_e_mps",
-    "current_d_mps",
-)
-
-
 class WaterSample:
     """The ocean sample fields the plant reads (same names as sim.ocean.OceanSample)."""
 
-    __slots__ = _WATER_SAMPLE_FIELDS
+    __slots__ = (
+        "temperature_c",
+        "salinity_psu",
+        "conductivity_s_per_m",
+        "pressure_dbar",
+        "density_kg_m3",
+        "current_n_mps",
+        "current_e_mps",
+        "current_d_mps",
+    )
     temperature_c: float
     salinity_psu: float
     conductivity_s_per_m: float
@@ -76,7 +72,7 @@ class WaterSample:
     current_d_mps: float
 
     def __init__(self) -> None:
-        for name in _WATER_SAMPLE_FIELDS:
+        for name in slot_names(WaterSample):
             setattr(self, name, 0.0)
 
 

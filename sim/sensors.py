@@ -24,6 +24,7 @@ from typing import Any
 
 import numpy as np
 
+from duv_native.slots import slot_names
 from sim.truth import Truth
 from userinput.errors import ConfigError
 
@@ -63,51 +64,47 @@ _READING_ZERO: dict[str, bool | int] = {
     "gps_sats": 0,
 }
 
-#: The slot names, outside the class: a natively compiled class (docs/hil.md, "Fourth round") has no
-#: __slots__ to iterate.
-READING_FIELDS: tuple[str, ...] = (
-    "pressure_dbar",
-    "t_pressure_s",
-    # AHRS: Euler angles (ZYX; heading in (-pi, pi]), quaternion body->inertial (w, x, y, z), body rates
-    "roll_rad",
-    "pitch_rad",
-    "heading_rad",
-    "q0",
-    "q1",
-    "q2",
-    "q3",
-    "p_rps",
-    "q_rps",
-    "r_rps",
-    "t_ahrs_s",
-    "ctd_conductivity_s_per_m",
-    "ctd_temperature_c",
-    "ctd_pressure_dbar",
-    "t_ctd_s",
-    "gps_lat_deg",
-    "gps_lon_deg",
-    "gps_fix",
-    "gps_sats",
-    "t_gps_s",
-    "leak",
-    "t_leak_s",
-    "battery_voltage_v",
-    "battery_current_a",
-    "battery_energy_wh",
-    "t_power_s",
-    "fb_m_b_kg",
-    "fb_oil_volume_m3",
-    "fb_r_mrx_m",
-    "fb_gamma_rad",
-    "fb_drop_weight_released",
-    "t_fb_s",
-)
-
 
 class SensorReadings:
     """Latest measured values (SI units, angles in radians) and per-sensor sample times ``t_*_s``."""
 
-    __slots__ = READING_FIELDS
+    __slots__ = (
+        "pressure_dbar",
+        "t_pressure_s",
+        # AHRS: Euler angles (ZYX; heading in (-pi, pi]), quaternion body->inertial (w, x, y, z), body rates
+        "roll_rad",
+        "pitch_rad",
+        "heading_rad",
+        "q0",
+        "q1",
+        "q2",
+        "q3",
+        "p_rps",
+        "q_rps",
+        "r_rps",
+        "t_ahrs_s",
+        "ctd_conductivity_s_per_m",
+        "ctd_temperature_c",
+        "ctd_pressure_dbar",
+        "t_ctd_s",
+        "gps_lat_deg",
+        "gps_lon_deg",
+        "gps_fix",
+        "gps_sats",
+        "t_gps_s",
+        "leak",
+        "t_leak_s",
+        "battery_voltage_v",
+        "battery_current_a",
+        "battery_energy_wh",
+        "t_power_s",
+        "fb_m_b_kg",
+        "fb_oil_volume_m3",
+        "fb_r_mrx_m",
+        "fb_gamma_rad",
+        "fb_drop_weight_released",
+        "t_fb_s",
+    )
 
     # Declared for type checkers (filled in __init__).
     pressure_dbar: float
@@ -146,15 +143,18 @@ class SensorReadings:
     t_fb_s: float
 
     def __init__(self) -> None:
-        # Each slot gets a value of its declared type: the compiled build (docs/hil.md, "Fourth round")
-        # checks the types of attribute assignments.
-        for name in READING_FIELDS:
+        # Each slot a value of its declared type (compiled, a bool slot rejects 0: docs/architecture.md).
+        for name in slot_names(SensorReadings):
             setattr(self, name, -1.0 if name.startswith("t_") else _READING_ZERO.get(name, 0.0))
         self.q0 = 1.0
         self.gps_fix = False
         self.gps_sats = 0
         self.leak = False
         self.fb_drop_weight_released = False
+
+
+#: SensorReadings' field names, in slot order (for callers that iterate them).
+READING_FIELDS: tuple[str, ...] = slot_names(SensorReadings)
 
 
 class SensorFault:

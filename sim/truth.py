@@ -7,67 +7,65 @@ Frames as in docs/model.md: inertial x north, y east, z down (z = depth); body x
 
 from __future__ import annotations
 
-#: The slot names, outside the class: a natively compiled class (docs/hil.md, "Fourth round") has no
-#: __slots__ to iterate.
-_TRUTH_FIELDS: tuple[str, ...] = (
-    "t_s",
-    # position, inertial frame [m]; z is depth (down positive)
-    "x_m",
-    "y_m",
-    "z_m",
-    # attitude quaternion body->inertial (w, x, y, z) and the Euler angles derived from it
-    "q0",
-    "q1",
-    "q2",
-    "q3",
-    "roll_rad",
-    "pitch_rad",
-    "heading_rad",
-    # body velocity [m/s] and body rates [rad/s]
-    "u_mps",
-    "v_mps",
-    "w_mps",
-    "p_rps",
-    "q_rps",
-    "r_rps",
-    # velocity relative to the water, speed through water [m/s], inertial velocity [m/s]
-    "speed_through_water_mps",
-    "vx_mps",
-    "vy_mps",
-    "vz_mps",
-    # internal actuator states
-    "r_mrx_m",
-    "gamma_rad",
-    "m_b_kg",
-    "oil_volume_m3",
-    "drop_weight_released",
-    # environment at the vehicle
-    "pressure_dbar",
-    "temperature_c",
-    "salinity_psu",
-    "conductivity_s_per_m",
-    "density_kg_m3",
-    "current_n_mps",
-    "current_e_mps",
-    # hull and power
-    "leak",
-    "battery_energy_wh",
-    "battery_voltage_v",
-    "battery_current_a",
-    "at_surface",
-    # flight diagnostics (added by the plant): net mass m_0 = m - m_d [kg] (+ heavy), angle of attack and
-    # sideslip [rad], submerged fraction of the hull [0, 1]
-    "net_mass_kg",
-    "alpha_rad",
-    "beta_rad",
-    "submerged_fraction",
-)
+from duv_native.slots import slot_names
 
 
 class Truth:
     """Ground truth of the simulated vehicle at time ``t_s`` (SI units, angles in radians)."""
 
-    __slots__ = _TRUTH_FIELDS
+    __slots__ = (
+        "t_s",
+        # position, inertial frame [m]; z is depth (down positive)
+        "x_m",
+        "y_m",
+        "z_m",
+        # attitude quaternion body->inertial (w, x, y, z) and the Euler angles derived from it
+        "q0",
+        "q1",
+        "q2",
+        "q3",
+        "roll_rad",
+        "pitch_rad",
+        "heading_rad",
+        # body velocity [m/s] and body rates [rad/s]
+        "u_mps",
+        "v_mps",
+        "w_mps",
+        "p_rps",
+        "q_rps",
+        "r_rps",
+        # velocity relative to the water, speed through water [m/s], inertial velocity [m/s]
+        "speed_through_water_mps",
+        "vx_mps",
+        "vy_mps",
+        "vz_mps",
+        # internal actuator states
+        "r_mrx_m",
+        "gamma_rad",
+        "m_b_kg",
+        "oil_volume_m3",
+        "drop_weight_released",
+        # environment at the vehicle
+        "pressure_dbar",
+        "temperature_c",
+        "salinity_psu",
+        "conductivity_s_per_m",
+        "density_kg_m3",
+        "current_n_mps",
+        "current_e_mps",
+        # hull and power
+        "leak",
+        "battery_energy_wh",
+        "battery_voltage_v",
+        "battery_current_a",
+        "at_surface",
+        # flight diagnostics (added by the plant): net mass m_0 = m - m_d [kg] (+ heavy), angle of attack and
+        # sideslip [rad], submerged fraction of the hull [0, 1]
+        "net_mass_kg",
+        "alpha_rad",
+        "beta_rad",
+        "submerged_fraction",
+    )
 
     # Declared for type checkers (the slots are filled in __init__); keep in step with __slots__.
     t_s: float
@@ -114,7 +112,7 @@ class Truth:
     submerged_fraction: float
 
     def __init__(self) -> None:
-        for name in _TRUTH_FIELDS:  # each slot a value of its declared type (the native build checks)
+        for name in slot_names(Truth):  # a bool slot rejects 0 when compiled (docs/architecture.md)
             setattr(self, name, False if name in ("leak", "drop_weight_released", "at_surface") else 0.0)
         self.q0 = 1.0
         self.leak = False

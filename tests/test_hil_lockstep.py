@@ -11,8 +11,7 @@ import pytest
 
 from firmware_py.core.mission import load_mission
 from hil.faults import FaultSpec, schedule
-from hil.harness import Harness, RunConfig
-from hil.lockstep_error import LockstepError
+from hil.harness import Harness, LockstepError, RunConfig
 from hil.replay import replay
 from tools.cli import main
 

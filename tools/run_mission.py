@@ -30,8 +30,7 @@ from hil.bus import IN_PROCESS, parse_bus_spec
 from hil.check_spec import mission_checks
 from hil.checks import evaluate, evaluate_all, validate_checks
 from hil.faults import schedule
-from hil.harness import STEP_S, Harness, RunConfig
-from hil.lockstep_error import LockstepError
+from hil.harness import STEP_S, Harness, LockstepError, RunConfig
 from hil.node_process import firmware_command
 from hil.scenario import Scenario, load_scenario
 from sim.variation import Variation, from_mission_tables, from_overrides, load_variation

@@ -6,31 +6,29 @@ Angles in radians; pitch positive nose up (Argo descent hangs at -pi/2), heading
 
 from __future__ import annotations
 
-#: The slot names, outside the class: a natively compiled class (docs/hil.md, "Fourth round") has no
-#: __slots__ to iterate.
-_NAV_STATE_FIELDS: tuple[str, ...] = (
-    "t_s",
-    "phi",  # roll [rad]
-    "theta",  # pitch [rad], + nose up
-    "psi",  # heading [rad]
-    "p",  # body rates [rad/s]
-    "q",
-    "r",
-    "u",  # surge speed through water [m/s] (estimated: there is no DVL)
-    "v",
-    "w",
-    "depth_m",
-    "depth_rate_mps",  # + descending
-    "r_mrx_m",  # moving-mass axial position, actuator feedback [m]
-    "gamma_rad",  # eccentric-mass rotation angle, actuator feedback [rad]
-    "m_b_kg",  # variable ballast, actuator feedback [kg], + heavier
-)
+from duv_native.slots import slot_names
 
 
 class NavState:
     """The estimator's best knowledge of the vehicle, as the controllers need it."""
 
-    __slots__ = _NAV_STATE_FIELDS
+    __slots__ = (
+        "t_s",
+        "phi",  # roll [rad]
+        "theta",  # pitch [rad], + nose up
+        "psi",  # heading [rad]
+        "p",  # body rates [rad/s]
+        "q",
+        "r",
+        "u",  # surge speed through water [m/s] (estimated: there is no DVL)
+        "v",
+        "w",
+        "depth_m",
+        "depth_rate_mps",  # + descending
+        "r_mrx_m",  # moving-mass axial position, actuator feedback [m]
+        "gamma_rad",  # eccentric-mass rotation angle, actuator feedback [rad]
+        "m_b_kg",  # variable ballast, actuator feedback [kg], + heavier
+    )
     # Declared for type checkers (the slots above hold them; all floats).
     t_s: float
     phi: float
@@ -49,19 +47,14 @@ class NavState:
     m_b_kg: float
 
     def __init__(self) -> None:
-        for name in _NAV_STATE_FIELDS:
+        for name in slot_names(NavState):
             setattr(self, name, 0.0)
-
-
-#: The slot names, outside the class: a natively compiled class (docs/hil.md, "Fourth round") has no
-#: __slots__ to iterate.
-_SETPOINT_FIELDS: tuple[str, ...] = ("theta_d", "psi_d", "u_d", "theta_d_dot", "psi_d_dot", "u_d_dot")
 
 
 class Setpoint:
     """What the mode machine asks of the controller: y_d = (theta, psi, u) and their rates (feed-forward)."""
 
-    __slots__ = _SETPOINT_FIELDS
+    __slots__ = ("theta_d", "psi_d", "u_d", "theta_d_dot", "psi_d_dot", "u_d_dot")
     theta_d: float
     psi_d: float
     u_d: float
@@ -70,7 +63,7 @@ class Setpoint:
     u_d_dot: float
 
     def __init__(self) -> None:
-        for name in _SETPOINT_FIELDS:
+        for name in slot_names(Setpoint):
             setattr(self, name, 0.0)
 
 

@@ -26,6 +26,7 @@ from collections.abc import Callable
 from dataclasses import replace
 from typing import IO
 
+from duv_native.slots import slot_names
 from firmware_py.control.command_filter import ActuatorLagMonitor
 from firmware_py.control.interface import (
     AttitudeController,
@@ -62,43 +63,38 @@ from protocol.enums import DuvMode
 M = DuvMode
 
 
-#: The slot names, outside the class: a natively compiled class (docs/hil.md, "Fourth round") has no
-#: __slots__ to iterate.
-_TELEMETRY_FIELDS: tuple[str, ...] = (
-    "t_s",
-    "mode",
-    "leg_index",
-    "yo_count",
-    "mission_elapsed_s",
-    "faults_active",
-    "faults_latched",
-    "depth_m",
-    "speed_mps",
-    "lat_deg",
-    "lon_deg",
-    "ctl_runs",
-    "ctl_overruns",
-    "ctl_slips",
-    "ctl_max_exec_us",
-    "ctl_max_jitter_us",
-    "log_records",
-    "log_errors",
-    "events_total",
-    "events_dropped",
-    "current_n_mps",
-    "current_e_mps",
-    "nav_gps_rejected",
-    "nav_current_refused",
-    "nav_eta_s",
-    "nav_progress_mps",
-    "armed",
-)
-
-
 class HousekeepingSnapshot:
     """Snapshot refreshed by the housekeeping group (MAVLink and CAN heartbeats read it)."""
 
-    __slots__ = _TELEMETRY_FIELDS
+    __slots__ = (
+        "t_s",
+        "mode",
+        "leg_index",
+        "yo_count",
+        "mission_elapsed_s",
+        "faults_active",
+        "faults_latched",
+        "depth_m",
+        "speed_mps",
+        "lat_deg",
+        "lon_deg",
+        "ctl_runs",
+        "ctl_overruns",
+        "ctl_slips",
+        "ctl_max_exec_us",
+        "ctl_max_jitter_us",
+        "log_records",
+        "log_errors",
+        "events_total",
+        "events_dropped",
+        "current_n_mps",
+        "current_e_mps",
+        "nav_gps_rejected",
+        "nav_current_refused",
+        "nav_eta_s",
+        "nav_progress_mps",
+        "armed",
+    )
 
     t_s: float
     mode: int
@@ -129,8 +125,8 @@ class HousekeepingSnapshot:
     armed: bool  # FlightSoftware.armed (MAVLink HEARTBEAT's MAV_MODE_FLAG_SAFETY_ARMED)
 
     def __init__(self) -> None:
-        for name in _TELEMETRY_FIELDS:
-            if name != "armed":  # compiled, a bool slot takes only a bool
+        for name in slot_names(HousekeepingSnapshot):
+            if name != "armed":  # compiled, a bool slot rejects 0 (docs/architecture.md)
                 setattr(self, name, 0)
         self.armed = False
         self.mission_elapsed_s = math.nan

@@ -14,71 +14,68 @@ from __future__ import annotations
 
 import math
 
+from duv_native.slots import slot_names
+
 _NAN = math.nan
-
-
-#: The slot names, outside the class: a natively compiled class (docs/hil.md, "Fourth round") has no
-#: __slots__ to iterate.
-SENSOR_INPUT_FIELDS: tuple[str, ...] = (
-    # depth sensor
-    "pressure_dbar",
-    "t_pressure_s",
-    # AHRS: quaternion body->inertial (w, x, y, z), Euler angles [rad] and body rates [rad/s]
-    "q0",
-    "q1",
-    "q2",
-    "q3",
-    "roll_rad",
-    "pitch_rad",
-    "heading_rad",
-    "p_rps",
-    "q_rps",
-    "r_rps",
-    "t_ahrs_s",
-    # CTD (Sea-Bird 49 in the paper): conductivity [S/m], temperature [deg C], pressure [dbar]
-    "ctd_cond_s_m",
-    "ctd_temp_c",
-    "ctd_pres_dbar",
-    "t_ctd_s",
-    # GPS (only at the surface): position [deg] and fix (0 none, 1 = 2D/3D fix)
-    "gps_lat_deg",
-    "gps_lon_deg",
-    "gps_fix",
-    "t_gps_s",
-    # leak detector (0 dry, 1 wet)
-    "leak",
-    "t_leak_s",
-    # power: battery voltage [V], current [A], remaining energy [Wh]
-    "batt_v",
-    "batt_a",
-    "batt_wh",
-    "t_power_s",
-    # actuator feedback: ballast [kg], moving-mass position [m], eccentric-mass angle [rad]
-    "m_b_kg",
-    "r_mrx_m",
-    "gamma_rad",
-    "drop_weight_released",
-    "actuator_faults",  # bit 0 buoyancy, bit 1 shifter, bit 2 rotator (the actuators' own flags)
-    "t_actuator_s",  # any actuator status frame (the failsafes' stall and timeout checks)
-    # each actuator node's own status frame (the pre-arm checks name the silent node): BUOYANCY_STATUS of the
-    # buoyancy engine, MASS_STATUS of the mass node (shifter and rotator)
-    "t_buoyancy_s",
-    "t_mass_s",
-    # link liveness: last frame of any kind on the CAN bus, last message from the ground station
-    "t_can_rx_s",
-    "t_ground_link_s",
-    # CAN frames the node refused so far (telemetry): corrupt (length, CRC, range), stale (repeated,
-    # replayed, implausible, timed out), unknown id
-    "can_rx_corrupt",
-    "can_rx_stale",
-    "can_rx_unknown",
-)
 
 
 class SensorInputs:
     """The latest value of every sensor and actuator feedback, with the time it was received."""
 
-    __slots__ = SENSOR_INPUT_FIELDS
+    __slots__ = (
+        # depth sensor
+        "pressure_dbar",
+        "t_pressure_s",
+        # AHRS: quaternion body->inertial (w, x, y, z), Euler angles [rad] and body rates [rad/s]
+        "q0",
+        "q1",
+        "q2",
+        "q3",
+        "roll_rad",
+        "pitch_rad",
+        "heading_rad",
+        "p_rps",
+        "q_rps",
+        "r_rps",
+        "t_ahrs_s",
+        # CTD (Sea-Bird 49 in the paper): conductivity [S/m], temperature [deg C], pressure [dbar]
+        "ctd_cond_s_m",
+        "ctd_temp_c",
+        "ctd_pres_dbar",
+        "t_ctd_s",
+        # GPS (only at the surface): position [deg] and fix (0 none, 1 = 2D/3D fix)
+        "gps_lat_deg",
+        "gps_lon_deg",
+        "gps_fix",
+        "t_gps_s",
+        # leak detector (0 dry, 1 wet)
+        "leak",
+        "t_leak_s",
+        # power: battery voltage [V], current [A], remaining energy [Wh]
+        "batt_v",
+        "batt_a",
+        "batt_wh",
+        "t_power_s",
+        # actuator feedback: ballast [kg], moving-mass position [m], eccentric-mass angle [rad]
+        "m_b_kg",
+        "r_mrx_m",
+        "gamma_rad",
+        "drop_weight_released",
+        "actuator_faults",  # bit 0 buoyancy, bit 1 shifter, bit 2 rotator (the actuators' own flags)
+        "t_actuator_s",  # any actuator status frame (the failsafes' stall and timeout checks)
+        # each actuator node's own status frame (the pre-arm checks name the silent node): BUOYANCY_STATUS
+        # of the buoyancy engine, MASS_STATUS of the mass node (shifter and rotator)
+        "t_buoyancy_s",
+        "t_mass_s",
+        # link liveness: last frame of any kind on the CAN bus, last message from the ground station
+        "t_can_rx_s",
+        "t_ground_link_s",
+        # CAN frames the node refused so far (telemetry): corrupt (length, CRC, range), stale (repeated,
+        # replayed, implausible, timed out), unknown id
+        "can_rx_corrupt",
+        "can_rx_stale",
+        "can_rx_unknown",
+    )
 
     pressure_dbar: float
     t_pressure_s: float
@@ -122,7 +119,7 @@ class SensorInputs:
     can_rx_unknown: float
 
     def __init__(self) -> None:
-        for name in SENSOR_INPUT_FIELDS:
+        for name in slot_names(SensorInputs):
             setattr(self, name, _NAN)
         self.gps_fix = 0.0
         self.leak = 0.0
@@ -131,6 +128,10 @@ class SensorInputs:
         self.can_rx_corrupt = 0.0
         self.can_rx_stale = 0.0
         self.can_rx_unknown = 0.0
+
+
+#: SensorInputs' field names, in slot order (for callers that iterate them).
+SENSOR_INPUT_FIELDS: tuple[str, ...] = slot_names(SensorInputs)
 
 
 class ActuatorTargets:

@@ -2,39 +2,37 @@
 
 from __future__ import annotations
 
-#: The slot names, outside the class: a natively compiled class (docs/hil.md, "Fourth round") has no
-#: __slots__ to iterate.
-_COUNTER_FIELDS: tuple[str, ...] = (
-    "rx_ok",
-    "rx_bad_crc",
-    "rx_bad_signature",
-    "rx_unsigned_rejected",
-    "rx_bad_other",
-    "rx_unknown_id",
-    "rx_truncated",
-    "rx_oversize",
-    "rx_over_budget",
-    "rx_not_for_us",
-    "rx_own_sysid",
-    "cmds_accepted",
-    "cmds_denied",
-    "cmds_invalid",
-    "cmds_unsupported",
-    "params_set",
-    "params_rejected",
-    "tx_messages",
-    "tx_bytes",
-    "events_missed",
-    "events_suppressed",
-    "log_chunks_sent",
-    "signing_saves",
-)
+from duv_native.slots import slot_names
 
 
 class EndpointCounters:
     """What the endpoint received, rejected and sent (since construction)."""
 
-    __slots__ = _COUNTER_FIELDS
+    __slots__ = (
+        "rx_ok",
+        "rx_bad_crc",
+        "rx_bad_signature",
+        "rx_unsigned_rejected",
+        "rx_bad_other",
+        "rx_unknown_id",
+        "rx_truncated",
+        "rx_oversize",
+        "rx_over_budget",
+        "rx_not_for_us",
+        "rx_own_sysid",
+        "cmds_accepted",
+        "cmds_denied",
+        "cmds_invalid",
+        "cmds_unsupported",
+        "params_set",
+        "params_rejected",
+        "tx_messages",
+        "tx_bytes",
+        "events_missed",
+        "events_suppressed",
+        "log_chunks_sent",
+        "signing_saves",
+    )
 
     rx_ok: int  # valid messages of a known id (signature checked when a key is set)
     rx_bad_crc: int  # frame CRC wrong (corruption on the link)
@@ -61,12 +59,12 @@ class EndpointCounters:
     signing_saves: int  # writes of the persisted signing timestamps
 
     def __init__(self) -> None:
-        for name in _COUNTER_FIELDS:
+        for name in slot_names(EndpointCounters):
             setattr(self, name, 0)
 
     def as_dict(self) -> dict[str, int]:
         """Name -> count (for logs, summaries and tests)."""
-        return {name: int(getattr(self, name)) for name in _COUNTER_FIELDS}
+        return {name: int(getattr(self, name)) for name in slot_names(EndpointCounters)}
 
     def bad_frames(self) -> int:
         """Every frame or datagram dropped as bad (what SYS_STATUS.errors_comm reports)."""
