@@ -12,7 +12,8 @@ firmware half of the lockstep step (docs/hil.md, docs/architecture.md "One loop"
 
 Its drivers: the flight executable (``firmware_py/main_loop.py``: ``serve_lockstep`` hands each frame it
 receives to :meth:`handle`; ``serve_realtime`` calls :meth:`frame` and :meth:`tick`) and the in-process
-harness (``hil/harness.py``: each step, :meth:`step` over the firmware's bus). The onboard log is written by
+harness (``hil/harness.py``: each step, :meth:`step` over the firmware's bus, with the MAVLink endpoints of
+``duv run``'s ground station and ``--mavlink`` attached by :meth:`add_service`). The onboard log is written by
 the core inside its tick (``FlightSoftware.log``), so it needs no call here. Nothing is allocated per frame
 or per tick (the handler is a bound method made once, in ``__init__``).
 """
@@ -33,11 +34,24 @@ FrameHandler = Callable[[int, bytes | bytearray], None]
 Drain = Callable[[FrameHandler], int]
 
 
+class _Services:
+    """Two services run one after the other (what :meth:`FlightLoop.add_service` chains)."""
+
+    def __init__(self, first: Callable[[float], None], second: Callable[[float], None]) -> None:
+        self.first = first
+        self.second = second
+
+    def __call__(self, t_s: float) -> None:
+        self.first(t_s)
+        self.second(t_s)
+
+
 class FlightLoop:
     """The firmware half of one step: the CAN node, the core behind it, the MAVLink service after a tick.
 
     ``service``: called with the firmware's time after each tick (``GroundLink.service``: the MAVLink
-    endpoint in the control slot, timed by the scheduler), or None without a ground link.
+    endpoint in the control slot, timed by the scheduler), or None without a ground link; the harness's
+    in-process ground links attach theirs with :meth:`add_service`.
     """
 
     def __init__(self, node: FirmwareCanNode, service: Callable[[float], None] | None = None) -> None:
@@ -49,6 +63,12 @@ class FlightLoop:
         # without a service, ``handle`` is the node's own: :meth:`step` hands that over directly (one call
         # less per frame in the harness, the same frames in the same order)
         self._node_handle: FrameHandler = node.handle
+
+    def add_service(self, service: Callable[[float], None]) -> None:
+        """Attach one more service, run after those attached before with the same time (the harness's
+        in-process ground links: docs/architecture.md, "One loop")."""
+        first = self.service
+        self.service = service if first is None else _Services(first, service)
 
     def handle(self, frame_id: int, data: bytes | bytearray) -> None:
         """Lockstep: one received frame to the CAN node; after a SYNC, the MAVLink service."""

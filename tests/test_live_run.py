@@ -31,7 +31,7 @@ def _can_log(live: bool) -> tuple[str, int]:
     if live:
         assert h.fw is not None
         hook = LiveLink(h.fw, f"udpout:127.0.0.1:{sink.getsockname()[1]}")
-        h.cfg.step_hooks.append(hook)
+        hook.attach(h)
     try:
         h.run()
     finally:

@@ -210,3 +210,45 @@ def test_the_mavlink_service_runs_after_each_sync_and_each_real_time_tick() -> N
     assert loop.step(drain) == 1
     assert len(served) == 3 and node.steps == 2
     assert FlightLoop(node).step(lambda handle: 0) == 0  # no ground link: nothing to service
+
+
+def test_the_harness_ground_links_are_services_of_the_flight_loop() -> None:
+    """In the harness the in-process MAVLink endpoints (``duv run``'s ground station, ``--mavlink``) are
+    serviced by the firmware's own flight loop (``FlightLoop.add_service``), as the executable's GroundLink
+    is: once per step, after the SYNC's tick, with the firmware's (SYNC's) time, in the order attached; a
+    killed firmware is not stepped, so its endpoints are not serviced."""
+    h = Harness(RunConfig(mission=load_mission(SHORT), seed=3, max_duration_s=3.0))
+    assert h.fw_loop is not None and h.fw_node is not None
+    node = h.fw_node
+    served: list[tuple[str, float, float, int, int]] = []
+    h.fw_loop.add_service(lambda t: served.append(("a", t, node.t_s, node.steps, h.step_index)))
+    h.fw_loop.add_service(lambda t: served.append(("b", t, node.t_s, node.steps, h.step_index)))
+
+    def kill(harness: Harness) -> None:
+        if harness.step_index == 19:
+            harness.firmware_alive = False
+
+    h.cfg.step_hooks.append(kill)
+    try:
+        h.run()
+    finally:
+        h.close()
+    assert [s[0] for s in served] == ["a", "b"] * 20  # steps 0..19, then the firmware is dead
+    for i, (_, t, t_sync, steps, k) in enumerate(served):
+        assert k == i // 2 and steps == k + 1  # after this step's SYNC was taken
+        assert t == t_sync and abs(t - 0.1 * k) < 1e-9  # SYNC's SIM_TIME (ms on the wire), the firmware's
+
+
+def test_the_runners_attach_their_endpoints_to_the_flight_loop() -> None:
+    """No runner services a vehicle endpoint in a step hook of its own: the endpoint services are called
+    only from the methods the flight loop runs (``service``), and duv run attaches them."""
+    for rel in ("tools/run_mission.py", "tools/gcs/lockstep.py"):
+        tree = _tree(rel)
+        for fn in [n for n in ast.walk(tree) if isinstance(n, ast.FunctionDef)]:
+            calls = _attr_calls(fn)
+            serviced = [c for c in calls if c.endswith((".service", "run_service"))]
+            if serviced:
+                assert fn.name == "service", (rel, fn.name, serviced)
+    run_into = _attr_calls(_function(_tree("tools/run_mission.py"), "_run_into"))
+    assert "gcs.attach" in run_into and "live.attach" in run_into
+    assert "harness.cfg.step_hooks.append" not in run_into

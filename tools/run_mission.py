@@ -189,7 +189,11 @@ def spawn_nodes(
 
 
 class LiveLink:
-    """A step hook: the vehicle's MAVLink endpoint on UDP, serviced with simulated time at every step.
+    """The vehicle's MAVLink endpoint on UDP, serviced by the in-process firmware's flight loop.
+
+    :meth:`attach` hands :meth:`service` to the harness's ``FlightLoop`` (``add_service``): it runs after
+    each SYNC's tick with the firmware's time, as the flight executable runs its ``GroundLink``
+    (docs/architecture.md, "One loop").
 
     A ground station there (``duv gcs``, MAVProxy, QGroundControl) watches the run live and commands it.
     Without one talking, nothing it does reaches the firmware, so the run is the run without it.
@@ -211,6 +215,7 @@ class LiveLink:
         self.surface: LiveSurfaceLink | None = None
         self._t_s = 0.0
         self._up = True
+        self._at_surface: Callable[[], bool] = _always_up
         if link == "bench" and loss == 0.0:
             self.ground: GroundLink | None = GroundLink(fw, spec, log_source=log_source)
             self.udp = self.ground.link
@@ -230,16 +235,22 @@ class LiveLink:
     def _sim_s(self) -> float:
         return self._t_s
 
-    def __call__(self, harness: Harness) -> None:
-        if not harness.firmware_alive:  # a dead firmware sends nothing
-            return
-        t = float(harness.plant.t_s)
+    def attach(self, harness: Harness) -> None:
+        """Be serviced by ``harness``'s in-process flight loop (a killed firmware is not stepped, so it
+        sends nothing); the surface link is up while the plant's hull is at the surface."""
+        assert harness.fw_loop is not None, "the live link needs the firmware in process"
+        plant = harness.plant
+        self._at_surface = lambda: bool(plant.truth.at_surface)
+        harness.fw_loop.add_service(self.service)
+
+    def service(self, t_s: float) -> None:
+        """One service of the endpoint at the firmware's time ``t_s`` (after a tick)."""
         if self.ground is not None:
-            self.ground.service(t)
+            self.ground.service(t_s)
             return
-        self._t_s = t
-        self._up = bool(harness.plant.truth.at_surface)
-        self.fw.scheduler.run_service(self.endpoint.service, t)
+        self._t_s = t_s
+        self._up = self._at_surface()
+        self.fw.scheduler.run_service(self.endpoint.service, t_s)
         assert self.surface is not None
         self.surface.pump()  # what the endpoint just queued goes now, if the link and budget allow
 
@@ -366,7 +377,7 @@ def _run_into(
                 process=station_process,
                 waypoints=mission_waypoints(mission),
             )
-            harness.cfg.step_hooks.append(gcs)
+            gcs.attach(harness)
             closing.callback(gcs.close)
         live = None
         if mavlink is not None and harness.fw is not None:
@@ -380,7 +391,7 @@ def _run_into(
                 seed=seed,
             )
         if live is not None:
-            harness.cfg.step_hooks.append(live)
+            live.attach(harness)
         procs = (
             spawn_nodes(mission_path, bus, mission, bus_config, mavlink) if spawn and not inprocess else []
         )

@@ -83,12 +83,9 @@ def live_retask(seed: int, loss: float = 0.3) -> LiveRetask:
     box: dict[str, LiveLink] = {}
     mark = {"dived": False, "t_up": float("nan"), "t_fly": float("nan"), "t_down": float("nan")}
 
-    def hook(h: Harness) -> None:
+    def hook(h: Harness) -> None:  # after the exchange: the endpoint was serviced in the firmware's step
         fw = h.fw
         assert fw is not None
-        if "live" not in box:
-            box["live"] = LiveLink(fw, f"udpout:127.0.0.1:{g.port}", link="surface", loss=loss, seed=seed)
-        box["live"](h)
         t = float(h.plant.t_s)
         surf = bool(h.plant.truth.at_surface)
         if fw.estimator.nav.depth_m > 10.0:
@@ -107,6 +104,9 @@ def live_retask(seed: int, loss: float = 0.3) -> LiveRetask:
             mark["t_fly"] = t
 
     h = Harness(RunConfig(mission=mission, seed=seed, max_duration_s=1500.0, step_hooks=[hook]))
+    assert h.fw is not None
+    box["live"] = LiveLink(h.fw, f"udpout:127.0.0.1:{g.port}", link="surface", loss=loss, seed=seed)
+    box["live"].attach(h)
     try:
         h.run()
     finally:

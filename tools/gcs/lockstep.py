@@ -1,8 +1,9 @@
 """The ground station inside the lockstep harness: the vehicle's MAVLink endpoint and a GCS on a MemoryLink.
 
 ``duv run`` records telemetry.rrd through this: a :class:`~firmware_py.mavlink.endpoint.MavlinkEndpoint` on
-the in-process firmware, serviced at every 0.1 s lockstep step with the simulated time, and a
-:class:`~tools.gcs.station.GroundStation` on the other end logging into the recording. Everything runs in
+the in-process firmware, serviced by the firmware's own flight loop after each SYNC's tick with the
+firmware's time (:meth:`LockstepGroundStation.attach`), and a :class:`~tools.gcs.station.GroundStation` on the
+other end, a step hook after the exchange, logging into the recording. Everything runs in
 simulated time on an in-memory link, so two runs with one seed record the same messages.
 
 ``link="surface"`` puts the satellite-like link model of :mod:`tools.gcs.linkmodel` between the two (up
@@ -41,8 +42,16 @@ LINK_CAPACITY: Final[int] = 65536
 __all__ = ["LINK_CAPACITY", "SIM_EPOCH_UNIX_S", "LockstepGroundStation", "open_recording", "recording_id"]
 
 
+def _always_up() -> bool:
+    return True
+
+
 class LockstepGroundStation:
-    """A step hook (``RunConfig.step_hooks``): service the vehicle endpoint, then let the GCS read."""
+    """The vehicle endpoint, serviced by the in-process flight loop, and the GCS reading it in a step hook.
+
+    :meth:`attach` puts :meth:`service` on the harness's ``FlightLoop`` (``add_service``: after each
+    SYNC's tick, the firmware's time) and the station's read (this object's call) in ``step_hooks``.
+    """
 
     def __init__(
         self,
@@ -66,6 +75,7 @@ class LockstepGroundStation:
         vehicle_end, ground_end = memory_link_pair(LINK_CAPACITY)
         self._t_s = 0.0
         self._up = True
+        self._at_surface: Callable[[], bool] = _always_up
         self.downlink: SurfaceLink | None = None
         self.uplink: SurfaceLink | None = None
         if link == "surface":
@@ -103,16 +113,29 @@ class LockstepGroundStation:
     def _unix_s(self) -> float:
         return SIM_EPOCH_UNIX_S + self._t_s
 
-    def __call__(self, harness: Any) -> None:
-        if not harness.firmware_alive:
-            return  # a dead firmware sends nothing
-        t = float(harness.plant.t_s)
-        self._t_s = t
+    def attach(self, harness: Any) -> None:
+        """Run in ``harness`` (a ``hil.harness.Harness`` with the firmware in process): the endpoint is
+        serviced by its flight loop, the station reads in a step hook after the exchange."""
+        assert harness.fw_loop is not None, "the lockstep ground station needs the firmware in process"
+        plant = harness.plant
+        self._at_surface = lambda: bool(plant.truth.at_surface)
+        harness.fw_loop.add_service(self.service)
+        harness.cfg.step_hooks.append(self)
+
+    def service(self, t_s: float) -> None:
+        """The vehicle side at the firmware's time ``t_s``, after a tick: the endpoint, then the downlink."""
+        self._t_s = t_s
         if self.downlink is not None:
-            self._up = bool(harness.plant.truth.at_surface)
-        self.endpoint.service(t)
+            self._up = self._at_surface()
+        self.endpoint.service(t_s)
         if self.downlink is not None:
             self.downlink.pump()  # what the endpoint just queued goes now, if the budget allows
+
+    def __call__(self, harness: Any) -> None:
+        """The ground side, a step hook: the station reads what reached the ground (a killed firmware's
+        endpoint was not serviced, so nothing new did)."""
+        if not harness.firmware_alive:
+            return  # a dead firmware sends nothing
         if self.station is not None:
             self.station.poll()
             return
