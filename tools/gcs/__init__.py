@@ -5,7 +5,7 @@
 * :class:`GroundStation` (decode, vehicle state, recording), :class:`RerunRecorder`, :func:`build_blueprint`;
 * :class:`Client` (commands and parameters with timeouts) and :class:`GcsTimeoutError`;
 * :class:`LogDownloader` (lossless LOG_* download, resumable) and :class:`LossyLink` (loss injection);
-* :class:`LockstepGroundStation` (the harness step hook ``duv run`` records telemetry.rrd with).
+* :class:`LockstepGroundStation` (``duv run`` records telemetry.rrd with it, attached to the harness).
 """
 
 from __future__ import annotations
