@@ -92,6 +92,9 @@ def test_suite_runs_and_writes_its_table(tmp_path: Path, capsys: pytest.CaptureF
         "variant_sargasso_sea",
         "argo_6900388_40",
     }
+    # the held-out sets of the last round (added before its changes, run only at the end)
+    held = {d.name: d.seed for d in full if d.family == "held_out"}
+    assert held == {"heldout_18h_s8": 8, "heldout_week_s5": 5, "heldout_week_s11": 11}
     assert "fields_suite" in available()
     # bad input: one line, exit 2
     assert main(["--only", "nope"]) == 2

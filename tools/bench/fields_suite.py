@@ -52,6 +52,10 @@ DATA = REPO / "tests" / "data" / "fields"
 TRIAL_FLEET = REPO / "missions" / "network_trial_short.toml"
 #: The ocean seeds of the 18 h and the week (0 the tuned one; 3 and 21 held out in issue 16's rounds).
 SEEDS = (0, 3, 21)
+#: Held out in issue 32's last round (added before the estimator's calibration and continuity changes, run
+#: only once at the end and reported apart): the week on ocean seeds 5 and 11, the 18 h on seed 8.
+HELD_OUT_WEEK_SEEDS = (5, 11)
+HELD_OUT_18H_SEEDS = (8,)
 #: The first 40 profiles of the Argo float (the whole float's 222 did not finish in ten minutes here).
 ARGO_PROFILES = 40
 #: Oceans whose generator parameters differ from the default: name -> the ``[ocean]`` tables a fleet or
@@ -84,7 +88,7 @@ class DataSet:
     """One row of the suite: how to make its input and how it is scored."""
 
     name: str
-    family: str  # "trial", "variant" or "real"
+    family: str  # "trial", "variant", "real" or "held_out"
     what: str  # one line for the table
     scoring: str  # "truth" (grid against the ocean's truth) or "cv" (leave-one-profile-out only)
     seed: int | None = None
@@ -160,6 +164,29 @@ def datasets(quick: bool, trial_run: Path | None = None) -> list[DataSet]:
                 argo_profiles=ARGO_PROFILES,
             )
         )
+    if not quick:
+        for seed in HELD_OUT_18H_SEEDS:
+            out.append(
+                DataSet(
+                    f"heldout_18h_s{seed}",
+                    "held_out",
+                    f"held out: 18 h, synthetic, seed {seed}",
+                    "truth",
+                    seed=seed,
+                    days=1.55,
+                    window_s=(69_120.0, 133_920.0),
+                )
+            )
+        for seed in HELD_OUT_WEEK_SEEDS:
+            out.append(
+                DataSet(
+                    f"heldout_week_s{seed}",
+                    "held_out",
+                    f"held out: the week, synthetic, seed {seed}",
+                    "truth",
+                    seed=seed,
+                )
+            )
     return out
 
 
