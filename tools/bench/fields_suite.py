@@ -327,8 +327,8 @@ def _figures(m: Mapping[str, Any], var: str, scoring: str) -> dict[str, Any]:
         block = m["lopo_cv"][var]
         chosen = m.get("cv", {}).get(var, {}).get("chosen", "kriging")
         default = chosen if chosen in block else "kriging"
-        # kriging's calibrated interval (the only one LOPO scores), whatever was shipped
-        coverage = block.get("kriging", {}).get("coverage_95")
+        # the shipped method's own interval (its error model from the blocked CV) on the held-out bins
+        coverage = block.get(default, {}).get("coverage_95")
     return {
         "default": _rmse(block, default),
         "idw": _rmse(block, "idw"),

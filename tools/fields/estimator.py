@@ -43,6 +43,7 @@ from scipy.spatial import cKDTree
 
 from tools.fields.baselines import ProfileMatrix, idw_and_nearest
 from tools.fields.derived import DERIVED_FROM
+from tools.fields.errormodel import ErrorModel, effective_casts, fit_error_model, nearest_scaled
 from tools.fields.kriging import Runner, _one_blas_thread, krige
 from tools.fields.profiles import VARIABLES, BinnedProfiles, mean_profile
 from tools.fields.steps import along_track_steps, continuity
@@ -396,6 +397,11 @@ class VariableFit:
     calibration: Calibration = field(
         default_factory=lambda: Calibration(np.zeros(0), np.zeros((1, 1)), np.ones((1, 1)))
     )
+    #: Per method, its error model fitted to its own blocked-CV residuals (:mod:`tools.fields.errormodel`):
+    #: the variance the field ships with, whichever method made it.
+    error_models: dict[str, ErrorModel] = field(default_factory=dict)
+    #: The effective number of independent casts (the mean profile's uncertainty in the far limit).
+    n_eff: float = 1.0
 
     def factor_at(self, z: np.ndarray, ratio: np.ndarray | None = None) -> np.ndarray:
         """The kriging variance's calibration factor at depths ``z`` and variance ratios ``ratio`` (None:
@@ -729,10 +735,110 @@ def _fit_variable(b: BinnedProfiles, name: str, z_range: tuple[float, float]) ->
         zb, v = mse[m]
         sd = np.sqrt(np.interp(pool_b["z"], zb, v)) if zb.size else np.full(e.size, math.nan)
         scores["combined"][m]["coverage_95"] = float(np.mean(np.abs(e) <= Z95 * sd)) if e.size else math.nan
+    models, n_eff = _error_models(b, name, trend, model, blocks, pool, pool_b)
+    for m in METHODS:
+        scores["combined"][m]["coverage_95_error_model"] = models[m].coverage
     return VariableFit(
         name, trend, model, factor, scores, chosen, baseline_mse=mse, tides=tides, tide_cv=tried,
-        tide_resolvable=available, calibration=cal,
+        tide_resolvable=available, calibration=cal, error_models={m: e.model for m, e in models.items()},
+        n_eff=n_eff,
     )  # fmt: skip
+
+
+@dataclass(frozen=True)
+class _Fitted:
+    model: ErrorModel
+    coverage: float
+
+
+def _casts_of(b: BinnedProfiles, casts: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    return b.cast_x_m[casts], b.cast_y_m[casts], b.cast_t_s[casts]
+
+
+def _pool_layout(
+    b: BinnedProfiles, blocks: dict[str, list[np.ndarray]]
+) -> tuple[np.ndarray, list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]]:
+    """The bins of the pooled held-out arrays (in :func:`held_out_predictions`' order) and, per block, the
+    positions of its bins in them and the x, y, t of the casts it was predicted from."""
+    casts = np.unique(b.cast)
+    bins: list[np.ndarray] = []
+    rest: list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = []
+    n = 0
+    for bl in blocks.values():
+        for held in bl:
+            here = np.isin(b.cast, held)
+            if not here.any() or here.all():
+                continue
+            idx = np.flatnonzero(here)
+            bins.append(idx)
+            rest.append((np.arange(n, n + idx.size), *_casts_of(b, casts[~np.isin(casts, held)])))
+            n += idx.size
+    return (np.concatenate(bins) if bins else np.zeros(0, dtype=int)), rest
+
+
+def _error_models(
+    b: BinnedProfiles, name: str, trend: Trend, model: MetricModel, blocks: dict[str, list[np.ndarray]],
+    pool: dict[str, np.ndarray], pool_b: dict[str, np.ndarray],
+) -> tuple[dict[str, _Fitted], float]:  # fmt: skip
+    """Each method's :class:`ErrorModel` from its pooled blocked-CV residuals, and n_eff. The far limit:
+    the data's standardised variance S plus S / n_eff (kriging, IDW: the mean profile's uncertainty), or
+    plus S (the nearest profile: one cast)."""
+    idx, rest = _pool_layout(b, blocks)
+    r = trend.standardise(b.depth_m, b.values[name], b.t_s, b.x_m, b.y_m)
+    s_var = float(np.mean(r**2))
+    casts = np.unique(b.cast)
+
+    def corr(h: np.ndarray, dt: np.ndarray) -> np.ndarray:
+        try:
+            g = model.gamma(h, np.zeros(h.size), dt)
+        except ValueError:
+            return np.zeros(h.size)
+        out: np.ndarray = 1.0 - g / model.total_sill
+        return out
+
+    n_eff = effective_casts(*_casts_of(b, casts), corr)
+    x, y, z, t = b.x_m[idx], b.y_m[idx], b.depth_m[idx], b.t_s[idx]
+    spread = np.interp(z, trend.z_m, trend.spread)
+    out: dict[str, _Fitted] = {}
+    for m, p in (("kriging", pool), ("idw", pool_b), ("nearest_profile", pool_b)):
+        if p["truth"].size != idx.size:  # the pools are in the layout's order (same blocks, same skips)
+            raise AssertionError(f"held-out pool of {m} does not match the blocks' layout")
+        u = (p[m] - p["truth"]) / spread
+        g_inf = s_var * (2.0 if m == "nearest_profile" else 1.0 + 1.0 / n_eff)
+        em = fit_error_model(u, z, x, y, t, rest, g_inf)
+        d = np.full(u.size, np.inf)
+        far = np.zeros(u.size, dtype=bool)
+        for i, cx, cy, ct in rest:
+            d[i] = nearest_scaled(x[i], y[i], t[i], cx, cy, ct, em.lh_m, em.lt_s)
+            far[i] = em.beyond_tested(x[i], y[i], t[i], cx, cy, ct)
+        ok = np.isfinite(u)
+        v = em.at(z[ok], d[ok], far[ok])
+        cov = float(np.mean(np.abs(u[ok]) <= Z95 * np.sqrt(v))) if ok.any() else math.nan
+        out[m] = _Fitted(em, cov)
+    return out, n_eff
+
+
+def grid_distance(
+    b: BinnedProfiles, em: ErrorModel, x: np.ndarray, y: np.ndarray, t: np.ndarray
+) -> np.ndarray:
+    """The error model's scaled distance D from points to the nearest cast of ``b``."""
+    return nearest_scaled(x, y, t, *_casts_of(b, np.unique(b.cast)), em.lh_m, em.lt_s)
+
+
+def error_variance(
+    b: BinnedProfiles, fit: VariableFit, method: str, x: np.ndarray, y: np.ndarray, z: np.ndarray,
+    t: np.ndarray,
+) -> np.ndarray:  # fmt: skip
+    """``method``'s error variance at points (its error model times spread(z)^2)."""
+    em = fit.error_models[method]
+    spread = np.interp(z, fit.trend.z_m, fit.trend.spread)
+    # the distance is the same for every depth of a column: computed once per (x, y, t)
+    cols, inv = np.unique(np.column_stack((x, y, t)), axis=0, return_inverse=True)
+    d = grid_distance(b, em, cols[:, 0], cols[:, 1], cols[:, 2])[inv.ravel()]
+    cx, cy, ct = _casts_of(b, np.unique(b.cast))
+    far = em.beyond_tested(cols[:, 0], cols[:, 1], cols[:, 2], cx, cy, ct)[inv.ravel()]
+    out: np.ndarray = spread**2 * em.at(z, d, far)
+    return out
 
 
 def held_out_predictions_baselines(
@@ -810,9 +916,11 @@ def estimate_grid(
     keys = np.column_stack(((ix // bx).ravel(), (iy // by).ravel(), (iz // bz).ravel())).astype(np.int64)
     est, var = krige_at(b, fit.trend, fit.model, fit.name, x, y, z, t, runner=runner, block_keys=keys)
     ratio = var / (np.interp(z, fit.trend.z_m, fit.trend.spread) ** 2 * fit.model.total_sill)
-    kriged = FieldEstimate(
-        est.reshape(shape), (fit.factor_at(z, ratio) * var).reshape(shape), ratio.reshape(shape)
-    )
+    if fit.error_models:  # kriging's own error model (the kriging variance's ratio still says "constrained")
+        var_k = error_variance(b, fit, "kriging", x, y, z, t)
+    else:
+        var_k = fit.factor_at(z, ratio) * var
+    kriged = FieldEstimate(est.reshape(shape), var_k.reshape(shape), ratio.reshape(shape))
     bl = {k: v.reshape(shape) for k, v in baselines_at(b, fit.name, x, y, z, t, time_scale(fit)).items()}
     steps = along_track_steps(b.cast, b.depth_m, b.values[fit.name], b.cast_system_id, b.cast_t_s)
     if fit.chosen == "kriging" and not continuity(kriged.value, steps)["holds"]:
@@ -825,8 +933,12 @@ def estimate_grid(
             fit.choice_note = "kriging had the least blocked-CV RMSE but failed the continuity measure"
     if fit.chosen == "kriging":
         return kriged, kriged, bl
-    zb, mse = fit.baseline_mse[fit.chosen]
-    return FieldEstimate(bl[fit.chosen], np.interp(z, zb, mse).reshape(shape), kriged.ratio), kriged, bl
+    if fit.error_models:
+        var_b = error_variance(b, fit, fit.chosen, x, y, z, t)
+    else:
+        zb, mse = fit.baseline_mse[fit.chosen]
+        var_b = np.interp(z, zb, mse)
+    return FieldEstimate(bl[fit.chosen], var_b.reshape(shape), kriged.ratio), kriged, bl
 
 
 def cross_validate(fit: VariableFit, b: BinnedProfiles) -> dict[str, dict[str, float]]:
@@ -839,9 +951,23 @@ def cross_validate(fit: VariableFit, b: BinnedProfiles) -> dict[str, dict[str, f
     e = p["kriging"] - p["truth"]
     ok = np.isfinite(e)
     f = fit.factor_at(p["z"], p["ratio"])[ok]
-    out["kriging"]["coverage_95"] = (
+    out["kriging"]["coverage_95_banded"] = (
         float(np.mean(np.abs(e[ok]) <= Z95 * np.sqrt(f) * p["sd_obs"][ok])) if ok.any() else math.nan
     )
+    # each method's own error model at the held-out bins (distance to the other casts)
+    idx, rest = _pool_layout(b, {"lopo": blocks})
+    for m in METHODS:
+        em = fit.error_models.get(m)
+        if em is None:
+            continue
+        x, y, z, t = b.x_m[idx], b.y_m[idx], b.depth_m[idx], b.t_s[idx]
+        d = np.full(idx.size, np.inf)
+        far = np.zeros(idx.size, dtype=bool)
+        for i, cx, cy, ct in rest:
+            d[i] = nearest_scaled(x[i], y[i], t[i], cx, cy, ct, em.lh_m, em.lt_s)
+            far[i] = em.beyond_tested(x[i], y[i], t[i], cx, cy, ct)
+        var = np.interp(z, fit.trend.z_m, fit.trend.spread) ** 2 * em.at(z, d, far)
+        out[m]["coverage_95"] = coverage(p[m] - p["truth"], var)
     return out
 
 

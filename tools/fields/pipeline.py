@@ -327,6 +327,12 @@ def _metrics(
                     "ratio times depth bands, equal counts, interpolated in depth (variance_factor: pooled)"
                 ),
                 "standardisation": "mean profile and spread by depth, minus the tide kept (data only)",
+                "error_models": {m: e.as_dict() for m, e in f.error_models.items()},
+                "effective_casts": f.n_eff,
+                "field_variance_from": (
+                    "the shipped method's own error model, fitted to its blocked-CV residuals "
+                    "(tools.fields.errormodel); variance_factor_by_band: the banded kriging calibration"
+                ),
             }
             for name, f in rec.fits.items()
         },

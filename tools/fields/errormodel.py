@@ -1,0 +1,187 @@
+"""Each method's error model, fitted to its blocked cross-validation residuals (issue 32, item 2).
+
+The 95 % interval a field ships with must be honest for the method that made it (kriging, IDW or the
+nearest profile) and at grid nodes farther from the casts than any held-out datum of the cross-validation
+(the trial's 14 casts in a box of 10 km: a variogram fitted to them has its horizontal range at the fit's
+upper bound, 500 km, so the kriging variance says the whole box is known). So the variance is not the
+kriging variance scaled, but one model per method in the two things the data can test, distance to the
+casts and depth, with a physically bounded form:
+
+    var(z, node) = spread(z)^2 * c(z) * G(D),  G(D) = g_inf - (g_inf - g_0) exp(-D),
+    D = min over casts of sqrt((dh / L_h)^2 + (dt / L_t)^2)
+
+- ``spread(z)``: the casts' standard deviation about the mean profile (the estimator's standardisation);
+- ``g_inf``, the far limit, is not fitted: it is the standardised residual's variance S (the data's, about
+  the mean profile) plus what the method's far-field estimate itself is uncertain by: the mean profile's
+  variance S / n_eff for kriging (which reverts to the trend) and IDW (a weighted mean of the casts), with
+  n_eff the effective number of independent casts under the fitted covariance; S for the nearest profile
+  (one cast, as uncertain as the truth);
+- ``g_0`` (at a cast) and the scales ``L_h``, ``L_t`` are fitted by least squares to the squared
+  standardised held-out errors, the scales no longer than the largest distance (time gap) the
+  cross-validation tested: beyond that the data cannot say the field stays correlated, so the variance
+  rises towards the far limit rather than staying at the tested level;
+- ``c(z)``: (q95(|u| / sqrt(G)) / 1.96)^2 in depth bands of equal counts (interpolated in depth), the tail
+  calibration that makes 95 % of the held-out errors fall inside; it is floored at 1 at points farther
+  from the casts than the cross-validation tested, so that the held-out data's luck within their
+  distances does not shrink the bound beyond them.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+#: The two-sided 95 % normal quantile.
+Z95 = 1.959964
+#: Depth bands of the tail calibration c(z) (equal counts of held-out data).
+DEPTH_BANDS = 5
+#: Candidate scales per dimension of the least-squares search (geometric, up to the tested distance).
+N_SCALES = 12
+#: Held-out data used for the scales' search (every this many; the tail calibration uses all).
+FIT_STRIDE = 3
+
+
+@dataclass(frozen=True)
+class ErrorModel:
+    """One method's error variance in units of spread(z)^2 (see the module docstring)."""
+
+    g0: float
+    g_inf: float
+    lh_m: float
+    lt_s: float
+    z_m: np.ndarray
+    factor: np.ndarray
+    #: The largest horizontal distance and time gap from a held-out datum to its nearest training cast:
+    #: the distances the cross-validation tested.
+    tested_h_m: float = math.inf
+    tested_t_s: float = math.inf
+
+    def shape(self, d: np.ndarray) -> np.ndarray:
+        """G(D)."""
+        out: np.ndarray = self.g_inf - (self.g_inf - self.g0) * np.exp(-d)
+        return out
+
+    def at(self, z: np.ndarray, d: np.ndarray, beyond: np.ndarray | None = None) -> np.ndarray:
+        """The standardised variance c(z) G(D) at depths ``z`` and scaled distances ``d``; ``beyond``: the
+        points farther from the casts than the cross-validation tested (:meth:`beyond_tested`), where c(z)
+        is not allowed below 1 (the held-out data said nothing about them: the physical bound stands)."""
+        g = self.shape(d)
+        c = np.interp(z, self.z_m, self.factor) if self.z_m.size else np.ones(z.size)
+        if beyond is not None:
+            c = np.where(beyond, np.maximum(c, 1.0), c)
+        out: np.ndarray = c * g
+        return out
+
+    def beyond_tested(self, x: np.ndarray, y: np.ndarray, t: np.ndarray, cx: np.ndarray, cy: np.ndarray,
+                      ct: np.ndarray) -> np.ndarray:  # fmt: skip
+        """Points whose nearest cast is farther than the tested distances (scaled by them: > 1)."""
+        out: np.ndarray = nearest_scaled(x, y, t, cx, cy, ct, self.tested_h_m, self.tested_t_s) > 1.0
+        return out
+
+    def as_dict(self) -> dict[str, Any]:
+        return {
+            "tested_h_m": self.tested_h_m,
+            "tested_t_s": self.tested_t_s,
+            "g0": self.g0,
+            "g_inf": self.g_inf,
+            "scale_h_m": self.lh_m,
+            "scale_t_s": self.lt_s,
+            "depth_m": self.z_m.tolist(),
+            "tail_factor": self.factor.tolist(),
+            "form": "spread(z)^2 c(z) (g_inf - (g_inf - g0) exp(-D)), D: scaled distance to the nearest cast",
+        }
+
+
+def nearest_scaled(
+    x: np.ndarray, y: np.ndarray, t: np.ndarray, cx: np.ndarray, cy: np.ndarray, ct: np.ndarray,
+    lh_m: float, lt_s: float,
+) -> np.ndarray:  # fmt: skip
+    """min over casts (``cx``, ``cy``, ``ct``) of sqrt((dh / lh)^2 + (dt / lt)^2) for each point."""
+    out = np.full(x.size, np.inf)
+    if cx.size == 0:
+        return out
+    step = max(1, 2_000_000 // cx.size)
+    for i in range(0, x.size, step):
+        s = slice(i, i + step)
+        dh2 = ((x[s, None] - cx[None]) ** 2 + (y[s, None] - cy[None]) ** 2) / lh_m**2
+        dt2 = ((t[s, None] - ct[None]) / lt_s) ** 2
+        out[s] = np.sqrt(np.min(dh2 + dt2, axis=1))
+    return out
+
+
+def effective_casts(cx: np.ndarray, cy: np.ndarray, ct: np.ndarray, corr: Any) -> float:
+    """n^2 / sum of the casts' correlations (``corr(h_m, dt_s)`` -> correlation, 1 at lag 0): how many
+    independent casts the data are worth for the mean profile."""
+    n = cx.size
+    if n == 0:
+        return 1.0
+    h = np.hypot(cx[:, None] - cx[None], cy[:, None] - cy[None])
+    dt = np.abs(ct[:, None] - ct[None])
+    rho = np.clip(np.asarray(corr(h.ravel(), dt.ravel()), dtype=float).reshape(n, n), 0.0, 1.0)
+    np.fill_diagonal(rho, 1.0)
+    return float(n * n / max(float(rho.sum()), 1.0))
+
+
+def fit_error_model(
+    u: np.ndarray,
+    z: np.ndarray,
+    x: np.ndarray,
+    y: np.ndarray,
+    t: np.ndarray,
+    rest: list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]],
+    g_inf: float,
+) -> ErrorModel:
+    """Fit g_0, L_h, L_t and c(z) to held-out standardised errors ``u`` at (``x``, ``y``, ``z``, ``t``).
+
+    ``rest``: per held-out block, (indices into the arrays of that block's data, and the x, y, t of the
+    casts it was predicted from). The scales are searched on a geometric grid up to the largest horizontal
+    distance and time gap between a held-out datum and its nearest training cast (the distances the
+    cross-validation tested), g_0 by least squares for each pair, clipped to [0, g_inf]."""
+    ok = np.isfinite(u)
+    if ok.sum() < 20:
+        return ErrorModel(g_inf, g_inf, 1.0, 1.0, np.zeros(0), np.zeros(0))
+    # the tested distances: each held-out datum's distance and time gap to its nearest training cast
+    dh_max, dt_max = 1.0, 1.0
+    for idx, cx, cy, ct in rest:
+        if cx.size == 0 or idx.size == 0:
+            continue
+        dh = np.min(np.hypot(x[idx, None] - cx[None], y[idx, None] - cy[None]), axis=1)
+        dt = np.min(np.abs(t[idx, None] - ct[None]), axis=1)
+        dh_max = max(dh_max, float(np.max(dh)))
+        dt_max = max(dt_max, float(np.max(dt)))
+    lhs = np.geomspace(max(dh_max / 300.0, 1.0), dh_max, N_SCALES)
+    lts = np.geomspace(max(dt_max / 300.0, 1.0), dt_max, N_SCALES)
+    sub = [(idx[::FIT_STRIDE], cx, cy, ct) for idx, cx, cy, ct in rest]
+    sel = np.concatenate([i for i, *_ in sub]) if sub else np.zeros(0, dtype=int)
+    u2 = u[sel] ** 2
+    good = np.isfinite(u2)
+    best: tuple[float, float, float, float] = (math.inf, g_inf, lhs[-1], lts[-1])
+    for lh in lhs:
+        for lt in lts:
+            d = np.concatenate(
+                [nearest_scaled(x[i], y[i], t[i], cx, cy, ct, lh, lt) for i, cx, cy, ct in sub]
+            )
+            e = np.exp(-d)[good]
+            target = u2[good] - g_inf * (1.0 - e)
+            g0 = float(np.clip(np.sum(e * target) / max(float(np.sum(e * e)), 1e-30), 0.0, g_inf))
+            sse = float(np.sum((target - g0 * e) ** 2))
+            if sse < best[0]:
+                best = (sse, g0, float(lh), float(lt))
+    _sse, g0, lh, lt = best
+    d_all = np.full(u.size, np.inf)
+    for idx, cx, cy, ct in rest:
+        d_all[idx] = nearest_scaled(x[idx], y[idx], t[idx], cx, cy, ct, lh, lt)
+    model = ErrorModel(g0, g_inf, lh, lt, np.zeros(0), np.zeros(0))
+    g = model.shape(d_all)
+    ok = ok & np.isfinite(g) & (g > 0.0)
+    order = np.flatnonzero(ok)[np.argsort(z[ok], kind="stable")]
+    zs, fs = [], []
+    for band in np.array_split(order, DEPTH_BANDS):
+        if band.size == 0:
+            continue
+        zs.append(float(np.median(z[band])))
+        fs.append(float((np.quantile(np.abs(u[band]) / np.sqrt(g[band]), 0.95) / Z95) ** 2))
+    return ErrorModel(g0, g_inf, lh, lt, np.array(zs), np.array(fs), dh_max, dt_max)
