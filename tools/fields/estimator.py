@@ -46,7 +46,7 @@ from tools.fields.derived import DERIVED_FROM
 from tools.fields.errormodel import ErrorModel, effective_casts, fit_error_model, nearest_scaled
 from tools.fields.kriging import Runner, _one_blas_thread, krige
 from tools.fields.profiles import VARIABLES, BinnedProfiles, mean_profile
-from tools.fields.steps import along_track_steps, continuity
+from tools.fields.steps import along_track_steps_at_depth, continuity
 from tools.fields.variogram import MetricModel, empirical, fit_metric
 from userinput.errors import ConfigError
 
@@ -922,12 +922,15 @@ def estimate_grid(
         var_k = fit.factor_at(z, ratio) * var
     kriged = FieldEstimate(est.reshape(shape), var_k.reshape(shape), ratio.reshape(shape))
     bl = {k: v.reshape(shape) for k, v in baselines_at(b, fit.name, x, y, z, t, time_scale(fit)).items()}
-    steps = along_track_steps(b.cast, b.depth_m, b.values[fit.name], b.cast_system_id, b.cast_t_s)
-    if fit.chosen == "kriging" and not continuity(kriged.value, steps)["holds"]:
+    steps, steps_z = along_track_steps_at_depth(
+        b.cast, b.depth_m, b.values[fit.name], b.cast_system_id, b.cast_t_s
+    )
+    gz = grid.z_m
+    if fit.chosen == "kriging" and not continuity(kriged.value, steps, steps_z, gz)["holds"]:
         # the maps must be continuous: a kriging field that fails the neighbour-jump measure (bull's-eyes one
         # node wide around casts near the grid's time) gives way to the best-scored baseline that passes
         combined = fit.blocked_cv["combined"]
-        passing = [m for m in ("idw", "nearest_profile") if continuity(bl[m], steps)["holds"]]
+        passing = [m for m in ("idw", "nearest_profile") if continuity(bl[m], steps, steps_z, gz)["holds"]]
         if passing:
             fit.chosen = min(passing, key=lambda m: combined[m]["grid_like_rmse"])
             fit.choice_note = "kriging had the least blocked-CV RMSE but failed the continuity measure"

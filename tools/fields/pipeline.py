@@ -41,7 +41,7 @@ from tools.fields.plots import write_isosurfaces_png, write_sections, write_unce
 from tools.fields.profiles import VARIABLES, BinnedProfiles, bin_profiles, split_casts
 from tools.fields.readers import EPOCH, load_files
 from tools.fields.samples import CtdSamples, RunMeta, load_run
-from tools.fields.steps import along_track_steps, continuity, neighbour_step_p99
+from tools.fields.steps import along_track_steps_at_depth, continuity, neighbour_step_p99
 from tools.output_dir import check_out_dir, staged_dir
 from userinput.errors import ConfigError
 
@@ -295,7 +295,7 @@ def _metrics(
     g = rec.grid
     deep = samples.depth_m > DEEP_M
     data_steps = {
-        name: along_track_steps(
+        name: along_track_steps_at_depth(
             binned.cast, binned.depth_m, binned.values[name], binned.cast_system_id, binned.cast_t_s
         )
         for name in rec.fits
@@ -348,7 +348,7 @@ def _metrics(
         },
         "continuity": {
             name: {
-                method: continuity(field, data_steps[name])
+                method: continuity(field, *data_steps[name], g.z_m)
                 for method, field in (
                     ("default", rec.fields[name].value),
                     ("kriging", rec.kriged[name].value),

@@ -29,6 +29,8 @@ FAMILIES: tuple[str, ...] = ("Exponential", "Gaussian", "Matern", "Stable", "Sph
 
 #: Allowed ranges: horizontal, vertical [m], temporal [s] (500 m .. 500 km, 5 m .. 5 km, 10 min .. 60 days).
 RANGE_BOUNDS: tuple[tuple[float, float], ...] = ((500.0, 500_000.0), (5.0, 5_000.0), (600.0, 60 * 86_400.0))
+#: A fitted range may not exceed this many times the longest lag of the empirical variogram (issue 32).
+RANGE_MAX_LAGS = 1.0
 
 
 @dataclass(frozen=True)
@@ -347,7 +349,14 @@ def fit_metric(emp: EmpiricalVariogram, family: str = "Exponential") -> MetricMo
     lo = np.log(
         [1e-3 * var0, 1e-6 * var0 + 1e-15, RANGE_BOUNDS[0][0], RANGE_BOUNDS[1][0], RANGE_BOUNDS[2][0]]
     )
-    hi = np.log([10.0 * var0, 2.0 * var0, RANGE_BOUNDS[0][1], RANGE_BOUNDS[1][1], RANGE_BOUNDS[2][1]])
+    # and no range beyond the longest lag the empirical variogram holds (times RANGE_MAX_LAGS): a longer one
+    # is not identified by the data, and the fit runs to the bound (the week's temperature: 60 days from a
+    # 6-day record, which pins a cast of 3 days ago into the snapshot as if it were taken now)
+    top = [
+        min(RANGE_BOUNDS[i][1], max(RANGE_MAX_LAGS * float(np.max(lag)), RANGE_BOUNDS[i][0] * 2.0))
+        for i, lag in enumerate((emp.h_m, emp.dz_m, emp.dt_s))
+    ]
+    hi = np.log([10.0 * var0, 2.0 * var0, *top])
     x0 = np.clip(x0, lo + 1e-6, hi - 1e-6)
     sol = least_squares(resid, x0, bounds=(lo, hi), x_scale=1.0, max_nfev=400)
     return model(sol.x)
