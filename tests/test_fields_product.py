@@ -10,10 +10,12 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from tools.fields.errormodel import effective_casts, fit_error_model, nearest_scaled
 from tools.fields.estimator import METHODS, calibration_factor, cv_blocks, fit_variable, grid_like_score
 from tools.fields.profiles import bin_profiles
 from tools.fields.steps import continuity, isolated_cells
 from tools.fields.synthetic import synthetic_samples
+from tools.fields.variogram import empirical, fit_metric
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -100,3 +102,92 @@ def test_the_field_is_the_method_of_least_blocked_cv_score() -> None:
     assert fit.variance_factor > 0.0
     cal = fit.blocked_cv["combined"]["kriging"]["coverage_95_calibrated"]
     assert 0.93 <= cal <= 0.97  # calibrated on these same held-out residuals
+
+
+def test_continuity_judges_each_level_by_the_data_steps_at_its_depth() -> None:
+    """A thermocline level whose data step is 0.3 carries a 0.05 bump (the data's own scale: no artefact);
+    a deep level whose data step is 0.001 carries a 0.02 square (an artefact). The pooled median (set by
+    the many deep steps) gets both wrong; the per-level threshold gets both right."""
+    rng = np.random.default_rng(1)
+    z = np.array([100.0, 900.0])
+    steps_z = np.concatenate((np.full(200, 100.0), np.full(600, 900.0)))
+    steps = np.concatenate((np.abs(rng.normal(0.0, 0.4, 200)), np.abs(rng.normal(0.0, 0.0015, 600))))
+    bump = np.zeros((20, 20, 2))
+    bump[8, 8, 0] = 0.05  # inside the thermocline's own steps
+    pooled, per_level = continuity(bump, steps), continuity(bump, steps, steps_z, z)
+    assert pooled["isolated_cells"] == 1 and per_level["isolated_cells"] == 0 and per_level["holds"]
+    square = np.zeros((20, 20, 2))
+    square[5, 12, 1] = 0.02
+    square[8, 8, 0] = 0.05
+    res = continuity(square, steps, steps_z, z)
+    assert res["isolated_cells"] == 1 and not res["holds"]
+
+
+def test_injected_single_cell_squares_fail_the_per_level_measure_too() -> None:
+    rng = np.random.default_rng(0)
+    field = _smooth_field()
+    z = np.linspace(0.0, 1000.0, field.shape[2])
+    steps_z = rng.uniform(0.0, 1000.0, 500)
+    data_steps = np.abs(rng.normal(0.0, 0.2, 500))
+    assert continuity(field, data_steps, steps_z, z)["holds"]
+    bad = field.copy()
+    for i, j, k in ((5, 5, 1), (12, 20, 2), (25, 8, 3)):
+        bad[i, j, k] += float(np.quantile(data_steps, 0.5)) * 3.0
+    res = continuity(bad, data_steps, steps_z, z)
+    assert res["isolated_cells"] == 3 and not res["holds"]
+
+
+def test_error_model_rises_to_its_physical_bound_beyond_the_distances_the_cv_tested() -> None:
+    """Held-out errors whose variance grows with the distance to the training casts, tested only up to
+    2 km: the model fits them (95 % inside), and 20 km away its variance is the far limit, not the 2 km
+    level nor anything the near errors' luck would shrink."""
+    rng = np.random.default_rng(3)
+    n = 6000
+    d_m = rng.uniform(0.0, 2000.0, n)
+    g_true = 1.0 - 0.9 * np.exp(-d_m / 800.0)
+    u = rng.normal(0.0, np.sqrt(g_true))
+    x, y, t, z = d_m, np.zeros(n), np.zeros(n), rng.uniform(0.0, 500.0, n)
+    rest = [(np.arange(n), np.array([0.0]), np.array([0.0]), np.array([0.0]))]  # one cast at the origin
+    em = fit_error_model(u, z, x, y, t, rest, g_inf=1.2)
+    d = nearest_scaled(x, y, t, *rest[0][1:], em.lh_m, em.lt_s)
+    inside = np.abs(u) <= 1.959964 * np.sqrt(em.at(z, d, em.beyond_tested(x, y, t, *rest[0][1:])))
+    assert abs(float(np.mean(inside)) - 0.95) < 0.01
+    assert em.tested_h_m <= 2000.0 and em.lh_m <= em.tested_h_m
+    far_x = np.full(10, 20_000.0)
+    zero = np.zeros(10)
+    far = em.beyond_tested(far_x, zero, zero, *rest[0][1:])
+    assert far.all()
+    v_far = em.at(
+        np.linspace(0.0, 500.0, 10), nearest_scaled(far_x, zero, zero, *rest[0][1:], em.lh_m, em.lt_s), far
+    )
+    assert np.all(v_far >= 1.2 - 1e-6)  # the far limit: the data's variance plus the mean profile's
+
+
+def test_effective_casts_counts_correlated_casts_as_one() -> None:
+    cx = np.array([0.0, 10.0, 20.0, 50_000.0])
+    zero = np.zeros(4)
+
+    def corr(h: np.ndarray, dt: np.ndarray) -> np.ndarray:
+        out: np.ndarray = np.exp(-h / 1000.0)
+        return out
+
+    n_eff = effective_casts(cx, zero, zero, corr)
+    # three casts 10 m apart are as one: the mean of the four has the variance of (3 sigma^2 x 3 + sigma^2) / 16
+    assert abs(n_eff - 16.0 / 10.0) < 0.03
+
+
+def test_fitted_ranges_never_exceed_the_longest_lag_of_the_empirical_variogram() -> None:
+    """A field smooth over the whole survey (a linear trend of a few km): unconstrained ranges ran to the
+    500 km / 60-day bounds; they stop at the longest lag the data hold."""
+    rng = np.random.default_rng(2)
+    n = 3000
+    cast = np.repeat(np.arange(60), 50)
+    cx, cy, ct = rng.uniform(0, 3000.0, 60), rng.uniform(0, 3000.0, 60), rng.uniform(0, 86_400.0, 60)
+    z = np.tile(np.linspace(10.0, 500.0, 50), 60)
+    x, y, t = cx[cast], cy[cast], ct[cast]
+    v = 1e-4 * x + 1e-4 * y + 1e-3 * z + rng.normal(0.0, 0.01, n)
+    emp = empirical(x, y, z, t, v, cast)
+    m = fit_metric(emp)
+    assert m.range_h_m <= max(float(np.max(emp.h_m)), 1000.0) + 1e-6
+    assert m.range_t_s <= max(float(np.max(emp.dt_s)), 1200.0) + 1e-6
+    assert m.range_z_m <= max(float(np.max(emp.dz_m)), 10.0) + 1e-6

@@ -391,6 +391,10 @@ def markdown_table(rows: list[dict[str, Any]]) -> str:
         "S nearest | S cov 95 | shipped T / S |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n"
     )
     lines = []
+    held = [r for r in rows if r.get("family") == "held_out"]
+    if held and len(held) < len(rows):  # the held-out sets in a table of their own, after the others
+        main = [r for r in rows if r.get("family") != "held_out"]
+        return markdown_table(main) + "\nHeld out (run once, at the end):\n\n" + markdown_table(held)
     for r in rows:
         t, s = r["temperature_c"], r["salinity_psu"]
 
