@@ -25,11 +25,11 @@ product never ships a field its own score puts behind IDW or the nearest profile
 continuous (:func:`tools.fields.steps.continuity`): a kriging field that fails that measure gives way to the
 best-scored baseline that passes it (metrics.json says so, ``choice_note``).
 
-Variance: kriging's is calibrated by the blocked CV's standardised residuals z = error / predicted std
-(predicted for an observation: the kriging variance plus the nugget): the factor (q95(|z|) / 1.96)^2, in
-bands of the kriging variance ratio and depth (:func:`banded_calibration`), scales the grid's variance, so
-that 95 % of held-out data fall inside the interval near and far from the casts alike. A baseline's variance
-is its blocked-CV mean squared error at that depth (interpolated between depth bins).
+Variance: each method's own error model (:mod:`tools.fields.errormodel`), fitted to that method's
+blocked-CV residuals in distance to the casts and depth, bounded far from the casts by the data's variance
+plus the mean profile's uncertainty: the shipped field's interval is its own method's, kriging or a
+baseline. (The banded calibration of the kriging variance, :func:`banded_calibration`, is still computed
+and reported, not used for the field.)
 """
 
 from __future__ import annotations
