@@ -48,6 +48,7 @@ MODULES: tuple[str, ...] = (
     "firmware_py/control/model.py",
     "firmware_py/control/pid.py",
     "firmware_py/control/pid_term.py",
+    "firmware_py/control/pitch_schedule.py",
     "firmware_py/control/reference.py",
     "firmware_py/control/saturation.py",
     "firmware_py/control/types.py",
