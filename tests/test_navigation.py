@@ -343,3 +343,34 @@ def test_a_second_waypoint_leg_warns_when_the_first_lost_ground() -> None:
     seq.navigate(2100.0, lat_back, LON0, -0.05, 0.0, V_STEADY, ring)
     evs = [e for e in ring.since(0) if e[1] == EventId.NAV_UNREACHABLE]
     assert len(evs) == 1 and evs[0][2] == pytest.approx(-100.0 / 2090.0, rel=1e-3)
+
+
+def test_a_leg_that_got_there_says_nothing_about_progress() -> None:
+    """A leg that reached the waypoint and loitered about it made nothing good: no warning from that."""
+    nv = Navigator()
+    nv.start_leg(0.0, 400.0, 18.01, 116.0)
+    nv.leg_arrived = True  # the sequencer's navigate() within NAV_ARRIVAL_M
+    nv.start_leg(2000.0, 420.0, 18.01, 116.0)  # ended 420 m off after loitering
+    assert math.isnan(nv.made_good_mps) and not nv.leg_arrived
+    nv.start_leg(4000.0, 440.0, 18.01, 116.0)  # the next one did not get there: measured again
+    assert nv.made_good_mps == pytest.approx(-0.01)
+    # the sequencer marks it
+    seq = _seq({"waypoint": {"lat_deg": LAT0 + 0.0003, "lon_deg": LON0}})
+    seq.navigate(10.0, LAT0, LON0, 0.0, 0.0, V_STEADY, EventRing(8))
+    assert seq.navigator.leg_arrived
+
+
+def test_the_turn_onto_the_bearing_starts_where_the_hull_points_once_it_glides() -> None:
+    """Through TO_GLIDE the setpoint waits at the hull's heading; gliding, it ramps from there."""
+    seq = _seq({"waypoint": WP})  # the waypoint lies north
+    ring = EventRing(8)
+    sp = Setpoint()
+    nav = NavState()
+    nav.psi = 2.0  # the hull hangs pointing south-east after the surfacing
+    seq.navigate(100.0, LAT0, LON0, 0.0, 0.0, 0.0, ring)
+    seq.setpoint(100.0, M.TO_GLIDE, nav, sp)
+    assert sp.psi_d == pytest.approx(2.0) and sp.psi_d_dot == 0.0  # the old setpoint: north at once
+    seq.navigate(110.0, LAT0, LON0, 0.0, 0.0, V_STEADY, ring)  # gliding: ramps from 2.0 toward north
+    seq.setpoint(110.0, M.GLIDE_DOWN, nav, sp)
+    assert sp.psi_d == pytest.approx(2.0 - 10.0 * NAV_TURN_RATE_RAD_S)
+    assert sp.psi_d_dot == pytest.approx(-NAV_TURN_RATE_RAD_S)

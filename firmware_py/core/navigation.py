@@ -127,6 +127,7 @@ class Navigator:
         "leg_d0_m",
         "leg_wp_lat",
         "leg_wp_lon",
+        "leg_arrived",
     )
 
     def __init__(
@@ -157,14 +158,19 @@ class Navigator:
         self.leg_d0_m = math.nan
         self.leg_wp_lat = math.nan
         self.leg_wp_lon = math.nan
+        #: The waypoint was reached on the leg under way (what it then made good is station keeping's).
+        self.leg_arrived = False
 
     def start_leg(self, t_s: float, distance_m: float, wp_lat_deg: float, wp_lon_deg: float) -> None:
         """A waypoint leg begins ``distance_m`` from its waypoint (at the surface: a fix).
 
         If the previous waypoint leg went to the same waypoint, what it made good since its start becomes
-        :attr:`made_good_mps` (the first glide leg of current_crossing is one yo and a surfacing for this).
+        :attr:`made_good_mps` (the first glide leg of current_crossing is one yo and a surfacing for this);
+        not if it got there (:attr:`leg_arrived`): a hull loitering about the point makes nothing good, and
+        a "hold" or "surface" policy must not take that for an unreachable waypoint.
         """
-        same = wp_lat_deg == self.leg_wp_lat and wp_lon_deg == self.leg_wp_lon
+        same = wp_lat_deg == self.leg_wp_lat and wp_lon_deg == self.leg_wp_lon and not self.leg_arrived
+        self.leg_arrived = False
         dt = t_s - self.leg_t0_s
         if same and dt >= MADE_GOOD_MIN_S:
             self.made_good_mps = (self.leg_d0_m - distance_m) / dt
