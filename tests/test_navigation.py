@@ -358,19 +358,3 @@ def test_a_leg_that_got_there_says_nothing_about_progress() -> None:
     seq = _seq({"waypoint": {"lat_deg": LAT0 + 0.0003, "lon_deg": LON0}})
     seq.navigate(10.0, LAT0, LON0, 0.0, 0.0, V_STEADY, EventRing(8))
     assert seq.navigator.leg_arrived
-
-
-def test_the_turn_onto_the_bearing_starts_where_the_hull_points_once_it_glides() -> None:
-    """Through TO_GLIDE the setpoint waits at the hull's heading; gliding, it ramps from there."""
-    seq = _seq({"waypoint": WP})  # the waypoint lies north
-    ring = EventRing(8)
-    sp = Setpoint()
-    nav = NavState()
-    nav.psi = 2.0  # the hull hangs pointing south-east after the surfacing
-    seq.navigate(100.0, LAT0, LON0, 0.0, 0.0, 0.0, ring)
-    seq.setpoint(100.0, M.TO_GLIDE, nav, sp)
-    assert sp.psi_d == pytest.approx(2.0) and sp.psi_d_dot == 0.0  # the old setpoint: north at once
-    seq.navigate(110.0, LAT0, LON0, 0.0, 0.0, V_STEADY, ring)  # gliding: ramps from 2.0 toward north
-    seq.setpoint(110.0, M.GLIDE_DOWN, nav, sp)
-    assert sp.psi_d == pytest.approx(2.0 - 10.0 * NAV_TURN_RATE_RAD_S)
-    assert sp.psi_d_dot == pytest.approx(-NAV_TURN_RATE_RAD_S)

@@ -677,12 +677,6 @@ class Sequencer:
                     sp.u_d = leg.speed_up_mps if up else leg.speed_mps
                 h = leg.heading
                 if h.has_waypoint:
-                    if mode is M.TO_GLIDE and nav.psi == nav.psi:
-                        # not gliding yet (the hull hangs or pitches over, and cannot turn): the setpoint
-                        # waits where the hull points, so the turn onto the bearing is the ramp's once it
-                        # glides, not a step of up to pi at the glide's first tick
-                        self.waypoint_psi = nav.psi
-                        self.waypoint_psi_rate = 0.0
                     if self.waypoint_psi == self.waypoint_psi:
                         sp.psi_d = self.waypoint_psi
                         sp.psi_d_dot = self.waypoint_psi_rate
