@@ -55,9 +55,9 @@ def turn_share(horiz_speed_mps: float, glide_horiz_mps: float) -> float:
 
     A glider turns by rolling its lift: the yaw rate it gets is proportional to its speed through the water,
     and at an inflection that speed all but vanishes (the ballast swaps, the pitch passes level). A heading
-    setpoint ramping on at its full rate there runs away from a hull that cannot follow (current_crossing:
-    1.0-1.5 rad of error at each turn that met an inflection, 80 % of the GLIDE_DOWN heading-error rms in
-    the following and sheared cells), so the ramp is scaled by this share: 1 in a steady glide, 0 at a stop.
+    setpoint ramping on at its full rate there runs away from a hull that cannot follow (current_crossing
+    against 0.1 m/s following: 1.0-1.5 rad of error at each half turn that met an inflection, 85 % of the
+    square of GLIDE_DOWN's 0.447 rad rms), so the ramp is scaled by this share: 1 gliding, 0 at a stop.
     """
     if not glide_horiz_mps > 0.0 or horiz_speed_mps != horiz_speed_mps:
         return 1.0
