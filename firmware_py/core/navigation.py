@@ -55,9 +55,9 @@ def turn_share(horiz_speed_mps: float, glide_horiz_mps: float) -> float:
 
     A glider turns by rolling its lift: the yaw rate it gets is proportional to its speed through the water,
     and at an inflection that speed all but vanishes (the ballast swaps, the pitch passes level). A heading
-    setpoint ramping on at its full rate there runs away from a hull that cannot follow (current_crossing:
-    1.0-1.5 rad of error at each turn that met an inflection, 80 % of the GLIDE_DOWN heading-error rms in
-    the following and sheared cells), so the ramp is scaled by this share: 1 in a steady glide, 0 at a stop.
+    setpoint ramping on at its full rate there runs away from a hull that cannot follow (current_crossing
+    against 0.1 m/s following: 1.0-1.5 rad of error at each half turn that met an inflection, 85 % of the
+    square of GLIDE_DOWN's 0.447 rad rms), so the ramp is scaled by this share: 1 gliding, 0 at a stop.
     """
     if not glide_horiz_mps > 0.0 or horiz_speed_mps != horiz_speed_mps:
         return 1.0
@@ -127,6 +127,7 @@ class Navigator:
         "leg_d0_m",
         "leg_wp_lat",
         "leg_wp_lon",
+        "leg_arrived",
     )
 
     def __init__(
@@ -157,14 +158,19 @@ class Navigator:
         self.leg_d0_m = math.nan
         self.leg_wp_lat = math.nan
         self.leg_wp_lon = math.nan
+        #: The waypoint was reached on the leg under way (what it then made good is station keeping's).
+        self.leg_arrived = False
 
     def start_leg(self, t_s: float, distance_m: float, wp_lat_deg: float, wp_lon_deg: float) -> None:
         """A waypoint leg begins ``distance_m`` from its waypoint (at the surface: a fix).
 
         If the previous waypoint leg went to the same waypoint, what it made good since its start becomes
-        :attr:`made_good_mps` (the first glide leg of current_crossing is one yo and a surfacing for this).
+        :attr:`made_good_mps` (the first glide leg of current_crossing is one yo and a surfacing for this);
+        not if it got there (:attr:`leg_arrived`): a hull loitering about the point makes nothing good, and
+        a "hold" or "surface" policy must not take that for an unreachable waypoint.
         """
-        same = wp_lat_deg == self.leg_wp_lat and wp_lon_deg == self.leg_wp_lon
+        same = wp_lat_deg == self.leg_wp_lat and wp_lon_deg == self.leg_wp_lon and not self.leg_arrived
+        self.leg_arrived = False
         dt = t_s - self.leg_t0_s
         if same and dt >= MADE_GOOD_MIN_S:
             self.made_good_mps = (self.leg_d0_m - distance_m) / dt

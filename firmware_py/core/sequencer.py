@@ -438,6 +438,7 @@ class Sequencer:
             nv.update_eta(distance)
         if distance < NAV_ARRIVAL_M:
             self.nav_arrived = True
+            nv.leg_arrived = True
         elif distance > 2.0 * NAV_ARRIVAL_M:
             self.nav_arrived = False
         if self.nav_arrived:
