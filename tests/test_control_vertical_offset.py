@@ -91,10 +91,13 @@ def test_the_observer_finds_the_hulls_offset_and_the_profiles_stay_within_a_tigh
 
 
 def _profile(
-    offset_kg: float, duration_s: float = 450.0, brake_at_s: float = math.inf
+    offset_kg: float,
+    duration_s: float = 450.0,
+    brake_at_s: float = math.inf,
+    stuck_depth_m: float = math.nan,
 ) -> tuple[list[float], Any]:
     """Depth every tick of an Argo descent at 0.4 m/s from the surface (0.2 m/s from ``brake_at_s``, as the
-    sequencer's brake asks), and the controller at the end."""
+    sequencer's brake asks; the depth reading stuck at ``stuck_depth_m`` if given), and the controller."""
     base = load_params("consistent")
     params = replace(base, hull=replace(base.hull, volume_ref=base.hull.volume_ref - offset_kg / 1025.0))
     plant = Plant(params, UniformWater(), dt_s=DT_S, initial=InitialCondition(depth_m=1.5, m_b_kg=0.05))
@@ -110,6 +113,8 @@ def _profile(
         if i * DT_S >= brake_at_s:
             sp.u_d = 0.2
         nav_from_truth(plant, nav)
+        if stuck_depth_m == stuck_depth_m:
+            nav.depth_m = stuck_depth_m
         ctl.step(nav, sp, DT_S, rates)
         assert ctl.catch_up_mps <= vertical.CATCH_MAX_MPS
         tg[0] += rates.m_b_dot * DT_S
@@ -165,4 +170,13 @@ def test_the_catch_up_ends_for_good_when_the_commanded_rate_falls() -> None:
     """The sequencer's brake ahead of a park depth must get the rate it asks for: once the command falls the
     catch-up stops and does not come back, though the light hull still lags its schedule."""
     _, ctl = _profile(-0.3, duration_s=200.0, brake_at_s=100.0)
+    assert not ctl.catching_up and ctl.catch_up_mps == 0.0
+
+
+def test_a_stuck_depth_reading_does_not_hold_the_catch_up_on() -> None:
+    """The lag is the depth-rate error integrated, not the schedule minus the depth: a depth sensor stuck at
+    the floating hull's 1.5 m (never "off the surface"; the offset observer off too, so the hull lags ~18 m)
+    still ends the catch-up once the lag is closed at the commanded rate (~400 s), as the schedule minus the
+    stuck depth never would."""
+    _, ctl = _profile(0.0, duration_s=450.0, stuck_depth_m=1.5)
     assert not ctl.catching_up and ctl.catch_up_mps == 0.0
