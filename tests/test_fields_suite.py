@@ -95,6 +95,15 @@ def test_suite_runs_and_writes_its_table(tmp_path: Path, capsys: pytest.CaptureF
     # the held-out sets of the last round (added before its changes, run only at the end)
     held = {d.name: d.seed for d in full if d.family == "held_out"}
     assert held == {"heldout_18h_s8": 8, "heldout_week_s5": 5, "heldout_week_s11": 11}
+    # and this round's (added before the calibration changes, run only at the end)
+    new = {d.name: d.seed for d in full if d.family == "held_out_new"}
+    assert new == {"new_heldout_18h_s12": 12, "new_heldout_week_s13": 13, "new_heldout_week_s17": 17}
+    # each round's held-out rows in a table of their own, the newest last
+    fams = ("trial", "held_out_new", "held_out")
+    mixed = [{**rows[0], "family": f, "what": f"row {f}"} for f in fams]
+    tables = markdown_table(mixed)
+    assert tables.index("row trial") < tables.index("Held out:") < tables.index("row held_out |")
+    assert tables.index("row held_out |") < tables.index("New held out") < tables.index("row held_out_new")
     assert "fields_suite" in available()
     # bad input: one line, exit 2
     assert main(["--only", "nope"]) == 2

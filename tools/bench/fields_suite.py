@@ -56,6 +56,11 @@ SEEDS = (0, 3, 21)
 #: only once at the end and reported apart): the week on ocean seeds 5 and 11, the 18 h on seed 8.
 HELD_OUT_WEEK_SEEDS = (5, 11)
 HELD_OUT_18H_SEEDS = (8,)
+#: Held out in issue 32's calibration round (added before its estimator changes, run once at the end, in a
+#: table of their own; the sets above have all been looked at by then): the week on ocean seeds 13 and 17,
+#: the 18 h on seed 12.
+NEW_HELD_OUT_WEEK_SEEDS = (13, 17)
+NEW_HELD_OUT_18H_SEEDS = (12,)
 #: The first 40 profiles of the Argo float (the whole float's 222 did not finish in ten minutes here).
 ARGO_PROFILES = 40
 #: Oceans whose generator parameters differ from the default: name -> the ``[ocean]`` tables a fleet or
@@ -88,7 +93,7 @@ class DataSet:
     """One row of the suite: how to make its input and how it is scored."""
 
     name: str
-    family: str  # "trial", "variant", "real" or "held_out"
+    family: str  # "trial", "variant", "real", "held_out" (the last round's) or "held_out_new"
     what: str  # one line for the table
     scoring: str  # "truth" (grid against the ocean's truth) or "cv" (leave-one-profile-out only)
     seed: int | None = None
@@ -183,6 +188,28 @@ def datasets(quick: bool, trial_run: Path | None = None) -> list[DataSet]:
                     f"heldout_week_s{seed}",
                     "held_out",
                     f"held out: the week, synthetic, seed {seed}",
+                    "truth",
+                    seed=seed,
+                )
+            )
+        for seed in NEW_HELD_OUT_18H_SEEDS:
+            out.append(
+                DataSet(
+                    f"new_heldout_18h_s{seed}",
+                    "held_out_new",
+                    f"new held out: 18 h, synthetic, seed {seed}",
+                    "truth",
+                    seed=seed,
+                    days=1.55,
+                    window_s=(69_120.0, 133_920.0),
+                )
+            )
+        for seed in NEW_HELD_OUT_WEEK_SEEDS:
+            out.append(
+                DataSet(
+                    f"new_heldout_week_s{seed}",
+                    "held_out_new",
+                    f"new held out: the week, synthetic, seed {seed}",
                     "truth",
                     seed=seed,
                 )
@@ -391,10 +418,12 @@ def markdown_table(rows: list[dict[str, Any]]) -> str:
         "S nearest | S cov 95 | shipped T / S |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n"
     )
     lines = []
-    held = [r for r in rows if r.get("family") == "held_out"]
-    if held and len(held) < len(rows):  # the held-out sets in a table of their own, after the others
-        main = [r for r in rows if r.get("family") != "held_out"]
-        return markdown_table(main) + "\nHeld out (run once, at the end):\n\n" + markdown_table(held)
+    # each round's held-out sets in a table of their own, after the others (the newest last)
+    for family, title in (("held_out_new", "New held out (run once, at the end)"), ("held_out", "Held out")):
+        held = [r for r in rows if r.get("family") == family]
+        if held and len(held) < len(rows):
+            main = [r for r in rows if r.get("family") != family]
+            return markdown_table(main) + f"\n{title}:\n\n" + markdown_table(held)
     for r in rows:
         t, s = r["temperature_c"], r["salinity_psu"]
 
