@@ -10,7 +10,13 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from tools.fields.errormodel import effective_casts, fit_error_model, nearest_scaled
+from tools.fields.errormodel import (
+    covariate_shift_weights,
+    effective_casts,
+    fit_error_model,
+    nearest_scaled,
+    weighted_quantile,
+)
 from tools.fields.estimator import METHODS, calibration_factor, cv_blocks, fit_variable, grid_like_score
 from tools.fields.profiles import bin_profiles
 from tools.fields.steps import continuity, isolated_cells
@@ -172,7 +178,8 @@ def test_effective_casts_counts_correlated_casts_as_one() -> None:
         return out
 
     n_eff = effective_casts(cx, zero, zero, corr)
-    # three casts 10 m apart are as one: the mean of the four has the variance of (3 sigma^2 x 3 + sigma^2) / 16
+    # three casts 10 m apart are as one: the mean of the four has the variance
+    # (3 sigma^2 x 3 + sigma^2) / 16
     assert abs(n_eff - 16.0 / 10.0) < 0.03
 
 
@@ -191,3 +198,49 @@ def test_fitted_ranges_never_exceed_the_longest_lag_of_the_empirical_variogram()
     assert m.range_h_m <= max(float(np.max(emp.h_m)), 1000.0) + 1e-6
     assert m.range_t_s <= max(float(np.max(emp.dt_s)), 1200.0) + 1e-6
     assert m.range_z_m <= max(float(np.max(emp.dz_m)), 10.0) + 1e-6
+
+
+def test_covariate_shift_weights_give_the_held_out_data_the_grid_nodes_distances() -> None:
+    """Held-out data spread evenly over scaled distances 0-10, the grid's nodes all within 2: weighted,
+    the held-out data's share within 2 is the nodes' (1, but for the bin that straddles 2), beyond that
+    bin they weigh nothing, the mean weight is 1."""
+    rng = np.random.default_rng(5)
+    d_cv = rng.uniform(0.0, 10.0, 5000)
+    d_grid = rng.uniform(0.0, 2.0, 800)
+    w = covariate_shift_weights(d_cv, d_grid)
+    assert abs(float(np.mean(w)) - 1.0) < 1e-9
+    assert float(np.sum(w[d_cv <= 2.0]) / np.sum(w)) > 0.95
+    assert np.all(w[d_cv > 3.5] == 0.0)
+    # grid nodes beyond every held-out distance fall in the last bin, not lost
+    w_far = covariate_shift_weights(d_cv, np.full(10, 50.0))
+    assert np.all(w_far[d_cv >= np.quantile(d_cv, 0.9) + 1e-9] > 0.0) and w_far[d_cv < 9.0].sum() == 0.0
+
+
+def test_weighted_quantile_is_the_empirical_one_and_ignores_zero_weights() -> None:
+    v = np.arange(1.0, 101.0)
+    assert weighted_quantile(v, np.ones(100), 0.95) == 95.0
+    w = np.where(v <= 50.0, 1.0, 0.0)
+    assert weighted_quantile(v, w, 0.95) == 48.0
+
+
+def test_error_model_weighted_to_the_grid_covers_the_grid_like_held_out_data() -> None:
+    """Held-out errors with heavier tails far from the casts than near them, the grid's nodes all near:
+    the weighted model's interval holds 95 % of the near errors; the unweighted one, calibrated on every
+    distance alike, is too wide for them."""
+    rng = np.random.default_rng(11)
+    n = 8000
+    d_m = rng.uniform(0.0, 4000.0, n)
+    near = d_m < 1000.0
+    u = np.where(near, rng.normal(0.0, 0.7, n), rng.laplace(0.0, 0.7, n))
+    x, y, t, z = d_m, np.zeros(n), np.zeros(n), rng.uniform(0.0, 500.0, n)
+    rest = [(np.arange(n), np.array([0.0]), np.array([0.0]), np.array([0.0]))]
+    w = covariate_shift_weights(d_m, rng.uniform(0.0, 1000.0, 500))
+
+    def near_coverage(weight: np.ndarray | None) -> float:
+        em = fit_error_model(u, z, x, y, t, rest, g_inf=1.0, weight=weight)
+        d = nearest_scaled(x, y, t, *rest[0][1:], em.lh_m, em.lt_s)
+        v = em.at(z, d, em.beyond_tested(x, y, t, *rest[0][1:]))
+        return float(np.mean(np.abs(u[near]) <= 1.959964 * np.sqrt(v[near])))
+
+    assert abs(near_coverage(w) - 0.95) < 0.015
+    assert near_coverage(None) > 0.97

@@ -42,6 +42,8 @@ DEPTH_BANDS = 5
 N_SCALES = 12
 #: Held-out data used for the scales' search (every this many; the tail calibration uses all).
 FIT_STRIDE = 3
+#: Bins (equal held-out counts) of the covariate-shift weights' distance.
+SHIFT_BINS = 10
 
 
 @dataclass(frozen=True)
@@ -133,14 +135,18 @@ def fit_error_model(
     t: np.ndarray,
     rest: list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]],
     g_inf: float,
+    weight: np.ndarray | None = None,
 ) -> ErrorModel:
     """Fit g_0, L_h, L_t and c(z) to held-out standardised errors ``u`` at (``x``, ``y``, ``z``, ``t``).
 
     ``rest``: per held-out block, (indices into the arrays of that block's data, and the x, y, t of the
     casts it was predicted from). The scales are searched on a geometric grid up to the largest horizontal
     distance and time gap between a held-out datum and its nearest training cast (the distances the
-    cross-validation tested), g_0 by least squares for each pair, clipped to [0, g_inf]."""
-    ok = np.isfinite(u)
+    cross-validation tested), g_0 by least squares for each pair, clipped to [0, g_inf]. ``weight``: each
+    held-out datum's importance weight (:func:`covariate_shift_weights`; None: all equal), used by the
+    least squares and the tail quantiles alike."""
+    w_all = np.ones(u.size) if weight is None else np.asarray(weight, dtype=float)
+    ok = np.isfinite(u) & (w_all > 0.0)
     if ok.sum() < 20:
         return ErrorModel(g_inf, g_inf, 1.0, 1.0, np.zeros(0), np.zeros(0))
     # the tested distances: each held-out datum's distance and time gap to its nearest training cast
@@ -158,6 +164,7 @@ def fit_error_model(
     sel = np.concatenate([i for i, *_ in sub]) if sub else np.zeros(0, dtype=int)
     u2 = u[sel] ** 2
     good = np.isfinite(u2)
+    wf = w_all[sel][good]
     best: tuple[float, float, float, float] = (math.inf, g_inf, lhs[-1], lts[-1])
     for lh in lhs:
         for lt in lts:
@@ -166,8 +173,8 @@ def fit_error_model(
             )
             e = np.exp(-d)[good]
             target = u2[good] - g_inf * (1.0 - e)
-            g0 = float(np.clip(np.sum(e * target) / max(float(np.sum(e * e)), 1e-30), 0.0, g_inf))
-            sse = float(np.sum((target - g0 * e) ** 2))
+            g0 = float(np.clip(np.sum(wf * e * target) / max(float(np.sum(wf * e * e)), 1e-30), 0.0, g_inf))
+            sse = float(np.sum(wf * (target - g0 * e) ** 2))
             if sse < best[0]:
                 best = (sse, g0, float(lh), float(lt))
     _sse, g0, lh, lt = best
@@ -183,5 +190,38 @@ def fit_error_model(
         if band.size == 0:
             continue
         zs.append(float(np.median(z[band])))
-        fs.append(float((np.quantile(np.abs(u[band]) / np.sqrt(g[band]), 0.95) / Z95) ** 2))
+        q = weighted_quantile(np.abs(u[band]) / np.sqrt(g[band]), w_all[band], 0.95)
+        fs.append(float((q / Z95) ** 2))
     return ErrorModel(g0, g_inf, lh, lt, np.array(zs), np.array(fs), dh_max, dt_max)
+
+
+def weighted_quantile(v: np.ndarray, w: np.ndarray, q: float) -> float:
+    """The ``q`` quantile of ``v`` under weights ``w`` (the smallest value whose cumulative weight reaches
+    ``q`` of the total; equal weights: the empirical quantile, not interpolated)."""
+    order = np.argsort(v, kind="stable")
+    cw = np.cumsum(w[order])
+    if cw.size == 0 or cw[-1] <= 0.0:
+        return math.nan
+    return float(v[order][min(int(np.searchsorted(cw, q * cw[-1])), v.size - 1)])
+
+
+def covariate_shift_weights(d_cv: np.ndarray, d_target: np.ndarray, n_bins: int = SHIFT_BINS) -> np.ndarray:
+    """Importance weights that make the held-out data's distribution of ``d_cv`` (each datum's scaled
+    distance to its nearest training cast) that of ``d_target`` (the grid nodes' distance to the nearest
+    cast): p_target / p_cv per bin of equal held-out counts. The blocked CV holds out whole tiles and time
+    windows, so its data are farther (or nearer) from the casts than the snapshot's nodes; the error model
+    is to be calibrated on the nodes it will cover. Target points outside the held-out range fall in the
+    end bins (the error model's floor beyond the tested distances covers them); bins no node falls in
+    weigh 0; weights have mean 1 over the held-out data."""
+    ok = np.isfinite(d_cv)
+    w = np.zeros(d_cv.size)
+    if not ok.any() or d_target.size == 0:
+        return np.where(ok, 1.0, 0.0)
+    edges = np.unique(np.quantile(d_cv[ok], np.linspace(0.0, 1.0, n_bins + 1))[1:-1])
+    k_cv = np.searchsorted(edges, d_cv[ok], side="right")
+    k_t = np.searchsorted(edges, d_target[np.isfinite(d_target)], side="right")
+    n_cv = np.bincount(k_cv, minlength=edges.size + 1).astype(float)
+    p_t = np.bincount(k_t, minlength=edges.size + 1) / max(k_t.size, 1)
+    ratio = np.where(n_cv > 0, p_t / np.maximum(n_cv / k_cv.size, 1e-30), 0.0)
+    w[ok] = ratio[k_cv]
+    return w

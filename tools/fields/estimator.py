@@ -43,7 +43,13 @@ from scipy.spatial import cKDTree
 
 from tools.fields.baselines import ProfileMatrix, idw_and_nearest
 from tools.fields.derived import DERIVED_FROM
-from tools.fields.errormodel import ErrorModel, effective_casts, fit_error_model, nearest_scaled
+from tools.fields.errormodel import (
+    ErrorModel,
+    covariate_shift_weights,
+    effective_casts,
+    fit_error_model,
+    nearest_scaled,
+)
 from tools.fields.kriging import Runner, _one_blas_thread, krige
 from tools.fields.profiles import VARIABLES, BinnedProfiles, mean_profile
 from tools.fields.steps import along_track_steps_at_depth, continuity
@@ -99,6 +105,10 @@ REFIT = True
 SEARCH_STRIDE_CV = 12
 #: Depth bands of the variance calibration (equal counts of held-out data within the grid's depths).
 CAL_BANDS = 5
+
+
+#: The x, y, t (m, m, s) of points: the grid's columns an error model is calibrated for.
+Columns = tuple[np.ndarray, np.ndarray, np.ndarray]
 
 
 @dataclass(frozen=True)
@@ -651,19 +661,25 @@ def _tide_label(tides: tuple[str, ...]) -> str:
     return "+".join(tides) if tides else "none"
 
 
-def fit_variable(b: BinnedProfiles, name: str, z_range: tuple[float, float]) -> VariableFit:
+def fit_variable(
+    b: BinnedProfiles, name: str, z_range: tuple[float, float], target: Columns | None = None
+) -> VariableFit:
     """:func:`_fit_variable` with BLAS on one thread (its many small products otherwise wait on the BLAS
     pool's wake-ups: 0.1 s each on a loaded machine against 1 ms)."""
     with _one_blas_thread():
-        return _fit_variable(b, name, z_range)
+        return _fit_variable(b, name, z_range, target)
 
 
-def _fit_variable(b: BinnedProfiles, name: str, z_range: tuple[float, float]) -> VariableFit:
+def _fit_variable(
+    b: BinnedProfiles, name: str, z_range: tuple[float, float], target: Columns | None = None
+) -> VariableFit:
     """Fit ``name``'s model, run the blocked CV for every method and choose the field's method.
 
     The tide: the constituents the record resolves (:func:`resolvable_tides`) are added one at a time
     (forward selection) while the kriging's combined blocked-CV score improves; none is kept otherwise.
-    ``z_range``: the grid's depths (the score's support)."""
+    ``z_range``: the grid's depths (the score's support). ``target``: the x, y, t of the grid's columns
+    the error models are calibrated for (covariate-shift weights, :func:`_error_models`; None: the
+    held-out data unweighted)."""
     blocks = cv_blocks(b)
     available = resolvable_tides(float(np.ptp(b.t_s)))
     tried: dict[str, float] = {}
@@ -735,7 +751,7 @@ def _fit_variable(b: BinnedProfiles, name: str, z_range: tuple[float, float]) ->
         zb, v = mse[m]
         sd = np.sqrt(np.interp(pool_b["z"], zb, v)) if zb.size else np.full(e.size, math.nan)
         scores["combined"][m]["coverage_95"] = float(np.mean(np.abs(e) <= Z95 * sd)) if e.size else math.nan
-    models, n_eff = _error_models(b, name, trend, model, blocks, pool, pool_b)
+    models, n_eff = _error_models(b, name, trend, model, blocks, pool, pool_b, target)
     for m in METHODS:
         scores["combined"][m]["coverage_95_error_model"] = models[m].coverage
     return VariableFit(
@@ -778,11 +794,16 @@ def _pool_layout(
 
 def _error_models(
     b: BinnedProfiles, name: str, trend: Trend, model: MetricModel, blocks: dict[str, list[np.ndarray]],
-    pool: dict[str, np.ndarray], pool_b: dict[str, np.ndarray],
+    pool: dict[str, np.ndarray], pool_b: dict[str, np.ndarray], target: Columns | None = None,
 ) -> tuple[dict[str, _Fitted], float]:  # fmt: skip
     """Each method's :class:`ErrorModel` from its pooled blocked-CV residuals, and n_eff. The far limit:
     the data's standardised variance S plus S / n_eff (kriging, IDW: the mean profile's uncertainty), or
-    plus S (the nearest profile: one cast)."""
+    plus S (the nearest profile: one cast).
+
+    With ``target`` (the grid's columns) the held-out data are weighted so that their distribution of
+    the distance to the nearest training cast (scaled by the covariance model's ranges) is the grid
+    columns' distance to the nearest cast (:func:`covariate_shift_weights`): the blocked CV's tiles and
+    windows are farther from their training casts than most of a mid-record snapshot's nodes."""
     idx, rest = _pool_layout(b, blocks)
     r = trend.standardise(b.depth_m, b.values[name], b.t_s, b.x_m, b.y_m)
     s_var = float(np.mean(r**2))
@@ -799,21 +820,31 @@ def _error_models(
     n_eff = effective_casts(*_casts_of(b, casts), corr)
     x, y, z, t = b.x_m[idx], b.y_m[idx], b.depth_m[idx], b.t_s[idx]
     spread = np.interp(z, trend.z_m, trend.spread)
+    weight = None
+    if target is not None:
+        lh, lt = model.range_h_m, model.range_t_s
+        d_cv = np.full(idx.size, np.inf)
+        for i, cx, cy, ct in rest:
+            d_cv[i] = nearest_scaled(x[i], y[i], t[i], cx, cy, ct, lh, lt)
+        d_grid = nearest_scaled(*target, *_casts_of(b, casts), lh, lt)
+        weight = covariate_shift_weights(d_cv, d_grid)
     out: dict[str, _Fitted] = {}
     for m, p in (("kriging", pool), ("idw", pool_b), ("nearest_profile", pool_b)):
         if p["truth"].size != idx.size:  # the pools are in the layout's order (same blocks, same skips)
             raise AssertionError(f"held-out pool of {m} does not match the blocks' layout")
         u = (p[m] - p["truth"]) / spread
         g_inf = s_var * (2.0 if m == "nearest_profile" else 1.0 + 1.0 / n_eff)
-        em = fit_error_model(u, z, x, y, t, rest, g_inf)
+        em = fit_error_model(u, z, x, y, t, rest, g_inf, weight)
         d = np.full(u.size, np.inf)
         far = np.zeros(u.size, dtype=bool)
         for i, cx, cy, ct in rest:
             d[i] = nearest_scaled(x[i], y[i], t[i], cx, cy, ct, em.lh_m, em.lt_s)
             far[i] = em.beyond_tested(x[i], y[i], t[i], cx, cy, ct)
-        ok = np.isfinite(u)
+        w = np.ones(u.size) if weight is None else weight
+        ok = np.isfinite(u) & (w > 0.0)
         v = em.at(z[ok], d[ok], far[ok])
-        cov = float(np.mean(np.abs(u[ok]) <= Z95 * np.sqrt(v))) if ok.any() else math.nan
+        inside = np.abs(u[ok]) <= Z95 * np.sqrt(v)
+        cov = float(np.sum(w[ok] * inside) / np.sum(w[ok])) if ok.any() else math.nan
         out[m] = _Fitted(em, cov)
     return out, n_eff
 
