@@ -64,6 +64,11 @@ _NODE_HB_SAFETY = CODECS["NODE_HB_SAFETY"].frame_id
 class LockstepError(Exception):
     """The lockstep broke (a node did not answer a SYNC): the run fails with this message."""
 
+    def __reduce__(self) -> tuple[type[LockstepError], tuple[object, ...]]:
+        # Compiled, the class has no instance __dict__; tblib's exception pickling (Dask's, when a campaign's
+        # worker sends the failure back) reads it unless the class says how it reduces.
+        return (type(self), self.args)
+
 
 @dataclass
 class RunConfig:

@@ -26,7 +26,7 @@ import pytest
 from firmware_py.core.mission import load_mission
 from hil.harness import Harness, RunConfig
 from hil.slcan_device import SlcanDevice, open_pty
-from hil.standin_node import InProcessStandin, StandinBuoyancyNode
+from hil.standin_node import STATUS_S, InProcessStandin, StandinBuoyancyNode
 from protocol.can import CODECS
 from protocol.can import frames as F  # noqa: N812
 from protocol.can.codec import DROP_WEIGHT_ARM_KEY
@@ -286,9 +286,14 @@ def test_argo_shallow_flies_over_slcan_with_the_standin_engine_as_its_own_proces
     assert h.plant_node.feedback_applied > 3000  # the stand-in's status frames reached the plant
     assert all(d.errors == 0 for d in devices)
     assert node.returncode == 0 and "[node buoyancy] stopped:" in node_err, node_err[-1500:]
-    # the hull ends where the stand-in's engine ended (the last status it sent, 0.1 mL on the wire)
+    # the hull ends where the stand-in's engine ended: the plant holds the last status it applied, at least
+    # one status period (0.1 s) old, and the engine may still be pumping as the mission ends (at the surface
+    # the law lightens): up to its pump rate x 0.1 s apart, plus the wire's 0.1 mL. (A fixed 2e-4 kg, below
+    # one period of pumping at this rate scale, failed 1 run in 11 when the last status came a step late.)
     final = float(re.search(r"m_b (-?[0-9.]+) kg", node_err).group(1))  # type: ignore[union-attr]
-    assert h.plant.buoyancy.m_b_kg == pytest.approx(final, abs=2e-4)
+    vp = load_params("consistent")
+    pump_kgps = SCALE * vp.buoyancy_engine.pump_rate_surface * vp.hull.rho_oil_conversion
+    assert h.plant.buoyancy.m_b_kg == pytest.approx(final, abs=pump_kgps * STATUS_S + 1e-4)
     # across processes a status arrives some steps late, by a lag that varies with the load (30 s windows
     # still read up to 2x the pump on a loaded machine): over the whole lightening, from the heaviest
     # ballast to the lightest after it, the hull got lighter no faster than the stand-in's pump (the
@@ -299,5 +304,4 @@ def test_argo_shallow_flies_over_slcan_with_the_standin_engine_as_its_own_proces
     i1 = i0 + int(np.argmin(mb[i0:]))
     assert t[i1] - t[i0] > 60.0, (t[i0], t[i1])  # a real lightening phase, not two samples
     mean_rate = (mb[i1] - mb[i0]) / (t[i1] - t[i0])
-    vp = load_params("consistent")
     assert mean_rate >= -SCALE * vp.buoyancy_engine.pump_rate_surface * vp.hull.rho_oil_conversion - 1.5e-4

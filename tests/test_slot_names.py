@@ -132,6 +132,10 @@ def test_lockstep_error_is_an_exception_that_pickles() -> None:
     assert isinstance(err, Exception)
     back = pickle.loads(pickle.dumps(err))
     assert type(back) is LockstepError and str(back) == str(err)
+    # as Dask's workers send it back: tblib's reducer (it read the missing __dict__ of the compiled class)
+    pickling_support = pytest.importorskip("tblib.pickling_support")
+    fn, args, *_ = pickling_support.pickle_exception(err)
+    assert str(fn(*args)) == str(err)
     with pytest.raises(LockstepError, match="step 3"):
         raise err
 
