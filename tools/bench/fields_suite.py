@@ -105,6 +105,32 @@ class DataSet:
     lockstep: bool = False
 
 
+#: The 18 h record: DUV2 starts 0.8 day after DUV1 in the synthetic plan, so its first 18 h with both
+#: vehicles working are the samples from 0.8 d to 1.55 d of a 1.55-day plan.
+DAYS_18H = 1.55
+WINDOW_18H_S = (69_120.0, 133_920.0)
+
+
+def _synthetic_18h(prefix: str, family: str, label: str, seed: int) -> DataSet:
+    """The 18 h of the synthetic plan on ocean ``seed`` (``label``: the table's words before "18 h")."""
+    return DataSet(
+        f"{prefix}18h_s{seed}",
+        family,
+        f"{label}18 h, synthetic, seed {seed}",
+        "truth",
+        seed=seed,
+        days=DAYS_18H,
+        window_s=WINDOW_18H_S,
+    )
+
+
+def _synthetic_week(prefix: str, family: str, label: str, seed: int) -> DataSet:
+    """The week of the synthetic plan on ocean ``seed`` (``label``: the table's words before "the week")."""
+    return DataSet(
+        f"{prefix}week_s{seed}", family, f"{label}the week, synthetic, seed {seed}", "truth", seed=seed
+    )
+
+
 def datasets(quick: bool, trial_run: Path | None = None) -> list[DataSet]:
     """The suite's data sets (quick: one per family)."""
     out: list[DataSet] = []
@@ -119,25 +145,8 @@ def datasets(quick: bool, trial_run: Path | None = None) -> list[DataSet]:
                 files=(str(trial_run),) if trial_run else (),
             )
         )
-        # DUV2 starts 0.8 day after DUV1 in the synthetic plan: its first 18 h with both vehicles working
-        for seed in SEEDS:
-            out.append(
-                DataSet(
-                    f"synthetic_18h_s{seed}",
-                    "trial",
-                    f"18 h, synthetic, seed {seed}",
-                    "truth",
-                    seed=seed,
-                    days=1.55,
-                    window_s=(69_120.0, 133_920.0),
-                )
-            )
-    for seed in SEEDS[:1] if quick else SEEDS:
-        out.append(
-            DataSet(
-                f"synthetic_week_s{seed}", "trial", f"the week, synthetic, seed {seed}", "truth", seed=seed
-            )
-        )
+        out.extend(_synthetic_18h("synthetic_", "trial", "", seed) for seed in SEEDS)
+    out.extend(_synthetic_week("synthetic_", "trial", "", seed) for seed in (SEEDS[:1] if quick else SEEDS))
     for name, tables in list(VARIANTS.items())[:1] if quick else VARIANTS.items():
         out.append(
             DataSet(
@@ -170,50 +179,18 @@ def datasets(quick: bool, trial_run: Path | None = None) -> list[DataSet]:
             )
         )
     if not quick:
-        for seed in HELD_OUT_18H_SEEDS:
-            out.append(
-                DataSet(
-                    f"heldout_18h_s{seed}",
-                    "held_out",
-                    f"held out: 18 h, synthetic, seed {seed}",
-                    "truth",
-                    seed=seed,
-                    days=1.55,
-                    window_s=(69_120.0, 133_920.0),
-                )
-            )
-        for seed in HELD_OUT_WEEK_SEEDS:
-            out.append(
-                DataSet(
-                    f"heldout_week_s{seed}",
-                    "held_out",
-                    f"held out: the week, synthetic, seed {seed}",
-                    "truth",
-                    seed=seed,
-                )
-            )
-        for seed in NEW_HELD_OUT_18H_SEEDS:
-            out.append(
-                DataSet(
-                    f"new_heldout_18h_s{seed}",
-                    "held_out_new",
-                    f"new held out: 18 h, synthetic, seed {seed}",
-                    "truth",
-                    seed=seed,
-                    days=1.55,
-                    window_s=(69_120.0, 133_920.0),
-                )
-            )
-        for seed in NEW_HELD_OUT_WEEK_SEEDS:
-            out.append(
-                DataSet(
-                    f"new_heldout_week_s{seed}",
-                    "held_out_new",
-                    f"new held out: the week, synthetic, seed {seed}",
-                    "truth",
-                    seed=seed,
-                )
-            )
+        out.extend(_synthetic_18h("heldout_", "held_out", "held out: ", seed) for seed in HELD_OUT_18H_SEEDS)
+        out.extend(
+            _synthetic_week("heldout_", "held_out", "held out: ", seed) for seed in HELD_OUT_WEEK_SEEDS
+        )
+        out.extend(
+            _synthetic_18h("new_heldout_", "held_out_new", "new held out: ", seed)
+            for seed in NEW_HELD_OUT_18H_SEEDS
+        )
+        out.extend(
+            _synthetic_week("new_heldout_", "held_out_new", "new held out: ", seed)
+            for seed in NEW_HELD_OUT_WEEK_SEEDS
+        )
     return out
 
 
