@@ -98,12 +98,19 @@ def test_suite_runs_and_writes_its_table(tmp_path: Path, capsys: pytest.CaptureF
     # and this round's (added before the calibration changes, run only at the end)
     new = {d.name: d.seed for d in full if d.family == "held_out_new"}
     assert new == {"new_heldout_18h_s12": 12, "new_heldout_week_s13": 13, "new_heldout_week_s17": 17}
+    # and the third round's (added before the snapshot error model, run only at the end)
+    third = {d.name: d.seed for d in full if d.family == "held_out_3c"}
+    assert third == {"heldout3c_18h_s16": 16, "heldout3c_week_s19": 19, "heldout3c_week_s23": 23}
+    # no ocean seed serves two rounds (a seen seed is not held out)
+    seeds = [d.seed for d in full if d.family.startswith("held_out")]
+    assert len(seeds) == len(set(seeds)) and not set(seeds) & {0, 3, 21}
     # each round's held-out rows in a table of their own, the newest last
-    fams = ("trial", "held_out_new", "held_out")
+    fams = ("trial", "held_out_3c", "held_out_new", "held_out")
     mixed = [{**rows[0], "family": f, "what": f"row {f}"} for f in fams]
     tables = markdown_table(mixed)
     assert tables.index("row trial") < tables.index("Held out:") < tables.index("row held_out |")
     assert tables.index("row held_out |") < tables.index("New held out") < tables.index("row held_out_new")
+    assert tables.index("row held_out_new") < tables.index("round 3c") < tables.index("row held_out_3c")
     assert "fields_suite" in available()
     # bad input: one line, exit 2
     assert main(["--only", "nope"]) == 2

@@ -52,15 +52,24 @@ DATA = REPO / "tests" / "data" / "fields"
 TRIAL_FLEET = REPO / "missions" / "network_trial_short.toml"
 #: The ocean seeds of the 18 h and the week (0 the tuned one; 3 and 21 held out in issue 16's rounds).
 SEEDS = (0, 3, 21)
-#: Held out in issue 32's last round (added before the estimator's calibration and continuity changes, run
-#: only once at the end and reported apart): the week on ocean seeds 5 and 11, the 18 h on seed 8.
-HELD_OUT_WEEK_SEEDS = (5, 11)
-HELD_OUT_18H_SEEDS = (8,)
-#: Held out in issue 32's calibration round (added before its estimator changes, run once at the end, in a
-#: table of their own; the sets above have all been looked at by then): the week on ocean seeds 13 and 17,
-#: the 18 h on seed 12.
-NEW_HELD_OUT_WEEK_SEEDS = (13, 17)
-NEW_HELD_OUT_18H_SEEDS = (12,)
+#: Each round of issue 32's held-out sets, oldest first: (family, the table's title, name prefix, label,
+#: 18 h ocean seeds, week ocean seeds). Each round's sets were added to the suite before that round changed
+#: the estimator and run only once, at its end, in a table of their own; by the next round they are seen.
+#: - "held_out": issue 32's first round (before the calibration and continuity changes);
+#: - "held_out_new": its calibration round (covariate-shift weights);
+#: - "held_out_3c": its third round (the snapshot's error model).
+HELD_OUT_ROUNDS: tuple[tuple[str, str, str, str, tuple[int, ...], tuple[int, ...]], ...] = (
+    ("held_out", "Held out", "heldout_", "held out: ", (8,), (5, 11)),
+    ("held_out_new", "New held out", "new_heldout_", "new held out: ", (12,), (13, 17)),
+    (
+        "held_out_3c",
+        "Held out, round 3c (run once, at the end)",
+        "heldout3c_",
+        "held out 3c: ",
+        (16,),
+        (19, 23),
+    ),
+)
 #: The first 40 profiles of the Argo float (the whole float's 222 did not finish in ten minutes here).
 ARGO_PROFILES = 40
 #: Oceans whose generator parameters differ from the default: name -> the ``[ocean]`` tables a fleet or
@@ -93,7 +102,7 @@ class DataSet:
     """One row of the suite: how to make its input and how it is scored."""
 
     name: str
-    family: str  # "trial", "variant", "real", "held_out" (the last round's) or "held_out_new"
+    family: str  # "trial", "variant", "real" or a held-out round's (:data:`HELD_OUT_ROUNDS`)
     what: str  # one line for the table
     scoring: str  # "truth" (grid against the ocean's truth) or "cv" (leave-one-profile-out only)
     seed: int | None = None
@@ -179,18 +188,9 @@ def datasets(quick: bool, trial_run: Path | None = None) -> list[DataSet]:
             )
         )
     if not quick:
-        out.extend(_synthetic_18h("heldout_", "held_out", "held out: ", seed) for seed in HELD_OUT_18H_SEEDS)
-        out.extend(
-            _synthetic_week("heldout_", "held_out", "held out: ", seed) for seed in HELD_OUT_WEEK_SEEDS
-        )
-        out.extend(
-            _synthetic_18h("new_heldout_", "held_out_new", "new held out: ", seed)
-            for seed in NEW_HELD_OUT_18H_SEEDS
-        )
-        out.extend(
-            _synthetic_week("new_heldout_", "held_out_new", "new held out: ", seed)
-            for seed in NEW_HELD_OUT_WEEK_SEEDS
-        )
+        for family, _title, prefix, label, seeds_18h, seeds_week in HELD_OUT_ROUNDS:
+            out.extend(_synthetic_18h(prefix, family, label, seed) for seed in seeds_18h)
+            out.extend(_synthetic_week(prefix, family, label, seed) for seed in seeds_week)
     return out
 
 
@@ -396,7 +396,7 @@ def markdown_table(rows: list[dict[str, Any]]) -> str:
     )
     lines = []
     # each round's held-out sets in a table of their own, after the others (the newest last)
-    for family, title in (("held_out_new", "New held out (run once, at the end)"), ("held_out", "Held out")):
+    for family, title, *_ in reversed(HELD_OUT_ROUNDS):
         held = [r for r in rows if r.get("family") == family]
         if held and len(held) < len(rows):
             main = [r for r in rows if r.get("family") != family]
