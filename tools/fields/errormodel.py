@@ -29,7 +29,7 @@ casts and depth, with a physically bounded form:
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -60,6 +60,11 @@ class ErrorModel:
     #: the distances the cross-validation tested.
     tested_h_m: float = math.inf
     tested_t_s: float = math.inf
+    #: The same per depth band of :attr:`z_m` (empty: the whole model's): a band's tail factor was
+    #: calibrated at its own held-out data's distances, which on a short record are much nearer the casts
+    #: near the surface than at the bottom, where few casts reach.
+    band_tested_h_m: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    band_tested_t_s: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     def shape(self, d: np.ndarray) -> np.ndarray:
         """G(D)."""
@@ -78,15 +83,30 @@ class ErrorModel:
         return out
 
     def beyond_tested(self, x: np.ndarray, y: np.ndarray, t: np.ndarray, cx: np.ndarray, cy: np.ndarray,
-                      ct: np.ndarray) -> np.ndarray:  # fmt: skip
-        """Points whose nearest cast is farther than the tested distances (scaled by them: > 1)."""
-        out: np.ndarray = nearest_scaled(x, y, t, cx, cy, ct, self.tested_h_m, self.tested_t_s) > 1.0
+                      ct: np.ndarray, *, z: np.ndarray | None = None,
+                      reach: Reach | None = None) -> np.ndarray:  # fmt: skip
+        """Points whose nearest cast (covering their depth, with ``z`` and ``reach``) is farther than the
+        tested distances (scaled by them: > 1)."""
+        if z is None or self.band_tested_h_m.size == 0:
+            d = nearest_scaled(x, y, t, cx, cy, ct, self.tested_h_m, self.tested_t_s, z=z, reach=reach)
+            out: np.ndarray = d > 1.0
+            return out
+        # each point against its depth band's tested distances (bands split half-way between medians)
+        band = np.searchsorted(0.5 * (self.z_m[1:] + self.z_m[:-1]), z)
+        out = np.zeros(x.size, dtype=bool)
+        for k in np.unique(band):
+            s = np.flatnonzero(band == k)
+            lh, lt = float(self.band_tested_h_m[k]), float(self.band_tested_t_s[k])
+            d = nearest_scaled(x[s], y[s], t[s], cx, cy, ct, lh, lt, z=z[s], reach=reach)
+            out[s] = d > 1.0
         return out
 
     def as_dict(self) -> dict[str, Any]:
         return {
             "tested_h_m": self.tested_h_m,
             "tested_t_s": self.tested_t_s,
+            "band_tested_h_m": self.band_tested_h_m.tolist(),
+            "band_tested_t_s": self.band_tested_t_s.tolist(),
             "g0": self.g0,
             "g_inf": self.g_inf,
             "scale_h_m": self.lh_m,
@@ -97,11 +117,18 @@ class ErrorModel:
         }
 
 
+#: The depths each cast covers: (top, bottom) per cast, bin centres widened by half a bin.
+Reach = tuple[np.ndarray, np.ndarray]
+
+
 def nearest_scaled(
     x: np.ndarray, y: np.ndarray, t: np.ndarray, cx: np.ndarray, cy: np.ndarray, ct: np.ndarray,
-    lh_m: float, lt_s: float,
+    lh_m: float, lt_s: float, *, z: np.ndarray | None = None, reach: Reach | None = None,
 ) -> np.ndarray:  # fmt: skip
-    """min over casts (``cx``, ``cy``, ``ct``) of sqrt((dh / lh)^2 + (dt / lt)^2) for each point."""
+    """min over casts (``cx``, ``cy``, ``ct``) of sqrt((dh / lh)^2 + (dt / lt)^2) for each point; with
+    ``z`` and ``reach``, over the casts that cover the point's depth only (inf where none does): a cast
+    that stops at 600 m tells a node at 900 m nothing, and the baselines use only the casts covering the
+    depth."""
     out = np.full(x.size, np.inf)
     if cx.size == 0:
         return out
@@ -110,7 +137,11 @@ def nearest_scaled(
         s = slice(i, i + step)
         dh2 = ((x[s, None] - cx[None]) ** 2 + (y[s, None] - cy[None]) ** 2) / lh_m**2
         dt2 = ((t[s, None] - ct[None]) / lt_s) ** 2
-        out[s] = np.sqrt(np.min(dh2 + dt2, axis=1))
+        d2 = dh2 + dt2
+        if z is not None and reach is not None:
+            covers = (reach[0][None] <= z[s, None]) & (z[s, None] <= reach[1][None])
+            d2 = np.where(covers, d2, np.inf)
+        out[s] = np.sqrt(np.min(d2, axis=1))
     return out
 
 
@@ -136,6 +167,7 @@ def fit_error_model(
     rest: list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]],
     g_inf: float,
     weight: np.ndarray | None = None,
+    reach: list[Reach | None] | None = None,
 ) -> ErrorModel:
     """Fit g_0, L_h, L_t and c(z) to held-out standardised errors ``u`` at (``x``, ``y``, ``z``, ``t``).
 
@@ -144,24 +176,34 @@ def fit_error_model(
     distance and time gap between a held-out datum and its nearest training cast (the distances the
     cross-validation tested), g_0 by least squares for each pair, clipped to [0, g_inf]. ``weight``: each
     held-out datum's importance weight (:func:`covariate_shift_weights`; None: all equal), used by the
-    least squares and the tail quantiles alike."""
+    least squares and the tail quantiles alike. ``reach``: per block, the depths its training casts cover
+    (:data:`Reach`; None: every cast covers every depth), so that distances are to casts covering the
+    datum's depth."""
     w_all = np.ones(u.size) if weight is None else np.asarray(weight, dtype=float)
     ok = np.isfinite(u) & (w_all > 0.0)
     if ok.sum() < 20:
         return ErrorModel(g_inf, g_inf, 1.0, 1.0, np.zeros(0), np.zeros(0))
+    reaches: list[Reach | None] = list(reach) if reach is not None else [None] * len(rest)
     # the tested distances: each held-out datum's distance and time gap to its nearest training cast
     dh_max, dt_max = 1.0, 1.0
-    for idx, cx, cy, ct in rest:
+    dh_each = np.full(u.size, np.nan)
+    dt_each = np.full(u.size, np.nan)
+    for (idx, cx, cy, ct), rc in zip(rest, reaches, strict=True):
         if cx.size == 0 or idx.size == 0:
             continue
-        dh = np.min(np.hypot(x[idx, None] - cx[None], y[idx, None] - cy[None]), axis=1)
-        dt = np.min(np.abs(t[idx, None] - ct[None]), axis=1)
-        dh_max = max(dh_max, float(np.max(dh)))
-        dt_max = max(dt_max, float(np.max(dt)))
+        dh2 = (x[idx, None] - cx[None]) ** 2 + (y[idx, None] - cy[None]) ** 2
+        dt2 = (t[idx, None] - ct[None]) ** 2
+        dh, dt = np.sqrt(np.min(dh2, axis=1)), np.sqrt(np.min(dt2, axis=1))
+        dh_each[idx] = np.where(np.isfinite(dh), dh, np.nan)
+        dt_each[idx] = np.where(np.isfinite(dt), dt, np.nan)
+        if np.isfinite(dh).any():
+            dh_max = max(dh_max, float(np.max(dh[np.isfinite(dh)])))
+        if np.isfinite(dt).any():
+            dt_max = max(dt_max, float(np.max(dt[np.isfinite(dt)])))
     lhs = np.geomspace(max(dh_max / 300.0, 1.0), dh_max, N_SCALES)
     lts = np.geomspace(max(dt_max / 300.0, 1.0), dt_max, N_SCALES)
-    sub = [(idx[::FIT_STRIDE], cx, cy, ct) for idx, cx, cy, ct in rest]
-    sel = np.concatenate([i for i, *_ in sub]) if sub else np.zeros(0, dtype=int)
+    sub = [(idx[::FIT_STRIDE], cx, cy, ct, rc) for (idx, cx, cy, ct), rc in zip(rest, reaches, strict=True)]
+    sel = np.concatenate([s[0] for s in sub]) if sub else np.zeros(0, dtype=int)
     u2 = u[sel] ** 2
     good = np.isfinite(u2)
     wf = w_all[sel][good]
@@ -169,7 +211,10 @@ def fit_error_model(
     for lh in lhs:
         for lt in lts:
             d = np.concatenate(
-                [nearest_scaled(x[i], y[i], t[i], cx, cy, ct, lh, lt) for i, cx, cy, ct in sub]
+                [
+                    nearest_scaled(x[i], y[i], t[i], cx, cy, ct, lh, lt, z=z[i], reach=rc)
+                    for i, cx, cy, ct, rc in sub
+                ]
             )
             e = np.exp(-d)[good]
             target = u2[good] - g_inf * (1.0 - e)
@@ -179,20 +224,25 @@ def fit_error_model(
                 best = (sse, g0, float(lh), float(lt))
     _sse, g0, lh, lt = best
     d_all = np.full(u.size, np.inf)
-    for idx, cx, cy, ct in rest:
-        d_all[idx] = nearest_scaled(x[idx], y[idx], t[idx], cx, cy, ct, lh, lt)
+    for (idx, cx, cy, ct), rc in zip(rest, reaches, strict=True):
+        d_all[idx] = nearest_scaled(x[idx], y[idx], t[idx], cx, cy, ct, lh, lt, z=z[idx], reach=rc)
     model = ErrorModel(g0, g_inf, lh, lt, np.zeros(0), np.zeros(0))
     g = model.shape(d_all)
     ok = ok & np.isfinite(g) & (g > 0.0)
     order = np.flatnonzero(ok)[np.argsort(z[ok], kind="stable")]
-    zs, fs = [], []
+    zs, fs, th, tt = [], [], [], []
     for band in np.array_split(order, DEPTH_BANDS):
         if band.size == 0:
             continue
         zs.append(float(np.median(z[band])))
         q = weighted_quantile(np.abs(u[band]) / np.sqrt(g[band]), w_all[band], 0.95)
         fs.append(float((q / Z95) ** 2))
-    return ErrorModel(g0, g_inf, lh, lt, np.array(zs), np.array(fs), dh_max, dt_max)
+        # the distances this band's held-out data tested (its tail factor says nothing beyond them)
+        th.append(float(np.nanmax(dh_each[band], initial=1.0)))
+        tt.append(float(np.nanmax(dt_each[band], initial=1.0)))
+    return ErrorModel(
+        g0, g_inf, lh, lt, np.array(zs), np.array(fs), dh_max, dt_max, np.array(th), np.array(tt)
+    )
 
 
 def weighted_quantile(v: np.ndarray, w: np.ndarray, q: float) -> float:

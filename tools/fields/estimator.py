@@ -45,13 +45,14 @@ from tools.fields.baselines import ProfileMatrix, idw_and_nearest
 from tools.fields.derived import DERIVED_FROM
 from tools.fields.errormodel import (
     ErrorModel,
+    Reach,
     covariate_shift_weights,
     effective_casts,
     fit_error_model,
     nearest_scaled,
 )
 from tools.fields.kriging import Runner, _one_blas_thread, krige
-from tools.fields.profiles import VARIABLES, BinnedProfiles, mean_profile
+from tools.fields.profiles import VARIABLES, BinnedProfiles, mean_profile, profile_moments
 from tools.fields.steps import along_track_steps_at_depth, continuity
 from tools.fields.variogram import MetricModel, empirical, fit_metric
 from userinput.errors import ConfigError
@@ -107,8 +108,9 @@ SEARCH_STRIDE_CV = 12
 CAL_BANDS = 5
 
 
-#: The x, y, t (m, m, s) of points: the grid's columns an error model is calibrated for.
-Columns = tuple[np.ndarray, np.ndarray, np.ndarray]
+#: The x, y, t (m, m, s) of the grid's columns, or x, y, t, z (m) of its nodes: the points an error model
+#: is calibrated for.
+Columns = tuple[np.ndarray, ...]
 
 
 @dataclass(frozen=True)
@@ -361,14 +363,7 @@ def fit_trend(
     """Mean profile and spread of ``name`` over every cast of ``b``, and the harmonic regression of the
     standardised residual at the constituents ``tides`` (none: no tide). A bin's spread is floored at a
     thousandth of the largest (a bin one cast covers has none of its own)."""
-    zc, mu = mean_profile(b, name)
-    k = np.round(b.depth_m / b.bin_m - 0.5).astype(int)
-    kc = np.round(zc / b.bin_m - 0.5).astype(int)
-    n = int(k.max()) + 1
-    dev = b.values[name] - np.interp(b.depth_m, zc, mu)
-    cnt = np.bincount(k, minlength=n)[kc]
-    ss = np.bincount(k, weights=dev**2, minlength=n)[kc]
-    sd = np.sqrt(ss / np.maximum(cnt - 1, 1))
+    zc, mu, sd = profile_moments(b, name)
     # a bin of one or two casts: its neighbours' spread (smoothing over 5 bins keeps the profile's shape)
     sd = np.convolve(np.pad(sd, 2, mode="edge"), np.ones(5) / 5.0, mode="valid")
     floor = 1e-3 * float(sd.max()) + 1e-12
@@ -677,9 +672,9 @@ def _fit_variable(
 
     The tide: the constituents the record resolves (:func:`resolvable_tides`) are added one at a time
     (forward selection) while the kriging's combined blocked-CV score improves; none is kept otherwise.
-    ``z_range``: the grid's depths (the score's support). ``target``: the x, y, t of the grid's columns
-    the error models are calibrated for (covariate-shift weights, :func:`_error_models`; None: the
-    held-out data unweighted)."""
+    ``z_range``: the grid's depths (the score's support). ``target``: the grid's columns or nodes
+    (:data:`Columns`) the error models are calibrated for (covariate-shift weights,
+    :func:`_error_models`; None: the held-out data unweighted)."""
     blocks = cv_blocks(b)
     available = resolvable_tides(float(np.ptp(b.t_s)))
     tried: dict[str, float] = {}
@@ -771,14 +766,26 @@ def _casts_of(b: BinnedProfiles, casts: np.ndarray) -> tuple[np.ndarray, np.ndar
     return b.cast_x_m[casts], b.cast_y_m[casts], b.cast_t_s[casts]
 
 
+def cast_reach(b: BinnedProfiles, casts: np.ndarray) -> Reach:
+    """The depths each of ``casts`` covers: its shallowest and deepest bin, widened by half a bin."""
+    n = int(b.cast.max()) + 1 if b.cast.size else 0
+    top = np.full(n, np.inf)
+    bottom = np.full(n, -np.inf)
+    np.minimum.at(top, b.cast, b.depth_m)
+    np.maximum.at(bottom, b.cast, b.depth_m)
+    return top[casts] - 0.5 * b.bin_m, bottom[casts] + 0.5 * b.bin_m
+
+
 def _pool_layout(
     b: BinnedProfiles, blocks: dict[str, list[np.ndarray]]
-) -> tuple[np.ndarray, list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]]:
+) -> tuple[np.ndarray, list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]], list[Reach | None]]:
     """The bins of the pooled held-out arrays (in :func:`held_out_predictions`' order) and, per block, the
-    positions of its bins in them and the x, y, t of the casts it was predicted from."""
+    positions of its bins in them and the x, y, t of the casts it was predicted from, and their depths
+    (:func:`cast_reach`)."""
     casts = np.unique(b.cast)
     bins: list[np.ndarray] = []
     rest: list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = []
+    reach: list[Reach | None] = []
     n = 0
     for bl in blocks.values():
         for held in bl:
@@ -787,9 +794,11 @@ def _pool_layout(
                 continue
             idx = np.flatnonzero(here)
             bins.append(idx)
-            rest.append((np.arange(n, n + idx.size), *_casts_of(b, casts[~np.isin(casts, held)])))
+            train = casts[~np.isin(casts, held)]
+            rest.append((np.arange(n, n + idx.size), *_casts_of(b, train)))
+            reach.append(cast_reach(b, train))
             n += idx.size
-    return (np.concatenate(bins) if bins else np.zeros(0, dtype=int)), rest
+    return (np.concatenate(bins) if bins else np.zeros(0, dtype=int)), rest, reach
 
 
 def _error_models(
@@ -800,11 +809,11 @@ def _error_models(
     the data's standardised variance S plus S / n_eff (kriging, IDW: the mean profile's uncertainty), or
     plus S (the nearest profile: one cast).
 
-    With ``target`` (the grid's columns) the held-out data are weighted so that their distribution of
-    the distance to the nearest training cast (scaled by the covariance model's ranges) is the grid
-    columns' distance to the nearest cast (:func:`covariate_shift_weights`): the blocked CV's tiles and
+    With ``target`` (the grid's nodes) the held-out data are weighted so that their distribution of
+    the distance to the nearest training cast covering their depth (scaled by the covariance model's
+    ranges) is the grid nodes' (:func:`covariate_shift_weights`): the blocked CV's tiles and
     windows are farther from their training casts than most of a mid-record snapshot's nodes."""
-    idx, rest = _pool_layout(b, blocks)
+    idx, rest, reach = _pool_layout(b, blocks)
     r = trend.standardise(b.depth_m, b.values[name], b.t_s, b.x_m, b.y_m)
     s_var = float(np.mean(r**2))
     casts = np.unique(b.cast)
@@ -824,9 +833,9 @@ def _error_models(
     if target is not None:
         lh, lt = model.range_h_m, model.range_t_s
         d_cv = np.full(idx.size, np.inf)
-        for i, cx, cy, ct in rest:
-            d_cv[i] = nearest_scaled(x[i], y[i], t[i], cx, cy, ct, lh, lt)
-        d_grid = nearest_scaled(*target, *_casts_of(b, casts), lh, lt)
+        for (i, cx, cy, ct), rc in zip(rest, reach, strict=True):
+            d_cv[i] = nearest_scaled(x[i], y[i], t[i], cx, cy, ct, lh, lt, z=z[i], reach=rc)
+        d_grid = _target_distance(b, casts, target, lh, lt)
         weight = covariate_shift_weights(d_cv, d_grid)
     out: dict[str, _Fitted] = {}
     for m, p in (("kriging", pool), ("idw", pool_b), ("nearest_profile", pool_b)):
@@ -834,12 +843,12 @@ def _error_models(
             raise AssertionError(f"held-out pool of {m} does not match the blocks' layout")
         u = (p[m] - p["truth"]) / spread
         g_inf = s_var * (2.0 if m == "nearest_profile" else 1.0 + 1.0 / n_eff)
-        em = fit_error_model(u, z, x, y, t, rest, g_inf, weight)
+        em = fit_error_model(u, z, x, y, t, rest, g_inf, weight, reach)
         d = np.full(u.size, np.inf)
         far = np.zeros(u.size, dtype=bool)
-        for i, cx, cy, ct in rest:
-            d[i] = nearest_scaled(x[i], y[i], t[i], cx, cy, ct, em.lh_m, em.lt_s)
-            far[i] = em.beyond_tested(x[i], y[i], t[i], cx, cy, ct)
+        for (i, cx, cy, ct), rc in zip(rest, reach, strict=True):
+            d[i] = nearest_scaled(x[i], y[i], t[i], cx, cy, ct, em.lh_m, em.lt_s, z=z[i], reach=rc)
+            far[i] = em.beyond_tested(x[i], y[i], t[i], cx, cy, ct, z=z[i], reach=rc)
         w = np.ones(u.size) if weight is None else weight
         ok = np.isfinite(u) & (w > 0.0)
         v = em.at(z[ok], d[ok], far[ok])
@@ -849,11 +858,30 @@ def _error_models(
     return out, n_eff
 
 
-def grid_distance(
-    b: BinnedProfiles, em: ErrorModel, x: np.ndarray, y: np.ndarray, t: np.ndarray
+def _target_distance(
+    b: BinnedProfiles, casts: np.ndarray, target: Columns, lh: float, lt: float
 ) -> np.ndarray:
-    """The error model's scaled distance D from points to the nearest cast of ``b``."""
-    return nearest_scaled(x, y, t, *_casts_of(b, np.unique(b.cast)), em.lh_m, em.lt_s)
+    """The scaled distance from the grid's nodes to the nearest cast covering their depth, for the
+    covariate-shift weights: ``target`` is (x, y, t) of the grid's columns, or (x, y, t, z) of its nodes."""
+    cx, cy, ct = _casts_of(b, casts)
+    if len(target) == 3:
+        return nearest_scaled(*target[:3], cx, cy, ct, lh, lt)
+    return nearest_scaled(*target[:3], cx, cy, ct, lh, lt, z=target[3], reach=cast_reach(b, casts))
+
+
+def grid_distance(
+    b: BinnedProfiles,
+    em: ErrorModel,
+    x: np.ndarray,
+    y: np.ndarray,
+    t: np.ndarray,
+    z: np.ndarray | None = None,
+) -> np.ndarray:
+    """The error model's scaled distance D from points to the nearest cast of ``b`` (covering the points'
+    depths ``z``, when given)."""
+    casts = np.unique(b.cast)
+    reach = cast_reach(b, casts) if z is not None else None
+    return nearest_scaled(x, y, t, *_casts_of(b, casts), em.lh_m, em.lt_s, z=z, reach=reach)
 
 
 def error_variance(
@@ -863,11 +891,25 @@ def error_variance(
     """``method``'s error variance at points (its error model times spread(z)^2)."""
     em = fit.error_models[method]
     spread = np.interp(z, fit.trend.z_m, fit.trend.spread)
-    # the distance is the same for every depth of a column: computed once per (x, y, t)
-    cols, inv = np.unique(np.column_stack((x, y, t)), axis=0, return_inverse=True)
-    d = grid_distance(b, em, cols[:, 0], cols[:, 1], cols[:, 2])[inv.ravel()]
-    cx, cy, ct = _casts_of(b, np.unique(b.cast))
-    far = em.beyond_tested(cols[:, 0], cols[:, 1], cols[:, 2], cx, cy, ct)[inv.ravel()]
+    casts = np.unique(b.cast)
+    cx, cy, ct = _casts_of(b, casts)
+    reach = cast_reach(b, casts)
+    # the distance is the same for every depth a column's nearest casts all cover: computed once per
+    # (x, y, t) and set of casts covering the depth (a handful of sets: casts end at a few depths)
+    covers = (reach[0][None] <= z[:, None]) & (z[:, None] <= reach[1][None])
+    _sets, which = np.unique(covers, axis=0, return_inverse=True)
+    which = which.ravel()
+    d = np.empty(x.size)
+    far = np.empty(x.size, dtype=bool)
+    for k in range(int(which.max()) + 1 if which.size else 0):
+        sel = np.flatnonzero(which == k)
+        cols, inv = np.unique(np.column_stack((x[sel], y[sel], t[sel])), axis=0, return_inverse=True)
+        zc = np.full(cols.shape[0], z[sel[0]])
+        d[sel] = nearest_scaled(cols[:, 0], cols[:, 1], cols[:, 2], cx, cy, ct, em.lh_m, em.lt_s, z=zc,
+                                reach=reach)[inv.ravel()]  # fmt: skip
+        far[sel] = em.beyond_tested(cols[:, 0], cols[:, 1], cols[:, 2], cx, cy, ct, z=zc, reach=reach)[
+            inv.ravel()
+        ]
     out: np.ndarray = spread**2 * em.at(z, d, far)
     return out
 
@@ -989,7 +1031,7 @@ def cross_validate(fit: VariableFit, b: BinnedProfiles) -> dict[str, dict[str, f
         float(np.mean(np.abs(e[ok]) <= Z95 * np.sqrt(f) * p["sd_obs"][ok])) if ok.any() else math.nan
     )
     # each method's own error model at the held-out bins (distance to the other casts)
-    idx, rest = _pool_layout(b, {"lopo": blocks})
+    idx, rest, reach = _pool_layout(b, {"lopo": blocks})
     for m in METHODS:
         em = fit.error_models.get(m)
         if em is None:
@@ -997,9 +1039,9 @@ def cross_validate(fit: VariableFit, b: BinnedProfiles) -> dict[str, dict[str, f
         x, y, z, t = b.x_m[idx], b.y_m[idx], b.depth_m[idx], b.t_s[idx]
         d = np.full(idx.size, np.inf)
         far = np.zeros(idx.size, dtype=bool)
-        for i, cx, cy, ct in rest:
-            d[i] = nearest_scaled(x[i], y[i], t[i], cx, cy, ct, em.lh_m, em.lt_s)
-            far[i] = em.beyond_tested(x[i], y[i], t[i], cx, cy, ct)
+        for (i, cx, cy, ct), rc in zip(rest, reach, strict=True):
+            d[i] = nearest_scaled(x[i], y[i], t[i], cx, cy, ct, em.lh_m, em.lt_s, z=z[i], reach=rc)
+            far[i] = em.beyond_tested(x[i], y[i], t[i], cx, cy, ct, z=z[i], reach=rc)
         var = np.interp(z, fit.trend.z_m, fit.trend.spread) ** 2 * em.at(z, d, far)
         out[m]["coverage_95"] = coverage(p[m] - p["truth"], var)
     return out

@@ -74,10 +74,11 @@ def reconstruct(
         )
     grid = make_grid(binned, shape, t_s, depth_m)
     t0 = time.perf_counter()
-    # the error models are calibrated for the grid's columns (their distance to the casts at its instant)
-    gx, gy = np.meshgrid(grid.x_m, grid.y_m, indexing="ij")
-    cols = (gx.ravel(), gy.ravel(), np.full(gx.size, grid.t_s))
-    fits = {name: fit_variable(binned, name, (grid.z_min_m, grid.z_max_m), cols) for name in KRIGED}
+    # the error models are calibrated for the grid's nodes (their distance, at its instant, to the casts
+    # covering their depth)
+    gx, gy, gz = grid.points()
+    nodes = (gx, gy, np.full(gx.size, grid.t_s), gz)
+    fits = {name: fit_variable(binned, name, (grid.z_min_m, grid.z_max_m), nodes) for name in KRIGED}
     t1 = time.perf_counter()
     fields: dict[str, FieldEstimate] = {}
     kriged: dict[str, FieldEstimate] = {}

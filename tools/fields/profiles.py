@@ -188,3 +188,53 @@ def mean_profile(b: BinnedProfiles, name: str) -> tuple[np.ndarray, np.ndarray]:
     ok = cnt > 0
     centres = (np.arange(n) + 0.5) * b.bin_m
     return centres[ok], tot[ok] / cnt[ok]
+
+
+#: A bin whose casts are fewer than the shallower reference bin's by this factor is estimated by regression on
+#: that bin (:func:`profile_moments`); a bin that a few casts miss at random keeps its own sample moments.
+TRUNCATION_RATIO = 1.25
+#: Casts a bin must share with its reference bin for the regression (fewer: the bin's own sample moments).
+MIN_SHARED_CASTS = 5
+
+
+def profile_moments(b: BinnedProfiles, name: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Bin centres, means and standard deviations of ``name`` over the casts, corrected for casts that stop
+    short (Anderson's estimator for monotone missing data).
+
+    Casts end at different depths (the 18 h's gliders at ~600 m, a few dives to 1,000 m), and the few deep
+    casts are not a sample of the whole box: on the synthetic 18 h they sit within 5 km of each other, so the
+    plain deep spread was a third of the box's. Under the usual assumption (whether a cast goes deeper does
+    not depend on its deep values once its shallower ones are known), the maximum-likelihood moments of a
+    bin covered by fewer casts regress it on the deepest shallower bin that has :data:`TRUNCATION_RATIO`
+    times its casts (its reference, itself corrected the same way), over the casts that hold both:
+    mean = a + beta mean_ref, var = residual var + beta^2 var_ref. Where a bin's casts are its reference's,
+    the moments are the plain sample moments."""
+    k = np.round(b.depth_m / b.bin_m - 0.5).astype(int)
+    n = int(k.max()) + 1
+    casts, row = np.unique(b.cast, return_inverse=True)
+    m = np.full((casts.size, n), np.nan)
+    m[row.ravel(), k] = b.values[name]
+    has = np.isfinite(m)
+    cnt = has.sum(axis=0)
+    mean = np.full(n, np.nan)
+    var = np.full(n, np.nan)
+    for kk in np.flatnonzero(cnt):
+        col = m[has[:, kk], kk]
+        mean[kk] = float(np.mean(col))
+        var[kk] = float(np.var(col, ddof=1)) if col.size > 1 else 0.0
+        above = np.flatnonzero(cnt[:kk] >= TRUNCATION_RATIO * cnt[kk])
+        if above.size == 0:
+            continue
+        ref = int(above[-1])
+        both = has[:, kk] & has[:, ref]
+        if int(both.sum()) < MIN_SHARED_CASTS:
+            continue
+        c = np.cov(m[both, kk], m[both, ref])
+        if not c[1, 1] > 0.0:
+            continue
+        beta = float(c[0, 1] / c[1, 1])
+        mean[kk] = float(np.mean(m[both, kk])) + beta * (mean[ref] - float(np.mean(m[both, ref])))
+        var[kk] = float(c[0, 0] - beta * c[0, 1]) + beta * beta * var[ref]
+    ok = cnt > 0
+    centres = (np.arange(n) + 0.5) * b.bin_m
+    return centres[ok], mean[ok], np.sqrt(np.maximum(var[ok], 0.0))
