@@ -168,6 +168,7 @@ def fit_error_model(
     g_inf: float,
     weight: np.ndarray | None = None,
     reach: list[Reach | None] | None = None,
+    noise: np.ndarray | None = None,
 ) -> ErrorModel:
     """Fit g_0, L_h, L_t and c(z) to held-out standardised errors ``u`` at (``x``, ``y``, ``z``, ``t``).
 
@@ -178,7 +179,10 @@ def fit_error_model(
     held-out datum's importance weight (:func:`covariate_shift_weights`; None: all equal), used by the
     least squares and the tail quantiles alike. ``reach``: per block, the depths its training casts cover
     (:data:`Reach`; None: every cast covers every depth), so that distances are to casts covering the
-    datum's depth."""
+    datum's depth. ``noise``: each held-out observation's measurement-noise variance in the same units
+    as ``u**2`` (None: none): the model is of the field's error, so an observation's error variance is the
+    model's plus its noise (the least squares fit u^2 - noise, the tail factor is the smallest c that puts
+    95 % of the observations inside +-Z95 sqrt(c G + noise))."""
     w_all = np.ones(u.size) if weight is None else np.asarray(weight, dtype=float)
     ok = np.isfinite(u) & (w_all > 0.0)
     if ok.sum() < 20:
@@ -188,7 +192,9 @@ def fit_error_model(
     dh_max, dt_max = 1.0, 1.0
     dh_each = np.full(u.size, np.nan)
     dt_each = np.full(u.size, np.nan)
-    for (idx, cx, cy, ct), rc in zip(rest, reaches, strict=True):
+    # (to any training cast, whatever it covers: a deep datum far from the few deep casts must not make
+    # the whole model's distances "tested")
+    for idx, cx, cy, ct in rest:
         if cx.size == 0 or idx.size == 0:
             continue
         dh2 = (x[idx, None] - cx[None]) ** 2 + (y[idx, None] - cy[None]) ** 2
@@ -204,7 +210,8 @@ def fit_error_model(
     lts = np.geomspace(max(dt_max / 300.0, 1.0), dt_max, N_SCALES)
     sub = [(idx[::FIT_STRIDE], cx, cy, ct, rc) for (idx, cx, cy, ct), rc in zip(rest, reaches, strict=True)]
     sel = np.concatenate([s[0] for s in sub]) if sub else np.zeros(0, dtype=int)
-    u2 = u[sel] ** 2
+    n2_all = np.zeros(u.size) if noise is None else np.asarray(noise, dtype=float)
+    u2 = u[sel] ** 2 - n2_all[sel]
     good = np.isfinite(u2)
     wf = w_all[sel][good]
     best: tuple[float, float, float, float] = (math.inf, g_inf, lhs[-1], lts[-1])
@@ -235,8 +242,9 @@ def fit_error_model(
         if band.size == 0:
             continue
         zs.append(float(np.median(z[band])))
-        q = weighted_quantile(np.abs(u[band]) / np.sqrt(g[band]), w_all[band], 0.95)
-        fs.append(float((q / Z95) ** 2))
+        # each observation is inside once c >= (u^2 / Z95^2 - noise) / G: c is that bound's 95 % quantile
+        need = (u[band] ** 2 / Z95**2 - n2_all[band]) / g[band]
+        fs.append(max(weighted_quantile(need, w_all[band], 0.95), 0.0))
         # the distances this band's held-out data tested (its tail factor says nothing beyond them)
         th.append(float(np.nanmax(dh_each[band], initial=1.0)))
         tt.append(float(np.nanmax(dt_each[band], initial=1.0)))

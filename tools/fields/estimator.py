@@ -815,7 +815,9 @@ def _error_models(
     windows are farther from their training casts than most of a mid-record snapshot's nodes."""
     idx, rest, reach = _pool_layout(b, blocks)
     r = trend.standardise(b.depth_m, b.values[name], b.t_s, b.x_m, b.y_m)
-    s_var = float(np.mean(r**2))
+    # the field's standardised variance: the data's less their measurement noise
+    noise_std = b.noise(name) / np.interp(b.depth_m, trend.z_m, trend.spread) ** 2
+    s_var = max(float(np.mean(r**2) - np.mean(noise_std)), 0.0)
     casts = np.unique(b.cast)
 
     def corr(h: np.ndarray, dt: np.ndarray) -> np.ndarray:
@@ -829,6 +831,7 @@ def _error_models(
     n_eff = effective_casts(*_casts_of(b, casts), corr)
     x, y, z, t = b.x_m[idx], b.y_m[idx], b.depth_m[idx], b.t_s[idx]
     spread = np.interp(z, trend.z_m, trend.spread)
+    n2 = noise_std[idx]
     weight = None
     if target is not None:
         lh, lt = model.range_h_m, model.range_t_s
@@ -843,7 +846,7 @@ def _error_models(
             raise AssertionError(f"held-out pool of {m} does not match the blocks' layout")
         u = (p[m] - p["truth"]) / spread
         g_inf = s_var * (2.0 if m == "nearest_profile" else 1.0 + 1.0 / n_eff)
-        em = fit_error_model(u, z, x, y, t, rest, g_inf, weight, reach)
+        em = fit_error_model(u, z, x, y, t, rest, g_inf, weight, reach, n2)
         d = np.full(u.size, np.inf)
         far = np.zeros(u.size, dtype=bool)
         for (i, cx, cy, ct), rc in zip(rest, reach, strict=True):
@@ -851,7 +854,7 @@ def _error_models(
             far[i] = em.beyond_tested(x[i], y[i], t[i], cx, cy, ct, z=z[i], reach=rc)
         w = np.ones(u.size) if weight is None else weight
         ok = np.isfinite(u) & (w > 0.0)
-        v = em.at(z[ok], d[ok], far[ok])
+        v = em.at(z[ok], d[ok], far[ok]) + n2[ok]  # an observation's: the field's error plus its noise
         inside = np.abs(u[ok]) <= Z95 * np.sqrt(v)
         cov = float(np.sum(w[ok] * inside) / np.sum(w[ok])) if ok.any() else math.nan
         out[m] = _Fitted(em, cov)
@@ -864,9 +867,10 @@ def _target_distance(
     """The scaled distance from the grid's nodes to the nearest cast covering their depth, for the
     covariate-shift weights: ``target`` is (x, y, t) of the grid's columns, or (x, y, t, z) of its nodes."""
     cx, cy, ct = _casts_of(b, casts)
+    x, y, t = target[0], target[1], target[2]
     if len(target) == 3:
-        return nearest_scaled(*target[:3], cx, cy, ct, lh, lt)
-    return nearest_scaled(*target[:3], cx, cy, ct, lh, lt, z=target[3], reach=cast_reach(b, casts))
+        return nearest_scaled(x, y, t, cx, cy, ct, lh, lt)
+    return nearest_scaled(x, y, t, cx, cy, ct, lh, lt, z=target[3], reach=cast_reach(b, casts))
 
 
 def grid_distance(
@@ -1042,7 +1046,8 @@ def cross_validate(fit: VariableFit, b: BinnedProfiles) -> dict[str, dict[str, f
         for (i, cx, cy, ct), rc in zip(rest, reach, strict=True):
             d[i] = nearest_scaled(x[i], y[i], t[i], cx, cy, ct, em.lh_m, em.lt_s, z=z[i], reach=rc)
             far[i] = em.beyond_tested(x[i], y[i], t[i], cx, cy, ct, z=z[i], reach=rc)
-        var = np.interp(z, fit.trend.z_m, fit.trend.spread) ** 2 * em.at(z, d, far)
+        # the held-out values are observations: the field's error variance plus their noise
+        var = np.interp(z, fit.trend.z_m, fit.trend.spread) ** 2 * em.at(z, d, far) + b.noise(fit.name)[idx]
         out[m]["coverage_95"] = coverage(p[m] - p["truth"], var)
     return out
 

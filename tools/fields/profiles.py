@@ -10,7 +10,7 @@ position and time). Casts spanning less than ``min_span_m`` (surface drifting) a
 from __future__ import annotations
 
 import itertools
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -40,6 +40,10 @@ class BinnedProfiles:
     cast_t_s: np.ndarray  # mean time
     cast_x_m: np.ndarray
     cast_y_m: np.ndarray
+    #: Per variable, each bin mean's measurement-noise variance (:func:`bin_noise_variance`; 0 where the bin
+    #: holds too few samples to say, or for data binned elsewhere): what separates an observation from the
+    #: field the grid estimates.
+    noise_var: dict[str, np.ndarray] = field(default_factory=dict)
 
     @property
     def n_casts(self) -> int:
@@ -64,7 +68,13 @@ class BinnedProfiles:
             self.cast_t_s,
             self.cast_x_m,
             self.cast_y_m,
+            {k: v[mask] for k, v in self.noise_var.items()},
         )
+
+    def noise(self, name: str) -> np.ndarray:
+        """Each bin's noise variance of ``name`` (zeros where unknown)."""
+        out = self.noise_var.get(name)
+        return out if out is not None else np.zeros(self.n)
 
 
 def turning_points(depth_m: np.ndarray, turn_m: float) -> list[int]:
@@ -148,6 +158,10 @@ def bin_profiles(
         "conservative_temperature_c": s.conservative_temperature_c,
     }
     values = {name: mean(a) for name, a in fields.items()}
+    noise = {
+        name: bin_noise_variance(inv, counts, s.depth_m[keep], fields[name][keep])
+        for name in ("temperature_c", "salinity_psu")
+    }
     bcast = uniq // n_bins
     n_casts = int(cast.max()) + 1 if (cast >= 0).any() else 0
     sid = np.zeros(n_casts)
@@ -176,7 +190,31 @@ def bin_profiles(
         cast_t_s=ct,
         cast_x_m=cx,
         cast_y_m=cy,
+        noise_var=noise,
     )
+
+
+#: Samples a bin needs for its noise estimate (a line through them leaves this minus 2 degrees of freedom).
+MIN_NOISE_SAMPLES = 5
+
+
+def bin_noise_variance(inv: np.ndarray, counts: np.ndarray, z: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """The variance of each bin's mean from its samples' scatter about a straight line in depth (the
+    profile's gradient across the bin is the field's, not noise): residual variance / (n - 2) / n. ``inv``:
+    each sample's bin, ``counts``: samples per bin. A bin of fewer than :data:`MIN_NOISE_SAMPLES` samples
+    gets 0 (unknown: the error model then counts all of the held-out error as the field's, the wider
+    interval)."""
+    nb = counts.size
+    zm = np.bincount(inv, weights=z, minlength=nb) / counts
+    vm = np.bincount(inv, weights=v, minlength=nb) / counts
+    dz = z - zm[inv]
+    dv = v - vm[inv]
+    szz = np.bincount(inv, weights=dz * dz, minlength=nb)
+    slope = np.bincount(inv, weights=dz * dv, minlength=nb) / np.maximum(szz, 1e-12)
+    res = dv - np.where(szz > 0.0, slope, 0.0)[inv] * dz
+    ss = np.bincount(inv, weights=res * res, minlength=nb)
+    out: np.ndarray = np.where(counts >= MIN_NOISE_SAMPLES, ss / np.maximum(counts - 2, 1) / counts, 0.0)
+    return out
 
 
 def mean_profile(b: BinnedProfiles, name: str) -> tuple[np.ndarray, np.ndarray]:
