@@ -11,8 +11,6 @@ read from our HEARTBEAT's base_mode. Bounded at 45 s of wall time.
 from __future__ import annotations
 
 import importlib.util
-import subprocess
-import time
 from pathlib import Path
 from typing import Any
 
@@ -21,9 +19,8 @@ import pytest
 from firmware_py.core.flight import build_flight_software
 from firmware_py.core.mission import load_mission
 from firmware_py.mavlink.endpoint import MavlinkEndpoint
-from firmware_py.udp_link import UdpLink
 from tests.helpers.mavlink_bench import MISSION, feed_sensors
-from tests.helpers.mavproxy import free_udp_port, mavproxy_argv, stop, vehicle_messages
+from tests.helpers.mavproxy import Mavproxy, start_mavproxy, vehicle_messages
 
 WALL_LIMIT_S = 45.0
 ARM_DISARM = 400
@@ -34,55 +31,39 @@ pytestmark = [
 ]
 
 
-def _done(tlog: Path, console: Path, fw_armed_seen: bool) -> bool:
-    text = console.read_text() if console.exists() else ""
-    return fw_armed_seen and "ARMED" in text and "DISARMED" in text and bool(vehicle_messages(tlog))
+def _done(gcs: Mavproxy, fw_armed_seen: bool) -> bool:
+    text = gcs.text()
+    return fw_armed_seen and "ARMED" in text and "DISARMED" in text and bool(vehicle_messages(gcs.tlog))
 
 
 def test_mavproxy_arms_and_disarms_and_shows_our_armed_state(tmp_path: Path) -> None:
-    port = free_udp_port()
-    tlog = tmp_path / "mavproxy.tlog"
-    console = tmp_path / "mavproxy.out"
-    cmd = mavproxy_argv(
-        port, tlog, tmp_path, "misc,arm", "--cmd=repeat add 2 arm throttle; repeat add 5 disarm"
-    )
     fw = build_flight_software(load_mission(MISSION), auto_start=False, arm_at_start="operator")
     t_s = 0.0
     ctd_on = False
     armed_seen = False
     disarmed_after = False
-    with open(console, "w") as out, UdpLink(remote=("127.0.0.1", port), local=("127.0.0.1", 0)) as link:
-        proc = subprocess.Popen(
-            cmd, cwd=tmp_path, stdin=subprocess.DEVNULL, stdout=out, stderr=subprocess.STDOUT
-        )
-        try:
-            endpoint = MavlinkEndpoint(fw, link)
-            deadline = time.monotonic() + WALL_LIMIT_S
-            while time.monotonic() < deadline:
-                for _ in range(10):  # one simulated second per round
-                    t_s = round(t_s + 0.1, 6)
-                    feed_sensors(fw, t_s)
-                    if ctd_on:
-                        si = fw.inputs
-                        si.ctd_pres_dbar, si.ctd_temp_c, si.ctd_cond_s_m = si.pressure_dbar, 25.0, 5.0
-                        si.t_ctd_s = t_s
-                    fw.tick(t_s)
-                    endpoint.service(t_s)
-                    armed_seen = armed_seen or fw.armed
-                    disarmed_after = disarmed_after or (armed_seen and not fw.armed)
-                try:  # paces the loop on the MAVProxy process (and notices if it dies)
-                    proc.wait(timeout=0.1)
-                    break
-                except subprocess.TimeoutExpired:
-                    pass
-                if not ctd_on and endpoint.counters.cmds_denied >= 1:
-                    ctd_on = True  # the refusal is on the wire: now let the checks pass
-                if disarmed_after and int(t_s) % 3 == 0 and _done(tlog, console, armed_seen):
-                    break
-            assert proc.poll() is None, f"MAVProxy exited early: {console.read_text()[-2000:]}"
-        finally:
-            stop(proc)
-    text = console.read_text()
+    repeats = "--cmd=repeat add 2 arm throttle; repeat add 5 disarm"
+    with start_mavproxy(tmp_path, "misc,arm", repeats) as gcs, gcs.link() as link:
+        endpoint = MavlinkEndpoint(fw, link)
+        for _ in gcs.rounds(WALL_LIMIT_S):
+            for _ in range(10):  # one simulated second per round
+                t_s = round(t_s + 0.1, 6)
+                feed_sensors(fw, t_s)
+                if ctd_on:
+                    si = fw.inputs
+                    si.ctd_pres_dbar, si.ctd_temp_c, si.ctd_cond_s_m = si.pressure_dbar, 25.0, 5.0
+                    si.t_ctd_s = t_s
+                fw.tick(t_s)
+                endpoint.service(t_s)
+                armed_seen = armed_seen or fw.armed
+                disarmed_after = disarmed_after or (armed_seen and not fw.armed)
+            if not ctd_on and endpoint.counters.cmds_denied >= 1:
+                ctd_on = True  # the refusal is on the wire: now let the checks pass
+            if disarmed_after and int(t_s) % 3 == 0 and _done(gcs, armed_seen):
+                break
+        gcs.assert_running()
+    tlog = gcs.tlog
+    text = gcs.text()
     assert "Detected vehicle 1:1" in text, text[-2000:]
     assert armed_seen and disarmed_after, text[-2000:]
     i_armed = text.find("ARMED\n")

@@ -9,17 +9,14 @@ the firmware's mode number), ATTITUDE and GLOBAL_POSITION_INT from system 1. Bou
 from __future__ import annotations
 
 import importlib.util
-import subprocess
-import time
 from pathlib import Path
 from typing import Any
 
 import pytest
 
 from firmware_py.mavlink.endpoint import MavlinkEndpoint
-from firmware_py.udp_link import UdpLink
 from tests.helpers.mavlink_bench import feed_sensors, paper_flight_software
-from tests.helpers.mavproxy import free_udp_port, mavproxy_argv, stop, vehicle_messages
+from tests.helpers.mavproxy import start_mavproxy, vehicle_messages
 
 WALL_LIMIT_S = 25.0
 MAV_TYPE_GENERIC = 0
@@ -32,43 +29,27 @@ pytestmark = pytest.mark.skipif(
 
 @pytest.mark.slow  # an external ground-station process, up to WALL_LIMIT_S of wall time
 def test_mavproxy_sees_heartbeat_attitude_and_position(tmp_path: Path) -> None:
-    port = free_udp_port()
-    tlog = tmp_path / "mavproxy.tlog"
-    console = tmp_path / "mavproxy.out"
-    cmd = mavproxy_argv(port, tlog, tmp_path, "")
     fw = paper_flight_software()
     modes_sent: set[int] = set()
     t_s = 0.0
     seen: dict[str, list[Any]] = {}
-    with open(console, "w") as out, UdpLink(remote=("127.0.0.1", port), local=("127.0.0.1", 0)) as link:
-        proc = subprocess.Popen(
-            cmd, cwd=tmp_path, stdin=subprocess.DEVNULL, stdout=out, stderr=subprocess.STDOUT
-        )
-        try:
-            endpoint = MavlinkEndpoint(fw, link)
-            deadline = time.monotonic() + WALL_LIMIT_S
-            while time.monotonic() < deadline:
-                for _ in range(10):  # one simulated second per round
-                    t_s = round(t_s + 0.1, 6)
-                    feed_sensors(fw, t_s)
-                    fw.tick(t_s)
-                    modes_sent.add(int(fw.mode))
-                    endpoint.service(t_s)
-                try:  # paces the loop on the MAVProxy process (and notices if it dies)
-                    proc.wait(timeout=0.1)
+    with start_mavproxy(tmp_path, "") as gcs, gcs.link() as link:
+        endpoint = MavlinkEndpoint(fw, link)
+        for _ in gcs.rounds(WALL_LIMIT_S):
+            for _ in range(10):  # one simulated second per round
+                t_s = round(t_s + 0.1, 6)
+                feed_sensors(fw, t_s)
+                fw.tick(t_s)
+                modes_sent.add(int(fw.mode))
+                endpoint.service(t_s)
+            if int(t_s) % 5 == 0:
+                seen = vehicle_messages(gcs.tlog)
+                if all(seen.get(k) for k in WANTED) and "Detected vehicle 1:1" in gcs.text():
                     break
-                except subprocess.TimeoutExpired:
-                    pass
-                if int(t_s) % 5 == 0:
-                    seen = vehicle_messages(tlog)
-                    if all(seen.get(k) for k in WANTED) and "Detected vehicle 1:1" in console.read_text():
-                        break
-            assert proc.poll() is None, f"MAVProxy exited early: {console.read_text()[-2000:]}"
-        finally:
-            stop(proc)
+        gcs.assert_running()
         rx_from_mavproxy = link.rx_datagrams
-    seen = vehicle_messages(tlog)
-    text = console.read_text()
+    seen = vehicle_messages(gcs.tlog)
+    text = gcs.text()
     assert "Detected vehicle 1:1" in text, text[-2000:]  # MAVProxy itself decoded our HEARTBEAT
     missing = [k for k in WANTED if not seen.get(k)]
     assert not missing, f"not in MAVProxy's tlog: {missing} (got {sorted(seen)})"

@@ -18,8 +18,6 @@ from __future__ import annotations
 
 import importlib.util
 import os
-import subprocess
-import time
 from pathlib import Path
 from typing import Any
 
@@ -32,7 +30,7 @@ from firmware_py.mavlink.endpoint import MavlinkEndpoint
 from firmware_py.udp_link import UdpLink
 from protocol.enums import DuvMode, Severity
 from tests.helpers.mavlink_bench import MISSION, feed_sensors
-from tests.helpers.mavproxy import free_udp_port, mavproxy_argv, stop, vehicle_messages
+from tests.helpers.mavproxy import start_mavproxy, vehicle_messages
 
 ROOT = Path(__file__).resolve().parents[1]
 WALL_LIMIT_S = 60.0
@@ -77,59 +75,43 @@ class _SpyLink:
 
 
 def _run(tmp_path: Path, modules: str, extra: str, with_mission: bool) -> tuple[str, _SpyLink, Any]:
-    port = free_udp_port()
-    tlog = tmp_path / "mavproxy.tlog"
-    console = tmp_path / "mavproxy.out"
-    cmd = mavproxy_argv(port, tlog, tmp_path, modules, extra)
     env = dict(os.environ, PYTHONPATH=str(ROOT))
     fw = build_flight_software(load_mission(MISSION), auto_start=False)
     t_s = 0.0
     depth = 0.3
     started = False
     t_ascent = -1.0
-    with open(console, "w") as out, UdpLink(remote=("127.0.0.1", port), local=("127.0.0.1", 0)) as udp:
+    with start_mavproxy(tmp_path, modules, extra, env=env) as gcs, gcs.link() as udp:
         spy = _SpyLink(udp)
-        proc = subprocess.Popen(
-            cmd, cwd=tmp_path, env=env, stdin=subprocess.DEVNULL, stdout=out, stderr=subprocess.STDOUT
-        )
-        try:
-            endpoint = MavlinkEndpoint(fw, spy)
-            fw.command_arm(0.0, force=True)  # the bench feeds no CTD: force past "CTD silent"
-            deadline = time.monotonic() + WALL_LIMIT_S
-            while time.monotonic() < deadline:
-                for _ in range(10):  # one simulated second per round
-                    t_s = round(t_s + 0.1, 6)
-                    feed_sensors(fw, t_s, depth)
-                    fw.tick(t_s)
-                    n_req = len(spy.set_mode_targets)
-                    endpoint.service(t_s)
-                    asked_up = spy.set_mode_targets[n_req:].count(int(DuvMode.ARGO_ASCENT)) > 0
-                    text = console.read_text()
-                    if with_mission and not started and asked_up and "11 modes" in text:
-                        started = True  # right after an ascent request: the dive lasts until the next one
-                        assert fw.command_start_mission(t_s).name == "ACCEPTED"
-                        endpoint.statustext(Severity.NOTICE, LONG_TEXT)  # 2 chunks: MAVProxy joins them
-                        depth = 20.0
-                    if started and t_ascent < 0.0 and fw.mode is DuvMode.ARGO_ASCENT:
-                        t_ascent = t_s
-                    if t_ascent >= 0.0 and t_s - t_ascent > 40.0:
-                        depth = 0.3  # back at the surface after a visible ascent
-                try:  # paces the loop on the MAVProxy process (and notices if it dies)
-                    proc.wait(timeout=0.1)
-                    break
-                except subprocess.TimeoutExpired:
-                    pass
-                text = console.read_text()
-                if not with_mission and "Mode(" in text and t_s > 60.0:  # several `status` rounds
-                    break
-                i_up = text.find("Mode ARGO_ASCENT\n")
-                back = t_ascent >= 0.0 and depth < 1.0 and i_up >= 0 and "Mode SURFACE\n" in text[i_up:]
-                if back and int(DuvMode.ARGO_DESCENT) in spy.set_mode_targets and "DUV_MODE_DETAIL {" in text:
-                    break
-            assert proc.poll() is None, f"MAVProxy exited early: {console.read_text()[-2000:]}"
-        finally:
-            stop(proc)
-    return console.read_text(), spy, vehicle_messages(tlog)
+        endpoint = MavlinkEndpoint(fw, spy)
+        fw.command_arm(0.0, force=True)  # the bench feeds no CTD: force past "CTD silent"
+        for _ in gcs.rounds(WALL_LIMIT_S):
+            for _ in range(10):  # one simulated second per round
+                t_s = round(t_s + 0.1, 6)
+                feed_sensors(fw, t_s, depth)
+                fw.tick(t_s)
+                n_req = len(spy.set_mode_targets)
+                endpoint.service(t_s)
+                asked_up = spy.set_mode_targets[n_req:].count(int(DuvMode.ARGO_ASCENT)) > 0
+                text = gcs.text()
+                if with_mission and not started and asked_up and "11 modes" in text:
+                    started = True  # right after an ascent request: the dive lasts until the next one
+                    assert fw.command_start_mission(t_s).name == "ACCEPTED"
+                    endpoint.statustext(Severity.NOTICE, LONG_TEXT)  # 2 chunks: MAVProxy joins them
+                    depth = 20.0
+                if started and t_ascent < 0.0 and fw.mode is DuvMode.ARGO_ASCENT:
+                    t_ascent = t_s
+                if t_ascent >= 0.0 and t_s - t_ascent > 40.0:
+                    depth = 0.3  # back at the surface after a visible ascent
+            text = gcs.text()
+            if not with_mission and "Mode(" in text and t_s > 60.0:  # several `status` rounds
+                break
+            i_up = text.find("Mode ARGO_ASCENT\n")
+            back = t_ascent >= 0.0 and depth < 1.0 and i_up >= 0 and "Mode SURFACE\n" in text[i_up:]
+            if back and int(DuvMode.ARGO_DESCENT) in spy.set_mode_targets and "DUV_MODE_DETAIL {" in text:
+                break
+        gcs.assert_running()
+    return gcs.text(), spy, vehicle_messages(gcs.tlog)
 
 
 def test_mavproxy_with_our_module_names_and_sets_our_modes(tmp_path: Path) -> None:
