@@ -10,15 +10,13 @@ vehicle 1 hears the command too but leaves it to vehicle 2 (not addressed to it)
 from __future__ import annotations
 
 import importlib.util
-import subprocess
 from pathlib import Path
-from typing import Any
 
 import pytest
 
 from hil.fleet import load_fleet
 from protocol.enums import DuvMode
-from tests.helpers.mavproxy import free_udp_port, mavproxy_argv, stop
+from tests.helpers.mavproxy import start_mavproxy, vehicle_messages
 from tools.run_fleet import run_fleet
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -27,51 +25,22 @@ FLEET = str(ROOT / "missions" / "network_trial_short.toml")
 pytestmark = pytest.mark.skipif(importlib.util.find_spec("MAVProxy") is None, reason="MAVProxy not installed")
 
 
-def _heartbeats_by_system(tlog: Path) -> dict[int, list[Any]]:
-    from pymavlink import mavutil
-
-    out: dict[int, list[Any]] = {}
-    conn = mavutil.mavlink_connection(str(tlog))
-    try:
-        while (msg := conn.recv_match(type="HEARTBEAT")) is not None:
-            out.setdefault(msg.get_srcSystem(), []).append(msg)
-    finally:
-        conn.close()
-    return out
-
-
 def test_one_ground_station_sees_both_vehicles_live_and_commands_one(tmp_path: Path) -> None:
-    port = free_udp_port()
-    tlog = tmp_path / "mavproxy.tlog"
-    console = tmp_path / "mavproxy.out"
     ascent = int(DuvMode.ARGO_ASCENT)
-    cmd = mavproxy_argv(
-        port,
-        tlog,
-        tmp_path,
-        "misc,cmdlong",
-        "--target-system=2",
-        f"--cmd=repeat add 1 long DO_SET_MODE 1 {ascent}",
-    )
-    with open(console, "w") as fh:
-        gcs = subprocess.Popen(
-            cmd, cwd=tmp_path, stdin=subprocess.DEVNULL, stdout=fh, stderr=subprocess.STDOUT
+    repeats = f"--cmd=repeat add 1 long DO_SET_MODE 1 {ascent}"
+    with start_mavproxy(tmp_path, "misc,cmdlong", "--target-system=2", repeats) as gcs:
+        meta = run_fleet(
+            load_fleet(FLEET),
+            tmp_path / "run",
+            max_duration_s=150.0,
+            workers=2,
+            quiet=True,
+            mavlink=gcs.url,
+            speed=20.0,
         )
-        try:
-            meta = run_fleet(
-                load_fleet(FLEET),
-                tmp_path / "run",
-                max_duration_s=150.0,
-                workers=2,
-                quiet=True,
-                mavlink=f"udpout:127.0.0.1:{port}",
-                speed=20.0,
-            )
-        finally:
-            stop(gcs)
-    text = console.read_text()
+    text = gcs.text()
     assert "Detected vehicle 1:1" in text and "Detected vehicle 2:1" in text, text[-2000:]
-    hbs = _heartbeats_by_system(tlog)
+    hbs = {s: vehicle_messages(gcs.tlog, s).get("HEARTBEAT", []) for s in (1, 2)}
     assert len(hbs.get(1, [])) >= 5 and len(hbs.get(2, [])) >= 5
     assert meta["live"]["vehicles"] == 2 and meta["live"]["to_vehicles"] > 0
     v = {s["system_id"]: s for s in meta["vehicles"]}

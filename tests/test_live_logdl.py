@@ -14,14 +14,13 @@ from __future__ import annotations
 import importlib.util
 import os
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 
 from firmware_py.core.onboard_log import RecordType, read_records
 from firmware_py.udp_link import UdpLink
-from tests.helpers.mavproxy import free_udp_port
+from tests.helpers.mavproxy import duv_run_argv, free_udp_port, vehicle
 from tools.cli import main
 from tools.gcs import Client, GroundStation
 
@@ -37,25 +36,9 @@ pytestmark = [
 def test_log_download_from_a_live_duv_run_is_byte_identical(tmp_path: Path) -> None:
     port = free_udp_port()
     out = tmp_path / "run"
-    run = [
-        sys.executable,
-        "-m",
-        "tools",
-        "run",
-        str(ROOT / "missions" / "hil_short_argo.toml"),
-        "--out",
-        str(out),
-        "--quiet",
-        "--mavlink",
-        f"udpout:127.0.0.1:{port}",
-        "--speed",
-        "50",
-    ]
+    run = duv_run_argv(ROOT / "missions" / "hil_short_argo.toml", out, f"udpout:127.0.0.1:{port}", 50)
     env = dict(os.environ, PYTHONPATH=str(ROOT))
-    proc = subprocess.Popen(
-        run, cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True
-    )
-    try:
+    with vehicle(run, stdout=subprocess.PIPE, env=env, text=True) as proc:
         with UdpLink(local=("127.0.0.1", port)) as link:  # watch the vehicle's clock, then hand the port over
             gs = GroundStation(link)
             client = Client(gs)  # the command line's own wait (polls the station, paced by its pump)
@@ -68,10 +51,6 @@ def test_log_download_from_a_live_duv_run_is_byte_identical(tmp_path: Path) -> N
         )
         assert rc == 0
         stdout, _ = proc.communicate(timeout=WALL_LIMIT_S)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait(timeout=10)
     assert proc.returncode == 0, stdout[-2000:]
     got = science.read_bytes()
     flash = (out / "onboard.log").read_bytes()

@@ -14,13 +14,12 @@ from __future__ import annotations
 import importlib.util
 import json
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 
 from protocol.enums import DuvMode
-from tests.helpers.mavproxy import free_udp_port, mavproxy_argv, stop, vehicle_messages
+from tests.helpers.mavproxy import duv_run_argv, start_mavproxy, vehicle_messages
 
 ROOT = Path(__file__).resolve().parents[1]
 MISSION = str(ROOT / "missions" / "hil_short_argo.toml")
@@ -31,37 +30,13 @@ pytestmark = pytest.mark.skipif(importlib.util.find_spec("MAVProxy") is None, re
 
 
 def test_mavproxy_watches_a_paced_run_and_changes_its_mode(tmp_path: Path) -> None:
-    port = free_udp_port()
-    tlog = tmp_path / "mavproxy.tlog"
-    console = tmp_path / "mavproxy.out"
     ascent = int(DuvMode.ARGO_ASCENT)
-    mavproxy = mavproxy_argv(
-        port, tlog, tmp_path, "misc,cmdlong", f"--cmd=repeat add 1 long DO_SET_MODE 1 {ascent}"
-    )
     out = tmp_path / "run"
-    run = [
-        sys.executable,
-        "-m",
-        "tools",
-        "run",
-        MISSION,
-        "--out",
-        str(out),
-        "--quiet",
-        "--mavlink",
-        f"udpout:127.0.0.1:{port}",
-        "--speed",
-        str(SPEED),
-    ]
-    with open(console, "w") as fh:
-        gcs = subprocess.Popen(
-            mavproxy, cwd=tmp_path, stdin=subprocess.DEVNULL, stdout=fh, stderr=subprocess.STDOUT
-        )
-        try:
-            proc = subprocess.run(run, cwd=ROOT, capture_output=True, text=True, timeout=300)
-        finally:
-            stop(gcs)
-    text = console.read_text()
+    repeats = f"--cmd=repeat add 1 long DO_SET_MODE 1 {ascent}"
+    with start_mavproxy(tmp_path, "misc,cmdlong", repeats) as gcs:
+        run = duv_run_argv(MISSION, out, gcs.url, SPEED)
+        proc = subprocess.run(run, cwd=ROOT, capture_output=True, text=True, timeout=300)
+    text = gcs.text()
     assert "Detected vehicle 1:1" in text, text[-2000:]
     assert proc.returncode == 1, proc.stderr[
         -2000:
@@ -71,7 +46,7 @@ def test_mavproxy_watches_a_paced_run_and_changes_its_mode(tmp_path: Path) -> No
     assert summary["checks"]["max_depth"]["ok"] is False and summary["max_depth_m"] < 120.0
     modes = [m["mode"] for m in summary["modes"]]
     assert "ARGO_ASCENT" in modes and "ARGO_PARK" not in modes
-    seen = vehicle_messages(tlog)
+    seen = vehicle_messages(gcs.tlog)
     acks = [a for a in seen.get("COMMAND_ACK", []) if a.command == MAV_CMD_DO_SET_MODE]
     assert any(a.result == 0 for a in acks)  # MAV_RESULT_ACCEPTED, as MAVProxy received it
     texts = [t.text for t in seen.get("STATUSTEXT", [])]

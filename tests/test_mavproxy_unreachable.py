@@ -13,15 +13,13 @@ from __future__ import annotations
 
 import importlib.util
 import re
-import subprocess
-import sys
-import time
 from pathlib import Path
+from typing import Any
 
 import pytest
 
 from protocol.enums import Severity
-from tests.helpers.mavproxy import free_udp_port, mavproxy_argv, stop, vehicle_messages
+from tests.helpers.mavproxy import duv_run_argv, start_mavproxy, vehicle, vehicle_messages, wait_until
 
 ROOT = Path(__file__).resolve().parents[1]
 WALL_LIMIT_S = 240.0
@@ -34,32 +32,22 @@ pytestmark = [
 ]
 
 
+def _warned(tlog: Path) -> list[Any]:
+    """The vehicle's "cannot reach WP" STATUSTEXTs in MAVProxy's tlog."""
+    seen = vehicle_messages(tlog)
+    return [m for m in seen.get("STATUSTEXT", []) if m.text.startswith("cannot reach WP")]
+
+
 def test_mavproxy_prints_cannot_reach_wp_against_an_opposing_current(tmp_path: Path) -> None:
-    port = free_udp_port()
-    tlog = tmp_path / "mavproxy.tlog"
-    console = tmp_path / "mavproxy.out"
-    argv = mavproxy_argv(port, tlog, tmp_path, "misc")
-    run = [
-        sys.executable, "-m", "tools", "run", str(ROOT / "missions" / "current_crossing.toml"),
-        "--out", str(tmp_path / "run"), "--quiet", "--mavlink", f"udpout:127.0.0.1:{port}", "--speed", "100",
-        "--set", "ocean.current.speed_mps=0.3", "--set", "ocean.current.toward_deg=243.4",
-    ]  # fmt: skip
-    with open(console, "w") as fh:
-        gcs = subprocess.Popen(
-            argv, cwd=tmp_path, stdin=subprocess.DEVNULL, stdout=fh, stderr=subprocess.STDOUT
-        )
-        vehicle = subprocess.Popen(run, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        try:
-            deadline = time.monotonic() + WALL_LIMIT_S
-            while time.monotonic() < deadline:
-                if WARNING.search(console.read_text()) or vehicle.poll() is not None:
-                    break
-                time.sleep(0.5)  # waiting on two real processes, not on simulated time
-            time.sleep(1.0)  # let MAVProxy flush the tlog
-        finally:
-            stop(vehicle)
-            stop(gcs)
-    text = console.read_text()
+    with start_mavproxy(tmp_path, "misc") as gcs:
+        run = duv_run_argv(
+            ROOT / "missions" / "current_crossing.toml", tmp_path / "run", gcs.url, 100,
+            "--set", "ocean.current.speed_mps=0.3", "--set", "ocean.current.toward_deg=243.4",
+        )  # fmt: skip
+        with vehicle(run) as duv:
+            wait_until(lambda: WARNING.search(gcs.text()) or duv.poll() is not None, WALL_LIMIT_S)
+            wait_until(lambda: _warned(gcs.tlog), 10.0)  # MAVProxy's tlog lags its console
+    text = gcs.text()
     assert "Detected vehicle 1:1" in text, text[-2000:]
     found = WARNING.search(text)
     assert found is not None, text[-3000:]
@@ -67,7 +55,6 @@ def test_mavproxy_prints_cannot_reach_wp_against_an_opposing_current(tmp_path: P
     assert best < 0.0 < current  # losing ground whatever the glide ...
     assert 0.25 <= current <= 0.35  # ... against the 0.3 m/s the profiles measured
     assert "AP: current estimate" in text[: found.start()]  # the estimate came first, then the verdict
-    seen = vehicle_messages(tlog)
-    warned = [m for m in seen.get("STATUSTEXT", []) if m.text.startswith("cannot reach WP")]
+    warned = _warned(gcs.tlog)
     assert warned and all(m.severity == int(Severity.WARNING) for m in warned)
     assert len(warned[0].text) <= 50  # one STATUSTEXT, not chunks

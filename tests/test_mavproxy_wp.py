@@ -11,15 +11,12 @@ MAVProxy saves of it (``way.txt``, written by pymavlink's mavwp) imports to the 
 from __future__ import annotations
 
 import importlib.util
-import subprocess
-import sys
-import time
 from pathlib import Path
 
 import pytest
 
 from firmware_py.core.mission import load_mission, mission_to_items, tidy_items
-from tests.helpers.mavproxy import free_udp_port, mavproxy_argv, stop, vehicle_messages
+from tests.helpers.mavproxy import duv_run_argv, start_mavproxy, vehicle, vehicle_messages, wait_until
 from tests.helpers.mission_compare import same
 from tools.mission_convert import load_plan_file, to_waypoints
 
@@ -31,42 +28,26 @@ pytestmark = [
 ]
 
 
+def _uploaded_and_saved(text: str) -> bool:
+    return "flies at the surfacing" in text and "Saved 4 waypoints" in text
+
+
 def test_mavproxy_wp_list_and_wp_load_round_trip(tmp_path: Path) -> None:
     new = load_mission(ROOT / "missions" / "shallow_yo.toml")
     wpfile = tmp_path / "shallow.waypoints"
     wpfile.write_text(to_waypoints(new), encoding="utf-8")
-    port = free_udp_port()
-    tlog = tmp_path / "mavproxy.tlog"
-    console = tmp_path / "mavproxy.out"
-    argv = mavproxy_argv(
-        port, tlog, tmp_path, "wp,misc", f"--cmd=repeat add 3 wp list;repeat add 8 wp load {wpfile}"
-    )
-    run = [
-        sys.executable, "-m", "tools", "run", str(ROOT / "missions" / "hil_short_argo.toml"),
-        "--out", str(tmp_path / "run"), "--quiet", "--mavlink", f"udpout:127.0.0.1:{port}", "--speed", "5",
-    ]  # fmt: skip
-    with open(console, "w") as fh:
-        gcs = subprocess.Popen(
-            argv, cwd=tmp_path, stdin=subprocess.DEVNULL, stdout=fh, stderr=subprocess.STDOUT
-        )
-        vehicle = subprocess.Popen(run, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        try:
-            deadline = time.monotonic() + 120.0
-            while time.monotonic() < deadline:
-                text = console.read_text()
-                if "flies at the surfacing" in text and "Saved 4 waypoints" in text:
-                    break
-                time.sleep(0.5)  # waiting on two real processes, not on simulated time
-        finally:
-            stop(vehicle)
-            stop(gcs)
-    text = console.read_text()
+    repeats = f"--cmd=repeat add 3 wp list;repeat add 8 wp load {wpfile}"
+    with start_mavproxy(tmp_path, "wp,misc", repeats) as gcs:
+        run = duv_run_argv(ROOT / "missions" / "hil_short_argo.toml", tmp_path / "run", gcs.url, 5)
+        with vehicle(run):
+            wait_until(lambda: _uploaded_and_saved(gcs.text()), 120.0)
+    text = gcs.text()
     assert "Detected vehicle 1:1" in text, text[-2000:]
     assert "Requesting 3 waypoints" in text, text[-3000:]  # the mission flying ...
     assert text.index("Requesting 3 waypoints") < text.index("flies at the surfacing")  # ... before ours
     assert "Got MISSION_ACK: TYPE_MISSION: ACCEPTED" in text
     assert "staged: flies at the surfacing" in text  # armed and submerged: staged, not swapped
-    seen = vehicle_messages(tlog)
+    seen = vehicle_messages(gcs.tlog)
     assert any(a.type == 0 and a.mission_type == 0 for a in seen["MISSION_ACK"])
     staged = [m for m in seen["MISSION_ITEM_INT"] if m.seq < 4]
     want = tidy_items(mission_to_items(new))
