@@ -8,7 +8,6 @@ second when an Argo mode gives way to a glide, so the glide starts near the trut
 from __future__ import annotations
 
 import math
-from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -16,44 +15,24 @@ import pytest
 from firmware_py.control import GlideBacksteppingController, make_controller
 from firmware_py.control.interface import LearnsBuoyancyOffset, ReportsBuoyancyOffset
 from firmware_py.control.saturation import clamp
-from firmware_py.control.types import ActuatorRates, NavState, Setpoint
 from firmware_py.control.vertical import SETTLED_ERR_MPS, VerticalController
 from firmware_py.core.flight import FlightSoftware, build_flight_software, control_limits
 from firmware_py.core.mission import load_mission
 from firmware_py.core.params import ActParams, ParamStore
 from protocol.enums import DuvMode
-from sim.parameters import load_params
-from sim.plant import InitialCondition, Plant, UniformWater
+from sim.plant import Plant
+from tests.helpers.argo_descent import argo_descent
 from tests.helpers.mavlink_bench import MISSION as PAPER
 from tests.helpers.mavlink_bench import feed_sensors
-from tests.helpers.truth_nav import nav_from_truth
 
-DT_S = 0.1
 ACT = ParamStore().section(ActParams)
 LIMITS = control_limits(ACT)
 
 
 def _argo_descent(offset_kg: float, duration_s: float) -> tuple[VerticalController, Plant]:
     """The Argo law descending at 0.3 m/s for ``duration_s`` in a hull ``offset_kg`` heavier than nominal."""
-    base = load_params("consistent")
-    params = replace(base, hull=replace(base.hull, volume_ref=base.hull.volume_ref - offset_kg / 1025.0))
-    plant = Plant(params, UniformWater(), dt_s=DT_S, initial=InitialCondition(depth_m=20.0, m_b_kg=0.0))
-    ctl = make_controller("vertical", limits=LIMITS)
-    assert isinstance(ctl, VerticalController)
-    nav, sp, rates = NavState(), Setpoint(), ActuatorRates()
-    sp.theta_d, sp.u_d = -0.5 * math.pi, 0.3
-    nav_from_truth(plant, nav)
-    ctl.reset(nav, rates)
-    tg = [plant.truth.m_b_kg, plant.truth.r_mrx_m, plant.truth.gamma_rad]
-    for _ in range(round(duration_s / DT_S)):
-        nav_from_truth(plant, nav)
-        ctl.step(nav, sp, DT_S, rates)
-        tg[0] += rates.m_b_dot * DT_S
-        tg[1] += rates.r_mrx_dot * DT_S
-        tg[2] += rates.gamma_dot * DT_S
-        plant.set_targets(tg[0], tg[1], tg[2])
-        plant.step()
-    return ctl, plant
+    d = argo_descent(offset_kg, duration_s, rate_mps=0.3, start_depth_m=20.0, ballast_kg=0.0, limits=LIMITS)
+    return d.ctl, d.plant
 
 
 def test_the_argo_laws_offset_starts_the_glide_laws_estimate_near_the_truth() -> None:

@@ -13,43 +13,21 @@ import math
 from dataclasses import replace
 from typing import Any
 
-from firmware_py.control import make_controller, vertical
+from firmware_py.control import vertical
 from firmware_py.control.model import ActuatorLimits
-from firmware_py.control.types import ActuatorRates, NavState, Setpoint
 from firmware_py.control.vertical import VerticalController
 from firmware_py.core.flight import control_limits
 from firmware_py.core.params import ActParams, ParamStore
-from sim.parameters import load_params
-from sim.plant import InitialCondition, Plant, UniformWater
-from tests.helpers.truth_nav import nav_from_truth
+from tests.helpers.argo_descent import DT_S, argo_descent
 
-DT_S = 0.1
 LIMITS = control_limits(ParamStore().section(ActParams))
 
 
 def _fly(offset_kg: float, limits: ActuatorLimits, duration_s: float = 300.0) -> tuple[float, float, float]:
     """(depth, max depth rate, observed offset) after ``duration_s`` of an Argo descent at 0.4 m/s from the
     surface, ``offset_kg`` heavy."""
-    base = load_params("consistent")
-    params = replace(base, hull=replace(base.hull, volume_ref=base.hull.volume_ref - offset_kg / 1025.0))
-    plant = Plant(params, UniformWater(), dt_s=DT_S, initial=InitialCondition(depth_m=1.5, m_b_kg=0.05))
-    ctl = make_controller("vertical", limits=limits)
-    nav, sp, rates = NavState(), Setpoint(), ActuatorRates()
-    sp.theta_d, sp.u_d = -0.5 * math.pi, 0.4
-    nav_from_truth(plant, nav)
-    ctl.reset(nav, rates)
-    tg = [plant.truth.m_b_kg, plant.truth.r_mrx_m, plant.truth.gamma_rad]
-    w_max = 0.0
-    for _ in range(round(duration_s / DT_S)):
-        nav_from_truth(plant, nav)
-        ctl.step(nav, sp, DT_S, rates)
-        tg[0] += rates.m_b_dot * DT_S
-        tg[1] += rates.r_mrx_dot * DT_S
-        tg[2] += rates.gamma_dot * DT_S
-        plant.set_targets(tg[0], tg[1], tg[2])
-        plant.step()
-        w_max = max(w_max, nav.depth_rate_mps)
-    return float(plant.truth.z_m), w_max, float(getattr(ctl, "observed_offset_kg", math.nan))
+    d = argo_descent(offset_kg, duration_s, limits=limits)
+    return d.depths[-1], d.max_rate_mps, d.ctl.observed_offset_kg
 
 
 def _depth_after(offset_kg: float, limits: ActuatorLimits, duration_s: float = 300.0) -> float:
@@ -95,35 +73,12 @@ def _profile(
     duration_s: float = 450.0,
     brake_at_s: float = math.inf,
     stuck_depth_m: float = math.nan,
-) -> tuple[list[float], Any]:
+) -> tuple[list[float], VerticalController]:
     """Depth every tick of an Argo descent at 0.4 m/s from the surface (0.2 m/s from ``brake_at_s``, as the
     sequencer's brake asks; the depth reading stuck at ``stuck_depth_m`` if given), and the controller."""
-    base = load_params("consistent")
-    params = replace(base, hull=replace(base.hull, volume_ref=base.hull.volume_ref - offset_kg / 1025.0))
-    plant = Plant(params, UniformWater(), dt_s=DT_S, initial=InitialCondition(depth_m=1.5, m_b_kg=0.05))
-    ctl = make_controller("vertical", limits=LIMITS)
-    assert isinstance(ctl, VerticalController)
-    nav, sp, rates = NavState(), Setpoint(), ActuatorRates()
-    sp.theta_d, sp.u_d = -0.5 * math.pi, 0.4
-    nav_from_truth(plant, nav)
-    ctl.reset(nav, rates)
-    tg = [plant.truth.m_b_kg, plant.truth.r_mrx_m, plant.truth.gamma_rad]
-    depths: list[float] = []
-    for i in range(round(duration_s / DT_S)):
-        if i * DT_S >= brake_at_s:
-            sp.u_d = 0.2
-        nav_from_truth(plant, nav)
-        if stuck_depth_m == stuck_depth_m:
-            nav.depth_m = stuck_depth_m
-        ctl.step(nav, sp, DT_S, rates)
-        assert ctl.catch_up_mps <= vertical.CATCH_MAX_MPS
-        tg[0] += rates.m_b_dot * DT_S
-        tg[1] += rates.r_mrx_dot * DT_S
-        tg[2] += rates.gamma_dot * DT_S
-        plant.set_targets(tg[0], tg[1], tg[2])
-        plant.step()
-        depths.append(float(plant.truth.z_m))
-    return depths, ctl
+    d = argo_descent(offset_kg, duration_s, brake_at_s=brake_at_s, stuck_depth_m=stuck_depth_m)
+    assert d.max_catch_up_mps <= vertical.CATCH_MAX_MPS  # the commanded extra stayed bounded on every tick
+    return d.depths, d.ctl
 
 
 def _time_to(depths: list[float], depth_m: float) -> float:
