@@ -26,7 +26,10 @@ MISSION = str(ROOT / "missions" / "hil_short_argo.toml")
 SPEED = 20.0
 MAV_CMD_DO_SET_MODE = 176
 
-pytestmark = pytest.mark.skipif(importlib.util.find_spec("MAVProxy") is None, reason="MAVProxy not installed")
+pytestmark = [
+    pytest.mark.slow,  # a paced mission run beside MAVProxy: 21 s of wall time on a quiet machine
+    pytest.mark.skipif(importlib.util.find_spec("MAVProxy") is None, reason="MAVProxy not installed"),
+]
 
 
 def test_mavproxy_watches_a_paced_run_and_changes_its_mode(tmp_path: Path) -> None:
