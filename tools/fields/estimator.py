@@ -337,6 +337,13 @@ class Trend:
     mean: np.ndarray
     spread: np.ndarray
     tide: Tide | None = None
+    #: The error models' scale (:func:`fit_trend`; None: :attr:`spread`).
+    box_spread: np.ndarray | None = None
+
+    def error_scale(self, z: np.ndarray) -> np.ndarray:
+        """The error models' scale at depths ``z``: the box's spread about the mean profile."""
+        out: np.ndarray = np.interp(z, self.z_m, self.spread if self.box_spread is None else self.box_spread)
+        return out
 
     def standardise(
         self, z: np.ndarray, v: np.ndarray, t: np.ndarray, x: np.ndarray, y: np.ndarray
@@ -363,11 +370,25 @@ def fit_trend(
     """Mean profile and spread of ``name`` over every cast of ``b``, and the harmonic regression of the
     standardised residual at the constituents ``tides`` (none: no tide). A bin's spread is floored at a
     thousandth of the largest (a bin one cast covers has none of its own)."""
-    zc, mu, sd = profile_moments(b, name)
+    zc, mu = mean_profile(b, name)
+    k = np.round(b.depth_m / b.bin_m - 0.5).astype(int)
+    kc = np.round(zc / b.bin_m - 0.5).astype(int)
+    n = int(k.max()) + 1
+    dev = b.values[name] - np.interp(b.depth_m, zc, mu)
+    cnt = np.bincount(k, minlength=n)[kc]
+    ss = np.bincount(k, weights=dev**2, minlength=n)[kc]
+    sd = np.sqrt(ss / np.maximum(cnt - 1, 1))
+    # the error models' scale: the box's spread about this mean, where casts stop short estimated from the
+    # shallower bins (Anderson's estimator) plus this mean's bias there. Not the kriging's: standardised by
+    # it, the few deep casts' residuals are much smaller than the shallow ones', a depth-dependent variance
+    # the kriging's stationary covariance cannot hold (fitted to them, its range fell to 645 m and left a
+    # bull's-eye round a deep cast on the 18 h seed 3, 590-700 m)
+    _zc, mu_box, sd_box = profile_moments(b, name)
+    box = np.sqrt(sd_box**2 + (mu_box - mu) ** 2)
     # a bin of one or two casts: its neighbours' spread (smoothing over 5 bins keeps the profile's shape)
-    sd = np.convolve(np.pad(sd, 2, mode="edge"), np.ones(5) / 5.0, mode="valid")
+    sd, box = (np.convolve(np.pad(v, 2, mode="edge"), np.ones(5) / 5.0, mode="valid") for v in (sd, box))
     floor = 1e-3 * float(sd.max()) + 1e-12
-    trend = Trend(zc, mu, np.maximum(sd, floor))
+    trend = Trend(zc, mu, np.maximum(sd, floor), box_spread=np.maximum(box, floor))
     if not tides:
         return trend
     r = trend.standardise(b.depth_m, b.values[name], b.t_s, b.x_m, b.y_m)
@@ -814,9 +835,13 @@ def _error_models(
     ranges) is the grid nodes' (:func:`covariate_shift_weights`): the blocked CV's tiles and
     windows are farther from their training casts than most of a mid-record snapshot's nodes."""
     idx, rest, reach = _pool_layout(b, blocks)
-    r = trend.standardise(b.depth_m, b.values[name], b.t_s, b.x_m, b.y_m)
+    # the residual about the trend (and tide) in units of the error scale
+    scale = trend.error_scale(b.depth_m)
+    r = trend.standardise(b.depth_m, b.values[name], b.t_s, b.x_m, b.y_m) * (
+        np.interp(b.depth_m, trend.z_m, trend.spread) / scale
+    )
     # the field's standardised variance: the data's less their measurement noise
-    noise_std = b.noise(name) / np.interp(b.depth_m, trend.z_m, trend.spread) ** 2
+    noise_std = b.noise(name) / scale**2
     s_var = max(float(np.mean(r**2) - np.mean(noise_std)), 0.0)
     casts = np.unique(b.cast)
 
@@ -830,7 +855,7 @@ def _error_models(
 
     n_eff = effective_casts(*_casts_of(b, casts), corr)
     x, y, z, t = b.x_m[idx], b.y_m[idx], b.depth_m[idx], b.t_s[idx]
-    spread = np.interp(z, trend.z_m, trend.spread)
+    spread = trend.error_scale(z)
     n2 = noise_std[idx]
     weight = None
     if target is not None:
@@ -894,7 +919,7 @@ def error_variance(
 ) -> np.ndarray:  # fmt: skip
     """``method``'s error variance at points (its error model times spread(z)^2)."""
     em = fit.error_models[method]
-    spread = np.interp(z, fit.trend.z_m, fit.trend.spread)
+    spread = fit.trend.error_scale(z)
     casts = np.unique(b.cast)
     cx, cy, ct = _casts_of(b, casts)
     reach = cast_reach(b, casts)
@@ -1047,7 +1072,7 @@ def cross_validate(fit: VariableFit, b: BinnedProfiles) -> dict[str, dict[str, f
             d[i] = nearest_scaled(x[i], y[i], t[i], cx, cy, ct, em.lh_m, em.lt_s, z=z[i], reach=rc)
             far[i] = em.beyond_tested(x[i], y[i], t[i], cx, cy, ct, z=z[i], reach=rc)
         # the held-out values are observations: the field's error variance plus their noise
-        var = np.interp(z, fit.trend.z_m, fit.trend.spread) ** 2 * em.at(z, d, far) + b.noise(fit.name)[idx]
+        var = fit.trend.error_scale(z) ** 2 * em.at(z, d, far) + b.noise(fit.name)[idx]
         out[m]["coverage_95"] = coverage(p[m] - p["truth"], var)
     return out
 

@@ -1,0 +1,90 @@
+"""Issue 32, round 3c: the moments of casts that stop short, the bins' measurement noise, and distances to
+the casts that cover a depth (the pieces of the error model that made the 18 h's deep temperature 3x
+too narrow and the week's deep salinity too wide)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from tools.fields.errormodel import fit_error_model, nearest_scaled
+from tools.fields.profiles import BinnedProfiles, bin_noise_variance, profile_moments
+
+
+def _binned(values: np.ndarray, has: np.ndarray, bin_m: float = 10.0) -> BinnedProfiles:
+    """Casts x bins of ``values`` where ``has`` (one bin entry per cast and bin)."""
+    cast, k = np.nonzero(has)
+    n_casts = has.shape[0]
+    zeros = np.zeros(n_casts)
+    return BinnedProfiles(
+        bin_m, cast, np.zeros(cast.size), np.zeros(cast.size), np.zeros(cast.size), (k + 0.5) * bin_m,
+        {"temperature_c": values[cast, k]}, zeros, zeros, zeros, zeros, zeros,
+    )  # fmt: skip
+
+
+def test_deep_moments_of_a_clustered_few_are_the_whole_boxs() -> None:
+    """Every cast reaches bin 4; only a cluster of similar casts (the first fifth, by their anomaly)
+    reaches bins 5-9. The anomaly is one displacement through the column (the deep one a 0.9 share of the
+    reference's plus a little of its own), so the box's deep spread is 0.9 x the reference's. The plain
+    moments of the cluster see a small spread and a biased mean; Anderson's regression on the reference
+    bin recovers both."""
+    rng = np.random.default_rng(1)
+    n, nb = 400, 10
+    a = rng.normal(0.0, 1.0, n)
+    prof = np.outer(a, np.r_[np.ones(5), np.full(5, 0.9)]) + rng.normal(0.0, 0.05, (n, nb))
+    has = np.ones((n, nb), dtype=bool)
+    has[a > np.quantile(a, 0.2), 5:] = False  # the deep casts: the fifth with the lowest anomaly
+    zc, mean, sd = profile_moments(_binned(prof, has), "temperature_c")
+    assert zc.size == nb
+    deep = prof[has[:, 9], 9]
+    assert np.std(deep) < 0.6 and np.mean(deep) < -1.0  # the plain moments are far off ...
+    assert abs(sd[9] - 0.9) < 0.1 and abs(mean[9]) < 0.1  # ... Anderson's are the box's
+    # where every cast is present the moments are the plain sample moments
+    assert np.isclose(mean[2], prof[:, 2].mean()) and np.isclose(sd[2], prof[:, 2].std(ddof=1))
+
+
+def test_bin_noise_variance_is_the_scatter_not_the_gradient() -> None:
+    rng = np.random.default_rng(2)
+    n_bins, per = 2000, 9
+    inv = np.repeat(np.arange(n_bins), per)
+    z = np.tile(np.linspace(0.5, 9.5, per), n_bins) + 10.0 * inv
+    gradient = -0.05 * z  # a strong thermocline: no noise of its own
+    counts = np.full(n_bins, per)
+    assert np.allclose(bin_noise_variance(inv, counts, z, gradient), 0.0, atol=1e-20)
+    noisy = gradient + rng.normal(0.0, 0.003, z.size)
+    v = bin_noise_variance(inv, counts, z, noisy)
+    assert abs(float(np.mean(v)) / (0.003**2 / per) - 1.0) < 0.05  # the bin mean's: sigma^2 / n
+    few = np.full(n_bins, 3)  # too few samples to say: 0, not a guess
+    inv3 = np.repeat(np.arange(n_bins), 3)
+    assert np.all(bin_noise_variance(inv3, few, z[: inv3.size], noisy[: inv3.size]) == 0.0)
+
+
+def test_distance_is_to_the_casts_covering_the_depth() -> None:
+    # a cast 1 km away that stops at 600 m, one 8 km away that reaches 1,000 m
+    cx, cy, ct = np.array([1000.0, 8000.0]), np.zeros(2), np.zeros(2)
+    reach = (np.array([0.0, 0.0]), np.array([600.0, 1000.0]))
+    x = y = t = np.zeros(2)
+    z = np.array([300.0, 900.0])
+    plain = nearest_scaled(x, y, t, cx, cy, ct, 1000.0, 1.0)
+    deep = nearest_scaled(x, y, t, cx, cy, ct, 1000.0, 1.0, z=z, reach=reach)
+    assert np.allclose(plain, [1.0, 1.0]) and np.allclose(deep, [1.0, 8.0])
+    none = nearest_scaled(x, y, t, cx, cy, ct, 1000.0, 1.0, z=np.array([1500.0, 1500.0]), reach=reach)
+    assert np.all(np.isinf(none))
+
+
+def test_the_interval_is_the_fields_when_observations_are_noisy() -> None:
+    """Held-out observations = field error (variance 0.2 near the casts, rising to 1) + noise of variance
+    0.5. Told the noise, the model's interval holds 95 % of the *field's* errors; not told, it is wider."""
+    rng = np.random.default_rng(4)
+    n = 8000
+    d_m = rng.uniform(0.0, 3000.0, n)
+    field = rng.normal(0.0, np.sqrt(1.0 - 0.8 * np.exp(-d_m / 1000.0)))
+    noise = np.full(n, 0.5)
+    obs = field + rng.normal(0.0, np.sqrt(noise))
+    x, y, t, z = d_m, np.zeros(n), np.zeros(n), rng.uniform(0.0, 500.0, n)
+    rest = [(np.arange(n), np.array([0.0]), np.array([0.0]), np.array([0.0]))]
+    told = fit_error_model(obs, z, x, y, t, rest, g_inf=1.0, noise=noise)
+    blind = fit_error_model(obs, z, x, y, t, rest, g_inf=1.5)
+    for em, lo, hi in ((told, 0.94, 0.96), (blind, 0.985, 1.0)):
+        d = nearest_scaled(x, y, t, *rest[0][1:], em.lh_m, em.lt_s)
+        v = em.at(z, d, em.beyond_tested(x, y, t, *rest[0][1:]))
+        assert lo <= float(np.mean(np.abs(field) <= 1.959964 * np.sqrt(v))) <= hi
