@@ -65,17 +65,28 @@ class ErrorModel:
     #: near the surface than at the bottom, where few casts reach.
     band_tested_h_m: np.ndarray = field(default_factory=lambda: np.zeros(0))
     band_tested_t_s: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    #: The far limit by depth (``far_z_m``, ``far_g``; empty: ``g_inf`` at every depth).
+    far_z_m: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    far_g: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
-    def shape(self, d: np.ndarray) -> np.ndarray:
-        """G(D)."""
-        out: np.ndarray = self.g_inf - (self.g_inf - self.g0) * np.exp(-d)
+    def far_limit(self, z: np.ndarray | None, n: int) -> np.ndarray:
+        """g_inf at depths ``z`` (None or no profile: the scalar, ``n`` times)."""
+        if z is None or self.far_z_m.size == 0:
+            return np.full(n, self.g_inf)
+        out: np.ndarray = np.interp(z, self.far_z_m, self.far_g)
+        return out
+
+    def shape(self, d: np.ndarray, z: np.ndarray | None = None) -> np.ndarray:
+        """G(D) (at depths ``z``: the far limit there; g_0 no higher than it)."""
+        g_inf = self.far_limit(z, d.size)
+        out: np.ndarray = g_inf - (g_inf - np.minimum(self.g0, g_inf)) * np.exp(-d)
         return out
 
     def at(self, z: np.ndarray, d: np.ndarray, beyond: np.ndarray | None = None) -> np.ndarray:
         """The standardised variance c(z) G(D) at depths ``z`` and scaled distances ``d``; ``beyond``: the
         points farther from the casts than the cross-validation tested (:meth:`beyond_tested`), where c(z)
         is not allowed below 1 (the held-out data said nothing about them: the physical bound stands)."""
-        g = self.shape(d)
+        g = self.shape(d, z)
         c = np.interp(z, self.z_m, self.factor) if self.z_m.size else np.ones(z.size)
         if beyond is not None:
             c = np.where(beyond, np.maximum(c, 1.0), c)
@@ -109,6 +120,8 @@ class ErrorModel:
             "band_tested_t_s": self.band_tested_t_s.tolist(),
             "g0": self.g0,
             "g_inf": self.g_inf,
+            "far_limit_depth_m": self.far_z_m.tolist(),
+            "far_limit": self.far_g.tolist(),
             "scale_h_m": self.lh_m,
             "scale_t_s": self.lt_s,
             "depth_m": self.z_m.tolist(),
@@ -169,6 +182,7 @@ def fit_error_model(
     weight: np.ndarray | None = None,
     reach: list[Reach | None] | None = None,
     noise: np.ndarray | None = None,
+    far: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> ErrorModel:
     """Fit g_0, L_h, L_t and c(z) to held-out standardised errors ``u`` at (``x``, ``y``, ``z``, ``t``).
 
@@ -182,11 +196,13 @@ def fit_error_model(
     datum's depth. ``noise``: each held-out observation's measurement-noise variance in the same units
     as ``u**2`` (None: none): the model is of the field's error, so an observation's error variance is the
     model's plus its noise (the least squares fit u^2 - noise, the tail factor is the smallest c that puts
-    95 % of the observations inside +-Z95 sqrt(c G + noise))."""
+    95 % of the observations inside +-Z95 sqrt(c G + noise)). ``far``: the far limit by depth (depths,
+    values; None: ``g_inf`` everywhere)."""
+    far_z, far_g = far if far is not None else (np.zeros(0), np.zeros(0))
     w_all = np.ones(u.size) if weight is None else np.asarray(weight, dtype=float)
     ok = np.isfinite(u) & (w_all > 0.0)
     if ok.sum() < 20:
-        return ErrorModel(g_inf, g_inf, 1.0, 1.0, np.zeros(0), np.zeros(0))
+        return ErrorModel(g_inf, g_inf, 1.0, 1.0, np.zeros(0), np.zeros(0), far_z_m=far_z, far_g=far_g)
     reaches: list[Reach | None] = list(reach) if reach is not None else [None] * len(rest)
     # the tested distances: each held-out datum's distance and time gap to its nearest training cast
     dh_max, dt_max = 1.0, 1.0
@@ -214,6 +230,7 @@ def fit_error_model(
     u2 = u[sel] ** 2 - n2_all[sel]
     good = np.isfinite(u2)
     wf = w_all[sel][good]
+    g_far = (np.interp(z[sel], far_z, far_g) if far_z.size else np.full(sel.size, g_inf))[good]
     best: tuple[float, float, float, float] = (math.inf, g_inf, lhs[-1], lts[-1])
     for lh in lhs:
         for lt in lts:
@@ -224,7 +241,7 @@ def fit_error_model(
                 ]
             )
             e = np.exp(-d)[good]
-            target = u2[good] - g_inf * (1.0 - e)
+            target = u2[good] - g_far * (1.0 - e)
             g0 = float(np.clip(np.sum(wf * e * target) / max(float(np.sum(wf * e * e)), 1e-30), 0.0, g_inf))
             sse = float(np.sum(wf * (target - g0 * e) ** 2))
             if sse < best[0]:
@@ -233,8 +250,8 @@ def fit_error_model(
     d_all = np.full(u.size, np.inf)
     for (idx, cx, cy, ct), rc in zip(rest, reaches, strict=True):
         d_all[idx] = nearest_scaled(x[idx], y[idx], t[idx], cx, cy, ct, lh, lt, z=z[idx], reach=rc)
-    model = ErrorModel(g0, g_inf, lh, lt, np.zeros(0), np.zeros(0))
-    g = model.shape(d_all)
+    model = ErrorModel(g0, g_inf, lh, lt, np.zeros(0), np.zeros(0), far_z_m=far_z, far_g=far_g)
+    g = model.shape(d_all, z)
     ok = ok & np.isfinite(g) & (g > 0.0)
     order = np.flatnonzero(ok)[np.argsort(z[ok], kind="stable")]
     zs, fs, th, tt = [], [], [], []
@@ -249,7 +266,18 @@ def fit_error_model(
         th.append(float(np.nanmax(dh_each[band], initial=1.0)))
         tt.append(float(np.nanmax(dt_each[band], initial=1.0)))
     return ErrorModel(
-        g0, g_inf, lh, lt, np.array(zs), np.array(fs), dh_max, dt_max, np.array(th), np.array(tt)
+        g0,
+        g_inf,
+        lh,
+        lt,
+        np.array(zs),
+        np.array(fs),
+        dh_max,
+        dt_max,
+        np.array(th),
+        np.array(tt),
+        far_z,
+        far_g,
     )
 
 

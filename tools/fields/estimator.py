@@ -835,14 +835,9 @@ def _error_models(
     ranges) is the grid nodes' (:func:`covariate_shift_weights`): the blocked CV's tiles and
     windows are farther from their training casts than most of a mid-record snapshot's nodes."""
     idx, rest, reach = _pool_layout(b, blocks)
-    # the residual about the trend (and tide) in units of the error scale
-    scale = trend.error_scale(b.depth_m)
-    r = trend.standardise(b.depth_m, b.values[name], b.t_s, b.x_m, b.y_m) * (
-        np.interp(b.depth_m, trend.z_m, trend.spread) / scale
-    )
-    # the field's standardised variance: the data's less their measurement noise
-    noise_std = b.noise(name) / scale**2
-    s_var = max(float(np.mean(r**2) - np.mean(noise_std)), 0.0)
+    far_z, s_z = far_variance(b, name, trend)
+    s_var = float(np.mean(np.interp(b.depth_m, far_z, s_z)))
+    noise_std = b.noise(name) / trend.error_scale(b.depth_m) ** 2
     casts = np.unique(b.cast)
 
     def corr(h: np.ndarray, dt: np.ndarray) -> np.ndarray:
@@ -870,8 +865,20 @@ def _error_models(
         if p["truth"].size != idx.size:  # the pools are in the layout's order (same blocks, same skips)
             raise AssertionError(f"held-out pool of {m} does not match the blocks' layout")
         u = (p[m] - p["truth"]) / spread
-        g_inf = s_var * (2.0 if m == "nearest_profile" else 1.0 + 1.0 / n_eff)
-        em = fit_error_model(u, z, x, y, t, rest, g_inf, weight, reach, n2)
+        k_far = 2.0 if m == "nearest_profile" else 1.0 + 1.0 / n_eff
+        em = fit_error_model(
+            u,
+            z,
+            x,
+            y,
+            t,
+            rest,
+            k_far * float(np.max(s_z, initial=s_var)),
+            weight,
+            reach,
+            n2,
+            (far_z, k_far * s_z),
+        )
         d = np.full(u.size, np.inf)
         far = np.zeros(u.size, dtype=bool)
         for (i, cx, cy, ct), rc in zip(rest, reach, strict=True):
@@ -884,6 +891,33 @@ def _error_models(
         cov = float(np.sum(w[ok] * inside) / np.sum(w[ok])) if ok.any() else math.nan
         out[m] = _Fitted(em, cov)
     return out, n_eff
+
+
+def far_variance(b: BinnedProfiles, name: str, trend: Trend) -> tuple[np.ndarray, np.ndarray]:
+    """The far limit's variance S(z) by depth bin, in units of the error scale (the box's spread): the
+    share of the data's variance the trend and tide leave, measured in the casts' own spread at each depth
+    (the box's variance is the casts' scaled up where few casts reach, the share is taken to be theirs).
+    Less the bins' measurement noise (the far limit is the field's, not
+    an observation's). One number for every depth mixed the thermocline's share (~1) with the deep
+    water's (~0.3 in the box's units on the 18 h, whose few deep casts vary less than the box), and the
+    noise's share of the deep salinity (~0.6 on the week) with the thermocline's (~0)."""
+    k = np.round(b.depth_m / b.bin_m - 0.5).astype(int)
+    kc = np.round(trend.z_m / b.bin_m - 0.5).astype(int)
+    n = int(max(int(k.max()), int(kc.max()))) + 1
+    r2 = trend.standardise(b.depth_m, b.values[name], b.t_s, b.x_m, b.y_m) ** 2
+    noise = b.noise(name) / np.interp(b.depth_m, trend.z_m, trend.spread) ** 2  # a share, as r2 is
+    cnt = np.bincount(k, minlength=n)[kc]
+    share, noise_share = (
+        np.bincount(k, weights=w, minlength=n)[kc] / np.maximum(cnt, 1) for w in (r2, noise)
+    )
+    # the field's share is the data's less the noise's, but no lower than the data's share's own sampling
+    # error (sqrt(2 / n) of it, n the casts at that depth): where the noise is most of the data's variance
+    # (the deep salinity) their difference is within that error of 0, and an interval of 0 would claim a
+    # field known exactly
+    field_share = np.maximum(share - noise_share, share * np.sqrt(2.0 / np.maximum(cnt, 1)))
+    # smoothed over 5 bins as the spread is (a bin of few casts: its neighbours')
+    field_share = np.convolve(np.pad(field_share, 2, mode="edge"), np.ones(5) / 5.0, mode="valid")
+    return trend.z_m, field_share
 
 
 def _target_distance(
