@@ -88,3 +88,22 @@ def test_the_interval_is_the_fields_when_observations_are_noisy() -> None:
         d = nearest_scaled(x, y, t, *rest[0][1:], em.lh_m, em.lt_s)
         v = em.at(z, d, em.beyond_tested(x, y, t, *rest[0][1:]))
         assert lo <= float(np.mean(np.abs(field) <= 1.959964 * np.sqrt(v))) <= hi
+
+
+def test_far_limit_by_depth_is_the_fields_share_never_zero() -> None:
+    """Shallow bins: a field of spread 1 and no noise; deep bins: noise of variance 1 and a field of
+    variance 0.01. The far limit is ~1 in the shallow water, and in the deep water the field's small share
+    (after the noise), floored at the share's own sampling error, not 0."""
+    from tools.fields.estimator import far_variance, fit_trend
+
+    rng = np.random.default_rng(5)
+    n, nb = 200, 10
+    field = np.c_[rng.normal(0.0, 1.0, (n, 5)), rng.normal(0.0, 0.1, (n, 5))]
+    noise_sd = np.r_[np.zeros(5), np.ones(5)]
+    prof = field + rng.normal(0.0, 1.0, (n, nb)) * noise_sd
+    b = _binned(prof, np.ones((n, nb), dtype=bool))
+    b.noise_var["temperature_c"] = noise_sd[np.round(b.depth_m / 10.0 - 0.5).astype(int)] ** 2
+    _z, s = far_variance(b, "temperature_c", fit_trend(b, "temperature_c"))
+    assert np.all(np.abs(s[:3] - 1.0) < 0.1)
+    floor = np.sqrt(2.0 / n)  # the share (~1 of the data's own spread) times sqrt(2 / n)
+    assert np.all(s[-3:] > 0.5 * floor) and np.all(s[-3:] < 0.3)
