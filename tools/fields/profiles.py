@@ -157,15 +157,7 @@ def bin_profiles(
         "absolute_salinity_g_kg": s.absolute_salinity_g_kg,
         "conservative_temperature_c": s.conservative_temperature_c,
     }
-    # each bin's value at its centre (the depth it is given), not at its samples' mean depth: through the
-    # thermocline the two differ by the gradient times the offset, and a cast's end bins hold only part of
-    # their 10 m (the week's temperature at 50-150 m: 0.020 degC from the truth at the centre, 0.0035 after;
-    # its salinity 0.0023 -> 0.0010 psu, against 0.0009 of noise)
-    centre = (uniq % n_bins + 0.5) * bin_m
-    values = {
-        name: mean(a) + bin_slope(inv, counts, s.depth_m[keep], a[keep]) * (centre - mean(s.depth_m))
-        for name, a in fields.items()
-    }
+    values = {name: mean(a) for name, a in fields.items()}
     noise = {
         name: bin_noise_variance(inv, counts, s.depth_m[keep], fields[name][keep])
         for name in ("temperature_c", "salinity_psu")
@@ -200,24 +192,6 @@ def bin_profiles(
         cast_y_m=cy,
         noise_var=noise,
     )
-
-
-#: Samples a bin needs for its within-bin gradient (fewer: its mean is its value).
-MIN_SLOPE_SAMPLES = 3
-
-
-def bin_slope(inv: np.ndarray, counts: np.ndarray, z: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """Each bin's least-squares slope dv/dz through its samples (0 for a bin of fewer than
-    :data:`MIN_SLOPE_SAMPLES` samples or of one depth)."""
-    nb = counts.size
-    dz = z - (np.bincount(inv, weights=z, minlength=nb) / counts)[inv]
-    dv = v - (np.bincount(inv, weights=v, minlength=nb) / counts)[inv]
-    szz = np.bincount(inv, weights=dz * dz, minlength=nb)
-    ok = (counts >= MIN_SLOPE_SAMPLES) & (szz > 0.0)
-    out: np.ndarray = np.where(
-        ok, np.bincount(inv, weights=dz * dv, minlength=nb) / np.where(ok, szz, 1.0), 0.0
-    )
-    return out
 
 
 #: Samples a bin needs for its noise estimate (a line through them leaves this minus 2 degrees of freedom).
