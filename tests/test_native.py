@@ -24,8 +24,17 @@ _PROBE = (
 )
 
 
+def _environ(**env: str) -> dict[str, str]:
+    """The caller's environment without its ``DUV_NATIVE`` (the mode is each test's to choose: unset means
+    ``auto``; a caller that exports ``DUV_NATIVE=0``, as the project's own commands do, must not turn the
+    native tests into tests of the sources), plus ``env``."""
+    full = {k: v for k, v in os.environ.items() if k != duv_native.MODE_ENV}
+    full.update(env)
+    return full
+
+
 def _python(code: str, **env: str) -> subprocess.CompletedProcess[str]:
-    full = {**os.environ, **env}
+    full = _environ(**env)
     return subprocess.run(
         [sys.executable, "-c", code], cwd=ROOT, env=full, capture_output=True, text=True, timeout=300
     )
@@ -92,6 +101,16 @@ def test_an_incomplete_build_never_loads(tmp_path: Path) -> None:
     assert str(status["reason"]).startswith("incomplete: ")
 
 
+def test_the_callers_duv_native_does_not_choose_the_mode(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The project's commands export DUV_NATIVE=0; the probes must still run in the mode they ask for (here
+    the default, auto, which looks at the build and finds it incomplete), not in the caller's."""
+    monkeypatch.setenv("DUV_NATIVE", "0")
+    status = _probe(DUV_NATIVE_DIR=str(_fake_build(tmp_path, stale=False)))
+    assert str(status["reason"]).startswith("incomplete: "), status["reason"]
+
+
 def test_no_build_with_native_required_is_exit_2(tmp_path: Path) -> None:
     done = _python(_PROBE, DUV_NATIVE="1", DUV_NATIVE_DIR=str(tmp_path / "none"))
     assert done.returncode == 2
@@ -116,7 +135,7 @@ def _fingerprint(target: str, native: str) -> dict[str, object]:
     done = subprocess.run(
         [sys.executable, "-m", "tools.bench.identity", target],
         cwd=ROOT,
-        env={**os.environ, "DUV_NATIVE": native},
+        env=_environ(DUV_NATIVE=native),
         capture_output=True,
         text=True,
         timeout=1200,
