@@ -198,7 +198,8 @@ def test_a_genuine_fix_between_spoofed_ones_restarts_the_reacquisition() -> None
 
 
 def test_refused_fixes_and_estimates_are_events_and_telemetry() -> None:
-    """Through the flight software: each refusal is an event, and the counts reach the telemetry snapshot."""
+    """Through the flight software: a refusal is an event (the first of its run, see
+    tests/test_gps_reject_events.py), and the counts reach the telemetry snapshot."""
     fw = standin_flight_software(load_mission(ROOT / "missions" / "paper_dual_mode.toml"), auto_start=False)
     toy = ToyVehicle(fw)
     toy.run(10.0)

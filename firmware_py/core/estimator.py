@@ -229,6 +229,7 @@ class Estimator:
         "t_surfaced_s",
         "gps_hold",
         "gps_rejected",
+        "gps_accepted",
         "gps_reject_reason",
         "gps_reject_jump_m",
         "gps_reacquired",
@@ -271,6 +272,8 @@ class Estimator:
         self.gps_hold = False
         #: Fixes refused so far (any reason), the last reason (GPS_REJECT_*) and, for a jump, its size [m].
         self.gps_rejected = 0
+        #: Fixes used so far (a re-acquisition counts too): the flight software ends a run of refusals on one.
+        self.gps_accepted = 0
         self.gps_reject_reason = 0
         self.gps_reject_jump_m = 0.0
         #: Times the position was reset to a run of agreeing refused fixes (see the module docstring).
@@ -387,6 +390,7 @@ class Estimator:
         self.reset_position(lat, lon)
         self.has_fix = True
         self._t_fix_s = t
+        self.gps_accepted += 1
         self._rej_n = 0
 
     def update(self, t_s: float, si: SensorInputs) -> NavState:

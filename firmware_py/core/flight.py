@@ -175,6 +175,11 @@ class FlightSoftware:
         self._boot_depth_told = False  # BOOT_DEPTH once: a BOOT that cannot leave (disarmed) votes every tick
         self.estimator.gps_hold = True
         self._gps_rejected_seen = 0
+        # GPS_REJECTED once per run of refusals: the reason last reported (0: none since the run ended) and
+        # the fixes used so far. A run ends when a fix is used, the mode changes or the vehicle (dis)arms; a
+        # disarmed BOOT that voted "submerged" refused its 1 Hz fixes with a WARNING every second, for ever
+        self._gps_reject_told = 0
+        self._gps_accepted_seen = 0
         self._gps_reacquired_seen = 0
         self._current_refused_seen = 0
         # in-flight lag check (issue 30): the leads assume ACT_*_TAU_S; a slower actuator warns once
@@ -313,6 +318,7 @@ class FlightSoftware:
         self.modes.ctx.armed = False
         self.telemetry.armed = False
         self._auto_arm_pending = False
+        self._gps_reject_told = 0  # a new run of GPS refusals: the next one is reported
         self.events.push(t_s, EventId.DISARMED, 1.0 if force else 0.0, float(mode))
         return CommandResult.ACCEPTED
 
@@ -322,6 +328,7 @@ class FlightSoftware:
         self.telemetry.armed = True
         self._auto_arm_pending = False
         self._arm_refused_mask = -1
+        self._gps_reject_told = 0  # a new run of GPS refusals: the next one is reported
         # a fault latched while disarmed was reported, not acted on; arming (checks passed, or forced)
         # takes the vehicle as it is now
         self._abort_handled = self.failsafes.latched & ABORT_FAULT_BITS
@@ -490,6 +497,8 @@ class FlightSoftware:
     # ------------------------------------------------------------------ transitions
     def _on_transition(self, action: Action, src: DuvMode, dst: DuvMode) -> None:
         t = self._now
+        if dst is not src:
+            self._gps_reject_told = 0  # a new run of GPS refusals: the next one is reported
         seq = self.sequencer
         if action is Action.BEGIN_MISSION:
             seq.begin_mission(t)
@@ -698,12 +707,26 @@ class FlightSoftware:
         return verdict
 
     def _nav_events(self, t_s: float) -> None:
-        """An event per refused GPS fix, re-acquisition and refused current estimate."""
+        """Events for refused GPS fixes (the first of each run, see below), re-acquisitions and refused
+        current estimates.
+
+        A run of GPS refusals is reported by its first refusal, and again when the reason changes; it ends
+        when a fix is used, the mode changes or the vehicle arms or disarms, so the next refusal is reported
+        as well. Each refusal is still counted (``Estimator.gps_rejected``, the telemetry's
+        ``nav_gps_rejected``). A vehicle that believes itself submerged while its receiver has a fix (a boot
+        vote of "submerged" at the surface, disarmed: it never leaves BOOT) refused a fix every second, and
+        each refusal was a WARNING in the log and on STATUSTEXT."""
         est = self.estimator
         ev = self.events
+        if est.gps_accepted != self._gps_accepted_seen:
+            self._gps_accepted_seen = est.gps_accepted
+            self._gps_reject_told = 0  # a fix was used: the run of refusals ended
         if est.gps_rejected != self._gps_rejected_seen:
             self._gps_rejected_seen = est.gps_rejected
-            ev.push(t_s, EventId.GPS_REJECTED, float(est.gps_reject_reason), est.gps_reject_jump_m)
+            reason = est.gps_reject_reason
+            if reason != self._gps_reject_told:
+                self._gps_reject_told = reason
+                ev.push(t_s, EventId.GPS_REJECTED, float(reason), est.gps_reject_jump_m)
         if est.gps_reacquired != self._gps_reacquired_seen:
             self._gps_reacquired_seen = est.gps_reacquired
             ev.push(t_s, EventId.GPS_REACQUIRED, float(est.gps_rejected), est.gps_reject_jump_m)
