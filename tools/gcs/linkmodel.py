@@ -14,8 +14,9 @@ The queue keeps three kinds of datagram (one MAVLink frame each, classified by m
   so the operator sees the vehicle's state.
 * **science** (everything else: DUV_CTD_SAMPLE, STATUSTEXT events, COMMAND_ACK, PARAM_VALUE, LOG_ENTRY, ...):
   first in, first out, never superseded. A STATUSTEXT of severity WARNING or worse (a fault, an unreachable
-  waypoint, a refused arm) goes ahead of it with the mission protocol's frames (:data:`CONTROL_MSG_IDS`):
-  behind a dive's CTD samples it reached the operator a dive late.
+  waypoint, a refused arm) goes ahead of it with the mission protocol's frames and the mode list
+  (AVAILABLE_MODES) (:data:`CONTROL_MSG_IDS`): behind a dive's CTD samples a warning reached the operator a
+  dive late, and a ground station never had the whole mode list.
 * **bulk** (LOG_DATA): sent after science; re-fetchable, because the log downloader re-requests holes. A
   chunk identical to one still waiting is not queued twice (counted as superseded): at 300 B/s the
   downloader's re-requests would otherwise fill the queue with copies. The same holds for the LOG_* requests
@@ -66,10 +67,11 @@ TELEMETRY_MSG_IDS: Final[frozenset[int]] = frozenset(
         int(_mod.MAVLINK_MSG_ID_AVAILABLE_MODES_MONITOR),
     }
 )
-#: The mission protocol's transaction (tools/gcs/mission_client.py, firmware_py/mavlink/mission_protocol.py):
-#: first out, ahead of the telemetry snapshot and the science backlog, and never queued twice. A surfacing
-#: starts with the whole dive's CTD samples queued; behind them (~45 s at 300 B/s after a 10-minute dive)
-#: every item request timed out and a re-tasking could not finish within a surfacing window.
+#: The mission protocol's transaction (tools/gcs/mission_client.py, firmware_py/mavlink/mission_protocol.py)
+#: and the standard-modes mode list: first out, ahead of the telemetry snapshot and the science backlog, and
+#: never queued twice (a copy of one still waiting is not queued again: the ground's repeated requests). A
+#: surfacing starts with the whole dive's CTD samples queued; behind them (~45 s at 300 B/s after a 10-minute
+#: dive) every item request timed out and a re-tasking could not finish within a surfacing window.
 CONTROL_MSG_IDS: Final[frozenset[int]] = frozenset(
     int(getattr(_mod, f"MAVLINK_MSG_ID_{n}"))
     for n in (
@@ -85,6 +87,11 @@ CONTROL_MSG_IDS: Final[frozenset[int]] = frozenset(
         # the plan's progress (9 bytes): behind the FIFO backlog of every dive, a leg's MISSION_ITEM_REACHED
         # came ~40 minutes of vehicle time late, after the next leg's surfacing (tests/helpers/retask_log.py)
         "MISSION_ITEM_REACHED",
+        # the mode list (standard-modes microservice: one frame per mode, ~35 B, 11 in all), a reply the
+        # ground station asks for again until it has every mode (tools/mavproxy_duv.py: every 2 s). In the
+        # science FIFO each answer waited behind the dive's CTD backlog, which a surface window does not
+        # drain: MAVProxy never had the whole list (tests/test_gcs_modes_surface.py)
+        "AVAILABLE_MODES",
     )
 )
 _STATUSTEXT_ID: Final[int] = int(_mod.MAVLINK_MSG_ID_STATUSTEXT)
