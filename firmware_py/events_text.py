@@ -9,7 +9,7 @@ the imports run one way, with no circle (tests/test_import_cycles.py).
 
 from __future__ import annotations
 
-from firmware_py.core.events import EVENT_TABLE, EventId
+from firmware_py.core.events import EVENT_TABLE, EventId, unpack_late
 from firmware_py.core.modes import ModeEvent
 from firmware_py.core.prearm import mask_names
 from firmware_py.core.results import CommandResult
@@ -31,6 +31,10 @@ def event_text(event_id: int, a0: float, a1: float) -> str:
     """The human-readable text of an event (host side; allocates, never called inside the loop)."""
     eid = EventId(event_id)
     _, template = EVENT_TABLE[eid]
+    if eid is EventId.NAV_LATE:  # whole metres and seconds, the progress to the mm/s it is packed in
+        dist, v = unpack_late(a0)
+        need = dist / v if v > 0.0 else float("inf")
+        return template.format(f"{dist:.0f}", f"{v:.3f}", f"{need:.0f}", f"{a1:.0f}")
     s0, s1 = _num(a0), _num(a1)
     modes = _MODE_ARGS.get(eid)
     if modes is not None:

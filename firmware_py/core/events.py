@@ -10,6 +10,7 @@ oldest event and counts the loss in :attr:`EventRing.dropped`.
 
 from __future__ import annotations
 
+import math
 from array import array
 from enum import IntEnum
 
@@ -50,9 +51,12 @@ class EventId(IntEnum):
     # 30-31: the in-flight actuator-lag check (issue 30; 28-29 left free by the wave that added them)
     ACT_LAG_RMX = 30  # a0 = measured moving-mass lag [s], a1 = ACT_RMX_TAU_S [s]
     ACT_LAG_GAM = 31  # a0 = measured eccentric-mass lag [s], a1 = ACT_GAM_TAU_S [s]
+    NAV_LATE = 32  # a0 = distance left [m] and progress [m/s] packed (pack_late), a1 = mission time left [s]
 
 
-#: Severity and template of each event; ``{0}``/``{1}`` are the numeric arguments, named by :data:`_ARG_KIND`.
+#: Severity and template of each event; ``{0}``/``{1}`` are the numeric arguments, named by
+#: :func:`firmware_py.events_text.event_text` (NAV_LATE's four fields are its two arguments unpacked:
+#: distance, progress, the time that needs, time left).
 EVENT_TABLE: dict[EventId, tuple[Severity, str]] = {
     EventId.BOOTED: (Severity.INFO, "firmware booted"),
     EventId.MODE_CHANGED: (Severity.INFO, "mode {0} -> {1}"),
@@ -85,12 +89,36 @@ EVENT_TABLE: dict[EventId, tuple[Severity, str]] = {
     EventId.NAV_REACHABLE: (Severity.NOTICE, "WP reachable: progress {0} m/s, ETA {1} s"),
     EventId.GEOFENCE_BREACH: (Severity.CRITICAL, "geofence breach: {0} m outside, action {1}"),
     EventId.GEOFENCE_INSIDE: (Severity.NOTICE, "back inside the geofence"),
+    # 50 characters for a waypoint under 1 km, a need under 100,000 s, under 10,000 s left; more: chunks
+    EventId.NAV_LATE: (Severity.WARNING, "WP late: {0} m at {1} m/s = {2} s, {3} s left"),
     EventId.ACT_LAG_RMX: (Severity.WARNING, "moving mass lags {0} s, design {1} s"),
     EventId.ACT_LAG_GAM: (Severity.WARNING, "roll mass lags {0} s, design {1} s"),
     EventId.ARMED: (Severity.NOTICE, "armed{0}{1}"),
     EventId.DISARMED: (Severity.NOTICE, "disarmed{0} in {1}"),
     EventId.ARM_REFUSED: (Severity.WARNING, "arm refused: {0} ({1} pre-arm checks failed)"),
 }
+
+
+#: NAV_LATE's a0 is ``whole metres * LATE_PACK + progress in mm/s``: an event carries two numbers, and the
+#: warning has three (distance, speed, time left). Exact in a double up to 9e11 m; progress capped at
+#: 9.999 m/s.
+LATE_PACK = 10_000.0
+
+
+def pack_late(distance_m: float, progress_mps: float) -> float:
+    """NAV_LATE's a0: ``distance_m`` in whole metres and ``progress_mps`` in mm/s ([0, 9999]), one double."""
+    mm = float(round(progress_mps * 1000.0))
+    if mm < 0.0:
+        mm = 0.0
+    elif mm > LATE_PACK - 1.0:
+        mm = LATE_PACK - 1.0
+    return float(round(distance_m)) * LATE_PACK + mm
+
+
+def unpack_late(a0: float) -> tuple[float, float]:
+    """(distance [m], progress [m/s]) of a NAV_LATE's a0 (:func:`pack_late`)."""
+    metres = math.floor(a0 / LATE_PACK)
+    return float(metres), (a0 - metres * LATE_PACK) / 1000.0
 
 
 def event_severity(event_id: int) -> Severity:

@@ -19,7 +19,7 @@ from collections.abc import Callable
 
 from firmware_py.control.types import NavState, Setpoint
 from firmware_py.core.current_estimate import crab_heading
-from firmware_py.core.events import EventId, EventRing
+from firmware_py.core.events import EventId, EventRing, pack_late
 from firmware_py.core.mission import ArgoLeg, GlideLeg, Mission, SurfaceLeg
 from firmware_py.core.modes import ModeEvent
 from firmware_py.core.navigation import Navigator, turn_share
@@ -106,6 +106,7 @@ class Sequencer:
         "glide_pitch_rad",
         "glide_speed_mps",
         "nav_unreachable",
+        "nav_late_leg",
         "nav_t_plan_s",
         "nav_cur_n",
         "nav_cur_e",
@@ -156,6 +157,7 @@ class Sequencer:
         self.glide_pitch_rad = math.nan
         self.glide_speed_mps = math.nan
         self.nav_unreachable = False
+        self.nav_late_leg = -1  # the leg NAV_LATE was raised on (once per leg)
         self.nav_t_plan_s = math.nan
         self.nav_cur_n = 0.0  # the current estimate (n, e) [m/s] the heading legs crab into
         self.nav_cur_e = 0.0
@@ -402,7 +404,8 @@ class Sequencer:
         current to fly it. The glide search (:class:`~firmware_py.core.navigation.Navigator`) reruns every
         :data:`NAV_REPLAN_S` and when the estimate moves; when no glide makes progress the leg's
         ``on_unreachable`` policy applies and NAV_UNREACHABLE is logged (once per change; NAV_REACHABLE when
-        a later estimate makes it reachable again).
+        a later estimate makes it reachable again); when it is reachable but not within the mission's time
+        left, NAV_LATE (once per leg, :meth:`_lateness`).
         """
         moved = cur_n_mps != self.nav_cur_n or cur_e_mps != self.nav_cur_e
         self.nav_cur_n = cur_n_mps
@@ -434,6 +437,7 @@ class Sequencer:
                 course, distance, cur_n_mps, cur_e_mps, lo, hi, leg.speed_mps, v_hi, leg.bottom_m - leg.top_m
             )
             self._reachability(t_s, nv, cur_n_mps, cur_e_mps, leg, events)
+            self._lateness(t_s, nv, events)
         else:
             nv.update_eta(distance)
         if distance < NAV_ARRIVAL_M:
@@ -505,6 +509,24 @@ class Sequencer:
         elif nv.reachable and self.nav_unreachable:
             self.nav_unreachable = False
             events.push(t_s, EventId.NAV_REACHABLE, nv.progress_mps, nv.eta_s)
+
+    def _lateness(self, t_s: float, nv: Navigator, events: EventRing) -> None:
+        """NAV_LATE, once per leg: reachable, but the plan's time of arrival is past the mission's time limit.
+
+        The arrival time is the plan's (distance over its progress: the polar's, or what the last leg to this
+        waypoint made good when that was less); the time left is ``limits.max_duration_s`` less the mission
+        time, the limit the MISSION_TIMEOUT failsafe brings the vehicle up at. Not within the arrival radius.
+        A warning, nothing more: the leg flies on as it would have.
+        """
+        mission = self.mission
+        if not nv.reachable or self.nav_late_leg == self.leg_index or mission is None:
+            return
+        if nv.distance_m < NAV_ARRIVAL_M:
+            return  # there already: what is left is station keeping, not a late arrival
+        left = mission.limits.max_duration_s - (t_s - self.t0_s)
+        if nv.eta_s > left:  # NaN (no plan yet): not late
+            self.nav_late_leg = self.leg_index
+            events.push(t_s, EventId.NAV_LATE, pack_late(nv.distance_m, nv.progress_mps), left)
 
     def _adopt_glide(self) -> None:
         """At a glide entry or inflection: fly the navigator's glide if the leg lets it choose one."""
