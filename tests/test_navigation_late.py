@@ -15,7 +15,14 @@ from hypothesis import strategies as st
 import protocol.mavlink as pm
 from firmware_py.core.events import EventId, EventRing, event_severity, pack_late, unpack_late
 from firmware_py.core.flight import build_flight_software
-from firmware_py.core.mission import GlideLeg, load_mission, parse_mission
+from firmware_py.core.mission import (
+    GlideLeg,
+    load_mission,
+    mission_from_items,
+    mission_to_items,
+    parse_mission,
+    tidy_items,
+)
 from firmware_py.core.params import MisParams, ParamStore
 from firmware_py.core.sequencer import NAV_REPLAN_S, Sequencer
 from firmware_py.events_text import event_text
@@ -225,3 +232,34 @@ def test_the_warning_goes_to_the_ground_as_a_warning_statustext() -> None:
     assert dist == 800.0 and 0.1 < v < 0.3
     assert late[0].text == f"WP late: 800 m at {v:.3f} m/s = {800.0 / v:.0f} s, 1000 s left"
     assert late[0].id == 0  # one message, not chunks
+
+
+def test_the_time_limit_the_warning_reads_comes_over_the_mission_protocol() -> None:
+    """limits.max_duration_s is item 0's param2 (MAV_CMD_DUV_MISSION_LIMITS): a mission uploaded as MAVLink
+    items (float32 on the wire) warns as the file's does."""
+    m = load_mission(ROOT / "missions" / "current_crossing.toml")
+    up = mission_from_items(tidy_items(mission_to_items(m)), "items")
+    assert up.limits.max_duration_s == m.limits.max_duration_s == 12_000.0
+    out = []
+    for mission in (m, up):
+        seq = Sequencer(mission, ParamStore().section(MisParams))
+        seq.begin_mission(0.0)
+        seq.leg_index = 6  # the second waypoint leg
+        leg = seq.legs[6]
+        assert isinstance(leg, GlideLeg)
+        ring = EventRing(8)
+        lat = leg.heading.waypoint_lat_deg - 816.0 / 111_320.0
+        seq.navigate(6000.0, lat, leg.heading.waypoint_lon_deg, -0.089, -0.045, V_STEADY, ring)
+        out.append([e for e in ring.since(0) if e[1] == EventId.NAV_LATE])
+    assert len(out[0]) == 1 and out[0] == out[1]
+    assert out[0][0][3] == pytest.approx(12_000.0 - 6000.0)  # the polar: ~7,800 s for 816 m
+
+
+@pytest.mark.parametrize(("metres", "warns"), [(40.0, False), (60.0, True)])
+def test_inside_the_arrival_radius_it_is_there_not_late(metres: float, warns: bool) -> None:
+    """100 s left and 200-300 s of glide to go: late, unless within NAV_ARRIVAL_M (50 m) of the point."""
+    seq = _seq(3_000.0)
+    ring = EventRing(8)
+    seq.navigate(2_900.0, LAT0 + 0.01 - metres / 111_320.0, LON0, 0.0, 0.0, V_STEADY, ring)
+    assert seq.navigator.distance_m / seq.navigator.progress_mps > 100.0
+    assert len(_late(ring)) == (1 if warns else 0)
