@@ -25,6 +25,7 @@ from firmware_py.core.params import MisParams, ParamStore
 from firmware_py.core.sequencer import FLAG_RECOVERING, NAV_TURN_RATE_RAD_S, Sequencer
 from firmware_py.events_text import event_text
 from protocol.enums import DuvMode
+from tests.helpers.allocation import blocks_kept
 from userinput.errors import ConfigError
 
 M = DuvMode
@@ -268,8 +269,6 @@ def test_bad_navigation_keys_are_one_line_config_errors(glide: dict[str, Any], f
 
 def test_navigation_allocates_nothing_per_tick() -> None:
     """Net memory blocks over 20,000 navigate() calls, replanning every 30 s of their 0.1 s ticks: ~0."""
-    import tracemalloc
-
     seq = _seq({"waypoint": WP, "pitch_min_deg": 15.0, "max_speed_mps": 0.45})
     ring = EventRing(8)
     t = [100.0]
@@ -280,13 +279,7 @@ def test_navigation_allocates_nothing_per_tick() -> None:
 
     for _ in range(2000):
         one()
-    tracemalloc.start()
-    before = tracemalloc.take_snapshot()
-    for _ in range(20_000):
-        one()
-    after = tracemalloc.take_snapshot()
-    tracemalloc.stop()
-    delta = sum(s.count_diff for s in after.compare_to(before, "filename"))
+    delta = blocks_kept(one, 20_000)
     assert abs(delta) <= 5, delta
 
 

@@ -29,6 +29,7 @@ from firmware_py.events_text import event_text
 from firmware_py.mavlink.endpoint import MavlinkEndpoint
 from firmware_py.udp_link import memory_link_pair
 from protocol.enums import Severity
+from tests.helpers.allocation import blocks_kept
 
 LAT0, LON0 = 18.0, 116.0
 #: A waypoint ~1,113 m north of (LAT0, LON0).
@@ -176,8 +177,6 @@ def test_the_packed_distance_and_progress_come_back(d: float, v: float) -> None:
 
 def test_lateness_allocates_nothing_per_tick() -> None:
     """Net memory blocks over 20,000 navigate() calls after the warning (replanning every 30 s): ~0."""
-    import tracemalloc
-
     seq = _seq(3_000.0)
     ring = EventRing(8)
     t = [100.0]
@@ -189,13 +188,7 @@ def test_lateness_allocates_nothing_per_tick() -> None:
     for _ in range(2000):
         one()
     assert len(_late(ring)) == 1
-    tracemalloc.start()
-    before = tracemalloc.take_snapshot()
-    for _ in range(20_000):
-        one()
-    after = tracemalloc.take_snapshot()
-    tracemalloc.stop()
-    delta = sum(s.count_diff for s in after.compare_to(before, "filename"))
+    delta = blocks_kept(one, 20_000)
     assert abs(delta) <= 5, delta
 
 

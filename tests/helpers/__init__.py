@@ -7,6 +7,7 @@
 - :mod:`tests.helpers.onboard_log`: a synthetic onboard log as the firmware writes it (log download tests).
 - :mod:`tests.helpers.mavproxy`: MAVProxy as a test's ground station (started on a free port, waited on
   with deadlines, always stopped; its console and tlog) and the vehicle executable ``duv run`` beside it.
+- :mod:`tests.helpers.allocation`: the memory blocks a per-tick call leaves behind (allocation-free checks).
 - :mod:`tests.helpers.argo_descent`: the Argo law flying a 1-D descent against the full plant from true
   navigation (the vertical-law tests).
 
