@@ -107,3 +107,24 @@ def test_far_limit_by_depth_is_the_fields_share_never_zero() -> None:
     assert np.all(np.abs(s[:3] - 1.0) < 0.1)
     floor = np.sqrt(2.0 / n)  # the share (~1 of the data's own spread) times sqrt(2 / n)
     assert np.all(s[-3:] > 0.5 * floor) and np.all(s[-3:] < 0.3)
+
+
+def test_per_column_level_is_the_function_at_every_point() -> None:
+    """Columns x levels evaluated once each give what the function gives at every point: the depth
+    matters (an earlier version took one depth per set of covering casts, so every level of a set got
+    the first level's depth band)."""
+    from tools.fields.estimator import per_column_level
+
+    rng = np.random.default_rng(6)
+    cx, cy = np.meshgrid(rng.uniform(0, 1e4, 7), rng.uniform(0, 1e4, 5), indexing="ij")
+    z_levels = np.linspace(5.0, 995.0, 9)
+    x = np.repeat(cx.ravel(), z_levels.size)
+    y = np.repeat(cy.ravel(), z_levels.size)
+    t = np.full(x.size, 3600.0)
+    z = np.tile(z_levels, cx.size)
+
+    def fn(a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray) -> np.ndarray:
+        out: np.ndarray = np.sin(a / 1e3) + np.cos(b / 1e3) + c / 1e4 + np.floor(d / 200.0)
+        return out
+
+    assert np.array_equal(per_column_level(x, y, t, z, fn), fn(x, y, t, z))

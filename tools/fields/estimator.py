@@ -35,6 +35,7 @@ and reported, not used for the field.)
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -929,7 +930,37 @@ def _target_distance(
     x, y, t = target[0], target[1], target[2]
     if len(target) == 3:
         return nearest_scaled(x, y, t, cx, cy, ct, lh, lt)
-    return nearest_scaled(x, y, t, cx, cy, ct, lh, lt, z=target[3], reach=cast_reach(b, casts))
+    reach = cast_reach(b, casts)
+    return per_column_level(
+        x,
+        y,
+        t,
+        target[3],
+        lambda xc, yc, tc, zc: nearest_scaled(xc, yc, tc, cx, cy, ct, lh, lt, z=zc, reach=reach),
+    )
+
+
+def per_column_level(
+    x: np.ndarray, y: np.ndarray, t: np.ndarray, z: np.ndarray,
+    fn: Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray], np.ndarray],
+) -> np.ndarray:  # fmt: skip
+    """``fn(x, y, t, z)`` evaluated once per distinct column (x, y, t) and depth level, mapped back to the
+    points: a grid's nodes are columns x levels (1,600 x 100), and the distance to the casts covering a
+    depth, or whether it is beyond a depth band's tested distances, depends on nothing else."""
+    cols, col_of = np.unique(np.column_stack((x, y, t)), axis=0, return_inverse=True)
+    levels, level_of = np.unique(z, return_inverse=True)
+    col_of, level_of = col_of.ravel(), level_of.ravel()
+    order = np.argsort(level_of, kind="stable")
+    bounds = np.searchsorted(level_of[order], np.arange(levels.size + 1))
+    out: np.ndarray | None = None
+    for k in range(levels.size):
+        sel = order[bounds[k] : bounds[k + 1]]
+        cu, pos = np.unique(col_of[sel], return_inverse=True)
+        res = np.asarray(fn(cols[cu, 0], cols[cu, 1], cols[cu, 2], np.full(cu.size, levels[k])))
+        if out is None:
+            out = np.empty(x.size, dtype=res.dtype)
+        out[sel] = res[pos.ravel()]
+    return out if out is not None else np.empty(0)
 
 
 def grid_distance(
@@ -957,22 +988,16 @@ def error_variance(
     casts = np.unique(b.cast)
     cx, cy, ct = _casts_of(b, casts)
     reach = cast_reach(b, casts)
-    # the distance is the same for every depth a column's nearest casts all cover: computed once per
-    # (x, y, t) and set of casts covering the depth (a handful of sets: casts end at a few depths)
-    covers = (reach[0][None] <= z[:, None]) & (z[:, None] <= reach[1][None])
-    _sets, which = np.unique(covers, axis=0, return_inverse=True)
-    which = which.ravel()
-    d = np.empty(x.size)
-    far = np.empty(x.size, dtype=bool)
-    for k in range(int(which.max()) + 1 if which.size else 0):
-        sel = np.flatnonzero(which == k)
-        cols, inv = np.unique(np.column_stack((x[sel], y[sel], t[sel])), axis=0, return_inverse=True)
-        zc = np.full(cols.shape[0], z[sel[0]])
-        d[sel] = nearest_scaled(cols[:, 0], cols[:, 1], cols[:, 2], cx, cy, ct, em.lh_m, em.lt_s, z=zc,
-                                reach=reach)[inv.ravel()]  # fmt: skip
-        far[sel] = em.beyond_tested(cols[:, 0], cols[:, 1], cols[:, 2], cx, cy, ct, z=zc, reach=reach)[
-            inv.ravel()
-        ]
+    d = per_column_level(
+        x,
+        y,
+        t,
+        z,
+        lambda xc, yc, tc, zc: nearest_scaled(xc, yc, tc, cx, cy, ct, em.lh_m, em.lt_s, z=zc, reach=reach),
+    )
+    far = per_column_level(
+        x, y, t, z, lambda xc, yc, tc, zc: em.beyond_tested(xc, yc, tc, cx, cy, ct, z=zc, reach=reach)
+    )
     out: np.ndarray = spread**2 * em.at(z, d, far)
     return out
 
