@@ -69,6 +69,14 @@ HELD_OUT_ROUNDS: tuple[tuple[str, str, str, str, tuple[int, ...], tuple[int, ...
         (16,),
         (19, 23),
     ),
+    (
+        "held_out_3d",
+        "Held out, round 3d (run once, at the end)",
+        "heldout3d_",
+        "held out 3d: ",
+        (20,),
+        (27, 31),
+    ),
 )
 #: The first 40 profiles of the Argo float (the whole float's 222 did not finish in ten minutes here).
 ARGO_PROFILES = 40
