@@ -37,9 +37,33 @@ def test_deep_moments_of_a_clustered_few_are_the_whole_boxs() -> None:
     assert zc.size == nb
     deep = prof[has[:, 9], 9]
     assert np.std(deep) < 0.6 and np.mean(deep) < -1.0  # the plain moments are far off ...
-    assert abs(sd[9] - 0.9) < 0.1 and abs(mean[9]) < 0.1  # ... Anderson's are the box's
+    # ... Anderson's are the box's (every cast's bin 9, the ones that stopped short included)
+    assert abs(sd[9] - prof[:, 9].std(ddof=1)) < 0.05 and abs(mean[9] - prof[:, 9].mean()) < 0.05
     # where every cast is present the moments are the plain sample moments
     assert np.isclose(mean[2], prof[:, 2].mean()) and np.isclose(sd[2], prof[:, 2].std(ddof=1))
+
+
+def test_a_bin_casts_turn_in_is_no_reference() -> None:
+    """Half the casts stop at bin 4, where their value is off by the gradient times the offset of a
+    half-filled bin (+0.5 here); the other half go on, a random sample of the box (spread 1 at every
+    depth). The deepest bin with enough casts is bin 4, whose spread the turning casts' offset inflates;
+    regressed on it, every deeper bin's spread came out inflated too. Bin 3, which no cast ends in, is the
+    reference: the deep spread is the box's."""
+    rng = np.random.default_rng(4)
+    n, nb = 600, 10
+    prof = np.outer(rng.normal(0.0, 1.0, n), np.ones(nb)) + rng.normal(0.0, 0.05, (n, nb))
+    has = np.ones((n, nb), dtype=bool)
+    short = rng.random(n) < 0.5
+    has[short, 5:] = False
+    prof[short, 4] += 0.5  # the turning casts' half bin: its samples' mean sits above the centre
+    _zc, mean, sd = profile_moments(_binned(prof, has), "temperature_c")
+    assert sd[4] > 1.02  # the turn bin's own spread is inflated (the offset of half its casts) ...
+    # ... the deep bins' are not: every cast's bin 9 (those that stopped short included) is the box
+    assert abs(sd[9] - prof[:, 9].std(ddof=1)) < 0.05 and abs(mean[9] - prof[:, 9].mean()) < 0.05
+    # with bin 4 as the reference (the rule before), the deep spread took the turn bin's inflation
+    c = np.cov(prof[~short, 9], prof[~short, 4])
+    inflated = np.sqrt(c[0, 0] - c[0, 1] ** 2 / c[1, 1] + (c[0, 1] / c[1, 1]) ** 2 * sd[4] ** 2)
+    assert inflated > sd[9] + 0.01
 
 
 def test_bin_noise_variance_is_the_scatter_not_the_gradient() -> None:
@@ -128,3 +152,25 @@ def test_per_column_level_is_the_function_at_every_point() -> None:
         return out
 
     assert np.array_equal(per_column_level(x, y, t, z, fn), fn(x, y, t, z))
+
+
+def test_error_scales_no_longer_than_the_covariances_ranges() -> None:
+    """Held-out data along a track (a glider at 1 m/s from the one training cast: space and time lags grow
+    together), their error rising with the scaled distance D = sqrt((dh / 3 km)^2 + (dt / 3 h)^2). Along
+    the track many pairs (L_h, L_t) fit alike; the covariance's ranges (fitted on every pair of data)
+    bound the search, and the fit stays inside them wherever the free fit would have gone."""
+    rng = np.random.default_rng(5)
+    n = 6000
+    dt = rng.uniform(0.0, 20000.0, n)
+    x, y, t, z = dt * 1.0, np.zeros(n), dt, rng.uniform(0.0, 500.0, n)
+    u = rng.normal(0.0, np.sqrt(1.0 - 0.9 * np.exp(-np.hypot(x / 3000.0, t / 10800.0))))
+    rest = [(np.arange(n), np.zeros(1), np.zeros(1), np.zeros(1))]
+    free = fit_error_model(u, z, x, y, t, rest, g_inf=1.0)
+    cap = (0.5 * free.lh_m, 0.5 * free.lt_s)
+    em = fit_error_model(u, z, x, y, t, rest, g_inf=1.0, max_scales=cap)
+    assert em.lh_m <= cap[0] * (1 + 1e-12) and em.lt_s <= cap[1] * (1 + 1e-12)
+    # the tested distances (and so the floor beyond them) are the data's, whatever the caps
+    assert em.tested_h_m == free.tested_h_m and em.tested_t_s == free.tested_t_s
+    # caps above the tested distances change nothing
+    loose = fit_error_model(u, z, x, y, t, rest, g_inf=1.0, max_scales=(1e9, 1e9))
+    assert (loose.lh_m, loose.lt_s, loose.g0) == (free.lh_m, free.lt_s, free.g0)

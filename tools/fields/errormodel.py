@@ -19,7 +19,9 @@ casts and depth, with a physically bounded form:
 - ``g_0`` (at a cast) and the scales ``L_h``, ``L_t`` are fitted by least squares to the squared
   standardised held-out errors, the scales no longer than the largest distance (time gap) the
   cross-validation tested: beyond that the data cannot say the field stays correlated, so the variance
-  rises towards the far limit rather than staying at the tested level;
+  rises towards the far limit rather than staying at the tested level; and no longer than the
+  covariance model's ranges, fitted on every pair of data (held-out data along a track cannot tell a
+  long spatial scale from a long temporal one);
 - ``c(z)``: (q95(|u| / sqrt(G)) / 1.96)^2 in depth bands of equal counts (interpolated in depth), the tail
   calibration that makes 95 % of the held-out errors fall inside; it is floored at 1 at points farther
   from the casts than the cross-validation tested, so that the held-out data's luck within their
@@ -183,6 +185,7 @@ def fit_error_model(
     reach: list[Reach | None] | None = None,
     noise: np.ndarray | None = None,
     far: tuple[np.ndarray, np.ndarray] | None = None,
+    max_scales: tuple[float, float] | None = None,
 ) -> ErrorModel:
     """Fit g_0, L_h, L_t and c(z) to held-out standardised errors ``u`` at (``x``, ``y``, ``z``, ``t``).
 
@@ -197,7 +200,8 @@ def fit_error_model(
     as ``u**2`` (None: none): the model is of the field's error, so an observation's error variance is the
     model's plus its noise (the least squares fit u^2 - noise, the tail factor is the smallest c that puts
     95 % of the observations inside +-Z95 sqrt(c G + noise)). ``far``: the far limit by depth (depths,
-    values; None: ``g_inf`` everywhere)."""
+    values; None: ``g_inf`` everywhere). ``max_scales``: upper bounds of L_h and L_t besides the tested
+    distances (the covariance model's ranges; None: none)."""
     far_z, far_g = far if far is not None else (np.zeros(0), np.zeros(0))
     w_all = np.ones(u.size) if weight is None else np.asarray(weight, dtype=float)
     ok = np.isfinite(u) & (w_all > 0.0)
@@ -222,8 +226,15 @@ def fit_error_model(
             dh_max = max(dh_max, float(np.max(dh[np.isfinite(dh)])))
         if np.isfinite(dt).any():
             dt_max = max(dt_max, float(np.max(dt[np.isfinite(dt)])))
-    lhs = np.geomspace(max(dh_max / 300.0, 1.0), dh_max, N_SCALES)
-    lts = np.geomspace(max(dt_max / 300.0, 1.0), dt_max, N_SCALES)
+    # the scales no longer than the covariance model's ranges either (``max_scales``): the held-out data
+    # lie along the tracks, where a glider's space and time lags grow together (~1 km an hour), so their
+    # errors cannot tell a long spatial scale from a long temporal one; the covariance is fitted on every
+    # pair of data, the two tracks' and the revisits' included (the 18 h seed 0's temperature: the CV
+    # alone took 6.9 km against the covariance's 1.3 km, and called the nodes between the tracks near)
+    cap_h, cap_t = max_scales if max_scales is not None else (math.inf, math.inf)
+    top_h, top_t = min(dh_max, max(cap_h, 1.0)), min(dt_max, max(cap_t, 1.0))
+    lhs = np.geomspace(max(top_h / 300.0, 1.0), top_h, N_SCALES)
+    lts = np.geomspace(max(top_t / 300.0, 1.0), top_t, N_SCALES)
     sub = [(idx[::FIT_STRIDE], cx, cy, ct, rc) for (idx, cx, cy, ct), rc in zip(rest, reaches, strict=True)]
     sel = np.concatenate([s[0] for s in sub]) if sub else np.zeros(0, dtype=int)
     n2_all = np.zeros(u.size) if noise is None else np.asarray(noise, dtype=float)

@@ -879,6 +879,7 @@ def _error_models(
             reach,
             n2,
             (far_z, k_far * s_z),
+            (model.range_h_m, model.range_t_s),
         )
         d = np.full(u.size, np.inf)
         far = np.zeros(u.size, dtype=bool)

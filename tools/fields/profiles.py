@@ -244,7 +244,8 @@ def profile_moments(b: BinnedProfiles, name: str) -> tuple[np.ndarray, np.ndarra
     plain deep spread was a third of the box's. Under the usual assumption (whether a cast goes deeper does
     not depend on its deep values once its shallower ones are known), the maximum-likelihood moments of a
     bin covered by fewer casts regress it on the deepest shallower bin that has :data:`TRUNCATION_RATIO`
-    times its casts (its reference, itself corrected the same way), over the casts that hold both:
+    times its casts and that no cast ends in (its reference, itself corrected the same way), over the
+    casts that hold both:
     mean = a + beta mean_ref, var = residual var + beta^2 var_ref. Where a bin's casts are its reference's,
     the moments are the plain sample moments."""
     k = np.round(b.depth_m / b.bin_m - 0.5).astype(int)
@@ -254,13 +255,19 @@ def profile_moments(b: BinnedProfiles, name: str) -> tuple[np.ndarray, np.ndarra
     m[row.ravel(), k] = b.values[name]
     has = np.isfinite(m)
     cnt = has.sum(axis=0)
+    # a bin some cast turns in holds only the part of that cast's dive above its turn: its mean sits
+    # above the bin's centre, by metres where the gradient is steep (the week's 595-605 m bins: 0.03 degC
+    # off, and their spread 0.033 against the box's 0.018), and a reference that biased inflated every
+    # deeper bin's variance twofold. So a reference is a bin no cast ends in.
+    last = np.max(np.where(has, np.arange(n)[None], -1), axis=1)
+    turns = np.bincount(last[last >= 0], minlength=n)
     mean = np.full(n, np.nan)
     var = np.full(n, np.nan)
     for kk in np.flatnonzero(cnt):
         col = m[has[:, kk], kk]
         mean[kk] = float(np.mean(col))
         var[kk] = float(np.var(col, ddof=1)) if col.size > 1 else 0.0
-        above = np.flatnonzero(cnt[:kk] >= TRUNCATION_RATIO * cnt[kk])
+        above = np.flatnonzero((cnt[:kk] >= TRUNCATION_RATIO * cnt[kk]) & (turns[:kk] == 0))
         if above.size == 0:
             continue
         ref = int(above[-1])
