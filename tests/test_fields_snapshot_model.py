@@ -4,8 +4,12 @@ too narrow and the week's deep salinity too wide)."""
 
 from __future__ import annotations
 
-import numpy as np
+from dataclasses import replace
 
+import numpy as np
+import pytest
+
+from tools.fields.baselines import ProfileMatrix, idw_concentration
 from tools.fields.errormodel import fit_error_model, nearest_scaled
 from tools.fields.profiles import BinnedProfiles, bin_noise_variance, profile_moments
 
@@ -174,3 +178,42 @@ def test_error_scales_no_longer_than_the_covariances_ranges() -> None:
     # caps above the tested distances change nothing
     loose = fit_error_model(u, z, x, y, t, rest, g_inf=1.0, max_scales=(1e9, 1e9))
     assert (loose.lh_m, loose.lt_s, loose.g0) == (free.lh_m, free.lt_s, free.g0)
+
+
+def test_idw_concentration_is_its_weighted_means_variance() -> None:
+    """w^T R w of IDW's weights: 1 where one cast takes the weight, 1 / n for n equidistant independent
+    casts, 1 again when those casts are one (fully correlated)."""
+    n = 8
+    ang = np.linspace(0.0, 2.0 * np.pi, n, endpoint=False)
+    has = np.ones((n, 3), dtype=bool)
+    b = _binned(np.zeros((n, 3)), has)
+    b = replace(b, x_m=np.cos(ang)[b.cast] * 5000.0, y_m=np.sin(ang)[b.cast] * 5000.0)
+    pm = ProfileMatrix(b, "temperature_c")
+    centre = np.zeros(1)
+    z = np.array([15.0])
+    ind = idw_concentration(pm, centre, centre, z, centre, np.eye(n), time_scale_m_per_s=1.0)
+    one = idw_concentration(pm, centre, centre, z, centre, np.ones((n, n)), time_scale_m_per_s=1.0)
+    assert np.isclose(ind[0], 1.0 / n) and np.isclose(one[0], 1.0)
+    # at a cast's own position its weight is nearly all (1 / d^2, d floored at 1 m)
+    at_cast = idw_concentration(
+        pm, np.array([5000.0]), np.zeros(1), z, np.zeros(1), np.eye(n), time_scale_m_per_s=1.0
+    )
+    assert at_cast[0] > 0.999
+    # no cast covering the depth: NaN, not a guess
+    deep = idw_concentration(pm, centre, centre, np.array([900.0]), centre, np.eye(n), time_scale_m_per_s=1.0)
+    assert np.isnan(deep[0])
+
+
+def test_a_far_limit_by_weights_needs_the_points_factor() -> None:
+    em = fit_error_model(
+        np.random.default_rng(6).normal(0.0, 1.0, 200), np.full(200, 100.0), np.linspace(0.0, 5000.0, 200),
+        np.zeros(200), np.zeros(200), [(np.arange(200), np.zeros(1), np.zeros(1), np.zeros(1))], g_inf=2.0,
+        far=(np.array([0.0, 1000.0]), np.array([1.0, 1.0])), far_k=np.full(200, 1.5),
+    )  # fmt: skip
+    assert em.far_by_weights
+    z, d = np.array([100.0, 100.0]), np.array([50.0, 50.0])
+    with pytest.raises(ValueError, match="weight factor"):
+        em.at(z, d)
+    # far away the limit is the share times the point's factor: 1 cast copied (2) against many (1.1)
+    v = em.shape(d, z, np.array([2.0, 1.1]))
+    assert np.allclose(v, [2.0, 1.1])

@@ -101,3 +101,35 @@ def idw_and_nearest(
         out_idw[s] = _idw_of(v, d, power)
         out_near[s] = _nearest_of(v, d)
     return out_idw, out_near
+
+
+def idw_concentration(
+    pm: ProfileMatrix,
+    x: np.ndarray,
+    y: np.ndarray,
+    z: np.ndarray,
+    t: np.ndarray,
+    corr: np.ndarray,
+    *,
+    time_scale_m_per_s: float,
+    power: float = 2.0,
+    exclude_cast: int | np.ndarray | None = None,
+    chunk: int = 4096,
+) -> np.ndarray:
+    """w^T R w of IDW's weights w at each point (the weights :func:`idw_and_nearest` gives, over the casts
+    covering the point's depth), ``corr`` = R the casts' correlation matrix (casts x casts, 1 on the
+    diagonal): the variance of IDW's weighted mean, in units of one cast's, were every cast as far from
+    the point as to tell it nothing. 1 where one cast takes all the weight (IDW is then the nearest
+    profile), about 1 / n_eff where the weights are spread evenly; NaN where no cast covers the point."""
+    out = np.empty(x.size)
+    for a in range(0, x.size, chunk):
+        s = slice(a, a + chunk)
+        _v, d = _distances(pm, x[s], y[s], z[s], t[s], time_scale_m_per_s)
+        if exclude_cast is not None:
+            d[:, exclude_cast] = np.inf
+        w = 1.0 / np.maximum(d, 1.0) ** power
+        w[~np.isfinite(d)] = 0.0
+        tot = w.sum(axis=1)
+        w = w / np.where(tot > 0.0, tot, 1.0)[:, None]
+        out[s] = np.where(tot > 0.0, np.einsum("ij,ij->i", w @ corr, w), np.nan)
+    return out

@@ -70,25 +70,36 @@ class ErrorModel:
     #: The far limit by depth (``far_z_m``, ``far_g``; empty: ``g_inf`` at every depth).
     far_z_m: np.ndarray = field(default_factory=lambda: np.zeros(0))
     far_g: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    #: Whether the far limit is ``far_g`` times a per-point factor (IDW's 1 + w^T R w, its weighted mean's
+    #: own variance at that point: :func:`tools.fields.baselines.idw_concentration`), which every
+    #: evaluation then passes as ``k``.
+    far_by_weights: bool = False
 
-    def far_limit(self, z: np.ndarray | None, n: int) -> np.ndarray:
-        """g_inf at depths ``z`` (None or no profile: the scalar, ``n`` times)."""
+    def far_limit(self, z: np.ndarray | None, n: int, k: np.ndarray | None = None) -> np.ndarray:
+        """g_inf at depths ``z`` (None or no profile: the scalar, ``n`` times), times the points' factor
+        ``k`` for a model whose far limit is by weights (:attr:`far_by_weights`)."""
+        if self.far_by_weights and k is None:
+            raise ValueError("this error model's far limit needs each point's weight factor k")
         if z is None or self.far_z_m.size == 0:
-            return np.full(n, self.g_inf)
-        out: np.ndarray = np.interp(z, self.far_z_m, self.far_g)
-        return out
+            out: np.ndarray = np.full(n, self.g_inf)
+        else:
+            out = np.interp(z, self.far_z_m, self.far_g)
+        return out * k if self.far_by_weights and k is not None else out
 
-    def shape(self, d: np.ndarray, z: np.ndarray | None = None) -> np.ndarray:
-        """G(D) (at depths ``z``: the far limit there; g_0 no higher than it)."""
-        g_inf = self.far_limit(z, d.size)
+    def shape(self, d: np.ndarray, z: np.ndarray | None = None, k: np.ndarray | None = None) -> np.ndarray:
+        """G(D) (at depths ``z``: the far limit there; g_0 no higher than it; ``k``: :meth:`far_limit`)."""
+        g_inf = self.far_limit(z, d.size, k)
         out: np.ndarray = g_inf - (g_inf - np.minimum(self.g0, g_inf)) * np.exp(-d)
         return out
 
-    def at(self, z: np.ndarray, d: np.ndarray, beyond: np.ndarray | None = None) -> np.ndarray:
+    def at(
+        self, z: np.ndarray, d: np.ndarray, beyond: np.ndarray | None = None, k: np.ndarray | None = None
+    ) -> np.ndarray:
         """The standardised variance c(z) G(D) at depths ``z`` and scaled distances ``d``; ``beyond``: the
         points farther from the casts than the cross-validation tested (:meth:`beyond_tested`), where c(z)
-        is not allowed below 1 (the held-out data said nothing about them: the physical bound stands)."""
-        g = self.shape(d, z)
+        is not allowed below 1 (the held-out data said nothing about them: the physical bound stands);
+        ``k``: the points' far-limit factor (:meth:`far_limit`)."""
+        g = self.shape(d, z, k)
         c = np.interp(z, self.z_m, self.factor) if self.z_m.size else np.ones(z.size)
         if beyond is not None:
             c = np.where(beyond, np.maximum(c, 1.0), c)
@@ -124,6 +135,7 @@ class ErrorModel:
             "g_inf": self.g_inf,
             "far_limit_depth_m": self.far_z_m.tolist(),
             "far_limit": self.far_g.tolist(),
+            "far_limit_times_idw_weights": self.far_by_weights,
             "scale_h_m": self.lh_m,
             "scale_t_s": self.lt_s,
             "depth_m": self.z_m.tolist(),
@@ -186,6 +198,7 @@ def fit_error_model(
     noise: np.ndarray | None = None,
     far: tuple[np.ndarray, np.ndarray] | None = None,
     max_scales: tuple[float, float] | None = None,
+    far_k: np.ndarray | None = None,
 ) -> ErrorModel:
     """Fit g_0, L_h, L_t and c(z) to held-out standardised errors ``u`` at (``x``, ``y``, ``z``, ``t``).
 
@@ -201,12 +214,25 @@ def fit_error_model(
     model's plus its noise (the least squares fit u^2 - noise, the tail factor is the smallest c that puts
     95 % of the observations inside +-Z95 sqrt(c G + noise)). ``far``: the far limit by depth (depths,
     values; None: ``g_inf`` everywhere). ``max_scales``: upper bounds of L_h and L_t besides the tested
-    distances (the covariance model's ranges; None: none)."""
+    distances (the covariance model's ranges; None: none). ``far_k``: each held-out datum's factor of the
+    far limit (a model whose far limit is by weights, :attr:`ErrorModel.far_by_weights`; None: none)."""
     far_z, far_g = far if far is not None else (np.zeros(0), np.zeros(0))
     w_all = np.ones(u.size) if weight is None else np.asarray(weight, dtype=float)
     ok = np.isfinite(u) & (w_all > 0.0)
+    by_weights = far_k is not None
+    k_all = np.ones(u.size) if far_k is None else np.asarray(far_k, dtype=float)
     if ok.sum() < 20:
-        return ErrorModel(g_inf, g_inf, 1.0, 1.0, np.zeros(0), np.zeros(0), far_z_m=far_z, far_g=far_g)
+        return ErrorModel(
+            g_inf,
+            g_inf,
+            1.0,
+            1.0,
+            np.zeros(0),
+            np.zeros(0),
+            far_z_m=far_z,
+            far_g=far_g,
+            far_by_weights=by_weights,
+        )
     reaches: list[Reach | None] = list(reach) if reach is not None else [None] * len(rest)
     # the tested distances: each held-out datum's distance and time gap to its nearest training cast
     dh_max, dt_max = 1.0, 1.0
@@ -241,7 +267,7 @@ def fit_error_model(
     u2 = u[sel] ** 2 - n2_all[sel]
     good = np.isfinite(u2)
     wf = w_all[sel][good]
-    g_far = (np.interp(z[sel], far_z, far_g) if far_z.size else np.full(sel.size, g_inf))[good]
+    g_far = ((np.interp(z[sel], far_z, far_g) if far_z.size else np.full(sel.size, g_inf)) * k_all[sel])[good]
     best: tuple[float, float, float, float] = (math.inf, g_inf, lhs[-1], lts[-1])
     for lh in lhs:
         for lt in lts:
@@ -261,8 +287,10 @@ def fit_error_model(
     d_all = np.full(u.size, np.inf)
     for (idx, cx, cy, ct), rc in zip(rest, reaches, strict=True):
         d_all[idx] = nearest_scaled(x[idx], y[idx], t[idx], cx, cy, ct, lh, lt, z=z[idx], reach=rc)
-    model = ErrorModel(g0, g_inf, lh, lt, np.zeros(0), np.zeros(0), far_z_m=far_z, far_g=far_g)
-    g = model.shape(d_all, z)
+    model = ErrorModel(
+        g0, g_inf, lh, lt, np.zeros(0), np.zeros(0), far_z_m=far_z, far_g=far_g, far_by_weights=by_weights
+    )
+    g = model.shape(d_all, z, k_all)
     ok = ok & np.isfinite(g) & (g > 0.0)
     order = np.flatnonzero(ok)[np.argsort(z[ok], kind="stable")]
     zs, fs, th, tt = [], [], [], []
@@ -289,6 +317,7 @@ def fit_error_model(
         np.array(tt),
         far_z,
         far_g,
+        by_weights,
     )
 
 

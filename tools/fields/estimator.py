@@ -42,7 +42,7 @@ from typing import Any
 import numpy as np
 from scipy.spatial import cKDTree
 
-from tools.fields.baselines import ProfileMatrix, idw_and_nearest
+from tools.fields.baselines import ProfileMatrix, idw_and_nearest, idw_concentration
 from tools.fields.derived import DERIVED_FROM
 from tools.fields.errormodel import (
     ErrorModel,
@@ -823,6 +823,60 @@ def _pool_layout(
     return (np.concatenate(bins) if bins else np.zeros(0, dtype=int)), rest, reach
 
 
+def _pool_held(b: BinnedProfiles, blocks: dict[str, list[np.ndarray]]) -> list[np.ndarray]:
+    """The held-out casts of each block of :func:`_pool_layout`, in its order (the same blocks skipped)."""
+    out: list[np.ndarray] = []
+    for bl in blocks.values():
+        for held in bl:
+            here = np.isin(b.cast, held)
+            if here.any() and not here.all():
+                out.append(np.asarray(held))
+    return out
+
+
+def model_correlation(model: MetricModel) -> Callable[[np.ndarray, np.ndarray], np.ndarray]:
+    """The covariance model's correlation at horizontal lags ``h`` and time lags ``dt`` (0 where the model
+    needs a lag's direction, a propagating tide: the casts then count as independent)."""
+
+    def corr(h: np.ndarray, dt: np.ndarray) -> np.ndarray:
+        try:
+            g = model.gamma(h, np.zeros(h.size), dt)
+        except ValueError:
+            return np.zeros(h.size)
+        out: np.ndarray = 1.0 - g / model.total_sill
+        return out
+
+    return corr
+
+
+def cast_correlation(b: BinnedProfiles, model: MetricModel) -> np.ndarray:
+    """R: the casts' correlation matrix (casts x casts, by cast index) under the covariance model, clipped
+    to [0, 1], 1 on the diagonal."""
+    cx, cy, ct = b.cast_x_m, b.cast_y_m, b.cast_t_s
+    h = np.hypot(cx[:, None] - cx[None], cy[:, None] - cy[None])
+    dt = np.abs(ct[:, None] - ct[None])
+    rho = np.clip(model_correlation(model)(h.ravel(), dt.ravel()).reshape(h.shape), 0.0, 1.0)
+    np.fill_diagonal(rho, 1.0)
+    return rho
+
+
+def idw_far_factor(
+    b: BinnedProfiles, name: str, model: MetricModel, x: np.ndarray, y: np.ndarray, z: np.ndarray,
+    t: np.ndarray, exclude_cast: np.ndarray | None = None, corr: np.ndarray | None = None,
+) -> np.ndarray:  # fmt: skip
+    """IDW's far-limit factor 1 + w^T R w at points (:func:`tools.fields.baselines.idw_concentration`):
+    far from every cast IDW's error is the field's anomaly less its weighted mean of the casts', whose
+    variance is w^T R w of one cast's. Near a track its weights fall on one cast (factor ~2: it copies a
+    profile the snapshot's anomaly has moved on from), amid many casts on none (~1 + 1 / n_eff)."""
+    r = cast_correlation(b, model) if corr is None else corr
+    q = idw_concentration(
+        ProfileMatrix(b, name), x, y, z, t, r, time_scale_m_per_s=model.range_h_m / model.range_t_s,
+        exclude_cast=exclude_cast,
+    )  # fmt: skip
+    out: np.ndarray = 1.0 + np.nan_to_num(q, nan=1.0)
+    return out
+
+
 def _error_models(
     b: BinnedProfiles, name: str, trend: Trend, model: MetricModel, blocks: dict[str, list[np.ndarray]],
     pool: dict[str, np.ndarray], pool_b: dict[str, np.ndarray], target: Columns | None = None,
@@ -837,20 +891,18 @@ def _error_models(
     windows are farther from their training casts than most of a mid-record snapshot's nodes."""
     idx, rest, reach = _pool_layout(b, blocks)
     far_z, s_z = far_variance(b, name, trend)
+    # the baselines interpolate the values themselves, not the residual of trend and tide: far from the
+    # casts their error holds the tide too
+    _z0, s_z0 = far_variance(b, name, replace(trend, tide=None))
     s_var = float(np.mean(np.interp(b.depth_m, far_z, s_z)))
     noise_std = b.noise(name) / trend.error_scale(b.depth_m) ** 2
     casts = np.unique(b.cast)
-
-    def corr(h: np.ndarray, dt: np.ndarray) -> np.ndarray:
-        try:
-            g = model.gamma(h, np.zeros(h.size), dt)
-        except ValueError:
-            return np.zeros(h.size)
-        out: np.ndarray = 1.0 - g / model.total_sill
-        return out
-
-    n_eff = effective_casts(*_casts_of(b, casts), corr)
+    n_eff = effective_casts(*_casts_of(b, casts), model_correlation(model))
     x, y, z, t = b.x_m[idx], b.y_m[idx], b.depth_m[idx], b.t_s[idx]
+    r_casts = cast_correlation(b, model)
+    k_idw = np.ones(idx.size)
+    for (i, _cx, _cy, _ct), held in zip(rest, _pool_held(b, blocks), strict=True):
+        k_idw[i] = idw_far_factor(b, name, model, x[i], y[i], z[i], t[i], held, r_casts)
     spread = trend.error_scale(z)
     n2 = noise_std[idx]
     weight = None
@@ -866,7 +918,12 @@ def _error_models(
         if p["truth"].size != idx.size:  # the pools are in the layout's order (same blocks, same skips)
             raise AssertionError(f"held-out pool of {m} does not match the blocks' layout")
         u = (p[m] - p["truth"]) / spread
-        k_far = 2.0 if m == "nearest_profile" else 1.0 + 1.0 / n_eff
+        # the far limit: kriging's the residual's share plus the trend's uncertainty (1 / n_eff of it);
+        # the nearest profile's the whole anomaly twice (one cast, as uncertain as the truth); IDW's the
+        # whole anomaly times its own weights' factor at each point (idw_far_factor)
+        share = s_z if m == "kriging" else s_z0
+        k_far = {"kriging": 1.0 + 1.0 / n_eff, "idw": 1.0, "nearest_profile": 2.0}[m]
+        k_pt = k_idw if m == "idw" else None
         em = fit_error_model(
             u,
             z,
@@ -874,12 +931,13 @@ def _error_models(
             y,
             t,
             rest,
-            k_far * float(np.max(s_z, initial=s_var)),
+            (2.0 if m == "idw" else k_far) * float(np.max(share, initial=s_var)),
             weight,
             reach,
             n2,
-            (far_z, k_far * s_z),
+            (far_z, k_far * share),
             (model.range_h_m, model.range_t_s),
+            k_pt,
         )
         d = np.full(u.size, np.inf)
         far = np.zeros(u.size, dtype=bool)
@@ -888,7 +946,8 @@ def _error_models(
             far[i] = em.beyond_tested(x[i], y[i], t[i], cx, cy, ct, z=z[i], reach=rc)
         w = np.ones(u.size) if weight is None else weight
         ok = np.isfinite(u) & (w > 0.0)
-        v = em.at(z[ok], d[ok], far[ok]) + n2[ok]  # an observation's: the field's error plus its noise
+        k_ok = k_pt[ok] if k_pt is not None else None
+        v = em.at(z[ok], d[ok], far[ok], k_ok) + n2[ok]  # an observation's: the field's error plus its noise
         inside = np.abs(u[ok]) <= Z95 * np.sqrt(v)
         cov = float(np.sum(w[ok] * inside) / np.sum(w[ok])) if ok.any() else math.nan
         out[m] = _Fitted(em, cov)
@@ -999,7 +1058,8 @@ def error_variance(
     far = per_column_level(
         x, y, t, z, lambda xc, yc, tc, zc: em.beyond_tested(xc, yc, tc, cx, cy, ct, z=zc, reach=reach)
     )
-    out: np.ndarray = spread**2 * em.at(z, d, far)
+    k = idw_far_factor(b, fit.name, fit.model, x, y, z, t) if em.far_by_weights else None
+    out: np.ndarray = spread**2 * em.at(z, d, far, k)
     return out
 
 
@@ -1121,6 +1181,7 @@ def cross_validate(fit: VariableFit, b: BinnedProfiles) -> dict[str, dict[str, f
     )
     # each method's own error model at the held-out bins (distance to the other casts)
     idx, rest, reach = _pool_layout(b, {"lopo": blocks})
+    held_of = _pool_held(b, {"lopo": blocks})
     for m in METHODS:
         em = fit.error_models.get(m)
         if em is None:
@@ -1128,11 +1189,15 @@ def cross_validate(fit: VariableFit, b: BinnedProfiles) -> dict[str, dict[str, f
         x, y, z, t = b.x_m[idx], b.y_m[idx], b.depth_m[idx], b.t_s[idx]
         d = np.full(idx.size, np.inf)
         far = np.zeros(idx.size, dtype=bool)
-        for (i, cx, cy, ct), rc in zip(rest, reach, strict=True):
+        k = np.ones(idx.size) if em.far_by_weights else None
+        r_casts = cast_correlation(b, fit.model) if em.far_by_weights else None
+        for (i, cx, cy, ct), rc, held in zip(rest, reach, held_of, strict=True):
             d[i] = nearest_scaled(x[i], y[i], t[i], cx, cy, ct, em.lh_m, em.lt_s, z=z[i], reach=rc)
             far[i] = em.beyond_tested(x[i], y[i], t[i], cx, cy, ct, z=z[i], reach=rc)
+            if k is not None:
+                k[i] = idw_far_factor(b, fit.name, fit.model, x[i], y[i], z[i], t[i], held, r_casts)
         # the held-out values are observations: the field's error variance plus their noise
-        var = fit.trend.error_scale(z) ** 2 * em.at(z, d, far) + b.noise(fit.name)[idx]
+        var = fit.trend.error_scale(z) ** 2 * em.at(z, d, far, k) + b.noise(fit.name)[idx]
         out[m]["coverage_95"] = coverage(p[m] - p["truth"], var)
     return out
 
