@@ -86,6 +86,28 @@ def test_bin_noise_variance_is_the_scatter_not_the_gradient() -> None:
     assert np.all(bin_noise_variance(inv3, few, z[: inv3.size], noisy[: inv3.size]) == 0.0)
 
 
+def test_bin_noise_pooled_over_a_depth_is_the_instruments() -> None:
+    """400 casts' bins at one depth, 20 samples each of noise sd 0.003 (one bin of 3 samples): each bin's
+    own estimate scatters by +-33 %, the pooled one is the instrument's to a few per cent, and the small
+    bin gets the same instrument's over its 3 samples instead of nothing."""
+    rng = np.random.default_rng(3)
+    counts = np.r_[np.full(400, 20), 3]
+    inv = np.repeat(np.arange(counts.size), counts)
+    z = np.concatenate([np.linspace(100.5, 109.5, n) for n in counts])
+    v = 0.02 * z + rng.normal(0.0, 0.003, z.size)
+    level = np.zeros(counts.size, dtype=int)
+    own = bin_noise_variance(inv, counts, z, v)
+    pooled = bin_noise_variance(inv, counts, z, v, level=level)
+    truth = 0.003**2 / counts
+    assert np.std(own[:400] / truth[:400]) > 0.25 and own[400] == 0.0
+    assert np.allclose(pooled / truth, pooled[0] / truth[0]) and abs(pooled[0] / truth[0] - 1.0) < 0.05
+    # two depths keep their own noise (the instrument's varies with depth through the gradient's terms)
+    level2 = np.r_[np.zeros(200, dtype=int), np.ones(201, dtype=int)]
+    v2 = v + np.where(inv >= 200, rng.normal(0.0, 0.006, z.size), 0.0)
+    two = bin_noise_variance(inv, counts, z, v2, level=level2)
+    assert abs(two[0] / truth[0] - 1.0) < 0.1 and abs(two[300] / truth[300] - 5.0) < 0.5
+
+
 def test_distance_is_to_the_casts_covering_the_depth() -> None:
     # a cast 1 km away that stops at 600 m, one 8 km away that reaches 1,000 m
     cx, cy, ct = np.array([1000.0, 8000.0]), np.zeros(2), np.zeros(2)

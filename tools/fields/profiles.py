@@ -40,9 +40,9 @@ class BinnedProfiles:
     cast_t_s: np.ndarray  # mean time
     cast_x_m: np.ndarray
     cast_y_m: np.ndarray
-    #: Per variable, each bin mean's measurement-noise variance (:func:`bin_noise_variance`; 0 where the bin
-    #: holds too few samples to say, or for data binned elsewhere): what separates an observation from the
-    #: field the grid estimates.
+    #: Per variable, each bin mean's measurement-noise variance (:func:`bin_noise_variance`, pooled over the
+    #: bins of a depth; 0 where no bin at that depth holds enough samples to say, or for data binned
+    #: elsewhere): what separates an observation from the field the grid estimates.
     noise_var: dict[str, np.ndarray] = field(default_factory=dict)
 
     @property
@@ -159,7 +159,7 @@ def bin_profiles(
     }
     values = {name: mean(a) for name, a in fields.items()}
     noise = {
-        name: bin_noise_variance(inv, counts, s.depth_m[keep], fields[name][keep])
+        name: bin_noise_variance(inv, counts, s.depth_m[keep], fields[name][keep], level=uniq % n_bins)
         for name in ("temperature_c", "salinity_psu")
     }
     bcast = uniq // n_bins
@@ -198,12 +198,20 @@ def bin_profiles(
 MIN_NOISE_SAMPLES = 5
 
 
-def bin_noise_variance(inv: np.ndarray, counts: np.ndarray, z: np.ndarray, v: np.ndarray) -> np.ndarray:
+def bin_noise_variance(
+    inv: np.ndarray, counts: np.ndarray, z: np.ndarray, v: np.ndarray, level: np.ndarray | None = None
+) -> np.ndarray:
     """The variance of each bin's mean from its samples' scatter about a straight line in depth (the
     profile's gradient across the bin is the field's, not noise): residual variance / (n - 2) / n. ``inv``:
     each sample's bin, ``counts``: samples per bin. A bin of fewer than :data:`MIN_NOISE_SAMPLES` samples
     gets 0 (unknown: the error model then counts all of the held-out error as the field's, the wider
-    interval)."""
+    interval).
+
+    With ``level`` (each bin's depth index) the samples' variance is pooled over the bins of a level (sum
+    of residual squares over sum of n - 2, bins of :data:`MIN_NOISE_SAMPLES` or more), and each bin's is
+    that over its own n: the noise is the instrument's, the same for every cast at a depth, and one bin's
+    ~20 samples estimate it only to +-33 % (sqrt(2 / 18)); the error model's tail quantile of (u^2 - noise)
+    took those errors for field. Every bin of a level some bin estimates then gets a noise variance."""
     nb = counts.size
     zm = np.bincount(inv, weights=z, minlength=nb) / counts
     vm = np.bincount(inv, weights=v, minlength=nb) / counts
@@ -213,7 +221,15 @@ def bin_noise_variance(inv: np.ndarray, counts: np.ndarray, z: np.ndarray, v: np
     slope = np.bincount(inv, weights=dz * dv, minlength=nb) / np.maximum(szz, 1e-12)
     res = dv - np.where(szz > 0.0, slope, 0.0)[inv] * dz
     ss = np.bincount(inv, weights=res * res, minlength=nb)
-    out: np.ndarray = np.where(counts >= MIN_NOISE_SAMPLES, ss / np.maximum(counts - 2, 1) / counts, 0.0)
+    enough = counts >= MIN_NOISE_SAMPLES
+    if level is None:
+        out: np.ndarray = np.where(enough, ss / np.maximum(counts - 2, 1) / counts, 0.0)
+        return out
+    nl = int(level.max()) + 1 if level.size else 1
+    ss_l = np.bincount(level, weights=np.where(enough, ss, 0.0), minlength=nl)
+    dof_l = np.bincount(level, weights=np.where(enough, counts - 2.0, 0.0), minlength=nl)
+    var_l = np.where(dof_l > 0.0, ss_l / np.maximum(dof_l, 1.0), 0.0)
+    out = var_l[level] / counts
     return out
 
 
