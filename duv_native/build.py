@@ -2,9 +2,9 @@
 
 The modules (:data:`MODULES`) are the ones every 0.1 s step runs through: the flight software with its
 telemetry packer, the CAN frame path (the typed frame codecs protocol/can/codecs_typed.py, transmit, receive
-health, sync), the plant's dynamics, RK4 arithmetic, ocean, actuators, sensors and CAN node, the harness
-loop, the in-process bus and CAN log, and the vehicle's MAVLink hook (docs/hil.md, "Fourth round" and
-"Fifth round").
+health, sync), the plant's dynamics, RK4 arithmetic, ocean and water sample, actuators, sensors and CAN node,
+the harness loop, the in-process bus and CAN log, and the vehicle's MAVLink hook (docs/hil.md, "Fourth
+round" and "Fifth round").
 mypyc turns type-annotated Python into C with the same semantics (IEEE doubles, CPython's libm; no
 fast-math), so a mission gives the same bits either way (tests/test_native.py). The build goes to a fresh
 directory that replaces ``<venv>/duv-native/`` only when complete; see :mod:`duv_native` for how it is loaded.
@@ -96,6 +96,7 @@ MODULES: tuple[str, ...] = (
     "sim/can_node.py",
     "sim/dynamics.py",
     "sim/ocean.py",
+    "sim/ocean_sample.py",
     "sim/plant.py",
     "sim/rigid_body_math.py",
     "sim/sensors.py",

@@ -18,6 +18,9 @@ second order in the corrections and measured in tests/test_ocean.py and docs/oce
 Currents: a depth-decaying background current (default on, modest), optional geostrophic eddy currents,
 and the internal waves' vertical velocity d(eta)/dt. ``currents=False`` is the paper's no-current case;
 ``perturbations=False`` removes the eddy and the waves (a horizontally uniform, steady ocean).
+
+The sample buffer :class:`OceanSample` and its field names ``SAMPLE_FIELDS`` are defined in
+:mod:`sim.ocean_sample` (the one sample class, shared with the plant) and re-exported here.
 """
 
 from __future__ import annotations
@@ -26,44 +29,11 @@ import math
 
 import numpy as np
 
-from duv_native.slots import slot_names
 from sim.ocean_config import OceanConfig
 from sim.ocean_profiles import DepthTables, teos10_state
+from sim.ocean_sample import SAMPLE_FIELDS, OceanSample
 
 __all__ = ["SAMPLE_FIELDS", "Ocean", "OceanConfig", "OceanSample"]
-
-
-class OceanSample:
-    """Water properties at one point and time; preallocated by the caller and filled by :meth:`Ocean.sample`.
-
-    Units: deg C (in-situ temperature), psu (practical salinity), S/m, dbar, kg/m3 (in-situ density) and
-    m/s (current, inertial north/east/down).
-    """
-
-    __slots__ = (
-        "temperature_c",
-        "salinity_psu",
-        "conductivity_s_per_m",
-        "pressure_dbar",
-        "density_kg_m3",
-        "current_n_mps",
-        "current_e_mps",
-        "current_d_mps",
-    )
-
-    def __init__(self) -> None:
-        self.temperature_c = 0.0
-        self.salinity_psu = 0.0
-        self.conductivity_s_per_m = 0.0
-        self.pressure_dbar = 0.0
-        self.density_kg_m3 = 0.0
-        self.current_n_mps = 0.0
-        self.current_e_mps = 0.0
-        self.current_d_mps = 0.0
-
-
-#: The fields of an :class:`OceanSample`, in slot order.
-SAMPLE_FIELDS: tuple[str, ...] = slot_names(OceanSample)
 
 
 def _interp(table: list[float], inv_dz: float, z_max: float, z_m: float) -> float:

@@ -10,9 +10,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from math import atan2, pi, sqrt
-from typing import Any, Protocol
+from typing import Protocol
 
-from duv_native.slots import slot_names
 from sim.actuators import Battery, BuoyancyEngine, DropWeight, MassRotator, MassShifter
 from sim.dynamics import (
     IQ0,
@@ -28,6 +27,7 @@ from sim.dynamics import (
     euler_from_quaternion,
     quaternion_from_euler,
 )
+from sim.ocean_sample import OceanSample
 from sim.parameters import VehicleParams
 from sim.truth import Truth
 from userinput.errors import ConfigError
@@ -38,42 +38,16 @@ PA_PER_DBAR = 1.0e4
 
 
 class OceanLike(Protocol):
-    """What the plant needs of an ocean (sim.ocean.Ocean satisfies it)."""
+    """What the plant needs of an ocean (sim.ocean.Ocean satisfies it): fill the plant's one
+    :class:`sim.ocean_sample.OceanSample` at a point and time."""
 
-    def sample(self, x_m: float, y_m: float, z_m: float, t_s: float, out: Any) -> None: ...
+    def sample(self, x_m: float, y_m: float, z_m: float, t_s: float, out: OceanSample) -> None: ...
 
 
 class SensorsLike(Protocol):
     """What the plant needs of a sensor suite (sim.sensors.SensorSuite satisfies it)."""
 
     def update(self, truth: Truth) -> int: ...
-
-
-class WaterSample:
-    """The ocean sample fields the plant reads (same names as sim.ocean.OceanSample)."""
-
-    __slots__ = (
-        "temperature_c",
-        "salinity_psu",
-        "conductivity_s_per_m",
-        "pressure_dbar",
-        "density_kg_m3",
-        "current_n_mps",
-        "current_e_mps",
-        "current_d_mps",
-    )
-    temperature_c: float
-    salinity_psu: float
-    conductivity_s_per_m: float
-    pressure_dbar: float
-    density_kg_m3: float
-    current_n_mps: float
-    current_e_mps: float
-    current_d_mps: float
-
-    def __init__(self) -> None:
-        for name in slot_names(WaterSample):
-            setattr(self, name, 0.0)
 
 
 class UniformWater:
@@ -97,8 +71,8 @@ class UniformWater:
         self.current_n_mps = current_n_mps
         self.current_e_mps = current_e_mps
 
-    def sample(self, x_m: float, y_m: float, z_m: float, t_s: float, out: Any) -> None:
-        """Fill ``out`` (a WaterSample / OceanSample) at this point."""
+    def sample(self, x_m: float, y_m: float, z_m: float, t_s: float, out: OceanSample) -> None:
+        """Fill ``out`` at this point."""
         out.temperature_c = self.temperature_c
         out.salinity_psu = self.salinity_psu
         out.conductivity_s_per_m = 4.29  # ~ S = 35, T = 15 C; not used by the dynamics
@@ -178,7 +152,7 @@ class Plant:
         self.seed = seed
         self.ocean: OceanLike = ocean if ocean is not None else _default_ocean(seed)
         self.sensors = sensors
-        self.env = _new_sample(self.ocean)
+        self.env = OceanSample()  # the water at the vehicle, refilled by the ocean every step
         ic = initial if initial is not None else InitialCondition()
         mp = params.mass
         self.buoyancy = BuoyancyEngine(
@@ -435,14 +409,3 @@ def _default_ocean(seed: int) -> OceanLike:
         return UniformWater()
     ocean: OceanLike = Ocean(seed=seed)
     return ocean
-
-
-def _new_sample(ocean: OceanLike) -> Any:
-    """A sample buffer of the ocean's own type when it has one (sim.ocean.OceanSample), else WaterSample."""
-    if isinstance(ocean, UniformWater):
-        return WaterSample()
-    try:
-        from sim.ocean import OceanSample
-    except ModuleNotFoundError:
-        return WaterSample()
-    return OceanSample()

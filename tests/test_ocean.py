@@ -3,14 +3,21 @@
 from __future__ import annotations
 
 import gc
+import os
+import subprocess
 import sys
+from pathlib import Path
 
 import gsw
 import numpy as np
 import pytest
 
+from duv_native.slots import slot_names
+from sim import ocean_sample
 from sim.ocean import SAMPLE_FIELDS, Ocean, OceanConfig, OceanSample
 from sim.ocean_profiles import background_temperature_c
+from sim.parameters import load_params
+from sim.plant import Plant, UniformWater
 from userinput.errors import ConfigError
 
 
@@ -218,3 +225,39 @@ def test_from_mapping_rejects_unknown_key() -> None:
     with pytest.raises(ConfigError) as err:
         OceanConfig.from_mapping({"curents": False}, source="m.toml")
     assert err.value.source == "m.toml" and err.value.field == "curents"
+
+
+def test_the_plant_and_the_ocean_share_one_sample_class() -> None:
+    """One sample class serves both: sim.ocean's OceanSample is sim.ocean_sample's, SAMPLE_FIELDS is its slot
+    order, and the plant's buffer is that class whichever water it moves through (no twin with the same
+    eight fields in the plant, as sim.plant.WaterSample was)."""
+    assert OceanSample is ocean_sample.OceanSample
+    assert SAMPLE_FIELDS is ocean_sample.SAMPLE_FIELDS
+    assert slot_names(OceanSample) == SAMPLE_FIELDS
+    params = load_params("consistent")
+    for water in (UniformWater(), Ocean(seed=3)):
+        plant = Plant(params, water)
+        assert type(plant.env) is OceanSample
+        plant.step()
+        assert plant.env.pressure_dbar > 0.0  # the ocean filled the plant's buffer
+
+
+def test_the_plant_in_uniform_water_does_not_import_the_ocean() -> None:
+    """Why the sample class has a module of its own: a plant in still uniform water needs the class but not
+    sim.ocean (numpy and the gsw tables), which it imports only to make its default ocean."""
+    probe = (
+        "import sys; from sim.parameters import load_params; from sim.plant import Plant, UniformWater; "
+        "Plant(load_params('consistent'), UniformWater()).run(1.0); "
+        "print(sorted(m for m in ('sim.ocean', 'numpy', 'gsw') if m in sys.modules))"
+    )
+    root = Path(__file__).resolve().parents[1]
+    done = subprocess.run(
+        [sys.executable, "-c", probe],
+        cwd=root,
+        env={**os.environ, "PYTHONPATH": str(root)},
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "[]"

@@ -33,8 +33,7 @@ SLOTTED: tuple[tuple[str, str], ...] = (
     ("firmware_py.control.types", "NavState"),
     ("firmware_py.control.types", "Setpoint"),
     ("firmware_py.mavlink.counters", "EndpointCounters"),
-    ("sim.ocean", "OceanSample"),
-    ("sim.plant", "WaterSample"),
+    ("sim.ocean_sample", "OceanSample"),
     ("sim.sensors", "SensorReadings"),
     ("sim.truth", "Truth"),
 )
