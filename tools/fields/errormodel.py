@@ -7,25 +7,33 @@ upper bound, 500 km, so the kriging variance says the whole box is known). So th
 kriging variance scaled, but one model per method in the two things the data can test, distance to the
 casts and depth, with a physically bounded form:
 
-    var(z, node) = spread(z)^2 * c(z) * G(D),  G(D) = g_inf - (g_inf - g_0) exp(-D),
-    D = min over casts of sqrt((dh / L_h)^2 + (dt / L_t)^2)
+    var(z, node) = scale(z)^2 * c(z) * G(z, D),  G = g_inf(z) - (g_inf(z) - g_0) exp(-D),
+    D = min over the casts covering depth z of sqrt((dh / L_h)^2 + (dt / L_t)^2)
 
-- ``spread(z)``: the casts' standard deviation about the mean profile (the estimator's standardisation);
-- ``g_inf``, the far limit, is not fitted: it is the standardised residual's variance S (the data's, about
-  the mean profile) plus what the method's far-field estimate itself is uncertain by: the mean profile's
-  variance S / n_eff for kriging (which reverts to the trend) and IDW (a weighted mean of the casts), with
-  n_eff the effective number of independent casts under the fitted covariance; S for the nearest profile
-  (one cast, as uncertain as the truth);
+- ``scale(z)``: the box's spread about the mean profile (``Trend.error_scale``: where casts stop short,
+  Anderson's moments from a shallower bin no cast turns in, :func:`tools.fields.profiles.profile_moments`);
+- the distance is to the casts that cover the depth (a cast that stops at 600 m tells a node at 900 m
+  nothing; the baselines use only those casts too);
+- ``g_inf(z)``, the far limit, is not fitted: the field's share of the data's variance at that depth (less
+  the bins' measurement noise; ``estimator.far_variance``) times what the method's far-field estimate is
+  uncertain by besides. Kriging reverts to trend and tide: the share they leave, times 1 + 1 / n_eff (the
+  mean profile's uncertainty; n_eff the effective number of independent casts under the fitted
+  covariance). The baselines interpolate the values themselves, so their share is the trend's alone (the
+  tide's variance is in their error); the nearest profile's times 2 (one cast, as uncertain as the truth),
+  IDW's times 1 + w^T R w of its own weights at each point (:attr:`ErrorModel.far_by_weights`: ~2 where it
+  copies the one cast near a track, ~1 + 1 / n_eff amid many);
 - ``g_0`` (at a cast) and the scales ``L_h``, ``L_t`` are fitted by least squares to the squared
-  standardised held-out errors, the scales no longer than the largest distance (time gap) the
-  cross-validation tested: beyond that the data cannot say the field stays correlated, so the variance
-  rises towards the far limit rather than staying at the tested level; and no longer than the
-  covariance model's ranges, fitted on every pair of data (held-out data along a track cannot tell a
-  long spatial scale from a long temporal one);
-- ``c(z)``: (q95(|u| / sqrt(G)) / 1.96)^2 in depth bands of equal counts (interpolated in depth), the tail
-  calibration that makes 95 % of the held-out errors fall inside; it is floored at 1 at points farther
-  from the casts than the cross-validation tested, so that the held-out data's luck within their
-  distances does not shrink the bound beyond them.
+  standardised held-out errors less their noise, the scales no longer than the largest distance (time
+  gap) the cross-validation tested: beyond that the data cannot say the field stays correlated, so the
+  variance rises towards the far limit rather than staying at the tested level; and no longer than the
+  covariance model's ranges, fitted on every pair of data (held-out data along a track cannot tell a long
+  spatial scale from a long temporal one);
+- ``c(z)``: the tail calibration in depth bands of equal counts (interpolated in depth): the smallest c
+  that puts 95 % of the held-out observations inside +-Z95 sqrt(c G + noise), the noise being each bin's
+  measurement-noise variance (the model is the field's error; an observation adds its noise). It is
+  floored at 1 at points farther from the casts than that band's held-out data were (the tested
+  distances per band), so that the held-out data's luck within their distances does not shrink the bound
+  beyond them.
 """
 
 from __future__ import annotations

@@ -881,9 +881,11 @@ def _error_models(
     b: BinnedProfiles, name: str, trend: Trend, model: MetricModel, blocks: dict[str, list[np.ndarray]],
     pool: dict[str, np.ndarray], pool_b: dict[str, np.ndarray], target: Columns | None = None,
 ) -> tuple[dict[str, _Fitted], float]:  # fmt: skip
-    """Each method's :class:`ErrorModel` from its pooled blocked-CV residuals, and n_eff. The far limit:
-    the data's standardised variance S plus S / n_eff (kriging, IDW: the mean profile's uncertainty), or
-    plus S (the nearest profile: one cast).
+    """Each method's :class:`ErrorModel` from its pooled blocked-CV residuals, and n_eff. The far limit
+    by depth (:func:`far_variance`): kriging's the share trend and tide leave, times 1 + 1 / n_eff (the
+    mean profile's uncertainty); the baselines' the trend's alone (they interpolate the values, tide
+    and all), times 2 for the nearest profile (one cast) and times IDW's own 1 + w^T R w at each point
+    (:func:`idw_far_factor`).
 
     With ``target`` (the grid's nodes) the held-out data are weighted so that their distribution of
     the distance to the nearest training cast covering their depth (scaled by the covariance model's
