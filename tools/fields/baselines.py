@@ -8,6 +8,8 @@ isolates what kriging's weights add, not a better notion of distance.
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 import numpy as np
 
 from tools.fields.profiles import BinnedProfiles
@@ -56,10 +58,28 @@ def _distances(
     return v, d
 
 
-def _idw_of(v: np.ndarray, d: np.ndarray, power: float) -> np.ndarray:
+def _chunked_distances(
+    pm: ProfileMatrix, x: np.ndarray, y: np.ndarray, z: np.ndarray, t: np.ndarray,
+    time_scale_m_per_s: float, exclude_cast: int | np.ndarray | None, chunk: int,
+) -> Iterator[tuple[slice, np.ndarray, np.ndarray]]:  # fmt: skip
+    """(slice, values, distances) per chunk of points, the casts ``exclude_cast`` at infinite distance."""
+    for a in range(0, x.size, chunk):
+        s = slice(a, a + chunk)
+        v, d = _distances(pm, x[s], y[s], z[s], t[s], time_scale_m_per_s)
+        if exclude_cast is not None:
+            d[:, exclude_cast] = np.inf
+        yield s, v, d
+
+
+def _raw_weights(d: np.ndarray, power: float) -> tuple[np.ndarray, np.ndarray]:
+    """IDW's weights 1 / d^power (d floored at 1 m; 0 for casts not covering the depth) and their sum."""
     w = 1.0 / np.maximum(d, 1.0) ** power
     w[~np.isfinite(d)] = 0.0
-    tot = w.sum(axis=1)
+    return w, w.sum(axis=1)
+
+
+def _idw_of(v: np.ndarray, d: np.ndarray, power: float) -> np.ndarray:
+    w, tot = _raw_weights(d, power)
     out: np.ndarray = np.where(
         tot > 0.0, (w * np.nan_to_num(v)).sum(axis=1) / np.where(tot > 0.0, tot, 1.0), np.nan
     )
@@ -93,11 +113,7 @@ def idw_and_nearest(
     both."""
     out_idw = np.empty(x.size)
     out_near = np.empty(x.size)
-    for a in range(0, x.size, chunk):
-        s = slice(a, a + chunk)
-        v, d = _distances(pm, x[s], y[s], z[s], t[s], time_scale_m_per_s)
-        if exclude_cast is not None:
-            d[:, exclude_cast] = np.inf
+    for s, v, d in _chunked_distances(pm, x, y, z, t, time_scale_m_per_s, exclude_cast, chunk):
         out_idw[s] = _idw_of(v, d, power)
         out_near[s] = _nearest_of(v, d)
     return out_idw, out_near
@@ -122,14 +138,8 @@ def idw_concentration(
     the point as to tell it nothing. 1 where one cast takes all the weight (IDW is then the nearest
     profile), about 1 / n_eff where the weights are spread evenly; NaN where no cast covers the point."""
     out = np.empty(x.size)
-    for a in range(0, x.size, chunk):
-        s = slice(a, a + chunk)
-        _v, d = _distances(pm, x[s], y[s], z[s], t[s], time_scale_m_per_s)
-        if exclude_cast is not None:
-            d[:, exclude_cast] = np.inf
-        w = 1.0 / np.maximum(d, 1.0) ** power
-        w[~np.isfinite(d)] = 0.0
-        tot = w.sum(axis=1)
+    for s, _v, d in _chunked_distances(pm, x, y, z, t, time_scale_m_per_s, exclude_cast, chunk):
+        w, tot = _raw_weights(d, power)
         w = w / np.where(tot > 0.0, tot, 1.0)[:, None]
         out[s] = np.where(tot > 0.0, np.einsum("ij,ij->i", w @ corr, w), np.nan)
     return out
