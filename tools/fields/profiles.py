@@ -272,9 +272,10 @@ def profile_moments(b: BinnedProfiles, name: str) -> tuple[np.ndarray, np.ndarra
     has = np.isfinite(m)
     cnt = has.sum(axis=0)
     # a bin some cast turns in holds only the part of that cast's dive above its turn: its mean sits
-    # above the bin's centre, by metres where the gradient is steep (the week's 595-605 m bins: 0.03 degC
-    # off, and their spread 0.033 against the box's 0.018), and a reference that biased inflated every
-    # deeper bin's variance twofold. So a reference is a bin no cast ends in.
+    # above the bin's centre, by up to half a bin where the gradient is steep (the week's 600-610 m bin:
+    # 0.007 degC/m, so up to ~0.03 degC off, and its spread 0.033 against the box's 0.018), and a
+    # reference that biased inflated every deeper bin's variance twofold. So a reference is a bin no cast
+    # ends in.
     last = np.max(np.where(has, np.arange(n)[None], -1), axis=1)
     turns = np.bincount(last[last >= 0], minlength=n)
     mean = np.full(n, np.nan)
