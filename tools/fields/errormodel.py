@@ -180,17 +180,24 @@ def nearest_scaled(
     return out
 
 
+def correlation_matrix(cx: np.ndarray, cy: np.ndarray, ct: np.ndarray, corr: Any) -> np.ndarray:
+    """The casts' correlations (``corr(h_m, dt_s)`` -> correlation at horizontal and time lags), casts x
+    casts, clipped to [0, 1], 1 on the diagonal."""
+    n = cx.size
+    h = np.hypot(cx[:, None] - cx[None], cy[:, None] - cy[None])
+    dt = np.abs(ct[:, None] - ct[None])
+    rho: np.ndarray = np.clip(np.asarray(corr(h.ravel(), dt.ravel()), dtype=float).reshape(n, n), 0.0, 1.0)
+    np.fill_diagonal(rho, 1.0)
+    return rho
+
+
 def effective_casts(cx: np.ndarray, cy: np.ndarray, ct: np.ndarray, corr: Any) -> float:
-    """n^2 / sum of the casts' correlations (``corr(h_m, dt_s)`` -> correlation, 1 at lag 0): how many
-    independent casts the data are worth for the mean profile."""
+    """n^2 / sum of the casts' correlations (:func:`correlation_matrix`): how many independent casts the
+    data are worth for the mean profile."""
     n = cx.size
     if n == 0:
         return 1.0
-    h = np.hypot(cx[:, None] - cx[None], cy[:, None] - cy[None])
-    dt = np.abs(ct[:, None] - ct[None])
-    rho = np.clip(np.asarray(corr(h.ravel(), dt.ravel()), dtype=float).reshape(n, n), 0.0, 1.0)
-    np.fill_diagonal(rho, 1.0)
-    return float(n * n / max(float(rho.sum()), 1.0))
+    return float(n * n / max(float(correlation_matrix(cx, cy, ct, corr).sum()), 1.0))
 
 
 def fit_error_model(

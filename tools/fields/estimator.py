@@ -47,6 +47,7 @@ from tools.fields.derived import DERIVED_FROM
 from tools.fields.errormodel import (
     ErrorModel,
     Reach,
+    correlation_matrix,
     covariate_shift_weights,
     effective_casts,
     fit_error_model,
@@ -852,25 +853,23 @@ def model_correlation(model: MetricModel) -> Callable[[np.ndarray, np.ndarray], 
 def cast_correlation(b: BinnedProfiles, model: MetricModel) -> np.ndarray:
     """R: the casts' correlation matrix (casts x casts, by cast index) under the covariance model, clipped
     to [0, 1], 1 on the diagonal."""
-    cx, cy, ct = b.cast_x_m, b.cast_y_m, b.cast_t_s
-    h = np.hypot(cx[:, None] - cx[None], cy[:, None] - cy[None])
-    dt = np.abs(ct[:, None] - ct[None])
-    rho = np.clip(model_correlation(model)(h.ravel(), dt.ravel()).reshape(h.shape), 0.0, 1.0)
-    np.fill_diagonal(rho, 1.0)
-    return rho
+    return correlation_matrix(b.cast_x_m, b.cast_y_m, b.cast_t_s, model_correlation(model))
 
 
 def idw_far_factor(
     b: BinnedProfiles, name: str, model: MetricModel, x: np.ndarray, y: np.ndarray, z: np.ndarray,
     t: np.ndarray, exclude_cast: np.ndarray | None = None, corr: np.ndarray | None = None,
+    pm: ProfileMatrix | None = None,
 ) -> np.ndarray:  # fmt: skip
     """IDW's far-limit factor 1 + w^T R w at points (:func:`tools.fields.baselines.idw_concentration`):
     far from every cast IDW's error is the field's anomaly less its weighted mean of the casts', whose
     variance is w^T R w of one cast's. Near a track its weights fall on one cast (factor ~2: it copies a
-    profile the snapshot's anomaly has moved on from), amid many casts on none (~1 + 1 / n_eff)."""
+    profile the snapshot's anomaly has moved on from), amid many casts on none (~1 + 1 / n_eff). ``corr``
+    and ``pm``: R and ``name``'s profile matrix, when the caller evaluates many blocks."""
     r = cast_correlation(b, model) if corr is None else corr
     q = idw_concentration(
-        ProfileMatrix(b, name), x, y, z, t, r, time_scale_m_per_s=model.range_h_m / model.range_t_s,
+        ProfileMatrix(b, name) if pm is None else pm, x, y, z, t, r,
+        time_scale_m_per_s=model.range_h_m / model.range_t_s,
         exclude_cast=exclude_cast,
     )  # fmt: skip
     out: np.ndarray = 1.0 + np.nan_to_num(q, nan=1.0)
@@ -901,10 +900,10 @@ def _error_models(
     casts = np.unique(b.cast)
     n_eff = effective_casts(*_casts_of(b, casts), model_correlation(model))
     x, y, z, t = b.x_m[idx], b.y_m[idx], b.depth_m[idx], b.t_s[idx]
-    r_casts = cast_correlation(b, model)
+    r_casts, pm = cast_correlation(b, model), ProfileMatrix(b, name)
     k_idw = np.ones(idx.size)
     for (i, _cx, _cy, _ct), held in zip(rest, _pool_held(b, blocks), strict=True):
-        k_idw[i] = idw_far_factor(b, name, model, x[i], y[i], z[i], t[i], held, r_casts)
+        k_idw[i] = idw_far_factor(b, name, model, x[i], y[i], z[i], t[i], held, r_casts, pm)
     spread = trend.error_scale(z)
     n2 = noise_std[idx]
     weight = None
@@ -1193,11 +1192,12 @@ def cross_validate(fit: VariableFit, b: BinnedProfiles) -> dict[str, dict[str, f
         far = np.zeros(idx.size, dtype=bool)
         k = np.ones(idx.size) if em.far_by_weights else None
         r_casts = cast_correlation(b, fit.model) if em.far_by_weights else None
+        pm = ProfileMatrix(b, fit.name) if em.far_by_weights else None
         for (i, cx, cy, ct), rc, held in zip(rest, reach, held_of, strict=True):
             d[i] = nearest_scaled(x[i], y[i], t[i], cx, cy, ct, em.lh_m, em.lt_s, z=z[i], reach=rc)
             far[i] = em.beyond_tested(x[i], y[i], t[i], cx, cy, ct, z=z[i], reach=rc)
             if k is not None:
-                k[i] = idw_far_factor(b, fit.name, fit.model, x[i], y[i], z[i], t[i], held, r_casts)
+                k[i] = idw_far_factor(b, fit.name, fit.model, x[i], y[i], z[i], t[i], held, r_casts, pm)
         # the held-out values are observations: the field's error variance plus their noise
         var = fit.trend.error_scale(z) ** 2 * em.at(z, d, far, k) + b.noise(fit.name)[idx]
         out[m]["coverage_95"] = coverage(p[m] - p["truth"], var)
