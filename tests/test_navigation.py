@@ -25,7 +25,7 @@ from firmware_py.core.params import MisParams, ParamStore
 from firmware_py.core.sequencer import FLAG_RECOVERING, NAV_TURN_RATE_RAD_S, Sequencer
 from firmware_py.events_text import event_text
 from protocol.enums import DuvMode
-from tests.helpers.allocation import blocks_kept
+from tests.helpers.allocation import blocks_kept, navigate_ticker
 from userinput.errors import ConfigError
 
 M = DuvMode
@@ -271,12 +271,7 @@ def test_navigation_allocates_nothing_per_tick() -> None:
     """Net memory blocks over 20,000 navigate() calls, replanning every 30 s of their 0.1 s ticks: ~0."""
     seq = _seq({"waypoint": WP, "pitch_min_deg": 15.0, "max_speed_mps": 0.45})
     ring = EventRing(8)
-    t = [100.0]
-
-    def one() -> None:
-        t[0] += 0.1
-        seq.navigate(t[0], LAT0, LON0, -0.05, 0.08, 0.3, ring)
-
+    one = navigate_ticker(seq, ring, LAT0, LON0)
     for _ in range(2000):
         one()
     delta = blocks_kept(one, 20_000)

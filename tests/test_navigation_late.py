@@ -29,7 +29,7 @@ from firmware_py.events_text import event_text
 from firmware_py.mavlink.endpoint import MavlinkEndpoint
 from firmware_py.udp_link import memory_link_pair
 from protocol.enums import Severity
-from tests.helpers.allocation import blocks_kept
+from tests.helpers.allocation import blocks_kept, navigate_ticker
 
 LAT0, LON0 = 18.0, 116.0
 #: A waypoint ~1,113 m north of (LAT0, LON0).
@@ -179,12 +179,7 @@ def test_lateness_allocates_nothing_per_tick() -> None:
     """Net memory blocks over 20,000 navigate() calls after the warning (replanning every 30 s): ~0."""
     seq = _seq(3_000.0)
     ring = EventRing(8)
-    t = [100.0]
-
-    def one() -> None:
-        t[0] += 0.1
-        seq.navigate(t[0], LAT0, LON0, -0.05, 0.08, 0.3, ring)
-
+    one = navigate_ticker(seq, ring, LAT0, LON0)
     for _ in range(2000):
         one()
     assert len(_late(ring)) == 1
