@@ -104,17 +104,21 @@ def test_suite_runs_and_writes_its_table(tmp_path: Path, capsys: pytest.CaptureF
     # and the fourth round's (added before the configuration-aware error model, run only at the end)
     fourth = {d.name: d.seed for d in full if d.family == "held_out_3d"}
     assert fourth == {"heldout3d_18h_s20": 20, "heldout3d_week_s27": 27, "heldout3d_week_s31": 31}
+    # and the fifth round's (added before its changes, run only at the end)
+    fifth = {d.name: d.seed for d in full if d.family == "held_out_3e"}
+    assert fifth == {"heldout3e_18h_s24": 24, "heldout3e_week_s35": 35, "heldout3e_week_s39": 39}
     # no ocean seed serves two rounds (a seen seed is not held out)
     seeds = [d.seed for d in full if d.family.startswith("held_out")]
     assert len(seeds) == len(set(seeds)) and not set(seeds) & {0, 3, 21}
     # each round's held-out rows in a table of their own, the newest last
-    fams = ("trial", "held_out_3d", "held_out_3c", "held_out_new", "held_out")
+    fams = ("trial", "held_out_3e", "held_out_3d", "held_out_3c", "held_out_new", "held_out")
     mixed = [{**rows[0], "family": f, "what": f"row {f}"} for f in fams]
     tables = markdown_table(mixed)
     assert tables.index("row trial") < tables.index("Held out:") < tables.index("row held_out |")
     assert tables.index("row held_out |") < tables.index("New held out") < tables.index("row held_out_new")
     assert tables.index("row held_out_new") < tables.index("round 3c") < tables.index("row held_out_3c")
     assert tables.index("row held_out_3c") < tables.index("round 3d") < tables.index("row held_out_3d")
+    assert tables.index("row held_out_3d") < tables.index("round 3e") < tables.index("row held_out_3e")
     assert "fields_suite" in available()
     # bad input: one line, exit 2
     assert main(["--only", "nope"]) == 2

@@ -57,7 +57,9 @@ SEEDS = (0, 3, 21)
 #: the estimator and run only once, at its end, in a table of their own; by the next round they are seen.
 #: - "held_out": issue 32's first round (before the calibration and continuity changes);
 #: - "held_out_new": its calibration round (covariate-shift weights);
-#: - "held_out_3c": its third round (the snapshot's error model).
+#: - "held_out_3c": its third round (the snapshot's error model);
+#: - "held_out_3d": its fourth round (the turn-bin pass);
+#: - "held_out_3e": its fifth round (added before that round's changes).
 HELD_OUT_ROUNDS: tuple[tuple[str, str, str, str, tuple[int, ...], tuple[int, ...]], ...] = (
     ("held_out", "Held out", "heldout_", "held out: ", (8,), (5, 11)),
     ("held_out_new", "New held out", "new_heldout_", "new held out: ", (12,), (13, 17)),
@@ -76,6 +78,14 @@ HELD_OUT_ROUNDS: tuple[tuple[str, str, str, str, tuple[int, ...], tuple[int, ...
         "held out 3d: ",
         (20,),
         (27, 31),
+    ),
+    (
+        "held_out_3e",
+        "Held out, round 3e (run once, at the end)",
+        "heldout3e_",
+        "held out 3e: ",
+        (24,),
+        (35, 39),
     ),
 )
 #: The first 40 profiles of the Argo float (the whole float's 222 did not finish in ten minutes here).
