@@ -155,8 +155,31 @@ def test_far_limit_by_depth_is_the_fields_share_never_zero() -> None:
     b.noise_var["temperature_c"] = noise_sd[np.round(b.depth_m / 10.0 - 0.5).astype(int)] ** 2
     _z, s = far_variance(b, "temperature_c", fit_trend(b, "temperature_c"))
     assert np.all(np.abs(s[:3] - 1.0) < 0.1)
-    floor = np.sqrt(2.0 / n)  # the share (~1 of the data's own spread) times sqrt(2 / n)
-    assert np.all(s[-3:] > 0.5 * floor) and np.all(s[-3:] < 0.3)
+    # the share (~1 of the data's own spread) times sqrt(2 / N), N the 5 bins' values
+    floor = np.sqrt(2.0 / (5 * n))
+    assert np.all(s[-3:] > 0.9 * floor) and np.all(s[-3:] < 0.3)
+
+
+def test_far_limits_floor_is_the_smoothed_shares_error_not_one_bins() -> None:
+    """Twenty casts, 40 deep bins of noise alone (a field of 0): the floor is the sampling error of the
+    5-bin mean the far limit uses, sqrt(2 / 100) of the share, and the far share stays near it. One
+    bin's error, sqrt(2 / 20), as the floor kept it above ~0.3: an interval twice the noise's own
+    uncertainty about a field of 0."""
+    from tools.fields.estimator import far_variance, fit_trend
+
+    rng = np.random.default_rng(6)
+    n, nb = 20, 45
+    noise_sd = np.r_[np.zeros(5), np.ones(nb - 5)]
+    field = np.c_[rng.normal(0.0, 1.0, (n, 5)), np.zeros((n, nb - 5))]
+    prof = field + rng.normal(0.0, 1.0, (n, nb)) * noise_sd
+    b = _binned(prof, np.ones((n, nb), dtype=bool))
+    b.noise_var["temperature_c"] = noise_sd[np.round(b.depth_m / 10.0 - 0.5).astype(int)] ** 2
+    trend = fit_trend(b, "temperature_c")
+    _z, s = far_variance(b, "temperature_c", trend)
+    deep = s[10:]
+    # never 0: the floor holds (the share is (n - 1) / n in units of the casts' own spread)
+    assert np.all(deep >= 0.8 * np.sqrt(2.0 / (5 * n)))
+    assert 0.1 < float(np.mean(deep)) < 0.2  # ~0.14; one bin's floor would give ~0.3
 
 
 def test_per_column_level_is_the_function_at_every_point() -> None:

@@ -388,7 +388,7 @@ def fit_trend(
     _zc, mu_box, sd_box = profile_moments(b, name)
     box = np.sqrt(sd_box**2 + (mu_box - mu) ** 2)
     # a bin of one or two casts: its neighbours' spread (smoothing over 5 bins keeps the profile's shape)
-    sd, box = (np.convolve(np.pad(v, 2, mode="edge"), np.ones(5) / 5.0, mode="valid") for v in (sd, box))
+    sd, box = smooth_5(sd), smooth_5(box)
     floor = 1e-3 * float(sd.max()) + 1e-12
     trend = Trend(zc, mu, np.maximum(sd, floor), box_spread=np.maximum(box, floor))
     if not tides:
@@ -972,14 +972,24 @@ def far_variance(b: BinnedProfiles, name: str, trend: Trend) -> tuple[np.ndarray
     share, noise_share = (
         np.bincount(k, weights=w, minlength=n)[kc] / np.maximum(cnt, 1) for w in (r2, noise)
     )
-    # the field's share is the data's less the noise's, but no lower than the data's share's own sampling
-    # error (sqrt(2 / n) of it, n the casts at that depth): where the noise is most of the data's variance
-    # (the deep salinity) their difference is within that error of 0, and an interval of 0 would claim a
-    # field known exactly
-    field_share = np.maximum(share - noise_share, share * np.sqrt(2.0 / np.maximum(cnt, 1)))
-    # smoothed over 5 bins as the spread is (a bin of few casts: its neighbours')
-    field_share = np.convolve(np.pad(field_share, 2, mode="edge"), np.ones(5) / 5.0, mode="valid")
+    # the field's share is the data's less the noise's, each a mean over 5 bins as the spread is (a bin of
+    # few casts: its neighbours'), but no lower than that mean's own sampling error: sqrt(2 / N) of the
+    # data's share, N the bin values the 5 bins hold. Where the noise is most of the data's variance (the
+    # deep salinity) the difference is within that error of 0, and an interval of 0 would claim a field
+    # known exactly. The error is the 5-bin mean's, not one bin's (sqrt(5) larger): each bin's noise is
+    # its own samples', so the bins' errors are independent where the noise dominates, and one bin's error
+    # as the floor kept the deep salinity's interval 2-4 times the field's (18 h seed 3, 800-1,000 m:
+    # sd 0.0010 psu against an error of 0.0003)
+    field_share = np.maximum(
+        smooth_5(share - noise_share), smooth_5(share) * np.sqrt(2.0 / np.maximum(5.0 * smooth_5(cnt), 1.0))
+    )
     return trend.z_m, field_share
+
+
+def smooth_5(v: np.ndarray) -> np.ndarray:
+    """The running mean over 5 bins, the ends held (the spread's smoothing in :func:`fit_trend`)."""
+    out: np.ndarray = np.convolve(np.pad(v.astype(float), 2, mode="edge"), np.ones(5) / 5.0, mode="valid")
+    return out
 
 
 def _target_distance(
