@@ -8,13 +8,14 @@ OUT     ?= out/paper_dual_mode
 NATIVE  := $(VENV)/duv-native/manifest.json
 NATIVE_SOURCES := $(shell sed -n 's/^    "\(.*\.py\)",$$/\1/p' duv_native/build.py)
 
-.PHONY: venv native demo test test-quick test-vcan lint types contracts pytest bench clean
+.PHONY: venv disk-check native demo test test-quick test-vcan lint types contracts pytest bench clean
 
 venv: $(STAMP) $(NATIVE)
 
 # Each step says what it does and how long the venv has taken so far: a fresh clone spends minutes here, then
 # minutes in the native build (which prints its own progress, C file k of n), and silence read as a hang.
 $(STAMP): pyproject.toml requirements.lock
+	@$(MAKE) --no-print-directory disk-check
 	@echo "make venv: [1/3] Python virtual environment in $(VENV)"
 	test -x $(BIN)/python || $(PY) -m venv $(VENV)
 	@date +%s > $(VENV)/.t0
@@ -24,6 +25,18 @@ $(STAMP): pyproject.toml requirements.lock
 	$(BIN)/python -m pip install --progress-bar off -c requirements.lock -e '.[dev]'
 	@echo "make venv: installed in $$(( $$(date +%s) - $$(cat $(VENV)/.t0) )) s; next: the native build (make native)"
 	touch $(STAMP)
+
+# A fresh venv takes ~2.8 GB (the pinned wheels, the native build) and pip unpacks into TMPDIR meanwhile: a
+# full disk fails half-way through pip with "[Errno 28] No space left on device" and leaves a broken .venv, so
+# say so before starting. VENV_NEED_MB and TMP_NEED_MB override the thresholds.
+VENV_NEED_MB ?= 4000
+TMP_NEED_MB  ?= 1000
+disk-check:
+	@here=$$(df -Pm . | awk 'NR == 2 {print $$4}'); tmp=$$(df -Pm "$${TMPDIR:-/tmp}" | awk 'NR == 2 {print $$4}'); \
+	if [ "$$here" -lt $(VENV_NEED_MB) ]; then \
+		echo "make venv: $$(pwd) has $$here MB free, a fresh $(VENV) needs $(VENV_NEED_MB) MB (VENV_NEED_MB)" >&2; exit 2; fi; \
+	if [ "$$tmp" -lt $(TMP_NEED_MB) ]; then \
+		echo "make venv: $${TMPDIR:-/tmp} has $$tmp MB free, pip needs $(TMP_NEED_MB) MB there (TMP_NEED_MB, TMPDIR)" >&2; exit 2; fi
 
 ## Compile the per-step modules with mypyc (a few minutes; without a C compiler the Python sources run).
 native: $(NATIVE)
