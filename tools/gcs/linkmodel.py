@@ -12,11 +12,13 @@ The queue keeps three kinds of datagram (one MAVLink frame each, classified by m
   of each message id is kept; an older one is *superseded* (counted, not an error: a stale attitude is
   worth nothing). While a backlog drains, a telemetry snapshot still goes out every ``telemetry_period_s``
   so the operator sees the vehicle's state.
-* **science** (everything else: DUV_CTD_SAMPLE, STATUSTEXT events, COMMAND_ACK, PARAM_VALUE, LOG_ENTRY, ...):
-  first in, first out, never superseded. A STATUSTEXT of severity WARNING or worse (a fault, an unreachable
-  waypoint, a refused arm) goes ahead of it with the mission protocol's frames and the mode list
-  (AVAILABLE_MODES) (:data:`CONTROL_MSG_IDS`): behind a dive's CTD samples a warning reached the operator a
-  dive late, and a ground station never had the whole mode list.
+* **science** (everything else: DUV_CTD_SAMPLE, STATUSTEXT events, ...): first in, first out, never
+  superseded. A STATUSTEXT of severity WARNING or worse (a fault, an unreachable waypoint, a refused arm) goes
+  ahead of it with the mission protocol's frames, the mode list (AVAILABLE_MODES) and the direct replies to a
+  ground request (COMMAND_ACK, AUTOPILOT_VERSION, PARAM_VALUE, LOG_ENTRY, DUV_LOG_SUMMARY:
+  :data:`REPLY_MSG_IDS`), all :data:`CONTROL_MSG_IDS`: behind a dive's CTD samples a warning reached the
+  operator a dive late, a ground station never had the whole mode list, and a command's COMMAND_ACK came
+  long after the ground station had called the command failed.
 * **bulk** (LOG_DATA): sent after science; re-fetchable, because the log downloader re-requests holes. A
   chunk identical to one still waiting is not queued twice (counted as superseded): at 300 B/s the
   downloader's re-requests would otherwise fill the queue with copies. The same holds for the LOG_* requests
@@ -67,12 +69,33 @@ TELEMETRY_MSG_IDS: Final[frozenset[int]] = frozenset(
         int(_mod.MAVLINK_MSG_ID_AVAILABLE_MODES_MONITOR),
     }
 )
+#: What the vehicle sends only because the ground asked, and what the ground waits for: a command's
+#: COMMAND_ACK (``duv gcs cmd`` gives up after 3 s, a ground station retries or reports the command failed
+#: within seconds), AUTOPILOT_VERSION (REQUEST_MESSAGE 148, REQUEST_AUTOPILOT_CAPABILITIES), PARAM_VALUE (the
+#: answer to PARAM_SET, PARAM_REQUEST_READ and the list: 46 x ~37 B, ~6 s at 300 B/s) and the log list's
+#: LOG_ENTRY and DUV_LOG_SUMMARY. In the science FIFO each waited behind the dive's CTD backlog (194 kB when
+#: the paper mission ends; a surface window does not drain it): a command sent at a surfacing was answered a
+#: surfacing later, or never (tests/test_gcs_acks_surface.py). First out in the control class, in the order
+#: sent: the PreArm texts before a refused arm's ACK, a REQUEST_MESSAGE's ACK before the message. The log's
+#: LOG_DATA stays bulk, last: the science backlog is the same samples as the log.
+REPLY_MSG_IDS: Final[frozenset[int]] = frozenset(
+    int(getattr(_mod, f"MAVLINK_MSG_ID_{n}"))
+    for n in ("COMMAND_ACK", "AUTOPILOT_VERSION", "PARAM_VALUE", "LOG_ENTRY")
+) | frozenset({pm.MSG_ID_DUV_LOG_SUMMARY})
+#: Control frames never merged with a copy still waiting. An ack is per command: two commands, two acks, even
+#: when both say DO_SET_MODE ACCEPTED (a ground station counts them against what it sent). A PARAM_VALUE is
+#: the value in force when it was sent: set 1, set 2, set 1 answers 1, 2, 1, and merging the last with the
+#: first still waiting would leave the ground believing 2.
+PER_REQUEST_MSG_IDS: Final[frozenset[int]] = frozenset(
+    {int(_mod.MAVLINK_MSG_ID_COMMAND_ACK), int(_mod.MAVLINK_MSG_ID_PARAM_VALUE)}
+)
 #: The mission protocol's transaction (tools/gcs/mission_client.py, firmware_py/mavlink/mission_protocol.py)
-#: and the standard-modes mode list: first out, ahead of the telemetry snapshot and the science backlog, and
-#: never queued twice (a copy of one still waiting is not queued again: the ground's repeated requests). A
+#: the standard-modes mode list and the replies above: first out, ahead of the telemetry snapshot and the
+#: science backlog, and (but :data:`PER_REQUEST_MSG_IDS`) never queued twice (a copy of one still waiting is
+#: not queued again: the ground's repeated requests). A
 #: surfacing starts with the whole dive's CTD samples queued; behind them (~45 s at 300 B/s after a 10-minute
 #: dive) every item request timed out and a re-tasking could not finish within a surfacing window.
-CONTROL_MSG_IDS: Final[frozenset[int]] = frozenset(
+_PROTOCOL_MSG_IDS: Final[frozenset[int]] = frozenset(
     int(getattr(_mod, f"MAVLINK_MSG_ID_{n}"))
     for n in (
         "MISSION_COUNT",
@@ -94,6 +117,7 @@ CONTROL_MSG_IDS: Final[frozenset[int]] = frozenset(
         "AVAILABLE_MODES",
     )
 )
+CONTROL_MSG_IDS: Final[frozenset[int]] = _PROTOCOL_MSG_IDS | REPLY_MSG_IDS
 _STATUSTEXT_ID: Final[int] = int(_mod.MAVLINK_MSG_ID_STATUSTEXT)
 #: MAV_SEVERITY_WARNING: a STATUSTEXT this severe or worse (lower) goes first out.
 URGENT_SEVERITY: Final[int] = 4
@@ -108,7 +132,7 @@ IDEMPOTENT_MSG_IDS: Final[frozenset[int]] = BULK_MSG_IDS | frozenset(
         pm.MSG_ID_DUV_LOG_SUMMARY,
         int(_mod.MAVLINK_MSG_ID_PARAM_REQUEST_LIST),
     }
-    | CONTROL_MSG_IDS
+    | (CONTROL_MSG_IDS - PER_REQUEST_MSG_IDS)
 )
 #: The largest MAVLink 2 frame (signed): the budget must hold at least one.
 MAX_FRAME_BYTES: Final[int] = 280
