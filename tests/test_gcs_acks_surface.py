@@ -252,7 +252,7 @@ def test_replies_queued_while_submerged_go_first_in_order_and_acks_are_never_mer
     t = [0.0]
     up = [False]
     sink = _Sink()
-    link = SurfaceLink(sink, lambda: up[0], lambda: t[0])  # type: ignore[arg-type]
+    link = SurfaceLink(sink, lambda: up[0], lambda: t[0])
     replies: list[bytes] = []
     science: list[bytes] = []
     seq = 0
