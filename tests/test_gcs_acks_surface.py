@@ -2,7 +2,7 @@
 
 Before: the surface link model (tools/gcs/linkmodel.py) queued the vehicle's COMMAND_ACK, AUTOPILOT_VERSION,
 PARAM_VALUE and the log list's LOG_ENTRY / DUV_LOG_SUMMARY as science, first in, first out, behind the dive's
-CTD samples, which a surfacing does not drain (the paper mission ends with 194 kB queued). A ground station
+CTD samples, which a surfacing does not drain (the paper mission ends with 195 kB queued). A ground station
 waits seconds for a COMMAND_ACK (``duv gcs cmd``: 3 s, three sends) and then calls the command failed: every
 command sent at a surfacing "failed", and was answered a surfacing later, or never. A REQUEST_MESSAGE's ACK
 also came after the message it asked for (AVAILABLE_MODES was already first out). Now they are control

@@ -73,7 +73,7 @@ TELEMETRY_MSG_IDS: Final[frozenset[int]] = frozenset(
 #: COMMAND_ACK (``duv gcs cmd`` gives up after 3 s, a ground station retries or reports the command failed
 #: within seconds), AUTOPILOT_VERSION (REQUEST_MESSAGE 148, REQUEST_AUTOPILOT_CAPABILITIES), PARAM_VALUE (the
 #: answer to PARAM_SET, PARAM_REQUEST_READ and the list: 46 x ~37 B, ~6 s at 300 B/s) and the log list's
-#: LOG_ENTRY and DUV_LOG_SUMMARY. In the science FIFO each waited behind the dive's CTD backlog (194 kB when
+#: LOG_ENTRY and DUV_LOG_SUMMARY. In the science FIFO each waited behind the dive's CTD backlog (195 kB when
 #: the paper mission ends; a surface window does not drain it): a command sent at a surfacing was answered a
 #: surfacing later, or never (tests/test_gcs_acks_surface.py). First out in the control class, in the order
 #: sent: the PreArm texts before a refused arm's ACK, a REQUEST_MESSAGE's ACK before the message. The log's
