@@ -19,6 +19,8 @@ _MODE_ARGS = {EventId.MODE_CHANGED: (True, True), EventId.REQUEST_REJECTED: (Tru
 _ACTION_NAMES = ("NONE", "WARN", "SURFACE", "ABORT")
 #: GPS_REJECTED's reason codes (firmware_py.core.estimator.GPS_REJECT_*), as text.
 _GPS_REJECT_NAMES = ("?", "submerged", "older than the surfacing", "jump")
+#: DEPTH_SOURCE's sources (firmware_py.core.estimator.DEPTH_SRC_*), as text.
+_DEPTH_SOURCE_NAMES = ("the pressure sensor", "the CTD", "no sensor (held)")
 
 
 def _num(x: float) -> str:
@@ -50,6 +52,10 @@ def event_text(event_id: int, a0: float, a1: float) -> str:
         r = int(a0)
         s0 = _GPS_REJECT_NAMES[r] if 0 <= r < len(_GPS_REJECT_NAMES) else s0
         s1 = f" of {a1:.0f} m from dead reckoning" if r == 3 else ""
+    if eid is EventId.DEPTH_SOURCE:
+        r = int(a0)
+        s0 = _DEPTH_SOURCE_NAMES[r] if 0 <= r < len(_DEPTH_SOURCE_NAMES) else s0
+        s1 = f"{a1:.1f}"
     if eid in (EventId.NAV_UNREACHABLE, EventId.NAV_REACHABLE):  # m/s to the cm/s, seconds whole
         s0 = f"{a0:.2f}"
         s1 = f"{a1:.2f}" if eid is EventId.NAV_UNREACHABLE else f"{a1:.0f}"

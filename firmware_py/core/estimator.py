@@ -30,9 +30,20 @@
   :data:`GPS_REACQUIRE_N` refused fixes in a row agree with each other (each within :data:`GPS_AGREE_M` of
   the previous) over at least :data:`GPS_REACQUIRE_S`, the position is reset to them (the current estimate
   learns nothing from that dive). One genuine fix between them (accepted) restarts the count.
+- Depth source: the pressure sensor; when it is stale (no sample for FS_SENS_TO_S, the PRESSURE_TIMEOUT
+  condition, :meth:`Estimator.set_timeouts`) the same filter runs on the CTD's pressure samples (0.5 Hz, the
+  same UNESCO conversion), so an ABORT for a dead pressure sensor still sees the vehicle rise and reach the
+  surface (GPS fixes are used again, ABORT ends in SAFE). A new pressure sample takes the depth back at once.
+  When the CTD is stale too (no sample for FS_CTD_TO_S) nothing feeds the filter: the last depth is held and
+  the surface flag stays as it was. :attr:`Estimator.depth_source` (``DEPTH_SRC_*``) says which; the flight
+  software reports each change (event DEPTH_SOURCE).
 - Boot: :class:`BootDepthVote` decides "at the surface" from the median of several pressure samples spanning
   seconds, confirmed by the CTD's pressure (a second source), within a bounded wait; the flight software then
   seeds the depth filter with it (:meth:`Estimator.settle_depth`). One noisy first sample decided it before.
+  From that decision until the vehicle leaves BOOT the vote alone owns the surface flag
+  (:attr:`Estimator.surface_by_vote`): the filter still runs on each pressure sample, but does not move the
+  flag. Before, a sample above the surface line raised the flag again in every update while the vote (its two
+  sources disagreeing) lowered it every tick, and the fixes that came in between were used.
 """
 
 from __future__ import annotations
@@ -43,7 +54,7 @@ from array import array
 from firmware_py.control.types import NavState
 from firmware_py.core.current_estimate import CurrentEstimate
 from firmware_py.core.inputs import SensorInputs
-from firmware_py.core.params import EstParams
+from firmware_py.core.params import SCHEMAS, EstParams
 
 EARTH_RADIUS_M = 6371000.0
 TWO_PI = 2.0 * math.pi
@@ -66,6 +77,11 @@ GPS_REJECT_JUMP = 3  # further from dead reckoning than the water can have carri
 GPS_REACQUIRE_N = 30
 GPS_REACQUIRE_S = 60.0
 GPS_AGREE_M = 30.0
+
+#: Where the depth comes from (``Estimator.depth_source``, the DEPTH_SOURCE event's first argument).
+DEPTH_SRC_PRESSURE = 0  # the pressure sensor (normal)
+DEPTH_SRC_CTD = 1  # the pressure sensor is stale: the CTD's pressure
+DEPTH_SRC_NONE = 2  # both stale: the last depth is held
 
 #: Boot surface vote: at least this many pressure samples, spanning at least this long [s] (at 10 Hz: 20
 #: samples; their median at 3 x the sensor's noise, 1.8 dbar, has 0.5 dbar of noise: the 2 dbar between a
@@ -194,6 +210,14 @@ def depth_from_pressure_m(p_dbar: float, lat_deg: float) -> float:
     return ((((-1.82e-15 * p_dbar + 2.279e-10) * p_dbar - 2.2512e-5) * p_dbar + 9.72659) * p_dbar) / gr
 
 
+def _fs_default(name: str) -> float:
+    """A failsafe parameter's default (the estimator's stale-source timeouts until ``set_timeouts``)."""
+    for d in SCHEMAS["FS"]:
+        if d.name == name:
+            return float(d.default)
+    raise KeyError(name)
+
+
 def glide_path_deg(alpha_rad: float, K_D0: float, K_D: float, K_L: float) -> float:
     """Steady-glide path angle xi [deg] at angle of attack alpha > 0 (docs/model.md, steady-glide polar)."""
     return math.degrees(math.atan2(K_D0 + K_D * alpha_rad * alpha_rad, K_L * alpha_rad))
@@ -209,7 +233,13 @@ class Estimator:
         "pitch_min_deg",
         "alpha_max_rad",
         "_last_p_t",
+        "_last_z_t",
+        "_t0",
         "depth_raw_m",
+        "depth_source",
+        "pressure_timeout_s",
+        "ctd_timeout_s",
+        "surface_by_vote",
         "lat_deg",
         "lon_deg",
         "ref_lat_deg",
@@ -248,7 +278,18 @@ class Estimator:
         self.alpha_max_rad = 0.0
         self.configure(prm)
         self._last_p_t = math.nan
+        self._last_z_t = math.nan  # the last depth sample the filter took (either source)
+        self._t0 = math.nan  # the first update: a pressure sensor never heard is stale from then on
         self.depth_raw_m = math.nan
+        #: Which source feeds the depth filter now (DEPTH_SRC_*; module docstring, "Depth source").
+        self.depth_source = DEPTH_SRC_PRESSURE
+        #: A source is stale after this long without a sample [s]: FS_SENS_TO_S and FS_CTD_TO_S, so the
+        #: CTD takes over exactly when PRESSURE_TIMEOUT is raised (:meth:`set_timeouts`).
+        self.pressure_timeout_s = _fs_default("FS_SENS_TO_S")
+        self.ctd_timeout_s = _fs_default("FS_CTD_TO_S")
+        #: True from the boot vote's decision until BOOT ends: the vote owns the surface flag
+        #: (:meth:`settle_depth`), the depth filter does not move it.
+        self.surface_by_vote = False
         self.lat_deg = math.nan
         self.lon_deg = math.nan
         self.ref_lat_deg = math.nan
@@ -327,12 +368,22 @@ class Estimator:
         self.north_m = 0.0
         self.east_m = 0.0
 
+    def set_timeouts(self, pressure_s: float, ctd_s: float) -> None:
+        """When the pressure sensor and the CTD count as stale [s] (FS_SENS_TO_S, FS_CTD_TO_S)."""
+        self.pressure_timeout_s = pressure_s
+        self.ctd_timeout_s = ctd_s
+
     def settle_depth(self, depth_m: float, at_surface: bool) -> None:
-        """The boot vote (:class:`BootDepthVote`): seed the depth filter at rest, set the surface flag."""
+        """The boot vote (:class:`BootDepthVote`): seed the depth filter at rest, set the surface flag.
+
+        The vote owns the flag from here on (:attr:`surface_by_vote`); the flight software clears that when
+        the vehicle leaves BOOT, and the depth filter goes on from the vote's value.
+        """
         if math.isfinite(depth_m):
             self.nav.depth_m = depth_m
             self.nav.depth_rate_mps = 0.0
         self.at_surface = at_surface
+        self.surface_by_vote = True
         self.gps_hold = False
 
     def _refuse_fix(self, reason: int, jump_m: float) -> None:
@@ -398,6 +449,8 @@ class Estimator:
         nav = self.nav
         prm = self.prm
         dt = 0.0 if math.isnan(self._last_t) else t_s - self._last_t
+        if self._t0 != self._t0:
+            self._t0 = t_s
         self._last_t = t_s
         nav.t_s = t_s
         # attitude
@@ -428,31 +481,21 @@ class Estimator:
             # and the vertical hang (pi) are both continuous
             nav.gamma_rad = (si.gamma_rad + GAMMA_CUT) % TWO_PI - GAMMA_CUT
         lat = self.lat_deg if self.has_fix else prm.EST_LAT_DEG
-        # depth and vertical speed from new pressure samples only
+        # depth and vertical speed from new pressure samples; the CTD's while the pressure sensor is stale
         tp = si.t_pressure_s
         if tp == tp and tp != self._last_p_t:
-            depth = depth_from_pressure_m(si.pressure_dbar, lat)
-            self.depth_raw_m = depth
-            if self._last_p_t == self._last_p_t:
-                dts = tp - self._last_p_t
-                if dts > 0.0:
-                    # alpha-beta filter, critically damped (Brown's double smoothing): no lag on a ramp
-                    th = math.exp(-dts / prm.EST_VZ_TAU_S)
-                    z = nav.depth_m + nav.depth_rate_mps * dts
-                    r = depth - z
-                    nav.depth_m = z + (1.0 - th * th) * r
-                    nav.depth_rate_mps += (1.0 - th) * (1.0 - th) / dts * r
-            else:
-                nav.depth_m = depth
-                nav.depth_rate_mps = 0.0
             self._last_p_t = tp
-            # surface flag with 0.5 m hysteresis on the filtered depth (the pressure noise is ~0.6 dbar)
-            if self.at_surface:
-                self.at_surface = nav.depth_m < prm.EST_SURF_M + 0.5
+            self._depth_sample(tp, si.pressure_dbar, lat)
+            self.depth_source = DEPTH_SRC_PRESSURE
+        elif t_s - (tp if tp == tp else self._t0) > self.pressure_timeout_s:
+            tc = si.t_ctd_s
+            if tc == tc and t_s - tc <= self.ctd_timeout_s:
+                # each CTD sample once, and only one newer than the last sample the filter took
+                if not tc <= self._last_z_t and math.isfinite(si.ctd_pres_dbar):
+                    self._depth_sample(tc, si.ctd_pres_dbar, lat)
+                self.depth_source = DEPTH_SRC_CTD
             else:
-                self.at_surface = nav.depth_m < prm.EST_SURF_M
-                if self.at_surface:
-                    self.t_surfaced_s = tp
+                self.depth_source = DEPTH_SRC_NONE  # nothing to go on: hold the last depth
         # GPS (after the depth, which says whether we are at the surface): each new sample is looked at once
         if not self.gps_hold and si.t_gps_s == si.t_gps_s and si.t_gps_s != self._last_gps_t:
             self._gps(si)
@@ -470,6 +513,37 @@ class Estimator:
                     self.east_m / (EARTH_RADIUS_M * math.cos(math.radians(self.ref_lat_deg)))
                 )
         return nav
+
+    def _depth_sample(self, t: float, p_dbar: float, lat: float) -> None:
+        """One depth sample (pressure [dbar] received at ``t``, either source) through the filter and the
+        surface flag."""
+        nav = self.nav
+        prm = self.prm
+        depth = depth_from_pressure_m(p_dbar, lat)
+        self.depth_raw_m = depth
+        last = self._last_z_t
+        if last == last:
+            dts = t - last
+            if dts > 0.0:
+                # alpha-beta filter, critically damped (Brown's double smoothing): no lag on a ramp
+                th = math.exp(-dts / prm.EST_VZ_TAU_S)
+                z = nav.depth_m + nav.depth_rate_mps * dts
+                r = depth - z
+                nav.depth_m = z + (1.0 - th * th) * r
+                nav.depth_rate_mps += (1.0 - th) * (1.0 - th) / dts * r
+        else:
+            nav.depth_m = depth
+            nav.depth_rate_mps = 0.0
+        self._last_z_t = t
+        if self.surface_by_vote:
+            return  # BOOT after the vote: the vote owns the surface flag (module docstring, "Boot")
+        # surface flag with 0.5 m hysteresis on the filtered depth (the pressure noise is ~0.6 dbar)
+        if self.at_surface:
+            self.at_surface = nav.depth_m < prm.EST_SURF_M + 0.5
+        else:
+            self.at_surface = nav.depth_m < prm.EST_SURF_M
+            if self.at_surface:
+                self.t_surfaced_s = t
 
     def _speed(self, nav: NavState) -> None:
         vz = nav.depth_rate_mps

@@ -52,6 +52,7 @@ class EventId(IntEnum):
     ACT_LAG_RMX = 30  # a0 = measured moving-mass lag [s], a1 = ACT_RMX_TAU_S [s]
     ACT_LAG_GAM = 31  # a0 = measured eccentric-mass lag [s], a1 = ACT_GAM_TAU_S [s]
     NAV_LATE = 32  # a0 = distance left [m] and progress [m/s] packed (pack_late), a1 = mission time left [s]
+    DEPTH_SOURCE = 33  # a0 = the depth's new source (estimator.DEPTH_SRC_*), a1 = the depth then [m]
 
 
 #: Severity and template of each event; ``{0}``/``{1}`` are the numeric arguments, named by
@@ -91,6 +92,8 @@ EVENT_TABLE: dict[EventId, tuple[Severity, str]] = {
     EventId.GEOFENCE_INSIDE: (Severity.NOTICE, "back inside the geofence"),
     # 50 characters for a waypoint under 1 km, a need under 100,000 s, under 10,000 s left; more: chunks
     EventId.NAV_LATE: (Severity.WARNING, "WP late: {0} m at {1} m/s = {2} s, {3} s left"),
+    # "depth from the CTD at 1234.5 m": a pressure sensor gone stale, the CTD's pressure instead (and back)
+    EventId.DEPTH_SOURCE: (Severity.WARNING, "depth from {0} at {1} m"),
     EventId.ACT_LAG_RMX: (Severity.WARNING, "moving mass lags {0} s, design {1} s"),
     EventId.ACT_LAG_GAM: (Severity.WARNING, "roll mass lags {0} s, design {1} s"),
     EventId.ARMED: (Severity.NOTICE, "armed{0}{1}"),

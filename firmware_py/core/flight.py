@@ -170,6 +170,10 @@ class FlightSoftware:
         self.sched_prm = p.section(SchedParams)
         self.act = p.section(ActParams)
         self.estimator = Estimator(p.section(EstParams))
+        fs_prm = p.section(FsParams)
+        # the CTD's pressure takes the depth over when PRESSURE_TIMEOUT's condition holds (same timeout)
+        self.estimator.set_timeouts(fs_prm.FS_SENS_TO_S, fs_prm.FS_CTD_TO_S)
+        self._depth_source_seen = self.estimator.depth_source  # DEPTH_SOURCE on each change
         # the boot decides "at the surface" from several samples and the CTD; fixes wait for that decision
         self.boot_vote = BootDepthVote()
         self._boot_depth_told = False  # BOOT_DEPTH once: a BOOT that cannot leave (disarmed) votes every tick
@@ -456,7 +460,9 @@ class FlightSoftware:
             p = self.params
             self.act = p.section(ActParams)
             self.estimator.configure(p.section(EstParams))
-            self.failsafes.configure(p.section(FsParams), self.act)
+            fs_prm = p.section(FsParams)
+            self.estimator.set_timeouts(fs_prm.FS_SENS_TO_S, fs_prm.FS_CTD_TO_S)
+            self.failsafes.configure(fs_prm, self.act)
             self.prearm.configure(self.mission, p.section(FsParams))
             self.sequencer.prm = p.section(MisParams)
             self.sequencer.configure_vehicle(self.act.ACT_MB_RATE, p.section(EstParams).EST_KD0)
@@ -635,7 +641,9 @@ class FlightSoftware:
                 modes.dispatch(t_s, ModeEvent(seq.event), seq.target)
         mode = modes.mode
         if mode is not M.BOOT:
-            self.estimator.gps_hold = False  # left BOOT by any path (vote, resume, fault)
+            est = self.estimator
+            est.gps_hold = False  # left BOOT by any path (vote, resume, fault)
+            est.surface_by_vote = False  # ... and the depth filter owns the surface flag again
         self._waypoint(nav)
         if self.geofence.n_zones:
             self._check_fence(t_s)
@@ -707,7 +715,8 @@ class FlightSoftware:
         return verdict
 
     def _nav_events(self, t_s: float) -> None:
-        """Events for refused GPS fixes (the first of each run, see below), re-acquisitions and refused
+        """Events for a change of the depth's source (DEPTH_SOURCE: the CTD while the pressure sensor is
+        stale, and back), refused GPS fixes (the first of each run, see below), re-acquisitions and refused
         current estimates.
 
         A run of GPS refusals is reported by its first refusal, and again when the reason changes; it ends
@@ -718,6 +727,9 @@ class FlightSoftware:
         each refusal was a WARNING in the log and on STATUSTEXT."""
         est = self.estimator
         ev = self.events
+        if est.depth_source != self._depth_source_seen:
+            self._depth_source_seen = est.depth_source
+            ev.push(t_s, EventId.DEPTH_SOURCE, float(est.depth_source), est.nav.depth_m)
         if est.gps_accepted != self._gps_accepted_seen:
             self._gps_accepted_seen = est.gps_accepted
             self._gps_reject_told = 0  # a fix was used: the run of refusals ended
