@@ -10,7 +10,7 @@ severe latched action: ABORT wins over SURFACE wins over WARN.
 |---|---|---|
 | LEAK | leak detector wet | ABORT |
 | DEPTH_LIMIT | depth > min(FS_DEPTH_MAX_M, mission max_depth_m) | ABORT |
-| PRESSURE_TIMEOUT | no pressure sample for FS_SENS_TO_S | ABORT (depth unknown) |
+| PRESSURE_TIMEOUT | no pressure sample for FS_SENS_TO_S | ABORT (depth from the CTD meanwhile; both: held) |
 | CAN_SILENCE | no CAN frame at all for FS_CAN_TO_S | ABORT |
 | ACTUATOR_BUOYANCY | flag, or commanded motion without feedback change for FS_ACT_STALL_S | ABORT |
 | AHRS_TIMEOUT | no AHRS sample for FS_SENS_TO_S | SURFACE (buoyancy needs no attitude) |
