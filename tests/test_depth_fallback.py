@@ -140,6 +140,21 @@ def test_both_sources_stale_hold_the_depth_and_the_flag() -> None:
     assert rows[-1][1] == DEPTH_SRC_CTD and abs(rows[-1][2] - _dive(400.0)) < abs(held - _dive(400.0))
 
 
+def test_a_bench_with_no_pressure_sensor_takes_the_ctd_and_one_with_none_reports_nothing() -> None:
+    """Never heard counts from the first update, as PRESSURE_TIMEOUT does: a CTD alone gives the depth after
+    FS_SENS_TO_S; with no depth sensor at all there is no depth to hold, and no source change to report."""
+    est = _est()
+    si = SensorInputs()
+    for k in range(200):
+        est.update(k * 0.1, si)
+    assert est.depth_source == DEPTH_SRC_PRESSURE and math.isnan(est.depth_raw_m)
+    est = _est()
+    rows = _feed(est, SensorInputs(), 0.0, 20.0, lambda t: 12.0, pressure=False)
+    first = next(r for r in rows if r[1] == DEPTH_SRC_CTD)
+    assert first[0] - 0.0 > P_TO_S and round(first[0] - 0.1, 6) <= P_TO_S
+    assert abs(est.nav.depth_m - 12.0) < 1e-6 and not est.at_surface
+
+
 def test_the_ctd_fallback_allocates_nothing_per_update() -> None:
     est = _est()
     si = SensorInputs()

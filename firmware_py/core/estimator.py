@@ -35,7 +35,9 @@
   same UNESCO conversion), so an ABORT for a dead pressure sensor still sees the vehicle rise and reach the
   surface (GPS fixes are used again, ABORT ends in SAFE). A new pressure sample takes the depth back at once.
   When the CTD is stale too (no sample for FS_CTD_TO_S) nothing feeds the filter: the last depth is held and
-  the surface flag stays as it was. :attr:`Estimator.depth_source` (``DEPTH_SRC_*``) says which; the flight
+  the surface flag stays as it was. A pressure sensor never heard is stale from the first update on (the
+  failsafe counts from start-up); with no depth ever (a bench with neither sensor) there is nothing to
+  hold, and the source stays. :attr:`Estimator.depth_source` (``DEPTH_SRC_*``) says which; the flight
   software reports each change (event DEPTH_SOURCE).
 - Boot: :class:`BootDepthVote` decides "at the surface" from the median of several pressure samples spanning
   seconds, confirmed by the CTD's pressure (a second source), within a bounded wait; the flight software then
@@ -494,8 +496,9 @@ class Estimator:
                 if not tc <= self._last_z_t and math.isfinite(si.ctd_pres_dbar):
                     self._depth_sample(tc, si.ctd_pres_dbar, lat)
                 self.depth_source = DEPTH_SRC_CTD
-            else:
+            elif self._last_z_t == self._last_z_t:
                 self.depth_source = DEPTH_SRC_NONE  # nothing to go on: hold the last depth
+            # (no depth ever, e.g. a bench with no sensor: nothing held, the source stays as it was)
         # GPS (after the depth, which says whether we are at the surface): each new sample is looked at once
         if not self.gps_hold and si.t_gps_s == si.t_gps_s and si.t_gps_s != self._last_gps_t:
             self._gps(si)
