@@ -17,7 +17,6 @@ vehicle was heard in that surfacing.
 from __future__ import annotations
 
 import math
-import socket
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -27,6 +26,7 @@ import protocol.mavlink as pm
 from firmware_py.core.mission import load_mission
 from hil.harness import Harness, RunConfig
 from protocol.enums import DuvMode
+from tests.helpers.udp_ground import open_ground
 from tools.gcs.mission_client import MissionTransfer
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -48,11 +48,7 @@ class Surfacing:
 
 class _Ground:
     def __init__(self) -> None:
-        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        self.sock.bind(("127.0.0.1", 0))
-        self.sock.setblocking(False)
-        self.port = int(self.sock.getsockname()[1])
-        self.mav = pm.new_mavlink(pm.GCS_SYSTEM_ID_DEFAULT, pm.GCS_COMPONENT_ID)
+        self.sock, self.port, self.mav = open_ground()
         self.addr: tuple[str, int] | None = None
         self.t_heard = -math.inf
         self.surfacings: list[Surfacing] = []

@@ -12,7 +12,6 @@ flying (the swap) and the ground's MISSION_ACK. Prints one line per seed and the
 
 from __future__ import annotations
 
-import socket
 import statistics
 import sys
 from dataclasses import dataclass
@@ -22,6 +21,7 @@ import protocol.mavlink as pm
 from firmware_py.core.mission import load_mission, mission_id_of, mission_to_items
 from hil.harness import Harness, RunConfig
 from protocol.enums import DuvMode
+from tests.helpers.udp_ground import open_ground
 from tools.gcs.mission_client import MissionTransfer
 from tools.run_mission import LiveLink
 
@@ -46,11 +46,7 @@ class _Ground:
     """pymavlink on a UDP socket, the vehicle's peer; driven by the run's step hook with simulated time."""
 
     def __init__(self, items: tuple[object, ...]) -> None:
-        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        self.sock.bind(("127.0.0.1", 0))
-        self.sock.setblocking(False)
-        self.port = int(self.sock.getsockname()[1])
-        self.mav = pm.new_mavlink(pm.GCS_SYSTEM_ID_DEFAULT, pm.GCS_COMPONENT_ID)
+        self.sock, self.port, self.mav = open_ground()
         self.addr: tuple[str, int] | None = None
         self.tr = MissionTransfer(self._send, self.mav, items, retries=10**6, attempts=10**6)  # type: ignore[arg-type]
         self.t_heard = -1.0
