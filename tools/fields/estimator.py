@@ -978,8 +978,8 @@ def far_variance(b: BinnedProfiles, name: str, trend: Trend) -> tuple[np.ndarray
     # deep salinity) the difference is within that error of 0, and an interval of 0 would claim a field
     # known exactly. The error is the 5-bin mean's, not one bin's (sqrt(5) larger): each bin's noise is
     # its own samples', so the bins' errors are independent where the noise dominates, and one bin's error
-    # as the floor kept the deep salinity's interval 2-4 times the field's (18 h seed 3, 800-1,000 m:
-    # sd 0.0010 psu against an error of 0.0003)
+    # as the floor kept the deep salinity's interval 2-3 times its error (18 h seed 3, 800-1,000 m: a
+    # median sd of 0.0007 psu against an error of 0.0003 rms; now 0.0005)
     field_share = np.maximum(
         smooth_5(share - noise_share), smooth_5(share) * np.sqrt(2.0 / np.maximum(5.0 * smooth_5(cnt), 1.0))
     )
