@@ -107,11 +107,16 @@ def test_suite_runs_and_writes_its_table(tmp_path: Path, capsys: pytest.CaptureF
     # and the fifth round's (added before its changes, run only at the end)
     fifth = {d.name: d.seed for d in full if d.family == "held_out_3e"}
     assert fifth == {"heldout3e_18h_s24": 24, "heldout3e_week_s35": 35, "heldout3e_week_s39": 39}
+    # and the sixth round's (added before its changes, run only at the end)
+    sixth = {d.name: d.seed for d in full if d.family == "held_out_3f"}
+    assert sixth == {"heldout3f_18h_s28": 28, "heldout3f_week_s43": 43, "heldout3f_week_s47": 47}
     # no ocean seed serves two rounds (a seen seed is not held out)
     seeds = [d.seed for d in full if d.family.startswith("held_out")]
     assert len(seeds) == len(set(seeds)) and not set(seeds) & {0, 3, 21}
     # each round's held-out rows in a table of their own, the newest last
-    fams = ("trial", "held_out_3e", "held_out_3d", "held_out_3c", "held_out_new", "held_out")
+    fams = (
+        "trial", "held_out_3f", "held_out_3e", "held_out_3d", "held_out_3c", "held_out_new", "held_out",
+    )  # fmt: skip
     mixed = [{**rows[0], "family": f, "what": f"row {f}"} for f in fams]
     tables = markdown_table(mixed)
     assert tables.index("row trial") < tables.index("Held out:") < tables.index("row held_out |")
@@ -119,6 +124,7 @@ def test_suite_runs_and_writes_its_table(tmp_path: Path, capsys: pytest.CaptureF
     assert tables.index("row held_out_new") < tables.index("round 3c") < tables.index("row held_out_3c")
     assert tables.index("row held_out_3c") < tables.index("round 3d") < tables.index("row held_out_3d")
     assert tables.index("row held_out_3d") < tables.index("round 3e") < tables.index("row held_out_3e")
+    assert tables.index("row held_out_3e") < tables.index("round 3f") < tables.index("row held_out_3f")
     assert "fields_suite" in available()
     # bad input: one line, exit 2
     assert main(["--only", "nope"]) == 2

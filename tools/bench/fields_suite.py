@@ -59,7 +59,8 @@ SEEDS = (0, 3, 21)
 #: - "held_out_new": its calibration round (covariate-shift weights);
 #: - "held_out_3c": its third round (the snapshot's error model);
 #: - "held_out_3d": its fourth round (the turn-bin pass);
-#: - "held_out_3e": its fifth round (added before that round's changes).
+#: - "held_out_3e": its fifth round (the floor pass);
+#: - "held_out_3f": its sixth round (added before that round's changes).
 HELD_OUT_ROUNDS: tuple[tuple[str, str, str, str, tuple[int, ...], tuple[int, ...]], ...] = (
     ("held_out", "Held out", "heldout_", "held out: ", (8,), (5, 11)),
     ("held_out_new", "New held out", "new_heldout_", "new held out: ", (12,), (13, 17)),
@@ -86,6 +87,14 @@ HELD_OUT_ROUNDS: tuple[tuple[str, str, str, str, tuple[int, ...], tuple[int, ...
         "held out 3e: ",
         (24,),
         (35, 39),
+    ),
+    (
+        "held_out_3f",
+        "Held out, round 3f (run once, at the end)",
+        "heldout3f_",
+        "held out 3f: ",
+        (28,),
+        (43, 47),
     ),
 )
 #: The first 40 profiles of the Argo float (the whole float's 222 did not finish in ten minutes here).
