@@ -226,7 +226,7 @@ def run_alone(mission: str, seconds: float, arm_every_s: float, out: Path) -> di
         "link": {k: v for k, v in asdict(link).items() if not k.startswith("_")},
         "adapter": {"to_host": dev.to_host, "to_bus": dev.to_bus, "errors": dev.errors},
         "firmware_exit": fw.returncode,
-        "firmware_stderr_tail": stderr.splitlines()[-6:],
+        "firmware_stderr_tail": stderr.splitlines()[-12:],
         "ok": ok,
     }
 
