@@ -112,7 +112,7 @@ def config_from_args(args: argparse.Namespace) -> FswConfig:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Parse, install the SIGTERM/SIGINT handler, run."""
+    """Parse, install the SIGTERM/SIGINT handler (blocking them: :class:`StopFlag`), run, restore it."""
     parser = _OneLineParser(prog="python -m firmware_py", description="DUV flight software")
     add_arguments(parser)
     args = parser.parse_args(argv)
@@ -120,7 +120,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         cfg = config_from_args(args)
         stop = StopFlag()
         stop.install()
-        return run(cfg, stop)
+        try:
+            return run(cfg, stop)
+        finally:
+            stop.uninstall()
     except ConfigError as exc:
         print(f"firmware_py: error: {exc}", file=sys.stderr)
         return 2

@@ -111,22 +111,67 @@ class FswConfig:
             )
 
 
+#: The signals that stop the executable: SIGTERM (systemd's stop) and SIGINT (Ctrl-C).
+STOP_SIGNALS: Final[tuple[int, ...]] = (signal.SIGTERM, signal.SIGINT)
+#: A previous signal disposition, as ``signal.signal`` returns it (None: set from C, not restorable).
+_Handler = Callable[[int, FrameType | None], object] | int | None
+
+
 class StopFlag:
-    """Set by SIGTERM/SIGINT; the loop checks it between ticks (a handler never runs flight code)."""
+    """Set by SIGTERM/SIGINT; the loop checks it between ticks (a handler never runs flight code).
+
+    :meth:`install` also *blocks* both signals (``pthread_sigmask``) and the flag polls them when read
+    (``sigtimedwait`` with no wait): a stop signal then stays pending until the loop looks, and never lands
+    inside a system call. It must not: the kernel ends some calls with EINTR whenever a signal is delivered
+    during them, and Python does not retry them all (PEP 475 does not cover termios). python-can's slcan
+    ``send`` ends with pyserial's ``flush``, ``termios.tcdrain``, an ioctl the tty layer ends with plain EINTR
+    (not restartable: ``signal.siginterrupt(sig, False)``, SA_RESTART, does not help); a SIGTERM landing in it
+    raised ``CanOperationError`` out of the tick and the executable exited 1. Blocking covers every call of
+    every driver, vendor libraries included. The handler stays installed for a thread that does not block
+    them (one started before :meth:`install`), and where ``pthread_sigmask`` is missing (not POSIX).
+    :meth:`uninstall` restores the mask and the handlers (a signal still pending sets the flag first).
+    """
 
     def __init__(self) -> None:
         self.signal = 0
+        self._blocked = False
+        self._mask_before: set[int] = set()
+        self._previous: list[tuple[int, _Handler]] = []
 
     def __bool__(self) -> bool:
+        if self.signal == 0 and self._blocked:
+            self.poll()
         return self.signal != 0
+
+    def poll(self) -> None:
+        """Take a pending (blocked) stop signal, if any, into the flag; never waits."""
+        info = signal.sigtimedwait(STOP_SIGNALS, 0.0)
+        if info is not None:
+            self.signal = info.si_signo
 
     def handle(self, signum: int, frame: FrameType | None) -> None:
         self.signal = signum
 
     def install(self) -> None:
-        """Handle SIGTERM and SIGINT (main thread only)."""
-        signal.signal(signal.SIGTERM, self.handle)
-        signal.signal(signal.SIGINT, self.handle)
+        """Handle SIGTERM and SIGINT and block them in this thread (main thread only; see the class)."""
+        for sig in STOP_SIGNALS:
+            self._previous.append((sig, signal.signal(sig, self.handle)))
+        if hasattr(signal, "pthread_sigmask"):
+            self._mask_before = set(signal.pthread_sigmask(signal.SIG_BLOCK, STOP_SIGNALS))
+            self._blocked = True
+
+    def uninstall(self) -> None:
+        """Undo :meth:`install` (idempotent): the mask as it was, then the previous handlers.
+
+        A stop signal still pending is delivered when unblocked, to :meth:`handle` (``signal.signal`` runs
+        pending handlers before it changes one), so it sets the flag instead of killing the process."""
+        if self._blocked:
+            self._blocked = False
+            signal.pthread_sigmask(signal.SIG_SETMASK, self._mask_before)
+        for sig, previous in reversed(self._previous):
+            if previous is not None:
+                signal.signal(sig, previous)
+        self._previous.clear()
 
 
 class GroundLink:
@@ -346,15 +391,24 @@ def resolve_arm_at_start(flag: str, in_mission: str | None) -> str:
     return in_mission if in_mission is not None else "operator"
 
 
-def run(cfg: FswConfig, stop: StopFlag | None = None) -> int:
-    """Build the flight software from ``cfg`` and run it until done or stopped; returns the exit code."""
+def run(
+    cfg: FswConfig,
+    stop: StopFlag | None = None,
+    open_bus: Callable[[BusSpec | None, str | None], can.BusABC] = open_can_bus,
+) -> int:
+    """Build the flight software from ``cfg`` and run it until done or stopped; returns the exit code.
+
+    ``open_bus(spec, config_file)`` opens the bus (:func:`~firmware_py.can_bus.open_can_bus`; tests pass an
+    adapter of their own). The bus, the ground link and the onboard log are closed whatever happens, the log
+    last and even when closing the others fails: its records are flushed and fsync'd in every case.
+    """
     mission = load_mission(cfg.mission)
     store = ParamStore()
     if cfg.params is not None:
         store.load_toml(cfg.params)
     # the bus first: a bad --bus (or adapter) is one line and exit 2 with nothing written, no onboard log
     # opened, no BOOT record appended, no signing store created (each of those comes after it)
-    bus = open_can_bus(cfg.bus, cfg.bus_config)
+    bus = open_bus(cfg.bus, cfg.bus_config)
     log: OnboardLogFile | None = None
     ground: GroundLink | None = None
     try:
@@ -396,9 +450,13 @@ def run(cfg: FswConfig, stop: StopFlag | None = None) -> int:
             print(f"[firmware] stopped by signal {stop.signal} at t = {node.t_s:.1f} s", file=sys.stderr)
         return code
     finally:
-        bus.shutdown()
-        if ground is not None:
-            ground.close()
-        if log is not None:
-            log.close()
-            print(f"[firmware] onboard log closed: {log.path}", file=sys.stderr, flush=True)
+        try:
+            try:
+                bus.shutdown()
+            finally:
+                if ground is not None:
+                    ground.close()
+        finally:
+            if log is not None:
+                log.close()
+                print(f"[firmware] onboard log closed: {log.path}", file=sys.stderr, flush=True)

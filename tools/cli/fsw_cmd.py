@@ -24,4 +24,7 @@ def run(args: argparse.Namespace) -> int:
     cfg = config_from_args(args)  # ConfigError: one line, exit 2 (tools.cli.main)
     stop = StopFlag()
     stop.install()
-    return run_fsw(cfg, stop)
+    try:
+        return run_fsw(cfg, stop)
+    finally:
+        stop.uninstall()
