@@ -20,7 +20,9 @@ before the loop, and kept by the writer after that; the log service reads the fi
 
 SIGTERM or SIGINT (systemd's stop, Ctrl-C) ends the loop between two ticks: the onboard log is flushed,
 fsync'd and closed (a reader finds every record intact), the MAVLink socket and the bus are closed, and the
-process exits 0. The harness starts this same entry point as its firmware node process.
+process exits 0. Both signals are blocked and polled between ticks (:class:`StopFlag`), so neither lands
+inside a system call a driver does not retry on EINTR. The harness starts this same entry point as its
+firmware node process.
 """
 
 from __future__ import annotations
