@@ -95,7 +95,7 @@ class TtyBus(can.BusABC):
         if self.shutdown_signal:
             self._syscall(self.shutdown_signal)
         if self.shutdown_error:
-            self.shutdown_error = False  # once (BusABC.__del__ shuts down again)
+            super().shutdown()  # released all the same: BusABC.__del__ would warn and shut down again
             raise can.CanOperationError("Could not write to serial device") from OSError(
                 errno.EIO, os.strerror(errno.EIO)
             )
