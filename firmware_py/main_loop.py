@@ -130,7 +130,8 @@ class StopFlag:
     (not restartable: ``signal.siginterrupt(sig, False)``, SA_RESTART, does not help); a SIGTERM landing in it
     raised ``CanOperationError`` out of the tick and the executable exited 1. Blocking covers every call of
     every driver, vendor libraries included. The handler stays installed for a thread that does not block
-    them (one started before :meth:`install`), and where ``pthread_sigmask`` is missing (not POSIX).
+    them (one started before :meth:`install`), and where ``pthread_sigmask`` or ``sigtimedwait`` is missing
+    (not Linux: macOS has no ``sigtimedwait``).
     :meth:`uninstall` restores the mask and the handlers (a signal still pending sets the flag first).
     """
 
@@ -158,7 +159,8 @@ class StopFlag:
         """Handle SIGTERM and SIGINT and block them in this thread (main thread only; see the class)."""
         for sig in STOP_SIGNALS:
             self._previous.append((sig, signal.signal(sig, self.handle)))
-        if hasattr(signal, "pthread_sigmask"):
+        # both or neither: macOS has pthread_sigmask but not sigtimedwait (poll would raise there)
+        if hasattr(signal, "pthread_sigmask") and hasattr(signal, "sigtimedwait"):
             self._mask_before = set(signal.pthread_sigmask(signal.SIG_BLOCK, STOP_SIGNALS))
             self._blocked = True
 
