@@ -75,6 +75,6 @@ def test_the_executable_alone_on_slcan_stays_disarmed_and_names_its_prearm_failu
     for name in ("CTD", "AHRS", "buoyancy engine", "mass shifter and rotator", "pressure sensor"):
         assert f"PreArm: {name} silent" in link["prearm_texts"], link["prearm_texts"]
     # the executable's exit and its stderr's last lines (a traceback's) in the message: a CI run once saw
-    # exit 1 here that 76 runs on this machine did not repeat
+    # exit 1 here, a SIGTERM landing inside slcan's tcdrain (the stop signals are blocked since: StopFlag)
     why = (s["firmware_exit"], s["wall_s"], s["firmware_stderr_tail"])
     assert s["adapter"]["errors"] == 0 and s["firmware_exit"] == 0 and s["ok"], why
