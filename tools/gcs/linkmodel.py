@@ -11,7 +11,9 @@ The queue keeps three kinds of datagram (one MAVLink frame each, classified by m
 * **telemetry** (the periodic state streams: HEARTBEAT, ATTITUDE, GLOBAL_POSITION_INT, ...): only the newest
   of each message id is kept; an older one is *superseded* (counted, not an error: a stale attitude is
   worth nothing). While a backlog drains, a telemetry snapshot still goes out every ``telemetry_period_s``
-  so the operator sees the vehicle's state.
+  so the operator sees the vehicle's state: the message ids waiting when it begins, each once (its newest
+  version when it goes out), then the backlog again; what arrives meanwhile waits for the next snapshot. With
+  no backlog, telemetry flows as it comes (the newest of each id).
 * **science** (everything else: DUV_CTD_SAMPLE, STATUSTEXT events, ...): first in, first out, never
   superseded. A STATUSTEXT of severity WARNING or worse (a fault, an unreachable waypoint, a refused arm) goes
   ahead of it with the mission protocol's frames, the mode list (AVAILABLE_MODES) and the direct replies to a
@@ -137,6 +139,13 @@ IDEMPOTENT_MSG_IDS: Final[frozenset[int]] = BULK_MSG_IDS | frozenset(
 #: The largest MAVLink 2 frame (signed): the budget must hold at least one.
 MAX_FRAME_BYTES: Final[int] = 280
 
+# SurfaceLink's queues, in the order they go out (``_select``)
+_CONTROL: Final[int] = 1
+_SNAPSHOT: Final[int] = 2  # the telemetry snapshot under way while a backlog drains
+_SCIENCE: Final[int] = 3
+_BULK: Final[int] = 4
+_STREAM: Final[int] = 5  # telemetry with no backlog
+
 
 def frame_msg_id(data: bytes) -> int:
     """The message id of the MAVLink frame starting ``data`` (v1 or v2), or -1 when it is not one."""
@@ -255,7 +264,8 @@ class SurfaceLink:
         self._pending_bytes = 0
         self._tokens = 0.0
         self._t_last = math.nan
-        self._t_snapshot = -math.inf
+        self._t_snapshot = -math.inf  # when the last snapshot began (or the telemetry last went out whole)
+        self._snapshot: deque[int] = deque()  # the message ids the snapshot under way has still to send
         self.up_s = 0.0  # simulated time the link was up (while pumped)
 
     # ------------------------------------------------------------------ Link
@@ -331,10 +341,13 @@ class SurfaceLink:
             self._tokens = min(float(self.cfg.burst_bytes), self._tokens + self.cfg.bytes_per_s * dt)
         sent = 0
         while True:
-            data = self._peek(t)
-            if data is None or len(data) > self._tokens:
+            kind = self._select(t)
+            if kind == 0:
                 return sent
-            self._pop(t)
+            data = self._peek(kind)
+            if len(data) > self._tokens:
+                return sent
+            self._pop(kind, t)
             self._tokens -= len(data)
             self._pending_bytes -= len(data)
             self.counters.sent += 1
@@ -342,33 +355,67 @@ class SurfaceLink:
             self.inner.send(data)
             sent += 1
 
-    def _snapshot_due(self, t: float) -> bool:
+    def _begin_snapshot(self, t: float) -> bool:
+        """Begin a snapshot (the ids waiting now) if a backlog drains and a period passed since the last."""
         backlog = bool(self._science) or bool(self._bulk)
-        return bool(self._telemetry) and (not backlog or t - self._t_snapshot >= self.cfg.telemetry_period_s)
+        if self._snapshot or not self._telemetry or not backlog:
+            return False
+        if t - self._t_snapshot < self.cfg.telemetry_period_s:
+            return False
+        # A period after the last one BEGAN, not ended: one snapshot per period whatever its length, so the
+        # operator's state is at most a period (plus the snapshot's own few seconds) old, and telemetry takes
+        # at most (snapshot bytes) / (period x bytes_per_s) of a drain: ~0.5 kB of 3 kB at the defaults.
+        # Counting from the end would only stretch the cadence by the snapshot's duration.
+        self._snapshot.extend(self._telemetry)
+        self._t_snapshot = t
+        return True
 
-    def _peek(self, t: float) -> bytes | None:
+    def _snapshot_head(self) -> int:
+        """The next id of the snapshot under way (-1: none), skipping any the queue bound evicted."""
+        snap = self._snapshot
+        while snap and snap[0] not in self._telemetry:
+            snap.popleft()
+        return snap[0] if snap else -1
+
+    def _select(self, t: float) -> int:
+        """Which queue the next datagram comes from (0 none); the snapshot's state moves only here."""
         if self._control:
-            return self._control[0][1]
-        if self._snapshot_due(t):
-            return next(iter(self._telemetry.values()))
+            return _CONTROL
+        if self._snapshot_head() >= 0 or (self._begin_snapshot(t) and self._snapshot_head() >= 0):
+            return _SNAPSHOT
         if self._science:
-            return self._science[0][1]
+            return _SCIENCE
         if self._bulk:
-            return self._bulk[0]
-        return None
+            return _BULK
+        if self._telemetry:
+            return _STREAM  # no backlog: telemetry as it comes, oldest id first, every datagram
+        return 0
 
-    def _pop(self, t: float) -> None:
-        if self._control:
+    def _peek(self, kind: int) -> bytes:
+        if kind == _CONTROL:
+            return self._control[0][1]
+        if kind == _SNAPSHOT:
+            return self._telemetry[self._snapshot[0]]
+        if kind == _SCIENCE:
+            return self._science[0][1]
+        if kind == _BULK:
+            return self._bulk[0]
+        return next(iter(self._telemetry.values()))
+
+    def _pop(self, kind: int, t: float) -> None:
+        if kind == _CONTROL:
             self._forget(*self._control.popleft())
-        elif self._snapshot_due(t):
-            del self._telemetry[next(iter(self._telemetry))]
-            if not self._telemetry:
-                self._t_snapshot = t  # the whole snapshot is out: the next one is due a period later
-        elif self._science:
+        elif kind == _SNAPSHOT:
+            del self._telemetry[self._snapshot.popleft()]
+        elif kind == _SCIENCE:
             self._forget(*self._science.popleft())
-        else:
+        elif kind == _BULK:
             old = self._bulk.popleft()
             self._forget(frame_msg_id(old), old)
+        else:
+            del self._telemetry[next(iter(self._telemetry))]
+            if not self._telemetry:
+                self._t_snapshot = t  # the state went out whole: the next snapshot is due a period later
 
     def _forget(self, msg_id: int, data: bytes) -> None:
         key = _idempotent_key(msg_id, data)
