@@ -276,12 +276,17 @@ def test_retasking_at_a_surfacing_over_the_surface_link_losing_30_percent() -> N
     control class), so the new plan flies seconds after the link comes up, not minutes (the failure it fixes
     is shown with the class off)."""
     from tests.helpers.retask import retask
+    from tools.gcs.linkmodel import SurfaceLinkConfig
 
     for seed in (1, 2, 3):
         r = retask(seed)
         assert r.seconds < 30.0 and r.result == 0, r
     slow = retask(1, priority=False)
-    assert slow.seconds > 120.0  # behind ~300 CTD samples at 300 B/s, every item request timed out
+    # behind the dive's ~300 CTD samples (~13 kB) every item request timed out: the plan flew only after the
+    # backlog had drained at 300 B/s (it was > 120 s while the link's telemetry snapshot never ended and
+    # took ~60 % of the budget; tests/test_surface_link_snapshot.py)
+    assert slow.backlog_bytes > 10_000
+    assert slow.seconds > slow.backlog_bytes / SurfaceLinkConfig().bytes_per_s, slow
 
 
 def test_the_same_plan_uploaded_again_restarts_nothing() -> None:

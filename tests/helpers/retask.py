@@ -41,6 +41,8 @@ class Retask:
     ground_messages: int
     result: int
     staged_before_surfacing: bool
+    #: the vehicle's science waiting at the surfacing (the dive's CTD samples and events), bytes
+    backlog_bytes: int = 0
 
 
 def retask(
@@ -111,13 +113,14 @@ def _retask(seed: int, loss: float, dive_s: float, max_s: float) -> Retask:
     depth[0] = 0.3
     t_up = k * DT_S
     staged = fw.staged_mission_id == new_id
+    backlog = sum(len(data) for _, data in v_link._science)
     while k * DT_S < t_up + max_s and fw.mission_id != new_id:
         step()
     took = k * DT_S - t_up if fw.mission_id == new_id else float("nan")
     while k * DT_S < t_up + max_s and not tr.done:
         step()
     ack = tr.t_done_s - t_up if tr.done and tr.result == 0 else float("nan")
-    return Retask(took, ack, tr.sent, tr.result, staged)
+    return Retask(took, ack, tr.sent, tr.result, staged, backlog)
 
 
 def main() -> int:
