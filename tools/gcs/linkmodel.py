@@ -96,7 +96,8 @@ PER_REQUEST_MSG_IDS: Final[frozenset[int]] = frozenset(
 #: science backlog, and (but :data:`PER_REQUEST_MSG_IDS`) never queued twice (a copy of one still waiting is
 #: not queued again: the ground's repeated requests). A
 #: surfacing starts with the whole dive's CTD samples queued; behind them (~45 s at 300 B/s after a 10-minute
-#: dive) every item request timed out and a re-tasking could not finish within a surfacing window.
+#: dive) every item request timed out: a re-tasking took 106-114 s of a 60-120 s surfacing window with 30 %
+#: loss, ~5 s first out (tests/helpers/retask.py).
 _PROTOCOL_MSG_IDS: Final[frozenset[int]] = frozenset(
     int(getattr(_mod, f"MAVLINK_MSG_ID_{n}"))
     for n in (
@@ -191,7 +192,7 @@ class SurfaceLinkConfig:
     bytes_per_s: float = 300.0  # Iridium SBD-ish throughput while up
     burst_bytes: int = 340  # most the budget may save up (one SBD MO message)
     queue_bytes: int = 1 << 20  # outgoing queue bound, per direction
-    telemetry_period_s: float = 10.0  # a state snapshot at least this often while a backlog drains
+    telemetry_period_s: float = 10.0  # one state snapshot per period while a backlog drains
 
     def __post_init__(self) -> None:
         src = "surface link"
