@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import itertools
 from dataclasses import dataclass, field
+from typing import Any
 
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -59,24 +60,24 @@ class _Sink:
         return None
 
 
-def _telemetry(mav: object, k: int) -> list[bytes]:
+def _telemetry(mav: Any, k: int) -> list[bytes]:
     """One refill of the vehicle's state streams at step ``k`` (contents change: each a newer version)."""
-    m = mav  # the dialect's MAVLink object
+    m = mav  # our dialect's MAVLink object
     ms = k * 100
     msgs = [
-        m.heartbeat_encode(12, 0, 0, 1, 4),  # type: ignore[attr-defined]
-        m.attitude_encode(ms, 0.01 * k, 0.0, 1.0, 0.0, 0.0, 0.0),  # type: ignore[attr-defined]
-        m.global_position_int_encode(ms, 182500000, 1095000000, -k, k, 0, 0, 0, 0),  # type: ignore[attr-defined]
-        m.scaled_pressure_encode(ms, 1013.0 + k, 0.0, 1500, 0),  # type: ignore[attr-defined]
-        m.sys_status_encode(0, 0, 0, 500, 12000, -1, 90, 0, 0, 0, 0, 0, 0),  # type: ignore[attr-defined]
-        m.mission_current_encode(k % 7),  # type: ignore[attr-defined]
+        m.heartbeat_encode(12, 0, 0, 1, 4),
+        m.attitude_encode(ms, 0.01 * k, 0.0, 1.0, 0.0, 0.0, 0.0),
+        m.global_position_int_encode(ms, 182500000, 1095000000, -k, k, 0, 0, 0, 0),
+        m.scaled_pressure_encode(ms, 1013.0 + k, 0.0, 1500, 0),
+        m.sys_status_encode(0, 0, 0, 500, 12000, -1, 90, 0, 0, 0, 0, 0, 0),
+        m.mission_current_encode(k % 7),
     ]
-    return [bytes(x.pack(m)) for x in msgs]  # type: ignore[attr-defined]
+    return [bytes(x.pack(m)) for x in msgs]
 
 
-def _ctd(mav: object, seq: int) -> bytes:
+def _ctd(mav: Any, seq: int) -> bytes:
     """A DUV_CTD_SAMPLE frame (science) carrying ``seq``."""
-    msg = mav.duv_ctd_sample_encode(0, seq, 4.5, 15.0, 10.0, 9.9, 0, 0, 0)  # type: ignore[attr-defined]
+    msg = mav.duv_ctd_sample_encode(0, seq, 4.5, 15.0, 10.0, 9.9, 0, 0, 0)
     return bytes(msg.pack(mav))
 
 
@@ -392,7 +393,7 @@ _EVENT = st.one_of(
 
 @settings(max_examples=150, deadline=None, derandomize=True)
 @given(st.lists(_EVENT, max_size=120))
-def test_any_mix_keeps_control_first_science_in_order_and_the_counters_whole(events: list[tuple]) -> None:
+def test_any_mix_keeps_control_first_science_in_order_and_the_counters_whole(events: list[Any]) -> None:
     clock = [0.0]
     up = [False]
     sink = _Sink(clock)
