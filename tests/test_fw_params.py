@@ -56,6 +56,7 @@ def test_load_toml(tmp_path: Path) -> None:
         ("[params]\nFS_LEAK_Z = 4.0\n", "params.FS_LEAK_Z", "unknown parameter"),
         ("[params]\nFS_LEAK_S = 4.0\nSCH_CTL_PER_S = 5.0\n", "params.SCH_CTL_PER_S", "[0.01, 1] s"),
         ("[params]\nLOG_CTD = 0.5\n", "params.LOG_CTD", "an integer"),
+        ("[params]\nEST_CTD_DZ_M = 3.5\n", "params.EST_CTD_DZ_M", "[-3, 3] m"),
         ("[other]\nx = 1\n", "other", "unknown key"),
         ("[params\n", "-", "not valid TOML"),
     ]

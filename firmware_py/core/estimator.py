@@ -32,17 +32,18 @@
   learns nothing from that dive). One genuine fix between them (accepted) restarts the count.
 - Depth source: the pressure sensor; when it is stale (no sample for FS_SENS_TO_S, the PRESSURE_TIMEOUT
   condition, :meth:`Estimator.set_timeouts`) the same filter runs on the CTD's pressure samples (0.5 Hz, the
-  same UNESCO conversion), so an ABORT for a dead pressure sensor still sees the vehicle rise and reach the
-  surface (GPS fixes are used again, ABORT ends in SAFE). A new pressure sample takes the depth back at once.
-  When the CTD is stale too (no sample for FS_CTD_TO_S) nothing feeds the filter: the last depth is held and
-  the surface flag stays as it was. A pressure sensor never heard is stale from the first update on (the
-  failsafe counts from start-up); with no depth ever (a bench with neither sensor) there is nothing to
-  hold, and the source stays. :attr:`Estimator.depth_source` (``DEPTH_SRC_*``) says which; the flight
-  software reports each change (event DEPTH_SOURCE).
+  same UNESCO conversion, less EST_CTD_DZ_M: how far the CTD's port sits below the pressure sensor's, so the
+  depth stays the pressure sensor's and does not step at the hand-over), so an ABORT for a dead pressure
+  sensor still sees the vehicle rise and reach the surface (GPS fixes are used again, ABORT ends in SAFE). A
+  new pressure sample takes the depth back at once. When the CTD is stale too (no sample for FS_CTD_TO_S)
+  nothing feeds the filter: the last depth is held and the surface flag stays as it was. A pressure sensor
+  never heard is stale from the first update on (the failsafe counts from start-up); with no depth ever (a
+  bench with neither sensor) there is nothing to hold, and the source stays. :attr:`Estimator.depth_source`
+  (``DEPTH_SRC_*``) says which; the flight software reports each change (event DEPTH_SOURCE).
 - Boot: :class:`BootDepthVote` decides "at the surface" from the median of several pressure samples spanning
-  seconds, confirmed by the CTD's pressure (a second source), within a bounded wait; the flight software then
-  seeds the depth filter with it (:meth:`Estimator.settle_depth`). One noisy first sample decided it before.
-  From that decision until the vehicle leaves BOOT the vote alone owns the surface flag
+  seconds, confirmed by the CTD's pressure (a second source, less EST_CTD_DZ_M), within a bounded wait; the
+  flight software then seeds the depth filter with it (:meth:`Estimator.settle_depth`). One noisy first sample
+  decided it before. From that decision until the vehicle leaves BOOT the vote alone owns the surface flag
   (:attr:`Estimator.surface_by_vote`): the filter still runs on each pressure sample, but does not move the
   flag. Before, a sample above the surface line raised the flag again in every update while the vote (its two
   sources disagreeing) lowered it every tick, and the fixes that came in between were used.
@@ -162,8 +163,12 @@ class BootDepthVote:
         self.depth_m = math.nan
         self.ctd_depth_m = math.nan
 
-    def update(self, t_s: float, si: SensorInputs, lat_deg: float, surface_m: float) -> int:
-        """Take the new samples; -1 while undecided, else 1 (shallower than ``surface_m``) or 0."""
+    def update(self, t_s: float, si: SensorInputs, lat_deg: float, surface_m: float, ctd_dz_m: float) -> int:
+        """Take the new samples; -1 while undecided, else 1 (shallower than ``surface_m``) or 0.
+
+        ``ctd_dz_m`` (EST_CTD_DZ_M) is how far the CTD's pressure port sits below the pressure sensor's [m]:
+        it is taken off each CTD depth, so both medians are the pressure sensor's depth.
+        """
         tp = si.t_pressure_s
         if tp == tp and tp != self._last_tp and math.isfinite(si.pressure_dbar):
             self._last_tp = tp
@@ -178,7 +183,7 @@ class BootDepthVote:
         if tc == tc and tc != self._last_tc and math.isfinite(si.ctd_pres_dbar):
             self._last_tc = tc
             self.n_ctd = _insert_sorted(
-                self.ctd, self.n_ctd, depth_from_pressure_m(si.ctd_pres_dbar, lat_deg)
+                self.ctd, self.n_ctd, depth_from_pressure_m(si.ctd_pres_dbar, lat_deg) - ctd_dz_m
             )
         if self.n == 0:
             return -1
@@ -487,14 +492,15 @@ class Estimator:
         tp = si.t_pressure_s
         if tp == tp and tp != self._last_p_t:
             self._last_p_t = tp
-            self._depth_sample(tp, si.pressure_dbar, lat)
+            self._depth_sample(tp, si.pressure_dbar, lat, 0.0)
             self.depth_source = DEPTH_SRC_PRESSURE
         elif t_s - (tp if tp == tp else self._t0) > self.pressure_timeout_s:
             tc = si.t_ctd_s
             if tc == tc and t_s - tc <= self.ctd_timeout_s:
                 # each CTD sample once, and only one newer than the last sample the filter took
                 if not tc <= self._last_z_t and math.isfinite(si.ctd_pres_dbar):
-                    self._depth_sample(tc, si.ctd_pres_dbar, lat)
+                    # at the pressure sensor's height (EST_CTD_DZ_M): no step at the hand-over
+                    self._depth_sample(tc, si.ctd_pres_dbar, lat, prm.EST_CTD_DZ_M)
                 self.depth_source = DEPTH_SRC_CTD
             elif self._last_z_t == self._last_z_t:
                 self.depth_source = DEPTH_SRC_NONE  # nothing to go on: hold the last depth
@@ -517,12 +523,12 @@ class Estimator:
                 )
         return nav
 
-    def _depth_sample(self, t: float, p_dbar: float, lat: float) -> None:
-        """One depth sample (pressure [dbar] received at ``t``, either source) through the filter and the
-        surface flag."""
+    def _depth_sample(self, t: float, p_dbar: float, lat: float, dz_m: float) -> None:
+        """One depth sample (pressure [dbar] received at ``t``, either source, its port ``dz_m`` [m] below
+        the pressure sensor's) through the filter and the surface flag."""
         nav = self.nav
         prm = self.prm
-        depth = depth_from_pressure_m(p_dbar, lat)
+        depth = depth_from_pressure_m(p_dbar, lat) - dz_m
         self.depth_raw_m = depth
         last = self._last_z_t
         if last == last:

@@ -705,7 +705,7 @@ class FlightSoftware:
         est = self.estimator
         prm = est.prm
         vote = self.boot_vote
-        verdict = vote.update(t_s, self.inputs, prm.EST_LAT_DEG, prm.EST_SURF_M + 0.5)
+        verdict = vote.update(t_s, self.inputs, prm.EST_LAT_DEG, prm.EST_SURF_M + 0.5, prm.EST_CTD_DZ_M)
         if verdict >= 0 and self.modes.ctx.sensors_ok:
             est.settle_depth(vote.depth_m, verdict == 1)
             self.modes.ctx.at_surface = est.at_surface

@@ -165,6 +165,15 @@ SCHEMAS: dict[str, tuple[ParamDef, ...]] = {
             "m",
             "At the surface when shallower (filtered depth; hull floats ~1.5 m)",
         ),
+        _p(
+            "EST_CTD_DZ_M",
+            float,
+            0.0,
+            -3.0,
+            3.0,
+            "m",
+            "CTD pressure port below the pressure sensor's (negative: above); taken off the CTD's depth",
+        ),
     ),
     "FS": (
         _p("FS_LEAK_S", float, 2.0, 0.0, 60.0, "s", "Leak must persist this long before ABORT"),
@@ -418,6 +427,7 @@ class EstParams:
     EST_KL: float
     EST_VERT_DEG: float
     EST_SURF_M: float
+    EST_CTD_DZ_M: float
 
 
 @dataclass(frozen=True)
