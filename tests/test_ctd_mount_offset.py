@@ -18,6 +18,9 @@ from __future__ import annotations
 import itertools
 import math
 
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
 from firmware_py.core.estimator import (
     BOOT_MAX_WAIT_S,
     DEPTH_SRC_CTD,
@@ -29,6 +32,7 @@ from firmware_py.core.events import EventId
 from firmware_py.core.inputs import SensorInputs
 from firmware_py.core.mission import load_mission
 from firmware_py.core.params import EstParams, ParamStore
+from firmware_py.core.prearm import PA_DEPTH_DISAGREE
 from firmware_py.core.results import CommandResult
 from tests.helpers.toy_vehicle import standin_flight_software
 from tests.test_depth_fallback import LAT, PAPER, _Bench, _dbar, _events
@@ -38,18 +42,44 @@ TICK_S = 0.1
 TAU_S = ParamStore().section(EstParams).EST_VZ_TAU_S
 
 
-def _est(dz_m: float) -> Estimator:
+def _est(dz_m: float, dx_m: float = 0.0) -> Estimator:
     p = ParamStore()
     assert p.set("EST_CTD_DZ_M", dz_m) is CommandResult.ACCEPTED
+    assert p.set("EST_CTD_DX_M", dx_m) is CommandResult.ACCEPTED
     return Estimator(p.section(EstParams))
 
 
-def _fly(est: Estimator, depth_at: object) -> list[tuple[float, int, float, float]]:
+def _rotate_z(q: tuple[float, float, float, float], v: tuple[float, float, float]) -> float:
+    """The inertial z (down) component of body vector ``v`` turned by unit quaternion ``q`` (w x y z):
+    q v q*, written out independently of the estimator's Euler angles."""
+    w, x, y, z = q
+    vx, vy, vz = v
+    # t = 2 (q_vec x v); v' = v + w t + q_vec x t
+    tx, ty, tz = 2.0 * (y * vz - z * vy), 2.0 * (z * vx - x * vz), 2.0 * (x * vy - y * vx)
+    return vz + w * tz + (x * ty - y * tx)
+
+
+def _pitch_q(pitch_deg: float) -> tuple[float, float, float, float]:
+    h = 0.5 * math.radians(pitch_deg)
+    return (math.cos(h), 0.0, math.sin(h), 0.0)
+
+
+def _fly(
+    est: Estimator,
+    depth_at: object,
+    mount: tuple[float, float] = (0.0, DZ),
+    pitch_deg: float | None = None,
+) -> list[tuple[float, int, float, float]]:
     """10 Hz ticks over 0-300 s: the pressure sensor (10 Hz) reports ``depth_at(t)`` except over 220-260 s
-    (stale: the CTD takes over), the CTD (0.5 Hz) ``depth_at(t) + DZ`` all along, as mounted. Returns (t,
-    source, filtered depth, the time of the last sample the filter took) per tick."""
+    (stale: the CTD takes over), the CTD (0.5 Hz) the depth of its port, ``mount`` = (ahead, below) the
+    pressure port in the hull [m], all along; the AHRS the attitude (``None``: never heard, level). Returns
+    (t, source, filtered depth, the time of the last sample the filter took) per tick."""
     assert callable(depth_at)
     si = SensorInputs()
+    q = _pitch_q(pitch_deg if pitch_deg is not None else 0.0)
+    if pitch_deg is not None:
+        si.q0, si.q1, si.q2, si.q3 = q
+    below = _rotate_z(q, (mount[0], 0.0, mount[1]))
     out = []
     for k in range(3000):
         t = round(k * TICK_S, 6)
@@ -57,7 +87,7 @@ def _fly(est: Estimator, depth_at: object) -> list[tuple[float, int, float, floa
         if not 220.0 <= t < 260.0:
             si.pressure_dbar, si.t_pressure_s = _dbar(z), t
         if k % 20 == 7:
-            si.ctd_pres_dbar, si.t_ctd_s = _dbar(z + DZ), t
+            si.ctd_pres_dbar, si.t_ctd_s = _dbar(z + below), t
         est.update(t, si)
         out.append((t, est.depth_source, est.nav.depth_m, est._last_z_t))
     return out
@@ -109,6 +139,49 @@ def test_on_a_descent_the_ctd_depth_is_the_pressure_sensors() -> None:
             assert err > 0.5, err
 
 
+def test_gliding_the_offset_along_the_hull_turns_with_the_pitch() -> None:
+    """A CTD 0.6 m aft of the pressure port, diving at 0.2 m/s nose down 25 deg: it sits 0.25 m ABOVE the
+    pressure port. With EST_CTD_DX_M = -0.6 the fallback's depth is the pressure sensor's again; a fixed
+    vertical offset (EST_CTD_DZ_M = 0.6, right for the hull hanging vertically) is wrong by 0.85 m, and no
+    offset (before) by 0.25 m."""
+    ramp = lambda t: 10.0 + 0.2 * t  # noqa: E731
+    aft = (-0.6, 0.0)
+    for est, worst in ((_est(0.0, -0.6), 1e-6), (_est(0.6), 0.8), (_est(0.0), 0.2)):
+        rows = _fly(est, ramp, mount=aft, pitch_deg=-25.0)
+        assert {r[1] for r in rows} == {DEPTH_SRC_PRESSURE, DEPTH_SRC_CTD}
+        err = max(abs(d - ramp(tz)) for t, _, d, tz in rows if 150.0 <= t <= 300.0)
+        assert (err < worst) if worst < 1e-3 else (err > worst), (est.prm, err)
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    roll=st.floats(-180.0, 180.0),
+    pitch=st.floats(-90.0, 90.0),
+    yaw=st.floats(-180.0, 180.0),
+    dx=st.floats(-3.0, 3.0),
+    dz=st.floats(-3.0, 3.0),
+)
+def test_the_offset_below_is_the_mount_turned_by_the_attitude(
+    roll: float, pitch: float, yaw: float, dx: float, dz: float
+) -> None:
+    """ctd_below_m is the inertial depth of the mount (dx ahead, dz below) turned by the AHRS quaternion."""
+    est = _est(dz, dx)
+    cr, sr = math.cos(math.radians(roll) / 2), math.sin(math.radians(roll) / 2)
+    cp, sp = math.cos(math.radians(pitch) / 2), math.sin(math.radians(pitch) / 2)
+    cy, sy = math.cos(math.radians(yaw) / 2), math.sin(math.radians(yaw) / 2)
+    q = (
+        cr * cp * cy + sr * sp * sy,
+        sr * cp * cy - cr * sp * sy,
+        cr * sp * cy + sr * cp * sy,
+        cr * cp * sy - sr * sp * cy,
+    )  # ZYX: yaw, then pitch, then roll
+    si = SensorInputs()
+    si.q0, si.q1, si.q2, si.q3 = q
+    est.update(0.0, si)
+    # to a micrometre: at pitch +-90 deg the estimator's asin is only good to ~1e-8 (sqrt of rounding)
+    assert abs(est.ctd_below_m() - _rotate_z(q, (dx, 0.0, dz))) < 1e-6
+
+
 def test_the_boot_vote_takes_the_offset_off_the_ctd_depth() -> None:
     """A hull floating at 1.5 m whose CTD port sits 2.5 m lower (4.0 m, below the 3.5 m surface line): without
     the offset the two sources disagree and the vote says submerged after BOOT_MAX_WAIT_S; with it they agree
@@ -131,15 +204,19 @@ def test_the_boot_vote_takes_the_offset_off_the_ctd_depth() -> None:
             assert t >= BOOT_MAX_WAIT_S  # undecided while they disagreed
 
 
-def test_the_flight_software_gives_the_vote_the_live_parameter() -> None:
-    """PARAM_SET of EST_CTD_DZ_M before the vote decides reaches it (the vote reads the estimator's
-    parameters each tick, as EST_SURF_M): the same disagreeing hull now boots at the surface."""
-    for dz, surface in ((2.5, True), (0.0, False)):
+def test_the_flight_software_gives_the_vote_and_the_pre_arm_check_the_live_parameter() -> None:
+    """The bench hull hangs vertically, nose up, its CTD port 2.5 m aft of the pressure port: 2.5 m lower
+    (4.0 m against 1.5 m). PARAM_SET of EST_CTD_DX_M = -2.5 before the vote decides reaches it (the vote reads
+    the estimator's parameters each tick, as EST_SURF_M): the hull boots at the surface and the pre-arm
+    depth check sees the two sensors agree; without it the vote says submerged and the check quotes 2.5 m."""
+    for dx, surface in ((-2.5, True), (0.0, False)):
         fw = standin_flight_software(load_mission(PAPER), ctl_period_s=0.1, arm_at_start="operator")
-        assert fw.set_param(0.0, "EST_CTD_DZ_M", dz) is CommandResult.ACCEPTED
-        assert dz == fw.estimator.prm.EST_CTD_DZ_M
+        assert fw.set_param(0.0, "EST_CTD_DX_M", dx) is CommandResult.ACCEPTED
+        assert dx == fw.estimator.prm.EST_CTD_DX_M
         bench = _Bench(fw, gps_above_m=0.0)
         bench.run(0.0, 15.0, lambda t: 1.5, ctd_dbar=_dbar(4.0))
         told = _events(fw, EventId.BOOT_DEPTH)
-        assert len(told) == 1 and abs(told[0][2] - (4.0 - dz)) < 1e-6, told  # the CTD median it used
+        assert len(told) == 1 and abs(told[0][2] - (4.0 + dx)) < 1e-6, told  # the CTD median it used
         assert fw.estimator.at_surface is surface
+        fw.prearm_failures()
+        assert abs(fw.prearm.values[PA_DEPTH_DISAGREE] - (2.5 + dx)) < 1e-6

@@ -102,6 +102,7 @@ PROBES: dict[str, Callable[[FlightSoftware], float]] = {
     "EST_KL": _est("EST_KL"),
     "EST_VERT_DEG": _est("EST_VERT_DEG"),
     "EST_SURF_M": _est("EST_SURF_M"),
+    "EST_CTD_DX_M": _est("EST_CTD_DX_M"),
     "EST_CTD_DZ_M": _est("EST_CTD_DZ_M"),
     "FS_LEAK_S": _persist(Fault.LEAK),
     "FS_PERSIST_S": _persist(Fault.DEPTH_LIMIT),

@@ -32,21 +32,22 @@
   learns nothing from that dive). One genuine fix between them (accepted) restarts the count.
 - Depth source: the pressure sensor; when it is stale (no sample for FS_SENS_TO_S, the PRESSURE_TIMEOUT
   condition, :meth:`Estimator.set_timeouts`) the same filter runs on the CTD's pressure samples (0.5 Hz, the
-  same UNESCO conversion, less EST_CTD_DZ_M: how far the CTD's port sits below the pressure sensor's, so the
-  depth stays the pressure sensor's and does not step at the hand-over), so an ABORT for a dead pressure
-  sensor still sees the vehicle rise and reach the surface (GPS fixes are used again, ABORT ends in SAFE). A
-  new pressure sample takes the depth back at once. When the CTD is stale too (no sample for FS_CTD_TO_S)
-  nothing feeds the filter: the last depth is held and the surface flag stays as it was. A pressure sensor
-  never heard is stale from the first update on (the failsafe counts from start-up); with no depth ever (a
-  bench with neither sensor) there is nothing to hold, and the source stays. :attr:`Estimator.depth_source`
-  (``DEPTH_SRC_*``) says which; the flight software reports each change (event DEPTH_SOURCE).
+  same UNESCO conversion, less how far the CTD's port sits below the pressure sensor's at the current
+  attitude, :meth:`Estimator.ctd_below_m` from EST_CTD_DX_M and EST_CTD_DZ_M, so the depth stays the pressure
+  sensor's and does not step at the hand-over), so an ABORT for a dead pressure sensor still sees the vehicle
+  rise and reach the surface (GPS fixes are used again, ABORT ends in SAFE). A new pressure sample takes the
+  depth back at once. When the CTD is stale too (no sample for FS_CTD_TO_S) nothing feeds the filter: the last
+  depth is held and the surface flag stays as it was. A pressure sensor never heard is stale from the first
+  update on (the failsafe counts from start-up); with no depth ever (a bench with neither sensor) there is
+  nothing to hold, and the source stays. :attr:`Estimator.depth_source` (``DEPTH_SRC_*``) says which; the
+  flight software reports each change (event DEPTH_SOURCE).
 - Boot: :class:`BootDepthVote` decides "at the surface" from the median of several pressure samples spanning
-  seconds, confirmed by the CTD's pressure (a second source, less EST_CTD_DZ_M), within a bounded wait; the
-  flight software then seeds the depth filter with it (:meth:`Estimator.settle_depth`). One noisy first sample
-  decided it before. From that decision until the vehicle leaves BOOT the vote alone owns the surface flag
-  (:attr:`Estimator.surface_by_vote`): the filter still runs on each pressure sample, but does not move the
-  flag. Before, a sample above the surface line raised the flag again in every update while the vote (its two
-  sources disagreeing) lowered it every tick, and the fixes that came in between were used.
+  seconds, confirmed by the CTD's pressure (a second source, at the pressure sensor's height), within a
+  bounded wait; the flight software then seeds the depth filter with it (:meth:`Estimator.settle_depth`). One
+  noisy first sample decided it before. From that decision until the vehicle leaves BOOT the vote alone owns
+  the surface flag (:attr:`Estimator.surface_by_vote`): the filter still runs on each pressure sample, but
+  does not move the flag. Before, a sample above the surface line raised the flag again in every update while
+  the vote (its two sources disagreeing) lowered it every tick, and the fixes that came in between were used.
 """
 
 from __future__ import annotations
@@ -166,8 +167,9 @@ class BootDepthVote:
     def update(self, t_s: float, si: SensorInputs, lat_deg: float, surface_m: float, ctd_dz_m: float) -> int:
         """Take the new samples; -1 while undecided, else 1 (shallower than ``surface_m``) or 0.
 
-        ``ctd_dz_m`` (EST_CTD_DZ_M) is how far the CTD's pressure port sits below the pressure sensor's [m]:
-        it is taken off each CTD depth, so both medians are the pressure sensor's depth.
+        ``ctd_dz_m`` is how far the CTD's pressure port sits below the pressure sensor's now [m]
+        (:meth:`Estimator.ctd_below_m`): it is taken off each CTD depth, so both medians are the pressure
+        sensor's depth.
         """
         tp = si.t_pressure_s
         if tp == tp and tp != self._last_tp and math.isfinite(si.pressure_dbar):
@@ -380,6 +382,20 @@ class Estimator:
         self.pressure_timeout_s = pressure_s
         self.ctd_timeout_s = ctd_s
 
+    def ctd_below_m(self) -> float:
+        """How far the CTD's pressure port sits below the pressure sensor's now [m] (above: negative).
+
+        The ports' offset in the hull (EST_CTD_DX_M ahead along the hull axis, EST_CTD_DZ_M below, body x
+        forward and z down) turned to the vertical by the current attitude: the third row of the ZYX rotation,
+        -dx sin(pitch) + dz cos(pitch) cos(roll). A CTD 0.6 m aft of the pressure port is 0.25 m above it
+        diving nose down at 25 deg, 0.25 m below it climbing, 0.6 m below it hanging vertically at the
+        surface: one fixed vertical offset would be wrong in sign on every other glide.
+        """
+        nav = self.nav
+        prm = self.prm
+        th = nav.theta
+        return prm.EST_CTD_DZ_M * math.cos(th) * math.cos(nav.phi) - prm.EST_CTD_DX_M * math.sin(th)
+
     def settle_depth(self, depth_m: float, at_surface: bool) -> None:
         """The boot vote (:class:`BootDepthVote`): seed the depth filter at rest, set the surface flag.
 
@@ -499,8 +515,8 @@ class Estimator:
             if tc == tc and t_s - tc <= self.ctd_timeout_s:
                 # each CTD sample once, and only one newer than the last sample the filter took
                 if not tc <= self._last_z_t and math.isfinite(si.ctd_pres_dbar):
-                    # at the pressure sensor's height (EST_CTD_DZ_M): no step at the hand-over
-                    self._depth_sample(tc, si.ctd_pres_dbar, lat, prm.EST_CTD_DZ_M)
+                    # at the pressure sensor's height (ctd_below_m): no step at the hand-over
+                    self._depth_sample(tc, si.ctd_pres_dbar, lat, self.ctd_below_m())
                 self.depth_source = DEPTH_SRC_CTD
             elif self._last_z_t == self._last_z_t:
                 self.depth_source = DEPTH_SRC_NONE  # nothing to go on: hold the last depth

@@ -341,8 +341,11 @@ class FlightSoftware:
 
     def _evaluate_prearm(self, t_s: float) -> int:
         fs = self.failsafes
-        lat = self.estimator.prm.EST_LAT_DEG
-        return self.prearm.evaluate(t_s, self.inputs, fs.latched, self._key_set, self._store_ok, lat)
+        est = self.estimator
+        lat = est.prm.EST_LAT_DEG
+        return self.prearm.evaluate(
+            t_s, self.inputs, fs.latched, self._key_set, self._store_ok, lat, est.ctd_below_m()
+        )
 
     def _try_auto_arm(self, t_s: float) -> None:
         """``arm_at_start = "auto"``: arm when the checks pass; report each distinct failure set once."""
@@ -705,7 +708,7 @@ class FlightSoftware:
         est = self.estimator
         prm = est.prm
         vote = self.boot_vote
-        verdict = vote.update(t_s, self.inputs, prm.EST_LAT_DEG, prm.EST_SURF_M + 0.5, prm.EST_CTD_DZ_M)
+        verdict = vote.update(t_s, self.inputs, prm.EST_LAT_DEG, prm.EST_SURF_M + 0.5, est.ctd_below_m())
         if verdict >= 0 and self.modes.ctx.sensors_ok:
             est.settle_depth(vote.depth_m, verdict == 1)
             self.modes.ctx.at_surface = est.at_surface

@@ -166,13 +166,22 @@ SCHEMAS: dict[str, tuple[ParamDef, ...]] = {
             "At the surface when shallower (filtered depth; hull floats ~1.5 m)",
         ),
         _p(
+            "EST_CTD_DX_M",
+            float,
+            0.0,
+            -3.0,
+            3.0,
+            "m",
+            "CTD pressure port ahead of the pressure sensor's along the hull axis (aft: negative)",
+        ),
+        _p(
             "EST_CTD_DZ_M",
             float,
             0.0,
             -3.0,
             3.0,
             "m",
-            "CTD pressure port below the pressure sensor's (negative: above); taken off the CTD's depth",
+            "CTD pressure port below the pressure sensor's, hull level (above: negative)",
         ),
     ),
     "FS": (
@@ -427,6 +436,7 @@ class EstParams:
     EST_KL: float
     EST_VERT_DEG: float
     EST_SURF_M: float
+    EST_CTD_DX_M: float
     EST_CTD_DZ_M: float
 
 

@@ -12,7 +12,8 @@ The checks, in order (docs/firmware.md, "Arming"):
   actuator node by its own status frame (the buoyancy engine by BUOYANCY_STATUS, the mass node, shifter and
   rotator, by MASS_STATUS), so a mixed bench names which real node is silent;
 - leak: the leak detector reports wet;
-- pressure vs CTD depth: the two depths differ by more than :data:`DEPTH_AGREE_M`;
+- pressure vs CTD depth: the two depths differ by more than :data:`DEPTH_AGREE_M` (the CTD's at the pressure
+  sensor's height: EST_CTD_DX_M and EST_CTD_DZ_M, ``Estimator.ctd_below_m``);
 - AHRS plausible: a quaternion component or Euler angle is not finite, the quaternion's norm is off 1 by more
   than :data:`QUAT_NORM_TOL`, or a body rate exceeds :data:`MAX_RATE_RPS`;
 - battery: voltage below FS_BATT_MIN_V, or energy below the mission's need (below);
@@ -162,9 +163,20 @@ class PreArm:
         self.batt_min_v = fs.FS_BATT_MIN_V
 
     def evaluate(
-        self, t_s: float, si: SensorInputs, latched_faults: int, key_set: bool, store_ok: bool, lat_deg: float
+        self,
+        t_s: float,
+        si: SensorInputs,
+        latched_faults: int,
+        key_set: bool,
+        store_ok: bool,
+        lat_deg: float,
+        ctd_below_m: float = 0.0,
     ) -> int:
-        """Run every check at ``t_s``; returns (and keeps in :attr:`mask`) the failed checks' bits."""
+        """Run every check at ``t_s``; returns (and keeps in :attr:`mask`) the failed checks' bits.
+
+        ``ctd_below_m`` is how far the CTD's pressure port sits below the pressure sensor's now [m]
+        (``Estimator.ctd_below_m``): the depths compared are both the pressure sensor's.
+        """
         m = 0
         v = self.values
         if _silent(t_s, si.t_pressure_s, FRESH_PRESSURE_S):
@@ -187,7 +199,7 @@ class PreArm:
         if not m & (1 << PA_PRESSURE_SILENT | 1 << PA_CTD_SILENT):
             diff = abs(
                 depth_from_pressure_m(si.pressure_dbar, lat_deg)
-                - depth_from_pressure_m(si.ctd_pres_dbar, lat_deg)
+                - (depth_from_pressure_m(si.ctd_pres_dbar, lat_deg) - ctd_below_m)
             )
             v[PA_DEPTH_DISAGREE] = diff
             if not diff <= DEPTH_AGREE_M:  # NaN fails
