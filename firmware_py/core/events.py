@@ -39,7 +39,7 @@ class EventId(IntEnum):
     GPS_REJECTED = 16  # a0 = reason (estimator.GPS_REJECT_*), a1 = jump from dead reckoning [m] (0: n/a)
     CURRENT_REFUSED = 17  # a0 = north [m/s], a1 = east [m/s] of the refused (implausibly fast) estimate
     GPS_REACQUIRED = 18  # a0 = refused fixes so far, a1 = jump from dead reckoning [m]
-    BOOT_DEPTH = 19  # a0 = median depth [m] (pressure sensor), a1 = CTD median depth [m] (NaN: none)
+    BOOT_DEPTH = 19  # a0 = median depth [m] (pressure sensor), a1 = CTD's, at its height (NaN: none)
     ARMED = 20  # a0 = 1 forced (pre-arm checks bypassed), 0 not; a1 = failed pre-arm checks (prearm mask)
     DISARMED = 21  # a0 = 1 forced, 0 not; a1 = the mode it disarmed in
     ARM_REFUSED = 22  # a0 = failed pre-arm checks (prearm mask), a1 = how many
