@@ -20,15 +20,14 @@ claim). :class:`InProcessStandin` runs the same node inside a lockstep harness a
 from __future__ import annotations
 
 import dataclasses
-import signal
 import sys
 import time
 from collections.abc import Callable
-from types import FrameType
 from typing import Any
 
 import can
 
+from firmware_py.main_loop import StopFlag
 from hil.bus import SharedMessage, open_bus
 from protocol.can import CODECS
 from protocol.can import frames as F  # noqa: N812 - F.<FRAME>.<SIGNAL> reads like the DBC
@@ -194,22 +193,49 @@ def run_standin(
     idle_timeout_s: float = 10.0,
     bus_config: str | None = None,
     wall_clock: Callable[[], float] = time.monotonic,
+    open_node_bus: Callable[[str | None, str | None], can.BusABC] = lambda spec, config: open_bus(
+        spec, config_file=config
+    ),
 ) -> int:
-    """``duv hil node``: the stand-in node as its own process until ``duration_s``, SIGTERM or, with
-    ``clock="sync"``, ``idle_timeout_s`` without a frame once SYNC has been seen."""
+    """``duv hil node``: the stand-in node as its own process until ``duration_s``, SIGTERM/SIGINT or, with
+    ``clock="sync"``, ``idle_timeout_s`` without a frame once SYNC has been seen.
+
+    The stop signals are taken as the flight executable takes them (:class:`~firmware_py.main_loop.StopFlag`:
+    blocked, polled between frames), because this node too may sit on an slcan adapter, whose ``send`` ends
+    in ``termios.tcdrain``: a signal delivered there ends it with EINTR, which python-can raises. The signal
+    handling is restored on return. ``open_node_bus(spec, config_file)`` opens the bus (tests pass their own).
+    """
     if node not in NODES:
         raise ConfigError("node", node, f"must be one of {', '.join(NODES)}")
     if clock not in ("monotonic", "sync"):
         raise ConfigError("--clock", clock, "must be monotonic or sync")
-    bus = open_bus(bus_spec, config_file=bus_config)
-    stop: list[bool] = [False]
+    stop = StopFlag()
+    stop.install()
+    try:
+        return _run_on_bus(
+            open_node_bus(bus_spec, bus_config),
+            bus_spec,
+            clock,
+            rate_scale,
+            duration_s,
+            idle_timeout_s,
+            stop,
+            wall_clock,
+        )
+    finally:
+        stop.uninstall()
 
-    def _stop(signum: int, frame: FrameType | None) -> None:
-        stop[0] = True
 
-    signal.signal(signal.SIGTERM, _stop)
-    signal.signal(signal.SIGINT, _stop)
-
+def _run_on_bus(
+    bus: can.BusABC,
+    bus_spec: str | None,
+    clock: str,
+    rate_scale: float,
+    duration_s: float,
+    idle_timeout_s: float,
+    stop: StopFlag,
+    wall_clock: Callable[[], float],
+) -> int:
     def send(frame_id: int, data: bytearray) -> None:
         bus.send(SharedMessage(arbitration_id=frame_id, data=bytes(data), is_extended_id=False))
 
@@ -226,8 +252,9 @@ def run_standin(
             if clock == "sync"
             else _serve_wall(bus, sn, duration_s, stop, wall_clock)
         )
+        why = f" by signal {stop.signal}" if stop.signal else ""
         print(
-            f"[node buoyancy] stopped: {sn.sent_status} status frames, {sn.commands} commands, "
+            f"[node buoyancy] stopped{why}: {sn.sent_status} status frames, {sn.commands} commands, "
             f"m_b {sn.engine.m_b_kg:.4f} kg, drop weight {'released' if sn.released else 'held'}",
             file=sys.stderr,
             flush=True,
@@ -238,11 +265,11 @@ def run_standin(
 
 
 def _serve_wall(
-    bus: can.BusABC, sn: StandinBuoyancyNode, duration_s: float, stop: list[bool], clock: Callable[[], float]
+    bus: can.BusABC, sn: StandinBuoyancyNode, duration_s: float, stop: StopFlag, clock: Callable[[], float]
 ) -> int:
     t0 = clock()
     t_next = 0.0
-    while not stop[0]:
+    while not stop:
         t = clock() - t0
         if t >= duration_s:
             break
@@ -259,14 +286,14 @@ def _serve_sync(
     bus: can.BusABC,
     sn: StandinBuoyancyNode,
     idle_timeout_s: float,
-    stop: list[bool],
+    stop: StopFlag,
     clock: Callable[[], float],
 ) -> int:
     sync = sn.rx.values["SYNC"]
     seen = False
     last = clock()
     t_sim = 0.0
-    while not stop[0]:
+    while not stop:
         msg = bus.recv(0.5)
         now = clock()
         if msg is None:

@@ -18,13 +18,11 @@ signal pending), THEN it exits 0 with its log closed (the code before the fix: e
 
 from __future__ import annotations
 
-import errno
 import os
 import shutil
 import signal
 import subprocess
 import sys
-import termios
 import threading
 from collections.abc import Iterator
 from pathlib import Path
@@ -36,71 +34,10 @@ import pytest
 from firmware_py.__main__ import main
 from firmware_py.core.onboard_log import RecordType, read_records
 from firmware_py.main_loop import STOP_SIGNALS, FswConfig, StopFlag, run
+from tests.helpers.tty_bus import TtyBus, delivered_now
 
 ROOT = Path(__file__).resolve().parents[1]
 MISSION = str(ROOT / "missions" / "argo_shallow.toml")
-
-
-def _delivered_now(sig: int) -> bool:
-    """Whether ``sig``, arriving now, is delivered to this thread (not blocked): what interrupts a call."""
-    return sig not in signal.pthread_sigmask(signal.SIG_BLOCK, [])
-
-
-class TtyBus(can.BusABC):
-    """An slcan bus whose system calls behave as a tty's do under a signal: one that arrives during a call
-    and is delivered (not blocked) ends it with EINTR, raised as python-can's slcan raises it.
-
-    ``signal_at_send``: the send (1-based) during which ``send_signal`` arrives (0: none);
-    ``shutdown_signal``: a signal arriving during the shutdown's close command (0: none);
-    ``shutdown_error``: the shutdown fails whatever the signals (an adapter unplugged)."""
-
-    def __init__(
-        self,
-        signal_at_send: int = 0,
-        send_signal: int = signal.SIGTERM,
-        shutdown_signal: int = 0,
-        shutdown_error: bool = False,
-    ) -> None:
-        super().__init__(channel="tty-under-signals")
-        self.signal_at_send = signal_at_send
-        self.send_signal = send_signal
-        self.shutdown_signal = shutdown_signal
-        self.shutdown_error = shutdown_error
-        self.sent = 0
-        self.sent_after_signal = 0
-        self.shut_down = False
-
-    def _syscall(self, sig: int) -> None:
-        """The tcdrain of a write, with ``sig`` arriving (to this thread) while it is in the kernel."""
-        signal.pthread_kill(threading.get_ident(), sig)
-        if _delivered_now(sig):
-            raise can.CanOperationError("Could not write to serial device") from termios.error(
-                errno.EINTR, os.strerror(errno.EINTR)
-            )
-
-    def send(self, msg: can.Message, timeout: float | None = None) -> None:
-        self.sent += 1
-        if self.sent == self.signal_at_send:
-            self._syscall(self.send_signal)
-        elif self.signal_at_send and self.sent > self.signal_at_send:
-            self.sent_after_signal += 1
-
-    def recv(self, timeout: float | None = None) -> can.Message | None:
-        return None  # nothing on the bus: the loop ticks at once
-
-    def _recv_internal(self, timeout: float | None) -> tuple[can.Message | None, bool]:
-        return None, False
-
-    def shutdown(self) -> None:
-        if self.shutdown_signal:
-            self._syscall(self.shutdown_signal)
-        if self.shutdown_error:
-            super().shutdown()  # released all the same: BusABC.__del__ would warn and shut down again
-            raise can.CanOperationError("Could not write to serial device") from OSError(
-                errno.EIO, os.strerror(errno.EIO)
-            )
-        self.shut_down = True
-        super().shutdown()
 
 
 @pytest.fixture
@@ -172,14 +109,14 @@ def test_the_flag_blocks_the_stop_signals_and_polls_them() -> None:
     try:
         assert not flag
         for sig in STOP_SIGNALS:
-            assert not _delivered_now(sig)
+            assert not delivered_now(sig)
         signal.pthread_kill(threading.get_ident(), signal.SIGTERM)
         assert flag.signal == 0  # pending, not delivered: no call was interrupted
         assert flag and flag.signal == signal.SIGTERM  # taken when the loop looks
     finally:
         flag.uninstall()
     for sig in STOP_SIGNALS:
-        assert _delivered_now(sig)
+        assert delivered_now(sig)
     assert {sig: signal.getsignal(sig) for sig in STOP_SIGNALS} == before
     flag.uninstall()  # idempotent
 
@@ -189,7 +126,7 @@ def test_main_restores_the_signal_handling_after_its_run(tmp_path: Path) -> None
     assert main(["--mission", str(tmp_path / "missing.toml"), "--bus", "virtual:stop-signal"]) == 2
     assert {sig: signal.getsignal(sig) for sig in STOP_SIGNALS} == before
     for sig in STOP_SIGNALS:
-        assert _delivered_now(sig)
+        assert delivered_now(sig)
 
 
 def _strace_works() -> bool:
