@@ -17,7 +17,7 @@ from collections.abc import Callable
 
 import can
 
-from firmware_py.main_loop import FswConfig, run, serve_lockstep
+from firmware_py.main_loop import FswConfig, StopFlag, run, serve_lockstep
 from firmware_py.safety import SafetyNode
 from hil.bus import SharedMessage, open_bus, parse_bus
 from protocol.enums import NodeId
@@ -74,7 +74,9 @@ def run_firmware(
     """The flight executable's loop in this process: lockstep (SYNC), or ``realtime_s`` on the wall clock.
 
     With ``key_path`` the signing store is ``signing_store`` or, by default, beside the key (as the
-    executable's ``--signing-store`` / ``--reset-signing-store``).
+    executable's ``--signing-store`` / ``--reset-signing-store``). SIGTERM and SIGINT stop it between two
+    ticks with its onboard log closed, as they stop ``python -m firmware_py`` (:class:`StopFlag`: blocked
+    and polled, so none lands in an adapter's system call); the signal handling is restored on return.
     """
     cfg = FswConfig(
         mission=mission_path,
@@ -90,7 +92,12 @@ def run_firmware(
         idle_timeout_s=idle_timeout_s,
         arm_at_start="auto",  # a HIL node against a simulated plant flies unattended, as `duv run` does
     )
-    return run(cfg)
+    stop = StopFlag()
+    stop.install()
+    try:
+        return run(cfg, stop)
+    finally:
+        stop.uninstall()
 
 
 def run_safety(

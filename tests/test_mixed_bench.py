@@ -285,7 +285,7 @@ def test_argo_shallow_flies_over_slcan_with_the_standin_engine_as_its_own_proces
     assert not set(sent) & _ids("BUOYANCY_STATUS", "DROP_WEIGHT_STATUS", "NODE_HB_BUOYANCY")
     assert h.plant_node.feedback_applied > 3000  # the stand-in's status frames reached the plant
     assert all(d.errors == 0 for d in devices)
-    assert node.returncode == 0 and "[node buoyancy] stopped:" in node_err, node_err[-1500:]
+    assert node.returncode == 0 and "[node buoyancy] stopped by signal 15:" in node_err, node_err[-1500:]
     # the hull ends where the stand-in's engine ended: the plant holds the last status it applied, at least
     # one status period (0.1 s) old, and the engine may still be pumping as the mission ends (at the surface
     # the law lightens): up to its pump rate x 0.1 s apart, plus the wire's 0.1 mL. (A fixed 2e-4 kg, below

@@ -14,6 +14,7 @@ GIVEN the old handler-only way (the signals not blocked), THEN the same adapter 
 from __future__ import annotations
 
 import signal
+import threading
 from collections.abc import Iterator
 from typing import Any
 
@@ -138,3 +139,25 @@ def test_a_bad_bus_leaves_the_signal_handling_as_it_was(handling: None) -> None:
 
     with pytest.raises(can.CanInterfaceNotImplementedError):
         run_standin("nosuch:x", open_node_bus=refuse)
+
+
+def test_the_hil_firmware_node_runs_with_the_stop_signals_blocked_and_restores_them(
+    handling: None, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """``duv hil firmware`` (hil.node_process.run_firmware) hands the loop an installed StopFlag."""
+    import hil.node_process as node_process
+    from firmware_py.main_loop import FswConfig, StopFlag
+
+    seen: list[tuple[bool, bool]] = []
+
+    def fake_run(cfg: FswConfig, stop: StopFlag | None = None) -> int:
+        assert stop is not None
+        signal.pthread_kill(threading.get_ident(), signal.SIGTERM)  # systemd's stop, mid-run
+        seen.append((all(not delivered_now(s) for s in STOP_SIGNALS), bool(stop)))
+        return 0
+
+    monkeypatch.setattr(node_process, "run", fake_run)
+    assert node_process.run_firmware("virtual:hil-fw-stop", "missions/argo_shallow.toml") == 0
+    assert seen == [(True, True)]  # blocked during the run, and the flag took the signal
+    for s in STOP_SIGNALS:
+        assert delivered_now(s)
