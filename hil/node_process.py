@@ -17,9 +17,10 @@ from collections.abc import Callable
 
 import can
 
-from firmware_py.main_loop import FswConfig, StopFlag, run, serve_lockstep
+from firmware_py.main_loop import FswConfig, run, serve_lockstep
 from firmware_py.safety import SafetyNode
 from hil.bus import SharedMessage, open_bus, parse_bus
+from hil.stop_signals import stop_signals
 from protocol.enums import NodeId
 
 
@@ -75,8 +76,8 @@ def run_firmware(
 
     With ``key_path`` the signing store is ``signing_store`` or, by default, beside the key (as the
     executable's ``--signing-store`` / ``--reset-signing-store``). SIGTERM and SIGINT stop it between two
-    ticks with its onboard log closed, as they stop ``python -m firmware_py`` (:class:`StopFlag`: blocked
-    and polled, so none lands in an adapter's system call); the signal handling is restored on return.
+    ticks with its onboard log closed, as they stop ``python -m firmware_py``
+    (:func:`~hil.stop_signals.stop_signals`); the signal handling is restored on return.
     """
     cfg = FswConfig(
         mission=mission_path,
@@ -92,12 +93,8 @@ def run_firmware(
         idle_timeout_s=idle_timeout_s,
         arm_at_start="auto",  # a HIL node against a simulated plant flies unattended, as `duv run` does
     )
-    stop = StopFlag()
-    stop.install()
-    try:
+    with stop_signals() as stop:
         return run(cfg, stop)
-    finally:
-        stop.uninstall()
 
 
 def run_safety(
@@ -108,22 +105,31 @@ def run_safety(
     *,
     bus_config: str | None = None,
     bench_inhibit: bool = False,
+    open_node_bus: Callable[[str | None, str | None], can.BusABC] = lambda spec, config: open_bus(
+        spec, config_file=config
+    ),
 ) -> int:
     """The safety node process (watchdog on FW_HEARTBEAT, depth limit; drop weight).
 
     ``bench_inhibit``: the bench jumper (:class:`~firmware_py.safety.SafetyNode`): it trips and reports
-    ("would release: firmware silent") but never sends SAFETY_DROP_WEIGHT_CMD.
+    ("would release: firmware silent") but never sends SAFETY_DROP_WEIGHT_CMD. SIGTERM and SIGINT stop it
+    between two frames with its bus shut down, as they stop the flight executable
+    (:func:`~hil.stop_signals.stop_signals`); the signal handling is restored on return.
+    ``open_node_bus(spec, config_file)`` opens the bus (tests pass their own).
     """
-    bus = open_bus(bus_spec, config_file=bus_config)
-    try:
-        node = SafetyNode(
-            _sender(bus), timeout_s=timeout_s, max_depth_m=max_depth_m, bench_inhibit=bench_inhibit
-        )
-        inhibit = " (bench inhibit: no release will be sent)" if bench_inhibit else ""
-        print(f"[safety] up on {bus_spec or 'the configured bus'}{inhibit}", file=sys.stderr, flush=True)
-        code = serve_lockstep(bus, "safety", NodeId.SAFETY, node.handle, idle_timeout_s)
-        if node.trip_reason:
-            print(f"[safety] {node.report}", file=sys.stderr)
-        return code
-    finally:
-        bus.shutdown()
+    with stop_signals() as stop:
+        bus = open_node_bus(bus_spec, bus_config)
+        try:
+            node = SafetyNode(
+                _sender(bus), timeout_s=timeout_s, max_depth_m=max_depth_m, bench_inhibit=bench_inhibit
+            )
+            inhibit = " (bench inhibit: no release will be sent)" if bench_inhibit else ""
+            print(f"[safety] up on {bus_spec or 'the configured bus'}{inhibit}", file=sys.stderr, flush=True)
+            code = serve_lockstep(bus, "safety", NodeId.SAFETY, node.handle, idle_timeout_s, stop)
+            if stop:
+                print(f"[safety] stopped by signal {stop.signal}", file=sys.stderr)
+            if node.trip_reason:
+                print(f"[safety] {node.report}", file=sys.stderr)
+            return code
+        finally:
+            bus.shutdown()

@@ -29,6 +29,7 @@ import can
 
 from firmware_py.main_loop import StopFlag
 from hil.bus import SharedMessage, open_bus
+from hil.stop_signals import stop_signals
 from protocol.can import CODECS
 from protocol.can import frames as F  # noqa: N812 - F.<FRAME>.<SIGNAL> reads like the DBC
 from protocol.can.codec import DROP_WEIGHT_ARM_KEY
@@ -209,9 +210,7 @@ def run_standin(
         raise ConfigError("node", node, f"must be one of {', '.join(NODES)}")
     if clock not in ("monotonic", "sync"):
         raise ConfigError("--clock", clock, "must be monotonic or sync")
-    stop = StopFlag()
-    stop.install()
-    try:
+    with stop_signals() as stop:
         return _run_on_bus(
             open_node_bus(bus_spec, bus_config),
             bus_spec,
@@ -222,8 +221,6 @@ def run_standin(
             stop,
             wall_clock,
         )
-    finally:
-        stop.uninstall()
 
 
 def _run_on_bus(

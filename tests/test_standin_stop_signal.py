@@ -1,4 +1,5 @@
-"""The stand-in buoyancy node (``duv hil node``) takes SIGTERM/SIGINT as the flight executable does.
+"""The HIL node processes (``duv hil node``, ``duv hil safety``, ``duv hil firmware``) take SIGTERM/SIGINT
+as the flight executable does.
 
 It may sit on an slcan adapter of its own (docs/hil.md's mixed bench), whose ``send`` ends in
 ``termios.tcdrain``: a stop signal delivered there ends the call with EINTR and python-can raises
@@ -8,7 +9,11 @@ between frames, so none lands in a call.
 GIVEN the stand-in on an adapter that fails a call with EINTR when a signal is delivered during it, WHEN a
 SIGTERM or SIGINT arrives during one of its sends (wall clock or SYNC clock), THEN ``run_standin`` returns 0,
 says which signal stopped it, shuts its bus down and leaves the process's signal handling as it found it.
-GIVEN the old handler-only way (the signals not blocked), THEN the same adapter raises: the test can fail.
+GIVEN the safety node, WHEN the signal lands in its first boot heartbeat, THEN it returns 0, says so and
+shuts its bus down. GIVEN ``duv hil firmware``, THEN its loop runs with the signals blocked and the flag
+takes one. GIVEN a node served from a thread other than the main one, THEN no handler is installed (only the
+main thread may) and nothing fails. GIVEN the old handler-only way (the signals not blocked), THEN the same
+adapter raises: the test can fail.
 """
 
 from __future__ import annotations
@@ -161,3 +166,34 @@ def test_the_hil_firmware_node_runs_with_the_stop_signals_blocked_and_restores_t
     assert seen == [(True, True)]  # blocked during the run, and the flag took the signal
     for s in STOP_SIGNALS:
         assert delivered_now(s)
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT], ids=["SIGTERM", "SIGINT"])
+def test_a_stop_signal_during_the_safety_nodes_boot_heartbeat_stops_it_cleanly(
+    handling: None, capsys: Any, sig: int
+) -> None:
+    """``duv hil safety`` (hil.node_process.run_safety): the signal lands in its first send."""
+    from hil.node_process import run_safety
+
+    bus = TtyBus(signal_at_send=1, send_signal=sig)
+    code = run_safety("virtual:safety-stop", 400.0, 30.0, open_node_bus=lambda spec, config: bus)
+    assert code == 0 and bus.sent == 1 and bus.shut_down
+    assert f"[safety] stopped by signal {sig}" in capsys.readouterr().err
+    for s in STOP_SIGNALS:
+        assert delivered_now(s)
+
+
+def test_a_node_served_from_another_thread_installs_no_handler(handling: None) -> None:
+    """Signals reach only the main thread: a node run in a thread gets a flag nothing sets (no ValueError)."""
+    from hil.stop_signals import stop_signals
+
+    seen: list[tuple[bool, object]] = []
+
+    def body() -> None:
+        with stop_signals() as stop:
+            seen.append((bool(stop), signal.getsignal(signal.SIGTERM)))
+
+    t = threading.Thread(target=body)
+    t.start()
+    t.join()
+    assert seen == [(False, signal.getsignal(signal.SIGTERM))]
