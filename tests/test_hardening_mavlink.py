@@ -52,7 +52,18 @@ def _texts(msgs: list[Any]) -> list[str]:
 def test_every_accepted_command_is_declared() -> None:
     assert set(COMMANDS) == set(pm.ACCEPTED_COMMANDS)
     for spec in COMMANDS.values():
-        assert spec.params and all(1 <= p.index <= 7 and p.lo <= p.hi for p in spec.params)
+        assert all(1 <= p.index <= 7 and p.lo <= p.hi for p in spec.params)
+    # only GET_HOME_POSITION reads no parameter (its seven are reserved)
+    assert [c for c, s in COMMANDS.items() if not s.params] == [MOD.MAV_CMD_GET_HOME_POSITION]
+
+
+def test_a_command_reading_no_parameter_ignores_nan_in_all_seven() -> None:
+    bench = _bench()
+    bench.run(1.0)  # the first fix: the home is known
+    bench.ground.command(MOD.MAV_CMD_GET_HOME_POSITION, *([math.nan] * 7))
+    msgs = bench.step()
+    assert _acks(msgs) == [(MOD.MAV_CMD_GET_HOME_POSITION, MOD.MAV_RESULT_ACCEPTED)]
+    assert len(bench.ground.of("HOME_POSITION", msgs)) == 1 and bench.endpoint.counters.cmds_invalid == 0
 
 
 @pytest.mark.parametrize("cmd", sorted(pm.ACCEPTED_COMMANDS))

@@ -253,6 +253,8 @@ class Estimator:
         "lon_deg",
         "ref_lat_deg",
         "ref_lon_deg",
+        "home_lat_deg",
+        "home_lon_deg",
         "north_m",
         "east_m",
         "speed_mps",
@@ -303,6 +305,10 @@ class Estimator:
         self.lon_deg = math.nan
         self.ref_lat_deg = math.nan
         self.ref_lon_deg = math.nan
+        #: The home: the first fix this boot accepted (NaN before one), as MAVLink's HOME_POSITION reports
+        #: it; later fixes move the dead reckoning's origin, never the home.
+        self.home_lat_deg = math.nan
+        self.home_lon_deg = math.nan
         self.north_m = 0.0
         self.east_m = 0.0
         self.speed_mps = 0.0
@@ -462,6 +468,9 @@ class Estimator:
 
     def _accept_fix(self, t: float, lat: float, lon: float) -> None:
         self.reset_position(lat, lon)
+        if not self.has_fix:
+            self.home_lat_deg = lat
+            self.home_lon_deg = lon
         self.has_fix = True
         self._t_fix_s = t
         self.gps_accepted += 1

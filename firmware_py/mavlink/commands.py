@@ -124,6 +124,9 @@ COMMANDS: Final[dict[int, CommandSpec]] = {
                 ParamSpec(2, "reset", "", 0, 0, integer=True),
             ),
         ),
+        # HOME_POSITION after the ACK (the deprecated form of REQUEST_MESSAGE 242, which MAVProxy's wp
+        # module sends every 2 s until it has one); it reads no parameter
+        CommandSpec(int(_mod.MAV_CMD_GET_HOME_POSITION), "GET_HOME", ()),
     )
 }
 

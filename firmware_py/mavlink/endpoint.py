@@ -38,6 +38,7 @@ from pathlib import Path
 from typing import Any, Final
 
 import protocol.mavlink as pm
+from firmware_py.core.estimator import EARTH_RADIUS_M
 from firmware_py.core.events import event_severity
 from firmware_py.core.interface import FlightCore
 from firmware_py.core.results import CommandResult
@@ -103,6 +104,8 @@ _CMD_REQUEST_MESSAGE: Final[int] = int(_mod.MAV_CMD_REQUEST_MESSAGE)
 _CMD_ARM_DISARM: Final[int] = int(_mod.MAV_CMD_COMPONENT_ARM_DISARM)
 _CMD_REQUEST_CAPABILITIES: Final[int] = int(_mod.MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES)
 _CMD_SET_MISSION_CURRENT: Final[int] = int(_mod.MAV_CMD_DO_SET_MISSION_CURRENT)
+_CMD_GET_HOME: Final[int] = int(_mod.MAV_CMD_GET_HOME_POSITION)
+_MSG_HOME_POSITION: Final[int] = int(_mod.MAVLINK_MSG_ID_HOME_POSITION)
 _MSG_AVAILABLE_MODES: Final[int] = int(_mod.MAVLINK_MSG_ID_AVAILABLE_MODES)
 _MSG_CURRENT_MODE: Final[int] = int(_mod.MAVLINK_MSG_ID_CURRENT_MODE)
 _MSG_AVAILABLE_MODES_MONITOR: Final[int] = int(_mod.MAVLINK_MSG_ID_AVAILABLE_MODES_MONITOR)
@@ -378,6 +381,13 @@ class MavlinkEndpoint:
         elif cmd == _CMD_SET_MISSION_CURRENT:  # the same rules as the MISSION_SET_CURRENT message
             ok, reason = self.missions.set_current(t_s, int(p[0]))
             result = CommandResult.ACCEPTED if ok else CommandResult.DENIED
+        elif cmd == _CMD_GET_HOME:
+            result, reason = self._home_check()
+            if result is not CommandResult.ACCEPTED:
+                # no STATUSTEXT: MAVProxy asks every 2 s until the first fix, and the ACK says it all
+                self._ack(msg, cmd, result)
+                c.cmds_denied += 1
+                return
         else:  # _CMD_REQUEST_MESSAGE: the ACK goes first, then the message
             result, reason = self._cmd_request_message_check(int(p[0]), p[1])
         self._ack(msg, cmd, result)
@@ -385,6 +395,8 @@ class MavlinkEndpoint:
             c.cmds_accepted += 1
             if cmd == _CMD_REQUEST_MESSAGE:
                 self._send_requested(int(p[0]), p[1], t_s)
+            elif cmd == _CMD_GET_HOME:
+                self._send_home(t_s)
             elif cmd == _CMD_REQUEST_CAPABILITIES:
                 self.standard.send_autopilot_version()
             elif cmd == _CMD_SET_MODE:
@@ -500,6 +512,8 @@ class MavlinkEndpoint:
             std.send_monitor()
         elif msg_id == _MSG_AUTOPILOT_VERSION:
             std.send_autopilot_version()
+        elif msg_id == _MSG_HOME_POSITION:
+            self._send_home(t_s)
         else:
             self.telemetry.send_message_now(msg_id, t_s)
 
@@ -513,11 +527,46 @@ class MavlinkEndpoint:
             return CommandResult.ACCEPTED, ""
         if msg_id in (_MSG_CURRENT_MODE, _MSG_AVAILABLE_MODES_MONITOR, _MSG_AUTOPILOT_VERSION):
             return CommandResult.ACCEPTED, ""
+        if msg_id == _MSG_HOME_POSITION:
+            return self._home_check()
         if msg_id == pm.MSG_ID_DUV_CTD_SAMPLE:
             if not self.telemetry.has_ctd:
                 return CommandResult.DENIED, "no CTD sample yet"
             return CommandResult.ACCEPTED, ""
         return CommandResult.DENIED, f"cannot send msg {msg_id}"
+
+    def _home_check(self) -> tuple[CommandResult, str]:
+        """ACCEPTED once the home is known (the first accepted GPS fix), TEMPORARILY_REJECTED before."""
+        if self.fw.estimator.home_lat_deg != self.fw.estimator.home_lat_deg:  # NaN: no fix yet
+            return CommandResult.TEMPORARILY_REJECTED, "no home yet (no GPS fix)"
+        return CommandResult.ACCEPTED, ""
+
+    def _send_home(self, t_s: float) -> None:
+        """HOME_POSITION now: the first accepted fix at the sea surface (altitude 0 m MSL).
+
+        ``x, y, z`` are the home in the local NED frame, whose origin is the dead reckoning's (the last
+        accepted fix, so they are 0 until the vehicle has had a second fix); ``q`` is the identity and the
+        approach vector 0, as a surfaced hull launched from the water has no approach direction.
+        """
+        est = self.fw.estimator
+        k = math.radians(EARTH_RADIUS_M)
+        north = (est.home_lat_deg - est.ref_lat_deg) * k
+        east = (est.home_lon_deg - est.ref_lon_deg) * k * math.cos(math.radians(est.ref_lat_deg))
+        self._mav.send(
+            self._mav.home_position_encode(
+                round(est.home_lat_deg * 1e7),
+                round(est.home_lon_deg * 1e7),
+                0,
+                north,
+                east,
+                0.0,
+                (1.0, 0.0, 0.0, 0.0),
+                0.0,
+                0.0,
+                0.0,
+                max(0, round((t_s - self.t_boot_s) * 1e6)),
+            )
+        )
 
     # ------------------------------------------------------------------ signing persistence
     def _persist_signing(self, t_s: float) -> None:

@@ -80,6 +80,7 @@ ACCEPTED_COMMANDS: Final[frozenset[int]] = frozenset(
         int(_duv.MAV_CMD_COMPONENT_ARM_DISARM),
         int(_duv.MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES),
         int(_duv.MAV_CMD_DO_SET_MISSION_CURRENT),
+        int(_duv.MAV_CMD_GET_HOME_POSITION),
     }
 )
 

@@ -17,7 +17,7 @@ The queue keeps three kinds of datagram (one MAVLink frame each, classified by m
 * **science** (everything else: DUV_CTD_SAMPLE, STATUSTEXT events, ...): first in, first out, never
   superseded. A STATUSTEXT of severity WARNING or worse (a fault, an unreachable waypoint, a refused arm) goes
   ahead of it with the mission protocol's frames, the mode list (AVAILABLE_MODES) and the direct replies to a
-  ground request (COMMAND_ACK, AUTOPILOT_VERSION, PARAM_VALUE, LOG_ENTRY, DUV_LOG_SUMMARY:
+  ground request (COMMAND_ACK, AUTOPILOT_VERSION, HOME_POSITION, PARAM_VALUE, LOG_ENTRY, DUV_LOG_SUMMARY:
   :data:`REPLY_MSG_IDS`), all :data:`CONTROL_MSG_IDS`: behind a dive's CTD samples a warning reached the
   operator a dive late, a ground station never had the whole mode list, and a command's COMMAND_ACK came
   long after the ground station had called the command failed.
@@ -73,7 +73,8 @@ TELEMETRY_MSG_IDS: Final[frozenset[int]] = frozenset(
 )
 #: What the vehicle sends only because the ground asked, and what the ground waits for: a command's
 #: COMMAND_ACK (``duv gcs cmd`` gives up after 3 s, a ground station retries or reports the command failed
-#: within seconds), AUTOPILOT_VERSION (REQUEST_MESSAGE 148, REQUEST_AUTOPILOT_CAPABILITIES), PARAM_VALUE (the
+#: within seconds), AUTOPILOT_VERSION (REQUEST_MESSAGE 148, REQUEST_AUTOPILOT_CAPABILITIES), HOME_POSITION
+#: (GET_HOME_POSITION, REQUEST_MESSAGE 242), PARAM_VALUE (the
 #: answer to PARAM_SET, PARAM_REQUEST_READ and the list: 46 x ~37 B, ~6 s at 300 B/s) and the log list's
 #: LOG_ENTRY and DUV_LOG_SUMMARY. In the science FIFO each waited behind the dive's CTD backlog (195 kB when
 #: the paper mission ends; a surface window does not drain it): a command sent at a surfacing was answered a
@@ -82,7 +83,7 @@ TELEMETRY_MSG_IDS: Final[frozenset[int]] = frozenset(
 #: LOG_DATA stays bulk, last: the science backlog is the same samples as the log.
 REPLY_MSG_IDS: Final[frozenset[int]] = frozenset(
     int(getattr(_mod, f"MAVLINK_MSG_ID_{n}"))
-    for n in ("COMMAND_ACK", "AUTOPILOT_VERSION", "PARAM_VALUE", "LOG_ENTRY")
+    for n in ("COMMAND_ACK", "AUTOPILOT_VERSION", "HOME_POSITION", "PARAM_VALUE", "LOG_ENTRY")
 ) | frozenset({pm.MSG_ID_DUV_LOG_SUMMARY})
 #: Control frames never merged with a copy still waiting. An ack is per command: two commands, two acks, even
 #: when both say DO_SET_MODE ACCEPTED (a ground station counts them against what it sent). A PARAM_VALUE is
