@@ -15,7 +15,7 @@ from typing import Any
 import pytest
 
 from firmware_py.mavlink.endpoint import MavlinkEndpoint
-from tests.helpers.mavlink_bench import feed_sensors, paper_flight_software
+from tests.helpers.mavlink_bench import fly_second, paper_flight_software
 from tests.helpers.mavproxy import start_mavproxy, vehicle_messages
 
 WALL_LIMIT_S = 25.0
@@ -35,13 +35,8 @@ def test_mavproxy_sees_heartbeat_attitude_and_position(tmp_path: Path) -> None:
     seen: dict[str, list[Any]] = {}
     with start_mavproxy(tmp_path, "") as gcs, gcs.link() as link:
         endpoint = MavlinkEndpoint(fw, link)
-        for _ in gcs.rounds(WALL_LIMIT_S):
-            for _ in range(10):  # one simulated second per round
-                t_s = round(t_s + 0.1, 6)
-                feed_sensors(fw, t_s)
-                fw.tick(t_s)
-                modes_sent.add(int(fw.mode))
-                endpoint.service(t_s)
+        for _ in gcs.rounds(WALL_LIMIT_S):  # one simulated second per round
+            t_s = fly_second(fw, endpoint, t_s, lambda: modes_sent.add(int(fw.mode)))
             if int(t_s) % 5 == 0:
                 seen = vehicle_messages(gcs.tlog)
                 if all(seen.get(k) for k in WANTED) and "Detected vehicle 1:1" in gcs.text():

@@ -22,7 +22,7 @@ from tests.helpers.mavlink_bench import (
     MOD,
     SURFACE_LAT_DEG,
     SURFACE_LON_DEG,
-    feed_sensors,
+    fly_second,
     paper_flight_software,
 )
 from tests.helpers.mavproxy import start_mavproxy, vehicle_messages
@@ -44,12 +44,8 @@ def test_mavproxy_wp_module_gets_the_home_and_stops_requesting_it(tmp_path: Path
     home_seen_at: float | None = None
     with start_mavproxy(tmp_path, "wp") as gcs, gcs.link() as link:
         endpoint = MavlinkEndpoint(fw, link)
-        for _ in gcs.rounds(WALL_LIMIT_S):
-            for _ in range(10):  # one simulated second per round
-                t_s = round(t_s + 0.1, 6)
-                feed_sensors(fw, t_s)
-                fw.tick(t_s)
-                endpoint.service(t_s)
+        for _ in gcs.rounds(WALL_LIMIT_S):  # one simulated second per round
+            t_s = fly_second(fw, endpoint, t_s)
             if home_seen_at is None and vehicle_messages(gcs.tlog).get("HOME_POSITION"):
                 home_seen_at = time.monotonic()
             if home_seen_at is not None and time.monotonic() - home_seen_at >= AFTER_HOME_S:

@@ -7,6 +7,7 @@ endpoint every ``dt_s``; the ground side collects what arrived. No sleeping, no 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
@@ -54,6 +55,21 @@ def feed_sensors(
     si.t_can_rx_s = t_s
     if depth_m < 0.5:
         si.gps_lat_deg, si.gps_lon_deg, si.gps_fix, si.t_gps_s = SURFACE_LAT_DEG, SURFACE_LON_DEG, 1.0, t_s
+
+
+def fly_second(
+    fw: FlightSoftware, endpoint: MavlinkEndpoint, t_s: float, after_tick: Callable[[], None] | None = None
+) -> float:
+    """Ten 0.1 s ticks at the surface (:func:`feed_sensors`, tick, ``after_tick()``, service) from ``t_s``;
+    returns the new time. One round of a simulated-time loop against an external ground station."""
+    for _ in range(10):
+        t_s = round(t_s + 0.1, 6)
+        feed_sensors(fw, t_s)
+        fw.tick(t_s)
+        if after_tick is not None:
+            after_tick()
+        endpoint.service(t_s)
+    return t_s
 
 
 class Ground:
