@@ -78,3 +78,10 @@ def open_bus(
             receive_own_messages=receive_own_messages,
         )
     return open_can_bus(bs, config_file, receive_own_messages=receive_own_messages)
+
+
+def open_node_bus_from(spec: str | None, config_file: str | None) -> can.BusABC:
+    """:func:`open_bus` as a node process opens its bus: the spec and python-can's configuration file.
+
+    The default of the node runners' ``open_node_bus`` (tests pass their own bus instead)."""
+    return open_bus(spec, config_file=config_file)

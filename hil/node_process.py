@@ -19,7 +19,7 @@ import can
 
 from firmware_py.main_loop import FswConfig, run, serve_lockstep
 from firmware_py.safety import SafetyNode
-from hil.bus import SharedMessage, open_bus, parse_bus
+from hil.bus import SharedMessage, open_node_bus_from, parse_bus
 from hil.stop_signals import stop_signals
 from protocol.enums import NodeId
 
@@ -105,9 +105,7 @@ def run_safety(
     *,
     bus_config: str | None = None,
     bench_inhibit: bool = False,
-    open_node_bus: Callable[[str | None, str | None], can.BusABC] = lambda spec, config: open_bus(
-        spec, config_file=config
-    ),
+    open_node_bus: Callable[[str | None, str | None], can.BusABC] = open_node_bus_from,
 ) -> int:
     """The safety node process (watchdog on FW_HEARTBEAT, depth limit; drop weight).
 

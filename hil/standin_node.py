@@ -28,7 +28,7 @@ from typing import Any
 import can
 
 from firmware_py.main_loop import StopFlag
-from hil.bus import SharedMessage, open_bus
+from hil.bus import SharedMessage, open_bus, open_node_bus_from
 from hil.stop_signals import stop_signals
 from protocol.can import CODECS
 from protocol.can import frames as F  # noqa: N812 - F.<FRAME>.<SIGNAL> reads like the DBC
@@ -194,9 +194,7 @@ def run_standin(
     idle_timeout_s: float = 10.0,
     bus_config: str | None = None,
     wall_clock: Callable[[], float] = time.monotonic,
-    open_node_bus: Callable[[str | None, str | None], can.BusABC] = lambda spec, config: open_bus(
-        spec, config_file=config
-    ),
+    open_node_bus: Callable[[str | None, str | None], can.BusABC] = open_node_bus_from,
 ) -> int:
     """``duv hil node``: the stand-in node as its own process until ``duration_s``, SIGTERM/SIGINT or, with
     ``clock="sync"``, ``idle_timeout_s`` without a frame once SYNC has been seen.
